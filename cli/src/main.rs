@@ -1,0 +1,167 @@
+//! `tendon`: the command-line shell over `tendon-core`. No physics here: it parses
+//! arguments and files, calls the core, and writes CSV/SVG.
+
+mod muscle_csv;
+mod svg;
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use tendon_core::thesis::{self, ThesisNetwork, TOE2_ANGLES_DEG};
+
+#[derive(Parser)]
+#[command(name = "tendon", version, about = "One muscle driving several tendons: coupled tendon networks and passive differential mechanisms")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum NetworkArg {
+    /// Two tendons coupled in parallel (the Y network, seed appendix F.2.1).
+    Parallel,
+    /// Two tendons integrated into a passive differential mechanism (seed F.2.2).
+    Pdm,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Replays the thesis' appendix sweep exactly (300 postures: Toe2 pose 2, 2.25, 4 outer,
+    /// sweep index 0…99 inner) and writes
+    /// `index,muscle_length,toe2_pose,force_toe1,force_toe2`.
+    ///
+    /// The muscle force at model coordinate L is `scale · pchip(angles, torques, −30 + 45·L)`.
+    /// Without --muscle-csv a built-in table is used that is ILLUSTRATIVE ONLY (shaped like
+    /// the thesis' Figure 3.3.1, not its measured data, which are unpublished).
+    ThesisSweep {
+        /// Which appendix network to run.
+        #[arg(long, value_enum)]
+        network: NetworkArg,
+        /// Measured active torque–angle table: a header line, then rows `toe1_angle_deg,torque`
+        /// with strictly increasing angles. Default: the ILLUSTRATIVE built-in table.
+        #[arg(long, value_name = "FILE")]
+        muscle_csv: Option<PathBuf>,
+        /// Scale of the muscle curve (default 1.0 for parallel, 1.2 for pdm, as in the thesis).
+        #[arg(long, value_name = "S")]
+        scale: Option<f64>,
+        /// Output CSV file (written only if the whole sweep succeeds).
+        #[arg(long, value_name = "FILE.csv")]
+        out: PathBuf,
+        /// Also draw the Toe1 torque–angle curves for the three Toe2 angles (Figures 3.3.3/4.3.4).
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+    },
+}
+
+/// Writes `contents` to `path` atomically: a sibling temporary file renamed into place,
+/// so a failure never leaves a partial output behind.
+fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), String> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
+    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(contents)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        format!("{}: cannot write: {e}", path.display())
+    })
+}
+
+fn thesis_sweep(
+    network: NetworkArg,
+    muscle_csv: Option<PathBuf>,
+    scale: Option<f64>,
+    out: PathBuf,
+    plot: Option<PathBuf>,
+) -> Result<(), String> {
+    let network = match network {
+        NetworkArg::Parallel => ThesisNetwork::Parallel,
+        NetworkArg::Pdm => ThesisNetwork::Pdm,
+    };
+    let curve = match &muscle_csv {
+        Some(p) => muscle_csv::read(p),
+        None => muscle_csv::parse(muscle_csv::ILLUSTRATIVE_TABLE, "built-in illustrative table"),
+    }
+    .map_err(|e| e.to_string())?;
+    let scale = scale.unwrap_or(network.default_scale());
+    if !scale.is_finite() {
+        return Err(format!("--scale {scale} is not a finite number"));
+    }
+
+    let mut csv = String::from("index,muscle_length,toe2_pose,force_toe1,force_toe2\n");
+    let mut rows = Vec::with_capacity(thesis::SWEEP_ROWS);
+    thesis::sweep(network, &curve, scale, |r| {
+        use std::fmt::Write as _;
+        let _ = writeln!(csv, "{},{},{},{},{}", r.index, r.muscle_length, r.toe2_pose, r.forces.toe1, r.forces.toe2);
+        rows.push(r);
+    })
+    .map_err(|e| format!("thesis sweep ({}): {e}", network.name()))?;
+
+    // Render everything before writing anything.
+    let svg = plot.as_ref().map(|_| {
+        let mut series: Vec<svg::Series> = (0..thesis::TOE2_POSES.len())
+            .map(|pose| svg::Series {
+                label: format!("Toe2 at {}°", TOE2_ANGLES_DEG[pose]),
+                color: svg::COLORS[pose],
+                dashed: false,
+                points: rows
+                    .iter()
+                    .skip(pose * thesis::SWEEP_POINTS)
+                    .take(thesis::SWEEP_POINTS)
+                    .map(|r| (thesis::toe1_angle_deg(r.muscle_length), r.forces.toe1))
+                    .collect(),
+            })
+            .collect();
+        series.push(svg::Series {
+            label: format!("muscle ×{scale}"),
+            color: "#808080",
+            dashed: true,
+            points: rows
+                .iter()
+                .take(thesis::SWEEP_POINTS)
+                .map(|r| (thesis::toe1_angle_deg(r.muscle_length), thesis::muscle_force(&curve, scale, r.muscle_length)))
+                .collect(),
+        });
+        let source = match &muscle_csv {
+            Some(p) => p.display().to_string(),
+            None => "illustrative table".to_string(),
+        };
+        svg::Plot {
+            title: match network {
+                ThesisNetwork::Parallel => format!("Toe1 torque–angle, tendons coupled in parallel ({source})"),
+                ThesisNetwork::Pdm => format!("Toe1 torque–angle, with PDM ({source})"),
+            },
+            x_label: "Toe1 MTP angle (deg)".into(),
+            y_label: "Toe1 force (muscle-table units; mNm in the thesis)".into(),
+            x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
+            series,
+        }
+        .render()
+    });
+    write_atomic(&out, csv.as_bytes())?;
+    if let (Some(path), Some(svg)) = (plot, svg) {
+        write_atomic(&path, svg.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::ThesisSweep { network, muscle_csv, scale, out, plot } => thesis_sweep(network, muscle_csv, scale, out, plot),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tendon: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

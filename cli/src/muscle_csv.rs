@@ -1,0 +1,142 @@
+//! The measured muscle table of `--muscle-csv` (SPEC.md): a header line, then rows
+//! `toe1_angle_deg,torque`. Every rejection names the file, the line and the value.
+
+use std::fmt;
+use std::path::Path;
+
+use tendon_core::pchip::Pchip;
+
+/// Most rows a table may have (the interpolant is stored in fixed arrays).
+pub const MAX_ROWS: usize = 1024;
+
+/// The interpolant the CLI uses.
+pub type MuscleCurve = Pchip<f64, MAX_ROWS>;
+
+/// The built-in table used when no `--muscle-csv` is given. ILLUSTRATIVE ONLY: the
+/// thesis' measured data (ChickenFits.mat) are not published. Its shape follows the
+/// prose of seed §3.3.1 (peak at −15° extension, minimum at 30° flexion) with
+/// magnitudes inside the 0–120 mNm axes of Figure 3.3.1.
+pub const ILLUSTRATIVE_TABLE: &str = "toe1_angle_deg,torque\n\
+-30,70\n-15,95\n0,85\n15,60\n30,35\n45,40\n60,45\n";
+
+#[derive(Debug)]
+pub struct TableError {
+    pub file: String,
+    pub line: usize,
+    pub message: String,
+}
+
+impl fmt::Display for TableError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line == 0 {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}:{}: {}", self.file, self.line, self.message)
+        }
+    }
+}
+
+/// Reads and validates a table from `path`.
+pub fn read(path: &Path) -> Result<MuscleCurve, TableError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| TableError { file: file.clone(), line: 0, message: format!("cannot read: {e}") })?;
+    parse(&text, &file)
+}
+
+fn number(field: &str, raw: &str, file: &str, line: usize) -> Result<f64, TableError> {
+    let err = |what: &str| TableError { file: file.to_string(), line, message: format!("{field} {raw:?} {what}") };
+    let v: f64 = raw.trim().parse().map_err(|_| err("is not a number"))?;
+    if !v.is_finite() {
+        return Err(err("is not a finite number"));
+    }
+    Ok(v)
+}
+
+/// Parses the CSV text; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
+    let mut angles: Vec<f64> = Vec::new();
+    let mut torques: Vec<f64> = Vec::new();
+    let mut header_seen = false;
+    let mut last_line = 0;
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let content = raw.trim();
+        if content.is_empty() || content.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = content.split(',').collect();
+        if !header_seen {
+            header_seen = true;
+            if fields.len() == 2 && fields.iter().all(|f| f.trim().parse::<f64>().is_ok()) {
+                return Err(TableError {
+                    file: file.to_string(),
+                    line,
+                    message: format!("expected a header line (toe1_angle_deg,torque), found the numbers {content:?}"),
+                });
+            }
+            continue;
+        }
+        if fields.len() != 2 {
+            return Err(TableError {
+                file: file.to_string(),
+                line,
+                message: format!("expected 2 fields (toe1_angle_deg,torque), found {} in {content:?}", fields.len()),
+            });
+        }
+        let angle = number("toe1_angle_deg", fields[0], file, line)?;
+        let torque = number("torque", fields[1], file, line)?;
+        if let Some(&prev) = angles.last() {
+            if !(angle > prev) {
+                return Err(TableError {
+                    file: file.to_string(),
+                    line,
+                    message: format!("toe1_angle_deg {angle} does not increase (previous row: {prev}); angles must increase strictly"),
+                });
+            }
+        }
+        if angles.len() == MAX_ROWS {
+            return Err(TableError { file: file.to_string(), line, message: format!("more than {MAX_ROWS} rows (the compiled limit)") });
+        }
+        angles.push(angle);
+        torques.push(torque);
+        last_line = line;
+    }
+    if angles.len() < 2 {
+        return Err(TableError {
+            file: file.to_string(),
+            line: last_line,
+            message: format!("has {} data row(s); at least 2 are needed for interpolation", angles.len()),
+        });
+    }
+    Pchip::with_names(&angles, &torques, "toe1_angle_deg", "torque")
+        .map_err(|e| TableError { file: file.to_string(), line: 0, message: e.to_string() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn illustrative_table_parses() {
+        let c = parse(ILLUSTRATIVE_TABLE, "builtin").unwrap();
+        assert_eq!(c.len(), 7);
+        assert!((c.eval(-15.0) - 95.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn errors_name_line_and_value() {
+        let e = parse("a,b\n0,1\n1,x\n", "m.csv").unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(e.to_string().contains("m.csv:3") && e.to_string().contains("\"x\""), "{e}");
+        let e = parse("a,b\n0,1\n0,2\n", "m.csv").unwrap_err();
+        assert_eq!(e.line, 3);
+        let e = parse("a,b\n0,1\n1,NaN\n", "m.csv").unwrap_err();
+        assert!(e.to_string().contains("NaN"), "{e}");
+        let e = parse("a,b\n0,1\n", "m.csv").unwrap_err();
+        assert!(e.to_string().contains("at least 2"), "{e}");
+        let e = parse("0,1\n1,2\n2,3\n", "m.csv").unwrap_err();
+        assert_eq!(e.line, 1);
+        let e = parse("a,b\n0,1,2\n", "m.csv").unwrap_err();
+        assert!(e.to_string().contains("2 fields"), "{e}");
+    }
+}

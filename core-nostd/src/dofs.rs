@@ -1,0 +1,88 @@
+//! Fixed-capacity storage indexed by degree of freedom.
+//!
+//! A planar node has two degrees of freedom (x, y). Stable Rust cannot size an array by
+//! `2 * N` for a const generic `N`, so vectors are stored per node (`[[T; 2]; N]`) and
+//! matrices as `N × N` 2×2 blocks; the flat DOF index `i` maps to node `i / 2`,
+//! component `i % 2`. Memory use is `4·N²` scalars per matrix, known at compile time.
+
+/// A vector of `2·N` degrees of freedom.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DofVector<X, const N: usize> {
+    v: [[X; 2]; N],
+}
+
+impl<X: Copy, const N: usize> DofVector<X, N> {
+    pub fn filled(x: X) -> Self {
+        DofVector { v: [[x; 2]; N] }
+    }
+    #[inline]
+    pub fn get(&self, i: usize) -> X {
+        self.v[i >> 1][i & 1]
+    }
+    #[inline]
+    pub fn set(&mut self, i: usize, x: X) {
+        self.v[i >> 1][i & 1] = x;
+    }
+    /// The two components of node `n`.
+    #[inline]
+    pub fn node(&self, n: usize) -> [X; 2] {
+        self.v[n]
+    }
+    #[inline]
+    pub fn set_node(&mut self, n: usize, x: [X; 2]) {
+        self.v[n] = x;
+    }
+    /// Exchanges entries `i` and `j`.
+    #[inline]
+    pub fn swap(&mut self, i: usize, j: usize) {
+        let t = self.get(i);
+        self.set(i, self.get(j));
+        self.set(j, t);
+    }
+}
+
+/// A square matrix of `2·N × 2·N` degrees of freedom, stored as 2×2 node blocks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DofMatrix<T, const N: usize> {
+    b: [[[[T; 2]; 2]; N]; N],
+}
+
+impl<T: Copy, const N: usize> DofMatrix<T, N> {
+    pub fn filled(x: T) -> Self {
+        DofMatrix { b: [[[[x; 2]; 2]; N]; N] }
+    }
+    #[inline]
+    pub fn get(&self, i: usize, j: usize) -> T {
+        self.b[i >> 1][j >> 1][i & 1][j & 1]
+    }
+    #[inline]
+    pub fn set(&mut self, i: usize, j: usize, x: T) {
+        self.b[i >> 1][j >> 1][i & 1][j & 1] = x;
+    }
+    /// Block `(r, c)`: the coupling of node `r`'s DOFs with node `c`'s.
+    #[inline]
+    pub fn block_mut(&mut self, r: usize, c: usize) -> &mut [[T; 2]; 2] {
+        &mut self.b[r][c]
+    }
+    #[inline]
+    pub fn block(&self, r: usize, c: usize) -> &[[T; 2]; 2] {
+        &self.b[r][c]
+    }
+    /// Exchanges rows `i`, `j` and columns `i`, `j` of the leading `n × n` part
+    /// (a symmetric permutation).
+    pub fn swap_symmetric(&mut self, i: usize, j: usize, n: usize) {
+        if i == j {
+            return;
+        }
+        for k in 0..n {
+            let t = self.get(i, k);
+            self.set(i, k, self.get(j, k));
+            self.set(j, k, t);
+        }
+        for k in 0..n {
+            let t = self.get(k, i);
+            self.set(k, i, self.get(k, j));
+            self.set(k, j, t);
+        }
+    }
+}

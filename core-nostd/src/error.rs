@@ -1,0 +1,52 @@
+//! Typed errors. Every fallible entry point of the core returns `Result<_, Error>`; nothing
+//! panics on bad input. Each variant names the field, the offending value and the limit.
+
+use core::fmt;
+
+/// Why the core refused an input or could not produce a result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Error {
+    /// A value that must be finite was NaN or infinite.
+    NotFinite { field: &'static str, index: usize, value: f64 },
+    /// A table needs at least `min` points.
+    TooFewPoints { field: &'static str, count: usize, min: usize },
+    /// More items than the compile-time capacity.
+    CapacityExceeded { field: &'static str, count: usize, capacity: usize },
+    /// Sample abscissae must increase strictly.
+    NotIncreasing { field: &'static str, index: usize, previous: f64, value: f64 },
+    /// An index (node, sweep point, pose) beyond its range.
+    IndexOutOfRange { field: &'static str, index: usize, limit: usize },
+    /// An element whose two end nodes coincide (no direction, no stiffness matrix).
+    ZeroLengthElement { element: usize },
+    /// A value outside its allowed interval.
+    OutOfRange { field: &'static str, value: f64, min: f64, max: f64 },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NotFinite { field, index, value } => {
+                write!(f, "{field}[{index}] = {value} is not a finite number")
+            }
+            Error::TooFewPoints { field, count, min } => {
+                write!(f, "{field} has {count} points; at least {min} are needed")
+            }
+            Error::CapacityExceeded { field, count, capacity } => {
+                write!(f, "{field} has {count} entries; the compiled capacity is {capacity}")
+            }
+            Error::NotIncreasing { field, index, previous, value } => write!(
+                f,
+                "{field}[{index}] = {value} does not increase strictly (previous value {previous})"
+            ),
+            Error::IndexOutOfRange { field, index, limit } => {
+                write!(f, "{field} = {index} is out of range (must be < {limit})")
+            }
+            Error::ZeroLengthElement { element } => {
+                write!(f, "element {element} has zero length (its two nodes coincide)")
+            }
+            Error::OutOfRange { field, value, min, max } => {
+                write!(f, "{field} = {value} is outside [{min}, {max}]")
+            }
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! `tendon-core`: one muscle driving several tendons, solved with the direct stiffness
+//! method on a fixed-size planar network.
+//!
+//! `#![no_std]`, no allocation, no `unsafe`; generic over `f32` and `f64` ([`Real`]).
+//! Capacities are const generics, so memory use is static. Data flows one way: a
+//! network description ([`network`]) → element stiffness ([`element`]) → assembly and a
+//! minimum-norm solve ([`linalg`]) → outputs.
+//!
+//! [`thesis`] reproduces the seed thesis' appendix F.2 code exactly (its quirks named);
+//! [`pchip`] is MATLAB/Octave's `pchip` for the measured muscle table.
+#![no_std]
+#![forbid(unsafe_code)]
+
+pub mod dofs;
+pub mod element;
+pub mod error;
+pub mod linalg;
+pub mod network;
+pub mod octave;
+pub mod pchip;
+pub mod real;
+pub mod thesis;
+
+pub use error::Error;
+pub use real::Real;

@@ -1,0 +1,268 @@
+//! Minimum-norm solution of a symmetric system, equal to MATLAB's `pinv(A) * b`
+//! (seed appendix F.2: `X12 = pinv(glo_stiffmat(free, free)) * F(free)`).
+//!
+//! The free block of a tendon network is singular whenever a node has a zero-stiffness
+//! mode: in the thesis networks Node0 hangs on one vertical tendon, so its lateral
+//! motion has no stiffness, and in the PDM the whole triangle can slide sideways on its
+//! vertical tendons. `pinv` picks the solution of least norm, which sets those modes to
+//! zero (the load has no component along them).
+//!
+//! Method: `pinv` itself. For a symmetric matrix the singular values are the absolute
+//! eigenvalues, so `A = V Λ Vᵀ` (cyclic Jacobi, Golub & Van Loan §8.5, run to machine
+//! precision) gives `pinv(A) = Σ vᵢ vᵢᵀ / λᵢ` over the `|λᵢ| ≥ tol`, with MATLAB's and
+//! Octave's default `tol = max(size(A)) · max|λ| · eps`. The rank decision is therefore
+//! `pinv`'s own, not a pivot heuristic (a pivoted Cholesky was tried first: its Schur
+//! complements carry more rounding than an eigen-solver and it mis-ranked exactly
+//! rank-deficient integer matrices that `pinv` ranks correctly; see the tests).
+//! Jacobi is accurate, needs no allocation, and works for either sign, including the
+//! sign-flipped first pass of F.2.1.
+//!
+//! For the thesis matrices (measured with Octave over both sweeps) the null singular
+//! values are < 0.06·tol and the smallest kept one > 6·10⁹·tol, so the rank is never
+//! in doubt; the Octave tests check the results to 1e-9.
+
+use crate::dofs::{DofMatrix, DofVector};
+use crate::error::Error;
+use crate::real::Real;
+
+/// Bound on Jacobi sweeps. Convergence is quadratic; 8×8 stiffness blocks need 5–8.
+pub const MAX_SWEEPS: usize = 50;
+
+/// Result of [`min_norm_solve`].
+#[derive(Clone, Copy, Debug)]
+pub struct MinNormSolution<T, const N: usize> {
+    /// `pinv(A)·b` in the leading `n` entries.
+    pub x: DofVector<T, N>,
+    /// Numerical rank of `A` (the number of singular values ≥ tol).
+    pub rank: usize,
+}
+
+/// Solves `x = pinv(A)·b` for the leading `n × n` block of a symmetric `A`.
+/// `a` is used as workspace and overwritten.
+pub fn min_norm_solve<T: Real, const N: usize>(
+    a: &mut DofMatrix<T, N>,
+    b: &DofVector<T, N>,
+    n: usize,
+) -> Result<MinNormSolution<T, N>, Error> {
+    if n > 2 * N {
+        return Err(Error::CapacityExceeded { field: "degrees of freedom", count: n, capacity: 2 * N });
+    }
+    for i in 0..n {
+        for j in 0..n {
+            let v = a.get(i, j);
+            if !v.is_finite() {
+                return Err(Error::NotFinite { field: "stiffness matrix", index: i * n + j, value: v.to_f64() });
+            }
+        }
+        if !b.get(i).is_finite() {
+            return Err(Error::NotFinite { field: "load", index: i, value: b.get(i).to_f64() });
+        }
+    }
+    let mut v: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    for i in 0..n {
+        v.set(i, i, T::ONE);
+    }
+    jacobi(a, &mut v, n);
+
+    let mut lmax = T::ZERO;
+    for i in 0..n {
+        lmax = lmax.max(a.get(i, i).abs());
+    }
+    let tol = T::from_usize(n) * lmax * T::EPSILON;
+    let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
+    let mut rank = 0;
+    for k in 0..n {
+        let lambda = a.get(k, k);
+        // pinv keeps σ ≥ tol (Octave: `while (sigma(r) < tol) r--`); σ = 0 never.
+        if lambda.abs() < tol || lambda == T::ZERO {
+            continue;
+        }
+        rank += 1;
+        let mut vb = T::ZERO;
+        for i in 0..n {
+            vb += v.get(i, k) * b.get(i);
+        }
+        let w = vb / lambda;
+        for i in 0..n {
+            x.set(i, x.get(i) + v.get(i, k) * w);
+        }
+    }
+    Ok(MinNormSolution { x, rank })
+}
+
+/// Cyclic Jacobi: on return the diagonal of `a` holds the eigenvalues and the columns
+/// of `v` (which must enter as the identity) the eigenvectors.
+fn jacobi<T: Real, const N: usize>(a: &mut DofMatrix<T, N>, v: &mut DofMatrix<T, N>, n: usize) {
+    for sweep in 0..MAX_SWEEPS {
+        let mut off = T::ZERO;
+        for p in 0..n {
+            for q in p + 1..n {
+                off += a.get(p, q).abs();
+            }
+        }
+        if off == T::ZERO {
+            return;
+        }
+        for p in 0..n {
+            for q in p + 1..n {
+                let apq = a.get(p, q);
+                if apq == T::ZERO {
+                    continue;
+                }
+                let app = a.get(p, p);
+                let aqq = a.get(q, q);
+                // After a few sweeps an off-diagonal entry below the rounding of both
+                // diagonal entries is exactly negligible (Numerical Recipes §11.1).
+                let g = T::from_f64(100.0) * apq.abs();
+                if sweep > 3 && app.abs() + g == app.abs() && aqq.abs() + g == aqq.abs() {
+                    a.set(p, q, T::ZERO);
+                    a.set(q, p, T::ZERO);
+                    continue;
+                }
+                // Golub & Van Loan Alg. 8.5.1 (sym.schur2).
+                let tau = (aqq - app) / (T::from_f64(2.0) * apq);
+                let t = if tau.abs() > T::ONE / T::EPSILON {
+                    // τ² would overflow or lose everything: t ≈ 1/(2τ).
+                    T::ONE / (T::from_f64(2.0) * tau)
+                } else {
+                    let sgn = if tau >= T::ZERO { T::ONE } else { -T::ONE };
+                    sgn / (tau.abs() + (T::ONE + tau * tau).sqrt())
+                };
+                let c = T::ONE / (T::ONE + t * t).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let akp = a.get(k, p);
+                    let akq = a.get(k, q);
+                    a.set(k, p, c * akp - s * akq);
+                    a.set(k, q, s * akp + c * akq);
+                }
+                for k in 0..n {
+                    let apk = a.get(p, k);
+                    let aqk = a.get(q, k);
+                    a.set(p, k, c * apk - s * aqk);
+                    a.set(q, k, s * apk + c * aqk);
+                }
+                a.set(p, q, T::ZERO);
+                a.set(q, p, T::ZERO);
+                for k in 0..n {
+                    let vkp = v.get(k, p);
+                    let vkq = v.get(k, q);
+                    v.set(k, p, c * vkp - s * vkq);
+                    v.set(k, q, s * vkp + c * vkq);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (xorshift), so tests need no crate.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// A = B Bᵀ with B n×r random: rank r, semidefinite. The defining properties of the
+    /// pseudo-inverse solution (Penrose): x lies in range(A) (⊥ null space), and
+    /// A x equals the projection of b onto range(A).
+    #[test]
+    fn penrose_conditions_on_random_rank_deficient_matrices() {
+        let mut rng = Rng(0x9e3779b97f4a7c15);
+        for trial in 0..200 {
+            let n = 1 + trial % 8;
+            let r = trial % (n + 1);
+            let mut bm = [[0.0f64; 8]; 8];
+            for i in 0..n {
+                for j in 0..r {
+                    // Integer entries: B Bᵀ is then exact in floating point, so the
+                    // matrix really has rank r (as the thesis matrices, whose null
+                    // modes are exact: vertical elements have c = 0 exactly).
+                    bm[i][j] = (rng.next() * 100.0).round();
+                }
+            }
+            let mut a: DofMatrix<f64, 4> = DofMatrix::filled(0.0);
+            for i in 0..n {
+                for j in 0..n {
+                    let s: f64 = (0..r).map(|k| bm[i][k] * bm[j][k]).sum();
+                    a.set(i, j, if trial % 3 == 0 { -s } else { s });
+                }
+            }
+            let a0 = a;
+            let mut b: DofVector<f64, 4> = DofVector::filled(0.0);
+            for i in 0..n {
+                b.set(i, rng.next() * 10.0);
+            }
+            let sol = min_norm_solve(&mut a, &b, n).unwrap();
+            assert_eq!(sol.rank, r, "trial {trial}");
+            // Residual b − A x must be orthogonal to range(A) = range(B): Bᵀ(b − Ax) = 0.
+            let mut res = [0.0f64; 8];
+            for i in 0..n {
+                res[i] = b.get(i) - (0..n).map(|j| a0.get(i, j) * sol.x.get(j)).sum::<f64>();
+            }
+            let scale = 1.0 + (0..n).map(|i| b.get(i).abs()).sum::<f64>();
+            for k in 0..r {
+                let p: f64 = (0..n).map(|i| bm[i][k] * res[i]).sum();
+                assert!(p.abs() < 1e-8 * scale * 100.0, "trial {trial}: {p}");
+            }
+            // x must lie in range(B): its component orthogonal to range(B) vanishes.
+            // Check via A⁺A x = x ⇔ x ⊥ null(A): for any z in null(Bᵀ), zᵀx = 0.
+            // Build null vectors by Gram–Schmidt against B's columns.
+            for _ in 0..3 {
+                let mut z = [0.0f64; 8];
+                for i in 0..n {
+                    z[i] = rng.next();
+                }
+                // Project out range(B) with a small least-squares via repeated GS on columns.
+                let mut q: [[f64; 8]; 8] = [[0.0; 8]; 8];
+                let mut m = 0;
+                for k in 0..r {
+                    let mut c = [0.0f64; 8];
+                    for i in 0..n {
+                        c[i] = bm[i][k];
+                    }
+                    for qq in q.iter().take(m) {
+                        let d: f64 = (0..n).map(|i| qq[i] * c[i]).sum();
+                        for i in 0..n {
+                            c[i] -= d * qq[i];
+                        }
+                    }
+                    let nn: f64 = (0..n).map(|i| c[i] * c[i]).sum::<f64>().sqrt();
+                    if nn > 1e-9 {
+                        for i in 0..n {
+                            q[m][i] = c[i] / nn;
+                        }
+                        m += 1;
+                    }
+                }
+                for qq in q.iter().take(m) {
+                    let d: f64 = (0..n).map(|i| qq[i] * z[i]).sum();
+                    for i in 0..n {
+                        z[i] -= d * qq[i];
+                    }
+                }
+                let zx: f64 = (0..n).map(|i| z[i] * sol.x.get(i)).sum();
+                let xn: f64 = 1.0 + (0..n).map(|i| sol.x.get(i).abs()).sum::<f64>();
+                assert!(zx.abs() < 1e-9 * xn, "trial {trial}: {zx}");
+            }
+        }
+    }
+
+    #[test]
+    fn zero_matrix_gives_zero_and_nan_is_an_error() {
+        let mut a: DofMatrix<f64, 2> = DofMatrix::filled(0.0);
+        let mut b: DofVector<f64, 2> = DofVector::filled(1.0);
+        let s = min_norm_solve(&mut a, &b, 4).unwrap();
+        assert_eq!(s.rank, 0);
+        assert!((0..4).all(|i| s.x.get(i) == 0.0));
+        b.set(2, f64::NAN);
+        assert!(matches!(min_norm_solve(&mut a, &b, 4), Err(Error::NotFinite { field: "load", index: 2, .. })));
+    }
+}

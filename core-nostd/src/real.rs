@@ -1,0 +1,170 @@
+//! The scalar type the core is generic over: `f32` (Cortex-M4F has a single-precision FPU)
+//! or `f64` (hosts, reference runs).
+//!
+//! Transcendentals come from `libm` so the core stays `no_std`. With the `micromath`
+//! feature, `f32` uses micromath's fast approximations instead (smaller, faster on an
+//! M0/M4, less accurate: the measured error is stated in README.md and checked by the
+//! `f32_vs_f64` tests). `f64` always uses `libm`.
+
+use core::fmt::{Debug, Display};
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A real scalar usable by every solver in the core.
+pub trait Real:
+    Copy
+    + Debug
+    + Display
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    const ZERO: Self;
+    const ONE: Self;
+    /// Machine epsilon (distance from 1.0 to the next larger number).
+    const EPSILON: Self;
+    const PI: Self;
+
+    /// Nearest representable value (rounding for `f32`).
+    fn from_f64(x: f64) -> Self;
+    fn to_f64(self) -> f64;
+    /// Exact for the small counts the core uses (indices, capacities).
+    fn from_usize(n: usize) -> Self {
+        Self::from_f64(n as f64)
+    }
+
+    fn sqrt(self) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+    fn atan2(self, x: Self) -> Self;
+    fn floor(self) -> Self;
+    fn round(self) -> Self;
+
+    fn abs(self) -> Self {
+        if self < Self::ZERO {
+            -self
+        } else {
+            self
+        }
+    }
+    fn is_finite(self) -> bool {
+        // NaN fails both comparisons; ±inf fails one.
+        self.abs() <= Self::MAX_FINITE
+    }
+    const MAX_FINITE: Self;
+    /// Largest of two values (NaN-naive: only called on finite values).
+    fn max(self, other: Self) -> Self {
+        if other > self {
+            other
+        } else {
+            self
+        }
+    }
+    fn min(self, other: Self) -> Self {
+        if other < self {
+            other
+        } else {
+            self
+        }
+    }
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const EPSILON: Self = f64::EPSILON;
+    const PI: Self = core::f64::consts::PI;
+    const MAX_FINITE: Self = f64::MAX;
+
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn sqrt(self) -> Self {
+        libm::sqrt(self)
+    }
+    fn sin(self) -> Self {
+        libm::sin(self)
+    }
+    fn cos(self) -> Self {
+        libm::cos(self)
+    }
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
+    }
+    fn floor(self) -> Self {
+        libm::floor(self)
+    }
+    fn round(self) -> Self {
+        libm::round(self)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const EPSILON: Self = f32::EPSILON;
+    const PI: Self = core::f32::consts::PI;
+    const MAX_FINITE: Self = f32::MAX;
+
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    fn sqrt(self) -> Self {
+        #[cfg(feature = "micromath")]
+        {
+            micromath::F32Ext::sqrt(self)
+        }
+        #[cfg(not(feature = "micromath"))]
+        {
+            libm::sqrtf(self)
+        }
+    }
+    fn sin(self) -> Self {
+        #[cfg(feature = "micromath")]
+        {
+            micromath::F32Ext::sin(self)
+        }
+        #[cfg(not(feature = "micromath"))]
+        {
+            libm::sinf(self)
+        }
+    }
+    fn cos(self) -> Self {
+        #[cfg(feature = "micromath")]
+        {
+            micromath::F32Ext::cos(self)
+        }
+        #[cfg(not(feature = "micromath"))]
+        {
+            libm::cosf(self)
+        }
+    }
+    fn atan2(self, x: Self) -> Self {
+        #[cfg(feature = "micromath")]
+        {
+            micromath::F32Ext::atan2(self, x)
+        }
+        #[cfg(not(feature = "micromath"))]
+        {
+            libm::atan2f(self, x)
+        }
+    }
+    fn floor(self) -> Self {
+        libm::floorf(self)
+    }
+    fn round(self) -> Self {
+        libm::roundf(self)
+    }
+}
