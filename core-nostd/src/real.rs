@@ -2,7 +2,7 @@
 //! or `f64` (hosts, reference runs).
 //!
 //! Transcendentals come from `libm` so the core stays `no_std`. With the `micromath`
-//! feature, `f32` uses micromath's fast approximations instead (smaller, faster on an
+//! feature, `f32` uses micromath's fast sin/cos/atan2 approximations instead (smaller, faster on an
 //! M0/M4, less accurate: the measured error is stated in README.md and checked by the
 //! `f32_vs_f64` tests). `f64` always uses `libm`.
 
@@ -122,14 +122,9 @@ impl Real for f32 {
         self as f64
     }
     fn sqrt(self) -> Self {
-        #[cfg(feature = "micromath")]
-        {
-            micromath::F32Ext::sqrt(self)
-        }
-        #[cfg(not(feature = "micromath"))]
-        {
-            libm::sqrtf(self)
-        }
+        // Not micromath's: its sqrt is off by up to 6% (measured), and sqrt is exact and
+        // a single instruction on FPUs anyway.
+        libm::sqrtf(self)
     }
     fn sin(self) -> Self {
         #[cfg(feature = "micromath")]

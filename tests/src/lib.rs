@@ -1,0 +1,131 @@
+//! Helpers shared by the cross-check tests: deterministic random inputs, GNU Octave as
+//! the independent reference, CSV reading and tolerance checks.
+//!
+//! Octave is required, not optional: a missing `octave-cli` fails the test with the
+//! install command (`tests/run_all.sh` installs it on a fresh machine).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// A fresh scratch directory under `target/crosscheck/<name>`.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = root().join("target").join("crosscheck").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// xorshift64*: deterministic pseudo-random numbers, no crate needed.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
+
+/// A random muscle table `(toe1_angle_deg, torque)`: 2–14 rows, strictly increasing
+/// angles that may or may not cover −30…60 (so end cubics get extrapolated), torques
+/// that are non-monotone, sometimes flat (zero PCHIP slopes) and sometimes negative.
+pub fn random_table(rng: &mut Rng) -> Vec<(f64, f64)> {
+    let n = 2 + rng.below(13);
+    let lo = rng.range(-45.0, -20.0);
+    let hi = rng.range(45.0, 75.0);
+    let mut angles: Vec<f64> = (0..n).map(|_| rng.range(lo, hi)).collect();
+    angles.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    angles.dedup();
+    for i in 1..angles.len() {
+        if angles[i] - angles[i - 1] < 0.5 {
+            angles[i] = angles[i - 1] + 0.5;
+        }
+    }
+    let mut out = Vec::new();
+    let mut prev = rng.range(10.0, 120.0);
+    for (i, &a) in angles.iter().enumerate() {
+        let t = match rng.below(6) {
+            0 if i > 0 => prev,                     // flat segment
+            1 => rng.range(-20.0, 5.0),             // dips below zero
+            _ => rng.range(5.0, 150.0),
+        };
+        out.push((a, t));
+        prev = t;
+    }
+    out
+}
+
+/// Writes a table in the `--muscle-csv` format.
+pub fn write_table(path: &Path, rows: &[(f64, f64)]) {
+    let mut s = String::from("toe1_angle_deg,torque\n");
+    for (a, t) in rows {
+        s.push_str(&format!("{a:?},{t:?}\n"));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// Runs `octave-cli` on a script of `tests/octave/` with arguments.
+pub fn octave(script: &str, args: &[&str]) {
+    let path = root().join("tests").join("octave").join(script);
+    let out = Command::new("octave-cli").arg("--no-gui").arg("--quiet").arg(&path).args(args).output();
+    match out {
+        Err(e) => panic!("cannot run octave-cli ({e}); install it with `apt-get install -y octave` (tests/run_all.sh does)"),
+        Ok(o) if !o.status.success() => panic!(
+            "octave-cli {} {:?} failed: {}\n{}",
+            path.display(),
+            args,
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        ),
+        Ok(_) => {}
+    }
+}
+
+/// A numeric CSV with one header line.
+pub fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default().to_string();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap_or_else(|_| panic!("{}: bad number {v:?}", path.display()))).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Largest relative difference `|a − b| / max(|b|, floor)` over two equal-shaped tables,
+/// with `floor = 1e-3 · max |b|` of each column (so an exact zero in the reference does
+/// not make the ratio meaningless); returns (max ratio, row, column).
+pub fn max_rel_diff(ours: &[Vec<f64>], reference: &[Vec<f64>]) -> (f64, usize, usize) {
+    assert_eq!(ours.len(), reference.len(), "row count differs");
+    let cols = reference.first().map_or(0, |r| r.len());
+    let mut worst = (0.0, 0, 0);
+    for c in 0..cols {
+        let colmax = reference.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        let floor = (1e-3 * colmax).max(f64::MIN_POSITIVE);
+        for (i, (a, b)) in ours.iter().zip(reference).enumerate() {
+            assert_eq!(a.len(), b.len(), "row {i}: column count differs");
+            let d = (a[c] - b[c]).abs() / b[c].abs().max(floor);
+            if !(d <= worst.0) {
+                worst = (d, i, c);
+            }
+        }
+    }
+    worst
+}
