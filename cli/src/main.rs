@@ -63,6 +63,7 @@ fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), String> {
     let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
     let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
     let result = (|| {
+        fs::create_dir_all(dir)?;
         let mut f = fs::File::create(&tmp)?;
         f.write_all(contents)?;
         f.sync_all()?;
@@ -141,6 +142,9 @@ fn thesis_sweep(
             x_label: "Toe1 MTP angle (deg)".into(),
             y_label: "Toe1 force (muscle-table units; mNm in the thesis)".into(),
             x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
+            // The PDM code's near-collinear triangle (sweep index 39–40) yields forces
+            // hundreds of times the muscle's; keep the rest of the curves readable.
+            y_clip: Some(3.0 * series.last().map_or(1.0, |m| m.points.iter().fold(0.0f64, |a, p| a.max(p.1.abs())))),
             series,
         }
         .render()

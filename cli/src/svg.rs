@@ -15,6 +15,9 @@ pub struct Plot {
     pub y_label: String,
     pub x_ticks: Vec<f64>,
     pub series: Vec<Series>,
+    /// Upper end of the y axis; points above it are drawn on the top edge and counted
+    /// in a note (the thesis PDM code has near-singular postures with huge forces).
+    pub y_clip: Option<f64>,
 }
 
 /// MATLAB's default line colours, as in the thesis figures.
@@ -53,13 +56,18 @@ impl Plot {
             x0 = x0.min(t);
             x1 = x1.max(t);
         }
-        let (ymin, ymax) = ys.fold((0.0f64, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let (ymin, ydata) = ys.fold((0.0f64, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let ymax = match self.y_clip {
+            Some(c) if c < ydata => c,
+            _ => ydata,
+        };
         let ymax = if ymax > ymin { ymax } else { ymin + 1.0 };
+        let clipped: usize = self.series.iter().map(|s| s.points.iter().filter(|p| p.1 > ymax).count()).sum();
         let step = nice_step(ymax - ymin);
         let y0 = (ymin / step).floor() * step;
         let y1 = (ymax / step).ceil() * step;
         let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
-        let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
+        let sy = |y: f64| mt + ph - (y.min(y1) - y0) / (y1 - y0) * ph;
 
         let mut s = String::new();
         let _ = writeln!(
@@ -90,6 +98,11 @@ impl Plot {
             mt + ph / 2.0,
             escape(&self.y_label)
         );
+        if clipped > 0 {
+            let (x, y) = (ml + pw + 15.0, mt + 30.0 + 22.0 * self.series.len() as f64);
+            let _ = writeln!(s, r##"<text x="{x}" y="{y}" font-size="11" fill="#b00000">{clipped} points above the axis,</text>"##);
+            let _ = writeln!(s, r##"<text x="{x}" y="{}" font-size="11" fill="#b00000">largest {:.1}</text>"##, y + 14.0, ydata);
+        }
         // Curves and legend.
         for (i, ser) in self.series.iter().enumerate() {
             let pts: Vec<String> = ser.points.iter().map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y))).collect();

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# All tests, on a fresh machine: installs what they need, then builds and runs them.
+#   - GNU Octave (Debian `octave`): the independent reference running the seed's appendix code
+#   - the thumbv7em-none-eabihf target: the core must build for a Cortex-M4F
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+as_root() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
+if ! command -v octave-cli >/dev/null 2>&1; then
+  echo "== installing octave (Debian package)"
+  as_root apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq octave >/dev/null
+fi
+echo "== rust targets"
+rustup target add thumbv7em-none-eabihf
+
+echo "== build"
+cargo build --workspace --all-targets --locked
+echo "== tests (unit, Octave cross-checks, CLI end-to-end)"
+cargo test --workspace --locked
+echo "== f32 with the micromath feature"
+cargo test --locked -p tendon-crosscheck --features micromath --test f32_vs_f64
+echo "== embedded build of the core (no_std, no allocator)"
+cargo xtask embedded
