@@ -16,8 +16,7 @@ pub type MuscleCurve = Pchip<f64, MAX_ROWS>;
 /// thesis' measured data (ChickenFits.mat) are not published. Its shape follows the
 /// prose of seed §3.3.1 (peak at −15° extension, minimum at 30° flexion) with
 /// magnitudes inside the 0–120 mNm axes of Figure 3.3.1.
-pub const ILLUSTRATIVE_TABLE: &str = "toe1_angle_deg,torque\n\
--30,70\n-15,95\n0,85\n15,60\n30,35\n45,40\n60,45\n";
+pub const ILLUSTRATIVE_TABLE: &str = include_str!("../../models/thesis/muscle_illustrative.csv");
 
 #[derive(Debug)]
 pub struct TableError {
