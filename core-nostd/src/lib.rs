@@ -12,7 +12,9 @@
 #![forbid(unsafe_code)]
 
 pub mod dofs;
+pub mod axial;
 pub mod element;
+pub mod equilibrium;
 pub mod error;
 pub mod linalg;
 pub mod network;

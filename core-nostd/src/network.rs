@@ -33,6 +33,9 @@ pub struct Element<T> {
     /// Axial stiffness, force per unit extension.
     pub stiffness: T,
     pub kind: ElementKind,
+    /// Length at which the element carries no force: a tendon's slack length (it is
+    /// slack, force 0, when shorter), a strut's natural length.
+    pub slack_length: T,
 }
 
 /// A network of at most `N` nodes and `E` elements.
@@ -56,7 +59,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         Network {
             nodes: [Node { x: T::ZERO, y: T::ZERO, fixed: false }; N],
             node_count: 0,
-            elements: [Element { from: 0, to: 0, stiffness: T::ZERO, kind: ElementKind::Tendon }; E],
+            elements: [Element { from: 0, to: 0, stiffness: T::ZERO, kind: ElementKind::Tendon, slack_length: T::ZERO }; E],
             element_count: 0,
             loads: [[T::ZERO; 2]; N],
         }
@@ -79,8 +82,21 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         Ok(i)
     }
 
-    /// Adds an element between existing nodes and returns its index.
+    /// Adds an element between existing nodes, stress-free in the current geometry
+    /// (slack length = the current distance), and returns its index.
     pub fn add_element(&mut self, from: usize, to: usize, stiffness: T, kind: ElementKind) -> Result<usize, Error> {
+        self.add_element_with_slack_length(from, to, stiffness, kind, None)
+    }
+
+    /// Adds an element with an explicit slack length (`None`: the current distance).
+    pub fn add_element_with_slack_length(
+        &mut self,
+        from: usize,
+        to: usize,
+        stiffness: T,
+        kind: ElementKind,
+        slack_length: Option<T>,
+    ) -> Result<usize, Error> {
         let i = self.element_count;
         if i >= E {
             return Err(Error::CapacityExceeded { field: "elements", count: i + 1, capacity: E });
@@ -90,7 +106,10 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 return Err(Error::IndexOutOfRange { field: "element node", index: node, limit: self.node_count });
             }
         }
-        if from == to {
+        let (a, b) = (self.position(from), self.position(to));
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let distance = (dx * dx + dy * dy).sqrt();
+        if from == to || !(distance > T::ZERO) {
             return Err(Error::ZeroLengthElement { element: i });
         }
         if !stiffness.is_finite() {
@@ -104,9 +123,37 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 max: f64::INFINITY,
             });
         }
-        self.elements[i] = Element { from, to, stiffness, kind };
+        let slack_length = slack_length.unwrap_or(distance);
+        if !slack_length.is_finite() {
+            return Err(Error::NotFinite { field: "element.slack_length", index: i, value: slack_length.to_f64() });
+        }
+        if !(slack_length > T::ZERO) {
+            return Err(Error::OutOfRange {
+                field: "element.slack_length",
+                value: slack_length.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::INFINITY,
+            });
+        }
+        self.elements[i] = Element { from, to, stiffness, kind, slack_length };
         self.element_count += 1;
         Ok(i)
+    }
+
+    /// Moves a node (e.g. a toe to a new posture). The elements keep their slack lengths.
+    pub fn set_position(&mut self, node: usize, x: T, y: T) -> Result<(), Error> {
+        if node >= self.node_count {
+            return Err(Error::IndexOutOfRange { field: "node", index: node, limit: self.node_count });
+        }
+        if !x.is_finite() {
+            return Err(Error::NotFinite { field: "node.x", index: node, value: x.to_f64() });
+        }
+        if !y.is_finite() {
+            return Err(Error::NotFinite { field: "node.y", index: node, value: y.to_f64() });
+        }
+        self.nodes[node].x = x;
+        self.nodes[node].y = y;
+        Ok(())
     }
 
     /// Sets the external load on a node (replacing any previous one).

@@ -1,0 +1,368 @@
+//! The nonlinear mode: static equilibrium of a tendon network at finite displacement.
+//!
+//! Unknowns: the positions `x` of the free nodes. Equilibrium is the minimum of the
+//! total potential energy `Π(x) = Σₑ Uₑ(lₑ(x)) − Σₙ fₙ·(xₙ − xₙ⁰)` (tendons
+//! tension-only with slack lengths fixed by anatomy, struts in tension and compression,
+//! see [`crate::axial`]). Its gradient is minus the out-of-balance force
+//! `r = f_ext + f_int`, its Hessian the tangent stiffness, per element
+//! `Kₑ = k_m·n nᵀ + (T/l)·(I − n nᵀ)` — material plus geometric stiffness (e.g.
+//! Crisfield, *Non-linear FE Analysis of Solids and Structures*, vol. 1, §3.3).
+//!
+//! Newton's method on `Π`:
+//! - the step solves `(K + μI)·Δ = r` by Cholesky. `μ` starts at `1e-10·max diag K` so
+//!   that zero-stiffness modes (an all-slack branch, the lateral mode of a straight
+//!   stress-free cable, a floating node) give a finite step instead of a singular
+//!   factorisation; the residual has no component along a truly free mode, so such a
+//!   node does not move. If the factorisation still fails (a strut in compression makes
+//!   `K` indefinite) `μ` grows ×100 until it succeeds — a Levenberg–Marquardt shift,
+//!   which keeps `Δ` a descent direction;
+//! - no node moves more than half the network's largest element length in one step
+//!   (a slack tendon under load would otherwise ask for an unbounded step);
+//! - a backtracking line search accepts the first `α ∈ {1, ½, ¼, …}` with
+//!   `Π(x + αΔ) ≤ Π(x) + 10⁻⁴·α·∇Π·Δ` (Armijo), or, once `Π` changes by less than
+//!   its rounding, with a smaller residual;
+//! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
+//!   after `max_iterations`; the result says which, with the residual.
+//!
+//! Convex energy + descent steps + line search converge from any start, including
+//! starts with slack tendons or a toe moved closer. Fixed-size, no allocation,
+//! deterministic (no randomness, a fixed operation order).
+
+use crate::axial::{evaluate, AxialState};
+use crate::dofs::{DofMatrix, DofVector};
+use crate::error::Error;
+use crate::network::Network;
+use crate::real::Real;
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings<T> {
+    /// Newton iterations at most (each with its line search).
+    pub max_iterations: usize,
+    /// Converged when the largest residual component is at most
+    /// `relative_tolerance · F` (`F`: the largest load or element force).
+    pub relative_tolerance: T,
+}
+
+impl<T: Real> Default for Settings<T> {
+    fn default() -> Self {
+        // √ε/10: 1.5e-9 in f64, 3.5e-5 in f32 — above the rounding floor of the
+        // residual for stiffness ratios of 10⁴ (strut 5000 : tendon 300 and beyond).
+        Settings { max_iterations: 100, relative_tolerance: T::EPSILON.sqrt() / T::from_f64(10.0) }
+    }
+}
+
+/// An equilibrium (or the best state reached).
+#[derive(Clone, Copy, Debug)]
+pub struct Solution<T, const N: usize, const E: usize> {
+    pub converged: bool,
+    pub iterations: usize,
+    /// Largest out-of-balance force component at the free nodes.
+    pub residual: T,
+    /// Node positions (held nodes where they are held).
+    pub positions: DofVector<T, N>,
+    /// Axial force of each element, tension positive.
+    pub force: [T; E],
+    pub length: [T; E],
+    pub slack: [bool; E],
+    /// Force the supports apply to the network at held nodes (zero at free nodes), so
+    /// that loads plus reactions sum to zero.
+    pub reaction: DofVector<T, N>,
+    /// Total potential energy relative to the initial positions.
+    pub energy: T,
+}
+
+/// Evaluates forces (and optionally the tangent) at positions `x`.
+struct Evaluation<T, const N: usize, const E: usize> {
+    /// Out-of-balance force `f_ext + f_int` at every node.
+    out_of_balance: DofVector<T, N>,
+    energy: T,
+    state: [AxialState<T>; E],
+    length: [T; E],
+    largest_force: T,
+}
+
+fn evaluate_network<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    x: &DofVector<T, N>,
+    mut tangent: Option<(&mut DofMatrix<T, N>, &[usize; N])>,
+) -> Evaluation<T, N, E> {
+    let zero_state = AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true };
+    let mut ev = Evaluation {
+        out_of_balance: DofVector::filled(T::ZERO),
+        energy: T::ZERO,
+        state: [zero_state; E],
+        length: [T::ZERO; E],
+        largest_force: T::ZERO,
+    };
+    for (i, load) in net.loads().iter().enumerate() {
+        ev.out_of_balance.set_node(i, *load);
+        let p0 = net.position(i);
+        let p = x.node(i);
+        ev.energy -= load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
+        ev.largest_force = ev.largest_force.max(load[0].abs()).max(load[1].abs());
+    }
+    for (ei, e) in net.elements().iter().enumerate() {
+        let a = x.node(e.from);
+        let b = x.node(e.to);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        let st = evaluate(e, l);
+        ev.state[ei] = st;
+        ev.length[ei] = l;
+        ev.energy += st.energy;
+        ev.largest_force = ev.largest_force.max(st.tension.abs());
+        if !(l > T::ZERO) {
+            // Coincident ends: no direction, so no force vector (a tendon there is slack).
+            continue;
+        }
+        let n = [d[0] / l, d[1] / l];
+        // The element pulls `from` towards `to` and `to` towards `from` with T.
+        let f = [st.tension * n[0], st.tension * n[1]];
+        let fa = ev.out_of_balance.node(e.from);
+        ev.out_of_balance.set_node(e.from, [fa[0] + f[0], fa[1] + f[1]]);
+        let fb = ev.out_of_balance.node(e.to);
+        ev.out_of_balance.set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
+        if let Some((k, slot)) = tangent.as_mut() {
+            let g = st.tension / l;
+            let km = st.material_stiffness;
+            let mut blk = [[T::ZERO; 2]; 2];
+            for r in 0..2 {
+                for c in 0..2 {
+                    let nn = n[r] * n[c];
+                    let id = if r == c { T::ONE } else { T::ZERO };
+                    blk[r][c] = km * nn + g * (id - nn);
+                }
+            }
+            let (sa, sb) = (slot[e.from], slot[e.to]);
+            for (p, q, sign) in [(sa, sa, T::ONE), (sb, sb, T::ONE), (sa, sb, -T::ONE), (sb, sa, -T::ONE)] {
+                if p == usize::MAX || q == usize::MAX {
+                    continue;
+                }
+                let dst = k.block_mut(p, q);
+                for r in 0..2 {
+                    for c in 0..2 {
+                        dst[r][c] += sign * blk[r][c];
+                    }
+                }
+            }
+        }
+    }
+    ev
+}
+
+/// Cholesky of the leading `n×n` block of `a + μI` in place; false if not positive definite.
+fn cholesky_shifted<T: Real, const N: usize>(a: &mut DofMatrix<T, N>, n: usize, mu: T, floor: T) -> bool {
+    for i in 0..n {
+        a.set(i, i, a.get(i, i) + mu);
+    }
+    for k in 0..n {
+        let d = a.get(k, k);
+        if !(d > floor) {
+            return false;
+        }
+        let l = d.sqrt();
+        a.set(k, k, l);
+        for i in k + 1..n {
+            a.set(i, k, a.get(i, k) / l);
+        }
+        for j in k + 1..n {
+            let ljk = a.get(j, k);
+            for i in j..n {
+                a.set(i, j, a.get(i, j) - a.get(i, k) * ljk);
+            }
+        }
+    }
+    true
+}
+
+fn cholesky_substitute<T: Real, const N: usize>(l: &DofMatrix<T, N>, v: &mut DofVector<T, N>, n: usize) {
+    for i in 0..n {
+        let mut s = v.get(i);
+        for j in 0..i {
+            s -= l.get(i, j) * v.get(j);
+        }
+        v.set(i, s / l.get(i, i));
+    }
+    for i in (0..n).rev() {
+        let mut s = v.get(i);
+        for j in i + 1..n {
+            s -= l.get(j, i) * v.get(j);
+        }
+        v.set(i, s / l.get(i, i));
+    }
+}
+
+/// Largest out-of-balance component over the free nodes.
+fn residual_norm<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>, r: &DofVector<T, N>) -> T {
+    let mut m = T::ZERO;
+    for (i, node) in net.nodes().iter().enumerate() {
+        if !node.fixed {
+            let v = r.node(i);
+            m = m.max(v[0].abs()).max(v[1].abs());
+        }
+    }
+    m
+}
+
+/// Finds the equilibrium of `net` under its loads. `warm_start`: positions to start
+/// from (e.g. the previous posture's solution); held nodes are always taken from `net`.
+pub fn solve<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    warm_start: Option<&DofVector<T, N>>,
+    settings: &Settings<T>,
+) -> Result<Solution<T, N, E>, Error> {
+    if !(settings.relative_tolerance > T::ZERO) || !settings.relative_tolerance.is_finite() {
+        return Err(Error::OutOfRange {
+            field: "relative_tolerance",
+            value: settings.relative_tolerance.to_f64(),
+            min: f64::MIN_POSITIVE,
+            max: 1.0,
+        });
+    }
+    let nodes = net.nodes();
+    let mut slot = [usize::MAX; N];
+    let mut free = 0;
+    let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for (i, node) in nodes.iter().enumerate() {
+        let mut p = net.position(i);
+        if !node.fixed {
+            slot[i] = free;
+            free += 1;
+            if let Some(w) = warm_start {
+                p = w.node(i);
+                for (c, v) in p.iter().enumerate() {
+                    if !v.is_finite() {
+                        return Err(Error::NotFinite { field: "warm start position", index: 2 * i + c, value: v.to_f64() });
+                    }
+                }
+            }
+        }
+        x.set_node(i, p);
+    }
+    let n = 2 * free;
+    // Step bound: half the largest element (slack or current) length.
+    let mut reach = T::ZERO;
+    for e in net.elements() {
+        let a = x.node(e.from);
+        let b = x.node(e.to);
+        let l = ((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1])).sqrt();
+        reach = reach.max(e.slack_length).max(l);
+    }
+    let max_step = reach * T::from_f64(0.5);
+
+    let mut iterations = 0;
+    let mut converged = false;
+    let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    let mut ev = evaluate_network(net, &x, Some((&mut k, &slot)));
+    loop {
+        let res = residual_norm(net, &ev.out_of_balance);
+        let scale = ev.largest_force;
+        if res <= settings.relative_tolerance * scale || scale == T::ZERO {
+            converged = true;
+            break;
+        }
+        if iterations >= settings.max_iterations {
+            break;
+        }
+        iterations += 1;
+
+        // Newton step (K + μI) Δ = r on the free DOFs.
+        let mut r: DofVector<T, N> = DofVector::filled(T::ZERO);
+        for i in 0..nodes.len() {
+            if slot[i] != usize::MAX {
+                r.set_node(slot[i], ev.out_of_balance.node(i));
+            }
+        }
+        let mut maxdiag = T::ZERO;
+        for i in 0..n {
+            maxdiag = maxdiag.max(k.get(i, i).abs());
+        }
+        if maxdiag == T::ZERO {
+            // Nothing is taut: a pure stiffness-free start. Move along the load.
+            maxdiag = T::ONE;
+        }
+        let floor = T::from_usize(n) * T::EPSILON * maxdiag;
+        let mut mu = maxdiag * T::from_f64(1e-10);
+        let mut factor = k;
+        let mut ok = false;
+        for _ in 0..12 {
+            factor = k;
+            if cholesky_shifted(&mut factor, n, mu, floor) {
+                ok = true;
+                break;
+            }
+            mu *= T::from_f64(100.0);
+        }
+        if !ok {
+            break;
+        }
+        let mut step = r;
+        cholesky_substitute(&factor, &mut step, n);
+        // Bound the largest nodal move.
+        let mut largest = T::ZERO;
+        for j in 0..free {
+            let s = step.node(j);
+            largest = largest.max((s[0] * s[0] + s[1] * s[1]).sqrt());
+        }
+        if !largest.is_finite() {
+            break;
+        }
+        if largest > max_step {
+            let f = max_step / largest;
+            for i in 0..n {
+                step.set(i, step.get(i) * f);
+            }
+        }
+        // ∇Π·Δ = −r·Δ < 0 (descent).
+        let mut slope = T::ZERO;
+        for i in 0..n {
+            slope -= r.get(i) * step.get(i);
+        }
+        // Line search.
+        let mut alpha = T::ONE;
+        let mut accepted = false;
+        let mut trial = x;
+        for _ in 0..40 {
+            for i in 0..nodes.len() {
+                if slot[i] != usize::MAX {
+                    let p = x.node(i);
+                    let s = step.node(slot[i]);
+                    trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
+                }
+            }
+            let trial_ev = evaluate_network(net, &trial, None);
+            let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
+            let energy_noise = T::from_f64(64.0) * T::EPSILON * (ev.energy.abs() + trial_ev.energy.abs() + T::ONE);
+            let flat = (trial_ev.energy - ev.energy).abs() <= energy_noise;
+            let smaller = residual_norm(net, &trial_ev.out_of_balance) < res;
+            if armijo || (flat && smaller) {
+                accepted = true;
+                break;
+            }
+            alpha *= T::from_f64(0.5);
+        }
+        if !accepted {
+            break;
+        }
+        x = trial;
+        k = DofMatrix::filled(T::ZERO);
+        ev = evaluate_network(net, &x, Some((&mut k, &slot)));
+    }
+
+    let residual = residual_norm(net, &ev.out_of_balance);
+    let mut reaction: DofVector<T, N> = DofVector::filled(T::ZERO);
+    let mut force = [T::ZERO; E];
+    let mut slack = [false; E];
+    for (i, node) in nodes.iter().enumerate() {
+        if node.fixed {
+            let r = ev.out_of_balance.node(i);
+            reaction.set_node(i, [-r[0], -r[1]]);
+        }
+    }
+    for i in 0..net.elements().len() {
+        force[i] = ev.state[i].tension;
+        slack[i] = ev.state[i].slack;
+    }
+    Ok(Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, reaction, energy: ev.energy })
+}

@@ -1,0 +1,335 @@
+//! The nonlinear solver against closed forms and manufactured equilibria.
+//!
+//! "Manufactured": pick an equilibrium geometry and member forces that satisfy statics
+//! by hand, derive the slack lengths `L₀ = l − T/k`, start the solver somewhere else
+//! and require it to come back. That makes exact references for large displacements.
+
+use tendon_core::dofs::DofVector;
+use tendon_core::equilibrium::{solve, Settings, Solution};
+use tendon_core::network::{ElementKind, Network};
+
+type Net = Network<f64, 8, 8>;
+const TENDON: ElementKind = ElementKind::Tendon;
+const STRUT: ElementKind = ElementKind::Strut;
+
+fn solved(net: &Net) -> Solution<f64, 8, 8> {
+    let s = solve(net, None, &Settings::default()).unwrap();
+    assert!(s.converged, "not converged: {} iterations, residual {}", s.iterations, s.residual);
+    s
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + b.abs())
+}
+
+fn balance(net: &Net, s: &Solution<f64, 8, 8>) {
+    // Newton's third law globally: loads + reactions = 0, and no moment either.
+    let (mut fx, mut fy, mut m) = (0.0, 0.0, 0.0);
+    for i in 0..net.nodes().len() {
+        let p = s.positions.node(i);
+        let f = net.loads()[i];
+        let r = s.reaction.node(i);
+        fx += f[0] + r[0];
+        fy += f[1] + r[1];
+        m += p[0] * (f[1] + r[1]) - p[1] * (f[0] + r[0]);
+    }
+    let scale = 1.0 + net.loads().iter().map(|l| l[0].abs() + l[1].abs()).sum::<f64>();
+    assert!(fx.abs() < 1e-8 * scale && fy.abs() < 1e-8 * scale, "force balance {fx} {fy}");
+    assert!(m.abs() < 1e-7 * scale * 10.0, "moment balance {m}");
+}
+
+#[test]
+fn single_tendon_from_taut_slack_and_sideways_starts() {
+    // Closed form: T = F, extension F/k along the load.
+    let (k, l0, f) = (300.0, 2.0, 45.0);
+    for start in [[0.0, -2.0], [0.0, -0.5], [0.7, -1.2], [-1.5, -3.5]] {
+        let mut net = Net::new();
+        let origin = net.add_node(0.0, 0.0, true).unwrap();
+        let tip = net.add_node(start[0], start[1], false).unwrap();
+        net.add_element_with_slack_length(origin, tip, k, TENDON, Some(l0)).unwrap();
+        net.set_load(tip, 0.0, -f).unwrap();
+        let s = solved(&net);
+        assert!(close(s.force[0], f, 1e-9), "{start:?}: {}", s.force[0]);
+        let p = s.positions.node(tip);
+        assert!(p[0].abs() < 1e-9 && close(p[1], -(l0 + f / k), 1e-9), "{start:?}: {p:?}");
+        assert!(!s.slack[0]);
+        balance(&net, &s);
+    }
+}
+
+#[test]
+fn two_springs_rigidly_joined_split_by_stiffness() {
+    // Closed form: parallel springs with one join share the extension: F_i = F·k_i/Σk.
+    let (k1, k2, f) = (300.0, 900.0, 120.0);
+    let mut net = Net::new();
+    let muscle = net.add_node(0.0, -6.0, false).unwrap();
+    let join = net.add_node(0.0, 0.0, false).unwrap();
+    let t1 = net.add_node(0.0, 4.0, true).unwrap();
+    let t2 = net.add_node(0.0, 4.0, true).unwrap();
+    net.add_element(muscle, join, 500.0, TENDON).unwrap();
+    net.add_element(join, t1, k1, TENDON).unwrap();
+    net.add_element(join, t2, k2, TENDON).unwrap();
+    net.set_load(muscle, 0.0, -f).unwrap();
+    let s = solved(&net);
+    assert!(close(s.force[1], f * k1 / (k1 + k2), 1e-9), "{}", s.force[1]);
+    assert!(close(s.force[2], f * k2 / (k1 + k2), 1e-9), "{}", s.force[2]);
+    assert!(close(s.reaction.node(t1)[1], f * k1 / (k1 + k2), 1e-9));
+    balance(&net, &s);
+}
+
+/// Solves `g(y) = 0` on [lo, hi] by bisection (independent of the solver under test).
+fn bisect(mut lo: f64, mut hi: f64, g: impl Fn(f64) -> f64) -> f64 {
+    let glo = g(lo);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (g(mid) > 0.0) == (glo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn symmetric_y_matches_its_scalar_closed_form() {
+    // Toes at (±a, h), bifurcation on the axis at y1: 2·k(l − L)·(h − y1)/l = F with
+    // l = √(a² + (h − y1)²); the muscle node hangs F/k0 + L0 below.
+    let (a, h, k, kl, f) = (0.5, 4.0, 300.0, 2.9, 150.0);
+    let (k0, l00) = (600.0, 5.0);
+    let y1 = bisect(-3.0, h - 1e-9, |y| {
+        let l = (a * a + (h - y) * (h - y)).sqrt();
+        2.0 * k * (l - kl).max(0.0) * (h - y) / l - f
+    });
+    for start_y1 in [0.0, 2.0, -1.0] {
+        let mut net = Net::new();
+        let m = net.add_node(0.0, start_y1 - 5.0, false).unwrap();
+        let b = net.add_node(0.0, start_y1, false).unwrap();
+        let t1 = net.add_node(-a, h, true).unwrap();
+        let t2 = net.add_node(a, h, true).unwrap();
+        net.add_element_with_slack_length(m, b, k0, TENDON, Some(l00)).unwrap();
+        net.add_element_with_slack_length(b, t1, k, TENDON, Some(kl)).unwrap();
+        net.add_element_with_slack_length(b, t2, k, TENDON, Some(kl)).unwrap();
+        net.set_load(m, 0.0, -f).unwrap();
+        let s = solved(&net);
+        let pb = s.positions.node(b);
+        assert!(pb[0].abs() < 1e-9 && close(pb[1], y1, 1e-9), "start {start_y1}: {pb:?} vs {y1}");
+        assert!(close(s.positions.node(m)[1], y1 - l00 - f / k0, 1e-9));
+        assert!(close(s.force[1], s.force[2], 1e-9));
+        balance(&net, &s);
+    }
+}
+
+#[test]
+fn a_toe_moved_closer_slackens_its_tendon_and_the_other_takes_all() {
+    // Y with Toe2 brought down far enough that its tendon is slack at equilibrium:
+    // exactly zero force there, and Toe1 carries the whole muscle force.
+    let f = 100.0;
+    let mut net = Net::new();
+    let m = net.add_node(0.0, -5.0, false).unwrap();
+    let b = net.add_node(0.0, 0.0, false).unwrap();
+    let t1 = net.add_node(0.0, 4.0, true).unwrap();
+    let t2 = net.add_node(0.5, 4.0, true).unwrap();
+    net.add_element(m, b, 300.0, TENDON).unwrap();
+    net.add_element(b, t1, 300.0, TENDON).unwrap();
+    net.add_element(b, t2, 300.0, TENDON).unwrap();
+    net.set_load(m, 0.0, -f).unwrap();
+    net.set_position(t2, 0.5, 2.0).unwrap(); // toe moved 2 closer: slack
+    let s = solved(&net);
+    assert!(s.slack[2]);
+    assert_eq!(s.force[2], 0.0);
+    assert!(close(s.force[1], f, 1e-9));
+    assert!(close(s.reaction.node(t1)[1], f, 1e-9));
+    assert_eq!(s.reaction.node(t2), [0.0, 0.0]);
+    balance(&net, &s);
+}
+
+#[test]
+fn sagging_cable_from_a_straight_stress_free_start() {
+    // Two tendons from (±a, 0) to a middle node, straight and stress-free at the start
+    // (no lateral stiffness: the classic singular start). Manufactured equilibrium at
+    // sag d: P = 2k(l − a)·d/l, l = √(a² + d²).
+    let (a, k) = (1.0f64, 400.0);
+    for d in [0.05, 0.3, 0.8] {
+        let l = (a * a + d * d).sqrt();
+        let p = 2.0 * k * (l - a) * d / l;
+        let mut net = Net::new();
+        let left = net.add_node(-a, 0.0, true).unwrap();
+        let mid = net.add_node(0.0, 0.0, false).unwrap();
+        let right = net.add_node(a, 0.0, true).unwrap();
+        net.add_element(left, mid, k, TENDON).unwrap();
+        net.add_element(mid, right, k, TENDON).unwrap();
+        net.set_load(mid, 0.0, -p).unwrap();
+        let s = solved(&net);
+        let q = s.positions.node(mid);
+        assert!(q[0].abs() < 1e-9 && close(q[1], -d, 1e-8), "sag {d}: {q:?}");
+        assert!(close(s.force[0], k * (l - a), 1e-8));
+        balance(&net, &s);
+    }
+}
+
+#[test]
+fn two_bar_truss_at_large_displacement() {
+    // Von Mises truss: struts from (±a, 0) to an apex at height h, pushed down by P.
+    // Manufactured: apex at y (40% lower), N = k(l − L0) (compression), 2N·y/l = −P.
+    let (a, h, k) = (1.0f64, 1.0f64, 1000.0);
+    let l0 = (a * a + h * h).sqrt();
+    for y in [0.9, 0.75, 0.6] {
+        let l = (a * a + y * y).sqrt();
+        let n = k * (l - l0);
+        let p = -2.0 * n * y / l;
+        let mut net = Net::new();
+        let left = net.add_node(-a, 0.0, true).unwrap();
+        let apex = net.add_node(0.0, h, false).unwrap();
+        let right = net.add_node(a, 0.0, true).unwrap();
+        net.add_element(left, apex, k, STRUT).unwrap();
+        net.add_element(right, apex, k, STRUT).unwrap();
+        net.set_load(apex, 0.0, -p).unwrap();
+        let s = solved(&net);
+        let q = s.positions.node(apex);
+        assert!(q[0].abs() < 1e-9 && close(q[1], y, 1e-8), "y {y}: {q:?}");
+        assert!(close(s.force[0], n, 1e-8) && s.force[0] < 0.0);
+        balance(&net, &s);
+    }
+}
+
+/// The PDM triangle as an ideal differential: a stiff strut a–b, triangle tendons to
+/// the bifurcation, Toe tendons vertical. Manufactured equilibrium with the toes at
+/// different heights (the differential at work): moment balance about the bifurcation
+/// makes each toe take exactly F/2.
+#[test]
+fn pdm_triangle_is_an_ideal_differential() {
+    let f = 80.0;
+    let (k, ks) = (300.0, 5000.0);
+    for tilt in [0.0, 0.15, -0.3] {
+        // Equilibrium geometry.
+        let p1 = [0.0, 0.0];
+        let pa = [-0.5, 0.5 + tilt];
+        let pb = [0.5, 0.5 - tilt];
+        let toe1 = [-0.5, 4.0 + tilt];
+        let toe2 = [0.5, 3.0 - tilt];
+        let p0 = [0.0, -5.0];
+        // Statics at node a: toe tendon up f/2, member a→1 (S1a), strut a→b (Sab).
+        let u = |p: [f64; 2], q: [f64; 2]| {
+            let d = [q[0] - p[0], q[1] - p[1]];
+            let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            ([d[0] / l, d[1] / l], l)
+        };
+        let (ua1, la1) = u(pa, p1);
+        let (uab, lab) = u(pa, pb);
+        let (ub1, lb1) = u(pb, p1);
+        // a: S1a·ua1 + Sab·uab + (0, f/2) = 0.
+        let det = ua1[0] * uab[1] - ua1[1] * uab[0];
+        let s1a = (-(0.0) * uab[1] + (f / 2.0) * uab[0]) / det;
+        let sab = (ua1[0] * (-(f / 2.0)) - ua1[1] * 0.0) / det;
+        // b: S1b·ub1 − Sab·uab + (0, f/2) = 0 → from x: S1b = Sab·uab_x/ub1_x.
+        let s1b = sab * uab[0] / ub1[0];
+        assert!(s1a > 0.0 && s1b > 0.0 && sab < 0.0, "{s1a} {s1b} {sab}");
+        assert!((s1b * ub1[1] - sab * uab[1] + f / 2.0).abs() < 1e-9);
+        let mut net = Net::new();
+        // Start: the untilted, unloaded neutral geometry.
+        let n0 = net.add_node(p0[0], p0[1] + 0.3, false).unwrap();
+        let n1 = net.add_node(0.0, 0.2, false).unwrap();
+        let na = net.add_node(-0.5, 0.7, false).unwrap();
+        let nb = net.add_node(0.5, 0.7, false).unwrap();
+        let nt1 = net.add_node(toe1[0], toe1[1], true).unwrap();
+        let nt2 = net.add_node(toe2[0], toe2[1], true).unwrap();
+        let lt1 = toe1[1] - pa[1];
+        let lt2 = toe2[1] - pb[1];
+        net.add_element_with_slack_length(n0, n1, k, TENDON, Some(5.0 - f / k)).unwrap();
+        net.add_element_with_slack_length(n1, na, ks, TENDON, Some(la1 - s1a / ks)).unwrap();
+        net.add_element_with_slack_length(n1, nb, ks, TENDON, Some(lb1 - s1b / ks)).unwrap();
+        net.add_element_with_slack_length(na, nb, ks, STRUT, Some(lab - sab / ks)).unwrap();
+        net.add_element_with_slack_length(na, nt1, k, TENDON, Some(lt1 - f / 2.0 / k)).unwrap();
+        net.add_element_with_slack_length(nb, nt2, k, TENDON, Some(lt2 - f / 2.0 / k)).unwrap();
+        net.set_load(n0, 0.0, -f).unwrap();
+        let s = solved(&net);
+        for (node, p) in [(n1, p1), (na, pa), (nb, pb), (n0, p0)] {
+            let q = s.positions.node(node);
+            assert!(close(q[0], p[0], 1e-8) && close(q[1], p[1], 1e-8), "tilt {tilt}: node {node} at {q:?}, expected {p:?}");
+        }
+        assert!(close(s.reaction.node(nt1)[1], f / 2.0, 1e-8), "tilt {tilt}: {:?}", s.reaction.node(nt1));
+        assert!(close(s.reaction.node(nt2)[1], f / 2.0, 1e-8));
+        balance(&net, &s);
+    }
+}
+
+#[test]
+fn rigid_motion_of_the_whole_model_moves_the_solution_with_it() {
+    let build = |angle: f64, shift: [f64; 2]| {
+        let (c, s) = (angle.cos(), angle.sin());
+        let tr = move |p: [f64; 2]| [c * p[0] - s * p[1] + shift[0], s * p[0] + c * p[1] + shift[1]];
+        let mut net = Net::new();
+        let pts = [[0.0, -5.0], [0.0, 0.0], [-0.5, 4.0], [0.5, 2.5]];
+        for (i, p) in pts.iter().enumerate() {
+            let q = tr(*p);
+            net.add_node(q[0], q[1], i >= 2).unwrap();
+        }
+        net.add_element_with_slack_length(0, 1, 600.0, TENDON, Some(4.9)).unwrap();
+        net.add_element_with_slack_length(1, 2, 300.0, TENDON, Some(3.9)).unwrap();
+        net.add_element_with_slack_length(1, 3, 450.0, TENDON, Some(2.45)).unwrap();
+        let f = [0.0, -90.0];
+        net.set_load(0, c * f[0] - s * f[1], s * f[0] + c * f[1]).unwrap();
+        (net, tr)
+    };
+    let (net0, _) = build(0.0, [0.0, 0.0]);
+    let s0 = solved(&net0);
+    for (angle, shift) in [(0.7, [3.0, -2.0]), (-2.1, [-10.0, 5.0]), (3.0, [0.0, 100.0])] {
+        let (net, tr) = build(angle, shift);
+        let s = solved(&net);
+        for i in 0..4 {
+            let want = tr(s0.positions.node(i));
+            let got = s.positions.node(i);
+            assert!(close(got[0], want[0], 1e-8) && close(got[1], want[1], 1e-8), "{angle}: node {i} {got:?} vs {want:?}");
+        }
+        for e in 0..3 {
+            assert!(close(s.force[e], s0.force[e], 1e-8));
+            assert_eq!(s.slack[e], s0.slack[e]);
+        }
+    }
+}
+
+#[test]
+fn warm_and_cold_starts_reach_the_same_equilibrium_and_warm_is_faster() {
+    let mut net = Net::new();
+    let m = net.add_node(0.0, -5.0, false).unwrap();
+    let b = net.add_node(0.0, 0.0, false).unwrap();
+    let t1 = net.add_node(-0.5, 4.0, true).unwrap();
+    let t2 = net.add_node(0.5, 4.0, true).unwrap();
+    net.add_element(m, b, 600.0, TENDON).unwrap();
+    net.add_element(b, t1, 300.0, TENDON).unwrap();
+    net.add_element(b, t2, 300.0, TENDON).unwrap();
+    net.set_load(m, 0.0, -100.0).unwrap();
+    let mut prev: Option<DofVector<f64, 8>> = None;
+    for step in 0..20 {
+        net.set_position(t1, -0.5, 4.0 + 0.05 * step as f64).unwrap();
+        let cold = solve(&net, None, &Settings::default()).unwrap();
+        let warm = solve(&net, prev.as_ref(), &Settings::default()).unwrap();
+        assert!(cold.converged && warm.converged);
+        for i in 0..2 {
+            let (p, q) = (cold.positions.node(i), warm.positions.node(i));
+            assert!(close(p[0], q[0], 1e-8) && close(p[1], q[1], 1e-8));
+        }
+        if step > 0 {
+            assert!(warm.iterations <= cold.iterations, "step {step}: warm {} cold {}", warm.iterations, cold.iterations);
+        }
+        prev = Some(warm.positions);
+    }
+}
+
+#[test]
+fn floating_and_unloaded_nodes_stay_finite() {
+    // A node whose only tendon is slack and which carries no load has no stiffness at
+    // all: the solve must stay finite and leave it where it is.
+    let mut net = Net::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let p = net.add_node(0.0, -1.0, false).unwrap();
+    let q = net.add_node(3.0, 0.0, false).unwrap();
+    net.add_element_with_slack_length(o, p, 100.0, TENDON, Some(1.0)).unwrap();
+    net.add_element_with_slack_length(o, q, 100.0, TENDON, Some(5.0)).unwrap();
+    net.set_load(p, 0.0, -10.0).unwrap();
+    let s = solved(&net);
+    assert_eq!(s.positions.node(q), [3.0, 0.0]);
+    assert!(s.slack[1] && s.force[1] == 0.0);
+    assert!(close(s.force[0], 10.0, 1e-9));
+}
