@@ -2,6 +2,7 @@
 //! arguments and files, calls the core, and writes CSV/SVG.
 
 mod muscle_csv;
+mod solve;
 mod svg;
 
 use std::fs;
@@ -53,6 +54,15 @@ enum Command {
         /// Also draw the Toe1 torque–angle curves for the three Toe2 angles (Figures 3.3.3/4.3.4).
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
+    },
+    /// Finds the static equilibrium of a model file (nonlinear mode: tension-only tendons
+    /// with slack, struts, finite displacement) and prints one JSON object:
+    /// `{"converged","iterations","residual","nodes":[{"id","x","y"}],
+    /// "elements":[{"id","force","length","slack"}],"reactions":[{"node","fx","fy"}]}`.
+    /// The format of MODEL.toml is described in models/README.md.
+    Solve {
+        /// The model file (TOML).
+        model: PathBuf,
     },
 }
 
@@ -160,6 +170,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::ThesisSweep { network, muscle_csv, scale, out, plot } => thesis_sweep(network, muscle_csv, scale, out, plot),
+        Command::Solve { model } => solve::run(&model),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,309 @@
+//! Model files: TOML descriptions of tendon networks (SPEC.md), parsed and validated at
+//! the boundary into `tendon-core`'s fixed-size [`Network`]. Hosted only (the core stays
+//! `no_std`); the CLI, the FMU and the hosted C ABI share this crate.
+//!
+//! ```toml
+//! [[node]]
+//! id = "muscle"        # string or integer, unique
+//! x = 0.0              # position (model length unit, see models/README.md)
+//! y = -5.0
+//! fixed = false        # optional, default false; fixed nodes report reactions
+//!
+//! [[element]]
+//! id = "tendon0"
+//! from = "muscle"
+//! to = "bifurcation"
+//! kind = "tendon"      # "tendon" (tension only) | "strut" (tension and compression)
+//! stiffness = 300.0    # force per unit extension, > 0
+//! slack_length = 4.5   # optional, > 0; default: the initial distance
+//!
+//! [[load]]
+//! node = "muscle"
+//! fx = 0.0
+//! fy = -100.0          # several loads on one node add up
+//!
+//! [solver]             # optional extension
+//! max_iterations = 100
+//! relative_tolerance = 1e-9
+//! ```
+//!
+//! Every rejection names the file, the line, the field and the value: unknown fields,
+//! missing or duplicate ids, unknown node references, an element joining a node to
+//! itself or of zero length, non-finite numbers, non-positive stiffness or slack
+//! length, more nodes or elements than the compiled capacity.
+
+use std::collections::HashMap;
+use std::fmt;
+
+use serde::Deserialize;
+use tendon_core::equilibrium::Settings;
+use tendon_core::network::{ElementKind, Network};
+use toml::Spanned;
+
+/// A node or element id as written in the file.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Deserialize, serde::Serialize)]
+#[serde(untagged)]
+pub enum Id {
+    Int(i64),
+    Str(String),
+}
+
+impl fmt::Display for Id {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Id::Int(i) => write!(f, "{i}"),
+            Id::Str(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodeSpec {
+    id: Spanned<Id>,
+    x: Spanned<f64>,
+    y: Spanned<f64>,
+    #[serde(default)]
+    fixed: bool,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq, Eq, Debug)]
+#[serde(rename_all = "lowercase")]
+enum KindSpec {
+    Tendon,
+    Strut,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ElementSpec {
+    id: Spanned<Id>,
+    from: Spanned<Id>,
+    to: Spanned<Id>,
+    kind: KindSpec,
+    stiffness: Spanned<f64>,
+    slack_length: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LoadSpec {
+    node: Spanned<Id>,
+    fx: Option<Spanned<f64>>,
+    fy: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SolverSpec {
+    max_iterations: Option<Spanned<i64>>,
+    relative_tolerance: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileSpec {
+    #[serde(default)]
+    node: Vec<NodeSpec>,
+    #[serde(default)]
+    element: Vec<ElementSpec>,
+    #[serde(default)]
+    load: Vec<LoadSpec>,
+    solver: Option<SolverSpec>,
+}
+
+/// Why a model file was rejected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelError {
+    pub file: String,
+    /// 1-based line, 0 when the error concerns the whole file.
+    pub line: usize,
+    pub message: String,
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line == 0 {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}:{}: {}", self.file, self.line, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+/// A validated node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeDesc {
+    pub id: Id,
+    pub x: f64,
+    pub y: f64,
+    pub fixed: bool,
+}
+
+/// A validated element (node references resolved to indices).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElementDesc {
+    pub id: Id,
+    pub from: usize,
+    pub to: usize,
+    pub kind: ElementKind,
+    pub stiffness: f64,
+    pub slack_length: Option<f64>,
+}
+
+/// A validated model file.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub nodes: Vec<NodeDesc>,
+    pub elements: Vec<ElementDesc>,
+    /// Summed load `[fx, fy]` per node.
+    pub loads: Vec<[f64; 2]>,
+    pub settings: Settings<f64>,
+}
+
+struct Lines<'a> {
+    text: &'a str,
+    file: &'a str,
+}
+
+impl Lines<'_> {
+    fn line(&self, offset: usize) -> usize {
+        1 + self.text.as_bytes()[..offset.min(self.text.len())].iter().filter(|&&b| b == b'\n').count()
+    }
+    fn err<T>(&self, span: std::ops::Range<usize>, message: String) -> Result<T, ModelError> {
+        Err(ModelError { file: self.file.to_string(), line: self.line(span.start), message })
+    }
+    fn finite(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
+        let x = *v.get_ref();
+        if !x.is_finite() {
+            return self.err(v.span(), format!("{field} = {x} is not a finite number"));
+        }
+        Ok(x)
+    }
+    fn positive(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
+        let x = self.finite(field, v)?;
+        if !(x > 0.0) {
+            return self.err(v.span(), format!("{field} = {x} must be > 0"));
+        }
+        Ok(x)
+    }
+}
+
+impl Model {
+    /// Parses and validates a model file's text; `file` names it in errors.
+    /// `max_nodes`/`max_elements`: the capacity of the network it will be built into.
+    pub fn parse(text: &str, file: &str, max_nodes: usize, max_elements: usize) -> Result<Model, ModelError> {
+        let lines = Lines { text, file };
+        let spec: FileSpec = toml::from_str(text).map_err(|e| {
+            let line = e.span().map_or(0, |s| lines.line(s.start));
+            // toml's messages do not always name the key; quoting the line does.
+            let context = match text.lines().nth(line.wrapping_sub(1)) {
+                Some(l) if line > 0 && !l.trim().is_empty() => format!(" (in `{}`)", l.trim()),
+                _ => String::new(),
+            };
+            ModelError { file: file.to_string(), line, message: format!("{}{context}", e.message()) }
+        })?;
+        if spec.node.len() > max_nodes {
+            let n = &spec.node[max_nodes];
+            return lines.err(n.id.span(), format!("node: {} nodes exceed the compiled capacity of {max_nodes}", spec.node.len()));
+        }
+        if spec.element.len() > max_elements {
+            let e = &spec.element[max_elements];
+            return lines.err(
+                e.id.span(),
+                format!("element: {} elements exceed the compiled capacity of {max_elements}", spec.element.len()),
+            );
+        }
+        let mut index: HashMap<Id, usize> = HashMap::new();
+        let mut nodes = Vec::new();
+        for n in &spec.node {
+            let id = n.id.get_ref().clone();
+            if index.insert(id.clone(), nodes.len()).is_some() {
+                return lines.err(n.id.span(), format!("node.id = {id} is a duplicate"));
+            }
+            nodes.push(NodeDesc { id, x: lines.finite("node.x", &n.x)?, y: lines.finite("node.y", &n.y)?, fixed: n.fixed });
+        }
+        let lookup = |field: &str, r: &Spanned<Id>| -> Result<usize, ModelError> {
+            index.get(r.get_ref()).copied().ok_or_else(|| ModelError {
+                file: file.to_string(),
+                line: lines.line(r.span().start),
+                message: format!("{field} = {} names no node", r.get_ref()),
+            })
+        };
+        let mut seen: HashMap<Id, ()> = HashMap::new();
+        let mut elements = Vec::new();
+        for e in &spec.element {
+            let id = e.id.get_ref().clone();
+            if seen.insert(id.clone(), ()).is_some() {
+                return lines.err(e.id.span(), format!("element.id = {id} is a duplicate"));
+            }
+            let from = lookup("element.from", &e.from)?;
+            let to = lookup("element.to", &e.to)?;
+            if from == to {
+                return lines.err(e.to.span(), format!("element {id}: element.to = {} joins the node to itself", e.to.get_ref()));
+            }
+            let (a, b) = (&nodes[from], &nodes[to]);
+            if a.x == b.x && a.y == b.y {
+                return lines.err(
+                    e.id.span(),
+                    format!("element {id}: zero length (nodes {} and {} are both at ({}, {}))", a.id, b.id, a.x, a.y),
+                );
+            }
+            let stiffness = lines.positive("element.stiffness", &e.stiffness)?;
+            let slack_length = match &e.slack_length {
+                Some(s) => Some(lines.positive("element.slack_length", s)?),
+                None => None,
+            };
+            let kind = match e.kind {
+                KindSpec::Tendon => ElementKind::Tendon,
+                KindSpec::Strut => ElementKind::Strut,
+            };
+            elements.push(ElementDesc { id, from, to, kind, stiffness, slack_length });
+        }
+        let mut loads = vec![[0.0; 2]; nodes.len()];
+        for l in &spec.load {
+            let n = lookup("load.node", &l.node)?;
+            if let Some(fx) = &l.fx {
+                loads[n][0] += lines.finite("load.fx", fx)?;
+            }
+            if let Some(fy) = &l.fy {
+                loads[n][1] += lines.finite("load.fy", fy)?;
+            }
+        }
+        let mut settings = Settings::<f64>::default();
+        if let Some(s) = &spec.solver {
+            if let Some(m) = &s.max_iterations {
+                let v = *m.get_ref();
+                if !(1..=10_000).contains(&v) {
+                    return lines.err(m.span(), format!("solver.max_iterations = {v} is outside 1…10000"));
+                }
+                settings.max_iterations = v as usize;
+            }
+            if let Some(t) = &s.relative_tolerance {
+                let v = lines.positive("solver.relative_tolerance", t)?;
+                if !(v < 1.0) {
+                    return lines.err(t.span(), format!("solver.relative_tolerance = {v} must be < 1"));
+                }
+                settings.relative_tolerance = v;
+            }
+        }
+        Ok(Model { nodes, elements, loads, settings })
+    }
+
+    /// Builds the fixed-size network (capacity checked by [`Model::parse`]).
+    pub fn network<const N: usize, const E: usize>(&self) -> Result<Network<f64, N, E>, tendon_core::Error> {
+        let mut net = Network::new();
+        for n in &self.nodes {
+            net.add_node(n.x, n.y, n.fixed)?;
+        }
+        for e in &self.elements {
+            net.add_element_with_slack_length(e.from, e.to, e.stiffness, e.kind, e.slack_length)?;
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            net.set_load(i, l[0], l[1])?;
+        }
+        Ok(net)
+    }
+}

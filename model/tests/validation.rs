@@ -1,0 +1,93 @@
+//! Every malformed model file is rejected with its line and the field (issue 3).
+
+use tendon_model::Model;
+
+const GOOD: &str = r#"
+[[node]]
+id = "m"
+x = 0.0
+y = -5.0
+
+[[node]]
+id = "b"
+x = 0.0
+y = 0.0
+
+[[node]]
+id = 3
+x = 0.5
+y = 4.0
+fixed = true
+
+[[element]]
+id = "t0"
+from = "m"
+to = "b"
+kind = "tendon"
+stiffness = 300.0
+
+[[element]]
+id = "t1"
+from = "b"
+to = 3
+kind = "tendon"
+stiffness = 300.0
+slack_length = 3.9
+
+[[load]]
+node = "m"
+fy = -10.0
+"#;
+
+fn err(text: &str) -> (usize, String) {
+    let e = Model::parse(text, "bad.toml", 4, 3).unwrap_err();
+    assert_eq!(e.file, "bad.toml");
+    let s = e.to_string();
+    assert!(s.starts_with(&format!("bad.toml:{}:", e.line)), "{s}");
+    (e.line, e.message)
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().collect::<Vec<_>>().iter().rposition(|l| l.contains(needle)).unwrap() + 1
+}
+
+#[test]
+fn good_model_parses_and_builds() {
+    let m = Model::parse(GOOD, "good.toml", 4, 3).unwrap();
+    assert_eq!(m.nodes.len(), 3);
+    assert_eq!(m.elements[1].slack_length, Some(3.9));
+    assert_eq!(m.loads[0], [0.0, -10.0]);
+    let net = m.network::<4, 3>().unwrap();
+    assert_eq!(net.elements()[0].slack_length, 5.0);
+}
+
+#[test]
+fn each_defect_names_line_and_field() {
+    let cases: Vec<(String, &str, &str)> = vec![
+        (GOOD.replace("fixed = true", "fixed = true\ncolour = \"red\""), "colour", "colour"),
+        (GOOD.replace("id = \"b\"", "id = \"m\""), "id = \"m\"\nx = 0.0\ny = 0.0", "duplicate"),
+        (GOOD.replace("id = \"t1\"", "id = \"t0\""), "id = \"t0\"\nfrom = \"b\"", "duplicate"),
+        (GOOD.replacen("id = \"b\"\n", "", 1), "x = 0.0", "id"),
+        (GOOD.replace("to = 3", "to = \"b\""), "to = \"b\"\nkind = \"tendon\"\nstiffness = 300.0\nslack", "itself"),
+        (GOOD.replace("y = 4.0", "y = 0.0").replace("x = 0.5", "x = 0.0"), "id = \"t1\"", "zero length"),
+        (GOOD.replace("stiffness = 300.0\nslack", "stiffness = -1.0\nslack"), "stiffness = -1.0", "stiffness"),
+        (GOOD.replace("stiffness = 300.0\nslack", "stiffness = 0.0\nslack"), "stiffness = 0.0", "stiffness"),
+        (GOOD.replace("slack_length = 3.9", "slack_length = 0.0"), "slack_length = 0.0", "slack_length"),
+        (GOOD.replace("y = -5.0", "y = nan"), "y = nan", "node.y"),
+        (GOOD.replace("fy = -10.0", "fy = inf"), "fy = inf", "load.fy"),
+        (GOOD.replace("to = 3", "to = 7"), "to = 7", "names no node"),
+        (GOOD.replace("node = \"m\"", "node = \"zz\""), "node = \"zz\"", "names no node"),
+        (GOOD.replace("kind = \"tendon\"\nstiffness = 300.0\nslack", "kind = \"rope\"\nstiffness = 300.0\nslack"), "kind = \"rope\"", "rope"),
+        (GOOD.replace("x = 0.5", "x = \"left\""), "x = \"left\"", "x = \"left\""),
+        (GOOD.to_string() + "\n[[node]]\nid = 9\nx = 1.0\ny = 1.0\n[[node]]\nid = 10\nx = 2.0\ny = 1.0\n", "id = 10", "capacity of 4"),
+        (GOOD.to_string() + "\n[[element]]\nid = \"t2\"\nfrom = \"m\"\nto = 3\nkind = \"strut\"\nstiffness = 1.0\n[[element]]\nid = \"t3\"\nfrom = \"m\"\nto = 3\nkind = \"strut\"\nstiffness = 1.0\n", "id = \"t3\"", "capacity of 3"),
+        (GOOD.to_string() + "\n[solver]\nmax_iterations = 0\n", "max_iterations = 0", "max_iterations"),
+    ];
+    for (text, at, word) in &cases {
+        let (line, msg) = err(text);
+        let want = line_of(text, at.lines().next().unwrap());
+        assert!(msg.contains(word), "case {at:?}: message {msg:?} lacks {word:?}");
+        // The error points at the offending line, or at the table that lacks a field.
+        assert!(line == want || (word == &"id" && line <= want + 2 && line + 2 >= want), "case {at:?}: line {line}, expected {want} ({msg})");
+    }
+}
