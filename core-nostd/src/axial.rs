@@ -30,8 +30,15 @@ pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
     let extension = l - e.slack_length;
     let half = T::from_f64(0.5);
     match e.kind {
-        ElementKind::Tendon if extension <= T::ZERO => {
+        ElementKind::Tendon if extension < T::ZERO => {
             AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true }
+        }
+        // Exactly at the slack length: no force, but the tangent takes the taut side's
+        // stiffness (a valid generalised Hessian at the kink), so that a stress-free
+        // start — every thesis posture — gets an exact first Newton step instead of a
+        // zero-stiffness one.
+        ElementKind::Tendon if extension == T::ZERO => {
+            AxialState { tension: T::ZERO, material_stiffness: e.stiffness, energy: T::ZERO, slack: true }
         }
         ElementKind::Tendon | ElementKind::Strut => AxialState {
             tension: e.stiffness * extension,

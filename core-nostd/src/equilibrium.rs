@@ -46,9 +46,12 @@ pub struct Settings<T> {
 
 impl<T: Real> Default for Settings<T> {
     fn default() -> Self {
-        // √ε/10: 1.5e-9 in f64, 3.5e-5 in f32 — above the rounding floor of the
-        // residual for stiffness ratios of 10⁴ (strut 5000 : tendon 300 and beyond).
-        Settings { max_iterations: 100, relative_tolerance: T::EPSILON.sqrt() / T::from_f64(10.0) }
+        // 1e-11 in f64, 1e-5 in f32: about 10⁵ ε (f64) and 10² ε (f32) above the
+        // rounding floor of the residual for stiffness ratios up to 10⁴, and tight
+        // enough that positions and forces are good to ~1e-9 (f64). Newton converges
+        // quadratically, so the last digits cost at most one more iteration.
+        let tol = if T::EPSILON.to_f64() < 1e-10 { 1e-11 } else { 1e-5 };
+        Settings { max_iterations: 100, relative_tolerance: T::from_f64(tol) }
     }
 }
 

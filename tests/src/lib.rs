@@ -129,3 +129,67 @@ pub fn max_rel_diff(ours: &[Vec<f64>], reference: &[Vec<f64>]) -> (f64, usize, u
     }
     worst
 }
+
+/// The project's Python (a venv with numpy and scipy, made by `tests/run_all.sh`).
+pub fn python(script: &str, args: &[&str]) {
+    let py = root().join(".venv").join("bin").join("python");
+    let path = root().join("tests").join("python").join(script);
+    let out = Command::new(&py).arg(&path).args(args).output();
+    match out {
+        Err(e) => panic!("cannot run {} ({e}); create it with `python3 -m venv .venv && .venv/bin/pip install numpy scipy` (tests/run_all.sh does)", py.display()),
+        Ok(o) if !o.status.success() => panic!("{} {:?} failed: {}", path.display(), args, String::from_utf8_lossy(&o.stderr)),
+        Ok(_) => {}
+    }
+}
+
+/// A random, well-posed tendon network as a model file: 3–5 anchors on a circle of
+/// radius 5, 1–6 free nodes inside, each tied to three others by tendons (a few struts),
+/// mostly pre-tensioned (slack length 70–97% of the distance, some initially slack at
+/// 100–110%), stiffness 100–5000, random loads on the free nodes.
+pub fn random_network_toml(rng: &mut Rng, struts: bool) -> String {
+    let anchors = 3 + rng.below(3);
+    let free = 1 + rng.below(6);
+    let mut pts = Vec::new();
+    for i in 0..anchors {
+        let a = std::f64::consts::TAU * (i as f64 + rng.range(-0.2, 0.2)) / anchors as f64;
+        pts.push((5.0 * a.cos(), 5.0 * a.sin(), true));
+    }
+    for _ in 0..free {
+        let (r, a) = (rng.range(0.0, 3.0), rng.range(0.0, std::f64::consts::TAU));
+        pts.push((r * a.cos(), r * a.sin(), false));
+    }
+    let mut s = String::new();
+    for (i, (x, y, fixed)) in pts.iter().enumerate() {
+        s += &format!("[[node]]\nid = \"n{i}\"\nx = {x:?}\ny = {y:?}\nfixed = {fixed}\n\n");
+    }
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for f in anchors..anchors + free {
+        let mut tries = 0;
+        let mut made = 0;
+        while made < 3 && tries < 100 {
+            tries += 1;
+            let o = rng.below(pts.len());
+            let key = (f.min(o), f.max(o));
+            if o == f || pairs.contains(&key) {
+                continue;
+            }
+            pairs.push(key);
+            made += 1;
+        }
+    }
+    for (e, (a, b)) in pairs.iter().enumerate() {
+        let d = ((pts[*a].0 - pts[*b].0).powi(2) + (pts[*a].1 - pts[*b].1).powi(2)).sqrt();
+        let strut = struts && rng.below(6) == 0;
+        let ratio = if !strut && rng.below(5) == 0 { rng.range(1.0, 1.1) } else { rng.range(0.7, 0.97) };
+        let kind = if strut { "strut" } else { "tendon" };
+        let k = rng.range(100.0, 5000.0);
+        s += &format!(
+            "[[element]]\nid = \"e{e}\"\nfrom = \"n{a}\"\nto = \"n{b}\"\nkind = \"{kind}\"\nstiffness = {k:?}\nslack_length = {:?}\n\n",
+            d * ratio
+        );
+    }
+    for f in anchors..anchors + free {
+        s += &format!("[[load]]\nnode = \"n{f}\"\nfx = {:?}\nfy = {:?}\n\n", rng.range(-150.0, 150.0), rng.range(-150.0, 150.0));
+    }
+    s
+}

@@ -1,0 +1,97 @@
+//! `tendon solve` against an independent solver (SciPy minimising the potential energy,
+//! `tests/python/energy_min.py`) on random networks, and the SPEC.md JSON contract.
+
+use std::process::Command;
+use tendon_crosscheck::*;
+
+fn solve(path: &std::path::Path) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(path).output().unwrap();
+    assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn compare_with_scipy(seed: u64, count: usize, struts: bool) {
+    let dir = scratch(&format!("solve-scipy-{seed}"));
+    let mut rng = Rng(seed);
+    let (mut compared, mut worst_x, mut worst_f) = (0, 0.0f64, 0.0f64);
+    for case in 0..count {
+        let toml = random_network_toml(&mut rng, struts);
+        let model = dir.join(format!("net{case}.toml"));
+        std::fs::write(&model, &toml).unwrap();
+        let reference = dir.join(format!("scipy{case}.json"));
+        python("energy_min.py", &[model.to_str().unwrap(), reference.to_str().unwrap()]);
+        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&reference).unwrap()).unwrap();
+        if r["ok"] != true {
+            // SciPy found no accurate minimum (e.g. a load that nothing taut resists);
+            // such cases are not references.
+            eprintln!("case {case}: scipy not converged (gradient {}), skipped", r["gradient"]);
+            continue;
+        }
+        let ours = solve(&model);
+        assert_eq!(ours["converged"], true, "case {case}: {ours}\n{toml}");
+        let scale = r["scale"].as_f64().unwrap();
+        for (i, p) in r["positions"].as_array().unwrap().iter().enumerate() {
+            let n = &ours["nodes"][i];
+            for (c, key) in ["x", "y"].iter().enumerate() {
+                let d = (n[key].as_f64().unwrap() - p[c].as_f64().unwrap()).abs() / scale;
+                worst_x = worst_x.max(d);
+                assert!(d <= 1e-6, "case {case} node {i} {key}: ours {} scipy {}\n{toml}", n[key], p[c]);
+            }
+        }
+        let forces: Vec<f64> = r["forces"].as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect();
+        let fmax = forces.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+        for (e, f) in forces.iter().enumerate() {
+            let el = &ours["elements"][e];
+            let d = (el["force"].as_f64().unwrap() - f).abs() / f.abs().max(1e-3 * fmax);
+            worst_f = worst_f.max(d);
+            assert!(d <= 1e-6, "case {case} element {e}: ours {} scipy {f}\n{toml}", el["force"]);
+            assert_eq!(el["slack"], *f == 0.0 && el["force"] == 0.0, "case {case} element {e}");
+        }
+        compared += 1;
+    }
+    eprintln!("{compared}/{count} networks compared (struts: {struts}); worst position {worst_x:.1e} of the model size, worst force {worst_f:.1e} relative");
+    assert!(compared * 10 >= count * 9, "only {compared} of {count} references usable");
+}
+
+#[test]
+fn random_tendon_networks_match_scipy_energy_minimum() {
+    compare_with_scipy(0x7e4d_0001, 40, false);
+}
+
+#[test]
+fn random_networks_with_struts_match_scipy_energy_minimum() {
+    compare_with_scipy(0x7e4d_0002, 30, true);
+}
+
+#[test]
+fn json_follows_the_contract() {
+    let dir = scratch("solve-json");
+    let model = dir.join("y.toml");
+    std::fs::write(
+        &model,
+        "[[node]]\nid = 0\nx = 0.0\ny = -5.0\n[[node]]\nid = \"toe\"\nx = 0.0\ny = 0.0\nfixed = true\n\
+         [[element]]\nid = 7\nfrom = 0\nto = \"toe\"\nkind = \"tendon\"\nstiffness = 200.0\n[[load]]\nnode = 0\nfy = -50.0\n",
+    )
+    .unwrap();
+    let v = solve(&model);
+    let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["converged", "iterations", "residual", "nodes", "elements", "reactions"]);
+    assert_eq!(v["nodes"][0]["id"], 0);
+    assert_eq!(v["nodes"][1]["id"], "toe");
+    assert_eq!(v["elements"][0]["id"], 7);
+    // Closed form: T = F, the node hangs 5 + F/k below the toe; the support holds F.
+    assert!((v["elements"][0]["force"].as_f64().unwrap() - 50.0).abs() < 1e-9);
+    assert!((v["elements"][0]["length"].as_f64().unwrap() - 5.25).abs() < 1e-9);
+    assert!((v["nodes"][0]["y"].as_f64().unwrap() + 5.25).abs() < 1e-9);
+    assert_eq!(v["elements"][0]["slack"], false);
+    assert_eq!(v["reactions"].as_array().unwrap().len(), 1);
+    assert_eq!(v["reactions"][0]["node"], "toe");
+    assert!((v["reactions"][0]["fy"].as_f64().unwrap() - 50.0).abs() < 1e-9);
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[[node]]\nid = 0\nx = 0.0\ny = 0.0\nwidth = 3\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(&bad).output().unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.toml:5") && e.contains("width"), "{e}");
+    assert!(o.stdout.is_empty());
+}
