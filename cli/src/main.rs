@@ -1,6 +1,7 @@
 //! `tendon`: the command-line shell over `tendon-core`. No physics here: it parses
 //! arguments and files, calls the core, and writes CSV/SVG.
 
+mod compare;
 mod muscle_csv;
 mod solve;
 mod svg;
@@ -64,11 +65,30 @@ enum Command {
         /// The model file (TOML).
         model: PathBuf,
     },
+    /// Compares how evenly the muscle force splits between Toe1 and Toe2 with and without
+    /// the PDM, across postures (Toe1 −30…60°, Toe2 −30°, 0°, 60°), in the nonlinear mode
+    /// with anatomical slack lengths, so tendons go slack where anatomy says they do.
+    /// Writes CSV (and an SVG of Toe1's share of the total toe force).
+    CompareNetworks {
+        /// Coupled (Y) model with two [[joint]]s (default: models/thesis/parallel_anatomical.toml).
+        #[arg(long, value_name = "MODEL.toml")]
+        parallel: Option<PathBuf>,
+        /// PDM model with two [[joint]]s (default: models/thesis/pdm_anatomical.toml).
+        #[arg(long, value_name = "MODEL.toml")]
+        pdm: Option<PathBuf>,
+        /// Toe1 angle step in degrees.
+        #[arg(long, default_value_t = 2.5)]
+        step: f64,
+        #[arg(long, value_name = "FILE.csv")]
+        out: PathBuf,
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+    },
 }
 
 /// Writes `contents` to `path` atomically: a sibling temporary file renamed into place,
 /// so a failure never leaves a partial output behind.
-fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), String> {
+pub(crate) fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), String> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
     let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
@@ -122,6 +142,7 @@ fn thesis_sweep(
                 label: format!("Toe2 at {}°", TOE2_ANGLES_DEG[pose]),
                 color: svg::COLORS[pose],
                 dashed: false,
+                markers: Vec::new(),
                 points: rows
                     .iter()
                     .skip(pose * thesis::SWEEP_POINTS)
@@ -134,6 +155,7 @@ fn thesis_sweep(
             label: format!("muscle ×{scale}"),
             color: "#808080",
             dashed: true,
+            markers: Vec::new(),
             points: rows
                 .iter()
                 .take(thesis::SWEEP_POINTS)
@@ -171,6 +193,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::ThesisSweep { network, muscle_csv, scale, out, plot } => thesis_sweep(network, muscle_csv, scale, out, plot),
         Command::Solve { model } => solve::run(&model),
+        Command::CompareNetworks { parallel, pdm, step, out, plot } => compare::run(parallel, pdm, step, &out, plot.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

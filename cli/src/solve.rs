@@ -58,6 +58,11 @@ pub fn run(path: &Path) -> Result<(), String> {
     if out["converged"] == false {
         eprintln!("tendon: warning: {file}: no equilibrium within the iteration limit (see \"residual\")");
     }
-    println!("{out}");
-    Ok(())
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match writeln!(stdout, "{out}") {
+        // A closed pipe (`tendon solve m.toml | head`) is the reader's choice, not an error.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("cannot write to stdout: {e}")),
+        _ => Ok(()),
+    }
 }

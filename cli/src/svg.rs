@@ -7,6 +7,8 @@ pub struct Series {
     pub color: &'static str,
     pub dashed: bool,
     pub points: Vec<(f64, f64)>,
+    /// Points to ring (e.g. postures where a tendon is slack).
+    pub markers: Vec<(f64, f64)>,
 }
 
 pub struct Plot {
@@ -45,8 +47,9 @@ fn escape(s: &str) -> String {
 
 impl Plot {
     pub fn render(&self) -> String {
-        let (w, h) = (760.0, 500.0);
-        let (ml, mr, mt, mb) = (80.0, 190.0, 50.0, 60.0);
+        let longest = self.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(10) as f64;
+        let (ml, mr, mt, mb) = (80.0, 70.0 + 7.5 * longest.max(16.0), 50.0, 60.0);
+        let (w, h) = (570.0 + mr, 500.0);
         let pw = w - ml - mr;
         let ph = h - mt - mb;
         let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
@@ -108,6 +111,9 @@ impl Plot {
             let pts: Vec<String> = ser.points.iter().map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y))).collect();
             let dash = if ser.dashed { r#" stroke-dasharray="6 4""# } else { "" };
             let _ = writeln!(s, r#"<polyline fill="none" stroke="{}" stroke-width="2"{dash} points="{}"/>"#, ser.color, pts.join(" "));
+            for &(x, y) in &ser.markers {
+                let _ = writeln!(s, r#"<circle cx="{:.2}" cy="{:.2}" r="4" fill="none" stroke="{}"/>"#, sx(x), sy(y), ser.color);
+            }
             let ly = mt + 20.0 + 22.0 * i as f64;
             let lx = ml + pw + 15.0;
             let _ = writeln!(s, r#"<line x1="{lx}" x2="{}" y1="{ly}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#, lx + 28.0, ser.color);

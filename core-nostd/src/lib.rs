@@ -20,6 +20,7 @@ pub mod linalg;
 pub mod network;
 pub mod octave;
 pub mod pchip;
+pub mod posture;
 pub mod real;
 pub mod thesis;
 

@@ -22,6 +22,15 @@
 //! fx = 0.0
 //! fy = -100.0          # several loads on one node add up
 //!
+//! [[joint]]            # optional extension: a joint that places a fixed node
+//! id = "toe1_mtp"
+//! node = "toe1"        # must be fixed; its position above is the 0° posture
+//! moment_arm = 2.547   # model length units (excursion per radian)
+//! direction = [0.0, 1.0]  # where the node moves as the joint flexes (+angle)
+//!
+//! [units]              # optional extension
+//! length = 0.02326     # metres per model length unit (for torques in N·m)
+//!
 //! [solver]             # optional extension
 //! max_iterations = 100
 //! relative_tolerance = 1e-9
@@ -102,6 +111,21 @@ struct SolverSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+struct JointSpec {
+    id: Spanned<Id>,
+    node: Spanned<Id>,
+    moment_arm: Spanned<f64>,
+    direction: Spanned<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct UnitsSpec {
+    length: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct FileSpec {
     #[serde(default)]
     node: Vec<NodeSpec>,
@@ -109,6 +133,9 @@ struct FileSpec {
     element: Vec<ElementSpec>,
     #[serde(default)]
     load: Vec<LoadSpec>,
+    #[serde(default)]
+    joint: Vec<JointSpec>,
+    units: Option<UnitsSpec>,
     solver: Option<SolverSpec>,
 }
 
@@ -153,6 +180,17 @@ pub struct ElementDesc {
     pub slack_length: Option<f64>,
 }
 
+/// A validated joint (extension): moves a held node with its angle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointDesc {
+    pub id: Id,
+    pub node: usize,
+    /// Model length units per radian.
+    pub moment_arm: f64,
+    /// Direction the node moves as the joint flexes (not normalised).
+    pub direction: [f64; 2],
+}
+
 /// A validated model file.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -160,6 +198,9 @@ pub struct Model {
     pub elements: Vec<ElementDesc>,
     /// Summed load `[fx, fy]` per node.
     pub loads: Vec<[f64; 2]>,
+    pub joints: Vec<JointDesc>,
+    /// Metres per model length unit (`[units] length`), if given.
+    pub length_unit_m: Option<f64>,
     pub settings: Settings<f64>,
 }
 
@@ -272,6 +313,27 @@ impl Model {
                 loads[n][1] += lines.finite("load.fy", fy)?;
             }
         }
+        let mut joints = Vec::new();
+        for j in &spec.joint {
+            let id = j.id.get_ref().clone();
+            if joints.iter().any(|k: &JointDesc| k.id == id) {
+                return lines.err(j.id.span(), format!("joint.id = {id} is a duplicate"));
+            }
+            let node = lookup("joint.node", &j.node)?;
+            if !nodes[node].fixed {
+                return lines.err(j.node.span(), format!("joint.node = {} is not a fixed node (a joint places a held node)", j.node.get_ref()));
+            }
+            let moment_arm = lines.positive("joint.moment_arm", &j.moment_arm)?;
+            let d = *j.direction.get_ref();
+            if !d.iter().all(|v| v.is_finite()) || d == [0.0, 0.0] {
+                return lines.err(j.direction.span(), format!("joint.direction = {d:?} must be a finite, non-zero vector"));
+            }
+            joints.push(JointDesc { id, node, moment_arm, direction: d });
+        }
+        let length_unit_m = match spec.units.as_ref().and_then(|u| u.length.as_ref()) {
+            Some(l) => Some(lines.positive("units.length", l)?),
+            None => None,
+        };
         let mut settings = Settings::<f64>::default();
         if let Some(s) = &spec.solver {
             if let Some(m) = &s.max_iterations {
@@ -289,7 +351,20 @@ impl Model {
                 settings.relative_tolerance = v;
             }
         }
-        Ok(Model { nodes, elements, loads, settings })
+        Ok(Model { nodes, elements, loads, joints, length_unit_m, settings })
+    }
+
+    /// The joints, bound to `net` (built by [`Model::network`]).
+    pub fn joints<const N: usize, const E: usize>(
+        &self,
+        net: &Network<f64, N, E>,
+    ) -> Result<Vec<tendon_core::posture::Joint<f64>>, tendon_core::Error> {
+        self.joints.iter().map(|j| tendon_core::posture::Joint::new(net, j.node, j.direction, j.moment_arm)).collect()
+    }
+
+    /// Index of the node with id `id`.
+    pub fn node_index(&self, id: &Id) -> Option<usize> {
+        self.nodes.iter().position(|n| &n.id == id)
     }
 
     /// Builds the fixed-size network (capacity checked by [`Model::parse`]).
