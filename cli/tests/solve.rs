@@ -11,11 +11,15 @@ fn solve(path: &std::path::Path) -> serde_json::Value {
 }
 
 fn compare_with_scipy(seed: u64, count: usize, struts: bool) {
+    compare_with_scipy_shaped(seed, count, struts, &NetworkShape::default());
+}
+
+fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &NetworkShape) {
     let dir = scratch(&format!("solve-scipy-{seed}"));
     let mut rng = Rng(seed);
     let (mut compared, mut worst_x, mut worst_f) = (0, 0.0f64, 0.0f64);
     for case in 0..count {
-        let toml = random_network_toml(&mut rng, struts);
+        let toml = random_network_toml_with(&mut rng, struts, shape);
         let model = dir.join(format!("net{case}.toml"));
         std::fs::write(&model, &toml).unwrap();
         let reference = dir.join(format!("scipy{case}.json"));
@@ -61,6 +65,15 @@ fn random_tendon_networks_match_scipy_energy_minimum() {
 #[test]
 fn random_networks_with_struts_match_scipy_energy_minimum() {
     compare_with_scipy(0x7e4d_0002, 30, true);
+}
+
+/// Harder tendon-only networks: up to 10 free nodes, loads up to 1000 against
+/// stiffnesses down to 10 (large displacements), tendons up to 30% too long at the start.
+/// The energy is convex, so the minimum is unique and must agree.
+#[test]
+fn large_displacement_tendon_networks_match_scipy_energy_minimum() {
+    let shape = NetworkShape { max_free: 10, stiffness: (10.0, 10000.0), load: 1000.0, slack_ratio: (1.0, 1.3) };
+    compare_with_scipy_shaped(0x7e4d_0003, 30, false, &shape);
 }
 
 #[test]

@@ -9,13 +9,14 @@
 //! Crisfield, *Non-linear FE Analysis of Solids and Structures*, vol. 1, §3.3).
 //!
 //! Newton's method on `Π`:
-//! - the step solves `(K + μI)·Δ = r` by Cholesky. `μ` starts at `1e-10·max diag K` so
-//!   that zero-stiffness modes (an all-slack branch, the lateral mode of a straight
+//! - the step solves `(K + μI)·Δ = r` by Cholesky. `μ = 1e-10·max diag K` so that
+//!   zero-stiffness modes (an all-slack branch, the lateral mode of a straight
 //!   stress-free cable, a floating node) give a finite step instead of a singular
 //!   factorisation; the residual has no component along a truly free mode, so such a
-//!   node does not move. If the factorisation still fails (a strut in compression makes
-//!   `K` indefinite) `μ` grows ×100 until it succeeds — a Levenberg–Marquardt shift,
-//!   which keeps `Δ` a descent direction;
+//!   node does not move. A strut in compression adds negative geometric stiffness; if it
+//!   makes `K` indefinite, that part is dropped (the rest is positive semidefinite, so
+//!   `Δ` stays a descent direction), and only if that fails too does `μ` grow ×100 —
+//!   a Levenberg–Marquardt shift;
 //! - no node moves more than half the network's largest element length in one step
 //!   (a slack tendon under load would otherwise ask for an unbounded step);
 //! - a backtracking line search accepts the first `α ∈ {1, ½, ¼, …}` with
@@ -83,12 +84,26 @@ struct Evaluation<T, const N: usize, const E: usize> {
     state: [AxialState<T>; E],
     length: [T; E],
     largest_force: T,
+    /// Some strut is in compression: its geometric stiffness `T/l < 0` went into the
+    /// separate indefinite part of the tangent.
+    compression: bool,
+}
+
+/// Where the tangent goes: the positive-semidefinite part (material stiffness and the
+/// geometric stiffness of members in tension) and the negative geometric stiffness of
+/// struts in compression, kept apart so the solver can drop it when it makes `K`
+/// indefinite.
+struct Tangent<'a, T, const N: usize> {
+    psd: &'a mut DofMatrix<T, N>,
+    negative: &'a mut DofMatrix<T, N>,
+    slot: &'a [usize; N],
 }
 
 fn evaluate_network<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     x: &DofVector<T, N>,
-    mut tangent: Option<(&mut DofMatrix<T, N>, &[usize; N])>,
+    load_factor: T,
+    mut tangent: Option<Tangent<'_, T, N>>,
 ) -> Evaluation<T, N, E> {
     let zero_state = AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true };
     let mut ev = Evaluation {
@@ -97,9 +112,11 @@ fn evaluate_network<T: Real, const N: usize, const E: usize>(
         state: [zero_state; E],
         length: [T::ZERO; E],
         largest_force: T::ZERO,
+        compression: false,
     };
-    for (i, load) in net.loads().iter().enumerate() {
-        ev.out_of_balance.set_node(i, *load);
+    for (i, full) in net.loads().iter().enumerate() {
+        let load = [full[0] * load_factor, full[1] * load_factor];
+        ev.out_of_balance.set_node(i, load);
         let p0 = net.position(i);
         let p = x.node(i);
         ev.energy -= load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
@@ -126,26 +143,40 @@ fn evaluate_network<T: Real, const N: usize, const E: usize>(
         ev.out_of_balance.set_node(e.from, [fa[0] + f[0], fa[1] + f[1]]);
         let fb = ev.out_of_balance.node(e.to);
         ev.out_of_balance.set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
-        if let Some((k, slot)) = tangent.as_mut() {
+        if let Some(t) = tangent.as_mut() {
             let g = st.tension / l;
             let km = st.material_stiffness;
+            // Material part k·n nᵀ plus geometric part (T/l)(I − n nᵀ); a negative
+            // geometric part (compression) is assembled separately.
+            let (g_psd, g_neg) = if g < T::ZERO { (T::ZERO, g) } else { (g, T::ZERO) };
+            ev.compression |= g < T::ZERO;
             let mut blk = [[T::ZERO; 2]; 2];
+            let mut neg = [[T::ZERO; 2]; 2];
             for r in 0..2 {
                 for c in 0..2 {
                     let nn = n[r] * n[c];
                     let id = if r == c { T::ONE } else { T::ZERO };
-                    blk[r][c] = km * nn + g * (id - nn);
+                    blk[r][c] = km * nn + g_psd * (id - nn);
+                    neg[r][c] = g_neg * (id - nn);
                 }
             }
-            let (sa, sb) = (slot[e.from], slot[e.to]);
+            let (sa, sb) = (t.slot[e.from], t.slot[e.to]);
             for (p, q, sign) in [(sa, sa, T::ONE), (sb, sb, T::ONE), (sa, sb, -T::ONE), (sb, sa, -T::ONE)] {
                 if p == usize::MAX || q == usize::MAX {
                     continue;
                 }
-                let dst = k.block_mut(p, q);
+                let dst = t.psd.block_mut(p, q);
                 for r in 0..2 {
                     for c in 0..2 {
                         dst[r][c] += sign * blk[r][c];
+                    }
+                }
+                if g_neg < T::ZERO {
+                    let dst = t.negative.block_mut(p, q);
+                    for r in 0..2 {
+                        for c in 0..2 {
+                            dst[r][c] += sign * neg[r][c];
+                        }
                     }
                 }
             }
@@ -210,6 +241,15 @@ fn residual_norm<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>
 
 /// Finds the equilibrium of `net` under its loads. `warm_start`: positions to start
 /// from (e.g. the previous posture's solution); held nodes are always taken from `net`.
+///
+/// Tendon-only networks have a convex energy: one minimum, found from any start. With
+/// struts in compression the energy may have several minima (a strut can snap through);
+/// the solver returns the one its descent path from the start reaches, so a warm start
+/// selects the branch (follow a posture sweep from a known state). If the direct solve
+/// of a network with struts fails, the load is applied in increments from the drawn
+/// configuration (λ = ¼, ½, …, 1, halving an increment that does not converge), as an
+/// incremental finite-element analysis would. `max_iterations` bounds each of the two
+/// attempts (so at most 2× in all).
 pub fn solve<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     warm_start: Option<&DofVector<T, N>>,
@@ -223,15 +263,10 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
             max: 1.0,
         });
     }
-    let nodes = net.nodes();
-    let mut slot = [usize::MAX; N];
-    let mut free = 0;
     let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for (i, node) in nodes.iter().enumerate() {
+    for (i, node) in net.nodes().iter().enumerate() {
         let mut p = net.position(i);
         if !node.fixed {
-            slot[i] = free;
-            free += 1;
             if let Some(w) = warm_start {
                 p = w.node(i);
                 for (c, v) in p.iter().enumerate() {
@@ -242,6 +277,60 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
             }
         }
         x.set_node(i, p);
+    }
+    let direct = newton(net, x, T::ONE, settings.max_iterations, settings);
+    let has_strut = net.elements().iter().any(|e| e.kind == crate::network::ElementKind::Strut);
+    if direct.converged || warm_start.is_some() || !has_strut {
+        return Ok(direct);
+    }
+    let mut lambda = T::ZERO;
+    let mut increment = T::from_f64(0.25);
+    let smallest = T::from_f64(1.0 / 1024.0);
+    let mut used = 0;
+    let mut s = newton(net, x, lambda, 0, settings);
+    s.converged = true; // λ = 0: the drawn configuration is the start of the path.
+    while s.converged && lambda < T::ONE {
+        let target = (lambda + increment).min(T::ONE);
+        let trial = newton(net, s.positions, target, settings.max_iterations - used.min(settings.max_iterations), settings);
+        used += trial.iterations;
+        if trial.converged {
+            lambda = target;
+            s = trial;
+            increment = (increment + increment).min(T::ONE);
+        } else if increment > smallest && used < settings.max_iterations {
+            increment *= T::from_f64(0.5);
+        } else {
+            s = trial;
+            break;
+        }
+    }
+    if lambda < T::ONE {
+        // Report the state reached, judged under the full load.
+        let mut r = newton(net, s.positions, T::ONE, 0, settings);
+        r.converged = false;
+        r.iterations = direct.iterations + used;
+        return Ok(r);
+    }
+    s.iterations = direct.iterations + used;
+    Ok(s)
+}
+
+/// Newton iterations at load factor `lambda` from positions `x` (held nodes in place).
+fn newton<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    mut x: DofVector<T, N>,
+    lambda: T,
+    max_iterations: usize,
+    settings: &Settings<T>,
+) -> Solution<T, N, E> {
+    let nodes = net.nodes();
+    let mut slot = [usize::MAX; N];
+    let mut free = 0;
+    for (i, node) in nodes.iter().enumerate() {
+        if !node.fixed {
+            slot[i] = free;
+            free += 1;
+        }
     }
     let n = 2 * free;
     // Step bound: half the largest element (slack or current) length.
@@ -257,7 +346,8 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     let mut iterations = 0;
     let mut converged = false;
     let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    let mut ev = evaluate_network(net, &x, Some((&mut k, &slot)));
+    let mut k_neg: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    let mut ev = evaluate_network(net, &x, lambda, Some(Tangent { psd: &mut k, negative: &mut k_neg, slot: &slot }));
     loop {
         let res = residual_norm(net, &ev.out_of_balance);
         let scale = ev.largest_force;
@@ -265,7 +355,7 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
             converged = true;
             break;
         }
-        if iterations >= settings.max_iterations {
+        if iterations >= max_iterations {
             break;
         }
         iterations += 1;
@@ -286,10 +376,26 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
             maxdiag = T::ONE;
         }
         let floor = T::from_usize(n) * T::EPSILON * maxdiag;
-        let mut mu = maxdiag * T::from_f64(1e-10);
+        let mu0 = maxdiag * T::from_f64(1e-10);
+        // The consistent tangent first (quadratic convergence). If compression makes it
+        // indefinite, drop the negative geometric part: the rest is positive
+        // semidefinite, so the step stays a descent direction at the price of a linear
+        // rate while struts are compressed; only then grow the shift.
         let mut factor = k;
         let mut ok = false;
+        if ev.compression {
+            for r in 0..n {
+                for c in 0..n {
+                    factor.set(r, c, k.get(r, c) + k_neg.get(r, c));
+                }
+            }
+            ok = cholesky_shifted(&mut factor, n, mu0, floor);
+        }
+        let mut mu = mu0;
         for _ in 0..12 {
+            if ok {
+                break;
+            }
             factor = k;
             if cholesky_shifted(&mut factor, n, mu, floor) {
                 ok = true;
@@ -334,7 +440,7 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
                     trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
                 }
             }
-            let trial_ev = evaluate_network(net, &trial, None);
+            let trial_ev = evaluate_network(net, &trial, lambda, None);
             let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
             let energy_noise = T::from_f64(64.0) * T::EPSILON * (ev.energy.abs() + trial_ev.energy.abs() + T::ONE);
             let flat = (trial_ev.energy - ev.energy).abs() <= energy_noise;
@@ -350,7 +456,8 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         }
         x = trial;
         k = DofMatrix::filled(T::ZERO);
-        ev = evaluate_network(net, &x, Some((&mut k, &slot)));
+        k_neg = DofMatrix::filled(T::ZERO);
+        ev = evaluate_network(net, &x, lambda, Some(Tangent { psd: &mut k, negative: &mut k_neg, slot: &slot }));
     }
 
     let residual = residual_norm(net, &ev.out_of_balance);
@@ -367,5 +474,5 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         force[i] = ev.state[i].tension;
         slack[i] = ev.state[i].slack;
     }
-    Ok(Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, reaction, energy: ev.energy })
+    Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, reaction, energy: ev.energy }
 }

@@ -147,8 +147,28 @@ pub fn python(script: &str, args: &[&str]) {
 /// mostly pre-tensioned (slack length 70–97% of the distance, some initially slack at
 /// 100–110%), stiffness 100–5000, random loads on the free nodes.
 pub fn random_network_toml(rng: &mut Rng, struts: bool) -> String {
+    random_network_toml_with(rng, struts, &NetworkShape::default())
+}
+
+/// Ranges for [`random_network_toml_with`].
+pub struct NetworkShape {
+    pub max_free: usize,
+    pub stiffness: (f64, f64),
+    pub load: f64,
+    /// Slack length / initial distance of the initially slack elements.
+    pub slack_ratio: (f64, f64),
+}
+
+impl Default for NetworkShape {
+    fn default() -> Self {
+        NetworkShape { max_free: 6, stiffness: (100.0, 5000.0), load: 150.0, slack_ratio: (1.0, 1.1) }
+    }
+}
+
+/// As [`random_network_toml`], with the ranges of `shape`.
+pub fn random_network_toml_with(rng: &mut Rng, struts: bool, shape: &NetworkShape) -> String {
     let anchors = 3 + rng.below(3);
-    let free = 1 + rng.below(6);
+    let free = 1 + rng.below(shape.max_free);
     let mut pts = Vec::new();
     for i in 0..anchors {
         let a = std::f64::consts::TAU * (i as f64 + rng.range(-0.2, 0.2)) / anchors as f64;
@@ -180,16 +200,16 @@ pub fn random_network_toml(rng: &mut Rng, struts: bool) -> String {
     for (e, (a, b)) in pairs.iter().enumerate() {
         let d = ((pts[*a].0 - pts[*b].0).powi(2) + (pts[*a].1 - pts[*b].1).powi(2)).sqrt();
         let strut = struts && rng.below(6) == 0;
-        let ratio = if !strut && rng.below(5) == 0 { rng.range(1.0, 1.1) } else { rng.range(0.7, 0.97) };
+        let ratio = if !strut && rng.below(5) == 0 { rng.range(shape.slack_ratio.0, shape.slack_ratio.1) } else { rng.range(0.7, 0.97) };
         let kind = if strut { "strut" } else { "tendon" };
-        let k = rng.range(100.0, 5000.0);
+        let k = rng.range(shape.stiffness.0, shape.stiffness.1);
         s += &format!(
             "[[element]]\nid = \"e{e}\"\nfrom = \"n{a}\"\nto = \"n{b}\"\nkind = \"{kind}\"\nstiffness = {k:?}\nslack_length = {:?}\n\n",
             d * ratio
         );
     }
     for f in anchors..anchors + free {
-        s += &format!("[[load]]\nnode = \"n{f}\"\nfx = {:?}\nfy = {:?}\n\n", rng.range(-150.0, 150.0), rng.range(-150.0, 150.0));
+        s += &format!("[[load]]\nnode = \"n{f}\"\nfx = {:?}\nfy = {:?}\n\n", rng.range(-shape.load, shape.load), rng.range(-shape.load, shape.load));
     }
     s
 }
