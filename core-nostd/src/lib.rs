@@ -17,6 +17,7 @@ pub mod element;
 pub mod equilibrium;
 pub mod error;
 pub mod linalg;
+pub mod muscle;
 pub mod network;
 pub mod octave;
 pub mod pchip;

@@ -45,6 +45,11 @@ pub trait Real:
     fn atan2(self, x: Self) -> Self;
     fn floor(self) -> Self;
     fn round(self) -> Self;
+    fn exp(self) -> Self;
+    fn ln(self) -> Self;
+    fn erf(self) -> Self;
+    fn asin(self) -> Self;
+    fn acos(self) -> Self;
 
     fn abs(self) -> Self {
         if self < Self::ZERO {
@@ -106,6 +111,21 @@ impl Real for f64 {
     fn round(self) -> Self {
         libm::round(self)
     }
+    fn exp(self) -> Self {
+        libm::exp(self)
+    }
+    fn ln(self) -> Self {
+        libm::log(self)
+    }
+    fn erf(self) -> Self {
+        libm::erf(self)
+    }
+    fn asin(self) -> Self {
+        libm::asin(self)
+    }
+    fn acos(self) -> Self {
+        libm::acos(self)
+    }
 }
 
 impl Real for f32 {
@@ -161,5 +181,20 @@ impl Real for f32 {
     }
     fn round(self) -> Self {
         libm::roundf(self)
+    }
+    fn exp(self) -> Self {
+        libm::expf(self)
+    }
+    fn ln(self) -> Self {
+        libm::logf(self)
+    }
+    fn erf(self) -> Self {
+        libm::erff(self)
+    }
+    fn asin(self) -> Self {
+        libm::asinf(self)
+    }
+    fn acos(self) -> Self {
+        libm::acosf(self)
     }
 }

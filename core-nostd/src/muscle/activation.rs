@@ -1,0 +1,104 @@
+//! First-order activation dynamics of OpenSim's `Thelen2003Muscle`
+//! (`MuscleFirstOrderActivationDynamicModel`; Thelen 2003 eq. 1 after Winters 1995):
+//!
+//! `da/dt = (u − a)/τ`, `τ = τ_act·(0.5 + 1.5a)` when `u > a`, `τ_deact/(0.5 + 1.5a)`
+//! otherwise, with `a` floored at the minimum activation (OpenSim 4.6 defaults:
+//! `τ_act = 0.015 s`, `τ_deact = 0.050 s`, `a_min = 0.01`).
+//!
+//! [`ActivationDynamics::advance`] integrates it *exactly* over a step of constant
+//! excitation (the ODE is separable):
+//! - rising (`u > a`): with `w = u − a`, `−c·ln w + 1.5·w = t/τ_act + const`,
+//!   `c = 0.5 + 1.5u` — solved for `w` by Newton in `ln w` (convex, monotone: 2–5
+//!   iterations to machine precision);
+//! - falling (`u < a`): `ln((0.5 + 1.5a)/(a − u)) = c·t/τ_deact + const`, explicit:
+//!   `a = (0.5q + u)/(1 − 1.5q)`, `q = (a₀ − u)/(0.5 + 1.5a₀)·e^{−c t/τ_deact}`.
+//!
+//! So the result does not depend on how a stimulation schedule is cut into steps.
+
+use crate::error::Error;
+use crate::real::Real;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActivationDynamics<T> {
+    pub activation_time_constant: T,
+    pub deactivation_time_constant: T,
+    pub minimum_activation: T,
+}
+
+impl<T: Real> Default for ActivationDynamics<T> {
+    fn default() -> Self {
+        ActivationDynamics {
+            activation_time_constant: T::from_f64(0.015),
+            deactivation_time_constant: T::from_f64(0.050),
+            minimum_activation: T::from_f64(0.01),
+        }
+    }
+}
+
+impl<T: Real> ActivationDynamics<T> {
+    pub fn validate(&self) -> Result<(), Error> {
+        for (field, v) in [("activation_time_constant", self.activation_time_constant), ("deactivation_time_constant", self.deactivation_time_constant)] {
+            if !v.is_finite() || !(v > T::ZERO) {
+                return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            }
+        }
+        let m = self.minimum_activation;
+        if !m.is_finite() || !(m > T::ZERO) || !(m < T::ONE) {
+            return Err(Error::OutOfRange { field: "minimum_activation", value: m.to_f64(), min: 0.0, max: 1.0 });
+        }
+        Ok(())
+    }
+
+    /// `da/dt` as OpenSim evaluates it.
+    pub fn derivative(&self, a: T, u: T) -> T {
+        let ac = a.max(self.minimum_activation).min(T::ONE);
+        let k = T::from_f64(0.5) + T::from_f64(1.5) * ac;
+        if u > ac {
+            (u - ac) / (self.activation_time_constant * k)
+        } else {
+            (u - ac) * k / self.deactivation_time_constant
+        }
+    }
+
+    /// Activation after `dt` seconds of constant excitation `u`, from `a`.
+    pub fn advance(&self, a: T, u: T, dt: T) -> Result<T, Error> {
+        if !dt.is_finite() || !(dt > T::ZERO) {
+            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+        if !u.is_finite() || u < T::ZERO || u > T::ONE {
+            return Err(Error::OutOfRange { field: "excitation", value: u.to_f64(), min: 0.0, max: 1.0 });
+        }
+        if !a.is_finite() || a < T::ZERO || a > T::ONE {
+            return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+        }
+        let amin = self.minimum_activation;
+        let a0 = a.max(amin);
+        let half = T::from_f64(0.5);
+        let k15 = T::from_f64(1.5);
+        let c = half + k15 * u;
+        let next = if u > a0 {
+            // −c·y + 1.5·e^y = R with y = ln(u − a); f decreasing and convex in y.
+            let w0 = u - a0;
+            let y0 = w0.ln();
+            let r = dt / self.activation_time_constant - c * y0 + k15 * w0;
+            let mut y = y0;
+            for _ in 0..60 {
+                let ey = y.exp();
+                let f = -c * y + k15 * ey - r;
+                let df = -c + k15 * ey;
+                let step = f / df;
+                y -= step;
+                if step.abs() <= T::EPSILON * (T::ONE + y.abs()) {
+                    break;
+                }
+            }
+            (u - y.exp()).min(u)
+        } else if u < a0 {
+            let q = (a0 - u) / (half + k15 * a0) * (-(c * dt / self.deactivation_time_constant)).exp();
+            (half * q + u) / (T::ONE - k15 * q)
+        } else {
+            a0
+        };
+        Ok(next.max(amin).min(T::ONE))
+    }
+}

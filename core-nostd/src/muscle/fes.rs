@@ -1,0 +1,90 @@
+//! Functional electrical stimulation → excitation, for the stimulator use case.
+//!
+//! Following Riener, Quintern & Schmidt (1996), *Biomechanical model of the human knee
+//! evaluated by neuromuscular stimulation*, J Biomech 29:1157–1167, the excitation is
+//! the product of a recruitment curve and a force–frequency relation:
+//!
+//! - recruitment `r(Q)` of the pulse charge `Q = amplitude × pulse width` (mA·µs = nC):
+//!   0 below the threshold charge, 1 above the saturation charge, and the smooth cubic
+//!   `3s² − 2s³`, `s = (Q − Q_th)/(Q_sat − Q_th)`, between (the sigmoid shape of measured
+//!   recruitment curves, Durfee & MacLean 1989);
+//! - frequency `f(ν) = (λν)²/(1 + (λν)²)` (Riener 1996, eq. 5), `λ` in seconds.
+//!
+//! The defaults are ILLUSTRATIVE, chosen so that the thesis' stimulation (Table 3.2.1:
+//! 5 mA, 500 µs, 50 Hz, "near-submaximal") gives an excitation of about 0.88; fit them
+//! to the muscle and electrode at hand.
+
+use crate::error::Error;
+use crate::real::Real;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FesModel<T> {
+    /// Charge per pulse at which recruitment starts (nC = mA·µs).
+    pub threshold_charge: T,
+    /// Charge per pulse at which every motor unit is recruited (nC).
+    pub saturation_charge: T,
+    /// Shape constant of the force–frequency relation (s).
+    pub frequency_constant: T,
+}
+
+/// One stimulation setting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stimulation<T> {
+    /// Pulse amplitude (mA).
+    pub amplitude: T,
+    /// Pulse width (µs).
+    pub pulse_width: T,
+    /// Pulse frequency (Hz).
+    pub frequency: T,
+}
+
+impl<T: Real> Default for FesModel<T> {
+    fn default() -> Self {
+        FesModel { threshold_charge: T::from_f64(250.0), saturation_charge: T::from_f64(3000.0), frequency_constant: T::from_f64(0.1) }
+    }
+}
+
+impl<T: Real> FesModel<T> {
+    pub fn validate(&self) -> Result<(), Error> {
+        let (th, sat) = (self.threshold_charge, self.saturation_charge);
+        if !th.is_finite() || th < T::ZERO {
+            return Err(Error::OutOfRange { field: "threshold_charge", value: th.to_f64(), min: 0.0, max: f64::MAX });
+        }
+        if !sat.is_finite() || !(sat > th) {
+            return Err(Error::OutOfRange { field: "saturation_charge", value: sat.to_f64(), min: th.to_f64(), max: f64::MAX });
+        }
+        let l = self.frequency_constant;
+        if !l.is_finite() || !(l > T::ZERO) {
+            return Err(Error::OutOfRange { field: "frequency_constant", value: l.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+        Ok(())
+    }
+
+    /// Recruited fraction for a pulse of `charge` nC.
+    pub fn recruitment(&self, charge: T) -> T {
+        if charge <= self.threshold_charge {
+            T::ZERO
+        } else if charge >= self.saturation_charge {
+            T::ONE
+        } else {
+            let s = (charge - self.threshold_charge) / (self.saturation_charge - self.threshold_charge);
+            s * s * (T::from_f64(3.0) - T::from_f64(2.0) * s)
+        }
+    }
+
+    /// Force–frequency factor.
+    pub fn frequency_factor(&self, frequency: T) -> T {
+        let x = self.frequency_constant * frequency;
+        x * x / (T::ONE + x * x)
+    }
+
+    /// Excitation in [0, 1] for a stimulation; negative or non-finite settings are errors.
+    pub fn excitation(&self, s: &Stimulation<T>) -> Result<T, Error> {
+        for (field, v) in [("stimulation.amplitude", s.amplitude), ("stimulation.pulse_width", s.pulse_width), ("stimulation.frequency", s.frequency)] {
+            if !v.is_finite() || v < T::ZERO {
+                return Err(Error::OutOfRange { field, value: v.to_f64(), min: 0.0, max: f64::MAX });
+            }
+        }
+        Ok(self.recruitment(s.amplitude * s.pulse_width) * self.frequency_factor(s.frequency))
+    }
+}

@@ -1,0 +1,291 @@
+//! The Thelen 2003 Hill-type muscle as OpenSim 4.6's `Thelen2003Muscle` computes it
+//! (opensim-core `OpenSim/Actuators/Thelen2003Muscle.cpp`; defaults read from the
+//! `opensim` 4.6 Python package, which the tests compare against):
+//!
+//! - active force–length `f_al(l̃) = exp(−(l̃ − 1)²/γ)`, `γ = KshapeActive = 0.45`;
+//! - passive force–length `f_pe(l̃) = (exp(k_pe(l̃ − 1)/ε₀ᵐ) − 1)/(exp(k_pe) − 1)` for
+//!   `l̃ > 1`, else 0; `k_pe = KshapePassive = 5`, `ε₀ᵐ = FmaxMuscleStrain = 0.6`;
+//! - tendon force–strain with an exponential toe region: `k_toe = 3`, `F_toe = 0.33`,
+//!   `ε_toe = 99ε₀e³/(166e³ − 67)`, `k_lin = 0.67/(ε₀ − ε_toe)`,
+//!   `ε₀ = FmaxTendonStrain = 0.04`; `f_se = F_toe/(e^{k_toe} − 1)·(e^{k_toe ε/ε_toe} − 1)`
+//!   in the toe, `k_lin(ε − ε_toe) + F_toe` beyond;
+//! - fixed-width pennation `l_m sin φ = l_opt sin φ_opt`, φ at most `acos(0.1)`.
+//!
+//! Statics (isometric, fiber velocity 0, so `f_v = 1`): the tendon force equals the
+//! fiber force along the tendon, `F_max f_se(l_t/l_s − 1) = F_max (a f_al + f_pe) cos φ`,
+//! with `l_mt = l_t + l_m cos φ`. [`Thelen2003::equilibrium`] solves this for the fiber
+//! length (safeguarded Newton), as OpenSim's `computeEquilibrium` does. The muscle–
+//! tendon unit is then a nonlinear spring with force `F(l_mt)`, stiffness
+//! `1/(1/k_t + 1/k_m)` and potential energy (tendon + passive + active work, the last via
+//! `∫f_al = √(πγ)/2·erf((l̃ − 1)/√γ)`), which is what the network solver needs.
+
+use crate::error::Error;
+use crate::real::Real;
+
+/// Parameters of one Thelen 2003 muscle–tendon unit (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thelen2003<T> {
+    pub max_isometric_force: T,
+    pub optimal_fiber_length: T,
+    pub tendon_slack_length: T,
+    pub pennation_angle_at_optimal: T,
+    pub fmax_tendon_strain: T,
+    pub fmax_muscle_strain: T,
+    pub kshape_active: T,
+    pub kshape_passive: T,
+    pub maximum_pennation_angle: T,
+}
+
+/// The state of the fiber and tendon at an isometric equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuscleState<T> {
+    pub fiber_length: T,
+    pub pennation_angle: T,
+    pub tendon_length: T,
+    /// Tendon force = muscle–tendon force (N).
+    pub force: T,
+    /// `dF/dl_mt` (N/m), the series combination of tendon and fiber stiffness.
+    pub stiffness: T,
+    /// Potential energy of the unit at this length and activation (J, up to a constant).
+    pub energy: T,
+    /// Newton/bisection iterations of the fiber-length solve.
+    pub iterations: usize,
+}
+
+/// Tendon curve of Thelen 2003 with its toe region, shared by muscle tendons and by
+/// network tendons with `curve = "thelen2003"`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThelenTendon<T> {
+    e_toe: T,
+    k_lin: T,
+    scale_toe: T,
+}
+
+const K_TOE: f64 = 3.0;
+const F_TOE: f64 = 0.33;
+
+impl<T: Real> ThelenTendon<T> {
+    pub fn new(fmax_tendon_strain: T) -> Self {
+        let e0 = fmax_tendon_strain;
+        let t1 = T::from_f64(K_TOE).exp();
+        let e_toe = T::from_f64(99.0) * e0 * t1 / (T::from_f64(166.0) * t1 - T::from_f64(67.0));
+        let k_lin = T::from_f64(0.67) / (e0 - e_toe);
+        ThelenTendon { e_toe, k_lin, scale_toe: T::from_f64(F_TOE) / (T::from_f64(K_TOE).exp() - T::ONE) }
+    }
+    /// Normalised force `f_se` at strain `x`.
+    pub fn force(&self, x: T) -> T {
+        if x > self.e_toe {
+            self.k_lin * (x - self.e_toe) + T::from_f64(F_TOE)
+        } else if x > T::ZERO {
+            self.scale_toe * ((T::from_f64(K_TOE) * x / self.e_toe).exp() - T::ONE)
+        } else {
+            T::ZERO
+        }
+    }
+    /// `d f_se / d strain`.
+    pub fn stiffness(&self, x: T) -> T {
+        if x > self.e_toe {
+            self.k_lin
+        } else if x > T::ZERO {
+            self.scale_toe * (T::from_f64(K_TOE) / self.e_toe) * (T::from_f64(K_TOE) * x / self.e_toe).exp()
+        } else {
+            T::ZERO
+        }
+    }
+    /// `∫₀ˣ f_se dε` (normalised energy; multiply by `F_max·l_s`).
+    pub fn energy(&self, x: T) -> T {
+        let k = T::from_f64(K_TOE);
+        let toe = |e: T| self.scale_toe * (self.e_toe / k * ((k * e / self.e_toe).exp() - T::ONE) - e);
+        if x > self.e_toe {
+            let d = x - self.e_toe;
+            toe(self.e_toe) + T::from_f64(0.5) * self.k_lin * d * d + T::from_f64(F_TOE) * d
+        } else if x > T::ZERO {
+            toe(x)
+        } else {
+            T::ZERO
+        }
+    }
+}
+
+impl<T: Real> Thelen2003<T> {
+    /// A muscle with OpenSim 4.6's defaults for everything but its four geometric and
+    /// force parameters.
+    pub fn new(max_isometric_force: T, optimal_fiber_length: T, tendon_slack_length: T, pennation_angle_at_optimal: T) -> Result<Self, Error> {
+        let m = Thelen2003 {
+            max_isometric_force,
+            optimal_fiber_length,
+            tendon_slack_length,
+            pennation_angle_at_optimal,
+            fmax_tendon_strain: T::from_f64(0.04),
+            fmax_muscle_strain: T::from_f64(0.6),
+            kshape_active: T::from_f64(0.45),
+            kshape_passive: T::from_f64(5.0),
+            maximum_pennation_angle: T::from_f64(0.1).acos(),
+        };
+        m.validate()?;
+        Ok(m)
+    }
+
+    pub fn validate(&self) -> Result<(), Error> {
+        let positive = [
+            ("max_isometric_force", self.max_isometric_force),
+            ("optimal_fiber_length", self.optimal_fiber_length),
+            ("tendon_slack_length", self.tendon_slack_length),
+            ("FmaxTendonStrain", self.fmax_tendon_strain),
+            ("FmaxMuscleStrain", self.fmax_muscle_strain),
+            ("KshapeActive", self.kshape_active),
+            ("KshapePassive", self.kshape_passive),
+        ];
+        for (field, v) in positive {
+            if !v.is_finite() || !(v > T::ZERO) {
+                return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            }
+        }
+        let p = self.pennation_angle_at_optimal;
+        if !p.is_finite() || p < T::ZERO || !(p < self.maximum_pennation_angle) {
+            return Err(Error::OutOfRange {
+                field: "pennation_angle_at_optimal",
+                value: p.to_f64(),
+                min: 0.0,
+                max: self.maximum_pennation_angle.to_f64(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Active force–length multiplier at normalised fiber length `l`.
+    pub fn active_force_length(&self, l: T) -> T {
+        let x = l - T::ONE;
+        (-(x * x) / self.kshape_active).exp()
+    }
+    fn active_force_length_slope(&self, l: T) -> T {
+        let x = l - T::ONE;
+        -T::from_f64(2.0) * x / self.kshape_active * (-(x * x) / self.kshape_active).exp()
+    }
+    /// Passive force–length multiplier.
+    pub fn passive_force_length(&self, l: T) -> T {
+        if l > T::ONE {
+            ((self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp() - T::ONE) / (self.kshape_passive.exp() - T::ONE)
+        } else {
+            T::ZERO
+        }
+    }
+    fn passive_force_length_slope(&self, l: T) -> T {
+        if l > T::ONE {
+            self.kshape_passive / self.fmax_muscle_strain * (self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp()
+                / (self.kshape_passive.exp() - T::ONE)
+        } else {
+            T::ZERO
+        }
+    }
+    fn passive_energy(&self, l: T) -> T {
+        if l > T::ONE {
+            let k = self.kshape_passive;
+            let e0 = self.fmax_muscle_strain;
+            (e0 / k * ((k * (l - T::ONE) / e0).exp() - T::ONE) - (l - T::ONE)) / (k.exp() - T::ONE)
+        } else {
+            T::ZERO
+        }
+    }
+    fn active_energy(&self, l: T) -> T {
+        let g = self.kshape_active;
+        (T::PI * g).sqrt() / T::from_f64(2.0) * ((l - T::ONE) / g.sqrt()).erf()
+    }
+    /// The tendon curve.
+    pub fn tendon(&self) -> ThelenTendon<T> {
+        ThelenTendon::new(self.fmax_tendon_strain)
+    }
+    /// Normalised tendon force at strain `x`.
+    pub fn tendon_force_length(&self, x: T) -> T {
+        self.tendon().force(x)
+    }
+
+    /// Fixed-width pennation: the muscle's width `h = l_opt sin φ_opt`.
+    fn width(&self) -> T {
+        self.optimal_fiber_length * self.pennation_angle_at_optimal.sin()
+    }
+
+    /// Isometric equilibrium at muscle–tendon length `l_mt` and activation `a`.
+    /// `Err` when no fiber length balances the tendon (the unit is shorter than its
+    /// tendon slack length, or the root leaves the pennation limit).
+    pub fn equilibrium(&self, l_mt: T, a: T) -> Result<MuscleState<T>, Error> {
+        if !l_mt.is_finite() || !(l_mt > T::ZERO) {
+            return Err(Error::OutOfRange { field: "muscle-tendon length", value: l_mt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+        if !a.is_finite() || a < T::ZERO || a > T::ONE {
+            return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+        }
+        let tendon = self.tendon();
+        let fmax = self.max_isometric_force;
+        let lopt = self.optimal_fiber_length;
+        let lts = self.tendon_slack_length;
+        let h = self.width();
+        // Fiber length range: from the pennation limit (or a tiny length) to the length
+        // at which the tendon is exactly slack.
+        let lm_min = if h > T::ZERO { h / self.maximum_pennation_angle.sin() } else { lopt * T::from_f64(1e-3) };
+        let along = l_mt - lts;
+        if !(along > T::ZERO) {
+            return Err(Error::OutOfRange { field: "muscle-tendon length (tendon slack: no equilibrium)", value: l_mt.to_f64(), min: lts.to_f64(), max: f64::MAX });
+        }
+        let lm_max = (along * along + h * h).sqrt();
+        let eval = |lm: T| {
+            let sin_phi = h / lm;
+            let cos_phi = (T::ONE - sin_phi * sin_phi).sqrt();
+            let lt = l_mt - lm * cos_phi;
+            let x = lt / lts - T::ONE;
+            let ln = lm / lopt;
+            let fm = fmax * (a * self.active_force_length(ln) + self.passive_force_length(ln));
+            let ft = fmax * tendon.force(x);
+            let g = ft - fm * cos_phi;
+            // dg/dlm: dlt/dlm = −1/cosφ; d(fm cosφ)/dlm = fm' cosφ + fm h²/(lm³ cosφ).
+            let dfm = fmax / lopt * (a * self.active_force_length_slope(ln) + self.passive_force_length_slope(ln));
+            let kt = fmax / lts * tendon.stiffness(x);
+            let dfm_along = dfm * cos_phi + fm * h * h / (lm * lm * lm * cos_phi);
+            let dg = -kt / cos_phi - dfm_along;
+            (g, dg, cos_phi, lt, x, ln, ft, kt, dfm_along)
+        };
+        if lm_max <= lm_min {
+            return Err(Error::OutOfRange { field: "muscle-tendon length (below the pennation limit)", value: l_mt.to_f64(), min: (lts + lm_min).to_f64(), max: f64::MAX });
+        }
+        let (glo, ..) = eval(lm_min);
+        if !(glo > T::ZERO) {
+            return Err(Error::OutOfRange { field: "muscle-tendon length (fiber would pass the pennation limit)", value: l_mt.to_f64(), min: (lts + lm_min).to_f64(), max: f64::MAX });
+        }
+        // Safeguarded Newton on [lo, hi] with g(lo) > 0 ≥ g(hi), from the optimal length.
+        let (mut lo, mut hi) = (lm_min, lm_max);
+        let mut lm = lopt.max(lo).min(hi);
+        let tol = fmax * T::EPSILON * T::from_f64(64.0);
+        let mut iterations = 0;
+        for it in 0..200 {
+            iterations = it + 1;
+            let (g, dg, ..) = eval(lm);
+            if g.abs() <= tol {
+                break;
+            }
+            if g > T::ZERO {
+                lo = lm;
+            } else {
+                hi = lm;
+            }
+            let newton = lm - g / dg;
+            lm = if dg < T::ZERO && newton > lo && newton < hi { newton } else { T::from_f64(0.5) * (lo + hi) };
+            if hi - lo <= T::EPSILON * lm {
+                break;
+            }
+        }
+        let (_, _, cos_phi, lt, x, ln, ft, kt, dfm_along) = eval(lm);
+        // Series springs along the tendon: k_m along the tendon = d(F_m cosφ)/d(l_m cosφ).
+        let km = dfm_along * cos_phi;
+        let stiffness = if kt > T::ZERO && km != T::ZERO { T::ONE / (T::ONE / kt + T::ONE / km) } else { T::ZERO };
+        let energy = fmax * lts * tendon.energy(x) + fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln));
+        Ok(MuscleState {
+            fiber_length: lm,
+            pennation_angle: (h / lm).asin(),
+            tendon_length: lt,
+            force: ft,
+            stiffness,
+            energy,
+            iterations,
+        })
+    }
+}

@@ -1,0 +1,68 @@
+"""Reference values from OpenSim itself (the `opensim` package from PyPI) for
+tendon-core's Thelen 2003 muscle: curves on a model state, the isometric equilibrium
+(`equilibrateMuscles`, i.e. computeInitialFiberEquilibrium), and the activation
+derivative.
+
+Usage: python opensim_thelen.py QUERIES.json OUT.json
+QUERIES: {"curves": [{"muscle": M, "mtu_length": L, "fiber_length": l, "activation": a}],
+          "equilibria": [{"muscle": M, "mtu_length": L, "activation": a}],
+          "activation": [{"activation": a, "excitation": u}]}
+M = {"fmax", "lopt", "lts", "pennation"}.
+"""
+import json
+import sys
+
+import opensim as osim
+
+
+def build(m, length):
+    model = osim.Model()
+    g = model.getGround()
+    mus = osim.Thelen2003Muscle("m", m["fmax"], m["lopt"], m["lts"], m["pennation"])
+    mus.addNewPathPoint("origin", g, osim.Vec3(0, 0, 0))
+    mus.addNewPathPoint("insertion", g, osim.Vec3(length, 0, 0))
+    model.addForce(mus)
+    state = model.initSystem()
+    return model, mus, state
+
+
+def main(qpath, opath):
+    q = json.load(open(qpath))
+    out = {"curves": [], "equilibria": [], "activation": []}
+    for c in q.get("curves", []):
+        model, mus, s = build(c["muscle"], c["mtu_length"])
+        mus.setActivation(s, c["activation"])
+        mus.setFiberLength(s, c["fiber_length"])
+        model.realizeDynamics(s)
+        out["curves"].append({
+            "fal": mus.getActiveForceLengthMultiplier(s),
+            "fpe": mus.getPassiveForceMultiplier(s),
+            "tendon_strain": mus.getTendonStrain(s),
+            "tendon_force": mus.getTendonForce(s),
+            "pennation": mus.getPennationAngle(s),
+        })
+    for e in q.get("equilibria", []):
+        model, mus, s = build(e["muscle"], e["mtu_length"])
+        mus.setActivation(s, e["activation"])
+        try:
+            model.equilibrateMuscles(s)
+            model.realizeDynamics(s)
+            out["equilibria"].append({"ok": True, "fiber_length": mus.getFiberLength(s), "tendon_force": mus.getTendonForce(s),
+                                      "pennation": mus.getPennationAngle(s), "fiber_velocity": mus.getFiberVelocity(s)})
+        except Exception as ex:  # OpenSim throws when it finds no equilibrium
+            out["equilibria"].append({"ok": False, "error": str(ex)[:200]})
+    if q.get("activation"):
+        model, mus, s = build({"fmax": 100.0, "lopt": 0.1, "lts": 0.2, "pennation": 0.0}, 0.3)
+        for a in q["activation"]:
+            mus.setActivation(s, a["activation"])
+            model.realizeVelocity(s)
+            ctrl = model.getControls(s)
+            ctrl.set(0, a["excitation"])
+            model.setControls(s, ctrl)
+            model.realizeAcceleration(s)
+            out["activation"].append({"derivative": mus.getStateVariableDerivativeValue(s, "activation")})
+    json.dump(out, open(opath, "w"))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])

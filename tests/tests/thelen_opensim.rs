@@ -1,0 +1,115 @@
+//! Thelen 2003 muscle against OpenSim 4.6 itself (`tests/python/opensim_thelen.py`):
+//! curves on a model state (≤ 1e-9), isometric equilibria (≤ 1e-6 relative), and the
+//! activation derivative (≤ 1e-9).
+
+use tendon_core::muscle::activation::ActivationDynamics;
+use tendon_core::muscle::thelen2003::Thelen2003;
+use tendon_crosscheck::*;
+
+struct Muscle {
+    fmax: f64,
+    lopt: f64,
+    lts: f64,
+    pennation: f64,
+}
+
+fn muscles() -> Vec<Muscle> {
+    vec![
+        // Holzbaur et al. 2005 ECRL and FDP (index) parameters, and two generic ones.
+        Muscle { fmax: 304.9, lopt: 0.081, lts: 0.224, pennation: 0.0 },
+        Muscle { fmax: 81.2, lopt: 0.0749, lts: 0.2724, pennation: 0.1222 },
+        Muscle { fmax: 1000.0, lopt: 0.1, lts: 0.2, pennation: 0.3 },
+        Muscle { fmax: 20.0, lopt: 0.02, lts: 0.05, pennation: 0.45 },
+    ]
+}
+
+fn json_muscle(m: &Muscle) -> String {
+    format!("{{\"fmax\":{:?},\"lopt\":{:?},\"lts\":{:?},\"pennation\":{:?}}}", m.fmax, m.lopt, m.lts, m.pennation)
+}
+
+fn rel(a: f64, b: f64, floor: f64) -> f64 {
+    (a - b).abs() / b.abs().max(floor)
+}
+
+#[test]
+fn curves_equilibria_and_activation_match_opensim() {
+    let dir = scratch("thelen-opensim");
+    let mut rng = Rng(0x7e1e_2003);
+    let ms = muscles();
+    let mut curves = Vec::new();
+    let mut eqs = Vec::new();
+    for (i, m) in ms.iter().enumerate() {
+        let h = m.lopt * m.pennation.sin();
+        for _ in 0..12 {
+            let lm = m.lopt * rng.range(0.45, 1.7);
+            let cos = (1.0 - (h / lm).powi(2)).sqrt();
+            let lt = m.lts * rng.range(0.97, 1.08);
+            curves.push((i, lt + lm * cos, lm, rng.range(0.0, 1.0)));
+        }
+        for _ in 0..10 {
+            let l_mt = m.lts * 1.01 + m.lopt * rng.range(0.6, 1.5);
+            eqs.push((i, l_mt, rng.range(0.02, 1.0)));
+        }
+    }
+    let acts: Vec<(f64, f64)> = (0..30).map(|_| (rng.range(0.01, 1.0), rng.range(0.0, 1.0))).collect();
+    let q = format!(
+        "{{\"curves\":[{}],\"equilibria\":[{}],\"activation\":[{}]}}",
+        curves.iter().map(|(i, l, lm, a)| format!("{{\"muscle\":{},\"mtu_length\":{l:?},\"fiber_length\":{lm:?},\"activation\":{a:?}}}", json_muscle(&ms[*i]))).collect::<Vec<_>>().join(","),
+        eqs.iter().map(|(i, l, a)| format!("{{\"muscle\":{},\"mtu_length\":{l:?},\"activation\":{a:?}}}", json_muscle(&ms[*i]))).collect::<Vec<_>>().join(","),
+        acts.iter().map(|(a, u)| format!("{{\"activation\":{a:?},\"excitation\":{u:?}}}")).collect::<Vec<_>>().join(","),
+    );
+    std::fs::write(dir.join("q.json"), q).unwrap();
+    python("opensim_thelen.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
+    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+
+    let mut worst_curve: f64 = 0.0;
+    for (k, (i, l_mt, lm, _a)) in curves.iter().enumerate() {
+        let m = &ms[*i];
+        let t = Thelen2003::new(m.fmax, m.lopt, m.lts, m.pennation).unwrap();
+        let r = &out["curves"][k];
+        let h = m.lopt * m.pennation.sin();
+        let phi = (h / lm).asin();
+        let lt = l_mt - lm * phi.cos();
+        let strain = lt / m.lts - 1.0;
+        let checks = [
+            (t.active_force_length(lm / m.lopt), r["fal"].as_f64().unwrap(), 1e-3),
+            (t.passive_force_length(lm / m.lopt), r["fpe"].as_f64().unwrap(), 1e-3),
+            (strain, r["tendon_strain"].as_f64().unwrap(), 1e-3),
+            (m.fmax * t.tendon_force_length(strain), r["tendon_force"].as_f64().unwrap(), 1e-3 * m.fmax),
+            (phi, r["pennation"].as_f64().unwrap(), 1e-3),
+        ];
+        for (j, (ours, theirs, floor)) in checks.iter().enumerate() {
+            let d = rel(*ours, *theirs, *floor);
+            worst_curve = worst_curve.max(d);
+            assert!(d <= 1e-9, "curve {k} quantity {j}: ours {ours} OpenSim {theirs}");
+        }
+    }
+    let mut worst_eq: f64 = 0.0;
+    let mut compared = 0;
+    for (k, (i, l_mt, a)) in eqs.iter().enumerate() {
+        let m = &ms[*i];
+        let t = Thelen2003::new(m.fmax, m.lopt, m.lts, m.pennation).unwrap();
+        let r = &out["equilibria"][k];
+        let ours = t.equilibrium(*l_mt, *a);
+        if r["ok"] != true {
+            assert!(ours.is_err(), "equilibrium {k}: OpenSim found none ({}), we found {ours:?}", r["error"]);
+            continue;
+        }
+        let s = ours.unwrap_or_else(|e| panic!("equilibrium {k}: OpenSim found one, we failed: {e}"));
+        let df = rel(s.force, r["tendon_force"].as_f64().unwrap(), 1e-3 * m.fmax);
+        let dl = rel(s.fiber_length, r["fiber_length"].as_f64().unwrap(), 1e-9);
+        worst_eq = worst_eq.max(df).max(dl);
+        assert!(df <= 1e-6 && dl <= 1e-6, "equilibrium {k} (l_mt {l_mt}, a {a}): ours F {} lm {}, OpenSim F {} lm {}", s.force, s.fiber_length, r["tendon_force"], r["fiber_length"]);
+        compared += 1;
+    }
+    let dynamics = ActivationDynamics::<f64>::default();
+    let mut worst_act: f64 = 0.0;
+    for (k, (a, u)) in acts.iter().enumerate() {
+        let theirs = out["activation"][k]["derivative"].as_f64().unwrap();
+        let d = rel(dynamics.derivative(*a, *u), theirs, 1e-6);
+        worst_act = worst_act.max(d);
+        assert!(d <= 1e-9, "activation {k}: ours {} OpenSim {theirs}", dynamics.derivative(*a, *u));
+    }
+    eprintln!("OpenSim: curves worst {worst_curve:.1e}; {compared} equilibria worst {worst_eq:.1e}; activation derivative worst {worst_act:.1e}");
+    assert!(compared >= eqs.len() * 3 / 4);
+}
