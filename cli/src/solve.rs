@@ -28,7 +28,13 @@ pub fn solve_to_json(model: &Model) -> Result<Value, String> {
         .elements
         .iter()
         .enumerate()
-        .map(|(i, e)| json!({"id": e.id, "force": s.force[i], "length": s.length[i], "slack": s.slack[i]}))
+        .map(|(i, e)| {
+            let mut v = json!({"id": e.id, "force": s.force[i], "length": s.length[i], "slack": s.slack[i]});
+            if matches!(e.law, tendon_model::LawDesc::Thelen2003Muscle { .. }) {
+                v["fiber_length"] = json!(s.fiber_length[i]);
+            }
+            v
+        })
         .collect();
     let reactions: Vec<Value> = model
         .nodes

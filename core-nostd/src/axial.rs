@@ -9,7 +9,8 @@
 //! implant) takes tension and compression, `T = k·(l − L₀)`; in compression its energy
 //! is not convex, and the solver's shift handles the indefinite tangent.
 
-use crate::network::{Element, ElementKind};
+use crate::muscle::thelen2003::ThelenTendon;
+use crate::network::{Element, ElementKind, Law};
 use crate::real::Real;
 
 /// The state of one element at length `l`.
@@ -23,28 +24,71 @@ pub struct AxialState<T> {
     pub energy: T,
     /// A tendon shorter than (or exactly at) its slack length carries nothing.
     pub slack: bool,
+    /// False when a muscle–tendon unit has no internal equilibrium at this length (it is
+    /// shorter than its tendon slack length): it then pulls with nothing, and a solution
+    /// in that state is reported as not converged.
+    pub valid: bool,
+    /// Fiber length of a muscle element (0 otherwise).
+    pub fiber_length: T,
 }
 
 /// Evaluates the element's law at length `l`.
 pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+    let slack = AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true, valid: true, fiber_length: T::ZERO };
+    match e.law {
+        Law::Linear => {}
+        Law::Thelen2003Tendon { max_isometric_force } => {
+            let curve = ThelenTendon::new(T::from_f64(0.04));
+            let x = l / e.slack_length - T::ONE;
+            if x < T::ZERO {
+                return slack;
+            }
+            // At exactly the slack length: the taut side's stiffness (as for linear tendons).
+            let k = if x == T::ZERO {
+                curve.stiffness(T::EPSILON)
+            } else {
+                curve.stiffness(x)
+            };
+            return AxialState {
+                tension: max_isometric_force * curve.force(x),
+                material_stiffness: max_isometric_force / e.slack_length * k,
+                energy: max_isometric_force * e.slack_length * curve.energy(x),
+                slack: x == T::ZERO,
+                valid: true,
+                fiber_length: T::ZERO,
+            };
+        }
+        Law::Thelen2003Muscle { muscle, activation, with_tendon } => {
+            let state = if with_tendon { muscle.equilibrium(l, activation) } else { muscle.fibers(l, activation) };
+            return match state {
+                Ok(m) => AxialState {
+                    tension: m.force,
+                    material_stiffness: m.stiffness,
+                    energy: m.energy,
+                    slack: false,
+                    valid: true,
+                    fiber_length: m.fiber_length,
+                },
+                Err(_) => AxialState { valid: false, slack: true, ..slack },
+            };
+        }
+    }
     let extension = l - e.slack_length;
     let half = T::from_f64(0.5);
     match e.kind {
-        ElementKind::Tendon if extension < T::ZERO => {
-            AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true }
-        }
+        ElementKind::Tendon if extension < T::ZERO => slack,
         // Exactly at the slack length: no force, but the tangent takes the taut side's
         // stiffness (a valid generalised Hessian at the kink), so that a stress-free
         // start — every thesis posture — gets an exact first Newton step instead of a
         // zero-stiffness one.
-        ElementKind::Tendon if extension == T::ZERO => {
-            AxialState { tension: T::ZERO, material_stiffness: e.stiffness, energy: T::ZERO, slack: true }
-        }
-        ElementKind::Tendon | ElementKind::Strut => AxialState {
+        ElementKind::Tendon if extension == T::ZERO => AxialState { material_stiffness: e.stiffness, ..slack },
+        ElementKind::Tendon | ElementKind::Strut | ElementKind::Muscle => AxialState {
             tension: e.stiffness * extension,
             material_stiffness: e.stiffness,
             energy: half * e.stiffness * extension * extension,
             slack: false,
+            valid: true,
+            fiber_length: T::ZERO,
         },
     }
 }

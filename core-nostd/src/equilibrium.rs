@@ -69,6 +69,8 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub force: [T; E],
     pub length: [T; E],
     pub slack: [bool; E],
+    /// Fiber length of muscle elements (0 for others).
+    pub fiber_length: [T; E],
     /// Force the supports apply to the network at held nodes (zero at free nodes), so
     /// that loads plus reactions sum to zero.
     pub reaction: DofVector<T, N>,
@@ -105,7 +107,8 @@ fn evaluate_network<T: Real, const N: usize, const E: usize>(
     load_factor: T,
     mut tangent: Option<Tangent<'_, T, N>>,
 ) -> Evaluation<T, N, E> {
-    let zero_state = AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true };
+    let zero_state =
+        AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true, valid: true, fiber_length: T::ZERO };
     let mut ev = Evaluation {
         out_of_balance: DofVector::filled(T::ZERO),
         energy: T::ZERO,
@@ -352,7 +355,9 @@ fn newton<T: Real, const N: usize, const E: usize>(
         let res = residual_norm(net, &ev.out_of_balance);
         let scale = ev.largest_force;
         if res <= settings.relative_tolerance * scale || scale == T::ZERO {
-            converged = true;
+            // A muscle without an internal equilibrium (shorter than its tendon slack
+            // length) makes the state no valid equilibrium, however small the residual.
+            converged = ev.state[..net.elements().len()].iter().all(|s| s.valid);
             break;
         }
         if iterations >= max_iterations {
@@ -464,6 +469,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
     let mut reaction: DofVector<T, N> = DofVector::filled(T::ZERO);
     let mut force = [T::ZERO; E];
     let mut slack = [false; E];
+    let mut fiber_length = [T::ZERO; E];
     for (i, node) in nodes.iter().enumerate() {
         if node.fixed {
             let r = ev.out_of_balance.node(i);
@@ -473,6 +479,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
     for i in 0..net.elements().len() {
         force[i] = ev.state[i].tension;
         slack[i] = ev.state[i].slack;
+        fiber_length[i] = ev.state[i].fiber_length;
     }
-    Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, reaction, energy: ev.energy }
+    Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, fiber_length, reaction, energy: ev.energy }
 }

@@ -5,6 +5,7 @@
 //! typed [`Error`] without changing the network on failure.
 
 use crate::error::Error;
+use crate::muscle::thelen2003::Thelen2003;
 use crate::real::Real;
 
 /// A network node. Fixed nodes (toe tips, muscle origins) do not move; their reactions
@@ -23,6 +24,22 @@ pub enum ElementKind {
     Tendon,
     /// The PDM implant (seed §4.2.2: stiffness 5000, "a rigid, strut-shaped implant").
     Strut,
+    /// A muscle (its fibers, or fibers and tendon), pulling between its two nodes.
+    Muscle,
+}
+
+/// How an element's force depends on its length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law<T> {
+    /// `T = stiffness·(l − slack_length)` (clipped at 0 for tendons).
+    Linear,
+    /// Thelen 2003 tendon force–strain curve (toe region + linear), scaled by
+    /// `max_isometric_force`, strain `l/slack_length − 1`.
+    Thelen2003Tendon { max_isometric_force: T },
+    /// Thelen 2003 muscle fibers at `activation`; the element's length is the fiber
+    /// length along the line of action `l_m cos φ`. With `with_tendon`, the element is
+    /// the whole muscle–tendon unit (its tendon's slack length in `muscle`).
+    Thelen2003Muscle { muscle: Thelen2003<T>, activation: T, with_tendon: bool },
 }
 
 /// A two-node axial element.
@@ -34,8 +51,10 @@ pub struct Element<T> {
     pub stiffness: T,
     pub kind: ElementKind,
     /// Length at which the element carries no force: a tendon's slack length (it is
-    /// slack, force 0, when shorter), a strut's natural length.
+    /// slack, force 0, when shorter), a strut's natural length; for a muscle, its
+    /// optimal fiber length (plus its tendon slack length), a length scale only.
     pub slack_length: T,
+    pub law: Law<T>,
 }
 
 /// A network of at most `N` nodes and `E` elements.
@@ -46,6 +65,13 @@ pub struct Network<T, const N: usize, const E: usize> {
     elements: [Element<T>; E],
     element_count: usize,
     loads: [[T; 2]; N],
+}
+
+fn check_activation<T: Real>(a: T) -> Result<(), Error> {
+    if !a.is_finite() || a < T::ZERO || a > T::ONE {
+        return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+    }
+    Ok(())
 }
 
 impl<T: Real, const N: usize, const E: usize> Default for Network<T, N, E> {
@@ -59,7 +85,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         Network {
             nodes: [Node { x: T::ZERO, y: T::ZERO, fixed: false }; N],
             node_count: 0,
-            elements: [Element { from: 0, to: 0, stiffness: T::ZERO, kind: ElementKind::Tendon, slack_length: T::ZERO }; E],
+            elements: [Element { from: 0, to: 0, stiffness: T::ZERO, kind: ElementKind::Tendon, slack_length: T::ZERO, law: Law::Linear }; E],
             element_count: 0,
             loads: [[T::ZERO; 2]; N],
         }
@@ -97,21 +123,10 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         kind: ElementKind,
         slack_length: Option<T>,
     ) -> Result<usize, Error> {
-        let i = self.element_count;
-        if i >= E {
-            return Err(Error::CapacityExceeded { field: "elements", count: i + 1, capacity: E });
+        if kind == ElementKind::Muscle {
+            return Err(Error::OutOfRange { field: "element.kind (use add_muscle)", value: 0.0, min: 0.0, max: 0.0 });
         }
-        for node in [from, to] {
-            if node >= self.node_count {
-                return Err(Error::IndexOutOfRange { field: "element node", index: node, limit: self.node_count });
-            }
-        }
-        let (a, b) = (self.position(from), self.position(to));
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let distance = (dx * dx + dy * dy).sqrt();
-        if from == to || !(distance > T::ZERO) {
-            return Err(Error::ZeroLengthElement { element: i });
-        }
+        let (i, distance) = self.check_new_element(from, to)?;
         if !stiffness.is_finite() {
             return Err(Error::NotFinite { field: "element.stiffness", index: i, value: stiffness.to_f64() });
         }
@@ -135,9 +150,84 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 max: f64::INFINITY,
             });
         }
-        self.elements[i] = Element { from, to, stiffness, kind, slack_length };
+        self.elements[i] = Element { from, to, stiffness, kind, slack_length, law: Law::Linear };
         self.element_count += 1;
         Ok(i)
+    }
+
+    fn check_new_element(&self, from: usize, to: usize) -> Result<(usize, T), Error> {
+        let i = self.element_count;
+        if i >= E {
+            return Err(Error::CapacityExceeded { field: "elements", count: i + 1, capacity: E });
+        }
+        for node in [from, to] {
+            if node >= self.node_count {
+                return Err(Error::IndexOutOfRange { field: "element node", index: node, limit: self.node_count });
+            }
+        }
+        let (a, b) = (self.position(from), self.position(to));
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let distance = (dx * dx + dy * dy).sqrt();
+        if from == to || !(distance > T::ZERO) {
+            return Err(Error::ZeroLengthElement { element: i });
+        }
+        Ok((i, distance))
+    }
+
+    /// Adds a tendon with the Thelen 2003 force–strain curve.
+    pub fn add_thelen_tendon(&mut self, from: usize, to: usize, max_isometric_force: T, slack_length: T) -> Result<usize, Error> {
+        let (i, _) = self.check_new_element(from, to)?;
+        for (field, v) in [("element.max_isometric_force", max_isometric_force), ("element.slack_length", slack_length)] {
+            if !v.is_finite() || !(v > T::ZERO) {
+                return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            }
+        }
+        self.elements[i] = Element {
+            from,
+            to,
+            stiffness: T::ZERO,
+            kind: ElementKind::Tendon,
+            slack_length,
+            law: Law::Thelen2003Tendon { max_isometric_force },
+        };
+        self.element_count += 1;
+        Ok(i)
+    }
+
+    /// Adds a Thelen 2003 muscle between `from` (its origin) and `to`; with
+    /// `with_tendon` the element includes the muscle's own tendon
+    /// (`muscle.tendon_slack_length`), otherwise it is the fibers only and the tendon is
+    /// modelled by network elements.
+    pub fn add_muscle(&mut self, from: usize, to: usize, muscle: Thelen2003<T>, activation: T, with_tendon: bool) -> Result<usize, Error> {
+        let (i, _) = self.check_new_element(from, to)?;
+        muscle.validate()?;
+        check_activation(activation)?;
+        let scale = muscle.optimal_fiber_length + if with_tendon { muscle.tendon_slack_length } else { T::ZERO };
+        self.elements[i] = Element {
+            from,
+            to,
+            stiffness: T::ZERO,
+            kind: ElementKind::Muscle,
+            slack_length: scale,
+            law: Law::Thelen2003Muscle { muscle, activation, with_tendon },
+        };
+        self.element_count += 1;
+        Ok(i)
+    }
+
+    /// Sets a muscle element's activation (0…1).
+    pub fn set_activation(&mut self, element: usize, a: T) -> Result<(), Error> {
+        if element >= self.element_count {
+            return Err(Error::IndexOutOfRange { field: "element", index: element, limit: self.element_count });
+        }
+        check_activation(a)?;
+        match &mut self.elements[element].law {
+            Law::Thelen2003Muscle { activation, .. } => {
+                *activation = a;
+                Ok(())
+            }
+            _ => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: self.element_count }),
+        }
     }
 
     /// Moves a node (e.g. a toe to a new posture). The elements keep their slack lengths.

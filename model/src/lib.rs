@@ -46,6 +46,7 @@ use std::fmt;
 
 use serde::Deserialize;
 use tendon_core::equilibrium::Settings;
+use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::{ElementKind, Network};
 use toml::Spanned;
 
@@ -81,6 +82,14 @@ struct NodeSpec {
 enum KindSpec {
     Tendon,
     Strut,
+    Muscle,
+}
+
+#[derive(Deserialize, Clone, Copy, PartialEq, Eq, Debug)]
+#[serde(rename_all = "lowercase")]
+enum CurveSpec {
+    Linear,
+    Thelen2003,
 }
 
 #[derive(Deserialize)]
@@ -89,9 +98,16 @@ struct ElementSpec {
     id: Spanned<Id>,
     from: Spanned<Id>,
     to: Spanned<Id>,
-    kind: KindSpec,
-    stiffness: Spanned<f64>,
+    kind: Spanned<KindSpec>,
+    stiffness: Option<Spanned<f64>>,
     slack_length: Option<Spanned<f64>>,
+    curve: Option<Spanned<CurveSpec>>,
+    max_isometric_force: Option<Spanned<f64>>,
+    model: Option<Spanned<CurveSpec>>,
+    optimal_fiber_length: Option<Spanned<f64>>,
+    activation: Option<Spanned<f64>>,
+    pennation_angle_at_optimal: Option<Spanned<f64>>,
+    tendon_slack_length: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -169,6 +185,18 @@ pub struct NodeDesc {
     pub fixed: bool,
 }
 
+/// How a validated element's force depends on its length.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LawDesc {
+    /// Linear spring (tendon: tension only).
+    Linear { stiffness: f64, slack_length: Option<f64> },
+    /// Tendon with the Thelen 2003 force–strain curve.
+    Thelen2003Tendon { max_isometric_force: f64, slack_length: f64 },
+    /// Thelen 2003 muscle (lengths already in model units); `tendon_slack_length`:
+    /// its own tendon, if the element is the whole muscle–tendon unit.
+    Thelen2003Muscle { max_isometric_force: f64, optimal_fiber_length: f64, pennation_angle_at_optimal: f64, activation: f64, tendon_slack_length: Option<f64> },
+}
+
 /// A validated element (node references resolved to indices).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ElementDesc {
@@ -176,8 +204,7 @@ pub struct ElementDesc {
     pub from: usize,
     pub to: usize,
     pub kind: ElementKind,
-    pub stiffness: f64,
-    pub slack_length: Option<f64>,
+    pub law: LawDesc,
 }
 
 /// A validated joint (extension): moves a held node with its angle.
@@ -292,16 +319,98 @@ impl Model {
                     format!("element {id}: zero length (nodes {} and {} are both at ({}, {}))", a.id, b.id, a.x, a.y),
                 );
             }
-            let stiffness = lines.positive("element.stiffness", &e.stiffness)?;
-            let slack_length = match &e.slack_length {
-                Some(s) => Some(lines.positive("element.slack_length", s)?),
-                None => None,
-            };
-            let kind = match e.kind {
+            let kind = match *e.kind.get_ref() {
                 KindSpec::Tendon => ElementKind::Tendon,
                 KindSpec::Strut => ElementKind::Strut,
+                KindSpec::Muscle => ElementKind::Muscle,
             };
-            elements.push(ElementDesc { id, from, to, kind, stiffness, slack_length });
+            let curve = e.curve.as_ref().map_or(CurveSpec::Linear, |c| *c.get_ref());
+            // Fields that a law does not use are errors, not silently ignored.
+            let unused = |field: &str, v: Option<std::ops::Range<usize>>, law: &str| -> Result<(), ModelError> {
+                match v {
+                    Some(span) => lines.err(span, format!("element {id}: {field} is not used by {law}")),
+                    None => Ok(()),
+                }
+            };
+            let span_f = |v: &Option<Spanned<f64>>| v.as_ref().map(|x| x.span());
+            let required = |field: &'static str, v: &Option<Spanned<f64>>| -> Result<f64, ModelError> {
+                match v {
+                    Some(x) => lines.positive(field, x),
+                    None => lines.err(e.id.span(), format!("element {id}: {field} is required for kind = {:?}", e.kind.get_ref()).to_lowercase()),
+                }
+            };
+            let law = match (kind, curve) {
+                (ElementKind::Muscle, _) => {
+                    if !matches!(e.model.as_ref().map(|m| *m.get_ref()), Some(CurveSpec::Thelen2003)) {
+                        return lines.err(e.kind.span(), format!("element {id}: kind = \"muscle\" needs model = \"thelen2003\""));
+                    }
+                    if !nodes[from].fixed {
+                        return lines.err(e.from.span(), format!("element {id}: element.from = {} must be a fixed node (the muscle's origin)", e.from.get_ref()));
+                    }
+                    unused("stiffness", span_f(&e.stiffness), "a muscle")?;
+                    unused("slack_length", span_f(&e.slack_length), "a muscle (use tendon_slack_length)")?;
+                    unused("curve", e.curve.as_ref().map(|c| c.span()), "a muscle")?;
+                    let unit = spec.units.as_ref().and_then(|u| u.length.as_ref()).map_or(1.0, |l| *l.get_ref());
+                    let activation = match &e.activation {
+                        Some(a) => {
+                            let v = lines.finite("element.activation", a)?;
+                            if !(0.0..=1.0).contains(&v) {
+                                return lines.err(a.span(), format!("element.activation = {v} is outside 0…1"));
+                            }
+                            v
+                        }
+                        None => return lines.err(e.id.span(), format!("element {id}: activation is required for a muscle")),
+                    };
+                    let pennation = match &e.pennation_angle_at_optimal {
+                        Some(p) => {
+                            let v = lines.finite("element.pennation_angle_at_optimal", p)?;
+                            if !(0.0..1.47).contains(&v) {
+                                return lines.err(p.span(), format!("element.pennation_angle_at_optimal = {v} rad is outside 0…1.47"));
+                            }
+                            v
+                        }
+                        None => 0.0,
+                    };
+                    LawDesc::Thelen2003Muscle {
+                        max_isometric_force: required("max_isometric_force", &e.max_isometric_force)?,
+                        optimal_fiber_length: required("optimal_fiber_length", &e.optimal_fiber_length)? / unit,
+                        pennation_angle_at_optimal: pennation,
+                        activation,
+                        tendon_slack_length: match &e.tendon_slack_length {
+                            Some(t) => Some(lines.positive("element.tendon_slack_length", t)? / unit),
+                            None => None,
+                        },
+                    }
+                }
+                (ElementKind::Tendon, CurveSpec::Thelen2003) => {
+                    unused("stiffness", span_f(&e.stiffness), "curve = \"thelen2003\"")?;
+                    for (f, v) in [("model", e.model.as_ref().map(|m| m.span())), ("optimal_fiber_length", span_f(&e.optimal_fiber_length)), ("activation", span_f(&e.activation)), ("pennation_angle_at_optimal", span_f(&e.pennation_angle_at_optimal)), ("tendon_slack_length", span_f(&e.tendon_slack_length))] {
+                        unused(f, v, "a tendon")?;
+                    }
+                    LawDesc::Thelen2003Tendon {
+                        max_isometric_force: required("max_isometric_force", &e.max_isometric_force)?,
+                        slack_length: required("slack_length", &e.slack_length)?,
+                    }
+                }
+                (ElementKind::Strut, CurveSpec::Thelen2003) => {
+                    return lines.err(e.curve.as_ref().map_or(e.id.span(), |c| c.span()), format!("element {id}: curve = \"thelen2003\" is for tendons, not struts"));
+                }
+                (_, CurveSpec::Linear) => {
+                    for (f, v) in [("max_isometric_force", span_f(&e.max_isometric_force)), ("model", e.model.as_ref().map(|m| m.span())), ("optimal_fiber_length", span_f(&e.optimal_fiber_length)), ("activation", span_f(&e.activation)), ("pennation_angle_at_optimal", span_f(&e.pennation_angle_at_optimal)), ("tendon_slack_length", span_f(&e.tendon_slack_length))] {
+                        unused(f, v, "a linear element")?;
+                    }
+                    let stiffness = match &e.stiffness {
+                        Some(k) => lines.positive("element.stiffness", k)?,
+                        None => return lines.err(e.id.span(), format!("element {id}: element.stiffness is required (or curve = \"thelen2003\")")),
+                    };
+                    let slack_length = match &e.slack_length {
+                        Some(sl) => Some(lines.positive("element.slack_length", sl)?),
+                        None => None,
+                    };
+                    LawDesc::Linear { stiffness, slack_length }
+                }
+            };
+            elements.push(ElementDesc { id, from, to, kind, law });
         }
         let mut loads = vec![[0.0; 2]; nodes.len()];
         for l in &spec.load {
@@ -374,7 +483,21 @@ impl Model {
             net.add_node(n.x, n.y, n.fixed)?;
         }
         for e in &self.elements {
-            net.add_element_with_slack_length(e.from, e.to, e.stiffness, e.kind, e.slack_length)?;
+            match e.law {
+                LawDesc::Linear { stiffness, slack_length } => {
+                    net.add_element_with_slack_length(e.from, e.to, stiffness, e.kind, slack_length)?;
+                }
+                LawDesc::Thelen2003Tendon { max_isometric_force, slack_length } => {
+                    net.add_thelen_tendon(e.from, e.to, max_isometric_force, slack_length)?;
+                }
+                LawDesc::Thelen2003Muscle { max_isometric_force, optimal_fiber_length, pennation_angle_at_optimal, activation, tendon_slack_length } => {
+                    // Without its own tendon the slack length is unused by the fibers;
+                    // any positive value keeps the parameters valid.
+                    let lts = tendon_slack_length.unwrap_or(optimal_fiber_length);
+                    let m = Thelen2003::new(max_isometric_force, optimal_fiber_length, lts, pennation_angle_at_optimal)?;
+                    net.add_muscle(e.from, e.to, m, activation, tendon_slack_length.is_some())?;
+                }
+            }
         }
         for (i, l) in self.loads.iter().enumerate() {
             net.set_load(i, l[0], l[1])?;

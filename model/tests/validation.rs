@@ -55,7 +55,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 fn good_model_parses_and_builds() {
     let m = Model::parse(GOOD, "good.toml", 4, 3).unwrap();
     assert_eq!(m.nodes.len(), 3);
-    assert_eq!(m.elements[1].slack_length, Some(3.9));
+    assert_eq!(m.elements[1].law, tendon_model::LawDesc::Linear { stiffness: 300.0, slack_length: Some(3.9) });
     assert_eq!(m.loads[0], [0.0, -10.0]);
     let net = m.network::<4, 3>().unwrap();
     assert_eq!(net.elements()[0].slack_length, 5.0);

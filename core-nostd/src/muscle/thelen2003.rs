@@ -187,9 +187,42 @@ impl<T: Real> Thelen2003<T> {
             T::ZERO
         }
     }
+    /// `∫₀ˡ f_al`: zero at zero length, so a unit that goes slack loses its energy
+    /// continuously.
     fn active_energy(&self, l: T) -> T {
         let g = self.kshape_active;
-        (T::PI * g).sqrt() / T::from_f64(2.0) * ((l - T::ONE) / g.sqrt()).erf()
+        let r = g.sqrt();
+        (T::PI * g).sqrt() / T::from_f64(2.0) * (((l - T::ONE) / r).erf() - (-T::ONE / r).erf())
+    }
+
+    /// The fibers alone, as a network element whose length `x` is the fiber length
+    /// projected on the line of action (`l_m cos φ`, so `l_m = √(x² + h²)`): force
+    /// `F_max (a f_al + f_pe) cos φ`, its stiffness `d/dx` and the work-conjugate energy.
+    pub fn fibers(&self, x: T, a: T) -> Result<MuscleState<T>, Error> {
+        if !x.is_finite() || !(x > T::ZERO) {
+            return Err(Error::OutOfRange { field: "fiber length along the tendon", value: x.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+        if !a.is_finite() || a < T::ZERO || a > T::ONE {
+            return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+        }
+        let fmax = self.max_isometric_force;
+        let lopt = self.optimal_fiber_length;
+        let h = self.width();
+        let lm = (x * x + h * h).sqrt();
+        let cos_phi = x / lm;
+        let ln = lm / lopt;
+        let fm = fmax * (a * self.active_force_length(ln) + self.passive_force_length(ln));
+        let dfm = fmax / lopt * (a * self.active_force_length_slope(ln) + self.passive_force_length_slope(ln));
+        let dfm_along = dfm * cos_phi + fm * h * h / (lm * lm * lm * cos_phi);
+        Ok(MuscleState {
+            fiber_length: lm,
+            pennation_angle: (h / lm).asin(),
+            tendon_length: T::ZERO,
+            force: fm * cos_phi,
+            stiffness: dfm_along * cos_phi,
+            energy: fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln)),
+            iterations: 0,
+        })
     }
     /// The tendon curve.
     pub fn tendon(&self) -> ThelenTendon<T> {
