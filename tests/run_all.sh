@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # All tests, on a fresh machine: installs what they need, then builds and runs them.
 #   - GNU Octave (Debian `octave`): the independent reference running the seed's appendix code
-#   - a Python venv with numpy and scipy: the independent solver for `tendon solve`
+#   - a Python venv with numpy and scipy (the independent solver for `tendon solve`) and
+#     opensim (PyPI; OpenSim 4.x itself, the reference for the Thelen 2003 muscle)
 #   - the thumbv7em-none-eabihf target: the core must build for a Cortex-M4F
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,11 +13,12 @@ if ! command -v octave-cli >/dev/null 2>&1; then
   as_root apt-get update -qq
   DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq octave >/dev/null
 fi
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy' 2>/dev/null; then
-  echo "== python venv (numpy, scipy: the independent energy-minimisation reference)"
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim' 2>/dev/null; then
+  echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
   python3 -m venv .venv || { as_root apt-get install -y -qq python3-venv >/dev/null && python3 -m venv .venv; }
   .venv/bin/pip install -q --upgrade pip
-  .venv/bin/pip install -q numpy scipy
+  .venv/bin/pip install -q numpy scipy opensim
+  .venv/bin/python -c 'import numpy, scipy, opensim; print("opensim", opensim.GetVersion())'
 fi
 echo "== rust targets"
 rustup target add thumbv7em-none-eabihf
