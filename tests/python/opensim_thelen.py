@@ -40,6 +40,11 @@ def main(qpath, opath):
             "tendon_strain": mus.getTendonStrain(s),
             "tendon_force": mus.getTendonForce(s),
             "pennation": mus.getPennationAngle(s),
+            # Away from equilibrium the fiber moves: OpenSim inverts the force-velocity
+            # curve (calcdlceN) for the velocity that balances the tendon force.
+            "norm_fiber_velocity": mus.getNormalizedFiberVelocity(s),
+            "fv": mus.getForceVelocityMultiplier(s),
+            "activation": mus.getActivation(s),
         })
     for e in q.get("equilibria", []):
         model, mus, s = build(e["muscle"], e["mtu_length"])

@@ -1,5 +1,5 @@
 //! Thelen 2003 muscle against OpenSim 4.6 itself (`tests/python/opensim_thelen.py`):
-//! curves on a model state (≤ 1e-9), isometric equilibria (≤ 1e-6 relative), and the
+//! curves on a model state, force–velocity both ways (≤ 1e-9), isometric equilibria (≤ 1e-6 relative), and the
 //! activation derivative (≤ 1e-9).
 
 use tendon_core::muscle::activation::ActivationDynamics;
@@ -46,6 +46,24 @@ fn curves_equilibria_and_activation_match_opensim() {
             let lt = m.lts * rng.range(0.97, 1.08);
             curves.push((i, lt + lm * cos, lm, rng.range(0.0, 1.0)));
         }
+        // Near equilibrium: a tendon force a little off the fiber's isometric force, so
+        // the curved concentric and eccentric branches are sampled, not only the
+        // linear extrapolations. (The tendon strain is found by bisection on the curve.)
+        let t = Thelen2003::new(m.fmax, m.lopt, m.lts, m.pennation).unwrap();
+        for _ in 0..12 {
+            let lm = m.lopt * rng.range(0.7, 1.3);
+            let cos = (1.0 - (h / lm).powi(2)).sqrt();
+            let a = rng.range(0.05, 1.0);
+            let target_fv = rng.range(-0.1, 1.45);
+            let ln = lm / m.lopt;
+            let fse = (a * t.active_force_length(ln) * target_fv + t.passive_force_length(ln)) * cos;
+            let (mut lo, mut hi) = (0.0, 0.2);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if t.tendon_force_length(mid) < fse { lo = mid } else { hi = mid }
+            }
+            curves.push((i, m.lts * (1.0 + 0.5 * (lo + hi)) + lm * cos, lm, a));
+        }
         for _ in 0..10 {
             let l_mt = m.lts * 1.01 + m.lopt * rng.range(0.6, 1.5);
             eqs.push((i, l_mt, rng.range(0.02, 1.0)));
@@ -63,6 +81,9 @@ fn curves_equilibria_and_activation_match_opensim() {
     let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
 
     let mut worst_curve: f64 = 0.0;
+    let mut worst_fv: f64 = 0.0;
+    let mut fv_range = (f64::MAX, f64::MIN);
+    let mut branches = [0usize; 4];
     for (k, (i, l_mt, lm, _a)) in curves.iter().enumerate() {
         let m = &ms[*i];
         let t = Thelen2003::new(m.fmax, m.lopt, m.lts, m.pennation).unwrap();
@@ -83,7 +104,25 @@ fn curves_equilibria_and_activation_match_opensim() {
             worst_curve = worst_curve.max(d);
             assert!(d <= 1e-9, "curve {k} quantity {j}: ours {ours} OpenSim {theirs}");
         }
+        // Force–velocity: away from equilibrium OpenSim moves the fiber at the velocity
+        // whose f_v balances the tendon; both directions of the relation must agree.
+        let a_os = r["activation"].as_f64().unwrap();
+        let v_os = r["norm_fiber_velocity"].as_f64().unwrap();
+        let fv_os = r["fv"].as_f64().unwrap();
+        let fal = t.active_force_length(lm / m.lopt);
+        let afalfv = t.tendon_force_length(strain) / phi.cos() - t.passive_force_length(lm / m.lopt);
+        let fv = &t.force_velocity;
+        for (j, (ours, theirs)) in [(fv.multiplier(a_os, v_os), fv_os), (fv.velocity(a_os, fal, afalfv), v_os)].iter().enumerate() {
+            let d = rel(*ours, *theirs, 1e-3);
+            worst_fv = worst_fv.max(d);
+            assert!(d <= 1e-9, "curve {k} force-velocity {j}: ours {ours} OpenSim {theirs} (a {a_os}, v {v_os})");
+        }
+        fv_range = (fv_range.0.min(fv_os), fv_range.1.max(fv_os));
+        branches[[fv_os <= 0.0, fv_os <= 1.0, fv_os < 0.95 * 1.4, true].iter().position(|&b| b).unwrap()] += 1;
     }
+    assert!(branches.iter().all(|&n| n >= 3), "force-velocity branches sampled (below 0, concentric, eccentric, linear): {branches:?}");
+    // The samples must reach every branch: below zero force, concentric, eccentric, linear.
+    assert!(fv_range.0 < 0.0 && fv_range.1 > 0.95 * 1.4, "force-velocity samples cover only {fv_range:?}");
     let mut worst_eq: f64 = 0.0;
     let mut compared = 0;
     for (k, (i, l_mt, a)) in eqs.iter().enumerate() {
@@ -110,6 +149,6 @@ fn curves_equilibria_and_activation_match_opensim() {
         worst_act = worst_act.max(d);
         assert!(d <= 1e-9, "activation {k}: ours {} OpenSim {theirs}", dynamics.derivative(*a, *u));
     }
-    eprintln!("OpenSim: curves worst {worst_curve:.1e}; {compared} equilibria worst {worst_eq:.1e}; activation derivative worst {worst_act:.1e}");
+    eprintln!("OpenSim: curves worst {worst_curve:.1e}; force-velocity worst {worst_fv:.1e} over f_v in {fv_range:?}, branches {branches:?}; {compared} equilibria worst {worst_eq:.1e}; activation derivative worst {worst_act:.1e}");
     assert!(compared >= eqs.len() * 3 / 4);
 }

@@ -20,6 +20,7 @@
 //! `∫f_al = √(πγ)/2·erf((l̃ − 1)/√γ)`), which is what the network solver needs.
 
 use crate::error::Error;
+use crate::muscle::force_velocity::ForceVelocity;
 use crate::real::Real;
 
 /// Parameters of one Thelen 2003 muscle–tendon unit (SI units).
@@ -34,6 +35,10 @@ pub struct Thelen2003<T> {
     pub kshape_active: T,
     pub kshape_passive: T,
     pub maximum_pennation_angle: T,
+    /// Force–velocity relation (`Af`, `Flen`, `fv_linear_extrap_threshold`).
+    pub force_velocity: ForceVelocity<T>,
+    /// `max_contraction_velocity`, in optimal fiber lengths per second (OpenSim: 10).
+    pub max_contraction_velocity: T,
 }
 
 /// The state of the fiber and tendon at an isometric equilibrium.
@@ -121,6 +126,8 @@ impl<T: Real> Thelen2003<T> {
             kshape_active: T::from_f64(0.45),
             kshape_passive: T::from_f64(5.0),
             maximum_pennation_angle: T::from_f64(0.1).acos(),
+            force_velocity: ForceVelocity::default(),
+            max_contraction_velocity: T::from_f64(10.0),
         };
         m.validate()?;
         Ok(m)
@@ -135,12 +142,14 @@ impl<T: Real> Thelen2003<T> {
             ("FmaxMuscleStrain", self.fmax_muscle_strain),
             ("KshapeActive", self.kshape_active),
             ("KshapePassive", self.kshape_passive),
+            ("max_contraction_velocity", self.max_contraction_velocity),
         ];
         for (field, v) in positive {
             if !v.is_finite() || !(v > T::ZERO) {
                 return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
             }
         }
+        self.force_velocity.validate()?;
         let p = self.pennation_angle_at_optimal;
         if !p.is_finite() || p < T::ZERO || !(p < self.maximum_pennation_angle) {
             return Err(Error::OutOfRange {
