@@ -20,6 +20,9 @@ pub enum Error {
     ZeroLengthElement { element: usize },
     /// A value outside its allowed interval.
     OutOfRange { field: &'static str, value: f64, min: f64, max: f64 },
+    /// The equilibrium solver stopped without an equilibrium (a muscle stretched or
+    /// shortened beyond any balance, a snap-through); nothing was changed.
+    NotConverged { iterations: usize, residual: f64 },
 }
 
 impl fmt::Display for Error {
@@ -47,6 +50,10 @@ impl fmt::Display for Error {
             Error::OutOfRange { field, value, min, max } => {
                 write!(f, "{field} = {value} is outside [{min}, {max}]")
             }
+            Error::NotConverged { iterations, residual } => write!(
+                f,
+                "no equilibrium found: the solver stopped after {iterations} iterations with an out-of-balance force of {residual}"
+            ),
         }
     }
 }

@@ -8,6 +8,9 @@
 //!
 //! [`thesis`] reproduces the seed thesis' appendix F.2 code exactly (its quirks named);
 //! [`pchip`] is MATLAB/Octave's `pchip` for the measured muscle table.
+//!
+//! [`simulator`] is the per-timestep entry point (activation dynamics, FES, posture
+//! inputs, equilibrium outputs) that the FMU, the C ABI and firmware call.
 #![no_std]
 #![forbid(unsafe_code)]
 
@@ -23,6 +26,7 @@ pub mod octave;
 pub mod pchip;
 pub mod posture;
 pub mod real;
+pub mod simulator;
 pub mod thesis;
 
 pub use error::Error;

@@ -1,0 +1,297 @@
+//! The per-timestep simulator: what an FMU, the C ABI and stimulator firmware call.
+//!
+//! State: each muscle's activation, the time, and the last equilibrium (the warm start of
+//! the next solve). Inputs, held until changed (zero-order hold): joint angles or the
+//! positions of held nodes, and per muscle an excitation or an FES stimulation.
+//! [`Simulator::step`] advances the activations over `dt` *exactly* (the activation ODE
+//! is separable at constant excitation, see [`crate::muscle::activation`]) and then finds
+//! the network's equilibrium at the new activations and posture. The fibers are
+//! quasi-static at each step (isometric equilibrium, `f_v = 1`): the muscle's force at a
+//! step is the one it holds at that length and activation.
+//!
+//! Every method validates its input first and changes nothing when it returns `Err`; a
+//! step whose equilibrium the solver cannot find (a muscle stretched beyond any
+//! equilibrium, a snap-through) is an `Err` too, with the state as before the call, so no
+//! force from a non-equilibrium ever reaches an output.
+
+use crate::dofs::DofVector;
+use crate::equilibrium::{solve, Settings, Solution};
+use crate::error::Error;
+use crate::muscle::activation::ActivationDynamics;
+use crate::muscle::fes::{FesModel, Stimulation};
+use crate::network::{ElementKind, Law, Network};
+use crate::posture::Joint;
+use crate::real::Real;
+
+/// What drives one muscle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive<T> {
+    /// Neural excitation `u` in [0, 1].
+    Excitation(T),
+    /// FES pulses, turned into an excitation by the simulator's [`FesModel`].
+    Stimulation(Stimulation<T>),
+}
+
+/// Models and numerical settings of a simulator.
+#[derive(Clone, Copy, Debug)]
+pub struct SimulatorSettings<T> {
+    pub solver: Settings<T>,
+    pub activation: ActivationDynamics<T>,
+    pub fes: FesModel<T>,
+}
+
+impl<T: Real> Default for SimulatorSettings<T> {
+    fn default() -> Self {
+        SimulatorSettings { solver: Settings::default(), activation: ActivationDynamics::default(), fes: FesModel::default() }
+    }
+}
+
+/// What a step produced.
+#[derive(Clone, Copy, Debug)]
+pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
+    /// Simulation time at the end of the last step (s).
+    pub time: T,
+    /// The equilibrium: element forces, lengths, slack flags, fiber lengths, node
+    /// positions, support reactions, and the solver's iterations and residual.
+    pub solution: Solution<T, N, E>,
+    /// Torque of each joint (force × model length; positive = extension, the network
+    /// pulling the toe back against flexion).
+    pub joint_torque: [T; J],
+    /// Activation of each element (0 for elements that are not muscles).
+    pub activation: [T; E],
+    /// Excitation each muscle was driven with over the last step.
+    pub excitation: [T; E],
+}
+
+/// A network with up to `N` nodes, `E` elements and `J` joints, stepped in time.
+#[derive(Clone, Copy, Debug)]
+pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
+    network: Network<T, N, E>,
+    joints: [Option<Joint<T>>; J],
+    joint_angle: [T; J],
+    drive: [Drive<T>; E],
+    settings: SimulatorSettings<T>,
+    outputs: Outputs<T, N, E, J>,
+    /// The network as given to [`Simulator::new`], for [`Simulator::reset`].
+    initial: Network<T, N, E>,
+}
+
+fn is_muscle<T>(law: &Law<T>) -> bool {
+    matches!(law, Law::Thelen2003Muscle { .. })
+}
+
+impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
+    /// A simulator at time 0, with every muscle at the activation the network gives it,
+    /// its excitation equal to that activation (a steady state), every joint at 0°, and
+    /// the initial equilibrium solved. `Err` when a joint or a setting is invalid or no
+    /// initial equilibrium is found.
+    pub fn new(network: Network<T, N, E>, joints: &[Joint<T>], settings: SimulatorSettings<T>) -> Result<Self, Error> {
+        if joints.len() > J {
+            return Err(Error::CapacityExceeded { field: "joints", count: joints.len(), capacity: J });
+        }
+        let mut js = [None; J];
+        for (slot, j) in js.iter_mut().zip(joints) {
+            *slot = Some(*j);
+        }
+        Self::build(network, js, settings)
+    }
+
+    fn build(network: Network<T, N, E>, joints: [Option<Joint<T>>; J], settings: SimulatorSettings<T>) -> Result<Self, Error> {
+        settings.activation.validate()?;
+        settings.fes.validate()?;
+        let mut placed = network;
+        for j in joints.iter().flatten() {
+            let node = network.nodes().get(j.node).ok_or(Error::IndexOutOfRange { field: "joint.node", index: j.node, limit: network.nodes().len() })?;
+            if !node.fixed {
+                return Err(Error::IndexOutOfRange { field: "joint.node (must be a fixed node)", index: j.node, limit: network.nodes().len() });
+            }
+            j.place(&mut placed, T::ZERO)?;
+        }
+        let mut activation = [T::ZERO; E];
+        let mut drive = [Drive::Excitation(T::ZERO); E];
+        for (i, e) in network.elements().iter().enumerate() {
+            if let Law::Thelen2003Muscle { activation: a, .. } = e.law {
+                activation[i] = a;
+                drive[i] = Drive::Excitation(a);
+            }
+        }
+        let mut sim = Simulator {
+            network: placed,
+            joints,
+            joint_angle: [T::ZERO; J],
+            drive,
+            settings,
+            outputs: Outputs { time: T::ZERO, solution: empty_solution(), joint_torque: [T::ZERO; J], activation, excitation: [T::ZERO; E] },
+            initial: network,
+        };
+        let (solution, torque) = sim.equilibrium(&sim.network, None)?;
+        sim.outputs.solution = solution;
+        sim.outputs.joint_torque = torque;
+        sim.outputs.excitation = sim.excitations()?;
+        Ok(sim)
+    }
+
+    fn equilibrium(&self, net: &Network<T, N, E>, warm: Option<&DofVector<T, N>>) -> Result<(Solution<T, N, E>, [T; J]), Error> {
+        let s = solve(net, warm, &self.settings.solver)?;
+        if !s.converged {
+            return Err(Error::NotConverged { iterations: s.iterations, residual: s.residual.to_f64() });
+        }
+        let mut torque = [T::ZERO; J];
+        for (t, j) in torque.iter_mut().zip(self.joints.iter()) {
+            if let Some(j) = j {
+                *t = j.torque(&s.reaction);
+            }
+        }
+        Ok((s, torque))
+    }
+
+    fn excitations(&self) -> Result<[T; E], Error> {
+        let mut u = [T::ZERO; E];
+        for (i, e) in self.network.elements().iter().enumerate() {
+            if is_muscle(&e.law) {
+                u[i] = match self.drive[i] {
+                    Drive::Excitation(x) => x,
+                    Drive::Stimulation(s) => self.settings.fes.excitation(&s)?,
+                };
+            }
+        }
+        Ok(u)
+    }
+
+    fn muscle_index(&self, element: usize) -> Result<(), Error> {
+        let count = self.network.elements().len();
+        match self.network.elements().get(element) {
+            Some(e) if is_muscle(&e.law) => Ok(()),
+            Some(_) => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: count }),
+            None => Err(Error::IndexOutOfRange { field: "element", index: element, limit: count }),
+        }
+    }
+
+    /// Drives muscle `element` with excitation `u` (0…1) from the next step on.
+    pub fn set_excitation(&mut self, element: usize, u: T) -> Result<(), Error> {
+        self.muscle_index(element)?;
+        if !u.is_finite() || u < T::ZERO || u > T::ONE {
+            return Err(Error::OutOfRange { field: "excitation", value: u.to_f64(), min: 0.0, max: 1.0 });
+        }
+        self.drive[element] = Drive::Excitation(u);
+        Ok(())
+    }
+
+    /// Drives muscle `element` by FES from the next step on (amplitude mA, pulse width
+    /// µs, frequency Hz; none negative).
+    pub fn set_stimulation(&mut self, element: usize, s: Stimulation<T>) -> Result<(), Error> {
+        self.muscle_index(element)?;
+        self.settings.fes.excitation(&s)?;
+        self.drive[element] = Drive::Stimulation(s);
+        Ok(())
+    }
+
+    /// Sets a muscle's activation state directly (0…1), e.g. to start from a measured
+    /// state; the equilibrium follows at the next step.
+    pub fn set_activation(&mut self, element: usize, a: T) -> Result<(), Error> {
+        self.muscle_index(element)?;
+        self.network.set_activation(element, a)?;
+        self.outputs.activation[element] = a;
+        Ok(())
+    }
+
+    /// Sets joint `joint` to `angle_deg` degrees (flexion positive), from the next step on.
+    pub fn set_joint_angle(&mut self, joint: usize, angle_deg: T) -> Result<(), Error> {
+        let j = self.joints.get(joint).copied().flatten().ok_or(Error::IndexOutOfRange { field: "joint", index: joint, limit: self.joint_count() })?;
+        j.place(&mut self.network, angle_deg)?;
+        self.joint_angle[joint] = angle_deg;
+        Ok(())
+    }
+
+    /// Moves a held node (an endpoint) to `(x, y)`, from the next step on. A node that a
+    /// joint places is moved by its joint angle instead.
+    pub fn set_endpoint_position(&mut self, node: usize, x: T, y: T) -> Result<(), Error> {
+        let count = self.network.nodes().len();
+        let n = self.network.nodes().get(node).ok_or(Error::IndexOutOfRange { field: "node", index: node, limit: count })?;
+        if !n.fixed {
+            return Err(Error::IndexOutOfRange { field: "node (not a held node; free nodes are solved for)", index: node, limit: count });
+        }
+        if self.joints.iter().flatten().any(|j| j.node == node) {
+            return Err(Error::IndexOutOfRange { field: "node (placed by a joint; set its joint angle)", index: node, limit: count });
+        }
+        self.network.set_position(node, x, y)
+    }
+
+    /// Advances time by `dt` seconds: activations first (exact, at the excitation held
+    /// over the step), then the equilibrium at the end of the step. On `Err` (bad `dt`, no
+    /// equilibrium) nothing changes.
+    pub fn step(&mut self, dt: T) -> Result<&Outputs<T, N, E, J>, Error> {
+        if !dt.is_finite() || !(dt > T::ZERO) {
+            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+        let excitation = self.excitations()?;
+        let mut net = self.network;
+        let mut activation = self.outputs.activation;
+        for (i, e) in self.network.elements().iter().enumerate() {
+            if is_muscle(&e.law) {
+                activation[i] = self.settings.activation.advance(activation[i], excitation[i], dt)?;
+                net.set_activation(i, activation[i])?;
+            }
+        }
+        let warm = self.outputs.solution.positions;
+        let (solution, torque) = self.equilibrium(&net, Some(&warm))?;
+        self.network = net;
+        self.outputs = Outputs { time: self.outputs.time + dt, solution, joint_torque: torque, activation, excitation };
+        Ok(&self.outputs)
+    }
+
+    /// Back to the state [`Simulator::new`] made (time 0, initial activations and
+    /// excitations, joints at 0°, the initial equilibrium).
+    pub fn reset(&mut self) -> Result<(), Error> {
+        *self = Self::build(self.initial, self.joints, self.settings)?;
+        Ok(())
+    }
+
+    pub fn outputs(&self) -> &Outputs<T, N, E, J> {
+        &self.outputs
+    }
+    pub fn network(&self) -> &Network<T, N, E> {
+        &self.network
+    }
+    pub fn settings(&self) -> &SimulatorSettings<T> {
+        &self.settings
+    }
+    pub fn joint_count(&self) -> usize {
+        self.joints.iter().flatten().count()
+    }
+    pub fn joint_angle(&self, joint: usize) -> T {
+        self.joint_angle.get(joint).copied().unwrap_or(T::ZERO)
+    }
+    /// The force one held node receives from the network (the negative of its support
+    /// reaction): what a force sensor at that endpoint reads.
+    pub fn endpoint_force(&self, node: usize) -> Result<[T; 2], Error> {
+        let count = self.network.nodes().len();
+        match self.network.nodes().get(node) {
+            Some(n) if n.fixed => {
+                let r = self.outputs.solution.reaction.node(node);
+                Ok([-r[0], -r[1]])
+            }
+            Some(_) => Err(Error::IndexOutOfRange { field: "node (not a held node)", index: node, limit: count }),
+            None => Err(Error::IndexOutOfRange { field: "node", index: node, limit: count }),
+        }
+    }
+    /// Whether `element` is a muscle.
+    pub fn is_muscle(&self, element: usize) -> bool {
+        self.network.elements().get(element).is_some_and(|e| e.kind == ElementKind::Muscle)
+    }
+}
+
+fn empty_solution<T: Real, const N: usize, const E: usize>() -> Solution<T, N, E> {
+    Solution {
+        converged: false,
+        iterations: 0,
+        residual: T::ZERO,
+        positions: DofVector::filled(T::ZERO),
+        force: [T::ZERO; E],
+        length: [T::ZERO; E],
+        slack: [false; E],
+        fiber_length: [T::ZERO; E],
+        reaction: DofVector::filled(T::ZERO),
+        energy: T::ZERO,
+    }
+}

@@ -1,0 +1,249 @@
+//! The per-timestep simulator: activation step responses against the closed form of the
+//! separable activation ODE, equilibrium outputs against independent one-dimensional
+//! solutions of the same muscle–tendon chain, FES against the recruitment formula,
+//! and bad input leaving the state as it was.
+
+use tendon_core::muscle::activation::ActivationDynamics;
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::muscle::thelen2003::Thelen2003;
+use tendon_core::network::Network;
+use tendon_core::posture::Joint;
+use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::Error;
+
+type Sim = Simulator<f64, 4, 4, 2>;
+
+// ECRL (Holzbaur et al. 2005): F_max 304.9 N, l_opt 8.1 cm, tendon slack 22.4 cm.
+const FMAX: f64 = 304.9;
+const LOPT: f64 = 0.081;
+const LTS: f64 = 0.224;
+const MOMENT_ARM: f64 = 0.01;
+
+/// Muscle fibers from a fixed origin to a free junction, a Thelen tendon from the
+/// junction to a toe held by a joint that moves it along +x (away from the origin).
+fn chain(activation: f64, length: f64) -> (Sim, Thelen2003<f64>) {
+    let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let junction = net.add_node(LOPT, 0.0, false).unwrap();
+    let toe = net.add_node(length, 0.0, true).unwrap();
+    net.add_muscle(origin, junction, m, activation, false).unwrap();
+    net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
+    (Sim::new(net, &[joint], SimulatorSettings::default()).unwrap(), m)
+}
+
+/// Elapsed time from `a0` to `a` at constant excitation `u`, from the closed-form
+/// solution of the separable ODE (τ_act(0.5 + 1.5a) rising, τ_deact/(0.5 + 1.5a) falling).
+fn elapsed(d: &ActivationDynamics<f64>, a0: f64, a: f64, u: f64) -> f64 {
+    let c = 0.5 + 1.5 * u;
+    if u > a0 {
+        d.activation_time_constant * (-c * ((u - a) / (u - a0)).ln() - 1.5 * (a - a0))
+    } else {
+        d.deactivation_time_constant / c * (((0.5 + 1.5 * a) / (a - u)).ln() - ((0.5 + 1.5 * a0) / (a0 - u)).ln())
+    }
+}
+
+#[test]
+fn step_response_follows_the_closed_form_and_the_force_is_the_static_equilibrium() {
+    let l = LTS + LOPT * 1.05;
+    let (mut sim, m) = chain(0.01, l);
+    let d = ActivationDynamics::<f64>::default();
+    let dt = 0.001;
+    let mut a_prev = 0.01;
+    // Excitation steps to 1 for 60 ms, then to 0.2 for 120 ms.
+    for k in 0..180 {
+        let u = if k < 60 { 1.0 } else { 0.2 };
+        sim.set_excitation(0, u).unwrap();
+        let o = *sim.step(dt).unwrap();
+        let a = o.activation[0];
+        if (a - u).abs() > 1e-9 {
+            let t = elapsed(&d, a_prev, a, u);
+            assert!((t - dt).abs() <= 1e-9, "step {k}: closed form says {t} s elapsed, not {dt}");
+        }
+        a_prev = a;
+        // The chain fibers + tendon is one muscle–tendon unit: its force is the unit's
+        // isometric equilibrium at the toe's distance (a 1-D root of a different
+        // function from the network's 2-D energy minimum).
+        let unit = m.equilibrium(l, a).unwrap();
+        let f = o.solution.force;
+        assert!((f[0] - unit.force).abs() <= 1e-7 * FMAX, "step {k}: muscle {} vs unit {}", f[0], unit.force);
+        assert!((f[1] - unit.force).abs() <= 1e-7 * FMAX, "step {k}: tendon {} vs unit {}", f[1], unit.force);
+        assert!((o.solution.fiber_length[0] - unit.fiber_length).abs() <= 1e-7 * LOPT);
+        // Torque = moment arm × tendon force (the toe is pulled back toward the origin).
+        assert!((o.joint_torque[0] - MOMENT_ARM * f[1]).abs() <= 1e-9 * FMAX);
+        let ep = sim.endpoint_force(2).unwrap();
+        assert!((ep[0] + f[1]).abs() <= 1e-9 * FMAX && ep[1].abs() <= 1e-9 * FMAX, "endpoint force {ep:?}");
+        assert!(!o.solution.slack[1]);
+        assert!((o.time - dt * (k + 1) as f64).abs() < 1e-12);
+    }
+    assert!(a_prev > 0.2 && a_prev < 0.3, "after 120 ms of u = 0.2 the activation is {a_prev}");
+}
+
+#[test]
+fn one_long_step_equals_many_short_ones() {
+    let l = LTS + LOPT;
+    let (mut a, _) = chain(0.05, l);
+    let (mut b, _) = chain(0.05, l);
+    a.set_excitation(0, 0.8).unwrap();
+    b.set_excitation(0, 0.8).unwrap();
+    let long = *a.step(0.05).unwrap();
+    let mut short = None;
+    for _ in 0..50 {
+        short = Some(*b.step(0.001).unwrap());
+    }
+    let short = short.unwrap();
+    assert!((long.activation[0] - short.activation[0]).abs() <= 1e-12);
+    assert!((long.solution.force[0] - short.solution.force[0]).abs() <= 1e-7 * FMAX);
+    assert!((long.time - short.time).abs() <= 1e-12);
+}
+
+#[test]
+fn joint_angle_moves_the_toe_and_changes_the_force() {
+    let l = LTS + LOPT;
+    let (mut sim, m) = chain(0.5, l);
+    let before = sim.outputs().solution.force[1];
+    sim.set_joint_angle(0, 20.0).unwrap();
+    let o = *sim.step(0.001).unwrap();
+    let stretch = MOMENT_ARM * 20f64.to_radians();
+    let unit = m.equilibrium(l + stretch, o.activation[0]).unwrap();
+    assert!((o.solution.force[1] - unit.force).abs() <= 1e-7 * FMAX, "{} vs {}", o.solution.force[1], unit.force);
+    assert!(o.solution.force[1] > before);
+    let toe = o.solution.positions.node(2);
+    assert!((toe[0] - (l + stretch)).abs() < 1e-15);
+}
+
+#[test]
+fn fes_stimulation_drives_the_excitation_through_the_recruitment_curve() {
+    let (mut sim, _) = chain(0.01, LTS + LOPT);
+    // The thesis' stimulation (seed Table 3.2.1): 5 mA, 500 µs, 50 Hz.
+    sim.set_stimulation(0, Stimulation { amplitude: 5.0, pulse_width: 500.0, frequency: 50.0 }).unwrap();
+    let o = *sim.step(0.001).unwrap();
+    let fes = sim.settings().fes;
+    let s = (2500.0 - fes.threshold_charge) / (fes.saturation_charge - fes.threshold_charge);
+    let x: f64 = fes.frequency_constant * 50.0;
+    let expected = (3.0 * s * s - 2.0 * s * s * s) * x * x / (1.0 + x * x);
+    assert!((o.excitation[0] - expected).abs() <= 1e-15, "{} vs {expected}", o.excitation[0]);
+    for _ in 0..500 {
+        sim.step(0.001).unwrap();
+    }
+    assert!((sim.outputs().activation[0] - expected).abs() <= 1e-6);
+    // Below threshold: no recruitment, the activation decays to its minimum.
+    sim.set_stimulation(0, Stimulation { amplitude: 0.4, pulse_width: 500.0, frequency: 50.0 }).unwrap();
+    for _ in 0..1000 {
+        sim.step(0.001).unwrap();
+    }
+    assert_eq!(sim.outputs().excitation[0], 0.0);
+    assert!((sim.outputs().activation[0] - 0.01).abs() <= 1e-6);
+}
+
+#[test]
+fn bad_input_is_an_error_and_changes_nothing() {
+    let (mut sim, _) = chain(0.3, LTS + LOPT);
+    sim.set_excitation(0, 0.9).unwrap();
+    sim.step(0.002).unwrap();
+    let before = *sim.outputs();
+    let check = |sim: &Sim| {
+        let now = sim.outputs();
+        assert_eq!(now.time, before.time);
+        assert_eq!(now.activation, before.activation);
+        assert_eq!(now.solution.force, before.solution.force);
+        assert_eq!(now.solution.positions, before.solution.positions);
+    };
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })), "dt = {dt}");
+        check(&sim);
+    }
+    for u in [-0.1, 1.5, f64::NAN] {
+        assert!(matches!(sim.set_excitation(0, u), Err(Error::OutOfRange { field: "excitation", .. })));
+    }
+    for a in [-0.1, 1.01, f64::NAN] {
+        assert!(sim.set_activation(0, a).is_err());
+    }
+    for s in [
+        Stimulation { amplitude: -1.0, pulse_width: 300.0, frequency: 40.0 },
+        Stimulation { amplitude: 5.0, pulse_width: -300.0, frequency: 40.0 },
+        Stimulation { amplitude: 5.0, pulse_width: 300.0, frequency: f64::NAN },
+    ] {
+        let e = sim.set_stimulation(0, s).unwrap_err();
+        assert!(e.to_string().contains("stimulation."), "{e}");
+    }
+    assert!(sim.set_excitation(1, 0.5).is_err(), "element 1 is a tendon");
+    assert!(sim.set_excitation(7, 0.5).is_err());
+    assert!(sim.set_joint_angle(0, f64::NAN).is_err());
+    assert!(sim.set_joint_angle(1, 10.0).is_err(), "only one joint");
+    assert!(sim.set_endpoint_position(1, 0.1, 0.0).is_err(), "node 1 is free");
+    assert!(sim.set_endpoint_position(2, 0.1, 0.0).is_err(), "node 2 is placed by its joint");
+    // The drive stayed as it was: the next step continues toward 0.9.
+    check(&sim);
+    let o = *sim.step(0.002).unwrap();
+    assert_eq!(o.excitation[0], 0.9);
+}
+
+#[test]
+fn no_equilibrium_is_an_error_and_the_state_stays() {
+    // A whole muscle–tendon unit straight to the toe; shortening it below its tendon slack
+    // length leaves no fiber length that balances the tendon.
+    let m = Thelen2003::new(FMAX, LOPT, LTS, 0.2).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let toe = net.add_node(LTS + LOPT, 0.0, true).unwrap();
+    net.add_muscle(origin, toe, m, 0.5, true).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
+    let mut sim = Sim::new(net, &[joint], SimulatorSettings::default()).unwrap();
+    sim.step(0.001).unwrap();
+    let before = *sim.outputs();
+    let reach = -(LOPT * 1.2) / MOMENT_ARM * 180.0 / std::f64::consts::PI;
+    sim.set_joint_angle(0, reach).unwrap();
+    assert!(matches!(sim.step(0.001), Err(Error::NotConverged { .. })));
+    assert_eq!(sim.outputs().time, before.time);
+    assert_eq!(sim.outputs().solution.force, before.solution.force);
+    // Back in reach, stepping goes on.
+    sim.set_joint_angle(0, 0.0).unwrap();
+    let o = *sim.step(0.001).unwrap();
+    let unit = m.equilibrium(LTS + LOPT, o.activation[0]).unwrap();
+    assert!((o.solution.force[0] - unit.force).abs() <= 1e-9 * FMAX);
+    assert!((o.time - 0.002).abs() < 1e-15);
+}
+
+#[test]
+fn warm_start_and_reset() {
+    let (mut sim, _) = chain(0.4, LTS + LOPT * 1.1);
+    let first = sim.outputs().solution.iterations;
+    // Steady input: the previous equilibrium already balances, so the solve is trivial.
+    let o = *sim.step(0.001).unwrap();
+    assert!(o.solution.iterations <= 1, "warm-started steady step took {} iterations (cold start: {first})", o.solution.iterations);
+    sim.set_excitation(0, 1.0).unwrap();
+    sim.set_joint_angle(0, 15.0).unwrap();
+    for _ in 0..20 {
+        sim.step(0.001).unwrap();
+    }
+    sim.reset().unwrap();
+    let r = sim.outputs();
+    assert_eq!(r.time, 0.0);
+    assert_eq!(r.activation[0], 0.4);
+    assert_eq!(sim.joint_angle(0), 0.0);
+    let (fresh, _) = chain(0.4, LTS + LOPT * 1.1);
+    assert_eq!(r.solution.force, fresh.outputs().solution.force);
+}
+
+#[test]
+fn f32_simulator_tracks_f64() {
+    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
+    let mut net = Network::<f32, 4, 4>::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
+    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
+    net.add_muscle(o, j, m32, 0.01, false).unwrap();
+    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32).unwrap();
+    let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32).unwrap();
+    let mut s32 = Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
+    let (mut s64, _) = chain(0.01, LTS + LOPT * 1.05);
+    s32.set_excitation(0, 1.0).unwrap();
+    s64.set_excitation(0, 1.0).unwrap();
+    for _ in 0..50 {
+        let a = s32.step(0.001).unwrap().solution.force[1] as f64;
+        let b = s64.step(0.001).unwrap().solution.force[1];
+        assert!((a - b).abs() <= 1e-4 * FMAX, "f32 {a} vs f64 {b}");
+    }
+}
