@@ -90,3 +90,52 @@ fn a_muscle_shorter_than_its_tendon_reports_no_equilibrium() {
     assert_eq!(v["converged"], false, "{v}");
     assert_eq!(v["elements"][0]["force"], 0.0);
 }
+
+/// The shipped example (`models/muscle/ecrl_to_two_tendons.toml`): every element force is
+/// OpenSim's curve at the length `tendon solve` reports, and the suture node balances.
+#[test]
+fn shipped_muscle_example_agrees_with_opensim_curves() {
+    let dir = scratch("muscle-example");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/muscle/ecrl_to_two_tendons.toml");
+    let v = solve(&path);
+    assert_eq!(v["converged"], true, "{v}");
+    let el = |i: usize, k: &str| v["elements"][i][k].as_f64().unwrap();
+    let (fmax, lopt, lts, a) = (304.9, 0.081, 0.224, 0.6);
+    let lm = el(0, "fiber_length");
+    // OpenSim state queries: the fibers at lm (any tendon), and each tendon at its length
+    // (a muscle whose tendon has that slack length and force scale, fibers at l_opt).
+    let q = format!(
+        "{{\"curves\":[{{\"muscle\":{{\"fmax\":{fmax:?},\"lopt\":{lopt:?},\"lts\":{lts:?},\"pennation\":0.0}},\"mtu_length\":{:?},\"fiber_length\":{lm:?},\"activation\":{a:?}}},{}]}}",
+        lts + lm,
+        [1, 2]
+            .iter()
+            .map(|&i| format!(
+                "{{\"muscle\":{{\"fmax\":152.45,\"lopt\":{lopt:?},\"lts\":{lts:?},\"pennation\":0.0}},\"mtu_length\":{:?},\"fiber_length\":{lopt:?},\"activation\":0.5}}",
+                el(i, "length") + lopt
+            ))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    std::fs::write(dir.join("q.json"), q).unwrap();
+    python("opensim_thelen.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
+    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    let c = &out["curves"];
+    let muscle = fmax * (a * c[0]["fal"].as_f64().unwrap() + c[0]["fpe"].as_f64().unwrap());
+    for (i, reference) in [(0, muscle), (1, c[1]["tendon_force"].as_f64().unwrap()), (2, c[2]["tendon_force"].as_f64().unwrap())] {
+        let ours = el(i, "force");
+        assert!((ours - reference).abs() <= 1e-9 * reference, "element {i}: ours {ours}, OpenSim curve {reference}");
+    }
+    // Balance at the suture: the muscle's pull equals the two tendons' pulls.
+    let p = |i: usize| [v["nodes"][i]["x"].as_f64().unwrap(), v["nodes"][i]["y"].as_f64().unwrap()];
+    let unit = |a: [f64; 2], b: [f64; 2]| {
+        let l = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+    };
+    let (o, s, t1, t2) = (p(0), p(1), p(2), p(3));
+    let (u0, u1, u2) = (unit(s, o), unit(s, t1), unit(s, t2));
+    for k in 0..2 {
+        let sum = el(0, "force") * u0[k] + el(1, "force") * u1[k] + el(2, "force") * u2[k];
+        assert!(sum.abs() <= 1e-9 * fmax, "suture out of balance by {sum} N in direction {k}");
+    }
+    assert!(el(1, "force") > 1.0 && el(2, "force") > 1.0, "both tendons taut");
+}
