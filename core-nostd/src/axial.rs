@@ -58,8 +58,8 @@ pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
                 fiber_length: T::ZERO,
             };
         }
-        Law::Thelen2003Muscle { muscle, activation, with_tendon } => {
-            let state = if with_tendon { muscle.equilibrium(l, activation) } else { muscle.fibers(l, activation) };
+        Law::Thelen2003Muscle { muscle, activation, with_tendon, motion } => {
+            let state = if with_tendon { muscle.equilibrium_moving(l, activation, motion) } else { muscle.fibers_moving(l, activation, motion) };
             return match state {
                 Ok(m) => AxialState {
                     tension: m.force,

@@ -354,7 +354,21 @@ fn newton<T: Real, const N: usize, const E: usize>(
     loop {
         let res = residual_norm(net, &ev.out_of_balance);
         let scale = ev.largest_force;
-        if res <= settings.relative_tolerance * scale || scale == T::ZERO {
+        // The rounding floor of the residual: one unit of roundoff in a coordinate of
+        // size X moves a node by ε·X, which a stiffness k answers with ε·k·X. Stiff
+        // elements at small forces (a fiber resisting fast motion, a strut) can put the
+        // floor above the relative tolerance in f32; no iteration can go below it.
+        let mut stiffest = T::ZERO;
+        for i in 0..n {
+            stiffest = stiffest.max(k.get(i, i).abs());
+        }
+        let mut size = T::ZERO;
+        for i in 0..nodes.len() {
+            let p = x.node(i);
+            size = size.max(p[0].abs()).max(p[1].abs());
+        }
+        let rounding = T::from_f64(16.0) * T::EPSILON * stiffest * size;
+        if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
             converged = ev.state[..net.elements().len()].iter().all(|s| s.valid);

@@ -5,7 +5,7 @@
 //! typed [`Error`] without changing the network on failure.
 
 use crate::error::Error;
-use crate::muscle::thelen2003::Thelen2003;
+use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
 use crate::real::Real;
 
 /// A network node. Fixed nodes (toe tips, muscle origins) do not move; their reactions
@@ -38,8 +38,9 @@ pub enum Law<T> {
     Thelen2003Tendon { max_isometric_force: T },
     /// Thelen 2003 muscle fibers at `activation`; the element's length is the fiber
     /// length along the line of action `l_m cos φ`. With `with_tendon`, the element is
-    /// the whole muscle–tendon unit (its tendon's slack length in `muscle`).
-    Thelen2003Muscle { muscle: Thelen2003<T>, activation: T, with_tendon: bool },
+    /// the whole muscle–tendon unit (its tendon's slack length in `muscle`). `motion`:
+    /// isometric (statics) or one implicit time step of the fiber (force–velocity).
+    Thelen2003Muscle { muscle: Thelen2003<T>, activation: T, with_tendon: bool, motion: FiberMotion<T> },
 }
 
 /// A two-node axial element.
@@ -209,7 +210,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             stiffness: T::ZERO,
             kind: ElementKind::Muscle,
             slack_length: scale,
-            law: Law::Thelen2003Muscle { muscle, activation, with_tendon },
+            law: Law::Thelen2003Muscle { muscle, activation, with_tendon, motion: FiberMotion::Isometric },
         };
         self.element_count += 1;
         Ok(i)
@@ -224,6 +225,27 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         match &mut self.elements[element].law {
             Law::Thelen2003Muscle { activation, .. } => {
                 *activation = a;
+                Ok(())
+            }
+            _ => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: self.element_count }),
+        }
+    }
+
+    /// Sets how a muscle element's fiber moves in the next solve (see [`FiberMotion`]).
+    pub fn set_fiber_motion(&mut self, element: usize, m: FiberMotion<T>) -> Result<(), Error> {
+        if element >= self.element_count {
+            return Err(Error::IndexOutOfRange { field: "element", index: element, limit: self.element_count });
+        }
+        if let FiberMotion::BackwardEuler { previous_fiber_length, dt } = m {
+            for (field, v) in [("dt", dt), ("previous fiber length", previous_fiber_length)] {
+                if !v.is_finite() || !(v > T::ZERO) {
+                    return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+                }
+            }
+        }
+        match &mut self.elements[element].law {
+            Law::Thelen2003Muscle { motion, .. } => {
+                *motion = m;
                 Ok(())
             }
             _ => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: self.element_count }),

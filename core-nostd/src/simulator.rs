@@ -5,9 +5,14 @@
 //! positions of held nodes, and per muscle an excitation or an FES stimulation.
 //! [`Simulator::step`] advances the activations over `dt` *exactly* (the activation ODE
 //! is separable at constant excitation, see [`crate::muscle::activation`]) and then finds
-//! the network's equilibrium at the new activations and posture. The fibers are
-//! quasi-static at each step (isometric equilibrium, `f_v = 1`): the muscle's force at a
-//! step is the one it holds at that length and activation.
+//! the network's equilibrium at the new activations and posture. With
+//! [`FiberDynamics::ForceVelocity`] (the default) each muscle's fiber length is a state
+//! too: the step is one backward-Euler step of the fiber, its active force scaled by the
+//! Thelen force–velocity multiplier at the velocity `(l_m − l_m,prev)/dt` — implicit, so
+//! stable at any `dt` (a stimulator's 20–50 ms control period included), first order in
+//! `dt`, and exactly the isometric equilibrium when nothing moves. With
+//! [`FiberDynamics::Quasistatic`] the fibers are at their isometric equilibrium at every
+//! step (`f_v = 1`).
 //!
 //! Every method validates its input first and changes nothing when it returns `Err`; a
 //! step whose equilibrium the solver cannot find (a muscle stretched beyond any
@@ -19,6 +24,7 @@ use crate::equilibrium::{solve, Settings, Solution};
 use crate::error::Error;
 use crate::muscle::activation::ActivationDynamics;
 use crate::muscle::fes::{FesModel, Stimulation};
+use crate::muscle::thelen2003::FiberMotion;
 use crate::network::{ElementKind, Law, Network};
 use crate::posture::Joint;
 use crate::real::Real;
@@ -32,17 +38,32 @@ pub enum Drive<T> {
     Stimulation(Stimulation<T>),
 }
 
+/// How the fibers move between steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FiberDynamics {
+    /// Isometric equilibrium at every step (`f_v = 1`).
+    Quasistatic,
+    /// Fiber length as a state, force–velocity active, backward Euler.
+    ForceVelocity,
+}
+
 /// Models and numerical settings of a simulator.
 #[derive(Clone, Copy, Debug)]
 pub struct SimulatorSettings<T> {
     pub solver: Settings<T>,
     pub activation: ActivationDynamics<T>,
     pub fes: FesModel<T>,
+    pub fiber_dynamics: FiberDynamics,
 }
 
 impl<T: Real> Default for SimulatorSettings<T> {
     fn default() -> Self {
-        SimulatorSettings { solver: Settings::default(), activation: ActivationDynamics::default(), fes: FesModel::default() }
+        SimulatorSettings {
+            solver: Settings::default(),
+            activation: ActivationDynamics::default(),
+            fes: FesModel::default(),
+            fiber_dynamics: FiberDynamics::ForceVelocity,
+        }
     }
 }
 
@@ -231,6 +252,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             if is_muscle(&e.law) {
                 activation[i] = self.settings.activation.advance(activation[i], excitation[i], dt)?;
                 net.set_activation(i, activation[i])?;
+                if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
+                    let previous_fiber_length = self.outputs.solution.fiber_length[i];
+                    net.set_fiber_motion(i, FiberMotion::BackwardEuler { previous_fiber_length, dt })?;
+                }
             }
         }
         let warm = self.outputs.solution.positions;

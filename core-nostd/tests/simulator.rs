@@ -8,7 +8,7 @@ use tendon_core::muscle::fes::Stimulation;
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::Network;
 use tendon_core::posture::Joint;
-use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::Error;
 
 type Sim = Simulator<f64, 4, 4, 2>;
@@ -22,6 +22,10 @@ const MOMENT_ARM: f64 = 0.01;
 /// Muscle fibers from a fixed origin to a free junction, a Thelen tendon from the
 /// junction to a toe held by a joint that moves it along +x (away from the origin).
 fn chain(activation: f64, length: f64) -> (Sim, Thelen2003<f64>) {
+    chain_with(activation, length, FiberDynamics::Quasistatic)
+}
+
+fn chain_with(activation: f64, length: f64, fibers: FiberDynamics) -> (Sim, Thelen2003<f64>) {
     let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
     let mut net = Network::<f64, 4, 4>::new();
     let origin = net.add_node(0.0, 0.0, true).unwrap();
@@ -30,7 +34,7 @@ fn chain(activation: f64, length: f64) -> (Sim, Thelen2003<f64>) {
     net.add_muscle(origin, junction, m, activation, false).unwrap();
     net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
     let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
-    (Sim::new(net, &[joint], SimulatorSettings::default()).unwrap(), m)
+    (Sim::new(net, &[joint], SimulatorSettings { fiber_dynamics: fibers, ..SimulatorSettings::default() }).unwrap(), m)
 }
 
 /// Elapsed time from `a0` to `a` at constant excitation `u`, from the closed-form
@@ -238,12 +242,17 @@ fn f32_simulator_tracks_f64() {
     net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32).unwrap();
     let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32).unwrap();
     let mut s32 = Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
-    let (mut s64, _) = chain(0.01, LTS + LOPT * 1.05);
+    let (mut s64, _) = chain_with(0.01, LTS + LOPT * 1.05, FiberDynamics::ForceVelocity);
     s32.set_excitation(0, 1.0).unwrap();
     s64.set_excitation(0, 1.0).unwrap();
+    let mut worst: f64 = 0.0;
     for _ in 0..50 {
-        let a = s32.step(0.001).unwrap().solution.force[1] as f64;
+        let a = s32.step(0.001).unwrap_or_else(|e| panic!("f32: {e}")).solution.force[1] as f64;
         let b = s64.step(0.001).unwrap().solution.force[1];
-        assert!((a - b).abs() <= 1e-4 * FMAX, "f32 {a} vs f64 {b}");
+        // f32 resolves a fiber length of 8 cm to ~1e-8 m, so a velocity over a 1 ms step
+        // to ~1e-5 V_max: f_v to ~1e-4 per step, and the fiber-length state carries it on.
+        assert!((a - b).abs() <= 1e-3 * FMAX, "f32 {a} vs f64 {b}");
+        worst = worst.max((a - b).abs() / FMAX);
     }
+    eprintln!("f32 vs f64 simulator (force-velocity, 1 ms steps): worst {worst:.1e} of F_max");
 }

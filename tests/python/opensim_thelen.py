@@ -6,7 +6,8 @@ derivative.
 Usage: python opensim_thelen.py QUERIES.json OUT.json
 QUERIES: {"curves": [{"muscle": M, "mtu_length": L, "fiber_length": l, "activation": a}],
           "equilibria": [{"muscle": M, "mtu_length": L, "activation": a}],
-          "activation": [{"activation": a, "excitation": u}]}
+          "activation": [{"activation": a, "excitation": u}],
+          "forward": [{"muscle": M, "mtu_length": L, "a0": a, "excitation": u, "times": [t]}]}
 M = {"fmax", "lopt", "lts", "pennation"}.
 """
 import json
@@ -24,6 +25,37 @@ def build(m, length):
     model.addForce(mus)
     state = model.initSystem()
     return model, mus, state
+
+
+def forward(f):
+    """Forward dynamics of one muscle-tendon unit held at a constant length: equilibrate at
+    activation a0, then excitation u (a PrescribedController) from t = 0, integrated by
+    OpenSim's Manager (its fiber-length and activation states) to tight accuracy."""
+    m = f["muscle"]
+    model = osim.Model()
+    g = model.getGround()
+    mus = osim.Thelen2003Muscle("m", m["fmax"], m["lopt"], m["lts"], m["pennation"])
+    mus.addNewPathPoint("origin", g, osim.Vec3(0, 0, 0))
+    mus.addNewPathPoint("insertion", g, osim.Vec3(f["mtu_length"], 0, 0))
+    model.addForce(mus)
+    ctrl = osim.PrescribedController()
+    ctrl.addActuator(mus)
+    ctrl.prescribeControlForActuator("m", osim.Constant(f["excitation"]))
+    model.addController(ctrl)
+    state = model.initSystem()
+    mus.setActivation(state, f["a0"])
+    model.equilibrateMuscles(state)
+    manager = osim.Manager(model)
+    manager.setIntegratorAccuracy(1e-10)
+    state.setTime(0.0)
+    manager.initialize(state)
+    rows = []
+    for t in f["times"]:
+        state = manager.integrate(t)
+        model.realizeDynamics(state)
+        rows.append({"time": state.getTime(), "tendon_force": mus.getTendonForce(state),
+                     "fiber_length": mus.getFiberLength(state), "activation": mus.getActivation(state)})
+    return rows
 
 
 def main(qpath, opath):
@@ -66,6 +98,7 @@ def main(qpath, opath):
             model.setControls(s, ctrl)
             model.realizeAcceleration(s)
             out["activation"].append({"derivative": mus.getStateVariableDerivativeValue(s, "activation")})
+    out["forward"] = [forward(f) for f in q.get("forward", [])]
     json.dump(out, open(opath, "w"))
 
 

@@ -152,3 +152,60 @@ fn curves_equilibria_and_activation_match_opensim() {
     eprintln!("OpenSim: curves worst {worst_curve:.1e}; force-velocity worst {worst_fv:.1e} over f_v in {fv_range:?}, branches {branches:?}; {compared} equilibria worst {worst_eq:.1e}; activation derivative worst {worst_act:.1e}");
     assert!(compared >= eqs.len() * 3 / 4);
 }
+
+/// The per-timestep simulator with force–velocity (backward Euler on the fiber) against
+/// OpenSim's forward dynamics of the same unit held at a constant length after an
+/// excitation step: the difference must shrink in proportion to the step (first order)
+/// and be small at 0.1 ms.
+#[test]
+fn simulator_fiber_dynamics_converge_to_opensim_forward_dynamics() {
+    use tendon_core::network::Network;
+    use tendon_core::simulator::{Simulator, SimulatorSettings};
+    let dir = scratch("thelen-opensim-forward");
+    // (muscle, MTU length, a0, u): a step up on a stiff-tendon muscle, a step up on a
+    // pennate compliant one, and a step down.
+    let cases = [
+        (Muscle { fmax: 304.9, lopt: 0.081, lts: 0.224, pennation: 0.0 }, 0.224 * 1.01 + 0.081 * 1.1, 0.01, 1.0),
+        (Muscle { fmax: 1000.0, lopt: 0.1, lts: 0.2, pennation: 0.3 }, 0.2 * 1.02 + 0.1 * 0.9, 0.05, 0.8),
+        (Muscle { fmax: 81.2, lopt: 0.0749, lts: 0.2724, pennation: 0.1222 }, 0.2724 * 1.01 + 0.0749 * 1.2, 0.9, 0.1),
+    ];
+    let times = [0.005, 0.01, 0.02, 0.04, 0.08];
+    let q = format!(
+        "{{\"forward\":[{}]}}",
+        cases
+            .iter()
+            .map(|(m, l, a0, u)| format!("{{\"muscle\":{},\"mtu_length\":{l:?},\"a0\":{a0:?},\"excitation\":{u:?},\"times\":{times:?}}}", json_muscle(m)))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    std::fs::write(dir.join("q.json"), q).unwrap();
+    python("opensim_thelen.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
+    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    for (c, (m, l, a0, u)) in cases.iter().enumerate() {
+        let run = |dt: f64| -> Vec<f64> {
+            let t = Thelen2003::new(m.fmax, m.lopt, m.lts, m.pennation).unwrap();
+            let mut net = Network::<f64, 2, 1>::new();
+            let o = net.add_node(0.0, 0.0, true).unwrap();
+            let i = net.add_node(*l, 0.0, true).unwrap();
+            net.add_muscle(o, i, t, *a0, true).unwrap();
+            let mut sim = Simulator::<f64, 2, 1, 0>::new(net, &[], SimulatorSettings::default()).unwrap();
+            sim.set_excitation(0, *u).unwrap();
+            let mut forces = Vec::new();
+            let mut k = 0usize;
+            for &target in &times {
+                while (k as f64 + 0.5) * dt < target {
+                    sim.step(dt).unwrap();
+                    k += 1;
+                }
+                forces.push(sim.outputs().solution.force[0]);
+            }
+            forces
+        };
+        let reference: Vec<f64> = (0..times.len()).map(|j| out["forward"][c][j]["tendon_force"].as_f64().unwrap()).collect();
+        let err = |f: &[f64]| f.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / m.fmax;
+        let (coarse, fine) = (err(&run(4e-4)), err(&run(1e-4)));
+        eprintln!("forward case {c}: worst |F − F_OpenSim|/F_max: dt 0.4 ms {coarse:.2e}, dt 0.1 ms {fine:.2e} (ratio {:.1})", coarse / fine);
+        assert!(fine <= 5e-3, "case {c}: {fine:.2e} of F_max off OpenSim at dt = 0.1 ms");
+        assert!(coarse / fine > 2.5, "case {c}: error does not shrink with the step ({coarse:.2e} → {fine:.2e})");
+    }
+}

@@ -72,6 +72,15 @@ impl<T: Real> ForceVelocity<T> {
         (v, k * (self.flen - T::ONE) / (c * d * d))
     }
 
+    /// The two velocities where [`Self::multiplier`] changes formula away from `v = 0`
+    /// (its linear extensions begin): `(−k, v_threshold)`, `k = 0.25 + 0.75a`. Between
+    /// them and 0 the curve is analytic; `f_v` is continuous with a continuous slope at
+    /// both, while at `v = 0` its slope jumps (Thelen's curve has a kink at isometric).
+    pub fn joints(&self, a: T) -> (T, T) {
+        let k = Self::k(a);
+        (-k, self.eccentric_join(k).0)
+    }
+
     /// Normalised fiber velocity (`V_max l_opt` per second; positive lengthening) at which
     /// the fiber develops the active force `afalfv = a f_al f_v` — OpenSim's `calcdlceN`.
     pub fn velocity(&self, a: T, fal: T, afalfv: T) -> T {

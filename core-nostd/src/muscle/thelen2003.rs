@@ -57,6 +57,17 @@ pub struct MuscleState<T> {
     pub iterations: usize,
 }
 
+/// How the fiber moves during the solve that uses this state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FiberMotion<T> {
+    /// Isometric (statics): fiber velocity 0, `f_v = 1`.
+    Isometric,
+    /// One backward-Euler step of the fiber from `previous_fiber_length` over `dt`
+    /// seconds: the velocity is `(l_m − l_m,prev)/dt`, and the active force is scaled by
+    /// `f_v` at that velocity. Implicit, so stable at any `dt`; first order in `dt`.
+    BackwardEuler { previous_fiber_length: T, dt: T },
+}
+
 /// Tendon curve of Thelen 2003 with its toe region, shared by muscle tendons and by
 /// network tendons with `curve = "thelen2003"`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -204,24 +215,105 @@ impl<T: Real> Thelen2003<T> {
         (T::PI * g).sqrt() / T::from_f64(2.0) * (((l - T::ONE) / r).erf() - (-T::ONE / r).erf())
     }
 
+    /// Fiber force along the fiber `F_m = F_max (a f_al f_v + f_pe)` at fiber length
+    /// `lm`, its derivative `dF_m/dl_m`, and `∫F_m dl_m` (the fiber's share of the
+    /// element's energy: its derivative along the element is the element force, see
+    /// [`Self::equilibrium`]). With motion, `f_v` is evaluated at the backward-Euler
+    /// velocity; the extra work `∫ F_max a f_al (f_v − 1) dl_m` from the previous length
+    /// has no closed form and is integrated by 5-point Gauss–Legendre quadrature (it
+    /// only serves the line search, whose merit must decrease along descent directions).
+    fn fiber_force(&self, lm: T, a: T, motion: FiberMotion<T>) -> (T, T) {
+        let fmax = self.max_isometric_force;
+        let lopt = self.optimal_fiber_length;
+        let ln = lm / lopt;
+        let fal = self.active_force_length(ln);
+        let passive = (self.passive_force_length(ln), self.passive_force_length_slope(ln));
+        let dfal = self.active_force_length_slope(ln);
+        match motion {
+            FiberMotion::Isometric => (fmax * (a * fal + passive.0), fmax / lopt * (a * dfal + passive.1)),
+            FiberMotion::BackwardEuler { previous_fiber_length: l0, dt } => {
+                let scale = dt * self.max_contraction_velocity * lopt;
+                let (f_v, df_v) = self.force_velocity.evaluate(a, (lm - l0) / scale);
+                (fmax * (a * fal * f_v + passive.0), fmax / lopt * (a * dfal * f_v + passive.1) + fmax * a * fal * df_v / scale)
+            }
+        }
+    }
+
+    /// `∫F_m dl_m` up to a constant, the fiber's share of the element energy.
+    fn fiber_energy(&self, lm: T, a: T, motion: FiberMotion<T>) -> T {
+        let fmax = self.max_isometric_force;
+        let lopt = self.optimal_fiber_length;
+        let ln = lm / lopt;
+        let base = fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln));
+        match motion {
+            FiberMotion::Isometric => base,
+            FiberMotion::BackwardEuler { previous_fiber_length: l0, dt } => {
+                let scale = dt * self.max_contraction_velocity * lopt;
+                // Gauss–Legendre nodes and weights on [−1, 1].
+                const X: [f64; 5] = [0.0, -0.538_469_310_105_683_1, 0.538_469_310_105_683_1, -0.906_179_845_938_664, 0.906_179_845_938_664];
+                const W: [f64; 5] = [0.568_888_888_888_888_9, 0.478_628_670_499_366_5, 0.478_628_670_499_366_5, 0.236_926_885_056_189_1, 0.236_926_885_056_189_1];
+                // The integrand is analytic between the curve's formula changes; split
+                // there so the quadrature is accurate to rounding.
+                let (vj0, vj1) = self.force_velocity.joints(a);
+                let mut cuts = [l0, l0 + scale * vj0, l0 + scale * vj1, lm];
+                let (lo, hi) = (l0.min(lm), l0.max(lm));
+                for c in cuts[1..3].iter_mut() {
+                    *c = c.max(lo).min(hi);
+                }
+                if lm < l0 {
+                    cuts.swap(1, 2);
+                }
+                // Within a piece the formula's poles lie just beyond the piece's end at
+                // `l0` (v = 0), so the piece is cut geometrically toward that end (halves,
+                // 20 levels): every sub-piece then sees the pole at least its own width
+                // away, where 5-point Gauss–Legendre is good to ~1e-8.
+                let mut extra = T::ZERO;
+                let g = |l: T| self.active_force_length(l / lopt) * (self.force_velocity.multiplier(a, (l - l0) / scale) - T::ONE);
+                for w in cuts.windows(2) {
+                    let (start, end) = (w[0], w[1]);
+                    if start == end {
+                        continue;
+                    }
+                    // Sub-pieces [start + (end − start)·2^−(j+1), … 2^−j], j = 0…19, then the rest.
+                    let mut outer = T::ONE;
+                    for j in 0..21 {
+                        let inner = if j == 20 { T::ZERO } else { outer * T::from_f64(0.5) };
+                        let (p0, p1) = (start + (end - start) * inner, start + (end - start) * outer);
+                        let (mid, half) = (T::from_f64(0.5) * (p0 + p1), T::from_f64(0.5) * (p1 - p0));
+                        let mut piece = T::ZERO;
+                        for k in 0..5 {
+                            piece += T::from_f64(W[k]) * g(mid + half * T::from_f64(X[k]));
+                        }
+                        extra += half * piece;
+                        outer = inner;
+                    }
+                }
+                base + fmax * a * extra
+            }
+        }
+    }
+
     /// The fibers alone, as a network element whose length `x` is the fiber length
     /// projected on the line of action (`l_m cos φ`, so `l_m = √(x² + h²)`): force
     /// `F_max (a f_al + f_pe) cos φ`, its stiffness `d/dx` and the work-conjugate energy.
     pub fn fibers(&self, x: T, a: T) -> Result<MuscleState<T>, Error> {
+        self.fibers_moving(x, a, FiberMotion::Isometric)
+    }
+
+    /// [`Self::fibers`] with the fiber moving as `motion` says.
+    pub fn fibers_moving(&self, x: T, a: T, motion: FiberMotion<T>) -> Result<MuscleState<T>, Error> {
         if !x.is_finite() || !(x > T::ZERO) {
             return Err(Error::OutOfRange { field: "fiber length along the tendon", value: x.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
         }
         if !a.is_finite() || a < T::ZERO || a > T::ONE {
             return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
         }
-        let fmax = self.max_isometric_force;
-        let lopt = self.optimal_fiber_length;
+        check_motion(motion)?;
         let h = self.width();
         let lm = (x * x + h * h).sqrt();
         let cos_phi = x / lm;
-        let ln = lm / lopt;
-        let fm = fmax * (a * self.active_force_length(ln) + self.passive_force_length(ln));
-        let dfm = fmax / lopt * (a * self.active_force_length_slope(ln) + self.passive_force_length_slope(ln));
+        let (fm, dfm) = self.fiber_force(lm, a, motion);
+        let energy = self.fiber_energy(lm, a, motion);
         let dfm_along = dfm * cos_phi + fm * h * h / (lm * lm * lm * cos_phi);
         Ok(MuscleState {
             fiber_length: lm,
@@ -229,7 +321,7 @@ impl<T: Real> Thelen2003<T> {
             tendon_length: T::ZERO,
             force: fm * cos_phi,
             stiffness: dfm_along * cos_phi,
-            energy: fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln)),
+            energy,
             iterations: 0,
         })
     }
@@ -251,6 +343,15 @@ impl<T: Real> Thelen2003<T> {
     /// `Err` when no fiber length balances the tendon (the unit is shorter than its
     /// tendon slack length, or the root leaves the pennation limit).
     pub fn equilibrium(&self, l_mt: T, a: T) -> Result<MuscleState<T>, Error> {
+        self.equilibrium_moving(l_mt, a, FiberMotion::Isometric)
+    }
+
+    /// [`Self::equilibrium`] with the fiber moving as `motion` says: the fiber length at
+    /// which the tendon balances `F_max (a f_al f_v + f_pe) cos φ`. The energy is
+    /// `U_tendon(l_t) + ∫F_m dl_m`; its derivative in `l_mt` is the tendon force because
+    /// `dl_t + dl_m/cos φ = dl_mt` and `F_t = F_m cos φ` at the balance.
+    pub fn equilibrium_moving(&self, l_mt: T, a: T, motion: FiberMotion<T>) -> Result<MuscleState<T>, Error> {
+        check_motion(motion)?;
         if !l_mt.is_finite() || !(l_mt > T::ZERO) {
             return Err(Error::OutOfRange { field: "muscle-tendon length", value: l_mt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
         }
@@ -275,16 +376,14 @@ impl<T: Real> Thelen2003<T> {
             let cos_phi = (T::ONE - sin_phi * sin_phi).sqrt();
             let lt = l_mt - lm * cos_phi;
             let x = lt / lts - T::ONE;
-            let ln = lm / lopt;
-            let fm = fmax * (a * self.active_force_length(ln) + self.passive_force_length(ln));
+            let (fm, dfm) = self.fiber_force(lm, a, motion);
             let ft = fmax * tendon.force(x);
             let g = ft - fm * cos_phi;
             // dg/dlm: dlt/dlm = −1/cosφ; d(fm cosφ)/dlm = fm' cosφ + fm h²/(lm³ cosφ).
-            let dfm = fmax / lopt * (a * self.active_force_length_slope(ln) + self.passive_force_length_slope(ln));
             let kt = fmax / lts * tendon.stiffness(x);
             let dfm_along = dfm * cos_phi + fm * h * h / (lm * lm * lm * cos_phi);
             let dg = -kt / cos_phi - dfm_along;
-            (g, dg, cos_phi, lt, x, ln, ft, kt, dfm_along)
+            (g, dg, cos_phi, lt, x, ft, kt, dfm_along)
         };
         if lm_max <= lm_min {
             return Err(Error::OutOfRange { field: "muscle-tendon length (below the pennation limit)", value: l_mt.to_f64(), min: (lts + lm_min).to_f64(), max: f64::MAX });
@@ -293,9 +392,46 @@ impl<T: Real> Thelen2003<T> {
         if !(glo > T::ZERO) {
             return Err(Error::OutOfRange { field: "muscle-tendon length (fiber would pass the pennation limit)", value: l_mt.to_f64(), min: (lts + lm_min).to_f64(), max: f64::MAX });
         }
-        // Safeguarded Newton on [lo, hi] with g(lo) > 0 ≥ g(hi), from the optimal length.
+        let (ghi, ..) = eval(lm_max);
+        if ghi > T::ZERO {
+            // Only with motion: even with the tendon just slack the fibers push (their
+            // active force extrapolated below zero: shortening faster than they can).
+            // The unit then carries nothing: the tendon is slack and the fiber sits where
+            // its own force vanishes (between here and its previous length, where
+            // f_v = 1 makes it non-negative), found by bisection. Its energy is then
+            // constant in l_mt, as the zero force says.
+            let (mut lo, mut hi) = (lm_max, match motion {
+                FiberMotion::BackwardEuler { previous_fiber_length, .. } => previous_fiber_length.max(lm_max),
+                FiberMotion::Isometric => lm_max,
+            });
+            for _ in 0..80 {
+                let mid = T::from_f64(0.5) * (lo + hi);
+                if self.fiber_force(mid, a, motion).0 < T::ZERO {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let lm = T::from_f64(0.5) * (lo + hi);
+            let cos_phi = (T::ONE - (h / lm) * (h / lm)).sqrt();
+            return Ok(MuscleState {
+                fiber_length: lm,
+                pennation_angle: (h / lm).asin(),
+                tendon_length: (l_mt - lm * cos_phi).min(lts),
+                force: T::ZERO,
+                stiffness: T::ZERO,
+                energy: self.fiber_energy(lm, a, motion),
+                iterations: 80,
+            });
+        }
+        // Safeguarded Newton on [lo, hi] with g(lo) > 0 ≥ g(hi), from the optimal length
+        // (or, moving, from the previous fiber length).
         let (mut lo, mut hi) = (lm_min, lm_max);
-        let mut lm = lopt.max(lo).min(hi);
+        let start = match motion {
+            FiberMotion::Isometric => lopt,
+            FiberMotion::BackwardEuler { previous_fiber_length, .. } => previous_fiber_length,
+        };
+        let mut lm = start.max(lo).min(hi);
         let tol = fmax * T::EPSILON * T::from_f64(64.0);
         let mut iterations = 0;
         for it in 0..200 {
@@ -315,11 +451,11 @@ impl<T: Real> Thelen2003<T> {
                 break;
             }
         }
-        let (_, _, cos_phi, lt, x, ln, ft, kt, dfm_along) = eval(lm);
+        let (_, _, cos_phi, lt, x, ft, kt, dfm_along) = eval(lm);
         // Series springs along the tendon: k_m along the tendon = d(F_m cosφ)/d(l_m cosφ).
         let km = dfm_along * cos_phi;
         let stiffness = if kt > T::ZERO && km != T::ZERO { T::ONE / (T::ONE / kt + T::ONE / km) } else { T::ZERO };
-        let energy = fmax * lts * tendon.energy(x) + fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln));
+        let energy = fmax * lts * tendon.energy(x) + self.fiber_energy(lm, a, motion);
         Ok(MuscleState {
             fiber_length: lm,
             pennation_angle: (h / lm).asin(),
@@ -330,4 +466,16 @@ impl<T: Real> Thelen2003<T> {
             iterations,
         })
     }
+}
+
+fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
+    if let FiberMotion::BackwardEuler { previous_fiber_length, dt } = motion {
+        if !dt.is_finite() || !(dt > T::ZERO) {
+            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+        if !previous_fiber_length.is_finite() || !(previous_fiber_length > T::ZERO) {
+            return Err(Error::OutOfRange { field: "previous fiber length", value: previous_fiber_length.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        }
+    }
+    Ok(())
 }
