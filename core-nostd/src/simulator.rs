@@ -265,6 +265,154 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(&self.outputs)
     }
 
+    /// Re-solves the equilibrium at the current time after inputs changed (a joint angle,
+    /// an endpoint position, an activation) without advancing time: the outputs then
+    /// reflect the inputs, as a co-simulation importer expects before the next step.
+    /// With force–velocity this is the last step taken again with the new posture —
+    /// exactly what backward Euler does, which evaluates the step at its end; at time 0 it
+    /// is the isometric equilibrium. Activations do not change (an excitation acts only
+    /// through the activation ODE). On `Err` nothing changes.
+    pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
+        let warm = self.outputs.solution.positions;
+        let (solution, torque) = self.equilibrium(&self.network, Some(&warm))?;
+        self.outputs.solution = solution;
+        self.outputs.joint_torque = torque;
+        Ok(&self.outputs)
+    }
+
+    /// Length of the array [`Simulator::save`] fills.
+    pub const SAVED_LEN: usize = 8 + J + 9 * E + 4 * N;
+
+    /// Writes the simulator's state (time, posture, drives, activations, fiber motion,
+    /// equilibrium positions and solver status) into `out` as numbers, for an importer's
+    /// FMU-state snapshot. [`Simulator::load`] on a simulator built from the same
+    /// network and settings restores it exactly. Returns the number of values written.
+    pub fn save(&self, out: &mut [T]) -> Result<usize, Error> {
+        if out.len() < Self::SAVED_LEN {
+            return Err(Error::CapacityExceeded { field: "saved state buffer", count: Self::SAVED_LEN, capacity: out.len() });
+        }
+        let nodes = self.network.nodes().len();
+        let elements = self.network.elements().len();
+        let mut w = Writer { out, at: 0 };
+        w.put(T::from_f64(SAVE_MAGIC));
+        w.put(T::from_usize(nodes));
+        w.put(T::from_usize(elements));
+        w.put(T::from_usize(self.joint_count()));
+        w.put(self.outputs.time);
+        w.put(T::from_usize(self.outputs.solution.iterations));
+        w.put(self.outputs.solution.residual);
+        w.put(T::from_usize(J));
+        for a in self.joint_angle {
+            w.put(a);
+        }
+        for i in 0..E {
+            let (drive, motion) = if i < elements {
+                let motion = match self.network.elements()[i].law {
+                    Law::Thelen2003Muscle { motion: FiberMotion::BackwardEuler { previous_fiber_length, dt }, .. } => [T::ONE, previous_fiber_length, dt],
+                    _ => [T::ZERO; 3],
+                };
+                let drive = match self.drive[i] {
+                    Drive::Excitation(u) => [T::ZERO, u, T::ZERO, T::ZERO],
+                    Drive::Stimulation(s) => [T::ONE, s.amplitude, s.pulse_width, s.frequency],
+                };
+                (drive, motion)
+            } else {
+                ([T::ZERO; 4], [T::ZERO; 3])
+            };
+            for v in drive.iter().chain(motion.iter()) {
+                w.put(*v);
+            }
+            w.put(self.outputs.activation[i]);
+            w.put(self.outputs.excitation[i]);
+        }
+        for i in 0..N {
+            let held = if i < nodes { self.network.position(i) } else { [T::ZERO; 2] };
+            let solved = self.outputs.solution.positions.node(i);
+            for v in held.iter().chain(solved.iter()) {
+                w.put(*v);
+            }
+        }
+        Ok(w.at)
+    }
+
+    /// Restores a state [`Simulator::save`] wrote, then the outputs by re-solving from the
+    /// saved equilibrium (already balanced, so bit-identical). `Err` — a buffer from a
+    /// different network, or values out of range — leaves the simulator unchanged.
+    pub fn load(&mut self, data: &[T]) -> Result<(), Error> {
+        if data.len() < Self::SAVED_LEN {
+            return Err(Error::TooFewPoints { field: "saved state", count: data.len(), min: Self::SAVED_LEN });
+        }
+        let nodes = self.network.nodes().len();
+        let elements = self.network.elements().len();
+        let header = [T::from_f64(SAVE_MAGIC), T::from_usize(nodes), T::from_usize(elements), T::from_usize(self.joint_count())];
+        if data[..4] != header || data[7] != T::from_usize(J) {
+            return Err(Error::OutOfRange { field: "saved state (made by a different network)", value: data[1].to_f64(), min: nodes as f64, max: nodes as f64 });
+        }
+        for (i, v) in data[..Self::SAVED_LEN].iter().enumerate() {
+            if !v.is_finite() {
+                return Err(Error::NotFinite { field: "saved state", index: i, value: v.to_f64() });
+            }
+        }
+        let mut next = *self;
+        let mut r = 4;
+        let mut take = || {
+            let v = data[r];
+            r += 1;
+            v
+        };
+        next.outputs.time = take();
+        let iterations = take().to_f64() as usize;
+        let residual = take();
+        take();
+        for j in 0..J {
+            next.joint_angle[j] = take();
+        }
+        for i in 0..E {
+            let d = [take(), take(), take(), take()];
+            let m = [take(), take(), take()];
+            let a = take();
+            let u = take();
+            if i >= elements {
+                continue;
+            }
+            if is_muscle(&next.network.elements()[i].law) {
+                next.drive[i] = if d[0] == T::ONE {
+                    let s = Stimulation { amplitude: d[1], pulse_width: d[2], frequency: d[3] };
+                    next.settings.fes.excitation(&s)?;
+                    Drive::Stimulation(s)
+                } else {
+                    if d[1] < T::ZERO || d[1] > T::ONE {
+                        return Err(Error::OutOfRange { field: "saved excitation", value: d[1].to_f64(), min: 0.0, max: 1.0 });
+                    }
+                    Drive::Excitation(d[1])
+                };
+                let motion = if m[0] == T::ONE { FiberMotion::BackwardEuler { previous_fiber_length: m[1], dt: m[2] } } else { FiberMotion::Isometric };
+                next.network.set_fiber_motion(i, motion)?;
+                next.network.set_activation(i, a)?;
+            }
+            next.outputs.activation[i] = a;
+            next.outputs.excitation[i] = u;
+        }
+        let mut positions = self.outputs.solution.positions;
+        for i in 0..N {
+            let held = [take(), take()];
+            let solved = [take(), take()];
+            if i < nodes {
+                if self.network.nodes()[i].fixed {
+                    next.network.set_position(i, held[0], held[1])?;
+                }
+                positions.set_node(i, solved);
+            }
+        }
+        let (mut solution, torque) = next.equilibrium(&next.network, Some(&positions))?;
+        solution.iterations = iterations;
+        solution.residual = residual;
+        next.outputs.solution = solution;
+        next.outputs.joint_torque = torque;
+        *self = next;
+        Ok(())
+    }
+
     /// Back to the state [`Simulator::new`] made (time 0, initial activations and
     /// excitations, joints at 0°, the initial equilibrium).
     pub fn reset(&mut self) -> Result<(), Error> {
@@ -303,6 +451,23 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// Whether `element` is a muscle.
     pub fn is_muscle(&self, element: usize) -> bool {
         self.network.elements().get(element).is_some_and(|e| e.kind == ElementKind::Muscle)
+    }
+}
+
+/// First value of a saved state: "tendon" in ASCII digits, as a format check.
+const SAVE_MAGIC: f64 = 7_464_110.0;
+
+struct Writer<'a, T> {
+    out: &'a mut [T],
+    at: usize,
+}
+
+impl<T: Copy> Writer<'_, T> {
+    fn put(&mut self, v: T) {
+        if let Some(slot) = self.out.get_mut(self.at) {
+            *slot = v;
+        }
+        self.at += 1;
     }
 }
 

@@ -256,3 +256,63 @@ fn f32_simulator_tracks_f64() {
     }
     eprintln!("f32 vs f64 simulator (force-velocity, 1 ms steps): worst {worst:.1e} of F_max");
 }
+
+#[test]
+fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
+    let l = LTS + LOPT;
+    let (mut sim, m) = chain(0.5, l);
+    sim.step(0.001).unwrap();
+    let t = sim.outputs().time;
+    sim.set_joint_angle(0, 25.0).unwrap();
+    let o = *sim.refresh().unwrap();
+    assert_eq!(o.time, t);
+    let unit = m.equilibrium(l + MOMENT_ARM * 25f64.to_radians(), o.activation[0]).unwrap();
+    assert!((o.solution.force[1] - unit.force).abs() <= 1e-7 * FMAX, "{} vs {}", o.solution.force[1], unit.force);
+    // With force–velocity, a refresh is the last step retaken with the new posture: the
+    // same as having set the angle before that step.
+    let (mut a, _) = chain_with(0.2, l, FiberDynamics::ForceVelocity);
+    let (mut b, _) = chain_with(0.2, l, FiberDynamics::ForceVelocity);
+    a.set_excitation(0, 1.0).unwrap();
+    b.set_excitation(0, 1.0).unwrap();
+    a.step(0.002).unwrap();
+    a.set_joint_angle(0, -10.0).unwrap();
+    let ra = *a.refresh().unwrap();
+    b.set_joint_angle(0, -10.0).unwrap();
+    let rb = *b.step(0.002).unwrap();
+    assert!((ra.solution.force[0] - rb.solution.force[0]).abs() <= 1e-7 * FMAX, "{} vs {}", ra.solution.force[0], rb.solution.force[0]);
+}
+
+#[test]
+fn saved_state_restores_exactly_into_another_simulator() {
+    let l = LTS + LOPT * 1.1;
+    let (mut a, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
+    a.set_stimulation(0, Stimulation { amplitude: 4.0, pulse_width: 400.0, frequency: 40.0 }).unwrap();
+    for k in 0..30 {
+        a.set_joint_angle(0, k as f64).unwrap();
+        a.step(0.001).unwrap();
+    }
+    let mut saved = [0.0; Sim::SAVED_LEN];
+    assert_eq!(a.save(&mut saved).unwrap(), Sim::SAVED_LEN);
+    let (mut b, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
+    let pristine = *b.outputs();
+    // A corrupted buffer is refused and changes nothing.
+    let mut bad = saved;
+    bad[0] = 1.0;
+    assert!(b.load(&bad).is_err());
+    let mut bad = saved;
+    bad[20] = f64::NAN;
+    assert!(b.load(&bad).is_err());
+    assert_eq!(b.outputs().solution.force, pristine.solution.force);
+    b.load(&saved).unwrap();
+    assert_eq!(b.outputs().solution.force, a.outputs().solution.force);
+    assert_eq!(b.outputs().solution.iterations, a.outputs().solution.iterations);
+    assert_eq!(b.outputs().time, a.outputs().time);
+    for k in 30..60 {
+        a.set_joint_angle(0, k as f64).unwrap();
+        b.set_joint_angle(0, k as f64).unwrap();
+        let (oa, ob) = (*a.step(0.001).unwrap(), *b.step(0.001).unwrap());
+        assert_eq!(oa.solution.force, ob.solution.force, "step {k}");
+        assert_eq!(oa.activation, ob.activation);
+        assert_eq!(oa.joint_torque, ob.joint_torque);
+    }
+}
