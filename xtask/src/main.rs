@@ -1,5 +1,8 @@
-//! Project tasks: `cargo xtask <task>`. Packaging tasks (FMU, C headers) land with their
-//! issues; for now it offers the embedded build check used by the test script.
+//! Project tasks: `cargo xtask <task>`:
+//! - `embedded`: the core builds for a Cortex-M4F with no std and no allocator;
+//! - `fmu [--model FILE.toml]`: the FMI 2.0 and 3.0 co-simulation FMUs under `target/fmu/`.
+
+mod fmu;
 
 use std::process::{Command, ExitCode};
 
@@ -16,8 +19,15 @@ fn main() -> ExitCode {
             run(Command::new("cargo").args(["build", "--release", "-p", "tendon-core", "--target", t]))
                 && run(Command::new("cargo").args(["build", "--release", "-p", "tendon-core", "--features", "micromath", "--target", t]))
         }),
+        "fmu" => match fmu::run(&std::env::args().skip(2).collect::<Vec<_>>()) {
+            Ok(()) => true,
+            Err(e) => {
+                eprintln!("xtask fmu: {e}");
+                false
+            }
+        },
         _ => {
-            eprintln!("usage: cargo xtask embedded");
+            eprintln!("usage: cargo xtask embedded | cargo xtask fmu [--model FILE.toml]");
             false
         }
     };

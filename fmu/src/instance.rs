@@ -1,0 +1,598 @@
+//! One FMU instance, independent of the FMI version: the model, the simulator, the
+//! variable values, the call-order state machine and logging. The `fmi2`/`fmi3` modules
+//! only translate C calls into these methods. Nothing here is global: instances share no
+//! state.
+
+use std::path::{Path, PathBuf};
+
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
+use tendon_model::{LawDesc, Model};
+
+use crate::variables::{length_unit, token, variables, Causality, Param, Source, Type, Variable};
+
+pub const MAX_NODES: usize = 32;
+pub const MAX_ELEMENTS: usize = 64;
+pub const MAX_JOINTS: usize = 8;
+pub type Sim = Simulator<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>;
+
+/// FMI status, in both versions' order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// A refused call: its status and the logged reason.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fail {
+    pub status: Status,
+    pub message: String,
+}
+
+fn error(message: impl Into<String>) -> Fail {
+    Fail { status: Status::Error, message: message.into() }
+}
+
+/// Where in its life the instance is (FMI 2 co-simulation state machine; FMI 3 maps onto it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated,
+    Initialization,
+    StepComplete,
+    Terminated,
+    /// After an Error: only Reset, SetFMUState and FreeInstance are accepted.
+    Error,
+}
+
+pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+    ("logStatusError", "Calls that return Error, with the reason"),
+    ("logStatusDiscard", "Steps that return Discard (no equilibrium), with the reason"),
+    ("logStatusWarning", "Calls that return Warning"),
+    ("logCalls", "Every call into the FMU"),
+    ("logSolver", "Equilibrium iterations and residual of every step"),
+];
+
+pub type LogFn = Box<dyn Fn(Status, &str, &str)>;
+
+/// What get/set FMU state keeps.
+#[derive(Clone)]
+pub struct Snapshot {
+    values: Vec<f64>,
+    model_file: String,
+    phase: Phase,
+    sim: Option<Box<Sim>>,
+    dirty: bool,
+    rebuild: bool,
+    start_time: f64,
+}
+
+pub struct Instance {
+    pub name: String,
+    resources: PathBuf,
+    base: Model,
+    vars: Vec<Variable>,
+    values: Vec<f64>,
+    model_file: String,
+    sim: Option<Box<Sim>>,
+    /// Parameters changed since the simulator was built.
+    rebuild: bool,
+    /// Inputs changed since the outputs were computed.
+    dirty: bool,
+    pub phase: Phase,
+    start_time: f64,
+    logger: Option<LogFn>,
+    debug: [bool; LOG_CATEGORIES.len()],
+}
+
+fn read_model(path: &Path) -> Result<Model, Fail> {
+    let text = std::fs::read_to_string(path).map_err(|e| error(format!("cannot read model file {}: {e}", path.display())))?;
+    Model::parse(&text, &path.display().to_string(), MAX_NODES, MAX_ELEMENTS).map_err(|e| error(format!("model file does not parse: {e}")))
+}
+
+impl Instance {
+    /// A new instance reading `resources/model.toml`; `expected_token` is the importer's
+    /// GUID / instantiation token, which must match the packaged model's.
+    pub fn new(name: &str, resources: PathBuf, expected_token: Option<&str>, logger: Option<LogFn>, logging_on: bool) -> Result<Self, Fail> {
+        let base = read_model(&resources.join("model.toml"))?;
+        if base.joints.len() > MAX_JOINTS {
+            return Err(error(format!("model has {} joints; this FMU supports {MAX_JOINTS}", base.joints.len())));
+        }
+        let vars = variables(&base);
+        let own = token(&vars);
+        if let Some(t) = expected_token {
+            if t != own {
+                return Err(error(format!("instantiation token {t} does not match this FMU's model ({own})")));
+            }
+        }
+        let values = vars.iter().map(|v| v.start).collect();
+        Ok(Instance {
+            name: name.to_string(),
+            resources,
+            base,
+            vars,
+            values,
+            model_file: "model.toml".into(),
+            sim: None,
+            rebuild: true,
+            dirty: true,
+            phase: Phase::Instantiated,
+            start_time: 0.0,
+            logger,
+            debug: [logging_on; LOG_CATEGORIES.len()],
+        })
+    }
+
+    pub fn variables(&self) -> &[Variable] {
+        &self.vars
+    }
+
+    /// Logs `message`: statuses other than OK always reach the importer's logger; the
+    /// `logCalls`/`logSolver` categories only when debug logging enables them.
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        let idx = LOG_CATEGORIES.iter().position(|(c, _)| *c == category);
+        let wanted = status != Status::Ok || idx.is_some_and(|i| self.debug[i]);
+        if let (true, Some(l)) = (wanted, &self.logger) {
+            l(status, category, message);
+        }
+    }
+
+    /// Turns categories on or off; an empty list means all. Unknown names are an error.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Result<(), Fail> {
+        if categories.is_empty() {
+            self.debug = [on; LOG_CATEGORIES.len()];
+            return Ok(());
+        }
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+                Some(i) => self.debug[i] = on,
+                None => return Err(error(format!("unknown log category {c:?} (known: {})", LOG_CATEGORIES.map(|c| c.0).join(", ")))),
+            }
+        }
+        Ok(())
+    }
+
+    /// Fails with the call-order error unless the phase is one of `allowed`.
+    pub fn require_phase(&self, call: &str, allowed: &[Phase]) -> Result<(), Fail> {
+        if allowed.contains(&self.phase) {
+            return Ok(());
+        }
+        let hint = if self.phase == Phase::Error { "; after an error only Reset, SetFMUState or FreeInstance are allowed" } else { "" };
+        Err(error(format!("{call} is not allowed in phase {:?}{hint}", self.phase)))
+    }
+
+    fn var(&self, vr: u32) -> Result<&Variable, Fail> {
+        self.vars.get(vr as usize).ok_or_else(|| error(format!("value reference {vr} does not exist (this FMU has 0…{})", self.vars.len() - 1)))
+    }
+
+    /// FMI 2 `SetupExperiment`: the start time (tolerance and stop time are not used: the
+    /// step is exact in the activation and the equilibrium is solved to its own tolerance).
+    pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), Fail> {
+        self.require_phase("SetupExperiment", &[Phase::Instantiated])?;
+        if !start_time.is_finite() {
+            return Err(error(format!("start time {start_time} is not finite")));
+        }
+        self.start_time = start_time;
+        Ok(())
+    }
+
+    pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), Fail> {
+        self.require_phase("EnterInitializationMode", &[Phase::Instantiated])?;
+        if !start_time.is_finite() {
+            return Err(error(format!("start time {start_time} is not finite")));
+        }
+        self.start_time = start_time;
+        self.phase = Phase::Initialization;
+        Ok(())
+    }
+
+    pub fn exit_initialization(&mut self) -> Result<(), Fail> {
+        self.require_phase("ExitInitializationMode", &[Phase::Initialization])?;
+        self.fresh()?;
+        self.phase = Phase::StepComplete;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Result<(), Fail> {
+        self.require_phase("Terminate", &[Phase::StepComplete, Phase::Initialization])?;
+        self.phase = Phase::Terminated;
+        Ok(())
+    }
+
+    /// Back to the state right after instantiation (start values, no simulator).
+    pub fn reset(&mut self) {
+        self.values = self.vars.iter().map(|v| v.start).collect();
+        self.model_file = "model.toml".into();
+        self.sim = None;
+        self.rebuild = true;
+        self.dirty = true;
+        self.start_time = 0.0;
+        self.phase = Phase::Instantiated;
+    }
+
+    /// The model with the parameters applied.
+    fn parametrised_model(&self) -> Result<Model, Fail> {
+        let mut m = if self.model_file == "model.toml" {
+            self.base.clone()
+        } else {
+            let path = if Path::new(&self.model_file).is_absolute() { PathBuf::from(&self.model_file) } else { self.resources.join(&self.model_file) };
+            let m = read_model(&path)?;
+            if variables(&m).iter().map(|v| &v.name).ne(self.vars.iter().map(|v| &v.name)) {
+                return Err(error(format!("model file {} has other nodes, elements or joints than the packaged model; build an FMU for it with `cargo xtask fmu --model`", path.display())));
+            }
+            m
+        };
+        let l = length_unit(&m);
+        for (v, value) in self.vars.iter().zip(&self.values) {
+            let Source::Param(p) = v.source else { continue };
+            let x = *value;
+            match p {
+                Param::Stiffness(e) => {
+                    if let LawDesc::Linear { stiffness, .. } = &mut m.elements[e].law {
+                        *stiffness = x * l;
+                    }
+                }
+                Param::SlackLength(e) => match &mut m.elements[e].law {
+                    LawDesc::Linear { slack_length, .. } => *slack_length = Some(x / l),
+                    LawDesc::Thelen2003Tendon { slack_length, .. } => *slack_length = x / l,
+                    _ => {}
+                },
+                Param::TendonMaxForce(e) => {
+                    if let LawDesc::Thelen2003Tendon { max_isometric_force, .. } = &mut m.elements[e].law {
+                        *max_isometric_force = x;
+                    }
+                }
+                Param::MuscleMaxForce(e) | Param::OptimalFiberLength(e) | Param::InitialActivation(e) => {
+                    if let LawDesc::Thelen2003Muscle { max_isometric_force, optimal_fiber_length, activation, .. } = &mut m.elements[e].law {
+                        match p {
+                            Param::MuscleMaxForce(_) => *max_isometric_force = x,
+                            Param::OptimalFiberLength(_) => *optimal_fiber_length = x / l,
+                            _ => *activation = x,
+                        }
+                    }
+                }
+                Param::MaxIterations => m.settings.max_iterations = x as usize,
+                Param::RelativeTolerance => m.settings.relative_tolerance = x,
+                _ => {}
+            }
+        }
+        Ok(m)
+    }
+
+    fn param(&self, p: Param) -> f64 {
+        self.vars.iter().zip(&self.values).find(|(v, _)| v.source == Source::Param(p)).map_or(0.0, |(_, x)| *x)
+    }
+
+    fn build(&self) -> Result<Box<Sim>, Fail> {
+        let m = self.parametrised_model()?;
+        let net = m.network::<MAX_NODES, MAX_ELEMENTS>().map_err(|e| error(format!("parameters make an invalid network: {e}")))?;
+        let joints = m.joints(&net).map_err(|e| error(format!("joint: {e}")))?;
+        let mut settings = SimulatorSettings::<f64> { solver: m.settings, ..SimulatorSettings::default() };
+        settings.activation.activation_time_constant = self.param(Param::ActivationTimeConstant);
+        settings.activation.deactivation_time_constant = self.param(Param::DeactivationTimeConstant);
+        settings.fes.threshold_charge = self.param(Param::FesThresholdCharge) * 1e9;
+        settings.fes.saturation_charge = self.param(Param::FesSaturationCharge) * 1e9;
+        settings.fes.frequency_constant = self.param(Param::FesFrequencyConstant);
+        settings.fiber_dynamics = if self.param(Param::ForceVelocity) != 0.0 { FiberDynamics::ForceVelocity } else { FiberDynamics::Quasistatic };
+        let mut sim = Box::new(Sim::new(net, &joints, settings).map_err(|e| error(format!("no initial equilibrium: {e}")))?);
+        for v in &self.vars {
+            if v.causality == Causality::Input {
+                self.push_input(&mut sim, v.source)?;
+            }
+        }
+        sim.refresh().map_err(|e| error(format!("no initial equilibrium at the start inputs: {e}")))?;
+        Ok(sim)
+    }
+
+    fn value_of(&self, s: Source) -> f64 {
+        self.vars.iter().zip(&self.values).find(|(v, _)| v.source == s).map_or(0.0, |(_, x)| *x)
+    }
+
+    /// Hands one input's current value to the simulator.
+    fn push_input(&self, sim: &mut Sim, s: Source) -> Result<(), Fail> {
+        let l = length_unit(&self.base);
+        let r = match s {
+            Source::JointAngle(j) => sim.set_joint_angle(j, self.value_of(s).to_degrees()),
+            Source::EndpointPosition(n, _) => sim.set_endpoint_position(n, self.value_of(Source::EndpointPosition(n, 0)) / l, self.value_of(Source::EndpointPosition(n, 1)) / l),
+            Source::Excitation(e) | Source::UseFes(e) | Source::StimAmplitude(e) | Source::StimPulseWidth(e) | Source::StimFrequency(e) => {
+                if self.value_of(Source::UseFes(e)) != 0.0 {
+                    sim.set_stimulation(
+                        e,
+                        Stimulation {
+                            amplitude: self.value_of(Source::StimAmplitude(e)) * 1e3,
+                            pulse_width: self.value_of(Source::StimPulseWidth(e)) * 1e6,
+                            frequency: self.value_of(Source::StimFrequency(e)),
+                        },
+                    )
+                } else {
+                    sim.set_excitation(e, self.value_of(Source::Excitation(e)))
+                }
+            }
+            _ => Ok(()),
+        };
+        r.map_err(|e| error(format!("input refused: {e}")))
+    }
+
+    /// Builds the simulator if parameters changed and re-solves if inputs changed.
+    fn fresh(&mut self) -> Result<(), Fail> {
+        if self.rebuild || self.sim.is_none() {
+            self.sim = Some(self.build()?);
+            self.rebuild = false;
+            self.dirty = false;
+        }
+        if self.dirty {
+            let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
+            sim.refresh().map_err(|e| Fail { status: Status::Discard, message: format!("no equilibrium at the new inputs: {e}") })?;
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// Sets numeric values (Real/Integer/Boolean as f64). All values are checked before
+    /// any is taken; a refused call changes nothing.
+    pub fn set(&mut self, ty: Type, vrs: &[u32], values: &[f64]) -> Result<(), Fail> {
+        self.require_phase("Set", &[Phase::Instantiated, Phase::Initialization, Phase::StepComplete])?;
+        for (vr, x) in vrs.iter().zip(values) {
+            let v = self.var(*vr)?;
+            if v.ty != ty {
+                return Err(error(format!("{} is {:?}, not {ty:?}", v.name, v.ty)));
+            }
+            match v.causality {
+                Causality::Input => {}
+                Causality::Parameter if self.phase != Phase::StepComplete => {}
+                Causality::Parameter => return Err(error(format!("{} is a fixed parameter: set it before ExitInitializationMode", v.name))),
+                _ => return Err(error(format!("{} is an {:?} and cannot be set", v.name, v.causality))),
+            }
+            if !x.is_finite() {
+                return Err(error(format!("{} = {x} is not a finite number", v.name)));
+            }
+            if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
+                return Err(error(format!("{} = {x} is outside [{}, {}]", v.name, v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY))));
+            }
+            if let Source::Param(Param::SlackLength(_) | Param::Stiffness(_) | Param::MuscleMaxForce(_) | Param::OptimalFiberLength(_) | Param::TendonMaxForce(_) | Param::ActivationTimeConstant | Param::DeactivationTimeConstant | Param::FesFrequencyConstant | Param::RelativeTolerance) = v.source {
+                if *x <= 0.0 {
+                    return Err(error(format!("{} = {x} must be positive", v.name)));
+                }
+            }
+        }
+        let before = self.values.clone();
+        for (vr, x) in vrs.iter().zip(values) {
+            self.values[*vr as usize] = *x;
+        }
+        // Inputs go to a built simulator at once (it validates them against the model,
+        // e.g. an FES setting); parameters wait for the next build.
+        let mut params = false;
+        if let Some(mut sim) = self.sim.take() {
+            let snapshot = sim.clone();
+            for vr in vrs {
+                let v = &self.vars[*vr as usize];
+                match v.causality {
+                    Causality::Input => {
+                        if let Err(f) = self.push_input(&mut sim, v.source) {
+                            self.values = before;
+                            self.sim = Some(snapshot);
+                            return Err(f);
+                        }
+                    }
+                    _ => params = true,
+                }
+            }
+            self.sim = Some(sim);
+        } else {
+            params = vrs.iter().any(|vr| self.vars[*vr as usize].causality == Causality::Parameter);
+        }
+        self.rebuild |= params;
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), Fail> {
+        self.require_phase("SetString", &[Phase::Instantiated, Phase::Initialization])?;
+        for (vr, s) in vrs.iter().zip(values) {
+            let v = self.var(*vr)?;
+            if v.source != Source::ModelFile {
+                return Err(error(format!("{} is not a String variable", v.name)));
+            }
+            if s.is_empty() {
+                return Err(error("model must name a model file"));
+            }
+        }
+        if let Some(s) = values.last() {
+            self.model_file = s.clone();
+            self.rebuild = true;
+        }
+        Ok(())
+    }
+
+    pub fn get_string(&self, vr: u32) -> Result<String, Fail> {
+        let v = self.var(vr)?;
+        if v.source != Source::ModelFile {
+            return Err(error(format!("{} is not a String variable", v.name)));
+        }
+        Ok(self.model_file.clone())
+    }
+
+    /// Reads numeric values (as f64). Outputs are computed from the current inputs first.
+    pub fn get(&mut self, ty: Type, vrs: &[u32], out: &mut [f64]) -> Result<(), Fail> {
+        self.require_phase("Get", &[Phase::Instantiated, Phase::Initialization, Phase::StepComplete, Phase::Terminated])?;
+        for vr in vrs {
+            let v = self.var(*vr)?;
+            if v.ty != ty {
+                return Err(error(format!("{} is {:?}, not {ty:?}", v.name, v.ty)));
+            }
+        }
+        let needs_outputs = vrs.iter().any(|vr| matches!(self.vars[*vr as usize].causality, Causality::Output | Causality::Independent));
+        if needs_outputs {
+            if self.phase == Phase::Instantiated {
+                return Err(error("outputs are computed from EnterInitializationMode on"));
+            }
+            self.fresh()?;
+        }
+        let l = length_unit(&self.base);
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let v = &self.vars[*vr as usize];
+            *slot = match v.causality {
+                Causality::Input | Causality::Parameter => self.values[*vr as usize],
+                _ => {
+                    let sim = self.sim.as_ref().ok_or_else(|| error("no simulator"))?;
+                    let o = sim.outputs();
+                    match v.source {
+                        Source::Time => self.start_time + o.time,
+                        Source::JointTorque(j) => o.joint_torque[j] * l,
+                        Source::EndpointForce(n, axis) => sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0),
+                        Source::ElementForce(e) => o.solution.force[e],
+                        Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
+                        Source::FiberLength(e) => o.solution.fiber_length[e] * l,
+                        Source::Activation(e) => o.activation[e],
+                        Source::SolverIterations => o.solution.iterations as f64,
+                        Source::SolverConverged => o.solution.converged as u8 as f64,
+                        Source::SolverResidual => o.solution.residual,
+                        _ => 0.0,
+                    }
+                }
+            };
+        }
+        Ok(())
+    }
+
+    pub fn time(&self) -> f64 {
+        self.start_time + self.sim.as_ref().map_or(0.0, |s| s.outputs().time)
+    }
+
+    /// One communication step from `current` over `h`.
+    pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), Fail> {
+        self.require_phase("DoStep", &[Phase::StepComplete])?;
+        if !h.is_finite() || h <= 0.0 {
+            return Err(error(format!("communication step size {h} must be positive and finite")));
+        }
+        let now = self.time();
+        if !current.is_finite() || (current - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(error(format!("DoStep at time {current}, but the FMU is at time {now}")));
+        }
+        self.fresh()?;
+        let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
+        match sim.step(h) {
+            Ok(o) => {
+                let msg = format!("t = {}: equilibrium in {} iterations, residual {:e} N", self.start_time + o.time, o.solution.iterations, o.solution.residual);
+                self.log(Status::Ok, "logSolver", &msg);
+                Ok(())
+            }
+            Err(tendon_core::Error::NotConverged { iterations, residual }) => Err(Fail {
+                status: Status::Discard,
+                message: format!("step {current} → {}: no equilibrium after {iterations} iterations (residual {residual:e} N); the state is kept at {now}, retry with a smaller step or other inputs", current + h),
+            }),
+            Err(e) => Err(error(format!("step refused: {e}"))),
+        }
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot { values: self.values.clone(), model_file: self.model_file.clone(), phase: self.phase, sim: self.sim.clone(), dirty: self.dirty, rebuild: self.rebuild, start_time: self.start_time }
+    }
+
+    pub fn restore(&mut self, s: &Snapshot) {
+        self.values = s.values.clone();
+        self.model_file = s.model_file.clone();
+        self.phase = s.phase;
+        self.sim = s.sim.clone();
+        self.dirty = s.dirty;
+        self.rebuild = s.rebuild;
+        self.start_time = s.start_time;
+    }
+
+    /// Bytes of a snapshot: a header, the variable values, then the simulator's saved state.
+    pub fn serialize(&self, s: &Snapshot) -> Vec<u8> {
+        let mut f: Vec<f64> = vec![SERIAL_MAGIC, self.vars.len() as f64, phase_code(s.phase), s.start_time, s.dirty as u8 as f64, s.rebuild as u8 as f64];
+        f.extend(&s.values);
+        match &s.sim {
+            Some(sim) => {
+                let mut saved = vec![0.0; Sim::SAVED_LEN];
+                let _ = sim.save(&mut saved);
+                f.push(1.0);
+                f.extend(saved);
+            }
+            None => f.push(0.0),
+        }
+        let mut bytes: Vec<u8> = f.iter().flat_map(|x| x.to_le_bytes()).collect();
+        bytes.extend(s.model_file.as_bytes());
+        bytes
+    }
+
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot, Fail> {
+        let n = self.vars.len();
+        let head = 6 + n + 1;
+        if bytes.len() < head * 8 {
+            return Err(error(format!("serialized state has {} bytes; at least {} expected", bytes.len(), head * 8)));
+        }
+        let num = |i: usize| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(&bytes[8 * i..8 * i + 8]);
+            f64::from_le_bytes(b)
+        };
+        if num(0) != SERIAL_MAGIC || num(1) != n as f64 {
+            return Err(error("serialized state is not from this FMU"));
+        }
+        let phase = code_phase(num(2)).ok_or_else(|| error("serialized state has an invalid phase"))?;
+        let values: Vec<f64> = (6..6 + n).map(num).collect();
+        let has_sim = num(6 + n) == 1.0;
+        let end = head + if has_sim { Sim::SAVED_LEN } else { 0 };
+        if bytes.len() < end * 8 {
+            return Err(error("serialized state is truncated"));
+        }
+        let model_file = String::from_utf8(bytes[end * 8..].to_vec()).map_err(|_| error("serialized model file name is not UTF-8"))?;
+        let sim = if has_sim {
+            let saved: Vec<f64> = (head..end).map(num).collect();
+            let scratch = Instance { values: values.clone(), model_file: model_file.clone(), ..self.shallow() };
+            let mut sim = scratch.build()?;
+            sim.load(&saved).map_err(|e| error(format!("serialized simulator state refused: {e}")))?;
+            Some(sim)
+        } else {
+            None
+        };
+        Ok(Snapshot { values, model_file, phase, sim, dirty: num(4) != 0.0, rebuild: num(5) != 0.0, start_time: num(3) })
+    }
+
+    /// A copy without logger and simulator, to build a simulator from other values.
+    fn shallow(&self) -> Instance {
+        Instance {
+            name: self.name.clone(),
+            resources: self.resources.clone(),
+            base: self.base.clone(),
+            vars: self.vars.clone(),
+            values: self.values.clone(),
+            model_file: self.model_file.clone(),
+            sim: None,
+            rebuild: true,
+            dirty: true,
+            phase: self.phase,
+            start_time: self.start_time,
+            logger: None,
+            debug: self.debug,
+        }
+    }
+}
+
+const SERIAL_MAGIC: f64 = 7_464_110.2;
+
+fn phase_code(p: Phase) -> f64 {
+    match p {
+        Phase::Instantiated => 0.0,
+        Phase::Initialization => 1.0,
+        Phase::StepComplete => 2.0,
+        Phase::Terminated => 3.0,
+        Phase::Error => 4.0,
+    }
+}
+
+fn code_phase(c: f64) -> Option<Phase> {
+    Some(match c as i64 {
+        0 => Phase::Instantiated,
+        1 => Phase::Initialization,
+        2 => Phase::StepComplete,
+        3 => Phase::Terminated,
+        4 => Phase::Error,
+        _ => return None,
+    })
+}
