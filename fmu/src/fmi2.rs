@@ -124,15 +124,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let log_fn = logger.map(|l| {
             let cname = cname.clone();
             Box::new(move |s: Status, cat: &str, msg: &str| {
-                let (cat, msg) = (c_string(cat), c_string(msg));
-                // "%s" so that a '%' in a message is not a format directive.
-                l(env, cname.as_ptr(), s as c_int, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr());
+                // The message is the format string (FMI 2: printf-like), so '%' is doubled;
+                // importers that print it raw (Python ones) then still show the text.
+                let (cat, msg) = (c_string(cat), c_string(&msg.replace('%', "%%")));
+                l(env, cname.as_ptr(), s as c_int, cat.as_ptr(), msg.as_ptr());
             }) as crate::instance::LogFn
         });
         let report = |m: &str| {
             if let Some(l) = logger {
-                let msg = c_string(&format!("fmi2Instantiate: {m}"));
-                l(env, cname.as_ptr(), Status::Error as c_int, c"logStatusError".as_ptr(), c"%s".as_ptr(), msg.as_ptr());
+                let msg = c_string(&format!("fmi2Instantiate: {m}").replace('%', "%%"));
+                l(env, cname.as_ptr(), Status::Error as c_int, c"logStatusError".as_ptr(), msg.as_ptr());
             }
         };
         if fmu_type != FMI2_COSIMULATION {

@@ -1,0 +1,123 @@
+//! The FMUs (`cargo xtask fmu`) in fmpy, the independent FMI importer
+//! (`tests/python/fmu_check.py`), both FMI 2.0 and FMI 3.0: `fmpy validate` finds no
+//! problem; a posture sweep on postures drawn at random matches `tendon solve` on the
+//! same postures, both right after the angles are set and after a step; FMU state get/set
+//! and serialize/deserialize (into another instance) replay bit-identically; two
+//! instances stepping interleaved equal each alone; bad input and wrong call order fail
+//! with a logged reason and the instance works again after Reset.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use tendon_crosscheck::*;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn build_fmus() {
+    let s = Command::new(env!("CARGO")).args(["xtask", "fmu"]).current_dir(root()).status().expect("cargo xtask fmu");
+    assert!(s.success(), "cargo xtask fmu failed");
+}
+
+fn solve(path: &Path) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(path).output().unwrap();
+    assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// The packaged example with its two fingertips moved by their joints (1 cm moment arm,
+/// along +x), for `tendon solve`.
+fn posed_model(dir: &Path, k: usize, angles: &[f64]) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
+    let mut moved = 0;
+    let out: Vec<String> = text
+        .lines()
+        .map(|line| match [("x = 0.315", angles[0]), ("x = 0.318", angles[1])].iter().find(|(old, _)| line == *old) {
+            Some((old, a)) => {
+                moved += 1;
+                format!("x = {:?}", old[4..].parse::<f64>().unwrap() + 0.01 * a)
+            }
+            None => line.to_string(),
+        })
+        .collect();
+    assert_eq!(moved, 2, "the example's fingertip lines changed");
+    let out = out.join("\n");
+    let p = dir.join(format!("posture{k}.toml"));
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+fn rel(a: f64, b: f64, scale: f64) -> f64 {
+    (a - b).abs() / scale
+}
+
+fn check(version: u32) {
+    let dir = scratch(&format!("fmu-fmpy-{version}"));
+    let mut rng = Rng(0xf00d + version as u64);
+    let postures: Vec<[f64; 2]> = (0..8).map(|_| [rng.range(-0.6, 0.8), rng.range(-0.6, 0.8)]).collect();
+    let fmu = root().join(format!("target/fmu/fmi{version}/TendonNetwork.fmu"));
+    let q = serde_json::json!({
+        "fmu": fmu, "version": version,
+        "postures": postures,
+        "parameters": {"fibers.force_velocity": false},
+    });
+    std::fs::write(dir.join("q.json"), q.to_string()).unwrap();
+    python("fmu_check.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
+    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    assert_eq!(out["problems"], serde_json::json!([]), "fmpy validate (FMI {version})");
+
+    // The sweep: the muscle is held at its steady activation with isometric fibers, so
+    // each posture's outputs are that posture's static equilibrium.
+    let mut worst: f64 = 0.0;
+    for (k, p) in postures.iter().enumerate() {
+        let reference = solve(&posed_model(&dir, k, p));
+        assert_eq!(reference["converged"], true);
+        let el = |i: usize| reference["elements"][i]["force"].as_f64().unwrap();
+        let reaction = |id: &str, c: &str| reference["reactions"].as_array().unwrap().iter().find(|r| r["node"] == id).unwrap()[c].as_f64().unwrap();
+        for when in ["before_step", "after_step"] {
+            let o = &out[when][k];
+            let f = |n: &str| o[n].as_f64().unwrap_or_else(|| panic!("{n} missing in {o}"));
+            let pairs = [
+                (f("muscle.ecrl.force"), el(0)),
+                (f("tendon.tendon_index.force"), el(1)),
+                (f("tendon.tendon_middle.force"), el(2)),
+                (f("muscle.ecrl.fiber_length") * 1e3, reference["elements"][0]["fiber_length"].as_f64().unwrap() * 1e3),
+                // Torque = moment arm × the reaction along the joint's direction (+x).
+                (f("joint.index_mcp.torque") * 100.0, 0.01 * reaction("tip_index", "fx") * 100.0),
+                (f("joint.middle_mcp.torque") * 100.0, 0.01 * reaction("tip_middle", "fx") * 100.0),
+                // The force on the endpoint is the negative of the support reaction.
+                (f("node.tip_index.force_y"), -reaction("tip_index", "fy")),
+                (f("node.origin.force_x"), -reaction("origin", "fx")),
+            ];
+            for (j, (ours, theirs)) in pairs.iter().enumerate() {
+                let d = rel(*ours, *theirs, 304.9);
+                worst = worst.max(d);
+                assert!(d <= 1e-9, "FMI {version} posture {k} ({when}) quantity {j}: FMU {ours} vs tendon solve {theirs}");
+            }
+            assert_eq!(o["solver.converged"], true);
+        }
+    }
+    eprintln!("FMI {version}: {} postures, worst difference from tendon solve {worst:.1e} of F_max", postures.len());
+
+    let s = &out["state"];
+    assert_eq!(s["first"], s["after_set"], "FMI {version}: get/set FMU state does not replay");
+    assert_eq!(s["first"], s["after_deserialize_elsewhere"], "FMI {version}: serialized state does not replay in another instance");
+    let first: Vec<f64> = s["first"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(first.windows(2).any(|w| w[0] != w[1]), "the replayed run must be dynamic");
+    assert_eq!(out["interleaved"], out["separate"], "FMI {version}: instances interfere");
+
+    for b in out["bad"].as_array().unwrap() {
+        let label = b["case"].as_str().unwrap();
+        assert_ne!(b["status"], "ok", "FMI {version}: {label} was accepted");
+        assert!(!b["logged"].as_array().unwrap().is_empty(), "FMI {version}: {label}: no reason logged");
+        assert_eq!(b["recovered"], "ok", "FMI {version}: {label}: instance not usable after Reset");
+        eprintln!("FMI {version}: {label}: {}", b["logged"][0]);
+    }
+}
+
+#[test]
+fn fmus_in_fmpy() {
+    build_fmus();
+    check(2);
+    check(3);
+}
