@@ -2,7 +2,8 @@
 # All tests, on a fresh machine: installs what they need, then builds and runs them.
 #   - GNU Octave (Debian `octave`): the independent reference running the seed's appendix code
 #   - a Python venv with numpy and scipy (the independent solver for `tendon solve`) and
-#     opensim (PyPI; OpenSim 4.x itself, the reference for the Thelen 2003 muscle)
+#     opensim (PyPI; OpenSim 4.x itself, the reference for the Thelen 2003 muscle) and
+#     fmpy (PyPI; the independent FMI importer and validator for the FMUs)
 #   - the thumbv7em-none-eabihf target: the core must build for a Cortex-M4F
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,18 +14,20 @@ if ! command -v octave-cli >/dev/null 2>&1; then
   as_root apt-get update -qq
   DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq octave >/dev/null
 fi
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim' 2>/dev/null; then
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy' 2>/dev/null; then
   echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
   python3 -m venv .venv || { as_root apt-get install -y -qq python3-venv >/dev/null && python3 -m venv .venv; }
   .venv/bin/pip install -q --upgrade pip
-  .venv/bin/pip install -q numpy scipy opensim
-  .venv/bin/python -c 'import numpy, scipy, opensim; print("opensim", opensim.GetVersion())'
+  .venv/bin/pip install -q numpy scipy opensim fmpy
+  .venv/bin/python -c 'import numpy, scipy, opensim, fmpy; print("opensim", opensim.GetVersion(), "fmpy", fmpy.__version__)'
 fi
 echo "== rust targets"
 rustup target add thumbv7em-none-eabihf
 
 echo "== build"
 cargo build --workspace --all-targets --locked
+echo "== FMUs (FMI 2.0 and 3.0 co-simulation)"
+cargo xtask fmu
 echo "== tests (unit, Octave cross-checks, CLI end-to-end)"
 cargo test --workspace --locked
 echo "== f32 with the micromath feature"

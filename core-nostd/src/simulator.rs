@@ -95,6 +95,12 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     outputs: Outputs<T, N, E, J>,
     /// The network as given to [`Simulator::new`], for [`Simulator::reset`].
     initial: Network<T, N, E>,
+    /// The dynamic state at the end of the last step (or of the initial equilibrium):
+    /// fiber lengths and node positions. A [`Simulator::refresh`] after a step changes the
+    /// outputs, not this, so reading outputs never changes the trajectory.
+    fiber_state: [T; E],
+    position_state: DofVector<T, N>,
+    stepped: bool,
 }
 
 fn is_muscle<T>(law: &Law<T>) -> bool {
@@ -144,11 +150,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             settings,
             outputs: Outputs { time: T::ZERO, solution: empty_solution(), joint_torque: [T::ZERO; J], activation, excitation: [T::ZERO; E] },
             initial: network,
+            fiber_state: [T::ZERO; E],
+            position_state: DofVector::filled(T::ZERO),
+            stepped: false,
         };
         let (solution, torque) = sim.equilibrium(&sim.network, None)?;
         sim.outputs.solution = solution;
         sim.outputs.joint_torque = torque;
         sim.outputs.excitation = sim.excitations()?;
+        sim.fiber_state = sim.outputs.solution.fiber_length;
+        sim.position_state = sim.outputs.solution.positions;
         Ok(sim)
     }
 
@@ -253,15 +264,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 activation[i] = self.settings.activation.advance(activation[i], excitation[i], dt)?;
                 net.set_activation(i, activation[i])?;
                 if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
-                    let previous_fiber_length = self.outputs.solution.fiber_length[i];
+                    let previous_fiber_length = self.fiber_state[i];
                     net.set_fiber_motion(i, FiberMotion::BackwardEuler { previous_fiber_length, dt })?;
                 }
             }
         }
-        let warm = self.outputs.solution.positions;
+        let warm = self.position_state;
         let (solution, torque) = self.equilibrium(&net, Some(&warm))?;
         self.network = net;
         self.outputs = Outputs { time: self.outputs.time + dt, solution, joint_torque: torque, activation, excitation };
+        self.fiber_state = solution.fiber_length;
+        self.position_state = solution.positions;
+        self.stepped = true;
         Ok(&self.outputs)
     }
 
@@ -271,17 +285,24 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// With force–velocity this is the last step taken again with the new posture —
     /// exactly what backward Euler does, which evaluates the step at its end; at time 0 it
     /// is the isometric equilibrium. Activations do not change (an excitation acts only
-    /// through the activation ODE). On `Err` nothing changes.
+    /// through the activation ODE). After a step, only the outputs change — the next step
+    /// still starts from the state the last step ended in, so reading outputs never alters
+    /// the trajectory; before the first step a refresh sets the initial state (the
+    /// isometric equilibrium at the start inputs). On `Err` nothing changes.
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.outputs.solution.positions;
         let (solution, torque) = self.equilibrium(&self.network, Some(&warm))?;
         self.outputs.solution = solution;
         self.outputs.joint_torque = torque;
+        if !self.stepped {
+            self.fiber_state = solution.fiber_length;
+            self.position_state = solution.positions;
+        }
         Ok(&self.outputs)
     }
 
     /// Length of the array [`Simulator::save`] fills.
-    pub const SAVED_LEN: usize = 8 + J + 9 * E + 4 * N;
+    pub const SAVED_LEN: usize = 9 + J + 10 * E + 6 * N;
 
     /// Writes the simulator's state (time, posture, drives, activations, fiber motion,
     /// equilibrium positions and solver status) into `out` as numbers, for an importer's
@@ -302,6 +323,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         w.put(T::from_usize(self.outputs.solution.iterations));
         w.put(self.outputs.solution.residual);
         w.put(T::from_usize(J));
+        w.put(if self.stepped { T::ONE } else { T::ZERO });
         for a in self.joint_angle {
             w.put(a);
         }
@@ -324,11 +346,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
             w.put(self.outputs.activation[i]);
             w.put(self.outputs.excitation[i]);
+            w.put(self.fiber_state[i]);
         }
         for i in 0..N {
             let held = if i < nodes { self.network.position(i) } else { [T::ZERO; 2] };
             let solved = self.outputs.solution.positions.node(i);
-            for v in held.iter().chain(solved.iter()) {
+            let state = self.position_state.node(i);
+            for v in held.iter().chain(solved.iter()).chain(state.iter()) {
                 w.put(*v);
             }
         }
@@ -364,6 +388,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let iterations = take().to_f64() as usize;
         let residual = take();
         take();
+        next.stepped = take() == T::ONE;
         for j in 0..J {
             next.joint_angle[j] = take();
         }
@@ -372,9 +397,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             let m = [take(), take(), take()];
             let a = take();
             let u = take();
+            let fiber = take();
             if i >= elements {
                 continue;
             }
+            next.fiber_state[i] = fiber;
             if is_muscle(&next.network.elements()[i].law) {
                 next.drive[i] = if d[0] == T::ONE {
                     let s = Stimulation { amplitude: d[1], pulse_width: d[2], frequency: d[3] };
@@ -397,7 +424,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         for i in 0..N {
             let held = [take(), take()];
             let solved = [take(), take()];
+            let state = [take(), take()];
             if i < nodes {
+                next.position_state.set_node(i, state);
                 if self.network.nodes()[i].fixed {
                     next.network.set_position(i, held[0], held[1])?;
                 }

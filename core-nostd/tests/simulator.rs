@@ -316,3 +316,20 @@ fn saved_state_restores_exactly_into_another_simulator() {
         assert_eq!(oa.joint_torque, ob.joint_torque);
     }
 }
+
+#[test]
+fn refreshing_outputs_never_changes_the_trajectory() {
+    let l = LTS + LOPT;
+    let (mut a, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+    let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+    a.set_excitation(0, 1.0).unwrap();
+    b.set_excitation(0, 1.0).unwrap();
+    for k in 0..40 {
+        let angle = 20.0 * (k as f64 / 7.0).sin();
+        a.set_joint_angle(0, angle).unwrap();
+        b.set_joint_angle(0, angle).unwrap();
+        b.refresh().unwrap(); // an importer reading outputs before the step
+        let (fa, fb) = (a.step(0.001).unwrap().solution.force, b.step(0.001).unwrap().solution.force);
+        assert_eq!(fa, fb, "step {k}");
+    }
+}

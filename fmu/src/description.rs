@@ -37,6 +37,41 @@ fn unit_definitions() -> String {
     x + "  </UnitDefinitions>\n"
 }
 
+/// FMI 3 type definitions: one `Float64Type` per (unit, display unit) the variables use,
+/// named after its quantity; variables refer to it by `declaredType`.
+fn quantity(unit: &str, display: Option<&str>) -> &'static str {
+    match (unit, display) {
+        ("s", Some("us")) => "PulseWidth",
+        ("s", _) => "Time",
+        ("rad", _) => "Angle",
+        ("m", _) => "Length",
+        ("N", _) => "Force",
+        ("N.m", _) => "Torque",
+        ("N/m", _) => "Stiffness",
+        ("A", _) => "Current",
+        ("Hz", _) => "Frequency",
+        ("C", _) => "Charge",
+        _ => "Quantity",
+    }
+}
+
+fn type_definitions(vars: &[Variable]) -> String {
+    let mut seen: Vec<(&str, Option<&str>)> = Vec::new();
+    for v in vars {
+        if let Some(u) = v.unit {
+            if !seen.contains(&(u, v.display_unit)) {
+                seen.push((u, v.display_unit));
+            }
+        }
+    }
+    let mut x = String::from("  <TypeDefinitions>\n");
+    for (u, d) in seen {
+        let q = quantity(u, d);
+        x += &format!("    <Float64Type name=\"{q}\" quantity=\"{q}\" unit=\"{}\"{}/>\n", esc(u), d.map(|d| format!(" displayUnit=\"{}\"", esc(d))).unwrap_or_default());
+    }
+    x + "  </TypeDefinitions>\n"
+}
+
 fn log_categories() -> String {
     let mut x = String::from("  <LogCategories>\n");
     for (n, d) in LOG_CATEGORIES {
@@ -153,6 +188,7 @@ pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
     );
     x += "  <CoSimulation modelIdentifier=\"TendonNetwork\" canHandleVariableCommunicationStepSize=\"true\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" hasEventMode=\"false\" providesIntermediateUpdate=\"false\" canReturnEarlyAfterIntermediateUpdate=\"false\" maxOutputDerivativeOrder=\"0\"/>\n";
     x += &unit_definitions();
+    x += &type_definitions(vars);
     x += &log_categories();
     x += "  <DefaultExperiment startTime=\"0.0\" stopTime=\"1.0\" stepSize=\"0.001\"/>\n  <ModelVariables>\n";
     for v in vars {
@@ -186,13 +222,8 @@ pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
                 Type::String => String::new(),
             };
         }
-        if v.ty == Type::Real {
-            if let Some(u) = v.unit {
-                a += &format!(" unit=\"{}\"", esc(u));
-            }
-            if let Some(d) = v.display_unit {
-                a += &format!(" displayUnit=\"{}\"", esc(d));
-            }
+        if let (Type::Real, Some(u)) = (v.ty, v.unit) {
+            a += &format!(" declaredType=\"{}\"", quantity(u, v.display_unit));
         }
         if let Some(m) = v.min {
             a += &if v.ty == Type::Integer { format!(" min=\"{}\"", m as i64) } else { format!(" min=\"{}\"", num(m)) };
