@@ -4,6 +4,8 @@
 #   - a Python venv with numpy and scipy (the independent solver for `tendon solve`) and
 #     opensim (PyPI; OpenSim 4.x itself, the reference for the Thelen 2003 muscle) and
 #     fmpy (PyPI; the independent FMI importer and validator for the FMUs)
+#   - libclang (Debian `libclang-dev`): the `fmi` crate (rust-fmi), the Rust FMU importer
+#     the FMU tests use, generates its bindings with it
 #   - the thumbv7em-none-eabihf target: the core must build for a Cortex-M4F
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,6 +15,11 @@ if ! command -v octave-cli >/dev/null 2>&1; then
   echo "== installing octave (Debian package)"
   as_root apt-get update -qq
   DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq octave >/dev/null
+fi
+if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1; then
+  echo "== installing libclang-dev (Debian package, for the fmi crate's bindings)"
+  as_root apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq libclang-dev >/dev/null
 fi
 if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy' 2>/dev/null; then
   echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
