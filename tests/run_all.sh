@@ -21,11 +21,11 @@ if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1; then
   as_root apt-get update -qq
   DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq libclang-dev >/dev/null
 fi
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy' 2>/dev/null; then
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy, matplotlib' 2>/dev/null; then
   echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
   python3 -m venv .venv || { as_root apt-get install -y -qq python3-venv >/dev/null && python3 -m venv .venv; }
   .venv/bin/pip install -q --upgrade pip
-  .venv/bin/pip install -q numpy scipy opensim fmpy
+  .venv/bin/pip install -q numpy scipy opensim fmpy matplotlib
   .venv/bin/python -c 'import numpy, scipy, opensim, fmpy; print("opensim", opensim.GetVersion(), "fmpy", fmpy.__version__)'
 fi
 echo "== rust targets"
@@ -37,6 +37,9 @@ echo "== FMUs (FMI 2.0 and 3.0 co-simulation)"
 cargo xtask fmu
 echo "== tests (unit, Octave cross-checks, CLI end-to-end)"
 cargo test --workspace --locked
+echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"
+MPLBACKEND=Agg .venv/bin/python examples/python/posture_sweep.py --check
+.venv/bin/python examples/python/opensim_pipeline.py --check
 echo "== f32 with the micromath feature"
 cargo test --locked -p tendon-crosscheck --features micromath --test f32_vs_f64
 echo "== embedded build of the core (no_std, no allocator)"

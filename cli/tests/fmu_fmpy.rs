@@ -106,6 +106,13 @@ fn check(version: u32) {
     assert!(first.windows(2).any(|w| w[0] != w[1]), "the replayed run must be dynamic");
     assert_eq!(out["interleaved"], out["separate"], "FMI {version}: instances interfere");
 
+    let lg = &out["logging"];
+    assert_eq!(lg["quiet"], 0, "FMI {version}: debug logging off, yet messages");
+    assert!(lg["calls"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().contains("DoStep")), "FMI {version}: logCalls on, no DoStep message: {lg}");
+    assert_eq!(lg["solver"], 0, "FMI {version}: logSolver was not enabled");
+    assert_ne!(lg["unknown"], "ok");
+    assert!(lg["unknown_logged"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().contains("noSuchCategory")));
+
     for b in out["bad"].as_array().unwrap() {
         let label = b["case"].as_str().unwrap();
         assert_ne!(b["status"], "ok", "FMI {version}: {label} was accepted");

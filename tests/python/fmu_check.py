@@ -165,7 +165,23 @@ def main(qpath, opath):
     out["interleaved"] = pair(True)
     out["separate"] = pair(False)
 
-    # 4. Bad input and wrong call order: each must fail with a logged reason, and the
+    # 4. Logging categories: off by default for logCalls, on after SetDebugLogging; an
+    # unknown category is refused.
+    g = Importer(q, md, unzipdir, "logging")
+    g.init({})
+    g.fmu.setDebugLogging(False, [])
+    n0 = len(g.log)
+    g.step(1e-3)
+    quiet = len(g.log) - n0
+    g.fmu.setDebugLogging(True, ["logCalls"])
+    n1 = len(g.log)
+    g.step(1e-3)
+    calls = [m for m in g.log[n1:] if m[1] == "logCalls"]
+    solver = [m for m in g.log[n1:] if m[1] == "logSolver"]
+    unknown = g.call(g.fmu.setDebugLogging, True, ["noSuchCategory"])
+    out["logging"] = {"quiet": quiet, "calls": [m[2] for m in calls], "solver": len(solver), "unknown": unknown, "unknown_logged": [m[2] for m in g.log if m[0] >= 3]}
+
+    # 5. Bad input and wrong call order: each must fail with a logged reason, and the
     # instance must work again after Reset.
     bad = []
     def case(label, action):

@@ -1,0 +1,74 @@
+"""Posture sweep of the TendonNetwork FMU in fmpy: the index finger's MCP swept from -30 to
+60 degrees for three middle-finger postures, muscle fully excited, then the two joint
+torques plotted against the index angle (the FMU counterpart of the thesis' Figures 3.3.3
+and 4.3.4).
+
+    cargo xtask fmu
+    .venv/bin/pip install fmpy matplotlib
+    .venv/bin/python examples/python/posture_sweep.py [--fmu target/fmu/fmi2/TendonNetwork.fmu] [--out out/fmu_sweep]
+
+Writes OUT.csv and OUT.png. With --check it also asserts that the sweep converged and that
+the index torque rises as the index finger flexes (its tendon is stretched).
+"""
+import argparse
+import os
+
+import numpy as np
+from fmpy import simulate_fmu
+
+
+def sweep(fmu, middle_deg):
+    t = np.linspace(0.0, 1.0, 91)
+    signals = np.zeros(len(t), dtype=[("time", np.float64), ("joint.index_mcp.angle", np.float64), ("joint.middle_mcp.angle", np.float64)])
+    signals["time"] = t
+    signals["joint.index_mcp.angle"] = np.radians(-30.0 + 90.0 * t)
+    signals["joint.middle_mcp.angle"] = np.radians(middle_deg)
+    return simulate_fmu(
+        fmu,
+        stop_time=1.0,
+        step_size=1e-3,
+        output_interval=1e-2,
+        input=signals,
+        # Held at its initial, steady activation with isometric fibers: each posture's
+        # outputs are its static equilibrium.
+        start_values={"muscle.ecrl.excitation": 1.0, "muscle.ecrl.initial_activation": 1.0, "fibers.force_velocity": False},
+        output=["joint.index_mcp.angle", "joint.index_mcp.torque", "joint.middle_mcp.torque", "tendon.tendon_index.slack", "solver.converged"],
+    )
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--fmu", default="target/fmu/fmi2/TendonNetwork.fmu")
+    ap.add_argument("--out", default="out/fmu_sweep")
+    ap.add_argument("--check", action="store_true")
+    a = ap.parse_args()
+    os.makedirs(os.path.dirname(a.out) or ".", exist_ok=True)
+    runs = {m: sweep(a.fmu, m) for m in (-30.0, 0.0, 60.0)}
+    with open(a.out + ".csv", "w") as f:
+        f.write("middle_mcp_deg,index_mcp_deg,index_torque_Nm,middle_torque_Nm,index_tendon_slack\n")
+        for m, r in runs.items():
+            for row in r:
+                f.write(f"{m},{np.degrees(row['joint.index_mcp.angle']):.4f},{row['joint.index_mcp.torque']:.9g},{row['joint.middle_mcp.torque']:.9g},{int(row['tendon.tendon_index.slack'])}\n")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for m, r in runs.items():
+        ax.plot(np.degrees(r["joint.index_mcp.angle"]), r["joint.index_mcp.torque"], label=f"index, middle MCP {m:g}°")
+        ax.plot(np.degrees(r["joint.index_mcp.angle"]), r["joint.middle_mcp.torque"], "--", label=f"middle, middle MCP {m:g}°")
+    ax.set_xlabel("index MCP angle (deg, flexion positive)")
+    ax.set_ylabel("extension torque (N·m)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(a.out + ".png", dpi=120)
+    print(f"wrote {a.out}.csv and {a.out}.png")
+    if a.check:
+        for m, r in runs.items():
+            assert r["solver.converged"].all(), f"middle {m}: a posture did not converge"
+            tau = r["joint.index_mcp.torque"]
+            assert tau[-1] > tau[0], f"middle {m}: index torque does not rise with flexion ({tau[0]} -> {tau[-1]})"
+        print("check: all postures converged; index torque rises with index flexion")
+
+
+if __name__ == "__main__":
+    main()
