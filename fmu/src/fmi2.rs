@@ -447,3 +447,50 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: *mut c_void, bytes: *const c
         Ok(())
     })
 }
+
+/// Model Exchange functions: exported so that importers which resolve every `fmi2*`
+/// symbol can load the library; this FMU is co-simulation only, so each refuses.
+fn model_exchange_only(call: &str) -> Fail {
+    Fail { status: Status::Error, message: format!("{call} is a Model Exchange function; this FMU supports co-simulation only") }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: *mut c_void) -> Fmi2Status {
+    with(c, "fmi2EnterEventMode", |_| Err(model_exchange_only("fmi2EnterEventMode")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: *mut c_void, _info: *mut c_void) -> Fmi2Status {
+    with(c, "fmi2NewDiscreteStates", |_| Err(model_exchange_only("fmi2NewDiscreteStates")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> Fmi2Status {
+    with(c, "fmi2EnterContinuousTimeMode", |_| Err(model_exchange_only("fmi2EnterContinuousTimeMode")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: *mut c_void, _no_set: c_int, _enter: *mut c_int, _term: *mut c_int) -> Fmi2Status {
+    with(c, "fmi2CompletedIntegratorStep", |_| Err(model_exchange_only("fmi2CompletedIntegratorStep")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetTime(c: *mut c_void, _t: f64) -> Fmi2Status {
+    with(c, "fmi2SetTime", |_| Err(model_exchange_only("fmi2SetTime")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: *mut c_void, _x: *const f64, _n: usize) -> Fmi2Status {
+    with(c, "fmi2SetContinuousStates", |_| Err(model_exchange_only("fmi2SetContinuousStates")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi2Status {
+    with(c, "fmi2GetDerivatives", |_| Err(model_exchange_only("fmi2GetDerivatives")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi2Status {
+    with(c, "fmi2GetEventIndicators", |_| Err(model_exchange_only("fmi2GetEventIndicators")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi2Status {
+    with(c, "fmi2GetContinuousStates", |_| Err(model_exchange_only("fmi2GetContinuousStates")))
+}
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi2Status {
+    with(c, "fmi2GetNominalsOfContinuousStates", |_| Err(model_exchange_only("fmi2GetNominalsOfContinuousStates")))
+}
