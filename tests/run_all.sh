@@ -6,6 +6,8 @@
 #     fmpy (PyPI; the independent FMI importer and validator for the FMUs)
 #   - libclang (Debian `libclang-dev`): the `fmi` crate (rust-fmi), the Rust FMU importer
 #     the FMU tests use, generates its bindings with it
+#   - cmake, pkg-config, valgrind (Debian): the C/C++ examples are built the ways a C user
+#     would and run under valgrind; cbindgen (crates.io): the committed header is checked
 #   - the thumbv7em-none-eabihf target: the core must build for a Cortex-M4F
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,10 +18,19 @@ if ! command -v octave-cli >/dev/null 2>&1; then
   as_root apt-get update -qq
   DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq octave >/dev/null
 fi
-if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1; then
-  echo "== installing libclang-dev (Debian package, for the fmi crate's bindings)"
+need=""
+ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 || need="$need libclang-dev"
+command -v cmake >/dev/null 2>&1 || need="$need cmake"
+command -v pkg-config >/dev/null 2>&1 || need="$need pkg-config"
+command -v valgrind >/dev/null 2>&1 || need="$need valgrind"
+if [ -n "$need" ]; then
+  echo "== installing Debian packages:$need"
   as_root apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq libclang-dev >/dev/null
+  DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq $need >/dev/null
+fi
+if ! command -v cbindgen >/dev/null 2>&1; then
+  echo "== installing cbindgen (crates.io), for the C header check"
+  cargo install --locked --quiet cbindgen
 fi
 if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy, matplotlib' 2>/dev/null; then
   echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
@@ -35,6 +46,8 @@ echo "== build"
 cargo build --workspace --all-targets --locked
 echo "== FMUs (FMI 2.0 and 3.0 co-simulation)"
 cargo xtask fmu
+echo "== C header up to date with cbindgen"
+cargo xtask header --check
 echo "== tests (unit, Octave cross-checks, CLI end-to-end)"
 cargo test --workspace --locked
 echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"

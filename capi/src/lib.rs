@@ -1,5 +1,687 @@
-//! C ABI over `tendon-core`, for C/C++ simulators and Cortex-M firmware.
+//! The C ABI over `tendon-core`'s per-timestep simulator, for C/C++ simulators and for
+//! Cortex-M stimulator firmware (the same static library, built `no_std` with
+//! `--no-default-features --features single`).
 //!
-//! Placeholder crate: the C ABI lands with the per-timestep simulator (issue 6). It will be
-//! a thin shell over the core; no physics lives here.
-#![no_std]
+//! Caller-owned memory: the caller provides `TENDON_STORAGE_SIZE` bytes aligned to
+//! `TENDON_STORAGE_ALIGN` (a static buffer on a microcontroller); nothing allocates. Every
+//! function checks its pointers and inputs and returns a `tendon_status`; a refused call
+//! changes nothing and leaves a message readable with `tendon_last_message`. No function
+//! unwinds into C (hosted builds catch panics; the firmware build has no unwinding).
+//! The API is `double` in SI units (m, rad, N, N·m, s; FES amplitude mA, width µs).
+//! No physics lives here.
+#![cfg_attr(not(feature = "std"), no_std)]
+#![allow(non_camel_case_types, clippy::missing_safety_doc)]
+
+use core::ffi::c_char;
+use core::fmt::Write as _;
+
+use tendon_core::equilibrium::Settings;
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::network::{ElementKind, Network};
+use tendon_core::posture::Joint;
+use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
+use tendon_core::Error;
+
+#[cfg(feature = "single")]
+type R = f32;
+#[cfg(not(feature = "single"))]
+type R = f64;
+
+/// Largest network the library holds: nodes, elements, joints.
+pub const TENDON_MAX_NODES: usize = 16;
+pub const TENDON_MAX_ELEMENTS: usize = 24;
+pub const TENDON_MAX_JOINTS: usize = 6;
+/// Bytes of caller-provided storage for one simulator (enough for either precision).
+pub const TENDON_STORAGE_SIZE: usize = 16384;
+/// Alignment the storage must have.
+pub const TENDON_STORAGE_ALIGN: usize = 8;
+
+type Sim = Simulator<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS>;
+
+mod builtin {
+    use super::*;
+    use tendon_core::muscle::thelen2003::Thelen2003;
+    use tendon_core::Real;
+    /// What building a built-in model yields besides the network.
+    pub struct Built<T> {
+        pub joints: usize,
+        pub length_unit: T,
+        pub solver: Settings<T>,
+    }
+    include!(concat!(env!("OUT_DIR"), "/builtin.rs"));
+}
+
+/// Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
+/// SI), and the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths
+/// (a 100 N load as the muscle).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum tendon_model {
+    TENDON_MODEL_ECRL_TO_TWO_TENDONS = 0,
+    TENDON_MODEL_THESIS_SINGLE = 1,
+    TENDON_MODEL_THESIS_PARALLEL = 2,
+    TENDON_MODEL_THESIS_PDM = 3,
+}
+
+// The header's numbers are the generated builder's.
+const _: () = assert!(
+    tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32 == builtin::ECRL_TO_TWO_TENDONS
+        && tendon_model::TENDON_MODEL_THESIS_SINGLE as u32 == builtin::THESIS_SINGLE
+        && tendon_model::TENDON_MODEL_THESIS_PARALLEL as u32 == builtin::THESIS_PARALLEL
+        && tendon_model::TENDON_MODEL_THESIS_PDM as u32 == builtin::THESIS_PDM
+        && builtin::COUNT == 4
+);
+
+/// Result of every call. Each failure has its own code; `tendon_status_message` names it
+/// and `tendon_last_message` gives the field, value and limit of the last refusal.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum tendon_status {
+    TENDON_OK = 0,
+    TENDON_NULL_POINTER = 1,
+    TENDON_STORAGE_TOO_SMALL = 2,
+    TENDON_STORAGE_MISALIGNED = 3,
+    TENDON_NOT_INITIALISED = 4,
+    TENDON_NOT_FINITE = 5,
+    TENDON_OUT_OF_RANGE = 6,
+    TENDON_INDEX_OUT_OF_RANGE = 7,
+    TENDON_NO_EQUILIBRIUM = 8,
+    TENDON_UNKNOWN_MODEL = 9,
+    TENDON_INVALID_MODEL = 10,
+    TENDON_MODEL_FILE = 11,
+    TENDON_CAPACITY = 12,
+    TENDON_INTERNAL = 13,
+}
+use tendon_status::*;
+
+/// Opaque simulator handle (it lives in the caller's storage).
+pub struct tendon_simulator {
+    _private: [u8; 0],
+}
+
+/// Settings fixed at initialisation. `tendon_default_settings` fills the defaults.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct tendon_settings {
+    /// Fiber length as a state with the force–velocity curve (backward Euler); false:
+    /// isometric fibers at every step.
+    pub force_velocity: bool,
+    /// Thelen 2003 activation and deactivation time constants (s).
+    pub activation_time_constant: f64,
+    pub deactivation_time_constant: f64,
+    /// FES recruitment: threshold and saturation pulse charge (nC); force–frequency
+    /// constant (s). Defaults are illustrative (Riener 1996 shapes).
+    pub fes_threshold_charge: f64,
+    pub fes_saturation_charge: f64,
+    pub fes_frequency_constant: f64,
+    /// Newton iterations at most per equilibrium.
+    pub max_iterations: u32,
+}
+
+/// Sizes of the loaded network.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct tendon_counts {
+    pub nodes: u32,
+    pub elements: u32,
+    pub joints: u32,
+}
+
+/// The last equilibrium's solver status.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct tendon_solver_info {
+    pub converged: bool,
+    pub iterations: u32,
+    /// Largest out-of-balance force (N).
+    pub residual: f64,
+}
+
+const MAGIC: u32 = 0x7e6d_0a11;
+const MESSAGE: usize = 160;
+
+struct Storage {
+    magic: u32,
+    sim: Sim,
+    length_unit: R,
+    message: [u8; MESSAGE],
+}
+
+const _: () = assert!(core::mem::size_of::<Storage>() <= TENDON_STORAGE_SIZE);
+const _: () = assert!(core::mem::align_of::<Storage>() <= TENDON_STORAGE_ALIGN);
+
+/// Writes a message into a fixed buffer, truncating, always NUL-terminated.
+struct MessageWriter<'a> {
+    buf: &'a mut [u8; MESSAGE],
+    len: usize,
+}
+
+impl core::fmt::Write for MessageWriter<'_> {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        for b in s.bytes() {
+            if self.len + 1 < MESSAGE {
+                self.buf[self.len] = b;
+                self.len += 1;
+            }
+        }
+        self.buf[self.len] = 0;
+        Ok(())
+    }
+}
+
+fn set_message(buf: &mut [u8; MESSAGE], args: core::fmt::Arguments<'_>) {
+    buf[0] = 0;
+    let mut w = MessageWriter { buf, len: 0 };
+    let _ = w.write_fmt(args);
+}
+
+fn status_of(e: &Error) -> tendon_status {
+    match e {
+        Error::NotFinite { .. } => TENDON_NOT_FINITE,
+        Error::OutOfRange { .. } => TENDON_OUT_OF_RANGE,
+        Error::IndexOutOfRange { .. } => TENDON_INDEX_OUT_OF_RANGE,
+        Error::NotConverged { .. } => TENDON_NO_EQUILIBRIUM,
+        Error::CapacityExceeded { .. } => TENDON_CAPACITY,
+        _ => TENDON_INVALID_MODEL,
+    }
+}
+
+/// Runs `f` on the initialised storage behind `sim`; a refusal is recorded as the message.
+unsafe fn with(sim: *mut tendon_simulator, f: impl FnOnce(&mut Storage) -> Result<(), (tendon_status, Option<Error>)>) -> tendon_status {
+    if sim.is_null() {
+        return TENDON_NULL_POINTER;
+    }
+    if (sim as usize) % core::mem::align_of::<Storage>() != 0 {
+        return TENDON_STORAGE_MISALIGNED;
+    }
+    let s = &mut *(sim as *mut Storage);
+    if s.magic != MAGIC {
+        return TENDON_NOT_INITIALISED;
+    }
+    guard(move || match f(s) {
+        Ok(()) => TENDON_OK,
+        Err((status, err)) => {
+            match err {
+                Some(e) => set_message(&mut s.message, format_args!("{e}")),
+                None => set_message(&mut s.message, format_args!("{}", message_of(status))),
+            }
+            status
+        }
+    })
+}
+
+#[cfg(feature = "std")]
+fn guard(f: impl FnOnce() -> tendon_status) -> tendon_status {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or(TENDON_INTERNAL)
+}
+#[cfg(not(feature = "std"))]
+fn guard(f: impl FnOnce() -> tendon_status) -> tendon_status {
+    f()
+}
+
+fn core_err(e: Error) -> (tendon_status, Option<Error>) {
+    (status_of(&e), Some(e))
+}
+
+fn message_of(s: tendon_status) -> &'static str {
+    match s {
+        TENDON_OK => "ok",
+        TENDON_NULL_POINTER => "a pointer argument is NULL",
+        TENDON_STORAGE_TOO_SMALL => "the storage is smaller than TENDON_STORAGE_SIZE",
+        TENDON_STORAGE_MISALIGNED => "the storage is not aligned to TENDON_STORAGE_ALIGN",
+        TENDON_NOT_INITIALISED => "the simulator was not initialised (call tendon_init_builtin or tendon_init_file)",
+        TENDON_NOT_FINITE => "a value is NaN or infinite",
+        TENDON_OUT_OF_RANGE => "a value is outside its allowed range",
+        TENDON_INDEX_OUT_OF_RANGE => "an index (joint, element, node) is out of range or of the wrong kind",
+        TENDON_NO_EQUILIBRIUM => "no equilibrium: the state is unchanged; try a smaller step or other inputs",
+        TENDON_UNKNOWN_MODEL => "unknown built-in model",
+        TENDON_INVALID_MODEL => "the model is invalid",
+        TENDON_MODEL_FILE => "the model file cannot be read or does not parse",
+        TENDON_CAPACITY => "the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)",
+        TENDON_INTERNAL => "internal error (please report it)",
+    }
+}
+
+/// A static, NUL-terminated description of `status`.
+#[no_mangle]
+pub extern "C" fn tendon_status_message(status: tendon_status) -> *const c_char {
+    // Each literal ends in NUL; the match is exhaustive over the enum.
+    let s: &'static [u8] = match status {
+        TENDON_OK => b"ok\0",
+        TENDON_NULL_POINTER => b"a pointer argument is NULL\0",
+        TENDON_STORAGE_TOO_SMALL => b"the storage is smaller than TENDON_STORAGE_SIZE\0",
+        TENDON_STORAGE_MISALIGNED => b"the storage is not aligned to TENDON_STORAGE_ALIGN\0",
+        TENDON_NOT_INITIALISED => b"the simulator was not initialised (call tendon_init_builtin or tendon_init_file)\0",
+        TENDON_NOT_FINITE => b"a value is NaN or infinite\0",
+        TENDON_OUT_OF_RANGE => b"a value is outside its allowed range\0",
+        TENDON_INDEX_OUT_OF_RANGE => b"an index (joint, element, node) is out of range or of the wrong kind\0",
+        TENDON_NO_EQUILIBRIUM => b"no equilibrium: the state is unchanged; try a smaller step or other inputs\0",
+        TENDON_UNKNOWN_MODEL => b"unknown built-in model\0",
+        TENDON_INVALID_MODEL => b"the model is invalid\0",
+        TENDON_MODEL_FILE => b"the model file cannot be read or does not parse\0",
+        TENDON_CAPACITY => b"the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)\0",
+        TENDON_INTERNAL => b"internal error (please report it)\0",
+    };
+    s.as_ptr() as *const c_char
+}
+
+/// The message of the last refused call on `sim` (field, value and limit), or "" if none.
+/// Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *const c_char {
+    if sim.is_null() || (sim as usize) % core::mem::align_of::<Storage>() != 0 {
+        return core::ptr::null();
+    }
+    let s = &*(sim as *const Storage);
+    if s.magic != MAGIC {
+        return core::ptr::null();
+    }
+    s.message.as_ptr() as *const c_char
+}
+
+/// Fills `out` with the default settings.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_default_settings(out: *mut tendon_settings) -> tendon_status {
+    if out.is_null() {
+        return TENDON_NULL_POINTER;
+    }
+    let d = SimulatorSettings::<f64>::default();
+    *out = tendon_settings {
+        force_velocity: d.fiber_dynamics == FiberDynamics::ForceVelocity,
+        activation_time_constant: d.activation.activation_time_constant,
+        deactivation_time_constant: d.activation.deactivation_time_constant,
+        fes_threshold_charge: d.fes.threshold_charge,
+        fes_saturation_charge: d.fes.saturation_charge,
+        fes_frequency_constant: d.fes.frequency_constant,
+        max_iterations: d.solver.max_iterations as u32,
+    };
+    TENDON_OK
+}
+
+fn to_settings(s: &tendon_settings, solver: Settings<R>) -> SimulatorSettings<R> {
+    let mut out = SimulatorSettings::<R> { solver, ..SimulatorSettings::default() };
+    out.solver.max_iterations = s.max_iterations as usize;
+    out.activation.activation_time_constant = s.activation_time_constant as R;
+    out.activation.deactivation_time_constant = s.deactivation_time_constant as R;
+    out.fes.threshold_charge = s.fes_threshold_charge as R;
+    out.fes.saturation_charge = s.fes_saturation_charge as R;
+    out.fes.frequency_constant = s.fes_frequency_constant as R;
+    out.fiber_dynamics = if s.force_velocity { FiberDynamics::ForceVelocity } else { FiberDynamics::Quasistatic };
+    out
+}
+
+/// Checks the storage; on success the storage is ready to be written.
+unsafe fn check_storage(storage: *mut core::ffi::c_void, size: usize, out: *mut *mut tendon_simulator) -> Result<(), tendon_status> {
+    if storage.is_null() || out.is_null() {
+        return Err(TENDON_NULL_POINTER);
+    }
+    if size < core::mem::size_of::<Storage>() {
+        return Err(TENDON_STORAGE_TOO_SMALL);
+    }
+    if (storage as usize) % core::mem::align_of::<Storage>() != 0 {
+        return Err(TENDON_STORAGE_MISALIGNED);
+    }
+    Ok(())
+}
+
+unsafe fn finish(storage: *mut core::ffi::c_void, out: *mut *mut tendon_simulator, sim: Sim, length_unit: R) -> tendon_status {
+    let p = storage as *mut Storage;
+    core::ptr::write(p, Storage { magic: MAGIC, sim, length_unit, message: [0; MESSAGE] });
+    *out = p as *mut tendon_simulator;
+    TENDON_OK
+}
+
+/// Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
+/// `TENDON_STORAGE_SIZE`, aligned to `TENDON_STORAGE_ALIGN`); `settings` may be NULL for
+/// the defaults. On success `*out` is the handle (it points into `storage`). The initial
+/// state is the model's equilibrium with every joint at 0 and every muscle at its
+/// model-file activation.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_init_builtin(
+    storage: *mut core::ffi::c_void,
+    size: usize,
+    model: u32,
+    settings: *const tendon_settings,
+    out: *mut *mut tendon_simulator,
+) -> tendon_status {
+    if let Err(s) = check_storage(storage, size, out) {
+        return s;
+    }
+    if model >= builtin::COUNT {
+        return TENDON_UNKNOWN_MODEL;
+    }
+    guard(|| {
+        let mut net = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
+        let mut joints = [None; TENDON_MAX_JOINTS];
+        let built = match builtin::build(model, &mut net, &mut joints) {
+            Ok(b) => b,
+            Err(e) => return status_of(&e),
+        };
+        let mut defaults = core::mem::MaybeUninit::<tendon_settings>::uninit();
+        let s = if settings.is_null() {
+            tendon_default_settings(defaults.as_mut_ptr());
+            defaults.assume_init()
+        } else {
+            *settings
+        };
+        let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; TENDON_MAX_JOINTS];
+        for (l, j) in list.iter_mut().zip(joints.iter()) {
+            if let Some(j) = j {
+                *l = *j;
+            }
+        }
+        match Sim::new(net, &list[..built.joints], to_settings(&s, built.solver)) {
+            Ok(sim) => finish(storage, out, sim, built.length_unit),
+            Err(e) => status_of(&e),
+        }
+    })
+}
+
+/// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`).
+#[cfg(feature = "std")]
+#[no_mangle]
+pub unsafe extern "C" fn tendon_init_file(
+    storage: *mut core::ffi::c_void,
+    size: usize,
+    path: *const c_char,
+    settings: *const tendon_settings,
+    out: *mut *mut tendon_simulator,
+) -> tendon_status {
+    if let Err(s) = check_storage(storage, size, out) {
+        return s;
+    }
+    if path.is_null() {
+        return TENDON_NULL_POINTER;
+    }
+    guard(|| {
+        let path = std::ffi::CStr::from_ptr(path).to_string_lossy().into_owned();
+        let Ok(text) = std::fs::read_to_string(&path) else { return TENDON_MODEL_FILE };
+        let Ok(m) = ::tendon_model::Model::parse(&text, &path, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS) else { return TENDON_MODEL_FILE };
+        if m.joints.len() > TENDON_MAX_JOINTS {
+            return TENDON_CAPACITY;
+        }
+        let net64 = match m.network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>() {
+            Ok(n) => n,
+            Err(e) => return status_of(&e),
+        };
+        let joints64 = match m.joints(&net64) {
+            Ok(j) => j,
+            Err(e) => return status_of(&e),
+        };
+        let (net, joints) = match narrow(&net64, &joints64) {
+            Ok(x) => x,
+            Err(e) => return status_of(&e),
+        };
+        let mut defaults = core::mem::MaybeUninit::<tendon_settings>::uninit();
+        let s = if settings.is_null() {
+            tendon_default_settings(defaults.as_mut_ptr());
+            defaults.assume_init()
+        } else {
+            *settings
+        };
+        let solver = Settings::<R> { max_iterations: m.settings.max_iterations, ..Settings::default() };
+        match Sim::new(net, &joints, to_settings(&s, solver)) {
+            Ok(sim) => finish(storage, out, sim, m.length_unit_m.unwrap_or(1.0) as R),
+            Err(e) => status_of(&e),
+        }
+    })
+}
+
+/// The f64 network of a model file in the library's precision.
+#[cfg(feature = "std")]
+fn narrow(
+    net: &Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>,
+    joints: &[Joint<f64>],
+) -> Result<(Network<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>, Vec<Joint<R>>), Error> {
+    use tendon_core::network::Law;
+    let mut out = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
+    for n in net.nodes() {
+        out.add_node(n.x as R, n.y as R, n.fixed)?;
+    }
+    for e in net.elements() {
+        match e.law {
+            Law::Linear => {
+                out.add_element_with_slack_length(e.from, e.to, e.stiffness as R, e.kind, Some(e.slack_length as R))?;
+            }
+            Law::Thelen2003Tendon { max_isometric_force } => {
+                out.add_thelen_tendon(e.from, e.to, max_isometric_force as R, e.slack_length as R)?;
+            }
+            Law::Thelen2003Muscle { muscle, activation, with_tendon, .. } => {
+                let m = tendon_core::muscle::thelen2003::Thelen2003::new(
+                    muscle.max_isometric_force as R,
+                    muscle.optimal_fiber_length as R,
+                    muscle.tendon_slack_length as R,
+                    muscle.pennation_angle_at_optimal as R,
+                )?;
+                out.add_muscle(e.from, e.to, m, activation as R, with_tendon)?;
+            }
+        }
+    }
+    for (i, l) in net.loads().iter().enumerate() {
+        out.set_load(i, l[0] as R, l[1] as R)?;
+    }
+    let js = joints
+        .iter()
+        .map(|j| Joint::new(&out, j.node, [j.direction[0] as R, j.direction[1] as R], j.moment_arm as R))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((out, js))
+}
+
+/// Counts of nodes, elements and joints.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_counts(sim: *mut tendon_simulator, out: *mut tendon_counts) -> tendon_status {
+    with(sim, |s| {
+        if out.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        *out = tendon_counts { nodes: s.sim.network().nodes().len() as u32, elements: s.sim.network().elements().len() as u32, joints: s.sim.joint_count() as u32 };
+        Ok(())
+    })
+}
+
+fn finite(field: &'static str, x: f64) -> Result<(), (tendon_status, Option<Error>)> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(core_err(Error::NotFinite { field, index: 0, value: x }))
+    }
+}
+
+/// Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
+/// (and to `tendon_refresh`).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_set_joint_angle(sim: *mut tendon_simulator, joint: u32, angle: f64) -> tendon_status {
+    with(sim, |s| {
+        finite("joint angle", angle)?;
+        if !(-core::f64::consts::PI..=core::f64::consts::PI).contains(&angle) {
+            return Err(core_err(Error::OutOfRange { field: "joint angle (rad)", value: angle, min: -core::f64::consts::PI, max: core::f64::consts::PI }));
+        }
+        s.sim.set_joint_angle(joint as usize, (angle as R).to_degrees()).map_err(core_err)
+    })
+}
+
+/// Moves a held node that no joint places to (`x`, `y`) m.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_set_endpoint_position(sim: *mut tendon_simulator, node: u32, x: f64, y: f64) -> tendon_status {
+    with(sim, |s| {
+        finite("endpoint x", x)?;
+        finite("endpoint y", y)?;
+        let l = s.length_unit;
+        s.sim.set_endpoint_position(node as usize, x as R / l, y as R / l).map_err(core_err)
+    })
+}
+
+/// Drives muscle element `element` with excitation `u` (0…1).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_set_excitation(sim: *mut tendon_simulator, element: u32, u: f64) -> tendon_status {
+    with(sim, |s| {
+        finite("excitation", u)?;
+        s.sim.set_excitation(element as usize, u as R).map_err(core_err)
+    })
+}
+
+/// Drives muscle element `element` by FES: pulse amplitude (mA), pulse width (µs),
+/// frequency (Hz), none negative.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_set_stimulation(sim: *mut tendon_simulator, element: u32, amplitude_ma: f64, pulse_width_us: f64, frequency_hz: f64) -> tendon_status {
+    with(sim, |s| {
+        finite("stimulation.amplitude", amplitude_ma)?;
+        finite("stimulation.pulse_width", pulse_width_us)?;
+        finite("stimulation.frequency", frequency_hz)?;
+        s.sim.set_stimulation(element as usize, Stimulation { amplitude: amplitude_ma as R, pulse_width: pulse_width_us as R, frequency: frequency_hz as R }).map_err(core_err)
+    })
+}
+
+/// Advances `dt` seconds (> 0): activations exactly, then the equilibrium. On
+/// `TENDON_NO_EQUILIBRIUM` the state is as before the call.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> tendon_status {
+    with(sim, |s| {
+        finite("dt", dt)?;
+        s.sim.step(dt as R).map(|_| ()).map_err(core_err)
+    })
+}
+
+/// Re-solves the outputs for inputs changed since the last step, without advancing time.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_status {
+    with(sim, |s| s.sim.refresh().map(|_| ()).map_err(core_err))
+}
+
+/// Back to the initial state (time 0, joints at 0, initial activations).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_status {
+    with(sim, |s| s.sim.reset().map_err(core_err))
+}
+
+unsafe fn output(sim: *mut tendon_simulator, out: *mut f64, f: impl FnOnce(&Storage) -> Result<f64, Error>) -> tendon_status {
+    with(sim, |s| {
+        if out.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        *out = f(s).map_err(core_err)?;
+        Ok(())
+    })
+}
+
+fn element_index(s: &Storage, e: u32) -> Result<usize, Error> {
+    let n = s.sim.network().elements().len();
+    if (e as usize) < n {
+        Ok(e as usize)
+    } else {
+        Err(Error::IndexOutOfRange { field: "element", index: e as usize, limit: n })
+    }
+}
+
+/// Simulation time (s).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_time(sim: *mut tendon_simulator, out: *mut f64) -> tendon_status {
+    output(sim, out, |s| Ok(s.sim.outputs().time as f64))
+}
+
+/// Torque of joint `joint` (N·m; positive = extension, against flexion).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_joint_torque(sim: *mut tendon_simulator, joint: u32, out: *mut f64) -> tendon_status {
+    output(sim, out, |s| {
+        let n = s.sim.joint_count();
+        if (joint as usize) >= n {
+            return Err(Error::IndexOutOfRange { field: "joint", index: joint as usize, limit: n });
+        }
+        Ok((s.sim.outputs().joint_torque[joint as usize] * s.length_unit) as f64)
+    })
+}
+
+/// Axial force of element `element` (N, tension positive).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_element_force(sim: *mut tendon_simulator, element: u32, out: *mut f64) -> tendon_status {
+    output(sim, out, |s| Ok(s.sim.outputs().solution.force[element_index(s, element)?] as f64))
+}
+
+/// Whether element `element` is slack (a tendon carrying nothing).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_element_slack(sim: *mut tendon_simulator, element: u32, out: *mut bool) -> tendon_status {
+    with(sim, |s| {
+        if out.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        let e = element_index(s, element).map_err(core_err)?;
+        *out = s.sim.outputs().solution.slack[e] && s.sim.network().elements()[e].kind == ElementKind::Tendon;
+        Ok(())
+    })
+}
+
+/// Fiber length of muscle element `element` (m).
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_fiber_length(sim: *mut tendon_simulator, element: u32, out: *mut f64) -> tendon_status {
+    output(sim, out, |s| {
+        let e = element_index(s, element)?;
+        if !s.sim.is_muscle(e) {
+            return Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: e, limit: s.sim.network().elements().len() });
+        }
+        Ok((s.sim.outputs().solution.fiber_length[e] * s.length_unit) as f64)
+    })
+}
+
+/// Activation of muscle element `element`.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_activation(sim: *mut tendon_simulator, element: u32, out: *mut f64) -> tendon_status {
+    output(sim, out, |s| {
+        let e = element_index(s, element)?;
+        if !s.sim.is_muscle(e) {
+            return Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: e, limit: s.sim.network().elements().len() });
+        }
+        Ok(s.sim.outputs().activation[e] as f64)
+    })
+}
+
+/// Force the network applies to held node `node` (N): what a force sensor there reads.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_endpoint_force(sim: *mut tendon_simulator, node: u32, fx: *mut f64, fy: *mut f64) -> tendon_status {
+    with(sim, |s| {
+        if fx.is_null() || fy.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        let f = s.sim.endpoint_force(node as usize).map_err(core_err)?;
+        *fx = f[0] as f64;
+        *fy = f[1] as f64;
+        Ok(())
+    })
+}
+
+/// The last equilibrium's iterations, residual and convergence.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_solver_info(sim: *mut tendon_simulator, out: *mut tendon_solver_info) -> tendon_status {
+    with(sim, |s| {
+        if out.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        let sol = &s.sim.outputs().solution;
+        *out = tendon_solver_info { converged: sol.converged, iterations: sol.iterations as u32, residual: sol.residual as f64 };
+        Ok(())
+    })
+}
+
+/// Bytes the simulator object needs in this build (≤ `TENDON_STORAGE_SIZE`).
+#[no_mangle]
+pub extern "C" fn tendon_storage_size() -> usize {
+    core::mem::size_of::<Storage>()
+}
+
+#[cfg(all(not(feature = "std"), not(test)))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    // The firmware build has no unwinding: a panic (none is expected; every input is
+    // validated) stops here rather than returning garbage.
+    loop {
+        core::hint::spin_loop();
+    }
+}
+
+/// The f64 network of built-in model `id` (for tests comparing it with its model file).
+#[doc(hidden)]
+pub fn builtin_network_f64(id: u32) -> Result<Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>, Error> {
+    let mut net = Network::new();
+    let mut joints = [None; TENDON_MAX_JOINTS];
+    builtin::build(id, &mut net, &mut joints)?;
+    Ok(net)
+}

@@ -1,0 +1,69 @@
+//! The built-in models are the model files: the network each builds equals
+//! `tendon_model::Model::network` of its file (nodes, elements with their laws, loads),
+//! and the C ABI's first outputs equal `tendon solve`'s model at the drawn posture.
+
+use tendon::*;
+
+const FILES: [(u32, &str); 4] = [
+    (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32, "models/muscle/ecrl_to_two_tendons.toml"),
+    (tendon_model::TENDON_MODEL_THESIS_SINGLE as u32, "models/thesis/single_anatomical.toml"),
+    (tendon_model::TENDON_MODEL_THESIS_PARALLEL as u32, "models/thesis/parallel_anatomical.toml"),
+    (tendon_model::TENDON_MODEL_THESIS_PDM as u32, "models/thesis/pdm_anatomical.toml"),
+];
+
+#[repr(C, align(8))]
+struct Buffer([u8; TENDON_STORAGE_SIZE]);
+
+#[test]
+fn builtin_models_equal_their_model_files() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for (id, file) in FILES {
+        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS).unwrap();
+        let reference = m.network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>().unwrap();
+        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+        let mut sim = std::ptr::null_mut();
+        let status = unsafe { tendon_init_builtin(buf.0.as_mut_ptr().cast(), TENDON_STORAGE_SIZE, id, std::ptr::null(), &mut sim) };
+        assert_eq!(status, tendon_status::TENDON_OK, "{file}");
+        // The same model from the file through the hosted entry point.
+        let mut buf2 = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+        let mut sim2 = std::ptr::null_mut();
+        let path = std::ffi::CString::new(root.join(file).to_str().unwrap()).unwrap();
+        assert_eq!(unsafe { tendon_init_file(buf2.0.as_mut_ptr().cast(), TENDON_STORAGE_SIZE, path.as_ptr(), std::ptr::null(), &mut sim2) }, tendon_status::TENDON_OK);
+        let mut counts = tendon_counts::default();
+        unsafe { tendon_get_counts(sim, &mut counts) };
+        assert_eq!(counts.nodes as usize, reference.nodes().len());
+        assert_eq!(counts.elements as usize, reference.elements().len());
+        assert_eq!(counts.joints as usize, m.joints.len());
+        for e in 0..counts.elements {
+            let (mut a, mut b) = (0.0, 0.0);
+            unsafe {
+                tendon_get_element_force(sim, e, &mut a);
+                tendon_get_element_force(sim2, e, &mut b);
+            }
+            assert_eq!(a, b, "{file} element {e}: built-in vs file");
+        }
+        let _ = reference;
+    }
+}
+
+#[test]
+fn builtin_networks_are_the_model_networks() {
+    // Compare the networks themselves through the generated builder (exposed for tests).
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for (id, file) in FILES {
+        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS).unwrap();
+        let reference = m.network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>().unwrap();
+        let built = builtin_network_f64(id).unwrap();
+        assert_eq!(built.nodes(), reference.nodes(), "{file}: nodes");
+        assert_eq!(built.elements(), reference.elements(), "{file}: elements");
+        assert_eq!(built.loads(), reference.loads(), "{file}: loads");
+    }
+}
+
+#[test]
+fn storage_fits() {
+    eprintln!("storage: {} of {} bytes", tendon_storage_size(), TENDON_STORAGE_SIZE);
+    assert!(tendon_storage_size() <= TENDON_STORAGE_SIZE);
+}
