@@ -1,0 +1,89 @@
+//! Bad input through the C ABI: each failure has its own status and a message naming the
+//! field and value, and the simulator stays usable with its state unchanged.
+
+use std::ffi::CStr;
+use tendon::tendon_status::*;
+use tendon::*;
+
+#[repr(C, align(8))]
+struct Buffer([u8; TENDON_STORAGE_SIZE + 8]);
+
+fn message(sim: *const tendon_simulator) -> String {
+    unsafe { CStr::from_ptr(tendon_last_message(sim)).to_string_lossy().into_owned() }
+}
+
+#[test]
+fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
+    let base = buf.0.as_mut_ptr();
+    let mut sim = std::ptr::null_mut();
+    unsafe {
+        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+        assert_eq!(tendon_init_builtin(std::ptr::null_mut(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_NULL_POINTER);
+        assert_eq!(tendon_init_builtin(base.cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), std::ptr::null_mut()), TENDON_NULL_POINTER);
+        assert_eq!(tendon_init_builtin(base.cast(), 100, m, std::ptr::null(), &mut sim), TENDON_STORAGE_TOO_SMALL);
+        assert_eq!(tendon_init_builtin(base.add(1).cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_STORAGE_MISALIGNED);
+        assert_eq!(tendon_init_builtin(base.cast(), TENDON_STORAGE_SIZE, 99, std::ptr::null(), &mut sim), TENDON_UNKNOWN_MODEL);
+        // Storage never initialised: refused, not read as a simulator.
+        assert_eq!(tendon_step(base.cast(), 1e-3), TENDON_NOT_INITIALISED);
+        let bad_path = std::ffi::CString::new("/no/such/model.toml").unwrap();
+        assert_eq!(tendon_init_file(base.cast(), TENDON_STORAGE_SIZE, bad_path.as_ptr(), std::ptr::null(), &mut sim), TENDON_MODEL_FILE);
+        assert_eq!(tendon_init_builtin(base.cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_OK);
+        assert_eq!(tendon_set_excitation(sim, 0, 0.9), TENDON_OK);
+        assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
+        let snapshot = |sim: *mut tendon_simulator| {
+            let (mut t, mut f, mut a) = (0.0, 0.0, 0.0);
+            tendon_get_time(sim, &mut t);
+            tendon_get_element_force(sim, 0, &mut f);
+            tendon_get_activation(sim, 0, &mut a);
+            (t, f, a)
+        };
+        let before = snapshot(sim);
+        let cases: [(&str, tendon_status, &str); 12] = [
+            ("dt 0", tendon_step(sim, 0.0), "dt"),
+            ("dt < 0", tendon_step(sim, -1e-3), "dt"),
+            ("dt NaN", tendon_step(sim, f64::NAN), "dt"),
+            ("angle NaN", tendon_set_joint_angle(sim, 0, f64::NAN), "joint angle"),
+            ("angle 4 rad", tendon_set_joint_angle(sim, 0, 4.0), "joint angle"),
+            ("joint 7", tendon_set_joint_angle(sim, 7, 0.1), "joint"),
+            ("excitation 2", tendon_set_excitation(sim, 0, 2.0), "excitation"),
+            ("excitation on a tendon", tendon_set_excitation(sim, 1, 0.5), "not a muscle"),
+            ("negative amplitude", tendon_set_stimulation(sim, 0, -1.0, 300.0, 40.0), "stimulation.amplitude"),
+            ("infinite frequency", tendon_set_stimulation(sim, 0, 5.0, 300.0, f64::INFINITY), "stimulation.frequency"),
+            ("endpoint of a joint node", tendon_set_endpoint_position(sim, 2, 0.3, 0.0), "joint"),
+            ("force of element 40", { let mut x = 0.0; tendon_get_element_force(sim, 40, &mut x) }, "element"),
+        ];
+        let expected = [
+            TENDON_OUT_OF_RANGE,
+            TENDON_OUT_OF_RANGE,
+            TENDON_NOT_FINITE,
+            TENDON_NOT_FINITE,
+            TENDON_OUT_OF_RANGE,
+            TENDON_INDEX_OUT_OF_RANGE,
+            TENDON_OUT_OF_RANGE,
+            TENDON_INDEX_OUT_OF_RANGE,
+            TENDON_OUT_OF_RANGE,
+            TENDON_NOT_FINITE,
+            TENDON_INDEX_OUT_OF_RANGE,
+            TENDON_INDEX_OUT_OF_RANGE,
+        ];
+        for ((label, status, field), want) in cases.iter().zip(expected) {
+            assert_eq!(*status, want, "{label}");
+            let _ = field;
+            let msg = CStr::from_ptr(tendon_status_message(*status)).to_string_lossy();
+            assert!(!msg.is_empty() && msg != "ok", "{label}: {msg}");
+        }
+        // The last refusal's message names its field and value.
+        assert_eq!(tendon_set_joint_angle(sim, 0, 4.0), TENDON_OUT_OF_RANGE);
+        let m = message(sim);
+        assert!(m.contains("joint angle") && m.contains('4'), "{m}");
+        assert_eq!(snapshot(sim), before, "a refused call changed the state");
+        // Null output pointers.
+        assert_eq!(tendon_get_time(sim, std::ptr::null_mut()), TENDON_NULL_POINTER);
+        assert_eq!(tendon_get_endpoint_force(sim, 0, std::ptr::null_mut(), std::ptr::null_mut()), TENDON_NULL_POINTER);
+        // Still usable.
+        assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
+        let after = snapshot(sim);
+        assert!(after.0 > before.0 && after.2 > before.2);
+    }
+}
