@@ -8,7 +8,10 @@
 #     the FMU tests use, generates its bindings with it
 #   - cmake, pkg-config, valgrind (Debian): the C/C++ examples are built the ways a C user
 #     would and run under valgrind; cbindgen (crates.io): the committed header is checked
-#   - the thumbv7em-none-eabihf target: the core must build for a Cortex-M4F
+#   - qemu-system-arm, gcc-arm-none-eabi, libnewlib-arm-none-eabi (Debian): the Rust and C
+#     firmware run under QEMU (mps2-an386, Cortex-M4F)
+#   - the thumbv7em-none-eabihf and thumbv6m-none-eabi targets: the core and the C ABI
+#     build for a Cortex-M4F and a Cortex-M0
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,6 +26,9 @@ ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 || need="$need libclang-dev"
 command -v cmake >/dev/null 2>&1 || need="$need cmake"
 command -v pkg-config >/dev/null 2>&1 || need="$need pkg-config"
 command -v valgrind >/dev/null 2>&1 || need="$need valgrind"
+command -v qemu-system-arm >/dev/null 2>&1 || need="$need qemu-system-arm"
+command -v arm-none-eabi-gcc >/dev/null 2>&1 || need="$need gcc-arm-none-eabi"
+[ -e /usr/lib/arm-none-eabi/newlib/librdimon.a ] || need="$need libnewlib-arm-none-eabi"
 if [ -n "$need" ]; then
   echo "== installing Debian packages:$need"
   as_root apt-get update -qq
@@ -40,7 +46,7 @@ if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, open
   .venv/bin/python -c 'import numpy, scipy, opensim, fmpy; print("opensim", opensim.GetVersion(), "fmpy", fmpy.__version__)'
 fi
 echo "== rust targets"
-rustup target add thumbv7em-none-eabihf
+rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi
 
 echo "== build"
 cargo build --workspace --all-targets --locked

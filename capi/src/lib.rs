@@ -38,18 +38,7 @@ pub const TENDON_STORAGE_ALIGN: usize = 8;
 
 type Sim = Simulator<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS>;
 
-mod builtin {
-    use super::*;
-    use tendon_core::muscle::thelen2003::Thelen2003;
-    use tendon_core::Real;
-    /// What building a built-in model yields besides the network.
-    pub struct Built<T> {
-        pub joints: usize,
-        pub length_unit: T,
-        pub solver: Settings<T>,
-    }
-    include!(concat!(env!("OUT_DIR"), "/builtin.rs"));
-}
+use tendon_builtin as builtin;
 
 /// Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
 /// SI), and the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths

@@ -1,27 +1,26 @@
 //! Project tasks: `cargo xtask <task>`:
-//! - `embedded`: the core builds for a Cortex-M4F with no std and no allocator;
+//! - `embedded`: no_std builds (Cortex-M4F, Cortex-M0) of the core, the C ABI and the Rust
+//!   firmware, and the core's embedded dependency check;
 //! - `fmu [--model FILE.toml]`: the FMI 2.0 and 3.0 co-simulation FMUs under `target/fmu/`;
 //! - `header [--check]`: the C header from cbindgen (or check the committed one);
 //! - `capi-install --prefix DIR`: the C library, header, pkg-config and CMake files.
 
 mod capi;
+mod embedded;
 mod fmu;
 
-use std::process::{Command, ExitCode};
-
-fn run(cmd: &mut Command) -> bool {
-    eprintln!("xtask: {cmd:?}");
-    matches!(cmd.status(), Ok(s) if s.success())
-}
+use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let task = std::env::args().nth(1).unwrap_or_default();
     let ok = match task.as_str() {
-        // The core must build for a Cortex-M4F with no std and no allocator.
-        "embedded" => ["thumbv7em-none-eabihf"].iter().all(|t| {
-            run(Command::new("cargo").args(["build", "--release", "-p", "tendon-core", "--target", t]))
-                && run(Command::new("cargo").args(["build", "--release", "-p", "tendon-core", "--features", "micromath", "--target", t]))
-        }),
+        "embedded" => match embedded::run() {
+            Ok(()) => true,
+            Err(e) => {
+                eprintln!("xtask embedded: {e}");
+                false
+            }
+        },
         "header" | "capi-install" => {
             let args: Vec<String> = std::env::args().skip(2).collect();
             match if task == "header" { capi::header(&args) } else { capi::install(&args) } {

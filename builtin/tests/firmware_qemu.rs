@@ -1,0 +1,102 @@
+//! Both firmware examples (`examples/firmware-cortex-m/`) built for the Cortex-M4F and run
+//! under QEMU (`qemu-system-arm -machine mps2-an386 -cpu cortex-m4`, semihosting): they
+//! exit with status 0, report their stack high-water mark and state size, and print the
+//! schedule's outputs, which must equal the host f32 build of the same simulator — bit for
+//! bit for the Rust firmware (same code, IEEE single, software libm), to the C firmware's
+//! printed precision otherwise (its schedule uses newlib's sinf).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::network::Network;
+use tendon_core::posture::Joint;
+use tendon_core::simulator::{Simulator, SimulatorSettings};
+
+include!("../../examples/firmware-cortex-m/schedule.rs");
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn run(cmd: &mut Command) -> String {
+    let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    assert!(o.status.success(), "{cmd:?} failed ({}): {}{}", o.status, String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn qemu(elf: &Path) -> String {
+    run(Command::new("timeout")
+        .args(["120", "qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(elf))
+}
+
+/// The host f32 reference: per step (time, activation, force, torque0, torque1).
+fn host() -> Vec<[f32; 5]> {
+    let mut net = Network::<f32, 16, 24>::new();
+    let mut joints = [None; 6];
+    let built = tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
+    let list: Vec<Joint<f32>> = joints.iter().flatten().copied().collect();
+    let mut sim = Simulator::<f32, 16, 24, 6>::new(net, &list, SimulatorSettings { solver: built.solver, ..SimulatorSettings::default() }).unwrap();
+    (0..STEPS)
+        .map(|k| {
+            let (amplitude, pulse_width, frequency, angle) = schedule(k);
+            sim.set_stimulation(0, Stimulation { amplitude, pulse_width, frequency }).unwrap();
+            sim.set_joint_angle(0, angle.to_degrees()).unwrap();
+            let o = sim.step(DT).unwrap();
+            [o.time, o.activation[0], o.solution.force[0], o.joint_torque[0] * built.length_unit, o.joint_torque[1] * built.length_unit]
+        })
+        .collect()
+}
+
+fn report(out: &str, key: &str) -> usize {
+    out.lines().find_map(|l| l.strip_prefix(key)).unwrap_or_else(|| panic!("no {key} in:\n{out}")).trim().parse().unwrap()
+}
+
+#[test]
+fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
+    let reference = host();
+    let fw = root().join("examples/firmware-cortex-m");
+
+    // Rust firmware (cortex-m-rt), the core used directly.
+    run(Command::new(env!("CARGO")).args(["build", "--release", "--locked"]).current_dir(fw.join("rust")));
+    let rust_out = qemu(&fw.join("rust/target/thumbv7em-none-eabihf/release/tendon-firmware"));
+    let rows: Vec<Vec<&str>> = rust_out.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), STEPS, "{rust_out}");
+    for (k, (row, want)) in rows.iter().zip(&reference).enumerate() {
+        let bits = |i: usize| f32::from_bits(u32::from_str_radix(row[i], 16).unwrap());
+        let got = [bits(1), bits(4), bits(5), bits(6), bits(7)];
+        assert_eq!(got, *want, "Rust firmware step {k}");
+    }
+
+    // C firmware: the C ABI's static library built no_std for the same target.
+    run(Command::new(env!("CARGO"))
+        .args(["build", "--release", "--locked", "-p", "tendon-capi", "--no-default-features", "--features", "single", "--target", "thumbv7em-none-eabihf"])
+        .current_dir(root()));
+    let elf = root().join("target/tendon-firmware-c.elf");
+    run(Command::new("make")
+        .arg("-C")
+        .arg(fw.join("c"))
+        .arg(format!("TENDON_LIB={}", root().join("target/thumbv7em-none-eabihf/release/libtendon.a").display()))
+        .arg(format!("OUT={}", elf.display()))
+        .arg("-B"));
+    let c_out = qemu(&elf);
+    let rows: Vec<Vec<f64>> = c_out.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), STEPS, "{c_out}");
+    let mut worst: f64 = 0.0;
+    for (k, (row, want)) in rows.iter().zip(&reference).enumerate() {
+        for (i, (g, w)) in [row[1], row[4], row[5], row[6], row[7]].iter().zip(want).enumerate() {
+            let d = (g - *w as f64).abs() / (*w as f64).abs().max(1e-3);
+            worst = worst.max(d);
+            assert!(d <= 1e-5, "C firmware step {k} quantity {i}: {g} vs host f32 {w}");
+        }
+    }
+    for (label, out) in [("Rust", &rust_out), ("C", &c_out)] {
+        eprintln!(
+            "{label} firmware: stack high-water {} bytes, simulator state {} bytes",
+            report(out, "stack_high_water_bytes="),
+            report(out, "simulator_state_bytes=")
+        );
+    }
+    eprintln!("C firmware vs host f32: worst relative difference {worst:.1e}");
+}

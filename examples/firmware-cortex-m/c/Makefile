@@ -1,0 +1,17 @@
+# C firmware for the Cortex-M4F (QEMU mps2-an386), linking the tendon C ABI built for it:
+#   cargo build --release -p tendon-capi --no-default-features --features single --target thumbv7em-none-eabihf
+#   make TENDON_LIB=<workspace>/target/thumbv7em-none-eabihf/release/libtendon.a
+#   qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config enable=on,target=native -kernel tendon-firmware-c.elf
+ROOT ?= ../../..
+TENDON_LIB ?= $(ROOT)/target/thumbv7em-none-eabihf/release/libtendon.a
+OUT ?= tendon-firmware-c.elf
+CC = arm-none-eabi-gcc
+CFLAGS = -std=c11 -O2 -Wall -Wextra -Werror -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -I$(ROOT)/capi/include
+LDFLAGS = -T mps2-an386.ld --specs=rdimon.specs -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments
+
+$(OUT): startup.c main.c mps2-an386.ld $(TENDON_LIB)
+	$(CC) $(CFLAGS) $(LDFLAGS) startup.c main.c $(TENDON_LIB) -lm -o $@
+
+.PHONY: clean
+clean:
+	rm -f $(OUT)

@@ -1,0 +1,83 @@
+/*
+ * FES stimulator firmware sketch in C, the way a stimulator's firmware would use tendon:
+ * the C ABI's static library (built no_std, single precision, for thumbv7em-none-eabihf)
+ * with caller-owned static storage. Runs the schedule of ../schedule.rs (the same numbers,
+ * written in C), prints each step over semihosting, then the stack high-water mark (painted
+ * stack) and the simulator's size, and exits with a status.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "tendon.h"
+
+static _Alignas(TENDON_STORAGE_ALIGN) unsigned char storage[TENDON_STORAGE_SIZE];
+
+#define DT 0.02f
+#define STEPS 25
+#define PAINT 0x5a5aa5a5u
+
+extern uint32_t __stack_top;
+extern void *_sbrk(int);
+
+/* The stack grows down towards the heap (newlib's printf buffers); paint what lies
+   between the heap's current end (plus a margin) and the stack pointer. */
+static uint32_t *paint_bottom;
+
+static void paint_stack(void) {
+    uint32_t sp;
+    __asm volatile("mov %0, sp" : "=r"(sp));
+    paint_bottom = (uint32_t *)(((uintptr_t)_sbrk(0) + 1024 + 3) & ~(uintptr_t)3);
+    for (uint32_t *p = paint_bottom; (uintptr_t)p < sp - 64; p++) *p = PAINT;
+}
+
+static unsigned stack_high_water(void) {
+    uint32_t *p = paint_bottom;
+    while (p < &__stack_top && *p == PAINT) p++;
+    return (unsigned)((uintptr_t)&__stack_top - (uintptr_t)p);
+}
+
+static int fail(tendon_status s, const tendon_simulator *sim, const char *what) {
+    printf("error: %s: %s %s\n", what, tendon_status_message(s), sim ? tendon_last_message(sim) : "");
+    return 1;
+}
+
+static int run(void) {
+    tendon_simulator *sim = NULL;
+    tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_ECRL_TO_TWO_TENDONS, NULL, &sim);
+    if (s != TENDON_OK) return fail(s, NULL, "init");
+    printf("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations\n");
+    for (int k = 0; k < STEPS; k++) {
+        float t = (float)k * DT;
+        float amplitude = t < 0.3f ? 20.0f * t : 6.0f;
+        float angle = 0.3f * sinf(6.0f * t);
+        if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return fail(s, sim, "stimulation");
+        if ((s = tendon_set_joint_angle(sim, 0, angle)) != TENDON_OK) return fail(s, sim, "angle");
+        if ((s = tendon_step(sim, DT)) != TENDON_OK) return fail(s, sim, "step");
+        double time, act, force, t0, t1;
+        tendon_solver_info info;
+        tendon_get_time(sim, &time);
+        tendon_get_activation(sim, 0, &act);
+        tendon_get_element_force(sim, 0, &force);
+        tendon_get_joint_torque(sim, 0, &t0);
+        tendon_get_joint_torque(sim, 1, &t1);
+        tendon_get_solver_info(sim, &info);
+        /* 9 significant digits: every float reads back exactly. */
+        printf("%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u\n", k, time, (double)amplitude, (double)angle, act, force, t0, t1, (unsigned)info.iterations);
+    }
+    /* Bad input: its own status, and the simulator goes on. */
+    if (tendon_step(sim, -1.0) != TENDON_OUT_OF_RANGE) return 1;
+    if (tendon_set_joint_angle(sim, 0, NAN) != TENDON_NOT_FINITE) return 1;
+    if (tendon_step(sim, DT) != TENDON_OK) return 1;
+    return 0;
+}
+
+int main(void) {
+    printf("tendon C firmware (Cortex-M4F)\n"); /* allocates newlib's stdout buffer first */
+    paint_stack();
+    int status = run();
+    printf("stack_high_water_bytes=%u\n", stack_high_water());
+    printf("simulator_state_bytes=%u\n", (unsigned)tendon_storage_size());
+    exit(status);
+}

@@ -1,0 +1,20 @@
+/* QEMU mps2-an386 (Cortex-M4F): code in SSRAM1 at 0x0, data in SSRAM2/3 at 0x20000000,
+   limited to 128 KB as on a stimulator's MCU. The stack grows down from the top of RAM. */
+MEMORY
+{
+  FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
+}
+ENTRY(reset_handler)
+__stack_top = ORIGIN(RAM) + LENGTH(RAM);
+SECTIONS
+{
+  .vectors : { KEEP(*(.vectors)) } > FLASH
+  .text : { *(.text*) *(.rodata*) KEEP(*(.init)) KEEP(*(.fini)) } > FLASH
+  .ARM.exidx : { *(.ARM.exidx*) } > FLASH
+  __etext = .;
+  .data : AT(__etext) { __data_start__ = .; *(.data*) . = ALIGN(4); __data_end__ = .; } > RAM
+  .bss (NOLOAD) : { __bss_start__ = .; *(.bss*) *(COMMON) . = ALIGN(8); __bss_end__ = .; } > RAM
+  end = .;
+  __end__ = .;
+}

@@ -1,0 +1,115 @@
+//! FES stimulator firmware sketch on a Cortex-M4F: the ECRL-to-two-tendons model (built
+//! in, single precision) stepped at the stimulator's 50 Hz control period through a
+//! stimulation schedule, printing each step's outputs over semihosting, then the stack
+//! high-water mark (painted stack) and the simulator's size, and exiting with a status.
+//!
+//! Floats are printed as their IEEE-754 bit patterns in hex: exact (the host test compares
+//! them bit for bit with the host f32 build), and core's decimal float formatting, which
+//! carries panic branches, stays out of the image.
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hprintln};
+use tendon_builtin as builtin;
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::network::Network;
+use tendon_core::posture::Joint;
+use tendon_core::simulator::{Simulator, SimulatorSettings};
+
+const N: usize = 16;
+const E: usize = 24;
+const J: usize = 6;
+type Sim = Simulator<f32, N, E, J>;
+
+include!("../../schedule.rs");
+
+const PAINT: u32 = 0x5a5a_a5a5;
+
+extern "C" {
+    static mut __sheap: u32;
+    static _stack_start: u32;
+}
+
+/// Paints the unused stack below the current stack pointer (leaving a margin for this
+/// function itself) so that the deepest use can be read back afterwards.
+fn paint_stack() {
+    let sp = cortex_m::register::msp::read() as usize;
+    let bottom = core::ptr::addr_of_mut!(__sheap) as usize;
+    let mut p = bottom;
+    while p < sp - 64 {
+        // SAFETY: [bottom, sp − 64) is unused RAM between the heap start and the stack.
+        unsafe { core::ptr::write_volatile(p as *mut u32, PAINT) };
+        p += 4;
+    }
+}
+
+/// Bytes of stack ever used: from the top down to the lowest word not still painted.
+fn stack_high_water() -> usize {
+    let bottom = core::ptr::addr_of_mut!(__sheap) as usize;
+    let top = core::ptr::addr_of!(_stack_start) as usize;
+    let mut p = bottom;
+    // SAFETY: reading painted RAM below the stack.
+    while p < top && unsafe { core::ptr::read_volatile(p as *const u32) } == PAINT {
+        p += 4;
+    }
+    top - p
+}
+
+fn run() -> Result<(), tendon_core::Error> {
+    let mut net = Network::<f32, N, E>::new();
+    let mut joints = [None; J];
+    let built = builtin::build(builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints)?;
+    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; J];
+    for (l, j) in list.iter_mut().zip(joints.iter()) {
+        if let Some(j) = j {
+            *l = *j;
+        }
+    }
+    let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
+    let mut sim = Sim::new(net, &list[..built.joints], settings)?;
+    hprintln!("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations (f32 bits in hex)");
+    for k in 0..STEPS {
+        let (amplitude, pulse_width, frequency, angle) = schedule(k);
+        let stim = Stimulation { amplitude, pulse_width, frequency };
+        sim.set_stimulation(0, stim)?;
+        sim.set_joint_angle(0, angle.to_degrees())?;
+        let o = sim.step(DT)?;
+        hprintln!(
+            "{},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{}",
+            k,
+            o.time.to_bits(),
+            stim.amplitude.to_bits(),
+            angle.to_bits(),
+            o.activation[0].to_bits(),
+            o.solution.force[0].to_bits(),
+            (o.joint_torque[0] * built.length_unit).to_bits(),
+            (o.joint_torque[1] * built.length_unit).to_bits(),
+            o.solution.iterations
+        );
+    }
+    Ok(())
+}
+
+#[entry]
+fn main() -> ! {
+    paint_stack();
+    let status = run();
+    hprintln!("stack_high_water_bytes={}", stack_high_water());
+    hprintln!("simulator_state_bytes={}", core::mem::size_of::<Sim>());
+    match status {
+        Ok(()) => debug::exit(debug::EXIT_SUCCESS),
+        Err(e) => {
+            hprintln!("error: {}", e);
+            debug::exit(debug::EXIT_FAILURE)
+        }
+    }
+    loop {}
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    hprintln!("panic");
+    debug::exit(debug::EXIT_FAILURE);
+    loop {}
+}
