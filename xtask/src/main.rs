@@ -3,17 +3,26 @@
 //!   firmware, and the core's embedded dependency check;
 //! - `fmu [--model FILE.toml]`: the FMI 2.0 and 3.0 co-simulation FMUs under `target/fmu/`;
 //! - `header [--check]`: the C header from cbindgen (or check the committed one);
-//! - `capi-install --prefix DIR`: the C library, header, pkg-config and CMake files.
+//! - `capi-install --prefix DIR`: the C library, header, pkg-config and CMake files;
+//! - `size-report`: flash, RAM, stack and state of the firmware (target/size-report.md).
 
 mod capi;
 mod embedded;
 mod fmu;
+mod size;
 
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let task = std::env::args().nth(1).unwrap_or_default();
     let ok = match task.as_str() {
+        "size-report" => match size::run() {
+            Ok(()) => true,
+            Err(e) => {
+                eprintln!("xtask size-report: {e}");
+                false
+            }
+        },
         "embedded" => match embedded::run() {
             Ok(()) => true,
             Err(e) => {
@@ -39,7 +48,7 @@ fn main() -> ExitCode {
             }
         },
         _ => {
-            eprintln!("usage: cargo xtask embedded | fmu [--model FILE.toml] | header [--check] | capi-install --prefix DIR");
+            eprintln!("usage: cargo xtask embedded | fmu [--model FILE.toml] | header [--check] | capi-install --prefix DIR | size-report");
             false
         }
     };

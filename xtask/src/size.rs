@@ -1,0 +1,52 @@
+//! `cargo xtask size-report`: flash, RAM, stack and state of both firmware examples,
+//! measured: `arm-none-eabi-size` of the release images (flash = text + data, static
+//! RAM = data + bss) and the firmware's own report under QEMU (painted-stack high-water
+//! mark, simulator object size). Written to `target/size-report.md` and printed.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn output(cmd: &mut Command) -> Result<String, String> {
+    let o = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
+    if !o.status.success() {
+        return Err(format!("{cmd:?} failed: {}", String::from_utf8_lossy(&o.stderr)));
+    }
+    Ok(String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
+fn sizes(elf: &Path) -> Result<(u64, u64, u64), String> {
+    let out = output(Command::new("arm-none-eabi-size").arg(elf))?;
+    let line = out.lines().nth(1).ok_or("no size line")?;
+    let v: Vec<u64> = line.split_whitespace().take(3).map(|x| x.parse().unwrap_or(0)).collect();
+    Ok((v[0], v[1], v[2]))
+}
+
+fn qemu_report(elf: &Path, key: &str) -> Result<String, String> {
+    let out = output(Command::new("timeout").args(["120", "qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-semihosting-config", "enable=on,target=native", "-kernel"]).arg(elf))?;
+    out.lines().find_map(|l| l.strip_prefix(key)).map(|s| s.trim().to_string()).ok_or(format!("{key} missing"))
+}
+
+pub fn run() -> Result<(), String> {
+    let r = root();
+    let fw = r.join("examples/firmware-cortex-m");
+    output(Command::new("cargo").args(["build", "--release", "--locked"]).current_dir(fw.join("rust")))?;
+    output(Command::new("cargo").args(["build", "--release", "--locked", "-p", "tendon-capi", "--no-default-features", "--features", "single", "--target", "thumbv7em-none-eabihf"]).current_dir(&r))?;
+    let c_elf = r.join("target/tendon-firmware-c.elf");
+    output(Command::new("make").arg("-C").arg(fw.join("c")).arg(format!("TENDON_LIB={}", r.join("target/thumbv7em-none-eabihf/release/libtendon.a").display())).arg(format!("OUT={}", c_elf.display())).arg("-B"))?;
+    let rust_elf = fw.join("rust/target/thumbv7em-none-eabihf/release/tendon-firmware");
+    let mut md = String::from("| firmware (Cortex-M4F, release) | flash (text + data) | static RAM (data + bss) | stack high-water | simulator state |\n|---|---|---|---|---|\n");
+    for (label, elf) in [("Rust (cortex-m-rt, core direct)", &rust_elf), ("C (newlib, C ABI static library)", &c_elf)] {
+        let (text, data, bss) = sizes(elf)?;
+        let stack = qemu_report(elf, "stack_high_water_bytes=")?;
+        let state = qemu_report(elf, "simulator_state_bytes=")?;
+        md += &format!("| {label} | {} B | {} B | {stack} B | {state} B |\n", text + data, data + bss);
+    }
+    md += "\nCapacities: 16 nodes, 24 elements, 6 joints, f32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints); `cargo xtask size-report`.\n";
+    std::fs::write(r.join("target/size-report.md"), &md).map_err(|e| e.to_string())?;
+    print!("{md}");
+    Ok(())
+}
