@@ -4,6 +4,10 @@
 //! `2 * N` for a const generic `N`, so vectors are stored per node (`[[T; 2]; N]`) and
 //! matrices as `N × N` 2×2 blocks; the flat DOF index `i` maps to node `i / 2`,
 //! component `i % 2`. Memory use is `4·N²` scalars per matrix, known at compile time.
+//!
+//! Accessors never panic (the firmware links with `panic-never`): an index beyond the
+//! capacity reads as the default value and a write there is dropped. Callers index only
+//! within the network's counts, which are at most the capacity.
 
 /// A vector of `2·N` degrees of freedom.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -11,26 +15,30 @@ pub struct DofVector<X, const N: usize> {
     v: [[X; 2]; N],
 }
 
-impl<X: Copy, const N: usize> DofVector<X, N> {
+impl<X: Copy + Default, const N: usize> DofVector<X, N> {
     pub fn filled(x: X) -> Self {
         DofVector { v: [[x; 2]; N] }
     }
     #[inline]
     pub fn get(&self, i: usize) -> X {
-        self.v[i >> 1][i & 1]
+        self.v.get(i >> 1).map_or(X::default(), |b| b[i & 1])
     }
     #[inline]
     pub fn set(&mut self, i: usize, x: X) {
-        self.v[i >> 1][i & 1] = x;
+        if let Some(b) = self.v.get_mut(i >> 1) {
+            b[i & 1] = x;
+        }
     }
     /// The two components of node `n`.
     #[inline]
     pub fn node(&self, n: usize) -> [X; 2] {
-        self.v[n]
+        self.v.get(n).copied().unwrap_or([X::default(); 2])
     }
     #[inline]
     pub fn set_node(&mut self, n: usize, x: [X; 2]) {
-        self.v[n] = x;
+        if let Some(b) = self.v.get_mut(n) {
+            *b = x;
+        }
     }
     /// Exchanges entries `i` and `j`.
     #[inline]
@@ -47,26 +55,29 @@ pub struct DofMatrix<T, const N: usize> {
     b: [[[[T; 2]; 2]; N]; N],
 }
 
-impl<T: Copy, const N: usize> DofMatrix<T, N> {
+impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
     pub fn filled(x: T) -> Self {
         DofMatrix { b: [[[[x; 2]; 2]; N]; N] }
     }
     #[inline]
     pub fn get(&self, i: usize, j: usize) -> T {
-        self.b[i >> 1][j >> 1][i & 1][j & 1]
+        self.b.get(i >> 1).and_then(|row| row.get(j >> 1)).map_or(T::default(), |blk| blk[i & 1][j & 1])
     }
     #[inline]
     pub fn set(&mut self, i: usize, j: usize, x: T) {
-        self.b[i >> 1][j >> 1][i & 1][j & 1] = x;
+        if let Some(blk) = self.b.get_mut(i >> 1).and_then(|row| row.get_mut(j >> 1)) {
+            blk[i & 1][j & 1] = x;
+        }
     }
-    /// Block `(r, c)`: the coupling of node `r`'s DOFs with node `c`'s.
+    /// Block `(r, c)`: the coupling of node `r`'s DOFs with node `c`'s (`None` beyond
+    /// the capacity).
     #[inline]
-    pub fn block_mut(&mut self, r: usize, c: usize) -> &mut [[T; 2]; 2] {
-        &mut self.b[r][c]
+    pub fn block_mut(&mut self, r: usize, c: usize) -> Option<&mut [[T; 2]; 2]> {
+        self.b.get_mut(r).and_then(|row| row.get_mut(c))
     }
     #[inline]
-    pub fn block(&self, r: usize, c: usize) -> &[[T; 2]; 2] {
-        &self.b[r][c]
+    pub fn block(&self, r: usize, c: usize) -> Option<&[[T; 2]; 2]> {
+        self.b.get(r).and_then(|row| row.get(c))
     }
     /// Exchanges rows `i`, `j` and columns `i`, `j` of the leading `n × n` part
     /// (a symmetric permutation).

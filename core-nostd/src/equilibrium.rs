@@ -131,8 +131,10 @@ fn evaluate_network<T: Real, const N: usize, const E: usize>(
         let d = [b[0] - a[0], b[1] - a[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
         let st = evaluate(e, l);
-        ev.state[ei] = st;
-        ev.length[ei] = l;
+        if let (Some(s), Some(len)) = (ev.state.get_mut(ei), ev.length.get_mut(ei)) {
+            *s = st;
+            *len = l;
+        }
         ev.energy += st.energy;
         ev.largest_force = ev.largest_force.max(st.tension.abs());
         if !(l > T::ZERO) {
@@ -163,22 +165,25 @@ fn evaluate_network<T: Real, const N: usize, const E: usize>(
                     neg[r][c] = g_neg * (id - nn);
                 }
             }
-            let (sa, sb) = (t.slot[e.from], t.slot[e.to]);
+            let slot_of = |n: usize| t.slot.get(n).copied().unwrap_or(usize::MAX);
+            let (sa, sb) = (slot_of(e.from), slot_of(e.to));
             for (p, q, sign) in [(sa, sa, T::ONE), (sb, sb, T::ONE), (sa, sb, -T::ONE), (sb, sa, -T::ONE)] {
                 if p == usize::MAX || q == usize::MAX {
                     continue;
                 }
-                let dst = t.psd.block_mut(p, q);
-                for r in 0..2 {
-                    for c in 0..2 {
-                        dst[r][c] += sign * blk[r][c];
+                if let Some(dst) = t.psd.block_mut(p, q) {
+                    for r in 0..2 {
+                        for c in 0..2 {
+                            dst[r][c] += sign * blk[r][c];
+                        }
                     }
                 }
                 if g_neg < T::ZERO {
-                    let dst = t.negative.block_mut(p, q);
-                    for r in 0..2 {
-                        for c in 0..2 {
-                            dst[r][c] += sign * neg[r][c];
+                    if let Some(dst) = t.negative.block_mut(p, q) {
+                        for r in 0..2 {
+                            for c in 0..2 {
+                                dst[r][c] += sign * neg[r][c];
+                            }
                         }
                     }
                 }
@@ -329,9 +334,9 @@ fn newton<T: Real, const N: usize, const E: usize>(
     let nodes = net.nodes();
     let mut slot = [usize::MAX; N];
     let mut free = 0;
-    for (i, node) in nodes.iter().enumerate() {
+    for (s, node) in slot.iter_mut().zip(nodes) {
         if !node.fixed {
-            slot[i] = free;
+            *s = free;
             free += 1;
         }
     }
@@ -371,7 +376,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
         if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
-            converged = ev.state[..net.elements().len()].iter().all(|s| s.valid);
+            converged = ev.state.iter().take(net.elements().len()).all(|s| s.valid);
             break;
         }
         if iterations >= max_iterations {
@@ -381,9 +386,9 @@ fn newton<T: Real, const N: usize, const E: usize>(
 
         // Newton step (K + μI) Δ = r on the free DOFs.
         let mut r: DofVector<T, N> = DofVector::filled(T::ZERO);
-        for i in 0..nodes.len() {
-            if slot[i] != usize::MAX {
-                r.set_node(slot[i], ev.out_of_balance.node(i));
+        for (i, s) in slot.iter().enumerate().take(nodes.len()) {
+            if *s != usize::MAX {
+                r.set_node(*s, ev.out_of_balance.node(i));
             }
         }
         let mut maxdiag = T::ZERO;
@@ -452,10 +457,10 @@ fn newton<T: Real, const N: usize, const E: usize>(
         let mut accepted = false;
         let mut trial = x;
         for _ in 0..40 {
-            for i in 0..nodes.len() {
-                if slot[i] != usize::MAX {
+            for (i, sl) in slot.iter().enumerate().take(nodes.len()) {
+                if *sl != usize::MAX {
                     let p = x.node(i);
-                    let s = step.node(slot[i]);
+                    let s = step.node(*sl);
                     trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
                 }
             }
@@ -490,10 +495,12 @@ fn newton<T: Real, const N: usize, const E: usize>(
             reaction.set_node(i, [-r[0], -r[1]]);
         }
     }
-    for i in 0..net.elements().len() {
-        force[i] = ev.state[i].tension;
-        slack[i] = ev.state[i].slack;
-        fiber_length[i] = ev.state[i].fiber_length;
+    for (i, st) in ev.state.iter().enumerate().take(net.elements().len()) {
+        if let (Some(f), Some(s), Some(l)) = (force.get_mut(i), slack.get_mut(i), fiber_length.get_mut(i)) {
+            *f = st.tension;
+            *s = st.slack;
+            *l = st.fiber_length;
+        }
     }
     Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, fiber_length, reaction, energy: ev.energy }
 }

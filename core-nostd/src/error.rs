@@ -25,6 +25,23 @@ pub enum Error {
     NotConverged { iterations: usize, residual: f64 },
 }
 
+impl Error {
+    /// What the error is about, as static text (no number formatting): for firmware that
+    /// reports errors without pulling in float formatting.
+    pub fn field(&self) -> &'static str {
+        match *self {
+            Error::NotFinite { field, .. }
+            | Error::TooFewPoints { field, .. }
+            | Error::CapacityExceeded { field, .. }
+            | Error::NotIncreasing { field, .. }
+            | Error::IndexOutOfRange { field, .. }
+            | Error::OutOfRange { field, .. } => field,
+            Error::ZeroLengthElement { .. } => "element (zero length)",
+            Error::NotConverged { .. } => "equilibrium (not converged)",
+        }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {

@@ -104,7 +104,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !y.is_finite() {
             return Err(Error::NotFinite { field: "node.y", index: i, value: y.to_f64() });
         }
-        self.nodes[i] = Node { x, y, fixed };
+        *self.nodes.get_mut(i).ok_or(Error::CapacityExceeded { field: "nodes", count: i + 1, capacity: N })? = Node { x, y, fixed };
         self.node_count += 1;
         Ok(i)
     }
@@ -151,9 +151,13 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 max: f64::INFINITY,
             });
         }
-        self.elements[i] = Element { from, to, stiffness, kind, slack_length, law: Law::Linear };
+        *self.element_slot(i)? = Element { from, to, stiffness, kind, slack_length, law: Law::Linear };
         self.element_count += 1;
         Ok(i)
+    }
+
+    fn element_slot(&mut self, i: usize) -> Result<&mut Element<T>, Error> {
+        self.elements.get_mut(i).ok_or(Error::CapacityExceeded { field: "elements", count: i + 1, capacity: E })
     }
 
     fn check_new_element(&self, from: usize, to: usize) -> Result<(usize, T), Error> {
@@ -183,7 +187,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
             }
         }
-        self.elements[i] = Element {
+        *self.element_slot(i)? = Element {
             from,
             to,
             stiffness: T::ZERO,
@@ -204,7 +208,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         muscle.validate()?;
         check_activation(activation)?;
         let scale = muscle.optimal_fiber_length + if with_tendon { muscle.tendon_slack_length } else { T::ZERO };
-        self.elements[i] = Element {
+        *self.element_slot(i)? = Element {
             from,
             to,
             stiffness: T::ZERO,
@@ -222,7 +226,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             return Err(Error::IndexOutOfRange { field: "element", index: element, limit: self.element_count });
         }
         check_activation(a)?;
-        match &mut self.elements[element].law {
+        match &mut self.element_slot(element)?.law {
             Law::Thelen2003Muscle { activation, .. } => {
                 *activation = a;
                 Ok(())
@@ -243,7 +247,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 }
             }
         }
-        match &mut self.elements[element].law {
+        match &mut self.element_slot(element)?.law {
             Law::Thelen2003Muscle { motion, .. } => {
                 *motion = m;
                 Ok(())
@@ -263,8 +267,9 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !y.is_finite() {
             return Err(Error::NotFinite { field: "node.y", index: node, value: y.to_f64() });
         }
-        self.nodes[node].x = x;
-        self.nodes[node].y = y;
+        let n = self.nodes.get_mut(node).ok_or(Error::IndexOutOfRange { field: "node", index: node, limit: N })?;
+        n.x = x;
+        n.y = y;
         Ok(())
     }
 
@@ -279,21 +284,24 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !fy.is_finite() {
             return Err(Error::NotFinite { field: "load.fy", index: node, value: fy.to_f64() });
         }
-        self.loads[node] = [fx, fy];
+        *self.loads.get_mut(node).ok_or(Error::IndexOutOfRange { field: "load node", index: node, limit: N })? = [fx, fy];
         Ok(())
     }
 
+    // The accessors below never panic (counts never exceed the capacity; `get` makes
+    // that visible to the compiler, so the firmware links with `panic-never`).
     pub fn nodes(&self) -> &[Node<T>] {
-        &self.nodes[..self.node_count]
+        self.nodes.get(..self.node_count).unwrap_or(&[])
     }
     pub fn elements(&self) -> &[Element<T>] {
-        &self.elements[..self.element_count]
+        self.elements.get(..self.element_count).unwrap_or(&[])
     }
     /// External load `[fx, fy]` on each node.
     pub fn loads(&self) -> &[[T; 2]] {
-        &self.loads[..self.node_count]
+        self.loads.get(..self.node_count).unwrap_or(&[])
     }
+    /// Position of `node` (`[0, 0]` beyond the node count).
     pub fn position(&self, node: usize) -> [T; 2] {
-        [self.nodes[node].x, self.nodes[node].y]
+        self.nodes().get(node).map_or([T::ZERO; 2], |n| [n.x, n.y])
     }
 }

@@ -12,6 +12,7 @@ use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAss
 /// A real scalar usable by every solver in the core.
 pub trait Real:
     Copy
+    + Default
     + Debug
     + Display
     + PartialOrd

@@ -136,10 +136,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         let mut activation = [T::ZERO; E];
         let mut drive = [Drive::Excitation(T::ZERO); E];
-        for (i, e) in network.elements().iter().enumerate() {
+        for ((act, d), e) in activation.iter_mut().zip(drive.iter_mut()).zip(network.elements()) {
             if let Law::Thelen2003Muscle { activation: a, .. } = e.law {
-                activation[i] = a;
-                drive[i] = Drive::Excitation(a);
+                *act = a;
+                *d = Drive::Excitation(a);
             }
         }
         let mut sim = Simulator {
@@ -179,9 +179,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
 
     fn excitations(&self) -> Result<[T; E], Error> {
         let mut u = [T::ZERO; E];
-        for (i, e) in self.network.elements().iter().enumerate() {
+        for ((u, e), d) in u.iter_mut().zip(self.network.elements()).zip(&self.drive) {
             if is_muscle(&e.law) {
-                u[i] = match self.drive[i] {
+                *u = match *d {
                     Drive::Excitation(x) => x,
                     Drive::Stimulation(s) => self.settings.fes.excitation(&s)?,
                 };
@@ -259,13 +259,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let excitation = self.excitations()?;
         let mut net = self.network;
         let mut activation = self.outputs.activation;
-        for (i, e) in self.network.elements().iter().enumerate() {
+        let per_element = activation.iter_mut().zip(excitation.iter()).zip(self.fiber_state.iter()).zip(self.network.elements());
+        for (i, (((act, u), fiber), e)) in per_element.enumerate() {
             if is_muscle(&e.law) {
-                activation[i] = self.settings.activation.advance(activation[i], excitation[i], dt)?;
-                net.set_activation(i, activation[i])?;
+                *act = self.settings.activation.advance(*act, *u, dt)?;
+                net.set_activation(i, *act)?;
                 if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
-                    let previous_fiber_length = self.fiber_state[i];
-                    net.set_fiber_motion(i, FiberMotion::BackwardEuler { previous_fiber_length, dt })?;
+                    net.set_fiber_motion(i, FiberMotion::BackwardEuler { previous_fiber_length: *fiber, dt })?;
                 }
             }
         }

@@ -3,7 +3,7 @@
 //!   `thumbv6m-none-eabi` (Cortex-M0, no FPU);
 //! - the C ABI's static library, `no_std` and single precision, for both targets;
 //! - the Rust firmware, which has no global allocator: it links only because nothing in it
-//!   allocates;
+//!   allocates; and with `panic-never` (release), which links only if no panic path remains;
 //! - the core's dependency tree for the embedded target holds only allowed crates.
 
 use std::path::{Path, PathBuf};
@@ -40,7 +40,10 @@ pub fn run() -> Result<(), String> {
         }
         eprintln!("xtask: {target}: core dependencies ⊆ {ALLOWED:?}");
     }
-    cargo(&["build", "--release", "--locked"], &r.join("examples/firmware-cortex-m/rust"))?;
+    let fw = r.join("examples/firmware-cortex-m/rust");
+    cargo(&["build", "--release", "--locked"], &fw)?;
     eprintln!("xtask: the Rust firmware links with no global allocator");
+    cargo(&["build", "--release", "--locked", "--features", "panic-never"], &fw)?;
+    eprintln!("xtask: the Rust firmware links with panic-never: no panic path is left in the core's simulator, solver or muscle");
     Ok(())
 }

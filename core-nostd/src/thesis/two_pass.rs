@@ -52,7 +52,8 @@ fn directions<T: Real, const N: usize, const E: usize>(
     Ok(dirs)
 }
 
-fn add_block<T: Real>(dst: &mut Block<T>, src: &Block<T>, sign: T) {
+fn add_block<T: Real>(dst: Option<&mut Block<T>>, src: &Block<T>, sign: T) {
+    let Some(dst) = dst else { return };
     for r in 0..2 {
         for c in 0..2 {
             dst[r][c] += sign * src[r][c];

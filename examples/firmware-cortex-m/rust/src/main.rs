@@ -67,7 +67,7 @@ fn run() -> Result<(), tendon_core::Error> {
         }
     }
     let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
-    let mut sim = Sim::new(net, &list[..built.joints], settings)?;
+    let mut sim = Sim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     hprintln!("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations (f32 bits in hex)");
     for k in 0..STEPS {
         let (amplitude, pulse_width, frequency, angle) = schedule(k);
@@ -75,16 +75,18 @@ fn run() -> Result<(), tendon_core::Error> {
         sim.set_stimulation(0, stim)?;
         sim.set_joint_angle(0, angle.to_degrees())?;
         let o = sim.step(DT)?;
+        let first = |a: &[f32]| a.first().copied().unwrap_or(0.0);
+        let second = |a: &[f32]| a.get(1).copied().unwrap_or(0.0);
         hprintln!(
             "{},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{}",
             k,
             o.time.to_bits(),
             stim.amplitude.to_bits(),
             angle.to_bits(),
-            o.activation[0].to_bits(),
-            o.solution.force[0].to_bits(),
-            (o.joint_torque[0] * built.length_unit).to_bits(),
-            (o.joint_torque[1] * built.length_unit).to_bits(),
+            first(&o.activation).to_bits(),
+            first(&o.solution.force).to_bits(),
+            (first(&o.joint_torque) * built.length_unit).to_bits(),
+            (second(&o.joint_torque) * built.length_unit).to_bits(),
             o.solution.iterations
         );
     }
@@ -100,13 +102,19 @@ fn main() -> ! {
     match status {
         Ok(()) => debug::exit(debug::EXIT_SUCCESS),
         Err(e) => {
-            hprintln!("error: {}", e);
+            hprintln!("error: {}", e.field());
             debug::exit(debug::EXIT_FAILURE)
         }
     }
     loop {}
 }
 
+// With `--features panic-never` the image links only if no panic path is left (the
+// `panic-never` crate's handler is an undefined symbol); that build is the proof.
+#[cfg(feature = "panic-never")]
+use panic_never as _;
+
+#[cfg(not(feature = "panic-never"))]
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
     hprintln!("panic");
