@@ -62,6 +62,7 @@ def build_model():
 
 
 def main():
+    osim.Logger.setLevelString("warn")  # the Manager logs every integrate() call at info
     ap = argparse.ArgumentParser()
     ap.add_argument("--fmu", default="target/fmu/fmi2/TendonNetwork.fmu")
     ap.add_argument("--out", default="out/opensim_pipeline.csv")
