@@ -6,11 +6,13 @@
 use std::fmt::Write;
 use tendon_model::{LawDesc, Model};
 
-const MODELS: [(&str, &str); 4] = [
+const MODELS: [(&str, &str); 6] = [
     ("ECRL_TO_TWO_TENDONS", "models/muscle/ecrl_to_two_tendons.toml"),
     ("THESIS_SINGLE", "models/thesis/single_anatomical.toml"),
     ("THESIS_PARALLEL", "models/thesis/parallel_anatomical.toml"),
     ("THESIS_PDM", "models/thesis/pdm_anatomical.toml"),
+    ("HUMAN_COUPLED", "models/human/ecrl_fdp_coupled.toml"),
+    ("HUMAN_PDM", "models/human/ecrl_fdp_pdm.toml"),
 ];
 
 fn f(x: f64) -> String {

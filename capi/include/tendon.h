@@ -49,13 +49,16 @@ typedef enum tendon_status {
 } tendon_status;
 
 // Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
-// SI), and the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths
-// (a 100 N load as the muscle).
+// SI); the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths (a
+// 100 N load as the muscle); the human ECRL-to-FDP transfer to four fingers, coupled and
+// with a hierarchical PDM (SI; joints index, middle, ring, little).
 typedef enum tendon_model {
   TENDON_MODEL_ECRL_TO_TWO_TENDONS = 0,
   TENDON_MODEL_THESIS_SINGLE = 1,
   TENDON_MODEL_THESIS_PARALLEL = 2,
   TENDON_MODEL_THESIS_PDM = 3,
+  TENDON_MODEL_HUMAN_COUPLED = 4,
+  TENDON_MODEL_HUMAN_PDM = 5,
 } tendon_model;
 
 // Opaque simulator handle (it lives in the caller's storage).

@@ -41,8 +41,9 @@ type Sim = Simulator<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS
 use tendon_builtin as builtin;
 
 /// Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
-/// SI), and the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths
-/// (a 100 N load as the muscle).
+/// SI); the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths (a
+/// 100 N load as the muscle); the human ECRL-to-FDP transfer to four fingers, coupled and
+/// with a hierarchical PDM (SI; joints index, middle, ring, little).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum tendon_model {
@@ -50,6 +51,8 @@ pub enum tendon_model {
     TENDON_MODEL_THESIS_SINGLE = 1,
     TENDON_MODEL_THESIS_PARALLEL = 2,
     TENDON_MODEL_THESIS_PDM = 3,
+    TENDON_MODEL_HUMAN_COUPLED = 4,
+    TENDON_MODEL_HUMAN_PDM = 5,
 }
 
 // The header's numbers are the generated builder's.
@@ -58,7 +61,9 @@ const _: () = assert!(
         && tendon_model::TENDON_MODEL_THESIS_SINGLE as u32 == builtin::THESIS_SINGLE
         && tendon_model::TENDON_MODEL_THESIS_PARALLEL as u32 == builtin::THESIS_PARALLEL
         && tendon_model::TENDON_MODEL_THESIS_PDM as u32 == builtin::THESIS_PDM
-        && builtin::COUNT == 4
+        && tendon_model::TENDON_MODEL_HUMAN_COUPLED as u32 == builtin::HUMAN_COUPLED
+        && tendon_model::TENDON_MODEL_HUMAN_PDM as u32 == builtin::HUMAN_PDM
+        && builtin::COUNT == 6
 );
 
 /// Result of every call. Each failure has its own code; `tendon_status_message` names it

@@ -4,11 +4,13 @@
 
 use tendon::*;
 
-const FILES: [(u32, &str); 4] = [
+const FILES: [(u32, &str); 6] = [
     (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32, "models/muscle/ecrl_to_two_tendons.toml"),
     (tendon_model::TENDON_MODEL_THESIS_SINGLE as u32, "models/thesis/single_anatomical.toml"),
     (tendon_model::TENDON_MODEL_THESIS_PARALLEL as u32, "models/thesis/parallel_anatomical.toml"),
     (tendon_model::TENDON_MODEL_THESIS_PDM as u32, "models/thesis/pdm_anatomical.toml"),
+    (tendon_model::TENDON_MODEL_HUMAN_COUPLED as u32, "models/human/ecrl_fdp_coupled.toml"),
+    (tendon_model::TENDON_MODEL_HUMAN_PDM as u32, "models/human/ecrl_fdp_pdm.toml"),
 ];
 
 #[repr(C, align(8))]

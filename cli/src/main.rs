@@ -2,6 +2,7 @@
 //! arguments and files, calls the core, and writes CSV/SVG.
 
 mod compare;
+mod grasp;
 mod muscle_csv;
 mod solve;
 mod svg;
@@ -78,6 +79,35 @@ enum Command {
         pdm: Option<PathBuf>,
         /// Toe1 angle step in degrees.
         #[arg(long, default_value_t = 2.5)]
+        step: f64,
+        #[arg(long, value_name = "FILE.csv")]
+        out: PathBuf,
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+    },
+    /// The adaptive grasp on the human ECRL-to-FDP transfer (models/human/): all four
+    /// fingers close with the ECRL fully active, one finger is blocked by an object at
+    /// --block-at degrees while the others keep closing; each finger's tendon force for the
+    /// coupled transfer and the hierarchical PDM. Writes CSV (and an SVG of the forces).
+    Grasp {
+        /// Coupled model with joints index_mcp … little_mcp and tendons fdp_index … fdp_little
+        /// (default: models/human/ecrl_fdp_coupled.toml).
+        #[arg(long, value_name = "MODEL.toml")]
+        coupled: Option<PathBuf>,
+        /// PDM model, same ids (default: models/human/ecrl_fdp_pdm.toml).
+        #[arg(long, value_name = "MODEL.toml")]
+        pdm: Option<PathBuf>,
+        /// The finger the object stops: index, middle, ring or little.
+        #[arg(long, default_value = "index")]
+        blocked: String,
+        /// MCP angle (degrees) at which the blocked finger meets the object.
+        #[arg(long, default_value_t = 20.0)]
+        block_at: f64,
+        /// Final MCP angle (degrees) of the free fingers.
+        #[arg(long, default_value_t = 60.0)]
+        to: f64,
+        /// Angle step (degrees).
+        #[arg(long, default_value_t = 2.0)]
         step: f64,
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
@@ -194,6 +224,7 @@ fn main() -> ExitCode {
         Command::ThesisSweep { network, muscle_csv, scale, out, plot } => thesis_sweep(network, muscle_csv, scale, out, plot),
         Command::Solve { model } => solve::run(&model),
         Command::CompareNetworks { parallel, pdm, step, out, plot } => compare::run(parallel, pdm, step, &out, plot.as_deref()),
+        Command::Grasp { coupled, pdm, blocked, block_at, to, step, out, plot } => grasp::run(coupled, pdm, &blocked, block_at, to, step, &out, plot.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

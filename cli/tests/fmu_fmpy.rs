@@ -128,3 +128,48 @@ fn fmus_in_fmpy() {
     check(2);
     check(3);
 }
+
+/// The FMU built for the human hierarchical-PDM model (`cargo xtask fmu --model
+/// models/human/ecrl_fdp_pdm.toml`): fmpy validates both versions, and at a posture drawn
+/// at random its finger forces equal `tendon solve` on the same posture.
+#[test]
+fn human_pdm_fmu_matches_tendon_solve() {
+    let dir = scratch("fmu-human");
+    let model = root().join("models/human/ecrl_fdp_pdm.toml");
+    let s = Command::new(env!("CARGO")).args(["xtask", "fmu", "--model"]).arg(&model).arg("--out").arg(&dir).current_dir(root()).status().unwrap();
+    assert!(s.success());
+    let mut rng = Rng(0x4a4d);
+    let angles: Vec<f64> = (0..4).map(|_| rng.range(-0.2, 0.9)).collect();
+    let fingers = ["index", "middle", "ring", "little"];
+    // The posture as a model file: each fingertip moved distally by 1 cm × angle.
+    let text = std::fs::read_to_string(&model).unwrap();
+    let (mut posed, mut current) = (String::new(), String::new());
+    for line in text.lines() {
+        if let Some(id) = line.strip_prefix("id = \"") {
+            current = id.split('"').next().unwrap().to_string();
+        }
+        match fingers.iter().position(|f| current == format!("tip_{f}")) {
+            Some(k) if line.starts_with("x = ") => posed += &format!("x = {:?}\n", line[4..].parse::<f64>().unwrap() + 0.01 * angles[k]),
+            _ => posed += &format!("{line}\n"),
+        }
+    }
+    std::fs::write(dir.join("posed.toml"), posed).unwrap();
+    let reference = solve(&dir.join("posed.toml"));
+    for version in [2, 3] {
+        let fmu = dir.join(format!("fmi{version}/TendonNetwork.fmu"));
+        let script = format!(
+            "import json, fmpy\nfrom fmpy.validation import validate_fmu\np = {fmu:?}\nprint(json.dumps({{'problems': [str(x) for x in validate_fmu(p)], 'r': fmpy.simulate_fmu(p, stop_time=0.001, step_size=0.001, start_values={{{}, 'fibers.force_velocity': False}}, output=[{}])[-1].tolist()}}))",
+            fingers.iter().zip(&angles).map(|(f, a)| format!("'joint.{f}_mcp.angle': {a:?}")).collect::<Vec<_>>().join(", "),
+            fingers.iter().map(|f| format!("'tendon.fdp_{f}.force'")).collect::<Vec<_>>().join(", ")
+        );
+        let o = Command::new(root().join(".venv/bin/python")).arg("-c").arg(&script).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(o.stdout.split(|b| *b == b'\n').filter(|l| l.starts_with(b"{")).last().unwrap()).unwrap();
+        assert_eq!(v["problems"], serde_json::json!([]), "FMI {version}");
+        for (k, f) in fingers.iter().enumerate() {
+            let ours = v["r"][1 + k].as_f64().unwrap();
+            let theirs = reference["elements"].as_array().unwrap().iter().find(|e| e["id"] == format!("fdp_{f}")).unwrap()["force"].as_f64().unwrap();
+            assert!((ours - theirs).abs() <= 1e-9 * 304.9, "FMI {version} {f}: FMU {ours} vs tendon solve {theirs}");
+        }
+    }
+}

@@ -1,5 +1,6 @@
-//! `cargo xtask fmu [--model FILE.toml]`: packages the FMI 2.0 and FMI 3.0 co-simulation
-//! FMUs `target/fmu/fmi2/TendonNetwork.fmu` and `target/fmu/fmi3/TendonNetwork.fmu` from one
+//! `cargo xtask fmu [--model FILE.toml] [--out DIR]`: packages the FMI 2.0 and FMI 3.0
+//! co-simulation FMUs `DIR/fmi2/TendonNetwork.fmu` and `DIR/fmi3/TendonNetwork.fmu` (DIR
+//! defaults to `target/fmu`) from one
 //! release build of `tendon-fmu` (the library exports both versions' symbols) and a model
 //! file (default: `models/muscle/ecrl_to_two_tendons.toml`).
 
@@ -46,11 +47,13 @@ fn add(zip: &mut zip::ZipWriter<std::fs::File>, name: &str, data: &[u8]) -> Resu
 pub fn run(args: &[String]) -> Result<(), String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut model_path = root.join("models/muscle/ecrl_to_two_tendons.toml");
+    let mut out_dir = root.join("target/fmu");
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--model" => model_path = PathBuf::from(it.next().ok_or("--model needs a file")?),
-            other => return Err(format!("unknown argument {other:?} (usage: cargo xtask fmu [--model FILE.toml])")),
+            "--out" => out_dir = PathBuf::from(it.next().ok_or("--out needs a directory")?),
+            other => return Err(format!("unknown argument {other:?} (usage: cargo xtask fmu [--model FILE.toml] [--out DIR])")),
         }
     }
     let text = std::fs::read_to_string(&model_path).map_err(|e| format!("{}: {e}", model_path.display()))?;
@@ -68,7 +71,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         ("fmi2", "linux64", tendon_fmu::description::fmi2(&vars, &name)),
         ("fmi3", "x86_64-linux", tendon_fmu::description::fmi3(&vars, &name)),
     ] {
-        let dir = root.join("target/fmu").join(version);
+        let dir = out_dir.join(version);
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         let path = dir.join("TendonNetwork.fmu");
         let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
