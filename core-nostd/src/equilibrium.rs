@@ -356,6 +356,8 @@ fn newton<T: Real, const N: usize, const E: usize>(
     let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
     let mut k_neg: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
     let mut ev = evaluate_network(net, &x, lambda, Some(Tangent { psd: &mut k, negative: &mut k_neg, slot: &slot }));
+    let mut best_residual = T::MAX_FINITE;
+    let mut stalled = 0usize;
     loop {
         let res = residual_norm(net, &ev.out_of_balance);
         let scale = ev.largest_force;
@@ -373,7 +375,19 @@ fn newton<T: Real, const N: usize, const E: usize>(
             size = size.max(p[0].abs()).max(p[1].abs());
         }
         let rounding = T::from_f64(16.0) * T::EPSILON * stiffest * size;
-        if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO {
+        // Stagnation at a kink: an equilibrium where a tendon ends within roundoff of its
+        // slack length makes Newton flip between the taut and slack tangents; the steps
+        // shrink to roundoff and the residual stays at stiffness × roundoff. Three
+        // iterations without progress with the residual within 1000× the tolerance: that
+        // is the equilibrium, resolved as far as the kink allows.
+        if res < best_residual {
+            best_residual = res;
+            stalled = 0;
+        } else {
+            stalled += 1;
+        }
+        let kink_limited = stalled >= 3 && res <= T::from_f64(1000.0) * settings.relative_tolerance * scale + rounding;
+        if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO || kink_limited {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
             converged = ev.state.iter().take(net.elements().len()).all(|s| s.valid);
@@ -441,6 +455,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
         if !largest.is_finite() {
             break;
         }
+
         if largest > max_step {
             let f = max_step / largest;
             for i in 0..n {

@@ -333,3 +333,53 @@ fn floating_and_unloaded_nodes_stay_finite() {
     assert!(s.slack[1] && s.force[1] == 0.0);
     assert!(close(s.force[0], 10.0, 1e-9));
 }
+
+/// Regression (found by the property test `warm_and_cold_starts_agree`): the equilibrium
+/// has a tendon ending within roundoff of its slack length; warm-started a little off it,
+/// Newton flipped between the taut and slack tangents and never met the tolerance (1000
+/// iterations at a residual of 7.7e-10 N). It now reports convergence at the kink, at the
+/// cold start's equilibrium.
+#[test]
+fn warm_start_converges_at_a_slack_kink() {
+    use tendon_core::equilibrium::{solve, Settings};
+    use tendon_core::network::{ElementKind, Network};
+    let anchors = [[10.0, 0.0], [3.0901699437494745, 9.510565162951535], [-8.090169943749473, 5.877852522924733], [-8.090169943749476, -5.87785252292473], [3.0901699437494723, -9.510565162951536]];
+    let free = [[-3.9971619413729935, -1.4128930357297718], [-2.2024411278288443, 2.357760587348123], [-0.5161705967780109, 1.1985365004256379]];
+    let els = [
+        (5, 2, 684.8396925611379, 1.097632673054918),
+        (5, 3, 929.7732964361401, 1.1090085657657254),
+        (6, 0, 10.0, 1.03053606492288),
+        (6, 4, 919.7853589335477, 0.9058067268677993),
+        (7, 4, 339.6269091056343, 1.0780971927555756),
+        (7, 1, 707.333038437541, 0.9220775746911984),
+        (5, 6, 10.0, 1.0255143612860858),
+        (6, 7, 630.9080833089192, 0.9685596078126313),
+    ];
+    let loads = [[36.95022568736574, 27.668396876255194], [-16.78956617914789, 49.8196694727783], [-32.91399164657564, 14.65987038464825]];
+    let jitter = [[-0.43589900984454294, 0.28893662547985743], [-0.44077443364936414, -0.10642162618771805], [0.18883293832889553, 0.148000853347893]];
+    let mut net = Network::<f64, 12, 24>::new();
+    let all: Vec<([f64; 2], bool)> = anchors.iter().map(|p| (*p, true)).chain(free.iter().map(|p| (*p, false))).collect();
+    for (p, f) in &all {
+        net.add_node(p[0], p[1], *f).unwrap();
+    }
+    for (a, b, k, f) in els {
+        let (pa, pb) = (all[a].0, all[b].0);
+        let d = ((pb[0] - pa[0]).powi(2) + (pb[1] - pa[1]).powi(2)).sqrt();
+        net.add_element_with_slack_length(a, b, k, ElementKind::Tendon, Some(d * f)).unwrap();
+    }
+    for (i, l) in loads.iter().enumerate() {
+        net.set_load(5 + i, l[0], l[1]).unwrap();
+    }
+    let cold = solve(&net, None, &Settings::default()).unwrap();
+    assert!(cold.converged);
+    let mut w = cold.positions;
+    for (k, j) in jitter.iter().enumerate() {
+        let p = w.node(5 + k);
+        w.set_node(5 + k, [p[0] + j[0], p[1] + j[1]]);
+    }
+    let warm = solve(&net, Some(&w), &Settings::default()).unwrap();
+    assert!(warm.converged, "{} iterations, residual {}", warm.iterations, warm.residual);
+    for i in 0..8 {
+        assert!((warm.force[i] - cold.force[i]).abs() <= 1e-7 * 53.0, "element {i}");
+    }
+}
