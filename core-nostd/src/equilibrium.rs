@@ -387,6 +387,11 @@ fn newton<T: Real, const N: usize, const E: usize>(
             stalled += 1;
         }
         let kink_limited = stalled >= 3 && res <= T::from_f64(1000.0) * settings.relative_tolerance * scale + rounding;
+        // A force or residual that overflowed (coordinates near the float range) is never an
+        // equilibrium, however the comparison below would read.
+        if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {
+            break;
+        }
         if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO || kink_limited {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.

@@ -383,3 +383,20 @@ fn warm_start_converges_at_a_slack_kink() {
         assert!((warm.force[i] - cold.force[i]).abs() <= 1e-7 * 53.0, "element {i}");
     }
 }
+
+/// Regression (found by the `solver` fuzz target): nodes 2e38 apart make lengths and
+/// forces overflow to infinity, and `inf ≤ tol·inf` read as converged. Overflow is now
+/// never an equilibrium.
+#[test]
+fn overflowing_forces_are_not_an_equilibrium() {
+    use tendon_core::equilibrium::{solve, Settings};
+    use tendon_core::muscle::thelen2003::Thelen2003;
+    use tendon_core::network::Network;
+    let mut net = Network::<f64, 4, 4>::new();
+    let a = net.add_node(-11.125, 1.7724250758492304e-38, false).unwrap();
+    let b = net.add_node(-8.0625, -2.3150437648933154e38, false).unwrap();
+    let m = Thelen2003::new(125.0, 0.75, 3.875, 1.34375).unwrap();
+    net.add_muscle(b, a, m, 0.18, false).unwrap();
+    let s = solve(&net, None, &Settings::default()).unwrap();
+    assert!(!s.converged, "reported converged with force {} and residual {}", s.force[0], s.residual);
+}

@@ -1,0 +1,22 @@
+//! Model files: any text through the parser and validator, then (if accepted) the network
+//! build and a solve. Nothing may panic; an accepted model builds; a converged solution has
+//! finite forces.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let text = String::from_utf8_lossy(data);
+    let Ok(model) = tendon_model::Model::parse(&text, "fuzz.toml", 32, 64) else { return };
+    let net = match model.network::<32, 64>() {
+        Ok(n) => n,
+        Err(_) => return, // e.g. Thelen parameters the core refuses: an error, not a panic
+    };
+    let _ = model.joints(&net);
+    let settings = tendon_core::equilibrium::Settings { max_iterations: 30, ..model.settings };
+    if let Ok(s) = tendon_core::equilibrium::solve(&net, None, &settings) {
+        if s.converged {
+            assert!(s.force.iter().all(|f| f.is_finite()), "converged with a non-finite force");
+            assert!(s.residual.is_finite());
+        }
+    }
+});
