@@ -59,6 +59,18 @@ cargo test --workspace --locked
 echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"
 MPLBACKEND=Agg .venv/bin/python examples/python/posture_sweep.py --check
 .venv/bin/python examples/python/opensim_pipeline.py --check
+echo "== fuzz targets: the regression inputs, then 60 s each from the committed corpus (FUZZING.md)"
+command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
+export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain
+for t in model_file solver capi fmu; do
+  mkdir -p "fuzz/corpus/$t" "target/fuzz-corpus/$t"
+  cp -r "fuzz/corpus/$t/." "target/fuzz-corpus/$t/" 2>/dev/null || true
+  if [ -d "fuzz/regressions/$t" ]; then
+    (cd fuzz && cargo fuzz run -O "$t" "regressions/$t"/* -- -runs=1 >/dev/null)
+  fi
+  (cd fuzz && cargo fuzz run -O "$t" "../target/fuzz-corpus/$t" -- -max_total_time=60 -print_final_stats=1 2>&1 | grep -E "^(Done|stat::number_of_executed_units)|ERROR|panicked" )
+done
+unset RUSTC_BOOTSTRAP
 echo "== f32 with the micromath feature"
 cargo test --locked -p tendon-crosscheck --features micromath --test f32_vs_f64
 echo "== embedded build of the core (no_std, no allocator)"

@@ -1,6 +1,7 @@
 //! Model files: any text through the parser and validator, then (if accepted) the network
-//! build and a solve. Nothing may panic; an accepted model builds; a converged solution has
-//! finite forces.
+//! and joint build. Nothing may panic; every refusal is an error value. (Solving arbitrary
+//! networks is the `solver` target's job; here a short solve runs for small inputs only,
+//! to keep the parser's execution rate high.)
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
@@ -12,7 +13,10 @@ fuzz_target!(|data: &[u8]| {
         Err(_) => return, // e.g. Thelen parameters the core refuses: an error, not a panic
     };
     let _ = model.joints(&net);
-    let settings = tendon_core::equilibrium::Settings { max_iterations: 30, ..model.settings };
+    if data.len() > 600 {
+        return;
+    }
+    let settings = tendon_core::equilibrium::Settings { max_iterations: 10, ..model.settings };
     if let Ok(s) = tendon_core::equilibrium::solve(&net, None, &settings) {
         if s.converged {
             assert!(s.force.iter().all(|f| f.is_finite()), "converged with a non-finite force");
