@@ -63,8 +63,8 @@ echo "== fuzz targets: the regression inputs, then 60 s each from the committed 
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
 export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain
 for t in model_file solver capi fmu; do
-  mkdir -p "fuzz/corpus/$t" "target/fuzz-corpus/$t"
-  cp -r "fuzz/corpus/$t/." "target/fuzz-corpus/$t/" 2>/dev/null || true
+  mkdir -p "target/fuzz-corpus/$t"
+  cp -r "fuzz/seeds/$t/." "target/fuzz-corpus/$t/" 2>/dev/null || true
   if [ -d "fuzz/regressions/$t" ]; then
     (cd fuzz && cargo fuzz run -O "$t" "regressions/$t"/* -- -runs=1 >/dev/null)
   fi
