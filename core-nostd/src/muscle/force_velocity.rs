@@ -81,6 +81,18 @@ impl<T: Real> ForceVelocity<T> {
         (-k, self.eccentric_join(k).0)
     }
 
+    /// Distance in `v` from `v = 0` to the pole of the rational branch on the side of the
+    /// motion (concentric: at `v = k·A_f`; eccentric: at `v = −k/c`), which sets how finely
+    /// a quadrature of `f_v` from `v = 0` must be cut.
+    pub fn pole_distance(&self, a: T, lengthening: bool) -> T {
+        let k = Self::k(a);
+        if lengthening {
+            k / self.c()
+        } else {
+            k * self.af
+        }
+    }
+
     /// Normalised fiber velocity (`V_max l_opt` per second; positive lengthening) at which
     /// the fiber develops the active force `afalfv = a f_al f_v` — OpenSim's `calcdlceN`.
     pub fn velocity(&self, a: T, fal: T, afalfv: T) -> T {

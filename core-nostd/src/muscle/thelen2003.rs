@@ -252,40 +252,48 @@ impl<T: Real> Thelen2003<T> {
                 // Gauss–Legendre nodes and weights on [−1, 1].
                 const X: [f64; 5] = [0.0, -0.538_469_310_105_683_1, 0.538_469_310_105_683_1, -0.906_179_845_938_664, 0.906_179_845_938_664];
                 const W: [f64; 5] = [0.568_888_888_888_888_9, 0.478_628_670_499_366_5, 0.478_628_670_499_366_5, 0.236_926_885_056_189_1, 0.236_926_885_056_189_1];
-                // The integrand is analytic between the curve's formula changes; split
-                // there so the quadrature is accurate to rounding.
+                // The integrand fal·(f_v − 1) is analytic between the curve's formula
+                // changes, so the interval [l0, lm] is split at the change: first the
+                // rational branch (concentric or eccentric) from v = 0, then the linear
+                // extension. The rational branch has a pole at distance `d` (in v) beyond
+                // v = 0, so its piece is cut geometrically toward l0 (halves) until the
+                // innermost sub-piece is no wider than d; every sub-piece then sees the
+                // pole at least its own width away, where 5-point Gauss–Legendre is good to
+                // ~1e-8 relative. Slow motion (span ≤ d) needs one piece; 20 levels at most.
                 let (vj0, vj1) = self.force_velocity.joints(a);
-                let mut cuts = [l0, l0 + scale * vj0, l0 + scale * vj1, lm];
-                let (lo, hi) = (l0.min(lm), l0.max(lm));
-                for c in cuts[1..3].iter_mut() {
-                    *c = c.max(lo).min(hi);
-                }
-                if lm < l0 {
-                    cuts.swap(1, 2);
-                }
-                // Within a piece the formula's poles lie just beyond the piece's end at
-                // `l0` (v = 0), so the piece is cut geometrically toward that end (halves,
-                // 20 levels): every sub-piece then sees the pole at least its own width
-                // away, where 5-point Gauss–Legendre is good to ~1e-8.
-                let mut extra = T::ZERO;
+                let lengthening = lm > l0;
+                let join = l0 + scale * if lengthening { vj1 } else { vj0 };
+                let c = if lengthening { join.min(lm) } else { join.max(lm) };
                 let g = |l: T| self.active_force_length(l / lopt) * (self.force_velocity.multiplier(a, (l - l0) / scale) - T::ONE);
-                for w in cuts.windows(2) {
-                    let (start, end) = (w[0], w[1]);
-                    if start == end {
-                        continue;
+                let gauss = |p0: T, p1: T| {
+                    let (mid, half) = (T::from_f64(0.5) * (p0 + p1), T::from_f64(0.5) * (p1 - p0));
+                    let mut piece = T::ZERO;
+                    for k in 0..5 {
+                        piece += T::from_f64(W[k]) * g(mid + half * T::from_f64(X[k]));
                     }
-                    // Sub-pieces [start + (end − start)·2^−(j+1), … 2^−j], j = 0…19, then the rest.
+                    half * piece
+                };
+                let mut extra = T::ZERO;
+                if c != l0 {
+                    let span = ((c - l0) / scale).abs();
+                    let d = self.force_velocity.pole_distance(a, lengthening);
+                    let ratio = (span / d).to_f64();
+                    let levels = if ratio > 1.0 { (libm::ceil(libm::log2(ratio)) as usize).min(20) } else { 0 };
                     let mut outer = T::ONE;
-                    for j in 0..21 {
-                        let inner = if j == 20 { T::ZERO } else { outer * T::from_f64(0.5) };
-                        let (p0, p1) = (start + (end - start) * inner, start + (end - start) * outer);
-                        let (mid, half) = (T::from_f64(0.5) * (p0 + p1), T::from_f64(0.5) * (p1 - p0));
-                        let mut piece = T::ZERO;
-                        for k in 0..5 {
-                            piece += T::from_f64(W[k]) * g(mid + half * T::from_f64(X[k]));
-                        }
-                        extra += half * piece;
+                    for j in 0..=levels {
+                        let inner = if j == levels { T::ZERO } else { outer * T::from_f64(0.5) };
+                        extra += gauss(l0 + (c - l0) * inner, l0 + (c - l0) * outer);
                         outer = inner;
+                    }
+                }
+                if c != lm {
+                    // The linear extension: fal varies on the scale of l_opt; pieces of at
+                    // most l_opt/4 keep the quadrature exact to rounding.
+                    let pieces = ((lm - c).abs() / (T::from_f64(0.25) * lopt)).to_f64();
+                    let n = (libm::ceil(pieces) as usize).clamp(1, 16);
+                    for i in 0..n {
+                        let (t0, t1) = (T::from_usize(i) / T::from_usize(n), T::from_usize(i + 1) / T::from_usize(n));
+                        extra += gauss(c + (lm - c) * t0, c + (lm - c) * t1);
                     }
                 }
                 base + fmax * a * extra
