@@ -1,6 +1,7 @@
 //! `tendon`: the command-line shell over `tendon-core`. No physics here: it parses
 //! arguments and files, calls the core, and writes CSV/SVG.
 
+mod bench;
 mod compare;
 mod grasp;
 mod muscle_csv;
@@ -84,6 +85,14 @@ enum Command {
         out: PathBuf,
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
+    },
+    /// Times the benchmark workloads in this binary (median ns per call): thesis Y and PDM
+    /// postures, nonlinear PDM warm step and cold solve, a muscle-driven per-timestep step, a
+    /// four-endpoint PDM step; and postures per second of a full thesis PDM sweep.
+    Bench {
+        /// One JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// The adaptive grasp on the human ECRL-to-FDP transfer (models/human/): all four
     /// fingers close with the ECRL fully active, one finger is blocked by an object at
@@ -224,6 +233,7 @@ fn main() -> ExitCode {
         Command::ThesisSweep { network, muscle_csv, scale, out, plot } => thesis_sweep(network, muscle_csv, scale, out, plot),
         Command::Solve { model } => solve::run(&model),
         Command::CompareNetworks { parallel, pdm, step, out, plot } => compare::run(parallel, pdm, step, &out, plot.as_deref()),
+        Command::Bench { json } => bench::run(json),
         Command::Grasp { coupled, pdm, blocked, block_at, to, step, out, plot } => grasp::run(coupled, pdm, &blocked, block_at, to, step, &out, plot.as_deref()),
     };
     match result {

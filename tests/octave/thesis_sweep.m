@@ -23,6 +23,7 @@ L_M = linspace(0, 2, 100)';
 init_FLR_CURVE = scale .* pchip(tbl(:, 1), tbl(:, 2), -30 + 45 .* L_M);
 p4_pose = [2, 2.25, 4];
 rows = zeros(300, 5);
+loop_timer = tic;  % bench/compare reads the loop's time from stderr
 
 if strcmp(network, "parallel")
   % ---------------- F.2.1 ----------------
@@ -197,6 +198,7 @@ elseif strcmp(network, "pdm")
 else
   error ("unknown network %s", network);
 end
+fprintf(stderr, "loop_seconds=%.9f\n", toc(loop_timer));
 
 fid = fopen (out, "w");
 fprintf (fid, "index,muscle_length,toe2_pose,force_toe1,force_toe2\n");
