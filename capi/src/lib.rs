@@ -218,29 +218,19 @@ fn core_err(e: Error) -> (tendon_status, Option<Error>) {
 }
 
 fn message_of(s: tendon_status) -> &'static str {
-    match s {
-        TENDON_OK => "ok",
-        TENDON_NULL_POINTER => "a pointer argument is NULL",
-        TENDON_STORAGE_TOO_SMALL => "the storage is smaller than TENDON_STORAGE_SIZE",
-        TENDON_STORAGE_MISALIGNED => "the storage is not aligned to TENDON_STORAGE_ALIGN",
-        TENDON_NOT_INITIALISED => "the simulator was not initialised (call tendon_init_builtin or tendon_init_file)",
-        TENDON_NOT_FINITE => "a value is NaN or infinite",
-        TENDON_OUT_OF_RANGE => "a value is outside its allowed range",
-        TENDON_INDEX_OUT_OF_RANGE => "an index (joint, element, node) is out of range or of the wrong kind",
-        TENDON_NO_EQUILIBRIUM => "no equilibrium: the state is unchanged; try a smaller step or other inputs",
-        TENDON_UNKNOWN_MODEL => "unknown built-in model",
-        TENDON_INVALID_MODEL => "the model is invalid",
-        TENDON_MODEL_FILE => "the model file cannot be read or does not parse",
-        TENDON_CAPACITY => "the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)",
-        TENDON_INTERNAL => "internal error (please report it)",
-    }
+    // Each entry ends in its NUL; the text before it is ASCII.
+    status_text(s).split_last().map_or("", |(_, text)| core::str::from_utf8(text).unwrap_or(""))
 }
 
 /// A static, NUL-terminated description of `status`.
 #[no_mangle]
 pub extern "C" fn tendon_status_message(status: tendon_status) -> *const c_char {
-    // Each literal ends in NUL; the match is exhaustive over the enum.
-    let s: &'static [u8] = match status {
+    status_text(status).as_ptr() as *const c_char
+}
+
+/// The one list of status descriptions, each NUL-terminated for C.
+fn status_text(status: tendon_status) -> &'static [u8] {
+    match status {
         TENDON_OK => b"ok\0",
         TENDON_NULL_POINTER => b"a pointer argument is NULL\0",
         TENDON_STORAGE_TOO_SMALL => b"the storage is smaller than TENDON_STORAGE_SIZE\0",
@@ -255,8 +245,7 @@ pub extern "C" fn tendon_status_message(status: tendon_status) -> *const c_char 
         TENDON_MODEL_FILE => b"the model file cannot be read or does not parse\0",
         TENDON_CAPACITY => b"the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)\0",
         TENDON_INTERNAL => b"internal error (please report it)\0",
-    };
-    s.as_ptr() as *const c_char
+    }
 }
 
 /// The message of the last refused call on `sim` (field, value and limit), or "" if none.

@@ -7,7 +7,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Fail, Instance, Phase, Snapshot, Status};
+use crate::instance::{Fail, Instance, Phase, Status};
 use crate::variables::Type;
 use crate::{resource_dir, token_ok};
 
@@ -367,85 +367,32 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: *mut c_void, _u: *const
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2GetFMUstate", |comp| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUstate"));
-        }
-        let snap = comp.inst.snapshot();
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
-        } else {
-            *(*state as *mut Snapshot) = snap;
-        }
-        Ok(())
-    })
+    with(c, "fmi2GetFMUstate", |comp| crate::state_ffi::get(&comp.inst, state))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2SetFMUstate", |comp| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUstate"));
-        }
-        comp.inst.restore(&*(state as *const Snapshot));
-        Ok(())
-    })
+    with(c, "fmi2SetFMUstate", |comp| crate::state_ffi::set(&mut comp.inst, state))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2FreeFMUstate", |_| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUstate"));
-        }
-        if !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Snapshot));
-            *state = std::ptr::null_mut();
-        }
-        Ok(())
-    })
+    with(c, "fmi2FreeFMUstate", |_| crate::state_ffi::free(state))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> Fmi2Status {
-    with(c, "fmi2SerializedFMUstateSize", |comp| {
-        if state.is_null() || size.is_null() {
-            return Err(bad_pointer("FMUstate or size"));
-        }
-        *size = comp.inst.serialize(&*(state as *const Snapshot)).len();
-        Ok(())
-    })
+    with(c, "fmi2SerializedFMUstateSize", |comp| crate::state_ffi::size(&comp.inst, state, size))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(c: *mut c_void, state: *mut c_void, bytes: *mut c_char, size: usize) -> Fmi2Status {
-    with(c, "fmi2SerializeFMUstate", |comp| {
-        if state.is_null() || bytes.is_null() {
-            return Err(bad_pointer("FMUstate or serializedState"));
-        }
-        let data = comp.inst.serialize(&*(state as *const Snapshot));
-        if data.len() > size {
-            return Err(Fail { status: Status::Error, message: format!("buffer of {size} bytes; the state needs {} (fmi2SerializedFMUstateSize)", data.len()) });
-        }
-        std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
-        Ok(())
-    })
+    with(c, "fmi2SerializeFMUstate", |comp| crate::state_ffi::serialize(&comp.inst, state, bytes as *mut u8, size))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: *mut c_void, bytes: *const c_char, size: usize, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2DeSerializeFMUstate", |comp| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUstate"));
-        }
-        let data = slice(bytes as *const u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
-        let snap = comp.inst.deserialize(data)?;
-        if !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Snapshot));
-        }
-        *state = Box::into_raw(Box::new(snap)) as *mut c_void;
-        Ok(())
-    })
+    with(c, "fmi2DeSerializeFMUstate", |comp| crate::state_ffi::deserialize(&comp.inst, bytes as *const u8, size, state))
 }
 
 /// Model Exchange functions: exported so that importers which resolve every `fmi2*`

@@ -9,7 +9,7 @@ use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::fmi2::{bad_pointer, c_string, category, slice, slice_mut, text};
-use crate::instance::{Fail, Instance, Phase, Snapshot, Status};
+use crate::instance::{Fail, Instance, Phase, Status};
 use crate::variables::{Causality, Source, Type};
 use crate::{resource_dir, token_ok};
 
@@ -375,85 +375,32 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3GetFMUState", |comp| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUState"));
-        }
-        let snap = comp.inst.snapshot();
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
-        } else {
-            *(*state as *mut Snapshot) = snap;
-        }
-        Ok(())
-    })
+    with(c, "fmi3GetFMUState", |comp| crate::state_ffi::get(&comp.inst, state))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3SetFMUState", |comp| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUState"));
-        }
-        comp.inst.restore(&*(state as *const Snapshot));
-        Ok(())
-    })
+    with(c, "fmi3SetFMUState", |comp| crate::state_ffi::set(&mut comp.inst, state))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3FreeFMUState", |_| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUState"));
-        }
-        if !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Snapshot));
-            *state = std::ptr::null_mut();
-        }
-        Ok(())
-    })
+    with(c, "fmi3FreeFMUState", |_| crate::state_ffi::free(state))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> Fmi3Status {
-    with(c, "fmi3SerializedFMUStateSize", |comp| {
-        if state.is_null() || size.is_null() {
-            return Err(bad_pointer("FMUState or size"));
-        }
-        *size = comp.inst.serialize(&*(state as *const Snapshot)).len();
-        Ok(())
-    })
+    with(c, "fmi3SerializedFMUStateSize", |comp| crate::state_ffi::size(&comp.inst, state, size))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializeFMUState(c: *mut c_void, state: *mut c_void, bytes: *mut u8, size: usize) -> Fmi3Status {
-    with(c, "fmi3SerializeFMUState", |comp| {
-        if state.is_null() || bytes.is_null() {
-            return Err(bad_pointer("FMUState or serializedState"));
-        }
-        let data = comp.inst.serialize(&*(state as *const Snapshot));
-        if data.len() > size {
-            return Err(Fail { status: Status::Error, message: format!("buffer of {size} bytes; the state needs {} (fmi3SerializedFMUStateSize)", data.len()) });
-        }
-        std::ptr::copy_nonoverlapping(data.as_ptr(), bytes, data.len());
-        Ok(())
-    })
+    with(c, "fmi3SerializeFMUState", |comp| crate::state_ffi::serialize(&comp.inst, state, bytes, size))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(c: *mut c_void, bytes: *const u8, size: usize, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3DeserializeFMUState", |comp| {
-        if state.is_null() {
-            return Err(bad_pointer("FMUState"));
-        }
-        let data = slice(bytes, size).ok_or_else(|| bad_pointer("serializedState"))?;
-        let snap = comp.inst.deserialize(data)?;
-        if !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Snapshot));
-        }
-        *state = Box::into_raw(Box::new(snap)) as *mut c_void;
-        Ok(())
-    })
+    with(c, "fmi3DeserializeFMUState", |comp| crate::state_ffi::deserialize(&comp.inst, bytes, size, state))
 }
 
 #[no_mangle]

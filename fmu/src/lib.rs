@@ -9,6 +9,7 @@ pub mod description;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
+mod state_ffi;
 pub mod variables;
 
 /// FMI 2 passes the resources folder as a `file:` URI; FMI 3 as a path. Percent-escapes
