@@ -109,3 +109,33 @@ pub fn thesis_sweep_once() -> f64 {
     }
     acc
 }
+
+/// Worst case against median over a posture sweep of the nonlinear PDM (Toe1 −30…60° in 1°
+/// steps for each Toe2 posture, warm-started along the sweep): each posture's solve timed
+/// alone, the minimum of `repeats` sweeps kept per posture (to strip scheduler noise), then
+/// (median ns, worst ns, worst posture's Newton iterations, median iterations).
+pub fn pdm_sweep_spread(repeats: usize) -> (f64, f64, usize, usize) {
+    let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
+    let postures: Vec<(f64, f64)> = [-30.0, 0.0, 60.0].iter().flat_map(|&t2| (0..=90).map(move |i| (-30.0 + i as f64, t2))).collect();
+    let mut best = vec![f64::INFINITY; postures.len()];
+    let mut iterations = vec![0usize; postures.len()];
+    for _ in 0..repeats.max(1) {
+        let mut warm: Option<DofVector<f64, N>> = None;
+        for (k, (t1, t2)) in postures.iter().enumerate() {
+            joints[0].place(&mut net, *t1).expect("place");
+            joints[1].place(&mut net, *t2).expect("place");
+            let start = std::time::Instant::now();
+            let s = solve(&net, warm.as_ref(), &settings).expect("solve");
+            best[k] = best[k].min(start.elapsed().as_secs_f64() * 1e9);
+            iterations[k] = s.iterations;
+            warm = Some(s.positions);
+        }
+    }
+    let mut sorted = best.clone();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let median = sorted[sorted.len() / 2];
+    let (worst_k, worst) = best.iter().enumerate().fold((0, 0.0), |(wk, w), (k, &t)| if t > w { (k, t) } else { (wk, w) });
+    let mut its = iterations.clone();
+    its.sort_unstable();
+    (median, worst, iterations[worst_k], its[its.len() / 2])
+}

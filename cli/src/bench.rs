@@ -51,11 +51,13 @@ pub fn run(as_json: bool) -> Result<(), String> {
     }
     let (sweep_ns, _, _, _) = time_batches(tendon_bench::thesis_sweep_once);
     let postures_per_second = 300.0 / (sweep_ns * 1e-9);
+    let (median, worst, worst_iterations, median_iterations) = tendon_bench::pdm_sweep_spread(5);
     let report = json!({
         "machine": machine(),
         "build": if cfg!(debug_assertions) { "debug" } else { "release" },
         "workloads": rows,
         "thesis_pdm_sweep_postures_per_second": postures_per_second,
+        "pdm_sweep_spread": {"median_ns": median, "worst_ns": worst, "worst_over_median": worst / median, "worst_iterations": worst_iterations, "median_iterations": median_iterations},
     });
     if as_json {
         println!("{report}");
@@ -65,6 +67,7 @@ pub fn run(as_json: bool) -> Result<(), String> {
             println!("{:>26}  {:>10.0} ns/call  (min {:.0}, max {:.0})", r["name"].as_str().unwrap_or(""), r["ns_per_call"].as_f64().unwrap_or(0.0), r["min_ns"].as_f64().unwrap_or(0.0), r["max_ns"].as_f64().unwrap_or(0.0));
         }
         println!("{:>26}  {:>10.0} postures/s", "thesis PDM sweep", postures_per_second);
+        println!("{:>26}  worst {:.0} ns / median {:.0} ns = {:.2} ({} vs {} Newton iterations)", "nonlinear PDM sweep", worst, median, worst / median, worst_iterations, median_iterations);
     }
     Ok(())
 }
