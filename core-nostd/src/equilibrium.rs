@@ -395,7 +395,8 @@ fn newton<T: Real, const N: usize, const E: usize>(
         if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO || kink_limited {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
-            converged = ev.state.iter().take(net.elements().len()).all(|s| s.valid);
+            // ... and a NaN force (which `max` would let through the residual) never is one.
+            converged = ev.state.iter().take(net.elements().len()).all(|s| s.valid && s.tension.is_finite());
             break;
         }
         if iterations >= max_iterations {

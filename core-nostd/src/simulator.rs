@@ -253,8 +253,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// over the step), then the equilibrium at the end of the step. On `Err` (bad `dt`, no
     /// equilibrium) nothing changes.
     pub fn step(&mut self, dt: T) -> Result<&Outputs<T, N, E, J>, Error> {
-        if !dt.is_finite() || !(dt > T::ZERO) {
-            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+        // At least 1 ns: below it the fiber velocity (length change / dt) overflows.
+        if !dt.is_finite() || !(dt >= T::from_f64(MIN_DT)) {
+            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: MIN_DT, max: f64::MAX });
         }
         let excitation = self.excitations()?;
         let mut net = self.network;
@@ -482,6 +483,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.network.elements().get(element).is_some_and(|e| e.kind == ElementKind::Muscle)
     }
 }
+
+/// Smallest time step `step` accepts (s).
+pub const MIN_DT: f64 = 1e-9;
 
 /// First value of a saved state: "tendon" in ASCII digits, as a format check.
 const SAVE_MAGIC: f64 = 7_464_110.0;

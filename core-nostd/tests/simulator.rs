@@ -333,3 +333,19 @@ fn refreshing_outputs_never_changes_the_trajectory() {
         assert_eq!(fa, fb, "step {k}");
     }
 }
+
+/// Regression (found by the `fmu` fuzz target): a step of 2e-320 s made the fiber velocity
+/// (length change / dt) overflow to NaN forces, which the solver's max-based residual let
+/// through as converged. Steps below 1 ns are refused, and a NaN force is never converged.
+#[test]
+fn subnormal_steps_are_refused() {
+    let (mut sim, _) = chain_with(0.5, LTS + LOPT, FiberDynamics::ForceVelocity);
+    sim.set_excitation(0, 1.0).unwrap();
+    let before = *sim.outputs();
+    for dt in [2e-320, 1e-12, 9.9e-10] {
+        assert!(matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })), "dt = {dt}");
+    }
+    assert_eq!(sim.outputs().solution.force, before.solution.force);
+    let o = *sim.step(tendon_core::simulator::MIN_DT).unwrap();
+    assert!(o.solution.force.iter().all(|f| f.is_finite()));
+}
