@@ -156,7 +156,7 @@ enum tendon_status tendon_set_stimulation(struct tendon_simulator *sim,
                                           double pulse_width_us,
                                           double frequency_hz);
 
-// Advances `dt` seconds (> 0): activations exactly, then the equilibrium. On
+// Advances `dt` seconds (at least 1e-9): activations exactly, then the equilibrium. On
 // `TENDON_NO_EQUILIBRIUM` the state is as before the call.
 enum tendon_status tendon_step(struct tendon_simulator *sim, double dt);
 

@@ -515,7 +515,7 @@ pub unsafe extern "C" fn tendon_set_stimulation(sim: *mut tendon_simulator, elem
     })
 }
 
-/// Advances `dt` seconds (> 0): activations exactly, then the equilibrium. On
+/// Advances `dt` seconds (at least 1e-9): activations exactly, then the equilibrium. On
 /// `TENDON_NO_EQUILIBRIUM` the state is as before the call.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> tendon_status {
