@@ -378,15 +378,15 @@ fn newton<T: Real, const N: usize, const E: usize>(
         // Stagnation at a kink: an equilibrium where a tendon ends within roundoff of its
         // slack length makes Newton flip between the taut and slack tangents; the steps
         // shrink to roundoff and the residual stays at stiffness × roundoff. Three
-        // iterations without progress with the residual within 1000× the tolerance: that
-        // is the equilibrium, resolved as far as the kink allows.
+        // iterations without progress with the residual within 10× the tolerance (plus the
+        // roundoff floor): that is the equilibrium, resolved as far as the kink allows.
         if res < best_residual {
             best_residual = res;
             stalled = 0;
         } else {
             stalled += 1;
         }
-        let kink_limited = stalled >= 3 && res <= T::from_f64(1000.0) * settings.relative_tolerance * scale + rounding;
+        let kink_limited = stalled >= 3 && res <= T::from_f64(10.0) * settings.relative_tolerance * scale + T::from_f64(64.0) * rounding;
         // A force or residual that overflowed (coordinates near the float range) is never an
         // equilibrium, however the comparison below would read.
         if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {

@@ -83,7 +83,9 @@ fn scale(s: &Solution<f64, N, E>, spec: &Spec) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    // A fixed seed: the same 200 cases every run, so CI is reproducible (a failure found
+    // with another seed becomes a regression test, not a flaky run).
+    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(0x7e6d_0a11), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn converged_means_balanced_and_slack_means_zero(s in spec()) {
