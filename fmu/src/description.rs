@@ -89,6 +89,18 @@ fn depends_on_posture(v: &Variable) -> bool {
     !matches!(v.source, Source::Activation(_))
 }
 
+/// (causality, variability, initial) of a variable, the same in both FMI versions.
+fn attributes(v: &Variable) -> (&'static str, &'static str, Option<&'static str>) {
+    match (v.causality, v.ty) {
+        (Causality::Independent, _) => ("independent", "continuous", None),
+        (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
+        (Causality::Input, Type::Real) => ("input", "continuous", None),
+        (Causality::Input, _) => ("input", "discrete", None),
+        (Causality::Output, Type::Real) => ("output", "continuous", Some("calculated")),
+        (Causality::Output, _) => ("output", "discrete", Some("calculated")),
+    }
+}
+
 const DESCRIPTION: &str = "One muscle driving several tendons (tendon-transfer networks, passive differential mechanisms): Thelen 2003 muscle, tendon network equilibrium, activation dynamics and FES";
 
 /// FMI 2.0 modelDescription.xml.
@@ -105,14 +117,7 @@ pub fn fmi2(vars: &[Variable], model_name: &str) -> String {
     x += &log_categories();
     x += "  <DefaultExperiment startTime=\"0.0\" stopTime=\"1.0\" stepSize=\"0.001\"/>\n  <ModelVariables>\n";
     for v in vars {
-        let (causality, variability, initial) = match (v.causality, v.ty) {
-            (Causality::Independent, _) => ("independent", "continuous", None),
-            (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
-            (Causality::Input, Type::Real) => ("input", "continuous", None),
-            (Causality::Input, _) => ("input", "discrete", None),
-            (Causality::Output, Type::Real) => ("output", "continuous", Some("calculated")),
-            (Causality::Output, _) => ("output", "discrete", Some("calculated")),
-        };
+        let (causality, variability, initial) = attributes(v);
         x += &format!(
             "    <!-- {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{causality}\" variability=\"{variability}\"{}>\n",
             v.vr + 1,
@@ -198,14 +203,7 @@ pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
             Type::Boolean => "Boolean",
             Type::String => "String",
         };
-        let (causality, variability, initial) = match (v.causality, v.ty) {
-            (Causality::Independent, _) => ("independent", "continuous", None),
-            (Causality::Parameter, _) => ("parameter", "fixed", Some("exact")),
-            (Causality::Input, Type::Real) => ("input", "continuous", None),
-            (Causality::Input, _) => ("input", "discrete", None),
-            (Causality::Output, Type::Real) => ("output", "continuous", Some("calculated")),
-            (Causality::Output, _) => ("output", "discrete", Some("calculated")),
-        };
+        let (causality, variability, initial) = attributes(v);
         let mut a = format!(
             "    <{tag} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{causality}\" variability=\"{variability}\"{}",
             esc(&v.name),
