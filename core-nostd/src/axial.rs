@@ -34,10 +34,19 @@ pub struct AxialState<T> {
 
 /// Evaluates the element's law at length `l`.
 pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
-    let slack = AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true, valid: true, fiber_length: T::ZERO };
+    let slack = AxialState {
+        tension: T::ZERO,
+        material_stiffness: T::ZERO,
+        energy: T::ZERO,
+        slack: true,
+        valid: true,
+        fiber_length: T::ZERO,
+    };
     match e.law {
         Law::Linear => {}
-        Law::Thelen2003Tendon { max_isometric_force } => {
+        Law::Thelen2003Tendon {
+            max_isometric_force,
+        } => {
             let curve = ThelenTendon::new(T::from_f64(0.04));
             let x = l / e.slack_length - T::ONE;
             if x < T::ZERO {
@@ -58,8 +67,17 @@ pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
                 fiber_length: T::ZERO,
             };
         }
-        Law::Thelen2003Muscle { muscle, activation, with_tendon, motion } => {
-            let state = if with_tendon { muscle.equilibrium_moving(l, activation, motion) } else { muscle.fibers_moving(l, activation, motion) };
+        Law::Thelen2003Muscle {
+            muscle,
+            activation,
+            with_tendon,
+            motion,
+        } => {
+            let state = if with_tendon {
+                muscle.equilibrium_moving(l, activation, motion)
+            } else {
+                muscle.fibers_moving(l, activation, motion)
+            };
             return match state {
                 Ok(m) => AxialState {
                     tension: m.force,
@@ -69,7 +87,11 @@ pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
                     valid: true,
                     fiber_length: m.fiber_length,
                 },
-                Err(_) => AxialState { valid: false, slack: true, ..slack },
+                Err(_) => AxialState {
+                    valid: false,
+                    slack: true,
+                    ..slack
+                },
             };
         }
     }
@@ -81,7 +103,10 @@ pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
         // stiffness (a valid generalised Hessian at the kink), so that a stress-free
         // start — every thesis posture — gets an exact first Newton step instead of a
         // zero-stiffness one.
-        ElementKind::Tendon if extension == T::ZERO => AxialState { material_stiffness: e.stiffness, ..slack },
+        ElementKind::Tendon if extension == T::ZERO => AxialState {
+            material_stiffness: e.stiffness,
+            ..slack
+        },
         ElementKind::Tendon | ElementKind::Strut | ElementKind::Muscle => AxialState {
             tension: e.stiffness * extension,
             material_stiffness: e.stiffness,

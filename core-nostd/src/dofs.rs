@@ -57,11 +57,16 @@ pub struct DofMatrix<T, const N: usize> {
 
 impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
     pub fn filled(x: T) -> Self {
-        DofMatrix { b: [[[[x; 2]; 2]; N]; N] }
+        DofMatrix {
+            b: [[[[x; 2]; 2]; N]; N],
+        }
     }
     #[inline]
     pub fn get(&self, i: usize, j: usize) -> T {
-        self.b.get(i >> 1).and_then(|row| row.get(j >> 1)).map_or(T::default(), |blk| blk[i & 1][j & 1])
+        self.b
+            .get(i >> 1)
+            .and_then(|row| row.get(j >> 1))
+            .map_or(T::default(), |blk| blk[i & 1][j & 1])
     }
     #[inline]
     pub fn set(&mut self, i: usize, j: usize, x: T) {
@@ -78,6 +83,15 @@ impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
     #[inline]
     pub fn block(&self, r: usize, c: usize) -> Option<&[[T; 2]; 2]> {
         self.b.get(r).and_then(|row| row.get(c))
+    }
+    /// Zeroes the leading `nodes × nodes` blocks (DOFs `0..2·nodes`), leaving the rest:
+    /// work proportional to the network, not to the capacity.
+    pub fn clear_leading(&mut self, nodes: usize) {
+        for row in self.b.iter_mut().take(nodes) {
+            for blk in row.iter_mut().take(nodes) {
+                *blk = [[T::default(); 2]; 2];
+            }
+        }
     }
     /// Exchanges rows `i`, `j` and columns `i`, `j` of the leading `n × n` part
     /// (a symmetric permutation).

@@ -29,7 +29,10 @@ impl<T: Real> Direction<T> {
             return None;
         }
         let theta = atan2d(dy, dx);
-        Some(Direction { c: cosd(theta), s: sind(theta) })
+        Some(Direction {
+            c: cosd(theta),
+            s: sind(theta),
+        })
     }
 }
 

@@ -21,7 +21,11 @@
 //!   (a slack tendon under load would otherwise ask for an unbounded step);
 //! - a backtracking line search accepts the first `α ∈ {1, ½, ¼, …}` with
 //!   `Π(x + αΔ) ≤ Π(x) + 10⁻⁴·α·∇Π·Δ` (Armijo), or, once `Π` changes by less than
-//!   its rounding, with a smaller residual;
+//!   its rounding (64ε times the sum of its terms' magnitudes — near an equilibrium the
+//!   load's work and the elements' energies nearly cancel), with a smaller residual;
+//! - the tangent is assembled, factorised (block Cholesky by node, [`crate::linalg`])
+//!   and solved over the free nodes only, so a step costs what the network needs, not
+//!   what the capacity `N` allows;
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
 //!   after `max_iterations`; the result says which, with the residual.
 //!
@@ -32,6 +36,7 @@
 use crate::axial::{evaluate, AxialState};
 use crate::dofs::{DofMatrix, DofVector};
 use crate::error::Error;
+use crate::linalg::{cholesky_blocks, cholesky_blocks_solve};
 use crate::network::Network;
 use crate::real::Real;
 
@@ -51,8 +56,15 @@ impl<T: Real> Default for Settings<T> {
         // rounding floor of the residual for stiffness ratios up to 10⁴, and tight
         // enough that positions and forces are good to ~1e-9 (f64). Newton converges
         // quadratically, so the last digits cost at most one more iteration.
-        let tol = if T::EPSILON.to_f64() < 1e-10 { 1e-11 } else { 1e-5 };
-        Settings { max_iterations: 100, relative_tolerance: T::from_f64(tol) }
+        let tol = if T::EPSILON.to_f64() < 1e-10 {
+            1e-11
+        } else {
+            1e-5
+        };
+        Settings {
+            max_iterations: 100,
+            relative_tolerance: T::from_f64(tol),
+        }
     }
 }
 
@@ -78,51 +90,74 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub energy: T,
 }
 
-/// Evaluates forces (and optionally the tangent) at positions `x`.
+/// Forces, energy and element states at positions `x`.
 struct Evaluation<T, const N: usize, const E: usize> {
     /// Out-of-balance force `f_ext + f_int` at every node.
     out_of_balance: DofVector<T, N>,
     energy: T,
+    /// Sum of the magnitudes of the terms of `energy`: its rounding is ε times this, not
+    /// ε·|energy| (the load's work and the elements' energies nearly cancel near an
+    /// equilibrium, so the total can be far smaller than its parts).
+    energy_magnitude: T,
     state: [AxialState<T>; E],
     length: [T; E],
     largest_force: T,
-    /// Some strut is in compression: its geometric stiffness `T/l < 0` went into the
-    /// separate indefinite part of the tangent.
+    /// Some strut is in compression: its geometric stiffness `T/l < 0` makes the
+    /// consistent tangent possibly indefinite.
     compression: bool,
+    /// Unit vector of each element, `from` → `to` (zero if its ends coincide).
+    direction: [[T; 2]; E],
+    /// Diagonal of the positive-semidefinite tangent, per node (the convergence test's
+    /// rounding floor needs only its largest entry, so it is summed here rather than
+    /// assembled).
+    diagonal: DofVector<T, N>,
 }
 
-/// Where the tangent goes: the positive-semidefinite part (material stiffness and the
-/// geometric stiffness of members in tension) and the negative geometric stiffness of
-/// struts in compression, kept apart so the solver can drop it when it makes `K`
-/// indefinite.
-struct Tangent<'a, T, const N: usize> {
-    psd: &'a mut DofMatrix<T, N>,
-    negative: &'a mut DofMatrix<T, N>,
-    slot: &'a [usize; N],
+impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
+    fn empty() -> Self {
+        let zero_state = AxialState {
+            tension: T::ZERO,
+            material_stiffness: T::ZERO,
+            energy: T::ZERO,
+            slack: true,
+            valid: true,
+            fiber_length: T::ZERO,
+        };
+        Evaluation {
+            out_of_balance: DofVector::filled(T::ZERO),
+            energy: T::ZERO,
+            energy_magnitude: T::ZERO,
+            state: [zero_state; E],
+            length: [T::ZERO; E],
+            largest_force: T::ZERO,
+            compression: false,
+            direction: [[T::ZERO; 2]; E],
+            diagonal: DofVector::filled(T::ZERO),
+        }
+    }
 }
 
-fn evaluate_network<T: Real, const N: usize, const E: usize>(
+/// Forces, energy and element states at `x`, into an existing buffer: the entries of the network's nodes and
+/// elements are overwritten, the rest (beyond the counts) stay as `empty()` left them.
+fn evaluate_into<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     x: &DofVector<T, N>,
     load_factor: T,
-    mut tangent: Option<Tangent<'_, T, N>>,
-) -> Evaluation<T, N, E> {
-    let zero_state =
-        AxialState { tension: T::ZERO, material_stiffness: T::ZERO, energy: T::ZERO, slack: true, valid: true, fiber_length: T::ZERO };
-    let mut ev = Evaluation {
-        out_of_balance: DofVector::filled(T::ZERO),
-        energy: T::ZERO,
-        state: [zero_state; E],
-        length: [T::ZERO; E],
-        largest_force: T::ZERO,
-        compression: false,
-    };
+    ev: &mut Evaluation<T, N, E>,
+) {
+    ev.energy = T::ZERO;
+    ev.energy_magnitude = T::ZERO;
+    ev.largest_force = T::ZERO;
+    ev.compression = false;
     for (i, full) in net.loads().iter().enumerate() {
         let load = [full[0] * load_factor, full[1] * load_factor];
         ev.out_of_balance.set_node(i, load);
+        ev.diagonal.set_node(i, [T::ZERO; 2]);
         let p0 = net.position(i);
         let p = x.node(i);
-        ev.energy -= load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
+        let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
+        ev.energy -= work;
+        ev.energy_magnitude += work.abs();
         ev.largest_force = ev.largest_force.max(load[0].abs()).max(load[1].abs());
     }
     for (ei, e) in net.elements().iter().enumerate() {
@@ -136,107 +171,137 @@ fn evaluate_network<T: Real, const N: usize, const E: usize>(
             *len = l;
         }
         ev.energy += st.energy;
+        ev.energy_magnitude += st.energy.abs();
         ev.largest_force = ev.largest_force.max(st.tension.abs());
         if !(l > T::ZERO) {
             // Coincident ends: no direction, so no force vector (a tendon there is slack).
+            if let Some(dir) = ev.direction.get_mut(ei) {
+                *dir = [T::ZERO; 2];
+            }
             continue;
         }
+        ev.compression |= st.tension < T::ZERO;
         let n = [d[0] / l, d[1] / l];
+        if let Some(dir) = ev.direction.get_mut(ei) {
+            *dir = n;
+        }
+        let g = (st.tension / l).max(T::ZERO);
+        let km = st.material_stiffness;
+        let add = [
+            km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
+            km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
+        ];
+        for node in [e.from, e.to] {
+            let dg = ev.diagonal.node(node);
+            ev.diagonal.set_node(node, [dg[0] + add[0], dg[1] + add[1]]);
+        }
         // The element pulls `from` towards `to` and `to` towards `from` with T.
         let f = [st.tension * n[0], st.tension * n[1]];
         let fa = ev.out_of_balance.node(e.from);
-        ev.out_of_balance.set_node(e.from, [fa[0] + f[0], fa[1] + f[1]]);
+        ev.out_of_balance
+            .set_node(e.from, [fa[0] + f[0], fa[1] + f[1]]);
         let fb = ev.out_of_balance.node(e.to);
-        ev.out_of_balance.set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
-        if let Some(t) = tangent.as_mut() {
-            let g = st.tension / l;
-            let km = st.material_stiffness;
-            // Material part k·n nᵀ plus geometric part (T/l)(I − n nᵀ); a negative
-            // geometric part (compression) is assembled separately.
-            let (g_psd, g_neg) = if g < T::ZERO { (T::ZERO, g) } else { (g, T::ZERO) };
-            ev.compression |= g < T::ZERO;
-            let mut blk = [[T::ZERO; 2]; 2];
-            let mut neg = [[T::ZERO; 2]; 2];
-            for r in 0..2 {
-                for c in 0..2 {
-                    let nn = n[r] * n[c];
-                    let id = if r == c { T::ONE } else { T::ZERO };
-                    blk[r][c] = km * nn + g_psd * (id - nn);
-                    neg[r][c] = g_neg * (id - nn);
-                }
-            }
-            let slot_of = |n: usize| t.slot.get(n).copied().unwrap_or(usize::MAX);
-            let (sa, sb) = (slot_of(e.from), slot_of(e.to));
-            for (p, q, sign) in [(sa, sa, T::ONE), (sb, sb, T::ONE), (sa, sb, -T::ONE), (sb, sa, -T::ONE)] {
-                if p == usize::MAX || q == usize::MAX {
-                    continue;
-                }
-                if let Some(dst) = t.psd.block_mut(p, q) {
-                    for r in 0..2 {
-                        for c in 0..2 {
-                            dst[r][c] += sign * blk[r][c];
-                        }
-                    }
-                }
-                if g_neg < T::ZERO {
-                    if let Some(dst) = t.negative.block_mut(p, q) {
-                        for r in 0..2 {
-                            for c in 0..2 {
-                                dst[r][c] += sign * neg[r][c];
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        ev.out_of_balance
+            .set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
     }
-    ev
 }
 
-/// Cholesky of the leading `n×n` block of `a + μI` in place; false if not positive definite.
-fn cholesky_shifted<T: Real, const N: usize>(a: &mut DofMatrix<T, N>, n: usize, mu: T, floor: T) -> bool {
-    for i in 0..n {
-        a.set(i, i, a.get(i, i) + mu);
-    }
-    for k in 0..n {
-        let d = a.get(k, k);
-        if !(d > floor) {
-            return false;
-        }
-        let l = d.sqrt();
-        a.set(k, k, l);
-        for i in k + 1..n {
-            a.set(i, k, a.get(i, k) / l);
-        }
-        for j in k + 1..n {
-            let ljk = a.get(j, k);
-            for i in j..n {
-                a.set(i, j, a.get(i, j) - a.get(i, k) * ljk);
-            }
+/// The largest diagonal entry of the positive-semidefinite tangent at the free DOFs.
+fn stiffest_diagonal<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    ev: &Evaluation<T, N, E>,
+) -> T {
+    let mut m = T::ZERO;
+    for (i, node) in net.nodes().iter().enumerate() {
+        if !node.fixed {
+            let d = ev.diagonal.node(i);
+            m = m.max(d[0].abs()).max(d[1].abs());
         }
     }
-    true
+    m
 }
 
-fn cholesky_substitute<T: Real, const N: usize>(l: &DofMatrix<T, N>, v: &mut DofVector<T, N>, n: usize) {
-    for i in 0..n {
-        let mut s = v.get(i);
-        for j in 0..i {
-            s -= l.get(i, j) * v.get(j);
+/// Which part of the tangent [`assemble_tangent`] builds.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum TangentPart {
+    /// The consistent tangent (quadratic convergence), indefinite if a strut is
+    /// compressed enough.
+    Consistent,
+    /// Without the negative geometric stiffness of struts in compression: positive
+    /// semidefinite, so the step is a descent direction.
+    PositiveSemidefinite,
+}
+
+/// Assembles the tangent of the evaluated state `ev` into the leading
+/// `free × free` node blocks of `k`; the rest of `k` is not touched, so the cost
+/// follows the network, not the capacity. Per element `Kₑ = k_m·n nᵀ + (T/l)(I − n nᵀ)`.
+fn assemble_tangent<T: Real, const N: usize, const E: usize, const M: usize>(
+    net: &Network<T, N, E>,
+    ev: &Evaluation<T, N, E>,
+    slot: &[usize; N],
+    free: usize,
+    part: TangentPart,
+    k: &mut DofMatrix<T, M>,
+) {
+    k.clear_leading(free);
+    for (((e, st), &l), &n) in net
+        .elements()
+        .iter()
+        .zip(ev.state.iter())
+        .zip(ev.length.iter())
+        .zip(ev.direction.iter())
+    {
+        if !(l > T::ZERO) {
+            continue;
         }
-        v.set(i, s / l.get(i, i));
-    }
-    for i in (0..n).rev() {
-        let mut s = v.get(i);
-        for j in i + 1..n {
-            s -= l.get(j, i) * v.get(j);
+        let (sa, sb) = (
+            slot.get(e.from).copied().unwrap_or(usize::MAX),
+            slot.get(e.to).copied().unwrap_or(usize::MAX),
+        );
+        if sa == usize::MAX && sb == usize::MAX {
+            continue;
         }
-        v.set(i, s / l.get(i, i));
+        let mut g = st.tension / l;
+        if part == TangentPart::PositiveSemidefinite && g < T::ZERO {
+            g = T::ZERO;
+        }
+        let km = st.material_stiffness;
+        let nn01 = n[0] * n[1];
+        let blk = [
+            [
+                km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
+                (km - g) * nn01,
+            ],
+            [
+                (km - g) * nn01,
+                km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
+            ],
+        ];
+        for (p, q, sign) in [
+            (sa, sa, T::ONE),
+            (sb, sb, T::ONE),
+            (sa, sb, -T::ONE),
+            (sb, sa, -T::ONE),
+        ] {
+            if p == usize::MAX || q == usize::MAX {
+                continue;
+            }
+            if let Some(dst) = k.block_mut(p, q) {
+                for r in 0..2 {
+                    for c in 0..2 {
+                        dst[r][c] += sign * blk[r][c];
+                    }
+                }
+            }
+        }
     }
 }
 
 /// Largest out-of-balance component over the free nodes.
-fn residual_norm<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>, r: &DofVector<T, N>) -> T {
+fn residual_norm<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    r: &DofVector<T, N>,
+) -> T {
     let mut m = T::ZERO;
     for (i, node) in net.nodes().iter().enumerate() {
         if !node.fixed {
@@ -279,7 +344,11 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
                 p = w.node(i);
                 for (c, v) in p.iter().enumerate() {
                     if !v.is_finite() {
-                        return Err(Error::NotFinite { field: "warm start position", index: 2 * i + c, value: v.to_f64() });
+                        return Err(Error::NotFinite {
+                            field: "warm start position",
+                            index: 2 * i + c,
+                            value: v.to_f64(),
+                        });
                     }
                 }
             }
@@ -287,7 +356,10 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         x.set_node(i, p);
     }
     let direct = newton(net, x, T::ONE, settings.max_iterations, settings);
-    let has_strut = net.elements().iter().any(|e| e.kind == crate::network::ElementKind::Strut);
+    let has_strut = net
+        .elements()
+        .iter()
+        .any(|e| e.kind == crate::network::ElementKind::Strut);
     if direct.converged || warm_start.is_some() || !has_strut {
         return Ok(direct);
     }
@@ -299,7 +371,13 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     s.converged = true; // λ = 0: the drawn configuration is the start of the path.
     while s.converged && lambda < T::ONE {
         let target = (lambda + increment).min(T::ONE);
-        let trial = newton(net, s.positions, target, settings.max_iterations - used.min(settings.max_iterations), settings);
+        let trial = newton(
+            net,
+            s.positions,
+            target,
+            settings.max_iterations - used.min(settings.max_iterations),
+            settings,
+        );
         used += trial.iterations;
         if trial.converged {
             lambda = target;
@@ -324,7 +402,29 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
 }
 
 /// Newton iterations at load factor `lambda` from positions `x` (held nodes in place).
+///
+/// The tangent is stored for the free nodes only, in the smallest of 4, 8 or `N` node
+/// blocks that holds them: a matrix sized by the capacity would cost its fill (4·N²
+/// scalars, 8 KB at N = 16 in f64) in every solve, whatever the network's size.
 fn newton<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    x: DofVector<T, N>,
+    lambda: T,
+    max_iterations: usize,
+    settings: &Settings<T>,
+) -> Solution<T, N, E> {
+    let free = net.nodes().iter().filter(|n| !n.fixed).count();
+    if N > 4 && free <= 4 {
+        newton_sized::<T, N, E, 4>(net, x, lambda, max_iterations, settings)
+    } else if N > 8 && free <= 8 {
+        newton_sized::<T, N, E, 8>(net, x, lambda, max_iterations, settings)
+    } else {
+        newton_sized::<T, N, E, N>(net, x, lambda, max_iterations, settings)
+    }
+}
+
+/// [`newton`] with the tangent in `M ≥ free` node blocks.
+fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     net: &Network<T, N, E>,
     mut x: DofVector<T, N>,
     lambda: T,
@@ -353,9 +453,16 @@ fn newton<T: Real, const N: usize, const E: usize>(
 
     let mut iterations = 0;
     let mut converged = false;
-    let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    let mut k_neg: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    let mut ev = evaluate_network(net, &x, lambda, Some(Tangent { psd: &mut k, negative: &mut k_neg, slot: &slot }));
+    // One matrix per solve (the only capacity-sized fill); each iteration touches only
+    // its leading `free × free` blocks.
+    let mut k: DofMatrix<T, M> = DofMatrix::filled(T::ZERO);
+    // Two evaluation buffers: the current state and the line search's trial; an accepted
+    // trial becomes current by exchanging the references, not the (E-sized) contents.
+    let mut current: Evaluation<T, N, E> = Evaluation::empty();
+    let mut spare: Evaluation<T, N, E> = Evaluation::empty();
+    let mut ev = &mut current;
+    let mut trial_ev = &mut spare;
+    evaluate_into(net, &x, lambda, ev);
     let mut best_residual = T::MAX_FINITE;
     let mut stalled = 0usize;
     loop {
@@ -365,10 +472,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
         // size X moves a node by ε·X, which a stiffness k answers with ε·k·X. Stiff
         // elements at small forces (a fiber resisting fast motion, a strut) can put the
         // floor above the relative tolerance in f32; no iteration can go below it.
-        let mut stiffest = T::ZERO;
-        for i in 0..n {
-            stiffest = stiffest.max(k.get(i, i).abs());
-        }
+        let stiffest = stiffest_diagonal(net, ev);
         let mut size = T::ZERO;
         for i in 0..nodes.len() {
             let p = x.node(i);
@@ -386,17 +490,25 @@ fn newton<T: Real, const N: usize, const E: usize>(
         } else {
             stalled += 1;
         }
-        let kink_limited = stalled >= 3 && res <= T::from_f64(10.0) * settings.relative_tolerance * scale + T::from_f64(64.0) * rounding;
+        let kink_limited = stalled >= 3
+            && res
+                <= T::from_f64(10.0) * settings.relative_tolerance * scale
+                    + T::from_f64(64.0) * rounding;
         // A force or residual that overflowed (coordinates near the float range) is never an
         // equilibrium, however the comparison below would read.
         if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {
             break;
         }
-        if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO || kink_limited {
+        if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO || kink_limited
+        {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
             // ... and a NaN force (which `max` would let through the residual) never is one.
-            converged = ev.state.iter().take(net.elements().len()).all(|s| s.valid && s.tension.is_finite());
+            converged = ev
+                .state
+                .iter()
+                .take(net.elements().len())
+                .all(|s| s.valid && s.tension.is_finite());
             break;
         }
         if iterations >= max_iterations {
@@ -405,16 +517,13 @@ fn newton<T: Real, const N: usize, const E: usize>(
         iterations += 1;
 
         // Newton step (K + μI) Δ = r on the free DOFs.
-        let mut r: DofVector<T, N> = DofVector::filled(T::ZERO);
+        let mut r: DofVector<T, M> = DofVector::filled(T::ZERO);
         for (i, s) in slot.iter().enumerate().take(nodes.len()) {
             if *s != usize::MAX {
                 r.set_node(*s, ev.out_of_balance.node(i));
             }
         }
-        let mut maxdiag = T::ZERO;
-        for i in 0..n {
-            maxdiag = maxdiag.max(k.get(i, i).abs());
-        }
+        let mut maxdiag = stiffest;
         if maxdiag == T::ZERO {
             // Nothing is taut: a pure stiffness-free start. Move along the load.
             maxdiag = T::ONE;
@@ -424,24 +533,27 @@ fn newton<T: Real, const N: usize, const E: usize>(
         // The consistent tangent first (quadratic convergence). If compression makes it
         // indefinite, drop the negative geometric part: the rest is positive
         // semidefinite, so the step stays a descent direction at the price of a linear
-        // rate while struts are compressed; only then grow the shift.
-        let mut factor = k;
+        // rate while struts are compressed; only then grow the shift. A failed
+        // factorisation overwrote `k`, so each retry reassembles it (only on these paths).
         let mut ok = false;
         if ev.compression {
-            for r in 0..n {
-                for c in 0..n {
-                    factor.set(r, c, k.get(r, c) + k_neg.get(r, c));
-                }
-            }
-            ok = cholesky_shifted(&mut factor, n, mu0, floor);
+            assemble_tangent(net, ev, &slot, free, TangentPart::Consistent, &mut k);
+            ok = cholesky_blocks(&mut k, free, mu0, floor);
         }
         let mut mu = mu0;
         for _ in 0..12 {
             if ok {
                 break;
             }
-            factor = k;
-            if cholesky_shifted(&mut factor, n, mu, floor) {
+            assemble_tangent(
+                net,
+                ev,
+                &slot,
+                free,
+                TangentPart::PositiveSemidefinite,
+                &mut k,
+            );
+            if cholesky_blocks(&mut k, free, mu, floor) {
                 ok = true;
                 break;
             }
@@ -451,7 +563,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
             break;
         }
         let mut step = r;
-        cholesky_substitute(&factor, &mut step, n);
+        cholesky_blocks_solve(&k, &mut step, free);
         // Bound the largest nodal move.
         let mut largest = T::ZERO;
         for j in 0..free {
@@ -485,9 +597,11 @@ fn newton<T: Real, const N: usize, const E: usize>(
                     trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
                 }
             }
-            let trial_ev = evaluate_network(net, &trial, lambda, None);
+            evaluate_into(net, &trial, lambda, trial_ev);
             let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
-            let energy_noise = T::from_f64(64.0) * T::EPSILON * (ev.energy.abs() + trial_ev.energy.abs() + T::ONE);
+            let energy_noise = T::from_f64(64.0)
+                * T::EPSILON
+                * (ev.energy_magnitude + trial_ev.energy_magnitude + T::ONE);
             let flat = (trial_ev.energy - ev.energy).abs() <= energy_noise;
             let smaller = residual_norm(net, &trial_ev.out_of_balance) < res;
             if armijo || (flat && smaller) {
@@ -500,9 +614,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
             break;
         }
         x = trial;
-        k = DofMatrix::filled(T::ZERO);
-        k_neg = DofMatrix::filled(T::ZERO);
-        ev = evaluate_network(net, &x, lambda, Some(Tangent { psd: &mut k, negative: &mut k_neg, slot: &slot }));
+        core::mem::swap(&mut ev, &mut trial_ev);
     }
 
     let residual = residual_norm(net, &ev.out_of_balance);
@@ -517,11 +629,24 @@ fn newton<T: Real, const N: usize, const E: usize>(
         }
     }
     for (i, st) in ev.state.iter().enumerate().take(net.elements().len()) {
-        if let (Some(f), Some(s), Some(l)) = (force.get_mut(i), slack.get_mut(i), fiber_length.get_mut(i)) {
+        if let (Some(f), Some(s), Some(l)) =
+            (force.get_mut(i), slack.get_mut(i), fiber_length.get_mut(i))
+        {
             *f = st.tension;
             *s = st.slack;
             *l = st.fiber_length;
         }
     }
-    Solution { converged, iterations, residual, positions: x, force, length: ev.length, slack, fiber_length, reaction, energy: ev.energy }
+    Solution {
+        converged,
+        iterations,
+        residual,
+        positions: x,
+        force,
+        length: ev.length,
+        slack,
+        fiber_length,
+        reaction,
+        energy: ev.energy,
+    }
 }

@@ -7,19 +7,45 @@ use core::fmt;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Error {
     /// A value that must be finite was NaN or infinite.
-    NotFinite { field: &'static str, index: usize, value: f64 },
+    NotFinite {
+        field: &'static str,
+        index: usize,
+        value: f64,
+    },
     /// A table needs at least `min` points.
-    TooFewPoints { field: &'static str, count: usize, min: usize },
+    TooFewPoints {
+        field: &'static str,
+        count: usize,
+        min: usize,
+    },
     /// More items than the compile-time capacity.
-    CapacityExceeded { field: &'static str, count: usize, capacity: usize },
+    CapacityExceeded {
+        field: &'static str,
+        count: usize,
+        capacity: usize,
+    },
     /// Sample abscissae must increase strictly.
-    NotIncreasing { field: &'static str, index: usize, previous: f64, value: f64 },
+    NotIncreasing {
+        field: &'static str,
+        index: usize,
+        previous: f64,
+        value: f64,
+    },
     /// An index (node, sweep point, pose) beyond its range.
-    IndexOutOfRange { field: &'static str, index: usize, limit: usize },
+    IndexOutOfRange {
+        field: &'static str,
+        index: usize,
+        limit: usize,
+    },
     /// An element whose two end nodes coincide (no direction, no stiffness matrix).
     ZeroLengthElement { element: usize },
     /// A value outside its allowed interval.
-    OutOfRange { field: &'static str, value: f64, min: f64, max: f64 },
+    OutOfRange {
+        field: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     /// The equilibrium solver stopped without an equilibrium (a muscle stretched or
     /// shortened beyond any balance, a snap-through); nothing was changed.
     NotConverged { iterations: usize, residual: f64 },

@@ -45,17 +45,29 @@ pub fn min_norm_solve<T: Real, const N: usize>(
     n: usize,
 ) -> Result<MinNormSolution<T, N>, Error> {
     if n > 2 * N {
-        return Err(Error::CapacityExceeded { field: "degrees of freedom", count: n, capacity: 2 * N });
+        return Err(Error::CapacityExceeded {
+            field: "degrees of freedom",
+            count: n,
+            capacity: 2 * N,
+        });
     }
     for i in 0..n {
         for j in 0..n {
             let v = a.get(i, j);
             if !v.is_finite() {
-                return Err(Error::NotFinite { field: "stiffness matrix", index: i * n + j, value: v.to_f64() });
+                return Err(Error::NotFinite {
+                    field: "stiffness matrix",
+                    index: i * n + j,
+                    value: v.to_f64(),
+                });
             }
         }
         if !b.get(i).is_finite() {
-            return Err(Error::NotFinite { field: "load", index: i, value: b.get(i).to_f64() });
+            return Err(Error::NotFinite {
+                field: "load",
+                index: i,
+                value: b.get(i).to_f64(),
+            });
         }
     }
     let mut v: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
@@ -152,5 +164,110 @@ fn jacobi<T: Real, const N: usize>(a: &mut DofMatrix<T, N>, v: &mut DofMatrix<T,
                 }
             }
         }
+    }
+}
+
+/// Cholesky factorisation `A + μI = L Lᵀ` of the leading `nodes × nodes` node blocks of a
+/// symmetric `a`, in place (the lower block triangle receives `L`; the strict upper one is
+/// left as it was). Worked by 2×2 node blocks, the storage's own unit, so each update is a
+/// register-sized product rather than a scalar access (Golub & Van Loan §4.2.9, block
+/// Cholesky). Returns false — `a` then partly overwritten — if a pivot is not above
+/// `floor` (not positive definite to working precision).
+pub fn cholesky_blocks<T: Real, const N: usize>(
+    a: &mut DofMatrix<T, N>,
+    nodes: usize,
+    mu: T,
+    floor: T,
+) -> bool {
+    for k in 0..nodes.min(N) {
+        let Some(d) = a.block(k, k).copied() else {
+            return false;
+        };
+        // The 2×2 diagonal block: two scalar Cholesky steps.
+        let d00 = d[0][0] + mu;
+        if !(d00 > floor) {
+            return false;
+        }
+        let l00 = d00.sqrt();
+        let l10 = d[1][0] / l00;
+        let d11 = d[1][1] + mu - l10 * l10;
+        if !(d11 > floor) {
+            return false;
+        }
+        let l11 = d11.sqrt();
+        let lkk = [[l00, T::ZERO], [l10, l11]];
+        if let Some(dst) = a.block_mut(k, k) {
+            *dst = lkk;
+        }
+        // The column below: L_ik = A_ik · L_kk⁻ᵀ, row by row.
+        for i in k + 1..nodes {
+            if let Some(blk) = a.block_mut(i, k) {
+                for row in blk.iter_mut() {
+                    let x0 = row[0] / l00;
+                    let x1 = (row[1] - x0 * l10) / l11;
+                    *row = [x0, x1];
+                }
+            }
+        }
+        // The trailing lower triangle: A_ij −= L_ik · L_jkᵀ.
+        for j in k + 1..nodes {
+            let Some(ljk) = a.block(j, k).copied() else {
+                continue;
+            };
+            for i in j..nodes {
+                let Some(lik) = a.block(i, k).copied() else {
+                    continue;
+                };
+                if let Some(dst) = a.block_mut(i, j) {
+                    for r in 0..2 {
+                        for c in 0..2 {
+                            dst[r][c] -= lik[r][0] * ljk[c][0] + lik[r][1] * ljk[c][1];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves `L Lᵀ x = v` in place with the factor of [`cholesky_blocks`].
+pub fn cholesky_blocks_solve<T: Real, const N: usize>(
+    l: &DofMatrix<T, N>,
+    v: &mut DofVector<T, N>,
+    nodes: usize,
+) {
+    let zero = [[T::ZERO; 2]; 2];
+    // L y = v.
+    for i in 0..nodes {
+        let mut s = v.node(i);
+        for j in 0..i {
+            let lij = l.block(i, j).copied().unwrap_or(zero);
+            let y = v.node(j);
+            s = [
+                s[0] - lij[0][0] * y[0] - lij[0][1] * y[1],
+                s[1] - lij[1][0] * y[0] - lij[1][1] * y[1],
+            ];
+        }
+        let d = l.block(i, i).copied().unwrap_or(zero);
+        let y0 = s[0] / d[0][0];
+        let y1 = (s[1] - d[1][0] * y0) / d[1][1];
+        v.set_node(i, [y0, y1]);
+    }
+    // Lᵀ x = y.
+    for i in (0..nodes).rev() {
+        let mut s = v.node(i);
+        for j in i + 1..nodes {
+            let lji = l.block(j, i).copied().unwrap_or(zero);
+            let x = v.node(j);
+            s = [
+                s[0] - lji[0][0] * x[0] - lji[1][0] * x[1],
+                s[1] - lji[0][1] * x[0] - lji[1][1] * x[1],
+            ];
+        }
+        let d = l.block(i, i).copied().unwrap_or(zero);
+        let x1 = s[1] / d[1][1];
+        let x0 = (s[0] - d[1][0] * x1) / d[0][0];
+        v.set_node(i, [x0, x1]);
     }
 }

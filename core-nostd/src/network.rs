@@ -40,7 +40,12 @@ pub enum Law<T> {
     /// length along the line of action `l_m cos φ`. With `with_tendon`, the element is
     /// the whole muscle–tendon unit (its tendon's slack length in `muscle`). `motion`:
     /// isometric (statics) or one implicit time step of the fiber (force–velocity).
-    Thelen2003Muscle { muscle: Thelen2003<T>, activation: T, with_tendon: bool, motion: FiberMotion<T> },
+    Thelen2003Muscle {
+        muscle: Thelen2003<T>,
+        activation: T,
+        with_tendon: bool,
+        motion: FiberMotion<T>,
+    },
 }
 
 /// A two-node axial element.
@@ -70,7 +75,12 @@ pub struct Network<T, const N: usize, const E: usize> {
 
 fn check_activation<T: Real>(a: T) -> Result<(), Error> {
     if !a.is_finite() || a < T::ZERO || a > T::ONE {
-        return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+        return Err(Error::OutOfRange {
+            field: "activation",
+            value: a.to_f64(),
+            min: 0.0,
+            max: 1.0,
+        });
     }
     Ok(())
 }
@@ -84,9 +94,20 @@ impl<T: Real, const N: usize, const E: usize> Default for Network<T, N, E> {
 impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     pub fn new() -> Self {
         Network {
-            nodes: [Node { x: T::ZERO, y: T::ZERO, fixed: false }; N],
+            nodes: [Node {
+                x: T::ZERO,
+                y: T::ZERO,
+                fixed: false,
+            }; N],
             node_count: 0,
-            elements: [Element { from: 0, to: 0, stiffness: T::ZERO, kind: ElementKind::Tendon, slack_length: T::ZERO, law: Law::Linear }; E],
+            elements: [Element {
+                from: 0,
+                to: 0,
+                stiffness: T::ZERO,
+                kind: ElementKind::Tendon,
+                slack_length: T::ZERO,
+                law: Law::Linear,
+            }; E],
             element_count: 0,
             loads: [[T::ZERO; 2]; N],
         }
@@ -95,23 +116,45 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// Adds a node at `(x, y)` and returns its index.
     pub fn add_node(&mut self, x: T, y: T, fixed: bool) -> Result<usize, Error> {
         if self.node_count >= N {
-            return Err(Error::CapacityExceeded { field: "nodes", count: self.node_count + 1, capacity: N });
+            return Err(Error::CapacityExceeded {
+                field: "nodes",
+                count: self.node_count + 1,
+                capacity: N,
+            });
         }
         let i = self.node_count;
         if !x.is_finite() {
-            return Err(Error::NotFinite { field: "node.x", index: i, value: x.to_f64() });
+            return Err(Error::NotFinite {
+                field: "node.x",
+                index: i,
+                value: x.to_f64(),
+            });
         }
         if !y.is_finite() {
-            return Err(Error::NotFinite { field: "node.y", index: i, value: y.to_f64() });
+            return Err(Error::NotFinite {
+                field: "node.y",
+                index: i,
+                value: y.to_f64(),
+            });
         }
-        *self.nodes.get_mut(i).ok_or(Error::CapacityExceeded { field: "nodes", count: i + 1, capacity: N })? = Node { x, y, fixed };
+        *self.nodes.get_mut(i).ok_or(Error::CapacityExceeded {
+            field: "nodes",
+            count: i + 1,
+            capacity: N,
+        })? = Node { x, y, fixed };
         self.node_count += 1;
         Ok(i)
     }
 
     /// Adds an element between existing nodes, stress-free in the current geometry
     /// (slack length = the current distance), and returns its index.
-    pub fn add_element(&mut self, from: usize, to: usize, stiffness: T, kind: ElementKind) -> Result<usize, Error> {
+    pub fn add_element(
+        &mut self,
+        from: usize,
+        to: usize,
+        stiffness: T,
+        kind: ElementKind,
+    ) -> Result<usize, Error> {
         self.add_element_with_slack_length(from, to, stiffness, kind, None)
     }
 
@@ -125,11 +168,20 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         slack_length: Option<T>,
     ) -> Result<usize, Error> {
         if kind == ElementKind::Muscle {
-            return Err(Error::OutOfRange { field: "element.kind (use add_muscle)", value: 0.0, min: 0.0, max: 0.0 });
+            return Err(Error::OutOfRange {
+                field: "element.kind (use add_muscle)",
+                value: 0.0,
+                min: 0.0,
+                max: 0.0,
+            });
         }
         let (i, distance) = self.check_new_element(from, to)?;
         if !stiffness.is_finite() {
-            return Err(Error::NotFinite { field: "element.stiffness", index: i, value: stiffness.to_f64() });
+            return Err(Error::NotFinite {
+                field: "element.stiffness",
+                index: i,
+                value: stiffness.to_f64(),
+            });
         }
         if !(stiffness > T::ZERO) {
             return Err(Error::OutOfRange {
@@ -141,7 +193,11 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         }
         let slack_length = slack_length.unwrap_or(distance);
         if !slack_length.is_finite() {
-            return Err(Error::NotFinite { field: "element.slack_length", index: i, value: slack_length.to_f64() });
+            return Err(Error::NotFinite {
+                field: "element.slack_length",
+                index: i,
+                value: slack_length.to_f64(),
+            });
         }
         if !(slack_length > T::ZERO) {
             return Err(Error::OutOfRange {
@@ -151,23 +207,42 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 max: f64::INFINITY,
             });
         }
-        *self.element_slot(i)? = Element { from, to, stiffness, kind, slack_length, law: Law::Linear };
+        *self.element_slot(i)? = Element {
+            from,
+            to,
+            stiffness,
+            kind,
+            slack_length,
+            law: Law::Linear,
+        };
         self.element_count += 1;
         Ok(i)
     }
 
     fn element_slot(&mut self, i: usize) -> Result<&mut Element<T>, Error> {
-        self.elements.get_mut(i).ok_or(Error::CapacityExceeded { field: "elements", count: i + 1, capacity: E })
+        self.elements.get_mut(i).ok_or(Error::CapacityExceeded {
+            field: "elements",
+            count: i + 1,
+            capacity: E,
+        })
     }
 
     fn check_new_element(&self, from: usize, to: usize) -> Result<(usize, T), Error> {
         let i = self.element_count;
         if i >= E {
-            return Err(Error::CapacityExceeded { field: "elements", count: i + 1, capacity: E });
+            return Err(Error::CapacityExceeded {
+                field: "elements",
+                count: i + 1,
+                capacity: E,
+            });
         }
         for node in [from, to] {
             if node >= self.node_count {
-                return Err(Error::IndexOutOfRange { field: "element node", index: node, limit: self.node_count });
+                return Err(Error::IndexOutOfRange {
+                    field: "element node",
+                    index: node,
+                    limit: self.node_count,
+                });
             }
         }
         let (a, b) = (self.position(from), self.position(to));
@@ -180,11 +255,25 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     }
 
     /// Adds a tendon with the Thelen 2003 force–strain curve.
-    pub fn add_thelen_tendon(&mut self, from: usize, to: usize, max_isometric_force: T, slack_length: T) -> Result<usize, Error> {
+    pub fn add_thelen_tendon(
+        &mut self,
+        from: usize,
+        to: usize,
+        max_isometric_force: T,
+        slack_length: T,
+    ) -> Result<usize, Error> {
         let (i, _) = self.check_new_element(from, to)?;
-        for (field, v) in [("element.max_isometric_force", max_isometric_force), ("element.slack_length", slack_length)] {
+        for (field, v) in [
+            ("element.max_isometric_force", max_isometric_force),
+            ("element.slack_length", slack_length),
+        ] {
             if !v.is_finite() || !(v > T::ZERO) {
-                return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+                return Err(Error::OutOfRange {
+                    field,
+                    value: v.to_f64(),
+                    min: f64::MIN_POSITIVE,
+                    max: f64::MAX,
+                });
             }
         }
         *self.element_slot(i)? = Element {
@@ -193,7 +282,9 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             stiffness: T::ZERO,
             kind: ElementKind::Tendon,
             slack_length,
-            law: Law::Thelen2003Tendon { max_isometric_force },
+            law: Law::Thelen2003Tendon {
+                max_isometric_force,
+            },
         };
         self.element_count += 1;
         Ok(i)
@@ -203,18 +294,35 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// `with_tendon` the element includes the muscle's own tendon
     /// (`muscle.tendon_slack_length`), otherwise it is the fibers only and the tendon is
     /// modelled by network elements.
-    pub fn add_muscle(&mut self, from: usize, to: usize, muscle: Thelen2003<T>, activation: T, with_tendon: bool) -> Result<usize, Error> {
+    pub fn add_muscle(
+        &mut self,
+        from: usize,
+        to: usize,
+        muscle: Thelen2003<T>,
+        activation: T,
+        with_tendon: bool,
+    ) -> Result<usize, Error> {
         let (i, _) = self.check_new_element(from, to)?;
         muscle.validate()?;
         check_activation(activation)?;
-        let scale = muscle.optimal_fiber_length + if with_tendon { muscle.tendon_slack_length } else { T::ZERO };
+        let scale = muscle.optimal_fiber_length
+            + if with_tendon {
+                muscle.tendon_slack_length
+            } else {
+                T::ZERO
+            };
         *self.element_slot(i)? = Element {
             from,
             to,
             stiffness: T::ZERO,
             kind: ElementKind::Muscle,
             slack_length: scale,
-            law: Law::Thelen2003Muscle { muscle, activation, with_tendon, motion: FiberMotion::Isometric },
+            law: Law::Thelen2003Muscle {
+                muscle,
+                activation,
+                with_tendon,
+                motion: FiberMotion::Isometric,
+            },
         };
         self.element_count += 1;
         Ok(i)
@@ -223,7 +331,11 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// Sets a muscle element's activation (0…1).
     pub fn set_activation(&mut self, element: usize, a: T) -> Result<(), Error> {
         if element >= self.element_count {
-            return Err(Error::IndexOutOfRange { field: "element", index: element, limit: self.element_count });
+            return Err(Error::IndexOutOfRange {
+                field: "element",
+                index: element,
+                limit: self.element_count,
+            });
         }
         check_activation(a)?;
         match &mut self.element_slot(element)?.law {
@@ -231,19 +343,36 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 *activation = a;
                 Ok(())
             }
-            _ => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: self.element_count }),
+            _ => Err(Error::IndexOutOfRange {
+                field: "element (not a muscle)",
+                index: element,
+                limit: self.element_count,
+            }),
         }
     }
 
     /// Sets how a muscle element's fiber moves in the next solve (see [`FiberMotion`]).
     pub fn set_fiber_motion(&mut self, element: usize, m: FiberMotion<T>) -> Result<(), Error> {
         if element >= self.element_count {
-            return Err(Error::IndexOutOfRange { field: "element", index: element, limit: self.element_count });
+            return Err(Error::IndexOutOfRange {
+                field: "element",
+                index: element,
+                limit: self.element_count,
+            });
         }
-        if let FiberMotion::BackwardEuler { previous_fiber_length, dt } = m {
+        if let FiberMotion::BackwardEuler {
+            previous_fiber_length,
+            dt,
+        } = m
+        {
             for (field, v) in [("dt", dt), ("previous fiber length", previous_fiber_length)] {
                 if !v.is_finite() || !(v > T::ZERO) {
-                    return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+                    return Err(Error::OutOfRange {
+                        field,
+                        value: v.to_f64(),
+                        min: f64::MIN_POSITIVE,
+                        max: f64::MAX,
+                    });
                 }
             }
         }
@@ -252,22 +381,42 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 *motion = m;
                 Ok(())
             }
-            _ => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: self.element_count }),
+            _ => Err(Error::IndexOutOfRange {
+                field: "element (not a muscle)",
+                index: element,
+                limit: self.element_count,
+            }),
         }
     }
 
     /// Moves a node (e.g. a toe to a new posture). The elements keep their slack lengths.
     pub fn set_position(&mut self, node: usize, x: T, y: T) -> Result<(), Error> {
         if node >= self.node_count {
-            return Err(Error::IndexOutOfRange { field: "node", index: node, limit: self.node_count });
+            return Err(Error::IndexOutOfRange {
+                field: "node",
+                index: node,
+                limit: self.node_count,
+            });
         }
         if !x.is_finite() {
-            return Err(Error::NotFinite { field: "node.x", index: node, value: x.to_f64() });
+            return Err(Error::NotFinite {
+                field: "node.x",
+                index: node,
+                value: x.to_f64(),
+            });
         }
         if !y.is_finite() {
-            return Err(Error::NotFinite { field: "node.y", index: node, value: y.to_f64() });
+            return Err(Error::NotFinite {
+                field: "node.y",
+                index: node,
+                value: y.to_f64(),
+            });
         }
-        let n = self.nodes.get_mut(node).ok_or(Error::IndexOutOfRange { field: "node", index: node, limit: N })?;
+        let n = self.nodes.get_mut(node).ok_or(Error::IndexOutOfRange {
+            field: "node",
+            index: node,
+            limit: N,
+        })?;
         n.x = x;
         n.y = y;
         Ok(())
@@ -276,15 +425,31 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// Sets the external load on a node (replacing any previous one).
     pub fn set_load(&mut self, node: usize, fx: T, fy: T) -> Result<(), Error> {
         if node >= self.node_count {
-            return Err(Error::IndexOutOfRange { field: "load node", index: node, limit: self.node_count });
+            return Err(Error::IndexOutOfRange {
+                field: "load node",
+                index: node,
+                limit: self.node_count,
+            });
         }
         if !fx.is_finite() {
-            return Err(Error::NotFinite { field: "load.fx", index: node, value: fx.to_f64() });
+            return Err(Error::NotFinite {
+                field: "load.fx",
+                index: node,
+                value: fx.to_f64(),
+            });
         }
         if !fy.is_finite() {
-            return Err(Error::NotFinite { field: "load.fy", index: node, value: fy.to_f64() });
+            return Err(Error::NotFinite {
+                field: "load.fy",
+                index: node,
+                value: fy.to_f64(),
+            });
         }
-        *self.loads.get_mut(node).ok_or(Error::IndexOutOfRange { field: "load node", index: node, limit: N })? = [fx, fy];
+        *self.loads.get_mut(node).ok_or(Error::IndexOutOfRange {
+            field: "load node",
+            index: node,
+            limit: N,
+        })? = [fx, fy];
         Ok(())
     }
 

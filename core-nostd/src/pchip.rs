@@ -60,20 +60,40 @@ impl<T: Real, const M: usize> Pchip<T, M> {
     ) -> Result<Self, Error> {
         let n = xs.len();
         if ys.len() != n {
-            return Err(Error::CapacityExceeded { field: field_y, count: ys.len(), capacity: n });
+            return Err(Error::CapacityExceeded {
+                field: field_y,
+                count: ys.len(),
+                capacity: n,
+            });
         }
         if n < 2 {
-            return Err(Error::TooFewPoints { field: field_x, count: n, min: 2 });
+            return Err(Error::TooFewPoints {
+                field: field_x,
+                count: n,
+                min: 2,
+            });
         }
         if n > M {
-            return Err(Error::CapacityExceeded { field: field_x, count: n, capacity: M });
+            return Err(Error::CapacityExceeded {
+                field: field_x,
+                count: n,
+                capacity: M,
+            });
         }
         for i in 0..n {
             if !xs[i].is_finite() {
-                return Err(Error::NotFinite { field: field_x, index: i, value: xs[i].to_f64() });
+                return Err(Error::NotFinite {
+                    field: field_x,
+                    index: i,
+                    value: xs[i].to_f64(),
+                });
             }
             if !ys[i].is_finite() {
-                return Err(Error::NotFinite { field: field_y, index: i, value: ys[i].to_f64() });
+                return Err(Error::NotFinite {
+                    field: field_y,
+                    index: i,
+                    value: ys[i].to_f64(),
+                });
             }
             if i > 0 && !(xs[i] > xs[i - 1]) {
                 return Err(Error::NotIncreasing {

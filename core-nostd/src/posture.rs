@@ -35,25 +35,56 @@ impl<T: Real> Joint<T> {
         moment_arm: T,
     ) -> Result<Self, Error> {
         if node >= net.nodes().len() {
-            return Err(Error::IndexOutOfRange { field: "joint.node", index: node, limit: net.nodes().len() });
+            return Err(Error::IndexOutOfRange {
+                field: "joint.node",
+                index: node,
+                limit: net.nodes().len(),
+            });
         }
         let n = (direction[0] * direction[0] + direction[1] * direction[1]).sqrt();
         if !(n > T::ZERO) || !n.is_finite() {
-            return Err(Error::OutOfRange { field: "joint.direction length", value: n.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "joint.direction length",
+                value: n.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         if !(moment_arm > T::ZERO) || !moment_arm.is_finite() {
-            return Err(Error::OutOfRange { field: "joint.moment_arm", value: moment_arm.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "joint.moment_arm",
+                value: moment_arm.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
-        Ok(Joint { node, neutral: net.position(node), direction: [direction[0] / n, direction[1] / n], moment_arm })
+        Ok(Joint {
+            node,
+            neutral: net.position(node),
+            direction: [direction[0] / n, direction[1] / n],
+            moment_arm,
+        })
     }
 
     /// Moves the node to joint angle `angle_deg` (degrees).
-    pub fn place<const N: usize, const E: usize>(&self, net: &mut Network<T, N, E>, angle_deg: T) -> Result<(), Error> {
+    pub fn place<const N: usize, const E: usize>(
+        &self,
+        net: &mut Network<T, N, E>,
+        angle_deg: T,
+    ) -> Result<(), Error> {
         if !angle_deg.is_finite() {
-            return Err(Error::NotFinite { field: "joint angle", index: self.node, value: angle_deg.to_f64() });
+            return Err(Error::NotFinite {
+                field: "joint angle",
+                index: self.node,
+                value: angle_deg.to_f64(),
+            });
         }
         let s = self.moment_arm * angle_deg * T::PI / T::from_f64(180.0);
-        net.set_position(self.node, self.neutral[0] + s * self.direction[0], self.neutral[1] + s * self.direction[1])
+        net.set_position(
+            self.node,
+            self.neutral[0] + s * self.direction[0],
+            self.neutral[1] + s * self.direction[1],
+        )
     }
 
     /// Joint torque from the support reaction at the node (force × model length),

@@ -94,6 +94,11 @@ impl Real for f64 {
     fn to_f64(self) -> f64 {
         self
     }
+    /// The sign bit cleared (one instruction, not a compare and branch).
+    #[inline]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
     fn sqrt(self) -> Self {
         libm::sqrt(self)
     }
@@ -141,6 +146,10 @@ impl Real for f32 {
     }
     fn to_f64(self) -> f64 {
         self as f64
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        f32::abs(self)
     }
     fn sqrt(self) -> Self {
         // Not micromath's: its sqrt is off by up to 6% (measured), and sqrt is exact and

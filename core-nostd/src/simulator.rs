@@ -112,9 +112,17 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// its excitation equal to that activation (a steady state), every joint at 0°, and
     /// the initial equilibrium solved. `Err` when a joint or a setting is invalid or no
     /// initial equilibrium is found.
-    pub fn new(network: Network<T, N, E>, joints: &[Joint<T>], settings: SimulatorSettings<T>) -> Result<Self, Error> {
+    pub fn new(
+        network: Network<T, N, E>,
+        joints: &[Joint<T>],
+        settings: SimulatorSettings<T>,
+    ) -> Result<Self, Error> {
         if joints.len() > J {
-            return Err(Error::CapacityExceeded { field: "joints", count: joints.len(), capacity: J });
+            return Err(Error::CapacityExceeded {
+                field: "joints",
+                count: joints.len(),
+                capacity: J,
+            });
         }
         let mut js = [None; J];
         for (slot, j) in js.iter_mut().zip(joints) {
@@ -123,20 +131,36 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Self::build(network, js, settings)
     }
 
-    fn build(network: Network<T, N, E>, joints: [Option<Joint<T>>; J], settings: SimulatorSettings<T>) -> Result<Self, Error> {
+    fn build(
+        network: Network<T, N, E>,
+        joints: [Option<Joint<T>>; J],
+        settings: SimulatorSettings<T>,
+    ) -> Result<Self, Error> {
         settings.activation.validate()?;
         settings.fes.validate()?;
         let mut placed = network;
         for j in joints.iter().flatten() {
-            let node = network.nodes().get(j.node).ok_or(Error::IndexOutOfRange { field: "joint.node", index: j.node, limit: network.nodes().len() })?;
+            let node = network.nodes().get(j.node).ok_or(Error::IndexOutOfRange {
+                field: "joint.node",
+                index: j.node,
+                limit: network.nodes().len(),
+            })?;
             if !node.fixed {
-                return Err(Error::IndexOutOfRange { field: "joint.node (must be a fixed node)", index: j.node, limit: network.nodes().len() });
+                return Err(Error::IndexOutOfRange {
+                    field: "joint.node (must be a fixed node)",
+                    index: j.node,
+                    limit: network.nodes().len(),
+                });
             }
             j.place(&mut placed, T::ZERO)?;
         }
         let mut activation = [T::ZERO; E];
         let mut drive = [Drive::Excitation(T::ZERO); E];
-        for ((act, d), e) in activation.iter_mut().zip(drive.iter_mut()).zip(network.elements()) {
+        for ((act, d), e) in activation
+            .iter_mut()
+            .zip(drive.iter_mut())
+            .zip(network.elements())
+        {
             if let Law::Thelen2003Muscle { activation: a, .. } = e.law {
                 *act = a;
                 *d = Drive::Excitation(a);
@@ -148,7 +172,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             joint_angle: [T::ZERO; J],
             drive,
             settings,
-            outputs: Outputs { time: T::ZERO, solution: empty_solution(), joint_torque: [T::ZERO; J], activation, excitation: [T::ZERO; E] },
+            outputs: Outputs {
+                time: T::ZERO,
+                solution: empty_solution(),
+                joint_torque: [T::ZERO; J],
+                activation,
+                excitation: [T::ZERO; E],
+            },
             initial: network,
             fiber_state: [T::ZERO; E],
             position_state: DofVector::filled(T::ZERO),
@@ -163,10 +193,17 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(sim)
     }
 
-    fn equilibrium(&self, net: &Network<T, N, E>, warm: Option<&DofVector<T, N>>) -> Result<(Solution<T, N, E>, [T; J]), Error> {
+    fn equilibrium(
+        &self,
+        net: &Network<T, N, E>,
+        warm: Option<&DofVector<T, N>>,
+    ) -> Result<(Solution<T, N, E>, [T; J]), Error> {
         let s = solve(net, warm, &self.settings.solver)?;
         if !s.converged {
-            return Err(Error::NotConverged { iterations: s.iterations, residual: s.residual.to_f64() });
+            return Err(Error::NotConverged {
+                iterations: s.iterations,
+                residual: s.residual.to_f64(),
+            });
         }
         let mut torque = [T::ZERO; J];
         for (t, j) in torque.iter_mut().zip(self.joints.iter()) {
@@ -194,8 +231,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let count = self.network.elements().len();
         match self.network.elements().get(element) {
             Some(e) if is_muscle(&e.law) => Ok(()),
-            Some(_) => Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: element, limit: count }),
-            None => Err(Error::IndexOutOfRange { field: "element", index: element, limit: count }),
+            Some(_) => Err(Error::IndexOutOfRange {
+                field: "element (not a muscle)",
+                index: element,
+                limit: count,
+            }),
+            None => Err(Error::IndexOutOfRange {
+                field: "element",
+                index: element,
+                limit: count,
+            }),
         }
     }
 
@@ -203,7 +248,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn set_excitation(&mut self, element: usize, u: T) -> Result<(), Error> {
         self.muscle_index(element)?;
         if !u.is_finite() || u < T::ZERO || u > T::ONE {
-            return Err(Error::OutOfRange { field: "excitation", value: u.to_f64(), min: 0.0, max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "excitation",
+                value: u.to_f64(),
+                min: 0.0,
+                max: 1.0,
+            });
         }
         self.drive[element] = Drive::Excitation(u);
         Ok(())
@@ -229,7 +279,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
 
     /// Sets joint `joint` to `angle_deg` degrees (flexion positive), from the next step on.
     pub fn set_joint_angle(&mut self, joint: usize, angle_deg: T) -> Result<(), Error> {
-        let j = self.joints.get(joint).copied().flatten().ok_or(Error::IndexOutOfRange { field: "joint", index: joint, limit: self.joint_count() })?;
+        let j = self
+            .joints
+            .get(joint)
+            .copied()
+            .flatten()
+            .ok_or(Error::IndexOutOfRange {
+                field: "joint",
+                index: joint,
+                limit: self.joint_count(),
+            })?;
         j.place(&mut self.network, angle_deg)?;
         self.joint_angle[joint] = angle_deg;
         Ok(())
@@ -239,12 +298,28 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// joint places is moved by its joint angle instead.
     pub fn set_endpoint_position(&mut self, node: usize, x: T, y: T) -> Result<(), Error> {
         let count = self.network.nodes().len();
-        let n = self.network.nodes().get(node).ok_or(Error::IndexOutOfRange { field: "node", index: node, limit: count })?;
+        let n = self
+            .network
+            .nodes()
+            .get(node)
+            .ok_or(Error::IndexOutOfRange {
+                field: "node",
+                index: node,
+                limit: count,
+            })?;
         if !n.fixed {
-            return Err(Error::IndexOutOfRange { field: "node (not a held node; free nodes are solved for)", index: node, limit: count });
+            return Err(Error::IndexOutOfRange {
+                field: "node (not a held node; free nodes are solved for)",
+                index: node,
+                limit: count,
+            });
         }
         if self.joints.iter().flatten().any(|j| j.node == node) {
-            return Err(Error::IndexOutOfRange { field: "node (placed by a joint; set its joint angle)", index: node, limit: count });
+            return Err(Error::IndexOutOfRange {
+                field: "node (placed by a joint; set its joint angle)",
+                index: node,
+                limit: count,
+            });
         }
         self.network.set_position(node, x, y)
     }
@@ -255,25 +330,46 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn step(&mut self, dt: T) -> Result<&Outputs<T, N, E, J>, Error> {
         // At least 1 ns: below it the fiber velocity (length change / dt) overflows.
         if !dt.is_finite() || !(dt >= T::from_f64(MIN_DT)) {
-            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: MIN_DT, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "dt",
+                value: dt.to_f64(),
+                min: MIN_DT,
+                max: f64::MAX,
+            });
         }
         let excitation = self.excitations()?;
         let mut net = self.network;
         let mut activation = self.outputs.activation;
-        let per_element = activation.iter_mut().zip(excitation.iter()).zip(self.fiber_state.iter()).zip(self.network.elements());
+        let per_element = activation
+            .iter_mut()
+            .zip(excitation.iter())
+            .zip(self.fiber_state.iter())
+            .zip(self.network.elements());
         for (i, (((act, u), fiber), e)) in per_element.enumerate() {
             if is_muscle(&e.law) {
                 *act = self.settings.activation.advance(*act, *u, dt)?;
                 net.set_activation(i, *act)?;
                 if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
-                    net.set_fiber_motion(i, FiberMotion::BackwardEuler { previous_fiber_length: *fiber, dt })?;
+                    net.set_fiber_motion(
+                        i,
+                        FiberMotion::BackwardEuler {
+                            previous_fiber_length: *fiber,
+                            dt,
+                        },
+                    )?;
                 }
             }
         }
         let warm = self.position_state;
         let (solution, torque) = self.equilibrium(&net, Some(&warm))?;
         self.network = net;
-        self.outputs = Outputs { time: self.outputs.time + dt, solution, joint_torque: torque, activation, excitation };
+        self.outputs = Outputs {
+            time: self.outputs.time + dt,
+            solution,
+            joint_torque: torque,
+            activation,
+            excitation,
+        };
         self.fiber_state = solution.fiber_length;
         self.position_state = solution.positions;
         self.stepped = true;
@@ -311,7 +407,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// network and settings restores it exactly. Returns the number of values written.
     pub fn save(&self, out: &mut [T]) -> Result<usize, Error> {
         if out.len() < Self::SAVED_LEN {
-            return Err(Error::CapacityExceeded { field: "saved state buffer", count: Self::SAVED_LEN, capacity: out.len() });
+            return Err(Error::CapacityExceeded {
+                field: "saved state buffer",
+                count: Self::SAVED_LEN,
+                capacity: out.len(),
+            });
         }
         let nodes = self.network.nodes().len();
         let elements = self.network.elements().len();
@@ -331,7 +431,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         for i in 0..E {
             let (drive, motion) = if i < elements {
                 let motion = match self.network.elements()[i].law {
-                    Law::Thelen2003Muscle { motion: FiberMotion::BackwardEuler { previous_fiber_length, dt }, .. } => [T::ONE, previous_fiber_length, dt],
+                    Law::Thelen2003Muscle {
+                        motion:
+                            FiberMotion::BackwardEuler {
+                                previous_fiber_length,
+                                dt,
+                            },
+                        ..
+                    } => [T::ONE, previous_fiber_length, dt],
                     _ => [T::ZERO; 3],
                 };
                 let drive = match self.drive[i] {
@@ -350,7 +457,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             w.put(self.fiber_state[i]);
         }
         for i in 0..N {
-            let held = if i < nodes { self.network.position(i) } else { [T::ZERO; 2] };
+            let held = if i < nodes {
+                self.network.position(i)
+            } else {
+                [T::ZERO; 2]
+            };
             let solved = self.outputs.solution.positions.node(i);
             let state = self.position_state.node(i);
             for v in held.iter().chain(solved.iter()).chain(state.iter()) {
@@ -365,17 +476,35 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// different network, or values out of range — leaves the simulator unchanged.
     pub fn load(&mut self, data: &[T]) -> Result<(), Error> {
         if data.len() < Self::SAVED_LEN {
-            return Err(Error::TooFewPoints { field: "saved state", count: data.len(), min: Self::SAVED_LEN });
+            return Err(Error::TooFewPoints {
+                field: "saved state",
+                count: data.len(),
+                min: Self::SAVED_LEN,
+            });
         }
         let nodes = self.network.nodes().len();
         let elements = self.network.elements().len();
-        let header = [T::from_f64(SAVE_MAGIC), T::from_usize(nodes), T::from_usize(elements), T::from_usize(self.joint_count())];
+        let header = [
+            T::from_f64(SAVE_MAGIC),
+            T::from_usize(nodes),
+            T::from_usize(elements),
+            T::from_usize(self.joint_count()),
+        ];
         if data[..4] != header || data[7] != T::from_usize(J) {
-            return Err(Error::OutOfRange { field: "saved state (made by a different network)", value: data[1].to_f64(), min: nodes as f64, max: nodes as f64 });
+            return Err(Error::OutOfRange {
+                field: "saved state (made by a different network)",
+                value: data[1].to_f64(),
+                min: nodes as f64,
+                max: nodes as f64,
+            });
         }
         for (i, v) in data[..Self::SAVED_LEN].iter().enumerate() {
             if !v.is_finite() {
-                return Err(Error::NotFinite { field: "saved state", index: i, value: v.to_f64() });
+                return Err(Error::NotFinite {
+                    field: "saved state",
+                    index: i,
+                    value: v.to_f64(),
+                });
             }
         }
         let mut next = *self;
@@ -405,16 +534,32 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             next.fiber_state[i] = fiber;
             if is_muscle(&next.network.elements()[i].law) {
                 next.drive[i] = if d[0] == T::ONE {
-                    let s = Stimulation { amplitude: d[1], pulse_width: d[2], frequency: d[3] };
+                    let s = Stimulation {
+                        amplitude: d[1],
+                        pulse_width: d[2],
+                        frequency: d[3],
+                    };
                     next.settings.fes.excitation(&s)?;
                     Drive::Stimulation(s)
                 } else {
                     if d[1] < T::ZERO || d[1] > T::ONE {
-                        return Err(Error::OutOfRange { field: "saved excitation", value: d[1].to_f64(), min: 0.0, max: 1.0 });
+                        return Err(Error::OutOfRange {
+                            field: "saved excitation",
+                            value: d[1].to_f64(),
+                            min: 0.0,
+                            max: 1.0,
+                        });
                     }
                     Drive::Excitation(d[1])
                 };
-                let motion = if m[0] == T::ONE { FiberMotion::BackwardEuler { previous_fiber_length: m[1], dt: m[2] } } else { FiberMotion::Isometric };
+                let motion = if m[0] == T::ONE {
+                    FiberMotion::BackwardEuler {
+                        previous_fiber_length: m[1],
+                        dt: m[2],
+                    }
+                } else {
+                    FiberMotion::Isometric
+                };
                 next.network.set_fiber_motion(i, motion)?;
                 next.network.set_activation(i, a)?;
             }
@@ -474,13 +619,24 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 let r = self.outputs.solution.reaction.node(node);
                 Ok([-r[0], -r[1]])
             }
-            Some(_) => Err(Error::IndexOutOfRange { field: "node (not a held node)", index: node, limit: count }),
-            None => Err(Error::IndexOutOfRange { field: "node", index: node, limit: count }),
+            Some(_) => Err(Error::IndexOutOfRange {
+                field: "node (not a held node)",
+                index: node,
+                limit: count,
+            }),
+            None => Err(Error::IndexOutOfRange {
+                field: "node",
+                index: node,
+                limit: count,
+            }),
         }
     }
     /// Whether `element` is a muscle.
     pub fn is_muscle(&self, element: usize) -> bool {
-        self.network.elements().get(element).is_some_and(|e| e.kind == ElementKind::Muscle)
+        self.network
+            .elements()
+            .get(element)
+            .is_some_and(|e| e.kind == ElementKind::Muscle)
     }
 }
 

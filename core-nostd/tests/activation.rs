@@ -20,7 +20,13 @@ fn rk4(d: &ActivationDynamics<f64>, mut a: f64, u: f64, t: f64) -> f64 {
 #[test]
 fn step_responses_match_the_closed_forms_and_rk4() {
     let d = ActivationDynamics::<f64>::default();
-    for &(a0, u) in &[(0.01, 1.0), (0.2, 0.7), (0.9, 0.05), (1.0, 0.01), (0.5, 0.5)] {
+    for &(a0, u) in &[
+        (0.01, 1.0),
+        (0.2, 0.7),
+        (0.9, 0.05),
+        (1.0, 0.01),
+        (0.5, 0.5),
+    ] {
         for &t in &[0.001, 0.01, 0.05, 0.2] {
             let a = d.advance(a0, u, t).unwrap();
             // Closed forms of the separable ODE, evaluated at the computed a:
@@ -28,17 +34,26 @@ fn step_responses_match_the_closed_forms_and_rk4() {
             let elapsed = if u > a0 {
                 d.activation_time_constant * (-c * ((u - a) / (u - a0)).ln() - 1.5 * (a - a0))
             } else if u < a0 {
-                d.deactivation_time_constant / c * (((0.5 + 1.5 * a) / (a - u)).ln() - ((0.5 + 1.5 * a0) / (a0 - u)).ln())
+                d.deactivation_time_constant / c
+                    * (((0.5 + 1.5 * a) / (a - u)).ln() - ((0.5 + 1.5 * a0) / (a0 - u)).ln())
             } else {
                 t
             };
             if (a - u).abs() > 1e-9 {
-                assert!((elapsed - t).abs() <= 1e-9 * t.max(1e-3), "a0 {a0} u {u} t {t}: closed form gives t = {elapsed}");
+                assert!(
+                    (elapsed - t).abs() <= 1e-9 * t.max(1e-3),
+                    "a0 {a0} u {u} t {t}: closed form gives t = {elapsed}"
+                );
             }
             let reference = rk4(&d, a0, u, t);
-            assert!((a - reference).abs() <= 1e-9, "a0 {a0} u {u} t {t}: exact {a} vs RK4 {reference}");
+            assert!(
+                (a - reference).abs() <= 1e-9,
+                "a0 {a0} u {u} t {t}: exact {a} vs RK4 {reference}"
+            );
             // Exactness: cutting the step does not change the result.
-            let half = d.advance(d.advance(a0, u, t / 2.0).unwrap(), u, t / 2.0).unwrap();
+            let half = d
+                .advance(d.advance(a0, u, t / 2.0).unwrap(), u, t / 2.0)
+                .unwrap();
             assert!((a - half).abs() <= 1e-12, "step splitting: {a} vs {half}");
         }
     }
@@ -67,8 +82,26 @@ fn fes_recruitment_and_frequency() {
     assert!((f.recruitment(0.5 * (250.0 + 3000.0)) - 0.5).abs() < 1e-12);
     assert!((f.frequency_factor(50.0) - 25.0 / 26.0).abs() < 1e-12);
     // The thesis' stimulation (Table 3.2.1: 5 mA, 500 µs, 50 Hz) is near-submaximal.
-    let u = f.excitation(&Stimulation { amplitude: 5.0, pulse_width: 500.0, frequency: 50.0 }).unwrap();
+    let u = f
+        .excitation(&Stimulation {
+            amplitude: 5.0,
+            pulse_width: 500.0,
+            frequency: 50.0,
+        })
+        .unwrap();
     assert!(u > 0.8 && u < 0.95, "{u}");
-    assert!(f.excitation(&Stimulation { amplitude: -1.0, pulse_width: 500.0, frequency: 50.0 }).is_err());
-    assert!(f.excitation(&Stimulation { amplitude: 5.0, pulse_width: f64::NAN, frequency: 50.0 }).is_err());
+    assert!(f
+        .excitation(&Stimulation {
+            amplitude: -1.0,
+            pulse_width: 500.0,
+            frequency: 50.0
+        })
+        .is_err());
+    assert!(f
+        .excitation(&Stimulation {
+            amplitude: 5.0,
+            pulse_width: f64::NAN,
+            frequency: 50.0
+        })
+        .is_err());
 }

@@ -14,7 +14,11 @@ const STRUT: ElementKind = ElementKind::Strut;
 
 fn solved(net: &Net) -> Solution<f64, 8, 8> {
     let s = solve(net, None, &Settings::default()).unwrap();
-    assert!(s.converged, "not converged: {} iterations, residual {}", s.iterations, s.residual);
+    assert!(
+        s.converged,
+        "not converged: {} iterations, residual {}",
+        s.iterations, s.residual
+    );
     s
 }
 
@@ -33,8 +37,16 @@ fn balance(net: &Net, s: &Solution<f64, 8, 8>) {
         fy += f[1] + r[1];
         m += p[0] * (f[1] + r[1]) - p[1] * (f[0] + r[0]);
     }
-    let scale = 1.0 + net.loads().iter().map(|l| l[0].abs() + l[1].abs()).sum::<f64>();
-    assert!(fx.abs() < 1e-8 * scale && fy.abs() < 1e-8 * scale, "force balance {fx} {fy}");
+    let scale = 1.0
+        + net
+            .loads()
+            .iter()
+            .map(|l| l[0].abs() + l[1].abs())
+            .sum::<f64>();
+    assert!(
+        fx.abs() < 1e-8 * scale && fy.abs() < 1e-8 * scale,
+        "force balance {fx} {fy}"
+    );
     assert!(m.abs() < 1e-7 * scale * 10.0, "moment balance {m}");
 }
 
@@ -46,12 +58,16 @@ fn single_tendon_from_taut_slack_and_sideways_starts() {
         let mut net = Net::new();
         let origin = net.add_node(0.0, 0.0, true).unwrap();
         let tip = net.add_node(start[0], start[1], false).unwrap();
-        net.add_element_with_slack_length(origin, tip, k, TENDON, Some(l0)).unwrap();
+        net.add_element_with_slack_length(origin, tip, k, TENDON, Some(l0))
+            .unwrap();
         net.set_load(tip, 0.0, -f).unwrap();
         let s = solved(&net);
         assert!(close(s.force[0], f, 1e-9), "{start:?}: {}", s.force[0]);
         let p = s.positions.node(tip);
-        assert!(p[0].abs() < 1e-9 && close(p[1], -(l0 + f / k), 1e-9), "{start:?}: {p:?}");
+        assert!(
+            p[0].abs() < 1e-9 && close(p[1], -(l0 + f / k), 1e-9),
+            "{start:?}: {p:?}"
+        );
         assert!(!s.slack[0]);
         balance(&net, &s);
     }
@@ -71,8 +87,16 @@ fn two_springs_rigidly_joined_split_by_stiffness() {
     net.add_element(join, t2, k2, TENDON).unwrap();
     net.set_load(muscle, 0.0, -f).unwrap();
     let s = solved(&net);
-    assert!(close(s.force[1], f * k1 / (k1 + k2), 1e-9), "{}", s.force[1]);
-    assert!(close(s.force[2], f * k2 / (k1 + k2), 1e-9), "{}", s.force[2]);
+    assert!(
+        close(s.force[1], f * k1 / (k1 + k2), 1e-9),
+        "{}",
+        s.force[1]
+    );
+    assert!(
+        close(s.force[2], f * k2 / (k1 + k2), 1e-9),
+        "{}",
+        s.force[2]
+    );
     assert!(close(s.reaction.node(t1)[1], f * k1 / (k1 + k2), 1e-9));
     balance(&net, &s);
 }
@@ -107,13 +131,19 @@ fn symmetric_y_matches_its_scalar_closed_form() {
         let b = net.add_node(0.0, start_y1, false).unwrap();
         let t1 = net.add_node(-a, h, true).unwrap();
         let t2 = net.add_node(a, h, true).unwrap();
-        net.add_element_with_slack_length(m, b, k0, TENDON, Some(l00)).unwrap();
-        net.add_element_with_slack_length(b, t1, k, TENDON, Some(kl)).unwrap();
-        net.add_element_with_slack_length(b, t2, k, TENDON, Some(kl)).unwrap();
+        net.add_element_with_slack_length(m, b, k0, TENDON, Some(l00))
+            .unwrap();
+        net.add_element_with_slack_length(b, t1, k, TENDON, Some(kl))
+            .unwrap();
+        net.add_element_with_slack_length(b, t2, k, TENDON, Some(kl))
+            .unwrap();
         net.set_load(m, 0.0, -f).unwrap();
         let s = solved(&net);
         let pb = s.positions.node(b);
-        assert!(pb[0].abs() < 1e-9 && close(pb[1], y1, 1e-9), "start {start_y1}: {pb:?} vs {y1}");
+        assert!(
+            pb[0].abs() < 1e-9 && close(pb[1], y1, 1e-9),
+            "start {start_y1}: {pb:?} vs {y1}"
+        );
         assert!(close(s.positions.node(m)[1], y1 - l00 - f / k0, 1e-9));
         assert!(close(s.force[1], s.force[2], 1e-9));
         balance(&net, &s);
@@ -236,19 +266,32 @@ fn pdm_triangle_is_an_ideal_differential() {
         let nt2 = net.add_node(toe2[0], toe2[1], true).unwrap();
         let lt1 = toe1[1] - pa[1];
         let lt2 = toe2[1] - pb[1];
-        net.add_element_with_slack_length(n0, n1, k, TENDON, Some(5.0 - f / k)).unwrap();
-        net.add_element_with_slack_length(n1, na, ks, TENDON, Some(la1 - s1a / ks)).unwrap();
-        net.add_element_with_slack_length(n1, nb, ks, TENDON, Some(lb1 - s1b / ks)).unwrap();
-        net.add_element_with_slack_length(na, nb, ks, STRUT, Some(lab - sab / ks)).unwrap();
-        net.add_element_with_slack_length(na, nt1, k, TENDON, Some(lt1 - f / 2.0 / k)).unwrap();
-        net.add_element_with_slack_length(nb, nt2, k, TENDON, Some(lt2 - f / 2.0 / k)).unwrap();
+        net.add_element_with_slack_length(n0, n1, k, TENDON, Some(5.0 - f / k))
+            .unwrap();
+        net.add_element_with_slack_length(n1, na, ks, TENDON, Some(la1 - s1a / ks))
+            .unwrap();
+        net.add_element_with_slack_length(n1, nb, ks, TENDON, Some(lb1 - s1b / ks))
+            .unwrap();
+        net.add_element_with_slack_length(na, nb, ks, STRUT, Some(lab - sab / ks))
+            .unwrap();
+        net.add_element_with_slack_length(na, nt1, k, TENDON, Some(lt1 - f / 2.0 / k))
+            .unwrap();
+        net.add_element_with_slack_length(nb, nt2, k, TENDON, Some(lt2 - f / 2.0 / k))
+            .unwrap();
         net.set_load(n0, 0.0, -f).unwrap();
         let s = solved(&net);
         for (node, p) in [(n1, p1), (na, pa), (nb, pb), (n0, p0)] {
             let q = s.positions.node(node);
-            assert!(close(q[0], p[0], 1e-8) && close(q[1], p[1], 1e-8), "tilt {tilt}: node {node} at {q:?}, expected {p:?}");
+            assert!(
+                close(q[0], p[0], 1e-8) && close(q[1], p[1], 1e-8),
+                "tilt {tilt}: node {node} at {q:?}, expected {p:?}"
+            );
         }
-        assert!(close(s.reaction.node(nt1)[1], f / 2.0, 1e-8), "tilt {tilt}: {:?}", s.reaction.node(nt1));
+        assert!(
+            close(s.reaction.node(nt1)[1], f / 2.0, 1e-8),
+            "tilt {tilt}: {:?}",
+            s.reaction.node(nt1)
+        );
         assert!(close(s.reaction.node(nt2)[1], f / 2.0, 1e-8));
         balance(&net, &s);
     }
@@ -258,29 +301,45 @@ fn pdm_triangle_is_an_ideal_differential() {
 fn rigid_motion_of_the_whole_model_moves_the_solution_with_it() {
     let build = |angle: f64, shift: [f64; 2]| {
         let (c, s) = (angle.cos(), angle.sin());
-        let tr = move |p: [f64; 2]| [c * p[0] - s * p[1] + shift[0], s * p[0] + c * p[1] + shift[1]];
+        let tr = move |p: [f64; 2]| {
+            [
+                c * p[0] - s * p[1] + shift[0],
+                s * p[0] + c * p[1] + shift[1],
+            ]
+        };
         let mut net = Net::new();
         let pts = [[0.0, -5.0], [0.0, 0.0], [-0.5, 4.0], [0.5, 2.5]];
         for (i, p) in pts.iter().enumerate() {
             let q = tr(*p);
             net.add_node(q[0], q[1], i >= 2).unwrap();
         }
-        net.add_element_with_slack_length(0, 1, 600.0, TENDON, Some(4.9)).unwrap();
-        net.add_element_with_slack_length(1, 2, 300.0, TENDON, Some(3.9)).unwrap();
-        net.add_element_with_slack_length(1, 3, 450.0, TENDON, Some(2.45)).unwrap();
+        net.add_element_with_slack_length(0, 1, 600.0, TENDON, Some(4.9))
+            .unwrap();
+        net.add_element_with_slack_length(1, 2, 300.0, TENDON, Some(3.9))
+            .unwrap();
+        net.add_element_with_slack_length(1, 3, 450.0, TENDON, Some(2.45))
+            .unwrap();
         let f = [0.0, -90.0];
-        net.set_load(0, c * f[0] - s * f[1], s * f[0] + c * f[1]).unwrap();
+        net.set_load(0, c * f[0] - s * f[1], s * f[0] + c * f[1])
+            .unwrap();
         (net, tr)
     };
     let (net0, _) = build(0.0, [0.0, 0.0]);
     let s0 = solved(&net0);
-    for (angle, shift) in [(0.7, [3.0, -2.0]), (-2.1, [-10.0, 5.0]), (3.0, [0.0, 100.0])] {
+    for (angle, shift) in [
+        (0.7, [3.0, -2.0]),
+        (-2.1, [-10.0, 5.0]),
+        (3.0, [0.0, 100.0]),
+    ] {
         let (net, tr) = build(angle, shift);
         let s = solved(&net);
         for i in 0..4 {
             let want = tr(s0.positions.node(i));
             let got = s.positions.node(i);
-            assert!(close(got[0], want[0], 1e-8) && close(got[1], want[1], 1e-8), "{angle}: node {i} {got:?} vs {want:?}");
+            assert!(
+                close(got[0], want[0], 1e-8) && close(got[1], want[1], 1e-8),
+                "{angle}: node {i} {got:?} vs {want:?}"
+            );
         }
         for e in 0..3 {
             assert!(close(s.force[e], s0.force[e], 1e-8));
@@ -302,7 +361,8 @@ fn warm_and_cold_starts_reach_the_same_equilibrium_and_warm_is_faster() {
     net.set_load(m, 0.0, -100.0).unwrap();
     let mut prev: Option<DofVector<f64, 8>> = None;
     for step in 0..20 {
-        net.set_position(t1, -0.5, 4.0 + 0.05 * step as f64).unwrap();
+        net.set_position(t1, -0.5, 4.0 + 0.05 * step as f64)
+            .unwrap();
         let cold = solve(&net, None, &Settings::default()).unwrap();
         let warm = solve(&net, prev.as_ref(), &Settings::default()).unwrap();
         assert!(cold.converged && warm.converged);
@@ -311,7 +371,12 @@ fn warm_and_cold_starts_reach_the_same_equilibrium_and_warm_is_faster() {
             assert!(close(p[0], q[0], 1e-8) && close(p[1], q[1], 1e-8));
         }
         if step > 0 {
-            assert!(warm.iterations <= cold.iterations, "step {step}: warm {} cold {}", warm.iterations, cold.iterations);
+            assert!(
+                warm.iterations <= cold.iterations,
+                "step {step}: warm {} cold {}",
+                warm.iterations,
+                cold.iterations
+            );
         }
         prev = Some(warm.positions);
     }
@@ -325,8 +390,10 @@ fn floating_and_unloaded_nodes_stay_finite() {
     let o = net.add_node(0.0, 0.0, true).unwrap();
     let p = net.add_node(0.0, -1.0, false).unwrap();
     let q = net.add_node(3.0, 0.0, false).unwrap();
-    net.add_element_with_slack_length(o, p, 100.0, TENDON, Some(1.0)).unwrap();
-    net.add_element_with_slack_length(o, q, 100.0, TENDON, Some(5.0)).unwrap();
+    net.add_element_with_slack_length(o, p, 100.0, TENDON, Some(1.0))
+        .unwrap();
+    net.add_element_with_slack_length(o, q, 100.0, TENDON, Some(5.0))
+        .unwrap();
     net.set_load(p, 0.0, -10.0).unwrap();
     let s = solved(&net);
     assert_eq!(s.positions.node(q), [3.0, 0.0]);
@@ -343,8 +410,18 @@ fn floating_and_unloaded_nodes_stay_finite() {
 fn warm_start_converges_at_a_slack_kink() {
     use tendon_core::equilibrium::{solve, Settings};
     use tendon_core::network::{ElementKind, Network};
-    let anchors = [[10.0, 0.0], [3.0901699437494745, 9.510565162951535], [-8.090169943749473, 5.877852522924733], [-8.090169943749476, -5.87785252292473], [3.0901699437494723, -9.510565162951536]];
-    let free = [[-3.9971619413729935, -1.4128930357297718], [-2.2024411278288443, 2.357760587348123], [-0.5161705967780109, 1.1985365004256379]];
+    let anchors = [
+        [10.0, 0.0],
+        [3.0901699437494745, 9.510565162951535],
+        [-8.090169943749473, 5.877852522924733],
+        [-8.090169943749476, -5.87785252292473],
+        [3.0901699437494723, -9.510565162951536],
+    ];
+    let free = [
+        [-3.9971619413729935, -1.4128930357297718],
+        [-2.2024411278288443, 2.357760587348123],
+        [-0.5161705967780109, 1.1985365004256379],
+    ];
     let els = [
         (5, 2, 684.8396925611379, 1.097632673054918),
         (5, 3, 929.7732964361401, 1.1090085657657254),
@@ -355,32 +432,56 @@ fn warm_start_converges_at_a_slack_kink() {
         (5, 6, 10.0, 1.0255143612860858),
         (6, 7, 630.9080833089192, 0.9685596078126313),
     ];
-    let loads = [[36.95022568736574, 27.668396876255194], [-16.78956617914789, 49.8196694727783], [-32.91399164657564, 14.65987038464825]];
-    let jitter = [[-0.43589900984454294, 0.28893662547985743], [-0.44077443364936414, -0.10642162618771805], [0.18883293832889553, 0.148000853347893]];
+    let loads = [
+        [36.95022568736574, 27.668396876255194],
+        [-16.78956617914789, 49.8196694727783],
+        [-32.91399164657564, 14.65987038464825],
+    ];
+    let jitter = [
+        [-0.43589900984454294, 0.28893662547985743],
+        [-0.44077443364936414, -0.10642162618771805],
+        [0.18883293832889553, 0.148000853347893],
+    ];
     let mut net = Network::<f64, 12, 24>::new();
-    let all: Vec<([f64; 2], bool)> = anchors.iter().map(|p| (*p, true)).chain(free.iter().map(|p| (*p, false))).collect();
+    let all: Vec<([f64; 2], bool)> = anchors
+        .iter()
+        .map(|p| (*p, true))
+        .chain(free.iter().map(|p| (*p, false)))
+        .collect();
     for (p, f) in &all {
         net.add_node(p[0], p[1], *f).unwrap();
     }
     for (a, b, k, f) in els {
         let (pa, pb) = (all[a].0, all[b].0);
         let d = ((pb[0] - pa[0]).powi(2) + (pb[1] - pa[1]).powi(2)).sqrt();
-        net.add_element_with_slack_length(a, b, k, ElementKind::Tendon, Some(d * f)).unwrap();
+        net.add_element_with_slack_length(a, b, k, ElementKind::Tendon, Some(d * f))
+            .unwrap();
     }
     for (i, l) in loads.iter().enumerate() {
         net.set_load(5 + i, l[0], l[1]).unwrap();
     }
     let cold = solve(&net, None, &Settings::default()).unwrap();
-    assert!(cold.converged);
+    assert!(
+        cold.converged,
+        "cold: {} iterations, residual {}",
+        cold.iterations, cold.residual
+    );
     let mut w = cold.positions;
     for (k, j) in jitter.iter().enumerate() {
         let p = w.node(5 + k);
         w.set_node(5 + k, [p[0] + j[0], p[1] + j[1]]);
     }
     let warm = solve(&net, Some(&w), &Settings::default()).unwrap();
-    assert!(warm.converged, "{} iterations, residual {}", warm.iterations, warm.residual);
+    assert!(
+        warm.converged,
+        "{} iterations, residual {}",
+        warm.iterations, warm.residual
+    );
     for i in 0..8 {
-        assert!((warm.force[i] - cold.force[i]).abs() <= 1e-7 * 53.0, "element {i}");
+        assert!(
+            (warm.force[i] - cold.force[i]).abs() <= 1e-7 * 53.0,
+            "element {i}"
+        );
     }
 }
 
@@ -393,10 +494,18 @@ fn overflowing_forces_are_not_an_equilibrium() {
     use tendon_core::muscle::thelen2003::Thelen2003;
     use tendon_core::network::Network;
     let mut net = Network::<f64, 4, 4>::new();
-    let a = net.add_node(-11.125, 1.7724250758492304e-38, false).unwrap();
-    let b = net.add_node(-8.0625, -2.3150437648933154e38, false).unwrap();
+    let a = net
+        .add_node(-11.125, 1.7724250758492304e-38, false)
+        .unwrap();
+    let b = net
+        .add_node(-8.0625, -2.3150437648933154e38, false)
+        .unwrap();
     let m = Thelen2003::new(125.0, 0.75, 3.875, 1.34375).unwrap();
     net.add_muscle(b, a, m, 0.18, false).unwrap();
     let s = solve(&net, None, &Settings::default()).unwrap();
-    assert!(!s.converged, "reported converged with force {} and residual {}", s.force[0], s.residual);
+    assert!(
+        !s.converged,
+        "reported converged with force {} and residual {}",
+        s.force[0], s.residual
+    );
 }

@@ -108,5 +108,12 @@ fn zero_matrix_gives_zero_and_nan_is_an_error() {
     assert_eq!(s.rank, 0);
     assert!((0..4).all(|i| s.x.get(i) == 0.0));
     b.set(2, f64::NAN);
-    assert!(matches!(min_norm_solve(&mut a, &b, 4), Err(Error::NotFinite { field: "load", index: 2, .. })));
+    assert!(matches!(
+        min_norm_solve(&mut a, &b, 4),
+        Err(Error::NotFinite {
+            field: "load",
+            index: 2,
+            ..
+        })
+    ));
 }

@@ -9,7 +9,10 @@ fn linspace_ends_and_symmetry() {
         assert_eq!(linspace(-2.0f64, 2.0, n, 0), -2.0);
         assert_eq!(linspace(-2.0f64, 2.0, n, n - 1), 2.0);
         for i in 0..n {
-            assert_eq!(linspace(-2.0f64, 2.0, n, i), -linspace(-2.0f64, 2.0, n, n - 1 - i));
+            assert_eq!(
+                linspace(-2.0f64, 2.0, n, i),
+                -linspace(-2.0f64, 2.0, n, n - 1 - i)
+            );
         }
     }
     assert_eq!(linspace(-1.0f64, 1.0, 101, 50), 0.0);

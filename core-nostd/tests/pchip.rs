@@ -38,7 +38,14 @@ fn monotone_data_stay_monotone() {
 #[test]
 fn rejects_bad_tables() {
     let e = Pchip::<f64, 4>::new(&[1.0], &[1.0]).unwrap_err();
-    assert!(matches!(e, Error::TooFewPoints { count: 1, min: 2, .. }));
+    assert!(matches!(
+        e,
+        Error::TooFewPoints {
+            count: 1,
+            min: 2,
+            ..
+        }
+    ));
     let e = Pchip::<f64, 4>::new(&[0.0, 1.0, 1.0], &[1.0, 2.0, 3.0]).unwrap_err();
     assert!(matches!(e, Error::NotIncreasing { index: 2, .. }));
     let e = Pchip::<f64, 4>::new(&[0.0, 1.0], &[1.0, f64::NAN]).unwrap_err();

@@ -26,13 +26,27 @@ struct Spec {
 
 fn spec() -> impl Strategy<Value = Spec> {
     (3usize..=5, 2usize..=4).prop_flat_map(|(na, nf)| {
-        let anchors = Just((0..na).map(|i| {
-            let t = std::f64::consts::TAU * i as f64 / na as f64;
-            [10.0 * t.cos(), 10.0 * t.sin()]
-        }).collect::<Vec<_>>());
+        let anchors = Just(
+            (0..na)
+                .map(|i| {
+                    let t = std::f64::consts::TAU * i as f64 / na as f64;
+                    [10.0 * t.cos(), 10.0 * t.sin()]
+                })
+                .collect::<Vec<_>>(),
+        );
         let free = prop::collection::vec(prop::array::uniform2(-4.0f64..4.0), nf);
         // Each free node tied to two different anchors, plus one link to the next free node.
-        let ties = prop::collection::vec((0..na, 1..na, 10.0f64..1000.0, 0.7f64..1.15, 10.0f64..1000.0, 0.7f64..1.15), nf);
+        let ties = prop::collection::vec(
+            (
+                0..na,
+                1..na,
+                10.0f64..1000.0,
+                0.7f64..1.15,
+                10.0f64..1000.0,
+                0.7f64..1.15,
+            ),
+            nf,
+        );
         let links = prop::collection::vec((10.0f64..1000.0, 0.8f64..1.2), nf);
         let loads = prop::collection::vec(prop::array::uniform2(-50.0f64..50.0), nf);
         (anchors, free, ties, links, loads).prop_map(move |(anchors, free, ties, links, loads)| {
@@ -47,7 +61,12 @@ fn spec() -> impl Strategy<Value = Spec> {
                     elements.push((na + k, na + k + 1, *kl, *sl));
                 }
             }
-            Spec { anchors, free, elements, loads }
+            Spec {
+                anchors,
+                free,
+                elements,
+                loads,
+            }
         })
     })
 }
@@ -55,12 +74,23 @@ fn spec() -> impl Strategy<Value = Spec> {
 /// The network, moved rigidly by rotation `angle` and translation `shift`.
 fn build<T: tendon_core::Real>(s: &Spec, angle: f64, shift: [f64; 2]) -> Option<Network<T, N, E>> {
     let (c, si) = (angle.cos(), angle.sin());
-    let place = |p: [f64; 2]| [c * p[0] - si * p[1] + shift[0], si * p[0] + c * p[1] + shift[1]];
+    let place = |p: [f64; 2]| {
+        [
+            c * p[0] - si * p[1] + shift[0],
+            si * p[0] + c * p[1] + shift[1],
+        ]
+    };
     let mut net = Network::<T, N, E>::new();
-    let all: Vec<([f64; 2], bool)> = s.anchors.iter().map(|p| (*p, true)).chain(s.free.iter().map(|p| (*p, false))).collect();
+    let all: Vec<([f64; 2], bool)> = s
+        .anchors
+        .iter()
+        .map(|p| (*p, true))
+        .chain(s.free.iter().map(|p| (*p, false)))
+        .collect();
     for (p, fixed) in &all {
         let q = place(*p);
-        net.add_node(T::from_f64(q[0]), T::from_f64(q[1]), *fixed).ok()?;
+        net.add_node(T::from_f64(q[0]), T::from_f64(q[1]), *fixed)
+            .ok()?;
     }
     for (a, b, k, f) in &s.elements {
         let (pa, pb) = (all[*a].0, all[*b].0);
@@ -68,18 +98,29 @@ fn build<T: tendon_core::Real>(s: &Spec, angle: f64, shift: [f64; 2]) -> Option<
         if d < 1e-3 {
             return None;
         }
-        net.add_element_with_slack_length(*a, *b, T::from_f64(*k), ElementKind::Tendon, Some(T::from_f64(d * f))).ok()?;
+        net.add_element_with_slack_length(
+            *a,
+            *b,
+            T::from_f64(*k),
+            ElementKind::Tendon,
+            Some(T::from_f64(d * f)),
+        )
+        .ok()?;
     }
     for (i, l) in s.loads.iter().enumerate() {
         let r = [c * l[0] - si * l[1], si * l[0] + c * l[1]];
-        net.set_load(s.anchors.len() + i, T::from_f64(r[0]), T::from_f64(r[1])).ok()?;
+        net.set_load(s.anchors.len() + i, T::from_f64(r[0]), T::from_f64(r[1]))
+            .ok()?;
     }
     Some(net)
 }
 
 fn scale(s: &Solution<f64, N, E>, spec: &Spec) -> f64 {
     let f = s.force.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    spec.loads.iter().fold(f, |m, l| m.max(l[0].abs()).max(l[1].abs())).max(1.0)
+    spec.loads
+        .iter()
+        .fold(f, |m, l| m.max(l[0].abs()).max(l[1].abs()))
+        .max(1.0)
 }
 
 proptest! {

@@ -31,10 +31,22 @@ fn chain_with(activation: f64, length: f64, fibers: FiberDynamics) -> (Sim, Thel
     let origin = net.add_node(0.0, 0.0, true).unwrap();
     let junction = net.add_node(LOPT, 0.0, false).unwrap();
     let toe = net.add_node(length, 0.0, true).unwrap();
-    net.add_muscle(origin, junction, m, activation, false).unwrap();
+    net.add_muscle(origin, junction, m, activation, false)
+        .unwrap();
     net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
     let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
-    (Sim::new(net, &[joint], SimulatorSettings { fiber_dynamics: fibers, ..SimulatorSettings::default() }).unwrap(), m)
+    (
+        Sim::new(
+            net,
+            &[joint],
+            SimulatorSettings {
+                fiber_dynamics: fibers,
+                ..SimulatorSettings::default()
+            },
+        )
+        .unwrap(),
+        m,
+    )
 }
 
 /// Elapsed time from `a0` to `a` at constant excitation `u`, from the closed-form
@@ -44,7 +56,8 @@ fn elapsed(d: &ActivationDynamics<f64>, a0: f64, a: f64, u: f64) -> f64 {
     if u > a0 {
         d.activation_time_constant * (-c * ((u - a) / (u - a0)).ln() - 1.5 * (a - a0))
     } else {
-        d.deactivation_time_constant / c * (((0.5 + 1.5 * a) / (a - u)).ln() - ((0.5 + 1.5 * a0) / (a0 - u)).ln())
+        d.deactivation_time_constant / c
+            * (((0.5 + 1.5 * a) / (a - u)).ln() - ((0.5 + 1.5 * a0) / (a0 - u)).ln())
     }
 }
 
@@ -63,7 +76,10 @@ fn step_response_follows_the_closed_form_and_the_force_is_the_static_equilibrium
         let a = o.activation[0];
         if (a - u).abs() > 1e-9 {
             let t = elapsed(&d, a_prev, a, u);
-            assert!((t - dt).abs() <= 1e-9, "step {k}: closed form says {t} s elapsed, not {dt}");
+            assert!(
+                (t - dt).abs() <= 1e-9,
+                "step {k}: closed form says {t} s elapsed, not {dt}"
+            );
         }
         a_prev = a;
         // The chain fibers + tendon is one muscle–tendon unit: its force is the unit's
@@ -71,17 +87,33 @@ fn step_response_follows_the_closed_form_and_the_force_is_the_static_equilibrium
         // function from the network's 2-D energy minimum).
         let unit = m.equilibrium(l, a).unwrap();
         let f = o.solution.force;
-        assert!((f[0] - unit.force).abs() <= 1e-7 * FMAX, "step {k}: muscle {} vs unit {}", f[0], unit.force);
-        assert!((f[1] - unit.force).abs() <= 1e-7 * FMAX, "step {k}: tendon {} vs unit {}", f[1], unit.force);
+        assert!(
+            (f[0] - unit.force).abs() <= 1e-7 * FMAX,
+            "step {k}: muscle {} vs unit {}",
+            f[0],
+            unit.force
+        );
+        assert!(
+            (f[1] - unit.force).abs() <= 1e-7 * FMAX,
+            "step {k}: tendon {} vs unit {}",
+            f[1],
+            unit.force
+        );
         assert!((o.solution.fiber_length[0] - unit.fiber_length).abs() <= 1e-7 * LOPT);
         // Torque = moment arm × tendon force (the toe is pulled back toward the origin).
         assert!((o.joint_torque[0] - MOMENT_ARM * f[1]).abs() <= 1e-9 * FMAX);
         let ep = sim.endpoint_force(2).unwrap();
-        assert!((ep[0] + f[1]).abs() <= 1e-9 * FMAX && ep[1].abs() <= 1e-9 * FMAX, "endpoint force {ep:?}");
+        assert!(
+            (ep[0] + f[1]).abs() <= 1e-9 * FMAX && ep[1].abs() <= 1e-9 * FMAX,
+            "endpoint force {ep:?}"
+        );
         assert!(!o.solution.slack[1]);
         assert!((o.time - dt * (k + 1) as f64).abs() < 1e-12);
     }
-    assert!(a_prev > 0.2 && a_prev < 0.3, "after 120 ms of u = 0.2 the activation is {a_prev}");
+    assert!(
+        a_prev > 0.2 && a_prev < 0.3,
+        "after 120 ms of u = 0.2 the activation is {a_prev}"
+    );
 }
 
 #[test]
@@ -111,7 +143,12 @@ fn joint_angle_moves_the_toe_and_changes_the_force() {
     let o = *sim.step(0.001).unwrap();
     let stretch = MOMENT_ARM * 20f64.to_radians();
     let unit = m.equilibrium(l + stretch, o.activation[0]).unwrap();
-    assert!((o.solution.force[1] - unit.force).abs() <= 1e-7 * FMAX, "{} vs {}", o.solution.force[1], unit.force);
+    assert!(
+        (o.solution.force[1] - unit.force).abs() <= 1e-7 * FMAX,
+        "{} vs {}",
+        o.solution.force[1],
+        unit.force
+    );
     assert!(o.solution.force[1] > before);
     let toe = o.solution.positions.node(2);
     assert!((toe[0] - (l + stretch)).abs() < 1e-15);
@@ -121,19 +158,39 @@ fn joint_angle_moves_the_toe_and_changes_the_force() {
 fn fes_stimulation_drives_the_excitation_through_the_recruitment_curve() {
     let (mut sim, _) = chain(0.01, LTS + LOPT);
     // The thesis' stimulation (seed Table 3.2.1): 5 mA, 500 µs, 50 Hz.
-    sim.set_stimulation(0, Stimulation { amplitude: 5.0, pulse_width: 500.0, frequency: 50.0 }).unwrap();
+    sim.set_stimulation(
+        0,
+        Stimulation {
+            amplitude: 5.0,
+            pulse_width: 500.0,
+            frequency: 50.0,
+        },
+    )
+    .unwrap();
     let o = *sim.step(0.001).unwrap();
     let fes = sim.settings().fes;
     let s = (2500.0 - fes.threshold_charge) / (fes.saturation_charge - fes.threshold_charge);
     let x: f64 = fes.frequency_constant * 50.0;
     let expected = (3.0 * s * s - 2.0 * s * s * s) * x * x / (1.0 + x * x);
-    assert!((o.excitation[0] - expected).abs() <= 1e-15, "{} vs {expected}", o.excitation[0]);
+    assert!(
+        (o.excitation[0] - expected).abs() <= 1e-15,
+        "{} vs {expected}",
+        o.excitation[0]
+    );
     for _ in 0..500 {
         sim.step(0.001).unwrap();
     }
     assert!((sim.outputs().activation[0] - expected).abs() <= 1e-6);
     // Below threshold: no recruitment, the activation decays to its minimum.
-    sim.set_stimulation(0, Stimulation { amplitude: 0.4, pulse_width: 500.0, frequency: 50.0 }).unwrap();
+    sim.set_stimulation(
+        0,
+        Stimulation {
+            amplitude: 0.4,
+            pulse_width: 500.0,
+            frequency: 50.0,
+        },
+    )
+    .unwrap();
     for _ in 0..1000 {
         sim.step(0.001).unwrap();
     }
@@ -155,19 +212,40 @@ fn bad_input_is_an_error_and_changes_nothing() {
         assert_eq!(now.solution.positions, before.solution.positions);
     };
     for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-        assert!(matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })), "dt = {dt}");
+        assert!(
+            matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })),
+            "dt = {dt}"
+        );
         check(&sim);
     }
     for u in [-0.1, 1.5, f64::NAN] {
-        assert!(matches!(sim.set_excitation(0, u), Err(Error::OutOfRange { field: "excitation", .. })));
+        assert!(matches!(
+            sim.set_excitation(0, u),
+            Err(Error::OutOfRange {
+                field: "excitation",
+                ..
+            })
+        ));
     }
     for a in [-0.1, 1.01, f64::NAN] {
         assert!(sim.set_activation(0, a).is_err());
     }
     for s in [
-        Stimulation { amplitude: -1.0, pulse_width: 300.0, frequency: 40.0 },
-        Stimulation { amplitude: 5.0, pulse_width: -300.0, frequency: 40.0 },
-        Stimulation { amplitude: 5.0, pulse_width: 300.0, frequency: f64::NAN },
+        Stimulation {
+            amplitude: -1.0,
+            pulse_width: 300.0,
+            frequency: 40.0,
+        },
+        Stimulation {
+            amplitude: 5.0,
+            pulse_width: -300.0,
+            frequency: 40.0,
+        },
+        Stimulation {
+            amplitude: 5.0,
+            pulse_width: 300.0,
+            frequency: f64::NAN,
+        },
     ] {
         let e = sim.set_stimulation(0, s).unwrap_err();
         assert!(e.to_string().contains("stimulation."), "{e}");
@@ -176,8 +254,14 @@ fn bad_input_is_an_error_and_changes_nothing() {
     assert!(sim.set_excitation(7, 0.5).is_err());
     assert!(sim.set_joint_angle(0, f64::NAN).is_err());
     assert!(sim.set_joint_angle(1, 10.0).is_err(), "only one joint");
-    assert!(sim.set_endpoint_position(1, 0.1, 0.0).is_err(), "node 1 is free");
-    assert!(sim.set_endpoint_position(2, 0.1, 0.0).is_err(), "node 2 is placed by its joint");
+    assert!(
+        sim.set_endpoint_position(1, 0.1, 0.0).is_err(),
+        "node 1 is free"
+    );
+    assert!(
+        sim.set_endpoint_position(2, 0.1, 0.0).is_err(),
+        "node 2 is placed by its joint"
+    );
     // The drive stayed as it was: the next step continues toward 0.9.
     check(&sim);
     let o = *sim.step(0.002).unwrap();
@@ -216,7 +300,11 @@ fn warm_start_and_reset() {
     let first = sim.outputs().solution.iterations;
     // Steady input: the previous equilibrium already balances, so the solve is trivial.
     let o = *sim.step(0.001).unwrap();
-    assert!(o.solution.iterations <= 1, "warm-started steady step took {} iterations (cold start: {first})", o.solution.iterations);
+    assert!(
+        o.solution.iterations <= 1,
+        "warm-started steady step took {} iterations (cold start: {first})",
+        o.solution.iterations
+    );
     sim.set_excitation(0, 1.0).unwrap();
     sim.set_joint_angle(0, 15.0).unwrap();
     for _ in 0..20 {
@@ -239,15 +327,21 @@ fn f32_simulator_tracks_f64() {
     let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
     let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
     net.add_muscle(o, j, m32, 0.01, false).unwrap();
-    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32).unwrap();
+    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
+        .unwrap();
     let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32).unwrap();
-    let mut s32 = Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
+    let mut s32 =
+        Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
     let (mut s64, _) = chain_with(0.01, LTS + LOPT * 1.05, FiberDynamics::ForceVelocity);
     s32.set_excitation(0, 1.0).unwrap();
     s64.set_excitation(0, 1.0).unwrap();
     let mut worst: f64 = 0.0;
     for _ in 0..50 {
-        let a = s32.step(0.001).unwrap_or_else(|e| panic!("f32: {e}")).solution.force[1] as f64;
+        let a = s32
+            .step(0.001)
+            .unwrap_or_else(|e| panic!("f32: {e}"))
+            .solution
+            .force[1] as f64;
         let b = s64.step(0.001).unwrap().solution.force[1];
         // f32 resolves a fiber length of 8 cm to ~1e-8 m, so a velocity over a 1 ms step
         // to ~1e-5 V_max: f_v to ~1e-4 per step, and the fiber-length state carries it on.
@@ -266,8 +360,15 @@ fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
     sim.set_joint_angle(0, 25.0).unwrap();
     let o = *sim.refresh().unwrap();
     assert_eq!(o.time, t);
-    let unit = m.equilibrium(l + MOMENT_ARM * 25f64.to_radians(), o.activation[0]).unwrap();
-    assert!((o.solution.force[1] - unit.force).abs() <= 1e-7 * FMAX, "{} vs {}", o.solution.force[1], unit.force);
+    let unit = m
+        .equilibrium(l + MOMENT_ARM * 25f64.to_radians(), o.activation[0])
+        .unwrap();
+    assert!(
+        (o.solution.force[1] - unit.force).abs() <= 1e-7 * FMAX,
+        "{} vs {}",
+        o.solution.force[1],
+        unit.force
+    );
     // With force–velocity, a refresh is the last step retaken with the new posture: the
     // same as having set the angle before that step.
     let (mut a, _) = chain_with(0.2, l, FiberDynamics::ForceVelocity);
@@ -279,14 +380,27 @@ fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
     let ra = *a.refresh().unwrap();
     b.set_joint_angle(0, -10.0).unwrap();
     let rb = *b.step(0.002).unwrap();
-    assert!((ra.solution.force[0] - rb.solution.force[0]).abs() <= 1e-7 * FMAX, "{} vs {}", ra.solution.force[0], rb.solution.force[0]);
+    assert!(
+        (ra.solution.force[0] - rb.solution.force[0]).abs() <= 1e-7 * FMAX,
+        "{} vs {}",
+        ra.solution.force[0],
+        rb.solution.force[0]
+    );
 }
 
 #[test]
 fn saved_state_restores_exactly_into_another_simulator() {
     let l = LTS + LOPT * 1.1;
     let (mut a, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
-    a.set_stimulation(0, Stimulation { amplitude: 4.0, pulse_width: 400.0, frequency: 40.0 }).unwrap();
+    a.set_stimulation(
+        0,
+        Stimulation {
+            amplitude: 4.0,
+            pulse_width: 400.0,
+            frequency: 40.0,
+        },
+    )
+    .unwrap();
     for k in 0..30 {
         a.set_joint_angle(0, k as f64).unwrap();
         a.step(0.001).unwrap();
@@ -305,7 +419,10 @@ fn saved_state_restores_exactly_into_another_simulator() {
     assert_eq!(b.outputs().solution.force, pristine.solution.force);
     b.load(&saved).unwrap();
     assert_eq!(b.outputs().solution.force, a.outputs().solution.force);
-    assert_eq!(b.outputs().solution.iterations, a.outputs().solution.iterations);
+    assert_eq!(
+        b.outputs().solution.iterations,
+        a.outputs().solution.iterations
+    );
     assert_eq!(b.outputs().time, a.outputs().time);
     for k in 30..60 {
         a.set_joint_angle(0, k as f64).unwrap();
@@ -329,7 +446,10 @@ fn refreshing_outputs_never_changes_the_trajectory() {
         a.set_joint_angle(0, angle).unwrap();
         b.set_joint_angle(0, angle).unwrap();
         b.refresh().unwrap(); // an importer reading outputs before the step
-        let (fa, fb) = (a.step(0.001).unwrap().solution.force, b.step(0.001).unwrap().solution.force);
+        let (fa, fb) = (
+            a.step(0.001).unwrap().solution.force,
+            b.step(0.001).unwrap().solution.force,
+        );
         assert_eq!(fa, fb, "step {k}");
     }
 }
@@ -343,7 +463,10 @@ fn subnormal_steps_are_refused() {
     sim.set_excitation(0, 1.0).unwrap();
     let before = *sim.outputs();
     for dt in [2e-320, 1e-12, 9.9e-10] {
-        assert!(matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })), "dt = {dt}");
+        assert!(
+            matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })),
+            "dt = {dt}"
+        );
     }
     assert_eq!(sim.outputs().solution.force, before.solution.force);
     let o = *sim.step(tendon_core::simulator::MIN_DT).unwrap();

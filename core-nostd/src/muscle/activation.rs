@@ -37,14 +37,30 @@ impl<T: Real> Default for ActivationDynamics<T> {
 
 impl<T: Real> ActivationDynamics<T> {
     pub fn validate(&self) -> Result<(), Error> {
-        for (field, v) in [("activation_time_constant", self.activation_time_constant), ("deactivation_time_constant", self.deactivation_time_constant)] {
+        for (field, v) in [
+            ("activation_time_constant", self.activation_time_constant),
+            (
+                "deactivation_time_constant",
+                self.deactivation_time_constant,
+            ),
+        ] {
             if !v.is_finite() || !(v > T::ZERO) {
-                return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+                return Err(Error::OutOfRange {
+                    field,
+                    value: v.to_f64(),
+                    min: f64::MIN_POSITIVE,
+                    max: f64::MAX,
+                });
             }
         }
         let m = self.minimum_activation;
         if !m.is_finite() || !(m > T::ZERO) || !(m < T::ONE) {
-            return Err(Error::OutOfRange { field: "minimum_activation", value: m.to_f64(), min: 0.0, max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "minimum_activation",
+                value: m.to_f64(),
+                min: 0.0,
+                max: 1.0,
+            });
         }
         Ok(())
     }
@@ -63,13 +79,28 @@ impl<T: Real> ActivationDynamics<T> {
     /// Activation after `dt` seconds of constant excitation `u`, from `a`.
     pub fn advance(&self, a: T, u: T, dt: T) -> Result<T, Error> {
         if !dt.is_finite() || !(dt > T::ZERO) {
-            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "dt",
+                value: dt.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         if !u.is_finite() || u < T::ZERO || u > T::ONE {
-            return Err(Error::OutOfRange { field: "excitation", value: u.to_f64(), min: 0.0, max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "excitation",
+                value: u.to_f64(),
+                min: 0.0,
+                max: 1.0,
+            });
         }
         if !a.is_finite() || a < T::ZERO || a > T::ONE {
-            return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "activation",
+                value: a.to_f64(),
+                min: 0.0,
+                max: 1.0,
+            });
         }
         let amin = self.minimum_activation;
         let a0 = a.max(amin);
@@ -94,7 +125,8 @@ impl<T: Real> ActivationDynamics<T> {
             }
             (u - y.exp()).min(u)
         } else if u < a0 {
-            let q = (a0 - u) / (half + k15 * a0) * (-(c * dt / self.deactivation_time_constant)).exp();
+            let q =
+                (a0 - u) / (half + k15 * a0) * (-(c * dt / self.deactivation_time_constant)).exp();
             (half * q + u) / (T::ONE - k15 * q)
         } else {
             a0

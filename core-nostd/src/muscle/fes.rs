@@ -40,7 +40,11 @@ pub struct Stimulation<T> {
 
 impl<T: Real> Default for FesModel<T> {
     fn default() -> Self {
-        FesModel { threshold_charge: T::from_f64(250.0), saturation_charge: T::from_f64(3000.0), frequency_constant: T::from_f64(0.1) }
+        FesModel {
+            threshold_charge: T::from_f64(250.0),
+            saturation_charge: T::from_f64(3000.0),
+            frequency_constant: T::from_f64(0.1),
+        }
     }
 }
 
@@ -48,14 +52,29 @@ impl<T: Real> FesModel<T> {
     pub fn validate(&self) -> Result<(), Error> {
         let (th, sat) = (self.threshold_charge, self.saturation_charge);
         if !th.is_finite() || th < T::ZERO {
-            return Err(Error::OutOfRange { field: "threshold_charge", value: th.to_f64(), min: 0.0, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "threshold_charge",
+                value: th.to_f64(),
+                min: 0.0,
+                max: f64::MAX,
+            });
         }
         if !sat.is_finite() || !(sat > th) {
-            return Err(Error::OutOfRange { field: "saturation_charge", value: sat.to_f64(), min: th.to_f64(), max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "saturation_charge",
+                value: sat.to_f64(),
+                min: th.to_f64(),
+                max: f64::MAX,
+            });
         }
         let l = self.frequency_constant;
         if !l.is_finite() || !(l > T::ZERO) {
-            return Err(Error::OutOfRange { field: "frequency_constant", value: l.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "frequency_constant",
+                value: l.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         Ok(())
     }
@@ -67,7 +86,8 @@ impl<T: Real> FesModel<T> {
         } else if charge >= self.saturation_charge {
             T::ONE
         } else {
-            let s = (charge - self.threshold_charge) / (self.saturation_charge - self.threshold_charge);
+            let s =
+                (charge - self.threshold_charge) / (self.saturation_charge - self.threshold_charge);
             s * s * (T::from_f64(3.0) - T::from_f64(2.0) * s)
         }
     }
@@ -80,9 +100,18 @@ impl<T: Real> FesModel<T> {
 
     /// Excitation in [0, 1] for a stimulation; negative or non-finite settings are errors.
     pub fn excitation(&self, s: &Stimulation<T>) -> Result<T, Error> {
-        for (field, v) in [("stimulation.amplitude", s.amplitude), ("stimulation.pulse_width", s.pulse_width), ("stimulation.frequency", s.frequency)] {
+        for (field, v) in [
+            ("stimulation.amplitude", s.amplitude),
+            ("stimulation.pulse_width", s.pulse_width),
+            ("stimulation.frequency", s.frequency),
+        ] {
             if !v.is_finite() || v < T::ZERO {
-                return Err(Error::OutOfRange { field, value: v.to_f64(), min: 0.0, max: f64::MAX });
+                return Err(Error::OutOfRange {
+                    field,
+                    value: v.to_f64(),
+                    min: 0.0,
+                    max: f64::MAX,
+                });
             }
         }
         Ok(self.recruitment(s.amplitude * s.pulse_width) * self.frequency_factor(s.frequency))

@@ -30,23 +30,42 @@ pub struct ForceVelocity<T> {
 
 impl<T: Real> Default for ForceVelocity<T> {
     fn default() -> Self {
-        ForceVelocity { af: T::from_f64(0.25), flen: T::from_f64(1.4), linear_extrapolation_threshold: T::from_f64(0.95) }
+        ForceVelocity {
+            af: T::from_f64(0.25),
+            flen: T::from_f64(1.4),
+            linear_extrapolation_threshold: T::from_f64(0.95),
+        }
     }
 }
 
 impl<T: Real> ForceVelocity<T> {
     pub fn validate(&self) -> Result<(), Error> {
         if !self.af.is_finite() || !(self.af > T::ZERO) {
-            return Err(Error::OutOfRange { field: "Af", value: self.af.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "Af",
+                value: self.af.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         if !self.flen.is_finite() || !(self.flen > T::ONE) {
-            return Err(Error::OutOfRange { field: "Flen", value: self.flen.to_f64(), min: 1.0, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "Flen",
+                value: self.flen.to_f64(),
+                min: 1.0,
+                max: f64::MAX,
+            });
         }
         // OpenSim: the threshold must exceed 1/Flen, so that the linear part starts above
         // the isometric force; below 1 so that it starts before the asymptote.
         let t = self.linear_extrapolation_threshold;
         if !t.is_finite() || !(t * self.flen > T::ONE) || !(t < T::ONE) {
-            return Err(Error::OutOfRange { field: "fv_linear_extrap_threshold", value: t.to_f64(), min: (T::ONE / self.flen).to_f64(), max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "fv_linear_extrap_threshold",
+                value: t.to_f64(),
+                min: (T::ONE / self.flen).to_f64(),
+                max: 1.0,
+            });
         }
         Ok(())
     }
@@ -106,15 +125,26 @@ impl<T: Real> ForceVelocity<T> {
             if f <= afl {
                 (afl + f / self.af, T::ONE / self.af)
             } else {
-                ((two + two / self.af) * (afl * self.flen - f) / (self.flen - T::ONE), -(two + two / self.af) / (self.flen - T::ONE))
+                (
+                    (two + two / self.af) * (afl * self.flen - f) / (self.flen - T::ONE),
+                    -(two + two / self.af) / (self.flen - T::ONE),
+                )
             }
         };
         if fm > T::ZERO && fm < asy_e * thresh {
             let (b, _) = branch_b(fm);
             k * (fm - afl) / b
         } else {
-            let f0 = if fm <= T::ZERO { T::ZERO } else { thresh * asy_e };
-            let (b, db) = if fm <= T::ZERO { (afl + f0 / self.af, T::ONE / self.af) } else { branch_b(f0) };
+            let f0 = if fm <= T::ZERO {
+                T::ZERO
+            } else {
+                thresh * asy_e
+            };
+            let (b, db) = if fm <= T::ZERO {
+                (afl + f0 / self.af, T::ONE / self.af)
+            } else {
+                branch_b(f0)
+            };
             let v0 = k * (f0 - afl) / b;
             let slope = k / b - k * (f0 - afl) / (b * b) * db;
             v0 + slope * (fm - f0)
@@ -145,7 +175,10 @@ impl<T: Real> ForceVelocity<T> {
             if v < v_t {
                 // Eccentric: f_v = (k + v c F_len)/(k + v c).
                 let d = k + v * c;
-                ((k + v * c * self.flen) / d, c * k * (self.flen - T::ONE) / (d * d))
+                (
+                    (k + v * c * self.flen) / d,
+                    c * k * (self.flen - T::ONE) / (d * d),
+                )
             } else {
                 (self.f_threshold() + (v - v_t) / slope, T::ONE / slope)
             }

@@ -86,7 +86,11 @@ impl<T: Real> ThelenTendon<T> {
         let t1 = T::from_f64(K_TOE).exp();
         let e_toe = T::from_f64(99.0) * e0 * t1 / (T::from_f64(166.0) * t1 - T::from_f64(67.0));
         let k_lin = T::from_f64(0.67) / (e0 - e_toe);
-        ThelenTendon { e_toe, k_lin, scale_toe: T::from_f64(F_TOE) / (T::from_f64(K_TOE).exp() - T::ONE) }
+        ThelenTendon {
+            e_toe,
+            k_lin,
+            scale_toe: T::from_f64(F_TOE) / (T::from_f64(K_TOE).exp() - T::ONE),
+        }
     }
     /// Normalised force `f_se` at strain `x`.
     pub fn force(&self, x: T) -> T {
@@ -103,7 +107,9 @@ impl<T: Real> ThelenTendon<T> {
         if x > self.e_toe {
             self.k_lin
         } else if x > T::ZERO {
-            self.scale_toe * (T::from_f64(K_TOE) / self.e_toe) * (T::from_f64(K_TOE) * x / self.e_toe).exp()
+            self.scale_toe
+                * (T::from_f64(K_TOE) / self.e_toe)
+                * (T::from_f64(K_TOE) * x / self.e_toe).exp()
         } else {
             T::ZERO
         }
@@ -111,7 +117,8 @@ impl<T: Real> ThelenTendon<T> {
     /// `∫₀ˣ f_se dε` (normalised energy; multiply by `F_max·l_s`).
     pub fn energy(&self, x: T) -> T {
         let k = T::from_f64(K_TOE);
-        let toe = |e: T| self.scale_toe * (self.e_toe / k * ((k * e / self.e_toe).exp() - T::ONE) - e);
+        let toe =
+            |e: T| self.scale_toe * (self.e_toe / k * ((k * e / self.e_toe).exp() - T::ONE) - e);
         if x > self.e_toe {
             let d = x - self.e_toe;
             toe(self.e_toe) + T::from_f64(0.5) * self.k_lin * d * d + T::from_f64(F_TOE) * d
@@ -126,7 +133,12 @@ impl<T: Real> ThelenTendon<T> {
 impl<T: Real> Thelen2003<T> {
     /// A muscle with OpenSim 4.6's defaults for everything but its four geometric and
     /// force parameters.
-    pub fn new(max_isometric_force: T, optimal_fiber_length: T, tendon_slack_length: T, pennation_angle_at_optimal: T) -> Result<Self, Error> {
+    pub fn new(
+        max_isometric_force: T,
+        optimal_fiber_length: T,
+        tendon_slack_length: T,
+        pennation_angle_at_optimal: T,
+    ) -> Result<Self, Error> {
         let m = Thelen2003 {
             max_isometric_force,
             optimal_fiber_length,
@@ -157,7 +169,12 @@ impl<T: Real> Thelen2003<T> {
         ];
         for (field, v) in positive {
             if !v.is_finite() || !(v > T::ZERO) {
-                return Err(Error::OutOfRange { field, value: v.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+                return Err(Error::OutOfRange {
+                    field,
+                    value: v.to_f64(),
+                    min: f64::MIN_POSITIVE,
+                    max: f64::MAX,
+                });
             }
         }
         self.force_velocity.validate()?;
@@ -185,14 +202,16 @@ impl<T: Real> Thelen2003<T> {
     /// Passive force–length multiplier.
     pub fn passive_force_length(&self, l: T) -> T {
         if l > T::ONE {
-            ((self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp() - T::ONE) / (self.kshape_passive.exp() - T::ONE)
+            ((self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp() - T::ONE)
+                / (self.kshape_passive.exp() - T::ONE)
         } else {
             T::ZERO
         }
     }
     fn passive_force_length_slope(&self, l: T) -> T {
         if l > T::ONE {
-            self.kshape_passive / self.fmax_muscle_strain * (self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp()
+            self.kshape_passive / self.fmax_muscle_strain
+                * (self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp()
                 / (self.kshape_passive.exp() - T::ONE)
         } else {
             T::ZERO
@@ -227,14 +246,26 @@ impl<T: Real> Thelen2003<T> {
         let lopt = self.optimal_fiber_length;
         let ln = lm / lopt;
         let fal = self.active_force_length(ln);
-        let passive = (self.passive_force_length(ln), self.passive_force_length_slope(ln));
+        let passive = (
+            self.passive_force_length(ln),
+            self.passive_force_length_slope(ln),
+        );
         let dfal = self.active_force_length_slope(ln);
         match motion {
-            FiberMotion::Isometric => (fmax * (a * fal + passive.0), fmax / lopt * (a * dfal + passive.1)),
-            FiberMotion::BackwardEuler { previous_fiber_length: l0, dt } => {
+            FiberMotion::Isometric => (
+                fmax * (a * fal + passive.0),
+                fmax / lopt * (a * dfal + passive.1),
+            ),
+            FiberMotion::BackwardEuler {
+                previous_fiber_length: l0,
+                dt,
+            } => {
                 let scale = dt * self.max_contraction_velocity * lopt;
                 let (f_v, df_v) = self.force_velocity.evaluate(a, (lm - l0) / scale);
-                (fmax * (a * fal * f_v + passive.0), fmax / lopt * (a * dfal * f_v + passive.1) + fmax * a * fal * df_v / scale)
+                (
+                    fmax * (a * fal * f_v + passive.0),
+                    fmax / lopt * (a * dfal * f_v + passive.1) + fmax * a * fal * df_v / scale,
+                )
             }
         }
     }
@@ -247,11 +278,26 @@ impl<T: Real> Thelen2003<T> {
         let base = fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln));
         match motion {
             FiberMotion::Isometric => base,
-            FiberMotion::BackwardEuler { previous_fiber_length: l0, dt } => {
+            FiberMotion::BackwardEuler {
+                previous_fiber_length: l0,
+                dt,
+            } => {
                 let scale = dt * self.max_contraction_velocity * lopt;
                 // Gauss–Legendre nodes and weights on [−1, 1].
-                const X: [f64; 5] = [0.0, -0.538_469_310_105_683_1, 0.538_469_310_105_683_1, -0.906_179_845_938_664, 0.906_179_845_938_664];
-                const W: [f64; 5] = [0.568_888_888_888_888_9, 0.478_628_670_499_366_5, 0.478_628_670_499_366_5, 0.236_926_885_056_189_1, 0.236_926_885_056_189_1];
+                const X: [f64; 5] = [
+                    0.0,
+                    -0.538_469_310_105_683_1,
+                    0.538_469_310_105_683_1,
+                    -0.906_179_845_938_664,
+                    0.906_179_845_938_664,
+                ];
+                const W: [f64; 5] = [
+                    0.568_888_888_888_888_9,
+                    0.478_628_670_499_366_5,
+                    0.478_628_670_499_366_5,
+                    0.236_926_885_056_189_1,
+                    0.236_926_885_056_189_1,
+                ];
                 // The integrand fal·(f_v − 1) is analytic between the curve's formula
                 // changes, so the interval [l0, lm] is split at the change: first the
                 // rational branch (concentric or eccentric) from v = 0, then the linear
@@ -263,8 +309,15 @@ impl<T: Real> Thelen2003<T> {
                 let (vj0, vj1) = self.force_velocity.joints(a);
                 let lengthening = lm > l0;
                 let join = l0 + scale * if lengthening { vj1 } else { vj0 };
-                let c = if lengthening { join.min(lm) } else { join.max(lm) };
-                let g = |l: T| self.active_force_length(l / lopt) * (self.force_velocity.multiplier(a, (l - l0) / scale) - T::ONE);
+                let c = if lengthening {
+                    join.min(lm)
+                } else {
+                    join.max(lm)
+                };
+                let g = |l: T| {
+                    self.active_force_length(l / lopt)
+                        * (self.force_velocity.multiplier(a, (l - l0) / scale) - T::ONE)
+                };
                 let gauss = |p0: T, p1: T| {
                     let (mid, half) = (T::from_f64(0.5) * (p0 + p1), T::from_f64(0.5) * (p1 - p0));
                     let mut piece = T::ZERO;
@@ -278,10 +331,18 @@ impl<T: Real> Thelen2003<T> {
                     let span = ((c - l0) / scale).abs();
                     let d = self.force_velocity.pole_distance(a, lengthening);
                     let ratio = (span / d).to_f64();
-                    let levels = if ratio > 1.0 { (libm::ceil(libm::log2(ratio)) as usize).min(20) } else { 0 };
+                    let levels = if ratio > 1.0 {
+                        (libm::ceil(libm::log2(ratio)) as usize).min(20)
+                    } else {
+                        0
+                    };
                     let mut outer = T::ONE;
                     for j in 0..=levels {
-                        let inner = if j == levels { T::ZERO } else { outer * T::from_f64(0.5) };
+                        let inner = if j == levels {
+                            T::ZERO
+                        } else {
+                            outer * T::from_f64(0.5)
+                        };
                         extra += gauss(l0 + (c - l0) * inner, l0 + (c - l0) * outer);
                         outer = inner;
                     }
@@ -292,7 +353,10 @@ impl<T: Real> Thelen2003<T> {
                     let pieces = ((lm - c).abs() / (T::from_f64(0.25) * lopt)).to_f64();
                     let n = (libm::ceil(pieces) as usize).clamp(1, 16);
                     for i in 0..n {
-                        let (t0, t1) = (T::from_usize(i) / T::from_usize(n), T::from_usize(i + 1) / T::from_usize(n));
+                        let (t0, t1) = (
+                            T::from_usize(i) / T::from_usize(n),
+                            T::from_usize(i + 1) / T::from_usize(n),
+                        );
                         extra += gauss(c + (lm - c) * t0, c + (lm - c) * t1);
                     }
                 }
@@ -309,12 +373,27 @@ impl<T: Real> Thelen2003<T> {
     }
 
     /// [`Self::fibers`] with the fiber moving as `motion` says.
-    pub fn fibers_moving(&self, x: T, a: T, motion: FiberMotion<T>) -> Result<MuscleState<T>, Error> {
+    pub fn fibers_moving(
+        &self,
+        x: T,
+        a: T,
+        motion: FiberMotion<T>,
+    ) -> Result<MuscleState<T>, Error> {
         if !x.is_finite() || !(x > T::ZERO) {
-            return Err(Error::OutOfRange { field: "fiber length along the tendon", value: x.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "fiber length along the tendon",
+                value: x.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         if !a.is_finite() || a < T::ZERO || a > T::ONE {
-            return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "activation",
+                value: a.to_f64(),
+                min: 0.0,
+                max: 1.0,
+            });
         }
         check_motion(motion)?;
         let h = self.width();
@@ -358,13 +437,28 @@ impl<T: Real> Thelen2003<T> {
     /// which the tendon balances `F_max (a f_al f_v + f_pe) cos φ`. The energy is
     /// `U_tendon(l_t) + ∫F_m dl_m`; its derivative in `l_mt` is the tendon force because
     /// `dl_t + dl_m/cos φ = dl_mt` and `F_t = F_m cos φ` at the balance.
-    pub fn equilibrium_moving(&self, l_mt: T, a: T, motion: FiberMotion<T>) -> Result<MuscleState<T>, Error> {
+    pub fn equilibrium_moving(
+        &self,
+        l_mt: T,
+        a: T,
+        motion: FiberMotion<T>,
+    ) -> Result<MuscleState<T>, Error> {
         check_motion(motion)?;
         if !l_mt.is_finite() || !(l_mt > T::ZERO) {
-            return Err(Error::OutOfRange { field: "muscle-tendon length", value: l_mt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "muscle-tendon length",
+                value: l_mt.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         if !a.is_finite() || a < T::ZERO || a > T::ONE {
-            return Err(Error::OutOfRange { field: "activation", value: a.to_f64(), min: 0.0, max: 1.0 });
+            return Err(Error::OutOfRange {
+                field: "activation",
+                value: a.to_f64(),
+                min: 0.0,
+                max: 1.0,
+            });
         }
         let tendon = self.tendon();
         let fmax = self.max_isometric_force;
@@ -373,10 +467,19 @@ impl<T: Real> Thelen2003<T> {
         let h = self.width();
         // Fiber length range: from the pennation limit (or a tiny length) to the length
         // at which the tendon is exactly slack.
-        let lm_min = if h > T::ZERO { h / self.maximum_pennation_angle.sin() } else { lopt * T::from_f64(1e-3) };
+        let lm_min = if h > T::ZERO {
+            h / self.maximum_pennation_angle.sin()
+        } else {
+            lopt * T::from_f64(1e-3)
+        };
         let along = l_mt - lts;
         if !(along > T::ZERO) {
-            return Err(Error::OutOfRange { field: "muscle-tendon length (tendon slack: no equilibrium)", value: l_mt.to_f64(), min: lts.to_f64(), max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "muscle-tendon length (tendon slack: no equilibrium)",
+                value: l_mt.to_f64(),
+                min: lts.to_f64(),
+                max: f64::MAX,
+            });
         }
         let lm_max = (along * along + h * h).sqrt();
         let eval = |lm: T| {
@@ -394,11 +497,21 @@ impl<T: Real> Thelen2003<T> {
             (g, dg, cos_phi, lt, x, ft, kt, dfm_along)
         };
         if lm_max <= lm_min {
-            return Err(Error::OutOfRange { field: "muscle-tendon length (below the pennation limit)", value: l_mt.to_f64(), min: (lts + lm_min).to_f64(), max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "muscle-tendon length (below the pennation limit)",
+                value: l_mt.to_f64(),
+                min: (lts + lm_min).to_f64(),
+                max: f64::MAX,
+            });
         }
         let (glo, ..) = eval(lm_min);
         if !(glo > T::ZERO) {
-            return Err(Error::OutOfRange { field: "muscle-tendon length (fiber would pass the pennation limit)", value: l_mt.to_f64(), min: (lts + lm_min).to_f64(), max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "muscle-tendon length (fiber would pass the pennation limit)",
+                value: l_mt.to_f64(),
+                min: (lts + lm_min).to_f64(),
+                max: f64::MAX,
+            });
         }
         let (ghi, ..) = eval(lm_max);
         if ghi > T::ZERO {
@@ -408,10 +521,16 @@ impl<T: Real> Thelen2003<T> {
             // its own force vanishes (between here and its previous length, where
             // f_v = 1 makes it non-negative), found by bisection. Its energy is then
             // constant in l_mt, as the zero force says.
-            let (mut lo, mut hi) = (lm_max, match motion {
-                FiberMotion::BackwardEuler { previous_fiber_length, .. } => previous_fiber_length.max(lm_max),
-                FiberMotion::Isometric => lm_max,
-            });
+            let (mut lo, mut hi) = (
+                lm_max,
+                match motion {
+                    FiberMotion::BackwardEuler {
+                        previous_fiber_length,
+                        ..
+                    } => previous_fiber_length.max(lm_max),
+                    FiberMotion::Isometric => lm_max,
+                },
+            );
             for _ in 0..80 {
                 let mid = T::from_f64(0.5) * (lo + hi);
                 if self.fiber_force(mid, a, motion).0 < T::ZERO {
@@ -437,7 +556,10 @@ impl<T: Real> Thelen2003<T> {
         let (mut lo, mut hi) = (lm_min, lm_max);
         let start = match motion {
             FiberMotion::Isometric => lopt,
-            FiberMotion::BackwardEuler { previous_fiber_length, .. } => previous_fiber_length,
+            FiberMotion::BackwardEuler {
+                previous_fiber_length,
+                ..
+            } => previous_fiber_length,
         };
         let mut lm = start.max(lo).min(hi);
         let tol = fmax * T::EPSILON * T::from_f64(64.0);
@@ -454,7 +576,11 @@ impl<T: Real> Thelen2003<T> {
                 hi = lm;
             }
             let newton = lm - g / dg;
-            lm = if dg < T::ZERO && newton > lo && newton < hi { newton } else { T::from_f64(0.5) * (lo + hi) };
+            lm = if dg < T::ZERO && newton > lo && newton < hi {
+                newton
+            } else {
+                T::from_f64(0.5) * (lo + hi)
+            };
             if hi - lo <= T::EPSILON * lm {
                 break;
             }
@@ -462,7 +588,11 @@ impl<T: Real> Thelen2003<T> {
         let (_, _, cos_phi, lt, x, ft, kt, dfm_along) = eval(lm);
         // Series springs along the tendon: k_m along the tendon = d(F_m cosφ)/d(l_m cosφ).
         let km = dfm_along * cos_phi;
-        let stiffness = if kt > T::ZERO && km != T::ZERO { T::ONE / (T::ONE / kt + T::ONE / km) } else { T::ZERO };
+        let stiffness = if kt > T::ZERO && km != T::ZERO {
+            T::ONE / (T::ONE / kt + T::ONE / km)
+        } else {
+            T::ZERO
+        };
         let energy = fmax * lts * tendon.energy(x) + self.fiber_energy(lm, a, motion);
         Ok(MuscleState {
             fiber_length: lm,
@@ -477,12 +607,26 @@ impl<T: Real> Thelen2003<T> {
 }
 
 fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
-    if let FiberMotion::BackwardEuler { previous_fiber_length, dt } = motion {
+    if let FiberMotion::BackwardEuler {
+        previous_fiber_length,
+        dt,
+    } = motion
+    {
         if !dt.is_finite() || !(dt > T::ZERO) {
-            return Err(Error::OutOfRange { field: "dt", value: dt.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "dt",
+                value: dt.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
         if !previous_fiber_length.is_finite() || !(previous_fiber_length > T::ZERO) {
-            return Err(Error::OutOfRange { field: "previous fiber length", value: previous_fiber_length.to_f64(), min: f64::MIN_POSITIVE, max: f64::MAX });
+            return Err(Error::OutOfRange {
+                field: "previous fiber length",
+                value: previous_fiber_length.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: f64::MAX,
+            });
         }
     }
     Ok(())

@@ -95,10 +95,18 @@ pub fn muscle_force<T: Real, const M: usize>(curve: &Pchip<T, M>, scale: T, l: T
 
 fn check_posture(index: usize, pose: usize) -> Result<(), Error> {
     if index >= SWEEP_POINTS {
-        return Err(Error::IndexOutOfRange { field: "sweep index", index, limit: SWEEP_POINTS });
+        return Err(Error::IndexOutOfRange {
+            field: "sweep index",
+            index,
+            limit: SWEEP_POINTS,
+        });
     }
     if pose >= TOE2_POSES.len() {
-        return Err(Error::IndexOutOfRange { field: "toe2 pose", index: pose, limit: TOE2_POSES.len() });
+        return Err(Error::IndexOutOfRange {
+            field: "toe2 pose",
+            index: pose,
+            limit: TOE2_POSES.len(),
+        });
     }
     Ok(())
 }
@@ -106,7 +114,11 @@ fn check_posture(index: usize, pose: usize) -> Result<(), Error> {
 /// The F.2.1 network at sweep `index`, Toe2 pose `pose`, muscle force `force`.
 ///
 /// Nodes: 0 = Node0 (muscle attachment), 1 = Node1 (bifurcation), 2 = Toe1, 3 = Toe2.
-pub fn parallel_network<T: Real>(index: usize, pose: usize, force: T) -> Result<Network<T, 4, 3>, Error> {
+pub fn parallel_network<T: Real>(
+    index: usize,
+    pose: usize,
+    force: T,
+) -> Result<Network<T, 4, 3>, Error> {
     check_posture(index, pose)?;
     let n = SWEEP_POINTS;
     let l_m: T = muscle_length(index);
@@ -136,7 +148,11 @@ pub fn parallel_network<T: Real>(index: usize, pose: usize, force: T) -> Result<
 ///
 /// Nodes: 0 = Node0, 1 = Node1, 2 = Node_a, 3 = Node_b, 4 = Toe1, 5 = Toe2. Elements:
 /// Tendon0, Tendon1a, Tendon2a, the implant (strut), Tendon1b, Tendon2b.
-pub fn pdm_network<T: Real>(index: usize, pose: usize, force: T) -> Result<Network<T, 6, 6>, Error> {
+pub fn pdm_network<T: Real>(
+    index: usize,
+    pose: usize,
+    force: T,
+) -> Result<Network<T, 6, 6>, Error> {
     check_posture(index, pose)?;
     let n = SWEEP_POINTS;
     let l_m: T = muscle_length(index);
@@ -181,20 +197,35 @@ fn magnitude<T: Real>(v: [T; 2]) -> T {
 }
 
 /// Toe forces of one posture of `network` under muscle force `force`.
-pub fn posture<T: Real>(network: ThesisNetwork, index: usize, pose: usize, force: T) -> Result<ToeForces<T>, Error> {
+pub fn posture<T: Real>(
+    network: ThesisNetwork,
+    index: usize,
+    pose: usize,
+    force: T,
+) -> Result<ToeForces<T>, Error> {
     if !force.is_finite() {
-        return Err(Error::NotFinite { field: "muscle force", index, value: force.to_f64() });
+        return Err(Error::NotFinite {
+            field: "muscle force",
+            index,
+            value: force.to_f64(),
+        });
     }
     match network {
         ThesisNetwork::Parallel => {
             let net = parallel_network(index, pose, force)?;
             let r = two_pass(&net, FirstPassSign::Negated)?;
-            Ok(ToeForces { toe1: magnitude(r.reaction.node(2)), toe2: magnitude(r.reaction.node(3)) })
+            Ok(ToeForces {
+                toe1: magnitude(r.reaction.node(2)),
+                toe2: magnitude(r.reaction.node(3)),
+            })
         }
         ThesisNetwork::Pdm => {
             let net = pdm_network(index, pose, force)?;
             let r = two_pass(&net, FirstPassSign::Usual)?;
-            Ok(ToeForces { toe1: magnitude(r.reaction.node(4)), toe2: magnitude(r.reaction.node(5)) })
+            Ok(ToeForces {
+                toe1: magnitude(r.reaction.node(4)),
+                toe2: magnitude(r.reaction.node(5)),
+            })
         }
     }
 }
@@ -208,13 +239,22 @@ pub fn sweep<T: Real, const M: usize>(
     mut sink: impl FnMut(SweepRow<T>),
 ) -> Result<(), Error> {
     if !scale.is_finite() {
-        return Err(Error::NotFinite { field: "scale", index: 0, value: scale.to_f64() });
+        return Err(Error::NotFinite {
+            field: "scale",
+            index: 0,
+            value: scale.to_f64(),
+        });
     }
     for (pose, &toe2) in TOE2_POSES.iter().enumerate() {
         for index in 0..SWEEP_POINTS {
             let l = muscle_length::<T>(index);
             let forces = posture(network, index, pose, muscle_force(curve, scale, l))?;
-            sink(SweepRow { index, muscle_length: l, toe2_pose: T::from_f64(toe2), forces });
+            sink(SweepRow {
+                index,
+                muscle_length: l,
+                toe2_pose: T::from_f64(toe2),
+                forces,
+            });
         }
     }
     Ok(())

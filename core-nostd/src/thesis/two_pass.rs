@@ -45,9 +45,13 @@ fn directions<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     pos: &DofVector<T, N>,
 ) -> Result<[Direction<T>; E], Error> {
-    let mut dirs = [Direction { c: T::ZERO, s: T::ZERO }; E];
+    let mut dirs = [Direction {
+        c: T::ZERO,
+        s: T::ZERO,
+    }; E];
     for (i, e) in net.elements().iter().enumerate() {
-        dirs[i] = Direction::thesis(pos.node(e.from), pos.node(e.to)).ok_or(Error::ZeroLengthElement { element: i })?;
+        dirs[i] = Direction::thesis(pos.node(e.from), pos.node(e.to))
+            .ok_or(Error::ZeroLengthElement { element: i })?;
     }
     Ok(dirs)
 }
@@ -133,10 +137,17 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
                 let r = reaction.node(held);
                 reaction.set_node(
                     held,
-                    [r[0] - (b[0][0] * u[0] + b[0][1] * u[1]), r[1] - (b[1][0] * u[0] + b[1][1] * u[1])],
+                    [
+                        r[0] - (b[0][0] * u[0] + b[0][1] * u[1]),
+                        r[1] - (b[1][0] * u[0] + b[1][1] * u[1]),
+                    ],
                 );
             }
         }
     }
-    Ok(TwoPassResult { displacement, reaction, rank: sol.rank })
+    Ok(TwoPassResult {
+        displacement,
+        reaction,
+        rank: sol.rank,
+    })
 }

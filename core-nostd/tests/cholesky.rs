@@ -1,0 +1,69 @@
+//! The block Cholesky of the Newton step against a closed form: for `A = B Bᵀ + I` built
+//! from a known `B`, `A·x` is computed directly for a known `x`, and the factorisation must
+//! return `x` from it (residual and error checked), for every network size up to the
+//! capacity and with a shift; an indefinite matrix must be refused.
+use tendon_core::dofs::{DofMatrix, DofVector};
+use tendon_core::linalg::{cholesky_blocks, cholesky_blocks_solve};
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+}
+
+#[test]
+fn solves_symmetric_positive_definite_systems() {
+    let mut seed = 7;
+    for nodes in 1..=6usize {
+        let n = 2 * nodes;
+        let b: Vec<Vec<f64>> = (0..n)
+            .map(|_| (0..n).map(|_| lcg(&mut seed)).collect())
+            .collect();
+        let x: Vec<f64> = (0..n).map(|_| lcg(&mut seed)).collect();
+        let mu = 0.25;
+        let mut a: DofMatrix<f64, 6> = DofMatrix::filled(f64::NAN); // outside the block: never read
+        for i in 0..n {
+            for j in 0..n {
+                let v: f64 =
+                    (0..n).map(|k| b[i][k] * b[j][k]).sum::<f64>() + if i == j { 1.0 } else { 0.0 };
+                a.set(i, j, v);
+            }
+        }
+        // rhs = (A + μI)·x
+        let mut v: DofVector<f64, 6> = DofVector::filled(0.0);
+        for i in 0..n {
+            v.set(
+                i,
+                (0..n).map(|j| a.get(i, j) * x[j]).sum::<f64>() + mu * x[i],
+            );
+        }
+        assert!(cholesky_blocks(&mut a, nodes, mu, 1e-12), "{nodes} nodes");
+        cholesky_blocks_solve(&a, &mut v, nodes);
+        for i in 0..n {
+            assert!(
+                (v.get(i) - x[i]).abs() < 1e-12,
+                "{nodes} nodes, dof {i}: {} vs {}",
+                v.get(i),
+                x[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn refuses_indefinite_matrices() {
+    let mut a: DofMatrix<f64, 2> = DofMatrix::filled(0.0);
+    // [[2, 0, 0, 0], [0, 1, 3, 0], [0, 3, 1, 0], [0, 0, 0, 1]] has eigenvalues 4 and −2.
+    for (i, j, v) in [
+        (0, 0, 2.0),
+        (1, 1, 1.0),
+        (2, 2, 1.0),
+        (3, 3, 1.0),
+        (1, 2, 3.0),
+        (2, 1, 3.0),
+    ] {
+        a.set(i, j, v);
+    }
+    assert!(!cholesky_blocks(&mut a, 2, 0.0, 1e-12));
+}
