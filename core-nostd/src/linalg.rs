@@ -70,6 +70,9 @@ pub fn min_norm_solve<T: Real, const N: usize>(
             });
         }
     }
+    if let Some(fast) = certified_semidefinite_solve(a, b, n) {
+        return Ok(fast);
+    }
     let mut v: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
     for i in 0..n {
         v.set(i, i, T::ONE);
@@ -100,6 +103,236 @@ pub fn min_norm_solve<T: Real, const N: usize>(
         }
     }
     Ok(MinNormSolution { x, rank })
+}
+
+/// `pinv(A)·b` for a semidefinite `A` (either sign) whose rank is beyond doubt, in
+/// O(n³/6) instead of Jacobi's ~8 sweeps of n²/2 rotations; `None` (nothing changed) when
+/// the rank is in doubt, so that [`jacobi`] decides it as `pinv` does.
+///
+/// Method: Cholesky with diagonal pivoting, `P A Pᵀ = [L₁₁; L₂₁][L₁₁; L₂₁]ᵀ + [0 0; 0 S]`,
+/// stopped at step `r` when the largest remaining diagonal entry of the Schur complement
+/// `S` is below `tol/4` (`tol` = `pinv`'s `n·λmax·ε`, bounded below by `n·max diag·ε`).
+/// The rank is then certified to be `pinv`'s: by Weyl, `λ_{r+1}(A) ≤ λmax(S) ≤ trace S <
+/// tol` (checked), and by interlacing `λ_r(A) ≥ λmin(A₁₁) ≥ 1/trace(A₁₁⁻¹)`, required to be
+/// `≥ 2·tol` with `tol` bounded above by `n·trace(A)·ε` — otherwise `None`. The null space
+/// of the factored matrix is spanned by the columns of `Z = [−L₁₁⁻ᵀL₂₁ᵀ; I]`; with `Π` the
+/// projector onto its orthogonal complement (`Π = I − Z(ZᵀZ)⁻¹Zᵀ`, `ZᵀZ` of size `n−r`),
+/// `pinv(A)·b = Π·[A₁₁⁻¹ (Πb)₁; 0]` (Golub & Van Loan §5.5.4, rank-deficient least
+/// squares via a basic solution and the null space). Error ≈ ε·κ(A₁₁), the conditioning of
+/// the kept part only.
+fn certified_semidefinite_solve<T: Real, const N: usize>(
+    a: &DofMatrix<T, N>,
+    b: &DofVector<T, N>,
+    n: usize,
+) -> Option<MinNormSolution<T, N>> {
+    if n == 0 {
+        return None;
+    }
+    // Sign: F.2.1's first pass is negative semidefinite.
+    let (mut any_pos, mut any_neg) = (false, false);
+    for i in 0..n {
+        let d = a.get(i, i);
+        any_pos |= d > T::ZERO;
+        any_neg |= d < T::ZERO;
+    }
+    let sign = match (any_pos, any_neg) {
+        (true, false) => T::ONE,
+        (false, true) => -T::ONE,
+        _ => return None,
+    };
+    let mut w: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    let (mut maxdiag, mut trace) = (T::ZERO, T::ZERO);
+    for i in 0..n {
+        for j in 0..n {
+            w.set(i, j, sign * a.get(i, j));
+        }
+        maxdiag = maxdiag.max(w.get(i, i));
+        trace += w.get(i, i);
+    }
+    let nf = T::from_usize(n);
+    let tol_lo = nf * maxdiag * T::EPSILON;
+    let tol_hi = nf * trace * T::EPSILON;
+    // A remaining pivot below a quarter of `tol` is rounding of a null direction (the
+    // thesis matrices' null eigenvalues are < 0.06·tol, their smallest kept > 6·10⁹·tol).
+    let stop = tol_lo / T::from_f64(4.0);
+
+    // Pivoted Cholesky, in place (lower triangle), with the permutation in `perm`.
+    let mut perm: DofVector<usize, N> = DofVector::filled(0);
+    for i in 0..n {
+        perm.set(i, i);
+    }
+    let mut r = n;
+    for k in 0..n {
+        let mut p = k;
+        for i in k + 1..n {
+            if w.get(i, i) > w.get(p, p) {
+                p = i;
+            }
+        }
+        let d = w.get(p, p);
+        if !(d > stop) {
+            r = k;
+            break;
+        }
+        w.swap_symmetric(k, p, n);
+        perm.swap(k, p);
+        let l = d.sqrt();
+        w.set(k, k, l);
+        for i in k + 1..n {
+            w.set(i, k, w.get(i, k) / l);
+        }
+        // Both triangles of the trailing block are kept current: a later pivot's
+        // symmetric swap brings upper entries into the lower triangle.
+        for j in k + 1..n {
+            let ljk = w.get(j, k);
+            for i in j..n {
+                let v = w.get(i, j) - w.get(i, k) * ljk;
+                w.set(i, j, v);
+                w.set(j, i, v);
+            }
+        }
+    }
+    // The Schur complement's diagonal must be negligible as a whole (the loop stopped on
+    // its largest entry; a non-PSD rounding would show as negative entries).
+    let mut rest = T::ZERO;
+    for i in r..n {
+        rest += w.get(i, i).abs();
+    }
+    if !(rest < tol_lo) {
+        return None;
+    }
+    // trace(A₁₁⁻¹) = ‖L₁₁⁻¹‖²_F, column by column of L₁₁⁻¹ (forward substitution).
+    let mut inv_trace = T::ZERO;
+    let mut col: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for c in 0..r {
+        for i in 0..r {
+            let mut s = if i == c { T::ONE } else { T::ZERO };
+            for j in c..i {
+                s -= w.get(i, j) * col.get(j);
+            }
+            let v = if i < c { T::ZERO } else { s / w.get(i, i) };
+            col.set(i, v);
+            inv_trace += v * v;
+        }
+    }
+    if !(inv_trace.is_finite() && T::ONE >= T::from_f64(2.0) * tol_hi * inv_trace) {
+        return None;
+    }
+
+    // Z = [−L₁₁⁻ᵀL₂₁ᵀ; I], one column per null direction (column m − r of `z` for m ≥ r).
+    let mut z: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    for m in r..n {
+        let c = m - r;
+        // L₁₁ᵀ y = −(row m of L₂₁)ᵀ, back substitution.
+        for i in (0..r).rev() {
+            let mut s = -w.get(m, i);
+            for j in i + 1..r {
+                s -= w.get(j, i) * z.get(j, c);
+            }
+            z.set(i, c, s / w.get(i, i));
+        }
+        z.set(m, c, T::ONE);
+    }
+    // ZᵀZ and its Cholesky factor (it contains I, so it is well conditioned).
+    let nz = n - r;
+    let mut g: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    for p in 0..nz {
+        for q in 0..=p {
+            let mut s = T::ZERO;
+            for i in 0..n {
+                s += z.get(i, p) * z.get(i, q);
+            }
+            g.set(p, q, s);
+        }
+    }
+    for k in 0..nz {
+        let d = g.get(k, k);
+        if !(d > T::ZERO) {
+            return None;
+        }
+        let l = d.sqrt();
+        g.set(k, k, l);
+        for i in k + 1..nz {
+            g.set(i, k, g.get(i, k) / l);
+        }
+        for j in k + 1..nz {
+            let ljk = g.get(j, k);
+            for i in j..nz {
+                g.set(i, j, g.get(i, j) - g.get(i, k) * ljk);
+            }
+        }
+    }
+    // v ← Π v = v − Z (ZᵀZ)⁻¹ Zᵀ v.
+    let project = |v: &mut DofVector<T, N>| {
+        let mut t: DofVector<T, N> = DofVector::filled(T::ZERO);
+        for p in 0..nz {
+            let mut s = T::ZERO;
+            for i in 0..n {
+                s += z.get(i, p) * v.get(i);
+            }
+            t.set(p, s);
+        }
+        for i in 0..nz {
+            let mut s = t.get(i);
+            for j in 0..i {
+                s -= g.get(i, j) * t.get(j);
+            }
+            t.set(i, s / g.get(i, i));
+        }
+        for i in (0..nz).rev() {
+            let mut s = t.get(i);
+            for j in i + 1..nz {
+                s -= g.get(j, i) * t.get(j);
+            }
+            t.set(i, s / g.get(i, i));
+        }
+        for i in 0..n {
+            let mut s = v.get(i);
+            for p in 0..nz {
+                s -= z.get(i, p) * t.get(p);
+            }
+            v.set(i, s);
+        }
+    };
+
+    let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for i in 0..n {
+        x.set(i, sign * b.get(perm.get(i)));
+    }
+    if nz > 0 {
+        project(&mut x);
+    }
+    // Basic solution [A₁₁⁻¹ (Πb)₁; 0].
+    for i in 0..r {
+        let mut s = x.get(i);
+        for j in 0..i {
+            s -= w.get(i, j) * x.get(j);
+        }
+        x.set(i, s / w.get(i, i));
+    }
+    for i in (0..r).rev() {
+        let mut s = x.get(i);
+        for j in i + 1..r {
+            s -= w.get(j, i) * x.get(j);
+        }
+        x.set(i, s / w.get(i, i));
+    }
+    for i in r..n {
+        x.set(i, T::ZERO);
+    }
+    if nz > 0 {
+        project(&mut x);
+    }
+    let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for i in 0..n {
+        out.set(perm.get(i), x.get(i));
+    }
+    for i in 0..n {
+        if !out.get(i).is_finite() {
+            return None;
+        }
+    }
+    Some(MinNormSolution { x: out, rank: r })
 }
 
 /// Cyclic Jacobi: on return the diagonal of `a` holds the eigenvalues and the columns
