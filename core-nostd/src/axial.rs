@@ -32,16 +32,23 @@ pub struct AxialState<T> {
     pub fiber_length: T,
 }
 
+impl<T: Real> AxialState<T> {
+    /// A slack element: no force, no stiffness, no energy.
+    pub fn slack() -> Self {
+        AxialState {
+            tension: T::ZERO,
+            material_stiffness: T::ZERO,
+            energy: T::ZERO,
+            slack: true,
+            valid: true,
+            fiber_length: T::ZERO,
+        }
+    }
+}
+
 /// Evaluates the element's law at length `l`.
 pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
-    let slack = AxialState {
-        tension: T::ZERO,
-        material_stiffness: T::ZERO,
-        energy: T::ZERO,
-        slack: true,
-        valid: true,
-        fiber_length: T::ZERO,
-    };
+    let slack = AxialState::slack();
     match e.law {
         Law::Linear => {}
         Law::Thelen2003Tendon {

@@ -115,14 +115,7 @@ struct Evaluation<T, const N: usize, const E: usize> {
 
 impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
     fn empty() -> Self {
-        let zero_state = AxialState {
-            tension: T::ZERO,
-            material_stiffness: T::ZERO,
-            energy: T::ZERO,
-            slack: true,
-            valid: true,
-            fiber_length: T::ZERO,
-        };
+        let zero_state = AxialState::slack();
         Evaluation {
             out_of_balance: DofVector::filled(T::ZERO),
             energy: T::ZERO,

@@ -176,21 +176,7 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
         }
         w.swap_symmetric(k, p, n);
         perm.swap(k, p);
-        let l = d.sqrt();
-        w.set(k, k, l);
-        for i in k + 1..n {
-            w.set(i, k, w.get(i, k) / l);
-        }
-        // Both triangles of the trailing block are kept current: a later pivot's
-        // symmetric swap brings upper entries into the lower triangle.
-        for j in k + 1..n {
-            let ljk = w.get(j, k);
-            for i in j..n {
-                let v = w.get(i, j) - w.get(i, k) * ljk;
-                w.set(i, j, v);
-                w.set(j, i, v);
-            }
-        }
+        cholesky_column(&mut w, k, n, stop);
     }
     // The Schur complement's diagonal must be negligible as a whole (the loop stopped on
     // its largest entry; a non-PSD rounding would show as negative entries).
@@ -246,20 +232,8 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
         }
     }
     for k in 0..nz {
-        let d = g.get(k, k);
-        if !(d > T::ZERO) {
+        if !cholesky_column(&mut g, k, nz, T::ZERO) {
             return None;
-        }
-        let l = d.sqrt();
-        g.set(k, k, l);
-        for i in k + 1..nz {
-            g.set(i, k, g.get(i, k) / l);
-        }
-        for j in k + 1..nz {
-            let ljk = g.get(j, k);
-            for i in j..nz {
-                g.set(i, j, g.get(i, j) - g.get(i, k) * ljk);
-            }
         }
     }
     // v ← Π v = v − Z (ZᵀZ)⁻¹ Zᵀ v.
@@ -272,20 +246,7 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
             }
             t.set(p, s);
         }
-        for i in 0..nz {
-            let mut s = t.get(i);
-            for j in 0..i {
-                s -= g.get(i, j) * t.get(j);
-            }
-            t.set(i, s / g.get(i, i));
-        }
-        for i in (0..nz).rev() {
-            let mut s = t.get(i);
-            for j in i + 1..nz {
-                s -= g.get(j, i) * t.get(j);
-            }
-            t.set(i, s / g.get(i, i));
-        }
+        lower_cholesky_solve(&g, &mut t, nz);
         for i in 0..n {
             let mut s = v.get(i);
             for p in 0..nz {
@@ -303,20 +264,7 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
         project(&mut x);
     }
     // Basic solution [A₁₁⁻¹ (Πb)₁; 0].
-    for i in 0..r {
-        let mut s = x.get(i);
-        for j in 0..i {
-            s -= w.get(i, j) * x.get(j);
-        }
-        x.set(i, s / w.get(i, i));
-    }
-    for i in (0..r).rev() {
-        let mut s = x.get(i);
-        for j in i + 1..r {
-            s -= w.get(j, i) * x.get(j);
-        }
-        x.set(i, s / w.get(i, i));
-    }
+    lower_cholesky_solve(&w, &mut x, r);
     for i in r..n {
         x.set(i, T::ZERO);
     }
@@ -333,6 +281,58 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
         }
     }
     Some(MinNormSolution { x: out, rank: r })
+}
+
+/// Step `k` of a right-looking scalar Cholesky on the leading `n × n` block: pivot, column
+/// `k` of `L`, and the update of the trailing block — both of its triangles, so that a
+/// pivoted caller's symmetric swaps stay valid. False (nothing changed) if the pivot is
+/// not above `floor`.
+fn cholesky_column<T: Real, const N: usize>(
+    a: &mut DofMatrix<T, N>,
+    k: usize,
+    n: usize,
+    floor: T,
+) -> bool {
+    let d = a.get(k, k);
+    if !(d > floor) {
+        return false;
+    }
+    let l = d.sqrt();
+    a.set(k, k, l);
+    for i in k + 1..n {
+        a.set(i, k, a.get(i, k) / l);
+    }
+    for j in k + 1..n {
+        let ljk = a.get(j, k);
+        for i in j..n {
+            let v = a.get(i, j) - a.get(i, k) * ljk;
+            a.set(i, j, v);
+            a.set(j, i, v);
+        }
+    }
+    true
+}
+
+/// Solves `L Lᵀ v = b` in place for the lower factor `L` in the leading `n × n` block.
+fn lower_cholesky_solve<T: Real, const N: usize>(
+    l: &DofMatrix<T, N>,
+    v: &mut DofVector<T, N>,
+    n: usize,
+) {
+    for i in 0..n {
+        let mut s = v.get(i);
+        for j in 0..i {
+            s -= l.get(i, j) * v.get(j);
+        }
+        v.set(i, s / l.get(i, i));
+    }
+    for i in (0..n).rev() {
+        let mut s = v.get(i);
+        for j in i + 1..n {
+            s -= l.get(j, i) * v.get(j);
+        }
+        v.set(i, s / l.get(i, i));
+    }
 }
 
 /// Cyclic Jacobi: on return the diagonal of `a` holds the eigenvalues and the columns
