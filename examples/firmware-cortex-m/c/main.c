@@ -43,6 +43,45 @@ static int fail(tendon_status s, const tendon_simulator *sim, const char *what) 
     return 1;
 }
 
+/* One control period of the FES schedule: inputs in, one step. Not inlined, so that
+   `count-insns ... muscle_step` counts exactly one period (BENCHMARKS.md). */
+__attribute__((noinline)) static tendon_status muscle_step(tendon_simulator *sim, float amplitude, float angle) {
+    tendon_status s;
+    if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return s;
+    if ((s = tendon_set_joint_angle(sim, 0, angle)) != TENDON_OK) return s;
+    return tendon_step(sim, DT);
+}
+
+/* One posture of the nonlinear PDM (the thesis network with anatomical slack lengths):
+   Toe1 moved, the equilibrium re-solved warm from the previous posture. Not inlined, for
+   `count-insns ... pdm_step`. */
+__attribute__((noinline)) static tendon_status pdm_step(tendon_simulator *sim, float toe1_angle) {
+    tendon_status s;
+    if ((s = tendon_set_joint_angle(sim, 0, toe1_angle)) != TENDON_OK) return s;
+    return tendon_step(sim, DT);
+}
+
+#define PDM_POSTURES 31
+
+/* Toe1 from 0 to 30 degrees in 1-degree steps; lines start with "pdm," (the schedule's
+   rows start with a digit). */
+static int pdm_sweep(void) {
+    tendon_simulator *sim = NULL;
+    tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_THESIS_PDM, NULL, &sim);
+    if (s != TENDON_OK) return fail(s, NULL, "init pdm");
+    for (int k = 0; k < PDM_POSTURES; k++) {
+        float angle = (float)k * 0.017453292f;
+        if ((s = pdm_step(sim, angle)) != TENDON_OK) return fail(s, sim, "pdm step");
+        double f1, f2;
+        tendon_solver_info info;
+        tendon_get_joint_torque(sim, 0, &f1);
+        tendon_get_joint_torque(sim, 1, &f2);
+        tendon_get_solver_info(sim, &info);
+        printf("pdm,%d,%.9g,%.9g,%.9g,%u\n", k, (double)angle, f1, f2, (unsigned)info.iterations);
+    }
+    return 0;
+}
+
 static int run(void) {
     tendon_simulator *sim = NULL;
     tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_ECRL_TO_TWO_TENDONS, NULL, &sim);
@@ -52,9 +91,7 @@ static int run(void) {
         float t = (float)k * DT;
         float amplitude = t < 0.3f ? 20.0f * t : 6.0f;
         float angle = 0.3f * sinf(6.0f * t);
-        if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return fail(s, sim, "stimulation");
-        if ((s = tendon_set_joint_angle(sim, 0, angle)) != TENDON_OK) return fail(s, sim, "angle");
-        if ((s = tendon_step(sim, DT)) != TENDON_OK) return fail(s, sim, "step");
+        if ((s = muscle_step(sim, amplitude, angle)) != TENDON_OK) return fail(s, sim, "step");
         double time, act, force, t0, t1;
         tendon_solver_info info;
         tendon_get_time(sim, &time);
@@ -77,6 +114,7 @@ int main(void) {
     printf("tendon C firmware (Cortex-M4F)\n"); /* allocates newlib's stdout buffer first */
     paint_stack();
     int status = run();
+    if (status == 0) status = pdm_sweep();
     printf("stack_high_water_bytes=%u\n", stack_high_water());
     printf("simulator_state_bytes=%u\n", (unsigned)tendon_storage_size());
     exit(status);
