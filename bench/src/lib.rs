@@ -110,18 +110,27 @@ pub fn thesis_sweep_once() -> f64 {
     acc
 }
 
-/// Worst case against median over a posture sweep of the nonlinear PDM (Toe1 −30…60° in 1°
-/// steps for each Toe2 posture, warm-started along the sweep): each posture's solve timed
-/// alone, the minimum of `repeats` sweeps kept per posture (to strip scheduler noise), then
-/// (median ns, worst ns, worst posture's Newton iterations, median iterations).
+/// Worst case against median over posture sweeps of the nonlinear PDM: for each Toe2
+/// posture (−30°, 0°, 60°) Toe1 is swept −30…60° in 1° steps, each solve warm-started from
+/// the previous posture. Each sweep starts from the equilibrium at its first posture
+/// (solved cold beforehand and not counted: that is the `pdm_cold_solve` workload, and the
+/// jump from one sweep's end to the next one's start is not a posture step). Each solve is
+/// timed alone, the minimum of `repeats` sweeps kept per posture (to strip scheduler noise),
+/// then (median ns, worst ns, worst posture's Newton iterations, median iterations).
 pub fn pdm_sweep_spread(repeats: usize) -> (f64, f64, usize, usize) {
     let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
-    let postures: Vec<(f64, f64)> = [-30.0, 0.0, 60.0].iter().flat_map(|&t2| (0..=90).map(move |i| (-30.0 + i as f64, t2))).collect();
-    let mut best = vec![f64::INFINITY; postures.len()];
-    let mut iterations = vec![0usize; postures.len()];
+    let toe2 = [-30.0, 0.0, 60.0];
+    let steps: Vec<(f64, f64)> = toe2.iter().flat_map(|&t2| (1..=90).map(move |i| (-30.0 + i as f64, t2))).collect();
+    let mut best = vec![f64::INFINITY; steps.len()];
+    let mut iterations = vec![0usize; steps.len()];
     for _ in 0..repeats.max(1) {
         let mut warm: Option<DofVector<f64, N>> = None;
-        for (k, (t1, t2)) in postures.iter().enumerate() {
+        for (k, (t1, t2)) in steps.iter().enumerate() {
+            if k % 90 == 0 {
+                joints[0].place(&mut net, -30.0).expect("place");
+                joints[1].place(&mut net, *t2).expect("place");
+                warm = Some(solve(&net, None, &settings).expect("solve").positions);
+            }
             joints[0].place(&mut net, *t1).expect("place");
             joints[1].place(&mut net, *t2).expect("place");
             let start = std::time::Instant::now();
