@@ -120,14 +120,11 @@ pub fn min_norm_solve<T: Real, const N: usize>(
 /// `pinv(A)·b = Π·[A₁₁⁻¹ (Πb)₁; 0]` (Golub & Van Loan §5.5.4, rank-deficient least
 /// squares via a basic solution and the null space). Error ≈ ε·κ(A₁₁), the conditioning of
 /// the kept part only.
-fn certified_semidefinite_solve<T: Real, const N: usize>(
-    a: &DofMatrix<T, N>,
-    b: &DofVector<T, N>,
-    n: usize,
-) -> Option<MinNormSolution<T, N>> {
-    if n == 0 {
+fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b: &DofVector<T, N>, n: usize) -> Option<MinNormSolution<T, N>> {
+    if n == 0 || n > DENSE {
         return None;
     }
+    let n = n.min(DENSE); // (tells the optimiser every index below is in range)
     // Sign: F.2.1's first pass is negative semidefinite.
     let (mut any_pos, mut any_neg) = (false, false);
     for i in 0..n {
@@ -140,14 +137,14 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
         (false, true) => -T::ONE,
         _ => return None,
     };
-    let mut w: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    let mut w: Dense<T> = [[T::ZERO; DENSE]; DENSE];
     let (mut maxdiag, mut trace) = (T::ZERO, T::ZERO);
-    for i in 0..n {
-        for j in 0..n {
-            w.set(i, j, sign * a.get(i, j));
+    for (i, row) in w.iter_mut().enumerate().take(n) {
+        for (j, v) in row.iter_mut().enumerate().take(n) {
+            *v = sign * a.get(i, j);
         }
-        maxdiag = maxdiag.max(w.get(i, i));
-        trace += w.get(i, i);
+        maxdiag = maxdiag.max(row[i]);
+        trace += row[i];
     }
     let nf = T::from_usize(n);
     let tol_lo = nf * maxdiag * T::EPSILON;
@@ -157,181 +154,178 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(
     let stop = tol_lo / T::from_f64(4.0);
 
     // Pivoted Cholesky, in place (lower triangle), with the permutation in `perm`.
-    let mut perm: DofVector<usize, N> = DofVector::filled(0);
-    for i in 0..n {
-        perm.set(i, i);
+    let mut perm = [0usize; DENSE];
+    for (i, p) in perm.iter_mut().enumerate() {
+        *p = i;
     }
     let mut r = n;
     for k in 0..n {
         let mut p = k;
         for i in k + 1..n {
-            if w.get(i, i) > w.get(p, p) {
+            if w[i][i] > w[p][p] {
                 p = i;
             }
         }
-        let d = w.get(p, p);
-        if !(d > stop) {
+        if !(w[p][p] > stop) {
             r = k;
             break;
         }
-        w.swap_symmetric(k, p, n);
-        perm.swap(k, p);
-        cholesky_column(&mut w, k, n, stop);
+        if p != k {
+            w.swap(k, p);
+            for row in w.iter_mut().take(n) {
+                row.swap(k, p);
+            }
+            perm.swap(k, p);
+        }
+        dense_cholesky_column(&mut w, k, n);
     }
     // The Schur complement's diagonal must be negligible as a whole (the loop stopped on
     // its largest entry; a non-PSD rounding would show as negative entries).
     let mut rest = T::ZERO;
-    for i in r..n {
-        rest += w.get(i, i).abs();
+    for (i, row) in w.iter().enumerate().take(n).skip(r) {
+        rest += row[i].abs();
     }
     if !(rest < tol_lo) {
         return None;
     }
     // trace(A₁₁⁻¹) = ‖L₁₁⁻¹‖²_F, column by column of L₁₁⁻¹ (forward substitution).
     let mut inv_trace = T::ZERO;
-    let mut col: DofVector<T, N> = DofVector::filled(T::ZERO);
+    let mut col = [T::ZERO; DENSE];
     for c in 0..r {
-        for i in 0..r {
+        for i in c..r {
             let mut s = if i == c { T::ONE } else { T::ZERO };
             for j in c..i {
-                s -= w.get(i, j) * col.get(j);
+                s -= w[i][j] * col[j];
             }
-            let v = if i < c { T::ZERO } else { s / w.get(i, i) };
-            col.set(i, v);
-            inv_trace += v * v;
+            col[i] = s / w[i][i];
+            inv_trace += col[i] * col[i];
         }
     }
     if !(inv_trace.is_finite() && T::ONE >= T::from_f64(2.0) * tol_hi * inv_trace) {
         return None;
     }
 
-    // Z = [−L₁₁⁻ᵀL₂₁ᵀ; I], one column per null direction (column m − r of `z` for m ≥ r).
-    let mut z: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    for m in r..n {
-        let c = m - r;
+    // Zᵀ (one row per null direction m − r): Z = [−L₁₁⁻ᵀL₂₁ᵀ; I].
+    let nz = n - r;
+    let mut zt: Dense<T> = [[T::ZERO; DENSE]; DENSE];
+    for (c, zrow) in zt.iter_mut().enumerate().take(nz) {
+        let m = r + c;
         // L₁₁ᵀ y = −(row m of L₂₁)ᵀ, back substitution.
         for i in (0..r).rev() {
-            let mut s = -w.get(m, i);
+            let mut s = -w[m][i];
             for j in i + 1..r {
-                s -= w.get(j, i) * z.get(j, c);
+                s -= w[j][i] * zrow[j];
             }
-            z.set(i, c, s / w.get(i, i));
+            zrow[i] = s / w[i][i];
         }
-        z.set(m, c, T::ONE);
+        zrow[m] = T::ONE;
     }
     // ZᵀZ and its Cholesky factor (it contains I, so it is well conditioned).
-    let nz = n - r;
-    let mut g: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    let mut g: Dense<T> = [[T::ZERO; DENSE]; DENSE];
     for p in 0..nz {
         for q in 0..=p {
             let mut s = T::ZERO;
             for i in 0..n {
-                s += z.get(i, p) * z.get(i, q);
+                s += zt[p][i] * zt[q][i];
             }
-            g.set(p, q, s);
+            g[p][q] = s;
+            g[q][p] = s;
         }
     }
     for k in 0..nz {
-        if !cholesky_column(&mut g, k, nz, T::ZERO) {
+        if !(g[k][k] > T::ZERO) {
             return None;
         }
+        dense_cholesky_column(&mut g, k, nz);
     }
     // v ← Π v = v − Z (ZᵀZ)⁻¹ Zᵀ v.
-    let project = |v: &mut DofVector<T, N>| {
-        let mut t: DofVector<T, N> = DofVector::filled(T::ZERO);
-        for p in 0..nz {
+    let project = |v: &mut [T; DENSE]| {
+        let mut t = [T::ZERO; DENSE];
+        for (tp, zrow) in t.iter_mut().zip(zt.iter()).take(nz) {
             let mut s = T::ZERO;
             for i in 0..n {
-                s += z.get(i, p) * v.get(i);
+                s += zrow[i] * v[i];
             }
-            t.set(p, s);
+            *tp = s;
         }
-        lower_cholesky_solve(&g, &mut t, nz);
-        for i in 0..n {
-            let mut s = v.get(i);
-            for p in 0..nz {
-                s -= z.get(i, p) * t.get(p);
+        dense_cholesky_solve(&g, &mut t, nz);
+        for (tp, zrow) in t.iter().zip(zt.iter()).take(nz) {
+            for i in 0..n {
+                v[i] -= zrow[i] * *tp;
             }
-            v.set(i, s);
         }
     };
 
-    let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
+    let mut x = [T::ZERO; DENSE];
     for i in 0..n {
-        x.set(i, sign * b.get(perm.get(i)));
+        x[i] = sign * b.get(perm[i]);
     }
     if nz > 0 {
         project(&mut x);
     }
     // Basic solution [A₁₁⁻¹ (Πb)₁; 0].
-    lower_cholesky_solve(&w, &mut x, r);
-    for i in r..n {
-        x.set(i, T::ZERO);
+    dense_cholesky_solve(&w, &mut x, r);
+    for v in x.iter_mut().take(n).skip(r) {
+        *v = T::ZERO;
     }
     if nz > 0 {
         project(&mut x);
     }
     let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
     for i in 0..n {
-        out.set(perm.get(i), x.get(i));
-    }
-    for i in 0..n {
-        if !out.get(i).is_finite() {
+        if !x[i].is_finite() {
             return None;
         }
+        out.set(perm[i], x[i]);
     }
     Some(MinNormSolution { x: out, rank: r })
 }
 
-/// Step `k` of a right-looking scalar Cholesky on the leading `n × n` block: pivot, column
-/// `k` of `L`, and the update of the trailing block — both of its triangles, so that a
-/// pivoted caller's symmetric swaps stay valid. False (nothing changed) if the pivot is
-/// not above `floor`.
-fn cholesky_column<T: Real, const N: usize>(
-    a: &mut DofMatrix<T, N>,
-    k: usize,
-    n: usize,
-    floor: T,
-) -> bool {
-    let d = a.get(k, k);
-    if !(d > floor) {
-        return false;
+/// Largest system the certified fast path takes (the thesis blocks are 6×6 and 8×8);
+/// larger ones go to Jacobi.
+const DENSE: usize = 16;
+/// A compact dense work matrix for the fast path: direct indexing, no block arithmetic.
+type Dense<T> = [[T; DENSE]; DENSE];
+
+/// Step `k` of a right-looking scalar Cholesky on the leading `n × n` block (pivot known
+/// positive): column `k` of `L`, and the update of the trailing block — both of its
+/// triangles, so that a pivoted caller's symmetric swaps stay valid.
+fn dense_cholesky_column<T: Real>(a: &mut Dense<T>, k: usize, n: usize) {
+    let n = n.min(DENSE);
+    if k >= n {
+        return;
     }
-    let l = d.sqrt();
-    a.set(k, k, l);
+    let l = a[k][k].sqrt();
+    a[k][k] = l;
     for i in k + 1..n {
-        a.set(i, k, a.get(i, k) / l);
+        a[i][k] = a[i][k] / l;
     }
     for j in k + 1..n {
-        let ljk = a.get(j, k);
+        let ljk = a[j][k];
         for i in j..n {
-            let v = a.get(i, j) - a.get(i, k) * ljk;
-            a.set(i, j, v);
-            a.set(j, i, v);
+            let v = a[i][j] - a[i][k] * ljk;
+            a[i][j] = v;
+            a[j][i] = v;
         }
     }
-    true
 }
 
 /// Solves `L Lᵀ v = b` in place for the lower factor `L` in the leading `n × n` block.
-fn lower_cholesky_solve<T: Real, const N: usize>(
-    l: &DofMatrix<T, N>,
-    v: &mut DofVector<T, N>,
-    n: usize,
-) {
+fn dense_cholesky_solve<T: Real>(l: &Dense<T>, v: &mut [T; DENSE], n: usize) {
+    let n = n.min(DENSE);
     for i in 0..n {
-        let mut s = v.get(i);
+        let mut s = v[i];
         for j in 0..i {
-            s -= l.get(i, j) * v.get(j);
+            s -= l[i][j] * v[j];
         }
-        v.set(i, s / l.get(i, i));
+        v[i] = s / l[i][i];
     }
     for i in (0..n).rev() {
-        let mut s = v.get(i);
+        let mut s = v[i];
         for j in i + 1..n {
-            s -= l.get(j, i) * v.get(j);
+            s -= l[j][i] * v[j];
         }
-        v.set(i, s / l.get(i, i));
+        v[i] = s / l[i][i];
     }
 }
 
