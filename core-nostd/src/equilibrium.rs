@@ -27,7 +27,9 @@
 //!   and solved over the free nodes only, so a step costs what the network needs, not
 //!   what the capacity `N` allows;
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
-//!   after `max_iterations`; the result says which, with the residual.
+//!   after `max_iterations`, or after ten iterations without a smaller residual (a
+//!   creeping line search that will not converge); the result says which, with the
+//!   residual.
 //!
 //! Convex energy + descent steps + line search converge from any start, including
 //! starts with slack tendons or a toe moved closer. Fixed-size, no allocation,
@@ -394,6 +396,9 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     Ok(s)
 }
 
+/// Iterations without a smaller residual after which a solve is given up (see `newton`).
+const STALL_LIMIT: usize = 10;
+
 /// Newton iterations at load factor `lambda` from positions `x` (held nodes in place).
 ///
 /// The tangent is stored for the free nodes only, in the smallest of 4, 8 or `N` node
@@ -504,7 +509,12 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 .all(|s| s.valid && s.tension.is_finite());
             break;
         }
-        if iterations >= max_iterations {
+        // No progress in ten iterations, away from any kink: the line search is only
+        // creeping (steps of roundoff size), which will not converge; stopping here bounds
+        // the work of a hopeless solve (each iteration may cost a full line search, and a
+        // muscle element an inner fiber solve per evaluation) instead of spending all of
+        // `max_iterations` on it.
+        if iterations >= max_iterations || stalled >= STALL_LIMIT {
             break;
         }
         iterations += 1;

@@ -14,8 +14,8 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
-pub mod axial;
 pub mod dofs;
+pub mod axial;
 pub mod element;
 pub mod equilibrium;
 pub mod error;

@@ -531,15 +531,32 @@ impl<T: Real> Thelen2003<T> {
                     FiberMotion::Isometric => lm_max,
                 },
             );
-            for _ in 0..80 {
-                let mid = T::from_f64(0.5) * (lo + hi);
-                if self.fiber_force(mid, a, motion).0 < T::ZERO {
-                    lo = mid;
+            // Safeguarded Newton (bisection whenever Newton leaves the bracket), to a
+            // bracket of a few ulps: ~10 force evaluations where plain bisection took 80.
+            let mut lm = T::from_f64(0.5) * (lo + hi);
+            let mut iterations = 0;
+            for it in 0..80 {
+                iterations = it + 1;
+                let (f, df) = self.fiber_force(lm, a, motion);
+                if f < T::ZERO {
+                    lo = lm;
                 } else {
-                    hi = mid;
+                    hi = lm;
+                }
+                if f == T::ZERO || !(hi - lo > T::from_f64(4.0) * T::EPSILON * hi) {
+                    break;
+                }
+                let newton = lm - f / df;
+                if df > T::ZERO && newton > lo && newton < hi {
+                    let converged = (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm;
+                    lm = newton;
+                    if converged {
+                        break;
+                    }
+                } else {
+                    lm = T::from_f64(0.5) * (lo + hi);
                 }
             }
-            let lm = T::from_f64(0.5) * (lo + hi);
             let cos_phi = (T::ONE - (h / lm) * (h / lm)).sqrt();
             return Ok(MuscleState {
                 fiber_length: lm,
@@ -548,7 +565,7 @@ impl<T: Real> Thelen2003<T> {
                 force: T::ZERO,
                 stiffness: T::ZERO,
                 energy: self.fiber_energy(lm, a, motion),
-                iterations: 80,
+                iterations,
             });
         }
         // Safeguarded Newton on [lo, hi] with g(lo) > 0 ≥ g(hi), from the optimal length
@@ -564,6 +581,7 @@ impl<T: Real> Thelen2003<T> {
         let mut lm = start.max(lo).min(hi);
         let tol = fmax * T::EPSILON * T::from_f64(64.0);
         let mut iterations = 0;
+        let mut last_g = T::MAX_FINITE;
         for it in 0..200 {
             iterations = it + 1;
             let (g, dg, ..) = eval(lm);
@@ -575,12 +593,25 @@ impl<T: Real> Thelen2003<T> {
             } else {
                 hi = lm;
             }
+            // Newton unless the last step failed to cut |g| tenfold: far out on the exponential
+            // tendon curve (a fuzzed state with |g| ~ 1e160) Newton creeps by a fixed
+            // 1/k_toe per step (|g| × 1/e) and would need hundreds; bisection halves the bracket.
             let newton = lm - g / dg;
-            lm = if dg < T::ZERO && newton > lo && newton < hi {
-                newton
+            let halved = g.abs() <= T::from_f64(0.1) * last_g;
+            last_g = g.abs();
+            if halved && dg < T::ZERO && newton > lo && newton < hi {
+                // A Newton step below roundoff: the root is resolved as far as the force's
+                // own rounding allows (steep curves, e.g. force–velocity at extreme
+                // velocities, can keep |g| above `tol` there; iterating on would only
+                // repeat the same point up to the iteration cap).
+                let settled = (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm;
+                lm = newton;
+                if settled {
+                    break;
+                }
             } else {
-                T::from_f64(0.5) * (lo + hi)
-            };
+                lm = T::from_f64(0.5) * (lo + hi);
+            }
             if hi - lo <= T::EPSILON * lm {
                 break;
             }
