@@ -20,6 +20,12 @@
 //! For the thesis matrices (measured with Octave over both sweeps) the null singular
 //! values are < 0.06·tol and the smallest kept one > 6·10⁹·tol, so the rank is never
 //! in doubt; the Octave tests check the results to 1e-9.
+//!
+//! Speed: the eigen-decomposition costs ~8 sweeps of n²/2 rotations. A semidefinite
+//! matrix whose rank is beyond doubt — every thesis block — takes a pivoted Cholesky
+//! instead, whose rank is *certified* to equal `pinv`'s by two eigenvalue bounds (see
+//! `certified_semidefinite_solve`); Jacobi decides only when that certificate fails.
+//! Separately, [`cholesky_blocks`] is the Newton solver's factorisation.
 
 use crate::dofs::{DofMatrix, DofVector};
 use crate::error::Error;
