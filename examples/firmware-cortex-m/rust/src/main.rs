@@ -93,10 +93,37 @@ fn run() -> Result<(), tendon_core::Error> {
     Ok(())
 }
 
+/// One posture of the seed's PDM network in thesis mode (F.2.2's two-pass linear solve),
+/// not inlined, so that `count-insns ... thesis_pdm_posture` counts exactly one posture.
+/// Thesis mode is the desktop replica of the appendix code, not part of a control loop: its
+/// array indexing keeps Rust's bounds checks, so it is left out of the `panic-never` build,
+/// whose proof covers the simulator, solver and muscle.
+#[cfg(not(feature = "panic-never"))]
+#[inline(never)]
+#[no_mangle]
+fn thesis_pdm_posture(index: usize, pose: usize, force: f32) -> f32 {
+    tendon_core::thesis::posture::<f32>(tendon_core::thesis::ThesisNetwork::Pdm, index, pose, force).map_or(f32::NAN, |f| f.toe1 + f.toe2)
+}
+
+/// The 300 postures of a thesis PDM sweep at a fixed muscle force; prints a checksum (as
+/// bits: see the top of the file) so that the work cannot be optimised away.
+#[cfg(not(feature = "panic-never"))]
+fn thesis_sweep() {
+    let mut sum = 0.0f32;
+    for pose in 0..3 {
+        for index in 0..100 {
+            sum += thesis_pdm_posture(index, pose, 100.0);
+        }
+    }
+    hprintln!("thesis_pdm_checksum_bits={:08x}", sum.to_bits());
+}
+
 #[entry]
 fn main() -> ! {
     paint_stack();
     let status = run();
+    #[cfg(not(feature = "panic-never"))]
+    thesis_sweep();
     hprintln!("stack_high_water_bytes={}", stack_high_water());
     hprintln!("simulator_state_bytes={}", core::mem::size_of::<Sim>());
     match status {
