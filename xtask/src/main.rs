@@ -4,7 +4,9 @@
 //! - `fmu [--model FILE.toml]`: the FMI 2.0 and 3.0 co-simulation FMUs under `target/fmu/`;
 //! - `header [--check]`: the C header from cbindgen (or check the committed one);
 //! - `capi-install --prefix DIR`: the C library, header, pkg-config and CMake files;
-//! - `size-report`: flash, RAM, stack and state of the firmware (target/size-report.md).
+//! - `size-report [--insns [COUNT_INSNS]]`: flash, RAM, stack and state of the firmware, and
+//!   with `--insns` Cortex-M4F instructions per call of its measured entry points
+//!   (target/size-report.md).
 
 mod capi;
 mod embedded;
@@ -16,7 +18,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let task = std::env::args().nth(1).unwrap_or_default();
     let ok = match task.as_str() {
-        "size-report" => match size::run() {
+        "size-report" => match size::run(&std::env::args().skip(2).collect::<Vec<_>>()) {
             Ok(()) => true,
             Err(e) => {
                 eprintln!("xtask size-report: {e}");

@@ -2,6 +2,12 @@
 //! measured: `arm-none-eabi-size` of the release images (flash = text + data, static
 //! RAM = data + bss) and the firmware's own report under QEMU (painted-stack high-water
 //! mark, simulator object size). Written to `target/size-report.md` and printed.
+//!
+//! With `--insns [COUNT_INSNS]` it also counts the instructions per call of the firmware's
+//! measured entry points under QEMU with the team's `qemu-insn-count` tool (default
+//! `../shared/tools/qemu-insn-count/count-insns` beside the repository): the Rust
+//! firmware's `thesis_pdm_posture` (one F.2.2 posture, f32) and the C firmware's
+//! `pdm_step` (one nonlinear PDM posture, warm) and `muscle_step` (one 20 ms FES period).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -30,7 +36,19 @@ fn qemu_report(elf: &Path, key: &str) -> Result<String, String> {
     out.lines().find_map(|l| l.strip_prefix(key)).map(|s| s.trim().to_string()).ok_or(format!("{key} missing"))
 }
 
-pub fn run() -> Result<(), String> {
+/// Mean instructions per call of `function` in `elf` (the tool reports the total inside
+/// the call windows and their number).
+fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<(u64, u64), String> {
+    let out = output(Command::new(tool).arg(elf).arg(function).args(["--", "qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-semihosting-config", "enable=on,target=native"]))?;
+    let field = |key: &str| out.split_whitespace().find_map(|w| w.strip_prefix(key)).and_then(|v| v.parse::<u64>().ok()).ok_or(format!("{function}: no {key} in {out}"));
+    let (windows, insns) = (field("windows=")?, field("insns_in_windows=")?);
+    if windows == 0 {
+        return Err(format!("{function}: never called"));
+    }
+    Ok((insns / windows, windows))
+}
+
+pub fn run(args: &[String]) -> Result<(), String> {
     let r = root();
     let fw = r.join("examples/firmware-cortex-m");
     output(Command::new("cargo").args(["build", "--release", "--locked"]).current_dir(fw.join("rust")))?;
@@ -46,6 +64,19 @@ pub fn run() -> Result<(), String> {
         md += &format!("| {label} | {} B | {} B | {stack} B | {state} B |\n", text + data, data + bss);
     }
     md += "\nCapacities: 16 nodes, 24 elements, 6 joints, f32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints); `cargo xtask size-report`.\n";
+    if let Some(i) = args.iter().position(|a| a == "--insns") {
+        let tool = args.get(i + 1).filter(|a| !a.starts_with("--")).map(PathBuf::from).unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
+        md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions per call | calls |\n|---|---|---|\n";
+        for (label, elf, function) in [
+            ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", &rust_elf, "thesis_pdm_posture"),
+            ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
+            ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
+        ] {
+            let (per_call, calls) = instructions_per_call(&tool, elf, function)?;
+            md += &format!("| {label} | {per_call} | {calls} |\n");
+        }
+        md += &format!("\n`cargo xtask size-report --insns` ({}).\n", tool.display());
+    }
     std::fs::write(r.join("target/size-report.md"), &md).map_err(|e| e.to_string())?;
     print!("{md}");
     Ok(())
