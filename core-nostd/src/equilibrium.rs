@@ -27,9 +27,9 @@
 //!   and solved over the free nodes only, so a step costs what the network needs, not
 //!   what the capacity `N` allows;
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
-//!   after `max_iterations`, or after ten iterations without a smaller residual (a
-//!   creeping line search that will not converge); the result says which, with the
-//!   residual.
+//!   after `max_iterations`, or after ten iterations with neither a smaller residual nor
+//!   a lower energy (a creeping line search that will not converge); the result says
+//!   which, with the residual.
 //!
 //! Convex energy + descent steps + line search converge from any start, including
 //! starts with slack tendons or a toe moved closer. Fixed-size, no allocation,
@@ -396,7 +396,8 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     Ok(s)
 }
 
-/// Iterations without a smaller residual after which a solve is given up (see `newton`).
+/// Iterations without a smaller residual or a lower energy after which a solve is given
+/// up (see `newton`).
 const STALL_LIMIT: usize = 10;
 
 /// Newton iterations at load factor `lambda` from positions `x` (held nodes in place).
@@ -463,6 +464,10 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     evaluate_into(net, &x, lambda, ev);
     let mut best_residual = T::MAX_FINITE;
     let mut stalled = 0usize;
+    // Iterations in which neither the residual nor the energy (beyond its rounding) went
+    // down: the energy is what the line search lowers, the residual need not fall with it.
+    let mut best_energy = T::MAX_FINITE;
+    let mut idle = 0usize;
     loop {
         let res = residual_norm(net, &ev.out_of_balance);
         let scale = ev.largest_force;
@@ -482,12 +487,19 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         // shrink to roundoff and the residual stays at stiffness × roundoff. Three
         // iterations without progress with the residual within 10× the tolerance (plus the
         // roundoff floor): that is the equilibrium, resolved as far as the kink allows.
+        let lower_energy = ev.energy < best_energy - T::from_f64(64.0) * T::EPSILON * (ev.energy_magnitude + T::ONE);
         if res < best_residual {
             best_residual = res;
             stalled = 0;
         } else {
             stalled += 1;
         }
+        if res < best_residual || stalled == 0 || lower_energy {
+            idle = 0;
+        } else {
+            idle += 1;
+        }
+        best_energy = best_energy.min(ev.energy);
         let kink_limited = stalled >= 3
             && res
                 <= T::from_f64(10.0) * settings.relative_tolerance * scale
@@ -509,12 +521,13 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 .all(|s| s.valid && s.tension.is_finite());
             break;
         }
-        // No progress in ten iterations, away from any kink: the line search is only
-        // creeping (steps of roundoff size), which will not converge; stopping here bounds
+        // No progress in ten iterations — neither a smaller residual nor a lower energy —
+        // away from any kink: the line search is only creeping (steps of roundoff size),
+        // which will not converge; stopping here bounds
         // the work of a hopeless solve (each iteration may cost a full line search, and a
         // muscle element an inner fiber solve per evaluation) instead of spending all of
         // `max_iterations` on it.
-        if iterations >= max_iterations || stalled >= STALL_LIMIT {
+        if iterations >= max_iterations || idle >= STALL_LIMIT {
             break;
         }
         iterations += 1;
