@@ -546,15 +546,10 @@ impl<T: Real> Thelen2003<T> {
                 if f == T::ZERO || !(hi - lo > T::from_f64(4.0) * T::EPSILON * hi) {
                     break;
                 }
-                let newton = lm - f / df;
-                if df > T::ZERO && newton > lo && newton < hi {
-                    let converged = (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm;
-                    lm = newton;
-                    if converged {
-                        break;
-                    }
-                } else {
-                    lm = T::from_f64(0.5) * (lo + hi);
+                let settled;
+                (lm, settled) = safeguarded_step(lm, lm - f / df, lo, hi, df > T::ZERO);
+                if settled {
+                    break;
                 }
             }
             let cos_phi = (T::ONE - (h / lm) * (h / lm)).sqrt();
@@ -599,18 +594,14 @@ impl<T: Real> Thelen2003<T> {
             let newton = lm - g / dg;
             let halved = g.abs() <= T::from_f64(0.1) * last_g;
             last_g = g.abs();
-            if halved && dg < T::ZERO && newton > lo && newton < hi {
-                // A Newton step below roundoff: the root is resolved as far as the force's
-                // own rounding allows (steep curves, e.g. force–velocity at extreme
-                // velocities, can keep |g| above `tol` there; iterating on would only
-                // repeat the same point up to the iteration cap).
-                let settled = (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm;
-                lm = newton;
-                if settled {
-                    break;
-                }
-            } else {
-                lm = T::from_f64(0.5) * (lo + hi);
+            // A Newton step below roundoff: the root is resolved as far as the force's own
+            // rounding allows (steep curves, e.g. force–velocity at extreme velocities, can
+            // keep |g| above `tol` there; iterating on would only repeat the same point up
+            // to the iteration cap).
+            let settled;
+            (lm, settled) = safeguarded_step(lm, newton, lo, hi, halved && dg < T::ZERO);
+            if settled {
+                break;
             }
             if hi - lo <= T::EPSILON * lm {
                 break;
@@ -634,6 +625,17 @@ impl<T: Real> Thelen2003<T> {
             energy,
             iterations,
         })
+    }
+}
+
+/// One step of a safeguarded Newton iteration on the bracket `(lo, hi)`: the Newton point
+/// if `usable` and inside the bracket, else the bisection point; and whether the Newton
+/// step was below roundoff (the root resolved as far as the arithmetic allows).
+fn safeguarded_step<T: Real>(lm: T, newton: T, lo: T, hi: T, usable: bool) -> (T, bool) {
+    if usable && newton > lo && newton < hi {
+        (newton, (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm)
+    } else {
+        (T::from_f64(0.5) * (lo + hi), false)
     }
 }
 
