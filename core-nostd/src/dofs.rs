@@ -40,13 +40,6 @@ impl<X: Copy + Default, const N: usize> DofVector<X, N> {
             *b = x;
         }
     }
-    /// Exchanges entries `i` and `j`.
-    #[inline]
-    pub fn swap(&mut self, i: usize, j: usize) {
-        let t = self.get(i);
-        self.set(i, self.get(j));
-        self.set(j, t);
-    }
 }
 
 /// A square matrix of `2·N × 2·N` degrees of freedom, stored as 2×2 node blocks.
@@ -91,23 +84,6 @@ impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
             for blk in row.iter_mut().take(nodes) {
                 *blk = [[T::default(); 2]; 2];
             }
-        }
-    }
-    /// Exchanges rows `i`, `j` and columns `i`, `j` of the leading `n × n` part
-    /// (a symmetric permutation).
-    pub fn swap_symmetric(&mut self, i: usize, j: usize, n: usize) {
-        if i == j {
-            return;
-        }
-        for k in 0..n {
-            let t = self.get(i, k);
-            self.set(i, k, self.get(j, k));
-            self.set(j, k, t);
-        }
-        for k in 0..n {
-            let t = self.get(k, i);
-            self.set(k, i, self.get(k, j));
-            self.set(k, j, t);
         }
     }
 }

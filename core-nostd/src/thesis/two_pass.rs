@@ -1,6 +1,7 @@
 //! The appendix's solution procedure (seed F.2.1/F.2.2), for any network:
 //!
-//! 1. element directions from the initial geometry (`atan2d`, `cosd`, `sind`), stiffness
+//! 1. element directions from the initial geometry (the code's `atan2d`, `cosd`, `sind`,
+//!    computed as `(dx, dy)/length`, see [`Direction::thesis`]), stiffness
 //!    matrices `k[m −m; −m m]`, assembly of the free block (the nodes that are not held);
 //! 2. `X = pinv(K_free) · F_free` — the minimum-norm solution (see [`crate::linalg`]);
 //! 3. the nodes are moved by `X`, the directions recomputed on the displaced geometry
