@@ -57,9 +57,19 @@ pub fn min_norm_solve<T: Real, const N: usize>(
             capacity: 2 * N,
         });
     }
+    check_finite(n, |i, j| a.get(i, j), |i| b.get(i))?;
+    if let Some(fast) = certified_from_blocks(a, b, n) {
+        return Ok(fast);
+    }
+    Ok(jacobi_min_norm(a, b, n))
+}
+
+/// Every entry of the leading `n × n` matrix and `n`-vector is finite, or the first that is
+/// not, named.
+pub(crate) fn check_finite<T: Real>(n: usize, a: impl Fn(usize, usize) -> T, b: impl Fn(usize) -> T) -> Result<(), Error> {
     for i in 0..n {
         for j in 0..n {
-            let v = a.get(i, j);
+            let v = a(i, j);
             if !v.is_finite() {
                 return Err(Error::NotFinite {
                     field: "stiffness matrix",
@@ -68,17 +78,53 @@ pub fn min_norm_solve<T: Real, const N: usize>(
                 });
             }
         }
-        if !b.get(i).is_finite() {
+        if !b(i).is_finite() {
             return Err(Error::NotFinite {
                 field: "load",
                 index: i,
-                value: b.get(i).to_f64(),
+                value: b(i).to_f64(),
             });
         }
     }
-    if let Some(fast) = certified_semidefinite_solve(a, b, n) {
-        return Ok(fast);
+    Ok(())
+}
+
+/// The certified fast path for a matrix in node blocks: copied into the smallest dense
+/// square (4, 8 or 16) that holds it, zero-padded (padding adds exact null directions
+/// `eᵢ`, whose projection leaves the rest unchanged).
+fn certified_from_blocks<T: Real, const N: usize>(a: &DofMatrix<T, N>, b: &DofVector<T, N>, n: usize) -> Option<MinNormSolution<T, N>> {
+    fn run<T: Real, const N: usize, const D: usize>(a: &DofMatrix<T, N>, b: &DofVector<T, N>, n: usize) -> Option<MinNormSolution<T, N>> {
+        let mut w: Square<T, D> = [[T::ZERO; D]; D];
+        let mut v = [T::ZERO; D];
+        for i in 0..n.min(D) {
+            for j in 0..n.min(D) {
+                w[i][j] = a.get(i, j);
+            }
+            v[i] = b.get(i);
+        }
+        let (x, rank) = certified_semidefinite_solve(w, &v, n)?;
+        let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
+        for (i, xi) in x.iter().enumerate().take(n) {
+            out.set(i, *xi);
+        }
+        Some(MinNormSolution { x: out, rank })
     }
+    match n {
+        0 => None,
+        1..=4 => run::<T, N, 4>(a, b, n),
+        5..=8 => run::<T, N, 8>(a, b, n),
+        9..=16 => run::<T, N, 16>(a, b, n),
+        _ => None,
+    }
+}
+
+/// `pinv(A)·b` by Jacobi's eigen-decomposition, `pinv`'s own rank decision (inputs
+/// already checked finite). `a` is overwritten.
+pub(crate) fn jacobi_min_norm<T: Real, const N: usize>(
+    a: &mut DofMatrix<T, N>,
+    b: &DofVector<T, N>,
+    n: usize,
+) -> MinNormSolution<T, N> {
     let mut v: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
     for i in 0..n {
         v.set(i, i, T::ONE);
@@ -108,12 +154,13 @@ pub fn min_norm_solve<T: Real, const N: usize>(
             x.set(i, x.get(i) + v.get(i, k) * w);
         }
     }
-    Ok(MinNormSolution { x, rank })
+    MinNormSolution { x, rank }
 }
 
 /// `pinv(A)·b` for a semidefinite `A` (either sign) whose rank is beyond doubt, in
-/// O(n³/6) instead of Jacobi's ~8 sweeps of n²/2 rotations; `None` (nothing changed) when
-/// the rank is in doubt, so that [`jacobi`] decides it as `pinv` does.
+/// O(n³/6) instead of Jacobi's ~8 sweeps of n²/2 rotations; `None` when the rank is in
+/// doubt, so that the caller lets [`jacobi`] decide it as `pinv` does. `w` holds `A` in its
+/// leading `n × n` block, zeros elsewhere; the solution comes back in the same order.
 ///
 /// Method: Cholesky with diagonal pivoting, `P A Pᵀ = [L₁₁; L₂₁][L₁₁; L₂₁]ᵀ + [0 0; 0 S]`,
 /// stopped at step `r` when the largest remaining diagonal entry of the Schur complement
@@ -126,28 +173,29 @@ pub fn min_norm_solve<T: Real, const N: usize>(
 /// `pinv(A)·b = Π·[A₁₁⁻¹ (Πb)₁; 0]` (Golub & Van Loan §5.5.4, rank-deficient least
 /// squares via a basic solution and the null space). Error ≈ ε·κ(A₁₁), the conditioning of
 /// the kept part only.
-fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b: &DofVector<T, N>, n: usize) -> Option<MinNormSolution<T, N>> {
-    if n == 0 || n > DENSE {
+pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(mut w: Square<T, D>, b: &[T; D], n: usize) -> Option<([T; D], usize)> {
+    if n == 0 || n > D {
         return None;
     }
-    let n = n.min(DENSE); // (tells the optimiser every index below is in range)
+    // Loops run over all of `0..D` (a compile-time bound: unrolled, no bounds checks);
+    // the entries beyond `n` are zero, exact null directions. `n` sets `pinv`'s tolerance.
     // Sign: F.2.1's first pass is negative semidefinite.
     let (mut any_pos, mut any_neg) = (false, false);
-    for i in 0..n {
-        let d = a.get(i, i);
-        any_pos |= d > T::ZERO;
-        any_neg |= d < T::ZERO;
+    for (i, row) in w.iter().enumerate() {
+        any_pos |= row[i] > T::ZERO;
+        any_neg |= row[i] < T::ZERO;
     }
     let sign = match (any_pos, any_neg) {
         (true, false) => T::ONE,
         (false, true) => -T::ONE,
         _ => return None,
     };
-    let mut w: Dense<T> = [[T::ZERO; DENSE]; DENSE];
     let (mut maxdiag, mut trace) = (T::ZERO, T::ZERO);
-    for (i, row) in w.iter_mut().enumerate().take(n) {
-        for (j, v) in row.iter_mut().enumerate().take(n) {
-            *v = sign * a.get(i, j);
+    for (i, row) in w.iter_mut().enumerate() {
+        if sign < T::ZERO {
+            for v in row.iter_mut() {
+                *v = -*v;
+            }
         }
         maxdiag = maxdiag.max(row[i]);
         trace += row[i];
@@ -160,14 +208,14 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b:
     let stop = tol_lo / T::from_f64(4.0);
 
     // Pivoted Cholesky, in place (lower triangle), with the permutation in `perm`.
-    let mut perm = [0usize; DENSE];
+    let mut perm = [0usize; D];
     for (i, p) in perm.iter_mut().enumerate() {
         *p = i;
     }
-    let mut r = n;
-    for k in 0..n {
+    let mut r = D;
+    for k in 0..D {
         let mut p = k;
-        for i in k + 1..n {
+        for i in k + 1..D {
             if w[i][i] > w[p][p] {
                 p = i;
             }
@@ -178,17 +226,17 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b:
         }
         if p != k {
             w.swap(k, p);
-            for row in w.iter_mut().take(n) {
+            for row in w.iter_mut() {
                 row.swap(k, p);
             }
             perm.swap(k, p);
         }
-        dense_cholesky_column(&mut w, k, n);
+        dense_cholesky_column(&mut w, k, D);
     }
     // The Schur complement's diagonal must be negligible as a whole (the loop stopped on
     // its largest entry; a non-PSD rounding would show as negative entries).
     let mut rest = T::ZERO;
-    for (i, row) in w.iter().enumerate().take(n).skip(r) {
+    for (i, row) in w.iter().enumerate().skip(r) {
         rest += row[i].abs();
     }
     if !(rest < tol_lo) {
@@ -196,7 +244,7 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b:
     }
     // trace(A₁₁⁻¹) = ‖L₁₁⁻¹‖²_F, column by column of L₁₁⁻¹ (forward substitution).
     let mut inv_trace = T::ZERO;
-    let mut col = [T::ZERO; DENSE];
+    let mut col = [T::ZERO; D];
     for c in 0..r {
         for i in c..r {
             let mut s = if i == c { T::ONE } else { T::ZERO };
@@ -212,8 +260,8 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b:
     }
 
     // Zᵀ (one row per null direction m − r): Z = [−L₁₁⁻ᵀL₂₁ᵀ; I].
-    let nz = n - r;
-    let mut zt: Dense<T> = [[T::ZERO; DENSE]; DENSE];
+    let nz = D - r;
+    let mut zt: Square<T, D> = [[T::ZERO; D]; D];
     for (c, zrow) in zt.iter_mut().enumerate().take(nz) {
         let m = r + c;
         // L₁₁ᵀ y = −(row m of L₂₁)ᵀ, back substitution.
@@ -227,11 +275,11 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b:
         zrow[m] = T::ONE;
     }
     // ZᵀZ and its Cholesky factor (it contains I, so it is well conditioned).
-    let mut g: Dense<T> = [[T::ZERO; DENSE]; DENSE];
+    let mut g: Square<T, D> = [[T::ZERO; D]; D];
     for p in 0..nz {
         for q in 0..=p {
             let mut s = T::ZERO;
-            for i in 0..n {
+            for i in 0..D {
                 s += zt[p][i] * zt[q][i];
             }
             g[p][q] = s;
@@ -245,59 +293,59 @@ fn certified_semidefinite_solve<T: Real, const N: usize>(a: &DofMatrix<T, N>, b:
         dense_cholesky_column(&mut g, k, nz);
     }
     // v ← Π v = v − Z (ZᵀZ)⁻¹ Zᵀ v.
-    let project = |v: &mut [T; DENSE]| {
-        let mut t = [T::ZERO; DENSE];
+    let project = |v: &mut [T; D]| {
+        let mut t = [T::ZERO; D];
         for (tp, zrow) in t.iter_mut().zip(zt.iter()).take(nz) {
             let mut s = T::ZERO;
-            for i in 0..n {
+            for i in 0..D {
                 s += zrow[i] * v[i];
             }
             *tp = s;
         }
         dense_cholesky_solve(&g, &mut t, nz);
         for (tp, zrow) in t.iter().zip(zt.iter()).take(nz) {
-            for i in 0..n {
+            for i in 0..D {
                 v[i] -= zrow[i] * *tp;
             }
         }
     };
 
-    let mut x = [T::ZERO; DENSE];
-    for i in 0..n {
-        x[i] = sign * b.get(perm[i]);
+    let mut x = [T::ZERO; D];
+    for (xi, &p) in x.iter_mut().zip(perm.iter()) {
+        *xi = sign * b.get(p).copied().unwrap_or(T::ZERO);
     }
     if nz > 0 {
         project(&mut x);
     }
     // Basic solution [A₁₁⁻¹ (Πb)₁; 0].
     dense_cholesky_solve(&w, &mut x, r);
-    for v in x.iter_mut().take(n).skip(r) {
+    for v in x.iter_mut().skip(r) {
         *v = T::ZERO;
     }
     if nz > 0 {
         project(&mut x);
     }
-    let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for i in 0..n {
-        if !x[i].is_finite() {
+    let mut out = [T::ZERO; D];
+    for (xi, &p) in x.iter().zip(perm.iter()) {
+        if !xi.is_finite() {
             return None;
         }
-        out.set(perm[i], x[i]);
+        if let Some(o) = out.get_mut(p) {
+            *o = *xi;
+        }
     }
-    Some(MinNormSolution { x: out, rank: r })
+    Some((out, r))
 }
 
-/// Largest system the certified fast path takes (the thesis blocks are 6×6 and 8×8);
-/// larger ones go to Jacobi.
-const DENSE: usize = 16;
-/// A compact dense work matrix for the fast path: direct indexing, no block arithmetic.
-type Dense<T> = [[T; DENSE]; DENSE];
+/// A dense `D × D` work matrix for the fast path: direct indexing, no block arithmetic,
+/// and loop bounds known at compile time.
+pub(crate) type Square<T, const D: usize> = [[T; D]; D];
 
 /// Step `k` of a right-looking scalar Cholesky on the leading `n × n` block (pivot known
 /// positive): column `k` of `L`, and the update of the trailing block — both of its
 /// triangles, so that a pivoted caller's symmetric swaps stay valid.
-fn dense_cholesky_column<T: Real>(a: &mut Dense<T>, k: usize, n: usize) {
-    let n = n.min(DENSE);
+fn dense_cholesky_column<T: Real, const D: usize>(a: &mut Square<T, D>, k: usize, n: usize) {
+    let n = n.min(D);
     if k >= n {
         return;
     }
@@ -317,8 +365,8 @@ fn dense_cholesky_column<T: Real>(a: &mut Dense<T>, k: usize, n: usize) {
 }
 
 /// Solves `L Lᵀ v = b` in place for the lower factor `L` in the leading `n × n` block.
-fn dense_cholesky_solve<T: Real>(l: &Dense<T>, v: &mut [T; DENSE], n: usize) {
-    let n = n.min(DENSE);
+fn dense_cholesky_solve<T: Real, const D: usize>(l: &Square<T, D>, v: &mut [T; D], n: usize) {
+    let n = n.min(D);
     for i in 0..n {
         let mut s = v[i];
         for j in 0..i {

@@ -15,7 +15,7 @@
 use crate::dofs::{DofMatrix, DofVector};
 use crate::element::{stiffness_block, Block, Direction};
 use crate::error::Error;
-use crate::linalg::min_norm_solve;
+use crate::linalg::{certified_semidefinite_solve, check_finite, jacobi_min_norm, min_norm_solve, MinNormSolution, Square};
 use crate::network::Network;
 use crate::real::Real;
 
@@ -57,13 +57,113 @@ fn directions<T: Real, const N: usize, const E: usize>(
     Ok(dirs)
 }
 
-fn add_block<T: Real>(dst: Option<&mut Block<T>>, src: &Block<T>, sign: T) {
-    let Some(dst) = dst else { return };
-    for r in 0..2 {
-        for c in 0..2 {
-            dst[r][c] += sign * src[r][c];
+/// Calls `add(p, q, block, sign)` for every 2×2 block of the free stiffness matrix: `p`, `q`
+/// are the free slots of an element's ends, `block` its `k·m`, with the sign of
+/// `first_pass` on the diagonal blocks and the opposite one off the diagonal.
+fn assemble_free<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    dirs: &[Direction<T>; E],
+    slot: &[usize; N],
+    sign: T,
+    mut add: impl FnMut(usize, usize, &Block<T>, T),
+) {
+    for (e, d) in net.elements().iter().zip(dirs.iter()) {
+        let b = stiffness_block(e.stiffness, *d);
+        let sf = slot.get(e.from).copied().unwrap_or(usize::MAX);
+        let st = slot.get(e.to).copied().unwrap_or(usize::MAX);
+        if sf != usize::MAX {
+            add(sf, sf, &b, sign);
+        }
+        if st != usize::MAX {
+            add(st, st, &b, sign);
+        }
+        if sf != usize::MAX && st != usize::MAX {
+            add(sf, st, &b, -sign);
+            add(st, sf, &b, -sign);
         }
     }
+}
+
+/// Pass 1 (`X = pinv(K_free)·F_free`) in a dense `D × D` square, `D ≥ 2·free` (zero
+/// padding is exact, see [`crate::linalg`]); Jacobi in node blocks when the certificate
+/// fails. The solution is indexed by free slot.
+fn first_pass_dense<T: Real, const N: usize, const E: usize, const D: usize>(
+    net: &Network<T, N, E>,
+    dirs: &[Direction<T>; E],
+    slot: &[usize; N],
+    free: usize,
+    sign: T,
+) -> Result<MinNormSolution<T, N>, Error> {
+    let n = 2 * free;
+    let mut k: Square<T, D> = [[T::ZERO; D]; D];
+    assemble_free(net, dirs, slot, sign, |p, q, b, sg| {
+        for (r, brow) in b.iter().enumerate() {
+            if let Some(row) = k.get_mut(2 * p + r) {
+                for (c, v) in brow.iter().enumerate() {
+                    if let Some(dst) = row.get_mut(2 * q + c) {
+                        *dst += sg * *v;
+                    }
+                }
+            }
+        }
+    });
+    let mut f = [T::ZERO; D];
+    for (i, load) in net.loads().iter().enumerate() {
+        let s = slot.get(i).copied().unwrap_or(usize::MAX);
+        if s != usize::MAX {
+            for (c, v) in load.iter().enumerate() {
+                if let Some(dst) = f.get_mut(2 * s + c) {
+                    *dst = *v;
+                }
+            }
+        }
+    }
+    check_finite(n, |i, j| k[i % D][j % D], |i| f[i % D])?;
+    let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
+    if let Some((x, rank)) = certified_semidefinite_solve(k, &f, n) {
+        for (i, v) in x.iter().enumerate().take(n) {
+            out.set(i, *v);
+        }
+        return Ok(MinNormSolution { x: out, rank });
+    }
+    let mut a: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    let mut b: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for i in 0..n.min(D) {
+        for j in 0..n.min(D) {
+            a.set(i, j, k[i][j]);
+        }
+        b.set(i, f[i]);
+    }
+    Ok(jacobi_min_norm(&mut a, &b, n))
+}
+
+/// Pass 1 for more than 16 free DOFs, in node blocks.
+fn first_pass_blocks<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    dirs: &[Direction<T>; E],
+    slot: &[usize; N],
+    free: usize,
+    sign: T,
+) -> Result<MinNormSolution<T, N>, Error> {
+    let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+    assemble_free(net, dirs, slot, sign, |p, q, b, sg| {
+        if let Some(dst) = k.block_mut(p, q) {
+            for r in 0..2 {
+                for c in 0..2 {
+                    dst[r][c] += sg * b[r][c];
+                }
+            }
+        }
+    });
+    let mut f: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for (i, load) in net.loads().iter().enumerate() {
+        if let Some(&s) = slot.get(i) {
+            if s != usize::MAX {
+                f.set_node(s, *load);
+            }
+        }
+    }
+    min_norm_solve(&mut k, &f, 2 * free)
 }
 
 /// Runs the appendix procedure on `net` with its loads.
@@ -75,9 +175,9 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     // Compact index of each free node in the free block (usize::MAX for held nodes).
     let mut slot = [usize::MAX; N];
     let mut free = 0;
-    for (i, n) in nodes.iter().enumerate() {
+    for (s, n) in slot.iter_mut().zip(nodes.iter()) {
         if !n.fixed {
-            slot[i] = free;
+            *s = free;
             free += 1;
         }
     }
@@ -86,35 +186,20 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         pos.set_node(i, net.position(i));
     }
 
-    // Pass 1: assemble the free block and the free loads.
+    // Pass 1: assemble the free block and the free loads, solve with pinv. The matrix is
+    // dense and sized at compile time to the smallest square that holds it (the thesis
+    // networks: 4 and 8 DOFs), so its loops unroll and it costs no capacity-sized fill.
     let dirs = directions(net, &pos)?;
     let sign = match first_pass {
         FirstPassSign::Usual => T::ONE,
         FirstPassSign::Negated => -T::ONE,
     };
-    let mut k_free: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    for (e, d) in net.elements().iter().zip(dirs.iter()) {
-        let b = stiffness_block(e.stiffness, *d);
-        let (sf, st) = (slot[e.from], slot[e.to]);
-        if sf != usize::MAX {
-            add_block(k_free.block_mut(sf, sf), &b, sign);
-        }
-        if st != usize::MAX {
-            add_block(k_free.block_mut(st, st), &b, sign);
-        }
-        if sf != usize::MAX && st != usize::MAX {
-            add_block(k_free.block_mut(sf, st), &b, -sign);
-            add_block(k_free.block_mut(st, sf), &b, -sign);
-        }
-    }
-    let mut f_free: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for (i, load) in net.loads().iter().enumerate() {
-        if slot[i] != usize::MAX {
-            f_free.set_node(slot[i], *load);
-        }
-    }
-    let sol = min_norm_solve(&mut k_free, &f_free, 2 * free)?;
-
+    let sol = match 2 * free {
+        0..=4 => first_pass_dense::<T, N, E, 4>(net, &dirs, &slot, free, sign)?,
+        5..=8 => first_pass_dense::<T, N, E, 8>(net, &dirs, &slot, free, sign)?,
+        9..=16 => first_pass_dense::<T, N, E, 16>(net, &dirs, &slot, free, sign)?,
+        _ => first_pass_blocks(net, &dirs, &slot, free, sign)?,
+    };
     // Move the free nodes.
     let mut displacement: DofVector<T, N> = DofVector::filled(T::ZERO);
     for i in 0..nodes.len() {
