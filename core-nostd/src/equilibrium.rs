@@ -92,6 +92,24 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub energy: T,
 }
 
+impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
+    /// All zero, not converged: a buffer for [`solve_into`].
+    pub fn empty() -> Self {
+        Solution {
+            converged: false,
+            iterations: 0,
+            residual: T::ZERO,
+            positions: DofVector::filled(T::ZERO),
+            force: [T::ZERO; E],
+            length: [T::ZERO; E],
+            slack: [false; E],
+            fiber_length: [T::ZERO; E],
+            reaction: DofVector::filled(T::ZERO),
+            energy: T::ZERO,
+        }
+    }
+}
+
 /// Forces, energy and element states at positions `x`.
 struct Evaluation<T, const N: usize, const E: usize> {
     /// Out-of-balance force `f_ext + f_int` at every node.
@@ -323,6 +341,22 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     warm_start: Option<&DofVector<T, N>>,
     settings: &Settings<T>,
 ) -> Result<Solution<T, N, E>, Error> {
+    let mut out = Solution::empty();
+    solve_into(net, warm_start, settings, &mut out)?;
+    Ok(out)
+}
+
+/// [`solve`] into a caller's buffer: a solution is ~600 bytes at the firmware's
+/// capacities (f32, 16 nodes, 24 elements), so returning it by value through the layers
+/// (solver, simulator, C ABI) cost more instructions than a Newton iteration on the
+/// Cortex-M4F. Every field of `out` is written (entries beyond the network's counts are
+/// zero); on `Err` it is unchanged.
+pub fn solve_into<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    warm_start: Option<&DofVector<T, N>>,
+    settings: &Settings<T>,
+    out: &mut Solution<T, N, E>,
+) -> Result<(), Error> {
     if !(settings.relative_tolerance > T::ZERO) || !settings.relative_tolerance.is_finite() {
         return Err(Error::OutOfRange {
             field: "relative_tolerance",
@@ -350,28 +384,32 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         }
         x.set_node(i, p);
     }
-    let direct = newton(net, x, T::ONE, settings.max_iterations, settings);
+    newton(net, x, T::ONE, settings.max_iterations, settings, out);
     let has_strut = net
         .elements()
         .iter()
         .any(|e| e.kind == crate::network::ElementKind::Strut);
-    if direct.converged || warm_start.is_some() || !has_strut {
-        return Ok(direct);
+    if out.converged || warm_start.is_some() || !has_strut {
+        return Ok(());
     }
+    let direct_iterations = out.iterations;
     let mut lambda = T::ZERO;
     let mut increment = T::from_f64(0.25);
     let smallest = T::from_f64(1.0 / 1024.0);
     let mut used = 0;
-    let mut s = newton(net, x, lambda, 0, settings);
+    let mut s = Solution::empty();
+    newton(net, x, lambda, 0, settings, &mut s);
     s.converged = true; // λ = 0: the drawn configuration is the start of the path.
+    let mut trial = Solution::empty();
     while s.converged && lambda < T::ONE {
         let target = (lambda + increment).min(T::ONE);
-        let trial = newton(
+        newton(
             net,
             s.positions,
             target,
             settings.max_iterations - used.min(settings.max_iterations),
             settings,
+            &mut trial,
         );
         used += trial.iterations;
         if trial.converged {
@@ -387,13 +425,14 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     }
     if lambda < T::ONE {
         // Report the state reached, judged under the full load.
-        let mut r = newton(net, s.positions, T::ONE, 0, settings);
-        r.converged = false;
-        r.iterations = direct.iterations + used;
-        return Ok(r);
+        newton(net, s.positions, T::ONE, 0, settings, out);
+        out.converged = false;
+        out.iterations = direct_iterations + used;
+        return Ok(());
     }
-    s.iterations = direct.iterations + used;
-    Ok(s)
+    s.iterations = direct_iterations + used;
+    *out = s;
+    Ok(())
 }
 
 /// Iterations without a smaller residual or a lower energy after which a solve is given
@@ -411,14 +450,15 @@ fn newton<T: Real, const N: usize, const E: usize>(
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
-) -> Solution<T, N, E> {
+    out: &mut Solution<T, N, E>,
+) {
     let free = net.nodes().iter().filter(|n| !n.fixed).count();
     if N > 4 && free <= 4 {
-        newton_sized::<T, N, E, 4>(net, x, lambda, max_iterations, settings)
+        newton_sized::<T, N, E, 4>(net, x, lambda, max_iterations, settings, out)
     } else if N > 8 && free <= 8 {
-        newton_sized::<T, N, E, 8>(net, x, lambda, max_iterations, settings)
+        newton_sized::<T, N, E, 8>(net, x, lambda, max_iterations, settings, out)
     } else {
-        newton_sized::<T, N, E, N>(net, x, lambda, max_iterations, settings)
+        newton_sized::<T, N, E, N>(net, x, lambda, max_iterations, settings, out)
     }
 }
 
@@ -429,7 +469,8 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
-) -> Solution<T, N, E> {
+    out: &mut Solution<T, N, E>,
+) {
     let nodes = net.nodes();
     let mut slot = [usize::MAX; N];
     let mut free = 0;
@@ -633,36 +674,32 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         core::mem::swap(&mut ev, &mut trial_ev);
     }
 
-    let residual = residual_norm(net, &ev.out_of_balance);
-    let mut reaction: DofVector<T, N> = DofVector::filled(T::ZERO);
-    let mut force = [T::ZERO; E];
-    let mut slack = [false; E];
-    let mut fiber_length = [T::ZERO; E];
+    out.converged = converged;
+    out.iterations = iterations;
+    out.residual = residual_norm(net, &ev.out_of_balance);
+    out.positions = x;
+    out.energy = ev.energy;
+    out.length = ev.length;
+    out.reaction = DofVector::filled(T::ZERO);
     for (i, node) in nodes.iter().enumerate() {
         if node.fixed {
             let r = ev.out_of_balance.node(i);
-            reaction.set_node(i, [-r[0], -r[1]]);
+            out.reaction.set_node(i, [-r[0], -r[1]]);
         }
     }
-    for (i, st) in ev.state.iter().enumerate().take(net.elements().len()) {
-        if let (Some(f), Some(s), Some(l)) =
-            (force.get_mut(i), slack.get_mut(i), fiber_length.get_mut(i))
-        {
-            *f = st.tension;
-            *s = st.slack;
-            *l = st.fiber_length;
-        }
-    }
-    Solution {
-        converged,
-        iterations,
-        residual,
-        positions: x,
-        force,
-        length: ev.length,
-        slack,
-        fiber_length,
-        reaction,
-        energy: ev.energy,
+    // Over the whole capacity: beyond the network's elements `ev` holds empty states (zero
+    // force; not reported slack), so `out` is fully written whatever it held before.
+    let count = net.elements().len();
+    for (i, (((f, s), l), st)) in out
+        .force
+        .iter_mut()
+        .zip(out.slack.iter_mut())
+        .zip(out.fiber_length.iter_mut())
+        .zip(ev.state.iter())
+        .enumerate()
+    {
+        *f = st.tension;
+        *s = st.slack && i < count;
+        *l = st.fiber_length;
     }
 }

@@ -389,6 +389,27 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         }
     }
 
+    /// A muscle element's activation and fiber motion (`None` for other elements): what
+    /// a step changes, so that a failed step can put it back ([`Network::restore_muscle_drive`]).
+    pub fn muscle_drive(&self, element: usize) -> Option<(T, FiberMotion<T>)> {
+        match self.elements().get(element)?.law {
+            Law::Thelen2003Muscle { activation, motion, .. } => Some((activation, motion)),
+            _ => None,
+        }
+    }
+
+    /// Puts back what [`Network::muscle_drive`] returned (values this network held, so
+    /// not validated again); other elements are left alone.
+    pub fn restore_muscle_drive(&mut self, element: usize, drive: (T, FiberMotion<T>)) {
+        if let Some(Element {
+            law: Law::Thelen2003Muscle { activation, motion, .. },
+            ..
+        }) = self.elements.get_mut(..self.element_count).and_then(|e| e.get_mut(element))
+        {
+            (*activation, *motion) = drive;
+        }
+    }
+
     /// Moves a node (e.g. a toe to a new posture). The elements keep their slack lengths.
     pub fn set_position(&mut self, node: usize, x: T, y: T) -> Result<(), Error> {
         if node >= self.node_count {

@@ -20,7 +20,7 @@
 //! force from a non-equilibrium ever reaches an output.
 
 use crate::dofs::DofVector;
-use crate::equilibrium::{solve, Settings, Solution};
+use crate::equilibrium::{solve_into, Settings, Solution};
 use crate::error::Error;
 use crate::muscle::activation::ActivationDynamics;
 use crate::muscle::fes::{FesModel, Stimulation};
@@ -174,7 +174,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             settings,
             outputs: Outputs {
                 time: T::ZERO,
-                solution: empty_solution(),
+                solution: Solution::empty(),
                 joint_torque: [T::ZERO; J],
                 activation,
                 excitation: [T::ZERO; E],
@@ -184,7 +184,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             position_state: DofVector::filled(T::ZERO),
             stepped: false,
         };
-        let (solution, torque) = sim.equilibrium(&sim.network, None)?;
+        let mut solution = Solution::empty();
+        let torque = sim.equilibrium(&sim.network, None, &mut solution)?;
         sim.outputs.solution = solution;
         sim.outputs.joint_torque = torque;
         sim.outputs.excitation = sim.excitations()?;
@@ -193,25 +194,28 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(sim)
     }
 
+    /// The equilibrium of `net` into `out`, and the joint torques; `Err` (and `out`
+    /// unusable) when it does not converge.
     fn equilibrium(
         &self,
         net: &Network<T, N, E>,
         warm: Option<&DofVector<T, N>>,
-    ) -> Result<(Solution<T, N, E>, [T; J]), Error> {
-        let s = solve(net, warm, &self.settings.solver)?;
-        if !s.converged {
+        out: &mut Solution<T, N, E>,
+    ) -> Result<[T; J], Error> {
+        solve_into(net, warm, &self.settings.solver, out)?;
+        if !out.converged {
             return Err(Error::NotConverged {
-                iterations: s.iterations,
-                residual: s.residual.to_f64(),
+                iterations: out.iterations,
+                residual: out.residual.to_f64(),
             });
         }
         let mut torque = [T::ZERO; J];
         for (t, j) in torque.iter_mut().zip(self.joints.iter()) {
             if let Some(j) = j {
-                *t = j.torque(&s.reaction);
+                *t = j.torque(&out.reaction);
             }
         }
-        Ok((s, torque))
+        Ok(torque)
     }
 
     fn excitations(&self) -> Result<[T; E], Error> {
@@ -338,42 +342,65 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             });
         }
         let excitation = self.excitations()?;
-        let mut net = self.network;
+        // The activations at the end of the step (fallible, so before anything changes).
         let mut activation = self.outputs.activation;
-        let per_element = activation
-            .iter_mut()
-            .zip(excitation.iter())
-            .zip(self.fiber_state.iter())
-            .zip(self.network.elements());
-        for (i, (((act, u), fiber), e)) in per_element.enumerate() {
+        for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
             if is_muscle(&e.law) {
                 *act = self.settings.activation.advance(*act, *u, dt)?;
-                net.set_activation(i, *act)?;
-                if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
-                    net.set_fiber_motion(
-                        i,
-                        FiberMotion::BackwardEuler {
-                            previous_fiber_length: *fiber,
-                            dt,
-                        },
-                    )?;
-                }
             }
         }
-        let warm = self.position_state;
-        let (solution, torque) = self.equilibrium(&net, Some(&warm))?;
-        self.network = net;
-        self.outputs = Outputs {
-            time: self.outputs.time + dt,
-            solution,
-            joint_torque: torque,
-            activation,
-            excitation,
+        // The network is changed in place and put back if the step fails: what changes is
+        // each muscle's activation and fiber motion, and a copy of the whole network
+        // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
+        let mut undo: [Option<(T, FiberMotion<T>)>; E] = [None; E];
+        for (i, u) in undo.iter_mut().enumerate().take(self.network.elements().len()) {
+            *u = self.network.muscle_drive(i);
+        }
+        let applied = self.drive_muscles(&activation, dt);
+        // Solved into a buffer, so that a failed step leaves the outputs as they were.
+        let mut solution = Solution::empty();
+        let solved = applied.and_then(|()| self.equilibrium(&self.network, Some(&self.position_state), &mut solution));
+        let torque = match solved {
+            Ok(s) => s,
+            Err(e) => {
+                for (i, u) in undo.iter().enumerate() {
+                    if let Some(d) = u {
+                        self.network.restore_muscle_drive(i, *d);
+                    }
+                }
+                return Err(e);
+            }
         };
         self.fiber_state = solution.fiber_length;
         self.position_state = solution.positions;
+        self.outputs.time += dt;
+        self.outputs.solution = solution;
+        self.outputs.joint_torque = torque;
+        self.outputs.activation = activation;
+        self.outputs.excitation = excitation;
         self.stepped = true;
         Ok(&self.outputs)
+    }
+
+    /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
+    /// of `dt` from the fiber length the last step ended at.
+    fn drive_muscles(&mut self, activation: &[T; E], dt: T) -> Result<(), Error> {
+        for (i, (act, fiber)) in activation.iter().zip(self.fiber_state.iter()).enumerate().take(self.network.elements().len()) {
+            if self.network.muscle_drive(i).is_none() {
+                continue;
+            }
+            self.network.set_activation(i, *act)?;
+            if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
+                self.network.set_fiber_motion(
+                    i,
+                    FiberMotion::BackwardEuler {
+                        previous_fiber_length: *fiber,
+                        dt,
+                    },
+                )?;
+            }
+        }
+        Ok(())
     }
 
     /// Re-solves the equilibrium at the current time after inputs changed (a joint angle,
@@ -388,7 +415,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// isometric equilibrium at the start inputs). On `Err` nothing changes.
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.outputs.solution.positions;
-        let (solution, torque) = self.equilibrium(&self.network, Some(&warm))?;
+        let mut solution = Solution::empty();
+        let torque = self.equilibrium(&self.network, Some(&warm), &mut solution)?;
         self.outputs.solution = solution;
         self.outputs.joint_torque = torque;
         if !self.stepped {
@@ -579,7 +607,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 positions.set_node(i, solved);
             }
         }
-        let (mut solution, torque) = next.equilibrium(&next.network, Some(&positions))?;
+        let mut solution = Solution::empty();
+        let torque = next.equilibrium(&next.network, Some(&positions), &mut solution)?;
         solution.iterations = iterations;
         solution.residual = residual;
         next.outputs.solution = solution;
@@ -660,17 +689,3 @@ impl<T: Copy> Writer<'_, T> {
     }
 }
 
-fn empty_solution<T: Real, const N: usize, const E: usize>() -> Solution<T, N, E> {
-    Solution {
-        converged: false,
-        iterations: 0,
-        residual: T::ZERO,
-        positions: DofVector::filled(T::ZERO),
-        force: [T::ZERO; E],
-        length: [T::ZERO; E],
-        slack: [false; E],
-        fiber_length: [T::ZERO; E],
-        reaction: DofVector::filled(T::ZERO),
-        energy: T::ZERO,
-    }
-}

@@ -283,9 +283,15 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     let before = *sim.outputs();
     let reach = -(LOPT * 1.2) / MOMENT_ARM * 180.0 / std::f64::consts::PI;
     sim.set_joint_angle(0, reach).unwrap();
+    // A new excitation, so that the failed step would have changed the activation too.
+    sim.set_excitation(0, 1.0).unwrap();
+    let network_before = *sim.network();
     assert!(matches!(sim.step(0.001), Err(Error::NotConverged { .. })));
     assert_eq!(sim.outputs().time, before.time);
     assert_eq!(sim.outputs().solution.force, before.solution.force);
+    // The step changed the muscle's activation and fiber motion in place; both are back.
+    assert_eq!(sim.network().elements(), network_before.elements());
+    sim.set_excitation(0, 0.5).unwrap(); // the steady excitation of the start
     // Back in reach, stepping goes on.
     sim.set_joint_angle(0, 0.0).unwrap();
     let o = *sim.step(0.001).unwrap();
