@@ -349,8 +349,9 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
 /// [`solve`] into a caller's buffer: a solution is ~600 bytes at the firmware's
 /// capacities (f32, 16 nodes, 24 elements), so returning it by value through the layers
 /// (solver, simulator, C ABI) cost more instructions than a Newton iteration on the
-/// Cortex-M4F. Every field of `out` is written (entries beyond the network's counts are
-/// zero); on `Err` it is unchanged.
+/// Cortex-M4F. Every field of `out` is written except the per-element entries beyond the
+/// network's element count, which are left as they were (zero in [`Solution::empty`]);
+/// on `Err` it is unchanged.
 pub fn solve_into<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     warm_start: Option<&DofVector<T, N>>,
@@ -481,15 +482,16 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         }
     }
     let n = 2 * free;
-    // Step bound: half the largest element (slack or current) length.
-    let mut reach = T::ZERO;
+    // Step bound: half the largest element (slack or current) length (one square root:
+    // the largest squared length first; a software `sqrtf` on the Cortex-M4F).
+    let (mut slack_reach, mut reach_sq) = (T::ZERO, T::ZERO);
     for e in net.elements() {
         let a = x.node(e.from);
         let b = x.node(e.to);
-        let l = ((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1])).sqrt();
-        reach = reach.max(e.slack_length).max(l);
+        slack_reach = slack_reach.max(e.slack_length);
+        reach_sq = reach_sq.max((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
     }
-    let max_step = reach * T::from_f64(0.5);
+    let max_step = slack_reach.max(reach_sq.sqrt()) * T::from_f64(0.5);
 
     let mut iterations = 0;
     let mut converged = false;
@@ -621,12 +623,19 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         }
         let mut step = r;
         cholesky_blocks_solve(&k, &mut step, free);
-        // Bound the largest nodal move.
-        let mut largest = T::ZERO;
+        // Bound the largest nodal move (compared squared: one square root, not one per node).
+        let mut largest_sq = T::ZERO;
         for j in 0..free {
             let s = step.node(j);
-            largest = largest.max((s[0] * s[0] + s[1] * s[1]).sqrt());
+            let d = s[0] * s[0] + s[1] * s[1];
+            if !d.is_finite() {
+                // Overflow or NaN: stop the solve below (`max` would drop a NaN).
+                largest_sq = d;
+                break;
+            }
+            largest_sq = largest_sq.max(d);
         }
+        let largest = largest_sq.sqrt();
         if !largest.is_finite() {
             break;
         }
@@ -680,26 +689,21 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     out.positions = x;
     out.energy = ev.energy;
     out.length = ev.length;
-    out.reaction = DofVector::filled(T::ZERO);
     for (i, node) in nodes.iter().enumerate() {
-        if node.fixed {
-            let r = ev.out_of_balance.node(i);
-            out.reaction.set_node(i, [-r[0], -r[1]]);
-        }
+        let r = ev.out_of_balance.node(i);
+        let reaction = if node.fixed { [-r[0], -r[1]] } else { [T::ZERO; 2] };
+        out.reaction.set_node(i, reaction);
     }
-    // Over the whole capacity: beyond the network's elements `ev` holds empty states (zero
-    // force; not reported slack), so `out` is fully written whatever it held before.
-    let count = net.elements().len();
-    for (i, (((f, s), l), st)) in out
+    for (((f, s), l), st) in out
         .force
         .iter_mut()
         .zip(out.slack.iter_mut())
         .zip(out.fiber_length.iter_mut())
         .zip(ev.state.iter())
-        .enumerate()
+        .take(net.elements().len())
     {
         *f = st.tension;
-        *s = st.slack && i < count;
+        *s = st.slack;
         *l = st.fiber_length;
     }
 }
