@@ -131,6 +131,12 @@ struct Evaluation<T, const N: usize, const E: usize> {
     /// rounding floor needs only its largest entry, so it is summed here rather than
     /// assembled).
     diagonal: DofVector<T, N>,
+    /// Largest out-of-balance component at the free nodes (the residual).
+    residual: T,
+    /// Largest entry of `diagonal` at the free nodes.
+    stiffest: T,
+    /// Largest coordinate magnitude of any node (the positions' rounding scale).
+    size: T,
 }
 
 impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
@@ -146,6 +152,9 @@ impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
             compression: false,
             direction: [[T::ZERO; 2]; E],
             diagonal: DofVector::filled(T::ZERO),
+            residual: T::ZERO,
+            stiffest: T::ZERO,
+            size: T::ZERO,
         }
     }
 }
@@ -166,12 +175,15 @@ fn evaluate_into<T: Real, const N: usize, const E: usize>(
         let load = [full[0] * load_factor, full[1] * load_factor];
         ev.out_of_balance.set_node(i, load);
         ev.diagonal.set_node(i, [T::ZERO; 2]);
-        let p0 = net.position(i);
-        let p = x.node(i);
-        let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
-        ev.energy -= work;
-        ev.energy_magnitude += work.abs();
-        ev.largest_force = ev.largest_force.max(load[0].abs()).max(load[1].abs());
+        // Most nodes carry no load (one muscle pulls; toes are held): no work to add.
+        if load != [T::ZERO; 2] {
+            let p0 = net.position(i);
+            let p = x.node(i);
+            let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
+            ev.energy -= work;
+            ev.energy_magnitude += work.abs();
+            ev.largest_force = ev.largest_force.max(load[0].abs()).max(load[1].abs());
+        }
     }
     for (ei, e) in net.elements().iter().enumerate() {
         let a = x.node(e.from);
@@ -217,21 +229,22 @@ fn evaluate_into<T: Real, const N: usize, const E: usize>(
         ev.out_of_balance
             .set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
     }
-}
-
-/// The largest diagonal entry of the positive-semidefinite tangent at the free DOFs.
-fn stiffest_diagonal<T: Real, const N: usize, const E: usize>(
-    net: &Network<T, N, E>,
-    ev: &Evaluation<T, N, E>,
-) -> T {
-    let mut m = T::ZERO;
+    // The norms Newton tests, in one pass over the nodes (three separate loops cost more
+    // than the arithmetic they do).
+    let (mut residual, mut stiffest, mut size) = (T::ZERO, T::ZERO, T::ZERO);
     for (i, node) in net.nodes().iter().enumerate() {
+        let p = x.node(i);
+        size = size.max(p[0].abs()).max(p[1].abs());
         if !node.fixed {
+            let r = ev.out_of_balance.node(i);
+            residual = residual.max(r[0].abs()).max(r[1].abs());
             let d = ev.diagonal.node(i);
-            m = m.max(d[0].abs()).max(d[1].abs());
+            stiffest = stiffest.max(d[0].abs()).max(d[1].abs());
         }
     }
-    m
+    ev.residual = residual;
+    ev.stiffest = stiffest;
+    ev.size = size;
 }
 
 /// Which part of the tangent [`assemble_tangent`] builds.
@@ -308,21 +321,6 @@ fn assemble_tangent<T: Real, const N: usize, const E: usize, const M: usize>(
             }
         }
     }
-}
-
-/// Largest out-of-balance component over the free nodes.
-fn residual_norm<T: Real, const N: usize, const E: usize>(
-    net: &Network<T, N, E>,
-    r: &DofVector<T, N>,
-) -> T {
-    let mut m = T::ZERO;
-    for (i, node) in net.nodes().iter().enumerate() {
-        if !node.fixed {
-            let v = r.node(i);
-            m = m.max(v[0].abs()).max(v[1].abs());
-        }
-    }
-    m
 }
 
 /// Finds the equilibrium of `net` under its loads. `warm_start`: positions to start
@@ -512,18 +510,14 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     let mut best_energy = T::MAX_FINITE;
     let mut idle = 0usize;
     loop {
-        let res = residual_norm(net, &ev.out_of_balance);
+        let res = ev.residual;
         let scale = ev.largest_force;
         // The rounding floor of the residual: one unit of roundoff in a coordinate of
         // size X moves a node by ε·X, which a stiffness k answers with ε·k·X. Stiff
         // elements at small forces (a fiber resisting fast motion, a strut) can put the
         // floor above the relative tolerance in f32; no iteration can go below it.
-        let stiffest = stiffest_diagonal(net, ev);
-        let mut size = T::ZERO;
-        for i in 0..nodes.len() {
-            let p = x.node(i);
-            size = size.max(p[0].abs()).max(p[1].abs());
-        }
+        let stiffest = ev.stiffest;
+        let size = ev.size;
         let rounding = T::from_f64(16.0) * T::EPSILON * stiffest * size;
         // Stagnation at a kink: an equilibrium where a tendon ends within roundoff of its
         // slack length makes Newton flip between the taut and slack tangents; the steps
@@ -669,7 +663,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 * T::EPSILON
                 * (ev.energy_magnitude + trial_ev.energy_magnitude + T::ONE);
             let flat = (trial_ev.energy - ev.energy).abs() <= energy_noise;
-            let smaller = residual_norm(net, &trial_ev.out_of_balance) < res;
+            let smaller = trial_ev.residual < res;
             if armijo || (flat && smaller) {
                 accepted = true;
                 break;
@@ -685,7 +679,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
 
     out.converged = converged;
     out.iterations = iterations;
-    out.residual = residual_norm(net, &ev.out_of_balance);
+    out.residual = ev.residual;
     out.positions = x;
     out.energy = ev.energy;
     out.length = ev.length;

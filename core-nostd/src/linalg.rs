@@ -460,7 +460,8 @@ pub fn cholesky_blocks<T: Real, const N: usize>(
     mu: T,
     floor: T,
 ) -> bool {
-    for k in 0..nodes.min(N) {
+    let nodes = nodes.min(N); // (tells the optimiser every block index is in range)
+    for k in 0..nodes {
         let Some(d) = a.block(k, k).copied() else {
             return false;
         };
@@ -518,6 +519,7 @@ pub fn cholesky_blocks_solve<T: Real, const N: usize>(
     v: &mut DofVector<T, N>,
     nodes: usize,
 ) {
+    let nodes = nodes.min(N); // (tells the optimiser every block index is in range)
     let zero = [[T::ZERO; 2]; 2];
     // L y = v.
     for i in 0..nodes {
