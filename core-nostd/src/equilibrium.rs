@@ -9,7 +9,7 @@
 //! Crisfield, *Non-linear FE Analysis of Solids and Structures*, vol. 1, §3.3).
 //!
 //! Newton's method on `Π`:
-//! - the step solves `(K + μI)·Δ = r` by Cholesky. `μ = 1e-10·max diag K` so that
+//! - the step solves `(K + μI)·Δ = r` by an LDLᵀ (Cholesky) factorisation. `μ = 1e-10·max diag K` so that
 //!   zero-stiffness modes (an all-slack branch, the lateral mode of a straight
 //!   stress-free cable, a floating node) give a finite step instead of a singular
 //!   factorisation; the residual has no component along a truly free mode, so such a
@@ -23,7 +23,7 @@
 //!   `Π(x + αΔ) ≤ Π(x) + 10⁻⁴·α·∇Π·Δ` (Armijo), or, once `Π` changes by less than
 //!   its rounding (64ε times the sum of its terms' magnitudes — near an equilibrium the
 //!   load's work and the elements' energies nearly cancel), with a smaller residual;
-//! - the tangent is assembled, factorised (block Cholesky by node, [`crate::linalg`])
+//! - the tangent is assembled, factorised (block LDLᵀ by node, [`crate::linalg`])
 //!   and solved over the free nodes only, so a step costs what the network needs, not
 //!   what the capacity `N` allows;
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
@@ -38,7 +38,7 @@
 use crate::axial::{evaluate, AxialState};
 use crate::dofs::{DofMatrix, DofVector};
 use crate::error::Error;
-use crate::linalg::{cholesky_blocks, cholesky_blocks_solve};
+use crate::linalg::{ldlt_blocks, ldlt_blocks_solve};
 use crate::network::Network;
 use crate::real::Real;
 
@@ -591,7 +591,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         let mut ok = false;
         if ev.compression {
             assemble_tangent(net, ev, &slot, free, TangentPart::Consistent, &mut k);
-            ok = cholesky_blocks(&mut k, free, mu0, floor);
+            ok = ldlt_blocks(&mut k, free, mu0, floor);
         }
         let mut mu = mu0;
         for _ in 0..12 {
@@ -606,7 +606,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 TangentPart::PositiveSemidefinite,
                 &mut k,
             );
-            if cholesky_blocks(&mut k, free, mu, floor) {
+            if ldlt_blocks(&mut k, free, mu, floor) {
                 ok = true;
                 break;
             }
@@ -616,7 +616,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
             break;
         }
         let mut step = r;
-        cholesky_blocks_solve(&k, &mut step, free);
+        ldlt_blocks_solve(&k, &mut step, free);
         // Bound the largest nodal move (compared squared: one square root, not one per node).
         let mut largest_sq = T::ZERO;
         for j in 0..free {

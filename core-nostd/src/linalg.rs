@@ -25,7 +25,7 @@
 //! matrix whose rank is beyond doubt — every thesis block — takes a pivoted Cholesky
 //! instead, whose rank is *certified* to equal `pinv`'s by two eigenvalue bounds (see
 //! `certified_semidefinite_solve`); Jacobi decides only when that certificate fails.
-//! Separately, [`cholesky_blocks`] is the Newton solver's factorisation.
+//! Separately, [`ldlt_blocks`] is the Newton solver's factorisation.
 
 use crate::dofs::{DofMatrix, DofVector};
 use crate::error::Error;
@@ -448,13 +448,19 @@ fn jacobi<T: Real, const N: usize>(a: &mut DofMatrix<T, N>, v: &mut DofMatrix<T,
     }
 }
 
-/// Cholesky factorisation `A + μI = L Lᵀ` of the leading `nodes × nodes` node blocks of a
-/// symmetric `a`, in place (the lower block triangle receives `L`; the strict upper one is
-/// left as it was). Worked by 2×2 node blocks, the storage's own unit, so each update is a
-/// register-sized product rather than a scalar access (Golub & Van Loan §4.2.9, block
-/// Cholesky). Returns false — `a` then partly overwritten — if a pivot is not above
-/// `floor` (not positive definite to working precision).
-pub fn cholesky_blocks<T: Real, const N: usize>(
+/// Factorisation `A + μI = L D Lᵀ` (`L` unit lower triangular, `D` diagonal) of the leading
+/// `nodes × nodes` node blocks of a symmetric `a`, in place: the Newton step's solve. Worked
+/// by 2×2 node blocks, the storage's own unit, so each update is a register-sized product
+/// rather than a scalar access (Golub & Van Loan §4.1.2 and §4.2.9, LDLᵀ and block
+/// Cholesky). `LDLᵀ` rather than `LLᵀ`: the pivots are the same numbers (`dᵢ` is the
+/// square of Cholesky's `lᵢᵢ`), so the positive-definiteness test is unchanged, but there
+/// are no square roots — two per node per Newton iteration, each ~50 instructions of
+/// software `sqrtf` on the Cortex-M4F. Storage: diagonal block `k` holds
+/// `[[1/d₀, ·], [l₁₀, 1/d₁]]` (reciprocals, so the solve multiplies), the blocks below
+/// the diagonal `L`; the strict upper block triangle is left as it was. Returns false —
+/// `a` then partly overwritten — if a pivot is not above `floor` (not positive definite
+/// to working precision).
+pub fn ldlt_blocks<T: Real, const N: usize>(
     a: &mut DofMatrix<T, N>,
     nodes: usize,
     mu: T,
@@ -465,37 +471,36 @@ pub fn cholesky_blocks<T: Real, const N: usize>(
         let Some(d) = a.block(k, k).copied() else {
             return false;
         };
-        // The 2×2 diagonal block: two scalar Cholesky steps.
-        let d00 = d[0][0] + mu;
-        if !(d00 > floor) {
+        // The 2×2 diagonal block: two scalar LDLᵀ steps.
+        let d0 = d[0][0] + mu;
+        if !(d0 > floor) {
             return false;
         }
-        let l00 = d00.sqrt();
-        let l10 = d[1][0] / l00;
-        let d11 = d[1][1] + mu - l10 * l10;
-        if !(d11 > floor) {
+        let r0 = T::ONE / d0;
+        let l10 = d[1][0] * r0;
+        let d1 = d[1][1] + mu - l10 * d[1][0];
+        if !(d1 > floor) {
             return false;
         }
-        let l11 = d11.sqrt();
-        let lkk = [[l00, T::ZERO], [l10, l11]];
+        let r1 = T::ONE / d1;
         if let Some(dst) = a.block_mut(k, k) {
-            *dst = lkk;
+            *dst = [[r0, d[0][1]], [l10, r1]];
         }
-        // The column below: L_ik = A_ik · L_kk⁻ᵀ, row by row.
+        // The column below: A_ik = L_ik D_k L_kkᵀ, so a row [a₀, a₁] of A_ik gives the row
+        // [a₀/d₀, (a₁ − l₁₀a₀)/d₁] of L_ik.
         for i in k + 1..nodes {
             if let Some(blk) = a.block_mut(i, k) {
                 for row in blk.iter_mut() {
-                    let x0 = row[0] / l00;
-                    let x1 = (row[1] - x0 * l10) / l11;
-                    *row = [x0, x1];
+                    *row = [row[0] * r0, (row[1] - l10 * row[0]) * r1];
                 }
             }
         }
-        // The trailing lower triangle: A_ij −= L_ik · L_jkᵀ.
+        // The trailing lower triangle: A_ij −= L_ik D_k L_jkᵀ.
         for j in k + 1..nodes {
             let Some(ljk) = a.block(j, k).copied() else {
                 continue;
             };
+            let wjk = [[ljk[0][0] * d0, ljk[0][1] * d1], [ljk[1][0] * d0, ljk[1][1] * d1]];
             for i in j..nodes {
                 let Some(lik) = a.block(i, k).copied() else {
                     continue;
@@ -503,7 +508,7 @@ pub fn cholesky_blocks<T: Real, const N: usize>(
                 if let Some(dst) = a.block_mut(i, j) {
                     for r in 0..2 {
                         for c in 0..2 {
-                            dst[r][c] -= lik[r][0] * ljk[c][0] + lik[r][1] * ljk[c][1];
+                            dst[r][c] -= lik[r][0] * wjk[c][0] + lik[r][1] * wjk[c][1];
                         }
                     }
                 }
@@ -513,15 +518,15 @@ pub fn cholesky_blocks<T: Real, const N: usize>(
     true
 }
 
-/// Solves `L Lᵀ x = v` in place with the factor of [`cholesky_blocks`].
-pub fn cholesky_blocks_solve<T: Real, const N: usize>(
+/// Solves `L D Lᵀ x = v` in place with the factor of [`ldlt_blocks`].
+pub fn ldlt_blocks_solve<T: Real, const N: usize>(
     l: &DofMatrix<T, N>,
     v: &mut DofVector<T, N>,
     nodes: usize,
 ) {
     let nodes = nodes.min(N); // (tells the optimiser every block index is in range)
     let zero = [[T::ZERO; 2]; 2];
-    // L y = v.
+    // L y = v, then z = D⁻¹ y (stored in v).
     for i in 0..nodes {
         let mut s = v.node(i);
         for j in 0..i {
@@ -533,11 +538,16 @@ pub fn cholesky_blocks_solve<T: Real, const N: usize>(
             ];
         }
         let d = l.block(i, i).copied().unwrap_or(zero);
-        let y0 = s[0] / d[0][0];
-        let y1 = (s[1] - d[1][0] * y0) / d[1][1];
+        let y0 = s[0];
+        let y1 = s[1] - d[1][0] * y0;
         v.set_node(i, [y0, y1]);
     }
-    // Lᵀ x = y.
+    for i in 0..nodes {
+        let d = l.block(i, i).copied().unwrap_or(zero);
+        let y = v.node(i);
+        v.set_node(i, [y[0] * d[0][0], y[1] * d[1][1]]);
+    }
+    // Lᵀ x = z.
     for i in (0..nodes).rev() {
         let mut s = v.node(i);
         for j in i + 1..nodes {
@@ -549,8 +559,8 @@ pub fn cholesky_blocks_solve<T: Real, const N: usize>(
             ];
         }
         let d = l.block(i, i).copied().unwrap_or(zero);
-        let x1 = s[1] / d[1][1];
-        let x0 = (s[0] - d[1][0] * x1) / d[0][0];
+        let x1 = s[1];
+        let x0 = s[0] - d[1][0] * x1;
         v.set_node(i, [x0, x1]);
     }
 }

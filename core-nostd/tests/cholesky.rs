@@ -1,9 +1,9 @@
-//! The block Cholesky of the Newton step against a closed form: for `A = B Bᵀ + I` built
+//! The block LDLᵀ (Cholesky) factorisation of the Newton step against a closed form: for `A = B Bᵀ + I` built
 //! from a known `B`, `A·x` is computed directly for a known `x`, and the factorisation must
 //! return `x` from it (residual and error checked), for every network size up to the
 //! capacity and with a shift; an indefinite matrix must be refused.
 use tendon_core::dofs::{DofMatrix, DofVector};
-use tendon_core::linalg::{cholesky_blocks, cholesky_blocks_solve};
+use tendon_core::linalg::{ldlt_blocks, ldlt_blocks_solve};
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed
@@ -38,8 +38,8 @@ fn solves_symmetric_positive_definite_systems() {
                 (0..n).map(|j| a.get(i, j) * x[j]).sum::<f64>() + mu * x[i],
             );
         }
-        assert!(cholesky_blocks(&mut a, nodes, mu, 1e-12), "{nodes} nodes");
-        cholesky_blocks_solve(&a, &mut v, nodes);
+        assert!(ldlt_blocks(&mut a, nodes, mu, 1e-12), "{nodes} nodes");
+        ldlt_blocks_solve(&a, &mut v, nodes);
         for i in 0..n {
             assert!(
                 (v.get(i) - x[i]).abs() < 1e-12,
@@ -65,5 +65,5 @@ fn refuses_indefinite_matrices() {
     ] {
         a.set(i, j, v);
     }
-    assert!(!cholesky_blocks(&mut a, 2, 0.0, 1e-12));
+    assert!(!ldlt_blocks(&mut a, 2, 0.0, 1e-12));
 }
