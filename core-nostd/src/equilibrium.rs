@@ -464,7 +464,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
 /// [`newton`] with the tangent in `M ≥ free` node blocks.
 fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     net: &Network<T, N, E>,
-    mut x: DofVector<T, N>,
+    start: DofVector<T, N>,
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
@@ -480,6 +480,12 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         }
     }
     let n = 2 * free;
+    // Positions: the current ones and the line search's trial, exchanged by reference on
+    // acceptance like the evaluations (the held nodes are the same in both and never move).
+    let mut current_x = start;
+    let mut spare_x = start;
+    let mut x = &mut current_x;
+    let mut trial = &mut spare_x;
     // Step bound: half the largest element (slack or current) length (one square root:
     // the largest squared length first; a software `sqrtf` on the Cortex-M4F).
     let (mut slack_reach, mut reach_sq) = (T::ZERO, T::ZERO);
@@ -502,7 +508,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     let mut spare: Evaluation<T, N, E> = Evaluation::empty();
     let mut ev = &mut current;
     let mut trial_ev = &mut spare;
-    evaluate_into(net, &x, lambda, ev);
+    evaluate_into(net, x, lambda, ev);
     let mut best_residual = T::MAX_FINITE;
     let mut stalled = 0usize;
     // Iterations in which neither the residual nor the energy (beyond its rounding) went
@@ -648,7 +654,6 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         // Line search.
         let mut alpha = T::ONE;
         let mut accepted = false;
-        let mut trial = x;
         for _ in 0..40 {
             for (i, sl) in slot.iter().enumerate().take(nodes.len()) {
                 if *sl != usize::MAX {
@@ -657,7 +662,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                     trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
                 }
             }
-            evaluate_into(net, &trial, lambda, trial_ev);
+            evaluate_into(net, trial, lambda, trial_ev);
             let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
             let energy_noise = T::from_f64(64.0)
                 * T::EPSILON
@@ -673,14 +678,14 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         if !accepted {
             break;
         }
-        x = trial;
+        core::mem::swap(&mut x, &mut trial);
         core::mem::swap(&mut ev, &mut trial_ev);
     }
 
     out.converged = converged;
     out.iterations = iterations;
     out.residual = ev.residual;
-    out.positions = x;
+    out.positions = *x;
     out.energy = ev.energy;
     out.length = ev.length;
     for (i, node) in nodes.iter().enumerate() {
