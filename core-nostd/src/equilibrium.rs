@@ -206,11 +206,13 @@ fn evaluate_into<T: Real, const N: usize, const E: usize>(
             continue;
         }
         ev.compression |= st.tension < T::ZERO;
-        let n = [d[0] / l, d[1] / l];
+        // One division, not three (a 14-cycle `vdiv` each on the Cortex-M4F).
+        let inv_l = T::ONE / l;
+        let n = [d[0] * inv_l, d[1] * inv_l];
         if let Some(dir) = ev.direction.get_mut(ei) {
             *dir = n;
         }
-        let g = (st.tension / l).max(T::ZERO);
+        let g = (st.tension * inv_l).max(T::ZERO);
         let km = st.material_stiffness;
         let add = [
             km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
