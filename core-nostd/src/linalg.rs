@@ -102,7 +102,7 @@ fn certified_from_blocks<T: Real, const N: usize>(a: &DofMatrix<T, N>, b: &DofVe
             }
             v[i] = b.get(i);
         }
-        let (x, rank) = certified_semidefinite_solve(w, &v, n)?;
+        let (x, rank) = certified_semidefinite_solve(&mut w, &v, n)?;
         let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
         for (i, xi) in x.iter().enumerate().take(n) {
             out.set(i, *xi);
@@ -120,7 +120,7 @@ fn certified_from_blocks<T: Real, const N: usize>(a: &DofMatrix<T, N>, b: &DofVe
 
 /// `pinv(A)·b` by Jacobi's eigen-decomposition, `pinv`'s own rank decision (inputs
 /// already checked finite). `a` is overwritten.
-pub(crate) fn jacobi_min_norm<T: Real, const N: usize>(
+fn jacobi_min_norm<T: Real, const N: usize>(
     a: &mut DofMatrix<T, N>,
     b: &DofVector<T, N>,
     n: usize,
@@ -160,7 +160,8 @@ pub(crate) fn jacobi_min_norm<T: Real, const N: usize>(
 /// `pinv(A)·b` for a semidefinite `A` (either sign) whose rank is beyond doubt, in
 /// O(n³/6) instead of Jacobi's ~8 sweeps of n²/2 rotations; `None` when the rank is in
 /// doubt, so that the caller lets [`jacobi`] decide it as `pinv` does. `w` holds `A` in its
-/// leading `n × n` block, zeros elsewhere; the solution comes back in the same order.
+/// leading `n × n` block, zeros elsewhere, and is overwritten (by reference: a copy of the
+/// 8×8 thesis block cost more than its pivot search); the solution comes back in `A`'s order.
 ///
 /// Method: Cholesky with diagonal pivoting, `P A Pᵀ = [L₁₁; L₂₁][L₁₁; L₂₁]ᵀ + [0 0; 0 S]`,
 /// stopped at step `r` when the largest remaining diagonal entry of the Schur complement
@@ -173,7 +174,7 @@ pub(crate) fn jacobi_min_norm<T: Real, const N: usize>(
 /// `pinv(A)·b = Π·[A₁₁⁻¹ (Πb)₁; 0]` (Golub & Van Loan §5.5.4, rank-deficient least
 /// squares via a basic solution and the null space). Error ≈ ε·κ(A₁₁), the conditioning of
 /// the kept part only.
-pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(mut w: Square<T, D>, b: &[T; D], n: usize) -> Option<([T; D], usize)> {
+pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(w: &mut Square<T, D>, b: &[T; D], n: usize) -> Option<([T; D], usize)> {
     if n == 0 || n > D {
         return None;
     }
@@ -231,7 +232,7 @@ pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(mut w: Squar
             }
             perm.swap(k, p);
         }
-        dense_cholesky_column(&mut w, k, D);
+        dense_cholesky_column(w, k, D);
     }
     // The Schur complement's diagonal must be negligible as a whole (the loop stopped on
     // its largest entry; a non-PSD rounding would show as negative entries).
@@ -318,7 +319,7 @@ pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(mut w: Squar
         project(&mut x);
     }
     // Basic solution [A₁₁⁻¹ (Πb)₁; 0].
-    dense_cholesky_solve(&w, &mut x, r);
+    dense_cholesky_solve(w, &mut x, r);
     for v in x.iter_mut().skip(r) {
         *v = T::ZERO;
     }

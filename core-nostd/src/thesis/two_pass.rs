@@ -15,7 +15,7 @@
 use crate::dofs::{DofMatrix, DofVector};
 use crate::element::{stiffness_block, Block, Direction};
 use crate::error::Error;
-use crate::linalg::{certified_semidefinite_solve, check_finite, jacobi_min_norm, min_norm_solve, MinNormSolution, Square};
+use crate::linalg::{certified_semidefinite_solve, check_finite, min_norm_solve, MinNormSolution, Square};
 use crate::network::Network;
 use crate::real::Real;
 
@@ -85,8 +85,8 @@ fn assemble_free<T: Real, const N: usize, const E: usize>(
 }
 
 /// Pass 1 (`X = pinv(K_free)·F_free`) in a dense `D × D` square, `D ≥ 2·free` (zero
-/// padding is exact, see [`crate::linalg`]); Jacobi in node blocks when the certificate
-/// fails. The solution is indexed by free slot.
+/// padding is exact, see [`crate::linalg`]); [`first_pass_blocks`] (Jacobi) when the
+/// certificate fails. The solution is indexed by free slot.
 fn first_pass_dense<T: Real, const N: usize, const E: usize, const D: usize>(
     net: &Network<T, N, E>,
     dirs: &[Direction<T>; E],
@@ -118,26 +118,32 @@ fn first_pass_dense<T: Real, const N: usize, const E: usize, const D: usize>(
             }
         }
     }
-    check_finite(n, |i, j| k[i % D][j % D], |i| f[i % D])?;
-    let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
-    if let Some((x, rank)) = certified_semidefinite_solve(k, &f, n) {
+    // A NaN or infinity anywhere makes the sum non-finite; only then (or when finite
+    // entries overflow it) is each entry checked, to name the first bad one.
+    let mut sum = T::ZERO;
+    for (row, fi) in k.iter().zip(f.iter()) {
+        for v in row.iter() {
+            sum += *v;
+        }
+        sum += *fi;
+    }
+    if !sum.is_finite() {
+        check_finite(n, |i, j| k[i % D][j % D], |i| f[i % D])?;
+    }
+    if let Some((x, rank)) = certified_semidefinite_solve(&mut k, &f, n) {
+        let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
         for (i, v) in x.iter().enumerate().take(n) {
             out.set(i, *v);
         }
         return Ok(MinNormSolution { x: out, rank });
     }
-    let mut a: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    let mut b: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for i in 0..n.min(D) {
-        for j in 0..n.min(D) {
-            a.set(i, j, k[i][j]);
-        }
-        b.set(i, f[i]);
-    }
-    Ok(jacobi_min_norm(&mut a, &b, n))
+    // The rank is in doubt (never on the thesis sweeps): `pinv`'s own decision by Jacobi,
+    // on the block matrix assembled again (the factorisation overwrote `k`).
+    first_pass_blocks(net, dirs, slot, free, sign)
 }
 
-/// Pass 1 for more than 16 free DOFs, in node blocks.
+/// Pass 1 in node blocks, by [`min_norm_solve`]: for more than 16 free DOFs, and when the
+/// dense path cannot certify the rank.
 fn first_pass_blocks<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     dirs: &[Direction<T>; E],
