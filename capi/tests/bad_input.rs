@@ -87,3 +87,32 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
         assert!(after.0 > before.0 && after.2 > before.2);
     }
 }
+
+/// A step that cannot converge fails fast. Found by the `capi` fuzz target: the human PDM's
+/// muscle origin moved 5·10⁶⁰ m away made every Newton iteration accept a step cut 20 times
+/// and lower the energy and the residual by a few parts per million, so the solve ran all of
+/// its 100 iterations (2 450 evaluations, ~45 ms) before failing. The solver's stall rule
+/// (equilibrium.rs: ten iterations without real progress) bounds it; the bound checked here,
+/// 2 × 10 iterations plus the first, comes from that rule, not from a run of the code.
+#[test]
+fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
+    let mut sim = std::ptr::null_mut();
+    unsafe {
+        let m = tendon_model::TENDON_MODEL_HUMAN_PDM as u32;
+        assert_eq!(tendon_init_builtin(buf.0.as_mut_ptr().cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_OK);
+        // Node 0, the muscle origin, is held at (0, 0) m in models/human/ecrl_fdp_pdm.toml.
+        assert_eq!(tendon_set_endpoint_position(sim, 0, -3.875, 4.968e60), TENDON_OK);
+        assert_eq!(tendon_step(sim, 3.55e59), TENDON_NO_EQUILIBRIUM);
+        let msg = message(sim);
+        let iterations: usize = msg
+            .split("after ")
+            .nth(1)
+            .and_then(|s| s.split(' ').next())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("no iteration count in {msg:?}"));
+        assert!(iterations <= 21, "the hopeless solve took {iterations} iterations: {msg}");
+        assert_eq!(tendon_set_endpoint_position(sim, 0, 0.0, 0.0), TENDON_OK);
+        assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
+    }
+}

@@ -517,6 +517,10 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     // down: the energy is what the line search lowers, the residual need not fall with it.
     let mut best_energy = T::MAX_FINITE;
     let mut idle = 0usize;
+    // The line search's accepted step factor of the last iteration, and the residual the
+    // last iteration that counted as progress reached.
+    let mut last_alpha = T::ONE;
+    let mut progress_residual = T::MAX_FINITE;
     loop {
         let res = ev.residual;
         let scale = ev.largest_force;
@@ -539,7 +543,18 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         } else {
             stalled += 1;
         }
-        if res < best_residual || stalled == 0 || lower_energy {
+        // A lower energy reached by a step cut below 2⁻¹⁰ while the residual does not fall
+        // is creeping, not progress: a network pulled towards a node 10⁶⁰ m away lowers
+        // its energy a little at every iteration of a line search 20 halvings deep, and
+        // would spend all of `max_iterations` on it (2 450 evaluations, 45 ms per failing
+        // step of the human PDM; found by the `capi` fuzz target).
+        // Likewise a residual that falls by less than 2⁻¹⁰ of itself.
+        let creeping = last_alpha < T::from_f64(1.0 / 1024.0);
+        let smaller_residual = res < progress_residual * T::from_f64(1.0 - 1.0 / 1024.0);
+        if smaller_residual {
+            progress_residual = res;
+        }
+        if smaller_residual || (lower_energy && !creeping) {
             idle = 0;
         } else {
             idle += 1;
@@ -566,8 +581,9 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 .all(|s| s.valid && s.tension.is_finite());
             break;
         }
-        // No progress in ten iterations — neither a smaller residual nor a lower energy —
-        // away from any kink: the line search is only creeping (steps of roundoff size),
+        // No progress in ten iterations — neither a smaller residual nor a lower energy
+        // from a step of a reasonable size — away from any kink: the line search is only
+        // creeping (steps of roundoff size),
         // which will not converge; stopping here bounds
         // the work of a hopeless solve (each iteration may cost a full line search, and a
         // muscle element an inner fiber solve per evaluation) instead of spending all of
@@ -680,6 +696,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         if !accepted {
             break;
         }
+        last_alpha = alpha;
         core::mem::swap(&mut x, &mut trial);
         core::mem::swap(&mut ev, &mut trial_ev);
     }
