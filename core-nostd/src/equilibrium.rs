@@ -27,9 +27,9 @@
 //!   and solved over the free nodes only, so a step costs what the network needs, not
 //!   what the capacity `N` allows;
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
-//!   after `max_iterations`, or after ten iterations with neither a smaller residual nor
-//!   a lower energy (a creeping line search that will not converge); the result says
-//!   which, with the residual.
+//!   after `max_iterations`, or after ten iterations with neither a residual 2⁻¹⁰ smaller
+//!   nor a lower energy from a step cut less than 2¹⁰-fold (a creeping line search that
+//!   will not converge); the result says which, with the residual.
 //!
 //! Convex energy + descent steps + line search converge from any start, including
 //! starts with slack tendons or a toe moved closer. Fixed-size, no allocation,
@@ -513,8 +513,9 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     evaluate_into(net, x, lambda, ev);
     let mut best_residual = T::MAX_FINITE;
     let mut stalled = 0usize;
-    // Iterations in which neither the residual nor the energy (beyond its rounding) went
-    // down: the energy is what the line search lowers, the residual need not fall with it.
+    // Iterations without progress (neither the residual nor the energy, beyond its rounding,
+    // went down enough): the energy is what the line search lowers, the residual need not
+    // fall with it.
     let mut best_energy = T::MAX_FINITE;
     let mut idle = 0usize;
     // The line search's accepted step factor of the last iteration, and the residual the
@@ -543,12 +544,13 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         } else {
             stalled += 1;
         }
-        // A lower energy reached by a step cut below 2⁻¹⁰ while the residual does not fall
-        // is creeping, not progress: a network pulled towards a node 10⁶⁰ m away lowers
-        // its energy a little at every iteration of a line search 20 halvings deep, and
-        // would spend all of `max_iterations` on it (2 450 evaluations, 45 ms per failing
-        // step of the human PDM; found by the `capi` fuzz target).
-        // Likewise a residual that falls by less than 2⁻¹⁰ of itself.
+        // Progress, for giving up: a residual at least 2⁻¹⁰ of itself below the last
+        // progress, or a lower energy from a step the line search cut by less than 2¹⁰.
+        // Anything less is creeping: a network pulled towards a node 10⁶⁰ m away lowers its
+        // energy and its residual by parts per million at every iteration of a line search
+        // 20 halvings deep, and would spend all of `max_iterations` on it (2 450
+        // evaluations, 45 ms per failing step of the human PDM; found by the `capi` fuzz
+        // target).
         let creeping = last_alpha < T::from_f64(1.0 / 1024.0);
         let smaller_residual = res < progress_residual * T::from_f64(1.0 - 1.0 / 1024.0);
         if smaller_residual {
@@ -581,13 +583,11 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 .all(|s| s.valid && s.tension.is_finite());
             break;
         }
-        // No progress in ten iterations — neither a smaller residual nor a lower energy
-        // from a step of a reasonable size — away from any kink: the line search is only
-        // creeping (steps of roundoff size),
-        // which will not converge; stopping here bounds
-        // the work of a hopeless solve (each iteration may cost a full line search, and a
-        // muscle element an inner fiber solve per evaluation) instead of spending all of
-        // `max_iterations` on it.
+        // No progress (above) in ten iterations, away from any kink: the line search is
+        // only creeping, which will not converge; stopping here bounds the work of a
+        // hopeless solve (each iteration may cost a full line search, and a muscle element
+        // an inner fiber solve per evaluation) instead of spending all of `max_iterations`
+        // on it.
         if iterations >= max_iterations || idle >= STALL_LIMIT {
             break;
         }
