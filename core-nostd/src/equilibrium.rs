@@ -13,10 +13,10 @@
 //!   `μ = 1e-10·max diag K` so that zero-stiffness modes (an all-slack branch, the
 //!   lateral mode of a straight stress-free cable, a floating node) give a finite step
 //!   instead of a singular factorisation; the residual has no component along a truly
-//!   free mode, so such a node does not move. A strut in compression adds negative geometric stiffness; if it
-//!   makes `K` indefinite, that part is dropped (the rest is positive semidefinite, so
-//!   `Δ` stays a descent direction), and only if that fails too does `μ` grow ×100 —
-//!   a Levenberg–Marquardt shift;
+//!   free mode, so such a node does not move. A strut in compression adds negative
+//!   geometric stiffness; if it makes `K` indefinite, that part is dropped (the rest is
+//!   positive semidefinite, so `Δ` stays a descent direction), and only if that fails
+//!   too does `μ` grow ×100 — a Levenberg–Marquardt shift;
 //! - no node moves more than half the network's largest element length in one step
 //!   (a slack tendon under load would otherwise ask for an unbounded step);
 //! - a backtracking line search accepts the first `α ∈ {1, ½, ¼, …}` with
