@@ -57,119 +57,113 @@ fn directions<T: Real, const N: usize, const E: usize>(
     Ok(dirs)
 }
 
-/// Calls `add(p, q, block, sign)` for every 2×2 block of the free stiffness matrix: `p`, `q`
-/// are the free slots of an element's ends, `block` its `k·m`, with the sign of
-/// `first_pass` on the diagonal blocks and the opposite one off the diagonal.
-fn assemble_free<T: Real, const N: usize, const E: usize>(
-    net: &Network<T, N, E>,
-    dirs: &[Direction<T>; E],
-    slot: &[usize; N],
-    sign: T,
-    mut add: impl FnMut(usize, usize, &Block<T>, T),
-) {
-    for (e, d) in net.elements().iter().zip(dirs.iter()) {
-        let b = stiffness_block(e.stiffness, *d);
-        let sf = slot.get(e.from).copied().unwrap_or(usize::MAX);
-        let st = slot.get(e.to).copied().unwrap_or(usize::MAX);
-        if sf != usize::MAX {
-            add(sf, sf, &b, sign);
-        }
-        if st != usize::MAX {
-            add(st, st, &b, sign);
-        }
-        if sf != usize::MAX && st != usize::MAX {
-            add(sf, st, &b, -sign);
-            add(st, sf, &b, -sign);
-        }
-    }
-}
-
-/// Pass 1 (`X = pinv(K_free)·F_free`) in a dense `D × D` square, `D ≥ 2·free` (zero
-/// padding is exact, see [`crate::linalg`]); [`first_pass_blocks`] (Jacobi) when the
-/// certificate fails. The solution is indexed by free slot.
-fn first_pass_dense<T: Real, const N: usize, const E: usize, const D: usize>(
-    net: &Network<T, N, E>,
-    dirs: &[Direction<T>; E],
-    slot: &[usize; N],
+/// Pass 1's free block: the network, its element directions, each node's free slot
+/// (`usize::MAX` for held nodes), the number of free nodes and the first pass's sign.
+struct FreeBlock<'a, T, const N: usize, const E: usize> {
+    net: &'a Network<T, N, E>,
+    dirs: &'a [Direction<T>; E],
+    slot: &'a [usize; N],
     free: usize,
     sign: T,
-) -> Result<MinNormSolution<T, N>, Error> {
-    let n = 2 * free;
-    let mut k: Square<T, D> = [[T::ZERO; D]; D];
-    assemble_free(net, dirs, slot, sign, |p, q, b, sg| {
-        for (r, brow) in b.iter().enumerate() {
-            if let Some(row) = k.get_mut(2 * p + r) {
-                for (c, v) in brow.iter().enumerate() {
-                    if let Some(dst) = row.get_mut(2 * q + c) {
-                        *dst += sg * *v;
+}
+
+impl<T: Real, const N: usize, const E: usize> FreeBlock<'_, T, N, E> {
+    /// Calls `add(p, q, block, sign)` for every 2×2 block of the free stiffness matrix: `p`,
+    /// `q` are the free slots of an element's ends, `block` its `k·m`, with the first pass's
+    /// sign on the diagonal blocks and the opposite one off the diagonal.
+    fn assemble(&self, mut add: impl FnMut(usize, usize, &Block<T>, T)) {
+        for (e, d) in self.net.elements().iter().zip(self.dirs.iter()) {
+            let b = stiffness_block(e.stiffness, *d);
+            let sf = self.slot.get(e.from).copied().unwrap_or(usize::MAX);
+            let st = self.slot.get(e.to).copied().unwrap_or(usize::MAX);
+            if sf != usize::MAX {
+                add(sf, sf, &b, self.sign);
+            }
+            if st != usize::MAX {
+                add(st, st, &b, self.sign);
+            }
+            if sf != usize::MAX && st != usize::MAX {
+                add(sf, st, &b, -self.sign);
+                add(st, sf, &b, -self.sign);
+            }
+        }
+    }
+
+    /// Calls `set(slot, load)` for every free node's load.
+    fn loads(&self, mut set: impl FnMut(usize, [T; 2])) {
+        for (load, &s) in self.net.loads().iter().zip(self.slot.iter()) {
+            if s != usize::MAX {
+                set(s, *load);
+            }
+        }
+    }
+
+    /// `X = pinv(K_free)·F_free` in a dense `D × D` square, `D ≥ 2·free` (zero padding is
+    /// exact, see [`crate::linalg`]); [`FreeBlock::solve_blocks`] (Jacobi) when the
+    /// certificate fails. The solution is indexed by free slot.
+    fn solve_dense<const D: usize>(&self) -> Result<MinNormSolution<T, N>, Error> {
+        let n = 2 * self.free;
+        let mut k: Square<T, D> = [[T::ZERO; D]; D];
+        self.assemble(|p, q, b, sg| {
+            for (r, brow) in b.iter().enumerate() {
+                if let Some(row) = k.get_mut(2 * p + r) {
+                    for (c, v) in brow.iter().enumerate() {
+                        if let Some(dst) = row.get_mut(2 * q + c) {
+                            *dst += sg * *v;
+                        }
                     }
                 }
             }
-        }
-    });
-    let mut f = [T::ZERO; D];
-    for (i, load) in net.loads().iter().enumerate() {
-        let s = slot.get(i).copied().unwrap_or(usize::MAX);
-        if s != usize::MAX {
+        });
+        let mut f = [T::ZERO; D];
+        self.loads(|s, load| {
             for (c, v) in load.iter().enumerate() {
                 if let Some(dst) = f.get_mut(2 * s + c) {
                     *dst = *v;
                 }
             }
+        });
+        // A NaN or infinity anywhere makes the sum non-finite; only then (or when finite
+        // entries overflow it) is each entry checked, to name the first bad one.
+        let mut sum = T::ZERO;
+        for (row, fi) in k.iter().zip(f.iter()) {
+            for v in row.iter() {
+                sum += *v;
+            }
+            sum += *fi;
         }
-    }
-    // A NaN or infinity anywhere makes the sum non-finite; only then (or when finite
-    // entries overflow it) is each entry checked, to name the first bad one.
-    let mut sum = T::ZERO;
-    for (row, fi) in k.iter().zip(f.iter()) {
-        for v in row.iter() {
-            sum += *v;
+        if !sum.is_finite() {
+            check_finite(n, |i, j| k[i % D][j % D], |i| f[i % D])?;
         }
-        sum += *fi;
-    }
-    if !sum.is_finite() {
-        check_finite(n, |i, j| k[i % D][j % D], |i| f[i % D])?;
-    }
-    if let Some((x, rank)) = certified_semidefinite_solve(&mut k, &f, n) {
-        let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
-        for (i, v) in x.iter().enumerate().take(n) {
-            out.set(i, *v);
+        if let Some((x, rank)) = certified_semidefinite_solve(&mut k, &f, n) {
+            let mut out: DofVector<T, N> = DofVector::filled(T::ZERO);
+            for (i, v) in x.iter().enumerate().take(n) {
+                out.set(i, *v);
+            }
+            return Ok(MinNormSolution { x: out, rank });
         }
-        return Ok(MinNormSolution { x: out, rank });
+        // The rank is in doubt (never on the thesis sweeps): `pinv`'s own decision by
+        // Jacobi, on the block matrix assembled again (the factorisation overwrote `k`).
+        self.solve_blocks()
     }
-    // The rank is in doubt (never on the thesis sweeps): `pinv`'s own decision by Jacobi,
-    // on the block matrix assembled again (the factorisation overwrote `k`).
-    first_pass_blocks(net, dirs, slot, free, sign)
-}
 
-/// Pass 1 in node blocks, by [`min_norm_solve`]: for more than 16 free DOFs, and when the
-/// dense path cannot certify the rank.
-fn first_pass_blocks<T: Real, const N: usize, const E: usize>(
-    net: &Network<T, N, E>,
-    dirs: &[Direction<T>; E],
-    slot: &[usize; N],
-    free: usize,
-    sign: T,
-) -> Result<MinNormSolution<T, N>, Error> {
-    let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-    assemble_free(net, dirs, slot, sign, |p, q, b, sg| {
-        if let Some(dst) = k.block_mut(p, q) {
-            for r in 0..2 {
-                for c in 0..2 {
-                    dst[r][c] += sg * b[r][c];
+    /// `X = pinv(K_free)·F_free` in node blocks, by [`min_norm_solve`]: for more than 16
+    /// free DOFs, and when the dense path cannot certify the rank.
+    fn solve_blocks(&self) -> Result<MinNormSolution<T, N>, Error> {
+        let mut k: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+        self.assemble(|p, q, b, sg| {
+            if let Some(dst) = k.block_mut(p, q) {
+                for r in 0..2 {
+                    for c in 0..2 {
+                        dst[r][c] += sg * b[r][c];
+                    }
                 }
             }
-        }
-    });
-    let mut f: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for (i, load) in net.loads().iter().enumerate() {
-        if let Some(&s) = slot.get(i) {
-            if s != usize::MAX {
-                f.set_node(s, *load);
-            }
-        }
+        });
+        let mut f: DofVector<T, N> = DofVector::filled(T::ZERO);
+        self.loads(|s, load| f.set_node(s, load));
+        min_norm_solve(&mut k, &f, 2 * self.free)
     }
-    min_norm_solve(&mut k, &f, 2 * free)
 }
 
 /// Runs the appendix procedure on `net` with its loads.
@@ -200,11 +194,18 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         FirstPassSign::Usual => T::ONE,
         FirstPassSign::Negated => -T::ONE,
     };
+    let block = FreeBlock {
+        net,
+        dirs: &dirs,
+        slot: &slot,
+        free,
+        sign,
+    };
     let sol = match 2 * free {
-        0..=4 => first_pass_dense::<T, N, E, 4>(net, &dirs, &slot, free, sign)?,
-        5..=8 => first_pass_dense::<T, N, E, 8>(net, &dirs, &slot, free, sign)?,
-        9..=16 => first_pass_dense::<T, N, E, 16>(net, &dirs, &slot, free, sign)?,
-        _ => first_pass_blocks(net, &dirs, &slot, free, sign)?,
+        0..=4 => block.solve_dense::<4>()?,
+        5..=8 => block.solve_dense::<8>()?,
+        9..=16 => block.solve_dense::<16>()?,
+        _ => block.solve_blocks()?,
     };
     // Move the free nodes.
     let mut displacement: DofVector<T, N> = DofVector::filled(T::ZERO);
