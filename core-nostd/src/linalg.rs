@@ -243,19 +243,7 @@ pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(w: &mut Squa
     if !(rest < tol_lo) {
         return None;
     }
-    // trace(A₁₁⁻¹) = ‖L₁₁⁻¹‖²_F, column by column of L₁₁⁻¹ (forward substitution).
-    let mut inv_trace = T::ZERO;
-    let mut col = [T::ZERO; D];
-    for c in 0..r {
-        for i in c..r {
-            let mut s = if i == c { T::ONE } else { T::ZERO };
-            for j in c..i {
-                s -= w[i][j] * col[j];
-            }
-            col[i] = s / w[i][i];
-            inv_trace += col[i] * col[i];
-        }
-    }
+    let inv_trace = inverse_trace(w, r);
     if !(inv_trace.is_finite() && T::ONE >= T::from_f64(2.0) * tol_hi * inv_trace) {
         return None;
     }
@@ -336,6 +324,123 @@ pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(w: &mut Squa
         }
     }
     Some((out, r))
+}
+
+/// `trace((L Lᵀ)⁻¹) = ‖L⁻¹‖²_F` for the lower factor `L` in the leading `r × r` block,
+/// column by column of `L⁻¹` (forward substitution): `1/trace` bounds the smallest
+/// eigenvalue of `L Lᵀ` from below.
+fn inverse_trace<T: Real, const D: usize>(l: &Square<T, D>, r: usize) -> T {
+    let r = r.min(D);
+    let mut inv_trace = T::ZERO;
+    let mut col = [T::ZERO; D];
+    for c in 0..r {
+        for i in c..r {
+            let mut s = if i == c { T::ONE } else { T::ZERO };
+            for j in c..i {
+                s -= l[i][j] * col[j];
+            }
+            col[i] = s / l[i][i];
+            inv_trace += col[i] * col[i];
+        }
+    }
+    inv_trace
+}
+
+/// The force method: `pinv(K)·f` for `K = B·diag(k)·Bᵀ` (`n × n`) whose `m ≤ n` columns
+/// `B` are independent, as when a free block's elements are fewer than its DOFs and none
+/// is redundant (the thesis Y and PDM: 3 elements on 4 DOFs, 6 on 8). Takes the Gram
+/// matrix `G = BᵀB` in the leading `m × m` block of `g`, zeros elsewhere (overwritten by
+/// its Cholesky factor), `Bᵀf` in `bt_f` and `1/k` in `inv_k` (all > 0; both zero beyond `m`) and `trace K = Σ k·G_jj`; returns
+/// `z = G⁻¹·diag(1/k)·G⁻¹·Bᵀf`, so that `pinv(K)·f = B·z`, or `None` when the rank is in
+/// doubt or the result is not finite (the caller then takes the general path).
+///
+/// Why it is `pinv`: with `B⁺ = G⁻¹Bᵀ` (full column rank, `B⁺B = I`), `M = B⁺ᵀ diag(1/k)
+/// B⁺` satisfies the four Penrose conditions for `K` (`KMK = K`, `MKM = M`, `KM = BB⁺`
+/// and `MK` symmetric), so `M = pinv(K)`. Physically: `s = B⁺f` are the element forces of
+/// the load's equilibrium part, `s/k` the elongations, and `B⁺ᵀ(s/k)` the least-norm
+/// displacement that produces them. Cost: one `m × m` Cholesky and four triangular solves,
+/// against the pivoted factorisation, null-space basis and two projections of
+/// [`certified_semidefinite_solve`] (~9× fewer instructions on the PDM block).
+///
+/// Rank certificate, as there: `K`'s `n − m` null directions are structural (exact zeros
+/// of `B D Bᵀ`; their computed eigenvalues are the assembly's rounding, which `pinv`'s
+/// `tol = n·λmax·ε` exists to discard), and its smallest kept eigenvalue is
+/// `λmin(D^½ G D^½) ≥ min k · λmin(G) ≥ min k / trace(G⁻¹)`, required to be `≥ 2·tol`
+/// with `tol ≤ n·trace(K)·ε`.
+pub(crate) fn determinate_min_norm_solve<T: Real, const D: usize>(
+    g: &mut Square<T, D>,
+    bt_f: &[T; D],
+    inv_k: &[T; D],
+    m: usize,
+    n: usize,
+    trace_k: T,
+) -> Option<[T; D]> {
+    if m == 0 || m > n || m > D {
+        return None;
+    }
+    // Padded to D × D with an identity block (exact: it factors to itself, uncoupled), so
+    // every loop runs over the compile-time `0..D` and unrolls; the padding adds `D − m` to
+    // `trace(G⁻¹)`, which only makes the certificate stricter.
+    let mut trace_g = T::ZERO;
+    for (i, row) in g.iter_mut().enumerate() {
+        if i >= m {
+            row[i] = T::ONE;
+        }
+        trace_g += row[i];
+    }
+    // Cholesky, lower triangle (no pivoting: G is positive definite or the rank is in doubt).
+    for k in 0..D {
+        if !(g[k][k] > T::ZERO) {
+            return None;
+        }
+        let l = g[k][k].sqrt();
+        g[k][k] = l;
+        let inv = T::ONE / l;
+        for i in k + 1..D {
+            g[i][k] *= inv;
+        }
+        for j in k + 1..D {
+            let ljk = g[j][k];
+            for i in j..D {
+                g[i][j] -= g[i][k] * ljk;
+            }
+        }
+    }
+    let mut max_inv_k = T::ZERO;
+    for v in inv_k.iter() {
+        max_inv_k = max_inv_k.max(*v);
+    }
+    // Required: λmin(G) ≥ 2·tol·max(1/k). First the O(D) bound λmin ≥ det G ·
+    // ((D−1)/trace G)^(D−1) (AM–GM on the other D−1 eigenvalues, det G = Π L_ii²); only
+    // when that is too loose, 1/trace(G⁻¹) (O(D³)).
+    let need = T::from_f64(2.0) * T::from_usize(n) * trace_k * T::EPSILON * max_inv_k;
+    let mut det = T::ONE;
+    for (i, row) in g.iter().enumerate() {
+        det *= row[i] * row[i];
+    }
+    let ratio = T::from_usize(D - 1) / trace_g;
+    let mut lower = det;
+    for _ in 1..D {
+        lower *= ratio;
+    }
+    if !(need.is_finite() && lower >= need) {
+        let bound = need * inverse_trace(g, D);
+        if !(bound.is_finite() && T::ONE >= bound) {
+            return None;
+        }
+    }
+    let mut z = *bt_f;
+    dense_cholesky_solve(g, &mut z, D);
+    let mut check = T::ZERO;
+    for (zi, w) in z.iter_mut().zip(inv_k.iter()) {
+        *zi *= *w;
+        check += *zi;
+    }
+    dense_cholesky_solve(g, &mut z, D);
+    for zi in z.iter() {
+        check += *zi;
+    }
+    check.is_finite().then_some(z)
 }
 
 /// A dense `D × D` work matrix for the fast path: direct indexing, no block arithmetic,

@@ -15,7 +15,10 @@
 use crate::dofs::{DofMatrix, DofVector};
 use crate::element::{stiffness_block, Block, Direction};
 use crate::error::Error;
-use crate::linalg::{certified_semidefinite_solve, check_finite, min_norm_solve, MinNormSolution, Square};
+use crate::linalg::{
+    certified_semidefinite_solve, check_finite, determinate_min_norm_solve, min_norm_solve,
+    MinNormSolution, Square,
+};
 use crate::network::Network;
 use crate::real::Real;
 
@@ -98,9 +101,118 @@ impl<T: Real, const N: usize, const E: usize> FreeBlock<'_, T, N, E> {
         }
     }
 
+    /// `X = pinv(K_free)·F_free` by the force method when the elements on free nodes are
+    /// independent columns of `K_free = sign·B·diag(k)·Bᵀ` (see
+    /// [`determinate_min_norm_solve`]); `None` when they are not, or the rank is in doubt.
+    /// `B`'s column for an element is `+m` at its first node's slot and `−m` at its
+    /// second's (held ends have none), `m = (c, s)` its direction: `k·g·gᵀ` is exactly the
+    /// element's blocks as [`FreeBlock::assemble`] adds them.
+    fn solve_determinate(&self) -> Option<MinNormSolution<T, N>> {
+        // The Gram matrix is sized to the columns (the thesis Y: 3, the PDM: 6).
+        let slot = |n: usize| self.slot.get(n).copied().unwrap_or(usize::MAX);
+        let columns = self
+            .net
+            .elements()
+            .iter()
+            .filter(|e| slot(e.from) != usize::MAX || slot(e.to) != usize::MAX)
+            .count();
+        match columns {
+            0 => None,
+            1..=4 => self.solve_determinate_in::<4>(),
+            5..=6 => self.solve_determinate_in::<6>(),
+            7..=8 => self.solve_determinate_in::<8>(),
+            9..=16 => self.solve_determinate_in::<16>(),
+            _ => None,
+        }
+    }
+
+    fn solve_determinate_in<const D: usize>(&self) -> Option<MinNormSolution<T, N>> {
+        // Each column: the free slots of its ends (usize::MAX if held), its direction.
+        let mut ends = [(usize::MAX, usize::MAX); D];
+        let mut dir = [[T::ZERO; 2]; D];
+        let mut inv_k = [T::ZERO; D];
+        let mut bt_f = [T::ZERO; D];
+        let mut m = 0;
+        let loads = self.net.loads();
+        let load = |node: usize| loads.get(node).copied().unwrap_or([T::ZERO; 2]);
+        for (e, d) in self.net.elements().iter().zip(self.dirs.iter()) {
+            let sf = self.slot.get(e.from).copied().unwrap_or(usize::MAX);
+            let st = self.slot.get(e.to).copied().unwrap_or(usize::MAX);
+            if sf == usize::MAX && st == usize::MAX {
+                continue;
+            }
+            // More columns than fit (so more than DOFs), or a stiffness that is not a
+            // positive weight: the general path decides.
+            if m >= D || !(e.stiffness > T::ZERO) {
+                return None;
+            }
+            let (c, s) = (d.c, d.s);
+            let mut r = T::ZERO;
+            if sf != usize::MAX {
+                let f = load(e.from);
+                r += c * f[0] + s * f[1];
+            }
+            if st != usize::MAX {
+                let f = load(e.to);
+                r -= c * f[0] + s * f[1];
+            }
+            ends[m] = (sf, st);
+            dir[m] = [c, s];
+            inv_k[m] = T::ONE / e.stiffness;
+            bt_f[m] = r;
+            m += 1;
+        }
+        // G = BᵀB: columns meet only at shared free slots, with the product of their signs.
+        let mut g: Square<T, D> = [[T::ZERO; D]; D];
+        let mut trace_k = T::ZERO;
+        for i in 0..m {
+            let (fi, ti) = ends[i];
+            for j in 0..=i {
+                let (fj, tj) = ends[j];
+                let dot = dir[i][0] * dir[j][0] + dir[i][1] * dir[j][1];
+                let mut v = T::ZERO;
+                if fi != usize::MAX {
+                    if fi == fj {
+                        v += dot;
+                    }
+                    if fi == tj {
+                        v -= dot;
+                    }
+                }
+                if ti != usize::MAX {
+                    if ti == fj {
+                        v -= dot;
+                    }
+                    if ti == tj {
+                        v += dot;
+                    }
+                }
+                g[i][j] = v;
+                g[j][i] = v;
+            }
+            trace_k += g[i][i] / inv_k[i];
+        }
+        let z = determinate_min_norm_solve(&mut g, &bt_f, &inv_k, m, 2 * self.free, trace_k)?;
+        // X = sign·B·z.
+        let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
+        for ((&(sf, st), d), &zj) in ends.iter().zip(dir.iter()).zip(z.iter()).take(m) {
+            let u = [self.sign * d[0] * zj, self.sign * d[1] * zj];
+            if sf != usize::MAX {
+                let p = x.node(sf);
+                x.set_node(sf, [p[0] + u[0], p[1] + u[1]]);
+            }
+            if st != usize::MAX {
+                let p = x.node(st);
+                x.set_node(st, [p[0] - u[0], p[1] - u[1]]);
+            }
+        }
+        Some(MinNormSolution { x, rank: m })
+    }
+
     /// `X = pinv(K_free)·F_free` in a dense `D × D` square, `D ≥ 2·free` (zero padding is
-    /// exact, see [`crate::linalg`]); [`FreeBlock::solve_blocks`] (Jacobi) when the
-    /// certificate fails. The solution is indexed by free slot.
+    /// exact, see [`crate::linalg`]) by a certified pivoted Cholesky, or
+    /// [`FreeBlock::solve_blocks`] (Jacobi) when it cannot certify the rank. The solution
+    /// is indexed by free slot.
     fn solve_dense<const D: usize>(&self) -> Result<MinNormSolution<T, N>, Error> {
         let n = 2 * self.free;
         let mut k: Square<T, D> = [[T::ZERO; D]; D];
@@ -201,11 +313,12 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         free,
         sign,
     };
-    let sol = match 2 * free {
-        0..=4 => block.solve_dense::<4>()?,
-        5..=8 => block.solve_dense::<8>()?,
-        9..=16 => block.solve_dense::<16>()?,
-        _ => block.solve_blocks()?,
+    let sol = match (block.solve_determinate(), 2 * free) {
+        (Some(sol), _) => sol,
+        (None, 0..=4) => block.solve_dense::<4>()?,
+        (None, 5..=8) => block.solve_dense::<8>()?,
+        (None, 9..=16) => block.solve_dense::<16>()?,
+        (None, _) => block.solve_blocks()?,
     };
     // Move the free nodes.
     let mut displacement: DofVector<T, N> = DofVector::filled(T::ZERO);
