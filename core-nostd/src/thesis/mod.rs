@@ -119,6 +119,13 @@ pub fn parallel_network<T: Real>(
     pose: usize,
     force: T,
 ) -> Result<Network<T, 4, 3>, Error> {
+    let mut net = Network::new();
+    build_parallel(&mut net, index, pose, force)?;
+    Ok(net)
+}
+
+/// [`parallel_network`] into an empty network, in place (see [`build_pdm`]).
+fn build_parallel<T: Real>(net: &mut Network<T, 4, 3>, index: usize, pose: usize, force: T) -> Result<(), Error> {
     check_posture(index, pose)?;
     let n = SWEEP_POINTS;
     let l_m: T = muscle_length(index);
@@ -132,7 +139,6 @@ pub fn parallel_network<T: Real>(
     let k1 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(300.0), n, index);
     let k2 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(300.0), n, index);
 
-    let mut net = Network::new();
     let node0 = net.add_node(T::ZERO, T::from_f64(-5.0) - l_m, false)?;
     let node1 = net.add_node(T::ZERO, T::ZERO, false)?;
     let toe1 = net.add_node(T::from_f64(-0.5), p_t1, true)?;
@@ -140,8 +146,7 @@ pub fn parallel_network<T: Real>(
     net.add_element(node0, node1, k0, ElementKind::Tendon)?;
     net.add_element(node1, toe1, k1, ElementKind::Tendon)?;
     net.add_element(node1, toe2, k2, ElementKind::Tendon)?;
-    net.set_load(node0, T::ZERO, -force)?;
-    Ok(net)
+    net.set_load(node0, T::ZERO, -force)
 }
 
 /// The F.2.2 network at sweep `index`, Toe2 pose `pose`, muscle force `force`.
@@ -153,6 +158,15 @@ pub fn pdm_network<T: Real>(
     pose: usize,
     force: T,
 ) -> Result<Network<T, 6, 6>, Error> {
+    let mut net = Network::new();
+    build_pdm(&mut net, index, pose, force)?;
+    Ok(net)
+}
+
+/// [`pdm_network`] into an empty network, in place: the network is 1.4 KB at f64 (each
+/// element has room for a muscle's parameters), and returning it by value cost two copies,
+/// a tenth of the posture.
+fn build_pdm<T: Real>(net: &mut Network<T, 6, 6>, index: usize, pose: usize, force: T) -> Result<(), Error> {
     check_posture(index, pose)?;
     let n = SWEEP_POINTS;
     let l_m: T = muscle_length(index);
@@ -175,7 +189,6 @@ pub fn pdm_network<T: Real>(
     let k1 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(600.0), n, index);
     let k2 = T::from_f64(300.0) + T::from_f64([-100.0, -75.0, 100.0][pose]);
 
-    let mut net = Network::new();
     let node0 = net.add_node(T::ZERO, T::from_f64(-5.0) - l_m, false)?;
     let node1 = net.add_node(T::ZERO, T::ZERO + p_i2, false)?;
     let node_a = net.add_node(T::from_f64(-0.5), implant_h + del_tri, false)?;
@@ -188,8 +201,7 @@ pub fn pdm_network<T: Real>(
     net.add_element(node_a, node_b, kc, ElementKind::Strut)?;
     net.add_element(node_a, toe1, k1, ElementKind::Tendon)?;
     net.add_element(node_b, toe2, k2, ElementKind::Tendon)?;
-    net.set_load(node0, T::ZERO, -force)?;
-    Ok(net)
+    net.set_load(node0, T::ZERO, -force)
 }
 
 fn magnitude<T: Real>(v: [T; 2]) -> T {
@@ -212,7 +224,8 @@ pub fn posture<T: Real>(
     }
     match network {
         ThesisNetwork::Parallel => {
-            let net = parallel_network(index, pose, force)?;
+            let mut net = Network::new();
+            build_parallel(&mut net, index, pose, force)?;
             let r = two_pass(&net, FirstPassSign::Negated)?;
             Ok(ToeForces {
                 toe1: magnitude(r.reaction.node(2)),
@@ -220,7 +233,8 @@ pub fn posture<T: Real>(
             })
         }
         ThesisNetwork::Pdm => {
-            let net = pdm_network(index, pose, force)?;
+            let mut net = Network::new();
+            build_pdm(&mut net, index, pose, force)?;
             let r = two_pass(&net, FirstPassSign::Usual)?;
             Ok(ToeForces {
                 toe1: magnitude(r.reaction.node(4)),

@@ -163,45 +163,46 @@ impl<T: Real, const N: usize, const E: usize> FreeBlock<'_, T, N, E> {
             m += 1;
         }
         // G = BᵀB: columns meet only at shared free slots, with the product of their signs.
-        let mut g: Square<T, D> = [[T::ZERO; D]; D];
+        // A held end is given a slot number no other end has (from the top of the range),
+        // so the off-diagonal terms need no test for held ends.
         let mut trace_k = T::ZERO;
-        for i in 0..m {
-            let (fi, ti) = ends[i];
-            for j in 0..=i {
-                let (fj, tj) = ends[j];
-                let dot = dir[i][0] * dir[j][0] + dir[i][1] * dir[j][1];
-                let mut v = T::ZERO;
-                if fi != usize::MAX {
-                    if fi == fj {
-                        v += dot;
-                    }
-                    if fi == tj {
-                        v -= dot;
-                    }
-                }
-                if ti != usize::MAX {
-                    if ti == fj {
-                        v -= dot;
-                    }
-                    if ti == tj {
-                        v += dot;
-                    }
-                }
-                g[i][j] = v;
-                g[j][i] = v;
+        let mut g: Square<T, D> = [[T::ZERO; D]; D];
+        for (j, e) in ends.iter_mut().enumerate().take(m) {
+            let free_ends = usize::from(e.0 != usize::MAX) + usize::from(e.1 != usize::MAX);
+            if e.0 == usize::MAX {
+                e.0 = usize::MAX - 2 * j;
             }
-            trace_k += g[i][i] / inv_k[i];
+            if e.1 == usize::MAX {
+                e.1 = usize::MAX - 2 * j - 1;
+            }
+            let d = dir[j];
+            g[j][j] = T::from_usize(free_ends) * (d[0] * d[0] + d[1] * d[1]);
+            trace_k += g[j][j] / inv_k[j];
+        }
+        for i in 1..m.min(D) {
+            let (fi, ti) = ends[i];
+            for j in 0..i {
+                let (fj, tj) = ends[j];
+                let same = usize::from(fi == fj) + usize::from(ti == tj);
+                let opposite = usize::from(fi == tj) + usize::from(ti == fj);
+                if same + opposite != 0 {
+                    let dot = dir[i][0] * dir[j][0] + dir[i][1] * dir[j][1];
+                    let v = (T::from_usize(same) - T::from_usize(opposite)) * dot;
+                    g[i][j] = v;
+                    g[j][i] = v;
+                }
+            }
         }
         let z = determinate_min_norm_solve(&mut g, &bt_f, &inv_k, m, 2 * self.free, trace_k)?;
         // X = sign·B·z.
         let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
         for ((&(sf, st), d), &zj) in ends.iter().zip(dir.iter()).zip(z.iter()).take(m) {
             let u = [self.sign * d[0] * zj, self.sign * d[1] * zj];
-            if sf != usize::MAX {
+            if sf < self.free {
                 let p = x.node(sf);
                 x.set_node(sf, [p[0] + u[0], p[1] + u[1]]);
             }
-            if st != usize::MAX {
+            if st < self.free {
                 let p = x.node(st);
                 x.set_node(st, [p[0] - u[0], p[1] - u[1]]);
             }
