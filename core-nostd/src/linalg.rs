@@ -350,7 +350,8 @@ fn inverse_trace<T: Real, const D: usize>(l: &Square<T, D>, r: usize) -> T {
 /// `B` are independent, as when a free block's elements are fewer than its DOFs and none
 /// is redundant (the thesis Y and PDM: 3 elements on 4 DOFs, 6 on 8). Takes the Gram
 /// matrix `G = BᵀB` in the leading `m × m` block of `g`, zeros elsewhere (overwritten by
-/// its Cholesky factor), `Bᵀf` in `bt_f` and `1/k` in `inv_k` (all > 0; both zero beyond `m`) and `trace K = Σ k·G_jj`; returns
+/// its LDLᵀ factors), `Bᵀf` in `bt_f` and `1/k` in `inv_k` (all > 0; both zero beyond
+/// `m`) and `trace K = Σ k·G_jj`; returns
 /// `z = G⁻¹·diag(1/k)·G⁻¹·Bᵀf`, so that `pinv(K)·f = B·z`, or `None` when the rank is in
 /// doubt or the result is not finite (the caller then takes the general path).
 ///
@@ -358,15 +359,15 @@ fn inverse_trace<T: Real, const D: usize>(l: &Square<T, D>, r: usize) -> T {
 /// B⁺` satisfies the four Penrose conditions for `K` (`KMK = K`, `MKM = M`, `KM = BB⁺`
 /// and `MK` symmetric), so `M = pinv(K)`. Physically: `s = B⁺f` are the element forces of
 /// the load's equilibrium part, `s/k` the elongations, and `B⁺ᵀ(s/k)` the least-norm
-/// displacement that produces them. Cost: one `m × m` Cholesky and four triangular solves,
+/// displacement that produces them. Cost: one `m × m` LDLᵀ and four triangular solves,
 /// against the pivoted factorisation, null-space basis and two projections of
 /// [`certified_semidefinite_solve`] (~9× fewer instructions on the PDM block).
 ///
 /// Rank certificate, as there: `K`'s `n − m` null directions are structural (exact zeros
 /// of `B D Bᵀ`; their computed eigenvalues are the assembly's rounding, which `pinv`'s
 /// `tol = n·λmax·ε` exists to discard), and its smallest kept eigenvalue is
-/// `λmin(D^½ G D^½) ≥ min k · λmin(G) ≥ min k / trace(G⁻¹)`, required to be `≥ 2·tol`
-/// with `tol ≤ n·trace(K)·ε`.
+/// `λmin(D^½ G D^½) ≥ min k · λmin(G)`, required to be `≥ 2·tol` with `tol ≤
+/// n·trace(K)·ε`, `λmin(G)` bounded below from `det G` and `trace G`.
 pub(crate) fn determinate_min_norm_solve<T: Real, const D: usize>(
     g: &mut Square<T, D>,
     bt_f: &[T; D],
@@ -388,55 +389,72 @@ pub(crate) fn determinate_min_norm_solve<T: Real, const D: usize>(
         }
         trace_g += row[i];
     }
-    // Cholesky, lower triangle (no pivoting: G is positive definite or the rank is in doubt).
+    // LDLᵀ, lower triangle, no pivoting (G is positive definite, or the rank is in doubt):
+    // no square roots, and the reciprocal pivots are stored on the diagonal, so that the
+    // solves multiply instead of waiting on a division per row.
+    let mut det = T::ONE;
     for k in 0..D {
-        if !(g[k][k] > T::ZERO) {
+        let d = g[k][k];
+        if !(d > T::ZERO) {
             return None;
         }
-        let l = g[k][k].sqrt();
-        g[k][k] = l;
-        let inv = T::ONE / l;
-        for i in k + 1..D {
-            g[i][k] *= inv;
-        }
+        det *= d;
+        let r = T::ONE / d;
         for j in k + 1..D {
-            let ljk = g[j][k];
+            let ljk = g[j][k] * r;
             for i in j..D {
                 g[i][j] -= g[i][k] * ljk;
             }
         }
+        for i in k + 1..D {
+            g[i][k] *= r;
+        }
+        g[k][k] = r;
     }
     let mut max_inv_k = T::ZERO;
     for v in inv_k.iter() {
         max_inv_k = max_inv_k.max(*v);
     }
-    // Required: λmin(G) ≥ 2·tol·max(1/k). First the O(D) bound λmin ≥ det G ·
-    // ((D−1)/trace G)^(D−1) (AM–GM on the other D−1 eigenvalues, det G = Π L_ii²); only
-    // when that is too loose, 1/trace(G⁻¹) (O(D³)).
+    // Required: λmin(G) ≥ 2·tol·max(1/k). The bound λmin ≥ det G · ((D−1)/trace G)^(D−1)
+    // (AM–GM on the other D−1 eigenvalues) costs O(D); when it is too loose (G far from
+    // well conditioned, never on the thesis networks) the certified general path decides.
     let need = T::from_f64(2.0) * T::from_usize(n) * trace_k * T::EPSILON * max_inv_k;
-    let mut det = T::ONE;
-    for (i, row) in g.iter().enumerate() {
-        det *= row[i] * row[i];
-    }
     let ratio = T::from_usize(D - 1) / trace_g;
     let mut lower = det;
     for _ in 1..D {
         lower *= ratio;
     }
     if !(need.is_finite() && lower >= need) {
-        let bound = need * inverse_trace(g, D);
-        if !(bound.is_finite() && T::ONE >= bound) {
-            return None;
-        }
+        return None;
     }
+    // z = G⁻¹·diag(1/k)·G⁻¹·Bᵀf, G = L·diag(d)·Lᵀ.
+    let solve = |z: &mut [T; D]| {
+        for i in 0..D {
+            let mut s = z[i];
+            for j in 0..i {
+                s -= g[i][j] * z[j];
+            }
+            z[i] = s;
+        }
+        for i in 0..D {
+            z[i] *= g[i][i];
+        }
+        for i in (0..D).rev() {
+            let mut s = z[i];
+            for j in i + 1..D {
+                s -= g[j][i] * z[j];
+            }
+            z[i] = s;
+        }
+    };
     let mut z = *bt_f;
-    dense_cholesky_solve(g, &mut z, D);
+    solve(&mut z);
     let mut check = T::ZERO;
     for (zi, w) in z.iter_mut().zip(inv_k.iter()) {
         *zi *= *w;
         check += *zi;
     }
-    dense_cholesky_solve(g, &mut z, D);
+    solve(&mut z);
     for zi in z.iter() {
         check += *zi;
     }
