@@ -92,7 +92,13 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     joint_angle: [T; J],
     drive: [Drive<T>; E],
     settings: SimulatorSettings<T>,
-    outputs: Outputs<T, N, E, J>,
+    /// The outputs, double-buffered: a step or refresh solves into the spare one and makes
+    /// it current only on success, so a failed step leaves the outputs untouched without a
+    /// buffer to copy from (on the Cortex-M4F the copy and the buffer's zeroing were ~750
+    /// of a warm step's 15 400 instructions).
+    outputs: [Outputs<T, N, E, J>; 2],
+    /// Index (0 or 1) of the current outputs.
+    current: usize,
     /// The network as given to [`Simulator::new`], for [`Simulator::reset`].
     initial: Network<T, N, E>,
     /// The dynamic state at the end of the last step (or of the initial equilibrium):
@@ -101,6 +107,32 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     fiber_state: [T; E],
     position_state: DofVector<T, N>,
     stepped: bool,
+}
+
+/// The equilibrium of `net` into `out`, and the joint torques; `Err` (and `out`
+/// unusable) when it does not converge. A function of the simulator's parts, not a method,
+/// so that `out` can be one of its own output buffers.
+fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
+    settings: &SimulatorSettings<T>,
+    joints: &[Option<Joint<T>>; J],
+    net: &Network<T, N, E>,
+    warm: Option<&DofVector<T, N>>,
+    out: &mut Solution<T, N, E>,
+) -> Result<[T; J], Error> {
+    solve_into(net, warm, &settings.solver, out)?;
+    if !out.converged {
+        return Err(Error::NotConverged {
+            iterations: out.iterations,
+            residual: out.residual.to_f64(),
+        });
+    }
+    let mut torque = [T::ZERO; J];
+    for (t, j) in torque.iter_mut().zip(joints.iter()) {
+        if let Some(j) = j {
+            *t = j.torque(&out.reaction);
+        }
+    }
+    Ok(torque)
 }
 
 fn is_muscle<T>(law: &Law<T>) -> bool {
@@ -172,50 +204,35 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             joint_angle: [T::ZERO; J],
             drive,
             settings,
-            outputs: Outputs {
+            outputs: [Outputs {
                 time: T::ZERO,
                 solution: Solution::empty(),
                 joint_torque: [T::ZERO; J],
                 activation,
                 excitation: [T::ZERO; E],
-            },
+            }; 2],
+            current: 0,
             initial: network,
             fiber_state: [T::ZERO; E],
             position_state: DofVector::filled(T::ZERO),
             stepped: false,
         };
-        let mut solution = Solution::empty();
-        let torque = sim.equilibrium(&sim.network, None, &mut solution)?;
-        sim.outputs.solution = solution;
-        sim.outputs.joint_torque = torque;
-        sim.outputs.excitation = sim.excitations()?;
-        sim.fiber_state = sim.outputs.solution.fiber_length;
-        sim.position_state = sim.outputs.solution.positions;
+        let torque = equilibrium(&sim.settings, &sim.joints, &sim.network, None, &mut sim.outputs[0].solution)?;
+        let excitation = sim.excitations()?;
+        let first = &mut sim.outputs[0];
+        first.joint_torque = torque;
+        first.excitation = excitation;
+        sim.fiber_state = first.solution.fiber_length;
+        sim.position_state = first.solution.positions;
         Ok(sim)
     }
 
-    /// The equilibrium of `net` into `out`, and the joint torques; `Err` (and `out`
-    /// unusable) when it does not converge.
-    fn equilibrium(
-        &self,
-        net: &Network<T, N, E>,
-        warm: Option<&DofVector<T, N>>,
-        out: &mut Solution<T, N, E>,
-    ) -> Result<[T; J], Error> {
-        solve_into(net, warm, &self.settings.solver, out)?;
-        if !out.converged {
-            return Err(Error::NotConverged {
-                iterations: out.iterations,
-                residual: out.residual.to_f64(),
-            });
-        }
-        let mut torque = [T::ZERO; J];
-        for (t, j) in torque.iter_mut().zip(self.joints.iter()) {
-            if let Some(j) = j {
-                *t = j.torque(&out.reaction);
-            }
-        }
-        Ok(torque)
+    fn out(&self) -> &Outputs<T, N, E, J> {
+        &self.outputs[self.current & 1]
+    }
+
+    fn out_mut(&mut self) -> &mut Outputs<T, N, E, J> {
+        &mut self.outputs[self.current & 1]
     }
 
     fn excitations(&self) -> Result<[T; E], Error> {
@@ -277,7 +294,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn set_activation(&mut self, element: usize, a: T) -> Result<(), Error> {
         self.muscle_index(element)?;
         self.network.set_activation(element, a)?;
-        self.outputs.activation[element] = a;
+        self.out_mut().activation[element] = a;
         Ok(())
     }
 
@@ -343,7 +360,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         let excitation = self.excitations()?;
         // The activations at the end of the step (fallible, so before anything changes).
-        let mut activation = self.outputs.activation;
+        let mut activation = self.out().activation;
         for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
             if is_muscle(&e.law) {
                 *act = self.settings.activation.advance(*act, *u, dt)?;
@@ -357,9 +374,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             *u = self.network.muscle_drive(i);
         }
         let applied = self.drive_muscles(&activation, dt);
-        // Solved into a buffer, so that a failed step leaves the outputs as they were.
-        let mut solution = Solution::empty();
-        let solved = applied.and_then(|()| self.equilibrium(&self.network, Some(&self.position_state), &mut solution));
+        // Solved into the spare outputs, so that a failed step leaves the current ones as
+        // they were.
+        let spare = (self.current + 1) & 1;
+        let solved = applied.and_then(|()| {
+            equilibrium(
+                &self.settings,
+                &self.joints,
+                &self.network,
+                Some(&self.position_state),
+                &mut self.outputs[spare].solution,
+            )
+        });
         let torque = match solved {
             Ok(s) => s,
             Err(e) => {
@@ -371,15 +397,17 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 return Err(e);
             }
         };
-        self.fiber_state = solution.fiber_length;
-        self.position_state = solution.positions;
-        self.outputs.time += dt;
-        self.outputs.solution = solution;
-        self.outputs.joint_torque = torque;
-        self.outputs.activation = activation;
-        self.outputs.excitation = excitation;
+        let time = self.out().time + dt;
+        let next = &mut self.outputs[spare];
+        self.fiber_state = next.solution.fiber_length;
+        self.position_state = next.solution.positions;
+        next.time = time;
+        next.joint_torque = torque;
+        next.activation = activation;
+        next.excitation = excitation;
+        self.current = spare;
         self.stepped = true;
-        Ok(&self.outputs)
+        Ok(self.out())
     }
 
     /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
@@ -414,16 +442,21 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// the trajectory; before the first step a refresh sets the initial state (the
     /// isometric equilibrium at the start inputs). On `Err` nothing changes.
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
-        let warm = self.outputs.solution.positions;
-        let mut solution = Solution::empty();
-        let torque = self.equilibrium(&self.network, Some(&warm), &mut solution)?;
-        self.outputs.solution = solution;
-        self.outputs.joint_torque = torque;
+        let warm = self.out().solution.positions;
+        let spare = (self.current + 1) & 1;
+        let torque = equilibrium(&self.settings, &self.joints, &self.network, Some(&warm), &mut self.outputs[spare].solution)?;
+        let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
+        let next = &mut self.outputs[spare];
+        next.time = time;
+        next.joint_torque = torque;
+        next.activation = activation;
+        next.excitation = excitation;
         if !self.stepped {
-            self.fiber_state = solution.fiber_length;
-            self.position_state = solution.positions;
+            self.fiber_state = next.solution.fiber_length;
+            self.position_state = next.solution.positions;
         }
-        Ok(&self.outputs)
+        self.current = spare;
+        Ok(self.out())
     }
 
     /// Length of the array [`Simulator::save`] fills.
@@ -448,9 +481,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         w.put(T::from_usize(nodes));
         w.put(T::from_usize(elements));
         w.put(T::from_usize(self.joint_count()));
-        w.put(self.outputs.time);
-        w.put(T::from_usize(self.outputs.solution.iterations));
-        w.put(self.outputs.solution.residual);
+        w.put(self.out().time);
+        w.put(T::from_usize(self.out().solution.iterations));
+        w.put(self.out().solution.residual);
         w.put(T::from_usize(J));
         w.put(if self.stepped { T::ONE } else { T::ZERO });
         for a in self.joint_angle {
@@ -480,8 +513,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             for v in drive.iter().chain(motion.iter()) {
                 w.put(*v);
             }
-            w.put(self.outputs.activation[i]);
-            w.put(self.outputs.excitation[i]);
+            w.put(self.out().activation[i]);
+            w.put(self.out().excitation[i]);
             w.put(self.fiber_state[i]);
         }
         for i in 0..N {
@@ -490,7 +523,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             } else {
                 [T::ZERO; 2]
             };
-            let solved = self.outputs.solution.positions.node(i);
+            let solved = self.out().solution.positions.node(i);
             let state = self.position_state.node(i);
             for v in held.iter().chain(solved.iter()).chain(state.iter()) {
                 w.put(*v);
@@ -542,7 +575,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             r += 1;
             v
         };
-        next.outputs.time = take();
+        next.out_mut().time = take();
         let iterations = take().to_f64() as usize;
         let residual = take();
         take();
@@ -591,10 +624,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 next.network.set_fiber_motion(i, motion)?;
                 next.network.set_activation(i, a)?;
             }
-            next.outputs.activation[i] = a;
-            next.outputs.excitation[i] = u;
+            next.out_mut().activation[i] = a;
+            next.out_mut().excitation[i] = u;
         }
-        let mut positions = self.outputs.solution.positions;
+        let mut positions = self.out().solution.positions;
         for i in 0..N {
             let held = [take(), take()];
             let solved = [take(), take()];
@@ -608,11 +641,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
         }
         let mut solution = Solution::empty();
-        let torque = next.equilibrium(&next.network, Some(&positions), &mut solution)?;
+        let torque = equilibrium(&next.settings, &next.joints, &next.network, Some(&positions), &mut solution)?;
         solution.iterations = iterations;
         solution.residual = residual;
-        next.outputs.solution = solution;
-        next.outputs.joint_torque = torque;
+        next.out_mut().solution = solution;
+        next.out_mut().joint_torque = torque;
         *self = next;
         Ok(())
     }
@@ -625,7 +658,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     pub fn outputs(&self) -> &Outputs<T, N, E, J> {
-        &self.outputs
+        self.out()
     }
     pub fn network(&self) -> &Network<T, N, E> {
         &self.network
@@ -645,7 +678,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let count = self.network.nodes().len();
         match self.network.nodes().get(node) {
             Some(n) if n.fixed => {
-                let r = self.outputs.solution.reaction.node(node);
+                let r = self.out().solution.reaction.node(node);
                 Ok([-r[0], -r[1]])
             }
             Some(_) => Err(Error::IndexOutOfRange {
