@@ -3,7 +3,7 @@
 //! `tendon bench --json`, so both measure the same code.
 
 use tendon_core::dofs::DofVector;
-use tendon_core::equilibrium::{solve, Settings};
+use tendon_core::equilibrium::{solve, solve_into, Settings, Solution};
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::Network;
 use tendon_core::posture::Joint;
@@ -46,12 +46,14 @@ impl Workload {
 fn warm_sweep(id: u32, joint: usize) -> Box<dyn FnMut() -> f64> {
     let (mut net, joints, settings) = builtin(id);
     let mut warm: DofVector<f64, N> = solve(&net, None, &settings).expect("solve").positions;
+    // Into one reused buffer (`solve_into`), as a control loop would call it.
+    let mut s = Solution::empty();
     let mut k: i64 = 0;
     Box::new(move || {
         k += 1;
         let angle = ((k % 120) - 60).abs() as f64 - 30.0;
         joints[joint].place(&mut net, angle).expect("place");
-        let s = solve(&net, Some(&warm), &settings).expect("solve");
+        solve_into(&net, Some(&warm), &settings, &mut s).expect("solve");
         warm = s.positions;
         s.force[0]
     })
@@ -70,11 +72,13 @@ pub fn workload(name: &str) -> Option<Workload> {
         "pdm_warm_step" => warm_sweep(tendon_builtin::THESIS_PDM, 0),
         "pdm_cold_solve" => {
             let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
+            let mut s = Solution::empty();
             let mut k: i64 = 0;
             Box::new(move || {
                 k += 1;
                 joints[0].place(&mut net, (k % 90) as f64 - 30.0).expect("place");
-                solve(&net, None, &settings).expect("solve").force[0]
+                solve_into(&net, None, &settings, &mut s).expect("solve");
+                s.force[0]
             })
         }
         "muscle_step" => {
