@@ -648,6 +648,22 @@ pub fn ldlt_blocks_solve<T: Real, const N: usize>(
     v: &mut DofVector<T, N>,
     nodes: usize,
 ) {
+    // A full matrix (the usual case: the solver sizes it to the free nodes) gets loops of
+    // compile-time length, which unroll (a third fewer instructions at 4 nodes; the
+    // factorisation itself came out longer that way, so it is left alone).
+    if nodes >= N {
+        ldlt_blocks_solve_leading(l, v, N)
+    } else {
+        ldlt_blocks_solve_leading(l, v, nodes)
+    }
+}
+
+#[inline(always)]
+fn ldlt_blocks_solve_leading<T: Real, const N: usize>(
+    l: &DofMatrix<T, N>,
+    v: &mut DofVector<T, N>,
+    nodes: usize,
+) {
     let nodes = nodes.min(N); // (tells the optimiser every block index is in range)
     let zero = [[T::ZERO; 2]; 2];
     // L y = v, then z = D⁻¹ y (stored in v).
