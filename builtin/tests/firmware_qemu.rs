@@ -49,6 +49,23 @@ fn host() -> Vec<[f32; 5]> {
         .collect()
 }
 
+/// The host f32 reference of the Rust firmware's PDM sweep at fitted capacities: the sum
+/// of the Toe1 torques (model units) over Toe1 = 0°…30°, warm-started posture to posture,
+/// and the model's metres per length unit.
+fn host_pdm_fitted() -> (f32, f32) {
+    let mut net = Network::<f32, 8, 8>::new();
+    let mut joints = [None; 2];
+    let built = tendon_builtin::build(tendon_builtin::THESIS_PDM, &mut net, &mut joints).unwrap();
+    let list: Vec<Joint<f32>> = joints.iter().flatten().copied().collect();
+    let mut sim = Simulator::<f32, 8, 8, 2>::new(net, &list, SimulatorSettings { solver: built.solver, ..SimulatorSettings::default() }).unwrap();
+    let mut sum = 0.0f32;
+    for k in 0..31u8 {
+        sim.set_joint_angle(0, f32::from(k)).unwrap();
+        sum += sim.step(DT).unwrap().joint_torque[0];
+    }
+    (sum, built.length_unit)
+}
+
 fn report(out: &str, key: &str) -> usize {
     out.lines().find_map(|l| l.strip_prefix(key)).unwrap_or_else(|| panic!("no {key} in:\n{out}")).trim().parse().unwrap()
 }
@@ -68,6 +85,13 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
         let got = [bits(1), bits(4), bits(5), bits(6), bits(7)];
         assert_eq!(got, *want, "Rust firmware step {k}");
     }
+
+    // Its PDM sweep in a simulator sized for the model: bit for bit the host's.
+    let key = "pdm_fitted_torque_sum_bits=";
+    let bits = rust_out.lines().find_map(|l| l.strip_prefix(key)).unwrap_or_else(|| panic!("no {key} in:\n{rust_out}"));
+    let fitted = f32::from_bits(u32::from_str_radix(bits.trim(), 16).unwrap());
+    let (host_fitted, length_unit) = host_pdm_fitted();
+    assert_eq!(fitted, host_fitted, "Rust firmware PDM sweep (8 nodes, 8 elements)");
 
     // C firmware: the C ABI's static library built no_std for the same target.
     run(Command::new(env!("CARGO"))
@@ -91,6 +115,12 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
             assert!(d <= 1e-5, "C firmware step {k} quantity {i}: {g} vs host f32 {w}");
         }
     }
+    // The same PDM sweep through the C ABI (16 nodes, 24 elements; torques in N·m): the
+    // capacity must not change the result beyond the printed precision.
+    let c_pdm: f64 = c_out.lines().filter_map(|l| l.strip_prefix("pdm,")).map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap()).sum();
+    let want = fitted as f64 * length_unit as f64;
+    assert!((c_pdm - want).abs() <= 1e-5 * want.abs(), "C firmware PDM sweep {c_pdm} N·m vs Rust firmware {want} N·m");
+
     for (label, out) in [("Rust", &rust_out), ("C", &c_out)] {
         eprintln!(
             "{label} firmware: stack high-water {} bytes, simulator state {} bytes",

@@ -6,8 +6,9 @@
 //! With `--insns [COUNT_INSNS]` it also counts the instructions per call of the firmware's
 //! measured entry points under QEMU with the team's `qemu-insn-count` tool (default
 //! `../shared/tools/qemu-insn-count/count-insns` beside the repository): the Rust
-//! firmware's `thesis_pdm_posture` (one F.2.2 posture, f32) and the C firmware's
-//! `pdm_step` (one nonlinear PDM posture, warm) and `muscle_step` (one 20 ms FES period).
+//! firmware's `thesis_pdm_posture` (one F.2.2 posture, f32) and `pdm_step_fitted` (one
+//! nonlinear PDM posture, warm, in a simulator sized for the model), and the C firmware's
+//! `pdm_step` (the same posture through the C ABI) and `muscle_step` (one 20 ms FES period).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -70,6 +71,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         for (label, elf, function) in [
             ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", &rust_elf, "thesis_pdm_posture"),
             ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
+            ("the same posture, Rust firmware, simulator sized for the model (8 nodes, 8 elements, 2 joints)", &rust_elf, "pdm_step_fitted"),
             ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
         ] {
             let (per_call, calls) = instructions_per_call(&tool, elf, function)?;

@@ -1,7 +1,9 @@
 //! FES stimulator firmware sketch on a Cortex-M4F: the ECRL-to-two-tendons model (built
 //! in, single precision) stepped at the stimulator's 50 Hz control period through a
-//! stimulation schedule, printing each step's outputs over semihosting, then the stack
-//! high-water mark (painted stack) and the simulator's size, and exiting with a status.
+//! stimulation schedule, printing each step's outputs over semihosting; then a nonlinear PDM
+//! sweep in a simulator sized for that model and a thesis-mode sweep (checksums, and the
+//! entry points `cargo xtask size-report --insns` counts); then the stack high-water mark
+//! (painted stack) and the simulator's size, and exiting with a status.
 //!
 //! Floats are printed as their IEEE-754 bit patterns in hex: exact (the host test compares
 //! them bit for bit with the host f32 build), and core's decimal float formatting, which
@@ -93,6 +95,44 @@ fn run() -> Result<(), tendon_core::Error> {
     Ok(())
 }
 
+/// The nonlinear PDM (the built-in thesis network with anatomical slack lengths: 6 nodes,
+/// 6 elements, 2 joints) in a simulator sized for it, 8 nodes and 8 elements, instead of
+/// the C ABI's fixed 16/24/6: what a firmware built for its model pays per posture
+/// (`cargo xtask size-report --insns` counts `pdm_step_fitted`; the C firmware's `pdm_step`
+/// is the same posture through the C ABI).
+type PdmSim = Simulator<f32, 8, 8, 2>;
+
+/// One nonlinear PDM posture: Toe1 moved to `toe1_deg`, the equilibrium re-solved warm from
+/// the previous posture. Not inlined, for `count-insns ... pdm_step_fitted`.
+#[inline(never)]
+#[no_mangle]
+fn pdm_step_fitted(sim: &mut PdmSim, toe1_deg: f32) -> Result<f32, tendon_core::Error> {
+    sim.set_joint_angle(0, toe1_deg)?;
+    Ok(sim.step(DT)?.joint_torque[0])
+}
+
+/// Toe1 from 0° to 30° in 1° steps, as the C firmware's PDM sweep; prints the sum of the
+/// Toe1 torques (as bits), which the host test compares with the host f32 build.
+fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
+    let mut net = Network::<f32, 8, 8>::new();
+    let mut joints = [None; 2];
+    let built = builtin::build(builtin::THESIS_PDM, &mut net, &mut joints)?;
+    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; 2];
+    for (l, j) in list.iter_mut().zip(joints.iter()) {
+        if let Some(j) = j {
+            *l = *j;
+        }
+    }
+    let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
+    let mut sim = PdmSim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
+    let mut sum = 0.0f32;
+    for k in 0..31u8 {
+        sum += pdm_step_fitted(&mut sim, f32::from(k))?;
+    }
+    hprintln!("pdm_fitted_torque_sum_bits={:08x}", sum.to_bits());
+    Ok(())
+}
+
 /// One posture of the seed's PDM network in thesis mode (F.2.2's two-pass linear solve),
 /// not inlined, so that `count-insns ... thesis_pdm_posture` counts exactly one posture.
 /// Thesis mode is the desktop replica of the appendix code, not part of a control loop: its
@@ -110,10 +150,10 @@ fn thesis_pdm_posture(index: usize, pose: usize, force: f32) -> f32 {
 #[cfg(not(feature = "panic-never"))]
 fn thesis_sweep() {
     let mut sum = 0.0f32;
-    for pose in 0..3 {
-        for index in 0..100 {
-            sum += thesis_pdm_posture(index, pose, 100.0);
-        }
+    // One loop, so one call site: `count-insns` times from the first `bl` to its return,
+    // and an unrolled pose loop would have made three.
+    for k in 0..300 {
+        sum += thesis_pdm_posture(k % 100, k / 100, 100.0);
     }
     hprintln!("thesis_pdm_checksum_bits={:08x}", sum.to_bits());
 }
@@ -121,7 +161,7 @@ fn thesis_sweep() {
 #[entry]
 fn main() -> ! {
     paint_stack();
-    let status = run();
+    let status = run().and_then(|()| pdm_sweep_fitted());
     #[cfg(not(feature = "panic-never"))]
     thesis_sweep();
     hprintln!("stack_high_water_bytes={}", stack_high_water());
