@@ -333,24 +333,29 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     }
 
     // Pass 2: directions on the displaced geometry, usual sign; reactions at held nodes
-    // are the off-diagonal blocks −k·m' times the free node's displacement.
-    let dirs_p = directions(net, &pos)?;
+    // are the off-diagonal blocks −k·m' times the free node's displacement. Only elements
+    // from a held to a free node enter (two of the PDM's six), so only their directions
+    // are taken.
     let mut reaction: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for (e, d) in net.elements().iter().zip(dirs_p.iter()) {
-        let b = stiffness_block(e.stiffness, *d);
-        for (held, other) in [(e.from, e.to), (e.to, e.from)] {
-            if slot[held] == usize::MAX && slot[other] != usize::MAX {
-                let u = displacement.node(other);
-                let r = reaction.node(held);
-                reaction.set_node(
-                    held,
-                    [
-                        r[0] - (b[0][0] * u[0] + b[0][1] * u[1]),
-                        r[1] - (b[1][0] * u[0] + b[1][1] * u[1]),
-                    ],
-                );
-            }
-        }
+    for (i, e) in net.elements().iter().enumerate() {
+        let held_from = slot.get(e.from).is_none_or(|s| *s == usize::MAX);
+        let held_to = slot.get(e.to).is_none_or(|s| *s == usize::MAX);
+        let (held, other) = match (held_from, held_to) {
+            (true, false) => (e.from, e.to),
+            (false, true) => (e.to, e.from),
+            _ => continue,
+        };
+        let d = Direction::thesis(pos.node(e.from), pos.node(e.to)).ok_or(Error::ZeroLengthElement { element: i })?;
+        let b = stiffness_block(e.stiffness, d);
+        let u = displacement.node(other);
+        let r = reaction.node(held);
+        reaction.set_node(
+            held,
+            [
+                r[0] - (b[0][0] * u[0] + b[0][1] * u[1]),
+                r[1] - (b[1][0] * u[0] + b[1][1] * u[1]),
+            ],
+        );
     }
     Ok(TwoPassResult {
         displacement,
