@@ -24,7 +24,10 @@
 //! Speed: the eigen-decomposition costs ~8 sweeps of n²/2 rotations. A semidefinite
 //! matrix whose rank is beyond doubt — every thesis block — takes a pivoted Cholesky
 //! instead, whose rank is *certified* to equal `pinv`'s by two eigenvalue bounds (see
-//! `certified_semidefinite_solve`); Jacobi decides only when that certificate fails.
+//! `certified_semidefinite_solve`); Jacobi decides only when that certificate fails. A
+//! block `B·diag(k)·Bᵀ` with independent columns `B` — a statically determinate network,
+//! as the thesis Y and PDM — is solved before either by the force method
+//! (`determinate_min_norm_solve`), which never forms it.
 //! Separately, [`ldlt_blocks`] is the Newton solver's factorisation.
 
 use crate::dofs::{DofMatrix, DofVector};
@@ -361,7 +364,7 @@ fn inverse_trace<T: Real, const D: usize>(l: &Square<T, D>, r: usize) -> T {
 /// the load's equilibrium part, `s/k` the elongations, and `B⁺ᵀ(s/k)` the least-norm
 /// displacement that produces them. Cost: one `m × m` LDLᵀ and four triangular solves,
 /// against the pivoted factorisation, null-space basis and two projections of
-/// [`certified_semidefinite_solve`] (~9× fewer instructions on the PDM block).
+/// [`certified_semidefinite_solve`] (~7× fewer instructions on the PDM block).
 ///
 /// Rank certificate, as there: `K`'s `n − m` null directions are structural (exact zeros
 /// of `B D Bᵀ`; their computed eigenvalues are the assembly's rounding, which `pinv`'s

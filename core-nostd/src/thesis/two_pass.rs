@@ -4,6 +4,8 @@
 //!    computed as `(dx, dy)/length`, see [`Direction::thesis`]), stiffness
 //!    matrices `k[m −m; −m m]`, assembly of the free block (the nodes that are not held);
 //! 2. `X = pinv(K_free) · F_free` — the minimum-norm solution (see [`crate::linalg`]);
+//!    when the elements on free nodes are fewer than the free DOFs and independent (the
+//!    thesis Y and PDM are), by the force method without assembling `K_free`;
 //! 3. the nodes are moved by `X`, the directions recomputed on the displaced geometry
 //!    and the stiffness reassembled with the *same* `k`;
 //! 4. the reactions at the held nodes are `K_p[held, free] · X`.
@@ -299,9 +301,10 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         pos.set_node(i, net.position(i));
     }
 
-    // Pass 1: assemble the free block and the free loads, solve with pinv. The matrix is
-    // dense and sized at compile time to the smallest square that holds it (the thesis
-    // networks: 4 and 8 DOFs), so its loops unroll and it costs no capacity-sized fill.
+    // Pass 1: pinv of the free block times the free loads — by the force method when the
+    // block is statically determinate (the thesis networks), otherwise assembled into a
+    // dense matrix sized at compile time to the smallest square that holds it, so that its
+    // loops unroll and it costs no capacity-sized fill.
     let dirs = directions(net, &pos)?;
     let sign = match first_pass {
         FirstPassSign::Usual => T::ONE,
