@@ -147,6 +147,11 @@ impl Real for f32 {
     fn to_f64(self) -> f64 {
         self as f64
     }
+    /// Directly, not through `f64`: on an FPU without double precision (the Cortex-M4F)
+    /// the detour is two software conversions. Equal for every count below 2²⁴.
+    fn from_usize(n: usize) -> Self {
+        n as f32
+    }
     #[inline]
     fn abs(self) -> Self {
         f32::abs(self)
