@@ -58,16 +58,22 @@ fn stack_high_water() -> usize {
     top - p
 }
 
-fn run() -> Result<(), tendon_core::Error> {
-    let mut net = Network::<f32, N, E>::new();
-    let mut joints = [None; J];
-    let built = builtin::build(builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints)?;
-    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; J];
+/// The built joints as a plain array (the simulator takes a slice of its first `joints`).
+fn joint_list<const K: usize>(joints: &[Option<Joint<f32>>; K]) -> [Joint<f32>; K] {
+    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; K];
     for (l, j) in list.iter_mut().zip(joints.iter()) {
         if let Some(j) = j {
             *l = *j;
         }
     }
+    list
+}
+
+fn run() -> Result<(), tendon_core::Error> {
+    let mut net = Network::<f32, N, E>::new();
+    let mut joints = [None; J];
+    let built = builtin::build(builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints)?;
+    let list = joint_list(&joints);
     let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
     let mut sim = Sim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     hprintln!("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations (f32 bits in hex)");
@@ -117,12 +123,7 @@ fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
     let mut net = Network::<f32, 8, 8>::new();
     let mut joints = [None; 2];
     let built = builtin::build(builtin::THESIS_PDM, &mut net, &mut joints)?;
-    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; 2];
-    for (l, j) in list.iter_mut().zip(joints.iter()) {
-        if let Some(j) = j {
-            *l = *j;
-        }
-    }
+    let list = joint_list(&joints);
     let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
     let mut sim = PdmSim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     let mut sum = 0.0f32;
