@@ -300,6 +300,43 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     assert!((o.time - 0.002).abs() < 1e-15);
 }
 
+/// A failed step or refresh leaves no trace: stepping on after it gives, bit for bit, what
+/// stepping without it gives. (The simulator solves into a spare output buffer and makes it
+/// current only on success; a failed solve must leak neither into the outputs nor into the
+/// state the next step starts from — here the fiber length that force–velocity integrates.)
+#[test]
+fn a_failed_step_leaves_no_trace_in_the_trajectory() {
+    let build = || {
+        // A whole muscle–tendon unit straight to the toe, as in the test above.
+        let m = Thelen2003::new(FMAX, LOPT, LTS, 0.2).unwrap();
+        let mut net = Network::<f64, 4, 4>::new();
+        let origin = net.add_node(0.0, 0.0, true).unwrap();
+        let toe = net.add_node(LTS + LOPT, 0.0, true).unwrap();
+        net.add_muscle(origin, toe, m, 0.5, true).unwrap();
+        let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
+        let settings = SimulatorSettings { fiber_dynamics: FiberDynamics::ForceVelocity, ..SimulatorSettings::default() };
+        let mut sim = Sim::new(net, &[joint], settings).unwrap();
+        sim.set_excitation(0, 0.8).unwrap();
+        sim.step(0.001).unwrap();
+        sim
+    };
+    let (mut a, mut b) = (build(), build());
+    // Shorter than the tendon's slack length: no fiber length balances it, so a step and a
+    // refresh there fail.
+    let reach = -(LOPT * 1.2) / MOMENT_ARM * 180.0 / std::f64::consts::PI;
+    a.set_joint_angle(0, reach).unwrap();
+    assert!(a.step(0.001).is_err());
+    assert!(a.refresh().is_err());
+    a.set_joint_angle(0, 0.0).unwrap();
+    for k in 0..5 {
+        let (oa, ob) = (*a.step(0.001).unwrap(), *b.step(0.001).unwrap());
+        assert_eq!(oa.time, ob.time, "step {k}");
+        assert_eq!(oa.activation, ob.activation, "step {k}");
+        assert_eq!(oa.solution.force, ob.solution.force, "step {k}");
+        assert_eq!(oa.solution.fiber_length, ob.solution.fiber_length, "step {k}");
+    }
+}
+
 #[test]
 fn warm_start_and_reset() {
     let (mut sim, _) = chain(0.4, LTS + LOPT * 1.1);
