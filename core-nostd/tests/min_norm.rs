@@ -4,16 +4,8 @@ use tendon_core::dofs::{DofMatrix, DofVector};
 use tendon_core::linalg::min_norm_solve;
 use tendon_core::Error;
 
-/// Deterministic pseudo-random numbers in [-1, 1) (xorshift), so tests need no crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+mod common;
+use common::Rng;
 
 /// A = B Bᵀ with B n×r random: rank r, semidefinite. The defining properties of the
 /// pseudo-inverse solution (Penrose): x lies in range(A) (⊥ null space), and

@@ -268,17 +268,23 @@ fn bad_input_is_an_error_and_changes_nothing() {
     assert_eq!(o.excitation[0], 0.9);
 }
 
-#[test]
-fn no_equilibrium_is_an_error_and_the_state_stays() {
-    // A whole muscle–tendon unit straight to the toe; shortening it below its tendon slack
-    // length leaves no fiber length that balances the tendon.
+/// A whole muscle–tendon unit (fibers and tendon, activation 0.5) straight from a fixed
+/// origin to a toe held by a joint, at its optimal-plus-slack length.
+fn unit_to_toe(settings: SimulatorSettings<f64>) -> (Sim, Thelen2003<f64>) {
     let m = Thelen2003::new(FMAX, LOPT, LTS, 0.2).unwrap();
     let mut net = Network::<f64, 4, 4>::new();
     let origin = net.add_node(0.0, 0.0, true).unwrap();
     let toe = net.add_node(LTS + LOPT, 0.0, true).unwrap();
     net.add_muscle(origin, toe, m, 0.5, true).unwrap();
     let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
-    let mut sim = Sim::new(net, &[joint], SimulatorSettings::default()).unwrap();
+    (Sim::new(net, &[joint], settings).unwrap(), m)
+}
+
+#[test]
+fn no_equilibrium_is_an_error_and_the_state_stays() {
+    // Shortening the unit below its tendon slack length leaves no fiber length that
+    // balances the tendon.
+    let (mut sim, m) = unit_to_toe(SimulatorSettings::default());
     sim.step(0.001).unwrap();
     let before = *sim.outputs();
     let reach = -(LOPT * 1.2) / MOMENT_ARM * 180.0 / std::f64::consts::PI;
@@ -307,15 +313,8 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
 #[test]
 fn a_failed_step_leaves_no_trace_in_the_trajectory() {
     let build = || {
-        // A whole muscle–tendon unit straight to the toe, as in the test above.
-        let m = Thelen2003::new(FMAX, LOPT, LTS, 0.2).unwrap();
-        let mut net = Network::<f64, 4, 4>::new();
-        let origin = net.add_node(0.0, 0.0, true).unwrap();
-        let toe = net.add_node(LTS + LOPT, 0.0, true).unwrap();
-        net.add_muscle(origin, toe, m, 0.5, true).unwrap();
-        let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
         let settings = SimulatorSettings { fiber_dynamics: FiberDynamics::ForceVelocity, ..SimulatorSettings::default() };
-        let mut sim = Sim::new(net, &[joint], settings).unwrap();
+        let (mut sim, _) = unit_to_toe(settings);
         sim.set_excitation(0, 0.8).unwrap();
         sim.step(0.001).unwrap();
         sim

@@ -10,19 +10,8 @@
 use tendon_core::network::{ElementKind, Network};
 use tendon_core::thesis::{two_pass, FirstPassSign};
 
-/// Deterministic pseudo-random numbers in [-1, 1) (xorshift), so tests need no crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (((self.next() + 1.0) / 2.0) * n as f64) as usize % n
-    }
-}
+mod common;
+use common::Rng;
 
 const DOF: usize = 16;
 
