@@ -383,8 +383,9 @@ pub(crate) fn determinate_min_norm_solve<T: Real, const D: usize>(
         return None;
     }
     // Padded to D × D with an identity block (exact: it factors to itself, uncoupled), so
-    // every loop runs over the compile-time `0..D` and unrolls; the padding adds `D − m` to
-    // `trace(G⁻¹)`, which only makes the certificate stricter.
+    // every loop runs over the compile-time `0..D` and unrolls. The padding's unit
+    // eigenvalues enter the bound below, which stays a lower bound for G's own: the padded
+    // matrix's smallest eigenvalue is min(λmin(G), 1).
     let mut trace_g = T::ZERO;
     for (i, row) in g.iter_mut().enumerate() {
         if i >= m {
