@@ -235,6 +235,23 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         &mut self.outputs[self.current & 1]
     }
 
+    /// Index of the spare outputs, which a step or refresh solves into.
+    fn spare(&self) -> usize {
+        (self.current + 1) & 1
+    }
+
+    /// Completes the spare outputs, whose solution was just solved, and makes them current.
+    fn publish(&mut self, time: T, joint_torque: [T; J], activation: [T; E], excitation: [T; E]) -> &Outputs<T, N, E, J> {
+        let spare = self.spare();
+        let next = &mut self.outputs[spare];
+        next.time = time;
+        next.joint_torque = joint_torque;
+        next.activation = activation;
+        next.excitation = excitation;
+        self.current = spare;
+        self.out()
+    }
+
     fn excitations(&self) -> Result<[T; E], Error> {
         let mut u = [T::ZERO; E];
         for ((u, e), d) in u.iter_mut().zip(self.network.elements()).zip(&self.drive) {
@@ -376,7 +393,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let applied = self.drive_muscles(&activation, dt);
         // Solved into the spare outputs, so that a failed step leaves the current ones as
         // they were.
-        let spare = (self.current + 1) & 1;
+        let spare = self.spare();
         let solved = applied.and_then(|()| {
             equilibrium(
                 &self.settings,
@@ -397,17 +414,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 return Err(e);
             }
         };
-        let time = self.out().time + dt;
-        let next = &mut self.outputs[spare];
-        self.fiber_state = next.solution.fiber_length;
-        self.position_state = next.solution.positions;
-        next.time = time;
-        next.joint_torque = torque;
-        next.activation = activation;
-        next.excitation = excitation;
-        self.current = spare;
+        self.fiber_state = self.outputs[spare].solution.fiber_length;
+        self.position_state = self.outputs[spare].solution.positions;
         self.stepped = true;
-        Ok(self.out())
+        let time = self.out().time + dt;
+        Ok(self.publish(time, torque, activation, excitation))
     }
 
     /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
@@ -443,20 +454,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// isometric equilibrium at the start inputs). On `Err` nothing changes.
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.out().solution.positions;
-        let spare = (self.current + 1) & 1;
+        let spare = self.spare();
         let torque = equilibrium(&self.settings, &self.joints, &self.network, Some(&warm), &mut self.outputs[spare].solution)?;
-        let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
-        let next = &mut self.outputs[spare];
-        next.time = time;
-        next.joint_torque = torque;
-        next.activation = activation;
-        next.excitation = excitation;
         if !self.stepped {
-            self.fiber_state = next.solution.fiber_length;
-            self.position_state = next.solution.positions;
+            self.fiber_state = self.outputs[spare].solution.fiber_length;
+            self.position_state = self.outputs[spare].solution.positions;
         }
-        self.current = spare;
-        Ok(self.out())
+        let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
+        Ok(self.publish(time, torque, activation, excitation))
     }
 
     /// Length of the array [`Simulator::save`] fills.
