@@ -10,10 +10,11 @@ use tendon_core::posture::Joint;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 use tendon_core::thesis::{posture, ThesisNetwork};
 
-pub const NAMES: [(&str, &str); 6] = [
+pub const NAMES: [(&str, &str); 7] = [
     ("thesis_y_posture", "thesis Y network (F.2.1), one posture: two-pass linear solve with pinv"),
     ("thesis_pdm_posture", "thesis PDM network (F.2.2), one posture"),
     ("pdm_warm_step", "nonlinear PDM (anatomical slack lengths), Toe1 moved 1°, warm-started from the previous posture"),
+    ("pdm_simulator_step", "nonlinear PDM through the per-timestep simulator (what the FMU, the C ABI and firmware call): Toe1 moved 1° per 1 ms step, the start extrapolated along the path"),
     ("pdm_cold_solve", "nonlinear PDM, one posture solved from the drawn configuration"),
     ("muscle_step", "per-timestep step of the ECRL muscle driving two tendons (FES input, force-velocity, 1 ms)"),
     ("four_endpoint_pdm_step", "human ECRL to four fingers through the hierarchical PDM, one finger moved 1°, warm-started"),
@@ -70,6 +71,17 @@ pub fn workload(name: &str) -> Option<Workload> {
             })
         }
         "pdm_warm_step" => warm_sweep(tendon_builtin::THESIS_PDM, 0),
+        "pdm_simulator_step" => {
+            let (net, joints, solver) = builtin(tendon_builtin::THESIS_PDM);
+            let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, SimulatorSettings { solver, ..SimulatorSettings::default() }).expect("simulator");
+            let mut k: i64 = 0;
+            Box::new(move || {
+                k += 1;
+                let angle = ((k % 120) - 60).abs() as f64 - 30.0;
+                sim.set_joint_angle(0, angle).expect("angle");
+                sim.step(1e-3).map_or(f64::NAN, |o| o.solution.force[0])
+            })
+        }
         "pdm_cold_solve" => {
             let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
             let mut s = Solution::empty();

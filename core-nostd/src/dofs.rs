@@ -34,6 +34,11 @@ impl<X: Copy + Default, const N: usize> DofVector<X, N> {
     pub fn node(&self, n: usize) -> [X; 2] {
         self.v.get(n).copied().unwrap_or([X::default(); 2])
     }
+    /// All `N` nodes' components, in order.
+    #[inline]
+    pub fn nodes(&self) -> &[[X; 2]; N] {
+        &self.v
+    }
     #[inline]
     pub fn set_node(&mut self, n: usize, x: [X; 2]) {
         if let Some(b) = self.v.get_mut(n) {

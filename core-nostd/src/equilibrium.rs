@@ -127,14 +127,16 @@ struct Evaluation<T, const N: usize, const E: usize> {
     compression: bool,
     /// Unit vector of each element, `from` → `to` (zero if its ends coincide).
     direction: [[T; 2]; E],
-    /// Diagonal of the positive-semidefinite tangent, per node (the convergence test's
-    /// rounding floor needs only its largest entry, so it is summed here rather than
-    /// assembled).
-    diagonal: DofVector<T, N>,
+    /// Geometric stiffness `T/l` of each element (zero if its ends coincide): kept for
+    /// the tangent, which would otherwise divide again.
+    geometric: [T; E],
     /// Largest out-of-balance component at the free nodes (the residual).
     residual: T,
-    /// Largest entry of `diagonal` at the free nodes.
-    stiffest: T,
+    /// `Σₑ max(|k_m|, T⁺/l)`: an upper bound of every diagonal entry of the
+    /// positive-semidefinite tangent, one add per element. The convergence test's rounding
+    /// floor needs the largest entry itself ([`stiffest_diagonal`]) only when the bound
+    /// cannot decide it, which the scatter per node it costs is then spent on.
+    stiffness_bound: T,
     /// Largest coordinate magnitude of any node (the positions' rounding scale).
     size: T,
 }
@@ -151,9 +153,9 @@ impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
             largest_force: T::ZERO,
             compression: false,
             direction: [[T::ZERO; 2]; E],
-            diagonal: DofVector::filled(T::ZERO),
+            geometric: [T::ZERO; E],
             residual: T::ZERO,
-            stiffest: T::ZERO,
+            stiffness_bound: T::ZERO,
             size: T::ZERO,
         }
     }
@@ -167,61 +169,56 @@ fn evaluate_into<T: Real, const N: usize, const E: usize>(
     load_factor: T,
     ev: &mut Evaluation<T, N, E>,
 ) {
-    ev.energy = T::ZERO;
-    ev.energy_magnitude = T::ZERO;
-    ev.largest_force = T::ZERO;
-    ev.compression = false;
+    // Sums in locals, stored once at the end (through `ev` they would be stored back at
+    // every element).
+    let (mut energy, mut energy_magnitude, mut largest_force) = (T::ZERO, T::ZERO, T::ZERO);
+    let (mut compression, mut stiffness_bound, mut size) = (false, T::ZERO, T::ZERO);
     for (i, full) in net.loads().iter().enumerate() {
+        let p = x.node(i);
+        size = size.max(p[0].abs()).max(p[1].abs());
         let load = [full[0] * load_factor, full[1] * load_factor];
         ev.out_of_balance.set_node(i, load);
-        ev.diagonal.set_node(i, [T::ZERO; 2]);
         // Most nodes carry no load (one muscle pulls; toes are held): no work to add.
-        if load != [T::ZERO; 2] {
+        if load[0] != T::ZERO || load[1] != T::ZERO {
             let p0 = net.position(i);
-            let p = x.node(i);
             let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
-            ev.energy -= work;
-            ev.energy_magnitude += work.abs();
-            ev.largest_force = ev.largest_force.max(load[0].abs()).max(load[1].abs());
+            energy -= work;
+            energy_magnitude += work.abs();
+            largest_force = largest_force.max(load[0].abs()).max(load[1].abs());
         }
     }
-    for (ei, e) in net.elements().iter().enumerate() {
+    for ((((e, state), length), direction), geometric) in net
+        .elements()
+        .iter()
+        .zip(ev.state.iter_mut())
+        .zip(ev.length.iter_mut())
+        .zip(ev.direction.iter_mut())
+        .zip(ev.geometric.iter_mut())
+    {
         let a = x.node(e.from);
         let b = x.node(e.to);
         let d = [b[0] - a[0], b[1] - a[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
         let st = evaluate(e, l);
-        if let (Some(s), Some(len)) = (ev.state.get_mut(ei), ev.length.get_mut(ei)) {
-            *s = st;
-            *len = l;
-        }
-        ev.energy += st.energy;
-        ev.energy_magnitude += st.energy.abs();
-        ev.largest_force = ev.largest_force.max(st.tension.abs());
+        *state = st;
+        *length = l;
+        energy += st.energy;
+        energy_magnitude += st.energy.abs();
+        largest_force = largest_force.max(st.tension.abs());
         if !(l > T::ZERO) {
             // Coincident ends: no direction, so no force vector (a tendon there is slack).
-            if let Some(dir) = ev.direction.get_mut(ei) {
-                *dir = [T::ZERO; 2];
-            }
+            *direction = [T::ZERO; 2];
+            *geometric = T::ZERO;
             continue;
         }
-        ev.compression |= st.tension < T::ZERO;
+        compression |= st.tension < T::ZERO;
         // One division, not three (a 14-cycle `vdiv` each on the Cortex-M4F).
         let inv_l = T::ONE / l;
         let n = [d[0] * inv_l, d[1] * inv_l];
-        if let Some(dir) = ev.direction.get_mut(ei) {
-            *dir = n;
-        }
-        let g = (st.tension * inv_l).max(T::ZERO);
-        let km = st.material_stiffness;
-        let add = [
-            km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
-            km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
-        ];
-        for node in [e.from, e.to] {
-            let dg = ev.diagonal.node(node);
-            ev.diagonal.set_node(node, [dg[0] + add[0], dg[1] + add[1]]);
-        }
+        let g = st.tension * inv_l;
+        *direction = n;
+        *geometric = g;
+        stiffness_bound += st.material_stiffness.abs().max(g);
         // The element pulls `from` towards `to` and `to` towards `from` with T.
         let f = [st.tension * n[0], st.tension * n[1]];
         let fa = ev.out_of_balance.node(e.from);
@@ -231,22 +228,56 @@ fn evaluate_into<T: Real, const N: usize, const E: usize>(
         ev.out_of_balance
             .set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
     }
-    // The norms Newton tests, in one pass over the nodes (three separate loops cost more
-    // than the arithmetic they do).
-    let (mut residual, mut stiffest, mut size) = (T::ZERO, T::ZERO, T::ZERO);
-    for (i, node) in net.nodes().iter().enumerate() {
-        let p = x.node(i);
-        size = size.max(p[0].abs()).max(p[1].abs());
+    let mut residual = T::ZERO;
+    for (node, r) in net.nodes().iter().zip(ev.out_of_balance.nodes()) {
         if !node.fixed {
-            let r = ev.out_of_balance.node(i);
             residual = residual.max(r[0].abs()).max(r[1].abs());
-            let d = ev.diagonal.node(i);
+        }
+    }
+    ev.energy = energy;
+    ev.energy_magnitude = energy_magnitude;
+    ev.largest_force = largest_force;
+    ev.compression = compression;
+    ev.residual = residual;
+    ev.stiffness_bound = stiffness_bound;
+    ev.size = size;
+}
+
+/// The largest diagonal entry of the positive-semidefinite tangent at the free nodes:
+/// per element `k_m·n_c² + (T⁺/l)(1 − n_c²)` summed at both ends (the scatter
+/// [`evaluate_into`] leaves out; see `stiffness_bound`).
+fn stiffest_diagonal<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    ev: &Evaluation<T, N, E>,
+) -> T {
+    let mut diagonal: DofVector<T, N> = DofVector::filled(T::ZERO);
+    for ((e, st), (&n, &g)) in net
+        .elements()
+        .iter()
+        .zip(ev.state.iter())
+        .zip(ev.direction.iter().zip(ev.geometric.iter()))
+    {
+        let (km, g) = (st.material_stiffness, g.max(T::ZERO));
+        let add = [
+            km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
+            km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
+        ];
+        if n == [T::ZERO; 2] {
+            continue; // coincident ends: no direction, no stiffness (as in the tangent)
+        }
+        for node in [e.from, e.to] {
+            let d = diagonal.node(node);
+            diagonal.set_node(node, [d[0] + add[0], d[1] + add[1]]);
+        }
+    }
+    let mut stiffest = T::ZERO;
+    for (i, node) in net.nodes().iter().enumerate() {
+        if !node.fixed {
+            let d = diagonal.node(i);
             stiffest = stiffest.max(d[0].abs()).max(d[1].abs());
         }
     }
-    ev.residual = residual;
-    ev.stiffest = stiffest;
-    ev.size = size;
+    stiffest
 }
 
 /// Which part of the tangent [`assemble_tangent`] builds.
@@ -272,15 +303,15 @@ fn assemble_tangent<T: Real, const N: usize, const E: usize, const M: usize>(
     k: &mut DofMatrix<T, M>,
 ) {
     k.clear_leading(free);
-    for (((e, st), &l), &n) in net
+    for (((e, st), &g), &n) in net
         .elements()
         .iter()
         .zip(ev.state.iter())
-        .zip(ev.length.iter())
+        .zip(ev.geometric.iter())
         .zip(ev.direction.iter())
     {
-        if !(l > T::ZERO) {
-            continue;
+        if n == [T::ZERO; 2] {
+            continue; // coincident ends
         }
         let (sa, sb) = (
             slot.get(e.from).copied().unwrap_or(usize::MAX),
@@ -289,7 +320,7 @@ fn assemble_tangent<T: Real, const N: usize, const E: usize, const M: usize>(
         if sa == usize::MAX && sb == usize::MAX {
             continue;
         }
-        let mut g = st.tension / l;
+        let mut g = g;
         if part == TangentPart::PositiveSemidefinite && g < T::ZERO {
             g = T::ZERO;
         }
@@ -529,9 +560,9 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
         // size X moves a node by ε·X, which a stiffness k answers with ε·k·X. Stiff
         // elements at small forces (a fiber resisting fast motion, a strut) can put the
         // floor above the relative tolerance in f32; no iteration can go below it.
-        let stiffest = ev.stiffest;
         let size = ev.size;
-        let rounding = T::from_f64(16.0) * T::EPSILON * stiffest * size;
+        let sixteen_eps = T::from_f64(16.0) * T::EPSILON;
+        let tolerance = settings.relative_tolerance * scale;
         // Stagnation at a kink: an equilibrium where a tendon ends within roundoff of its
         // slack length makes Newton flip between the taut and slack tangents; the steps
         // shrink to roundoff and the residual stays at stiffness × roundoff. Three
@@ -562,16 +593,22 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
             idle += 1;
         }
         best_energy = best_energy.min(ev.energy);
+        // The rounding floor from the bound decides the test below unless the residual lies
+        // between the tolerance and the tolerance plus that floor, or the kink test needs
+        // it: only then is the largest diagonal entry summed (same decisions, less work).
+        let mut rounding = sixteen_eps * ev.stiffness_bound * size;
+        if stalled >= 3 || !rounding.is_finite() || (res > tolerance && res <= tolerance + rounding) {
+            rounding = sixteen_eps * stiffest_diagonal(net, ev) * size;
+        }
         let kink_limited = stalled >= 3
             && res
-                <= T::from_f64(10.0) * settings.relative_tolerance * scale
-                    + T::from_f64(64.0) * rounding;
+                <= T::from_f64(10.0) * tolerance + T::from_f64(64.0) * rounding;
         // A force or residual that overflowed (coordinates near the float range) is never an
         // equilibrium, however the comparison below would read.
         if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {
             break;
         }
-        if res <= settings.relative_tolerance * scale + rounding || scale == T::ZERO || kink_limited
+        if res <= tolerance + rounding || scale == T::ZERO || kink_limited
         {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
@@ -600,25 +637,39 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 r.set_node(*s, ev.out_of_balance.node(i));
             }
         }
-        let mut maxdiag = stiffest;
+        // The consistent tangent first (quadratic convergence). If compression makes it
+        // indefinite, drop the negative geometric part: the rest is positive
+        // semidefinite, so the step stays a descent direction at the price of a linear
+        // rate while struts are compressed; only then grow the shift. A failed
+        // factorisation overwrote `k`, so each retry reassembles it (only on these paths).
+        let first = if ev.compression {
+            TangentPart::Consistent
+        } else {
+            TangentPart::PositiveSemidefinite
+        };
+        assemble_tangent(net, ev, &slot, free, first, &mut k);
+        // The shift and the pivot floor scale with the largest diagonal entry, read off the
+        // assembled tangent.
+        let mut maxdiag = T::ZERO;
+        for j in 0..free {
+            if let Some(d) = k.block(j, j) {
+                maxdiag = maxdiag.max(d[0][0].abs()).max(d[1][1].abs());
+            }
+        }
         if maxdiag == T::ZERO {
             // Nothing is taut: a pure stiffness-free start. Move along the load.
             maxdiag = T::ONE;
         }
         let floor = T::from_usize(n) * T::EPSILON * maxdiag;
         let mu0 = maxdiag * T::from_f64(1e-10);
-        // The consistent tangent first (quadratic convergence). If compression makes it
-        // indefinite, drop the negative geometric part: the rest is positive
-        // semidefinite, so the step stays a descent direction at the price of a linear
-        // rate while struts are compressed; only then grow the shift. A failed
-        // factorisation overwrote `k`, so each retry reassembles it (only on these paths).
-        let mut ok = false;
-        if ev.compression {
-            assemble_tangent(net, ev, &slot, free, TangentPart::Consistent, &mut k);
-            ok = ldlt_blocks(&mut k, free, mu0, floor);
-        }
-        let mut mu = mu0;
-        for _ in 0..12 {
+        let mut ok = ldlt_blocks(&mut k, free, mu0, floor);
+        // Then the positive-semidefinite part with μ₀, 100μ₀, … (twelve shifts in all).
+        let (mut mu, retries) = if first == TangentPart::Consistent {
+            (mu0, 12)
+        } else {
+            (mu0 * T::from_f64(100.0), 11)
+        };
+        for _ in 0..retries {
             if ok {
                 break;
             }
@@ -630,10 +681,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
                 TangentPart::PositiveSemidefinite,
                 &mut k,
             );
-            if ldlt_blocks(&mut k, free, mu, floor) {
-                ok = true;
-                break;
-            }
+            ok = ldlt_blocks(&mut k, free, mu, floor);
             mu *= T::from_f64(100.0);
         }
         if !ok {

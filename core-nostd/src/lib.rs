@@ -16,6 +16,7 @@
 
 pub mod dofs;
 pub mod axial;
+pub mod continuation;
 pub mod element;
 pub mod equilibrium;
 pub mod error;

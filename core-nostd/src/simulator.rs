@@ -19,6 +19,7 @@
 //! equilibrium, a snap-through) is an `Err` too, with the state as before the call, so no
 //! force from a non-equilibrium ever reaches an output.
 
+use crate::continuation::Path;
 use crate::dofs::DofVector;
 use crate::equilibrium::{solve_into, Settings, Solution};
 use crate::error::Error;
@@ -106,6 +107,10 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// outputs, not this, so reading outputs never changes the trajectory.
     fiber_state: [T; E],
     position_state: DofVector<T, N>,
+    /// The equilibria the last steps ended at, by time: the next step starts from their
+    /// extrapolation ([`crate::continuation`]), one Newton iteration fewer on a smooth
+    /// path. Its newest point is `position_state`.
+    path: Path<T, N>,
     stepped: bool,
 }
 
@@ -215,6 +220,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             initial: network,
             fiber_state: [T::ZERO; E],
             position_state: DofVector::filled(T::ZERO),
+            path: Path::new(),
             stepped: false,
         };
         let torque = equilibrium(&sim.settings, &sim.joints, &sim.network, None, &mut sim.outputs[0].solution)?;
@@ -224,6 +230,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         first.excitation = excitation;
         sim.fiber_state = first.solution.fiber_length;
         sim.position_state = first.solution.positions;
+        sim.path = Path::starting_at(T::ZERO, &sim.position_state);
         Ok(sim)
     }
 
@@ -392,16 +399,20 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         let applied = self.drive_muscles(&activation, dt);
         // Solved into the spare outputs, so that a failed step leaves the current ones as
-        // they were.
+        // they were. From the path's extrapolation when it predicts the held nodes; should
+        // that solve fail, once more from the last equilibrium (the start without a
+        // predictor), so the predictor never loses a step.
         let spare = self.spare();
+        let time = self.out().time + dt;
+        let mut start = self.position_state;
+        let through = self.path.predict_into(time, &self.network, &mut start);
         let solved = applied.and_then(|()| {
-            equilibrium(
-                &self.settings,
-                &self.joints,
-                &self.network,
-                Some(&self.position_state),
-                &mut self.outputs[spare].solution,
-            )
+            let first = equilibrium(&self.settings, &self.joints, &self.network, Some(&start), &mut self.outputs[spare].solution);
+            if first.is_err() && through > 1 {
+                equilibrium(&self.settings, &self.joints, &self.network, Some(&self.position_state), &mut self.outputs[spare].solution)
+            } else {
+                first
+            }
         });
         let torque = match solved {
             Ok(s) => s,
@@ -416,8 +427,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         };
         self.fiber_state = self.outputs[spare].solution.fiber_length;
         self.position_state = self.outputs[spare].solution.positions;
+        self.path.push(time, &self.position_state);
         self.stepped = true;
-        let time = self.out().time + dt;
         Ok(self.publish(time, torque, activation, excitation))
     }
 
@@ -459,13 +470,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !self.stepped {
             self.fiber_state = self.outputs[spare].solution.fiber_length;
             self.position_state = self.outputs[spare].solution.positions;
+            self.path = Path::starting_at(self.out().time, &self.position_state);
         }
         let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
         Ok(self.publish(time, torque, activation, excitation))
     }
 
     /// Length of the array [`Simulator::save`] fills.
-    pub const SAVED_LEN: usize = 9 + J + 10 * E + 6 * N;
+    pub const SAVED_LEN: usize = 13 + J + 10 * E + 12 * N;
 
     /// Writes the simulator's state (time, posture, drives, activations, fiber motion,
     /// equilibrium positions and solver status) into `out` as numbers, for an importer's
@@ -532,6 +544,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             let state = self.position_state.node(i);
             for v in held.iter().chain(solved.iter()).chain(state.iter()) {
                 w.put(*v);
+            }
+        }
+        // The path the next step's start is extrapolated from: without it a restored
+        // simulator would start its next solve elsewhere and end it in other rounding.
+        w.put(T::from_usize(self.path.len()));
+        for k in 0..3 {
+            let (s, x) = self.path.point(k).copied().unwrap_or((T::ZERO, DofVector::filled(T::ZERO)));
+            w.put(s);
+            for i in 0..N {
+                let p = x.node(i);
+                w.put(p[0]);
+                w.put(p[1]);
             }
         }
         Ok(w.at)
@@ -645,6 +669,26 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 positions.set_node(i, solved);
             }
         }
+        let count = take();
+        if !(count >= T::ZERO && count <= T::from_f64(3.0)) {
+            return Err(Error::OutOfRange {
+                field: "saved path length",
+                value: count.to_f64(),
+                min: 0.0,
+                max: 3.0,
+            });
+        }
+        let mut saved_path = [(T::ZERO, DofVector::filled(T::ZERO)); 3];
+        for point in saved_path.iter_mut() {
+            point.0 = take();
+            for i in 0..N {
+                point.1.set_node(i, [take(), take()]);
+            }
+        }
+        next.path = Path::new();
+        for point in saved_path.iter().take(count.to_f64() as usize).rev() {
+            next.path.push(point.0, &point.1);
+        }
         let mut solution = Solution::empty();
         let torque = equilibrium(&next.settings, &next.joints, &next.network, Some(&positions), &mut solution)?;
         solution.iterations = iterations;
@@ -710,8 +754,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
 /// Smallest time step `step` accepts (s).
 pub const MIN_DT: f64 = 1e-9;
 
-/// First value of a saved state: "tendon" in ASCII digits, as a format check.
-const SAVE_MAGIC: f64 = 7_464_110.0;
+/// First value of a saved state, as a format check (7 464 110 before the continuation
+/// path was saved).
+const SAVE_MAGIC: f64 = 7_464_111.0;
 
 struct Writer<'a, T> {
     out: &'a mut [T],

@@ -1,0 +1,176 @@
+//! The start of the next solve along a path of equilibria (time steps, a posture sweep):
+//! the predictor of numerical continuation (Allgower & Georg, *Introduction to Numerical
+//! Continuation Methods*, 1990, ch. 2 — there a tangent predictor; here the
+//! extrapolation through the last equilibria, which costs no solve).
+//!
+//! Newton from the last equilibrium `x_k` starts an `O(h)` error away from the new one
+//! (`h` the step of the path: a joint moved 1°, a millisecond of muscle force); the
+//! quadratic through the last three starts `O(h³)` away. On the nonlinear thesis PDM
+//! swept 1° per step that is a residual of 3·10⁻² against 2·10⁻⁸ of the largest force
+//! before the first Newton step's correction takes effect, and 3 Newton iterations
+//! against 2 to the f64 tolerance (1.9 against 1.0 in f32; `bench/examples/continuation.rs`).
+//!
+//! Extrapolation is only a guess where the path is smooth: where it reverses (a sweep's
+//! turning point) or jumps (an input set to a new value), it would start further away
+//! than the last equilibrium, and with struts possibly near another branch. The held
+//! nodes tell which: their new positions are known before the solve, so the extrapolation
+//! is used only when it predicts them — each held node within half its actual move of where
+//! it is (plus rounding) — and the last equilibrium otherwise. The quadratic is tried
+//! first, then the secant through the last two.
+
+use crate::dofs::DofVector;
+use crate::network::Network;
+use crate::real::Real;
+
+/// The last (up to three) equilibria of a path, with their path parameter (e.g. time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Path<T, const N: usize> {
+    /// A ring: the newest point is at `newest`, the one before it at `newest + 2` (mod
+    /// 3), … (a push writes one point instead of shifting all three).
+    points: [(T, DofVector<T, N>); 3],
+    newest: usize,
+    len: usize,
+}
+
+impl<T: Real, const N: usize> Path<T, N> {
+    /// A path with no equilibrium on it yet.
+    pub fn new() -> Self {
+        Path {
+            points: [(T::ZERO, DofVector::filled(T::ZERO)); 3],
+            newest: 0,
+            len: 0,
+        }
+    }
+
+    /// A path that starts at the equilibrium `x` at parameter `s`.
+    pub fn starting_at(s: T, x: &DofVector<T, N>) -> Self {
+        let mut p = Self::new();
+        p.push(s, x);
+        p
+    }
+
+    /// Adds the equilibrium `x` at parameter `s` (after the others along the path).
+    pub fn push(&mut self, s: T, x: &DofVector<T, N>) {
+        self.newest = (self.newest + 1) % 3;
+        if let Some(p) = self.points.get_mut(self.newest) {
+            *p = (s, *x);
+        }
+        self.len = (self.len + 1).min(3);
+    }
+
+    /// How many equilibria are on record (at most 3).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The `k`-th newest equilibrium (0: the newest) and its parameter.
+    pub fn point(&self, k: usize) -> Option<&(T, DofVector<T, N>)> {
+        if k >= self.len {
+            return None;
+        }
+        self.points.get((self.newest + 3 - k % 3) % 3)
+    }
+
+    /// The start for the solve of `net` at parameter `s`, into `x`: the extrapolation of
+    /// the path when it predicts `net`'s held nodes, else the newest equilibrium. Returns
+    /// the points the extrapolation went through (3, 2, or 1: the newest itself; 0 and `x`
+    /// untouched for an empty path).
+    pub fn predict_into<const E: usize>(&self, s: T, net: &Network<T, N, E>, x: &mut DofVector<T, N>) -> usize {
+        let (Some(p0), Some(p1)) = (self.point(0), self.point(1)) else {
+            if let Some((_, newest)) = self.point(0) {
+                *x = *newest;
+                return 1;
+            }
+            return 0;
+        };
+        // With two points the third weight is zero (and the second point stands in for
+        // the third).
+        let p2 = self.point(2).unwrap_or(p1);
+        for order in [3usize, 2] {
+            if self.len < order {
+                continue;
+            }
+            let Some(w) = lagrange_weights(s, [p0.0, p1.0, p2.0], order) else {
+                continue;
+            };
+            let at = |i: usize| {
+                let (a, b, c) = (p0.1.node(i), p1.1.node(i), p2.1.node(i));
+                [w[0] * a[0] + w[1] * b[0] + w[2] * c[0], w[0] * a[1] + w[1] * b[1] + w[2] * c[1]]
+            };
+            // The held nodes first: they decide, and they are few.
+            if !predicts_held_nodes(net, at, &p0.1, &w) {
+                continue;
+            }
+            for (i, node) in net.nodes().iter().enumerate() {
+                x.set_node(i, if node.fixed { net.position(i) } else { at(i) });
+            }
+            return order;
+        }
+        *x = p0.1;
+        1
+    }
+}
+
+impl<T: Real, const N: usize> Default for Path<T, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Weights of the Lagrange polynomial through the first `order` points evaluated at `s`;
+/// `None` when two parameters coincide (in rounding) or the weights are large, i.e. the
+/// new step is more than about three of the last ones long, where extrapolation
+/// amplifies more than it predicts.
+fn lagrange_weights<T: Real>(s: T, at: [T; 3], order: usize) -> Option<[T; 3]> {
+    let mut w = [T::ZERO; 3];
+    let mut magnitude = T::ZERO;
+    for j in 0..order {
+        let mut wj = T::ONE;
+        for m in 0..order {
+            if m != j {
+                wj = wj * (s - at[m]) / (at[j] - at[m]);
+            }
+        }
+        if !wj.is_finite() {
+            return None;
+        }
+        magnitude += wj.abs();
+        w[j] = wj;
+    }
+    // Σ|w| is 7 for equal steps of a quadratic (3, −3, 1) and 3 for a secant (2, −1).
+    if magnitude > T::from_f64(32.0) {
+        return None;
+    }
+    Some(w)
+}
+
+/// Each held node of the prediction `at` is within half its actual move (from `newest` to
+/// where `net` holds it) of its actual position, plus the rounding of the weighted sum.
+fn predicts_held_nodes<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    at: impl Fn(usize) -> [T; 2],
+    newest: &DofVector<T, N>,
+    w: &[T; 3],
+) -> bool {
+    let weight = w[0].abs() + w[1].abs() + w[2].abs();
+    for (i, node) in net.nodes().iter().enumerate() {
+        if !node.fixed {
+            continue;
+        }
+        let (p, a, n) = (at(i), net.position(i), newest.node(i));
+        let miss = [p[0] - a[0], p[1] - a[1]];
+        let moved = [a[0] - n[0], a[1] - n[1]];
+        let scale = a[0].abs().max(a[1].abs()).max(n[0].abs()).max(n[1].abs());
+        let rounding = T::from_f64(16.0) * T::EPSILON * weight * scale;
+        let miss_sq = miss[0] * miss[0] + miss[1] * miss[1];
+        let allowed = T::from_f64(0.25) * (moved[0] * moved[0] + moved[1] * moved[1]) + rounding * rounding;
+        if !(miss_sq <= allowed) {
+            return false;
+        }
+    }
+    true
+}
