@@ -110,26 +110,27 @@ impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
     }
 }
 
-/// Forces, energy and element states at positions `x`.
-struct Evaluation<T, const N: usize, const E: usize> {
+/// Forces, energy and element states at positions `x`, for up to `P` nodes and `F`
+/// elements (the solve's tier, see [`newton`]).
+struct Evaluation<T, const P: usize, const F: usize> {
     /// Out-of-balance force `f_ext + f_int` at every node.
-    out_of_balance: DofVector<T, N>,
+    out_of_balance: DofVector<T, P>,
     energy: T,
     /// Sum of the magnitudes of the terms of `energy`: its rounding is ε times this, not
     /// ε·|energy| (the load's work and the elements' energies nearly cancel near an
     /// equilibrium, so the total can be far smaller than its parts).
     energy_magnitude: T,
-    state: [AxialState<T>; E],
-    length: [T; E],
+    state: [AxialState<T>; F],
+    length: [T; F],
     largest_force: T,
     /// Some strut is in compression: its geometric stiffness `T/l < 0` makes the
     /// consistent tangent possibly indefinite.
     compression: bool,
     /// Unit vector of each element, `from` → `to` (zero if its ends coincide).
-    direction: [[T; 2]; E],
+    direction: [[T; 2]; F],
     /// Geometric stiffness `T/l` of each element (zero if its ends coincide): kept for
     /// the tangent, which would otherwise divide again.
-    geometric: [T; E],
+    geometric: [T; F],
     /// Largest out-of-balance component at the free nodes (the residual).
     residual: T,
     /// `Σₑ max(|k_m|, T⁺/l)`: an upper bound of every diagonal entry of the
@@ -141,19 +142,19 @@ struct Evaluation<T, const N: usize, const E: usize> {
     size: T,
 }
 
-impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
+impl<T: Real, const P: usize, const F: usize> Evaluation<T, P, F> {
     fn empty() -> Self {
         let zero_state = AxialState::slack();
         Evaluation {
             out_of_balance: DofVector::filled(T::ZERO),
             energy: T::ZERO,
             energy_magnitude: T::ZERO,
-            state: [zero_state; E],
-            length: [T::ZERO; E],
+            state: [zero_state; F],
+            length: [T::ZERO; F],
             largest_force: T::ZERO,
             compression: false,
-            direction: [[T::ZERO; 2]; E],
-            geometric: [T::ZERO; E],
+            direction: [[T::ZERO; 2]; F],
+            geometric: [T::ZERO; F],
             residual: T::ZERO,
             stiffness_bound: T::ZERO,
             size: T::ZERO,
@@ -163,11 +164,11 @@ impl<T: Real, const N: usize, const E: usize> Evaluation<T, N, E> {
 
 /// Forces, energy and element states at `x`, into an existing buffer: the entries of the network's nodes and
 /// elements are overwritten, the rest (beyond the counts) stay as `empty()` left them.
-fn evaluate_into<T: Real, const N: usize, const E: usize>(
+fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const F: usize>(
     net: &Network<T, N, E>,
-    x: &DofVector<T, N>,
+    x: &DofVector<T, P>,
     load_factor: T,
-    ev: &mut Evaluation<T, N, E>,
+    ev: &mut Evaluation<T, P, F>,
 ) {
     // Sums in locals, stored once at the end (through `ev` they would be stored back at
     // every element).
@@ -246,11 +247,11 @@ fn evaluate_into<T: Real, const N: usize, const E: usize>(
 /// The largest diagonal entry of the positive-semidefinite tangent at the free nodes:
 /// per element `k_m·n_c² + (T⁺/l)(1 − n_c²)` summed at both ends (the scatter
 /// [`evaluate_into`] leaves out; see `stiffness_bound`).
-fn stiffest_diagonal<T: Real, const N: usize, const E: usize>(
+fn stiffest_diagonal<T: Real, const N: usize, const E: usize, const P: usize, const F: usize>(
     net: &Network<T, N, E>,
-    ev: &Evaluation<T, N, E>,
+    ev: &Evaluation<T, P, F>,
 ) -> T {
-    let mut diagonal: DofVector<T, N> = DofVector::filled(T::ZERO);
+    let mut diagonal: DofVector<T, P> = DofVector::filled(T::ZERO);
     for ((e, st), (&n, &g)) in net
         .elements()
         .iter()
@@ -294,10 +295,10 @@ enum TangentPart {
 /// Assembles the tangent of the evaluated state `ev` into the leading
 /// `free × free` node blocks of `k`; the rest of `k` is not touched, so the cost
 /// follows the network, not the capacity. Per element `Kₑ = k_m·n nᵀ + (T/l)(I − n nᵀ)`.
-fn assemble_tangent<T: Real, const N: usize, const E: usize, const M: usize>(
+fn assemble_tangent<T: Real, const N: usize, const E: usize, const P: usize, const F: usize, const M: usize>(
     net: &Network<T, N, E>,
-    ev: &Evaluation<T, N, E>,
-    slot: &[usize; N],
+    ev: &Evaluation<T, P, F>,
+    slot: &[usize; P],
     free: usize,
     part: TangentPart,
     k: &mut DofMatrix<T, M>,
@@ -416,7 +417,7 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
         }
         x.set_node(i, p);
     }
-    newton(net, x, T::ONE, settings.max_iterations, settings, out);
+    newton(net, &x, T::ONE, settings.max_iterations, settings, out);
     let has_strut = net
         .elements()
         .iter()
@@ -430,14 +431,14 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     let smallest = T::from_f64(1.0 / 1024.0);
     let mut used = 0;
     let mut s = Solution::empty();
-    newton(net, x, lambda, 0, settings, &mut s);
+    newton(net, &x, lambda, 0, settings, &mut s);
     s.converged = true; // λ = 0: the drawn configuration is the start of the path.
     let mut trial = Solution::empty();
     while s.converged && lambda < T::ONE {
         let target = (lambda + increment).min(T::ONE);
         newton(
             net,
-            s.positions,
+            &s.positions,
             target,
             settings.max_iterations - used.min(settings.max_iterations),
             settings,
@@ -457,7 +458,7 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     }
     if lambda < T::ONE {
         // Report the state reached, judged under the full load.
-        newton(net, s.positions, T::ONE, 0, settings, out);
+        newton(net, &s.positions, T::ONE, 0, settings, out);
         out.converged = false;
         out.iterations = direct_iterations + used;
         return Ok(());
@@ -473,38 +474,46 @@ const STALL_LIMIT: usize = 10;
 
 /// Newton iterations at load factor `lambda` from positions `x` (held nodes in place).
 ///
-/// The tangent is stored for the free nodes only, in the smallest of 4, 8 or `N` node
-/// blocks that holds them: a matrix sized by the capacity would cost its fill (4·N²
-/// scalars, 8 KB at N = 16 in f64) in every solve, whatever the network's size.
+/// The solve's buffers are sized by a tier, not by the capacity: the tangent holds the
+/// free nodes in the smallest of 4, 8 or `N` node blocks, and a network of at most 8
+/// nodes, 8 elements and 4 free nodes (the thesis PDM) gets positions and evaluations of
+/// 8 nodes and 8 elements. Buffers sized by the capacity would cost their fill in every
+/// solve, whatever the network's size (the tangent 4·N² scalars, 8 KB at N = 16 in f64;
+/// the two evaluations, zeroed and copied, a fifth of a warm PDM step on the Cortex-M4F
+/// at the C ABI's 16 nodes and 24 elements).
 fn newton<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
-    x: DofVector<T, N>,
+    x: &DofVector<T, N>,
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) {
     let free = net.nodes().iter().filter(|n| !n.fixed).count();
-    if N > 4 && free <= 4 {
-        newton_sized::<T, N, E, 4>(net, x, lambda, max_iterations, settings, out)
+    let small = net.nodes().len() <= 8 && net.elements().len() <= 8;
+    if N >= 8 && E >= 8 && small && free <= 4 {
+        newton_sized::<T, N, E, 4, 8, 8>(net, x, lambda, max_iterations, settings, out)
+    } else if N > 4 && free <= 4 {
+        newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, out)
     } else if N > 8 && free <= 8 {
-        newton_sized::<T, N, E, 8>(net, x, lambda, max_iterations, settings, out)
+        newton_sized::<T, N, E, 8, N, E>(net, x, lambda, max_iterations, settings, out)
     } else {
-        newton_sized::<T, N, E, N>(net, x, lambda, max_iterations, settings, out)
+        newton_sized::<T, N, E, N, N, E>(net, x, lambda, max_iterations, settings, out)
     }
 }
 
-/// [`newton`] with the tangent in `M ≥ free` node blocks.
-fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
+/// [`newton`] with the tangent in `M ≥ free` node blocks, positions and evaluations of
+/// `P ≥ nodes` nodes and `F ≥ elements` elements.
+fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P: usize, const F: usize>(
     net: &Network<T, N, E>,
-    start: DofVector<T, N>,
+    start: &DofVector<T, N>,
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) {
     let nodes = net.nodes();
-    let mut slot = [usize::MAX; N];
+    let mut slot = [usize::MAX; P];
     let mut free = 0;
     for (s, node) in slot.iter_mut().zip(nodes) {
         if !node.fixed {
@@ -515,8 +524,11 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     let n = 2 * free;
     // Positions: the current ones and the line search's trial, exchanged by reference on
     // acceptance like the evaluations (the held nodes are the same in both and never move).
-    let mut current_x = start;
-    let mut spare_x = start;
+    let mut current_x: DofVector<T, P> = DofVector::filled(T::ZERO);
+    for i in 0..nodes.len() {
+        current_x.set_node(i, start.node(i));
+    }
+    let mut spare_x = current_x;
     let mut x = &mut current_x;
     let mut trial = &mut spare_x;
     // Step bound: half the largest element (slack or current) length (one square root:
@@ -537,8 +549,8 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     let mut k: DofMatrix<T, M> = DofMatrix::filled(T::ZERO);
     // Two evaluation buffers: the current state and the line search's trial; an accepted
     // trial becomes current by exchanging the references, not the (E-sized) contents.
-    let mut current: Evaluation<T, N, E> = Evaluation::empty();
-    let mut spare: Evaluation<T, N, E> = Evaluation::empty();
+    let mut current: Evaluation<T, P, F> = Evaluation::empty();
+    let mut spare: Evaluation<T, P, F> = Evaluation::empty();
     let mut ev = &mut current;
     let mut trial_ev = &mut spare;
     evaluate_into(net, x, lambda, ev);
@@ -752,9 +764,13 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize>(
     out.converged = converged;
     out.iterations = iterations;
     out.residual = ev.residual;
-    out.positions = *x;
+    for i in 0..N {
+        out.positions.set_node(i, if i < nodes.len() { x.node(i) } else { [T::ZERO; 2] });
+    }
     out.energy = ev.energy;
-    out.length = ev.length;
+    for (l, &el) in out.length.iter_mut().zip(ev.length.iter()).take(net.elements().len()) {
+        *l = el;
+    }
     for (i, node) in nodes.iter().enumerate() {
         let r = ev.out_of_balance.node(i);
         let reaction = if node.fixed { [-r[0], -r[1]] } else { [T::ZERO; 2] };

@@ -106,10 +106,10 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// fiber lengths and node positions. A [`Simulator::refresh`] after a step changes the
     /// outputs, not this, so reading outputs never changes the trajectory.
     fiber_state: [T; E],
-    position_state: DofVector<T, N>,
-    /// The equilibria the last steps ended at, by time: the next step starts from their
-    /// extrapolation ([`crate::continuation`]), one Newton iteration fewer on a smooth
-    /// path. Its newest point is `position_state`.
+    /// The equilibria the last steps ended at (node positions), by time: the next step
+    /// starts from their extrapolation ([`crate::continuation`]), one Newton iteration
+    /// fewer on a smooth path. Never empty after [`Simulator::new`]; its newest point is
+    /// the position state.
     path: Path<T, N>,
     stepped: bool,
 }
@@ -219,7 +219,6 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             current: 0,
             initial: network,
             fiber_state: [T::ZERO; E],
-            position_state: DofVector::filled(T::ZERO),
             path: Path::new(),
             stepped: false,
         };
@@ -229,8 +228,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         first.joint_torque = torque;
         first.excitation = excitation;
         sim.fiber_state = first.solution.fiber_length;
-        sim.position_state = first.solution.positions;
-        sim.path = Path::starting_at(T::ZERO, &sim.position_state);
+        sim.path = Path::starting_at(T::ZERO, &first.solution.positions);
         Ok(sim)
     }
 
@@ -248,15 +246,28 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// Completes the spare outputs, whose solution was just solved, and makes them current.
-    fn publish(&mut self, time: T, joint_torque: [T; J], activation: [T; E], excitation: [T; E]) -> &Outputs<T, N, E, J> {
+    fn publish(&mut self, time: T, joint_torque: [T; J], activation: &[T; E], excitation: &[T; E]) -> &Outputs<T, N, E, J> {
         let spare = self.spare();
+        let elements = self.network.elements().len();
         let next = &mut self.outputs[spare];
         next.time = time;
         next.joint_torque = joint_torque;
-        next.activation = activation;
-        next.excitation = excitation;
+        // The network's elements only: the entries beyond stay zero in both buffers, and
+        // copying all `E` of each array cost ~200 instructions per step on the Cortex-M4F.
+        for ((a, u), (&na, &nu)) in next.activation.iter_mut().zip(next.excitation.iter_mut()).zip(activation.iter().zip(excitation.iter())).take(elements) {
+            *a = na;
+            *u = nu;
+        }
         self.current = spare;
         self.out()
+    }
+
+    /// The fiber lengths the spare outputs' solution ended at become the fiber state.
+    fn keep_fiber_state(&mut self, spare: usize) {
+        let elements = self.network.elements().len();
+        for (f, &l) in self.fiber_state.iter_mut().zip(self.outputs[spare].solution.fiber_length.iter()).take(elements) {
+            *f = l;
+        }
     }
 
     fn excitations(&self) -> Result<[T; E], Error> {
@@ -404,12 +415,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // predictor), so the predictor never loses a step.
         let spare = self.spare();
         let time = self.out().time + dt;
-        let mut start = self.position_state;
-        let through = self.path.predict_into(time, &self.network, &mut start);
+        let mut predicted = DofVector::filled(T::ZERO);
+        let through = self.path.predict_into(time, &self.network, &mut predicted);
+        let last = self.path.point(0).map(|p| &p.1);
+        let start = if through > 1 { Some(&predicted) } else { last };
         let solved = applied.and_then(|()| {
-            let first = equilibrium(&self.settings, &self.joints, &self.network, Some(&start), &mut self.outputs[spare].solution);
+            let first = equilibrium(&self.settings, &self.joints, &self.network, start, &mut self.outputs[spare].solution);
             if first.is_err() && through > 1 {
-                equilibrium(&self.settings, &self.joints, &self.network, Some(&self.position_state), &mut self.outputs[spare].solution)
+                equilibrium(&self.settings, &self.joints, &self.network, last, &mut self.outputs[spare].solution)
             } else {
                 first
             }
@@ -425,11 +438,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 return Err(e);
             }
         };
-        self.fiber_state = self.outputs[spare].solution.fiber_length;
-        self.position_state = self.outputs[spare].solution.positions;
-        self.path.push(time, &self.position_state);
+        self.keep_fiber_state(spare);
+        self.path.push(time, &self.outputs[spare].solution.positions);
         self.stepped = true;
-        Ok(self.publish(time, torque, activation, excitation))
+        Ok(self.publish(time, torque, &activation, &excitation))
     }
 
     /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
@@ -468,12 +480,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let spare = self.spare();
         let torque = equilibrium(&self.settings, &self.joints, &self.network, Some(&warm), &mut self.outputs[spare].solution)?;
         if !self.stepped {
-            self.fiber_state = self.outputs[spare].solution.fiber_length;
-            self.position_state = self.outputs[spare].solution.positions;
-            self.path = Path::starting_at(self.out().time, &self.position_state);
+            self.keep_fiber_state(spare);
+            self.path = Path::starting_at(self.out().time, &self.outputs[spare].solution.positions);
         }
         let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
-        Ok(self.publish(time, torque, activation, excitation))
+        Ok(self.publish(time, torque, &activation, &excitation))
     }
 
     /// Length of the array [`Simulator::save`] fills.
@@ -541,7 +552,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 [T::ZERO; 2]
             };
             let solved = self.out().solution.positions.node(i);
-            let state = self.position_state.node(i);
+            let state = self.path.point(0).map_or([T::ZERO; 2], |p| p.1.node(i));
             for v in held.iter().chain(solved.iter()).chain(state.iter()) {
                 w.put(*v);
             }
@@ -657,12 +668,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             next.out_mut().excitation[i] = u;
         }
         let mut positions = self.out().solution.positions;
+        let mut position_state = DofVector::filled(T::ZERO);
         for i in 0..N {
             let held = [take(), take()];
             let solved = [take(), take()];
             let state = [take(), take()];
             if i < nodes {
-                next.position_state.set_node(i, state);
+                position_state.set_node(i, state);
                 if self.network.nodes()[i].fixed {
                     next.network.set_position(i, held[0], held[1])?;
                 }
@@ -688,6 +700,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         next.path = Path::new();
         for point in saved_path.iter().take(count.to_f64() as usize).rev() {
             next.path.push(point.0, &point.1);
+        }
+        if next.path.is_empty() {
+            next.path = Path::starting_at(next.out().time, &position_state);
         }
         let mut solution = Solution::empty();
         let torque = equilibrium(&next.settings, &next.joints, &next.network, Some(&positions), &mut solution)?;
