@@ -47,7 +47,19 @@ impl<T: Real> AxialState<T> {
 }
 
 /// Evaluates the element's law at length `l`.
+#[inline]
 pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+    // The linear law inline (a few flops: every element of the thesis networks, at every
+    // evaluation of every Newton iteration), the Thelen laws out of line.
+    match e.law {
+        Law::Linear => linear(e, l),
+        _ => thelen(e, l),
+    }
+}
+
+/// A Thelen 2003 tendon or muscle–tendon unit (`Law::Linear` goes to [`linear`]).
+#[inline(never)]
+fn thelen<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
     let slack = AxialState::slack();
     match e.law {
         Law::Linear => {}
@@ -102,6 +114,13 @@ pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
             };
         }
     }
+    linear(e, l)
+}
+
+/// A linear tendon (tension-only), strut or linear muscle element.
+#[inline(always)]
+fn linear<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+    let slack = AxialState::slack();
     let extension = l - e.slack_length;
     let half = T::from_f64(0.5);
     match e.kind {

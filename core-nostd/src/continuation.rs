@@ -6,9 +6,10 @@
 //! Newton from the last equilibrium `x_k` starts an `O(h)` error away from the new one
 //! (`h` the step of the path: a joint moved 1°, a millisecond of muscle force); the
 //! quadratic through the last three starts `O(h³)` away. On the nonlinear thesis PDM
-//! swept 1° per step that is a residual of 3·10⁻² against 2·10⁻⁸ of the largest force
-//! before the first Newton step's correction takes effect, and 3 Newton iterations
-//! against 2 to the f64 tolerance (1.9 against 1.0 in f32; `bench/examples/continuation.rs`).
+//! swept 1° per step the residual after the first Newton step is 3·10⁻² of the largest
+//! force from the last equilibrium and 3·10⁻⁸–1.5·10⁻⁷ from the extrapolation: 3.02
+//! against 2.03 Newton iterations per posture to the f64 tolerance, 1.85 against 0.89 in
+//! f32 (`cargo run --release -p tendon-bench --example continuation`).
 //!
 //! Extrapolation is only a guess where the path is smooth: where it reverses (a sweep's
 //! turning point) or jumps (an input set to a new value), it would start further away

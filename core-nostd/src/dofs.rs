@@ -40,6 +40,10 @@ impl<X: Copy + Default, const N: usize> DofVector<X, N> {
         &self.v
     }
     #[inline]
+    pub fn nodes_mut(&mut self) -> &mut [[X; 2]; N] {
+        &mut self.v
+    }
+    #[inline]
     pub fn set_node(&mut self, n: usize, x: [X; 2]) {
         if let Some(b) = self.v.get_mut(n) {
             *b = x;
@@ -81,6 +85,16 @@ impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
     #[inline]
     pub fn block(&self, r: usize, c: usize) -> Option<&[[T; 2]; 2]> {
         self.b.get(r).and_then(|row| row.get(c))
+    }
+    /// Zeroes the blocks on and below the diagonal of the leading `nodes × nodes` ones,
+    /// leaving the rest: what a symmetric assembly for [`crate::linalg::ldlt_blocks`]
+    /// (which reads only those) needs, at half the work.
+    pub fn clear_lower_leading(&mut self, nodes: usize) {
+        for (r, row) in self.b.iter_mut().enumerate().take(nodes) {
+            for blk in row.iter_mut().take(r + 1) {
+                *blk = [[T::default(); 2]; 2];
+            }
+        }
     }
     /// Zeroes the leading `nodes × nodes` blocks (DOFs `0..2·nodes`), leaving the rest:
     /// work proportional to the network, not to the capacity.

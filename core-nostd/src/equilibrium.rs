@@ -164,30 +164,60 @@ impl<T: Real, const P: usize, const F: usize> Evaluation<T, P, F> {
 
 /// Forces, energy and element states at `x`, into an existing buffer: the entries of the network's nodes and
 /// elements are overwritten, the rest (beyond the counts) stay as `empty()` left them.
+/// The loads at one load factor, scaled once per solve: every evaluation starts its
+/// out-of-balance forces from them, and only the loaded nodes (one, where a muscle pulls)
+/// add work to the energy.
+struct Loads<T, const P: usize> {
+    scaled: DofVector<T, P>,
+    loaded: [usize; P],
+    count: usize,
+    largest: T,
+}
+
+impl<T: Real, const P: usize> Loads<T, P> {
+    fn new<const N: usize, const E: usize>(net: &Network<T, N, E>, load_factor: T) -> Self {
+        let mut l = Loads {
+            scaled: DofVector::filled(T::ZERO),
+            loaded: [0; P],
+            count: 0,
+            largest: T::ZERO,
+        };
+        for (i, full) in net.loads().iter().enumerate() {
+            let load = [full[0] * load_factor, full[1] * load_factor];
+            l.scaled.set_node(i, load);
+            if load[0] != T::ZERO || load[1] != T::ZERO {
+                if let Some(slot) = l.loaded.get_mut(l.count) {
+                    *slot = i;
+                    l.count += 1;
+                }
+                l.largest = l.largest.max(load[0].abs()).max(load[1].abs());
+            }
+        }
+        l
+    }
+}
+
 fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const F: usize>(
     net: &Network<T, N, E>,
     x: &DofVector<T, P>,
-    load_factor: T,
+    loads: &Loads<T, P>,
     ev: &mut Evaluation<T, P, F>,
 ) {
     // Sums in locals, stored once at the end (through `ev` they would be stored back at
     // every element).
-    let (mut energy, mut energy_magnitude, mut largest_force) = (T::ZERO, T::ZERO, T::ZERO);
+    let (mut energy, mut energy_magnitude, mut largest_force) = (T::ZERO, T::ZERO, loads.largest);
     let (mut compression, mut stiffness_bound, mut size) = (false, T::ZERO, T::ZERO);
-    for (i, full) in net.loads().iter().enumerate() {
-        let p = x.node(i);
-        size = size.max(p[0].abs()).max(p[1].abs());
-        let load = [full[0] * load_factor, full[1] * load_factor];
-        ev.out_of_balance.set_node(i, load);
-        // Most nodes carry no load (one muscle pulls; toes are held): no work to add.
-        if load[0] != T::ZERO || load[1] != T::ZERO {
-            let p0 = net.position(i);
-            let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
-            energy -= work;
-            energy_magnitude += work.abs();
-            largest_force = largest_force.max(load[0].abs()).max(load[1].abs());
-        }
+    ev.out_of_balance = loads.scaled;
+    for &i in loads.loaded.iter().take(loads.count) {
+        let (load, p, p0) = (loads.scaled.node(i), x.node(i), net.position(i));
+        let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
+        energy -= work;
+        energy_magnitude += work.abs();
     }
+    for p in x.nodes().iter().take(net.nodes().len()) {
+        size = size.max(p[0].abs()).max(p[1].abs());
+    }
+    let xs = x.nodes();
     for ((((e, state), length), direction), geometric) in net
         .elements()
         .iter()
@@ -196,8 +226,10 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
         .zip(ev.direction.iter_mut())
         .zip(ev.geometric.iter_mut())
     {
-        let a = x.node(e.from);
-        let b = x.node(e.to);
+        // (Ends beyond the positions cannot occur: the tier holds every node.)
+        let (Some(a), Some(b)) = (xs.get(e.from), xs.get(e.to)) else {
+            continue;
+        };
         let d = [b[0] - a[0], b[1] - a[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
         let st = evaluate(e, l);
@@ -222,12 +254,13 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
         stiffness_bound += st.material_stiffness.abs().max(g);
         // The element pulls `from` towards `to` and `to` towards `from` with T.
         let f = [st.tension * n[0], st.tension * n[1]];
-        let fa = ev.out_of_balance.node(e.from);
-        ev.out_of_balance
-            .set_node(e.from, [fa[0] + f[0], fa[1] + f[1]]);
-        let fb = ev.out_of_balance.node(e.to);
-        ev.out_of_balance
-            .set_node(e.to, [fb[0] - f[0], fb[1] - f[1]]);
+        let oob = ev.out_of_balance.nodes_mut();
+        if let Some(fa) = oob.get_mut(e.from) {
+            *fa = [fa[0] + f[0], fa[1] + f[1]];
+        }
+        if let Some(fb) = oob.get_mut(e.to) {
+            *fb = [fb[0] - f[0], fb[1] - f[1]];
+        }
     }
     let mut residual = T::ZERO;
     for (node, r) in net.nodes().iter().zip(ev.out_of_balance.nodes()) {
@@ -303,7 +336,8 @@ fn assemble_tangent<T: Real, const N: usize, const E: usize, const P: usize, con
     part: TangentPart,
     k: &mut DofMatrix<T, M>,
 ) {
-    k.clear_leading(free);
+    // The lower block triangle only: the factorisation reads nothing else.
+    k.clear_lower_leading(free);
     for (((e, st), &g), &n) in net
         .elements()
         .iter()
@@ -326,32 +360,25 @@ fn assemble_tangent<T: Real, const N: usize, const E: usize, const P: usize, con
             g = T::ZERO;
         }
         let km = st.material_stiffness;
-        let nn01 = n[0] * n[1];
-        let blk = [
-            [
-                km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
-                (km - g) * nn01,
-            ],
-            [
-                (km - g) * nn01,
-                km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
-            ],
-        ];
-        for (p, q, sign) in [
-            (sa, sa, T::ONE),
-            (sb, sb, T::ONE),
-            (sa, sb, -T::ONE),
-            (sb, sa, -T::ONE),
-        ] {
-            if p == usize::MAX || q == usize::MAX {
-                continue;
+        // The element's symmetric 2×2 block [[b00, b01], [b01, b11]].
+        let b00 = km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]);
+        let b01 = (km - g) * (n[0] * n[1]);
+        let b11 = km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]);
+        for p in [sa, sb] {
+            if let Some(d) = k.block_mut(p, p) {
+                d[0][0] += b00;
+                d[1][0] += b01;
+                d[1][1] += b11;
             }
-            if let Some(dst) = k.block_mut(p, q) {
-                for r in 0..2 {
-                    for c in 0..2 {
-                        dst[r][c] += sign * blk[r][c];
-                    }
-                }
+        }
+        if sa != usize::MAX && sb != usize::MAX {
+            // −block at (larger slot, smaller slot): symmetric, so no transpose.
+            let (p, q) = if sa > sb { (sa, sb) } else { (sb, sa) };
+            if let Some(o) = k.block_mut(p, q) {
+                o[0][0] -= b00;
+                o[0][1] -= b01;
+                o[1][0] -= b01;
+                o[1][1] -= b11;
             }
         }
     }
@@ -553,7 +580,8 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     let mut spare: Evaluation<T, P, F> = Evaluation::empty();
     let mut ev = &mut current;
     let mut trial_ev = &mut spare;
-    evaluate_into(net, x, lambda, ev);
+    let loads: Loads<T, P> = Loads::new(net, lambda);
+    evaluate_into(net, x, &loads, ev);
     let mut best_residual = T::MAX_FINITE;
     let mut stalled = 0usize;
     // Iterations without progress (neither the residual nor the energy, beyond its rounding,
@@ -740,7 +768,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
                     trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
                 }
             }
-            evaluate_into(net, trial, lambda, trial_ev);
+            evaluate_into(net, trial, &loads, trial_ev);
             let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
             let energy_noise = T::from_f64(64.0)
                 * T::EPSILON

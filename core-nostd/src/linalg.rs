@@ -585,7 +585,8 @@ fn jacobi<T: Real, const N: usize>(a: &mut DofMatrix<T, N>, v: &mut DofMatrix<T,
 /// are no square roots — two per node per Newton iteration, each ~50 instructions of
 /// software `sqrtf` on the Cortex-M4F. Storage: diagonal block `k` holds
 /// `[[1/d₀, ·], [l₁₀, 1/d₁]]` (reciprocals, so the solve multiplies), the blocks below
-/// the diagonal `L`; the strict upper block triangle is left as it was. Returns false —
+/// the diagonal `L`; the strict upper block triangle is neither read nor written (an
+/// assembly may leave it empty), nor is entry `[0][1]` of a diagonal block. Returns false —
 /// `a` then partly overwritten — if a pivot is not above `floor` (not positive definite
 /// to working precision).
 pub fn ldlt_blocks<T: Real, const N: usize>(
