@@ -120,17 +120,12 @@ struct Evaluation<T, const P: usize, const F: usize> {
     /// ε·|energy| (the load's work and the elements' energies nearly cancel near an
     /// equilibrium, so the total can be far smaller than its parts).
     energy_magnitude: T,
-    state: [AxialState<T>; F],
-    length: [T; F],
+    /// Per element, in one record each (one stream to walk, not four).
+    elements: [ElementState<T>; F],
     largest_force: T,
     /// Some strut is in compression: its geometric stiffness `T/l < 0` makes the
     /// consistent tangent possibly indefinite.
     compression: bool,
-    /// Unit vector of each element, `from` → `to` (zero if its ends coincide).
-    direction: [[T; 2]; F],
-    /// Geometric stiffness `T/l` of each element (zero if its ends coincide): kept for
-    /// the tangent, which would otherwise divide again.
-    geometric: [T; F],
     /// Largest out-of-balance component at the free nodes (the residual).
     residual: T,
     /// `Σₑ max(|k_m|, T⁺/l)`: an upper bound of every diagonal entry of the
@@ -142,19 +137,33 @@ struct Evaluation<T, const P: usize, const F: usize> {
     size: T,
 }
 
+/// One element at the evaluated positions.
+#[derive(Clone, Copy)]
+struct ElementState<T> {
+    state: AxialState<T>,
+    length: T,
+    /// Unit vector `from` → `to` (zero if the ends coincide).
+    direction: [T; 2],
+    /// Geometric stiffness `T/l` (zero if the ends coincide): kept for the tangent, which
+    /// would otherwise divide again.
+    geometric: T,
+}
+
 impl<T: Real, const P: usize, const F: usize> Evaluation<T, P, F> {
     fn empty() -> Self {
-        let zero_state = AxialState::slack();
+        let zero = ElementState {
+            state: AxialState::slack(),
+            length: T::ZERO,
+            direction: [T::ZERO; 2],
+            geometric: T::ZERO,
+        };
         Evaluation {
             out_of_balance: DofVector::filled(T::ZERO),
             energy: T::ZERO,
             energy_magnitude: T::ZERO,
-            state: [zero_state; F],
-            length: [T::ZERO; F],
+            elements: [zero; F],
             largest_force: T::ZERO,
             compression: false,
-            direction: [[T::ZERO; 2]; F],
-            geometric: [T::ZERO; F],
             residual: T::ZERO,
             stiffness_bound: T::ZERO,
             size: T::ZERO,
@@ -218,14 +227,7 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
         size = size.max(p[0].abs()).max(p[1].abs());
     }
     let xs = x.nodes();
-    for ((((e, state), length), direction), geometric) in net
-        .elements()
-        .iter()
-        .zip(ev.state.iter_mut())
-        .zip(ev.length.iter_mut())
-        .zip(ev.direction.iter_mut())
-        .zip(ev.geometric.iter_mut())
-    {
+    for (e, es) in net.elements().iter().zip(ev.elements.iter_mut()) {
         // (Ends beyond the positions cannot occur: the tier holds every node.)
         let (Some(a), Some(b)) = (xs.get(e.from), xs.get(e.to)) else {
             continue;
@@ -233,15 +235,15 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
         let d = [b[0] - a[0], b[1] - a[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
         let st = evaluate(e, l);
-        *state = st;
-        *length = l;
+        es.state = st;
+        es.length = l;
         energy += st.energy;
         energy_magnitude += st.energy.abs();
         largest_force = largest_force.max(st.tension.abs());
         if !(l > T::ZERO) {
             // Coincident ends: no direction, so no force vector (a tendon there is slack).
-            *direction = [T::ZERO; 2];
-            *geometric = T::ZERO;
+            es.direction = [T::ZERO; 2];
+            es.geometric = T::ZERO;
             continue;
         }
         compression |= st.tension < T::ZERO;
@@ -249,8 +251,8 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
         let inv_l = T::ONE / l;
         let n = [d[0] * inv_l, d[1] * inv_l];
         let g = st.tension * inv_l;
-        *direction = n;
-        *geometric = g;
+        es.direction = n;
+        es.geometric = g;
         stiffness_bound += st.material_stiffness.abs().max(g);
         // The element pulls `from` towards `to` and `to` towards `from` with T.
         let f = [st.tension * n[0], st.tension * n[1]];
@@ -285,13 +287,8 @@ fn stiffest_diagonal<T: Real, const N: usize, const E: usize, const P: usize, co
     ev: &Evaluation<T, P, F>,
 ) -> T {
     let mut diagonal: DofVector<T, P> = DofVector::filled(T::ZERO);
-    for ((e, st), (&n, &g)) in net
-        .elements()
-        .iter()
-        .zip(ev.state.iter())
-        .zip(ev.direction.iter().zip(ev.geometric.iter()))
-    {
-        let (km, g) = (st.material_stiffness, g.max(T::ZERO));
+    for (e, es) in net.elements().iter().zip(ev.elements.iter()) {
+        let (km, g, n) = (es.state.material_stiffness, es.geometric.max(T::ZERO), es.direction);
         let add = [
             km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
             km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
@@ -338,13 +335,8 @@ fn assemble_tangent<T: Real, const N: usize, const E: usize, const P: usize, con
 ) {
     // The lower block triangle only: the factorisation reads nothing else.
     k.clear_lower_leading(free);
-    for (((e, st), &g), &n) in net
-        .elements()
-        .iter()
-        .zip(ev.state.iter())
-        .zip(ev.geometric.iter())
-        .zip(ev.direction.iter())
-    {
+    for (e, es) in net.elements().iter().zip(ev.elements.iter()) {
+        let (st, g, n) = (&es.state, es.geometric, es.direction);
         if n == [T::ZERO; 2] {
             continue; // coincident ends
         }
@@ -518,12 +510,15 @@ fn newton<T: Real, const N: usize, const E: usize>(
 ) {
     let free = net.nodes().iter().filter(|n| !n.fixed).count();
     let small = net.nodes().len() <= 8 && net.elements().len() <= 8;
+    // Each tier is a copy of the solver in flash (~8 KB on the Cortex-M4F): four at most,
+    // three at the C ABI's capacities (a network of ≤ 4 free nodes that is not small takes
+    // the 8-block tier there).
     if N >= 8 && E >= 8 && small && free <= 4 {
         newton_sized::<T, N, E, 4, 8, 8>(net, x, lambda, max_iterations, settings, out)
-    } else if N > 4 && free <= 4 {
-        newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, out)
     } else if N > 8 && free <= 8 {
         newton_sized::<T, N, E, 8, N, E>(net, x, lambda, max_iterations, settings, out)
+    } else if N > 4 && N <= 8 && free <= 4 {
+        newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, out)
     } else {
         newton_sized::<T, N, E, N, N, E>(net, x, lambda, max_iterations, settings, out)
     }
@@ -654,10 +649,10 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
             // length) makes the state no valid equilibrium, however small the residual.
             // ... and a NaN force (which `max` would let through the residual) never is one.
             converged = ev
-                .state
+                .elements
                 .iter()
                 .take(net.elements().len())
-                .all(|s| s.valid && s.tension.is_finite());
+                .all(|e| e.state.valid && e.state.tension.is_finite());
             break;
         }
         // No progress (above) in ten iterations, away from any kink: the line search is
@@ -796,24 +791,24 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
         out.positions.set_node(i, if i < nodes.len() { x.node(i) } else { [T::ZERO; 2] });
     }
     out.energy = ev.energy;
-    for (l, &el) in out.length.iter_mut().zip(ev.length.iter()).take(net.elements().len()) {
-        *l = el;
-    }
+
     for (i, node) in nodes.iter().enumerate() {
         let r = ev.out_of_balance.node(i);
         let reaction = if node.fixed { [-r[0], -r[1]] } else { [T::ZERO; 2] };
         out.reaction.set_node(i, reaction);
     }
-    for (((f, s), l), st) in out
+    for ((((f, s), l), len), es) in out
         .force
         .iter_mut()
         .zip(out.slack.iter_mut())
         .zip(out.fiber_length.iter_mut())
-        .zip(ev.state.iter())
+        .zip(out.length.iter_mut())
+        .zip(ev.elements.iter())
         .take(net.elements().len())
     {
-        *f = st.tension;
-        *s = st.slack;
-        *l = st.fiber_length;
+        *f = es.state.tension;
+        *s = es.state.slack;
+        *l = es.state.fiber_length;
+        *len = es.length;
     }
 }
