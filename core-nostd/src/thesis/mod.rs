@@ -12,6 +12,7 @@
 //! Where the appendix code departs from its own prose (Tables 3.2.2/4.2.1) the code is
 //! the reference; each such place is marked `THESIS QUIRK`.
 
+mod pdm_kernel;
 mod two_pass;
 
 pub use two_pass::{solve as two_pass, FirstPassSign, TwoPassResult};
@@ -208,6 +209,13 @@ fn magnitude<T: Real>(v: [T; 2]) -> T {
     (v[0] * v[0] + v[1] * v[1]).sqrt()
 }
 
+/// The thesis PDM posture by its dedicated kernel alone ([`posture`] uses it and takes the
+/// generic two-pass path where it returns `None`): for checking the one against the other.
+pub fn pdm_kernel_posture<T: Real>(index: usize, pose: usize, force: T) -> Option<ToeForces<T>> {
+    check_posture(index, pose).ok()?;
+    pdm_kernel::posture(index, pose, force)
+}
+
 /// Toe forces of one posture of `network` under muscle force `force`.
 pub fn posture<T: Real>(
     network: ThesisNetwork,
@@ -233,6 +241,10 @@ pub fn posture<T: Real>(
             })
         }
         ThesisNetwork::Pdm => {
+            check_posture(index, pose)?;
+            if let Some(forces) = pdm_kernel::posture(index, pose, force) {
+                return Ok(forces);
+            }
             let mut net = Network::new();
             build_pdm(&mut net, index, pose, force)?;
             let r = two_pass(&net, FirstPassSign::Usual)?;
