@@ -102,14 +102,11 @@ impl<T: Real, const N: usize> Path<T, N> {
                 let (a, b, c) = (p0.1.node(i), p1.1.node(i), p2.1.node(i));
                 [w[0] * a[0] + w[1] * b[0] + w[2] * c[0], w[0] * a[1] + w[1] * b[1] + w[2] * c[1]]
             };
-            // The held nodes first: they decide, and they are few.
-            if !predicts_held_nodes(net, at, &p0.1, &w) {
-                continue;
+            // One pass: the free nodes are written, the held ones decide (a refusal leaves
+            // `x` partly written, and the next order or the fallback rewrites it).
+            if fill_predicting_held_nodes(net, at, &p0.1, &w, x) {
+                return order;
             }
-            for (i, node) in net.nodes().iter().enumerate() {
-                x.set_node(i, if node.fixed { net.position(i) } else { at(i) });
-            }
-            return order;
         }
         *x = p0.1;
         1
@@ -149,20 +146,25 @@ fn lagrange_weights<T: Real>(s: T, at: [T; 3], order: usize) -> Option<[T; 3]> {
     Some(w)
 }
 
-/// Each held node of the prediction `at` is within half its actual move (from `newest` to
-/// where `net` holds it) of its actual position, plus the rounding of the weighted sum.
-fn predicts_held_nodes<T: Real, const N: usize, const E: usize>(
+/// Writes the prediction `at` of every free node into `x` (held nodes: where `net` holds
+/// them) while checking that each held node's prediction is within half its actual move
+/// (from `newest` to where `net` holds it) of its actual position, plus the rounding of the
+/// weighted sum; false at the first held node that is not.
+fn fill_predicting_held_nodes<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     at: impl Fn(usize) -> [T; 2],
     newest: &DofVector<T, N>,
     w: &[T; 3],
+    x: &mut DofVector<T, N>,
 ) -> bool {
     let weight = w[0].abs() + w[1].abs() + w[2].abs();
     for (i, node) in net.nodes().iter().enumerate() {
         if !node.fixed {
+            x.set_node(i, at(i));
             continue;
         }
         let (p, a, n) = (at(i), net.position(i), newest.node(i));
+        x.set_node(i, a);
         let miss = [p[0] - a[0], p[1] - a[1]];
         let moved = [a[0] - n[0], a[1] - n[1]];
         let scale = a[0].abs().max(a[1].abs()).max(n[0].abs()).max(n[1].abs());

@@ -112,6 +112,9 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// the position state.
     path: Path<T, N>,
     stepped: bool,
+    /// The network has muscle elements (fixed at construction): without any, a step skips
+    /// the excitation, activation and fiber bookkeeping.
+    has_muscles: bool,
 }
 
 /// The equilibrium of `net` into `out`, and the joint torques; `Err` (and `out`
@@ -221,6 +224,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             fiber_state: [T::ZERO; E],
             path: Path::new(),
             stepped: false,
+            has_muscles: network.elements().iter().any(|e| is_muscle(&e.law)),
         };
         let torque = equilibrium(&sim.settings, &sim.joints, &sim.network, None, &mut sim.outputs[0].solution)?;
         let excitation = sim.excitations()?;
@@ -393,22 +397,25 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 max: f64::MAX,
             });
         }
-        let excitation = self.excitations()?;
+        let excitation = if self.has_muscles { self.excitations()? } else { [T::ZERO; E] };
         // The activations at the end of the step (fallible, so before anything changes).
         let mut activation = self.out().activation;
-        for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
-            if is_muscle(&e.law) {
-                *act = self.settings.activation.advance(*act, *u, dt)?;
-            }
-        }
         // The network is changed in place and put back if the step fails: what changes is
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
         let mut undo: [Option<(T, FiberMotion<T>)>; E] = [None; E];
-        for (i, u) in undo.iter_mut().enumerate().take(self.network.elements().len()) {
-            *u = self.network.muscle_drive(i);
+        let mut applied = Ok(());
+        if self.has_muscles {
+            for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
+                if is_muscle(&e.law) {
+                    *act = self.settings.activation.advance(*act, *u, dt)?;
+                }
+            }
+            for (i, u) in undo.iter_mut().enumerate().take(self.network.elements().len()) {
+                *u = self.network.muscle_drive(i);
+            }
+            applied = self.drive_muscles(&activation, dt);
         }
-        let applied = self.drive_muscles(&activation, dt);
         // Solved into the spare outputs, so that a failed step leaves the current ones as
         // they were. From the path's extrapolation when it predicts the held nodes; should
         // that solve fail, once more from the last equilibrium (the start without a
