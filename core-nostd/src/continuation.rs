@@ -126,6 +126,7 @@ impl<T: Real, const N: usize> Default for Path<T, N> {
 fn lagrange_weights<T: Real>(s: T, at: [T; 3], order: usize) -> Option<[T; 3]> {
     let mut w = [T::ZERO; 3];
     let mut magnitude = T::ZERO;
+    let order = order.min(3); // (tells the optimiser every index is in range: no panic path)
     for j in 0..order {
         let mut wj = T::ONE;
         for m in 0..order {

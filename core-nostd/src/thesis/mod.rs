@@ -164,11 +164,26 @@ pub fn pdm_network<T: Real>(
     Ok(net)
 }
 
-/// [`pdm_network`] into an empty network, in place: the network is 1.4 KB at f64 (each
-/// element has room for a muscle's parameters), and returning it by value cost two copies,
-/// a tenth of the posture.
-fn build_pdm<T: Real>(net: &mut Network<T, 6, 6>, index: usize, pose: usize, force: T) -> Result<(), Error> {
-    check_posture(index, pose)?;
+/// The thesis PDM at one posture (index and pose checked by the caller): node positions
+/// (Node0, Node1, NodeA, NodeB free; Toe1, Toe2 held) and element stiffnesses in the
+/// order of [`PDM_ELEMENTS`]. Shared by [`build_pdm`] and the PDM kernel, so both see the
+/// same numbers.
+pub(crate) struct PdmPosture<T> {
+    pub(crate) positions: [[T; 2]; 6],
+    pub(crate) stiffness: [T; 6],
+}
+
+/// The PDM's elements: ends (node indices as in [`PdmPosture::positions`]) and kind.
+pub(crate) const PDM_ELEMENTS: [(usize, usize, ElementKind); 6] = [
+    (0, 1, ElementKind::Tendon), // Tendon0
+    (1, 2, ElementKind::Tendon), // Tendon1a
+    (1, 3, ElementKind::Tendon), // Tendon2a
+    (2, 3, ElementKind::Strut),  // the implant
+    (2, 4, ElementKind::Tendon), // Tendon1b, to Toe1
+    (3, 5, ElementKind::Tendon), // Tendon2b, to Toe2
+];
+
+pub(crate) fn pdm_posture<T: Real>(index: usize, pose: usize) -> PdmPosture<T> {
     let n = SWEEP_POINTS;
     let l_m: T = muscle_length(index);
     let p_t1 = linspace(T::from_f64(2.0), T::from_f64(6.0), n, index);
@@ -188,21 +203,33 @@ fn build_pdm<T: Real>(net: &mut Network<T, 6, 6>, index: usize, pose: usize, for
     let kb = T::from_f64(900.0);
     let kc = T::from_f64(5000.0);
     let k1 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(600.0), n, index);
-    let k2 = T::from_f64(300.0) + T::from_f64([-100.0, -75.0, 100.0][pose]);
+    let k2 = T::from_f64(300.0) + T::from_f64([-100.0, -75.0, 100.0].get(pose).copied().unwrap_or(0.0));
+    PdmPosture {
+        positions: [
+            [T::ZERO, T::from_f64(-5.0) - l_m],
+            [T::ZERO, T::ZERO + p_i2],
+            [T::from_f64(-0.5), implant_h + del_tri],
+            [T::from_f64(0.5), implant_h + p_i2],
+            [T::from_f64(-0.5), p_t1],
+            [T::from_f64(0.5), T::from_f64(TOE2_POSES.get(pose).copied().unwrap_or(0.0))],
+        ],
+        stiffness: [k0, ka, kb, kc, k1, k2],
+    }
+}
 
-    let node0 = net.add_node(T::ZERO, T::from_f64(-5.0) - l_m, false)?;
-    let node1 = net.add_node(T::ZERO, T::ZERO + p_i2, false)?;
-    let node_a = net.add_node(T::from_f64(-0.5), implant_h + del_tri, false)?;
-    let node_b = net.add_node(T::from_f64(0.5), implant_h + p_i2, false)?;
-    let toe1 = net.add_node(T::from_f64(-0.5), p_t1, true)?;
-    let toe2 = net.add_node(T::from_f64(0.5), T::from_f64(TOE2_POSES[pose]), true)?;
-    net.add_element(node0, node1, k0, ElementKind::Tendon)?;
-    net.add_element(node1, node_a, ka, ElementKind::Tendon)?;
-    net.add_element(node1, node_b, kb, ElementKind::Tendon)?;
-    net.add_element(node_a, node_b, kc, ElementKind::Strut)?;
-    net.add_element(node_a, toe1, k1, ElementKind::Tendon)?;
-    net.add_element(node_b, toe2, k2, ElementKind::Tendon)?;
-    net.set_load(node0, T::ZERO, -force)
+/// [`pdm_network`] into an empty network, in place: the network is 1.4 KB at f64 (each
+/// element has room for a muscle's parameters), and returning it by value cost two copies,
+/// a tenth of the posture.
+fn build_pdm<T: Real>(net: &mut Network<T, 6, 6>, index: usize, pose: usize, force: T) -> Result<(), Error> {
+    check_posture(index, pose)?;
+    let p = pdm_posture::<T>(index, pose);
+    for (i, q) in p.positions.iter().enumerate() {
+        net.add_node(q[0], q[1], i >= 4)?;
+    }
+    for (&(a, b, kind), &k) in PDM_ELEMENTS.iter().zip(p.stiffness.iter()) {
+        net.add_element(a, b, k, kind)?;
+    }
+    net.set_load(0, T::ZERO, -force)
 }
 
 fn magnitude<T: Real>(v: [T; 2]) -> T {

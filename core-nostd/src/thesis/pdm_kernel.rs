@@ -15,15 +15,10 @@
 //! cannot vouch for — returns `None`, and the caller takes the generic path (which then
 //! also reports the error).
 
-use super::{muscle_length, ToeForces, SWEEP_POINTS, TOE2_POSES};
+use super::{pdm_posture, PdmPosture, ToeForces, PDM_ELEMENTS};
 use crate::element::{stiffness_block, Direction};
 use crate::linalg::{determinate_min_norm_solve, Square};
-use crate::octave::{linspace, linspace_flipped};
 use crate::real::Real;
-
-/// Element ends (node indices: 0 Node0, 1 Node1, 2 NodeA, 3 NodeB, 4 Toe1, 5 Toe2), in
-/// the order of `build_pdm`.
-const ENDS: [(usize, usize); 6] = [(0, 1), (1, 2), (1, 3), (2, 3), (2, 4), (3, 5)];
 
 /// The Gram matrix `BᵀB`'s nonzero off-diagonal entries `(i, j, sign)`, `i > j`: columns
 /// `i` and `j` share a free node, with sign + when it is the same end of both (`from` of
@@ -46,30 +41,13 @@ const FREE_ENDS: [f64; 6] = [2.0, 2.0, 2.0, 2.0, 1.0, 1.0];
 /// Toe forces of one PDM posture (index and pose already checked), or `None` for the
 /// generic path.
 pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<ToeForces<T>> {
-    let n = SWEEP_POINTS;
-    // Geometry and stiffness exactly as `build_pdm` computes them.
-    let l_m: T = muscle_length(index);
-    let p_t1 = linspace(T::from_f64(2.0), T::from_f64(6.0), n, index);
-    let p_i2 = linspace_flipped(T::ZERO, T::ONE, n, index);
-    let del_tri = linspace(T::from_f64(-2.0), T::from_f64(2.0), n, index);
-    let implant_h = T::from_f64(0.5);
-    let k0 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(600.0), n, index);
-    let k1 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(600.0), n, index);
-    let k2 = T::from_f64(300.0) + T::from_f64([-100.0, -75.0, 100.0][pose]);
-    let stiffness = [k0, T::from_f64(900.0), T::from_f64(900.0), T::from_f64(5000.0), k1, k2];
-    let mut pos = [
-        [T::ZERO, T::from_f64(-5.0) - l_m],
-        [T::ZERO, T::ZERO + p_i2],
-        [T::from_f64(-0.5), implant_h + del_tri],
-        [T::from_f64(0.5), implant_h + p_i2],
-        [T::from_f64(-0.5), p_t1],
-        [T::from_f64(0.5), T::from_f64(*TOE2_POSES.get(pose)?)],
-    ];
+    // Geometry and stiffness as `build_pdm` gets them.
+    let PdmPosture { positions: mut pos, stiffness } = pdm_posture::<T>(index, pose);
     let load = [T::ZERO, -force];
 
     // Pass 1 by the force method: columns, Bᵀf, 1/k, the Gram matrix and trace K.
     let mut dir = [[T::ZERO; 2]; 6];
-    for (d, &(a, b)) in dir.iter_mut().zip(ENDS.iter()) {
+    for (d, &(a, b, _)) in dir.iter_mut().zip(PDM_ELEMENTS.iter()) {
         let m = Direction::thesis(pos[a], pos[b])?;
         *d = [m.c, m.s];
     }
@@ -97,7 +75,7 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
     let z = determinate_min_norm_solve(&mut g, &bt_f, &inv_k, 6, 8, trace_k)?;
     // X = B·z, accumulated per node in column order as the generic path does.
     let mut x = [[T::ZERO; 2]; 4];
-    for ((&(a, b), d), &zj) in ENDS.iter().zip(dir.iter()).zip(z.iter()) {
+    for ((&(a, b, _), d), &zj) in PDM_ELEMENTS.iter().zip(dir.iter()).zip(z.iter()) {
         let u = [T::ONE * d[0] * zj, T::ONE * d[1] * zj];
         if let Some(p) = x.get_mut(a) {
             *p = [p[0] + u[0], p[1] + u[1]];
@@ -114,7 +92,7 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
     // Toe2) on the displaced geometry.
     let mut toe = [T::ZERO; 2];
     for (t, (e, free)) in toe.iter_mut().zip([(4usize, 2usize), (5, 3)]) {
-        let (a, b) = ENDS[e];
+        let (a, b, _) = PDM_ELEMENTS[e];
         let d = Direction::thesis(pos[a], pos[b])?;
         let blk = stiffness_block(stiffness[e], d);
         let u = x[free];
