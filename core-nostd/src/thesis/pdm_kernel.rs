@@ -5,7 +5,7 @@
 //! ends pairwise to assemble the Gram matrix. For the thesis PDM all of that is the same
 //! at every posture — six elements, Node0, Node1, NodeA, NodeB free, the toes held, and
 //! nine element pairs that share a free node — so here it is written out, and a posture
-//! costs the geometry-dependent arithmetic only (~1 700 instead of ~3 250 x86 instructions).
+//! costs the geometry-dependent arithmetic only (~1 100 instead of ~3 250 x86 instructions).
 //!
 //! The arithmetic is the generic path's, operation for operation (element order, the
 //! sums' order, the same [`determinate_min_norm_solve`] with its rank certificate), so the
