@@ -1,7 +1,7 @@
 //! The per-timestep simulator: what an FMU, the C ABI and stimulator firmware call.
 //!
-//! State: each muscle's activation, the time, and the last equilibrium (the warm start of
-//! the next solve). Inputs, held until changed (zero-order hold): joint angles or the
+//! State: each muscle's activation, the time, and the last equilibria (the next solve
+//! starts from their extrapolation, [`crate::continuation`]). Inputs, held until changed (zero-order hold): joint angles or the
 //! positions of held nodes, and per muscle an excitation or an FES stimulation.
 //! [`Simulator::step`] advances the activations over `dt` *exactly* (the activation ODE
 //! is separable at constant excitation, see [`crate::muscle::activation`]) and then finds
