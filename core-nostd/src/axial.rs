@@ -119,7 +119,7 @@ fn thelen<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
 
 /// A linear tendon (tension-only), strut or linear muscle element.
 #[inline(always)]
-fn linear<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+pub(crate) fn linear<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
     let slack = AxialState::slack();
     let extension = l - e.slack_length;
     let half = T::from_f64(0.5);

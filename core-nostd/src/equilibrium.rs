@@ -35,7 +35,7 @@
 //! starts with slack tendons or a toe moved closer. Fixed-size, no allocation,
 //! deterministic (no randomness, a fixed operation order).
 
-use crate::axial::{evaluate, AxialState};
+use crate::axial::{evaluate, linear, AxialState};
 use crate::dofs::{DofMatrix, DofVector};
 use crate::error::Error;
 use crate::linalg::{ldlt_blocks, ldlt_blocks_solve};
@@ -128,6 +128,10 @@ struct Evaluation<T, const P: usize, const F: usize> {
     compression: bool,
     /// Largest out-of-balance component at the free nodes (the residual).
     residual: T,
+    /// Every element has a valid state with a finite force (an equilibrium needs both: a
+    /// muscle without an internal equilibrium, or a NaN that `max` let through the
+    /// residual, is none).
+    valid: bool,
     /// `Σₑ max(|k_m|, T⁺/l)`: an upper bound of every diagonal entry of the
     /// positive-semidefinite tangent, one add per element. The convergence test's rounding
     /// floor needs the largest entry itself ([`stiffest_diagonal`]) only when the bound
@@ -165,14 +169,13 @@ impl<T: Real, const P: usize, const F: usize> Evaluation<T, P, F> {
             largest_force: T::ZERO,
             compression: false,
             residual: T::ZERO,
+            valid: false,
             stiffness_bound: T::ZERO,
             size: T::ZERO,
         }
     }
 }
 
-/// Forces, energy and element states at `x`, into an existing buffer: the entries of the network's nodes and
-/// elements are overwritten, the rest (beyond the counts) stay as `empty()` left them.
 /// The loads at one load factor, scaled once per solve: every evaluation starts its
 /// out-of-balance forces from them, and only the loaded nodes (one, where a muscle pulls)
 /// add work to the energy.
@@ -185,28 +188,61 @@ struct Loads<T, const P: usize> {
 
 impl<T: Real, const P: usize> Loads<T, P> {
     fn new<const N: usize, const E: usize>(net: &Network<T, N, E>, load_factor: T) -> Self {
-        let mut l = Loads {
-            scaled: DofVector::filled(T::ZERO),
-            loaded: [0; P],
-            count: 0,
-            largest: T::ZERO,
-        };
-        for (i, full) in net.loads().iter().enumerate() {
-            let load = [full[0] * load_factor, full[1] * load_factor];
-            l.scaled.set_node(i, load);
+        let mut scaled = DofVector::filled(T::ZERO);
+        let (mut loaded, mut count, mut largest) = ([0; P], 0, T::ZERO);
+        for (i, (full, load)) in net.loads().iter().zip(scaled.nodes_mut()).enumerate() {
+            *load = [full[0] * load_factor, full[1] * load_factor];
             if load[0] != T::ZERO || load[1] != T::ZERO {
-                if let Some(slot) = l.loaded.get_mut(l.count) {
+                if let Some(slot) = loaded.get_mut(count) {
                     *slot = i;
-                    l.count += 1;
+                    count += 1;
                 }
-                l.largest = l.largest.max(load[0].abs()).max(load[1].abs());
+                largest = largest.max(load[0].abs()).max(load[1].abs());
             }
         }
-        l
+        Loads { scaled, loaded, count, largest }
     }
 }
 
+/// Forces, energy and element states at `x`, into an existing buffer: the entries of the
+/// network's nodes and elements are overwritten, the rest (beyond the counts) stay as
+/// `empty()` left them.
 fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const F: usize>(
+    net: &Network<T, N, E>,
+    x: &DofVector<T, P>,
+    loads: &Loads<T, P>,
+    laws: Laws,
+    ev: &mut Evaluation<T, P, F>,
+) {
+    match laws {
+        Laws::Linear => evaluate_laws::<T, N, E, P, F, true>(net, x, loads, ev),
+        Laws::Any => evaluate_laws::<T, N, E, P, F, false>(net, x, loads, ev),
+    }
+}
+
+/// Which constitutive laws a network's elements use, found once per solve.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Laws {
+    /// Every element linear (every thesis network): the evaluation's element loop then has
+    /// no call in it (the Thelen laws are out of line), so its sums and pointers stay in
+    /// registers across elements instead of being spilled around the call.
+    Linear,
+    Any,
+}
+
+impl Laws {
+    fn of<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>) -> Self {
+        if net.all_linear() {
+            Laws::Linear
+        } else {
+            Laws::Any
+        }
+    }
+}
+
+/// [`evaluate_into`] for networks whose laws are all linear (`LINEAR`) or any.
+#[inline(always)]
+fn evaluate_laws<T: Real, const N: usize, const E: usize, const P: usize, const F: usize, const LINEAR: bool>(
     net: &Network<T, N, E>,
     x: &DofVector<T, P>,
     loads: &Loads<T, P>,
@@ -216,15 +252,13 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
     // every element).
     let (mut energy, mut energy_magnitude, mut largest_force) = (T::ZERO, T::ZERO, loads.largest);
     let (mut compression, mut stiffness_bound, mut size) = (false, T::ZERO, T::ZERO);
+    let mut valid = true;
     ev.out_of_balance = loads.scaled;
     for &i in loads.loaded.iter().take(loads.count) {
         let (load, p, p0) = (loads.scaled.node(i), x.node(i), net.position(i));
         let work = load[0] * (p[0] - p0[0]) + load[1] * (p[1] - p0[1]);
         energy -= work;
         energy_magnitude += work.abs();
-    }
-    for p in x.nodes().iter().take(net.nodes().len()) {
-        size = size.max(p[0].abs()).max(p[1].abs());
     }
     let xs = x.nodes();
     for (e, es) in net.elements().iter().zip(ev.elements.iter_mut()) {
@@ -234,9 +268,10 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
         };
         let d = [b[0] - a[0], b[1] - a[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let st = evaluate(e, l);
+        let st = if LINEAR { linear(e, l) } else { evaluate(e, l) };
         es.state = st;
         es.length = l;
+        valid &= st.valid & st.tension.is_finite();
         energy += st.energy;
         energy_magnitude += st.energy.abs();
         largest_force = largest_force.max(st.tension.abs());
@@ -264,8 +299,10 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
             *fb = [fb[0] - f[0], fb[1] - f[1]];
         }
     }
+    // The positions' scale and the residual in one pass over the nodes.
     let mut residual = T::ZERO;
-    for (node, r) in net.nodes().iter().zip(ev.out_of_balance.nodes()) {
+    for ((node, r), p) in net.nodes().iter().zip(ev.out_of_balance.nodes()).zip(xs) {
+        size = size.max(p[0].abs()).max(p[1].abs());
         if !node.fixed {
             residual = residual.max(r[0].abs()).max(r[1].abs());
         }
@@ -275,6 +312,7 @@ fn evaluate_into<T: Real, const N: usize, const E: usize, const P: usize, const 
     ev.largest_force = largest_force;
     ev.compression = compression;
     ev.residual = residual;
+    ev.valid = valid;
     ev.stiffness_bound = stiffness_bound;
     ev.size = size;
 }
@@ -437,11 +475,7 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
         x.set_node(i, p);
     }
     newton(net, &x, T::ONE, settings.max_iterations, settings, out);
-    let has_strut = net
-        .elements()
-        .iter()
-        .any(|e| e.kind == crate::network::ElementKind::Strut);
-    if out.converged || warm_start.is_some() || !has_strut {
+    if out.converged || warm_start.is_some() || !net.has_strut() {
         return Ok(());
     }
     let direct_iterations = out.iterations;
@@ -508,7 +542,7 @@ fn newton<T: Real, const N: usize, const E: usize>(
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) {
-    let free = net.nodes().iter().filter(|n| !n.fixed).count();
+    let free = net.free_node_count();
     let small = net.nodes().len() <= 8 && net.elements().len() <= 8;
     // Each tier is a copy of the solver in flash (~8 KB on the Cortex-M4F): four at most,
     // three at the C ABI's capacities (a network of ≤ 4 free nodes that is not small takes
@@ -553,16 +587,6 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     let mut spare_x = current_x;
     let mut x = &mut current_x;
     let mut trial = &mut spare_x;
-    // Step bound: half the largest element (slack or current) length (one square root:
-    // the largest squared length first; a software `sqrtf` on the Cortex-M4F).
-    let (mut slack_reach, mut reach_sq) = (T::ZERO, T::ZERO);
-    for e in net.elements() {
-        let a = x.node(e.from);
-        let b = x.node(e.to);
-        slack_reach = slack_reach.max(e.slack_length);
-        reach_sq = reach_sq.max((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]));
-    }
-    let max_step = slack_reach.max(reach_sq.sqrt()) * T::from_f64(0.5);
 
     let mut iterations = 0;
     let mut converged = false;
@@ -576,7 +600,15 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     let mut ev = &mut current;
     let mut trial_ev = &mut spare;
     let loads: Loads<T, P> = Loads::new(net, lambda);
-    evaluate_into(net, x, &loads, ev);
+    let laws = Laws::of(net);
+    evaluate_into(net, x, &loads, laws, ev);
+    // Step bound: half the largest element length, slack or at the start (the start's
+    // lengths are the first evaluation's).
+    let mut reach = T::ZERO;
+    for (e, es) in net.elements().iter().zip(ev.elements.iter()) {
+        reach = reach.max(e.slack_length).max(es.length);
+    }
+    let max_step = reach * T::from_f64(0.5);
     let mut best_residual = T::MAX_FINITE;
     let mut stalled = 0usize;
     // Iterations without progress (neither the residual nor the energy, beyond its rounding,
@@ -648,11 +680,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
             // ... and a NaN force (which `max` would let through the residual) never is one.
-            converged = ev
-                .elements
-                .iter()
-                .take(net.elements().len())
-                .all(|e| e.state.valid && e.state.tension.is_finite());
+            converged = ev.valid;
             break;
         }
         // No progress (above) in ten iterations, away from any kink: the line search is
@@ -724,10 +752,14 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
         }
         let mut step = r;
         ldlt_blocks_solve(&k, &mut step, free);
-        // Bound the largest nodal move (compared squared: one square root, not one per node).
+        // Bound the largest nodal move (compared squared: one square root, not one per node);
+        // in the same pass ∇Π·Δ = −r·Δ < 0 (descent), scaled below with the step.
         let mut largest_sq = T::ZERO;
+        let mut slope = T::ZERO;
         for j in 0..free {
             let s = step.node(j);
+            let rj = r.node(j);
+            slope -= rj[0] * s[0] + rj[1] * s[1];
             let d = s[0] * s[0] + s[1] * s[1];
             if !d.is_finite() {
                 // Overflow or NaN: stop the solve below (`max` would drop a NaN).
@@ -746,11 +778,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
             for i in 0..n {
                 step.set(i, step.get(i) * f);
             }
-        }
-        // ∇Π·Δ = −r·Δ < 0 (descent).
-        let mut slope = T::ZERO;
-        for i in 0..n {
-            slope -= r.get(i) * step.get(i);
+            slope *= f;
         }
         // Line search.
         let mut alpha = T::ONE;
@@ -763,7 +791,7 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
                     trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
                 }
             }
-            evaluate_into(net, trial, &loads, trial_ev);
+            evaluate_into(net, trial, &loads, laws, trial_ev);
             let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
             let energy_noise = T::from_f64(64.0)
                 * T::EPSILON

@@ -71,6 +71,12 @@ pub struct Network<T, const N: usize, const E: usize> {
     elements: [Element<T>; E],
     element_count: usize,
     loads: [[T; 2]; N],
+    /// What the solver asks of the network at every solve, kept as the network is built
+    /// (nodes and elements are only ever added): the free nodes, whether any element's
+    /// law is not linear, whether any element is a strut.
+    free_count: usize,
+    nonlinear_law: bool,
+    strut: bool,
 }
 
 fn check_activation<T: Real>(a: T) -> Result<(), Error> {
@@ -110,6 +116,9 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             }; E],
             element_count: 0,
             loads: [[T::ZERO; 2]; N],
+            free_count: 0,
+            nonlinear_law: false,
+            strut: false,
         }
     }
 
@@ -143,6 +152,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             capacity: N,
         })? = Node { x, y, fixed };
         self.node_count += 1;
+        self.free_count += usize::from(!fixed);
         Ok(i)
     }
 
@@ -216,6 +226,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             law: Law::Linear,
         };
         self.element_count += 1;
+        self.strut |= kind == ElementKind::Strut;
         Ok(i)
     }
 
@@ -287,6 +298,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             },
         };
         self.element_count += 1;
+        self.nonlinear_law = true;
         Ok(i)
     }
 
@@ -325,6 +337,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             },
         };
         self.element_count += 1;
+        self.nonlinear_law = true;
         Ok(i)
     }
 
@@ -485,6 +498,18 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// External load `[fx, fy]` on each node.
     pub fn loads(&self) -> &[[T; 2]] {
         self.loads.get(..self.node_count).unwrap_or(&[])
+    }
+    /// How many nodes are free (not held).
+    pub fn free_node_count(&self) -> usize {
+        self.free_count
+    }
+    /// Every element's law is [`Law::Linear`].
+    pub fn all_linear(&self) -> bool {
+        !self.nonlinear_law
+    }
+    /// Some element is a strut (which takes compression).
+    pub fn has_strut(&self) -> bool {
+        self.strut
     }
     /// Position of `node` (`[0, 0]` beyond the node count).
     pub fn position(&self, node: usize) -> [T; 2] {
