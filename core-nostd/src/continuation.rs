@@ -128,12 +128,16 @@ fn lagrange_weights<T: Real>(s: T, at: [T; 3], order: usize) -> Option<[T; 3]> {
     let mut magnitude = T::ZERO;
     let order = order.min(3); // (tells the optimiser every index is in range: no panic path)
     for j in 0..order {
-        let mut wj = T::ONE;
+        // One division per weight (numerator and denominator products first): the
+        // divisions are independent, where dividing factor by factor chained them.
+        let (mut num, mut den) = (T::ONE, T::ONE);
         for m in 0..order {
             if m != j {
-                wj = wj * (s - at[m]) / (at[j] - at[m]);
+                num *= s - at[m];
+                den *= at[j] - at[m];
             }
         }
+        let wj = num / den;
         if !wj.is_finite() {
             return None;
         }

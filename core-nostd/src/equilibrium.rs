@@ -252,7 +252,7 @@ fn evaluate_laws<T: Real, const N: usize, const E: usize, const P: usize, const 
     // every element).
     let (mut energy, mut energy_magnitude, mut largest_force) = (T::ZERO, T::ZERO, loads.largest);
     let (mut compression, mut stiffness_bound, mut size) = (false, T::ZERO, T::ZERO);
-    let mut valid = true;
+    let (mut valid, mut poison) = (true, T::ZERO);
     ev.out_of_balance = loads.scaled;
     for &i in loads.loaded.iter().take(loads.count) {
         let (load, p, p0) = (loads.scaled.node(i), x.node(i), net.position(i));
@@ -271,7 +271,10 @@ fn evaluate_laws<T: Real, const N: usize, const E: usize, const P: usize, const 
         let st = if LINEAR { linear(e, l) } else { evaluate(e, l) };
         es.state = st;
         es.length = l;
-        valid &= st.valid & st.tension.is_finite();
+        valid &= st.valid;
+        // NaN exactly when some tension is not finite (∞·0 and NaN·0 are NaN), in a
+        // multiply-add instead of a compare and branch per element.
+        poison += st.tension * T::ZERO;
         energy += st.energy;
         energy_magnitude += st.energy.abs();
         largest_force = largest_force.max(st.tension.abs());
@@ -312,7 +315,7 @@ fn evaluate_laws<T: Real, const N: usize, const E: usize, const P: usize, const 
     ev.largest_force = largest_force;
     ev.compression = compression;
     ev.residual = residual;
-    ev.valid = valid;
+    ev.valid = valid && poison == T::ZERO;
     ev.stiffness_bound = stiffness_bound;
     ev.size = size;
 }
@@ -455,13 +458,16 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
             max: 1.0,
         });
     }
-    let mut x: DofVector<T, N> = DofVector::filled(T::ZERO);
-    for (i, node) in net.nodes().iter().enumerate() {
-        let mut p = net.position(i);
-        if !node.fixed {
-            if let Some(w) = warm_start {
-                p = w.node(i);
-                for (c, v) in p.iter().enumerate() {
+    // The start: the warm start's free nodes (checked), or the drawn configuration; the
+    // held nodes are always taken from `net` (by `newton`).
+    let mut drawn: DofVector<T, N> = DofVector::filled(T::ZERO);
+    let x = match warm_start {
+        Some(w) => {
+            for (i, node) in net.nodes().iter().enumerate() {
+                if node.fixed {
+                    continue;
+                }
+                for (c, v) in w.node(i).iter().enumerate() {
                     if !v.is_finite() {
                         return Err(Error::NotFinite {
                             field: "warm start position",
@@ -471,10 +477,16 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
                     }
                 }
             }
+            w
         }
-        x.set_node(i, p);
-    }
-    newton(net, &x, T::ONE, settings.max_iterations, settings, out);
+        None => {
+            for i in 0..net.nodes().len() {
+                drawn.set_node(i, net.position(i));
+            }
+            &drawn
+        }
+    };
+    newton(net, x, T::ONE, settings.max_iterations, settings, out);
     if out.converged || warm_start.is_some() || !net.has_strut() {
         return Ok(());
     }
@@ -484,7 +496,7 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     let smallest = T::from_f64(1.0 / 1024.0);
     let mut used = 0;
     let mut s = Solution::empty();
-    newton(net, &x, lambda, 0, settings, &mut s);
+    newton(net, x, lambda, 0, settings, &mut s);
     s.converged = true; // λ = 0: the drawn configuration is the start of the path.
     let mut trial = Solution::empty();
     while s.converged && lambda < T::ONE {
@@ -525,7 +537,8 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
 /// up (see `newton`).
 const STALL_LIMIT: usize = 10;
 
-/// Newton iterations at load factor `lambda` from positions `x` (held nodes in place).
+/// Newton iterations at load factor `lambda` from the free nodes of `x` (held nodes where
+/// `net` holds them).
 ///
 /// The solve's buffers are sized by a tier, not by the capacity: the tangent holds the
 /// free nodes in the smallest of 4, 8 or `N` node blocks, and a network of at most 8
@@ -581,8 +594,8 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     // Positions: the current ones and the line search's trial, exchanged by reference on
     // acceptance like the evaluations (the held nodes are the same in both and never move).
     let mut current_x: DofVector<T, P> = DofVector::filled(T::ZERO);
-    for i in 0..nodes.len() {
-        current_x.set_node(i, start.node(i));
+    for (i, node) in nodes.iter().enumerate() {
+        current_x.set_node(i, if node.fixed { net.position(i) } else { start.node(i) });
     }
     let mut spare_x = current_x;
     let mut x = &mut current_x;

@@ -397,43 +397,45 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 max: f64::MAX,
             });
         }
-        let excitation = if self.has_muscles { self.excitations()? } else { [T::ZERO; E] };
+        let time = self.out().time + dt;
+        if !self.has_muscles {
+            // Nothing but the equilibrium moves with time: no excitation, activation or
+            // fiber state to advance, keep or restore (their outputs stay zero).
+            let spare = self.spare();
+            let torque = self.solve_along_path(time, spare)?;
+            self.path.push(time, &self.outputs[spare].solution.positions);
+            self.stepped = true;
+            let elements = self.network.elements().len();
+            let [a, b] = &mut self.outputs;
+            let (now, next) = if spare == 1 { (&*a, b) } else { (&*b, a) };
+            next.time = time;
+            next.joint_torque = torque;
+            // As a step with muscles publishes them: the activations carried over (a
+            // restored state may hold any), no excitation.
+            for ((na, nu), &a) in next.activation.iter_mut().zip(next.excitation.iter_mut()).zip(now.activation.iter()).take(elements) {
+                *na = a;
+                *nu = T::ZERO;
+            }
+            self.current = spare;
+            return Ok(self.out());
+        }
+        let excitation = self.excitations()?;
         // The activations at the end of the step (fallible, so before anything changes).
         let mut activation = self.out().activation;
+        for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
+            if is_muscle(&e.law) {
+                *act = self.settings.activation.advance(*act, *u, dt)?;
+            }
+        }
         // The network is changed in place and put back if the step fails: what changes is
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
         let mut undo: [Option<(T, FiberMotion<T>)>; E] = [None; E];
-        let mut applied = Ok(());
-        if self.has_muscles {
-            for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
-                if is_muscle(&e.law) {
-                    *act = self.settings.activation.advance(*act, *u, dt)?;
-                }
-            }
-            for (i, u) in undo.iter_mut().enumerate().take(self.network.elements().len()) {
-                *u = self.network.muscle_drive(i);
-            }
-            applied = self.drive_muscles(&activation, dt);
+        for (i, u) in undo.iter_mut().enumerate().take(self.network.elements().len()) {
+            *u = self.network.muscle_drive(i);
         }
-        // Solved into the spare outputs, so that a failed step leaves the current ones as
-        // they were. From the path's extrapolation when it predicts the held nodes; should
-        // that solve fail, once more from the last equilibrium (the start without a
-        // predictor), so the predictor never loses a step.
         let spare = self.spare();
-        let time = self.out().time + dt;
-        let mut predicted = DofVector::filled(T::ZERO);
-        let through = self.path.predict_into(time, &self.network, &mut predicted);
-        let last = self.path.point(0).map(|p| &p.1);
-        let start = if through > 1 { Some(&predicted) } else { last };
-        let solved = applied.and_then(|()| {
-            let first = equilibrium(&self.settings, &self.joints, &self.network, start, &mut self.outputs[spare].solution);
-            if first.is_err() && through > 1 {
-                equilibrium(&self.settings, &self.joints, &self.network, last, &mut self.outputs[spare].solution)
-            } else {
-                first
-            }
-        });
+        let solved = self.drive_muscles(&activation, dt).and_then(|()| self.solve_along_path(time, spare));
         let torque = match solved {
             Ok(s) => s,
             Err(e) => {
@@ -449,6 +451,23 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.path.push(time, &self.outputs[spare].solution.positions);
         self.stepped = true;
         Ok(self.publish(time, torque, &activation, &excitation))
+    }
+
+    /// The equilibrium at `time` of the network as it now is, into the outputs `spare`:
+    /// from the path's extrapolation when it predicts the held nodes; should that solve
+    /// fail, once more from the last equilibrium (the start without a predictor), so the
+    /// predictor never loses a step.
+    fn solve_along_path(&mut self, time: T, spare: usize) -> Result<[T; J], Error> {
+        let mut predicted = DofVector::filled(T::ZERO);
+        let through = self.path.predict_into(time, &self.network, &mut predicted);
+        let last = self.path.point(0).map(|p| &p.1);
+        let start = if through > 1 { Some(&predicted) } else { last };
+        let first = equilibrium(&self.settings, &self.joints, &self.network, start, &mut self.outputs[spare].solution);
+        if first.is_err() && through > 1 {
+            equilibrium(&self.settings, &self.joints, &self.network, last, &mut self.outputs[spare].solution)
+        } else {
+            first
+        }
     }
 
     /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
