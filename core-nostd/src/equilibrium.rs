@@ -582,14 +582,21 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     out: &mut Solution<T, N, E>,
 ) {
     let nodes = net.nodes();
+    // Each node's slot among the free ones (`usize::MAX` if held), and the free nodes in
+    // slot order (the loops over free nodes then skip no held ones).
     let mut slot = [usize::MAX; P];
+    let mut free_nodes = [0usize; P];
     let mut free = 0;
-    for (s, node) in slot.iter_mut().zip(nodes) {
+    for (i, (s, node)) in slot.iter_mut().zip(nodes).enumerate() {
         if !node.fixed {
             *s = free;
+            if let Some(f) = free_nodes.get_mut(free) {
+                *f = i;
+            }
             free += 1;
         }
     }
+    let free_nodes = free_nodes.get(..free).unwrap_or(&[]);
     let n = 2 * free;
     // Positions: the current ones and the line search's trial, exchanged by reference on
     // acceptance like the evaluations (the held nodes are the same in both and never move).
@@ -708,10 +715,8 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
 
         // Newton step (K + μI) Δ = r on the free DOFs.
         let mut r: DofVector<T, M> = DofVector::filled(T::ZERO);
-        for (i, s) in slot.iter().enumerate().take(nodes.len()) {
-            if *s != usize::MAX {
-                r.set_node(*s, ev.out_of_balance.node(i));
-            }
+        for (r, &i) in r.nodes_mut().iter_mut().zip(free_nodes) {
+            *r = ev.out_of_balance.node(i);
         }
         // The consistent tangent first (quadratic convergence). If compression makes it
         // indefinite, drop the negative geometric part: the rest is positive
@@ -797,12 +802,9 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
         let mut alpha = T::ONE;
         let mut accepted = false;
         for _ in 0..40 {
-            for (i, sl) in slot.iter().enumerate().take(nodes.len()) {
-                if *sl != usize::MAX {
-                    let p = x.node(i);
-                    let s = step.node(*sl);
-                    trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
-                }
+            for (s, &i) in step.nodes().iter().zip(free_nodes) {
+                let p = x.node(i);
+                trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
             }
             evaluate_into(net, trial, &loads, laws, trial_ev);
             let armijo = trial_ev.energy <= ev.energy + T::from_f64(1e-4) * alpha * slope;
