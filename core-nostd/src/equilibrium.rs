@@ -187,20 +187,23 @@ struct Loads<T, const P: usize> {
 }
 
 impl<T: Real, const P: usize> Loads<T, P> {
-    fn new<const N: usize, const E: usize>(net: &Network<T, N, E>, load_factor: T) -> Self {
-        let mut scaled = DofVector::filled(T::ZERO);
-        let (mut loaded, mut count, mut largest) = ([0; P], 0, T::ZERO);
-        for (i, (full, load)) in net.loads().iter().zip(scaled.nodes_mut()).enumerate() {
+    /// `net`'s loads times `load_factor`, written into `self` (built in place: returned
+    /// by value, its 200 bytes were copied once more).
+    fn scale<const N: usize, const E: usize>(&mut self, net: &Network<T, N, E>, load_factor: T) {
+        self.scaled = DofVector::filled(T::ZERO);
+        let (mut count, mut largest) = (0, T::ZERO);
+        for (i, (full, load)) in net.loads().iter().zip(self.scaled.nodes_mut()).enumerate() {
             *load = [full[0] * load_factor, full[1] * load_factor];
             if load[0] != T::ZERO || load[1] != T::ZERO {
-                if let Some(slot) = loaded.get_mut(count) {
+                if let Some(slot) = self.loaded.get_mut(count) {
                     *slot = i;
                     count += 1;
                 }
                 largest = largest.max(load[0].abs()).max(load[1].abs());
             }
         }
-        Loads { scaled, loaded, count, largest }
+        self.count = count;
+        self.largest = largest;
     }
 }
 
@@ -619,7 +622,13 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     let mut spare: Evaluation<T, P, F> = Evaluation::empty();
     let mut ev = &mut current;
     let mut trial_ev = &mut spare;
-    let loads: Loads<T, P> = Loads::new(net, lambda);
+    let mut loads: Loads<T, P> = Loads {
+        scaled: DofVector::filled(T::ZERO),
+        loaded: [0; P],
+        count: 0,
+        largest: T::ZERO,
+    };
+    loads.scale(net, lambda);
     let laws = Laws::of(net);
     evaluate_into(net, x, &loads, laws, ev);
     // Step bound: half the largest element length, slack or at the start (the start's
