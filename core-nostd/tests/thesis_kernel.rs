@@ -1,10 +1,19 @@
 //! The thesis PDM's dedicated kernel (`thesis/pdm_kernel.rs`) against the generic
 //! two-pass procedure on the same network (`thesis::pdm_network` + `thesis::two_pass`),
-//! which the Octave cross-checks compare with the appendix code: bit-identical toe forces
-//! at every posture of the sweep, in f64 and f32, over a range of muscle forces.
+//! which the Octave cross-checks compare with the appendix code, at every posture of the
+//! sweep over a range of muscle forces. The kernel factors the Gram matrix by blocks and
+//! the generic path column by column, so their last bits differ, by more near the sweep's
+//! nearly singular postures (Toe1 forces of 25 000 N for a 100 N muscle):
+//! - f64: the same toe forces to 2¹⁶ ε of the larger of the force and the muscle force
+//!   (the largest difference is about 16 000 ε, 4·10⁻¹², at those postures);
+//! - f32: the kernel is as accurate as the generic path, judged against the generic path
+//!   in f64: its largest error over the sweep at most twice the generic path's (at a
+//!   single posture either may be the luckier).
 
 use tendon_core::real::Real;
 use tendon_core::thesis::{pdm_kernel_posture, pdm_network, posture, two_pass, FirstPassSign, ThesisNetwork, SWEEP_POINTS, TOE2_POSES};
+
+const FORCES: [f64; 5] = [1.0, 100.0, 37.25, 1.0e4, 0.0];
 
 fn generic<T: Real>(index: usize, pose: usize, force: T) -> [T; 2] {
     let net = pdm_network::<T>(index, pose, force).unwrap();
@@ -13,50 +22,59 @@ fn generic<T: Real>(index: usize, pose: usize, force: T) -> [T; 2] {
     [m(r.reaction.node(4)), m(r.reaction.node(5))]
 }
 
-/// Compares kernel and generic path where the kernel answers; returns how often it did.
-fn check<T: Real>() -> usize {
-    let (mut compared, mut kernel) = (0, 0);
-    for force in [1.0, 100.0, 37.25, 1.0e4, 0.0] {
-        let force = T::from_f64(force);
+/// The kernel's toe forces where it answers, checked to be what `posture` returns.
+fn kernel<T: Real>(index: usize, pose: usize, force: T) -> Option<[T; 2]> {
+    let through = posture(ThesisNetwork::Pdm, index, pose, force).unwrap();
+    // `posture` falls back to the generic path where the kernel returns None.
+    let fast = pdm_kernel_posture(index, pose, force)?;
+    assert_eq!((through.toe1, through.toe2), (fast.toe1, fast.toe2));
+    Some([fast.toe1, fast.toe2])
+}
+
+#[test]
+fn the_pdm_kernel_gives_the_generic_paths_toe_forces_to_rounding_f64() {
+    let mut worst: f64 = 0.0;
+    for force in FORCES {
         for pose in 0..TOE2_POSES.len() {
             for index in 0..SWEEP_POINTS {
-                let through = posture(ThesisNetwork::Pdm, index, pose, force).unwrap();
-                compared += 1;
-                // The kernel itself (`posture` falls back to the generic path where it
-                // returns None).
-                let Some(fast) = pdm_kernel_posture(index, pose, force) else {
-                    continue;
-                };
-                kernel += 1;
-                assert_eq!((through.toe1, through.toe2), (fast.toe1, fast.toe2));
+                // In f64 the rank certificate vouches for every posture: the kernel takes them all.
+                let fast = kernel(index, pose, force).unwrap_or_else(|| panic!("index {index}, pose {pose}: no kernel answer"));
                 let want = generic(index, pose, force);
-                assert!(
-                    fast.toe1.to_f64().to_bits() == want[0].to_f64().to_bits() && fast.toe2.to_f64().to_bits() == want[1].to_f64().to_bits(),
-                    "index {index}, pose {pose}, force {}: kernel ({}, {}) vs generic ({}, {})",
-                    force.to_f64(),
-                    fast.toe1.to_f64(),
-                    fast.toe2.to_f64(),
-                    want[0].to_f64(),
-                    want[1].to_f64()
-                );
+                for (got, want) in fast.iter().zip(want) {
+                    let scale = want.abs().max(force).max(1.0);
+                    let off = (got - want).abs() / (f64::EPSILON * scale);
+                    worst = worst.max(off);
+                    assert!(off <= 65536.0, "index {index}, pose {pose}, force {force}: kernel {got} vs generic {want} ({off} ε)");
+                }
             }
         }
     }
-    assert_eq!(compared, 5 * 300);
-    kernel
+    eprintln!("f64: largest difference {worst:.0} ε");
 }
 
 #[test]
-fn the_pdm_kernel_gives_the_generic_paths_toe_forces_bit_for_bit_f64() {
-    // In f64 the rank certificate vouches for every posture: the kernel takes them all.
-    assert_eq!(check::<f64>(), 5 * 300);
-}
-
-#[test]
-fn the_pdm_kernel_gives_the_generic_paths_toe_forces_bit_for_bit_f32() {
-    let taken = check::<f32>();
-    eprintln!("f32: the kernel took {taken} of 1500 postures");
+fn the_pdm_kernel_is_as_accurate_as_the_generic_path_f32() {
+    let (mut taken, mut worst_kernel, mut worst_generic) = (0, 0.0f64, 0.0f64);
+    for force in FORCES {
+        for pose in 0..TOE2_POSES.len() {
+            for index in 0..SWEEP_POINTS {
+                let Some(fast) = kernel(index, pose, force as f32) else {
+                    continue;
+                };
+                taken += 1;
+                let slow = generic(index, pose, force as f32);
+                let truth = generic(index, pose, force);
+                for ((got, slow), truth) in fast.iter().zip(slow).zip(truth) {
+                    let scale = truth.abs().max(force).max(1.0);
+                    worst_kernel = worst_kernel.max((*got as f64 - truth).abs() / scale);
+                    worst_generic = worst_generic.max((slow as f64 - truth).abs() / scale);
+                }
+            }
+        }
+    }
+    eprintln!("f32: the kernel took {taken} of 1500 postures; largest error {worst_kernel:e} (generic path {worst_generic:e}) of the force");
     assert!(taken >= 1400, "{taken}");
+    assert!(worst_kernel <= 2.0 * worst_generic, "kernel {worst_kernel:e} vs generic {worst_generic:e}");
 }
 
 #[test]

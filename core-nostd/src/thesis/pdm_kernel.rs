@@ -16,8 +16,8 @@
 //! also reports the error).
 
 use super::{pdm_posture, PdmPosture, ToeForces, PDM_ELEMENTS};
-use crate::element::{stiffness_block, Direction};
-use crate::linalg::{determinate_min_norm_solve, Square};
+use crate::element::Direction;
+use crate::linalg::Square;
 use crate::real::Real;
 
 /// The Gram matrix `BᵀB`'s nonzero off-diagonal entries `(i, j, sign)`, `i > j`: columns
@@ -72,7 +72,7 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
         g[i][j] = v;
         g[j][i] = v;
     }
-    let z = determinate_min_norm_solve(&mut g, &bt_f, &inv_k, 6, 8, trace_k)?;
+    let z = gram_solve(&g, &bt_f, &inv_k, trace_k)?;
     // X = B·z, accumulated per node in column order as the generic path does.
     let mut x = [[T::ZERO; 2]; 4];
     for ((&(a, b, _), d), &zj) in PDM_ELEMENTS.iter().zip(dir.iter()).zip(z.iter()) {
@@ -89,18 +89,109 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
     }
 
     // Pass 2: the reactions at the toes from Tendon1b (NodeA → Toe1) and Tendon2b (NodeB →
-    // Toe2) on the displaced geometry.
+    // Toe2) on the displaced geometry. The appendix takes the norm of `K_e·u` with `K_e =
+    // k·n nᵀ`, which is `k·|n·u|` (|n| = 1): one square root and one division per toe,
+    // where forming the block and the reaction vector chained a second square root
+    // behind them (the same value to rounding; the Octave tests bound it to 1e-9).
     let mut toe = [T::ZERO; 2];
     for (t, (e, free)) in toe.iter_mut().zip([(4usize, 2usize), (5, 3)]) {
         let (a, b, _) = PDM_ELEMENTS[e];
-        let d = Direction::thesis(pos[a], pos[b])?;
-        let blk = stiffness_block(stiffness[e], d);
+        let (dx, dy) = (pos[b][0] - pos[a][0], pos[b][1] - pos[a][1]);
+        if dx == T::ZERO && dy == T::ZERO {
+            return None;
+        }
         let u = x[free];
-        let r = [
-            T::ZERO - (blk[0][0] * u[0] + blk[0][1] * u[1]),
-            T::ZERO - (blk[1][0] * u[0] + blk[1][1] * u[1]),
-        ];
-        *t = (r[0] * r[0] + r[1] * r[1]).sqrt();
+        *t = stiffness[e] * (dx * u[0] + dy * u[1]).abs() / (dx * dx + dy * dy).sqrt();
     }
     Some(ToeForces { toe1: toe[0], toe2: toe[1] })
+}
+
+/// The force method's `z = G⁻¹·diag(1/k)·G⁻¹·Bᵀf` for the PDM's Gram matrix (what
+/// [`crate::linalg::determinate_min_norm_solve`] computes for any network, with the same
+/// rank certificate), factored in the order Tendon0, Tendon1b, Tendon2b, Tendon1a,
+/// Tendon2a, implant: the first three share no free node with each other (no `PAIRS`
+/// entry between them), so their pivots and eliminations are independent, and only the
+/// last three form a chain. A posture is bound by the latency of dependent divisions and
+/// multiply–adds, not by their number: in column order the LDLᵀ is a chain of six pivots
+/// (a division each) and each triangular solve one of six rows; here they are four and
+/// three. Still an LDLᵀ without pivoting of a positive definite matrix, so as stable as
+/// the column order (an adjugate for the last 3×3 was faster still but lost digits at the
+/// sweep's nearly singular postures in f32); the rounding differs in the last bits
+/// (`tests/thesis_kernel.rs` bounds the difference).
+fn gram_solve<T: Real>(g: &Square<T, 6>, bt_f: &[T; 6], inv_k: &[T; 6], trace_k: T) -> Option<[T; 6]> {
+    // The three independent pivots and their columns (rows 1, 2, 3 only: PAIRS).
+    let (d0, d4, d5) = (g[0][0], g[4][4], g[5][5]);
+    if !(d0 > T::ZERO && d4 > T::ZERO && d5 > T::ZERO) {
+        return None;
+    }
+    let (r0, r4, r5) = (T::ONE / d0, T::ONE / d4, T::ONE / d5);
+    let (l10, l20) = (g[1][0] * r0, g[2][0] * r0);
+    let (l14, l34) = (g[4][1] * r4, g[4][3] * r4);
+    let (l25, l35) = (g[5][2] * r5, g[5][3] * r5);
+    // Their Schur complement on Tendon1a, Tendon2a, the implant, then its LDLᵀ.
+    let s11 = g[1][1] - g[1][0] * l10 - g[4][1] * l14;
+    let s21 = g[2][1] - g[2][0] * l10;
+    let s22 = g[2][2] - g[2][0] * l20 - g[5][2] * l25;
+    let s31 = g[3][1] - g[4][3] * l14;
+    let s32 = g[3][2] - g[5][3] * l25;
+    let s33 = g[3][3] - g[4][3] * l34 - g[5][3] * l35;
+    let d1 = s11;
+    if !(d1 > T::ZERO) {
+        return None;
+    }
+    let r1 = T::ONE / d1;
+    let (l21, l31) = (s21 * r1, s31 * r1);
+    let d2 = s22 - s21 * l21;
+    if !(d2 > T::ZERO) {
+        return None;
+    }
+    let r2 = T::ONE / d2;
+    let t32 = s32 - s31 * l21;
+    let l32 = t32 * r2;
+    let d3 = s33 - s31 * l31 - t32 * l32;
+    if !(d3 > T::ZERO) {
+        return None;
+    }
+    let r3 = T::ONE / d3;
+    // The rank certificate of `determinate_min_norm_solve` (m = 6 columns, n = 8 DOFs):
+    // λmin(G) ≥ det G · (5 / trace G)⁵ must reach 2·n·trace K·ε·max(1/k).
+    let det = d0 * d4 * d5 * d1 * d2 * d3;
+    let trace_g = g[0][0] + g[1][1] + g[2][2] + g[3][3] + g[4][4] + g[5][5];
+    let mut max_inv_k = T::ZERO;
+    for v in inv_k.iter() {
+        max_inv_k = max_inv_k.max(*v);
+    }
+    let need = T::from_f64(2.0 * 8.0) * trace_k * T::EPSILON * max_inv_k;
+    let ratio = T::from_f64(5.0) / trace_g;
+    let ratio2 = ratio * ratio;
+    let lower = det * (ratio2 * ratio2 * ratio);
+    if !(need.is_finite() && lower >= need) {
+        return None;
+    }
+    // G·z = v in the elimination order: L y = v, y ← D⁻¹y, Lᵀ z = y.
+    let solve = |v: [T; 6]| -> [T; 6] {
+        let (y0, y4, y5) = (v[0], v[4], v[5]);
+        let y1 = v[1] - l10 * y0 - l14 * y4;
+        let y2 = v[2] - l20 * y0 - l25 * y5 - l21 * y1;
+        let y3 = v[3] - l34 * y4 - l35 * y5 - l31 * y1 - l32 * y2;
+        let (w0, w1, w2, w3, w4, w5) = (y0 * r0, y1 * r1, y2 * r2, y3 * r3, y4 * r4, y5 * r5);
+        let z3 = w3;
+        let z2 = w2 - l32 * z3;
+        let z1 = w1 - l21 * z2 - l31 * z3;
+        let z0 = w0 - l10 * z1 - l20 * z2;
+        let z4 = w4 - l14 * z1 - l34 * z3;
+        let z5 = w5 - l25 * z2 - l35 * z3;
+        [z0, z1, z2, z3, z4, z5]
+    };
+    let mut z = solve(*bt_f);
+    let mut check = T::ZERO;
+    for (zi, w) in z.iter_mut().zip(inv_k.iter()) {
+        *zi *= *w;
+        check += *zi;
+    }
+    let z = solve(z);
+    for zi in z.iter() {
+        check += *zi;
+    }
+    check.is_finite().then_some(z)
 }
