@@ -5,15 +5,18 @@
 //! ends pairwise to assemble the Gram matrix. For the thesis PDM all of that is the same
 //! at every posture — six elements, Node0, Node1, NodeA, NodeB free, the toes held, and
 //! nine element pairs that share a free node — so here it is written out, and a posture
-//! costs the geometry-dependent arithmetic only (~1 100 instead of ~3 250 x86 instructions).
+//! costs the geometry-dependent arithmetic only (~870 instead of ~3 250 x86 instructions).
 //!
-//! The arithmetic is the generic path's, operation for operation (element order, the
-//! sums' order, the same [`determinate_min_norm_solve`] with its rank certificate), so the
-//! toe forces are bit-identical to it: `tests/thesis_kernel.rs` checks all 300 postures
-//! against the generic path, which the Octave cross-checks compare with the appendix code
-//! itself. Anything out of the ordinary — a zero-length element, a rank the certificate
-//! cannot vouch for — returns `None`, and the caller takes the generic path (which then
-//! also reports the error).
+//! Up to the Gram matrix the arithmetic is the generic path's, operation for operation
+//! (element order, the sums' order). The force method's solve is then written for the
+//! PDM's sparsity ([`gram_solve`], same rank certificate as
+//! [`crate::linalg::determinate_min_norm_solve`]) and the toe force as `k·|n·u|`, so the
+//! toe forces agree with the generic path to rounding, not bit for bit:
+//! `tests/thesis_kernel.rs` checks all 300 postures against the generic path, which the
+//! Octave cross-checks compare with the appendix code itself (and they run through this
+//! kernel too). Anything out of the ordinary — a zero-length element, a rank the
+//! certificate cannot vouch for — returns `None`, and the caller takes the generic path
+//! (which then also reports the error).
 
 use super::{pdm_posture, PdmPosture, ToeForces, PDM_ELEMENTS};
 use crate::element::Direction;
@@ -108,16 +111,19 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
 
 /// The force method's `z = G⁻¹·diag(1/k)·G⁻¹·Bᵀf` for the PDM's Gram matrix (what
 /// [`crate::linalg::determinate_min_norm_solve`] computes for any network, with the same
-/// rank certificate), factored in the order Tendon0, Tendon1b, Tendon2b, Tendon1a,
-/// Tendon2a, implant: the first three share no free node with each other (no `PAIRS`
-/// entry between them), so their pivots and eliminations are independent, and only the
-/// last three form a chain. A posture is bound by the latency of dependent divisions and
-/// multiply–adds, not by their number: in column order the LDLᵀ is a chain of six pivots
-/// (a division each) and each triangular solve one of six rows; here they are four and
-/// three. Still an LDLᵀ without pivoting of a positive definite matrix, so as stable as
-/// the column order (an adjugate for the last 3×3 was faster still but lost digits at the
-/// sweep's nearly singular postures in f32); the rounding differs in the last bits
-/// (`tests/thesis_kernel.rs` bounds the difference).
+/// rank certificate), by blocks. Tendon0, Tendon1b and Tendon2b (`P`) share no free node
+/// with each other (no `PAIRS` entry between them), so their block `D` of `G` is
+/// diagonal; the Schur complement `S = G_QQ − Cᵀ·D⁻¹·C` on Tendon1a, Tendon2a and the
+/// implant (`Q`) is 3×3, inverted by its adjugate (Golub & Van Loan §3.2.10 for the
+/// block elimination). Why: a posture is bound by the latency of dependent divisions and
+/// multiply–adds, not by their number — the column-order LDLᵀ of `G` chained six pivots
+/// (a division each) and each triangular solve six rows; here there are three
+/// independent divisions and one for `det S`, and a solve is three dependent steps
+/// (172 → 107 ns a posture). `S` is positive definite exactly when its leading minors
+/// are positive (Sylvester's criterion), which replaces the LDLᵀ's pivot test. The
+/// rounding differs from the column order's in the last bits, by more at the sweep's
+/// nearly singular postures; `tests/thesis_kernel.rs` bounds the difference in f64 and
+/// checks that in f32 the kernel is as accurate as the generic path.
 fn gram_solve<T: Real>(g: &Square<T, 6>, bt_f: &[T; 6], inv_k: &[T; 6], trace_k: T) -> Option<[T; 6]> {
     // The three independent pivots and their columns (rows 1, 2, 3 only: PAIRS).
     let (d0, d4, d5) = (g[0][0], g[4][4], g[5][5]);
@@ -128,34 +134,26 @@ fn gram_solve<T: Real>(g: &Square<T, 6>, bt_f: &[T; 6], inv_k: &[T; 6], trace_k:
     let (l10, l20) = (g[1][0] * r0, g[2][0] * r0);
     let (l14, l34) = (g[4][1] * r4, g[4][3] * r4);
     let (l25, l35) = (g[5][2] * r5, g[5][3] * r5);
-    // Their Schur complement on Tendon1a, Tendon2a, the implant, then its LDLᵀ.
-    let s11 = g[1][1] - g[1][0] * l10 - g[4][1] * l14;
-    let s21 = g[2][1] - g[2][0] * l10;
-    let s22 = g[2][2] - g[2][0] * l20 - g[5][2] * l25;
-    let s31 = g[3][1] - g[4][3] * l14;
-    let s32 = g[3][2] - g[5][3] * l25;
-    let s33 = g[3][3] - g[4][3] * l34 - g[5][3] * l35;
-    let d1 = s11;
-    if !(d1 > T::ZERO) {
+    // S = G_QQ − Cᵀ·D⁻¹·C on Tendon1a, Tendon2a, the implant: [[a, b, c], [b, d, e], [c, e, f]].
+    let a = g[1][1] - g[1][0] * l10 - g[4][1] * l14;
+    let b = g[2][1] - g[2][0] * l10;
+    let d = g[2][2] - g[2][0] * l20 - g[5][2] * l25;
+    let c = g[3][1] - g[4][3] * l14;
+    let e = g[3][2] - g[5][3] * l25;
+    let f = g[3][3] - g[4][3] * l34 - g[5][3] * l35;
+    // S⁻¹ by its adjugate: one division, where an LDLᵀ of S chains three.
+    let (a11, a12, a13) = (d * f - e * e, c * e - b * f, b * e - c * d);
+    let (a22, a23, a33) = (a * f - c * c, b * c - a * e, a * d - b * b);
+    let det_s = a * a11 + b * a12 + c * a13;
+    if !(a > T::ZERO && a33 > T::ZERO && det_s > T::ZERO) {
         return None;
     }
-    let r1 = T::ONE / d1;
-    let (l21, l31) = (s21 * r1, s31 * r1);
-    let d2 = s22 - s21 * l21;
-    if !(d2 > T::ZERO) {
-        return None;
-    }
-    let r2 = T::ONE / d2;
-    let t32 = s32 - s31 * l21;
-    let l32 = t32 * r2;
-    let d3 = s33 - s31 * l31 - t32 * l32;
-    if !(d3 > T::ZERO) {
-        return None;
-    }
-    let r3 = T::ONE / d3;
+    let inv_det = T::ONE / det_s;
+    let (s11, s12, s13) = (a11 * inv_det, a12 * inv_det, a13 * inv_det);
+    let (s22, s23, s33) = (a22 * inv_det, a23 * inv_det, a33 * inv_det);
     // The rank certificate of `determinate_min_norm_solve` (m = 6 columns, n = 8 DOFs):
     // λmin(G) ≥ det G · (5 / trace G)⁵ must reach 2·n·trace K·ε·max(1/k).
-    let det = d0 * d4 * d5 * d1 * d2 * d3;
+    let det = d0 * d4 * d5 * det_s;
     let trace_g = g[0][0] + g[1][1] + g[2][2] + g[3][3] + g[4][4] + g[5][5];
     let mut max_inv_k = T::ZERO;
     for v in inv_k.iter() {
@@ -168,19 +166,18 @@ fn gram_solve<T: Real>(g: &Square<T, 6>, bt_f: &[T; 6], inv_k: &[T; 6], trace_k:
     if !(need.is_finite() && lower >= need) {
         return None;
     }
-    // G·z = v in the elimination order: L y = v, y ← D⁻¹y, Lᵀ z = y.
+    // G·z = v: y = D⁻¹·v_P, z_Q = S⁻¹·(v_Q − Cᵀy), z_P = y − D⁻¹·C·z_Q.
     let solve = |v: [T; 6]| -> [T; 6] {
-        let (y0, y4, y5) = (v[0], v[4], v[5]);
-        let y1 = v[1] - l10 * y0 - l14 * y4;
-        let y2 = v[2] - l20 * y0 - l25 * y5 - l21 * y1;
-        let y3 = v[3] - l34 * y4 - l35 * y5 - l31 * y1 - l32 * y2;
-        let (w0, w1, w2, w3, w4, w5) = (y0 * r0, y1 * r1, y2 * r2, y3 * r3, y4 * r4, y5 * r5);
-        let z3 = w3;
-        let z2 = w2 - l32 * z3;
-        let z1 = w1 - l21 * z2 - l31 * z3;
-        let z0 = w0 - l10 * z1 - l20 * z2;
-        let z4 = w4 - l14 * z1 - l34 * z3;
-        let z5 = w5 - l25 * z2 - l35 * z3;
+        let (y0, y4, y5) = (v[0] * r0, v[4] * r4, v[5] * r5);
+        let q1 = v[1] - g[1][0] * y0 - g[4][1] * y4;
+        let q2 = v[2] - g[2][0] * y0 - g[5][2] * y5;
+        let q3 = v[3] - g[4][3] * y4 - g[5][3] * y5;
+        let z1 = s11 * q1 + s12 * q2 + s13 * q3;
+        let z2 = s12 * q1 + s22 * q2 + s23 * q3;
+        let z3 = s13 * q1 + s23 * q2 + s33 * q3;
+        let z0 = y0 - l10 * z1 - l20 * z2;
+        let z4 = y4 - l14 * z1 - l34 * z3;
+        let z5 = y5 - l25 * z2 - l35 * z3;
         [z0, z1, z2, z3, z4, z5]
     };
     let mut z = solve(*bt_f);
