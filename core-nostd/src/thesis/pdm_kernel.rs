@@ -64,10 +64,13 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
     bt_f[0] = T::ZERO + (dir[0][0] * load[0] + dir[0][1] * load[1]);
     let mut g: Square<T, 6> = [[T::ZERO; 6]; 6];
     let mut trace_k = T::ZERO;
+    // The diagonal is each column's count of free ends: a column of B is the unit
+    // direction ±n at each free end, and |n|² = 1 (computing c² + s² would only add its
+    // rounding). Known before the directions are, so the pivots of Tendon0, Tendon1b and
+    // Tendon2b (2, 1, 1) leave the critical path ([`gram_solve`]).
     for j in 0..6 {
-        let d = dir[j];
-        g[j][j] = T::from_f64(FREE_ENDS[j]) * (d[0] * d[0] + d[1] * d[1]);
-        trace_k += g[j][j] / inv_k[j];
+        g[j][j] = T::from_f64(FREE_ENDS[j]);
+        trace_k += g[j][j] * stiffness[j];
     }
     for &(i, j, same) in PAIRS.iter() {
         let dot = dir[i][0] * dir[j][0] + dir[i][1] * dir[j][1];
