@@ -795,13 +795,13 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
             }
             largest_sq = largest_sq.max(d);
         }
-        let largest = largest_sq.sqrt();
-        if !largest.is_finite() {
+        if !largest_sq.is_finite() {
             break;
         }
-
-        if largest > max_step {
-            let f = max_step / largest;
+        // Compared squared: the square root (on the iteration's critical path) only when
+        // the step is cut.
+        if largest_sq > max_step * max_step {
+            let f = max_step / largest_sq.sqrt();
             for i in 0..n {
                 step.set(i, step.get(i) * f);
             }

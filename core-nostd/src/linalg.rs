@@ -600,18 +600,27 @@ pub fn ldlt_blocks<T: Real, const N: usize>(
         let Some(d) = a.block(k, k).copied() else {
             return false;
         };
-        // The 2×2 diagonal block: two scalar LDLᵀ steps.
+        // The 2×2 diagonal block [[a, b], [b, c]]: d₀ = a, d₁ = c − b²/a = det/a. The
+        // reciprocals 1/a and a/det are independent divisions, where 1/d₁ after 1/a chained
+        // them (the pivots are the factorisation's critical path); if a·c overflows, the
+        // chained form.
         let d0 = d[0][0] + mu;
         if !(d0 > floor) {
             return false;
         }
+        let c = d[1][1] + mu;
+        let det = d0 * c - d[1][0] * d[1][0];
         let r0 = T::ONE / d0;
         let l10 = d[1][0] * r0;
-        let d1 = d[1][1] + mu - l10 * d[1][0];
+        let (d1, r1) = if det.is_finite() {
+            (det * r0, d0 / det)
+        } else {
+            let d1 = c - l10 * d[1][0];
+            (d1, T::ONE / d1)
+        };
         if !(d1 > floor) {
             return false;
         }
-        let r1 = T::ONE / d1;
         if let Some(dst) = a.block_mut(k, k) {
             *dst = [[r0, d[0][1]], [l10, r1]];
         }
