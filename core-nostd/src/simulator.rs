@@ -249,18 +249,33 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         (self.current + 1) & 1
     }
 
-    /// Completes the spare outputs, whose solution was just solved, and makes them current.
-    fn publish(&mut self, time: T, joint_torque: [T; J], activation: &[T; E], excitation: &[T; E]) -> &Outputs<T, N, E, J> {
+    /// Completes the spare outputs, whose solution was just solved, and makes them current:
+    /// with the muscles' new activations and excitations, or — `None`, a network without
+    /// muscles — the activations carried over (a restored state may hold any) and no
+    /// excitation.
+    fn publish(&mut self, time: T, joint_torque: [T; J], muscles: Option<(&[T; E], &[T; E])>) -> &Outputs<T, N, E, J> {
         let spare = self.spare();
         let elements = self.network.elements().len();
-        let next = &mut self.outputs[spare];
+        let [a, b] = &mut self.outputs;
+        let (now, next) = if spare == 1 { (&*a, b) } else { (&*b, a) };
         next.time = time;
         next.joint_torque = joint_torque;
         // The network's elements only: the entries beyond stay zero in both buffers, and
         // copying all `E` of each array cost ~200 instructions per step on the Cortex-M4F.
-        for ((a, u), (&na, &nu)) in next.activation.iter_mut().zip(next.excitation.iter_mut()).zip(activation.iter().zip(excitation.iter())).take(elements) {
-            *a = na;
-            *u = nu;
+        let pairs = next.activation.iter_mut().zip(next.excitation.iter_mut()).take(elements);
+        match muscles {
+            Some((activation, excitation)) => {
+                for ((a, u), (&na, &nu)) in pairs.zip(activation.iter().zip(excitation.iter())) {
+                    *a = na;
+                    *u = nu;
+                }
+            }
+            None => {
+                for ((a, u), &na) in pairs.zip(now.activation.iter()) {
+                    *a = na;
+                    *u = T::ZERO;
+                }
+            }
         }
         self.current = spare;
         self.out()
@@ -400,24 +415,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let time = self.out().time + dt;
         if !self.has_muscles {
             // Nothing but the equilibrium moves with time: no excitation, activation or
-            // fiber state to advance, keep or restore (their outputs stay zero).
+            // fiber state to advance, keep or restore.
             let spare = self.spare();
             let torque = self.solve_along_path(time, spare)?;
             self.path.push(time, &self.outputs[spare].solution.positions);
             self.stepped = true;
-            let elements = self.network.elements().len();
-            let [a, b] = &mut self.outputs;
-            let (now, next) = if spare == 1 { (&*a, b) } else { (&*b, a) };
-            next.time = time;
-            next.joint_torque = torque;
-            // As a step with muscles publishes them: the activations carried over (a
-            // restored state may hold any), no excitation.
-            for ((na, nu), &a) in next.activation.iter_mut().zip(next.excitation.iter_mut()).zip(now.activation.iter()).take(elements) {
-                *na = a;
-                *nu = T::ZERO;
-            }
-            self.current = spare;
-            return Ok(self.out());
+            return Ok(self.publish(time, torque, None));
         }
         let excitation = self.excitations()?;
         // The activations at the end of the step (fallible, so before anything changes).
@@ -450,7 +453,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.keep_fiber_state(spare);
         self.path.push(time, &self.outputs[spare].solution.positions);
         self.stepped = true;
-        Ok(self.publish(time, torque, &activation, &excitation))
+        Ok(self.publish(time, torque, Some((&activation, &excitation))))
     }
 
     /// The equilibrium at `time` of the network as it now is, into the outputs `spare`:
@@ -510,7 +513,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.path = Path::starting_at(self.out().time, &self.outputs[spare].solution.positions);
         }
         let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
-        Ok(self.publish(time, torque, &activation, &excitation))
+        Ok(self.publish(time, torque, Some((&activation, &excitation))))
     }
 
     /// Length of the array [`Simulator::save`] fills.
