@@ -6,7 +6,9 @@ fn benches(c: &mut Criterion) {
         let mut w = tendon_bench::workload(name).expect("workload");
         c.bench_function(name, |b| b.iter(|| black_box(w.run())));
     }
-    c.bench_function("thesis_pdm_sweep_300", |b| b.iter(|| black_box(tendon_bench::thesis_sweep_once())));
+    c.bench_function("thesis_pdm_sweep_300", |b| {
+        b.iter(|| black_box(tendon_bench::thesis_sweep_once()))
+    });
 }
 
 criterion_group!(solver, benches);

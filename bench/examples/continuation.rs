@@ -13,9 +13,18 @@ use tendon_core::simulator::{Simulator, SimulatorSettings};
 fn sweep<T: Real>(label: &str) {
     let mut net = Network::<T, 16, 24>::new();
     let mut joints = [None; 6];
-    let built = tendon_builtin::build(tendon_builtin::THESIS_PDM, &mut net, &mut joints).expect("built-in model");
+    let built = tendon_builtin::build(tendon_builtin::THESIS_PDM, &mut net, &mut joints)
+        .expect("built-in model");
     let joints: Vec<_> = joints.iter().flatten().copied().collect();
-    let mut sim = Simulator::<T, 16, 24, 6>::new(net, &joints, SimulatorSettings { solver: built.solver, ..SimulatorSettings::default() }).expect("simulator");
+    let mut sim = Simulator::<T, 16, 24, 6>::new(
+        net,
+        &joints,
+        SimulatorSettings {
+            solver: built.solver,
+            ..SimulatorSettings::default()
+        },
+    )
+    .expect("simulator");
     let mut warm: DofVector<T, 16> = solve(&net, None, &built.solver).expect("solve").positions;
     let (mut plain, mut path, mut postures) = (0usize, 0usize, 0usize);
     for k in 1..=240i64 {

@@ -9,11 +9,16 @@ use tendon_core::network::Network;
 fn main() {
     let mut net = Network::<f64, 16, 24>::new();
     let mut joints = [None; 6];
-    let built = tendon_builtin::build(tendon_builtin::THESIS_PDM, &mut net, &mut joints).expect("built-in model");
+    let built = tendon_builtin::build(tendon_builtin::THESIS_PDM, &mut net, &mut joints)
+        .expect("built-in model");
     let joints: Vec<_> = joints.iter().flatten().copied().collect();
-    let mut warm = solve(&net, None, &built.solver).expect("initial solve").positions;
+    let mut warm = solve(&net, None, &built.solver)
+        .expect("initial solve")
+        .positions;
     let mut s = Solution::empty();
-    println!("toe1_deg,residual_after_1,residual_after_2,residual_after_3,residual_after_4,iterations");
+    println!(
+        "toe1_deg,residual_after_1,residual_after_2,residual_after_3,residual_after_4,iterations"
+    );
     for k in 1..=60i64 {
         let angle = ((k % 120) - 60).abs() as f64 - 30.0;
         joints[0].place(&mut net, angle).expect("place");

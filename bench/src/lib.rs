@@ -28,7 +28,11 @@ fn builtin(id: u32) -> (Network<f64, N, E>, Vec<Joint<f64>>, Settings<f64>) {
     let mut net = Network::new();
     let mut joints = [None; J];
     let built = tendon_builtin::build(id, &mut net, &mut joints).expect("built-in model");
-    (net, joints.iter().flatten().copied().collect(), built.solver)
+    (
+        net,
+        joints.iter().flatten().copied().collect(),
+        built.solver,
+    )
 }
 
 /// A workload: call `run` repeatedly; it returns a value to keep the optimiser honest.
@@ -63,7 +67,11 @@ fn warm_sweep(id: u32, joint: usize) -> Box<dyn FnMut() -> f64> {
 pub fn workload(name: &str) -> Option<Workload> {
     let run: Box<dyn FnMut() -> f64> = match name {
         "thesis_y_posture" | "thesis_pdm_posture" => {
-            let network = if name == "thesis_y_posture" { ThesisNetwork::Parallel } else { ThesisNetwork::Pdm };
+            let network = if name == "thesis_y_posture" {
+                ThesisNetwork::Parallel
+            } else {
+                ThesisNetwork::Pdm
+            };
             let mut k = 0usize;
             Box::new(move || {
                 k += 1;
@@ -73,7 +81,15 @@ pub fn workload(name: &str) -> Option<Workload> {
         "pdm_warm_step" => warm_sweep(tendon_builtin::THESIS_PDM, 0),
         "pdm_simulator_step" => {
             let (net, joints, solver) = builtin(tendon_builtin::THESIS_PDM);
-            let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, SimulatorSettings { solver, ..SimulatorSettings::default() }).expect("simulator");
+            let mut sim = Simulator::<f64, N, E, J>::new(
+                net,
+                &joints,
+                SimulatorSettings {
+                    solver,
+                    ..SimulatorSettings::default()
+                },
+            )
+            .expect("simulator");
             let mut k: i64 = 0;
             Box::new(move || {
                 k += 1;
@@ -88,21 +104,40 @@ pub fn workload(name: &str) -> Option<Workload> {
             let mut k: i64 = 0;
             Box::new(move || {
                 k += 1;
-                joints[0].place(&mut net, (k % 90) as f64 - 30.0).expect("place");
+                joints[0]
+                    .place(&mut net, (k % 90) as f64 - 30.0)
+                    .expect("place");
                 solve_into(&net, None, &settings, &mut s).expect("solve");
                 s.force[0]
             })
         }
         "muscle_step" => {
             let (net, joints, solver) = builtin(tendon_builtin::ECRL_TO_TWO_TENDONS);
-            let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, SimulatorSettings { solver, ..SimulatorSettings::default() }).expect("simulator");
+            let mut sim = Simulator::<f64, N, E, J>::new(
+                net,
+                &joints,
+                SimulatorSettings {
+                    solver,
+                    ..SimulatorSettings::default()
+                },
+            )
+            .expect("simulator");
             let mut k = 0usize;
             Box::new(move || {
                 k += 1;
                 let t = (k % 1000) as f64 * 1e-3;
                 let amp = 3.0 + 3.0 * (6.0 * t).sin();
-                sim.set_stimulation(0, Stimulation { amplitude: amp, pulse_width: 300.0, frequency: 40.0 }).expect("stimulation");
-                sim.set_joint_angle(0, 20.0 * (3.0 * t).sin()).expect("angle");
+                sim.set_stimulation(
+                    0,
+                    Stimulation {
+                        amplitude: amp,
+                        pulse_width: 300.0,
+                        frequency: 40.0,
+                    },
+                )
+                .expect("stimulation");
+                sim.set_joint_angle(0, 20.0 * (3.0 * t).sin())
+                    .expect("angle");
                 sim.step(1e-3).map_or(f64::NAN, |o| o.solution.force[0])
             })
         }
@@ -120,7 +155,8 @@ pub fn thesis_sweep_once() -> f64 {
     for pose in 0..3 {
         for index in 0..100 {
             let l = tendon_core::thesis::muscle_length::<f64>(index);
-            acc += posture::<f64>(ThesisNetwork::Pdm, index, pose, 100.0 * (1.0 + l)).map_or(0.0, |f| f.toe1 + f.toe2);
+            acc += posture::<f64>(ThesisNetwork::Pdm, index, pose, 100.0 * (1.0 + l))
+                .map_or(0.0, |f| f.toe1 + f.toe2);
         }
     }
     acc
@@ -136,7 +172,10 @@ pub fn thesis_sweep_once() -> f64 {
 pub fn pdm_sweep_spread(repeats: usize) -> (f64, f64, usize, usize) {
     let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
     let toe2 = [-30.0, 0.0, 60.0];
-    let steps: Vec<(f64, f64)> = toe2.iter().flat_map(|&t2| (1..=90).map(move |i| (-30.0 + i as f64, t2))).collect();
+    let steps: Vec<(f64, f64)> = toe2
+        .iter()
+        .flat_map(|&t2| (1..=90).map(move |i| (-30.0 + i as f64, t2)))
+        .collect();
     let mut best = vec![f64::INFINITY; steps.len()];
     let mut iterations = vec![0usize; steps.len()];
     for _ in 0..repeats.max(1) {
@@ -159,7 +198,11 @@ pub fn pdm_sweep_spread(repeats: usize) -> (f64, f64, usize, usize) {
     let mut sorted = best.clone();
     sorted.sort_by(|a, b| a.total_cmp(b));
     let median = sorted[sorted.len() / 2];
-    let (worst_k, worst) = best.iter().enumerate().fold((0, 0.0), |(wk, w), (k, &t)| if t > w { (k, t) } else { (wk, w) });
+    let (worst_k, worst) =
+        best.iter().enumerate().fold(
+            (0, 0.0),
+            |(wk, w), (k, &t)| if t > w { (k, t) } else { (wk, w) },
+        );
     let mut its = iterations.clone();
     its.sort_unstable();
     (median, worst, iterations[worst_k], its[its.len() / 2])

@@ -21,13 +21,30 @@ fn root() -> PathBuf {
 
 fn run(cmd: &mut Command) -> String {
     let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
-    assert!(o.status.success(), "{cmd:?} failed ({}): {}{}", o.status, String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{cmd:?} failed ({}): {}{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8(o.stdout).unwrap()
 }
 
 fn qemu(elf: &Path) -> String {
     run(Command::new("timeout")
-        .args(["120", "qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-semihosting-config", "enable=on,target=native", "-kernel"])
+        .args([
+            "120",
+            "qemu-system-arm",
+            "-machine",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-nographic",
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-kernel",
+        ])
         .arg(elf))
 }
 
@@ -35,16 +52,39 @@ fn qemu(elf: &Path) -> String {
 fn host() -> Vec<[f32; 5]> {
     let mut net = Network::<f32, 16, 24>::new();
     let mut joints = [None; 6];
-    let built = tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
+    let built =
+        tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
     let list: Vec<Joint<f32>> = joints.iter().flatten().copied().collect();
-    let mut sim = Simulator::<f32, 16, 24, 6>::new(net, &list, SimulatorSettings { solver: built.solver, ..SimulatorSettings::default() }).unwrap();
+    let mut sim = Simulator::<f32, 16, 24, 6>::new(
+        net,
+        &list,
+        SimulatorSettings {
+            solver: built.solver,
+            ..SimulatorSettings::default()
+        },
+    )
+    .unwrap();
     (0..STEPS)
         .map(|k| {
             let (amplitude, pulse_width, frequency, angle) = schedule(k);
-            sim.set_stimulation(0, Stimulation { amplitude, pulse_width, frequency }).unwrap();
+            sim.set_stimulation(
+                0,
+                Stimulation {
+                    amplitude,
+                    pulse_width,
+                    frequency,
+                },
+            )
+            .unwrap();
             sim.set_joint_angle(0, angle.to_degrees()).unwrap();
             let o = sim.step(DT).unwrap();
-            [o.time, o.activation[0], o.solution.force[0], o.joint_torque[0] * built.length_unit, o.joint_torque[1] * built.length_unit]
+            [
+                o.time,
+                o.activation[0],
+                o.solution.force[0],
+                o.joint_torque[0] * built.length_unit,
+                o.joint_torque[1] * built.length_unit,
+            ]
         })
         .collect()
 }
@@ -57,7 +97,15 @@ fn host_pdm_fitted() -> (f32, f32) {
     let mut joints = [None; 2];
     let built = tendon_builtin::build(tendon_builtin::THESIS_PDM, &mut net, &mut joints).unwrap();
     let list: Vec<Joint<f32>> = joints.iter().flatten().copied().collect();
-    let mut sim = Simulator::<f32, 8, 8, 2>::new(net, &list, SimulatorSettings { solver: built.solver, ..SimulatorSettings::default() }).unwrap();
+    let mut sim = Simulator::<f32, 8, 8, 2>::new(
+        net,
+        &list,
+        SimulatorSettings {
+            solver: built.solver,
+            ..SimulatorSettings::default()
+        },
+    )
+    .unwrap();
     let mut sum = 0.0f32;
     for k in 0..31u8 {
         sim.set_joint_angle(0, f32::from(k)).unwrap();
@@ -67,7 +115,12 @@ fn host_pdm_fitted() -> (f32, f32) {
 }
 
 fn report(out: &str, key: &str) -> usize {
-    out.lines().find_map(|l| l.strip_prefix(key)).unwrap_or_else(|| panic!("no {key} in:\n{out}")).trim().parse().unwrap()
+    out.lines()
+        .find_map(|l| l.strip_prefix(key))
+        .unwrap_or_else(|| panic!("no {key} in:\n{out}"))
+        .trim()
+        .parse()
+        .unwrap()
 }
 
 #[test]
@@ -76,9 +129,15 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
     let fw = root().join("examples/firmware-cortex-m");
 
     // Rust firmware (cortex-m-rt), the core used directly.
-    run(Command::new(env!("CARGO")).args(["build", "--release", "--locked"]).current_dir(fw.join("rust")));
+    run(Command::new(env!("CARGO"))
+        .args(["build", "--release", "--locked"])
+        .current_dir(fw.join("rust")));
     let rust_out = qemu(&fw.join("rust/target/thumbv7em-none-eabihf/release/tendon-firmware"));
-    let rows: Vec<Vec<&str>> = rust_out.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = rust_out
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .map(|l| l.split(',').collect())
+        .collect();
     assert_eq!(rows.len(), STEPS, "{rust_out}");
     for (k, (row, want)) in rows.iter().zip(&reference).enumerate() {
         let bits = |i: usize| f32::from_bits(u32::from_str_radix(row[i], 16).unwrap());
@@ -88,38 +147,78 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
 
     // Its PDM sweep in a simulator sized for the model: bit for bit the host's.
     let key = "pdm_fitted_torque_sum_bits=";
-    let bits = rust_out.lines().find_map(|l| l.strip_prefix(key)).unwrap_or_else(|| panic!("no {key} in:\n{rust_out}"));
+    let bits = rust_out
+        .lines()
+        .find_map(|l| l.strip_prefix(key))
+        .unwrap_or_else(|| panic!("no {key} in:\n{rust_out}"));
     let fitted = f32::from_bits(u32::from_str_radix(bits.trim(), 16).unwrap());
     let (host_fitted, length_unit) = host_pdm_fitted();
-    assert_eq!(fitted, host_fitted, "Rust firmware PDM sweep (8 nodes, 8 elements)");
+    assert_eq!(
+        fitted, host_fitted,
+        "Rust firmware PDM sweep (8 nodes, 8 elements)"
+    );
 
     // C firmware: the C ABI's static library built no_std for the same target.
     run(Command::new(env!("CARGO"))
-        .args(["build", "--release", "--locked", "-p", "tendon-capi", "--no-default-features", "--features", "single", "--target", "thumbv7em-none-eabihf"])
+        .args([
+            "build",
+            "--release",
+            "--locked",
+            "-p",
+            "tendon-capi",
+            "--no-default-features",
+            "--features",
+            "single",
+            "--target",
+            "thumbv7em-none-eabihf",
+        ])
         .current_dir(root()));
     let elf = root().join("target/tendon-firmware-c.elf");
     run(Command::new("make")
         .arg("-C")
         .arg(fw.join("c"))
-        .arg(format!("TENDON_LIB={}", root().join("target/thumbv7em-none-eabihf/release/libtendon.a").display()))
+        .arg(format!(
+            "TENDON_LIB={}",
+            root()
+                .join("target/thumbv7em-none-eabihf/release/libtendon.a")
+                .display()
+        ))
         .arg(format!("OUT={}", elf.display()))
         .arg("-B"));
     let c_out = qemu(&elf);
-    let rows: Vec<Vec<f64>> = c_out.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = c_out
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), STEPS, "{c_out}");
     let mut worst: f64 = 0.0;
     for (k, (row, want)) in rows.iter().zip(&reference).enumerate() {
-        for (i, (g, w)) in [row[1], row[4], row[5], row[6], row[7]].iter().zip(want).enumerate() {
+        for (i, (g, w)) in [row[1], row[4], row[5], row[6], row[7]]
+            .iter()
+            .zip(want)
+            .enumerate()
+        {
             let d = (g - *w as f64).abs() / (*w as f64).abs().max(1e-3);
             worst = worst.max(d);
-            assert!(d <= 1e-5, "C firmware step {k} quantity {i}: {g} vs host f32 {w}");
+            assert!(
+                d <= 1e-5,
+                "C firmware step {k} quantity {i}: {g} vs host f32 {w}"
+            );
         }
     }
     // The same PDM sweep through the C ABI (16 nodes, 24 elements; torques in N·m): the
     // capacity must not change the result beyond the printed precision.
-    let c_pdm: f64 = c_out.lines().filter_map(|l| l.strip_prefix("pdm,")).map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap()).sum();
+    let c_pdm: f64 = c_out
+        .lines()
+        .filter_map(|l| l.strip_prefix("pdm,"))
+        .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap())
+        .sum();
     let want = fitted as f64 * length_unit as f64;
-    assert!((c_pdm - want).abs() <= 1e-5 * want.abs(), "C firmware PDM sweep {c_pdm} N·m vs Rust firmware {want} N·m");
+    assert!(
+        (c_pdm - want).abs() <= 1e-5 * want.abs(),
+        "C firmware PDM sweep {c_pdm} N·m vs Rust firmware {want} N·m"
+    );
 
     for (label, out) in [("Rust", &rust_out), ("C", &c_out)] {
         eprintln!(

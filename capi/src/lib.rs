@@ -181,7 +181,10 @@ fn status_of(e: &Error) -> tendon_status {
 }
 
 /// Runs `f` on the initialised storage behind `sim`; a refusal is recorded as the message.
-unsafe fn with(sim: *mut tendon_simulator, f: impl FnOnce(&mut Storage) -> Result<(), (tendon_status, Option<Error>)>) -> tendon_status {
+unsafe fn with(
+    sim: *mut tendon_simulator,
+    f: impl FnOnce(&mut Storage) -> Result<(), (tendon_status, Option<Error>)>,
+) -> tendon_status {
     if sim.is_null() {
         return TENDON_NULL_POINTER;
     }
@@ -219,7 +222,9 @@ fn core_err(e: Error) -> (tendon_status, Option<Error>) {
 
 fn message_of(s: tendon_status) -> &'static str {
     // Each entry ends in its NUL; the text before it is ASCII.
-    status_text(s).split_last().map_or("", |(_, text)| core::str::from_utf8(text).unwrap_or(""))
+    status_text(s)
+        .split_last()
+        .map_or("", |(_, text)| core::str::from_utf8(text).unwrap_or(""))
 }
 
 /// A static, NUL-terminated description of `status`.
@@ -235,15 +240,23 @@ fn status_text(status: tendon_status) -> &'static [u8] {
         TENDON_NULL_POINTER => b"a pointer argument is NULL\0",
         TENDON_STORAGE_TOO_SMALL => b"the storage is smaller than TENDON_STORAGE_SIZE\0",
         TENDON_STORAGE_MISALIGNED => b"the storage is not aligned to TENDON_STORAGE_ALIGN\0",
-        TENDON_NOT_INITIALISED => b"the simulator was not initialised (call tendon_init_builtin or tendon_init_file)\0",
+        TENDON_NOT_INITIALISED => {
+            b"the simulator was not initialised (call tendon_init_builtin or tendon_init_file)\0"
+        }
         TENDON_NOT_FINITE => b"a value is NaN or infinite\0",
         TENDON_OUT_OF_RANGE => b"a value is outside its allowed range\0",
-        TENDON_INDEX_OUT_OF_RANGE => b"an index (joint, element, node) is out of range or of the wrong kind\0",
-        TENDON_NO_EQUILIBRIUM => b"no equilibrium: the state is unchanged; try a smaller step or other inputs\0",
+        TENDON_INDEX_OUT_OF_RANGE => {
+            b"an index (joint, element, node) is out of range or of the wrong kind\0"
+        }
+        TENDON_NO_EQUILIBRIUM => {
+            b"no equilibrium: the state is unchanged; try a smaller step or other inputs\0"
+        }
         TENDON_UNKNOWN_MODEL => b"unknown built-in model\0",
         TENDON_INVALID_MODEL => b"the model is invalid\0",
         TENDON_MODEL_FILE => b"the model file cannot be read or does not parse\0",
-        TENDON_CAPACITY => b"the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)\0",
+        TENDON_CAPACITY => {
+            b"the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)\0"
+        }
         TENDON_INTERNAL => b"internal error (please report it)\0",
     }
 }
@@ -282,19 +295,30 @@ pub unsafe extern "C" fn tendon_default_settings(out: *mut tendon_settings) -> t
 }
 
 fn to_settings(s: &tendon_settings, solver: Settings<R>) -> SimulatorSettings<R> {
-    let mut out = SimulatorSettings::<R> { solver, ..SimulatorSettings::default() };
+    let mut out = SimulatorSettings::<R> {
+        solver,
+        ..SimulatorSettings::default()
+    };
     out.solver.max_iterations = s.max_iterations as usize;
     out.activation.activation_time_constant = s.activation_time_constant as R;
     out.activation.deactivation_time_constant = s.deactivation_time_constant as R;
     out.fes.threshold_charge = s.fes_threshold_charge as R;
     out.fes.saturation_charge = s.fes_saturation_charge as R;
     out.fes.frequency_constant = s.fes_frequency_constant as R;
-    out.fiber_dynamics = if s.force_velocity { FiberDynamics::ForceVelocity } else { FiberDynamics::Quasistatic };
+    out.fiber_dynamics = if s.force_velocity {
+        FiberDynamics::ForceVelocity
+    } else {
+        FiberDynamics::Quasistatic
+    };
     out
 }
 
 /// Checks the storage; on success the storage is ready to be written.
-unsafe fn check_storage(storage: *mut core::ffi::c_void, size: usize, out: *mut *mut tendon_simulator) -> Result<(), tendon_status> {
+unsafe fn check_storage(
+    storage: *mut core::ffi::c_void,
+    size: usize,
+    out: *mut *mut tendon_simulator,
+) -> Result<(), tendon_status> {
     if storage.is_null() || out.is_null() {
         return Err(TENDON_NULL_POINTER);
     }
@@ -307,9 +331,22 @@ unsafe fn check_storage(storage: *mut core::ffi::c_void, size: usize, out: *mut 
     Ok(())
 }
 
-unsafe fn finish(storage: *mut core::ffi::c_void, out: *mut *mut tendon_simulator, sim: Sim, length_unit: R) -> tendon_status {
+unsafe fn finish(
+    storage: *mut core::ffi::c_void,
+    out: *mut *mut tendon_simulator,
+    sim: Sim,
+    length_unit: R,
+) -> tendon_status {
     let p = storage as *mut Storage;
-    core::ptr::write(p, Storage { magic: MAGIC, sim, length_unit, message: [0; MESSAGE] });
+    core::ptr::write(
+        p,
+        Storage {
+            magic: MAGIC,
+            sim,
+            length_unit,
+            message: [0; MESSAGE],
+        },
+    );
     *out = p as *mut tendon_simulator;
     TENDON_OK
 }
@@ -347,7 +384,12 @@ pub unsafe extern "C" fn tendon_init_builtin(
         } else {
             *settings
         };
-        let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; TENDON_MAX_JOINTS];
+        let mut list = [Joint {
+            node: 0,
+            neutral: [0.0; 2],
+            direction: [1.0, 0.0],
+            moment_arm: 1.0,
+        }; TENDON_MAX_JOINTS];
         for (l, j) in list.iter_mut().zip(joints.iter()) {
             if let Some(j) = j {
                 *l = *j;
@@ -377,9 +419,17 @@ pub unsafe extern "C" fn tendon_init_file(
         return TENDON_NULL_POINTER;
     }
     guard(|| {
-        let path = std::ffi::CStr::from_ptr(path).to_string_lossy().into_owned();
-        let Ok(text) = std::fs::read_to_string(&path) else { return TENDON_MODEL_FILE };
-        let Ok(m) = ::tendon_model::Model::parse(&text, &path, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS) else { return TENDON_MODEL_FILE };
+        let path = std::ffi::CStr::from_ptr(path)
+            .to_string_lossy()
+            .into_owned();
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            return TENDON_MODEL_FILE;
+        };
+        let Ok(m) =
+            ::tendon_model::Model::parse(&text, &path, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
+        else {
+            return TENDON_MODEL_FILE;
+        };
         if m.joints.len() > TENDON_MAX_JOINTS {
             return TENDON_CAPACITY;
         }
@@ -402,7 +452,10 @@ pub unsafe extern "C" fn tendon_init_file(
         } else {
             *settings
         };
-        let solver = Settings::<R> { max_iterations: m.settings.max_iterations, ..Settings::default() };
+        let solver = Settings::<R> {
+            max_iterations: m.settings.max_iterations,
+            ..Settings::default()
+        };
         match Sim::new(net, &joints, to_settings(&s, solver)) {
             Ok(sim) => finish(storage, out, sim, m.length_unit_m.unwrap_or(1.0) as R),
             Err(e) => status_of(&e),
@@ -415,7 +468,13 @@ pub unsafe extern "C" fn tendon_init_file(
 fn narrow(
     net: &Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>,
     joints: &[Joint<f64>],
-) -> Result<(Network<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>, Vec<Joint<R>>), Error> {
+) -> Result<
+    (
+        Network<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>,
+        Vec<Joint<R>>,
+    ),
+    Error,
+> {
     use tendon_core::network::Law;
     let mut out = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
     for n in net.nodes() {
@@ -424,12 +483,25 @@ fn narrow(
     for e in net.elements() {
         match e.law {
             Law::Linear => {
-                out.add_element_with_slack_length(e.from, e.to, e.stiffness as R, e.kind, Some(e.slack_length as R))?;
+                out.add_element_with_slack_length(
+                    e.from,
+                    e.to,
+                    e.stiffness as R,
+                    e.kind,
+                    Some(e.slack_length as R),
+                )?;
             }
-            Law::Thelen2003Tendon { max_isometric_force } => {
+            Law::Thelen2003Tendon {
+                max_isometric_force,
+            } => {
                 out.add_thelen_tendon(e.from, e.to, max_isometric_force as R, e.slack_length as R)?;
             }
-            Law::Thelen2003Muscle { muscle, activation, with_tendon, .. } => {
+            Law::Thelen2003Muscle {
+                muscle,
+                activation,
+                with_tendon,
+                ..
+            } => {
                 let m = tendon_core::muscle::thelen2003::Thelen2003::new(
                     muscle.max_isometric_force as R,
                     muscle.optimal_fiber_length as R,
@@ -445,19 +517,33 @@ fn narrow(
     }
     let js = joints
         .iter()
-        .map(|j| Joint::new(&out, j.node, [j.direction[0] as R, j.direction[1] as R], j.moment_arm as R))
+        .map(|j| {
+            Joint::new(
+                &out,
+                j.node,
+                [j.direction[0] as R, j.direction[1] as R],
+                j.moment_arm as R,
+            )
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((out, js))
 }
 
 /// Counts of nodes, elements and joints.
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_counts(sim: *mut tendon_simulator, out: *mut tendon_counts) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_counts(
+    sim: *mut tendon_simulator,
+    out: *mut tendon_counts,
+) -> tendon_status {
     with(sim, |s| {
         if out.is_null() {
             return Err((TENDON_NULL_POINTER, None));
         }
-        *out = tendon_counts { nodes: s.sim.network().nodes().len() as u32, elements: s.sim.network().elements().len() as u32, joints: s.sim.joint_count() as u32 };
+        *out = tendon_counts {
+            nodes: s.sim.network().nodes().len() as u32,
+            elements: s.sim.network().elements().len() as u32,
+            joints: s.sim.joint_count() as u32,
+        };
         Ok(())
     })
 }
@@ -466,52 +552,95 @@ fn finite(field: &'static str, x: f64) -> Result<(), (tendon_status, Option<Erro
     if x.is_finite() {
         Ok(())
     } else {
-        Err(core_err(Error::NotFinite { field, index: 0, value: x }))
+        Err(core_err(Error::NotFinite {
+            field,
+            index: 0,
+            value: x,
+        }))
     }
 }
 
 /// Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
 /// (and to `tendon_refresh`).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_set_joint_angle(sim: *mut tendon_simulator, joint: u32, angle: f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_set_joint_angle(
+    sim: *mut tendon_simulator,
+    joint: u32,
+    angle: f64,
+) -> tendon_status {
     with(sim, |s| {
         finite("joint angle", angle)?;
         if !(-core::f64::consts::PI..=core::f64::consts::PI).contains(&angle) {
-            return Err(core_err(Error::OutOfRange { field: "joint angle (rad)", value: angle, min: -core::f64::consts::PI, max: core::f64::consts::PI }));
+            return Err(core_err(Error::OutOfRange {
+                field: "joint angle (rad)",
+                value: angle,
+                min: -core::f64::consts::PI,
+                max: core::f64::consts::PI,
+            }));
         }
-        s.sim.set_joint_angle(joint as usize, (angle as R).to_degrees()).map_err(core_err)
+        s.sim
+            .set_joint_angle(joint as usize, (angle as R).to_degrees())
+            .map_err(core_err)
     })
 }
 
 /// Moves a held node that no joint places to (`x`, `y`) m.
 #[no_mangle]
-pub unsafe extern "C" fn tendon_set_endpoint_position(sim: *mut tendon_simulator, node: u32, x: f64, y: f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_set_endpoint_position(
+    sim: *mut tendon_simulator,
+    node: u32,
+    x: f64,
+    y: f64,
+) -> tendon_status {
     with(sim, |s| {
         finite("endpoint x", x)?;
         finite("endpoint y", y)?;
         let l = s.length_unit;
-        s.sim.set_endpoint_position(node as usize, x as R / l, y as R / l).map_err(core_err)
+        s.sim
+            .set_endpoint_position(node as usize, x as R / l, y as R / l)
+            .map_err(core_err)
     })
 }
 
 /// Drives muscle element `element` with excitation `u` (0…1).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_set_excitation(sim: *mut tendon_simulator, element: u32, u: f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_set_excitation(
+    sim: *mut tendon_simulator,
+    element: u32,
+    u: f64,
+) -> tendon_status {
     with(sim, |s| {
         finite("excitation", u)?;
-        s.sim.set_excitation(element as usize, u as R).map_err(core_err)
+        s.sim
+            .set_excitation(element as usize, u as R)
+            .map_err(core_err)
     })
 }
 
 /// Drives muscle element `element` by FES: pulse amplitude (mA), pulse width (µs),
 /// frequency (Hz), none negative.
 #[no_mangle]
-pub unsafe extern "C" fn tendon_set_stimulation(sim: *mut tendon_simulator, element: u32, amplitude_ma: f64, pulse_width_us: f64, frequency_hz: f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_set_stimulation(
+    sim: *mut tendon_simulator,
+    element: u32,
+    amplitude_ma: f64,
+    pulse_width_us: f64,
+    frequency_hz: f64,
+) -> tendon_status {
     with(sim, |s| {
         finite("stimulation.amplitude", amplitude_ma)?;
         finite("stimulation.pulse_width", pulse_width_us)?;
         finite("stimulation.frequency", frequency_hz)?;
-        s.sim.set_stimulation(element as usize, Stimulation { amplitude: amplitude_ma as R, pulse_width: pulse_width_us as R, frequency: frequency_hz as R }).map_err(core_err)
+        s.sim
+            .set_stimulation(
+                element as usize,
+                Stimulation {
+                    amplitude: amplitude_ma as R,
+                    pulse_width: pulse_width_us as R,
+                    frequency: frequency_hz as R,
+                },
+            )
+            .map_err(core_err)
     })
 }
 
@@ -537,7 +666,11 @@ pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_stat
     with(sim, |s| s.sim.reset().map_err(core_err))
 }
 
-unsafe fn output(sim: *mut tendon_simulator, out: *mut f64, f: impl FnOnce(&Storage) -> Result<f64, Error>) -> tendon_status {
+unsafe fn output(
+    sim: *mut tendon_simulator,
+    out: *mut f64,
+    f: impl FnOnce(&Storage) -> Result<f64, Error>,
+) -> tendon_status {
     with(sim, |s| {
         if out.is_null() {
             return Err((TENDON_NULL_POINTER, None));
@@ -552,23 +685,38 @@ fn element_index(s: &Storage, e: u32) -> Result<usize, Error> {
     if (e as usize) < n {
         Ok(e as usize)
     } else {
-        Err(Error::IndexOutOfRange { field: "element", index: e as usize, limit: n })
+        Err(Error::IndexOutOfRange {
+            field: "element",
+            index: e as usize,
+            limit: n,
+        })
     }
 }
 
 /// Simulation time (s).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_time(sim: *mut tendon_simulator, out: *mut f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_time(
+    sim: *mut tendon_simulator,
+    out: *mut f64,
+) -> tendon_status {
     output(sim, out, |s| Ok(s.sim.outputs().time as f64))
 }
 
 /// Torque of joint `joint` (N·m; positive = extension, against flexion).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_joint_torque(sim: *mut tendon_simulator, joint: u32, out: *mut f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_joint_torque(
+    sim: *mut tendon_simulator,
+    joint: u32,
+    out: *mut f64,
+) -> tendon_status {
     output(sim, out, |s| {
         let n = s.sim.joint_count();
         if (joint as usize) >= n {
-            return Err(Error::IndexOutOfRange { field: "joint", index: joint as usize, limit: n });
+            return Err(Error::IndexOutOfRange {
+                field: "joint",
+                index: joint as usize,
+                limit: n,
+            });
         }
         Ok((s.sim.outputs().joint_torque[joint as usize] * s.length_unit) as f64)
     })
@@ -576,30 +724,49 @@ pub unsafe extern "C" fn tendon_get_joint_torque(sim: *mut tendon_simulator, joi
 
 /// Axial force of element `element` (N, tension positive).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_element_force(sim: *mut tendon_simulator, element: u32, out: *mut f64) -> tendon_status {
-    output(sim, out, |s| Ok(s.sim.outputs().solution.force[element_index(s, element)?] as f64))
+pub unsafe extern "C" fn tendon_get_element_force(
+    sim: *mut tendon_simulator,
+    element: u32,
+    out: *mut f64,
+) -> tendon_status {
+    output(sim, out, |s| {
+        Ok(s.sim.outputs().solution.force[element_index(s, element)?] as f64)
+    })
 }
 
 /// Whether element `element` is slack (a tendon carrying nothing).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_element_slack(sim: *mut tendon_simulator, element: u32, out: *mut bool) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_element_slack(
+    sim: *mut tendon_simulator,
+    element: u32,
+    out: *mut bool,
+) -> tendon_status {
     with(sim, |s| {
         if out.is_null() {
             return Err((TENDON_NULL_POINTER, None));
         }
         let e = element_index(s, element).map_err(core_err)?;
-        *out = s.sim.outputs().solution.slack[e] && s.sim.network().elements()[e].kind == ElementKind::Tendon;
+        *out = s.sim.outputs().solution.slack[e]
+            && s.sim.network().elements()[e].kind == ElementKind::Tendon;
         Ok(())
     })
 }
 
 /// Fiber length of muscle element `element` (m).
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_fiber_length(sim: *mut tendon_simulator, element: u32, out: *mut f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_fiber_length(
+    sim: *mut tendon_simulator,
+    element: u32,
+    out: *mut f64,
+) -> tendon_status {
     output(sim, out, |s| {
         let e = element_index(s, element)?;
         if !s.sim.is_muscle(e) {
-            return Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: e, limit: s.sim.network().elements().len() });
+            return Err(Error::IndexOutOfRange {
+                field: "element (not a muscle)",
+                index: e,
+                limit: s.sim.network().elements().len(),
+            });
         }
         Ok((s.sim.outputs().solution.fiber_length[e] * s.length_unit) as f64)
     })
@@ -607,11 +774,19 @@ pub unsafe extern "C" fn tendon_get_fiber_length(sim: *mut tendon_simulator, ele
 
 /// Activation of muscle element `element`.
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_activation(sim: *mut tendon_simulator, element: u32, out: *mut f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_activation(
+    sim: *mut tendon_simulator,
+    element: u32,
+    out: *mut f64,
+) -> tendon_status {
     output(sim, out, |s| {
         let e = element_index(s, element)?;
         if !s.sim.is_muscle(e) {
-            return Err(Error::IndexOutOfRange { field: "element (not a muscle)", index: e, limit: s.sim.network().elements().len() });
+            return Err(Error::IndexOutOfRange {
+                field: "element (not a muscle)",
+                index: e,
+                limit: s.sim.network().elements().len(),
+            });
         }
         Ok(s.sim.outputs().activation[e] as f64)
     })
@@ -619,7 +794,12 @@ pub unsafe extern "C" fn tendon_get_activation(sim: *mut tendon_simulator, eleme
 
 /// Force the network applies to held node `node` (N): what a force sensor there reads.
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_endpoint_force(sim: *mut tendon_simulator, node: u32, fx: *mut f64, fy: *mut f64) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_endpoint_force(
+    sim: *mut tendon_simulator,
+    node: u32,
+    fx: *mut f64,
+    fy: *mut f64,
+) -> tendon_status {
     with(sim, |s| {
         if fx.is_null() || fy.is_null() {
             return Err((TENDON_NULL_POINTER, None));
@@ -633,13 +813,20 @@ pub unsafe extern "C" fn tendon_get_endpoint_force(sim: *mut tendon_simulator, n
 
 /// The last equilibrium's iterations, residual and convergence.
 #[no_mangle]
-pub unsafe extern "C" fn tendon_get_solver_info(sim: *mut tendon_simulator, out: *mut tendon_solver_info) -> tendon_status {
+pub unsafe extern "C" fn tendon_get_solver_info(
+    sim: *mut tendon_simulator,
+    out: *mut tendon_solver_info,
+) -> tendon_status {
     with(sim, |s| {
         if out.is_null() {
             return Err((TENDON_NULL_POINTER, None));
         }
         let sol = &s.sim.outputs().solution;
-        *out = tendon_solver_info { converged: sol.converged, iterations: sol.iterations as u32, residual: sol.residual as f64 };
+        *out = tendon_solver_info {
+            converged: sol.converged,
+            iterations: sol.iterations as u32,
+            residual: sol.residual as f64,
+        };
         Ok(())
     })
 }
@@ -662,7 +849,9 @@ fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
 
 /// The f64 network of built-in model `id` (for tests comparing it with its model file).
 #[doc(hidden)]
-pub fn builtin_network_f64(id: u32) -> Result<Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>, Error> {
+pub fn builtin_network_f64(
+    id: u32,
+) -> Result<Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>, Error> {
     let mut net = Network::new();
     let mut joints = [None; TENDON_MAX_JOINTS];
     builtin::build(id, &mut net, &mut joints)?;

@@ -9,7 +9,11 @@ use tendon::*;
 struct Buffer([u8; TENDON_STORAGE_SIZE + 8]);
 
 fn message(sim: *const tendon_simulator) -> String {
-    unsafe { CStr::from_ptr(tendon_last_message(sim)).to_string_lossy().into_owned() }
+    unsafe {
+        CStr::from_ptr(tendon_last_message(sim))
+            .to_string_lossy()
+            .into_owned()
+    }
 }
 
 #[test]
@@ -19,16 +23,73 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
     let mut sim = std::ptr::null_mut();
     unsafe {
         let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
-        assert_eq!(tendon_init_builtin(std::ptr::null_mut(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_NULL_POINTER);
-        assert_eq!(tendon_init_builtin(base.cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), std::ptr::null_mut()), TENDON_NULL_POINTER);
-        assert_eq!(tendon_init_builtin(base.cast(), 100, m, std::ptr::null(), &mut sim), TENDON_STORAGE_TOO_SMALL);
-        assert_eq!(tendon_init_builtin(base.add(1).cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_STORAGE_MISALIGNED);
-        assert_eq!(tendon_init_builtin(base.cast(), TENDON_STORAGE_SIZE, 99, std::ptr::null(), &mut sim), TENDON_UNKNOWN_MODEL);
+        assert_eq!(
+            tendon_init_builtin(
+                std::ptr::null_mut(),
+                TENDON_STORAGE_SIZE,
+                m,
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_NULL_POINTER
+        );
+        assert_eq!(
+            tendon_init_builtin(
+                base.cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                std::ptr::null(),
+                std::ptr::null_mut()
+            ),
+            TENDON_NULL_POINTER
+        );
+        assert_eq!(
+            tendon_init_builtin(base.cast(), 100, m, std::ptr::null(), &mut sim),
+            TENDON_STORAGE_TOO_SMALL
+        );
+        assert_eq!(
+            tendon_init_builtin(
+                base.add(1).cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_STORAGE_MISALIGNED
+        );
+        assert_eq!(
+            tendon_init_builtin(
+                base.cast(),
+                TENDON_STORAGE_SIZE,
+                99,
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_UNKNOWN_MODEL
+        );
         // Storage never initialised: refused, not read as a simulator.
         assert_eq!(tendon_step(base.cast(), 1e-3), TENDON_NOT_INITIALISED);
         let bad_path = std::ffi::CString::new("/no/such/model.toml").unwrap();
-        assert_eq!(tendon_init_file(base.cast(), TENDON_STORAGE_SIZE, bad_path.as_ptr(), std::ptr::null(), &mut sim), TENDON_MODEL_FILE);
-        assert_eq!(tendon_init_builtin(base.cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_OK);
+        assert_eq!(
+            tendon_init_file(
+                base.cast(),
+                TENDON_STORAGE_SIZE,
+                bad_path.as_ptr(),
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_MODEL_FILE
+        );
+        assert_eq!(
+            tendon_init_builtin(
+                base.cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_OK
+        );
         assert_eq!(tendon_set_excitation(sim, 0, 0.9), TENDON_OK);
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
         let snapshot = |sim: *mut tendon_simulator| {
@@ -43,15 +104,50 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
             ("dt 0", tendon_step(sim, 0.0), "dt"),
             ("dt < 0", tendon_step(sim, -1e-3), "dt"),
             ("dt NaN", tendon_step(sim, f64::NAN), "dt"),
-            ("angle NaN", tendon_set_joint_angle(sim, 0, f64::NAN), "joint angle"),
-            ("angle 4 rad", tendon_set_joint_angle(sim, 0, 4.0), "joint angle"),
+            (
+                "angle NaN",
+                tendon_set_joint_angle(sim, 0, f64::NAN),
+                "joint angle",
+            ),
+            (
+                "angle 4 rad",
+                tendon_set_joint_angle(sim, 0, 4.0),
+                "joint angle",
+            ),
             ("joint 7", tendon_set_joint_angle(sim, 7, 0.1), "joint"),
-            ("excitation 2", tendon_set_excitation(sim, 0, 2.0), "excitation"),
-            ("excitation on a tendon", tendon_set_excitation(sim, 1, 0.5), "not a muscle"),
-            ("negative amplitude", tendon_set_stimulation(sim, 0, -1.0, 300.0, 40.0), "stimulation.amplitude"),
-            ("infinite frequency", tendon_set_stimulation(sim, 0, 5.0, 300.0, f64::INFINITY), "stimulation.frequency"),
-            ("endpoint of a joint node", tendon_set_endpoint_position(sim, 2, 0.3, 0.0), "joint"),
-            ("force of element 40", { let mut x = 0.0; tendon_get_element_force(sim, 40, &mut x) }, "element"),
+            (
+                "excitation 2",
+                tendon_set_excitation(sim, 0, 2.0),
+                "excitation",
+            ),
+            (
+                "excitation on a tendon",
+                tendon_set_excitation(sim, 1, 0.5),
+                "not a muscle",
+            ),
+            (
+                "negative amplitude",
+                tendon_set_stimulation(sim, 0, -1.0, 300.0, 40.0),
+                "stimulation.amplitude",
+            ),
+            (
+                "infinite frequency",
+                tendon_set_stimulation(sim, 0, 5.0, 300.0, f64::INFINITY),
+                "stimulation.frequency",
+            ),
+            (
+                "endpoint of a joint node",
+                tendon_set_endpoint_position(sim, 2, 0.3, 0.0),
+                "joint",
+            ),
+            (
+                "force of element 40",
+                {
+                    let mut x = 0.0;
+                    tendon_get_element_force(sim, 40, &mut x)
+                },
+                "element",
+            ),
         ];
         let expected = [
             TENDON_OUT_OF_RANGE,
@@ -79,8 +175,14 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
         assert!(m.contains("joint angle") && m.contains('4'), "{m}");
         assert_eq!(snapshot(sim), before, "a refused call changed the state");
         // Null output pointers.
-        assert_eq!(tendon_get_time(sim, std::ptr::null_mut()), TENDON_NULL_POINTER);
-        assert_eq!(tendon_get_endpoint_force(sim, 0, std::ptr::null_mut(), std::ptr::null_mut()), TENDON_NULL_POINTER);
+        assert_eq!(
+            tendon_get_time(sim, std::ptr::null_mut()),
+            TENDON_NULL_POINTER
+        );
+        assert_eq!(
+            tendon_get_endpoint_force(sim, 0, std::ptr::null_mut(), std::ptr::null_mut()),
+            TENDON_NULL_POINTER
+        );
         // Still usable.
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
         let after = snapshot(sim);
@@ -100,9 +202,21 @@ fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
     let mut sim = std::ptr::null_mut();
     unsafe {
         let m = tendon_model::TENDON_MODEL_HUMAN_PDM as u32;
-        assert_eq!(tendon_init_builtin(buf.0.as_mut_ptr().cast(), TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut sim), TENDON_OK);
+        assert_eq!(
+            tendon_init_builtin(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_OK
+        );
         // Node 0, the muscle origin, is held at (0, 0) m in models/human/ecrl_fdp_pdm.toml.
-        assert_eq!(tendon_set_endpoint_position(sim, 0, -3.875, 4.968e60), TENDON_OK);
+        assert_eq!(
+            tendon_set_endpoint_position(sim, 0, -3.875, 4.968e60),
+            TENDON_OK
+        );
         assert_eq!(tendon_step(sim, 3.55e59), TENDON_NO_EQUILIBRIUM);
         let msg = message(sim);
         let iterations: usize = msg
@@ -111,7 +225,10 @@ fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
             .and_then(|s| s.split(' ').next())
             .and_then(|s| s.parse().ok())
             .unwrap_or_else(|| panic!("no iteration count in {msg:?}"));
-        assert!(iterations <= 21, "the hopeless solve took {iterations} iterations: {msg}");
+        assert!(
+            iterations <= 21,
+            "the hopeless solve took {iterations} iterations: {msg}"
+        );
         assert_eq!(tendon_set_endpoint_position(sim, 0, 0.0, 0.0), TENDON_OK);
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
     }

@@ -5,12 +5,30 @@
 use tendon::*;
 
 const FILES: [(u32, &str); 6] = [
-    (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32, "models/muscle/ecrl_to_two_tendons.toml"),
-    (tendon_model::TENDON_MODEL_THESIS_SINGLE as u32, "models/thesis/single_anatomical.toml"),
-    (tendon_model::TENDON_MODEL_THESIS_PARALLEL as u32, "models/thesis/parallel_anatomical.toml"),
-    (tendon_model::TENDON_MODEL_THESIS_PDM as u32, "models/thesis/pdm_anatomical.toml"),
-    (tendon_model::TENDON_MODEL_HUMAN_COUPLED as u32, "models/human/ecrl_fdp_coupled.toml"),
-    (tendon_model::TENDON_MODEL_HUMAN_PDM as u32, "models/human/ecrl_fdp_pdm.toml"),
+    (
+        tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32,
+        "models/muscle/ecrl_to_two_tendons.toml",
+    ),
+    (
+        tendon_model::TENDON_MODEL_THESIS_SINGLE as u32,
+        "models/thesis/single_anatomical.toml",
+    ),
+    (
+        tendon_model::TENDON_MODEL_THESIS_PARALLEL as u32,
+        "models/thesis/parallel_anatomical.toml",
+    ),
+    (
+        tendon_model::TENDON_MODEL_THESIS_PDM as u32,
+        "models/thesis/pdm_anatomical.toml",
+    ),
+    (
+        tendon_model::TENDON_MODEL_HUMAN_COUPLED as u32,
+        "models/human/ecrl_fdp_coupled.toml",
+    ),
+    (
+        tendon_model::TENDON_MODEL_HUMAN_PDM as u32,
+        "models/human/ecrl_fdp_pdm.toml",
+    ),
 ];
 
 #[repr(C, align(8))]
@@ -21,17 +39,39 @@ fn builtin_models_equal_their_model_files() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for (id, file) in FILES {
         let text = std::fs::read_to_string(root.join(file)).unwrap();
-        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS).unwrap();
-        let reference = m.network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>().unwrap();
+        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
+            .unwrap();
+        let reference = m
+            .network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>()
+            .unwrap();
         let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
         let mut sim = std::ptr::null_mut();
-        let status = unsafe { tendon_init_builtin(buf.0.as_mut_ptr().cast(), TENDON_STORAGE_SIZE, id, std::ptr::null(), &mut sim) };
+        let status = unsafe {
+            tendon_init_builtin(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                id,
+                std::ptr::null(),
+                &mut sim,
+            )
+        };
         assert_eq!(status, tendon_status::TENDON_OK, "{file}");
         // The same model from the file through the hosted entry point.
         let mut buf2 = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
         let mut sim2 = std::ptr::null_mut();
         let path = std::ffi::CString::new(root.join(file).to_str().unwrap()).unwrap();
-        assert_eq!(unsafe { tendon_init_file(buf2.0.as_mut_ptr().cast(), TENDON_STORAGE_SIZE, path.as_ptr(), std::ptr::null(), &mut sim2) }, tendon_status::TENDON_OK);
+        assert_eq!(
+            unsafe {
+                tendon_init_file(
+                    buf2.0.as_mut_ptr().cast(),
+                    TENDON_STORAGE_SIZE,
+                    path.as_ptr(),
+                    std::ptr::null(),
+                    &mut sim2,
+                )
+            },
+            tendon_status::TENDON_OK
+        );
         let mut counts = tendon_counts::default();
         unsafe { tendon_get_counts(sim, &mut counts) };
         assert_eq!(counts.nodes as usize, reference.nodes().len());
@@ -55,8 +95,11 @@ fn builtin_networks_are_the_model_networks() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for (id, file) in FILES {
         let text = std::fs::read_to_string(root.join(file)).unwrap();
-        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS).unwrap();
-        let reference = m.network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>().unwrap();
+        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
+            .unwrap();
+        let reference = m
+            .network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>()
+            .unwrap();
         let built = builtin_network_f64(id).unwrap();
         assert_eq!(built.nodes(), reference.nodes(), "{file}: nodes");
         assert_eq!(built.elements(), reference.elements(), "{file}: elements");
@@ -66,6 +109,10 @@ fn builtin_networks_are_the_model_networks() {
 
 #[test]
 fn storage_fits() {
-    eprintln!("storage: {} of {} bytes", tendon_storage_size(), TENDON_STORAGE_SIZE);
+    eprintln!(
+        "storage: {} of {} bytes",
+        tendon_storage_size(),
+        TENDON_STORAGE_SIZE
+    );
     assert!(tendon_storage_size() <= TENDON_STORAGE_SIZE);
 }

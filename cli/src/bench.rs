@@ -38,7 +38,11 @@ fn time_batches(mut f: impl FnMut() -> f64) -> (f64, f64, f64, u64) {
 fn machine() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
 }
 
@@ -62,12 +66,33 @@ pub fn run(as_json: bool) -> Result<(), String> {
     if as_json {
         println!("{report}");
     } else {
-        println!("{} ({} build)", report["machine"].as_str().unwrap_or(""), report["build"].as_str().unwrap_or(""));
+        println!(
+            "{} ({} build)",
+            report["machine"].as_str().unwrap_or(""),
+            report["build"].as_str().unwrap_or("")
+        );
         for r in report["workloads"].as_array().into_iter().flatten() {
-            println!("{:>26}  {:>10.0} ns/call  (min {:.0}, max {:.0})", r["name"].as_str().unwrap_or(""), r["ns_per_call"].as_f64().unwrap_or(0.0), r["min_ns"].as_f64().unwrap_or(0.0), r["max_ns"].as_f64().unwrap_or(0.0));
+            println!(
+                "{:>26}  {:>10.0} ns/call  (min {:.0}, max {:.0})",
+                r["name"].as_str().unwrap_or(""),
+                r["ns_per_call"].as_f64().unwrap_or(0.0),
+                r["min_ns"].as_f64().unwrap_or(0.0),
+                r["max_ns"].as_f64().unwrap_or(0.0)
+            );
         }
-        println!("{:>26}  {:>10.0} postures/s", "thesis PDM sweep", postures_per_second);
-        println!("{:>26}  worst {:.0} ns / median {:.0} ns = {:.2} ({} vs {} Newton iterations)", "nonlinear PDM sweep", worst, median, worst / median, worst_iterations, median_iterations);
+        println!(
+            "{:>26}  {:>10.0} postures/s",
+            "thesis PDM sweep", postures_per_second
+        );
+        println!(
+            "{:>26}  worst {:.0} ns / median {:.0} ns = {:.2} ({} vs {} Newton iterations)",
+            "nonlinear PDM sweep",
+            worst,
+            median,
+            worst / median,
+            worst_iterations,
+            median_iterations
+        );
     }
     Ok(())
 }

@@ -42,12 +42,18 @@ impl Row {
 
 fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<(Model, String), String> {
     let (text, file) = match path {
-        Some(p) => (std::fs::read_to_string(p).map_err(|e| format!("{}: cannot read: {e}", p.display()))?, p.display().to_string()),
+        Some(p) => (
+            std::fs::read_to_string(p).map_err(|e| format!("{}: cannot read: {e}", p.display()))?,
+            p.display().to_string(),
+        ),
         None => (builtin.to_string(), format!("built-in {name} model")),
     };
     let m = Model::parse(&text, &file, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
     if m.joints.len() != 2 {
-        return Err(format!("{file}: needs exactly two [[joint]]s (Toe1, then Toe2); it has {}", m.joints.len()));
+        return Err(format!(
+            "{file}: needs exactly two [[joint]]s (Toe1, then Toe2); it has {}",
+            m.joints.len()
+        ));
     }
     Ok((m, file))
 }
@@ -55,7 +61,9 @@ fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<(Model, Str
 /// Sweeps Toe1 over −30…60° (`step` degrees) for each Toe2 angle, warm-starting each
 /// posture from the previous one.
 pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
-    let mut net = model.network::<MAX_NODES, MAX_ELEMENTS>().map_err(|e| e.to_string())?;
+    let mut net = model
+        .network::<MAX_NODES, MAX_ELEMENTS>()
+        .map_err(|e| e.to_string())?;
     let joints = model.joints(&net).map_err(|e| e.to_string())?;
     let unit = model.length_unit_m.unwrap_or(1.0);
     let mut rows = Vec::new();
@@ -66,7 +74,8 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
             let toe1 = -30.0 + 90.0 * i as f64 / count as f64;
             joints[0].place(&mut net, toe1).map_err(|e| e.to_string())?;
             joints[1].place(&mut net, toe2).map_err(|e| e.to_string())?;
-            let s = equilibrium::solve(&net, warm.as_ref(), &model.settings).map_err(|e| e.to_string())?;
+            let s = equilibrium::solve(&net, warm.as_ref(), &model.settings)
+                .map_err(|e| e.to_string())?;
             let mut force = [0.0; 2];
             let mut torque = [0.0; 2];
             let mut slack = [true; 2];
@@ -74,7 +83,12 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
                 let r = s.reaction.node(j.node);
                 force[t] = (r[0] * r[0] + r[1] * r[1]).sqrt();
                 torque[t] = j.torque(&s.reaction) * unit;
-                slack[t] = net.elements().iter().enumerate().filter(|(_, e)| e.from == j.node || e.to == j.node).all(|(k, _)| s.slack[k]);
+                slack[t] = net
+                    .elements()
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, e)| e.from == j.node || e.to == j.node)
+                    .all(|(k, _)| s.slack[k]);
             }
             rows.push(Row {
                 network: name.to_string(),
@@ -93,7 +107,13 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
     Ok(rows)
 }
 
-pub fn run(parallel: Option<PathBuf>, pdm: Option<PathBuf>, step: f64, out: &Path, plot: Option<&Path>) -> Result<(), String> {
+pub fn run(
+    parallel: Option<PathBuf>,
+    pdm: Option<PathBuf>,
+    step: f64,
+    out: &Path,
+    plot: Option<&Path>,
+) -> Result<(), String> {
     if !(step > 0.0 && step <= 90.0) {
         return Err(format!("--step {step} must be in (0, 90] degrees"));
     }
@@ -101,7 +121,11 @@ pub fn run(parallel: Option<PathBuf>, pdm: Option<PathBuf>, step: f64, out: &Pat
     let (pm, _) = load(&pdm, PDM, "pdm")?;
     let mut rows = sweep(&ym, "parallel", step)?;
     rows.extend(sweep(&pm, "pdm", step)?);
-    let torque_unit = if ym.length_unit_m.is_some() { "nm" } else { "model" };
+    let torque_unit = if ym.length_unit_m.is_some() {
+        "nm"
+    } else {
+        "model"
+    };
     let mut csv = format!(
         "network,toe1_angle_deg,toe2_angle_deg,force_toe1,force_toe2,share_toe1,torque_toe1_{torque_unit},torque_toe2_{torque_unit},slack_toe1,slack_toe2,converged,iterations,residual\n"
     );
@@ -127,13 +151,20 @@ pub fn run(parallel: Option<PathBuf>, pdm: Option<PathBuf>, step: f64, out: &Pat
         let mut series = Vec::new();
         for (net, dashed, label) in [("parallel", false, "coupled (Y)"), ("pdm", true, "PDM")] {
             for (k, &toe2) in TOE2_ANGLES.iter().enumerate() {
-                let sel: Vec<&Row> = rows.iter().filter(|r| r.network == net && r.toe2_deg == toe2).collect();
+                let sel: Vec<&Row> = rows
+                    .iter()
+                    .filter(|r| r.network == net && r.toe2_deg == toe2)
+                    .collect();
                 series.push(svg::Series {
                     label: format!("{label}, Toe2 {toe2}°"),
                     color: svg::COLORS[k],
                     dashed,
                     points: sel.iter().map(|r| (r.toe1_deg, r.share_toe1())).collect(),
-                    markers: sel.iter().filter(|r| r.slack[0] || r.slack[1]).map(|r| (r.toe1_deg, r.share_toe1())).collect(),
+                    markers: sel
+                        .iter()
+                        .filter(|r| r.slack[0] || r.slack[1])
+                        .map(|r| (r.toe1_deg, r.share_toe1()))
+                        .collect(),
                 });
             }
         }
@@ -153,7 +184,9 @@ pub fn run(parallel: Option<PathBuf>, pdm: Option<PathBuf>, step: f64, out: &Pat
     }
     let failed = rows.iter().filter(|r| !r.converged).count();
     if failed > 0 {
-        eprintln!("tendon: warning: {failed} postures did not converge (see the `converged` column)");
+        eprintln!(
+            "tendon: warning: {failed} postures did not converge (see the `converged` column)"
+        );
     }
     Ok(())
 }

@@ -31,15 +31,26 @@ pub struct Row {
 
 fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<Model, String> {
     let (text, file) = match path {
-        Some(p) => (std::fs::read_to_string(p).map_err(|e| format!("{}: cannot read: {e}", p.display()))?, p.display().to_string()),
+        Some(p) => (
+            std::fs::read_to_string(p).map_err(|e| format!("{}: cannot read: {e}", p.display()))?,
+            p.display().to_string(),
+        ),
         None => (builtin.to_string(), format!("built-in {name} model")),
     };
     let m = Model::parse(&text, &file, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
     for f in FINGERS {
-        if !m.joints.iter().any(|j| j.id == tendon_model::Id::Str(format!("{f}_mcp"))) {
+        if !m
+            .joints
+            .iter()
+            .any(|j| j.id == tendon_model::Id::Str(format!("{f}_mcp")))
+        {
             return Err(format!("{file}: needs a [[joint]] \"{f}_mcp\""));
         }
-        if !m.elements.iter().any(|e| e.id == tendon_model::Id::Str(format!("fdp_{f}"))) {
+        if !m
+            .elements
+            .iter()
+            .any(|e| e.id == tendon_model::Id::Str(format!("fdp_{f}")))
+        {
             return Err(format!("{file}: needs an element \"fdp_{f}\""));
         }
     }
@@ -48,12 +59,36 @@ fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<Model, Stri
 
 /// Closes all fingers from 0 to `to` degrees in `step`s, `blocked` stopping at `block_at`;
 /// each posture warm-started from the previous one (the grasp is one continuous motion).
-pub fn sweep(model: &Model, name: &'static str, blocked: usize, block_at: f64, to: f64, step: f64) -> Result<Vec<Row>, String> {
-    let mut net = model.network::<MAX_NODES, MAX_ELEMENTS>().map_err(|e| e.to_string())?;
+pub fn sweep(
+    model: &Model,
+    name: &'static str,
+    blocked: usize,
+    block_at: f64,
+    to: f64,
+    step: f64,
+) -> Result<Vec<Row>, String> {
+    let mut net = model
+        .network::<MAX_NODES, MAX_ELEMENTS>()
+        .map_err(|e| e.to_string())?;
     let joints = model.joints(&net).map_err(|e| e.to_string())?;
-    let joint_of = |f: &str| model.joints.iter().position(|j| j.id == tendon_model::Id::Str(format!("{f}_mcp"))).unwrap_or(0);
-    let tendon_of = |f: &str| model.elements.iter().position(|e| e.id == tendon_model::Id::Str(format!("fdp_{f}"))).unwrap_or(0);
-    let muscle = model.elements.iter().position(|e| matches!(e.law, tendon_model::LawDesc::Thelen2003Muscle { .. }));
+    let joint_of = |f: &str| {
+        model
+            .joints
+            .iter()
+            .position(|j| j.id == tendon_model::Id::Str(format!("{f}_mcp")))
+            .unwrap_or(0)
+    };
+    let tendon_of = |f: &str| {
+        model
+            .elements
+            .iter()
+            .position(|e| e.id == tendon_model::Id::Str(format!("fdp_{f}")))
+            .unwrap_or(0)
+    };
+    let muscle = model
+        .elements
+        .iter()
+        .position(|e| matches!(e.law, tendon_model::LawDesc::Thelen2003Muscle { .. }));
     let count = (to / step).round().max(1.0) as usize;
     let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
     let mut rows = Vec::new();
@@ -62,16 +97,27 @@ pub fn sweep(model: &Model, name: &'static str, blocked: usize, block_at: f64, t
         let mut angles = [closing; 4];
         angles[blocked] = closing.min(block_at);
         for (f, a) in FINGERS.iter().zip(angles) {
-            joints[joint_of(f)].place(&mut net, a).map_err(|e| e.to_string())?;
+            joints[joint_of(f)]
+                .place(&mut net, a)
+                .map_err(|e| e.to_string())?;
         }
-        let s = equilibrium::solve(&net, warm.as_ref(), &model.settings).map_err(|e| e.to_string())?;
+        let s =
+            equilibrium::solve(&net, warm.as_ref(), &model.settings).map_err(|e| e.to_string())?;
         let mut force = [0.0; 4];
         let mut slack = [false; 4];
         for (k, f) in FINGERS.iter().enumerate() {
             force[k] = s.force[tendon_of(f)];
             slack[k] = s.slack[tendon_of(f)];
         }
-        rows.push(Row { network: name, closing_deg: closing, angles, force, slack, muscle_force: muscle.map_or(0.0, |m| s.force[m]), converged: s.converged });
+        rows.push(Row {
+            network: name,
+            closing_deg: closing,
+            angles,
+            force,
+            slack,
+            muscle_force: muscle.map_or(0.0, |m| s.force[m]),
+            converged: s.converged,
+        });
         if s.converged {
             warm = Some(s.positions);
         }
@@ -80,13 +126,27 @@ pub fn sweep(model: &Model, name: &'static str, blocked: usize, block_at: f64, t
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn run(coupled: Option<PathBuf>, pdm: Option<PathBuf>, blocked: &str, block_at: f64, to: f64, step: f64, out: &Path, plot: Option<&Path>) -> Result<(), String> {
-    let b = FINGERS.iter().position(|f| *f == blocked).ok_or_else(|| format!("--blocked {blocked:?} must be one of {FINGERS:?}"))?;
+pub fn run(
+    coupled: Option<PathBuf>,
+    pdm: Option<PathBuf>,
+    blocked: &str,
+    block_at: f64,
+    to: f64,
+    step: f64,
+    out: &Path,
+    plot: Option<&Path>,
+) -> Result<(), String> {
+    let b = FINGERS
+        .iter()
+        .position(|f| *f == blocked)
+        .ok_or_else(|| format!("--blocked {blocked:?} must be one of {FINGERS:?}"))?;
     if !(to > 0.0 && to <= 90.0) {
         return Err(format!("--to {to} must be in (0, 90] degrees"));
     }
     if !(0.0..=to).contains(&block_at) {
-        return Err(format!("--block-at {block_at} must be in [0, --to = {to}] degrees"));
+        return Err(format!(
+            "--block-at {block_at} must be in [0, --to = {to}] degrees"
+        ));
     }
     if !(step > 0.0 && step <= to) {
         return Err(format!("--step {step} must be in (0, --to] degrees"));
@@ -129,11 +189,17 @@ pub fn run(coupled: Option<PathBuf>, pdm: Option<PathBuf>, blocked: &str, block_
                     color: svg::COLORS[k],
                     dashed,
                     points: sel.iter().map(|r| (r.closing_deg, r.force[k])).collect(),
-                    markers: sel.iter().filter(|r| r.slack[k]).map(|r| (r.closing_deg, r.force[k])).collect(),
+                    markers: sel
+                        .iter()
+                        .filter(|r| r.slack[k])
+                        .map(|r| (r.closing_deg, r.force[k]))
+                        .collect(),
                 });
             }
         }
-        let ticks = (0..=((to / 10.0).floor() as usize)).map(|i| i as f64 * 10.0).collect();
+        let ticks = (0..=((to / 10.0).floor() as usize))
+            .map(|i| i as f64 * 10.0)
+            .collect();
         svg::Plot {
             title: format!("FDP tendon forces, {blocked} blocked at {block_at}° (○: slack)"),
             x_label: "closing angle of the free fingers, MCP (deg)".into(),
@@ -150,7 +216,9 @@ pub fn run(coupled: Option<PathBuf>, pdm: Option<PathBuf>, blocked: &str, block_
     }
     let failed = rows.iter().filter(|r| !r.converged).count();
     if failed > 0 {
-        eprintln!("tendon: warning: {failed} postures did not converge (see the `converged` column)");
+        eprintln!(
+            "tendon: warning: {failed} postures did not converge (see the `converged` column)"
+        );
     }
     Ok(())
 }

@@ -17,7 +17,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 use tendon_core::thesis::{self, ThesisNetwork, TOE2_ANGLES_DEG};
 
 #[derive(Parser)]
-#[command(name = "tendon", version, about = "One muscle driving several tendons: coupled tendon networks and passive differential mechanisms")]
+#[command(
+    name = "tendon",
+    version,
+    about = "One muscle driving several tendons: coupled tendon networks and passive differential mechanisms"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -128,9 +132,18 @@ enum Command {
 /// Writes `contents` to `path` atomically: a sibling temporary file renamed into place,
 /// so a failure never leaves a partial output behind.
 pub(crate) fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), String> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .ok_or_else(|| format!("{}: not a file name", path.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         fs::create_dir_all(dir)?;
         let mut f = fs::File::create(&tmp)?;
@@ -157,7 +170,10 @@ fn thesis_sweep(
     };
     let curve = match &muscle_csv {
         Some(p) => muscle_csv::read(p),
-        None => muscle_csv::parse(muscle_csv::ILLUSTRATIVE_TABLE, "built-in illustrative table"),
+        None => muscle_csv::parse(
+            muscle_csv::ILLUSTRATIVE_TABLE,
+            "built-in illustrative table",
+        ),
     }
     .map_err(|e| e.to_string())?;
     let scale = scale.unwrap_or(network.default_scale());
@@ -169,7 +185,11 @@ fn thesis_sweep(
     let mut rows = Vec::with_capacity(thesis::SWEEP_ROWS);
     thesis::sweep(network, &curve, scale, |r| {
         use std::fmt::Write as _;
-        let _ = writeln!(csv, "{},{},{},{},{}", r.index, r.muscle_length, r.toe2_pose, r.forces.toe1, r.forces.toe2);
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{}",
+            r.index, r.muscle_length, r.toe2_pose, r.forces.toe1, r.forces.toe2
+        );
         rows.push(r);
     })
     .map_err(|e| format!("thesis sweep ({}): {e}", network.name()))?;
@@ -198,7 +218,12 @@ fn thesis_sweep(
             points: rows
                 .iter()
                 .take(thesis::SWEEP_POINTS)
-                .map(|r| (thesis::toe1_angle_deg(r.muscle_length), thesis::muscle_force(&curve, scale, r.muscle_length)))
+                .map(|r| {
+                    (
+                        thesis::toe1_angle_deg(r.muscle_length),
+                        thesis::muscle_force(&curve, scale, r.muscle_length),
+                    )
+                })
                 .collect(),
         });
         let source = match &muscle_csv {
@@ -207,7 +232,9 @@ fn thesis_sweep(
         };
         svg::Plot {
             title: match network {
-                ThesisNetwork::Parallel => format!("Toe1 torque–angle, tendons coupled in parallel ({source})"),
+                ThesisNetwork::Parallel => {
+                    format!("Toe1 torque–angle, tendons coupled in parallel ({source})")
+                }
                 ThesisNetwork::Pdm => format!("Toe1 torque–angle, with PDM ({source})"),
             },
             x_label: "Toe1 MTP angle (deg)".into(),
@@ -215,7 +242,11 @@ fn thesis_sweep(
             x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
             // The PDM code's near-collinear triangle (sweep index 39–40) yields forces
             // hundreds of times the muscle's; keep the rest of the curves readable.
-            y_clip: Some(3.0 * series.last().map_or(1.0, |m| m.points.iter().fold(0.0f64, |a, p| a.max(p.1.abs())))),
+            y_clip: Some(
+                3.0 * series.last().map_or(1.0, |m| {
+                    m.points.iter().fold(0.0f64, |a, p| a.max(p.1.abs()))
+                }),
+            ),
             series,
         }
         .render()
@@ -230,11 +261,41 @@ fn thesis_sweep(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::ThesisSweep { network, muscle_csv, scale, out, plot } => thesis_sweep(network, muscle_csv, scale, out, plot),
+        Command::ThesisSweep {
+            network,
+            muscle_csv,
+            scale,
+            out,
+            plot,
+        } => thesis_sweep(network, muscle_csv, scale, out, plot),
         Command::Solve { model } => solve::run(&model),
-        Command::CompareNetworks { parallel, pdm, step, out, plot } => compare::run(parallel, pdm, step, &out, plot.as_deref()),
+        Command::CompareNetworks {
+            parallel,
+            pdm,
+            step,
+            out,
+            plot,
+        } => compare::run(parallel, pdm, step, &out, plot.as_deref()),
         Command::Bench { json } => bench::run(json),
-        Command::Grasp { coupled, pdm, blocked, block_at, to, step, out, plot } => grasp::run(coupled, pdm, &blocked, block_at, to, step, &out, plot.as_deref()),
+        Command::Grasp {
+            coupled,
+            pdm,
+            blocked,
+            block_at,
+            to,
+            step,
+            out,
+            plot,
+        } => grasp::run(
+            coupled,
+            pdm,
+            &blocked,
+            block_at,
+            to,
+            step,
+            &out,
+            plot.as_deref(),
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -38,12 +38,20 @@ impl fmt::Display for TableError {
 /// Reads and validates a table from `path`.
 pub fn read(path: &Path) -> Result<MuscleCurve, TableError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| TableError { file: file.clone(), line: 0, message: format!("cannot read: {e}") })?;
+    let text = std::fs::read_to_string(path).map_err(|e| TableError {
+        file: file.clone(),
+        line: 0,
+        message: format!("cannot read: {e}"),
+    })?;
     parse(&text, &file)
 }
 
 fn number(field: &str, raw: &str, file: &str, line: usize) -> Result<f64, TableError> {
-    let err = |what: &str| TableError { file: file.to_string(), line, message: format!("{field} {raw:?} {what}") };
+    let err = |what: &str| TableError {
+        file: file.to_string(),
+        line,
+        message: format!("{field} {raw:?} {what}"),
+    };
     let v: f64 = raw.trim().parse().map_err(|_| err("is not a number"))?;
     if !v.is_finite() {
         return Err(err("is not a finite number"));
@@ -79,7 +87,10 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
             return Err(TableError {
                 file: file.to_string(),
                 line,
-                message: format!("expected 2 fields (toe1_angle_deg,torque), found {} in {content:?}", fields.len()),
+                message: format!(
+                    "expected 2 fields (toe1_angle_deg,torque), found {} in {content:?}",
+                    fields.len()
+                ),
             });
         }
         let angle = number("toe1_angle_deg", fields[0], file, line)?;
@@ -94,7 +105,11 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
             }
         }
         if angles.len() == MAX_ROWS {
-            return Err(TableError { file: file.to_string(), line, message: format!("more than {MAX_ROWS} rows (the compiled limit)") });
+            return Err(TableError {
+                file: file.to_string(),
+                line,
+                message: format!("more than {MAX_ROWS} rows (the compiled limit)"),
+            });
         }
         angles.push(angle);
         torques.push(torque);
@@ -104,11 +119,17 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
         return Err(TableError {
             file: file.to_string(),
             line: last_line,
-            message: format!("has {} data row(s); at least 2 are needed for interpolation", angles.len()),
+            message: format!(
+                "has {} data row(s); at least 2 are needed for interpolation",
+                angles.len()
+            ),
         });
     }
-    Pchip::with_names(&angles, &torques, "toe1_angle_deg", "torque")
-        .map_err(|e| TableError { file: file.to_string(), line: 0, message: e.to_string() })
+    Pchip::with_names(&angles, &torques, "toe1_angle_deg", "torque").map_err(|e| TableError {
+        file: file.to_string(),
+        line: 0,
+        message: e.to_string(),
+    })
 }
 
 #[cfg(test)]
@@ -126,7 +147,10 @@ mod tests {
     fn errors_name_line_and_value() {
         let e = parse("a,b\n0,1\n1,x\n", "m.csv").unwrap_err();
         assert_eq!(e.line, 3);
-        assert!(e.to_string().contains("m.csv:3") && e.to_string().contains("\"x\""), "{e}");
+        assert!(
+            e.to_string().contains("m.csv:3") && e.to_string().contains("\"x\""),
+            "{e}"
+        );
         let e = parse("a,b\n0,1\n0,2\n", "m.csv").unwrap_err();
         assert_eq!(e.line, 3);
         let e = parse("a,b\n0,1\n1,NaN\n", "m.csv").unwrap_err();

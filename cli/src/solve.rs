@@ -13,7 +13,9 @@ pub const MAX_ELEMENTS: usize = 64;
 
 /// The solved model as SPEC.md's JSON object.
 pub fn solve_to_json(model: &Model) -> Result<Value, String> {
-    let net = model.network::<MAX_NODES, MAX_ELEMENTS>().map_err(|e| e.to_string())?;
+    let net = model
+        .network::<MAX_NODES, MAX_ELEMENTS>()
+        .map_err(|e| e.to_string())?;
     let s = equilibrium::solve(&net, None, &model.settings).map_err(|e| e.to_string())?;
     let nodes: Vec<Value> = model
         .nodes
@@ -62,13 +64,17 @@ pub fn run(path: &Path) -> Result<(), String> {
     let model = Model::parse(&text, &file, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
     let out = solve_to_json(&model).map_err(|e| format!("{file}: {e}"))?;
     if out["converged"] == false {
-        eprintln!("tendon: warning: {file}: no equilibrium within the iteration limit (see \"residual\")");
+        eprintln!(
+            "tendon: warning: {file}: no equilibrium within the iteration limit (see \"residual\")"
+        );
     }
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
     match writeln!(stdout, "{out}") {
         // A closed pipe (`tendon solve m.toml | head`) is the reader's choice, not an error.
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("cannot write to stdout: {e}")),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(format!("cannot write to stdout: {e}"))
+        }
         _ => Ok(()),
     }
 }

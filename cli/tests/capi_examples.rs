@@ -15,12 +15,20 @@ fn root() -> PathBuf {
 
 fn run(cmd: &mut Command) -> String {
     let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
-    assert!(o.status.success(), "{cmd:?} failed: {}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{cmd:?} failed: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8(o.stdout).unwrap()
 }
 
 fn pkg(prefix: &Path, args: &[&str]) -> Vec<String> {
-    let out = run(Command::new("pkg-config").args(args).arg("tendon").env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig")));
+    let out = run(Command::new("pkg-config")
+        .args(args)
+        .arg("tendon")
+        .env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig")));
     out.split_whitespace().map(String::from).collect()
 }
 
@@ -61,14 +69,29 @@ fn compare(csv: &str, dir: &Path, label: &str) -> f64 {
             let theirs = reference["elements"][e]["force"].as_f64().unwrap();
             let d = (v[2 + e] - theirs).abs() / 100.0;
             worst = worst.max(d);
-            assert!(d <= 1e-9, "{label} posture {k} element {e}: C {} vs tendon solve {theirs}", v[2 + e]);
+            assert!(
+                d <= 1e-9,
+                "{label} posture {k} element {e}: C {} vs tendon solve {theirs}",
+                v[2 + e]
+            );
         }
         for (j, toe) in ["toe1", "toe2"].iter().enumerate() {
-            let fy = reference["reactions"].as_array().unwrap().iter().find(|r| r["node"] == *toe).unwrap()["fy"].as_f64().unwrap();
+            let fy = reference["reactions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["node"] == *toe)
+                .unwrap()["fy"]
+                .as_f64()
+                .unwrap();
             let theirs = arms[j] * fy * unit;
             let d = (v[8 + j] - theirs).abs() / (100.0 * arms[j] * unit);
             worst = worst.max(d);
-            assert!(d <= 1e-9, "{label} posture {k} torque {j}: C {} vs {theirs}", v[8 + j]);
+            assert!(
+                d <= 1e-9,
+                "{label} posture {k} torque {j}: C {} vs {theirs}",
+                v[8 + j]
+            );
         }
         rows += 1;
     }
@@ -77,34 +100,81 @@ fn compare(csv: &str, dir: &Path, label: &str) -> f64 {
 }
 
 fn solve_json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&run(Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(path))).unwrap()
+    serde_json::from_str(&run(Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(path)))
+    .unwrap()
 }
 
 #[test]
 fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
     let dir = scratch("capi-examples");
     let prefix = dir.join("prefix");
-    run(Command::new(env!("CARGO")).args(["xtask", "capi-install", "--prefix"]).arg(&prefix).current_dir(root()));
+    run(Command::new(env!("CARGO"))
+        .args(["xtask", "capi-install", "--prefix"])
+        .arg(&prefix)
+        .current_dir(root()));
     let cflags = pkg(&prefix, &["--cflags"]);
     let libs = pkg(&prefix, &["--libs"]);
     let c_bin = dir.join("posture_sweep_c");
-    run(Command::new("gcc").args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"]).args(&cflags).arg(root().join("examples/c/posture_sweep.c")).args(&libs).arg("-o").arg(&c_bin));
+    run(Command::new("gcc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .args(&cflags)
+        .arg(root().join("examples/c/posture_sweep.c"))
+        .args(&libs)
+        .arg("-o")
+        .arg(&c_bin));
     let cpp_bin = dir.join("posture_sweep_cpp");
-    run(Command::new("g++").args(["-std=c++17", "-Wall", "-Wextra", "-Werror"]).args(&cflags).arg(root().join("examples/cpp/posture_sweep.cpp")).args(&libs).arg("-o").arg(&cpp_bin));
+    run(Command::new("g++")
+        .args(["-std=c++17", "-Wall", "-Wextra", "-Werror"])
+        .args(&cflags)
+        .arg(root().join("examples/cpp/posture_sweep.cpp"))
+        .args(&libs)
+        .arg("-o")
+        .arg(&cpp_bin));
     let build = dir.join("cmake-build");
-    run(Command::new("cmake").arg("-S").arg(root().join("examples/c")).arg("-B").arg(&build).arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display())));
+    run(Command::new("cmake")
+        .arg("-S")
+        .arg(root().join("examples/c"))
+        .arg("-B")
+        .arg(&build)
+        .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display())));
     run(Command::new("cmake").arg("--build").arg(&build));
 
     let c = run(&mut Command::new(&c_bin));
     let worst = compare(&c, &dir, "C");
     eprintln!("C posture sweep: 57 postures, worst difference from tendon solve {worst:.1e} (of the 100 N muscle)");
-    for (label, bin) in [("C++", cpp_bin.clone()), ("CMake shared", build.join("posture_sweep")), ("CMake static", build.join("posture_sweep_static"))] {
-        assert_eq!(run(&mut Command::new(&bin)), c, "{label} output differs from the C example's");
+    for (label, bin) in [
+        ("C++", cpp_bin.clone()),
+        ("CMake shared", build.join("posture_sweep")),
+        ("CMake static", build.join("posture_sweep_static")),
+    ] {
+        assert_eq!(
+            run(&mut Command::new(&bin)),
+            c,
+            "{label} output differs from the C example's"
+        );
     }
     // A model file through the hosted entry point gives the same sweep.
-    assert_eq!(run(Command::new(&c_bin).arg(root().join("models/thesis/pdm_anatomical.toml"))), c);
+    assert_eq!(
+        run(Command::new(&c_bin).arg(root().join("models/thesis/pdm_anatomical.toml"))),
+        c
+    );
     for (label, bin) in [("C", &c_bin), ("C++", &cpp_bin)] {
-        let out = Command::new("valgrind").args(["--error-exitcode=97", "--leak-check=full", "--errors-for-leak-kinds=definite,indirect", "-q"]).arg(bin).output().unwrap();
-        assert!(out.status.success(), "{label} under valgrind: {}", String::from_utf8_lossy(&out.stderr));
+        let out = Command::new("valgrind")
+            .args([
+                "--error-exitcode=97",
+                "--leak-check=full",
+                "--errors-for-leak-kinds=definite,indirect",
+                "-q",
+            ])
+            .arg(bin)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{label} under valgrind: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }

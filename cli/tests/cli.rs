@@ -6,12 +6,23 @@ use std::process::{Command, Output};
 use tendon_crosscheck::*;
 
 fn tendon(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tendon")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn sweep(dir: &Path, network: &str, table: &Path, extra: &[&str]) -> (Output, std::path::PathBuf) {
     let out = dir.join(format!("{network}.csv"));
-    let mut args = vec!["thesis-sweep", "--network", network, "--muscle-csv", table.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "thesis-sweep",
+        "--network",
+        network,
+        "--muscle-csv",
+        table.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     (tendon(&args), out)
 }
@@ -29,7 +40,15 @@ fn thesis_sweep_matches_octave_for_both_networks() {
         let (o, out) = sweep(&dir, network, &csv, &[]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let reference = dir.join(format!("octave-{network}.csv"));
-        octave("thesis_sweep.m", &[network, csv.to_str().unwrap(), scale, reference.to_str().unwrap()]);
+        octave(
+            "thesis_sweep.m",
+            &[
+                network,
+                csv.to_str().unwrap(),
+                scale,
+                reference.to_str().unwrap(),
+            ],
+        );
         let (h1, ours) = read_csv(&out);
         let (h2, theirs) = read_csv(&reference);
         assert_eq!(h1, "index,muscle_length,toe2_pose,force_toe1,force_toe2");
@@ -41,13 +60,26 @@ fn thesis_sweep_matches_octave_for_both_networks() {
             assert_eq!(r[2], [2.0, 2.25, 4.0][i / 100]);
         }
         let (d, row, col) = max_rel_diff(&ours, &theirs);
-        assert!(d <= 1e-9, "{network}: row {row} col {col}: {} vs {} ({d:e})", ours[row][col], theirs[row][col]);
+        assert!(
+            d <= 1e-9,
+            "{network}: row {row} col {col}: {} vs {} ({d:e})",
+            ours[row][col],
+            theirs[row][col]
+        );
 
         // An explicit --scale is honoured (the geometry update makes the forces
         // nonlinear in the scale, so compare with Octave again).
         let (o, out) = sweep(&dir, network, &csv, &["--scale", "0.7"]);
         assert!(o.status.success());
-        octave("thesis_sweep.m", &[network, csv.to_str().unwrap(), "0.7", reference.to_str().unwrap()]);
+        octave(
+            "thesis_sweep.m",
+            &[
+                network,
+                csv.to_str().unwrap(),
+                "0.7",
+                reference.to_str().unwrap(),
+            ],
+        );
         let (d, ..) = max_rel_diff(&read_csv(&out).1, &read_csv(&reference).1);
         assert!(d <= 1e-9, "{network} scale 0.7: {d:e}");
     }
@@ -58,12 +90,30 @@ fn plot_draws_three_toe2_curves_in_degrees() {
     let dir = scratch("cli-plot");
     let svg = dir.join("pdm.svg");
     let out = dir.join("pdm.csv");
-    let o = tendon(&["thesis-sweep", "--network", "pdm", "--out", out.to_str().unwrap(), "--plot", svg.to_str().unwrap()]);
+    let o = tendon(&[
+        "thesis-sweep",
+        "--network",
+        "pdm",
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = std::fs::read_to_string(&svg).unwrap();
     assert!(s.starts_with("<svg"));
-    assert_eq!(s.matches("<polyline").count(), 4, "three Toe2 curves and the muscle input");
-    for label in ["Toe2 at -30°", "Toe2 at 0°", "Toe2 at 60°", "Toe1 MTP angle (deg)", "illustrative"] {
+    assert_eq!(
+        s.matches("<polyline").count(),
+        4,
+        "three Toe2 curves and the muscle input"
+    );
+    for label in [
+        "Toe2 at -30°",
+        "Toe2 at 0°",
+        "Toe2 at 60°",
+        "Toe1 MTP angle (deg)",
+        "illustrative",
+    ] {
         assert!(s.contains(label), "missing {label}");
     }
     for tick in [">-30<", ">-15<", ">0<", ">15<", ">30<", ">45<", ">60<"] {
@@ -85,22 +135,66 @@ fn help_labels_the_builtin_table_illustrative() {
 fn bad_muscle_tables_are_rejected_with_file_line_and_value_and_leave_no_output() {
     let dir = scratch("cli-bad");
     let cases: &[(&str, &str, &[&str])] = &[
-        ("one_row.csv", "toe1_angle_deg,torque\n0,50\n", &["one_row.csv", "at least 2"]),
-        ("empty.csv", "toe1_angle_deg,torque\n", &["empty.csv", "at least 2"]),
-        ("not_increasing.csv", "toe1_angle_deg,torque\n-30,1\n0,2\n0,3\n", &["not_increasing.csv:4", "0"]),
-        ("decreasing.csv", "toe1_angle_deg,torque\n-30,1\n10,2\n5,3\n", &["decreasing.csv:4", "5"]),
-        ("nan.csv", "toe1_angle_deg,torque\n-30,1\n0,NaN\n60,3\n", &["nan.csv:3", "NaN"]),
-        ("inf.csv", "toe1_angle_deg,torque\n-30,1\ninf,2\n", &["inf.csv:3", "inf"]),
-        ("text.csv", "toe1_angle_deg,torque\n-30,1\n0,abc\n60,3\n", &["text.csv:3", "abc"]),
-        ("no_header.csv", "-30,1\n0,2\n60,3\n", &["no_header.csv:1", "header"]),
-        ("fields.csv", "toe1_angle_deg,torque\n-30,1,7\n0,2\n", &["fields.csv:2", "2 fields"]),
+        (
+            "one_row.csv",
+            "toe1_angle_deg,torque\n0,50\n",
+            &["one_row.csv", "at least 2"],
+        ),
+        (
+            "empty.csv",
+            "toe1_angle_deg,torque\n",
+            &["empty.csv", "at least 2"],
+        ),
+        (
+            "not_increasing.csv",
+            "toe1_angle_deg,torque\n-30,1\n0,2\n0,3\n",
+            &["not_increasing.csv:4", "0"],
+        ),
+        (
+            "decreasing.csv",
+            "toe1_angle_deg,torque\n-30,1\n10,2\n5,3\n",
+            &["decreasing.csv:4", "5"],
+        ),
+        (
+            "nan.csv",
+            "toe1_angle_deg,torque\n-30,1\n0,NaN\n60,3\n",
+            &["nan.csv:3", "NaN"],
+        ),
+        (
+            "inf.csv",
+            "toe1_angle_deg,torque\n-30,1\ninf,2\n",
+            &["inf.csv:3", "inf"],
+        ),
+        (
+            "text.csv",
+            "toe1_angle_deg,torque\n-30,1\n0,abc\n60,3\n",
+            &["text.csv:3", "abc"],
+        ),
+        (
+            "no_header.csv",
+            "-30,1\n0,2\n60,3\n",
+            &["no_header.csv:1", "header"],
+        ),
+        (
+            "fields.csv",
+            "toe1_angle_deg,torque\n-30,1,7\n0,2\n",
+            &["fields.csv:2", "2 fields"],
+        ),
     ];
     for (name, text, expect) in cases {
         let table = dir.join(name);
         std::fs::write(&table, text).unwrap();
         for network in ["parallel", "pdm"] {
             let out = dir.join(format!("{name}.{network}.out.csv"));
-            let o = tendon(&["thesis-sweep", "--network", network, "--muscle-csv", table.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+            let o = tendon(&[
+                "thesis-sweep",
+                "--network",
+                network,
+                "--muscle-csv",
+                table.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ]);
             let err = String::from_utf8_lossy(&o.stderr);
             assert!(!o.status.success(), "{name}: accepted");
             for e in *expect {
@@ -112,15 +206,43 @@ fn bad_muscle_tables_are_rejected_with_file_line_and_value_and_leave_no_output()
     // A failing run leaves an existing output untouched, and no temporary files.
     let out = dir.join("keep.csv");
     std::fs::write(&out, "previous\n").unwrap();
-    let o = tendon(&["thesis-sweep", "--network", "pdm", "--muscle-csv", dir.join("nan.csv").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = tendon(&[
+        "thesis-sweep",
+        "--network",
+        "pdm",
+        "--muscle-csv",
+        dir.join("nan.csv").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous\n");
-    let o = tendon(&["thesis-sweep", "--network", "pdm", "--scale", "NaN", "--out", out.to_str().unwrap()]);
+    let o = tendon(&[
+        "thesis-sweep",
+        "--network",
+        "pdm",
+        "--scale",
+        "NaN",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--scale"));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous\n");
-    let missing = tendon(&["thesis-sweep", "--network", "pdm", "--muscle-csv", "/nonexistent/m.csv", "--out", out.to_str().unwrap()]);
+    let missing = tendon(&[
+        "thesis-sweep",
+        "--network",
+        "pdm",
+        "--muscle-csv",
+        "/nonexistent/m.csv",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/m.csv"));
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp-")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }

@@ -19,7 +19,15 @@ fn run(step: &str) -> Vec<Row> {
     let out = dir.join("cmp.csv");
     let svg = dir.join("cmp.svg");
     let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
-        .args(["compare-networks", "--step", step, "--out", out.to_str().unwrap(), "--plot", svg.to_str().unwrap()])
+        .args([
+            "compare-networks",
+            "--step",
+            step,
+            "--out",
+            out.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -60,12 +68,24 @@ fn postures_converge_and_obey_closed_forms() {
                 assert_eq!(r.f[t], 0.0, "{} {}°/{}°", r.network, r.toe1, r.toe2);
                 // ... and then one path carries the whole muscle force (vertical balance
                 // of a single chain: the toe's reaction equals the load).
-                assert!((r.f[1 - t] - muscle).abs() < 1e-6, "{} {}°/{}°: {:?}", r.network, r.toe1, r.toe2, r.f);
+                assert!(
+                    (r.f[1 - t] - muscle).abs() < 1e-6,
+                    "{} {}°/{}°: {:?}",
+                    r.network,
+                    r.toe1,
+                    r.toe2,
+                    r.f
+                );
             }
         }
         if r.toe1 == 0.0 && r.toe2 == 0.0 {
             // Symmetric network in its symmetric posture: an even split.
-            assert!((r.share - 0.5).abs() < 1e-9, "{}: share {}", r.network, r.share);
+            assert!(
+                (r.share - 0.5).abs() < 1e-9,
+                "{}: share {}",
+                r.network,
+                r.share
+            );
         }
     }
     // Slack really happens in the coupled network (the thesis' explanation of its results).
@@ -76,10 +96,26 @@ fn postures_converge_and_obey_closed_forms() {
 #[test]
 fn the_pdm_keeps_both_toes_loaded_over_a_wider_range() {
     let rows = run("2.5");
-    let balanced = |net: &str| rows.iter().filter(|r| r.network == net && (0.25..=0.75).contains(&r.share)).count();
-    let both_taut = |net: &str| rows.iter().filter(|r| r.network == net && !r.slack[0] && !r.slack[1]).count();
-    eprintln!("postures with share in [0.25, 0.75]: Y {}, PDM {}", balanced("parallel"), balanced("pdm"));
-    eprintln!("postures with both tendons taut: Y {}, PDM {}", both_taut("parallel"), both_taut("pdm"));
+    let balanced = |net: &str| {
+        rows.iter()
+            .filter(|r| r.network == net && (0.25..=0.75).contains(&r.share))
+            .count()
+    };
+    let both_taut = |net: &str| {
+        rows.iter()
+            .filter(|r| r.network == net && !r.slack[0] && !r.slack[1])
+            .count()
+    };
+    eprintln!(
+        "postures with share in [0.25, 0.75]: Y {}, PDM {}",
+        balanced("parallel"),
+        balanced("pdm")
+    );
+    eprintln!(
+        "postures with both tendons taut: Y {}, PDM {}",
+        both_taut("parallel"),
+        both_taut("pdm")
+    );
     assert!(balanced("pdm") >= 2 * balanced("parallel"));
     assert!(both_taut("pdm") > both_taut("parallel"));
 }

@@ -15,29 +15,48 @@ fn root() -> PathBuf {
 }
 
 fn build_fmus() {
-    let s = Command::new(env!("CARGO")).args(["xtask", "fmu"]).current_dir(root()).status().expect("cargo xtask fmu");
+    let s = Command::new(env!("CARGO"))
+        .args(["xtask", "fmu"])
+        .current_dir(root())
+        .status()
+        .expect("cargo xtask fmu");
     assert!(s.success(), "cargo xtask fmu failed");
 }
 
 fn solve(path: &Path) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(path).output().unwrap();
-    assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
 /// The packaged example with its two fingertips moved by their joints (1 cm moment arm,
 /// along +x), for `tendon solve`.
 fn posed_model(dir: &Path, k: usize, angles: &[f64]) -> PathBuf {
-    let text = std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
+    let text =
+        std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
     let mut moved = 0;
     let out: Vec<String> = text
         .lines()
-        .map(|line| match [("x = 0.315", angles[0]), ("x = 0.318", angles[1])].iter().find(|(old, _)| line == *old) {
-            Some((old, a)) => {
-                moved += 1;
-                format!("x = {:?}", old[4..].parse::<f64>().unwrap() + 0.01 * a)
+        .map(|line| {
+            match [("x = 0.315", angles[0]), ("x = 0.318", angles[1])]
+                .iter()
+                .find(|(old, _)| line == *old)
+            {
+                Some((old, a)) => {
+                    moved += 1;
+                    format!("x = {:?}", old[4..].parse::<f64>().unwrap() + 0.01 * a)
+                }
+                None => line.to_string(),
             }
-            None => line.to_string(),
         })
         .collect();
     assert_eq!(moved, 2, "the example's fingertip lines changed");
@@ -54,7 +73,9 @@ fn rel(a: f64, b: f64, scale: f64) -> f64 {
 fn check(version: u32) {
     let dir = scratch(&format!("fmu-fmpy-{version}"));
     let mut rng = Rng(0xf00d + version as u64);
-    let postures: Vec<[f64; 2]> = (0..8).map(|_| [rng.range(-0.6, 0.8), rng.range(-0.6, 0.8)]).collect();
+    let postures: Vec<[f64; 2]> = (0..8)
+        .map(|_| [rng.range(-0.6, 0.8), rng.range(-0.6, 0.8)])
+        .collect();
     let fmu = root().join(format!("target/fmu/fmi{version}/TendonNetwork.fmu"));
     let q = serde_json::json!({
         "fmu": fmu, "version": version,
@@ -62,9 +83,20 @@ fn check(version: u32) {
         "parameters": {"fibers.force_velocity": false},
     });
     std::fs::write(dir.join("q.json"), q.to_string()).unwrap();
-    python("fmu_check.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
-    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
-    assert_eq!(out["problems"], serde_json::json!([]), "fmpy validate (FMI {version})");
+    python(
+        "fmu_check.py",
+        &[
+            dir.join("q.json").to_str().unwrap(),
+            dir.join("out.json").to_str().unwrap(),
+        ],
+    );
+    let out: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    assert_eq!(
+        out["problems"],
+        serde_json::json!([]),
+        "fmpy validate (FMI {version})"
+    );
 
     // The sweep: the muscle is held at its steady activation with isometric fibers, so
     // each posture's outputs are that posture's static equilibrium.
@@ -73,18 +105,39 @@ fn check(version: u32) {
         let reference = solve(&posed_model(&dir, k, p));
         assert_eq!(reference["converged"], true);
         let el = |i: usize| reference["elements"][i]["force"].as_f64().unwrap();
-        let reaction = |id: &str, c: &str| reference["reactions"].as_array().unwrap().iter().find(|r| r["node"] == id).unwrap()[c].as_f64().unwrap();
+        let reaction = |id: &str, c: &str| {
+            reference["reactions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["node"] == id)
+                .unwrap()[c]
+                .as_f64()
+                .unwrap()
+        };
         for when in ["before_step", "after_step"] {
             let o = &out[when][k];
-            let f = |n: &str| o[n].as_f64().unwrap_or_else(|| panic!("{n} missing in {o}"));
+            let f = |n: &str| {
+                o[n].as_f64()
+                    .unwrap_or_else(|| panic!("{n} missing in {o}"))
+            };
             let pairs = [
                 (f("muscle.ecrl.force"), el(0)),
                 (f("tendon.tendon_index.force"), el(1)),
                 (f("tendon.tendon_middle.force"), el(2)),
-                (f("muscle.ecrl.fiber_length") * 1e3, reference["elements"][0]["fiber_length"].as_f64().unwrap() * 1e3),
+                (
+                    f("muscle.ecrl.fiber_length") * 1e3,
+                    reference["elements"][0]["fiber_length"].as_f64().unwrap() * 1e3,
+                ),
                 // Torque = moment arm × the reaction along the joint's direction (+x).
-                (f("joint.index_mcp.torque") * 100.0, 0.01 * reaction("tip_index", "fx") * 100.0),
-                (f("joint.middle_mcp.torque") * 100.0, 0.01 * reaction("tip_middle", "fx") * 100.0),
+                (
+                    f("joint.index_mcp.torque") * 100.0,
+                    0.01 * reaction("tip_index", "fx") * 100.0,
+                ),
+                (
+                    f("joint.middle_mcp.torque") * 100.0,
+                    0.01 * reaction("tip_middle", "fx") * 100.0,
+                ),
                 // The force on the endpoint is the negative of the support reaction.
                 (f("node.tip_index.force_y"), -reaction("tip_index", "fy")),
                 (f("node.origin.force_x"), -reaction("origin", "fx")),
@@ -97,27 +150,67 @@ fn check(version: u32) {
             assert_eq!(o["solver.converged"], true);
         }
     }
-    eprintln!("FMI {version}: {} postures, worst difference from tendon solve {worst:.1e} of F_max", postures.len());
+    eprintln!(
+        "FMI {version}: {} postures, worst difference from tendon solve {worst:.1e} of F_max",
+        postures.len()
+    );
 
     let s = &out["state"];
-    assert_eq!(s["first"], s["after_set"], "FMI {version}: get/set FMU state does not replay");
-    assert_eq!(s["first"], s["after_deserialize_elsewhere"], "FMI {version}: serialized state does not replay in another instance");
-    let first: Vec<f64> = s["first"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    assert!(first.windows(2).any(|w| w[0] != w[1]), "the replayed run must be dynamic");
-    assert_eq!(out["interleaved"], out["separate"], "FMI {version}: instances interfere");
+    assert_eq!(
+        s["first"], s["after_set"],
+        "FMI {version}: get/set FMU state does not replay"
+    );
+    assert_eq!(
+        s["first"], s["after_deserialize_elsewhere"],
+        "FMI {version}: serialized state does not replay in another instance"
+    );
+    let first: Vec<f64> = s["first"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        first.windows(2).any(|w| w[0] != w[1]),
+        "the replayed run must be dynamic"
+    );
+    assert_eq!(
+        out["interleaved"], out["separate"],
+        "FMI {version}: instances interfere"
+    );
 
     let lg = &out["logging"];
-    assert_eq!(lg["quiet"], 0, "FMI {version}: debug logging off, yet messages");
-    assert!(lg["calls"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().contains("DoStep")), "FMI {version}: logCalls on, no DoStep message: {lg}");
+    assert_eq!(
+        lg["quiet"], 0,
+        "FMI {version}: debug logging off, yet messages"
+    );
+    assert!(
+        lg["calls"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m.as_str().unwrap().contains("DoStep")),
+        "FMI {version}: logCalls on, no DoStep message: {lg}"
+    );
     assert_eq!(lg["solver"], 0, "FMI {version}: logSolver was not enabled");
     assert_ne!(lg["unknown"], "ok");
-    assert!(lg["unknown_logged"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().contains("noSuchCategory")));
+    assert!(lg["unknown_logged"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|m| m.as_str().unwrap().contains("noSuchCategory")));
 
     for b in out["bad"].as_array().unwrap() {
         let label = b["case"].as_str().unwrap();
         assert_ne!(b["status"], "ok", "FMI {version}: {label} was accepted");
-        assert!(!b["logged"].as_array().unwrap().is_empty(), "FMI {version}: {label}: no reason logged");
-        assert_eq!(b["recovered"], "ok", "FMI {version}: {label}: instance not usable after Reset");
+        assert!(
+            !b["logged"].as_array().unwrap().is_empty(),
+            "FMI {version}: {label}: no reason logged"
+        );
+        assert_eq!(
+            b["recovered"], "ok",
+            "FMI {version}: {label}: instance not usable after Reset"
+        );
         eprintln!("FMI {version}: {label}: {}", b["logged"][0]);
     }
 }
@@ -136,7 +229,14 @@ fn fmus_in_fmpy() {
 fn human_pdm_fmu_matches_tendon_solve() {
     let dir = scratch("fmu-human");
     let model = root().join("models/human/ecrl_fdp_pdm.toml");
-    let s = Command::new(env!("CARGO")).args(["xtask", "fmu", "--model"]).arg(&model).arg("--out").arg(&dir).current_dir(root()).status().unwrap();
+    let s = Command::new(env!("CARGO"))
+        .args(["xtask", "fmu", "--model"])
+        .arg(&model)
+        .arg("--out")
+        .arg(&dir)
+        .current_dir(root())
+        .status()
+        .unwrap();
     assert!(s.success());
     let mut rng = Rng(0x4a4d);
     let angles: Vec<f64> = (0..4).map(|_| rng.range(-0.2, 0.9)).collect();
@@ -149,7 +249,12 @@ fn human_pdm_fmu_matches_tendon_solve() {
             current = id.split('"').next().unwrap().to_string();
         }
         match fingers.iter().position(|f| current == format!("tip_{f}")) {
-            Some(k) if line.starts_with("x = ") => posed += &format!("x = {:?}\n", line[4..].parse::<f64>().unwrap() + 0.01 * angles[k]),
+            Some(k) if line.starts_with("x = ") => {
+                posed += &format!(
+                    "x = {:?}\n",
+                    line[4..].parse::<f64>().unwrap() + 0.01 * angles[k]
+                )
+            }
             _ => posed += &format!("{line}\n"),
         }
     }
@@ -162,14 +267,35 @@ fn human_pdm_fmu_matches_tendon_solve() {
             fingers.iter().zip(&angles).map(|(f, a)| format!("'joint.{f}_mcp.angle': {a:?}")).collect::<Vec<_>>().join(", "),
             fingers.iter().map(|f| format!("'tendon.fdp_{f}.force'")).collect::<Vec<_>>().join(", ")
         );
-        let o = Command::new(root().join(".venv/bin/python")).arg("-c").arg(&script).output().unwrap();
+        let o = Command::new(root().join(".venv/bin/python"))
+            .arg("-c")
+            .arg(&script)
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let v: serde_json::Value = serde_json::from_slice(o.stdout.split(|b| *b == b'\n').filter(|l| l.starts_with(b"{")).last().unwrap()).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(
+            o.stdout
+                .split(|b| *b == b'\n')
+                .filter(|l| l.starts_with(b"{"))
+                .last()
+                .unwrap(),
+        )
+        .unwrap();
         assert_eq!(v["problems"], serde_json::json!([]), "FMI {version}");
         for (k, f) in fingers.iter().enumerate() {
             let ours = v["r"][1 + k].as_f64().unwrap();
-            let theirs = reference["elements"].as_array().unwrap().iter().find(|e| e["id"] == format!("fdp_{f}")).unwrap()["force"].as_f64().unwrap();
-            assert!((ours - theirs).abs() <= 1e-9 * 304.9, "FMI {version} {f}: FMU {ours} vs tendon solve {theirs}");
+            let theirs = reference["elements"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|e| e["id"] == format!("fdp_{f}"))
+                .unwrap()["force"]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (ours - theirs).abs() <= 1e-9 * 304.9,
+                "FMI {version} {f}: FMU {ours} vs tendon solve {theirs}"
+            );
         }
     }
 }

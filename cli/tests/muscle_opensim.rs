@@ -8,8 +8,17 @@ use std::process::Command;
 use tendon_crosscheck::*;
 
 fn solve(path: &std::path::Path) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(path).output().unwrap();
-    assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
@@ -22,11 +31,23 @@ fn muscle_paths_match_opensim_equilibrium() {
     let dir = scratch("muscle-opensim");
     let mut rng = Rng(0x0915_1a2e);
     // (Fmax N, l_opt m, l_ts m, pennation rad): Holzbaur et al. 2005 ECRL, FDP2, and others.
-    let muscles = [(304.9, 0.081, 0.224, 0.0), (81.2, 0.0749, 0.2724, 0.1222), (1000.0, 0.1, 0.2, 0.3), (20.0, 0.02, 0.05, 0.45)];
+    let muscles = [
+        (304.9, 0.081, 0.224, 0.0),
+        (81.2, 0.0749, 0.2724, 0.1222),
+        (1000.0, 0.1, 0.2, 0.3),
+        (20.0, 0.02, 0.05, 0.45),
+    ];
     let mut cases = Vec::new();
     for &(f, lo, ls, p) in &muscles {
         for _ in 0..4 {
-            cases.push((f, lo, ls, p, ls * 1.01 + lo * rng.range(0.7, 1.4), rng.range(0.05, 1.0)));
+            cases.push((
+                f,
+                lo,
+                ls,
+                p,
+                ls * 1.01 + lo * rng.range(0.7, 1.4),
+                rng.range(0.05, 1.0),
+            ));
         }
     }
     let q = format!(
@@ -38,13 +59,23 @@ fn muscle_paths_match_opensim_equilibrium() {
             .join(",")
     );
     std::fs::write(dir.join("q.json"), q).unwrap();
-    python("opensim_thelen.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
-    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    python(
+        "opensim_thelen.py",
+        &[
+            dir.join("q.json").to_str().unwrap(),
+            dir.join("out.json").to_str().unwrap(),
+        ],
+    );
+    let out: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
     let mut worst: f64 = 0.0;
     for (k, &(f, lo, ls, p, l, a)) in cases.iter().enumerate() {
         let r = &out["equilibria"][k];
         assert_eq!(r["ok"], true, "OpenSim found no equilibrium for case {k}");
-        let (force, fiber) = (r["tendon_force"].as_f64().unwrap(), r["fiber_length"].as_f64().unwrap());
+        let (force, fiber) = (
+            r["tendon_force"].as_f64().unwrap(),
+            r["fiber_length"].as_f64().unwrap(),
+        );
         let muscle = format!(
             "kind = \"muscle\"\nmodel = \"thelen2003\"\nmax_isometric_force = {f:?}\noptimal_fiber_length = {lo:?}\npennation_angle_at_optimal = {p:?}\nactivation = {a:?}\n"
         );
@@ -70,13 +101,28 @@ fn muscle_paths_match_opensim_equilibrium() {
             let df = (ours - force).abs() / force.abs().max(1e-3 * f);
             let dl = (lm - fiber).abs() / fiber;
             worst = worst.max(df).max(dl);
-            assert!(df <= 1e-6 && dl <= 1e-6, "case {k} form {form}: ours F {ours} lm {lm}; OpenSim F {force} lm {fiber}");
+            assert!(
+                df <= 1e-6 && dl <= 1e-6,
+                "case {k} form {form}: ours F {ours} lm {lm}; OpenSim F {force} lm {fiber}"
+            );
             // The insertion holds the muscle's pull.
-            let hold: f64 = v["reactions"].as_array().unwrap().iter().filter(|r| r["node"] != "o").map(|r| r["fx"].as_f64().unwrap()).sum();
-            assert!((hold - force).abs() <= 1e-6 * force.max(1e-3 * f), "case {k} form {form}: reactions {hold}");
+            let hold: f64 = v["reactions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|r| r["node"] != "o")
+                .map(|r| r["fx"].as_f64().unwrap())
+                .sum();
+            assert!(
+                (hold - force).abs() <= 1e-6 * force.max(1e-3 * f),
+                "case {k} form {form}: reactions {hold}"
+            );
         }
     }
-    eprintln!("{} muscle paths × 3 forms: worst relative difference from OpenSim {worst:.1e}", cases.len());
+    eprintln!(
+        "{} muscle paths × 3 forms: worst relative difference from OpenSim {worst:.1e}",
+        cases.len()
+    );
 }
 
 #[test]
@@ -96,7 +142,8 @@ fn a_muscle_shorter_than_its_tendon_reports_no_equilibrium() {
 #[test]
 fn shipped_muscle_example_agrees_with_opensim_curves() {
     let dir = scratch("muscle-example");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/muscle/ecrl_to_two_tendons.toml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models/muscle/ecrl_to_two_tendons.toml");
     let v = solve(&path);
     assert_eq!(v["converged"], true, "{v}");
     let el = |i: usize, k: &str| v["elements"][i][k].as_f64().unwrap();
@@ -117,16 +164,35 @@ fn shipped_muscle_example_agrees_with_opensim_curves() {
             .join(",")
     );
     std::fs::write(dir.join("q.json"), q).unwrap();
-    python("opensim_thelen.py", &[dir.join("q.json").to_str().unwrap(), dir.join("out.json").to_str().unwrap()]);
-    let out: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    python(
+        "opensim_thelen.py",
+        &[
+            dir.join("q.json").to_str().unwrap(),
+            dir.join("out.json").to_str().unwrap(),
+        ],
+    );
+    let out: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
     let c = &out["curves"];
     let muscle = fmax * (a * c[0]["fal"].as_f64().unwrap() + c[0]["fpe"].as_f64().unwrap());
-    for (i, reference) in [(0, muscle), (1, c[1]["tendon_force"].as_f64().unwrap()), (2, c[2]["tendon_force"].as_f64().unwrap())] {
+    for (i, reference) in [
+        (0, muscle),
+        (1, c[1]["tendon_force"].as_f64().unwrap()),
+        (2, c[2]["tendon_force"].as_f64().unwrap()),
+    ] {
         let ours = el(i, "force");
-        assert!((ours - reference).abs() <= 1e-9 * reference, "element {i}: ours {ours}, OpenSim curve {reference}");
+        assert!(
+            (ours - reference).abs() <= 1e-9 * reference,
+            "element {i}: ours {ours}, OpenSim curve {reference}"
+        );
     }
     // Balance at the suture: the muscle's pull equals the two tendons' pulls.
-    let p = |i: usize| [v["nodes"][i]["x"].as_f64().unwrap(), v["nodes"][i]["y"].as_f64().unwrap()];
+    let p = |i: usize| {
+        [
+            v["nodes"][i]["x"].as_f64().unwrap(),
+            v["nodes"][i]["y"].as_f64().unwrap(),
+        ]
+    };
     let unit = |a: [f64; 2], b: [f64; 2]| {
         let l = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
         [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
@@ -135,7 +201,13 @@ fn shipped_muscle_example_agrees_with_opensim_curves() {
     let (u0, u1, u2) = (unit(s, o), unit(s, t1), unit(s, t2));
     for k in 0..2 {
         let sum = el(0, "force") * u0[k] + el(1, "force") * u1[k] + el(2, "force") * u2[k];
-        assert!(sum.abs() <= 1e-9 * fmax, "suture out of balance by {sum} N in direction {k}");
+        assert!(
+            sum.abs() <= 1e-9 * fmax,
+            "suture out of balance by {sum} N in direction {k}"
+        );
     }
-    assert!(el(1, "force") > 1.0 && el(2, "force") > 1.0, "both tendons taut");
+    assert!(
+        el(1, "force") > 1.0 && el(2, "force") > 1.0,
+        "both tendons taut"
+    );
 }

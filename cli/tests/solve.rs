@@ -5,8 +5,17 @@ use std::process::Command;
 use tendon_crosscheck::*;
 
 fn solve(path: &std::path::Path) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(path).output().unwrap();
-    assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
@@ -23,12 +32,19 @@ fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &Netw
         let model = dir.join(format!("net{case}.toml"));
         std::fs::write(&model, &toml).unwrap();
         let reference = dir.join(format!("scipy{case}.json"));
-        python("energy_min.py", &[model.to_str().unwrap(), reference.to_str().unwrap()]);
-        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&reference).unwrap()).unwrap();
+        python(
+            "energy_min.py",
+            &[model.to_str().unwrap(), reference.to_str().unwrap()],
+        );
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&reference).unwrap()).unwrap();
         if r["ok"] != true {
             // SciPy found no accurate minimum (e.g. a load that nothing taut resists);
             // such cases are not references.
-            eprintln!("case {case}: scipy not converged (gradient {}), skipped", r["gradient"]);
+            eprintln!(
+                "case {case}: scipy not converged (gradient {}), skipped",
+                r["gradient"]
+            );
             continue;
         }
         let ours = solve(&model);
@@ -39,22 +55,43 @@ fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &Netw
             for (c, key) in ["x", "y"].iter().enumerate() {
                 let d = (n[key].as_f64().unwrap() - p[c].as_f64().unwrap()).abs() / scale;
                 worst_x = worst_x.max(d);
-                assert!(d <= 1e-6, "case {case} node {i} {key}: ours {} scipy {}\n{toml}", n[key], p[c]);
+                assert!(
+                    d <= 1e-6,
+                    "case {case} node {i} {key}: ours {} scipy {}\n{toml}",
+                    n[key],
+                    p[c]
+                );
             }
         }
-        let forces: Vec<f64> = r["forces"].as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect();
+        let forces: Vec<f64> = r["forces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_f64().unwrap())
+            .collect();
         let fmax = forces.iter().fold(0.0f64, |m, f| m.max(f.abs()));
         for (e, f) in forces.iter().enumerate() {
             let el = &ours["elements"][e];
             let d = (el["force"].as_f64().unwrap() - f).abs() / f.abs().max(1e-3 * fmax);
             worst_f = worst_f.max(d);
-            assert!(d <= 1e-6, "case {case} element {e}: ours {} scipy {f}\n{toml}", el["force"]);
-            assert_eq!(el["slack"], *f == 0.0 && el["force"] == 0.0, "case {case} element {e}");
+            assert!(
+                d <= 1e-6,
+                "case {case} element {e}: ours {} scipy {f}\n{toml}",
+                el["force"]
+            );
+            assert_eq!(
+                el["slack"],
+                *f == 0.0 && el["force"] == 0.0,
+                "case {case} element {e}"
+            );
         }
         compared += 1;
     }
     eprintln!("{compared}/{count} networks compared (struts: {struts}); worst position {worst_x:.1e} of the model size, worst force {worst_f:.1e} relative");
-    assert!(compared * 10 >= count * 9, "only {compared} of {count} references usable");
+    assert!(
+        compared * 10 >= count * 9,
+        "only {compared} of {count} references usable"
+    );
 }
 
 #[test]
@@ -72,7 +109,12 @@ fn random_networks_with_struts_match_scipy_energy_minimum() {
 /// The energy is convex, so the minimum is unique and must agree.
 #[test]
 fn large_displacement_tendon_networks_match_scipy_energy_minimum() {
-    let shape = NetworkShape { max_free: 10, stiffness: (10.0, 10000.0), load: 1000.0, slack_ratio: (1.0, 1.3) };
+    let shape = NetworkShape {
+        max_free: 10,
+        stiffness: (10.0, 10000.0),
+        load: 1000.0,
+        slack_ratio: (1.0, 1.3),
+    };
     compare_with_scipy_shaped(0x7e4d_0003, 30, false, &shape);
 }
 
@@ -88,7 +130,17 @@ fn json_follows_the_contract() {
     .unwrap();
     let v = solve(&model);
     let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
-    assert_eq!(keys, ["converged", "iterations", "residual", "nodes", "elements", "reactions"]);
+    assert_eq!(
+        keys,
+        [
+            "converged",
+            "iterations",
+            "residual",
+            "nodes",
+            "elements",
+            "reactions"
+        ]
+    );
     assert_eq!(v["nodes"][0]["id"], 0);
     assert_eq!(v["nodes"][1]["id"], "toe");
     assert_eq!(v["elements"][0]["id"], 7);
@@ -102,7 +154,11 @@ fn json_follows_the_contract() {
     assert!((v["reactions"][0]["fy"].as_f64().unwrap() - 50.0).abs() < 1e-9);
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "[[node]]\nid = 0\nx = 0.0\ny = 0.0\nwidth = 3\n").unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_tendon")).arg("solve").arg(&bad).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(&bad)
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.toml:5") && e.contains("width"), "{e}");

@@ -80,7 +80,12 @@ impl<T: Real, const N: usize> Path<T, N> {
     /// the path when it predicts `net`'s held nodes, else the newest equilibrium. Returns
     /// the points the extrapolation went through (3, 2, or 1: the newest itself; 0 and `x`
     /// untouched for an empty path).
-    pub fn predict_into<const E: usize>(&self, s: T, net: &Network<T, N, E>, x: &mut DofVector<T, N>) -> usize {
+    pub fn predict_into<const E: usize>(
+        &self,
+        s: T,
+        net: &Network<T, N, E>,
+        x: &mut DofVector<T, N>,
+    ) -> usize {
         let (Some(p0), Some(p1)) = (self.point(0), self.point(1)) else {
             if let Some((_, newest)) = self.point(0) {
                 *x = *newest;
@@ -100,7 +105,10 @@ impl<T: Real, const N: usize> Path<T, N> {
             };
             let at = |i: usize| {
                 let (a, b, c) = (p0.1.node(i), p1.1.node(i), p2.1.node(i));
-                [w[0] * a[0] + w[1] * b[0] + w[2] * c[0], w[0] * a[1] + w[1] * b[1] + w[2] * c[1]]
+                [
+                    w[0] * a[0] + w[1] * b[0] + w[2] * c[0],
+                    w[0] * a[1] + w[1] * b[1] + w[2] * c[1],
+                ]
             };
             // One pass: the free nodes are written, the held ones decide (a refusal leaves
             // `x` partly written, and the next order or the fallback rewrites it).
@@ -175,7 +183,8 @@ fn fill_predicting_held_nodes<T: Real, const N: usize, const E: usize>(
         let scale = a[0].abs().max(a[1].abs()).max(n[0].abs()).max(n[1].abs());
         let rounding = T::from_f64(16.0) * T::EPSILON * weight * scale;
         let miss_sq = miss[0] * miss[0] + miss[1] * miss[1];
-        let allowed = T::from_f64(0.25) * (moved[0] * moved[0] + moved[1] * moved[1]) + rounding * rounding;
+        let allowed =
+            T::from_f64(0.25) * (moved[0] * moved[0] + moved[1] * moved[1]) + rounding * rounding;
         if !(miss_sq <= allowed) {
             return false;
         }

@@ -245,7 +245,14 @@ impl Laws {
 
 /// [`evaluate_into`] for networks whose laws are all linear (`LINEAR`) or any.
 #[inline(always)]
-fn evaluate_laws<T: Real, const N: usize, const E: usize, const P: usize, const F: usize, const LINEAR: bool>(
+fn evaluate_laws<
+    T: Real,
+    const N: usize,
+    const E: usize,
+    const P: usize,
+    const F: usize,
+    const LINEAR: bool,
+>(
     net: &Network<T, N, E>,
     x: &DofVector<T, P>,
     loads: &Loads<T, P>,
@@ -332,7 +339,11 @@ fn stiffest_diagonal<T: Real, const N: usize, const E: usize, const P: usize, co
 ) -> T {
     let mut diagonal: DofVector<T, P> = DofVector::filled(T::ZERO);
     for (e, es) in net.elements().iter().zip(ev.elements.iter()) {
-        let (km, g, n) = (es.state.material_stiffness, es.geometric.max(T::ZERO), es.direction);
+        let (km, g, n) = (
+            es.state.material_stiffness,
+            es.geometric.max(T::ZERO),
+            es.direction,
+        );
         let add = [
             km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]),
             km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]),
@@ -369,7 +380,14 @@ enum TangentPart {
 /// Assembles the tangent of the evaluated state `ev` into the leading
 /// `free × free` node blocks of `k`; the rest of `k` is not touched, so the cost
 /// follows the network, not the capacity. Per element `Kₑ = k_m·n nᵀ + (T/l)(I − n nᵀ)`.
-fn assemble_tangent<T: Real, const N: usize, const E: usize, const P: usize, const F: usize, const M: usize>(
+fn assemble_tangent<
+    T: Real,
+    const N: usize,
+    const E: usize,
+    const P: usize,
+    const F: usize,
+    const M: usize,
+>(
     net: &Network<T, N, E>,
     ev: &Evaluation<T, P, F>,
     slot: &[usize; P],
@@ -576,7 +594,14 @@ fn newton<T: Real, const N: usize, const E: usize>(
 
 /// [`newton`] with the tangent in `M ≥ free` node blocks, positions and evaluations of
 /// `P ≥ nodes` nodes and `F ≥ elements` elements.
-fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P: usize, const F: usize>(
+fn newton_sized<
+    T: Real,
+    const N: usize,
+    const E: usize,
+    const M: usize,
+    const P: usize,
+    const F: usize,
+>(
     net: &Network<T, N, E>,
     start: &DofVector<T, N>,
     lambda: T,
@@ -605,7 +630,14 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     // acceptance like the evaluations (the held nodes are the same in both and never move).
     let mut current_x: DofVector<T, P> = DofVector::filled(T::ZERO);
     for (i, node) in nodes.iter().enumerate() {
-        current_x.set_node(i, if node.fixed { net.position(i) } else { start.node(i) });
+        current_x.set_node(
+            i,
+            if node.fixed {
+                net.position(i)
+            } else {
+                start.node(i)
+            },
+        );
     }
     let mut spare_x = current_x;
     let mut x = &mut current_x;
@@ -664,7 +696,8 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
         // shrink to roundoff and the residual stays at stiffness × roundoff. Three
         // iterations without progress with the residual within 10× the tolerance (plus the
         // roundoff floor): that is the equilibrium, resolved as far as the kink allows.
-        let lower_energy = ev.energy < best_energy - T::from_f64(64.0) * T::EPSILON * (ev.energy_magnitude + T::ONE);
+        let lower_energy = ev.energy
+            < best_energy - T::from_f64(64.0) * T::EPSILON * (ev.energy_magnitude + T::ONE);
         if res < best_residual {
             best_residual = res;
             stalled = 0;
@@ -693,19 +726,18 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
         // between the tolerance and the tolerance plus that floor, or the kink test needs
         // it: only then is the largest diagonal entry summed (same decisions, less work).
         let mut rounding = sixteen_eps * ev.stiffness_bound * size;
-        if stalled >= 3 || !rounding.is_finite() || (res > tolerance && res <= tolerance + rounding) {
+        if stalled >= 3 || !rounding.is_finite() || (res > tolerance && res <= tolerance + rounding)
+        {
             rounding = sixteen_eps * stiffest_diagonal(net, ev) * size;
         }
-        let kink_limited = stalled >= 3
-            && res
-                <= T::from_f64(10.0) * tolerance + T::from_f64(64.0) * rounding;
+        let kink_limited =
+            stalled >= 3 && res <= T::from_f64(10.0) * tolerance + T::from_f64(64.0) * rounding;
         // A force or residual that overflowed (coordinates near the float range) is never an
         // equilibrium, however the comparison below would read.
         if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {
             break;
         }
-        if res <= tolerance + rounding || scale == T::ZERO || kink_limited
-        {
+        if res <= tolerance + rounding || scale == T::ZERO || kink_limited {
             // A muscle without an internal equilibrium (shorter than its tendon slack
             // length) makes the state no valid equilibrium, however small the residual.
             // ... and a NaN force (which `max` would let through the residual) never is one.
@@ -840,13 +872,24 @@ fn newton_sized<T: Real, const N: usize, const E: usize, const M: usize, const P
     out.iterations = iterations;
     out.residual = ev.residual;
     for i in 0..N {
-        out.positions.set_node(i, if i < nodes.len() { x.node(i) } else { [T::ZERO; 2] });
+        out.positions.set_node(
+            i,
+            if i < nodes.len() {
+                x.node(i)
+            } else {
+                [T::ZERO; 2]
+            },
+        );
     }
     out.energy = ev.energy;
 
     for (i, node) in nodes.iter().enumerate() {
         let r = ev.out_of_balance.node(i);
-        let reaction = if node.fixed { [-r[0], -r[1]] } else { [T::ZERO; 2] };
+        let reaction = if node.fixed {
+            [-r[0], -r[1]]
+        } else {
+            [T::ZERO; 2]
+        };
         out.reaction.set_node(i, reaction);
     }
     for ((((f, s), l), len), es) in out

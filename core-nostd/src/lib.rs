@@ -14,9 +14,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
-pub mod dofs;
 pub mod axial;
 pub mod continuation;
+pub mod dofs;
 pub mod element;
 pub mod equilibrium;
 pub mod error;

@@ -69,7 +69,11 @@ pub fn min_norm_solve<T: Real, const N: usize>(
 
 /// Every entry of the leading `n × n` matrix and `n`-vector is finite, or the first that is
 /// not, named.
-pub(crate) fn check_finite<T: Real>(n: usize, a: impl Fn(usize, usize) -> T, b: impl Fn(usize) -> T) -> Result<(), Error> {
+pub(crate) fn check_finite<T: Real>(
+    n: usize,
+    a: impl Fn(usize, usize) -> T,
+    b: impl Fn(usize) -> T,
+) -> Result<(), Error> {
     for i in 0..n {
         for j in 0..n {
             let v = a(i, j);
@@ -95,8 +99,16 @@ pub(crate) fn check_finite<T: Real>(n: usize, a: impl Fn(usize, usize) -> T, b: 
 /// The certified fast path for a matrix in node blocks: copied into the smallest dense
 /// square (4, 8 or 16) that holds it, zero-padded (padding adds exact null directions
 /// `eᵢ`, whose projection leaves the rest unchanged).
-fn certified_from_blocks<T: Real, const N: usize>(a: &DofMatrix<T, N>, b: &DofVector<T, N>, n: usize) -> Option<MinNormSolution<T, N>> {
-    fn run<T: Real, const N: usize, const D: usize>(a: &DofMatrix<T, N>, b: &DofVector<T, N>, n: usize) -> Option<MinNormSolution<T, N>> {
+fn certified_from_blocks<T: Real, const N: usize>(
+    a: &DofMatrix<T, N>,
+    b: &DofVector<T, N>,
+    n: usize,
+) -> Option<MinNormSolution<T, N>> {
+    fn run<T: Real, const N: usize, const D: usize>(
+        a: &DofMatrix<T, N>,
+        b: &DofVector<T, N>,
+        n: usize,
+    ) -> Option<MinNormSolution<T, N>> {
         let mut w: Square<T, D> = [[T::ZERO; D]; D];
         let mut v = [T::ZERO; D];
         for i in 0..n.min(D) {
@@ -177,7 +189,11 @@ fn jacobi_min_norm<T: Real, const N: usize>(
 /// `pinv(A)·b = Π·[A₁₁⁻¹ (Πb)₁; 0]` (Golub & Van Loan §5.5.4, rank-deficient least
 /// squares via a basic solution and the null space). Error ≈ ε·κ(A₁₁), the conditioning of
 /// the kept part only.
-pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(w: &mut Square<T, D>, b: &[T; D], n: usize) -> Option<([T; D], usize)> {
+pub(crate) fn certified_semidefinite_solve<T: Real, const D: usize>(
+    w: &mut Square<T, D>,
+    b: &[T; D],
+    n: usize,
+) -> Option<([T; D], usize)> {
     if n == 0 || n > D {
         return None;
     }
@@ -638,7 +654,10 @@ pub fn ldlt_blocks<T: Real, const N: usize>(
             let Some(ljk) = a.block(j, k).copied() else {
                 continue;
             };
-            let wjk = [[ljk[0][0] * d0, ljk[0][1] * d1], [ljk[1][0] * d0, ljk[1][1] * d1]];
+            let wjk = [
+                [ljk[0][0] * d0, ljk[0][1] * d1],
+                [ljk[1][0] * d0, ljk[1][1] * d1],
+            ];
             for i in j..nodes {
                 let Some(lik) = a.block(i, k).copied() else {
                     continue;

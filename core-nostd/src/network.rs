@@ -406,7 +406,9 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// a step changes, so that a failed step can put it back ([`Network::restore_muscle_drive`]).
     pub fn muscle_drive(&self, element: usize) -> Option<(T, FiberMotion<T>)> {
         match self.elements().get(element)?.law {
-            Law::Thelen2003Muscle { activation, motion, .. } => Some((activation, motion)),
+            Law::Thelen2003Muscle {
+                activation, motion, ..
+            } => Some((activation, motion)),
             _ => None,
         }
     }
@@ -415,9 +417,14 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// not validated again); other elements are left alone.
     pub fn restore_muscle_drive(&mut self, element: usize, drive: (T, FiberMotion<T>)) {
         if let Some(Element {
-            law: Law::Thelen2003Muscle { activation, motion, .. },
+            law: Law::Thelen2003Muscle {
+                activation, motion, ..
+            },
             ..
-        }) = self.elements.get_mut(..self.element_count).and_then(|e| e.get_mut(element))
+        }) = self
+            .elements
+            .get_mut(..self.element_count)
+            .and_then(|e| e.get_mut(element))
         {
             (*activation, *motion) = drive;
         }

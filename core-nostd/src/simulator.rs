@@ -226,7 +226,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             stepped: false,
             has_muscles: network.elements().iter().any(|e| is_muscle(&e.law)),
         };
-        let torque = equilibrium(&sim.settings, &sim.joints, &sim.network, None, &mut sim.outputs[0].solution)?;
+        let torque = equilibrium(
+            &sim.settings,
+            &sim.joints,
+            &sim.network,
+            None,
+            &mut sim.outputs[0].solution,
+        )?;
         let excitation = sim.excitations()?;
         let first = &mut sim.outputs[0];
         first.joint_torque = torque;
@@ -253,7 +259,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// with the muscles' new activations and excitations, or — `None`, a network without
     /// muscles — the activations carried over (a restored state may hold any) and no
     /// excitation.
-    fn publish(&mut self, time: T, joint_torque: [T; J], muscles: Option<(&[T; E], &[T; E])>) -> &Outputs<T, N, E, J> {
+    fn publish(
+        &mut self,
+        time: T,
+        joint_torque: [T; J],
+        muscles: Option<(&[T; E], &[T; E])>,
+    ) -> &Outputs<T, N, E, J> {
         let spare = self.spare();
         let elements = self.network.elements().len();
         let [a, b] = &mut self.outputs;
@@ -262,7 +273,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         next.joint_torque = joint_torque;
         // The network's elements only: the entries beyond stay zero in both buffers, and
         // copying all `E` of each array cost ~200 instructions per step on the Cortex-M4F.
-        let pairs = next.activation.iter_mut().zip(next.excitation.iter_mut()).take(elements);
+        let pairs = next
+            .activation
+            .iter_mut()
+            .zip(next.excitation.iter_mut())
+            .take(elements);
         match muscles {
             Some((activation, excitation)) => {
                 for ((a, u), (&na, &nu)) in pairs.zip(activation.iter().zip(excitation.iter())) {
@@ -284,7 +299,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// The fiber lengths the spare outputs' solution ended at become the fiber state.
     fn keep_fiber_state(&mut self, spare: usize) {
         let elements = self.network.elements().len();
-        for (f, &l) in self.fiber_state.iter_mut().zip(self.outputs[spare].solution.fiber_length.iter()).take(elements) {
+        for (f, &l) in self
+            .fiber_state
+            .iter_mut()
+            .zip(self.outputs[spare].solution.fiber_length.iter())
+            .take(elements)
+        {
             *f = l;
         }
     }
@@ -418,14 +438,19 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             // fiber state to advance, keep or restore.
             let spare = self.spare();
             let torque = self.solve_along_path(time, spare)?;
-            self.path.push(time, &self.outputs[spare].solution.positions);
+            self.path
+                .push(time, &self.outputs[spare].solution.positions);
             self.stepped = true;
             return Ok(self.publish(time, torque, None));
         }
         let excitation = self.excitations()?;
         // The activations at the end of the step (fallible, so before anything changes).
         let mut activation = self.out().activation;
-        for ((act, u), e) in activation.iter_mut().zip(excitation.iter()).zip(self.network.elements()) {
+        for ((act, u), e) in activation
+            .iter_mut()
+            .zip(excitation.iter())
+            .zip(self.network.elements())
+        {
             if is_muscle(&e.law) {
                 *act = self.settings.activation.advance(*act, *u, dt)?;
             }
@@ -434,11 +459,17 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
         let mut undo: [Option<(T, FiberMotion<T>)>; E] = [None; E];
-        for (i, u) in undo.iter_mut().enumerate().take(self.network.elements().len()) {
+        for (i, u) in undo
+            .iter_mut()
+            .enumerate()
+            .take(self.network.elements().len())
+        {
             *u = self.network.muscle_drive(i);
         }
         let spare = self.spare();
-        let solved = self.drive_muscles(&activation, dt).and_then(|()| self.solve_along_path(time, spare));
+        let solved = self
+            .drive_muscles(&activation, dt)
+            .and_then(|()| self.solve_along_path(time, spare));
         let torque = match solved {
             Ok(s) => s,
             Err(e) => {
@@ -451,7 +482,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
         };
         self.keep_fiber_state(spare);
-        self.path.push(time, &self.outputs[spare].solution.positions);
+        self.path
+            .push(time, &self.outputs[spare].solution.positions);
         self.stepped = true;
         Ok(self.publish(time, torque, Some((&activation, &excitation))))
     }
@@ -465,9 +497,21 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let through = self.path.predict_into(time, &self.network, &mut predicted);
         let last = self.path.point(0).map(|p| &p.1);
         let start = if through > 1 { Some(&predicted) } else { last };
-        let first = equilibrium(&self.settings, &self.joints, &self.network, start, &mut self.outputs[spare].solution);
+        let first = equilibrium(
+            &self.settings,
+            &self.joints,
+            &self.network,
+            start,
+            &mut self.outputs[spare].solution,
+        );
         if first.is_err() && through > 1 {
-            equilibrium(&self.settings, &self.joints, &self.network, last, &mut self.outputs[spare].solution)
+            equilibrium(
+                &self.settings,
+                &self.joints,
+                &self.network,
+                last,
+                &mut self.outputs[spare].solution,
+            )
         } else {
             first
         }
@@ -476,7 +520,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
     /// of `dt` from the fiber length the last step ended at.
     fn drive_muscles(&mut self, activation: &[T; E], dt: T) -> Result<(), Error> {
-        for (i, (act, fiber)) in activation.iter().zip(self.fiber_state.iter()).enumerate().take(self.network.elements().len()) {
+        for (i, (act, fiber)) in activation
+            .iter()
+            .zip(self.fiber_state.iter())
+            .enumerate()
+            .take(self.network.elements().len())
+        {
             if self.network.muscle_drive(i).is_none() {
                 continue;
             }
@@ -507,12 +556,22 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.out().solution.positions;
         let spare = self.spare();
-        let torque = equilibrium(&self.settings, &self.joints, &self.network, Some(&warm), &mut self.outputs[spare].solution)?;
+        let torque = equilibrium(
+            &self.settings,
+            &self.joints,
+            &self.network,
+            Some(&warm),
+            &mut self.outputs[spare].solution,
+        )?;
         if !self.stepped {
             self.keep_fiber_state(spare);
             self.path = Path::starting_at(self.out().time, &self.outputs[spare].solution.positions);
         }
-        let (time, activation, excitation) = (self.out().time, self.out().activation, self.out().excitation);
+        let (time, activation, excitation) = (
+            self.out().time,
+            self.out().activation,
+            self.out().excitation,
+        );
         Ok(self.publish(time, torque, Some((&activation, &excitation))))
     }
 
@@ -590,7 +649,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // simulator would start its next solve elsewhere and end it in other rounding.
         w.put(T::from_usize(self.path.len()));
         for k in 0..3 {
-            let (s, x) = self.path.point(k).copied().unwrap_or((T::ZERO, DofVector::filled(T::ZERO)));
+            let (s, x) = self
+                .path
+                .point(k)
+                .copied()
+                .unwrap_or((T::ZERO, DofVector::filled(T::ZERO)));
             w.put(s);
             for i in 0..N {
                 let p = x.node(i);
@@ -734,7 +797,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             next.path = Path::starting_at(next.out().time, &position_state);
         }
         let mut solution = Solution::empty();
-        let torque = equilibrium(&next.settings, &next.joints, &next.network, Some(&positions), &mut solution)?;
+        let torque = equilibrium(
+            &next.settings,
+            &next.joints,
+            &next.network,
+            Some(&positions),
+            &mut solution,
+        )?;
         solution.iterations = iterations;
         solution.residual = residual;
         next.out_mut().solution = solution;
@@ -815,4 +884,3 @@ impl<T: Copy> Writer<'_, T> {
         self.at += 1;
     }
 }
-

@@ -24,7 +24,13 @@ fn on_quadratic(s: f64) -> DofVector<f64, 4> {
     let mut x = DofVector::filled(0.0);
     for i in 0..3 {
         let f = i as f64 + 1.0;
-        x.set_node(i, [0.3 * f + 0.7 * s - 0.2 * f * s * s, -0.1 * f + 0.05 * s + 0.4 * s * s]);
+        x.set_node(
+            i,
+            [
+                0.3 * f + 0.7 * s - 0.2 * f * s * s,
+                -0.1 * f + 0.05 * s + 0.4 * s * s,
+            ],
+        );
     }
     x
 }
@@ -48,7 +54,10 @@ fn a_quadratic_path_is_extrapolated_exactly_and_a_straight_one_from_two_points()
     for i in 0..3 {
         for c in 0..2 {
             let (got, exact) = (x.node(i)[c], want.node(i)[c]);
-            assert!((got - exact).abs() <= 1e-14, "node {i}.{c}: {got} vs {exact}");
+            assert!(
+                (got - exact).abs() <= 1e-14,
+                "node {i}.{c}: {got} vs {exact}"
+            );
         }
     }
     // Two points on a straight path: the secant is exact.
@@ -106,7 +115,8 @@ fn a_reversal_or_a_jump_of_the_held_nodes_falls_back_to_the_last_equilibrium() {
     // One held node keeps to the path, the other stays: the prediction is refused.
     let on = step(3.0);
     net.set_position(0, on.node(0)[0], on.node(0)[1]).unwrap();
-    net.set_position(2, newest.node(2)[0], newest.node(2)[1]).unwrap();
+    net.set_position(2, newest.node(2)[0], newest.node(2)[1])
+        .unwrap();
     assert_eq!(path.predict_into(3.0, &net, &mut x), 1);
     // Held nodes that do not move (a muscle-driven path): the extrapolation is used.
     for i in [0, 2] {
@@ -123,14 +133,24 @@ fn a_reversal_or_a_jump_of_the_held_nodes_falls_back_to_the_last_equilibrium() {
     assert!((x.node(1)[0] - 1.03).abs() <= 1e-14);
     // An empty path has nothing to offer; one point is the start itself.
     assert_eq!(Path::<f64, 4>::new().predict_into(1.0, &net, &mut x), 0);
-    assert_eq!(Path::starting_at(0.0, &newest).predict_into(1.0, &net, &mut x), 1);
+    assert_eq!(
+        Path::starting_at(0.0, &newest).predict_into(1.0, &net, &mut x),
+        1
+    );
 }
 
 /// The thesis PDM with anatomical slack lengths (`models/thesis/pdm_anatomical.toml`):
 /// Node0, Node1, NodeA, NodeB free, the toes held.
 fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
     let mut net = Network::new();
-    for (x, y, held) in [(0.0, -5.0, false), (0.0, 0.0, false), (-0.5, 0.5, false), (0.5, 0.5, false), (-0.5, 4.0, true), (0.5, 4.0, true)] {
+    for (x, y, held) in [
+        (0.0, -5.0, false),
+        (0.0, 0.0, false),
+        (-0.5, 0.5, false),
+        (0.5, 0.5, false),
+        (-0.5, 4.0, true),
+        (0.5, 4.0, true),
+    ] {
         net.add_node(x, y, held).unwrap();
     }
     let diagonal = std::f64::consts::FRAC_1_SQRT_2;
@@ -142,7 +162,8 @@ fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
         (2, 4, 300.0, ElementKind::Tendon, 3.5),
         (3, 5, 300.0, ElementKind::Tendon, 3.5),
     ] {
-        net.add_element_with_slack_length(a, b, k, kind, Some(slack)).unwrap();
+        net.add_element_with_slack_length(a, b, k, kind, Some(slack))
+            .unwrap();
     }
     net.set_load(0, 0.0, -100.0).unwrap();
     let toe1 = Joint::new(&net, 4, [0.0, 1.0], 2.546_479_089_470_325_4).unwrap();
@@ -153,7 +174,8 @@ fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
 #[test]
 fn simulator_steps_started_from_the_extrapolation_reach_the_cold_equilibria() {
     let (net, joints) = pdm();
-    let mut sim = Simulator::<f64, 8, 8, 2>::new(net, &joints, SimulatorSettings::default()).unwrap();
+    let mut sim =
+        Simulator::<f64, 8, 8, 2>::new(net, &joints, SimulatorSettings::default()).unwrap();
     let settings = Settings::default();
     let mut reference = net;
     // Toe1 swept up, back down past the start (two turning points), Toe2 then moved too.
@@ -174,8 +196,18 @@ fn simulator_steps_started_from_the_extrapolation_reach_the_cold_equilibria() {
         // are unique.)
         assert!(cold.converged && out.solution.converged, "posture {k}");
         let largest = cold.force.iter().fold(0.0f64, |a, f| a.max(f.abs()));
-        for (e, (f, c)) in out.solution.force.iter().zip(cold.force.iter()).enumerate().take(6) {
-            assert!((f - c).abs() <= 1e-9 * largest, "posture {k} ({toe1}°, {toe2}°), element {e}: {f} vs {c}");
+        for (e, (f, c)) in out
+            .solution
+            .force
+            .iter()
+            .zip(cold.force.iter())
+            .enumerate()
+            .take(6)
+        {
+            assert!(
+                (f - c).abs() <= 1e-9 * largest,
+                "posture {k} ({toe1}°, {toe2}°), element {e}: {f} vs {c}"
+            );
         }
     }
 }
@@ -183,7 +215,8 @@ fn simulator_steps_started_from_the_extrapolation_reach_the_cold_equilibria() {
 #[test]
 fn on_a_smooth_sweep_the_simulator_takes_fewer_newton_iterations_than_the_last_equilibrium_would() {
     let (net, joints) = pdm();
-    let mut sim = Simulator::<f64, 8, 8, 2>::new(net, &joints, SimulatorSettings::default()).unwrap();
+    let mut sim =
+        Simulator::<f64, 8, 8, 2>::new(net, &joints, SimulatorSettings::default()).unwrap();
     let settings = Settings::default();
     let mut reference = net;
     let mut warm = solve(&reference, None, &settings).unwrap().positions;
@@ -197,5 +230,8 @@ fn on_a_smooth_sweep_the_simulator_takes_fewer_newton_iterations_than_the_last_e
         from_last += plain.iterations;
         warm = plain.positions;
     }
-    assert!(with_path < from_last, "{with_path} iterations with the path, {from_last} without");
+    assert!(
+        with_path < from_last,
+        "{with_path} iterations with the path, {from_last} without"
+    );
 }

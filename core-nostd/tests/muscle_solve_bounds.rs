@@ -10,12 +10,31 @@ use tendon_core::muscle::thelen2003::{FiberMotion, Thelen2003};
 #[test]
 fn a_far_stretched_muscle_solves_in_few_iterations() {
     let m: Thelen2003<f64> = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
-    for (stretch, dt) in [(3.72f64, 3.552593421376493e59f64), (4.51, 5.8052255498043304e54), (3.31, 33.439460784605274), (0.5, 1e-3), (0.05, 1e-3)] {
-        let motion = FiberMotion::BackwardEuler { previous_fiber_length: 0.0598833527007506, dt };
+    for (stretch, dt) in [
+        (3.72f64, 3.552593421376493e59f64),
+        (4.51, 5.8052255498043304e54),
+        (3.31, 33.439460784605274),
+        (0.5, 1e-3),
+        (0.05, 1e-3),
+    ] {
+        let motion = FiberMotion::BackwardEuler {
+            previous_fiber_length: 0.0598833527007506,
+            dt,
+        };
         let s = m.equilibrium_moving(0.224 + stretch, 1.0, motion).unwrap();
-        assert!(s.iterations <= 100, "stretch {stretch} m: {} iterations", s.iterations);
-        assert!(s.force.is_finite() && s.fiber_length.is_finite(), "stretch {stretch} m: {s:?}");
+        assert!(
+            s.iterations <= 100,
+            "stretch {stretch} m: {} iterations",
+            s.iterations
+        );
+        assert!(
+            s.force.is_finite() && s.fiber_length.is_finite(),
+            "stretch {stretch} m: {s:?}"
+        );
         // The fiber and tendon lengths add up to the unit's length (no pennation here).
-        assert!((s.fiber_length + s.tendon_length - (0.224 + stretch)).abs() <= 1e-12 * (0.224 + stretch));
+        assert!(
+            (s.fiber_length + s.tendon_length - (0.224 + stretch)).abs()
+                <= 1e-12 * (0.224 + stretch)
+        );
     }
 }

@@ -298,7 +298,7 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     // The step changed the muscle's activation and fiber motion in place; both are back.
     assert_eq!(sim.network().elements(), network_before.elements());
     sim.set_excitation(0, 0.5).unwrap(); // the steady excitation of the start
-    // Back in reach, stepping goes on.
+                                         // Back in reach, stepping goes on.
     sim.set_joint_angle(0, 0.0).unwrap();
     let o = *sim.step(0.001).unwrap();
     let unit = m.equilibrium(LTS + LOPT, o.activation[0]).unwrap();
@@ -313,7 +313,10 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
 #[test]
 fn a_failed_step_leaves_no_trace_in_the_trajectory() {
     let build = || {
-        let settings = SimulatorSettings { fiber_dynamics: FiberDynamics::ForceVelocity, ..SimulatorSettings::default() };
+        let settings = SimulatorSettings {
+            fiber_dynamics: FiberDynamics::ForceVelocity,
+            ..SimulatorSettings::default()
+        };
         let (mut sim, _) = unit_to_toe(settings);
         sim.set_excitation(0, 0.8).unwrap();
         sim.step(0.001).unwrap();
@@ -332,7 +335,10 @@ fn a_failed_step_leaves_no_trace_in_the_trajectory() {
         assert_eq!(oa.time, ob.time, "step {k}");
         assert_eq!(oa.activation, ob.activation, "step {k}");
         assert_eq!(oa.solution.force, ob.solution.force, "step {k}");
-        assert_eq!(oa.solution.fiber_length, ob.solution.fiber_length, "step {k}");
+        assert_eq!(
+            oa.solution.fiber_length, ob.solution.fiber_length,
+            "step {k}"
+        );
     }
 }
 

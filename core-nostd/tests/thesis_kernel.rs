@@ -11,7 +11,10 @@
 //!   single posture either may be the luckier).
 
 use tendon_core::real::Real;
-use tendon_core::thesis::{pdm_kernel_posture, pdm_network, posture, two_pass, FirstPassSign, ThesisNetwork, SWEEP_POINTS, TOE2_POSES};
+use tendon_core::thesis::{
+    pdm_kernel_posture, pdm_network, posture, two_pass, FirstPassSign, ThesisNetwork, SWEEP_POINTS,
+    TOE2_POSES,
+};
 
 const FORCES: [f64; 5] = [1.0, 100.0, 37.25, 1.0e4, 0.0];
 
@@ -38,7 +41,8 @@ fn the_pdm_kernel_gives_the_generic_paths_toe_forces_to_rounding_f64() {
         for pose in 0..TOE2_POSES.len() {
             for index in 0..SWEEP_POINTS {
                 // In f64 the rank certificate vouches for every posture: the kernel takes them all.
-                let fast = kernel(index, pose, force).unwrap_or_else(|| panic!("index {index}, pose {pose}: no kernel answer"));
+                let fast = kernel(index, pose, force)
+                    .unwrap_or_else(|| panic!("index {index}, pose {pose}: no kernel answer"));
                 let want = generic(index, pose, force);
                 for (got, want) in fast.iter().zip(want) {
                     let scale = want.abs().max(force).max(1.0);
@@ -74,7 +78,10 @@ fn the_pdm_kernel_is_as_accurate_as_the_generic_path_f32() {
     }
     eprintln!("f32: the kernel took {taken} of 1500 postures; largest error {worst_kernel:e} (generic path {worst_generic:e}) of the force");
     assert!(taken >= 1400, "{taken}");
-    assert!(worst_kernel <= 2.0 * worst_generic, "kernel {worst_kernel:e} vs generic {worst_generic:e}");
+    assert!(
+        worst_kernel <= 2.0 * worst_generic,
+        "kernel {worst_kernel:e} vs generic {worst_generic:e}"
+    );
 }
 
 #[test]

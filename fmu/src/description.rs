@@ -5,7 +5,11 @@ use crate::instance::LOG_CATEGORIES;
 use crate::variables::{token, Causality, Source, Type, Variable};
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&apos;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
 }
 
 fn num(x: f64) -> String {
@@ -28,9 +32,16 @@ const UNITS: [(&str, &str, &[(&str, f64)]); 9] = [
 fn unit_definitions() -> String {
     let mut x = String::from("  <UnitDefinitions>\n");
     for (name, base, display) in UNITS {
-        x += &format!("    <Unit name=\"{}\">\n      <BaseUnit {base}/>\n", esc(name));
+        x += &format!(
+            "    <Unit name=\"{}\">\n      <BaseUnit {base}/>\n",
+            esc(name)
+        );
         for (d, f) in display {
-            x += &format!("      <DisplayUnit name=\"{}\" factor=\"{}\"/>\n", esc(d), num(*f));
+            x += &format!(
+                "      <DisplayUnit name=\"{}\" factor=\"{}\"/>\n",
+                esc(d),
+                num(*f)
+            );
         }
         x += "    </Unit>\n";
     }
@@ -67,7 +78,12 @@ fn type_definitions(vars: &[Variable]) -> String {
     let mut x = String::from("  <TypeDefinitions>\n");
     for (u, d) in seen {
         let q = quantity(u, d);
-        x += &format!("    <Float64Type name=\"{q}\" quantity=\"{q}\" unit=\"{}\"{}/>\n", esc(u), d.map(|d| format!(" displayUnit=\"{}\"", esc(d))).unwrap_or_default());
+        x += &format!(
+            "    <Float64Type name=\"{q}\" quantity=\"{q}\" unit=\"{}\"{}/>\n",
+            esc(u),
+            d.map(|d| format!(" displayUnit=\"{}\"", esc(d)))
+                .unwrap_or_default()
+        );
     }
     x + "  </TypeDefinitions>\n"
 }
@@ -81,7 +97,14 @@ fn log_categories() -> String {
 }
 
 fn feedthrough(vars: &[Variable]) -> Vec<&Variable> {
-    vars.iter().filter(|v| matches!(v.source, Source::JointAngle(_) | Source::EndpointPosition(..))).collect()
+    vars.iter()
+        .filter(|v| {
+            matches!(
+                v.source,
+                Source::JointAngle(_) | Source::EndpointPosition(..)
+            )
+        })
+        .collect()
 }
 
 /// Outputs that respond to the posture at the same instant (all but activations).
@@ -146,7 +169,11 @@ pub fn fmi2(vars: &[Variable], model_name: &str) -> String {
                 }
             }
             if let Some(m) = v.min {
-                a += &if v.ty == Type::Integer { format!(" min=\"{}\"", m as i64) } else { format!(" min=\"{}\"", num(m)) };
+                a += &if v.ty == Type::Integer {
+                    format!(" min=\"{}\"", m as i64)
+                } else {
+                    format!(" min=\"{}\"", num(m))
+                };
             }
             if let Some(m) = v.max {
                 a += &format!(" max=\"{}\"", num(m));
@@ -166,7 +193,11 @@ pub fn fmi2(vars: &[Variable], model_name: &str) -> String {
     let dep = |v: &Variable| {
         if depends_on_posture(v) && !inputs.is_empty() {
             let idx: Vec<String> = inputs.iter().map(|i| (i.vr + 1).to_string()).collect();
-            format!(" dependencies=\"{}\" dependenciesKind=\"{}\"", idx.join(" "), vec!["dependent"; idx.len()].join(" "))
+            format!(
+                " dependencies=\"{}\" dependenciesKind=\"{}\"",
+                idx.join(" "),
+                vec!["dependent"; idx.len()].join(" ")
+            )
         } else {
             " dependencies=\"\"".to_string()
         }
@@ -224,13 +255,20 @@ pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
             a += &format!(" declaredType=\"{}\"", quantity(u, v.display_unit));
         }
         if let Some(m) = v.min {
-            a += &if v.ty == Type::Integer { format!(" min=\"{}\"", m as i64) } else { format!(" min=\"{}\"", num(m)) };
+            a += &if v.ty == Type::Integer {
+                format!(" min=\"{}\"", m as i64)
+            } else {
+                format!(" min=\"{}\"", num(m))
+            };
         }
         if let Some(m) = v.max {
             a += &format!(" max=\"{}\"", num(m));
         }
         if v.ty == Type::String {
-            x += &format!("{a}>\n      <Start value=\"{}\"/>\n    </String>\n", esc(&v.start_text));
+            x += &format!(
+                "{a}>\n      <Start value=\"{}\"/>\n    </String>\n",
+                esc(&v.start_text)
+            );
         } else {
             x += &format!("{a}/>\n");
         }
@@ -240,9 +278,17 @@ pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
     for v in vars.iter().filter(|v| v.causality == Causality::Output) {
         if depends_on_posture(v) && !inputs.is_empty() {
             let idx: Vec<String> = inputs.iter().map(|i| i.vr.to_string()).collect();
-            x += &format!("    <Output valueReference=\"{}\" dependencies=\"{}\" dependenciesKind=\"{}\"/>\n", v.vr, idx.join(" "), vec!["dependent"; idx.len()].join(" "));
+            x += &format!(
+                "    <Output valueReference=\"{}\" dependencies=\"{}\" dependenciesKind=\"{}\"/>\n",
+                v.vr,
+                idx.join(" "),
+                vec!["dependent"; idx.len()].join(" ")
+            );
         } else {
-            x += &format!("    <Output valueReference=\"{}\" dependencies=\"\"/>\n", v.vr);
+            x += &format!(
+                "    <Output valueReference=\"{}\" dependencies=\"\"/>\n",
+                v.vr
+            );
         }
     }
     for v in vars.iter().filter(|v| v.causality == Causality::Output) {

@@ -25,7 +25,11 @@ pub struct Instance3 {
     strings: Vec<CString>,
 }
 
-unsafe fn with(c: *mut c_void, call: &str, f: impl FnOnce(&mut Instance3) -> Result<(), Fail>) -> Fmi3Status {
+unsafe fn with(
+    c: *mut c_void,
+    call: &str,
+    f: impl FnOnce(&mut Instance3) -> Result<(), Fail>,
+) -> Fmi3Status {
     if c.is_null() {
         return ERROR;
     }
@@ -34,9 +38,16 @@ unsafe fn with(c: *mut c_void, call: &str, f: impl FnOnce(&mut Instance3) -> Res
     let fail = match catch_unwind(AssertUnwindSafe(|| f(comp))) {
         Ok(Ok(())) => return OK,
         Ok(Err(fail)) => fail,
-        Err(_) => Fail { status: Status::Error, message: format!("{call}: internal error (panic caught); please report it") },
+        Err(_) => Fail {
+            status: Status::Error,
+            message: format!("{call}: internal error (panic caught); please report it"),
+        },
     };
-    comp.inst.log(fail.status, category(fail.status), &format!("{call}: {}", fail.message));
+    comp.inst.log(
+        fail.status,
+        category(fail.status),
+        &format!("{call}: {}", fail.message),
+    );
     if fail.status >= Status::Error {
         comp.inst.phase = Phase::Error;
     }
@@ -44,7 +55,10 @@ unsafe fn with(c: *mut c_void, call: &str, f: impl FnOnce(&mut Instance3) -> Res
 }
 
 fn unsupported(what: &str) -> Fail {
-    Fail { status: Status::Error, message: format!("{what} is not supported by this co-simulation FMU") }
+    Fail {
+        status: Status::Error,
+        message: format!("{what} is not supported by this co-simulation FMU"),
+    }
 }
 
 #[no_mangle]
@@ -53,7 +67,12 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetDebugLogging(c: *mut c_void, on: bool, n: usize, categories: *const *const c_char) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    c: *mut c_void,
+    on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> Fmi3Status {
     with(c, "fmi3SetDebugLogging", |comp| {
         let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
         let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
@@ -87,7 +106,12 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         let report = |m: &str| {
             if let Some(l) = log_message {
                 let msg = c_string(&format!("fmi3InstantiateCoSimulation: {m}"));
-                l(env, Status::Error as c_int, c"logStatusError".as_ptr(), msg.as_ptr());
+                l(
+                    env,
+                    Status::Error as c_int,
+                    c"logStatusError".as_ptr(),
+                    msg.as_ptr(),
+                );
             }
         };
         if event_mode_used {
@@ -104,7 +128,10 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             return std::ptr::null_mut();
         }
         match Instance::new(&name, dir, token.as_deref(), log_fn, logging_on) {
-            Ok(inst) => Box::into_raw(Box::new(Instance3 { inst, strings: Vec::new() })) as *mut c_void,
+            Ok(inst) => Box::into_raw(Box::new(Instance3 {
+                inst,
+                strings: Vec::new(),
+            })) as *mut c_void,
             Err(fail) => {
                 report(&fail.message);
                 std::ptr::null_mut()
@@ -114,16 +141,33 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     .unwrap_or(std::ptr::null_mut())
 }
 
-unsafe fn refuse_instantiation(log_message: Option<LogMessage>, env: *mut c_void, what: &str) -> *mut c_void {
+unsafe fn refuse_instantiation(
+    log_message: Option<LogMessage>,
+    env: *mut c_void,
+    what: &str,
+) -> *mut c_void {
     if let Some(l) = log_message {
         let msg = c_string(&format!("{what}: this FMU supports co-simulation only"));
-        l(env, Status::Error as c_int, c"logStatusError".as_ptr(), msg.as_ptr());
+        l(
+            env,
+            Status::Error as c_int,
+            c"logStatusError".as_ptr(),
+            msg.as_ptr(),
+        );
     }
     std::ptr::null_mut()
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateModelExchange(_name: *const c_char, _token: *const c_char, _res: *const c_char, _visible: bool, _logging: bool, env: *mut c_void, log: Option<LogMessage>) -> *mut c_void {
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    _name: *const c_char,
+    _token: *const c_char,
+    _res: *const c_char,
+    _visible: bool,
+    _logging: bool,
+    env: *mut c_void,
+    log: Option<LogMessage>,
+) -> *mut c_void {
     refuse_instantiation(log, env, "fmi3InstantiateModelExchange")
 }
 
@@ -146,18 +190,31 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: *mut c_void) {
     if !c.is_null() {
-        let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(c as *mut Instance3))));
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            drop(Box::from_raw(c as *mut Instance3))
+        }));
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3EnterInitializationMode(c: *mut c_void, _tol_defined: bool, _tol: f64, start: f64, _stop_defined: bool, _stop: f64) -> Fmi3Status {
-    with(c, "fmi3EnterInitializationMode", |comp| comp.inst.enter_initialization(start))
+pub unsafe extern "C" fn fmi3EnterInitializationMode(
+    c: *mut c_void,
+    _tol_defined: bool,
+    _tol: f64,
+    start: f64,
+    _stop_defined: bool,
+    _stop: f64,
+) -> Fmi3Status {
+    with(c, "fmi3EnterInitializationMode", |comp| {
+        comp.inst.enter_initialization(start)
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3ExitInitializationMode", |comp| comp.inst.exit_initialization())
+    with(c, "fmi3ExitInitializationMode", |comp| {
+        comp.inst.exit_initialization()
+    })
 }
 
 #[no_mangle]
@@ -178,10 +235,24 @@ pub unsafe extern "C" fn fmi3Reset(c: *mut c_void) -> Fmi3Status {
     })
 }
 
-unsafe fn get_numeric<T: Copy>(c: *mut c_void, call: &str, ty: Type, vr: *const Vr, n: usize, values: *mut T, nv: usize, conv: impl Fn(f64) -> T) -> Fmi3Status {
+unsafe fn get_numeric<T: Copy>(
+    c: *mut c_void,
+    call: &str,
+    ty: Type,
+    vr: *const Vr,
+    n: usize,
+    values: *mut T,
+    nv: usize,
+    conv: impl Fn(f64) -> T,
+) -> Fmi3Status {
     with(c, call, |comp| {
         if nv != n {
-            return Err(Fail { status: Status::Error, message: format!("nValues = {nv} but {n} value references (all variables are scalars)") });
+            return Err(Fail {
+                status: Status::Error,
+                message: format!(
+                    "nValues = {nv} but {n} value references (all variables are scalars)"
+                ),
+            });
         }
         let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
         let out = slice_mut(values, n).ok_or_else(|| bad_pointer("values"))?;
@@ -194,10 +265,24 @@ unsafe fn get_numeric<T: Copy>(c: *mut c_void, call: &str, ty: Type, vr: *const 
     })
 }
 
-unsafe fn set_numeric<T: Copy>(c: *mut c_void, call: &str, ty: Type, vr: *const Vr, n: usize, values: *const T, nv: usize, conv: impl Fn(T) -> f64) -> Fmi3Status {
+unsafe fn set_numeric<T: Copy>(
+    c: *mut c_void,
+    call: &str,
+    ty: Type,
+    vr: *const Vr,
+    n: usize,
+    values: *const T,
+    nv: usize,
+    conv: impl Fn(T) -> f64,
+) -> Fmi3Status {
     with(c, call, |comp| {
         if nv != n {
-            return Err(Fail { status: Status::Error, message: format!("nValues = {nv} but {n} value references (all variables are scalars)") });
+            return Err(Fail {
+                status: Status::Error,
+                message: format!(
+                    "nValues = {nv} but {n} value references (all variables are scalars)"
+                ),
+            });
         }
         let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
         let vals = slice(values, n).ok_or_else(|| bad_pointer("values"))?;
@@ -207,28 +292,72 @@ unsafe fn set_numeric<T: Copy>(c: *mut c_void, call: &str, ty: Type, vr: *const 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(c: *mut c_void, vr: *const Vr, n: usize, values: *mut f64, nv: usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetFloat64(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *mut f64,
+    nv: usize,
+) -> Fmi3Status {
     get_numeric(c, "fmi3GetFloat64", Type::Real, vr, n, values, nv, |x| x)
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(c: *mut c_void, vr: *const Vr, n: usize, values: *const f64, nv: usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetFloat64(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *const f64,
+    nv: usize,
+) -> Fmi3Status {
     set_numeric(c, "fmi3SetFloat64", Type::Real, vr, n, values, nv, |x| x)
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt32(c: *mut c_void, vr: *const Vr, n: usize, values: *mut i32, nv: usize) -> Fmi3Status {
-    get_numeric(c, "fmi3GetInt32", Type::Integer, vr, n, values, nv, |x| x as i32)
+pub unsafe extern "C" fn fmi3GetInt32(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *mut i32,
+    nv: usize,
+) -> Fmi3Status {
+    get_numeric(c, "fmi3GetInt32", Type::Integer, vr, n, values, nv, |x| {
+        x as i32
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt32(c: *mut c_void, vr: *const Vr, n: usize, values: *const i32, nv: usize) -> Fmi3Status {
-    set_numeric(c, "fmi3SetInt32", Type::Integer, vr, n, values, nv, |x| x as f64)
+pub unsafe extern "C" fn fmi3SetInt32(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *const i32,
+    nv: usize,
+) -> Fmi3Status {
+    set_numeric(c, "fmi3SetInt32", Type::Integer, vr, n, values, nv, |x| {
+        x as f64
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(c: *mut c_void, vr: *const Vr, n: usize, values: *mut bool, nv: usize) -> Fmi3Status {
-    get_numeric(c, "fmi3GetBoolean", Type::Boolean, vr, n, values, nv, |x| x != 0.0)
+pub unsafe extern "C" fn fmi3GetBoolean(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *mut bool,
+    nv: usize,
+) -> Fmi3Status {
+    get_numeric(c, "fmi3GetBoolean", Type::Boolean, vr, n, values, nv, |x| {
+        x != 0.0
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetBoolean(c: *mut c_void, vr: *const Vr, n: usize, values: *const bool, nv: usize) -> Fmi3Status {
-    set_numeric(c, "fmi3SetBoolean", Type::Boolean, vr, n, values, nv, |x| x as u8 as f64)
+pub unsafe extern "C" fn fmi3SetBoolean(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *const bool,
+    nv: usize,
+) -> Fmi3Status {
+    set_numeric(c, "fmi3SetBoolean", Type::Boolean, vr, n, values, nv, |x| {
+        x as u8 as f64
+    })
 }
 
 /// Getters and setters of types this FMU has no variables of: fine for zero references,
@@ -251,7 +380,11 @@ unsafe fn no_such(comp: &Instance3, vr: *const Vr, n: usize, ty: &str) -> Result
     match vrs.first() {
         None => Ok(()),
         Some(v) => {
-            let name = comp.inst.variables().get(*v as usize).map_or("no variable".to_string(), |x| x.name.clone());
+            let name = comp
+                .inst
+                .variables()
+                .get(*v as usize)
+                .map_or("no variable".to_string(), |x| x.name.clone());
             Err(Fail { status: Status::Error, message: format!("value reference {v} ({name}) is not of type {ty}; this FMU has no such variables") })
         }
     }
@@ -269,14 +402,31 @@ no_variables_of_type! {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetString(c: *mut c_void, vr: *const Vr, n: usize, values: *mut *const c_char, nv: usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetString(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *mut *const c_char,
+    nv: usize,
+) -> Fmi3Status {
     with(c, "fmi3GetString", |comp| {
         if nv != n {
-            return Err(Fail { status: Status::Error, message: format!("nValues = {nv} but {n} value references") });
+            return Err(Fail {
+                status: Status::Error,
+                message: format!("nValues = {nv} but {n} value references"),
+            });
         }
         let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
         let out = slice_mut(values, n).ok_or_else(|| bad_pointer("values"))?;
-        comp.inst.require_phase("fmi3GetString", &[Phase::Instantiated, Phase::Initialization, Phase::StepComplete, Phase::Terminated])?;
+        comp.inst.require_phase(
+            "fmi3GetString",
+            &[
+                Phase::Instantiated,
+                Phase::Initialization,
+                Phase::StepComplete,
+                Phase::Terminated,
+            ],
+        )?;
         let mut strings = Vec::new();
         for vr in vrs {
             strings.push(c_string(&comp.inst.get_string(*vr)?));
@@ -290,10 +440,19 @@ pub unsafe extern "C" fn fmi3GetString(c: *mut c_void, vr: *const Vr, n: usize, 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetString(c: *mut c_void, vr: *const Vr, n: usize, values: *const *const c_char, nv: usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetString(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    values: *const *const c_char,
+    nv: usize,
+) -> Fmi3Status {
     with(c, "fmi3SetString", |comp| {
         if nv != n {
-            return Err(Fail { status: Status::Error, message: format!("nValues = {nv} but {n} value references") });
+            return Err(Fail {
+                status: Status::Error,
+                message: format!("nValues = {nv} but {n} value references"),
+            });
         }
         let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
         let vals = slice(values, n).ok_or_else(|| bad_pointer("values"))?;
@@ -306,33 +465,79 @@ pub unsafe extern "C" fn fmi3SetString(c: *mut c_void, vr: *const Vr, n: usize, 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetBinary(c: *mut c_void, vr: *const Vr, n: usize, _sizes: *mut usize, _values: *mut *const u8, _nv: usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetBinary(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    _sizes: *mut usize,
+    _values: *mut *const u8,
+    _nv: usize,
+) -> Fmi3Status {
     with(c, "fmi3GetBinary", |comp| no_such(comp, vr, n, "Binary"))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetBinary(c: *mut c_void, vr: *const Vr, n: usize, _sizes: *const usize, _values: *const *const u8, _nv: usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetBinary(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    _sizes: *const usize,
+    _values: *const *const u8,
+    _nv: usize,
+) -> Fmi3Status {
     with(c, "fmi3SetBinary", |comp| no_such(comp, vr, n, "Binary"))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetClock(c: *mut c_void, vr: *const Vr, n: usize, _values: *mut bool) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetClock(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    _values: *mut bool,
+) -> Fmi3Status {
     with(c, "fmi3GetClock", |comp| no_such(comp, vr, n, "Clock"))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetClock(c: *mut c_void, vr: *const Vr, n: usize, _values: *const bool) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetClock(
+    c: *mut c_void,
+    vr: *const Vr,
+    n: usize,
+    _values: *const bool,
+) -> Fmi3Status {
     with(c, "fmi3SetClock", |comp| no_such(comp, vr, n, "Clock"))
 }
 
 fn posture_inputs(inst: &Instance) -> Vec<Vr> {
-    inst.variables().iter().filter(|v| matches!(v.source, Source::JointAngle(_) | Source::EndpointPosition(..))).map(|v| v.vr).collect()
+    inst.variables()
+        .iter()
+        .filter(|v| {
+            matches!(
+                v.source,
+                Source::JointAngle(_) | Source::EndpointPosition(..)
+            )
+        })
+        .map(|v| v.vr)
+        .collect()
 }
 
 fn dependencies(inst: &Instance, vr: Vr) -> Result<Vec<Vr>, Fail> {
-    let v = inst.variables().get(vr as usize).ok_or_else(|| Fail { status: Status::Error, message: format!("value reference {vr} does not exist") })?;
-    Ok(if v.causality == Causality::Output && !matches!(v.source, Source::Activation(_)) { posture_inputs(inst) } else { Vec::new() })
+    let v = inst.variables().get(vr as usize).ok_or_else(|| Fail {
+        status: Status::Error,
+        message: format!("value reference {vr} does not exist"),
+    })?;
+    Ok(
+        if v.causality == Causality::Output && !matches!(v.source, Source::Activation(_)) {
+            posture_inputs(inst)
+        } else {
+            Vec::new()
+        },
+    )
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(c: *mut c_void, vr: Vr, n: *mut usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    c: *mut c_void,
+    vr: Vr,
+    n: *mut usize,
+) -> Fmi3Status {
     with(c, "fmi3GetNumberOfVariableDependencies", |comp| {
         if n.is_null() {
             return Err(bad_pointer("nDependencies"));
@@ -355,12 +560,17 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     with(c, "fmi3GetVariableDependencies", |comp| {
         let deps = dependencies(&comp.inst, dependent)?;
         if n != deps.len() {
-            return Err(Fail { status: Status::Error, message: format!("nDependencies = {n}, but the variable has {}", deps.len()) });
+            return Err(Fail {
+                status: Status::Error,
+                message: format!("nDependencies = {n}, but the variable has {}", deps.len()),
+            });
         }
         let (ed, ind, ei, k) = (
-            slice_mut(element_dependent, n).ok_or_else(|| bad_pointer("elementIndicesOfDependent"))?,
+            slice_mut(element_dependent, n)
+                .ok_or_else(|| bad_pointer("elementIndicesOfDependent"))?,
             slice_mut(independents, n).ok_or_else(|| bad_pointer("independents"))?,
-            slice_mut(element_independents, n).ok_or_else(|| bad_pointer("elementIndicesOfIndependents"))?,
+            slice_mut(element_independents, n)
+                .ok_or_else(|| bad_pointer("elementIndicesOfIndependents"))?,
             slice_mut(kinds, n).ok_or_else(|| bad_pointer("dependencyKinds"))?,
         );
         for (i, d) in deps.iter().enumerate() {
@@ -375,12 +585,16 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3GetFMUState", |comp| crate::state_ffi::get(&comp.inst, state))
+    with(c, "fmi3GetFMUState", |comp| {
+        crate::state_ffi::get(&comp.inst, state)
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3SetFMUState", |comp| crate::state_ffi::set(&mut comp.inst, state))
+    with(c, "fmi3SetFMUState", |comp| {
+        crate::state_ffi::set(&mut comp.inst, state)
+    })
 }
 
 #[no_mangle]
@@ -389,110 +603,262 @@ pub unsafe extern "C" fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_voi
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: *mut c_void, state: *mut c_void, size: *mut usize) -> Fmi3Status {
-    with(c, "fmi3SerializedFMUStateSize", |comp| crate::state_ffi::size(&comp.inst, state, size))
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    c: *mut c_void,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Fmi3Status {
+    with(c, "fmi3SerializedFMUStateSize", |comp| {
+        crate::state_ffi::size(&comp.inst, state, size)
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SerializeFMUState(c: *mut c_void, state: *mut c_void, bytes: *mut u8, size: usize) -> Fmi3Status {
-    with(c, "fmi3SerializeFMUState", |comp| crate::state_ffi::serialize(&comp.inst, state, bytes, size))
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    c: *mut c_void,
+    state: *mut c_void,
+    bytes: *mut u8,
+    size: usize,
+) -> Fmi3Status {
+    with(c, "fmi3SerializeFMUState", |comp| {
+        crate::state_ffi::serialize(&comp.inst, state, bytes, size)
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(c: *mut c_void, bytes: *const u8, size: usize, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3DeserializeFMUState", |comp| crate::state_ffi::deserialize(&comp.inst, bytes, size, state))
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    c: *mut c_void,
+    bytes: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Fmi3Status {
+    with(c, "fmi3DeserializeFMUState", |comp| {
+        crate::state_ffi::deserialize(&comp.inst, bytes, size, state)
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetDirectionalDerivative(c: *mut c_void, _u: *const Vr, _nu: usize, _k: *const Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize) -> Fmi3Status {
-    with(c, "fmi3GetDirectionalDerivative", |_| Err(unsupported("directional derivatives (providesDirectionalDerivatives=false)")))
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    c: *mut c_void,
+    _u: *const Vr,
+    _nu: usize,
+    _k: *const Vr,
+    _nk: usize,
+    _seed: *const f64,
+    _ns: usize,
+    _sens: *mut f64,
+    _nsens: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetDirectionalDerivative", |_| {
+        Err(unsupported(
+            "directional derivatives (providesDirectionalDerivatives=false)",
+        ))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetAdjointDerivative(c: *mut c_void, _u: *const Vr, _nu: usize, _k: *const Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize) -> Fmi3Status {
-    with(c, "fmi3GetAdjointDerivative", |_| Err(unsupported("adjoint derivatives (providesAdjointDerivatives=false)")))
+pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+    c: *mut c_void,
+    _u: *const Vr,
+    _nu: usize,
+    _k: *const Vr,
+    _nk: usize,
+    _seed: *const f64,
+    _ns: usize,
+    _sens: *mut f64,
+    _nsens: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetAdjointDerivative", |_| {
+        Err(unsupported(
+            "adjoint derivatives (providesAdjointDerivatives=false)",
+        ))
+    })
 }
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterConfigurationMode", |_| Err(unsupported("configuration mode (no structural parameters)")))
+    with(c, "fmi3EnterConfigurationMode", |_| {
+        Err(unsupported("configuration mode (no structural parameters)"))
+    })
 }
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3ExitConfigurationMode", |_| Err(unsupported("configuration mode (no structural parameters)")))
+    with(c, "fmi3ExitConfigurationMode", |_| {
+        Err(unsupported("configuration mode (no structural parameters)"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetIntervalDecimal(c: *mut c_void, _vr: *const Vr, _n: usize, _i: *mut f64, _q: *mut c_int) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetIntervalDecimal(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _i: *mut f64,
+    _q: *mut c_int,
+) -> Fmi3Status {
     with(c, "fmi3GetIntervalDecimal", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetIntervalFraction(c: *mut c_void, _vr: *const Vr, _n: usize, _cnt: *mut u64, _res: *mut u64, _q: *mut c_int) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetIntervalFraction(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _cnt: *mut u64,
+    _res: *mut u64,
+    _q: *mut c_int,
+) -> Fmi3Status {
     with(c, "fmi3GetIntervalFraction", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetShiftDecimal(c: *mut c_void, _vr: *const Vr, _n: usize, _s: *mut f64) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetShiftDecimal(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _s: *mut f64,
+) -> Fmi3Status {
     with(c, "fmi3GetShiftDecimal", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetShiftFraction(c: *mut c_void, _vr: *const Vr, _n: usize, _cnt: *mut u64, _res: *mut u64) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetShiftFraction(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _cnt: *mut u64,
+    _res: *mut u64,
+) -> Fmi3Status {
     with(c, "fmi3GetShiftFraction", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetIntervalDecimal(c: *mut c_void, _vr: *const Vr, _n: usize, _i: *const f64) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetIntervalDecimal(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _i: *const f64,
+) -> Fmi3Status {
     with(c, "fmi3SetIntervalDecimal", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetIntervalFraction(c: *mut c_void, _vr: *const Vr, _n: usize, _cnt: *const u64, _res: *const u64) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetIntervalFraction(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _cnt: *const u64,
+    _res: *const u64,
+) -> Fmi3Status {
     with(c, "fmi3SetIntervalFraction", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetShiftDecimal(c: *mut c_void, _vr: *const Vr, _n: usize, _s: *const f64) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetShiftDecimal(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _s: *const f64,
+) -> Fmi3Status {
     with(c, "fmi3SetShiftDecimal", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetShiftFraction(c: *mut c_void, _vr: *const Vr, _n: usize, _cnt: *const u64, _res: *const u64) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3SetShiftFraction(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _cnt: *const u64,
+    _res: *const u64,
+) -> Fmi3Status {
     with(c, "fmi3SetShiftFraction", |_| Err(unsupported("clocks")))
 }
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EvaluateDiscreteStates", |_| Err(unsupported("event mode")))
+    with(c, "fmi3EvaluateDiscreteStates", |_| {
+        Err(unsupported("event mode"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3UpdateDiscreteStates(c: *mut c_void, _a: *mut bool, _b: *mut bool, _d: *mut bool, _e: *mut bool, _f: *mut bool, _t: *mut f64) -> Fmi3Status {
-    with(c, "fmi3UpdateDiscreteStates", |_| Err(unsupported("event mode")))
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    c: *mut c_void,
+    _a: *mut bool,
+    _b: *mut bool,
+    _d: *mut bool,
+    _e: *mut bool,
+    _f: *mut bool,
+    _t: *mut f64,
+) -> Fmi3Status {
+    with(c, "fmi3UpdateDiscreteStates", |_| {
+        Err(unsupported("event mode"))
+    })
 }
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterContinuousTimeMode", |_| Err(unsupported("model exchange")))
+    with(c, "fmi3EnterContinuousTimeMode", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(c: *mut c_void, _no_set: bool, _enter: *mut bool, _term: *mut bool) -> Fmi3Status {
-    with(c, "fmi3CompletedIntegratorStep", |_| Err(unsupported("model exchange")))
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    c: *mut c_void,
+    _no_set: bool,
+    _enter: *mut bool,
+    _term: *mut bool,
+) -> Fmi3Status {
+    with(c, "fmi3CompletedIntegratorStep", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetTime(c: *mut c_void, _t: f64) -> Fmi3Status {
     with(c, "fmi3SetTime", |_| Err(unsupported("model exchange")))
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetContinuousStates(c: *mut c_void, _x: *const f64, _n: usize) -> Fmi3Status {
-    with(c, "fmi3SetContinuousStates", |_| Err(unsupported("model exchange")))
+pub unsafe extern "C" fn fmi3SetContinuousStates(
+    c: *mut c_void,
+    _x: *const f64,
+    _n: usize,
+) -> Fmi3Status {
+    with(c, "fmi3SetContinuousStates", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi3Status {
-    with(c, "fmi3GetContinuousStateDerivatives", |_| Err(unsupported("model exchange")))
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    c: *mut c_void,
+    _x: *mut f64,
+    _n: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetContinuousStateDerivatives", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetEventIndicators(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi3Status {
-    with(c, "fmi3GetEventIndicators", |_| Err(unsupported("model exchange")))
+pub unsafe extern "C" fn fmi3GetEventIndicators(
+    c: *mut c_void,
+    _x: *mut f64,
+    _n: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetEventIndicators", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetContinuousStates(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi3Status {
-    with(c, "fmi3GetContinuousStates", |_| Err(unsupported("model exchange")))
+pub unsafe extern "C" fn fmi3GetContinuousStates(
+    c: *mut c_void,
+    _x: *mut f64,
+    _n: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetContinuousStates", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi3Status {
-    with(c, "fmi3GetNominalsOfContinuousStates", |_| Err(unsupported("model exchange")))
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    c: *mut c_void,
+    _x: *mut f64,
+    _n: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetNominalsOfContinuousStates", |_| {
+        Err(unsupported("model exchange"))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+    c: *mut c_void,
+    n: *mut usize,
+) -> Fmi3Status {
     with(c, "fmi3GetNumberOfEventIndicators", |_| {
         if n.is_null() {
             return Err(bad_pointer("nEventIndicators"));
@@ -502,7 +868,10 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: *mut c_void, n: *mut 
     })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut usize) -> Fmi3Status {
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+    c: *mut c_void,
+    n: *mut usize,
+) -> Fmi3Status {
     with(c, "fmi3GetNumberOfContinuousStates", |_| {
         if n.is_null() {
             return Err(bad_pointer("nContinuousStates"));
@@ -513,11 +882,26 @@ pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: *mut c_void, n: *mut
 }
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterStepMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterStepMode", |_| Err(unsupported("event mode (step mode is entered by ExitInitializationMode)")))
+    with(c, "fmi3EnterStepMode", |_| {
+        Err(unsupported(
+            "event mode (step mode is entered by ExitInitializationMode)",
+        ))
+    })
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetOutputDerivatives(c: *mut c_void, _vr: *const Vr, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize) -> Fmi3Status {
-    with(c, "fmi3GetOutputDerivatives", |_| Err(unsupported("output derivatives (maxOutputDerivativeOrder=0)")))
+pub unsafe extern "C" fn fmi3GetOutputDerivatives(
+    c: *mut c_void,
+    _vr: *const Vr,
+    _n: usize,
+    _orders: *const i32,
+    _v: *mut f64,
+    _nv: usize,
+) -> Fmi3Status {
+    with(c, "fmi3GetOutputDerivatives", |_| {
+        Err(unsupported(
+            "output derivatives (maxOutputDerivativeOrder=0)",
+        ))
+    })
 }
 
 #[no_mangle]
@@ -532,7 +916,11 @@ pub unsafe extern "C" fn fmi3DoStep(
     last_successful_time: *mut f64,
 ) -> Fmi3Status {
     let status = with(c, "fmi3DoStep", |comp| {
-        if event_handling_needed.is_null() || terminate_simulation.is_null() || early_return.is_null() || last_successful_time.is_null() {
+        if event_handling_needed.is_null()
+            || terminate_simulation.is_null()
+            || early_return.is_null()
+            || last_successful_time.is_null()
+        {
             return Err(bad_pointer("an output argument of fmi3DoStep"));
         }
         comp.inst.do_step(current, h)
@@ -556,6 +944,12 @@ pub unsafe extern "C" fn fmi3DoStep(
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3ActivateModelPartition(c: *mut c_void, _clock: Vr, _t: f64) -> Fmi3Status {
-    with(c, "fmi3ActivateModelPartition", |_| Err(unsupported("scheduled execution")))
+pub unsafe extern "C" fn fmi3ActivateModelPartition(
+    c: *mut c_void,
+    _clock: Vr,
+    _t: f64,
+) -> Fmi3Status {
+    with(c, "fmi3ActivateModelPartition", |_| {
+        Err(unsupported("scheduled execution"))
+    })
 }

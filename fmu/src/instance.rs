@@ -34,7 +34,10 @@ pub struct Fail {
 }
 
 fn error(message: impl Into<String>) -> Fail {
-    Fail { status: Status::Error, message: message.into() }
+    Fail {
+        status: Status::Error,
+        message: message.into(),
+    }
 }
 
 /// Where in its life the instance is (FMI 2 co-simulation state machine; FMI 3 maps onto it).
@@ -50,10 +53,16 @@ pub enum Phase {
 
 pub const LOG_CATEGORIES: [(&str, &str); 5] = [
     ("logStatusError", "Calls that return Error, with the reason"),
-    ("logStatusDiscard", "Steps that return Discard (no equilibrium), with the reason"),
+    (
+        "logStatusDiscard",
+        "Steps that return Discard (no equilibrium), with the reason",
+    ),
     ("logStatusWarning", "Calls that return Warning"),
     ("logCalls", "Every call into the FMU"),
-    ("logSolver", "Equilibrium iterations and residual of every step"),
+    (
+        "logSolver",
+        "Equilibrium iterations and residual of every step",
+    ),
 ];
 
 pub type LogFn = Box<dyn Fn(Status, &str, &str)>;
@@ -89,23 +98,36 @@ pub struct Instance {
 }
 
 fn read_model(path: &Path) -> Result<Model, Fail> {
-    let text = std::fs::read_to_string(path).map_err(|e| error(format!("cannot read model file {}: {e}", path.display())))?;
-    Model::parse(&text, &path.display().to_string(), MAX_NODES, MAX_ELEMENTS).map_err(|e| error(format!("model file does not parse: {e}")))
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| error(format!("cannot read model file {}: {e}", path.display())))?;
+    Model::parse(&text, &path.display().to_string(), MAX_NODES, MAX_ELEMENTS)
+        .map_err(|e| error(format!("model file does not parse: {e}")))
 }
 
 impl Instance {
     /// A new instance reading `resources/model.toml`; `expected_token` is the importer's
     /// GUID / instantiation token, which must match the packaged model's.
-    pub fn new(name: &str, resources: PathBuf, expected_token: Option<&str>, logger: Option<LogFn>, logging_on: bool) -> Result<Self, Fail> {
+    pub fn new(
+        name: &str,
+        resources: PathBuf,
+        expected_token: Option<&str>,
+        logger: Option<LogFn>,
+        logging_on: bool,
+    ) -> Result<Self, Fail> {
         let base = read_model(&resources.join("model.toml"))?;
         if base.joints.len() > MAX_JOINTS {
-            return Err(error(format!("model has {} joints; this FMU supports {MAX_JOINTS}", base.joints.len())));
+            return Err(error(format!(
+                "model has {} joints; this FMU supports {MAX_JOINTS}",
+                base.joints.len()
+            )));
         }
         let vars = variables(&base);
         let own = token(&vars);
         if let Some(t) = expected_token {
             if t != own {
-                return Err(error(format!("instantiation token {t} does not match this FMU's model ({own})")));
+                return Err(error(format!(
+                    "instantiation token {t} does not match this FMU's model ({own})"
+                )));
             }
         }
         let values = vars.iter().map(|v| v.start).collect();
@@ -149,7 +171,12 @@ impl Instance {
         for c in categories {
             match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
                 Some(i) => self.debug[i] = on,
-                None => return Err(error(format!("unknown log category {c:?} (known: {})", LOG_CATEGORIES.map(|c| c.0).join(", ")))),
+                None => {
+                    return Err(error(format!(
+                        "unknown log category {c:?} (known: {})",
+                        LOG_CATEGORIES.map(|c| c.0).join(", ")
+                    )))
+                }
             }
         }
         Ok(())
@@ -160,12 +187,24 @@ impl Instance {
         if allowed.contains(&self.phase) {
             return Ok(());
         }
-        let hint = if self.phase == Phase::Error { "; after an error only Reset, SetFMUState or FreeInstance are allowed" } else { "" };
-        Err(error(format!("{call} is not allowed in phase {:?}{hint}", self.phase)))
+        let hint = if self.phase == Phase::Error {
+            "; after an error only Reset, SetFMUState or FreeInstance are allowed"
+        } else {
+            ""
+        };
+        Err(error(format!(
+            "{call} is not allowed in phase {:?}{hint}",
+            self.phase
+        )))
     }
 
     fn var(&self, vr: u32) -> Result<&Variable, Fail> {
-        self.vars.get(vr as usize).ok_or_else(|| error(format!("value reference {vr} does not exist (this FMU has 0…{})", self.vars.len() - 1)))
+        self.vars.get(vr as usize).ok_or_else(|| {
+            error(format!(
+                "value reference {vr} does not exist (this FMU has 0…{})",
+                self.vars.len() - 1
+            ))
+        })
     }
 
     /// FMI 2 `SetupExperiment`: the start time (tolerance and stop time are not used: the
@@ -218,9 +257,17 @@ impl Instance {
         let mut m = if self.model_file == "model.toml" {
             self.base.clone()
         } else {
-            let path = if Path::new(&self.model_file).is_absolute() { PathBuf::from(&self.model_file) } else { self.resources.join(&self.model_file) };
+            let path = if Path::new(&self.model_file).is_absolute() {
+                PathBuf::from(&self.model_file)
+            } else {
+                self.resources.join(&self.model_file)
+            };
             let m = read_model(&path)?;
-            if variables(&m).iter().map(|v| &v.name).ne(self.vars.iter().map(|v| &v.name)) {
+            if variables(&m)
+                .iter()
+                .map(|v| &v.name)
+                .ne(self.vars.iter().map(|v| &v.name))
+            {
                 return Err(error(format!("model file {} has other nodes, elements or joints than the packaged model; build an FMU for it with `cargo xtask fmu --model`", path.display())));
             }
             m
@@ -241,12 +288,24 @@ impl Instance {
                     _ => {}
                 },
                 Param::TendonMaxForce(e) => {
-                    if let LawDesc::Thelen2003Tendon { max_isometric_force, .. } = &mut m.elements[e].law {
+                    if let LawDesc::Thelen2003Tendon {
+                        max_isometric_force,
+                        ..
+                    } = &mut m.elements[e].law
+                    {
                         *max_isometric_force = x;
                     }
                 }
-                Param::MuscleMaxForce(e) | Param::OptimalFiberLength(e) | Param::InitialActivation(e) => {
-                    if let LawDesc::Thelen2003Muscle { max_isometric_force, optimal_fiber_length, activation, .. } = &mut m.elements[e].law {
+                Param::MuscleMaxForce(e)
+                | Param::OptimalFiberLength(e)
+                | Param::InitialActivation(e) => {
+                    if let LawDesc::Thelen2003Muscle {
+                        max_isometric_force,
+                        optimal_fiber_length,
+                        activation,
+                        ..
+                    } = &mut m.elements[e].law
+                    {
                         match p {
                             Param::MuscleMaxForce(_) => *max_isometric_force = x,
                             Param::OptimalFiberLength(_) => *optimal_fiber_length = x / l,
@@ -263,32 +322,54 @@ impl Instance {
     }
 
     fn param(&self, p: Param) -> f64 {
-        self.vars.iter().zip(&self.values).find(|(v, _)| v.source == Source::Param(p)).map_or(0.0, |(_, x)| *x)
+        self.vars
+            .iter()
+            .zip(&self.values)
+            .find(|(v, _)| v.source == Source::Param(p))
+            .map_or(0.0, |(_, x)| *x)
     }
 
     fn build(&self) -> Result<Box<Sim>, Fail> {
         let m = self.parametrised_model()?;
-        let net = m.network::<MAX_NODES, MAX_ELEMENTS>().map_err(|e| error(format!("parameters make an invalid network: {e}")))?;
+        let net = m
+            .network::<MAX_NODES, MAX_ELEMENTS>()
+            .map_err(|e| error(format!("parameters make an invalid network: {e}")))?;
         let joints = m.joints(&net).map_err(|e| error(format!("joint: {e}")))?;
-        let mut settings = SimulatorSettings::<f64> { solver: m.settings, ..SimulatorSettings::default() };
+        let mut settings = SimulatorSettings::<f64> {
+            solver: m.settings,
+            ..SimulatorSettings::default()
+        };
         settings.activation.activation_time_constant = self.param(Param::ActivationTimeConstant);
-        settings.activation.deactivation_time_constant = self.param(Param::DeactivationTimeConstant);
+        settings.activation.deactivation_time_constant =
+            self.param(Param::DeactivationTimeConstant);
         settings.fes.threshold_charge = self.param(Param::FesThresholdCharge) * 1e9;
         settings.fes.saturation_charge = self.param(Param::FesSaturationCharge) * 1e9;
         settings.fes.frequency_constant = self.param(Param::FesFrequencyConstant);
-        settings.fiber_dynamics = if self.param(Param::ForceVelocity) != 0.0 { FiberDynamics::ForceVelocity } else { FiberDynamics::Quasistatic };
-        let mut sim = Box::new(Sim::new(net, &joints, settings).map_err(|e| error(format!("no initial equilibrium: {e}")))?);
+        settings.fiber_dynamics = if self.param(Param::ForceVelocity) != 0.0 {
+            FiberDynamics::ForceVelocity
+        } else {
+            FiberDynamics::Quasistatic
+        };
+        let mut sim = Box::new(
+            Sim::new(net, &joints, settings)
+                .map_err(|e| error(format!("no initial equilibrium: {e}")))?,
+        );
         for v in &self.vars {
             if v.causality == Causality::Input {
                 self.push_input(&mut sim, v.source)?;
             }
         }
-        sim.refresh().map_err(|e| error(format!("no initial equilibrium at the start inputs: {e}")))?;
+        sim.refresh()
+            .map_err(|e| error(format!("no initial equilibrium at the start inputs: {e}")))?;
         Ok(sim)
     }
 
     fn value_of(&self, s: Source) -> f64 {
-        self.vars.iter().zip(&self.values).find(|(v, _)| v.source == s).map_or(0.0, |(_, x)| *x)
+        self.vars
+            .iter()
+            .zip(&self.values)
+            .find(|(v, _)| v.source == s)
+            .map_or(0.0, |(_, x)| *x)
     }
 
     /// Hands one input's current value to the simulator.
@@ -296,8 +377,16 @@ impl Instance {
         let l = length_unit(&self.base);
         let r = match s {
             Source::JointAngle(j) => sim.set_joint_angle(j, self.value_of(s).to_degrees()),
-            Source::EndpointPosition(n, _) => sim.set_endpoint_position(n, self.value_of(Source::EndpointPosition(n, 0)) / l, self.value_of(Source::EndpointPosition(n, 1)) / l),
-            Source::Excitation(e) | Source::UseFes(e) | Source::StimAmplitude(e) | Source::StimPulseWidth(e) | Source::StimFrequency(e) => {
+            Source::EndpointPosition(n, _) => sim.set_endpoint_position(
+                n,
+                self.value_of(Source::EndpointPosition(n, 0)) / l,
+                self.value_of(Source::EndpointPosition(n, 1)) / l,
+            ),
+            Source::Excitation(e)
+            | Source::UseFes(e)
+            | Source::StimAmplitude(e)
+            | Source::StimPulseWidth(e)
+            | Source::StimFrequency(e) => {
                 if self.value_of(Source::UseFes(e)) != 0.0 {
                     sim.set_stimulation(
                         e,
@@ -325,7 +414,10 @@ impl Instance {
         }
         if self.dirty {
             let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
-            sim.refresh().map_err(|e| Fail { status: Status::Discard, message: format!("no equilibrium at the new inputs: {e}") })?;
+            sim.refresh().map_err(|e| Fail {
+                status: Status::Discard,
+                message: format!("no equilibrium at the new inputs: {e}"),
+            })?;
             self.dirty = false;
         }
         Ok(())
@@ -334,7 +426,14 @@ impl Instance {
     /// Sets numeric values (Real/Integer/Boolean as f64). All values are checked before
     /// any is taken; a refused call changes nothing.
     pub fn set(&mut self, ty: Type, vrs: &[u32], values: &[f64]) -> Result<(), Fail> {
-        self.require_phase("Set", &[Phase::Instantiated, Phase::Initialization, Phase::StepComplete])?;
+        self.require_phase(
+            "Set",
+            &[
+                Phase::Instantiated,
+                Phase::Initialization,
+                Phase::StepComplete,
+            ],
+        )?;
         for (vr, x) in vrs.iter().zip(values) {
             let v = self.var(*vr)?;
             if v.ty != ty {
@@ -343,16 +442,42 @@ impl Instance {
             match v.causality {
                 Causality::Input => {}
                 Causality::Parameter if self.phase != Phase::StepComplete => {}
-                Causality::Parameter => return Err(error(format!("{} is a fixed parameter: set it before ExitInitializationMode", v.name))),
-                _ => return Err(error(format!("{} is an {:?} and cannot be set", v.name, v.causality))),
+                Causality::Parameter => {
+                    return Err(error(format!(
+                        "{} is a fixed parameter: set it before ExitInitializationMode",
+                        v.name
+                    )))
+                }
+                _ => {
+                    return Err(error(format!(
+                        "{} is an {:?} and cannot be set",
+                        v.name, v.causality
+                    )))
+                }
             }
             if !x.is_finite() {
                 return Err(error(format!("{} = {x} is not a finite number", v.name)));
             }
             if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
-                return Err(error(format!("{} = {x} is outside [{}, {}]", v.name, v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY))));
+                return Err(error(format!(
+                    "{} = {x} is outside [{}, {}]",
+                    v.name,
+                    v.min.unwrap_or(f64::NEG_INFINITY),
+                    v.max.unwrap_or(f64::INFINITY)
+                )));
             }
-            if let Source::Param(Param::SlackLength(_) | Param::Stiffness(_) | Param::MuscleMaxForce(_) | Param::OptimalFiberLength(_) | Param::TendonMaxForce(_) | Param::ActivationTimeConstant | Param::DeactivationTimeConstant | Param::FesFrequencyConstant | Param::RelativeTolerance) = v.source {
+            if let Source::Param(
+                Param::SlackLength(_)
+                | Param::Stiffness(_)
+                | Param::MuscleMaxForce(_)
+                | Param::OptimalFiberLength(_)
+                | Param::TendonMaxForce(_)
+                | Param::ActivationTimeConstant
+                | Param::DeactivationTimeConstant
+                | Param::FesFrequencyConstant
+                | Param::RelativeTolerance,
+            ) = v.source
+            {
                 if *x <= 0.0 {
                     return Err(error(format!("{} = {x} must be positive", v.name)));
                 }
@@ -382,7 +507,9 @@ impl Instance {
             }
             self.sim = Some(sim);
         } else {
-            params = vrs.iter().any(|vr| self.vars[*vr as usize].causality == Causality::Parameter);
+            params = vrs
+                .iter()
+                .any(|vr| self.vars[*vr as usize].causality == Causality::Parameter);
         }
         self.rebuild |= params;
         self.dirty = true;
@@ -417,17 +544,32 @@ impl Instance {
 
     /// Reads numeric values (as f64). Outputs are computed from the current inputs first.
     pub fn get(&mut self, ty: Type, vrs: &[u32], out: &mut [f64]) -> Result<(), Fail> {
-        self.require_phase("Get", &[Phase::Instantiated, Phase::Initialization, Phase::StepComplete, Phase::Terminated])?;
+        self.require_phase(
+            "Get",
+            &[
+                Phase::Instantiated,
+                Phase::Initialization,
+                Phase::StepComplete,
+                Phase::Terminated,
+            ],
+        )?;
         for vr in vrs {
             let v = self.var(*vr)?;
             if v.ty != ty {
                 return Err(error(format!("{} is {:?}, not {ty:?}", v.name, v.ty)));
             }
         }
-        let needs_outputs = vrs.iter().any(|vr| matches!(self.vars[*vr as usize].causality, Causality::Output | Causality::Independent));
+        let needs_outputs = vrs.iter().any(|vr| {
+            matches!(
+                self.vars[*vr as usize].causality,
+                Causality::Output | Causality::Independent
+            )
+        });
         if needs_outputs {
             if self.phase == Phase::Instantiated {
-                return Err(error("outputs are computed from EnterInitializationMode on"));
+                return Err(error(
+                    "outputs are computed from EnterInitializationMode on",
+                ));
             }
             self.fresh()?;
         }
@@ -442,7 +584,9 @@ impl Instance {
                     match v.source {
                         Source::Time => self.start_time + o.time,
                         Source::JointTorque(j) => o.joint_torque[j] * l,
-                        Source::EndpointForce(n, axis) => sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0),
+                        Source::EndpointForce(n, axis) => {
+                            sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0)
+                        }
                         Source::ElementForce(e) => o.solution.force[e],
                         Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
                         Source::FiberLength(e) => o.solution.fiber_length[e] * l,
@@ -466,11 +610,15 @@ impl Instance {
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), Fail> {
         self.require_phase("DoStep", &[Phase::StepComplete])?;
         if !h.is_finite() || h <= 0.0 {
-            return Err(error(format!("communication step size {h} must be positive and finite")));
+            return Err(error(format!(
+                "communication step size {h} must be positive and finite"
+            )));
         }
         let now = self.time();
         if !current.is_finite() || (current - now).abs() > 1e-9 * now.abs().max(1.0) {
-            return Err(error(format!("DoStep at time {current}, but the FMU is at time {now}")));
+            return Err(error(format!(
+                "DoStep at time {current}, but the FMU is at time {now}"
+            )));
         }
         self.fresh()?;
         let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
@@ -489,7 +637,15 @@ impl Instance {
     }
 
     pub fn snapshot(&self) -> Snapshot {
-        Snapshot { values: self.values.clone(), model_file: self.model_file.clone(), phase: self.phase, sim: self.sim.clone(), dirty: self.dirty, rebuild: self.rebuild, start_time: self.start_time }
+        Snapshot {
+            values: self.values.clone(),
+            model_file: self.model_file.clone(),
+            phase: self.phase,
+            sim: self.sim.clone(),
+            dirty: self.dirty,
+            rebuild: self.rebuild,
+            start_time: self.start_time,
+        }
     }
 
     pub fn restore(&mut self, s: &Snapshot) {
@@ -504,7 +660,14 @@ impl Instance {
 
     /// Bytes of a snapshot: a header, the variable values, then the simulator's saved state.
     pub fn serialize(&self, s: &Snapshot) -> Vec<u8> {
-        let mut f: Vec<f64> = vec![SERIAL_MAGIC, self.vars.len() as f64, phase_code(s.phase), s.start_time, s.dirty as u8 as f64, s.rebuild as u8 as f64];
+        let mut f: Vec<f64> = vec![
+            SERIAL_MAGIC,
+            self.vars.len() as f64,
+            phase_code(s.phase),
+            s.start_time,
+            s.dirty as u8 as f64,
+            s.rebuild as u8 as f64,
+        ];
         f.extend(&s.values);
         match &s.sim {
             Some(sim) => {
@@ -524,7 +687,11 @@ impl Instance {
         let n = self.vars.len();
         let head = 6 + n + 1;
         if bytes.len() < head * 8 {
-            return Err(error(format!("serialized state has {} bytes; at least {} expected", bytes.len(), head * 8)));
+            return Err(error(format!(
+                "serialized state has {} bytes; at least {} expected",
+                bytes.len(),
+                head * 8
+            )));
         }
         let num = |i: usize| {
             let mut b = [0u8; 8];
@@ -534,24 +701,39 @@ impl Instance {
         if num(0) != SERIAL_MAGIC || num(1) != n as f64 {
             return Err(error("serialized state is not from this FMU"));
         }
-        let phase = code_phase(num(2)).ok_or_else(|| error("serialized state has an invalid phase"))?;
+        let phase =
+            code_phase(num(2)).ok_or_else(|| error("serialized state has an invalid phase"))?;
         let values: Vec<f64> = (6..6 + n).map(num).collect();
         let has_sim = num(6 + n) == 1.0;
         let end = head + if has_sim { Sim::SAVED_LEN } else { 0 };
         if bytes.len() < end * 8 {
             return Err(error("serialized state is truncated"));
         }
-        let model_file = String::from_utf8(bytes[end * 8..].to_vec()).map_err(|_| error("serialized model file name is not UTF-8"))?;
+        let model_file = String::from_utf8(bytes[end * 8..].to_vec())
+            .map_err(|_| error("serialized model file name is not UTF-8"))?;
         let sim = if has_sim {
             let saved: Vec<f64> = (head..end).map(num).collect();
-            let scratch = Instance { values: values.clone(), model_file: model_file.clone(), ..self.shallow() };
+            let scratch = Instance {
+                values: values.clone(),
+                model_file: model_file.clone(),
+                ..self.shallow()
+            };
             let mut sim = scratch.build()?;
-            sim.load(&saved).map_err(|e| error(format!("serialized simulator state refused: {e}")))?;
+            sim.load(&saved)
+                .map_err(|e| error(format!("serialized simulator state refused: {e}")))?;
             Some(sim)
         } else {
             None
         };
-        Ok(Snapshot { values, model_file, phase, sim, dirty: num(4) != 0.0, rebuild: num(5) != 0.0, start_time: num(3) })
+        Ok(Snapshot {
+            values,
+            model_file,
+            phase,
+            sim,
+            dirty: num(4) != 0.0,
+            rebuild: num(5) != 0.0,
+            start_time: num(3),
+        })
     }
 
     /// A copy without logger and simulator, to build a simulator from other values.

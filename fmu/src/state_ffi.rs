@@ -40,7 +40,11 @@ pub(crate) unsafe fn free(state: *mut *mut c_void) -> Result<(), Fail> {
     Ok(())
 }
 
-pub(crate) unsafe fn size(inst: &Instance, state: *mut c_void, size: *mut usize) -> Result<(), Fail> {
+pub(crate) unsafe fn size(
+    inst: &Instance,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Result<(), Fail> {
     if state.is_null() || size.is_null() {
         return Err(bad_pointer("FMU state or size"));
     }
@@ -48,19 +52,35 @@ pub(crate) unsafe fn size(inst: &Instance, state: *mut c_void, size: *mut usize)
     Ok(())
 }
 
-pub(crate) unsafe fn serialize(inst: &Instance, state: *mut c_void, bytes: *mut u8, size: usize) -> Result<(), Fail> {
+pub(crate) unsafe fn serialize(
+    inst: &Instance,
+    state: *mut c_void,
+    bytes: *mut u8,
+    size: usize,
+) -> Result<(), Fail> {
     if state.is_null() || bytes.is_null() {
         return Err(bad_pointer("FMU state or serialized state"));
     }
     let data = inst.serialize(&*(state as *const Snapshot));
     if data.len() > size {
-        return Err(Fail { status: Status::Error, message: format!("buffer of {size} bytes; the state needs {} (SerializedFMUStateSize)", data.len()) });
+        return Err(Fail {
+            status: Status::Error,
+            message: format!(
+                "buffer of {size} bytes; the state needs {} (SerializedFMUStateSize)",
+                data.len()
+            ),
+        });
     }
     std::ptr::copy_nonoverlapping(data.as_ptr(), bytes, data.len());
     Ok(())
 }
 
-pub(crate) unsafe fn deserialize(inst: &Instance, bytes: *const u8, size: usize, state: *mut *mut c_void) -> Result<(), Fail> {
+pub(crate) unsafe fn deserialize(
+    inst: &Instance,
+    bytes: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Result<(), Fail> {
     if state.is_null() {
         return Err(bad_pointer("FMU state"));
     }

@@ -90,7 +90,11 @@ pub fn name_part(id: &Id) -> String {
         Id::Int(i) => i.to_string(),
         Id::Str(s) => s.clone(),
     };
-    let ident = s.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    let ident = s
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
     if ident {
         s
     } else {
@@ -109,9 +113,32 @@ struct Table {
 
 impl Table {
     #[allow(clippy::too_many_arguments)]
-    fn add(&mut self, name: String, description: &str, ty: Type, causality: Causality, source: Source, start: f64, unit: Option<&'static str>, display_unit: Option<&'static str>) -> &mut Variable {
+    fn add(
+        &mut self,
+        name: String,
+        description: &str,
+        ty: Type,
+        causality: Causality,
+        source: Source,
+        start: f64,
+        unit: Option<&'static str>,
+        display_unit: Option<&'static str>,
+    ) -> &mut Variable {
         let vr = self.vars.len() as u32;
-        self.vars.push(Variable { vr, name, description: description.to_string(), ty, causality, source, start, start_text: String::new(), unit, display_unit, min: None, max: None });
+        self.vars.push(Variable {
+            vr,
+            name,
+            description: description.to_string(),
+            ty,
+            causality,
+            source,
+            start,
+            start_text: String::new(),
+            unit,
+            display_unit,
+            min: None,
+            max: None,
+        });
         let last = self.vars.len() - 1;
         &mut self.vars[last]
     }
@@ -124,10 +151,28 @@ pub fn variables(model: &Model) -> Vec<Variable> {
     let l = length_unit(model);
     let settings = tendon_core::simulator::SimulatorSettings::<f64>::default();
     let mut t = Table { vars: Vec::new() };
-    t.add("time".into(), "Simulation time", Real, Independent, Source::Time, 0.0, Some("s"), None);
+    t.add(
+        "time".into(),
+        "Simulation time",
+        Real,
+        Independent,
+        Source::Time,
+        0.0,
+        Some("s"),
+        None,
+    );
     t.add("model".into(), "Model file (in the FMU's resources folder, or an absolute path) with the same ids as the packaged one", String, Parameter, Source::ModelFile, 0.0, None, None).start_text = "model.toml".into();
     for (j, joint) in model.joints.iter().enumerate() {
-        let v = t.add(format!("joint.{}.angle", name_part(&joint.id)), "Joint angle (flexion positive; 0 = the posture drawn in the model)", Real, Input, Source::JointAngle(j), 0.0, Some("rad"), Some("deg"));
+        let v = t.add(
+            format!("joint.{}.angle", name_part(&joint.id)),
+            "Joint angle (flexion positive; 0 = the posture drawn in the model)",
+            Real,
+            Input,
+            Source::JointAngle(j),
+            0.0,
+            Some("rad"),
+            Some("deg"),
+        );
         v.min = Some(-std::f64::consts::PI);
         v.max = Some(std::f64::consts::PI);
     }
@@ -135,74 +180,384 @@ pub fn variables(model: &Model) -> Vec<Variable> {
     for (n, node) in model.nodes.iter().enumerate() {
         if node.fixed && !placed.contains(&n) {
             for (axis, (c, x)) in [("x", node.x), ("y", node.y)].into_iter().enumerate() {
-                t.add(format!("node.{}.{c}", name_part(&node.id)), "Position of a held node", Real, Input, Source::EndpointPosition(n, axis), x * l, Some("m"), None);
+                t.add(
+                    format!("node.{}.{c}", name_part(&node.id)),
+                    "Position of a held node",
+                    Real,
+                    Input,
+                    Source::EndpointPosition(n, axis),
+                    x * l,
+                    Some("m"),
+                    None,
+                );
             }
         }
     }
     for (e, el) in model.elements.iter().enumerate() {
         let p = name_part(&el.id);
         match el.law {
-            LawDesc::Thelen2003Muscle { max_isometric_force, optimal_fiber_length, activation, .. } => {
-                let v = t.add(format!("muscle.{p}.excitation"), "Neural excitation (used when use_fes is false)", Real, Input, Source::Excitation(e), activation, None, None);
+            LawDesc::Thelen2003Muscle {
+                max_isometric_force,
+                optimal_fiber_length,
+                activation,
+                ..
+            } => {
+                let v = t.add(
+                    format!("muscle.{p}.excitation"),
+                    "Neural excitation (used when use_fes is false)",
+                    Real,
+                    Input,
+                    Source::Excitation(e),
+                    activation,
+                    None,
+                    None,
+                );
                 v.min = Some(0.0);
                 v.max = Some(1.0);
-                t.add(format!("muscle.{p}.use_fes"), "Drive the muscle by the FES inputs instead of the excitation", Boolean, Input, Source::UseFes(e), 0.0, None, None);
-                t.add(format!("muscle.{p}.fes.amplitude"), "FES pulse amplitude", Real, Input, Source::StimAmplitude(e), 0.0, Some("A"), Some("mA")).min = Some(0.0);
-                t.add(format!("muscle.{p}.fes.pulse_width"), "FES pulse width", Real, Input, Source::StimPulseWidth(e), 0.0, Some("s"), Some("us")).min = Some(0.0);
-                t.add(format!("muscle.{p}.fes.frequency"), "FES pulse frequency", Real, Input, Source::StimFrequency(e), 0.0, Some("Hz"), None).min = Some(0.0);
-                t.add(format!("muscle.{p}.force"), "Muscle force (tension positive)", Real, Output, Source::ElementForce(e), 0.0, Some("N"), None);
-                t.add(format!("muscle.{p}.fiber_length"), "Fiber length", Real, Output, Source::FiberLength(e), 0.0, Some("m"), None);
-                t.add(format!("muscle.{p}.activation"), "Activation", Real, Output, Source::Activation(e), 0.0, None, None);
-                t.add(format!("muscle.{p}.max_isometric_force"), "Thelen 2003 maximum isometric force", Real, Parameter, Source::Param(Param::MuscleMaxForce(e)), max_isometric_force, Some("N"), None).min = Some(0.0);
-                t.add(format!("muscle.{p}.optimal_fiber_length"), "Thelen 2003 optimal fiber length", Real, Parameter, Source::Param(Param::OptimalFiberLength(e)), optimal_fiber_length * l, Some("m"), None).min = Some(0.0);
+                t.add(
+                    format!("muscle.{p}.use_fes"),
+                    "Drive the muscle by the FES inputs instead of the excitation",
+                    Boolean,
+                    Input,
+                    Source::UseFes(e),
+                    0.0,
+                    None,
+                    None,
+                );
+                t.add(
+                    format!("muscle.{p}.fes.amplitude"),
+                    "FES pulse amplitude",
+                    Real,
+                    Input,
+                    Source::StimAmplitude(e),
+                    0.0,
+                    Some("A"),
+                    Some("mA"),
+                )
+                .min = Some(0.0);
+                t.add(
+                    format!("muscle.{p}.fes.pulse_width"),
+                    "FES pulse width",
+                    Real,
+                    Input,
+                    Source::StimPulseWidth(e),
+                    0.0,
+                    Some("s"),
+                    Some("us"),
+                )
+                .min = Some(0.0);
+                t.add(
+                    format!("muscle.{p}.fes.frequency"),
+                    "FES pulse frequency",
+                    Real,
+                    Input,
+                    Source::StimFrequency(e),
+                    0.0,
+                    Some("Hz"),
+                    None,
+                )
+                .min = Some(0.0);
+                t.add(
+                    format!("muscle.{p}.force"),
+                    "Muscle force (tension positive)",
+                    Real,
+                    Output,
+                    Source::ElementForce(e),
+                    0.0,
+                    Some("N"),
+                    None,
+                );
+                t.add(
+                    format!("muscle.{p}.fiber_length"),
+                    "Fiber length",
+                    Real,
+                    Output,
+                    Source::FiberLength(e),
+                    0.0,
+                    Some("m"),
+                    None,
+                );
+                t.add(
+                    format!("muscle.{p}.activation"),
+                    "Activation",
+                    Real,
+                    Output,
+                    Source::Activation(e),
+                    0.0,
+                    None,
+                    None,
+                );
+                t.add(
+                    format!("muscle.{p}.max_isometric_force"),
+                    "Thelen 2003 maximum isometric force",
+                    Real,
+                    Parameter,
+                    Source::Param(Param::MuscleMaxForce(e)),
+                    max_isometric_force,
+                    Some("N"),
+                    None,
+                )
+                .min = Some(0.0);
+                t.add(
+                    format!("muscle.{p}.optimal_fiber_length"),
+                    "Thelen 2003 optimal fiber length",
+                    Real,
+                    Parameter,
+                    Source::Param(Param::OptimalFiberLength(e)),
+                    optimal_fiber_length * l,
+                    Some("m"),
+                    None,
+                )
+                .min = Some(0.0);
                 let v = t.add(format!("muscle.{p}.initial_activation"), "Activation at the start (the initial state is the isometric equilibrium there)", Real, Parameter, Source::Param(Param::InitialActivation(e)), activation, None, None);
                 v.min = Some(0.0);
                 v.max = Some(1.0);
             }
-            LawDesc::Thelen2003Tendon { max_isometric_force, slack_length } => {
-                t.add(format!("tendon.{p}.force"), "Tendon force (tension positive)", Real, Output, Source::ElementForce(e), 0.0, Some("N"), None);
-                t.add(format!("tendon.{p}.slack"), "The tendon is slack (carries nothing)", Boolean, Output, Source::ElementSlack(e), 0.0, None, None);
-                t.add(format!("tendon.{p}.max_isometric_force"), "Force scale of the Thelen 2003 tendon curve", Real, Parameter, Source::Param(Param::TendonMaxForce(e)), max_isometric_force, Some("N"), None).min = Some(0.0);
-                t.add(format!("tendon.{p}.slack_length"), "Tendon slack length", Real, Parameter, Source::Param(Param::SlackLength(e)), slack_length * l, Some("m"), None).min = Some(0.0);
+            LawDesc::Thelen2003Tendon {
+                max_isometric_force,
+                slack_length,
+            } => {
+                t.add(
+                    format!("tendon.{p}.force"),
+                    "Tendon force (tension positive)",
+                    Real,
+                    Output,
+                    Source::ElementForce(e),
+                    0.0,
+                    Some("N"),
+                    None,
+                );
+                t.add(
+                    format!("tendon.{p}.slack"),
+                    "The tendon is slack (carries nothing)",
+                    Boolean,
+                    Output,
+                    Source::ElementSlack(e),
+                    0.0,
+                    None,
+                    None,
+                );
+                t.add(
+                    format!("tendon.{p}.max_isometric_force"),
+                    "Force scale of the Thelen 2003 tendon curve",
+                    Real,
+                    Parameter,
+                    Source::Param(Param::TendonMaxForce(e)),
+                    max_isometric_force,
+                    Some("N"),
+                    None,
+                )
+                .min = Some(0.0);
+                t.add(
+                    format!("tendon.{p}.slack_length"),
+                    "Tendon slack length",
+                    Real,
+                    Parameter,
+                    Source::Param(Param::SlackLength(e)),
+                    slack_length * l,
+                    Some("m"),
+                    None,
+                )
+                .min = Some(0.0);
             }
-            LawDesc::Linear { stiffness, slack_length } => {
-                let kind = if el.kind == tendon_core::network::ElementKind::Strut { "strut" } else { "tendon" };
-                t.add(format!("{kind}.{p}.force"), "Axial force (tension positive)", Real, Output, Source::ElementForce(e), 0.0, Some("N"), None);
+            LawDesc::Linear {
+                stiffness,
+                slack_length,
+            } => {
+                let kind = if el.kind == tendon_core::network::ElementKind::Strut {
+                    "strut"
+                } else {
+                    "tendon"
+                };
+                t.add(
+                    format!("{kind}.{p}.force"),
+                    "Axial force (tension positive)",
+                    Real,
+                    Output,
+                    Source::ElementForce(e),
+                    0.0,
+                    Some("N"),
+                    None,
+                );
                 if kind == "tendon" {
-                    t.add(format!("{kind}.{p}.slack"), "The tendon is slack (carries nothing)", Boolean, Output, Source::ElementSlack(e), 0.0, None, None);
+                    t.add(
+                        format!("{kind}.{p}.slack"),
+                        "The tendon is slack (carries nothing)",
+                        Boolean,
+                        Output,
+                        Source::ElementSlack(e),
+                        0.0,
+                        None,
+                        None,
+                    );
                 }
-                t.add(format!("{kind}.{p}.stiffness"), "Axial stiffness", Real, Parameter, Source::Param(Param::Stiffness(e)), stiffness / l, Some("N/m"), None).min = Some(0.0);
+                t.add(
+                    format!("{kind}.{p}.stiffness"),
+                    "Axial stiffness",
+                    Real,
+                    Parameter,
+                    Source::Param(Param::Stiffness(e)),
+                    stiffness / l,
+                    Some("N/m"),
+                    None,
+                )
+                .min = Some(0.0);
                 let drawn = {
                     let (a, b) = (&model.nodes[el.from], &model.nodes[el.to]);
                     ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt()
                 };
-                t.add(format!("{kind}.{p}.slack_length"), "Slack (natural) length", Real, Parameter, Source::Param(Param::SlackLength(e)), slack_length.unwrap_or(drawn) * l, Some("m"), None).min = Some(0.0);
+                t.add(
+                    format!("{kind}.{p}.slack_length"),
+                    "Slack (natural) length",
+                    Real,
+                    Parameter,
+                    Source::Param(Param::SlackLength(e)),
+                    slack_length.unwrap_or(drawn) * l,
+                    Some("m"),
+                    None,
+                )
+                .min = Some(0.0);
             }
         }
     }
     for (j, joint) in model.joints.iter().enumerate() {
-        t.add(format!("joint.{}.torque", name_part(&joint.id)), "Joint torque from the network (positive = extension, pulling against flexion)", Real, Output, Source::JointTorque(j), 0.0, Some("N.m"), None);
+        t.add(
+            format!("joint.{}.torque", name_part(&joint.id)),
+            "Joint torque from the network (positive = extension, pulling against flexion)",
+            Real,
+            Output,
+            Source::JointTorque(j),
+            0.0,
+            Some("N.m"),
+            None,
+        );
     }
     for (n, node) in model.nodes.iter().enumerate() {
         if node.fixed {
             for (axis, c) in ["x", "y"].into_iter().enumerate() {
-                t.add(format!("node.{}.force_{c}", name_part(&node.id)), "Force the network applies to this held node (what a force sensor there reads)", Real, Output, Source::EndpointForce(n, axis), 0.0, Some("N"), None);
+                t.add(
+                    format!("node.{}.force_{c}", name_part(&node.id)),
+                    "Force the network applies to this held node (what a force sensor there reads)",
+                    Real,
+                    Output,
+                    Source::EndpointForce(n, axis),
+                    0.0,
+                    Some("N"),
+                    None,
+                );
             }
         }
     }
-    t.add("solver.iterations".into(), "Newton iterations of the last equilibrium", Integer, Output, Source::SolverIterations, 0.0, None, None);
-    t.add("solver.converged".into(), "The last equilibrium converged (a step without one is refused)", Boolean, Output, Source::SolverConverged, 0.0, None, None);
-    t.add("solver.residual".into(), "Largest out-of-balance force of the last equilibrium", Real, Output, Source::SolverResidual, 0.0, Some("N"), None);
+    t.add(
+        "solver.iterations".into(),
+        "Newton iterations of the last equilibrium",
+        Integer,
+        Output,
+        Source::SolverIterations,
+        0.0,
+        None,
+        None,
+    );
+    t.add(
+        "solver.converged".into(),
+        "The last equilibrium converged (a step without one is refused)",
+        Boolean,
+        Output,
+        Source::SolverConverged,
+        0.0,
+        None,
+        None,
+    );
+    t.add(
+        "solver.residual".into(),
+        "Largest out-of-balance force of the last equilibrium",
+        Real,
+        Output,
+        Source::SolverResidual,
+        0.0,
+        Some("N"),
+        None,
+    );
     let a = settings.activation;
-    t.add("activation.time_constant".into(), "Activation time constant (Thelen 2003, OpenSim default)", Real, Parameter, Source::Param(Param::ActivationTimeConstant), a.activation_time_constant, Some("s"), None).min = Some(0.0);
-    t.add("activation.deactivation_time_constant".into(), "Deactivation time constant", Real, Parameter, Source::Param(Param::DeactivationTimeConstant), a.deactivation_time_constant, Some("s"), None).min = Some(0.0);
+    t.add(
+        "activation.time_constant".into(),
+        "Activation time constant (Thelen 2003, OpenSim default)",
+        Real,
+        Parameter,
+        Source::Param(Param::ActivationTimeConstant),
+        a.activation_time_constant,
+        Some("s"),
+        None,
+    )
+    .min = Some(0.0);
+    t.add(
+        "activation.deactivation_time_constant".into(),
+        "Deactivation time constant",
+        Real,
+        Parameter,
+        Source::Param(Param::DeactivationTimeConstant),
+        a.deactivation_time_constant,
+        Some("s"),
+        None,
+    )
+    .min = Some(0.0);
     let f = settings.fes;
-    t.add("fes.threshold_charge".into(), "Pulse charge where recruitment starts (Riener 1996 recruitment; ILLUSTRATIVE default)", Real, Parameter, Source::Param(Param::FesThresholdCharge), f.threshold_charge * 1e-9, Some("C"), Some("nC")).min = Some(0.0);
-    t.add("fes.saturation_charge".into(), "Pulse charge of full recruitment (ILLUSTRATIVE default)", Real, Parameter, Source::Param(Param::FesSaturationCharge), f.saturation_charge * 1e-9, Some("C"), Some("nC")).min = Some(0.0);
-    t.add("fes.frequency_constant".into(), "Force-frequency shape constant (Riener 1996)", Real, Parameter, Source::Param(Param::FesFrequencyConstant), f.frequency_constant, Some("s"), None).min = Some(0.0);
+    t.add(
+        "fes.threshold_charge".into(),
+        "Pulse charge where recruitment starts (Riener 1996 recruitment; ILLUSTRATIVE default)",
+        Real,
+        Parameter,
+        Source::Param(Param::FesThresholdCharge),
+        f.threshold_charge * 1e-9,
+        Some("C"),
+        Some("nC"),
+    )
+    .min = Some(0.0);
+    t.add(
+        "fes.saturation_charge".into(),
+        "Pulse charge of full recruitment (ILLUSTRATIVE default)",
+        Real,
+        Parameter,
+        Source::Param(Param::FesSaturationCharge),
+        f.saturation_charge * 1e-9,
+        Some("C"),
+        Some("nC"),
+    )
+    .min = Some(0.0);
+    t.add(
+        "fes.frequency_constant".into(),
+        "Force-frequency shape constant (Riener 1996)",
+        Real,
+        Parameter,
+        Source::Param(Param::FesFrequencyConstant),
+        f.frequency_constant,
+        Some("s"),
+        None,
+    )
+    .min = Some(0.0);
     t.add("fibers.force_velocity".into(), "Fiber length as a state with the force-velocity curve (backward Euler); false: isometric at every step", Boolean, Parameter, Source::Param(Param::ForceVelocity), 1.0, None, None);
-    t.add("solver.max_iterations".into(), "Newton iterations at most per equilibrium", Integer, Parameter, Source::Param(Param::MaxIterations), model.settings.max_iterations as f64, None, None).min = Some(1.0);
-    t.add("solver.relative_tolerance".into(), "Residual tolerance relative to the largest force", Real, Parameter, Source::Param(Param::RelativeTolerance), model.settings.relative_tolerance, None, None).min = Some(0.0);
+    t.add(
+        "solver.max_iterations".into(),
+        "Newton iterations at most per equilibrium",
+        Integer,
+        Parameter,
+        Source::Param(Param::MaxIterations),
+        model.settings.max_iterations as f64,
+        None,
+        None,
+    )
+    .min = Some(1.0);
+    t.add(
+        "solver.relative_tolerance".into(),
+        "Residual tolerance relative to the largest force",
+        Real,
+        Parameter,
+        Source::Param(Param::RelativeTolerance),
+        model.settings.relative_tolerance,
+        None,
+        None,
+    )
+    .min = Some(0.0);
     t.vars
 }
 
@@ -218,9 +573,19 @@ pub fn token(vars: &[Variable]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for v in vars {
         eat(&mut h, v.name.as_bytes());
-        eat(&mut h, format!("{:?}{:?}{:e}", v.ty, v.causality, v.start).as_bytes());
+        eat(
+            &mut h,
+            format!("{:?}{:?}{:e}", v.ty, v.causality, v.start).as_bytes(),
+        );
     }
     let a = h;
     eat(&mut h, b"tendon");
-    format!("{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}", a >> 32, (a >> 16) & 0xffff, a & 0xffff, (h >> 48) & 0xffff, h & 0xffff_ffff_ffff)
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        (h >> 48) & 0xffff,
+        h & 0xffff_ffff_ffff
+    )
 }

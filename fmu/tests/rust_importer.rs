@@ -27,11 +27,20 @@ fn angle(k: usize) -> f64 {
 
 /// The core simulator itself on the packaged model: the reference.
 fn reference() -> Vec<f64> {
-    let text = std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
+    let text =
+        std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
     let model = tendon_model::Model::parse(&text, "ecrl", MAX_NODES, MAX_ELEMENTS).unwrap();
     let net = model.network::<MAX_NODES, MAX_ELEMENTS>().unwrap();
     let joints = model.joints(&net).unwrap();
-    let mut sim = Simulator::<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>::new(net, &joints, SimulatorSettings { solver: model.settings, ..SimulatorSettings::default() }).unwrap();
+    let mut sim = Simulator::<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>::new(
+        net,
+        &joints,
+        SimulatorSettings {
+            solver: model.settings,
+            ..SimulatorSettings::default()
+        },
+    )
+    .unwrap();
     sim.set_excitation(0, 1.0).unwrap();
     (0..STEPS)
         .map(|k| {
@@ -42,9 +51,14 @@ fn reference() -> Vec<f64> {
 }
 
 fn vr(name: &str) -> u32 {
-    let text = std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
+    let text =
+        std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
     let model = tendon_model::Model::parse(&text, "ecrl", MAX_NODES, MAX_ELEMENTS).unwrap();
-    variables(&model).into_iter().find(|v| v.name == name).unwrap_or_else(|| panic!("{name}")).vr
+    variables(&model)
+        .into_iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{name}"))
+        .vr
 }
 
 fn with_lowercase_base_units(fmu: &[u8]) -> Vec<u8> {
@@ -57,10 +71,17 @@ fn with_lowercase_base_units(fmu: &[u8]) -> Vec<u8> {
         f.read_to_end(&mut data).unwrap();
         if f.name() == "modelDescription.xml" {
             let xml = String::from_utf8(data).unwrap();
-            assert!(xml.contains(" A=\"1\""), "the description uses the standard's BaseUnit A");
-            data = xml.replace(" A=\"", " a=\"").replace(" K=\"", " k=\"").into_bytes();
+            assert!(
+                xml.contains(" A=\"1\""),
+                "the description uses the standard's BaseUnit A"
+            );
+            data = xml
+                .replace(" A=\"", " a=\"")
+                .replace(" K=\"", " k=\"")
+                .into_bytes();
         }
-        out.start_file(f.name(), zip::write::SimpleFileOptions::default()).unwrap();
+        out.start_file(f.name(), zip::write::SimpleFileOptions::default())
+            .unwrap();
         out.write_all(&data).unwrap();
     }
     out.finish().unwrap().into_inner()
@@ -68,13 +89,22 @@ fn with_lowercase_base_units(fmu: &[u8]) -> Vec<u8> {
 
 #[test]
 fn fmi_crate_runs_both_fmus_like_the_core() {
-    let s = Command::new(env!("CARGO")).args(["xtask", "fmu"]).current_dir(root()).status().unwrap();
+    let s = Command::new(env!("CARGO"))
+        .args(["xtask", "fmu"])
+        .current_dir(root())
+        .status()
+        .unwrap();
     assert!(s.success());
     let expected = reference();
-    let (exc, ang, force) = (vr("muscle.ecrl.excitation"), vr("joint.index_mcp.angle"), vr("muscle.ecrl.force"));
+    let (exc, ang, force) = (
+        vr("muscle.ecrl.excitation"),
+        vr("joint.index_mcp.angle"),
+        vr("muscle.ecrl.force"),
+    );
 
     // FMI 2.0, two instances stepped interleaved.
-    let import: Fmi2Import = fmi::import::from_path(root().join("target/fmu/fmi2/TendonNetwork.fmu")).unwrap();
+    let import: Fmi2Import =
+        fmi::import::from_path(root().join("target/fmu/fmi2/TendonNetwork.fmu")).unwrap();
     let mut a = import.instantiate_cs("a", false, true).unwrap();
     let mut b = import.instantiate_cs("b", false, true).unwrap();
     for i in [&mut a, &mut b] {
@@ -95,15 +125,21 @@ fn fmi_crate_runs_both_fmus_like_the_core() {
         a.get_real(&[force], &mut f).unwrap();
         got.push(f[0]);
     }
-    assert_eq!(got, expected, "FMI 2 via the fmi crate differs from the core simulator");
+    assert_eq!(
+        got, expected,
+        "FMI 2 via the fmi crate differs from the core simulator"
+    );
 
     // FMI 3.0. rust-fmi's schema (fmi-schema 0.7/0.8) spells BaseUnit's `A` and `K`
     // attributes in lower case and rejects the standard's (fmi3Unit.xsd: "A", "K"), so the
     // importer gets the packaged FMU with only those attribute names lowered; binary,
     // resources and every variable are the FMU's own. (fmpy validates the original.)
     let fmu = std::fs::read(root().join("target/fmu/fmi3/TendonNetwork.fmu")).unwrap();
-    let import: Fmi3Import = fmi::import::new(std::io::Cursor::new(with_lowercase_base_units(&fmu))).unwrap();
-    let mut c = import.instantiate_cs("c", false, true, false, false, &[]).unwrap();
+    let import: Fmi3Import =
+        fmi::import::new(std::io::Cursor::new(with_lowercase_base_units(&fmu))).unwrap();
+    let mut c = import
+        .instantiate_cs("c", false, true, false, false, &[])
+        .unwrap();
     c.enter_initialization_mode(None, 0.0, None).unwrap();
     c.exit_initialization_mode().unwrap();
     c.set_float64(&[exc], &[1.0]).unwrap();
@@ -111,14 +147,36 @@ fn fmi_crate_runs_both_fmus_like_the_core() {
     for k in 0..STEPS {
         c.set_float64(&[ang], &[angle(k)]).unwrap();
         let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
-        c.do_step(k as f64 * H, H, true, &mut ev, &mut term, &mut early, &mut last).unwrap();
+        c.do_step(
+            k as f64 * H,
+            H,
+            true,
+            &mut ev,
+            &mut term,
+            &mut early,
+            &mut last,
+        )
+        .unwrap();
         assert!(!ev && !term && !early && (last - (k + 1) as f64 * H).abs() < 1e-12);
         let mut f = [0.0];
         c.get_float64(&[force], &mut f).unwrap();
         got.push(f[0]);
     }
-    assert_eq!(got, expected, "FMI 3 via the fmi crate differs from the core simulator");
+    assert_eq!(
+        got, expected,
+        "FMI 3 via the fmi crate differs from the core simulator"
+    );
     // A bad step is refused with an error, not a crash.
     let (mut ev, mut term, mut early, mut last) = (false, false, false, 0.0);
-    assert!(c.do_step(STEPS as f64 * H, -1.0, true, &mut ev, &mut term, &mut early, &mut last).is_err());
+    assert!(c
+        .do_step(
+            STEPS as f64 * H,
+            -1.0,
+            true,
+            &mut ev,
+            &mut term,
+            &mut early,
+            &mut last
+        )
+        .is_err());
 }

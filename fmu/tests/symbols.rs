@@ -28,11 +28,22 @@ GetOutputDerivatives DoStep ActivateModelPartition";
 #[test]
 fn every_fmi2_and_fmi3_function_is_exported() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let s = Command::new(env!("CARGO")).args(["build", "--release", "-p", "tendon-fmu"]).current_dir(&root).status().unwrap();
+    let s = Command::new(env!("CARGO"))
+        .args(["build", "--release", "-p", "tendon-fmu"])
+        .current_dir(&root)
+        .status()
+        .unwrap();
     assert!(s.success());
-    let out = Command::new("nm").args(["-D", "--defined-only"]).arg(root.join("target/release/libtendon_fmu.so")).output().expect("nm (binutils)");
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(root.join("target/release/libtendon_fmu.so"))
+        .output()
+        .expect("nm (binutils)");
     let text = String::from_utf8_lossy(&out.stdout);
-    let exported: Vec<&str> = text.lines().filter_map(|l| l.split_whitespace().nth(2)).collect();
+    let exported: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2))
+        .collect();
     let mut missing = Vec::new();
     for (prefix, names) in [("fmi2", FMI2), ("fmi3", FMI3)] {
         for n in names.split_whitespace() {

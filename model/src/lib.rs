@@ -189,12 +189,24 @@ pub struct NodeDesc {
 #[derive(Clone, Debug, PartialEq)]
 pub enum LawDesc {
     /// Linear spring (tendon: tension only).
-    Linear { stiffness: f64, slack_length: Option<f64> },
+    Linear {
+        stiffness: f64,
+        slack_length: Option<f64>,
+    },
     /// Tendon with the Thelen 2003 force–strain curve.
-    Thelen2003Tendon { max_isometric_force: f64, slack_length: f64 },
+    Thelen2003Tendon {
+        max_isometric_force: f64,
+        slack_length: f64,
+    },
     /// Thelen 2003 muscle (lengths already in model units); `tendon_slack_length`:
     /// its own tendon, if the element is the whole muscle–tendon unit.
-    Thelen2003Muscle { max_isometric_force: f64, optimal_fiber_length: f64, pennation_angle_at_optimal: f64, activation: f64, tendon_slack_length: Option<f64> },
+    Thelen2003Muscle {
+        max_isometric_force: f64,
+        optimal_fiber_length: f64,
+        pennation_angle_at_optimal: f64,
+        activation: f64,
+        tendon_slack_length: Option<f64>,
+    },
 }
 
 /// A validated element (node references resolved to indices).
@@ -238,10 +250,17 @@ struct Lines<'a> {
 
 impl Lines<'_> {
     fn line(&self, offset: usize) -> usize {
-        1 + self.text.as_bytes()[..offset.min(self.text.len())].iter().filter(|&&b| b == b'\n').count()
+        1 + self.text.as_bytes()[..offset.min(self.text.len())]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
     }
     fn err<T>(&self, span: std::ops::Range<usize>, message: String) -> Result<T, ModelError> {
-        Err(ModelError { file: self.file.to_string(), line: self.line(span.start), message })
+        Err(ModelError {
+            file: self.file.to_string(),
+            line: self.line(span.start),
+            message,
+        })
     }
     fn finite(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
         let x = *v.get_ref();
@@ -262,7 +281,12 @@ impl Lines<'_> {
 impl Model {
     /// Parses and validates a model file's text; `file` names it in errors.
     /// `max_nodes`/`max_elements`: the capacity of the network it will be built into.
-    pub fn parse(text: &str, file: &str, max_nodes: usize, max_elements: usize) -> Result<Model, ModelError> {
+    pub fn parse(
+        text: &str,
+        file: &str,
+        max_nodes: usize,
+        max_elements: usize,
+    ) -> Result<Model, ModelError> {
         let lines = Lines { text, file };
         let spec: FileSpec = toml::from_str(text).map_err(|e| {
             let line = e.span().map_or(0, |s| lines.line(s.start));
@@ -271,17 +295,30 @@ impl Model {
                 Some(l) if line > 0 && !l.trim().is_empty() => format!(" (in `{}`)", l.trim()),
                 _ => String::new(),
             };
-            ModelError { file: file.to_string(), line, message: format!("{}{context}", e.message()) }
+            ModelError {
+                file: file.to_string(),
+                line,
+                message: format!("{}{context}", e.message()),
+            }
         })?;
         if spec.node.len() > max_nodes {
             let n = &spec.node[max_nodes];
-            return lines.err(n.id.span(), format!("node: {} nodes exceed the compiled capacity of {max_nodes}", spec.node.len()));
+            return lines.err(
+                n.id.span(),
+                format!(
+                    "node: {} nodes exceed the compiled capacity of {max_nodes}",
+                    spec.node.len()
+                ),
+            );
         }
         if spec.element.len() > max_elements {
             let e = &spec.element[max_elements];
             return lines.err(
                 e.id.span(),
-                format!("element: {} elements exceed the compiled capacity of {max_elements}", spec.element.len()),
+                format!(
+                    "element: {} elements exceed the compiled capacity of {max_elements}",
+                    spec.element.len()
+                ),
             );
         }
         let mut index: HashMap<Id, usize> = HashMap::new();
@@ -291,7 +328,12 @@ impl Model {
             if index.insert(id.clone(), nodes.len()).is_some() {
                 return lines.err(n.id.span(), format!("node.id = {id} is a duplicate"));
             }
-            nodes.push(NodeDesc { id, x: lines.finite("node.x", &n.x)?, y: lines.finite("node.y", &n.y)?, fixed: n.fixed });
+            nodes.push(NodeDesc {
+                id,
+                x: lines.finite("node.x", &n.x)?,
+                y: lines.finite("node.y", &n.y)?,
+                fixed: n.fixed,
+            });
         }
         let lookup = |field: &str, r: &Spanned<Id>| -> Result<usize, ModelError> {
             index.get(r.get_ref()).copied().ok_or_else(|| ModelError {
@@ -310,13 +352,22 @@ impl Model {
             let from = lookup("element.from", &e.from)?;
             let to = lookup("element.to", &e.to)?;
             if from == to {
-                return lines.err(e.to.span(), format!("element {id}: element.to = {} joins the node to itself", e.to.get_ref()));
+                return lines.err(
+                    e.to.span(),
+                    format!(
+                        "element {id}: element.to = {} joins the node to itself",
+                        e.to.get_ref()
+                    ),
+                );
             }
             let (a, b) = (&nodes[from], &nodes[to]);
             if a.x == b.x && a.y == b.y {
                 return lines.err(
                     e.id.span(),
-                    format!("element {id}: zero length (nodes {} and {} are both at ({}, {}))", a.id, b.id, a.x, a.y),
+                    format!(
+                        "element {id}: zero length (nodes {} and {} are both at ({}, {}))",
+                        a.id, b.id, a.x, a.y
+                    ),
                 );
             }
             let kind = match *e.kind.get_ref() {
@@ -326,40 +377,75 @@ impl Model {
             };
             let curve = e.curve.as_ref().map_or(CurveSpec::Linear, |c| *c.get_ref());
             // Fields that a law does not use are errors, not silently ignored.
-            let unused = |field: &str, v: Option<std::ops::Range<usize>>, law: &str| -> Result<(), ModelError> {
+            let unused = |field: &str,
+                          v: Option<std::ops::Range<usize>>,
+                          law: &str|
+             -> Result<(), ModelError> {
                 match v {
-                    Some(span) => lines.err(span, format!("element {id}: {field} is not used by {law}")),
+                    Some(span) => {
+                        lines.err(span, format!("element {id}: {field} is not used by {law}"))
+                    }
                     None => Ok(()),
                 }
             };
             let span_f = |v: &Option<Spanned<f64>>| v.as_ref().map(|x| x.span());
-            let required = |field: &'static str, v: &Option<Spanned<f64>>| -> Result<f64, ModelError> {
-                match v {
-                    Some(x) => lines.positive(field, x),
-                    None => lines.err(e.id.span(), format!("element {id}: {field} is required for kind = {:?}", e.kind.get_ref()).to_lowercase()),
-                }
-            };
+            let required =
+                |field: &'static str, v: &Option<Spanned<f64>>| -> Result<f64, ModelError> {
+                    match v {
+                        Some(x) => lines.positive(field, x),
+                        None => lines.err(
+                            e.id.span(),
+                            format!(
+                                "element {id}: {field} is required for kind = {:?}",
+                                e.kind.get_ref()
+                            )
+                            .to_lowercase(),
+                        ),
+                    }
+                };
             let law = match (kind, curve) {
                 (ElementKind::Muscle, _) => {
-                    if !matches!(e.model.as_ref().map(|m| *m.get_ref()), Some(CurveSpec::Thelen2003)) {
-                        return lines.err(e.kind.span(), format!("element {id}: kind = \"muscle\" needs model = \"thelen2003\""));
+                    if !matches!(
+                        e.model.as_ref().map(|m| *m.get_ref()),
+                        Some(CurveSpec::Thelen2003)
+                    ) {
+                        return lines.err(
+                            e.kind.span(),
+                            format!("element {id}: kind = \"muscle\" needs model = \"thelen2003\""),
+                        );
                     }
                     if !nodes[from].fixed {
                         return lines.err(e.from.span(), format!("element {id}: element.from = {} must be a fixed node (the muscle's origin)", e.from.get_ref()));
                     }
                     unused("stiffness", span_f(&e.stiffness), "a muscle")?;
-                    unused("slack_length", span_f(&e.slack_length), "a muscle (use tendon_slack_length)")?;
+                    unused(
+                        "slack_length",
+                        span_f(&e.slack_length),
+                        "a muscle (use tendon_slack_length)",
+                    )?;
                     unused("curve", e.curve.as_ref().map(|c| c.span()), "a muscle")?;
-                    let unit = spec.units.as_ref().and_then(|u| u.length.as_ref()).map_or(1.0, |l| *l.get_ref());
+                    let unit = spec
+                        .units
+                        .as_ref()
+                        .and_then(|u| u.length.as_ref())
+                        .map_or(1.0, |l| *l.get_ref());
                     let activation = match &e.activation {
                         Some(a) => {
                             let v = lines.finite("element.activation", a)?;
                             if !(0.0..=1.0).contains(&v) {
-                                return lines.err(a.span(), format!("element.activation = {v} is outside 0…1"));
+                                return lines.err(
+                                    a.span(),
+                                    format!("element.activation = {v} is outside 0…1"),
+                                );
                             }
                             v
                         }
-                        None => return lines.err(e.id.span(), format!("element {id}: activation is required for a muscle")),
+                        None => {
+                            return lines.err(
+                                e.id.span(),
+                                format!("element {id}: activation is required for a muscle"),
+                            )
+                        }
                     };
                     let pennation = match &e.pennation_angle_at_optimal {
                         Some(p) => {
@@ -372,31 +458,64 @@ impl Model {
                         None => 0.0,
                     };
                     LawDesc::Thelen2003Muscle {
-                        max_isometric_force: required("max_isometric_force", &e.max_isometric_force)?,
-                        optimal_fiber_length: required("optimal_fiber_length", &e.optimal_fiber_length)? / unit,
+                        max_isometric_force: required(
+                            "max_isometric_force",
+                            &e.max_isometric_force,
+                        )?,
+                        optimal_fiber_length: required(
+                            "optimal_fiber_length",
+                            &e.optimal_fiber_length,
+                        )? / unit,
                         pennation_angle_at_optimal: pennation,
                         activation,
                         tendon_slack_length: match &e.tendon_slack_length {
-                            Some(t) => Some(lines.positive("element.tendon_slack_length", t)? / unit),
+                            Some(t) => {
+                                Some(lines.positive("element.tendon_slack_length", t)? / unit)
+                            }
                             None => None,
                         },
                     }
                 }
                 (ElementKind::Tendon, CurveSpec::Thelen2003) => {
                     unused("stiffness", span_f(&e.stiffness), "curve = \"thelen2003\"")?;
-                    for (f, v) in [("model", e.model.as_ref().map(|m| m.span())), ("optimal_fiber_length", span_f(&e.optimal_fiber_length)), ("activation", span_f(&e.activation)), ("pennation_angle_at_optimal", span_f(&e.pennation_angle_at_optimal)), ("tendon_slack_length", span_f(&e.tendon_slack_length))] {
+                    for (f, v) in [
+                        ("model", e.model.as_ref().map(|m| m.span())),
+                        ("optimal_fiber_length", span_f(&e.optimal_fiber_length)),
+                        ("activation", span_f(&e.activation)),
+                        (
+                            "pennation_angle_at_optimal",
+                            span_f(&e.pennation_angle_at_optimal),
+                        ),
+                        ("tendon_slack_length", span_f(&e.tendon_slack_length)),
+                    ] {
                         unused(f, v, "a tendon")?;
                     }
                     LawDesc::Thelen2003Tendon {
-                        max_isometric_force: required("max_isometric_force", &e.max_isometric_force)?,
+                        max_isometric_force: required(
+                            "max_isometric_force",
+                            &e.max_isometric_force,
+                        )?,
                         slack_length: required("slack_length", &e.slack_length)?,
                     }
                 }
                 (ElementKind::Strut, CurveSpec::Thelen2003) => {
-                    return lines.err(e.curve.as_ref().map_or(e.id.span(), |c| c.span()), format!("element {id}: curve = \"thelen2003\" is for tendons, not struts"));
+                    return lines.err(
+                        e.curve.as_ref().map_or(e.id.span(), |c| c.span()),
+                        format!("element {id}: curve = \"thelen2003\" is for tendons, not struts"),
+                    );
                 }
                 (_, CurveSpec::Linear) => {
-                    for (f, v) in [("max_isometric_force", span_f(&e.max_isometric_force)), ("model", e.model.as_ref().map(|m| m.span())), ("optimal_fiber_length", span_f(&e.optimal_fiber_length)), ("activation", span_f(&e.activation)), ("pennation_angle_at_optimal", span_f(&e.pennation_angle_at_optimal)), ("tendon_slack_length", span_f(&e.tendon_slack_length))] {
+                    for (f, v) in [
+                        ("max_isometric_force", span_f(&e.max_isometric_force)),
+                        ("model", e.model.as_ref().map(|m| m.span())),
+                        ("optimal_fiber_length", span_f(&e.optimal_fiber_length)),
+                        ("activation", span_f(&e.activation)),
+                        (
+                            "pennation_angle_at_optimal",
+                            span_f(&e.pennation_angle_at_optimal),
+                        ),
+                        ("tendon_slack_length", span_f(&e.tendon_slack_length)),
+                    ] {
                         unused(f, v, "a linear element")?;
                     }
                     let stiffness = match &e.stiffness {
@@ -407,10 +526,19 @@ impl Model {
                         Some(sl) => Some(lines.positive("element.slack_length", sl)?),
                         None => None,
                     };
-                    LawDesc::Linear { stiffness, slack_length }
+                    LawDesc::Linear {
+                        stiffness,
+                        slack_length,
+                    }
                 }
             };
-            elements.push(ElementDesc { id, from, to, kind, law });
+            elements.push(ElementDesc {
+                id,
+                from,
+                to,
+                kind,
+                law,
+            });
         }
         let mut loads = vec![[0.0; 2]; nodes.len()];
         for l in &spec.load {
@@ -430,14 +558,28 @@ impl Model {
             }
             let node = lookup("joint.node", &j.node)?;
             if !nodes[node].fixed {
-                return lines.err(j.node.span(), format!("joint.node = {} is not a fixed node (a joint places a held node)", j.node.get_ref()));
+                return lines.err(
+                    j.node.span(),
+                    format!(
+                        "joint.node = {} is not a fixed node (a joint places a held node)",
+                        j.node.get_ref()
+                    ),
+                );
             }
             let moment_arm = lines.positive("joint.moment_arm", &j.moment_arm)?;
             let d = *j.direction.get_ref();
             if !d.iter().all(|v| v.is_finite()) || d == [0.0, 0.0] {
-                return lines.err(j.direction.span(), format!("joint.direction = {d:?} must be a finite, non-zero vector"));
+                return lines.err(
+                    j.direction.span(),
+                    format!("joint.direction = {d:?} must be a finite, non-zero vector"),
+                );
             }
-            joints.push(JointDesc { id, node, moment_arm, direction: d });
+            joints.push(JointDesc {
+                id,
+                node,
+                moment_arm,
+                direction: d,
+            });
         }
         let length_unit_m = match spec.units.as_ref().and_then(|u| u.length.as_ref()) {
             Some(l) => Some(lines.positive("units.length", l)?),
@@ -448,19 +590,32 @@ impl Model {
             if let Some(m) = &s.max_iterations {
                 let v = *m.get_ref();
                 if !(1..=10_000).contains(&v) {
-                    return lines.err(m.span(), format!("solver.max_iterations = {v} is outside 1…10000"));
+                    return lines.err(
+                        m.span(),
+                        format!("solver.max_iterations = {v} is outside 1…10000"),
+                    );
                 }
                 settings.max_iterations = v as usize;
             }
             if let Some(t) = &s.relative_tolerance {
                 let v = lines.positive("solver.relative_tolerance", t)?;
                 if !(v < 1.0) {
-                    return lines.err(t.span(), format!("solver.relative_tolerance = {v} must be < 1"));
+                    return lines.err(
+                        t.span(),
+                        format!("solver.relative_tolerance = {v} must be < 1"),
+                    );
                 }
                 settings.relative_tolerance = v;
             }
         }
-        Ok(Model { nodes, elements, loads, joints, length_unit_m, settings })
+        Ok(Model {
+            nodes,
+            elements,
+            loads,
+            joints,
+            length_unit_m,
+            settings,
+        })
     }
 
     /// The joints, bound to `net` (built by [`Model::network`]).
@@ -468,7 +623,10 @@ impl Model {
         &self,
         net: &Network<f64, N, E>,
     ) -> Result<Vec<tendon_core::posture::Joint<f64>>, tendon_core::Error> {
-        self.joints.iter().map(|j| tendon_core::posture::Joint::new(net, j.node, j.direction, j.moment_arm)).collect()
+        self.joints
+            .iter()
+            .map(|j| tendon_core::posture::Joint::new(net, j.node, j.direction, j.moment_arm))
+            .collect()
     }
 
     /// Index of the node with id `id`.
@@ -477,24 +635,49 @@ impl Model {
     }
 
     /// Builds the fixed-size network (capacity checked by [`Model::parse`]).
-    pub fn network<const N: usize, const E: usize>(&self) -> Result<Network<f64, N, E>, tendon_core::Error> {
+    pub fn network<const N: usize, const E: usize>(
+        &self,
+    ) -> Result<Network<f64, N, E>, tendon_core::Error> {
         let mut net = Network::new();
         for n in &self.nodes {
             net.add_node(n.x, n.y, n.fixed)?;
         }
         for e in &self.elements {
             match e.law {
-                LawDesc::Linear { stiffness, slack_length } => {
-                    net.add_element_with_slack_length(e.from, e.to, stiffness, e.kind, slack_length)?;
+                LawDesc::Linear {
+                    stiffness,
+                    slack_length,
+                } => {
+                    net.add_element_with_slack_length(
+                        e.from,
+                        e.to,
+                        stiffness,
+                        e.kind,
+                        slack_length,
+                    )?;
                 }
-                LawDesc::Thelen2003Tendon { max_isometric_force, slack_length } => {
+                LawDesc::Thelen2003Tendon {
+                    max_isometric_force,
+                    slack_length,
+                } => {
                     net.add_thelen_tendon(e.from, e.to, max_isometric_force, slack_length)?;
                 }
-                LawDesc::Thelen2003Muscle { max_isometric_force, optimal_fiber_length, pennation_angle_at_optimal, activation, tendon_slack_length } => {
+                LawDesc::Thelen2003Muscle {
+                    max_isometric_force,
+                    optimal_fiber_length,
+                    pennation_angle_at_optimal,
+                    activation,
+                    tendon_slack_length,
+                } => {
                     // Without its own tendon the slack length is unused by the fibers;
                     // any positive value keeps the parameters valid.
                     let lts = tendon_slack_length.unwrap_or(optimal_fiber_length);
-                    let m = Thelen2003::new(max_isometric_force, optimal_fiber_length, lts, pennation_angle_at_optimal)?;
+                    let m = Thelen2003::new(
+                        max_isometric_force,
+                        optimal_fiber_length,
+                        lts,
+                        pennation_angle_at_optimal,
+                    )?;
                     net.add_muscle(e.from, e.to, m, activation, tendon_slack_length.is_some())?;
                 }
             }

@@ -48,14 +48,25 @@ fn err(text: &str) -> (usize, String) {
 }
 
 fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().collect::<Vec<_>>().iter().rposition(|l| l.contains(needle)).unwrap() + 1
+    text.lines()
+        .collect::<Vec<_>>()
+        .iter()
+        .rposition(|l| l.contains(needle))
+        .unwrap()
+        + 1
 }
 
 #[test]
 fn good_model_parses_and_builds() {
     let m = Model::parse(GOOD, "good.toml", 4, 3).unwrap();
     assert_eq!(m.nodes.len(), 3);
-    assert_eq!(m.elements[1].law, tendon_model::LawDesc::Linear { stiffness: 300.0, slack_length: Some(3.9) });
+    assert_eq!(
+        m.elements[1].law,
+        tendon_model::LawDesc::Linear {
+            stiffness: 300.0,
+            slack_length: Some(3.9)
+        }
+    );
     assert_eq!(m.loads[0], [0.0, -10.0]);
     let net = m.network::<4, 3>().unwrap();
     assert_eq!(net.elements()[0].slack_length, 5.0);
@@ -86,8 +97,14 @@ fn each_defect_names_line_and_field() {
     for (text, at, word) in &cases {
         let (line, msg) = err(text);
         let want = line_of(text, at.lines().next().unwrap());
-        assert!(msg.contains(word), "case {at:?}: message {msg:?} lacks {word:?}");
+        assert!(
+            msg.contains(word),
+            "case {at:?}: message {msg:?} lacks {word:?}"
+        );
         // The error points at the offending line, or at the table that lacks a field.
-        assert!(line == want || (word == &"id" && line <= want + 2 && line + 2 >= want), "case {at:?}: line {line}, expected {want} ({msg})");
+        assert!(
+            line == want || (word == &"id" && line <= want + 2 && line + 2 >= want),
+            "case {at:?}: line {line}, expected {want} ({msg})"
+        );
     }
 }

@@ -9,7 +9,10 @@ use std::process::Command;
 
 /// The workspace root.
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// A fresh scratch directory under `target/crosscheck/<name>`.
@@ -61,8 +64,8 @@ pub fn random_table(rng: &mut Rng) -> Vec<(f64, f64)> {
     let mut prev = rng.range(10.0, 120.0);
     for (i, &a) in angles.iter().enumerate() {
         let t = match rng.below(6) {
-            0 if i > 0 => prev,                     // flat segment
-            1 => rng.range(-20.0, 5.0),             // dips below zero
+            0 if i > 0 => prev,         // flat segment
+            1 => rng.range(-20.0, 5.0), // dips below zero
             _ => rng.range(5.0, 150.0),
         };
         out.push((a, t));
@@ -83,7 +86,12 @@ pub fn write_table(path: &Path, rows: &[(f64, f64)]) {
 /// Runs `octave-cli` on a script of `tests/octave/` with arguments.
 pub fn octave(script: &str, args: &[&str]) {
     let path = root().join("tests").join("octave").join(script);
-    let out = Command::new("octave-cli").arg("--no-gui").arg("--quiet").arg(&path).args(args).output();
+    let out = Command::new("octave-cli")
+        .arg("--no-gui")
+        .arg("--quiet")
+        .arg(&path)
+        .args(args)
+        .output();
     match out {
         Err(e) => panic!("cannot run octave-cli ({e}); install it with `apt-get install -y octave` (tests/run_all.sh does)"),
         Ok(o) if !o.status.success() => panic!(
@@ -104,7 +112,15 @@ pub fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
     let header = lines.next().unwrap_or_default().to_string();
     let rows = lines
         .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap_or_else(|_| panic!("{}: bad number {v:?}", path.display()))).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|v| {
+                    v.trim()
+                        .parse::<f64>()
+                        .unwrap_or_else(|_| panic!("{}: bad number {v:?}", path.display()))
+                })
+                .collect()
+        })
         .collect();
     (header, rows)
 }
@@ -161,7 +177,12 @@ pub struct NetworkShape {
 
 impl Default for NetworkShape {
     fn default() -> Self {
-        NetworkShape { max_free: 6, stiffness: (100.0, 5000.0), load: 150.0, slack_ratio: (1.0, 1.1) }
+        NetworkShape {
+            max_free: 6,
+            stiffness: (100.0, 5000.0),
+            load: 150.0,
+            slack_ratio: (1.0, 1.1),
+        }
     }
 }
 
@@ -200,7 +221,11 @@ pub fn random_network_toml_with(rng: &mut Rng, struts: bool, shape: &NetworkShap
     for (e, (a, b)) in pairs.iter().enumerate() {
         let d = ((pts[*a].0 - pts[*b].0).powi(2) + (pts[*a].1 - pts[*b].1).powi(2)).sqrt();
         let strut = struts && rng.below(6) == 0;
-        let ratio = if !strut && rng.below(5) == 0 { rng.range(shape.slack_ratio.0, shape.slack_ratio.1) } else { rng.range(0.7, 0.97) };
+        let ratio = if !strut && rng.below(5) == 0 {
+            rng.range(shape.slack_ratio.0, shape.slack_ratio.1)
+        } else {
+            rng.range(0.7, 0.97)
+        };
         let kind = if strut { "strut" } else { "tendon" };
         let k = rng.range(shape.stiffness.0, shape.stiffness.1);
         s += &format!(
@@ -209,7 +234,11 @@ pub fn random_network_toml_with(rng: &mut Rng, struts: bool, shape: &NetworkShap
         );
     }
     for f in anchors..anchors + free {
-        s += &format!("[[load]]\nnode = \"n{f}\"\nfx = {:?}\nfy = {:?}\n\n", rng.range(-shape.load, shape.load), rng.range(-shape.load, shape.load));
+        s += &format!(
+            "[[load]]\nnode = \"n{f}\"\nfx = {:?}\nfy = {:?}\n\n",
+            rng.range(-shape.load, shape.load),
+            rng.range(-shape.load, shape.load)
+        );
     }
     s
 }

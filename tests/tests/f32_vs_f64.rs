@@ -22,7 +22,10 @@ fn sweep<T: Real>(network: ThesisNetwork, table: &[(f64, f64)], scale: f64) -> V
     let y: Vec<T> = table.iter().map(|r| T::from_f64(r.1)).collect();
     let curve: Pchip<T, 32> = Pchip::new(&x, &y).unwrap();
     let mut out = Vec::new();
-    thesis::sweep(network, &curve, T::from_f64(scale), |r| out.push([r.forces.toe1.to_f64(), r.forces.toe2.to_f64()])).unwrap();
+    thesis::sweep(network, &curve, T::from_f64(scale), |r| {
+        out.push([r.forces.toe1.to_f64(), r.forces.toe2.to_f64()])
+    })
+    .unwrap();
     out
 }
 
@@ -33,11 +36,17 @@ fn worst_errors() -> [[f64; 2]; 2] {
     let mut worst = [[0.0f64; 2]; 2];
     for _ in 0..20 {
         let table = random_table(&mut rng);
-        for (ni, network) in [ThesisNetwork::Parallel, ThesisNetwork::Pdm].into_iter().enumerate() {
+        for (ni, network) in [ThesisNetwork::Parallel, ThesisNetwork::Pdm]
+            .into_iter()
+            .enumerate()
+        {
             let scale = network.default_scale();
             let a = sweep::<f64>(network, &table, scale);
             let b = sweep::<f32>(network, &table, scale);
-            let fmax = a.iter().flat_map(|r| r.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+            let fmax = a
+                .iter()
+                .flat_map(|r| r.iter())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
             for (i, (x, y)) in a.iter().zip(&b).enumerate() {
                 let collinear = network == ThesisNetwork::Pdm && (38..=41).contains(&(i % 100));
                 for k in 0..2 {
@@ -80,7 +89,9 @@ fn micromath_approximation_errors_are_as_stated() {
         let z = 1e-3 + i as f64 * 0.5;
         eq = eq.max((Real::sqrt(z as f32) as f64 - z.sqrt()).abs() / z.sqrt());
     }
-    eprintln!("micromath max error: sin {es:.2e}, cos {ec:.2e}, atan2 {ea:.2e} rad, sqrt {eq:.2e} rel");
+    eprintln!(
+        "micromath max error: sin {es:.2e}, cos {ec:.2e}, atan2 {ea:.2e} rad, sqrt {eq:.2e} rel"
+    );
     assert!(es <= 2e-3 && ec <= 2e-3 && ea <= 5e-3 && eq <= 1e-6);
     let w = worst_errors();
     assert!(w[0][0] <= 0.15, "parallel: {:e}", w[0][0]);

@@ -31,7 +31,14 @@ fn pchip_matches_octave_on_random_data() {
     std::fs::write(dir.join("data.csv"), lines).unwrap();
     std::fs::write(dir.join("query.csv"), queries).unwrap();
     let out = dir.join("octave.csv");
-    octave("pchip_eval.m", &[dir.join("data.csv").to_str().unwrap(), dir.join("query.csv").to_str().unwrap(), out.to_str().unwrap()]);
+    octave(
+        "pchip_eval.m",
+        &[
+            dir.join("data.csv").to_str().unwrap(),
+            dir.join("query.csv").to_str().unwrap(),
+            out.to_str().unwrap(),
+        ],
+    );
     let (_, reference) = read_csv(&out);
     let mut k = 0;
     let mut worst: f64 = 0.0;
@@ -46,7 +53,12 @@ fn pchip_matches_octave_on_random_data() {
             assert_eq!(r[1], q, "query order");
             let d = (p.eval(q) - r[2]).abs() / scale;
             worst = worst.max(d);
-            assert!(d <= 1e-12, "set {set} x {q}: ours {} Octave {} (table {t:?})", p.eval(q), r[2]);
+            assert!(
+                d <= 1e-12,
+                "set {set} x {q}: ours {} Octave {} (table {t:?})",
+                p.eval(q),
+                r[2]
+            );
             k += 1;
         }
     }

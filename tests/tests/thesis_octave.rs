@@ -16,7 +16,13 @@ fn ours(network: ThesisNetwork, table: &[(f64, f64)], scale: f64) -> Vec<Vec<f64
     let curve: Pchip<f64, 64> = Pchip::new(&x, &y).unwrap();
     let mut rows = Vec::new();
     thesis::sweep(network, &curve, scale, |r| {
-        rows.push(vec![r.index as f64, r.muscle_length, r.toe2_pose, r.forces.toe1, r.forces.toe2]);
+        rows.push(vec![
+            r.index as f64,
+            r.muscle_length,
+            r.toe2_pose,
+            r.forces.toe1,
+            r.forces.toe2,
+        ]);
     })
     .unwrap();
     rows
@@ -28,21 +34,48 @@ fn check(network: ThesisNetwork, seed: u64, cases: usize) {
     for case in 0..cases {
         let table = if case == 0 {
             // The illustrative table of the CLI, at the thesis scale.
-            vec![(-30.0, 70.0), (-15.0, 95.0), (0.0, 85.0), (15.0, 60.0), (30.0, 35.0), (45.0, 40.0), (60.0, 45.0)]
+            vec![
+                (-30.0, 70.0),
+                (-15.0, 95.0),
+                (0.0, 85.0),
+                (15.0, 60.0),
+                (30.0, 35.0),
+                (45.0, 40.0),
+                (60.0, 45.0),
+            ]
         } else {
             random_table(&mut rng)
         };
-        let scale = if case == 0 { network.default_scale() } else { rng.range(0.2, 3.0) };
+        let scale = if case == 0 {
+            network.default_scale()
+        } else {
+            rng.range(0.2, 3.0)
+        };
         let csv = dir.join(format!("muscle{case}.csv"));
         let out = dir.join(format!("octave{case}.csv"));
         write_table(&csv, &table);
-        octave("thesis_sweep.m", &[network.name(), csv.to_str().unwrap(), &format!("{scale:?}"), out.to_str().unwrap()]);
+        octave(
+            "thesis_sweep.m",
+            &[
+                network.name(),
+                csv.to_str().unwrap(),
+                &format!("{scale:?}"),
+                out.to_str().unwrap(),
+            ],
+        );
         let (header, reference) = read_csv(&out);
-        assert_eq!(header, "index,muscle_length,toe2_pose,force_toe1,force_toe2");
+        assert_eq!(
+            header,
+            "index,muscle_length,toe2_pose,force_toe1,force_toe2"
+        );
         assert_eq!(reference.len(), 300);
         let mine = ours(network, &table, scale);
         let (d, row, col) = max_rel_diff(&mine, &reference);
-        eprintln!("{} case {case}: {} rows, scale {scale:.3}: max rel diff {d:.2e}", network.name(), table.len());
+        eprintln!(
+            "{} case {case}: {} rows, scale {scale:.3}: max rel diff {d:.2e}",
+            network.name(),
+            table.len()
+        );
         assert!(
             d <= TOL,
             "{} case {case} (table {table:?}, scale {scale}): row {row} col {col}: ours {} vs Octave {} (rel {d:e})",

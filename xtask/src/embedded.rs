@@ -15,9 +15,17 @@ fn root() -> PathBuf {
 
 fn cargo(args: &[&str], dir: &Path) -> Result<String, String> {
     eprintln!("xtask: cargo {}", args.join(" "));
-    let o = Command::new("cargo").args(args).current_dir(dir).output().map_err(|e| e.to_string())?;
+    let o = Command::new("cargo")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .map_err(|e| e.to_string())?;
     if !o.status.success() {
-        return Err(format!("cargo {} failed:\n{}", args.join(" "), String::from_utf8_lossy(&o.stderr)));
+        return Err(format!(
+            "cargo {} failed:\n{}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr)
+        ));
     }
     Ok(String::from_utf8_lossy(&o.stdout).into_owned())
 }
@@ -28,14 +36,70 @@ const ALLOWED: [&str; 3] = ["tendon-core", "libm", "micromath"];
 pub fn run() -> Result<(), String> {
     let r = root();
     for target in ["thumbv7em-none-eabihf", "thumbv6m-none-eabi"] {
-        cargo(&["build", "--release", "--locked", "-p", "tendon-core", "--target", target], &r)?;
-        cargo(&["build", "--release", "--locked", "-p", "tendon-core", "--features", "micromath", "--target", target], &r)?;
-        cargo(&["build", "--release", "--locked", "-p", "tendon-capi", "--no-default-features", "--features", "single", "--target", target], &r)?;
-        let tree = cargo(&["tree", "--locked", "-p", "tendon-core", "--features", "micromath", "--target", target, "-e", "normal", "--prefix", "none"], &r)?;
+        cargo(
+            &[
+                "build",
+                "--release",
+                "--locked",
+                "-p",
+                "tendon-core",
+                "--target",
+                target,
+            ],
+            &r,
+        )?;
+        cargo(
+            &[
+                "build",
+                "--release",
+                "--locked",
+                "-p",
+                "tendon-core",
+                "--features",
+                "micromath",
+                "--target",
+                target,
+            ],
+            &r,
+        )?;
+        cargo(
+            &[
+                "build",
+                "--release",
+                "--locked",
+                "-p",
+                "tendon-capi",
+                "--no-default-features",
+                "--features",
+                "single",
+                "--target",
+                target,
+            ],
+            &r,
+        )?;
+        let tree = cargo(
+            &[
+                "tree",
+                "--locked",
+                "-p",
+                "tendon-core",
+                "--features",
+                "micromath",
+                "--target",
+                target,
+                "-e",
+                "normal",
+                "--prefix",
+                "none",
+            ],
+            &r,
+        )?;
         for line in tree.lines() {
             let name = line.split_whitespace().next().unwrap_or("");
             if !name.is_empty() && !ALLOWED.contains(&name) {
-                return Err(format!("the core depends on {name} for {target}; allowed: {ALLOWED:?}"));
+                return Err(format!(
+                    "the core depends on {name} for {target}; allowed: {ALLOWED:?}"
+                ));
             }
         }
         eprintln!("xtask: {target}: core dependencies ⊆ {ALLOWED:?}");
@@ -43,7 +107,16 @@ pub fn run() -> Result<(), String> {
     let fw = r.join("examples/firmware-cortex-m/rust");
     cargo(&["build", "--release", "--locked"], &fw)?;
     eprintln!("xtask: the Rust firmware links with no global allocator");
-    cargo(&["build", "--release", "--locked", "--features", "panic-never"], &fw)?;
+    cargo(
+        &[
+            "build",
+            "--release",
+            "--locked",
+            "--features",
+            "panic-never",
+        ],
+        &fw,
+    )?;
     eprintln!("xtask: the Rust firmware links with panic-never: no panic path is left in the core's simulator, solver or muscle");
     Ok(())
 }

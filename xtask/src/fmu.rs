@@ -23,8 +23,14 @@ fn documentation(vars: &[Variable], model: &str) -> String {
             v.description.replace('<', "&lt;")
         );
     }
-    let inputs = vars.iter().filter(|v| v.causality == Causality::Input).count();
-    let outputs = vars.iter().filter(|v| v.causality == Causality::Output).count();
+    let inputs = vars
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .count();
+    let outputs = vars
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .count();
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>TendonNetwork FMU</title></head><body>\n\
 <h1>TendonNetwork</h1>\n<p>One muscle driving several tendons, from the <code>tendon</code> project: the model file <code>resources/model.toml</code> \
@@ -39,7 +45,8 @@ instances share nothing. Units are SI; angles are shown in degrees.</p>\n\
 }
 
 fn add(zip: &mut zip::ZipWriter<std::fs::File>, name: &str, data: &[u8]) -> Result<(), String> {
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
     zip.start_file(name, opts).map_err(|e| e.to_string())?;
     zip.write_all(data).map_err(|e| e.to_string())
 }
@@ -56,20 +63,43 @@ pub fn run(args: &[String]) -> Result<(), String> {
             other => return Err(format!("unknown argument {other:?} (usage: cargo xtask fmu [--model FILE.toml] [--out DIR])")),
         }
     }
-    let text = std::fs::read_to_string(&model_path).map_err(|e| format!("{}: {e}", model_path.display()))?;
-    let model = tendon_model::Model::parse(&text, &model_path.display().to_string(), tendon_fmu::instance::MAX_NODES, tendon_fmu::instance::MAX_ELEMENTS).map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(&model_path)
+        .map_err(|e| format!("{}: {e}", model_path.display()))?;
+    let model = tendon_model::Model::parse(
+        &text,
+        &model_path.display().to_string(),
+        tendon_fmu::instance::MAX_NODES,
+        tendon_fmu::instance::MAX_ELEMENTS,
+    )
+    .map_err(|e| e.to_string())?;
     let vars = variables(&model);
-    let status = Command::new("cargo").args(["build", "--release", "--locked", "-p", "tendon-fmu"]).current_dir(&root).status().map_err(|e| e.to_string())?;
+    let status = Command::new("cargo")
+        .args(["build", "--release", "--locked", "-p", "tendon-fmu"])
+        .current_dir(&root)
+        .status()
+        .map_err(|e| e.to_string())?;
     if !status.success() {
         return Err("cargo build of tendon-fmu failed".into());
     }
     let so = root.join("target/release/libtendon_fmu.so");
     let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-    let name = model_path.file_stem().and_then(|s| s.to_str()).unwrap_or("model").to_string();
+    let name = model_path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("model")
+        .to_string();
     let docs = documentation(&vars, &model_path.display().to_string());
     for (version, platform, description) in [
-        ("fmi2", "linux64", tendon_fmu::description::fmi2(&vars, &name)),
-        ("fmi3", "x86_64-linux", tendon_fmu::description::fmi3(&vars, &name)),
+        (
+            "fmi2",
+            "linux64",
+            tendon_fmu::description::fmi2(&vars, &name),
+        ),
+        (
+            "fmi3",
+            "x86_64-linux",
+            tendon_fmu::description::fmi3(&vars, &name),
+        ),
     ] {
         let dir = out_dir.join(version);
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
@@ -77,7 +107,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
         let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut zip = zip::ZipWriter::new(file);
         add(&mut zip, "modelDescription.xml", description.as_bytes())?;
-        add(&mut zip, &format!("binaries/{platform}/TendonNetwork.so"), &binary)?;
+        add(
+            &mut zip,
+            &format!("binaries/{platform}/TendonNetwork.so"),
+            &binary,
+        )?;
         add(&mut zip, "resources/model.toml", text.as_bytes())?;
         add(&mut zip, "documentation/index.html", docs.as_bytes())?;
         zip.finish().map_err(|e| e.to_string())?;

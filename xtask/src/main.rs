@@ -34,7 +34,11 @@ fn main() -> ExitCode {
         },
         "header" | "capi-install" => {
             let args: Vec<String> = std::env::args().skip(2).collect();
-            match if task == "header" { capi::header(&args) } else { capi::install(&args) } {
+            match if task == "header" {
+                capi::header(&args)
+            } else {
+                capi::install(&args)
+            } {
                 Ok(()) => true,
                 Err(e) => {
                     eprintln!("xtask {task}: {e}");

@@ -20,7 +20,10 @@ fn root() -> PathBuf {
 fn output(cmd: &mut Command) -> Result<String, String> {
     let o = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
     if !o.status.success() {
-        return Err(format!("{cmd:?} failed: {}", String::from_utf8_lossy(&o.stderr)));
+        return Err(format!(
+            "{cmd:?} failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        ));
     }
     Ok(String::from_utf8_lossy(&o.stdout).into_owned())
 }
@@ -28,20 +31,57 @@ fn output(cmd: &mut Command) -> Result<String, String> {
 fn sizes(elf: &Path) -> Result<(u64, u64, u64), String> {
     let out = output(Command::new("arm-none-eabi-size").arg(elf))?;
     let line = out.lines().nth(1).ok_or("no size line")?;
-    let v: Vec<u64> = line.split_whitespace().take(3).map(|x| x.parse().unwrap_or(0)).collect();
+    let v: Vec<u64> = line
+        .split_whitespace()
+        .take(3)
+        .map(|x| x.parse().unwrap_or(0))
+        .collect();
     Ok((v[0], v[1], v[2]))
 }
 
 fn qemu_report(elf: &Path, key: &str) -> Result<String, String> {
-    let out = output(Command::new("timeout").args(["120", "qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-semihosting-config", "enable=on,target=native", "-kernel"]).arg(elf))?;
-    out.lines().find_map(|l| l.strip_prefix(key)).map(|s| s.trim().to_string()).ok_or(format!("{key} missing"))
+    let out = output(
+        Command::new("timeout")
+            .args([
+                "120",
+                "qemu-system-arm",
+                "-machine",
+                "mps2-an386",
+                "-cpu",
+                "cortex-m4",
+                "-nographic",
+                "-semihosting-config",
+                "enable=on,target=native",
+                "-kernel",
+            ])
+            .arg(elf),
+    )?;
+    out.lines()
+        .find_map(|l| l.strip_prefix(key))
+        .map(|s| s.trim().to_string())
+        .ok_or(format!("{key} missing"))
 }
 
 /// Mean instructions per call of `function` in `elf` (the tool reports the total inside
 /// the call windows and their number).
 fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<(u64, u64), String> {
-    let out = output(Command::new(tool).arg(elf).arg(function).args(["--", "qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-semihosting-config", "enable=on,target=native"]))?;
-    let field = |key: &str| out.split_whitespace().find_map(|w| w.strip_prefix(key)).and_then(|v| v.parse::<u64>().ok()).ok_or(format!("{function}: no {key} in {out}"));
+    let out = output(Command::new(tool).arg(elf).arg(function).args([
+        "--",
+        "qemu-system-arm",
+        "-M",
+        "mps2-an386",
+        "-cpu",
+        "cortex-m4",
+        "-nographic",
+        "-semihosting-config",
+        "enable=on,target=native",
+    ]))?;
+    let field = |key: &str| {
+        out.split_whitespace()
+            .find_map(|w| w.strip_prefix(key))
+            .and_then(|v| v.parse::<u64>().ok())
+            .ok_or(format!("{function}: no {key} in {out}"))
+    };
     let (windows, insns) = (field("windows=")?, field("insns_in_windows=")?);
     if windows == 0 {
         return Err(format!("{function}: never called"));
@@ -52,21 +92,62 @@ fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<(u64
 pub fn run(args: &[String]) -> Result<(), String> {
     let r = root();
     let fw = r.join("examples/firmware-cortex-m");
-    output(Command::new("cargo").args(["build", "--release", "--locked"]).current_dir(fw.join("rust")))?;
-    output(Command::new("cargo").args(["build", "--release", "--locked", "-p", "tendon-capi", "--no-default-features", "--features", "single", "--target", "thumbv7em-none-eabihf"]).current_dir(&r))?;
+    output(
+        Command::new("cargo")
+            .args(["build", "--release", "--locked"])
+            .current_dir(fw.join("rust")),
+    )?;
+    output(
+        Command::new("cargo")
+            .args([
+                "build",
+                "--release",
+                "--locked",
+                "-p",
+                "tendon-capi",
+                "--no-default-features",
+                "--features",
+                "single",
+                "--target",
+                "thumbv7em-none-eabihf",
+            ])
+            .current_dir(&r),
+    )?;
     let c_elf = r.join("target/tendon-firmware-c.elf");
-    output(Command::new("make").arg("-C").arg(fw.join("c")).arg(format!("TENDON_LIB={}", r.join("target/thumbv7em-none-eabihf/release/libtendon.a").display())).arg(format!("OUT={}", c_elf.display())).arg("-B"))?;
+    output(
+        Command::new("make")
+            .arg("-C")
+            .arg(fw.join("c"))
+            .arg(format!(
+                "TENDON_LIB={}",
+                r.join("target/thumbv7em-none-eabihf/release/libtendon.a")
+                    .display()
+            ))
+            .arg(format!("OUT={}", c_elf.display()))
+            .arg("-B"),
+    )?;
     let rust_elf = fw.join("rust/target/thumbv7em-none-eabihf/release/tendon-firmware");
     let mut md = String::from("| firmware (Cortex-M4F, release) | flash (text + data) | static RAM (data + bss) | stack high-water | simulator state |\n|---|---|---|---|---|\n");
-    for (label, elf) in [("Rust (cortex-m-rt, core direct)", &rust_elf), ("C (newlib, C ABI static library)", &c_elf)] {
+    for (label, elf) in [
+        ("Rust (cortex-m-rt, core direct)", &rust_elf),
+        ("C (newlib, C ABI static library)", &c_elf),
+    ] {
         let (text, data, bss) = sizes(elf)?;
         let stack = qemu_report(elf, "stack_high_water_bytes=")?;
         let state = qemu_report(elf, "simulator_state_bytes=")?;
-        md += &format!("| {label} | {} B | {} B | {stack} B | {state} B |\n", text + data, data + bss);
+        md += &format!(
+            "| {label} | {} B | {} B | {stack} B | {state} B |\n",
+            text + data,
+            data + bss
+        );
     }
     md += "\nCapacities: 16 nodes, 24 elements, 6 joints, f32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints); `cargo xtask size-report`.\n";
     if let Some(i) = args.iter().position(|a| a == "--insns") {
-        let tool = args.get(i + 1).filter(|a| !a.starts_with("--")).map(PathBuf::from).unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
+        let tool = args
+            .get(i + 1)
+            .filter(|a| !a.starts_with("--"))
+            .map(PathBuf::from)
+            .unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
         md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions per call | calls |\n|---|---|---|\n";
         for (label, elf, function) in [
             ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", &rust_elf, "thesis_pdm_posture"),
@@ -77,7 +158,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
             let (per_call, calls) = instructions_per_call(&tool, elf, function)?;
             md += &format!("| {label} | {per_call} | {calls} |\n");
         }
-        md += &format!("\n`cargo xtask size-report --insns` ({}).\n", tool.display());
+        md += &format!(
+            "\n`cargo xtask size-report --insns` ({}).\n",
+            tool.display()
+        );
     }
     std::fs::write(r.join("target/size-report.md"), &md).map_err(|e| e.to_string())?;
     print!("{md}");

@@ -633,7 +633,10 @@ impl<T: Real> Thelen2003<T> {
 /// step was below roundoff (the root resolved as far as the arithmetic allows).
 fn safeguarded_step<T: Real>(lm: T, newton: T, lo: T, hi: T, usable: bool) -> (T, bool) {
     if usable && newton > lo && newton < hi {
-        (newton, (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm)
+        (
+            newton,
+            (newton - lm).abs() <= T::from_f64(4.0) * T::EPSILON * lm,
+        )
     } else {
         (T::from_f64(0.5) * (lo + hi), false)
     }

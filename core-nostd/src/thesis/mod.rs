@@ -126,7 +126,12 @@ pub fn parallel_network<T: Real>(
 }
 
 /// [`parallel_network`] into an empty network, in place (see [`build_pdm`]).
-fn build_parallel<T: Real>(net: &mut Network<T, 4, 3>, index: usize, pose: usize, force: T) -> Result<(), Error> {
+fn build_parallel<T: Real>(
+    net: &mut Network<T, 4, 3>,
+    index: usize,
+    pose: usize,
+    force: T,
+) -> Result<(), Error> {
     check_posture(index, pose)?;
     let n = SWEEP_POINTS;
     let l_m: T = muscle_length(index);
@@ -203,7 +208,8 @@ pub(crate) fn pdm_posture<T: Real>(index: usize, pose: usize) -> PdmPosture<T> {
     let kb = T::from_f64(900.0);
     let kc = T::from_f64(5000.0);
     let k1 = T::from_f64(300.0) + linspace(T::ZERO, T::from_f64(600.0), n, index);
-    let k2 = T::from_f64(300.0) + T::from_f64([-100.0, -75.0, 100.0].get(pose).copied().unwrap_or(0.0));
+    let k2 =
+        T::from_f64(300.0) + T::from_f64([-100.0, -75.0, 100.0].get(pose).copied().unwrap_or(0.0));
     PdmPosture {
         positions: [
             [T::ZERO, T::from_f64(-5.0) - l_m],
@@ -211,7 +217,10 @@ pub(crate) fn pdm_posture<T: Real>(index: usize, pose: usize) -> PdmPosture<T> {
             [T::from_f64(-0.5), implant_h + del_tri],
             [T::from_f64(0.5), implant_h + p_i2],
             [T::from_f64(-0.5), p_t1],
-            [T::from_f64(0.5), T::from_f64(TOE2_POSES.get(pose).copied().unwrap_or(0.0))],
+            [
+                T::from_f64(0.5),
+                T::from_f64(TOE2_POSES.get(pose).copied().unwrap_or(0.0)),
+            ],
         ],
         stiffness: [k0, ka, kb, kc, k1, k2],
     }
@@ -220,7 +229,12 @@ pub(crate) fn pdm_posture<T: Real>(index: usize, pose: usize) -> PdmPosture<T> {
 /// [`pdm_network`] into an empty network, in place: the network is 1.4 KB at f64 (each
 /// element has room for a muscle's parameters), and returning it by value cost two copies,
 /// a tenth of the posture.
-fn build_pdm<T: Real>(net: &mut Network<T, 6, 6>, index: usize, pose: usize, force: T) -> Result<(), Error> {
+fn build_pdm<T: Real>(
+    net: &mut Network<T, 6, 6>,
+    index: usize,
+    pose: usize,
+    force: T,
+) -> Result<(), Error> {
     check_posture(index, pose)?;
     let p = pdm_posture::<T>(index, pose);
     for (i, q) in p.positions.iter().enumerate() {

@@ -45,7 +45,10 @@ const FREE_ENDS: [f64; 6] = [2.0, 2.0, 2.0, 2.0, 1.0, 1.0];
 /// generic path.
 pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<ToeForces<T>> {
     // Geometry and stiffness as `build_pdm` gets them.
-    let PdmPosture { positions: mut pos, stiffness } = pdm_posture::<T>(index, pose);
+    let PdmPosture {
+        positions: mut pos,
+        stiffness,
+    } = pdm_posture::<T>(index, pose);
     let load = [T::ZERO, -force];
 
     // Pass 1 by the force method: columns, Bᵀf, 1/k, the Gram matrix and trace K.
@@ -109,7 +112,10 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
         let u = x[free];
         *t = stiffness[e] * (dx * u[0] + dy * u[1]).abs() / (dx * dx + dy * dy).sqrt();
     }
-    Some(ToeForces { toe1: toe[0], toe2: toe[1] })
+    Some(ToeForces {
+        toe1: toe[0],
+        toe2: toe[1],
+    })
 }
 
 /// The force method's `z = G⁻¹·diag(1/k)·G⁻¹·Bᵀf` for the PDM's Gram matrix (what
@@ -127,7 +133,12 @@ pub(super) fn posture<T: Real>(index: usize, pose: usize, force: T) -> Option<To
 /// rounding differs from the column order's in the last bits, by more at the sweep's
 /// nearly singular postures; `tests/thesis_kernel.rs` bounds the difference in f64 and
 /// checks that in f32 the kernel is as accurate as the generic path.
-fn gram_solve<T: Real>(g: &Square<T, 6>, bt_f: &[T; 6], inv_k: &[T; 6], trace_k: T) -> Option<[T; 6]> {
+fn gram_solve<T: Real>(
+    g: &Square<T, 6>,
+    bt_f: &[T; 6],
+    inv_k: &[T; 6],
+    trace_k: T,
+) -> Option<[T; 6]> {
     // The three independent pivots and their columns (rows 1, 2, 3 only: PAIRS).
     let (d0, d4, d5) = (g[0][0], g[4][4], g[5][5]);
     if !(d0 > T::ZERO && d4 > T::ZERO && d5 > T::ZERO) {

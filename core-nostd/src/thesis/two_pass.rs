@@ -348,7 +348,8 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
             (false, true) => (e.to, e.from),
             _ => continue,
         };
-        let d = Direction::thesis(pos.node(e.from), pos.node(e.to)).ok_or(Error::ZeroLengthElement { element: i })?;
+        let d = Direction::thesis(pos.node(e.from), pos.node(e.to))
+            .ok_or(Error::ZeroLengthElement { element: i })?;
         let b = stiffness_block(e.stiffness, d);
         let u = displacement.node(other);
         let r = reaction.node(held);
