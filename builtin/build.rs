@@ -109,12 +109,13 @@ fn main() {
         for (j, joint) in m.joints.iter().enumerate() {
             writeln!(
                 b,
-                "            *joints.get_mut({j}).ok_or(Error::CapacityExceeded {{ field: \"joints\", count: {}, capacity }})? = Some(Joint::new(&*net, {}, [{}, {}], {})?);",
+                "            *joints.get_mut({j}).ok_or(Error::CapacityExceeded {{ field: \"joints\", count: {}, capacity }})? = Some(Joint::new(&*net, {}, [{}, {}], {}, tendon_core::posture::Action::{:?})?);",
                 m.joints.len(),
                 joint.node,
                 f(joint.direction[0]),
                 f(joint.direction[1]),
-                f(joint.moment_arm)
+                f(joint.moment_arm),
+                joint.action
             )
             .unwrap();
         }

@@ -38,8 +38,8 @@ fn solve(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-/// The packaged example with its two fingertips moved by their joints (1 cm moment arm,
-/// along +x), for `tendon solve`.
+/// The packaged example with its two fingertips moved by their joints (flexors, 1 cm moment
+/// arm, along −x), for `tendon solve`.
 fn posed_model(dir: &Path, k: usize, angles: &[f64]) -> PathBuf {
     let text =
         std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
@@ -53,7 +53,7 @@ fn posed_model(dir: &Path, k: usize, angles: &[f64]) -> PathBuf {
             {
                 Some((old, a)) => {
                     moved += 1;
-                    format!("x = {:?}", old[4..].parse::<f64>().unwrap() + 0.01 * a)
+                    format!("x = {:?}", old[4..].parse::<f64>().unwrap() - 0.01 * a)
                 }
                 None => line.to_string(),
             }
@@ -211,6 +211,21 @@ fn check(version: u32) {
             b["recovered"], "ok",
             "FMI {version}: {label}: instance not usable after Reset"
         );
+        // A file that is not a model file is never quoted: not its lines, not the
+        // environment behind /proc/self/environ.
+        for m in b["logged"].as_array().unwrap() {
+            let m = m.as_str().unwrap();
+            assert!(
+                !m.contains("TENDON_SECRET_LINE"),
+                "FMI {version}: {label}: the message quotes the file: {m}"
+            );
+            for e in out["environment"].as_array().unwrap() {
+                assert!(
+                    !m.contains(e.as_str().unwrap()),
+                    "FMI {version}: {label}: the message quotes the environment: {m}"
+                );
+            }
+        }
         eprintln!("FMI {version}: {label}: {}", b["logged"][0]);
     }
 }
@@ -241,7 +256,8 @@ fn human_pdm_fmu_matches_tendon_solve() {
     let mut rng = Rng(0x4a4d);
     let angles: Vec<f64> = (0..4).map(|_| rng.range(-0.2, 0.9)).collect();
     let fingers = ["index", "middle", "ring", "little"];
-    // The posture as a model file: each fingertip moved distally by 1 cm × angle.
+    // The posture as a model file: each fingertip moved back along its tendon (a flexor) by
+    // 1 cm × angle.
     let text = std::fs::read_to_string(&model).unwrap();
     let (mut posed, mut current) = (String::new(), String::new());
     for line in text.lines() {
@@ -252,7 +268,7 @@ fn human_pdm_fmu_matches_tendon_solve() {
             Some(k) if line.starts_with("x = ") => {
                 posed += &format!(
                     "x = {:?}\n",
-                    line[4..].parse::<f64>().unwrap() + 0.01 * angles[k]
+                    line[4..].parse::<f64>().unwrap() - 0.01 * angles[k]
                 )
             }
             _ => posed += &format!("{line}\n"),
@@ -276,8 +292,7 @@ fn human_pdm_fmu_matches_tendon_solve() {
         let v: serde_json::Value = serde_json::from_slice(
             o.stdout
                 .split(|b| *b == b'\n')
-                .filter(|l| l.starts_with(b"{"))
-                .last()
+                .rfind(|l| l.starts_with(b"{"))
                 .unwrap(),
         )
         .unwrap();

@@ -72,8 +72,18 @@ fn grasp(dir: &Path, extra: &[&str]) -> Vec<(String, f64, [f64; 4], f64)> {
         .collect()
 }
 
+/// Finger forces (index, middle, ring, little) and the muscle force at two postures of
+/// the default grasp (index blocked at 20°): every finger at 20°, and the free fingers
+/// closed to 60°; as README.md quotes them (N, to 0.1 N).
+const README_FIGURES: [(&str, f64, [f64; 4], f64); 4] = [
+    ("coupled", 20.0, [66.6, 68.6, 68.6, 66.6], 269.5),
+    ("coupled", 60.0, [140.4, 31.7, 38.4, 42.7], 252.1),
+    ("pdm", 20.0, [62.7, 62.7, 62.7, 62.7], 250.7),
+    ("pdm", 60.0, [76.8, 47.5, 54.3, 54.4], 233.0),
+];
+
 #[test]
-fn equal_postures_split_by_symmetry_and_the_blocked_finger_keeps_more_with_the_pdm() {
+fn the_blocked_finger_takes_the_coupled_force_and_the_pdm_shares_it() {
     let dir = scratch("human-grasp");
     let rows = grasp(&dir, &[]);
     for (net, closing, f, muscle) in &rows {
@@ -85,19 +95,97 @@ fn equal_postures_split_by_symmetry_and_the_blocked_finger_keeps_more_with_the_p
             );
         }
     }
-    let at = |net: &str, c: f64| rows.iter().find(|r| r.0 == net && r.1 == c).unwrap().2;
-    // Blocked at 20°, the others at 60°: the coupled transfer all but drops the index
-    // finger; the PDM keeps most of its force.
-    let (coupled, pdm) = (at("coupled", 60.0), at("pdm", 60.0));
+    let at = |net: &str, c: f64| rows.iter().find(|r| r.0 == net && r.1 == c).unwrap();
+    // The FDP is a flexor: the free fingers closing past the blocked one slacken their
+    // tendons' paths, so the coupled transfer loads the blocked index (the clinical story
+    // of the seed's Figure 1.1.1) and the free fingers lose force as they close.
+    let (coupled, pdm) = (at("coupled", 60.0).2, at("pdm", 60.0).2);
+    let free = |f: [f64; 4]| {
+        f[1..]
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(lo, hi), &x| (lo.min(x), hi.max(x)))
+    };
+    let (c_lo, c_hi) = free(coupled);
+    let (p_lo, p_hi) = free(pdm);
     assert!(
-        coupled[0] < 0.15 * at("coupled", 20.0)[0],
-        "coupled index at 60°: {coupled:?}"
+        coupled[0] > 3.0 * c_hi,
+        "coupled at 60°: the blocked index must carry most: {coupled:?}"
     );
     assert!(
-        pdm[0] > 0.6 * at("pdm", 20.0)[0] && pdm[0] > 5.0 * coupled[0],
-        "PDM index at 60°: {pdm:?} vs coupled {coupled:?}"
+        coupled[0] > 2.0 * at("coupled", 20.0).2[0],
+        "coupled: the blocked index gains as the others close: {coupled:?}"
     );
-    eprintln!("index finger force blocked at 20°, others at 60°: coupled {:.1} N, PDM {:.1} N (at 20°: {:.1} / {:.1} N)", coupled[0], pdm[0], at("coupled", 20.0)[0], at("pdm", 20.0)[0]);
+    // The PDM shares it more evenly: a smaller ratio of largest to smallest finger force,
+    // and every free finger keeps more than coupled.
+    assert!(
+        pdm[0] / p_lo < 0.5 * coupled[0] / c_lo,
+        "PDM {pdm:?} vs coupled {coupled:?}"
+    );
+    assert!(
+        p_lo > c_lo && p_hi > c_hi,
+        "PDM {pdm:?} vs coupled {coupled:?}"
+    );
+    // README.md: "4.4× the weakest free finger … 1.6×".
+    assert!(
+        ((coupled[0] / c_lo) * 10.0).round() == 44.0 && ((pdm[0] / p_lo) * 10.0).round() == 16.0,
+        "{coupled:?} {pdm:?}"
+    );
+
+    // Against the independent reference (tests/python/grasp_balance.py: SciPy's root of
+    // the force balance with every element force from OpenSim itself, the tips placed
+    // from anatomy), at the postures README.md quotes.
+    let postures = r#"[{"index_mcp": 20, "middle_mcp": 20, "ring_mcp": 20, "little_mcp": 20},
+                       {"index_mcp": 20, "middle_mcp": 60, "ring_mcp": 60, "little_mcp": 60}]"#;
+    std::fs::write(dir.join("postures.json"), postures).unwrap();
+    for (net, file) in [
+        ("coupled", "ecrl_fdp_coupled.toml"),
+        ("pdm", "ecrl_fdp_pdm.toml"),
+    ] {
+        let out = dir.join(format!("{net}-reference.json"));
+        python(
+            "grasp_balance.py",
+            &[
+                root().join("models/human").join(file).to_str().unwrap(),
+                dir.join("postures.json").to_str().unwrap(),
+                out.to_str().unwrap(),
+            ],
+        );
+        let reference: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        for (k, closing) in [20.0, 60.0].into_iter().enumerate() {
+            let r = &reference[k];
+            assert_eq!(
+                r["converged"], true,
+                "{net} {closing}: the reference found no balance: {r}"
+            );
+            let row = at(net, closing);
+            let muscle = r["forces"]["ecrl"].as_f64().unwrap();
+            assert!(
+                (row.3 - muscle).abs() <= 1e-5 * muscle,
+                "{net} {closing}: muscle {} vs OpenSim reference {muscle}",
+                row.3
+            );
+            let (_, _, quoted, quoted_muscle) = README_FIGURES
+                .iter()
+                .find(|q| q.0 == net && q.1 == closing)
+                .unwrap();
+            assert!((muscle - quoted_muscle).abs() <= 0.05, "{net} {closing}: README quotes the muscle at {quoted_muscle} N, the reference gives {muscle:.3}");
+            for (i, finger) in ["index", "middle", "ring", "little"].iter().enumerate() {
+                let want = r["forces"][format!("fdp_{finger}")].as_f64().unwrap();
+                assert!(
+                    (row.2[i] - want).abs() <= 1e-5 * muscle,
+                    "{net} {closing} {finger}: {} vs OpenSim reference {want}",
+                    row.2[i]
+                );
+                assert!(
+                    (want - quoted[i]).abs() <= 0.05,
+                    "{net} {closing} {finger}: README quotes {} N, the reference gives {want:.3}",
+                    quoted[i]
+                );
+            }
+        }
+    }
+    eprintln!("blocked index at 20°, others at 60°: coupled {coupled:.1?} N, PDM {pdm:.1?} N");
 }
 
 /// Positions and forces of one solved model, by id.
@@ -138,7 +226,8 @@ fn posed_pdm(dir: &Path, file: &Path, angles: [f64; 4], tag: &str) -> Solved {
         match fingers.iter().position(|f| current == format!("tip_{f}")) {
             Some(k) if line.starts_with("x = ") => {
                 let x: f64 = line[4..].parse().unwrap();
-                out += &format!("x = {:?}\n", x + 0.01 * angles[k].to_radians());
+                // A flexor: flexing moves the tip back along its tendon (−x here).
+                out += &format!("x = {:?}\n", x - 0.01 * angles[k].to_radians());
             }
             _ => {
                 out += line;

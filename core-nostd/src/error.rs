@@ -49,6 +49,15 @@ pub enum Error {
     /// The equilibrium solver stopped without an equilibrium (a muscle stretched or
     /// shortened beyond any balance, a snap-through); nothing was changed.
     NotConverged { iterations: usize, residual: f64 },
+    /// A joint's flexion direction contradicts its stated action (see
+    /// [`crate::posture`]): `along` is the cosine between the direction and the tendons
+    /// that end at `node` (outwards), which must be > 0 for an extensor and < 0 for a
+    /// flexor (0: no tendon ends there, or the direction is perpendicular to it).
+    JointAgainstTendon {
+        node: usize,
+        action: &'static str,
+        along: f64,
+    },
 }
 
 impl Error {
@@ -64,6 +73,7 @@ impl Error {
             | Error::OutOfRange { field, .. } => field,
             Error::ZeroLengthElement { .. } => "element (zero length)",
             Error::NotConverged { .. } => "equilibrium (not converged)",
+            Error::JointAgainstTendon { .. } => "joint.direction (against its action)",
         }
     }
 }
@@ -96,6 +106,10 @@ impl fmt::Display for Error {
             Error::NotConverged { iterations, residual } => write!(
                 f,
                 "no equilibrium found: the solver stopped after {iterations} iterations with an out-of-balance force of {residual}"
+            ),
+            Error::JointAgainstTendon { node, action, along } => write!(
+                f,
+                "joint at node {node}: action = \"{action}\" but its direction makes cosine {along} with the tendon ending there (pointing from the tendon's far end to the node); an extensor's flexion moves the node away from the muscle (cosine > 0), a flexor's back along its tendon (cosine < 0), and a node needs a tendon ending there"
             ),
         }
     }

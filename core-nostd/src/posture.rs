@@ -1,18 +1,46 @@
-//! Postures: joints that move held nodes (toe tips) with their joint angle.
+//! Postures: joints that move held nodes (toe tips, fingertips) with their joint angle.
 //!
 //! A joint is modelled by its tendon excursion (Landsmeer's model I, as in the thesis'
 //! conversion `τ = r × F`, seed §3.2.1): turning the joint by `θ` moves the node by
-//! `r·θ` along a fixed direction, `r` the moment arm. Flexion (θ > 0) moves a toe away
-//! from the muscle and stretches its extensor tendon (seed §3.2.3: "flexed positions
-//! translated to the node being positioned in the positive y direction, stretching the
-//! tendon element"). The joint torque produced by the network is `r` times the
-//! component of the support reaction along that direction — the extension torque the
-//! thesis measures when it is positive.
+//! `r·θ` along a fixed direction, `r` the moment arm.
+//!
+//! Sign convention: every joint states its [`Action`], which way flexion (θ > 0) moves its
+//! node relative to the tendon that ends there.
+//! - [`Action::Extensor`] (the chicken EDL of the thesis): flexion moves the node away from
+//!   the muscle and stretches its tendon (seed §3.2.3: "flexed positions translated to the
+//!   node being positioned in the positive y direction, stretching the tendon element").
+//! - [`Action::Flexor`] (the human FDP): flexion shortens the tendon's path (excursion =
+//!   moment arm × angle, taken up proximally), so the node moves back along its tendon,
+//!   towards the muscle.
+//!
+//! The joint torque is the torque the network's pull on the node produces about the
+//! joint, positive in the joint's own action: an extension torque for an extensor (what
+//! the thesis measures), a flexion torque for a flexor. A tension-only tendon therefore
+//! gives a torque ≥ 0 either way.
 
 use crate::dofs::DofVector;
 use crate::error::Error;
-use crate::network::Network;
+use crate::network::{ElementKind, Network};
 use crate::real::Real;
+
+/// Which way a joint's flexion moves its node relative to the tendon that ends there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Action {
+    /// Flexion moves the node away from the muscle, stretching the tendon (chicken EDL).
+    Extensor,
+    /// Flexion moves the node back along the tendon, towards the muscle (human FDP).
+    Flexor,
+}
+
+impl Action {
+    /// The name used in model files (`action = "flexor"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Action::Extensor => "extensor",
+            Action::Flexor => "flexor",
+        }
+    }
+}
 
 /// A joint that places one held node.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,15 +52,47 @@ pub struct Joint<T> {
     pub direction: [T; 2],
     /// Moment arm = excursion per radian, in model length units.
     pub moment_arm: T,
+    /// Extensor or flexor: the sign of the torque (see the module doc).
+    pub action: Action,
+}
+
+/// The sum of the unit vectors from the far end of every tendon or muscle element that
+/// ends at `node` to `node` ("outwards" along its tendons), at the drawn configuration;
+/// `None` if no such element ends there.
+pub fn outward_along_tendons<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    node: usize,
+) -> Option<[T; 2]> {
+    let p = net.position(node);
+    let mut sum = [T::ZERO; 2];
+    let mut any = false;
+    for e in net.elements() {
+        if e.kind == ElementKind::Strut || (e.from != node && e.to != node) {
+            continue;
+        }
+        let q = net.position(if e.from == node { e.to } else { e.from });
+        let d = [p[0] - q[0], p[1] - q[1]];
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if l > T::ZERO {
+            sum = [sum[0] + d[0] / l, sum[1] + d[1] / l];
+            any = true;
+        }
+    }
+    any.then_some(sum)
 }
 
 impl<T: Real> Joint<T> {
-    /// A joint at `node`'s current position, moving along `direction` (normalised here).
+    /// A joint at `node`'s current position, moving along `direction` (normalised here) as
+    /// it flexes. The direction must agree with `action`: its component along the tendons
+    /// that end at the node (from their far ends to the node) positive for an extensor,
+    /// negative for a flexor ([`Error::JointAgainstTendon`] otherwise); a node with no
+    /// tendon ending there is refused too.
     pub fn new<const N: usize, const E: usize>(
         net: &Network<T, N, E>,
         node: usize,
         direction: [T; 2],
         moment_arm: T,
+        action: Action,
     ) -> Result<Self, Error> {
         if node >= net.nodes().len() {
             return Err(Error::IndexOutOfRange {
@@ -58,11 +118,35 @@ impl<T: Real> Joint<T> {
                 max: f64::MAX,
             });
         }
+        let direction = [direction[0] / n, direction[1] / n];
+        let along = match outward_along_tendons(net, node) {
+            Some(u) => {
+                let m = (u[0] * u[0] + u[1] * u[1]).sqrt();
+                if m > T::ZERO {
+                    (direction[0] * u[0] + direction[1] * u[1]) / m
+                } else {
+                    T::ZERO
+                }
+            }
+            None => T::ZERO,
+        };
+        let agrees = match action {
+            Action::Extensor => along > T::ZERO,
+            Action::Flexor => along < T::ZERO,
+        };
+        if !agrees {
+            return Err(Error::JointAgainstTendon {
+                node,
+                action: action.name(),
+                along: along.to_f64(),
+            });
+        }
         Ok(Joint {
             node,
             neutral: net.position(node),
-            direction: [direction[0] / n, direction[1] / n],
+            direction,
             moment_arm,
+            action,
         })
     }
 
@@ -88,9 +172,14 @@ impl<T: Real> Joint<T> {
     }
 
     /// Joint torque from the support reaction at the node (force × model length),
-    /// positive when the network pulls the node back against flexion (extension).
+    /// positive in the joint's action: the network pulls an extensor's node against
+    /// flexion (the support pushes it along `direction`), a flexor's node along flexion.
     pub fn torque<const N: usize>(&self, reaction: &DofVector<T, N>) -> T {
         let r = reaction.node(self.node);
-        self.moment_arm * (r[0] * self.direction[0] + r[1] * self.direction[1])
+        let along = self.moment_arm * (r[0] * self.direction[0] + r[1] * self.direction[1]);
+        match self.action {
+            Action::Extensor => along,
+            Action::Flexor => -along,
+        }
     }
 }

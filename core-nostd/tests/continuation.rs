@@ -7,7 +7,7 @@ use tendon_core::continuation::Path;
 use tendon_core::dofs::DofVector;
 use tendon_core::equilibrium::{solve, Settings};
 use tendon_core::network::{ElementKind, Network};
-use tendon_core::posture::Joint;
+use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 
 /// A free node between two held ones (positions are all the predictor reads).
@@ -166,8 +166,22 @@ fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
             .unwrap();
     }
     net.set_load(0, 0.0, -100.0).unwrap();
-    let toe1 = Joint::new(&net, 4, [0.0, 1.0], 2.546_479_089_470_325_4).unwrap();
-    let toe2 = Joint::new(&net, 5, [0.0, 1.0], 2.359_705_766_652_152_4).unwrap();
+    let toe1 = Joint::new(
+        &net,
+        4,
+        [0.0, 1.0],
+        2.546_479_089_470_325_4,
+        Action::Extensor,
+    )
+    .unwrap();
+    let toe2 = Joint::new(
+        &net,
+        5,
+        [0.0, 1.0],
+        2.359_705_766_652_152_4,
+        Action::Extensor,
+    )
+    .unwrap();
     (net, [toe1, toe2])
 }
 

@@ -7,7 +7,7 @@ use tendon_core::muscle::activation::ActivationDynamics;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::Network;
-use tendon_core::posture::Joint;
+use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::Error;
 
@@ -34,7 +34,7 @@ fn chain_with(activation: f64, length: f64, fibers: FiberDynamics) -> (Sim, Thel
     net.add_muscle(origin, junction, m, activation, false)
         .unwrap();
     net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
-    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM, Action::Extensor).unwrap();
     (
         Sim::new(
             net,
@@ -276,7 +276,7 @@ fn unit_to_toe(settings: SimulatorSettings<f64>) -> (Sim, Thelen2003<f64>) {
     let origin = net.add_node(0.0, 0.0, true).unwrap();
     let toe = net.add_node(LTS + LOPT, 0.0, true).unwrap();
     net.add_muscle(origin, toe, m, 0.5, true).unwrap();
-    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM, Action::Extensor).unwrap();
     (Sim::new(net, &[joint], settings).unwrap(), m)
 }
 
@@ -377,7 +377,7 @@ fn f32_simulator_tracks_f64() {
     net.add_muscle(o, j, m32, 0.01, false).unwrap();
     net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
         .unwrap();
-    let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32).unwrap();
+    let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32, Action::Extensor).unwrap();
     let mut s32 =
         Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
     let (mut s64, _) = chain_with(0.01, LTS + LOPT * 1.05, FiberDynamics::ForceVelocity);

@@ -2,14 +2,15 @@
 and middle, each a body on a pin MCP joint with passive tissue stiffness and damping) whose
 joint angles drive the FMU at every step, while the FMU's joint torques act back on the
 model through CoordinateActuators. The donor muscle is stimulated by FES from 50 ms on
-(5 mA, 500 us, 50 Hz), so the fingers extend against their passive tissue and settle.
+(5 mA, 500 us, 50 Hz), so the fingers flex against their passive tissue and settle (the
+transfer's FDP tendons are flexors: the FMU's torques are flexion torques).
 
     cargo xtask fmu
     .venv/bin/pip install fmpy opensim
     .venv/bin/python examples/python/opensim_pipeline.py [--fmu ...] [--out out/opensim_pipeline.csv] [--check]
 
 With --check it asserts that both fingers end at rest where the tissue torque balances the
-FMU's torque (q = rest - tau/k), which only holds if the coupling is right.
+FMU's torque (q = rest + tau/k), which only holds if the coupling is right.
 """
 import argparse
 import os
@@ -94,7 +95,7 @@ def main():
         fmu.setReal(angles, q)
         tau = fmu.getReal(torques)  # reflects the angles just set
         for f, x in zip(functions, tau):
-            f.setValue(-x)  # the network's torque extends: it acts against flexion
+            f.setValue(x)  # the network's torque is a flexion torque (the FDP is a flexor)
         fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         t += h
         state = manager.integrate(t)
@@ -109,9 +110,9 @@ def main():
     print(f"wrote {a.out}: at {t_end:.2f} s index {qi:.4f} rad, middle {qm:.4f} rad; torques {ti:.4f}, {tm:.4f} N·m; activation {act:.3f}")
     if a.check:
         for name, q, tau in (("index", qi, ti), ("middle", qm, tm)):
-            expected = REST - tau / STIFFNESS
+            expected = REST + tau / STIFFNESS
             assert abs(q - expected) < 2e-3, f"{name}: at rest {q} rad, but tissue balances the network torque at {expected} rad"
-            assert q < REST - 0.05, f"{name}: the stimulated muscle did not extend the finger ({q} rad)"
+            assert q > REST + 0.05, f"{name}: the stimulated muscle did not flex the finger ({q} rad)"
         print("check: both fingers settle where passive tissue balances the network torque")
 
 

@@ -8,7 +8,8 @@ and 4.3.4).
     .venv/bin/python examples/python/posture_sweep.py [--fmu target/fmu/fmi2/TendonNetwork.fmu] [--out out/fmu_sweep]
 
 Writes OUT.csv and OUT.png. With --check it also asserts that the sweep converged and that
-the index torque rises as the index finger flexes (its tendon is stretched).
+the index torque falls as the index finger flexes (the FDP is a flexor: flexing shortens its
+tendon's path, so the held muscle pulls it less).
 """
 import argparse
 import os
@@ -66,8 +67,8 @@ def main():
         for m, r in runs.items():
             assert r["solver.converged"].all(), f"middle {m}: a posture did not converge"
             tau = r["joint.index_mcp.torque"]
-            assert tau[-1] > tau[0], f"middle {m}: index torque does not rise with flexion ({tau[0]} -> {tau[-1]})"
-        print("check: all postures converged; index torque rises with index flexion")
+            assert tau[-1] < tau[0], f"middle {m}: index torque does not fall with flexion ({tau[0]} -> {tau[-1]})"
+        print("check: all postures converged; index torque falls with index flexion")
 
 
 if __name__ == "__main__":

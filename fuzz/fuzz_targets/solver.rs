@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use tendon_core::equilibrium::{solve, Settings};
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::{ElementKind, Network};
-use tendon_core::posture::Joint;
+use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 
 struct Bytes<'a>(&'a [u8]);
@@ -60,7 +60,10 @@ fuzz_target!(|data: &[u8]| {
         }
     }
     // The per-timestep simulator with a joint on the first held node, if any.
-    let joint = net.nodes().iter().position(|nd| nd.fixed).and_then(|j| Joint::new(&net, j, [b.real(), b.real()], b.real().abs()).ok());
+    let joint = net.nodes().iter().position(|nd| nd.fixed).and_then(|j| {
+        let action = if b.byte() % 2 == 0 { Action::Extensor } else { Action::Flexor };
+        Joint::new(&net, j, [b.real(), b.real()], b.real().abs(), action).ok()
+    });
     let joints: Vec<Joint<f64>> = joint.into_iter().collect();
     let Ok(mut sim) = Simulator::<f64, 8, 12, 2>::new(net, &joints, SimulatorSettings { solver: settings, ..SimulatorSettings::default() }) else { return };
     for _ in 0..(b.byte() % 6) {

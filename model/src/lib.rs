@@ -24,9 +24,13 @@
 //!
 //! [[joint]]            # optional extension: a joint that places a fixed node
 //! id = "toe1_mtp"
-//! node = "toe1"        # must be fixed; its position above is the 0° posture
+//! node = "toe1"        # must be fixed, with a tendon ending there; its position above is the 0° posture
 //! moment_arm = 2.547   # model length units (excursion per radian)
-//! direction = [0.0, 1.0]  # where the node moves as the joint flexes (+angle)
+//! action = "extensor"  # required: "extensor" (flexion moves the node away from the muscle,
+//!                      # stretching its tendon: the chicken EDL) | "flexor" (flexion moves it
+//!                      # back along its tendon: the human FDP)
+//! direction = [0.0, 1.0]  # optional: where the node moves as the joint flexes (+angle); must
+//!                      # agree with `action`; default: along the tendon ending there
 //!
 //! [units]              # optional extension
 //! length = 0.02326     # metres per model length unit (for torques in N·m)
@@ -40,6 +44,7 @@
 //! missing or duplicate ids, unknown node references, an element joining a node to
 //! itself or of zero length, non-finite numbers, non-positive stiffness or slack
 //! length, more nodes or elements than the compiled capacity.
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
 use std::collections::HashMap;
 use std::fmt;
@@ -48,6 +53,7 @@ use serde::Deserialize;
 use tendon_core::equilibrium::Settings;
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::{ElementKind, Network};
+pub use tendon_core::posture::Action;
 use toml::Spanned;
 
 /// A node or element id as written in the file.
@@ -131,7 +137,8 @@ struct JointSpec {
     id: Spanned<Id>,
     node: Spanned<Id>,
     moment_arm: Spanned<f64>,
-    direction: Spanned<[f64; 2]>,
+    action: Spanned<String>,
+    direction: Option<Spanned<[f64; 2]>>,
 }
 
 #[derive(Deserialize)]
@@ -226,8 +233,12 @@ pub struct JointDesc {
     pub node: usize,
     /// Model length units per radian.
     pub moment_arm: f64,
-    /// Direction the node moves as the joint flexes (not normalised).
+    /// Direction the node moves as the joint flexes (not normalised): as written, or
+    /// along the tendon ending at the node (away from the muscle for an extensor, back
+    /// towards it for a flexor).
     pub direction: [f64; 2],
+    /// Extensor or flexor (`tendon_core::posture`'s sign convention).
+    pub action: Action,
 }
 
 /// A validated model file.
@@ -241,6 +252,141 @@ pub struct Model {
     /// Metres per model length unit (`[units] length`), if given.
     pub length_unit_m: Option<f64>,
     pub settings: Settings<f64>,
+}
+
+/// The sum of the unit vectors from the far end of every tendon or muscle element ending at
+/// `node` to `node`, as drawn (`tendon_core::posture::outward_along_tendons` on the file's
+/// description); `None` if none ends there.
+fn tendons_outward(nodes: &[NodeDesc], elements: &[ElementDesc], node: usize) -> Option<[f64; 2]> {
+    let p = &nodes[node];
+    let mut sum = None;
+    for e in elements
+        .iter()
+        .filter(|e| e.kind != ElementKind::Strut && (e.from == node || e.to == node))
+    {
+        let q = &nodes[if e.from == node { e.to } else { e.from }];
+        let (dx, dy) = (p.x - q.x, p.y - q.y);
+        let l = dx.hypot(dy);
+        if l > 0.0 {
+            let s: [f64; 2] = sum.unwrap_or([0.0; 2]);
+            sum = Some([s[0] + dx / l, s[1] + dy / l]);
+        }
+    }
+    sum
+}
+
+/// A string from a model file as a message quotes it: at most 40 characters, control
+/// characters escaped, so a message never carries much of what it was given.
+pub fn quoted(text: &str) -> String {
+    const MAX: usize = 40;
+    let mut out: String = text
+        .chars()
+        .take(MAX)
+        .collect::<String>()
+        .escape_debug()
+        .collect();
+    if text.chars().count() > MAX {
+        out.push('…');
+    }
+    format!("\"{out}\"")
+}
+
+/// The largest file the product reads (model files, muscle tables): 1 MiB. The largest
+/// network the compiled capacities allow is a few kilobytes of TOML; a bound keeps a
+/// wrong path (`/dev/zero`, a 1 GB log) from taking the host process's memory.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Reads a text file the product takes as input (a model file, a muscle table), safely:
+/// only a regular file (not a directory, device, pipe or socket) of at most
+/// [`MAX_FILE_BYTES`], read with that bound even where the size the system reports is
+/// wrong (`/proc` files report 0), and only UTF-8 text without control characters other
+/// than tab and line ends. No error quotes any of the file's content. `file` names the
+/// path in errors.
+pub fn read_text_file(path: &std::path::Path, file: &str) -> Result<String, ModelError> {
+    use std::io::Read;
+    let refuse = |message: String| ModelError {
+        file: file.to_string(),
+        line: 0,
+        message,
+    };
+    let meta =
+        std::fs::metadata(path).map_err(|e| refuse(format!("cannot read: {}", io_reason(&e))))?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a directory"
+        } else {
+            "a device, pipe or socket"
+        };
+        return Err(refuse(format!("is {what}, not a regular file")));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(refuse(format!(
+            "is {} bytes; at most {MAX_FILE_BYTES} are read",
+            meta.len()
+        )));
+    }
+    let f =
+        std::fs::File::open(path).map_err(|e| refuse(format!("cannot read: {}", io_reason(&e))))?;
+    let mut bytes = Vec::new();
+    f.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| refuse(format!("cannot read: {}", io_reason(&e))))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(refuse(format!(
+            "is more than {MAX_FILE_BYTES} bytes; at most that many are read"
+        )));
+    }
+    if let Some(at) = bytes
+        .iter()
+        .position(|&b| b < 0x20 && !matches!(b, b'\t' | b'\n' | b'\r') || b == 0x7f)
+    {
+        return Err(refuse(format!(
+            "is not a text file (a control byte at offset {at})"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        refuse(format!(
+            "is not UTF-8 text (offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// An I/O error's reason without the OS's wording of the path.
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_string(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        _ => e.to_string(),
+    }
+}
+
+/// Text of a message derived from a parser's (toml, serde) wording: control characters
+/// escaped and at most 160 characters, since such wording can carry the file's own keys
+/// and values.
+fn sanitised(message: &str) -> String {
+    const MAX: usize = 160;
+    let mut out: String = message
+        .chars()
+        .take(MAX)
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_debug().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect();
+    if message.chars().count() > MAX {
+        out.push('…');
+    }
+    out
+}
+
+/// Whether `text` is recognisably a model file: it has a `[[node]]` table. Only then does a
+/// syntax error quote (a short excerpt of) the offending line.
+fn looks_like_a_model(text: &str) -> bool {
+    text.lines().any(|l| l.trim_start().starts_with("[[node]]"))
 }
 
 struct Lines<'a> {
@@ -279,6 +425,18 @@ impl Lines<'_> {
 }
 
 impl Model {
+    /// Reads ([`read_text_file`]: a regular text file of bounded size) and parses a model
+    /// file.
+    pub fn from_file(
+        path: &std::path::Path,
+        max_nodes: usize,
+        max_elements: usize,
+    ) -> Result<Model, ModelError> {
+        let file = path.display().to_string();
+        let text = read_text_file(path, &file)?;
+        Model::parse(&text, &file, max_nodes, max_elements)
+    }
+
     /// Parses and validates a model file's text; `file` names it in errors.
     /// `max_nodes`/`max_elements`: the capacity of the network it will be built into.
     pub fn parse(
@@ -290,16 +448,16 @@ impl Model {
         let lines = Lines { text, file };
         let spec: FileSpec = toml::from_str(text).map_err(|e| {
             let line = e.span().map_or(0, |s| lines.line(s.start));
-            // toml's messages do not always name the key; quoting the line does.
+            // toml's messages do not always name the key; a short excerpt of the line does,
+            // in a file that is recognisably a model file (none of any other file is quoted).
+            if !looks_like_a_model(text) {
+                return ModelError { file: file.to_string(), line: 0, message: "is not a model file (no [[node]] table; models/README.md describes the format)".to_string() };
+            }
             let context = match text.lines().nth(line.wrapping_sub(1)) {
-                Some(l) if line > 0 && !l.trim().is_empty() => format!(" (in `{}`)", l.trim()),
+                Some(l) if line > 0 && !l.trim().is_empty() => format!(" (in {})", quoted(l.trim())),
                 _ => String::new(),
             };
-            ModelError {
-                file: file.to_string(),
-                line,
-                message: format!("{}{context}", e.message()),
-            }
+            ModelError { file: file.to_string(), line, message: format!("{}{context}", sanitised(e.message())) }
         })?;
         if spec.node.len() > max_nodes {
             let n = &spec.node[max_nodes];
@@ -567,18 +725,51 @@ impl Model {
                 );
             }
             let moment_arm = lines.positive("joint.moment_arm", &j.moment_arm)?;
-            let d = *j.direction.get_ref();
-            if !d.iter().all(|v| v.is_finite()) || d == [0.0, 0.0] {
-                return lines.err(
-                    j.direction.span(),
-                    format!("joint.direction = {d:?} must be a finite, non-zero vector"),
-                );
-            }
+            let action = match j.action.get_ref().as_str() {
+                "extensor" => Action::Extensor,
+                "flexor" => Action::Flexor,
+                other => {
+                    return lines.err(j.action.span(), format!("joint.action = {} must be \"extensor\" (flexion moves the node away from the muscle, stretching its tendon) or \"flexor\" (flexion moves it back along its tendon)", quoted(other)))
+                }
+            };
+            // The tendons that end at the node, outwards (from their far ends to the node).
+            let outward = tendons_outward(&nodes, &elements, node);
+            let Some(outward) = outward else {
+                return lines.err(j.node.span(), format!("joint.node = {} has no tendon or muscle ending there (a joint moves a tendon's insertion)", j.node.get_ref()));
+            };
+            let sign = if action == Action::Extensor {
+                1.0
+            } else {
+                -1.0
+            };
+            let direction = match &j.direction {
+                None => [sign * outward[0], sign * outward[1]],
+                Some(dir) => {
+                    let d = *dir.get_ref();
+                    if !d.iter().all(|v| v.is_finite()) || d == [0.0, 0.0] {
+                        return lines.err(
+                            dir.span(),
+                            format!("joint.direction = {d:?} must be a finite, non-zero vector"),
+                        );
+                    }
+                    let along = (d[0] * outward[0] + d[1] * outward[1]) / d[0].hypot(d[1]);
+                    if !(sign * along > 0.0) {
+                        let (want, way) = if action == Action::Extensor {
+                            ("> 0", "away from the muscle")
+                        } else {
+                            ("< 0", "back along its tendon, towards the muscle")
+                        };
+                        return lines.err(dir.span(), format!("joint.direction = {d:?} makes cosine {along:.3} with the tendon ending at the node; action = \"{}\" needs {want} (flexion moves the node {way})", action.name()));
+                    }
+                    d
+                }
+            };
             joints.push(JointDesc {
                 id,
                 node,
                 moment_arm,
-                direction: d,
+                direction,
+                action,
             });
         }
         let length_unit_m = match spec.units.as_ref().and_then(|u| u.length.as_ref()) {
@@ -625,7 +816,9 @@ impl Model {
     ) -> Result<Vec<tendon_core::posture::Joint<f64>>, tendon_core::Error> {
         self.joints
             .iter()
-            .map(|j| tendon_core::posture::Joint::new(net, j.node, j.direction, j.moment_arm))
+            .map(|j| {
+                tendon_core::posture::Joint::new(net, j.node, j.direction, j.moment_arm, j.action)
+            })
             .collect()
     }
 

@@ -43,8 +43,10 @@ HEADER = """# ECRL-to-FDP tendon transfer with four FDP tendons (index, middle, 
 #
 # Joints: one flexion joint per finger at its fingertip node, moment arm 10 mm (the FDP's
 # flexion moment arm about the MCP is about 1 cm: Brand & Hollister, Clinical Mechanics of
-# the Hand, 1999; one representative value for all four); flexion moves the tip distally
-# (+x), stretching its tendon. Fingertips 16 mm apart in y.
+# the Hand, 1999; one representative value for all four). The FDP is a FLEXOR: flexing a
+# finger shortens its tendon's path by moment arm x angle, taken up proximally, so the tip
+# node moves back along its tendon, towards the suture or the implant (-x); a finger that
+# closes further than the others slackens its tendon. Fingertips 16 mm apart in y.
 #
 # Geometry is illustrative (planar); lengths in metres, forces in N, torques in N*m.
 """
@@ -78,7 +80,7 @@ def linear(i, a, b, pa, pb, kind, k, comment):
 
 
 def joints():
-    return "".join(f'[[joint]]\nid = "{n}_mcp"\nnode = "tip_{n}"\nmoment_arm = 0.01\ndirection = [1.0, 0.0]\n\n' for n, _ in TIPS)
+    return "".join(f'[[joint]]\nid = "{n}_mcp"\nnode = "tip_{n}"\nmoment_arm = 0.01\naction = "flexor"  # flexion moves the tip back along its tendon\n\n' for n, _ in TIPS)
 
 
 units = "[units]\nlength = 1.0\n\n"

@@ -215,6 +215,29 @@ def main(qpath, opath):
         d.fmu.enterInitializationMode()
         d.fmu.exitInitializationMode()
     case("model file that does not exist", missing_model)
+    # Files that are not model files, named by the model parameter: refused at once, and
+    # no message quotes any of their content.
+    import os
+    import tempfile
+    scratch = tempfile.mkdtemp()
+    big = os.path.join(scratch, "big.toml")
+    with open(big, "wb") as f:
+        f.truncate(1 << 30)  # 1 GB, sparse
+    os.mkdir(os.path.join(scratch, "folder.toml"))
+    secret = os.path.join(scratch, "secret.toml")
+    open(secret, "w").write("root:TENDON_SECRET_LINE:19000:0:99999:7:::\n")
+    def model_parameter(value):
+        def act(d):
+            d.fmu.reset()
+            if q["version"] == 2:
+                d.fmu.setupExperiment(startTime=0.0)
+            d.set("model", value)
+            d.fmu.enterInitializationMode()
+            d.fmu.exitInitializationMode()
+        return act
+    for value in ["/dev/zero", "/proc/self/environ", os.path.join(scratch, "folder.toml"), big, secret, "../model.toml"]:
+        case(f"model parameter {value}", model_parameter(value))
+    out["environment"] = [e for e in open("/proc/self/environ", "rb").read().decode(errors="replace").split("\0") if len(e) >= 8]
     out["bad"] = bad
     json.dump(out, open(opath, "w"))
 

@@ -60,7 +60,7 @@ fn stack_high_water() -> usize {
 
 /// The built joints as a plain array (the simulator takes a slice of its first `joints`).
 fn joint_list<const K: usize>(joints: &[Option<Joint<f32>>; K]) -> [Joint<f32>; K] {
-    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0 }; K];
+    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0, action: tendon_core::posture::Action::Extensor }; K];
     for (l, j) in list.iter_mut().zip(joints.iter()) {
         if let Some(j) = j {
             *l = *j;
