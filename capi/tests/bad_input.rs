@@ -233,3 +233,48 @@ fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
     }
 }
+
+/// `tendon_init_file` on what is not a model file: refused at once with MODEL_FILE.
+#[test]
+fn init_file_refuses_devices_directories_huge_and_non_model_files() {
+    let dir = std::env::temp_dir().join(format!("tendon-capi-reading-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("folder.toml")).unwrap();
+    std::fs::File::create(dir.join("big.toml"))
+        .unwrap()
+        .set_len(1 << 30)
+        .unwrap();
+    std::fs::write(dir.join("shadow"), "root:x:19000:0:99999:7:::\n").unwrap();
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
+    let mut sim = std::ptr::null_mut();
+    for p in [
+        dir.join("folder.toml"),
+        dir.join("big.toml"),
+        dir.join("shadow"),
+        "/dev/zero".into(),
+        "/proc/self/environ".into(),
+    ] {
+        if !p.exists() {
+            eprintln!("skipped: {} does not exist", p.display());
+            continue;
+        }
+        let c = std::ffi::CString::new(p.to_str().unwrap()).unwrap();
+        let start = std::time::Instant::now();
+        let status = unsafe {
+            tendon_init_file(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                c.as_ptr(),
+                std::ptr::null(),
+                &mut sim,
+            )
+        };
+        assert_eq!(status, TENDON_MODEL_FILE, "{}", p.display());
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(2),
+            "{}: took {:?}",
+            p.display(),
+            start.elapsed()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -43,7 +43,7 @@ impl Row {
 fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<(Model, String), String> {
     let (text, file) = match path {
         Some(p) => (
-            std::fs::read_to_string(p).map_err(|e| format!("{}: cannot read: {e}", p.display()))?,
+            tendon_model::read_text_file(p, &p.display().to_string()).map_err(|e| e.to_string())?,
             p.display().to_string(),
         ),
         None => (builtin.to_string(), format!("built-in {name} model")),

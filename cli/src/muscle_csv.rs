@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::Path;
 
 use tendon_core::pchip::Pchip;
+use tendon_model::quoted;
 
 /// Most rows a table may have (the interpolant is stored in fixed arrays).
 pub const MAX_ROWS: usize = 1024;
@@ -38,10 +39,10 @@ impl fmt::Display for TableError {
 /// Reads and validates a table from `path`.
 pub fn read(path: &Path) -> Result<MuscleCurve, TableError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| TableError {
-        file: file.clone(),
+    let text = tendon_model::read_text_file(path, &file).map_err(|e| TableError {
+        file: e.file,
         line: 0,
-        message: format!("cannot read: {e}"),
+        message: e.message,
     })?;
     parse(&text, &file)
 }
@@ -50,7 +51,7 @@ fn number(field: &str, raw: &str, file: &str, line: usize) -> Result<f64, TableE
     let err = |what: &str| TableError {
         file: file.to_string(),
         line,
-        message: format!("{field} {raw:?} {what}"),
+        message: format!("{field} {} {what}", quoted(raw)),
     };
     let v: f64 = raw.trim().parse().map_err(|_| err("is not a number"))?;
     if !v.is_finite() {
@@ -78,7 +79,10 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
                 return Err(TableError {
                     file: file.to_string(),
                     line,
-                    message: format!("expected a header line (toe1_angle_deg,torque), found the numbers {content:?}"),
+                    message: format!(
+                        "expected a header line (toe1_angle_deg,torque), found the numbers {}",
+                        quoted(content)
+                    ),
                 });
             }
             continue;
@@ -88,8 +92,9 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
                 file: file.to_string(),
                 line,
                 message: format!(
-                    "expected 2 fields (toe1_angle_deg,torque), found {} in {content:?}",
-                    fields.len()
+                    "expected 2 fields (toe1_angle_deg,torque), found {} in {}",
+                    fields.len(),
+                    quoted(content)
                 ),
             });
         }

@@ -97,11 +97,36 @@ pub struct Instance {
     debug: [bool; LOG_CATEGORIES.len()],
 }
 
+/// Which files the `model` parameter may name: a `.toml` file, relative to the FMU's
+/// resources folder (without `..`) or absolute; then, as every model file, a regular text
+/// file of at most `tendon_model::MAX_FILE_BYTES` ([`read_model`]). Anything else is
+/// refused before it is opened, so the parameter cannot make the FMU read, or write into
+/// the importer's log, a file that is not a model (`/etc/shadow`, `/proc/self/environ`).
+fn model_parameter_path(resources: &Path, value: &str) -> Result<PathBuf, Fail> {
+    let p = Path::new(value);
+    if p.extension().and_then(|e| e.to_str()) != Some("toml") {
+        return Err(error("the model parameter must name a model file ending in .toml (in the FMU's resources folder, or an absolute path)".to_string()));
+    }
+    if p.is_absolute() {
+        return Ok(p.to_path_buf());
+    }
+    if p.components().any(|c| {
+        !matches!(
+            c,
+            std::path::Component::Normal(_) | std::path::Component::CurDir
+        )
+    }) {
+        return Err(error(
+            "a relative model parameter names a file inside the FMU's resources folder (no ..)"
+                .to_string(),
+        ));
+    }
+    Ok(resources.join(p))
+}
+
 fn read_model(path: &Path) -> Result<Model, Fail> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| error(format!("cannot read model file {}: {e}", path.display())))?;
-    Model::parse(&text, &path.display().to_string(), MAX_NODES, MAX_ELEMENTS)
-        .map_err(|e| error(format!("model file does not parse: {e}")))
+    Model::from_file(path, MAX_NODES, MAX_ELEMENTS)
+        .map_err(|e| error(format!("model file refused: {e}")))
 }
 
 impl Instance {
@@ -257,11 +282,7 @@ impl Instance {
         let mut m = if self.model_file == "model.toml" {
             self.base.clone()
         } else {
-            let path = if Path::new(&self.model_file).is_absolute() {
-                PathBuf::from(&self.model_file)
-            } else {
-                self.resources.join(&self.model_file)
-            };
+            let path = model_parameter_path(&self.resources, &self.model_file)?;
             let m = read_model(&path)?;
             if variables(&m)
                 .iter()

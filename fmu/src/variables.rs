@@ -161,7 +161,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     );
-    t.add("model".into(), "Model file (in the FMU's resources folder, or an absolute path) with the same ids as the packaged one", String, Parameter, Source::ModelFile, 0.0, None, None).start_text = "model.toml".into();
+    t.add("model".into(), "Model file with the same ids as the packaged one: a regular .toml file of at most 1 MiB, in the FMU's resources folder (a relative path without ..) or absolute", String, Parameter, Source::ModelFile, 0.0, None, None).start_text = "model.toml".into();
     for (j, joint) in model.joints.iter().enumerate() {
         let v = t.add(
             format!("joint.{}.angle", name_part(&joint.id)),
