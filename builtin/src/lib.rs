@@ -20,4 +20,11 @@ pub struct Built<T> {
     pub solver: Settings<T>,
 }
 
-include!(concat!(env!("OUT_DIR"), "/builtin.rs"));
+/// The code `build.rs` writes: the model files' numbers as literals, some of which happen to
+/// round to well-known constants (0.318, 1/√2) without being them.
+#[allow(clippy::approx_constant)]
+mod generated {
+    use super::*;
+    include!(concat!(env!("OUT_DIR"), "/builtin.rs"));
+}
+pub use generated::*;

@@ -10,6 +10,8 @@
 //! The API is `double` in SI units (m, rad, N, N·m, s; FES amplitude mA, width µs).
 //! No physics lives here.
 #![cfg_attr(not(feature = "std"), no_std)]
+// `as f64` is needed in the `single` (f32) build, where `R` is f32; in the default build it is a no-op.
+#![allow(clippy::unnecessary_cast)]
 #![allow(non_camel_case_types, clippy::missing_safety_doc)]
 
 use core::ffi::c_char;
@@ -188,7 +190,7 @@ unsafe fn with(
     if sim.is_null() {
         return TENDON_NULL_POINTER;
     }
-    if (sim as usize) % core::mem::align_of::<Storage>() != 0 {
+    if !(sim as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
         return TENDON_STORAGE_MISALIGNED;
     }
     let s = &mut *(sim as *mut Storage);
@@ -265,7 +267,7 @@ fn status_text(status: tendon_status) -> &'static [u8] {
 /// Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *const c_char {
-    if sim.is_null() || (sim as usize) % core::mem::align_of::<Storage>() != 0 {
+    if sim.is_null() || !(sim as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
         return core::ptr::null();
     }
     let s = &*(sim as *const Storage);
@@ -325,7 +327,7 @@ unsafe fn check_storage(
     if size < core::mem::size_of::<Storage>() {
         return Err(TENDON_STORAGE_TOO_SMALL);
     }
-    if (storage as usize) % core::mem::align_of::<Storage>() != 0 {
+    if !(storage as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
         return Err(TENDON_STORAGE_MISALIGNED);
     }
     Ok(())
@@ -389,6 +391,7 @@ pub unsafe extern "C" fn tendon_init_builtin(
             neutral: [0.0; 2],
             direction: [1.0, 0.0],
             moment_arm: 1.0,
+            action: tendon_core::posture::Action::Extensor,
         }; TENDON_MAX_JOINTS];
         for (l, j) in list.iter_mut().zip(joints.iter()) {
             if let Some(j) = j {
@@ -422,12 +425,11 @@ pub unsafe extern "C" fn tendon_init_file(
         let path = std::ffi::CStr::from_ptr(path)
             .to_string_lossy()
             .into_owned();
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            return TENDON_MODEL_FILE;
-        };
-        let Ok(m) =
-            ::tendon_model::Model::parse(&text, &path, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
-        else {
+        let Ok(m) = ::tendon_model::Model::from_file(
+            std::path::Path::new(&path),
+            TENDON_MAX_NODES,
+            TENDON_MAX_ELEMENTS,
+        ) else {
             return TENDON_MODEL_FILE;
         };
         if m.joints.len() > TENDON_MAX_JOINTS {
@@ -523,6 +525,7 @@ fn narrow(
                 j.node,
                 [j.direction[0] as R, j.direction[1] as R],
                 j.moment_arm as R,
+                j.action,
             )
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -1,5 +1,6 @@
 //! `tendon`: the command-line shell over `tendon-core`. No physics here: it parses
 //! arguments and files, calls the core, and writes CSV/SVG.
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
 mod bench;
 mod compare;
@@ -66,7 +67,9 @@ enum Command {
     /// with slack, struts, finite displacement) and prints one JSON object:
     /// `{"converged","iterations","residual","nodes":[{"id","x","y"}],
     /// "elements":[{"id","force","length","slack"}],"reactions":[{"node","fx","fy"}]}`.
-    /// The format of MODEL.toml is described in models/README.md.
+    /// The format of MODEL.toml is described in models/README.md. Exit status 0: an
+    /// equilibrium; 2: the JSON is printed but holds none (`"converged": false`); 1: the
+    /// model was refused (nothing printed).
     Solve {
         /// The model file (TOML).
         model: PathBuf,
@@ -268,7 +271,11 @@ fn main() -> ExitCode {
             out,
             plot,
         } => thesis_sweep(network, muscle_csv, scale, out, plot),
-        Command::Solve { model } => solve::run(&model),
+        Command::Solve { model } => match solve::run(&model) {
+            Ok(solve::Outcome::Converged) => Ok(()),
+            Ok(solve::Outcome::NotConverged) => return ExitCode::from(solve::EXIT_NOT_CONVERGED),
+            Err(e) => Err(e),
+        },
         Command::CompareNetworks {
             parallel,
             pdm,

@@ -58,15 +58,34 @@ pub fn solve_to_json(model: &Model) -> Result<Value, String> {
     }))
 }
 
-pub fn run(path: &Path) -> Result<(), String> {
+/// Exit status of `tendon solve` when the JSON was printed but holds no equilibrium
+/// (`"converged": false`); 1 is every other failure (bad input, unreadable file).
+pub const EXIT_NOT_CONVERGED: u8 = 2;
+
+/// Whether the printed JSON holds an equilibrium.
+pub enum Outcome {
+    Converged,
+    NotConverged,
+}
+
+pub fn run(path: &Path) -> Result<Outcome, String> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
-    let model = Model::parse(&text, &file, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
+    let model = Model::from_file(path, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
     let out = solve_to_json(&model).map_err(|e| format!("{file}: {e}"))?;
-    if out["converged"] == false {
-        eprintln!(
-            "tendon: warning: {file}: no equilibrium within the iteration limit (see \"residual\")"
-        );
+    let outcome = if out["converged"] == true {
+        Outcome::Converged
+    } else {
+        Outcome::NotConverged
+    };
+    if let Outcome::NotConverged = outcome {
+        let iterations = out["iterations"].as_u64().unwrap_or(0);
+        let limit = model.settings.max_iterations as u64;
+        let why = if iterations >= limit {
+            format!("the solver used all {limit} iterations")
+        } else {
+            format!("the solver stopped after {iterations} of {limit} iterations without progress")
+        };
+        eprintln!("tendon: warning: {file}: no equilibrium: {why}; the out-of-balance force is {} (\"residual\"); exit status {EXIT_NOT_CONVERGED}", out["residual"]);
     }
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
@@ -75,6 +94,6 @@ pub fn run(path: &Path) -> Result<(), String> {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
             Err(format!("cannot write to stdout: {e}"))
         }
-        _ => Ok(()),
+        _ => Ok(outcome),
     }
 }

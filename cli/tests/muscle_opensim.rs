@@ -13,13 +13,23 @@ fn solve(path: &std::path::Path) -> serde_json::Value {
         .arg(path)
         .output()
         .unwrap();
-    assert!(
-        o.status.success(),
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}: {}",
+            path.display(),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    });
+    // Exit 0 with an equilibrium, 2 without one (the JSON printed either way).
+    let want = if v["converged"] == true { 0 } else { 2 };
+    assert_eq!(
+        o.status.code(),
+        Some(want),
         "{}: {}",
         path.display(),
         String::from_utf8_lossy(&o.stderr)
     );
-    serde_json::from_slice(&o.stdout).unwrap()
+    v
 }
 
 fn node(id: &str, x: f64, fixed: bool) -> String {

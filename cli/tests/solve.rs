@@ -164,3 +164,67 @@ fn json_follows_the_contract() {
     assert!(e.contains("bad.toml:5") && e.contains("width"), "{e}");
     assert!(o.stdout.is_empty());
 }
+
+/// `tendon solve` on a model without an equilibrium: the JSON is printed, `converged` is
+/// false, the exit status is 2 (README, `tendon solve`), and the warning tells why.
+#[test]
+fn no_equilibrium_prints_the_json_and_exits_2() {
+    let dir = scratch("solve-no-equilibrium");
+    // No fixed node: the loaded node pulls the whole network away.
+    let p = dir.join("floating.toml");
+    std::fs::write(&p, "[[node]]\nid = \"a\"\nx = 0.0\ny = 0.0\n\n[[node]]\nid = \"b\"\nx = 0.0\ny = 1.0\n\n[[element]]\nid = \"t\"\nfrom = \"a\"\nto = \"b\"\nkind = \"tendon\"\nstiffness = 100.0\n\n[[load]]\nnode = \"b\"\nfy = 10.0\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(&p)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["converged"], false, "{v}");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("no equilibrium") && e.contains("exit status 2"),
+        "{e}"
+    );
+    if v["iterations"].as_u64().unwrap() < 100 {
+        assert!(!e.contains("all 100 iterations"), "{e}");
+    }
+}
+
+/// A tendon of stiffness 1e308 under a 10 N load: whatever the solver reports, "converged"
+/// must mean the balance holds against the forces acting, re-derived here from the JSON.
+#[test]
+fn converged_means_balanced_even_for_extreme_stiffness() {
+    let dir = scratch("solve-stiff");
+    for k in ["1e308", "1e200", "1e12", "1e6"] {
+        let p = dir.join(format!("stiff-{k}.toml"));
+        std::fs::write(&p, format!("[[node]]\nid = \"toe\"\nx = 0.0\ny = 0.0\nfixed = true\n\n[[node]]\nid = \"m\"\nx = 0.0\ny = -5.0\n\n[[element]]\nid = \"t\"\nfrom = \"m\"\nto = \"toe\"\nkind = \"tendon\"\nstiffness = {k}\nslack_length = 4.999\n\n[[load]]\nnode = \"m\"\nfy = -10.0\n")).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+            .arg("solve")
+            .arg(&p)
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let converged = v["converged"] == true;
+        assert_eq!(
+            o.status.code(),
+            Some(if converged { 0 } else { 2 }),
+            "k = {k}: {v}"
+        );
+        if converged {
+            // The tendon carries the load and the support takes it.
+            let f = v["elements"][0]["force"].as_f64().unwrap();
+            let fy = v["reactions"][0]["fy"].as_f64().unwrap();
+            assert!(
+                (f - 10.0).abs() <= 1e-6 && (fy - 10.0).abs() <= 1e-6,
+                "k = {k}: converged but unbalanced: {v}"
+            );
+        }
+        eprintln!("k = {k}: converged {converged}, residual {}", v["residual"]);
+    }
+}

@@ -26,7 +26,10 @@
 //! - the tangent is assembled, factorised (block LDLᵀ by node, [`crate::linalg`])
 //!   and solved over the free nodes only, so a step costs what the network needs, not
 //!   what the capacity `N` allows;
-//! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force, or
+//! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force (plus the
+//!   residual's rounding floor where stiff elements put it above that, but never more
+//!   than 1e-6·F in f64, 1e-3·F in f32: converged always means balanced relative to the
+//!   forces acting), or
 //!   after `max_iterations`, or after ten iterations with neither a residual 2⁻¹⁰ smaller
 //!   nor a lower energy from a step cut less than 2¹⁰-fold (a creeping line search that
 //!   will not converge); the result says which, with the residual.
@@ -554,6 +557,13 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     Ok(())
 }
 
+/// The largest residual, relative to the largest load or element force, that a converged
+/// f64 solve may have where the rounding floor (stiff elements: a fiber stepped at 1 ns, a
+/// 1e6 N/m strut) lies above the tolerance.
+pub const FLOOR_CAP_F64: f64 = 1e-6;
+/// The same for f32 (about 8 000 ε).
+pub const FLOOR_CAP_F32: f64 = 1e-3;
+
 /// Iterations without a smaller residual or a lower energy after which a solve is given
 /// up (see `newton`).
 const STALL_LIMIT: usize = 10;
@@ -681,6 +691,15 @@ fn newton_sized<
     // last iteration that counted as progress reached.
     let mut last_alpha = T::ONE;
     let mut progress_residual = T::MAX_FINITE;
+    // The rounding floor may excuse a residual above the tolerance only up to a fixed
+    // fraction of the forces acting, `FLOOR_CAP_F64`/`FLOOR_CAP_F32` of the largest load or
+    // element force: "converged" always means balanced to that, never to a quantity that
+    // grows with stiffness (a 1e308 N/m tendon would otherwise excuse any residual).
+    let floor_cap = T::from_f64(if T::EPSILON.to_f64() < 1e-10 {
+        FLOOR_CAP_F64
+    } else {
+        FLOOR_CAP_F32
+    });
     loop {
         let res = ev.residual;
         let scale = ev.largest_force;
@@ -730,8 +749,10 @@ fn newton_sized<
         {
             rounding = sixteen_eps * stiffest_diagonal(net, ev) * size;
         }
-        let kink_limited =
-            stalled >= 3 && res <= T::from_f64(10.0) * tolerance + T::from_f64(64.0) * rounding;
+        let cap = floor_cap * scale;
+        let kink_limited = stalled >= 3
+            && res <= T::from_f64(10.0) * tolerance + (T::from_f64(64.0) * rounding).min(cap);
+        let rounding = rounding.min(cap);
         // A force or residual that overflowed (coordinates near the float range) is never an
         // equilibrium, however the comparison below would read.
         if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {

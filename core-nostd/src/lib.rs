@@ -13,6 +13,12 @@
 //! inputs, equilibrium outputs) that the FMU, the C ABI and firmware call.
 #![no_std]
 #![forbid(unsafe_code)]
+// `!(x > limit)` is how the core refuses NaN along with out-of-range values in one test
+// (a NaN compares false); `partial_cmp` would hide that intent, not clarify it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// The factorisations index several arrays by the same loop counters, as the algorithms are
+// written (Golub & Van Loan); iterator chains over four arrays would obscure them.
+#![allow(clippy::needless_range_loop)]
 
 pub mod axial;
 pub mod continuation;

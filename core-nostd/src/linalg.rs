@@ -496,7 +496,7 @@ fn dense_cholesky_column<T: Real, const D: usize>(a: &mut Square<T, D>, k: usize
     let l = a[k][k].sqrt();
     a[k][k] = l;
     for i in k + 1..n {
-        a[i][k] = a[i][k] / l;
+        a[i][k] /= l;
     }
     for j in k + 1..n {
         let ljk = a[j][k];

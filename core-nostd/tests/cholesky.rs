@@ -2,6 +2,7 @@
 //! from a known `B`, `A·x` is computed directly for a known `x`, and the factorisation must
 //! return `x` from it (residual and error checked), for every network size up to the
 //! capacity and with a shift; an indefinite matrix must be refused.
+#![allow(clippy::needless_range_loop)]
 use tendon_core::dofs::{DofMatrix, DofVector};
 use tendon_core::linalg::{ldlt_blocks, ldlt_blocks_solve};
 

@@ -1,4 +1,5 @@
 //! The minimum-norm solve against the defining (Penrose) properties of pinv.
+#![allow(clippy::needless_range_loop)]
 
 use tendon_core::dofs::{DofMatrix, DofVector};
 use tendon_core::linalg::min_norm_solve;

@@ -16,8 +16,10 @@ fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
-/// (unit, base-unit exponents, display units with factors).
-const UNITS: [(&str, &str, &[(&str, f64)]); 9] = [
+/// A unit: its name, its base-unit exponents, and its display units with their factors.
+type Unit = (&'static str, &'static str, &'static [(&'static str, f64)]);
+
+const UNITS: [Unit; 9] = [
     ("s", "s=\"1\"", &[("us", 1e6), ("ms", 1e3)]),
     ("rad", "rad=\"1\"", &[("deg", 57.295_779_513_082_32)]),
     ("m", "m=\"1\"", &[("mm", 1e3)]),

@@ -3,6 +3,7 @@
 //!
 //! Octave is required, not optional: a missing `octave-cli` fails the test with the
 //! install command (`tests/run_all.sh` installs it on a fresh machine).
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -32,7 +32,7 @@ fn sweep<T: Real>(network: ThesisNetwork, table: &[(f64, f64)], scale: f64) -> V
 /// Worst error (relative to the sweep's largest force) over [regular, near-collinear]
 /// postures, for each network.
 fn worst_errors() -> [[f64; 2]; 2] {
-    let mut rng = Rng(0xf32f_64);
+    let mut rng = Rng(0x0f32_f064);
     let mut worst = [[0.0f64; 2]; 2];
     for _ in 0..20 {
         let table = random_table(&mut rng);
