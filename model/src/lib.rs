@@ -279,11 +279,18 @@ fn tendons_outward(nodes: &[NodeDesc], elements: &[ElementDesc], node: usize) ->
 /// characters escaped, so a message never carries much of what it was given.
 pub fn quoted(text: &str) -> String {
     const MAX: usize = 40;
+    // Control characters escaped (a message stays one line); quotes kept as written, so
+    // the excerpt reads as the line does.
     let mut out: String = text
         .chars()
         .take(MAX)
-        .collect::<String>()
-        .escape_debug()
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_debug().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
         .collect();
     if text.chars().count() > MAX {
         out.push('…');
