@@ -176,7 +176,7 @@ fn status_of(e: &Error) -> tendon_status {
         Error::NotFinite { .. } => TENDON_NOT_FINITE,
         Error::OutOfRange { .. } => TENDON_OUT_OF_RANGE,
         Error::IndexOutOfRange { .. } => TENDON_INDEX_OUT_OF_RANGE,
-        Error::NotConverged { .. } => TENDON_NO_EQUILIBRIUM,
+        Error::NotConverged { .. } | Error::StrutInverted { .. } => TENDON_NO_EQUILIBRIUM,
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
         _ => TENDON_INVALID_MODEL,
     }

@@ -212,7 +212,7 @@ fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
             ),
             TENDON_OK
         );
-        // Node 0, the muscle origin, is held at (0, 0) m in models/human/ecrl_fdp_pdm.toml.
+        // Node 0, the muscle origin, is held at (-0.305, 0) m in models/human/ecrl_fdp_pdm.toml.
         assert_eq!(
             tendon_set_endpoint_position(sim, 0, -3.875, 4.968e60),
             TENDON_OK
@@ -229,7 +229,7 @@ fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
             iterations <= 21,
             "the hopeless solve took {iterations} iterations: {msg}"
         );
-        assert_eq!(tendon_set_endpoint_position(sim, 0, 0.0, 0.0), TENDON_OK);
+        assert_eq!(tendon_set_endpoint_position(sim, 0, -0.305, 0.0), TENDON_OK);
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
     }
 }

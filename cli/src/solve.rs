@@ -11,8 +11,9 @@ use tendon_model::Model;
 pub const MAX_NODES: usize = 32;
 pub const MAX_ELEMENTS: usize = 64;
 
-/// The solved model as SPEC.md's JSON object.
-pub fn solve_to_json(model: &Model) -> Result<Value, String> {
+/// The solved model as SPEC.md's JSON object, and whether the only balance found inverts a
+/// strut triangle (`Solution::inverted`, which the JSON does not carry).
+pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
     let net = model
         .network::<MAX_NODES, MAX_ELEMENTS>()
         .map_err(|e| e.to_string())?;
@@ -48,14 +49,17 @@ pub fn solve_to_json(model: &Model) -> Result<Value, String> {
             json!({"node": n.id, "fx": r[0], "fy": r[1]})
         })
         .collect();
-    Ok(json!({
-        "converged": s.converged,
-        "iterations": s.iterations,
-        "residual": s.residual,
-        "nodes": nodes,
-        "elements": elements,
-        "reactions": reactions,
-    }))
+    Ok((
+        json!({
+            "converged": s.converged,
+            "iterations": s.iterations,
+            "residual": s.residual,
+            "nodes": nodes,
+            "elements": elements,
+            "reactions": reactions,
+        }),
+        s.inverted,
+    ))
 }
 
 /// Exit status of `tendon solve` when the JSON was printed but holds no equilibrium
@@ -71,7 +75,7 @@ pub enum Outcome {
 pub fn run(path: &Path) -> Result<Outcome, String> {
     let file = path.display().to_string();
     let model = Model::from_file(path, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
-    let out = solve_to_json(&model).map_err(|e| format!("{file}: {e}"))?;
+    let (out, inverted) = solve_to_json(&model).map_err(|e| format!("{file}: {e}"))?;
     let outcome = if out["converged"] == true {
         Outcome::Converged
     } else {
@@ -80,7 +84,9 @@ pub fn run(path: &Path) -> Result<Outcome, String> {
     if let Outcome::NotConverged = outcome {
         let iterations = out["iterations"].as_u64().unwrap_or(0);
         let limit = model.settings.max_iterations as u64;
-        let why = if iterations >= limit {
+        let why = if inverted {
+            "the only balance found flips a strut through a node that pulls on both its ends (an implant through its tendons), which the model forbids".to_string()
+        } else if iterations >= limit {
             format!("the solver used all {limit} iterations")
         } else {
             format!("the solver stopped after {iterations} of {limit} iterations without progress")

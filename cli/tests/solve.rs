@@ -19,6 +19,23 @@ fn solve(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
+/// `tendon solve`'s JSON whether or not it found an equilibrium (exit 0 or 2, matching).
+fn solve_any(path: &std::path::Path) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .arg(path)
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(if v["converged"] == true { 0 } else { 2 }),
+        "{}",
+        path.display()
+    );
+    v
+}
+
 fn compare_with_scipy(seed: u64, count: usize, struts: bool) {
     compare_with_scipy_shaped(seed, count, struts, &NetworkShape::default());
 }
@@ -26,7 +43,7 @@ fn compare_with_scipy(seed: u64, count: usize, struts: bool) {
 fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &NetworkShape) {
     let dir = scratch(&format!("solve-scipy-{seed}"));
     let mut rng = Rng(seed);
-    let (mut compared, mut worst_x, mut worst_f) = (0, 0.0f64, 0.0f64);
+    let (mut compared, mut worst_x, mut worst_f, mut inverted) = (0, 0.0f64, 0.0f64, 0);
     for case in 0..count {
         let toml = random_network_toml_with(&mut rng, struts, shape);
         let model = dir.join(format!("net{case}.toml"));
@@ -44,6 +61,33 @@ fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &Netw
             eprintln!(
                 "case {case}: scipy not converged (gradient {}), skipped",
                 r["gradient"]
+            );
+            continue;
+        }
+        if r["inverted"] == true {
+            // The unconstrained minimum flips a strut through a node that pulls on both its
+            // ends, which the model forbids (README, "The implant never passes through its
+            // tendons"): no reference. Ours must then keep every triangle, or report no
+            // equilibrium.
+            let ours = solve_any(&model);
+            if ours["converged"] == true {
+                for t in r["triangles"].as_array().unwrap() {
+                    let node = |k: usize| {
+                        let n = &ours["nodes"][t[k].as_u64().unwrap() as usize];
+                        [n["x"].as_f64().unwrap(), n["y"].as_f64().unwrap()]
+                    };
+                    let (p, q, s) = (node(0), node(1), node(2));
+                    let c = (q[0] - p[0]) * (s[1] - p[1]) - (q[1] - p[1]) * (s[0] - p[0]);
+                    assert!(
+                        if t[3] == true { c > 0.0 } else { c < 0.0 },
+                        "case {case}: converged with an inverted strut triangle {t}\n{toml}"
+                    );
+                }
+            }
+            inverted += 1;
+            eprintln!(
+                "case {case}: scipy's minimum inverts a strut triangle; ours converged: {}",
+                ours["converged"]
             );
             continue;
         }
@@ -87,10 +131,10 @@ fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &Netw
         }
         compared += 1;
     }
-    eprintln!("{compared}/{count} networks compared (struts: {struts}); worst position {worst_x:.1e} of the model size, worst force {worst_f:.1e} relative");
+    eprintln!("{compared}/{count} networks compared (struts: {struts}; {inverted} whose unconstrained minimum inverts a strut triangle); worst position {worst_x:.1e} of the model size, worst force {worst_f:.1e} relative");
     assert!(
-        compared * 10 >= count * 9,
-        "only {compared} of {count} references usable"
+        (compared + inverted) * 10 >= count * 9 && compared * 5 >= count * 3,
+        "only {compared} of {count} references usable ({inverted} inverted)"
     );
 }
 

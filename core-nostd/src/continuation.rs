@@ -59,6 +59,17 @@ impl<T: Real, const N: usize> Path<T, N> {
         self.len = (self.len + 1).min(3);
     }
 
+    /// Adds the equilibrium `x` a step `h` after the newest, with every parameter taken
+    /// relative to it (the newest at 0, the others at minus their distance): parameters
+    /// then stay small — a few steps — however far the path runs, so f32 keeps them exact
+    /// where absolute times would stop resolving the steps.
+    pub fn advance(&mut self, h: T, x: &DofVector<T, N>) {
+        for p in self.points.iter_mut().take(3) {
+            p.0 -= h;
+        }
+        self.push(T::ZERO, x);
+    }
+
     /// How many equilibria are on record (at most 3).
     pub fn len(&self) -> usize {
         self.len

@@ -93,6 +93,10 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub reaction: DofVector<T, N>,
     /// Total potential energy relative to the initial positions.
     pub energy: T,
+    /// The solver balanced the network, but only with a strut triangle inverted (an
+    /// implant passed through the node that pulls on it, see `network::Triangle`), which
+    /// the model forbids: then `converged` is false.
+    pub inverted: bool,
 }
 
 impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
@@ -109,6 +113,7 @@ impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
             fiber_length: [T::ZERO; E],
             reaction: DofVector::filled(T::ZERO),
             energy: T::ZERO,
+            inverted: false,
         }
     }
 }
@@ -468,7 +473,40 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
 /// Cortex-M4F. Every field of `out` is written except the per-element entries beyond the
 /// network's element count, which are left as they were (zero in [`Solution::empty`]);
 /// on `Err` it is unchanged.
+///
+/// Every equilibrium it reports keeps each strut triangle's drawn orientation (the implant
+/// never passes through its tendons, `network::Triangle`): the planar energy also has the
+/// mirrored minimum, which a warm start from a posture where the implant was free to turn
+/// (both of an end's tendons slack) can reach. An equilibrium that inverts a triangle is
+/// refused; from a warm start the solve is then made again from the drawn configuration
+/// (a fresh solve, whose descent starts on the drawn side), and if that one inverts too,
+/// `converged` is false with `inverted` set. Newton's iterates in between are not states
+/// of the implant and may cross.
 pub fn solve_into<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    warm_start: Option<&DofVector<T, N>>,
+    settings: &Settings<T>,
+    out: &mut Solution<T, N, E>,
+) -> Result<(), Error> {
+    solve_unchecked(net, warm_start, settings, out)?;
+    out.inverted = false;
+    if out.converged && !orientation_kept(net, &out.positions) {
+        if warm_start.is_some() {
+            solve_unchecked(net, None, settings, out)?;
+        }
+        if out.converged && !orientation_kept(net, &out.positions) {
+            out.converged = false;
+            out.inverted = true;
+        }
+    }
+    Ok(())
+}
+
+/// [`solve_into`] without the orientation guarantee. Out of line: [`solve_into`] calls it
+/// twice at most, and two inlined copies of the solver cost flash and stack (on the
+/// Cortex-M4F +6 KB of each).
+#[inline(never)]
+fn solve_unchecked<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     warm_start: Option<&DofVector<T, N>>,
     settings: &Settings<T>,
@@ -564,6 +602,18 @@ pub const FLOOR_CAP_F64: f64 = 1e-6;
 /// The same for f32 (about 8 000 ε).
 pub const FLOOR_CAP_F32: f64 = 1e-3;
 
+/// Whether the positions `x` keep every strut triangle's drawn orientation.
+#[inline]
+fn orientation_kept<T: Real, const N: usize, const E: usize, const P: usize>(
+    net: &Network<T, N, E>,
+    x: &DofVector<T, P>,
+) -> bool {
+    net.triangles().iter().all(|t| {
+        let (p, q, r) = t.nodes();
+        t.kept(x.node(p), x.node(q), x.node(r))
+    })
+}
+
 /// Iterations without a smaller residual or a lower energy after which a solve is given
 /// up (see `newton`).
 const STALL_LIMIT: usize = 10;
@@ -648,6 +698,14 @@ fn newton_sized<
                 start.node(i)
             },
         );
+    }
+    // A start that inverts a strut triangle (a warm start or a prediction from another
+    // branch) is replaced by the drawn configuration, which keeps every one: the solver
+    // only ever accepts states that keep them (see `network::Triangle`).
+    if !orientation_kept(net, &current_x) {
+        for &i in free_nodes {
+            current_x.set_node(i, net.position(i));
+        }
     }
     let mut spare_x = current_x;
     let mut x = &mut current_x;

@@ -58,6 +58,17 @@ pub enum Error {
         action: &'static str,
         along: f64,
     },
+    /// The only balance the solver found flips a strut through a node joined to both its
+    /// ends (an implant through its tendons, see `network::Triangle`), which the model
+    /// forbids: no equilibrium; nothing was changed.
+    StrutInverted { iterations: usize },
+    /// A strut and two elements joining its ends to one node are collinear as drawn: the
+    /// triangle has no orientation for the solver to keep (see `network::Triangle`).
+    CollinearTriangle {
+        strut: usize,
+        first: usize,
+        second: usize,
+    },
 }
 
 impl Error {
@@ -74,6 +85,8 @@ impl Error {
             Error::ZeroLengthElement { .. } => "element (zero length)",
             Error::NotConverged { .. } => "equilibrium (not converged)",
             Error::JointAgainstTendon { .. } => "joint.direction (against its action)",
+            Error::CollinearTriangle { .. } => "strut triangle (collinear as drawn)",
+            Error::StrutInverted { .. } => "equilibrium (only with a strut inverted)",
         }
     }
 }
@@ -106,6 +119,14 @@ impl fmt::Display for Error {
             Error::NotConverged { iterations, residual } => write!(
                 f,
                 "no equilibrium found: the solver stopped after {iterations} iterations with an out-of-balance force of {residual}"
+            ),
+            Error::StrutInverted { iterations } => write!(
+                f,
+                "no equilibrium the model allows: after {iterations} iterations the only balance found flips a strut through a node joined to both its ends (an implant through its tendons)"
+            ),
+            Error::CollinearTriangle { strut, first, second } => write!(
+                f,
+                "strut element {strut} and elements {first} and {second} (which join its ends to one node) are collinear as drawn: an implant drawn through the node that pulls on it has no orientation to keep"
             ),
             Error::JointAgainstTendon { node, action, along } => write!(
                 f,

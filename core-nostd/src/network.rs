@@ -77,6 +77,54 @@ pub struct Network<T, const N: usize, const E: usize> {
     free_count: usize,
     nonlinear_law: bool,
     strut: bool,
+    /// Every triangle a strut forms with two elements that join its ends to a common node
+    /// (the PDM's implant with its two proximal tendons), with its drawn orientation: the
+    /// solver keeps each one's orientation (see [`Triangle`]).
+    triangles: [Triangle; E],
+    triangle_count: usize,
+}
+
+/// A triangle a strut `p`–`q` forms with a node `r` joined to both its ends, and the sign of
+/// `(q − p) × (r − p)` as drawn.
+///
+/// No real implant passes through its tendons: the strut cannot rotate through the node
+/// that pulls on both its ends. The planar energy does not know that (the mirrored
+/// configuration, implant flipped and its distal tendons crossed, is a local minimum too),
+/// so the solver guarantees it: every state it accepts keeps every triangle's drawn
+/// orientation, as finite-element codes refuse inverted elements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Triangle {
+    /// The strut's ends and the node joined to both (node indices; 16 bits keep the list
+    /// small in the C ABI's storage).
+    pub p: u16,
+    pub q: u16,
+    pub r: u16,
+    /// `(q − p) × (r − p) > 0` as drawn (counter-clockwise).
+    pub counter_clockwise: bool,
+}
+
+impl Triangle {
+    /// The three nodes `(p, q, r)` as indices.
+    #[inline]
+    pub fn nodes(&self) -> (usize, usize, usize) {
+        (
+            usize::from(self.p),
+            usize::from(self.q),
+            usize::from(self.r),
+        )
+    }
+
+    /// Whether the positions `p`, `q`, `r` keep the drawn orientation (strictly: a
+    /// degenerate, collinear triangle keeps none).
+    #[inline]
+    pub fn kept<T: Real>(&self, p: [T; 2], q: [T; 2], r: [T; 2]) -> bool {
+        let c = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+        if self.counter_clockwise {
+            c > T::ZERO
+        } else {
+            c < T::ZERO
+        }
+    }
 }
 
 fn check_activation<T: Real>(a: T) -> Result<(), Error> {
@@ -87,6 +135,76 @@ fn check_activation<T: Real>(a: T) -> Result<(), Error> {
             min: 0.0,
             max: 1.0,
         });
+    }
+    Ok(())
+}
+
+/// Finds every triangle a strut `p`–`q` forms with a node `r` that two other elements join to
+/// both its ends, with its drawn orientation, and hands each to `found` once. `ends(k)`:
+/// element `k`'s `(from, to, is_strut)`; `position(i)`: node `i` as drawn. A collinear
+/// triangle is refused ([`Error::CollinearTriangle`], naming the three elements): it has
+/// no orientation to keep. Shared by [`Network`] and the model-file parser (which names
+/// the elements by their ids).
+pub fn strut_triangles<T: Real>(
+    count: usize,
+    ends: impl Fn(usize) -> Option<(usize, usize, bool)>,
+    position: impl Fn(usize) -> [T; 2],
+    mut found: impl FnMut(Triangle) -> Result<(), Error>,
+) -> Result<(), Error> {
+    for s in 0..count {
+        let Some((p, q, true)) = ends(s) else {
+            continue;
+        };
+        let mut last_r = usize::MAX;
+        for first in 0..count {
+            let Some((a, b, _)) = ends(first) else {
+                continue;
+            };
+            let r = match (a, b) {
+                (a, b) if a == p && b != q => b,
+                (a, b) if b == p && a != q => a,
+                _ => continue,
+            };
+            if first == s || r == last_r {
+                continue;
+            }
+            let joins = |k: usize| {
+                k != s
+                    && k != first
+                    && matches!(ends(k), Some((x, y, _)) if (x == r && y == q) || (y == r && x == q))
+            };
+            let Some(second) = (0..count).find(|&k| joins(k)) else {
+                continue;
+            };
+            // A second element p–r (parallel to `first`) would close the same triangle.
+            let earlier = (0..first).any(|k| k != s && matches!(ends(k), Some((x, y, _)) if (x == p && y == r) || (y == p && x == r)));
+            if earlier {
+                continue;
+            }
+            last_r = r;
+            let (pa, pb, pc) = (position(p), position(q), position(r));
+            let cross = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0]);
+            if cross == T::ZERO || !cross.is_finite() {
+                return Err(Error::CollinearTriangle {
+                    strut: s,
+                    first,
+                    second,
+                });
+            }
+            let index = |i: usize| {
+                u16::try_from(i).map_err(|_| Error::CapacityExceeded {
+                    field: "nodes (strut triangles)",
+                    count: i + 1,
+                    capacity: usize::from(u16::MAX),
+                })
+            };
+            found(Triangle {
+                p: index(p)?,
+                q: index(q)?,
+                r: index(r)?,
+                counter_clockwise: cross > T::ZERO,
+            })?;
+        }
     }
     Ok(())
 }
@@ -119,6 +237,13 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             free_count: 0,
             nonlinear_law: false,
             strut: false,
+            triangles: [Triangle {
+                p: 0,
+                q: 0,
+                r: 0,
+                counter_clockwise: false,
+            }; E],
+            triangle_count: 0,
         }
     }
 
@@ -225,9 +350,63 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             slack_length,
             law: Law::Linear,
         };
-        self.element_count += 1;
+        self.commit_element()?;
         self.strut |= kind == ElementKind::Strut;
         Ok(i)
+    }
+
+    /// Counts the element just written past the end, and finds the triangles it closes;
+    /// on an error (a collinear triangle as drawn) the element is not added. Out of line:
+    /// a built-in model's builder calls it once per element, and each inlined copy kept its
+    /// own triangle buffer on the stack (+7 KB on the Cortex-M4F).
+    #[inline(never)]
+    fn commit_element(&mut self) -> Result<(), Error> {
+        self.element_count += 1;
+        if let Err(e) = self.find_triangles() {
+            self.element_count -= 1;
+            let _ = self.find_triangles();
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Every triangle of the network ([`strut_triangles`]), kept for the solver.
+    fn find_triangles(&mut self) -> Result<(), Error> {
+        let mut found = [Triangle {
+            p: 0,
+            q: 0,
+            r: 0,
+            counter_clockwise: false,
+        }; E];
+        let mut count = 0;
+        let ends = |k: usize| {
+            self.elements()
+                .get(k)
+                .map(|e| (e.from, e.to, e.kind == ElementKind::Strut))
+        };
+        strut_triangles(
+            self.element_count,
+            ends,
+            |i| self.position(i),
+            |t| {
+                let slot = found.get_mut(count).ok_or(Error::CapacityExceeded {
+                    field: "strut triangles",
+                    count: count + 1,
+                    capacity: E,
+                })?;
+                *slot = t;
+                count += 1;
+                Ok(())
+            },
+        )?;
+        self.triangles = found;
+        self.triangle_count = count;
+        Ok(())
+    }
+
+    /// The triangles the solver keeps oriented as drawn ([`Triangle`]).
+    pub fn triangles(&self) -> &[Triangle] {
+        self.triangles.get(..self.triangle_count).unwrap_or(&[])
     }
 
     fn element_slot(&mut self, i: usize) -> Result<&mut Element<T>, Error> {
@@ -297,7 +476,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 max_isometric_force,
             },
         };
-        self.element_count += 1;
+        self.commit_element()?;
         self.nonlinear_law = true;
         Ok(i)
     }
@@ -336,7 +515,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 motion: FiberMotion::Isometric,
             },
         };
-        self.element_count += 1;
+        self.commit_element()?;
         self.nonlinear_law = true;
         Ok(i)
     }

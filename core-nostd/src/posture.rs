@@ -57,20 +57,26 @@ pub struct Joint<T> {
 }
 
 /// The sum of the unit vectors from the far end of every tendon or muscle element that
-/// ends at `node` to `node` ("outwards" along its tendons), at the drawn configuration;
-/// `None` if no such element ends there.
-pub fn outward_along_tendons<T: Real, const N: usize, const E: usize>(
-    net: &Network<T, N, E>,
+/// ends at `node` to `node` ("outwards" along its tendons), as drawn; `None` if no such
+/// element ends there. `ends(k)`: element `k`'s `(from, to, is_strut)` for `k < count`;
+/// `position(i)`: node `i`. Shared by [`Joint::new`] and the model-file parser.
+pub fn outward_along_tendons<T: Real>(
     node: usize,
+    count: usize,
+    ends: impl Fn(usize) -> Option<(usize, usize, bool)>,
+    position: impl Fn(usize) -> [T; 2],
 ) -> Option<[T; 2]> {
-    let p = net.position(node);
+    let p = position(node);
     let mut sum = [T::ZERO; 2];
     let mut any = false;
-    for e in net.elements() {
-        if e.kind == ElementKind::Strut || (e.from != node && e.to != node) {
+    for k in 0..count {
+        let Some((from, to, strut)) = ends(k) else {
+            continue;
+        };
+        if strut || (from != node && to != node) {
             continue;
         }
-        let q = net.position(if e.from == node { e.to } else { e.from });
+        let q = position(if from == node { to } else { from });
         let d = [p[0] - q[0], p[1] - q[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
         if l > T::ZERO {
@@ -119,17 +125,23 @@ impl<T: Real> Joint<T> {
             });
         }
         let direction = [direction[0] / n, direction[1] / n];
-        let along = match outward_along_tendons(net, node) {
-            Some(u) => {
-                let m = (u[0] * u[0] + u[1] * u[1]).sqrt();
-                if m > T::ZERO {
-                    (direction[0] * u[0] + direction[1] * u[1]) / m
-                } else {
-                    T::ZERO
-                }
-            }
-            None => T::ZERO,
+        let ends = |k: usize| {
+            net.elements()
+                .get(k)
+                .map(|e| (e.from, e.to, e.kind == ElementKind::Strut))
         };
+        let along =
+            match outward_along_tendons(node, net.elements().len(), ends, |i| net.position(i)) {
+                Some(u) => {
+                    let m = (u[0] * u[0] + u[1] * u[1]).sqrt();
+                    if m > T::ZERO {
+                        (direction[0] * u[0] + direction[1] * u[1]) / m
+                    } else {
+                        T::ZERO
+                    }
+                }
+                None => T::ZERO,
+            };
         let agrees = match action {
             Action::Extensor => along > T::ZERO,
             Action::Flexor => along < T::ZERO,

@@ -71,8 +71,10 @@ impl<T: Real> Default for SimulatorSettings<T> {
 /// What a step produced.
 #[derive(Clone, Copy, Debug)]
 pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
-    /// Simulation time at the end of the last step (s).
-    pub time: T,
+    /// Simulation time at the end of the last step (s), kept in f64 in every build: in
+    /// f32, time would stop advancing at 262 144 s of 10 ms steps (a step below half an
+    /// ulp of the time rounds away).
+    pub time: f64,
     /// The equilibrium: element forces, lengths, slack flags, fiber lengths, node
     /// positions, support reactions, and the solver's iterations and residual.
     pub solution: Solution<T, N, E>,
@@ -128,6 +130,11 @@ fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
     out: &mut Solution<T, N, E>,
 ) -> Result<[T; J], Error> {
     solve_into(net, warm, &settings.solver, out)?;
+    if out.inverted {
+        return Err(Error::StrutInverted {
+            iterations: out.iterations,
+        });
+    }
     if !out.converged {
         return Err(Error::NotConverged {
             iterations: out.iterations,
@@ -213,7 +220,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             drive,
             settings,
             outputs: [Outputs {
-                time: T::ZERO,
+                time: 0.0,
                 solution: Solution::empty(),
                 joint_torque: [T::ZERO; J],
                 activation,
@@ -261,7 +268,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// excitation.
     fn publish(
         &mut self,
-        time: T,
+        time: f64,
         joint_torque: [T; J],
         muscles: Option<(&[T; E], &[T; E])>,
     ) -> &Outputs<T, N, E, J> {
@@ -432,14 +439,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 max: f64::MAX,
             });
         }
-        let time = self.out().time + dt;
+        let time = self.out().time + dt.to_f64();
         if !self.has_muscles {
             // Nothing but the equilibrium moves with time: no excitation, activation or
             // fiber state to advance, keep or restore.
             let spare = self.spare();
-            let torque = self.solve_along_path(time, spare)?;
+            let torque = self.solve_along_path(dt, spare)?;
             self.path
-                .push(time, &self.outputs[spare].solution.positions);
+                .advance(dt, &self.outputs[spare].solution.positions);
             self.stepped = true;
             return Ok(self.publish(time, torque, None));
         }
@@ -469,7 +476,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let spare = self.spare();
         let solved = self
             .drive_muscles(&activation, dt)
-            .and_then(|()| self.solve_along_path(time, spare));
+            .and_then(|()| self.solve_along_path(dt, spare));
         let torque = match solved {
             Ok(s) => s,
             Err(e) => {
@@ -483,18 +490,20 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         };
         self.keep_fiber_state(spare);
         self.path
-            .push(time, &self.outputs[spare].solution.positions);
+            .advance(dt, &self.outputs[spare].solution.positions);
         self.stepped = true;
         Ok(self.publish(time, torque, Some((&activation, &excitation))))
     }
 
-    /// The equilibrium at `time` of the network as it now is, into the outputs `spare`:
-    /// from the path's extrapolation when it predicts the held nodes; should that solve
-    /// fail, once more from the last equilibrium (the start without a predictor), so the
-    /// predictor never loses a step.
-    fn solve_along_path(&mut self, time: T, spare: usize) -> Result<[T; J], Error> {
+    /// The equilibrium `dt` after the path's newest point, of the network as it now is,
+    /// into the outputs `spare`: from the path's extrapolation when it predicts the held
+    /// nodes; should that solve fail, once more from the last equilibrium (the start
+    /// without a predictor), so the predictor never loses a step. The path's parameters
+    /// are times relative to its newest point (0), so they stay exact in f32 however long
+    /// the simulation runs.
+    fn solve_along_path(&mut self, dt: T, spare: usize) -> Result<[T; J], Error> {
         let mut predicted = DofVector::filled(T::ZERO);
-        let through = self.path.predict_into(time, &self.network, &mut predicted);
+        let through = self.path.predict_into(dt, &self.network, &mut predicted);
         let last = self.path.point(0).map(|p| &p.1);
         let start = if through > 1 { Some(&predicted) } else { last };
         let first = equilibrium(
@@ -565,7 +574,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         )?;
         if !self.stepped {
             self.keep_fiber_state(spare);
-            self.path = Path::starting_at(self.out().time, &self.outputs[spare].solution.positions);
+            self.path = Path::starting_at(T::ZERO, &self.outputs[spare].solution.positions);
         }
         let (time, activation, excitation) = (
             self.out().time,
@@ -576,7 +585,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// Length of the array [`Simulator::save`] fills.
-    pub const SAVED_LEN: usize = 13 + J + 10 * E + 12 * N;
+    pub const SAVED_LEN: usize = 14 + J + 10 * E + 12 * N;
 
     /// Writes the simulator's state (time, posture, drives, activations, fiber motion,
     /// equilibrium positions and solver status) into `out` as numbers, for an importer's
@@ -597,7 +606,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         w.put(T::from_usize(nodes));
         w.put(T::from_usize(elements));
         w.put(T::from_usize(self.joint_count()));
-        w.put(self.out().time);
+        // The time in two values: its nearest `T`, and (last, below) what that leaves out.
+        let time_high = T::from_f64(self.out().time);
+        w.put(time_high);
         w.put(T::from_usize(self.out().solution.iterations));
         w.put(self.out().solution.residual);
         w.put(T::from_usize(J));
@@ -661,6 +672,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 w.put(p[1]);
             }
         }
+        w.put(T::from_f64(self.out().time - time_high.to_f64()));
         Ok(w.at)
     }
 
@@ -707,7 +719,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             r += 1;
             v
         };
-        next.out_mut().time = take();
+        let time_high = take();
         let iterations = take().to_f64() as usize;
         let residual = take();
         take();
@@ -794,8 +806,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             next.path.push(point.0, &point.1);
         }
         if next.path.is_empty() {
-            next.path = Path::starting_at(next.out().time, &position_state);
+            next.path = Path::starting_at(T::ZERO, &position_state);
         }
+        next.out_mut().time = time_high.to_f64() + take().to_f64();
         let mut solution = Solution::empty();
         let torque = equilibrium(
             &next.settings,

@@ -520,3 +520,46 @@ fn subnormal_steps_are_refused() {
     let o = *sim.step(tendon_core::simulator::MIN_DT).unwrap();
     assert!(o.solution.force.iter().all(|f| f.is_finite()));
 }
+
+/// f32 keeps time exactly: restored at 262 144 s (where an f32 time would no longer
+/// resolve a 10 ms step: half its ulp is 15.6 ms), the simulator still advances 10 ms per
+/// step and its predictor still follows the path (the same equilibria as at time 0).
+#[test]
+fn f32_time_advances_after_262144_seconds() {
+    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
+    let mut net = Network::<f32, 4, 4>::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
+    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
+    net.add_muscle(o, j, m32, 0.5, false).unwrap();
+    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
+        .unwrap();
+    let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32, Action::Extensor).unwrap();
+    let make =
+        || Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
+    let (mut early, mut late) = (make(), make());
+    type S32 = Simulator<f32, 4, 4, 2>;
+    let mut saved = vec![0.0f32; S32::SAVED_LEN];
+    late.save(&mut saved).unwrap();
+    saved[4] = 262_144.0; // the time's nearest f32 (the last slot holds the rest: 0)
+    late.load(&saved).unwrap();
+    assert_eq!(late.outputs().time, 262_144.0);
+    for k in 1..=20 {
+        let angle = k as f32 * 0.5;
+        for s in [&mut early, &mut late] {
+            s.set_joint_angle(0, angle).unwrap();
+        }
+        let a = *early.step(0.01).unwrap();
+        let b = *late.step(0.01).unwrap();
+        // The step is the f32 nearest 0.01 s, added exactly.
+        assert!(
+            (b.time - (262_144.0 + f64::from(0.01f32) * k as f64)).abs() < 1e-9,
+            "step {k}: time {}",
+            b.time
+        );
+        assert_eq!(
+            a.solution.force, b.solution.force,
+            "step {k}: the path depends on the absolute time"
+        );
+    }
+}

@@ -653,6 +653,10 @@ impl Instance {
                 status: Status::Discard,
                 message: format!("step {current} → {}: no equilibrium after {iterations} iterations (residual {residual:e} N); the state is kept at {now}, retry with a smaller step or other inputs", current + h),
             }),
+            Err(e @ tendon_core::Error::StrutInverted { .. }) => Err(Fail {
+                status: Status::Discard,
+                message: format!("step {current} → {}: {e}; the state is kept at {now}, retry with other inputs", current + h),
+            }),
             Err(e) => Err(error(format!("step refused: {e}"))),
         }
     }

@@ -5,6 +5,9 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
+#[path = "balance.rs"]
+mod balance;
+
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
     let Ok(model) = tendon_model::Model::parse(&text, "fuzz.toml", 32, 64) else { return };
@@ -21,6 +24,7 @@ fuzz_target!(|data: &[u8]| {
         if s.converged {
             assert!(s.force.iter().all(|f| f.is_finite()), "converged with a non-finite force");
             assert!(s.residual.is_finite());
+            balance::assert_balanced(&net, &s, &settings);
         }
     }
 });

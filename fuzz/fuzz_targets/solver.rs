@@ -2,7 +2,8 @@
 //! (some held), elements of every kind (tendons, struts, Thelen tendons, muscles) with
 //! arbitrary parameters, loads, a warm start, joints moved to arbitrary angles, and steps
 //! of the per-timestep simulator. Every call returns Ok or a typed Err; converged results
-//! are finite; a refused step leaves the simulator unchanged.
+//! are finite and balanced (re-derived here from the reported positions and forces) and
+//! keep every strut triangle's orientation; a refused step leaves the simulator unchanged.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use tendon_core::equilibrium::{solve, Settings};
@@ -10,6 +11,9 @@ use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::{ElementKind, Network};
 use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{Simulator, SimulatorSettings};
+
+#[path = "balance.rs"]
+mod balance;
 
 struct Bytes<'a>(&'a [u8]);
 impl Bytes<'_> {
@@ -57,6 +61,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(s) = solve(&net, None, &settings) {
         if s.converged {
             assert!(s.force.iter().chain(s.length.iter()).all(|x| x.is_finite()));
+            balance::assert_balanced(&net, &s, &settings);
         }
     }
     // The per-timestep simulator with a joint on the first held node, if any.

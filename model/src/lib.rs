@@ -254,48 +254,27 @@ pub struct Model {
     pub settings: Settings<f64>,
 }
 
-/// The sum of the unit vectors from the far end of every tendon or muscle element ending at
-/// `node` to `node`, as drawn (`tendon_core::posture::outward_along_tendons` on the file's
-/// description); `None` if none ends there.
-fn tendons_outward(nodes: &[NodeDesc], elements: &[ElementDesc], node: usize) -> Option<[f64; 2]> {
-    let p = &nodes[node];
-    let mut sum = None;
-    for e in elements
-        .iter()
-        .filter(|e| e.kind != ElementKind::Strut && (e.from == node || e.to == node))
-    {
-        let q = &nodes[if e.from == node { e.to } else { e.from }];
-        let (dx, dy) = (p.x - q.x, p.y - q.y);
-        let l = dx.hypot(dy);
-        if l > 0.0 {
-            let s: [f64; 2] = sum.unwrap_or([0.0; 2]);
-            sum = Some([s[0] + dx / l, s[1] + dy / l]);
-        }
-    }
-    sum
-}
-
 /// A string from a model file as a message quotes it: at most 40 characters, control
 /// characters escaped, so a message never carries much of what it was given.
 pub fn quoted(text: &str) -> String {
-    const MAX: usize = 40;
-    // Control characters escaped (a message stays one line); quotes kept as written, so
-    // the excerpt reads as the line does.
-    let mut out: String = text
-        .chars()
-        .take(MAX)
-        .flat_map(|c| {
-            if c.is_control() {
-                c.escape_debug().collect::<Vec<_>>()
-            } else {
-                vec![c]
-            }
-        })
-        .collect();
-    if text.chars().count() > MAX {
+    format!("\"{}\"", excerpt(text, 40))
+}
+
+/// At most `max` characters of `text` (then `…`), control characters escaped so a message
+/// stays one line; quotes kept as written, so an excerpt reads as the line does.
+fn excerpt(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for c in text.chars().take(max) {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    if text.chars().count() > max {
         out.push('…');
     }
-    format!("\"{out}\"")
+    out
 }
 
 /// The largest file the product reads (model files, muscle tables): 1 MiB. The largest
@@ -368,26 +347,10 @@ fn io_reason(e: &std::io::Error) -> String {
     }
 }
 
-/// Text of a message derived from a parser's (toml, serde) wording: control characters
-/// escaped and at most 160 characters, since such wording can carry the file's own keys
-/// and values.
+/// Text of a message derived from a parser's (toml, serde) wording: at most 160
+/// characters ([`excerpt`]), since such wording can carry the file's own keys and values.
 fn sanitised(message: &str) -> String {
-    const MAX: usize = 160;
-    let mut out: String = message
-        .chars()
-        .take(MAX)
-        .flat_map(|c| {
-            if c.is_control() {
-                c.escape_debug().collect::<Vec<_>>()
-            } else {
-                vec![c]
-            }
-        })
-        .collect();
-    if message.chars().count() > MAX {
-        out.push('…');
-    }
-    out
+    excerpt(message, 160)
 }
 
 /// Whether `text` is recognisably a model file: it has a `[[node]]` table. Only then does a
@@ -705,6 +668,32 @@ impl Model {
                 law,
             });
         }
+        // The solver keeps every triangle a strut forms with two elements to one node
+        // oriented as drawn (tendon_core::network::Triangle); a collinear one has no
+        // orientation, so the model is refused here, naming the elements.
+        let ends = |k: usize| {
+            elements
+                .get(k)
+                .map(|e: &ElementDesc| (e.from, e.to, e.kind == ElementKind::Strut))
+        };
+        let position = |i: usize| nodes.get(i).map_or([0.0; 2], |n: &NodeDesc| [n.x, n.y]);
+        if let Err(tendon_core::Error::CollinearTriangle {
+            strut,
+            first,
+            second,
+        }) = tendon_core::network::strut_triangles(elements.len(), ends, position, |_| Ok(()))
+        {
+            let id = |k: usize| elements[k].id.clone();
+            return lines.err(
+                spec.element[strut].id.span(),
+                format!(
+                    "element {}: the strut and elements {} and {}, which join its ends to one node, are collinear as drawn; the solver keeps the implant on the side of that node it is drawn on, so it must be drawn off the line",
+                    id(strut),
+                    id(first),
+                    id(second)
+                ),
+            );
+        }
         let mut loads = vec![[0.0; 2]; nodes.len()];
         for l in &spec.load {
             let n = lookup("load.node", &l.node)?;
@@ -740,7 +729,15 @@ impl Model {
                 }
             };
             // The tendons that end at the node, outwards (from their far ends to the node).
-            let outward = tendons_outward(&nodes, &elements, node);
+            let ends = |k: usize| {
+                elements
+                    .get(k)
+                    .map(|e: &ElementDesc| (e.from, e.to, e.kind == ElementKind::Strut))
+            };
+            let outward =
+                tendon_core::posture::outward_along_tendons(node, elements.len(), ends, |i| {
+                    nodes.get(i).map_or([0.0; 2], |n: &NodeDesc| [n.x, n.y])
+                });
             let Some(outward) = outward else {
                 return lines.err(j.node.span(), format!("joint.node = {} has no tendon or muscle ending there (a joint moves a tendon's insertion)", j.node.get_ref()));
             };

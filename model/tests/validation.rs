@@ -108,3 +108,30 @@ fn each_defect_names_line_and_field() {
         );
     }
 }
+
+/// The thesis PDM drawn with Node1 on the implant's line: the strut and its two proximal
+/// tendons are collinear, so the triangle whose orientation the solver keeps has none;
+/// refused at the strut's line, naming the three elements.
+#[test]
+fn a_strut_triangle_drawn_collinear_is_refused_with_the_element_names() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models/thesis/pdm_anatomical.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let flat = text.replacen(
+        "id = \"node1\"\nx = 0.0\ny = 0.0",
+        "id = \"node1\"\nx = 0.0\ny = 0.5",
+        1,
+    );
+    assert_ne!(flat, text, "the model's node1 lines changed");
+    let e = tendon_model::Model::parse(&flat, "flat.toml", 16, 24).unwrap_err();
+    let line = flat
+        .lines()
+        .position(|l| l.starts_with("id = \"implant\""))
+        .unwrap()
+        + 1;
+    assert_eq!(e.line, line, "{e}");
+    for id in ["implant", "tendon1a", "tendon2a"] {
+        assert!(e.message.contains(id), "{e}");
+    }
+    assert!(tendon_model::Model::parse(&text, "pdm.toml", 16, 24).is_ok());
+}

@@ -19,7 +19,11 @@ ap.add_argument("--out-dir", default=os.path.dirname(os.path.abspath(__file__)))
 args = ap.parse_args()
 LINEAR = [float(k) for k in args.linear_fdp.split(",")] if args.linear_fdp else None
 
-J = (0.305, 0.0)          # suture: ECRL muscle-tendon unit (8.1 + 22.4 cm) from the origin
+# Coordinates are centred on the suture (x = 0 there, the ECRL origin at x = -0.305): the
+# implant's stiff struts and connectors then sit where f32 resolves positions finest (near
+# 0: steps of 1e-9 m rather than 3e-8 m at x = 0.3), which is what the firmware computes in.
+ORIGIN = (-0.305, 0.0)    # ECRL origin: the muscle-tendon unit (8.1 + 22.4 cm) from the suture
+J = (0.0, 0.0)            # suture
 TIPS = [("index", 0.024), ("middle", 0.008), ("ring", -0.008), ("little", -0.024)]
 H1, H2 = args.apex1, args.apex2  # apex offsets of the level-1 and level-2 differentials (m)
 A = (J[0] + H1, 0.016)    # level-1 strut ends (half length 16 mm)
@@ -90,7 +94,7 @@ s = HEADER + """#
 # others keep closing.
 
 """ + units
-s += node("origin", (0.0, 0.0), True, "ECRL origin, fixed")
+s += node("origin", ORIGIN, True, "ECRL origin, fixed")
 s += node("suture", J, False, "the suture: the ECRL tendon meets the four FDP tendons")
 for n, y in TIPS:
     s += node(f"tip_{n}", (TX, y), True)
@@ -115,7 +119,7 @@ s = HEADER + f"""#
 # stiffnesses are illustrative design values, not a published device.
 
 """ + units
-s += node("origin", (0.0, 0.0), True, "ECRL origin, fixed")
+s += node("origin", ORIGIN, True, "ECRL origin, fixed")
 s += node("suture", J, False, "ECRL tendon end, tied to the level-1 strut")
 s += node("l1_radial", A, False, "level-1 strut, index+middle side")
 s += node("l1_ulnar", B, False, "level-1 strut, ring+little side")

@@ -70,8 +70,31 @@ def main(model_path, out_path):
         ext = np.linalg.norm(p[b] - p[a]) - rest
         forces.append(0.0 if (tendon and ext <= 0) else k * ext)
     fscale = max([abs(f) for f in forces] + [float(np.max(np.abs(load)))])
+    # The model's guarantee (models/README.md, "Struts keep their side"): a strut p-q and a
+    # node r joined to both its ends by other elements keep the triangle's drawn
+    # orientation. The unconstrained minimum found here may break it; the test then knows
+    # it is no reference.
+    ends = [(index[e["from"]], index[e["to"]], e["kind"]) for e in m.get("element", [])]
+    triangles = []
+    for s, (sp, sq, kind) in enumerate(ends):
+        if kind != "strut":
+            continue
+        for f, (a, b, _) in enumerate(ends):
+            r = b if a == sp and b != sq else (a if b == sp and a != sq else None)
+            if f == s or r is None or any(t[2] == r and t[0] == sp for t in triangles):
+                continue
+            if any(k not in (s, f) and {x, y} == {r, sq} for k, (x, y, _) in enumerate(ends)):
+                cross = lambda P: (P[sq][0] - P[sp][0]) * (P[r][1] - P[sp][1]) - (P[sq][1] - P[sp][1]) * (P[r][0] - P[sp][0])
+                triangles.append((sp, sq, r, bool(cross(p0) > 0)))
+    def orientation(P, t):
+        sp, sq, r, ccw = t
+        c = (P[sq][0] - P[sp][0]) * (P[r][1] - P[sp][1]) - (P[sq][1] - P[sp][1]) * (P[r][0] - P[sp][0])
+        return c > 0 if ccw else c < 0
+    inverted = any(not orientation(p, t) for t in triangles)
     json.dump(
         {
+            "triangles": triangles,
+            "inverted": inverted,
             "positions": p.tolist(),
             "forces": forces,
             "energy": pi,
