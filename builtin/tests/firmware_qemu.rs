@@ -79,7 +79,7 @@ fn host() -> Vec<[f32; 5]> {
             sim.set_joint_angle(0, angle.to_degrees()).unwrap();
             let o = sim.step(DT).unwrap();
             [
-                o.time as f32,
+                o.time.seconds() as f32,
                 o.activation[0],
                 o.solution.force[0],
                 o.joint_torque[0] * built.length_unit,

@@ -702,7 +702,7 @@ pub unsafe extern "C" fn tendon_get_time(
     sim: *mut tendon_simulator,
     out: *mut f64,
 ) -> tendon_status {
-    output(sim, out, |s| Ok(s.sim.outputs().time as f64))
+    output(sim, out, |s| Ok(s.sim.outputs().time.seconds()))
 }
 
 /// Torque of joint `joint` (N·m; positive = extension, against flexion).

@@ -68,13 +68,56 @@ impl<T: Real> Default for SimulatorSettings<T> {
     }
 }
 
+/// Simulation time as an unevaluated sum `high + low` of two `T`s (a double-word number):
+/// each step is added exactly (Knuth's two-sum), so time keeps about twice `T`'s precision.
+/// In f32 a plain sum would stop advancing at 262 144 s of 10 ms steps (a step below half
+/// an ulp of the time rounds away); this one resolves 10 ms steps for 10⁹ s. Two `T`s and
+/// not an f64, so the f32 firmware needs no software double arithmetic and the simulator
+/// keeps `T`'s alignment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Time<T> {
+    pub high: T,
+    pub low: T,
+}
+
+impl<T: Real> Time<T> {
+    pub const ZERO: Self = Time {
+        high: T::ZERO,
+        low: T::ZERO,
+    };
+
+    /// A time from its two parts (as [`Simulator::save`] writes them), normalised.
+    pub fn from_parts(high: T, low: T) -> Self {
+        let (h, l) = two_sum(high, low);
+        Time { high: h, low: l }
+    }
+
+    /// This time plus `dt`, the rounding of the sum kept in `low`.
+    pub fn advanced(self, dt: T) -> Self {
+        let (h, l) = two_sum(self.high, dt);
+        let (h, l) = two_sum(h, l + self.low);
+        Time { high: h, low: l }
+    }
+
+    /// The time in seconds (f64: the double-word value to f64's precision).
+    pub fn seconds(&self) -> f64 {
+        self.high.to_f64() + self.low.to_f64()
+    }
+}
+
+/// `a + b` as `(s, e)` with `s = fl(a + b)` and `s + e = a + b` exactly (Knuth, TAOCP vol. 2,
+/// §4.2.2; no ordering of `a`, `b` needed).
+fn two_sum<T: Real>(a: T, b: T) -> (T, T) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
 /// What a step produced.
 #[derive(Clone, Copy, Debug)]
 pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
-    /// Simulation time at the end of the last step (s), kept in f64 in every build: in
-    /// f32, time would stop advancing at 262 144 s of 10 ms steps (a step below half an
-    /// ulp of the time rounds away).
-    pub time: f64,
+    /// Simulation time at the end of the last step ([`Time::seconds`]).
+    pub time: Time<T>,
     /// The equilibrium: element forces, lengths, slack flags, fiber lengths, node
     /// positions, support reactions, and the solver's iterations and residual.
     pub solution: Solution<T, N, E>,
@@ -220,7 +263,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             drive,
             settings,
             outputs: [Outputs {
-                time: 0.0,
+                time: Time::ZERO,
                 solution: Solution::empty(),
                 joint_torque: [T::ZERO; J],
                 activation,
@@ -268,7 +311,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// excitation.
     fn publish(
         &mut self,
-        time: f64,
+        time: Time<T>,
         joint_torque: [T; J],
         muscles: Option<(&[T; E], &[T; E])>,
     ) -> &Outputs<T, N, E, J> {
@@ -439,7 +482,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 max: f64::MAX,
             });
         }
-        let time = self.out().time + dt.to_f64();
+        let time = self.out().time.advanced(dt);
         if !self.has_muscles {
             // Nothing but the equilibrium moves with time: no excitation, activation or
             // fiber state to advance, keep or restore.
@@ -606,9 +649,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         w.put(T::from_usize(nodes));
         w.put(T::from_usize(elements));
         w.put(T::from_usize(self.joint_count()));
-        // The time in two values: its nearest `T`, and (last, below) what that leaves out.
-        let time_high = T::from_f64(self.out().time);
-        w.put(time_high);
+        // The time in two values: its high part here, the low part last (below).
+        w.put(self.out().time.high);
         w.put(T::from_usize(self.out().solution.iterations));
         w.put(self.out().solution.residual);
         w.put(T::from_usize(J));
@@ -672,7 +714,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 w.put(p[1]);
             }
         }
-        w.put(T::from_f64(self.out().time - time_high.to_f64()));
+        w.put(self.out().time.low);
         Ok(w.at)
     }
 
@@ -808,7 +850,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if next.path.is_empty() {
             next.path = Path::starting_at(T::ZERO, &position_state);
         }
-        next.out_mut().time = time_high.to_f64() + take().to_f64();
+        next.out_mut().time = Time::from_parts(time_high, take());
         let mut solution = Solution::empty();
         let torque = equilibrium(
             &next.settings,

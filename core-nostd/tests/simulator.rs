@@ -108,7 +108,7 @@ fn step_response_follows_the_closed_form_and_the_force_is_the_static_equilibrium
             "endpoint force {ep:?}"
         );
         assert!(!o.solution.slack[1]);
-        assert!((o.time - dt * (k + 1) as f64).abs() < 1e-12);
+        assert!((o.time.seconds() - dt * (k + 1) as f64).abs() < 1e-12);
     }
     assert!(
         a_prev > 0.2 && a_prev < 0.3,
@@ -131,7 +131,7 @@ fn one_long_step_equals_many_short_ones() {
     let short = short.unwrap();
     assert!((long.activation[0] - short.activation[0]).abs() <= 1e-12);
     assert!((long.solution.force[0] - short.solution.force[0]).abs() <= 1e-7 * FMAX);
-    assert!((long.time - short.time).abs() <= 1e-12);
+    assert!((long.time.seconds() - short.time.seconds()).abs() <= 1e-12);
 }
 
 #[test]
@@ -303,7 +303,7 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     let o = *sim.step(0.001).unwrap();
     let unit = m.equilibrium(LTS + LOPT, o.activation[0]).unwrap();
     assert!((o.solution.force[0] - unit.force).abs() <= 1e-9 * FMAX);
-    assert!((o.time - 0.002).abs() < 1e-15);
+    assert!((o.time.seconds() - 0.002).abs() < 1e-15);
 }
 
 /// A failed step or refresh leaves no trace: stepping on after it gives, bit for bit, what
@@ -360,7 +360,7 @@ fn warm_start_and_reset() {
     }
     sim.reset().unwrap();
     let r = sim.outputs();
-    assert_eq!(r.time, 0.0);
+    assert_eq!(r.time.seconds(), 0.0);
     assert_eq!(r.activation[0], 0.4);
     assert_eq!(sim.joint_angle(0), 0.0);
     let (fresh, _) = chain(0.4, LTS + LOPT * 1.1);
@@ -543,7 +543,7 @@ fn f32_time_advances_after_262144_seconds() {
     late.save(&mut saved).unwrap();
     saved[4] = 262_144.0; // the time's nearest f32 (the last slot holds the rest: 0)
     late.load(&saved).unwrap();
-    assert_eq!(late.outputs().time, 262_144.0);
+    assert_eq!(late.outputs().time.seconds(), 262_144.0);
     for k in 1..=20 {
         let angle = k as f32 * 0.5;
         for s in [&mut early, &mut late] {
@@ -553,9 +553,9 @@ fn f32_time_advances_after_262144_seconds() {
         let b = *late.step(0.01).unwrap();
         // The step is the f32 nearest 0.01 s, added exactly.
         assert!(
-            (b.time - (262_144.0 + f64::from(0.01f32) * k as f64)).abs() < 1e-9,
+            (b.time.seconds() - (262_144.0 + f64::from(0.01f32) * k as f64)).abs() < 1e-9,
             "step {k}: time {}",
-            b.time
+            b.time.seconds()
         );
         assert_eq!(
             a.solution.force, b.solution.force,

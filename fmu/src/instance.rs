@@ -603,7 +603,7 @@ impl Instance {
                     let sim = self.sim.as_ref().ok_or_else(|| error("no simulator"))?;
                     let o = sim.outputs();
                     match v.source {
-                        Source::Time => self.start_time + o.time,
+                        Source::Time => self.start_time + o.time.seconds(),
                         Source::JointTorque(j) => o.joint_torque[j] * l,
                         Source::EndpointForce(n, axis) => {
                             sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0)
@@ -624,7 +624,11 @@ impl Instance {
     }
 
     pub fn time(&self) -> f64 {
-        self.start_time + self.sim.as_ref().map_or(0.0, |s| s.outputs().time)
+        self.start_time
+            + self
+                .sim
+                .as_ref()
+                .map_or(0.0, |s| s.outputs().time.seconds())
     }
 
     /// One communication step from `current` over `h`.
@@ -645,7 +649,7 @@ impl Instance {
         let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
         match sim.step(h) {
             Ok(o) => {
-                let msg = format!("t = {}: equilibrium in {} iterations, residual {:e} N", self.start_time + o.time, o.solution.iterations, o.solution.residual);
+                let msg = format!("t = {}: equilibrium in {} iterations, residual {:e} N", self.start_time + o.time.seconds(), o.solution.iterations, o.solution.residual);
                 self.log(Status::Ok, "logSolver", &msg);
                 Ok(())
             }

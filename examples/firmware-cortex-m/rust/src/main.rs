@@ -88,7 +88,7 @@ fn run() -> Result<(), tendon_core::Error> {
         hprintln!(
             "{},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{}",
             k,
-            (o.time as f32).to_bits(),
+            (o.time.seconds() as f32).to_bits(),
             stim.amplitude.to_bits(),
             angle.to_bits(),
             first(&o.activation).to_bits(),
