@@ -169,7 +169,9 @@ enum tendon_status tendon_reset(struct tendon_simulator *sim);
 // Simulation time (s).
 enum tendon_status tendon_get_time(struct tendon_simulator *sim, double *out);
 
-// Torque of joint `joint` (N·m; positive = extension, against flexion).
+// Torque of joint `joint` (N·m), positive in the joint's own action: an extension torque
+// for an extensor joint (the thesis' chicken toes), a flexion torque for a flexor (the
+// human FDP models); a taut tendon gives a positive torque either way.
 enum tendon_status tendon_get_joint_torque(struct tendon_simulator *sim,
                                            uint32_t joint,
                                            double *out);

@@ -705,7 +705,9 @@ pub unsafe extern "C" fn tendon_get_time(
     output(sim, out, |s| Ok(s.sim.outputs().time.seconds()))
 }
 
-/// Torque of joint `joint` (N·m; positive = extension, against flexion).
+/// Torque of joint `joint` (N·m), positive in the joint's own action: an extension torque
+/// for an extensor joint (the thesis' chicken toes), a flexion torque for a flexor (the
+/// human FDP models); a taut tendon gives a positive torque either way.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_joint_torque(
     sim: *mut tendon_simulator,

@@ -117,6 +117,12 @@ pub fn run(
     if !(step > 0.0 && step <= 90.0) {
         return Err(format!("--step {step} must be in (0, 90] degrees"));
     }
+    if 90.0 / step > 100_000.0 {
+        return Err(format!(
+            "--step {step} gives {:.0} Toe1 postures over -30…60 degrees; at most 100000",
+            90.0 / step
+        ));
+    }
     let (ym, _) = load(&parallel, PARALLEL, "parallel")?;
     let (pm, _) = load(&pdm, PDM, "pdm")?;
     let mut rows = sweep(&ym, "parallel", step)?;

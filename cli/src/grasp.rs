@@ -151,6 +151,12 @@ pub fn run(
     if !(step > 0.0 && step <= to) {
         return Err(format!("--step {step} must be in (0, --to] degrees"));
     }
+    if to / step > 100_000.0 {
+        return Err(format!(
+            "--step {step} gives {:.0} postures from 0 to --to = {to} degrees; at most 100000",
+            to / step
+        ));
+    }
     let cm = load(&coupled, COUPLED, "coupled")?;
     let pm = load(&pdm, PDM, "pdm")?;
     let mut rows = sweep(&cm, "coupled", b, block_at, to, step)?;

@@ -122,7 +122,8 @@ enum Command {
         /// Final MCP angle (degrees) of the free fingers.
         #[arg(long, default_value_t = 60.0)]
         to: f64,
-        /// Angle step (degrees).
+        /// Angle step (degrees), rounded so that --to is a whole number of steps (at most
+        /// 100 000 postures).
         #[arg(long, default_value_t = 2.0)]
         step: f64,
         #[arg(long, value_name = "FILE.csv")]

@@ -47,11 +47,27 @@ pub fn read(path: &Path) -> Result<MuscleCurve, TableError> {
     parse(&text, &file)
 }
 
-fn number(field: &str, raw: &str, file: &str, line: usize) -> Result<f64, TableError> {
+/// `text` as a message may quote it: a short excerpt in a file whose header is the
+/// documented `toe1_angle_deg,torque`, nothing of any other file (it may be anything).
+fn echo(text: &str, recognised: bool) -> String {
+    if recognised {
+        format!(" {}", quoted(text))
+    } else {
+        String::new()
+    }
+}
+
+fn number(
+    field: &str,
+    raw: &str,
+    file: &str,
+    line: usize,
+    recognised: bool,
+) -> Result<f64, TableError> {
     let err = |what: &str| TableError {
         file: file.to_string(),
         line,
-        message: format!("{field} {} {what}", quoted(raw)),
+        message: format!("{field}{} {what}", echo(raw, recognised)),
     };
     let v: f64 = raw.trim().parse().map_err(|_| err("is not a number"))?;
     if !v.is_finite() {
@@ -65,6 +81,7 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
     let mut angles: Vec<f64> = Vec::new();
     let mut torques: Vec<f64> = Vec::new();
     let mut header_seen = false;
+    let mut recognised = false;
     let mut last_line = 0;
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
@@ -75,14 +92,22 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
         let fields: Vec<&str> = content.split(',').collect();
         if !header_seen {
             header_seen = true;
-            if fields.len() == 2 && fields.iter().all(|f| f.trim().parse::<f64>().is_ok()) {
+            recognised = fields.len() == 2
+                && fields[0].trim() == "toe1_angle_deg"
+                && fields[1].trim() == "torque";
+            if fields.len() != 2 {
                 return Err(TableError {
                     file: file.to_string(),
                     line,
-                    message: format!(
-                        "expected a header line (toe1_angle_deg,torque), found the numbers {}",
-                        quoted(content)
-                    ),
+                    message: format!("expected a header line of 2 fields (toe1_angle_deg,torque), found {}: not a muscle table", fields.len()),
+                });
+            }
+            if fields.iter().all(|f| f.trim().parse::<f64>().is_ok()) {
+                return Err(TableError {
+                    file: file.to_string(),
+                    line,
+                    message: "expected a header line (toe1_angle_deg,torque), found two numbers"
+                        .to_string(),
                 });
             }
             continue;
@@ -92,14 +117,18 @@ pub fn parse(text: &str, file: &str) -> Result<MuscleCurve, TableError> {
                 file: file.to_string(),
                 line,
                 message: format!(
-                    "expected 2 fields (toe1_angle_deg,torque), found {} in {}",
+                    "expected 2 fields (toe1_angle_deg,torque), found {}{}",
                     fields.len(),
-                    quoted(content)
+                    if recognised {
+                        format!(" in {}", quoted(content))
+                    } else {
+                        String::new()
+                    }
                 ),
             });
         }
-        let angle = number("toe1_angle_deg", fields[0], file, line)?;
-        let torque = number("torque", fields[1], file, line)?;
+        let angle = number("toe1_angle_deg", fields[0], file, line, recognised)?;
+        let torque = number("torque", fields[1], file, line, recognised)?;
         if let Some(&prev) = angles.last() {
             if !(angle > prev) {
                 return Err(TableError {

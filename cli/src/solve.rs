@@ -91,7 +91,17 @@ pub fn run(path: &Path) -> Result<Outcome, String> {
         } else {
             format!("the solver stopped after {iterations} of {limit} iterations without progress")
         };
-        eprintln!("tendon: warning: {file}: no equilibrium: {why}; the out-of-balance force is {} (\"residual\"); exit status {EXIT_NOT_CONVERGED}", out["residual"]);
+        let held = model.nodes.iter().any(|n| n.fixed);
+        let hint = if held {
+            ""
+        } else {
+            " (no node is fixed: nothing holds the network)"
+        };
+        if inverted {
+            eprintln!("tendon: warning: {file}: no equilibrium: {why}{hint}; exit status {EXIT_NOT_CONVERGED}");
+        } else {
+            eprintln!("tendon: warning: {file}: no equilibrium: {why}{hint}; the out-of-balance force is {} (\"residual\"); exit status {EXIT_NOT_CONVERGED}", out["residual"]);
+        }
     }
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();

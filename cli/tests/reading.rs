@@ -131,3 +131,38 @@ fn a_model_file_error_quotes_at_most_a_short_excerpt() {
 }
 
 use std::ffi::OsStr;
+
+/// A table whose header is not the documented `toe1_angle_deg,torque` may be any file that
+/// happens to have commas: its errors quote none of it. A documented table's do, briefly.
+#[test]
+fn a_muscle_table_error_quotes_only_a_recognised_table() {
+    let dir = scratch("reading-table");
+    let out = dir.join("out.csv");
+    let other = dir.join("other.csv");
+    std::fs::write(&other, format!("user,password\nalice,{SECRET}\n")).unwrap();
+    let m = refused(&[
+        OsStr::new("thesis-sweep"),
+        OsStr::new("--network"),
+        OsStr::new("pdm"),
+        OsStr::new("--muscle-csv"),
+        other.as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert!(
+        m.contains("other.csv:2") && m.contains("not a number"),
+        "{m}"
+    );
+    let table = dir.join("table.csv");
+    std::fs::write(&table, "toe1_angle_deg,torque\n-30,1\n0,abc\n").unwrap();
+    let m = refused(&[
+        OsStr::new("thesis-sweep"),
+        OsStr::new("--network"),
+        OsStr::new("pdm"),
+        OsStr::new("--muscle-csv"),
+        table.as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    assert!(m.contains("table.csv:3") && m.contains("\"abc\""), "{m}");
+}

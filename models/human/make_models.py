@@ -90,8 +90,9 @@ def joints():
 units = "[units]\nlength = 1.0\n\n"
 s = HEADER + """#
 # COUPLED: the four FDP tendons sutured together to the ECRL tendon (one suture node), the
-# usual side-to-side transfer: a finger blocked by an object loses its tension while the
-# others keep closing.
+# usual side-to-side transfer: a finger blocked by an object keeps its tendon path long
+# while the others, closing further, slacken theirs, so the blocked finger takes most of
+# the muscle's force (README, `tendon grasp`).
 
 """ + units
 s += node("origin", ORIGIN, True, "ECRL origin, fixed")
