@@ -105,3 +105,30 @@ fn fes_recruitment_and_frequency() {
         })
         .is_err());
 }
+
+/// Regression (a new user's C program): a pulse frequency whose square overflows (1e200 Hz)
+/// made the force–frequency factor ∞/∞ = NaN, accepted by `set_stimulation` and refused
+/// at every later step. The factor tends to 1; closed form (λν)²/(1 + (λν)²).
+#[test]
+fn an_enormous_frequency_saturates_instead_of_nan() {
+    let f = FesModel::<f64>::default();
+    for nu in [1e3, 1e155, 1e200, f64::MAX] {
+        let x = 0.1 * nu;
+        let want = 1.0 / (1.0 + 1.0 / (x * x)); // = x²/(1 + x²), without the overflow
+        let got = f.frequency_factor(nu);
+        assert!(
+            got.is_finite() && (got - want).abs() <= 1e-15,
+            "ν = {nu}: {got}"
+        );
+    }
+    let f32m = FesModel::<f32>::default();
+    assert_eq!(f32m.frequency_factor(1e30), 1.0);
+    let e = f
+        .excitation(&Stimulation {
+            amplitude: 8.0,
+            pulse_width: 300.0,
+            frequency: 1e200,
+        })
+        .unwrap();
+    assert!(e.is_finite() && (0.0..=1.0).contains(&e), "{e}");
+}

@@ -95,7 +95,14 @@ impl<T: Real> FesModel<T> {
     /// Force–frequency factor.
     pub fn frequency_factor(&self, frequency: T) -> T {
         let x = self.frequency_constant * frequency;
-        x * x / (T::ONE + x * x)
+        let x2 = x * x;
+        // Above 1 in the form 1/(1 + 1/x²): for a frequency whose square overflows it is 1,
+        // where x²/(1 + x²) would be ∞/∞ = NaN.
+        if x2 > T::ONE {
+            T::ONE / (T::ONE + T::ONE / x2)
+        } else {
+            x2 / (T::ONE + x2)
+        }
     }
 
     /// Excitation in [0, 1] for a stimulation; negative or non-finite settings are errors.
