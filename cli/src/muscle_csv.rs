@@ -187,7 +187,10 @@ mod tests {
         );
         // Another header: the file may be anything, so the value is not quoted.
         let e = parse("a,b\n0,1\n1,x\n", "m.csv").unwrap_err();
-        assert!(e.to_string().contains("m.csv:3") && !e.to_string().contains("\"x\""), "{e}");
+        assert!(
+            e.to_string().contains("m.csv:3") && !e.to_string().contains("\"x\""),
+            "{e}"
+        );
         let e = parse("a,b\n0,1\n0,2\n", "m.csv").unwrap_err();
         assert_eq!(e.line, 3);
         let e = parse("toe1_angle_deg,torque\n0,1\n1,NaN\n", "m.csv").unwrap_err();
