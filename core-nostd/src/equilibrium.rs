@@ -502,9 +502,8 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     Ok(())
 }
 
-/// [`solve_into`] without the orientation guarantee. Out of line: [`solve_into`] calls it
-/// twice at most, and two inlined copies of the solver cost flash and stack (on the
-/// Cortex-M4F +6 KB of each).
+/// [`solve_into`] without the orientation guarantee. Out of line, so that its second call
+/// (the re-solve from the drawn configuration) does not inline a second copy of the solver.
 #[inline(never)]
 fn solve_unchecked<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
@@ -700,8 +699,8 @@ fn newton_sized<
         );
     }
     // A start that inverts a strut triangle (a warm start or a prediction from another
-    // branch) is replaced by the drawn configuration, which keeps every one: the solver
-    // only ever accepts states that keep them (see `network::Triangle`).
+    // branch) is replaced by the drawn configuration, which keeps every one: an equilibrium
+    // reached from it would be refused anyway (`solve_into`, `network::Triangle`).
     if !orientation_kept(net, &current_x) {
         for &i in free_nodes {
             current_x.set_node(i, net.position(i));

@@ -357,8 +357,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
 
     /// Counts the element just written past the end, and finds the triangles it closes;
     /// on an error (a collinear triangle as drawn) the element is not added. Out of line:
-    /// a built-in model's builder calls it once per element, and each inlined copy kept its
-    /// own triangle buffer on the stack (+7 KB on the Cortex-M4F).
+    /// a built-in model's builder calls it once per element.
     #[inline(never)]
     fn commit_element(&mut self) -> Result<(), Error> {
         self.element_count += 1;
