@@ -1,26 +1,30 @@
-//! Built-in models: the project's model files (`models/`) as no_std Rust, generated at build
-//! time by `build.rs` from the files themselves (the calls `tendon_model::Model::network`
-//! makes), so the C ABI's and firmware's built-ins cannot drift from `tendon solve`'s.
+//! Built-in models: the project's model files (`models/`) as constant
+//! [`ModelSpec`] data, written at build time by `build.rs` from the files themselves, so
+//! the C ABI's and the firmware's built-ins are `tendon solve`'s models, built by the same
+//! [`ModelSpec::build`].
+//!
+//! ```
+//! use tendon_builtin::{build, MODELS, THESIS_PDM};
+//! use tendon_core::network::Network;
+//!
+//! let mut net = Network::<f32, 16, 16>::new();
+//! let mut joints = [None; 4];
+//! let built = build(THESIS_PDM, &mut net, &mut joints)?;
+//! assert_eq!(built.joints, MODELS[THESIS_PDM as usize].joints.len());
+//! # Ok::<(), tendon_core::Error>(())
+//! ```
 #![no_std]
 #![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
-use tendon_core::equilibrium::Settings;
-use tendon_core::muscle::thelen2003::Thelen2003;
-use tendon_core::network::{ElementKind, Network};
-use tendon_core::posture::Joint;
+use tendon_core::network::Network;
+use tendon_core::posture::{Action, Joint};
+use tendon_core::spec::{
+    Built, ElementSpec, JointSpec, Law, ModelSpec, NodeSpec, SolverSpec, Units,
+};
 use tendon_core::{Error, Real};
 
-/// What building a built-in model yields besides the network.
-pub struct Built<T> {
-    /// Joints written to the front of the joint slice.
-    pub joints: usize,
-    /// Metres per model length unit (`[units] length`, 1 when absent).
-    pub length_unit: T,
-    /// Solver settings (the file's iteration bound; the precision's default tolerance).
-    pub solver: Settings<T>,
-}
-
-/// The code `build.rs` writes: the model files' numbers as literals, some of which happen to
+/// The data `build.rs` writes: the model files' numbers as literals, some of which happen to
 /// round to well-known constants (0.318, 1/√2) without being them.
 #[allow(clippy::approx_constant)]
 mod generated {
@@ -28,3 +32,22 @@ mod generated {
     include!(concat!(env!("OUT_DIR"), "/builtin.rs"));
 }
 pub use generated::*;
+
+/// Builds built-in model `index` into `net` and the front of `joints`
+/// ([`ModelSpec::build`]); [`Error::IndexOutOfRange`] for an index ≥ [`COUNT`].
+pub fn build<T: Real, const N: usize, const E: usize>(
+    index: u32,
+    net: &mut Network<T, N, E>,
+    joints: &mut [Option<Joint<T>>],
+) -> Result<Built<T>, Error> {
+    spec(index)?.build(net, joints)
+}
+
+/// Built-in model `index`; [`Error::IndexOutOfRange`] for an index ≥ [`COUNT`].
+pub fn spec(index: u32) -> Result<&'static ModelSpec<'static>, Error> {
+    MODELS.get(index as usize).ok_or(Error::IndexOutOfRange {
+        field: "model",
+        index: index as usize,
+        limit: COUNT as usize,
+    })
+}

@@ -12,6 +12,7 @@ use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::Network;
 use tendon_core::posture::Joint;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::spec::Quantity;
 
 include!("../../examples/firmware-cortex-m/schedule.rs");
 
@@ -54,6 +55,9 @@ fn host() -> Vec<[f32; 5]> {
     let mut joints = [None; 6];
     let built =
         tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
+    let units = tendon_builtin::spec(tendon_builtin::ECRL_TO_TWO_TENDONS)
+        .unwrap()
+        .units;
     let list: Vec<Joint<f32>> = joints.iter().flatten().copied().collect();
     let mut sim = Simulator::<f32, 16, 24, 6>::new(
         net,
@@ -82,8 +86,8 @@ fn host() -> Vec<[f32; 5]> {
                 o.time.seconds() as f32,
                 o.activation[0],
                 o.solution.force[0],
-                o.joint_torque[0] * built.length_unit,
-                o.joint_torque[1] * built.length_unit,
+                units.to_si(Quantity::Torque, o.joint_torque[0]),
+                units.to_si(Quantity::Torque, o.joint_torque[1]),
             ]
         })
         .collect()
@@ -111,7 +115,10 @@ fn host_pdm_fitted() -> (f32, f32) {
         sim.set_joint_angle(0, f32::from(k)).unwrap();
         sum += sim.step(DT).unwrap().joint_torque[0];
     }
-    (sum, built.length_unit)
+    let units = tendon_builtin::spec(tendon_builtin::THESIS_PDM)
+        .unwrap()
+        .units;
+    (sum, units.length_m as f32)
 }
 
 fn report(out: &str, key: &str) -> usize {

@@ -22,6 +22,7 @@ use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::{ElementKind, Network};
 use tendon_core::posture::Joint;
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
+use tendon_core::spec::{ModelSpec, Quantity, Units};
 use tendon_core::Error;
 
 #[cfg(feature = "single")]
@@ -139,7 +140,7 @@ const MESSAGE: usize = 160;
 struct Storage {
     magic: u32,
     sim: Sim,
-    length_unit: R,
+    units: Units,
     message: [u8; MESSAGE],
 }
 
@@ -337,7 +338,7 @@ unsafe fn finish(
     storage: *mut core::ffi::c_void,
     out: *mut *mut tendon_simulator,
     sim: Sim,
-    length_unit: R,
+    units: Units,
 ) -> tendon_status {
     let p = storage as *mut Storage;
     core::ptr::write(
@@ -345,7 +346,7 @@ unsafe fn finish(
         Storage {
             magic: MAGIC,
             sim,
-            length_unit,
+            units,
             message: [0; MESSAGE],
         },
     );
@@ -372,37 +373,55 @@ pub unsafe extern "C" fn tendon_init_builtin(
     if model >= builtin::COUNT {
         return TENDON_UNKNOWN_MODEL;
     }
-    guard(|| {
-        let mut net = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
-        let mut joints = [None; TENDON_MAX_JOINTS];
-        let built = match builtin::build(model, &mut net, &mut joints) {
-            Ok(b) => b,
-            Err(e) => return status_of(&e),
-        };
-        let mut defaults = core::mem::MaybeUninit::<tendon_settings>::uninit();
-        let s = if settings.is_null() {
-            tendon_default_settings(defaults.as_mut_ptr());
-            defaults.assume_init()
-        } else {
-            *settings
-        };
-        let mut list = [Joint {
-            node: 0,
-            neutral: [0.0; 2],
-            direction: [1.0, 0.0],
-            moment_arm: 1.0,
-            action: tendon_core::posture::Action::Extensor,
-        }; TENDON_MAX_JOINTS];
-        for (l, j) in list.iter_mut().zip(joints.iter()) {
-            if let Some(j) = j {
-                *l = *j;
-            }
+    let Ok(spec) = builtin::spec(model) else {
+        return TENDON_UNKNOWN_MODEL;
+    };
+    guard(|| init_spec(storage, out, spec, settings))
+}
+
+/// Builds `spec` ([`ModelSpec::build`]: the one path from a model to a network) and
+/// starts the simulator in `storage`.
+///
+/// # Safety
+/// `storage` and `out` passed [`check_storage`]; `settings` is NULL or readable.
+unsafe fn init_spec(
+    storage: *mut core::ffi::c_void,
+    out: *mut *mut tendon_simulator,
+    spec: &ModelSpec<'_>,
+    settings: *const tendon_settings,
+) -> tendon_status {
+    if spec.joints.len() > TENDON_MAX_JOINTS {
+        return TENDON_CAPACITY;
+    }
+    let mut net = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
+    let mut joints = [None; TENDON_MAX_JOINTS];
+    let built = match spec.build(&mut net, &mut joints) {
+        Ok(b) => b,
+        Err(e) => return status_of(&e),
+    };
+    let mut defaults = core::mem::MaybeUninit::<tendon_settings>::uninit();
+    let s = if settings.is_null() {
+        tendon_default_settings(defaults.as_mut_ptr());
+        defaults.assume_init()
+    } else {
+        *settings
+    };
+    let mut list = [Joint {
+        node: 0,
+        neutral: [0.0; 2],
+        direction: [1.0, 0.0],
+        moment_arm: 1.0,
+        action: tendon_core::posture::Action::Extensor,
+    }; TENDON_MAX_JOINTS];
+    for (l, j) in list.iter_mut().zip(joints.iter()) {
+        if let Some(j) = j {
+            *l = *j;
         }
-        match Sim::new(net, &list[..built.joints], to_settings(&s, built.solver)) {
-            Ok(sim) => finish(storage, out, sim, built.length_unit),
-            Err(e) => status_of(&e),
-        }
-    })
+    }
+    match Sim::new(net, &list[..built.joints], to_settings(&s, built.solver)) {
+        Ok(sim) => finish(storage, out, sim, spec.units),
+        Err(e) => status_of(&e),
+    }
 }
 
 /// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`).
@@ -432,104 +451,8 @@ pub unsafe extern "C" fn tendon_init_file(
         ) else {
             return TENDON_MODEL_FILE;
         };
-        if m.joints.len() > TENDON_MAX_JOINTS {
-            return TENDON_CAPACITY;
-        }
-        let net64 = match m.network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>() {
-            Ok(n) => n,
-            Err(e) => return status_of(&e),
-        };
-        let joints64 = match m.joints(&net64) {
-            Ok(j) => j,
-            Err(e) => return status_of(&e),
-        };
-        let (net, joints) = match narrow(&net64, &joints64) {
-            Ok(x) => x,
-            Err(e) => return status_of(&e),
-        };
-        let mut defaults = core::mem::MaybeUninit::<tendon_settings>::uninit();
-        let s = if settings.is_null() {
-            tendon_default_settings(defaults.as_mut_ptr());
-            defaults.assume_init()
-        } else {
-            *settings
-        };
-        let solver = Settings::<R> {
-            max_iterations: m.settings.max_iterations,
-            ..Settings::default()
-        };
-        match Sim::new(net, &joints, to_settings(&s, solver)) {
-            Ok(sim) => finish(storage, out, sim, m.length_unit_m.unwrap_or(1.0) as R),
-            Err(e) => status_of(&e),
-        }
+        init_spec(storage, out, &m.spec(), settings)
     })
-}
-
-/// The f64 network of a model file in the library's precision.
-#[cfg(feature = "std")]
-fn narrow(
-    net: &Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>,
-    joints: &[Joint<f64>],
-) -> Result<
-    (
-        Network<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>,
-        Vec<Joint<R>>,
-    ),
-    Error,
-> {
-    use tendon_core::network::Law;
-    let mut out = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
-    for n in net.nodes() {
-        out.add_node(n.x as R, n.y as R, n.fixed)?;
-    }
-    for e in net.elements() {
-        match e.law {
-            Law::Linear => {
-                out.add_element_with_slack_length(
-                    e.from,
-                    e.to,
-                    e.stiffness as R,
-                    e.kind,
-                    Some(e.slack_length as R),
-                )?;
-            }
-            Law::Thelen2003Tendon {
-                max_isometric_force,
-            } => {
-                out.add_thelen_tendon(e.from, e.to, max_isometric_force as R, e.slack_length as R)?;
-            }
-            Law::Thelen2003Muscle {
-                muscle,
-                activation,
-                with_tendon,
-                ..
-            } => {
-                let m = tendon_core::muscle::thelen2003::Thelen2003::new(
-                    muscle.max_isometric_force as R,
-                    muscle.optimal_fiber_length as R,
-                    muscle.tendon_slack_length as R,
-                    muscle.pennation_angle_at_optimal as R,
-                )?;
-                out.add_muscle(e.from, e.to, m, activation as R, with_tendon)?;
-            }
-        }
-    }
-    for (i, l) in net.loads().iter().enumerate() {
-        out.set_load(i, l[0] as R, l[1] as R)?;
-    }
-    let js = joints
-        .iter()
-        .map(|j| {
-            Joint::new(
-                &out,
-                j.node,
-                [j.direction[0] as R, j.direction[1] as R],
-                j.moment_arm as R,
-                j.action,
-            )
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((out, js))
 }
 
 /// Counts of nodes, elements and joints.
@@ -598,9 +521,9 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
     with(sim, |s| {
         finite("endpoint x", x)?;
         finite("endpoint y", y)?;
-        let l = s.length_unit;
+        let length = |v: f64| s.units.from_si(Quantity::Length, v as R);
         s.sim
-            .set_endpoint_position(node as usize, x as R / l, y as R / l)
+            .set_endpoint_position(node as usize, length(x), length(y))
             .map_err(core_err)
     })
 }
@@ -723,7 +646,8 @@ pub unsafe extern "C" fn tendon_get_joint_torque(
                 limit: n,
             });
         }
-        Ok((s.sim.outputs().joint_torque[joint as usize] * s.length_unit) as f64)
+        let torque = s.sim.outputs().joint_torque[joint as usize];
+        Ok(s.units.to_si(Quantity::Torque, torque) as f64)
     })
 }
 
@@ -773,7 +697,8 @@ pub unsafe extern "C" fn tendon_get_fiber_length(
                 limit: s.sim.network().elements().len(),
             });
         }
-        Ok((s.sim.outputs().solution.fiber_length[e] * s.length_unit) as f64)
+        let length = s.sim.outputs().solution.fiber_length[e];
+        Ok(s.units.to_si(Quantity::Length, length) as f64)
     })
 }
 
@@ -850,15 +775,4 @@ fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
     loop {
         core::hint::spin_loop();
     }
-}
-
-/// The f64 network of built-in model `id` (for tests comparing it with its model file).
-#[doc(hidden)]
-pub fn builtin_network_f64(
-    id: u32,
-) -> Result<Network<f64, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>, Error> {
-    let mut net = Network::new();
-    let mut joints = [None; TENDON_MAX_JOINTS];
-    builtin::build(id, &mut net, &mut joints)?;
-    Ok(net)
 }

@@ -1,6 +1,6 @@
-//! The built-in models are the model files: the network each builds equals
-//! `tendon_model::Model::network` of its file (nodes, elements with their laws, loads),
-//! and the C ABI's first outputs equal `tendon solve`'s model at the drawn posture.
+//! The C ABI's built-in models are its model files: the first outputs of each equal those
+//! of the same file loaded through `tendon_init_file` (the data itself is compared in
+//! `builtin/tests/data.rs`).
 
 use tendon::*;
 
@@ -41,9 +41,6 @@ fn builtin_models_equal_their_model_files() {
         let text = std::fs::read_to_string(root.join(file)).unwrap();
         let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
             .unwrap();
-        let reference = m
-            .network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>()
-            .unwrap();
         let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
         let mut sim = std::ptr::null_mut();
         let status = unsafe {
@@ -74,8 +71,8 @@ fn builtin_models_equal_their_model_files() {
         );
         let mut counts = tendon_counts::default();
         unsafe { tendon_get_counts(sim, &mut counts) };
-        assert_eq!(counts.nodes as usize, reference.nodes().len());
-        assert_eq!(counts.elements as usize, reference.elements().len());
+        assert_eq!(counts.nodes as usize, m.nodes.len());
+        assert_eq!(counts.elements as usize, m.elements.len());
         assert_eq!(counts.joints as usize, m.joints.len());
         for e in 0..counts.elements {
             let (mut a, mut b) = (0.0, 0.0);
@@ -85,25 +82,6 @@ fn builtin_models_equal_their_model_files() {
             }
             assert_eq!(a, b, "{file} element {e}: built-in vs file");
         }
-        let _ = reference;
-    }
-}
-
-#[test]
-fn builtin_networks_are_the_model_networks() {
-    // Compare the networks themselves through the generated builder (exposed for tests).
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    for (id, file) in FILES {
-        let text = std::fs::read_to_string(root.join(file)).unwrap();
-        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
-            .unwrap();
-        let reference = m
-            .network::<TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>()
-            .unwrap();
-        let built = builtin_network_f64(id).unwrap();
-        assert_eq!(built.nodes(), reference.nodes(), "{file}: nodes");
-        assert_eq!(built.elements(), reference.elements(), "{file}: elements");
-        assert_eq!(built.loads(), reference.loads(), "{file}: loads");
     }
 }
 

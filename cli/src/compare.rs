@@ -61,10 +61,9 @@ fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<(Model, Str
 /// Sweeps Toe1 over −30…60° (`step` degrees) for each Toe2 angle, warm-starting each
 /// posture from the previous one.
 pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
-    let mut net = model
-        .network::<MAX_NODES, MAX_ELEMENTS>()
+    let (mut net, joints) = model
+        .build::<f64, MAX_NODES, MAX_ELEMENTS>()
         .map_err(|e| e.to_string())?;
-    let joints = model.joints(&net).map_err(|e| e.to_string())?;
     let unit = model.length_unit_m.unwrap_or(1.0);
     let mut rows = Vec::new();
     let count = (90.0 / step).round() as usize;
@@ -74,7 +73,7 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
             let toe1 = -30.0 + 90.0 * i as f64 / count as f64;
             joints[0].place(&mut net, toe1).map_err(|e| e.to_string())?;
             joints[1].place(&mut net, toe2).map_err(|e| e.to_string())?;
-            let s = equilibrium::solve(&net, warm.as_ref(), &model.settings)
+            let s = equilibrium::solve(&net, warm.as_ref(), &model.solver.settings())
                 .map_err(|e| e.to_string())?;
             let mut force = [0.0; 2];
             let mut torque = [0.0; 2];

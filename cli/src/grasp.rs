@@ -39,17 +39,13 @@ fn load(path: &Option<PathBuf>, builtin: &str, name: &str) -> Result<Model, Stri
     };
     let m = Model::parse(&text, &file, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
     for f in FINGERS {
-        if !m
-            .joints
-            .iter()
-            .any(|j| j.id == tendon_model::Id::Str(format!("{f}_mcp")))
+        if m.joint_index(&tendon_model::Id::Str(format!("{f}_mcp")))
+            .is_none()
         {
             return Err(format!("{file}: needs a [[joint]] \"{f}_mcp\""));
         }
-        if !m
-            .elements
-            .iter()
-            .any(|e| e.id == tendon_model::Id::Str(format!("fdp_{f}")))
+        if m.element_index(&tendon_model::Id::Str(format!("fdp_{f}")))
+            .is_none()
         {
             return Err(format!("{file}: needs an element \"fdp_{f}\""));
         }
@@ -67,28 +63,23 @@ pub fn sweep(
     to: f64,
     step: f64,
 ) -> Result<Vec<Row>, String> {
-    let mut net = model
-        .network::<MAX_NODES, MAX_ELEMENTS>()
+    let (mut net, joints) = model
+        .build::<f64, MAX_NODES, MAX_ELEMENTS>()
         .map_err(|e| e.to_string())?;
-    let joints = model.joints(&net).map_err(|e| e.to_string())?;
     let joint_of = |f: &str| {
         model
-            .joints
-            .iter()
-            .position(|j| j.id == tendon_model::Id::Str(format!("{f}_mcp")))
+            .joint_index(&tendon_model::Id::Str(format!("{f}_mcp")))
             .unwrap_or(0)
     };
     let tendon_of = |f: &str| {
         model
-            .elements
-            .iter()
-            .position(|e| e.id == tendon_model::Id::Str(format!("fdp_{f}")))
+            .element_index(&tendon_model::Id::Str(format!("fdp_{f}")))
             .unwrap_or(0)
     };
     let muscle = model
         .elements
         .iter()
-        .position(|e| matches!(e.law, tendon_model::LawDesc::Thelen2003Muscle { .. }));
+        .position(|e| matches!(e.law, tendon_model::Law::Thelen2003Muscle { .. }));
     let count = (to / step).round().max(1.0) as usize;
     let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
     let mut rows = Vec::new();
@@ -101,8 +92,8 @@ pub fn sweep(
                 .place(&mut net, a)
                 .map_err(|e| e.to_string())?;
         }
-        let s =
-            equilibrium::solve(&net, warm.as_ref(), &model.settings).map_err(|e| e.to_string())?;
+        let s = equilibrium::solve(&net, warm.as_ref(), &model.solver.settings())
+            .map_err(|e| e.to_string())?;
         let mut force = [0.0; 4];
         let mut slack = [false; 4];
         for (k, f) in FINGERS.iter().enumerate() {

@@ -14,17 +14,15 @@ pub const MAX_ELEMENTS: usize = 64;
 /// The solved model as SPEC.md's JSON object, and whether the only balance found inverts a
 /// strut triangle (`Solution::inverted`, which the JSON does not carry).
 pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
-    let net = model
-        .network::<MAX_NODES, MAX_ELEMENTS>()
+    let (net, _) = model
+        .build::<f64, MAX_NODES, MAX_ELEMENTS>()
         .map_err(|e| e.to_string())?;
-    let s = equilibrium::solve(&net, None, &model.settings).map_err(|e| e.to_string())?;
-    let nodes: Vec<Value> = model
-        .nodes
-        .iter()
-        .enumerate()
-        .map(|(i, n)| {
+    let s = equilibrium::solve(&net, None, &model.solver.settings()).map_err(|e| e.to_string())?;
+    let ids = &model.ids;
+    let nodes: Vec<Value> = (0..model.nodes.len())
+        .map(|i| {
             let p = s.positions.node(i);
-            json!({"id": n.id, "x": p[0], "y": p[1]})
+            json!({"id": ids.nodes[i], "x": p[0], "y": p[1]})
         })
         .collect();
     let elements: Vec<Value> = model
@@ -32,8 +30,8 @@ pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
         .iter()
         .enumerate()
         .map(|(i, e)| {
-            let mut v = json!({"id": e.id, "force": s.force[i], "length": s.length[i], "slack": s.slack[i]});
-            if matches!(e.law, tendon_model::LawDesc::Thelen2003Muscle { .. }) {
+            let mut v = json!({"id": ids.elements[i], "force": s.force[i], "length": s.length[i], "slack": s.slack[i]});
+            if matches!(e.law, tendon_model::Law::Thelen2003Muscle { .. }) {
                 v["fiber_length"] = json!(s.fiber_length[i]);
             }
             v
@@ -44,9 +42,9 @@ pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
         .iter()
         .enumerate()
         .filter(|(_, n)| n.fixed)
-        .map(|(i, n)| {
+        .map(|(i, _)| {
             let r = s.reaction.node(i);
-            json!({"node": n.id, "fx": r[0], "fy": r[1]})
+            json!({"node": ids.nodes[i], "fx": r[0], "fy": r[1]})
         })
         .collect();
     Ok((
@@ -83,7 +81,7 @@ pub fn run(path: &Path) -> Result<Outcome, String> {
     };
     if let Outcome::NotConverged = outcome {
         let iterations = out["iterations"].as_u64().unwrap_or(0);
-        let limit = model.settings.max_iterations as u64;
+        let limit = model.solver.max_iterations as u64;
         let why = if inverted {
             "the only balance found flips a strut through a node that pulls on both its ends (an implant through its tendons), which the model forbids".to_string()
         } else if iterations >= limit {

@@ -46,7 +46,7 @@ use crate::network::Network;
 use crate::real::Real;
 
 /// Solver settings.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings<T> {
     /// Newton iterations at most (each with its line search).
     pub max_iterations: usize,

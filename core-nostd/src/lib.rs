@@ -34,6 +34,7 @@ pub mod pchip;
 pub mod posture;
 pub mod real;
 pub mod simulator;
+pub mod spec;
 pub mod thesis;
 
 pub use error::Error;

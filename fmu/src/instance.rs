@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
-use tendon_model::{LawDesc, Model};
+use tendon_core::spec::Quantity;
+use tendon_model::Model;
 
-use crate::variables::{length_unit, token, variables, Causality, Param, Source, Type, Variable};
+use crate::variables::{token, variables, Causality, Param, Source, Type, Variable, POSITIVE};
 
 pub const MAX_NODES: usize = 32;
 pub const MAX_ELEMENTS: usize = 64;
@@ -293,49 +294,18 @@ impl Instance {
             }
             m
         };
-        let l = length_unit(&m);
+        let units = m.units();
         for (v, value) in self.vars.iter().zip(&self.values) {
             let Source::Param(p) = v.source else { continue };
             let x = *value;
             match p {
-                Param::Stiffness(e) => {
-                    if let LawDesc::Linear { stiffness, .. } = &mut m.elements[e].law {
-                        *stiffness = x * l;
-                    }
+                Param::Law(e, q) => {
+                    m.elements[e]
+                        .law
+                        .set_parameter(q, units.from_si(q.quantity(), x));
                 }
-                Param::SlackLength(e) => match &mut m.elements[e].law {
-                    LawDesc::Linear { slack_length, .. } => *slack_length = Some(x / l),
-                    LawDesc::Thelen2003Tendon { slack_length, .. } => *slack_length = x / l,
-                    _ => {}
-                },
-                Param::TendonMaxForce(e) => {
-                    if let LawDesc::Thelen2003Tendon {
-                        max_isometric_force,
-                        ..
-                    } = &mut m.elements[e].law
-                    {
-                        *max_isometric_force = x;
-                    }
-                }
-                Param::MuscleMaxForce(e)
-                | Param::OptimalFiberLength(e)
-                | Param::InitialActivation(e) => {
-                    if let LawDesc::Thelen2003Muscle {
-                        max_isometric_force,
-                        optimal_fiber_length,
-                        activation,
-                        ..
-                    } = &mut m.elements[e].law
-                    {
-                        match p {
-                            Param::MuscleMaxForce(_) => *max_isometric_force = x,
-                            Param::OptimalFiberLength(_) => *optimal_fiber_length = x / l,
-                            _ => *activation = x,
-                        }
-                    }
-                }
-                Param::MaxIterations => m.settings.max_iterations = x as usize,
-                Param::RelativeTolerance => m.settings.relative_tolerance = x,
+                Param::MaxIterations => m.solver.max_iterations = x as usize,
+                Param::RelativeTolerance => m.solver.relative_tolerance = Some(x),
                 _ => {}
             }
         }
@@ -352,12 +322,11 @@ impl Instance {
 
     fn build(&self) -> Result<Box<Sim>, Fail> {
         let m = self.parametrised_model()?;
-        let net = m
-            .network::<MAX_NODES, MAX_ELEMENTS>()
-            .map_err(|e| error(format!("parameters make an invalid network: {e}")))?;
-        let joints = m.joints(&net).map_err(|e| error(format!("joint: {e}")))?;
+        let (net, joints) = m
+            .build::<f64, MAX_NODES, MAX_ELEMENTS>()
+            .map_err(|e| error(format!("parameters make an invalid model: {e}")))?;
         let mut settings = SimulatorSettings::<f64> {
-            solver: m.settings,
+            solver: m.solver.settings(),
             ..SimulatorSettings::default()
         };
         settings.activation.activation_time_constant = self.param(Param::ActivationTimeConstant);
@@ -395,14 +364,18 @@ impl Instance {
 
     /// Hands one input's current value to the simulator.
     fn push_input(&self, sim: &mut Sim, s: Source) -> Result<(), Fail> {
-        let l = length_unit(&self.base);
+        let units = self.base.units();
+        let length = |n, axis| {
+            units.from_si(
+                Quantity::Length,
+                self.value_of(Source::EndpointPosition(n, axis)),
+            )
+        };
         let r = match s {
             Source::JointAngle(j) => sim.set_joint_angle(j, self.value_of(s).to_degrees()),
-            Source::EndpointPosition(n, _) => sim.set_endpoint_position(
-                n,
-                self.value_of(Source::EndpointPosition(n, 0)) / l,
-                self.value_of(Source::EndpointPosition(n, 1)) / l,
-            ),
+            Source::EndpointPosition(n, _) => {
+                sim.set_endpoint_position(n, length(n, 0), length(n, 1))
+            }
             Source::Excitation(e)
             | Source::UseFes(e)
             | Source::StimAmplitude(e)
@@ -479,6 +452,9 @@ impl Instance {
             if !x.is_finite() {
                 return Err(error(format!("{} = {x} is not a finite number", v.name)));
             }
+            if v.min == Some(POSITIVE) && *x <= 0.0 {
+                return Err(error(format!("{} = {x} must be positive", v.name)));
+            }
             if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
                 return Err(error(format!(
                     "{} = {x} is outside [{}, {}]",
@@ -486,22 +462,6 @@ impl Instance {
                     v.min.unwrap_or(f64::NEG_INFINITY),
                     v.max.unwrap_or(f64::INFINITY)
                 )));
-            }
-            if let Source::Param(
-                Param::SlackLength(_)
-                | Param::Stiffness(_)
-                | Param::MuscleMaxForce(_)
-                | Param::OptimalFiberLength(_)
-                | Param::TendonMaxForce(_)
-                | Param::ActivationTimeConstant
-                | Param::DeactivationTimeConstant
-                | Param::FesFrequencyConstant
-                | Param::RelativeTolerance,
-            ) = v.source
-            {
-                if *x <= 0.0 {
-                    return Err(error(format!("{} = {x} must be positive", v.name)));
-                }
             }
         }
         let before = self.values.clone();
@@ -594,7 +554,7 @@ impl Instance {
             }
             self.fresh()?;
         }
-        let l = length_unit(&self.base);
+        let units = self.base.units();
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
             let v = &self.vars[*vr as usize];
             *slot = match v.causality {
@@ -604,13 +564,15 @@ impl Instance {
                     let o = sim.outputs();
                     match v.source {
                         Source::Time => self.start_time + o.time.seconds(),
-                        Source::JointTorque(j) => o.joint_torque[j] * l,
+                        Source::JointTorque(j) => units.to_si(Quantity::Torque, o.joint_torque[j]),
                         Source::EndpointForce(n, axis) => {
                             sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0)
                         }
                         Source::ElementForce(e) => o.solution.force[e],
                         Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
-                        Source::FiberLength(e) => o.solution.fiber_length[e] * l,
+                        Source::FiberLength(e) => {
+                            units.to_si(Quantity::Length, o.solution.fiber_length[e])
+                        }
                         Source::Activation(e) => o.activation[e],
                         Source::SolverIterations => o.solution.iterations as f64,
                         Source::SolverConverged => o.solution.converged as u8 as f64,

@@ -5,7 +5,12 @@
 //! All values are SI (m, rad, N, N·m, A, s, Hz); angles display in degrees, FES amplitude in
 //! mA and pulse width in µs. A model without `[units] length` is taken to be in metres.
 
-use tendon_model::{Id, LawDesc, Model};
+use tendon_core::spec::{Law, Parameter, Quantity, Units};
+use tendon_model::{Id, Model};
+
+/// The minimum of a quantity that must be positive: the smallest positive `f64`, so the
+/// declared range (modelDescription.xml) is the range the runtime enforces.
+pub const POSITIVE: f64 = f64::MIN_POSITIVE;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Type {
@@ -51,12 +56,8 @@ pub enum Source {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Param {
-    Stiffness(usize),
-    SlackLength(usize),
-    TendonMaxForce(usize),
-    MuscleMaxForce(usize),
-    OptimalFiberLength(usize),
-    InitialActivation(usize),
+    /// A parameter of element `.0`'s law.
+    Law(usize, Parameter),
     ActivationTimeConstant,
     DeactivationTimeConstant,
     FesThresholdCharge,
@@ -102,11 +103,6 @@ pub fn name_part(id: &Id) -> String {
     }
 }
 
-/// Metres per model length unit.
-pub fn length_unit(model: &Model) -> f64 {
-    model.length_unit_m.unwrap_or(1.0)
-}
-
 struct Table {
     vars: Vec<Variable>,
 }
@@ -148,7 +144,7 @@ impl Table {
 pub fn variables(model: &Model) -> Vec<Variable> {
     use Causality::*;
     use Type::*;
-    let l = length_unit(model);
+    let units = model.units();
     let settings = tendon_core::simulator::SimulatorSettings::<f64>::default();
     let mut t = Table { vars: Vec::new() };
     t.add(
@@ -162,9 +158,9 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         None,
     );
     t.add("model".into(), "Model file with the same ids as the packaged one: a regular .toml file of at most 1 MiB, in the FMU's resources folder (a relative path without ..) or absolute", String, Parameter, Source::ModelFile, 0.0, None, None).start_text = "model.toml".into();
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, id) in model.ids.joints.iter().enumerate() {
         let v = t.add(
-            format!("joint.{}.angle", name_part(&joint.id)),
+            format!("joint.{}.angle", name_part(id)),
             "Joint angle (flexion positive; 0 = the posture drawn in the model)",
             Real,
             Input,
@@ -181,12 +177,12 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         if node.fixed && !placed.contains(&n) {
             for (axis, (c, x)) in [("x", node.x), ("y", node.y)].into_iter().enumerate() {
                 t.add(
-                    format!("node.{}.{c}", name_part(&node.id)),
+                    format!("node.{}.{c}", name_part(&model.ids.nodes[n])),
                     "Position of a held node",
                     Real,
                     Input,
                     Source::EndpointPosition(n, axis),
-                    x * l,
+                    units.to_si(Quantity::Length, x),
                     Some("m"),
                     None,
                 );
@@ -194,14 +190,9 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         }
     }
     for (e, el) in model.elements.iter().enumerate() {
-        let p = name_part(&el.id);
+        let p = name_part(&model.ids.elements[e]);
         match el.law {
-            LawDesc::Thelen2003Muscle {
-                max_isometric_force,
-                optimal_fiber_length,
-                activation,
-                ..
-            } => {
+            Law::Thelen2003Muscle { activation, .. } => {
                 let v = t.add(
                     format!("muscle.{p}.excitation"),
                     "Neural excitation (used when use_fes is false)",
@@ -287,36 +278,9 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     None,
                     None,
                 );
-                t.add(
-                    format!("muscle.{p}.max_isometric_force"),
-                    "Thelen 2003 maximum isometric force",
-                    Real,
-                    Parameter,
-                    Source::Param(Param::MuscleMaxForce(e)),
-                    max_isometric_force,
-                    Some("N"),
-                    None,
-                )
-                .min = Some(0.0);
-                t.add(
-                    format!("muscle.{p}.optimal_fiber_length"),
-                    "Thelen 2003 optimal fiber length",
-                    Real,
-                    Parameter,
-                    Source::Param(Param::OptimalFiberLength(e)),
-                    optimal_fiber_length * l,
-                    Some("m"),
-                    None,
-                )
-                .min = Some(0.0);
-                let v = t.add(format!("muscle.{p}.initial_activation"), "Activation at the start (the initial state is the isometric equilibrium there)", Real, Parameter, Source::Param(Param::InitialActivation(e)), activation, None, None);
-                v.min = Some(0.0);
-                v.max = Some(1.0);
+                law_parameters(&mut t, e, &format!("muscle.{p}"), &el.law, units);
             }
-            LawDesc::Thelen2003Tendon {
-                max_isometric_force,
-                slack_length,
-            } => {
+            Law::Thelen2003Tendon { .. } => {
                 t.add(
                     format!("tendon.{p}.force"),
                     "Tendon force (tension positive)",
@@ -337,34 +301,10 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     None,
                     None,
                 );
-                t.add(
-                    format!("tendon.{p}.max_isometric_force"),
-                    "Force scale of the Thelen 2003 tendon curve",
-                    Real,
-                    Parameter,
-                    Source::Param(Param::TendonMaxForce(e)),
-                    max_isometric_force,
-                    Some("N"),
-                    None,
-                )
-                .min = Some(0.0);
-                t.add(
-                    format!("tendon.{p}.slack_length"),
-                    "Tendon slack length",
-                    Real,
-                    Parameter,
-                    Source::Param(Param::SlackLength(e)),
-                    slack_length * l,
-                    Some("m"),
-                    None,
-                )
-                .min = Some(0.0);
+                law_parameters(&mut t, e, &format!("tendon.{p}"), &el.law, units);
             }
-            LawDesc::Linear {
-                stiffness,
-                slack_length,
-            } => {
-                let kind = if el.kind == tendon_core::network::ElementKind::Strut {
+            Law::Tendon { .. } | Law::Strut { .. } => {
+                let kind = if matches!(el.law, Law::Strut { .. }) {
                     "strut"
                 } else {
                     "tendon"
@@ -391,38 +331,13 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                         None,
                     );
                 }
-                t.add(
-                    format!("{kind}.{p}.stiffness"),
-                    "Axial stiffness",
-                    Real,
-                    Parameter,
-                    Source::Param(Param::Stiffness(e)),
-                    stiffness / l,
-                    Some("N/m"),
-                    None,
-                )
-                .min = Some(0.0);
-                let drawn = {
-                    let (a, b) = (&model.nodes[el.from], &model.nodes[el.to]);
-                    ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt()
-                };
-                t.add(
-                    format!("{kind}.{p}.slack_length"),
-                    "Slack (natural) length",
-                    Real,
-                    Parameter,
-                    Source::Param(Param::SlackLength(e)),
-                    slack_length.unwrap_or(drawn) * l,
-                    Some("m"),
-                    None,
-                )
-                .min = Some(0.0);
+                law_parameters(&mut t, e, &format!("{kind}.{p}"), &el.law, units);
             }
         }
     }
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, id) in model.ids.joints.iter().enumerate() {
         t.add(
-            format!("joint.{}.torque", name_part(&joint.id)),
+            format!("joint.{}.torque", name_part(id)),
             "Joint torque from the network (positive = extension, pulling against flexion)",
             Real,
             Output,
@@ -436,7 +351,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         if node.fixed {
             for (axis, c) in ["x", "y"].into_iter().enumerate() {
                 t.add(
-                    format!("node.{}.force_{c}", name_part(&node.id)),
+                    format!("node.{}.force_{c}", name_part(&model.ids.nodes[n])),
                     "Force the network applies to this held node (what a force sensor there reads)",
                     Real,
                     Output,
@@ -489,7 +404,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     )
-    .min = Some(0.0);
+    .min = Some(POSITIVE);
     t.add(
         "activation.deactivation_time_constant".into(),
         "Deactivation time constant",
@@ -500,7 +415,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     )
-    .min = Some(0.0);
+    .min = Some(POSITIVE);
     let f = settings.fes;
     t.add(
         "fes.threshold_charge".into(),
@@ -534,7 +449,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     )
-    .min = Some(0.0);
+    .min = Some(POSITIVE);
     t.add("fibers.force_velocity".into(), "Fiber length as a state with the force-velocity curve (backward Euler); false: isometric at every step", Boolean, Parameter, Source::Param(Param::ForceVelocity), 1.0, None, None);
     t.add(
         "solver.max_iterations".into(),
@@ -542,7 +457,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Integer,
         Parameter,
         Source::Param(Param::MaxIterations),
-        model.settings.max_iterations as f64,
+        model.solver.max_iterations as f64,
         None,
         None,
     )
@@ -553,12 +468,62 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Real,
         Parameter,
         Source::Param(Param::RelativeTolerance),
-        model.settings.relative_tolerance,
+        model.solver.settings::<f64>().relative_tolerance,
         None,
         None,
     )
-    .min = Some(0.0);
+    .min = Some(POSITIVE);
     t.vars
+}
+
+/// The parameters of element `e`'s law, named `{prefix}.{name}`, in SI.
+fn law_parameters(t: &mut Table, e: usize, prefix: &str, law: &Law, units: Units) {
+    for &q in law.parameters() {
+        let (name, description, max) = match (law, q) {
+            (Law::Thelen2003Muscle { .. }, Parameter::MaxIsometricForce) => (
+                "max_isometric_force",
+                "Thelen 2003 maximum isometric force",
+                None,
+            ),
+            (_, Parameter::MaxIsometricForce) => (
+                "max_isometric_force",
+                "Force scale of the Thelen 2003 tendon curve",
+                None,
+            ),
+            (_, Parameter::OptimalFiberLength) => (
+                "optimal_fiber_length",
+                "Thelen 2003 optimal fiber length",
+                None,
+            ),
+            (_, Parameter::Activation) => (
+                "initial_activation",
+                "Activation at the start (the initial state is the isometric equilibrium there)",
+                Some(1.0),
+            ),
+            (_, Parameter::Stiffness) => ("stiffness", "Axial stiffness", None),
+            (Law::Thelen2003Tendon { .. }, Parameter::SlackLength) => {
+                ("slack_length", "Tendon slack length", None)
+            }
+            (_, Parameter::SlackLength) => ("slack_length", "Slack (natural) length", None),
+        };
+        let value = law.parameter(q).unwrap_or(0.0);
+        let v = t.add(
+            format!("{prefix}.{name}"),
+            description,
+            Type::Real,
+            Causality::Parameter,
+            Source::Param(Param::Law(e, q)),
+            units.to_si(q.quantity(), value),
+            q.quantity().si_unit(),
+            None,
+        );
+        v.min = Some(if q == Parameter::Activation {
+            0.0
+        } else {
+            POSITIVE
+        });
+        v.max = max;
+    }
 }
 
 /// A deterministic token identifying the variable table (FMI 2 `guid`, FMI 3

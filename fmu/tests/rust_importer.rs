@@ -30,13 +30,12 @@ fn reference() -> Vec<f64> {
     let text =
         std::fs::read_to_string(root().join("models/muscle/ecrl_to_two_tendons.toml")).unwrap();
     let model = tendon_model::Model::parse(&text, "ecrl", MAX_NODES, MAX_ELEMENTS).unwrap();
-    let net = model.network::<MAX_NODES, MAX_ELEMENTS>().unwrap();
-    let joints = model.joints(&net).unwrap();
+    let (net, joints) = model.build::<f64, MAX_NODES, MAX_ELEMENTS>().unwrap();
     let mut sim = Simulator::<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>::new(
         net,
         &joints,
         SimulatorSettings {
-            solver: model.settings,
+            solver: model.solver.settings(),
             ..SimulatorSettings::default()
         },
     )

@@ -7,9 +7,15 @@ use tendon_core::network::Network;
 /// reported element forces along the reported positions balance within the solver's
 /// promise (the tolerance, or at most `FLOOR_CAP_F64` of the largest force where rounding
 /// limits it), and every strut triangle keeps its drawn orientation.
-pub fn assert_balanced<const N: usize, const E: usize>(net: &Network<f64, N, E>, s: &Solution<f64, N, E>, settings: &Settings<f64>) {
+pub fn assert_balanced<const N: usize, const E: usize>(
+    net: &Network<f64, N, E>,
+    s: &Solution<f64, N, E>,
+    settings: &Settings<f64>,
+) {
     let mut f: Vec<[f64; 2]> = net.loads().to_vec();
-    let mut largest = f.iter().fold(0.0f64, |m, l| m.max(l[0].abs()).max(l[1].abs()));
+    let mut largest = f
+        .iter()
+        .fold(0.0f64, |m, l| m.max(l[0].abs()).max(l[1].abs()));
     for (k, e) in net.elements().iter().enumerate() {
         let (a, b) = (s.positions.node(e.from), s.positions.node(e.to));
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -26,14 +32,23 @@ pub fn assert_balanced<const N: usize, const E: usize>(net: &Network<f64, N, E>,
         if !node.fixed {
             let r = f[i][0].abs().max(f[i][1].abs());
             // The reported residual and this one sum the same terms in another order.
-            assert!(r <= 1.01 * promise + 1e-9 * largest, "node {i}: out of balance by {r} with F = {largest}, reported converged");
+            assert!(
+                r <= 1.01 * promise + 1e-9 * largest,
+                "node {i}: out of balance by {r} with F = {largest}, reported converged"
+            );
         }
     }
     for t in net.triangles() {
-        assert!({
-            let (p, q, r) = t.nodes();
-            t.kept(s.positions.node(p), s.positions.node(q), s.positions.node(r))
-        }, "converged with an inverted strut triangle {t:?}");
+        assert!(
+            {
+                let (p, q, r) = t.nodes();
+                t.kept(
+                    s.positions.node(p),
+                    s.positions.node(q),
+                    s.positions.node(r),
+                )
+            },
+            "converged with an inverted strut triangle {t:?}"
+        );
     }
 }
-

@@ -25,14 +25,33 @@ fuzz_target!(|data: &[u8]| {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 16]));
     let mut b = data.iter();
     let model = *b.next().unwrap_or(&0) as u32 % 8;
-    let offset = if b.next().unwrap_or(&0) % 8 == 0 { 4 } else { 0 }; // sometimes misaligned
-    let size = if b.next().unwrap_or(&0) % 16 == 0 { 64 } else { TENDON_STORAGE_SIZE };
+    let offset = if b.next().unwrap_or(&0) % 8 == 0 {
+        4
+    } else {
+        0
+    }; // sometimes misaligned
+    let size = if b.next().unwrap_or(&0) % 16 == 0 {
+        64
+    } else {
+        TENDON_STORAGE_SIZE
+    };
     let mut sim: *mut tendon_simulator = std::ptr::null_mut();
-    let status = unsafe { tendon_init_builtin(buf.0.as_mut_ptr().add(offset).cast(), size, model, std::ptr::null(), &mut sim) };
+    let status = unsafe {
+        tendon_init_builtin(
+            buf.0.as_mut_ptr().add(offset).cast(),
+            size,
+            model,
+            std::ptr::null(),
+            &mut sim,
+        )
+    };
     if status != TENDON_OK {
         assert!(sim.is_null() || offset == 0);
         // Calls on a handle that was never initialised are refused.
-        assert_ne!(unsafe { tendon_step(buf.0.as_mut_ptr().add(offset).cast(), 1e-3) }, TENDON_OK);
+        assert_ne!(
+            unsafe { tendon_step(buf.0.as_mut_ptr().add(offset).cast(), 1e-3) },
+            TENDON_OK
+        );
         return;
     }
     while let Some(op) = b.next() {

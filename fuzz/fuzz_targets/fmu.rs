@@ -17,7 +17,11 @@ fn resources() -> &'static (CString, CString, CString) {
         std::fs::write(dir.join("model.toml"), text).unwrap();
         let model = tendon_model::Model::parse(text, "model", 32, 64).unwrap();
         let token = tendon_fmu::variables::token(&tendon_fmu::variables::variables(&model));
-        (CString::new(format!("file://{}", dir.display())).unwrap(), CString::new(format!("{}/", dir.display())).unwrap(), CString::new(token).unwrap())
+        (
+            CString::new(format!("file://{}", dir.display())).unwrap(),
+            CString::new(format!("{}/", dir.display())).unwrap(),
+            CString::new(token).unwrap(),
+        )
     })
 }
 
@@ -26,7 +30,11 @@ fn real(b: &mut std::slice::Iter<u8>) -> f64 {
     for v in x.iter_mut() {
         *v = *b.next().unwrap_or(&0);
     }
-    if x[0] % 4 == 0 { f64::from_le_bytes(x) } else { (x[1] as f64 - 128.0) / 64.0 }
+    if x[0] % 4 == 0 {
+        f64::from_le_bytes(x)
+    } else {
+        (x[1] as f64 - 128.0) / 64.0
+    }
 }
 
 fuzz_target!(|data: &[u8]| {
@@ -36,9 +44,30 @@ fuzz_target!(|data: &[u8]| {
     let name = CString::new("fuzz").unwrap();
     unsafe {
         let c: *mut c_void = if v3 {
-            fmi3::fmi3InstantiateCoSimulation(name.as_ptr(), token.as_ptr(), path.as_ptr(), false, false, false, false, std::ptr::null(), 0, std::ptr::null_mut(), None, std::ptr::null_mut())
+            fmi3::fmi3InstantiateCoSimulation(
+                name.as_ptr(),
+                token.as_ptr(),
+                path.as_ptr(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                None,
+                std::ptr::null_mut(),
+            )
         } else {
-            fmi2::fmi2Instantiate(name.as_ptr(), 1, token.as_ptr(), uri.as_ptr(), std::ptr::null(), 0, 0)
+            fmi2::fmi2Instantiate(
+                name.as_ptr(),
+                1,
+                token.as_ptr(),
+                uri.as_ptr(),
+                std::ptr::null(),
+                0,
+                0,
+            )
         };
         assert!(!c.is_null());
         let mut t = 0.0;
@@ -58,7 +87,16 @@ fuzz_target!(|data: &[u8]| {
                     }
                     4 => {
                         let (mut e, mut te, mut er, mut last) = (false, false, false, 0.0);
-                        let s = fmi3::fmi3DoStep(c, t, x.abs().min(0.1), true, &mut e, &mut te, &mut er, &mut last);
+                        let s = fmi3::fmi3DoStep(
+                            c,
+                            t,
+                            x.abs().min(0.1),
+                            true,
+                            &mut e,
+                            &mut te,
+                            &mut er,
+                            &mut last,
+                        );
                         if s == 0 {
                             t = last;
                         }
@@ -94,7 +132,11 @@ fuzz_target!(|data: &[u8]| {
                     0 => fmi2::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
                     1 => {
                         let s = fmi2::fmi2EnterInitializationMode(c);
-                        if s == 0 { fmi2::fmi2ExitInitializationMode(c) } else { s }
+                        if s == 0 {
+                            fmi2::fmi2ExitInitializationMode(c)
+                        } else {
+                            s
+                        }
                     }
                     2 => fmi2::fmi2SetReal(c, vr.as_ptr(), 1, &x),
                     3 => {
@@ -122,6 +164,10 @@ fuzz_target!(|data: &[u8]| {
             };
             assert!((0..=4).contains(&s), "status {s}");
         }
-        if v3 { fmi3::fmi3FreeInstance(c) } else { fmi2::fmi2FreeInstance(c) }
+        if v3 {
+            fmi3::fmi3FreeInstance(c)
+        } else {
+            fmi2::fmi2FreeInstance(c)
+        }
     }
 });

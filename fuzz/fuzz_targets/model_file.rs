@@ -10,19 +10,26 @@ mod balance;
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
-    let Ok(model) = tendon_model::Model::parse(&text, "fuzz.toml", 32, 64) else { return };
-    let net = match model.network::<32, 64>() {
-        Ok(n) => n,
+    let Ok(model) = tendon_model::Model::parse(&text, "fuzz.toml", 32, 64) else {
+        return;
+    };
+    let net = match model.build::<f64, 32, 64>() {
+        Ok((n, _joints)) => n,
         Err(_) => return, // e.g. Thelen parameters the core refuses: an error, not a panic
     };
-    let _ = model.joints(&net);
     if data.len() > 600 {
         return;
     }
-    let settings = tendon_core::equilibrium::Settings { max_iterations: 10, ..model.settings };
+    let settings = tendon_core::equilibrium::Settings {
+        max_iterations: 10,
+        ..model.solver.settings()
+    };
     if let Ok(s) = tendon_core::equilibrium::solve(&net, None, &settings) {
         if s.converged {
-            assert!(s.force.iter().all(|f| f.is_finite()), "converged with a non-finite force");
+            assert!(
+                s.force.iter().all(|f| f.is_finite()),
+                "converged with a non-finite force"
+            );
             assert!(s.residual.is_finite());
             balance::assert_balanced(&net, &s, &settings);
         }

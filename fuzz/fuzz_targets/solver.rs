@@ -25,7 +25,12 @@ impl Bytes<'_> {
     /// A float: mostly moderate, sometimes extreme or not finite.
     fn real(&mut self) -> f64 {
         let k = self.byte();
-        let raw = f32::from_bits(u32::from_le_bytes([self.byte(), self.byte(), self.byte(), self.byte()])) as f64;
+        let raw = f32::from_bits(u32::from_le_bytes([
+            self.byte(),
+            self.byte(),
+            self.byte(),
+            self.byte(),
+        ])) as f64;
         match k % 8 {
             0 => raw,
             _ => ((self.byte() as f64) - 128.0) / 8.0,
@@ -45,10 +50,21 @@ fuzz_target!(|data: &[u8]| {
     for _ in 0..b.byte() % 12 {
         let (from, to) = (b.byte() as usize % n, b.byte() as usize % n);
         let _ = match b.byte() % 4 {
-            0 => net.add_element_with_slack_length(from, to, b.real().abs() * 100.0, ElementKind::Tendon, Some(b.real().abs())),
+            0 => net.add_element_with_slack_length(
+                from,
+                to,
+                b.real().abs() * 100.0,
+                ElementKind::Tendon,
+                Some(b.real().abs()),
+            ),
             1 => net.add_element(from, to, b.real().abs() * 1000.0, ElementKind::Strut),
             2 => net.add_thelen_tendon(from, to, b.real().abs() * 100.0, b.real().abs()),
-            _ => match Thelen2003::new(b.real().abs() * 100.0, b.real().abs(), b.real().abs(), b.real().abs() / 8.0) {
+            _ => match Thelen2003::new(
+                b.real().abs() * 100.0,
+                b.real().abs(),
+                b.real().abs(),
+                b.real().abs() / 8.0,
+            ) {
                 Ok(m) => net.add_muscle(from, to, m, (b.byte() as f64) / 255.0, b.byte() % 2 == 0),
                 Err(_) => continue,
             },
@@ -57,7 +73,10 @@ fuzz_target!(|data: &[u8]| {
     for i in 0..n {
         let _ = net.set_load(i, b.real() * 10.0, b.real() * 10.0);
     }
-    let settings = Settings { max_iterations: 25, ..Settings::default() };
+    let settings = Settings {
+        max_iterations: 25,
+        ..Settings::default()
+    };
     if let Ok(s) = solve(&net, None, &settings) {
         if s.converged {
             assert!(s.force.iter().chain(s.length.iter()).all(|x| x.is_finite()));
@@ -66,17 +85,33 @@ fuzz_target!(|data: &[u8]| {
     }
     // The per-timestep simulator with a joint on the first held node, if any.
     let joint = net.nodes().iter().position(|nd| nd.fixed).and_then(|j| {
-        let action = if b.byte() % 2 == 0 { Action::Extensor } else { Action::Flexor };
+        let action = if b.byte() % 2 == 0 {
+            Action::Extensor
+        } else {
+            Action::Flexor
+        };
         Joint::new(&net, j, [b.real(), b.real()], b.real().abs(), action).ok()
     });
     let joints: Vec<Joint<f64>> = joint.into_iter().collect();
-    let Ok(mut sim) = Simulator::<f64, 8, 12, 2>::new(net, &joints, SimulatorSettings { solver: settings, ..SimulatorSettings::default() }) else { return };
+    let Ok(mut sim) = Simulator::<f64, 8, 12, 2>::new(
+        net,
+        &joints,
+        SimulatorSettings {
+            solver: settings,
+            ..SimulatorSettings::default()
+        },
+    ) else {
+        return;
+    };
     for _ in 0..(b.byte() % 6) {
         let before = *sim.outputs();
         let _ = sim.set_joint_angle(0, b.real() * 10.0);
         let _ = sim.set_excitation(b.byte() as usize % 12, b.real());
         match sim.step(b.real()) {
-            Ok(o) => assert!(o.solution.force.iter().all(|x| x.is_finite()) && o.activation.iter().all(|a| (0.0..=1.0).contains(a))),
+            Ok(o) => assert!(
+                o.solution.force.iter().all(|x| x.is_finite())
+                    && o.activation.iter().all(|a| (0.0..=1.0).contains(a))
+            ),
             Err(_) => {
                 let now = sim.outputs();
                 assert_eq!(now.time, before.time);

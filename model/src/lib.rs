@@ -50,10 +50,11 @@ use std::collections::HashMap;
 use std::fmt;
 
 use serde::Deserialize;
-use tendon_core::equilibrium::Settings;
-use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::{ElementKind, Network};
 pub use tendon_core::posture::Action;
+use tendon_core::posture::Joint;
+use tendon_core::spec::{ModelSpec, Quantity};
+use tendon_core::Real;
 use toml::Spanned;
 
 /// A node or element id as written in the file.
@@ -75,7 +76,7 @@ impl fmt::Display for Id {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct NodeSpec {
+struct NodeTable {
     id: Spanned<Id>,
     x: Spanned<f64>,
     y: Spanned<f64>,
@@ -100,7 +101,7 @@ enum CurveSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ElementSpec {
+struct ElementTable {
     id: Spanned<Id>,
     from: Spanned<Id>,
     to: Spanned<Id>,
@@ -118,7 +119,7 @@ struct ElementSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct LoadSpec {
+struct LoadTable {
     node: Spanned<Id>,
     fx: Option<Spanned<f64>>,
     fy: Option<Spanned<f64>>,
@@ -126,14 +127,14 @@ struct LoadSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SolverSpec {
+struct SolverTable {
     max_iterations: Option<Spanned<i64>>,
     relative_tolerance: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct JointSpec {
+struct JointTable {
     id: Spanned<Id>,
     node: Spanned<Id>,
     moment_arm: Spanned<f64>,
@@ -143,23 +144,23 @@ struct JointSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct UnitsSpec {
+struct UnitsTable {
     length: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct FileSpec {
+struct FileTable {
     #[serde(default)]
-    node: Vec<NodeSpec>,
+    node: Vec<NodeTable>,
     #[serde(default)]
-    element: Vec<ElementSpec>,
+    element: Vec<ElementTable>,
     #[serde(default)]
-    load: Vec<LoadSpec>,
+    load: Vec<LoadTable>,
     #[serde(default)]
-    joint: Vec<JointSpec>,
-    units: Option<UnitsSpec>,
-    solver: Option<SolverSpec>,
+    joint: Vec<JointTable>,
+    units: Option<UnitsTable>,
+    solver: Option<SolverTable>,
 }
 
 /// Why a model file was rejected.
@@ -183,75 +184,41 @@ impl fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
-/// A validated node.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NodeDesc {
-    pub id: Id,
-    pub x: f64,
-    pub y: f64,
-    pub fixed: bool,
+pub use tendon_core::spec::{ElementSpec, JointSpec, Law, NodeSpec, SolverSpec, Units};
+
+/// The ids of a model's nodes, elements and joints, as written in the file (index `i` is
+/// the id of item `i`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Ids {
+    /// Node ids.
+    pub nodes: Vec<Id>,
+    /// Element ids.
+    pub elements: Vec<Id>,
+    /// Joint ids.
+    pub joints: Vec<Id>,
 }
 
-/// How a validated element's force depends on its length.
-#[derive(Clone, Debug, PartialEq)]
-pub enum LawDesc {
-    /// Linear spring (tendon: tension only).
-    Linear {
-        stiffness: f64,
-        slack_length: Option<f64>,
-    },
-    /// Tendon with the Thelen 2003 force–strain curve.
-    Thelen2003Tendon {
-        max_isometric_force: f64,
-        slack_length: f64,
-    },
-    /// Thelen 2003 muscle (lengths already in model units); `tendon_slack_length`:
-    /// its own tendon, if the element is the whole muscle–tendon unit.
-    Thelen2003Muscle {
-        max_isometric_force: f64,
-        optimal_fiber_length: f64,
-        pennation_angle_at_optimal: f64,
-        activation: f64,
-        tendon_slack_length: Option<f64>,
-    },
-}
-
-/// A validated element (node references resolved to indices).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ElementDesc {
-    pub id: Id,
-    pub from: usize,
-    pub to: usize,
-    pub kind: ElementKind,
-    pub law: LawDesc,
-}
-
-/// A validated joint (extension): moves a held node with its angle.
-#[derive(Clone, Debug, PartialEq)]
-pub struct JointDesc {
-    pub id: Id,
-    pub node: usize,
-    /// Model length units per radian.
-    pub moment_arm: f64,
-    /// Direction the node moves as the joint flexes (not normalised): as written, or
-    /// along the tendon ending at the node (away from the muscle for an extensor, back
-    /// towards it for a flexor).
-    pub direction: [f64; 2],
-    /// Extensor or flexor (`tendon_core::posture`'s sign convention).
-    pub action: Action,
-}
-
-/// A validated model file.
+/// A validated model file: the core's [`ModelSpec`] data, owned, with the file's ids.
+///
+/// Every default is resolved here, at the boundary: a linear element without
+/// `slack_length` has its drawn length, a joint without `direction` moves along its
+/// tendon, a muscle's lengths (metres in the file) are in model units.
 #[derive(Clone, Debug)]
 pub struct Model {
-    pub nodes: Vec<NodeDesc>,
-    pub elements: Vec<ElementDesc>,
+    /// Nodes (model length units).
+    pub nodes: Vec<NodeSpec>,
+    /// Elements, node references resolved to indices.
+    pub elements: Vec<ElementSpec>,
     /// Summed load `[fx, fy]` per node.
     pub loads: Vec<[f64; 2]>,
-    pub joints: Vec<JointDesc>,
+    /// Joints (extension), each placing a held node with its angle.
+    pub joints: Vec<JointSpec>,
+    /// The ids as written.
+    pub ids: Ids,
     /// Metres per model length unit (`[units] length`), if given.
     pub length_unit_m: Option<f64>,
-    pub settings: Settings<f64>,
+    /// `[solver]` as given.
+    pub solver: SolverSpec,
 }
 
 /// A string from a model file as a message quotes it: at most 40 characters, control
@@ -416,7 +383,7 @@ impl Model {
         max_elements: usize,
     ) -> Result<Model, ModelError> {
         let lines = Lines { text, file };
-        let spec: FileSpec = toml::from_str(text).map_err(|e| {
+        let spec: FileTable = toml::from_str(text).map_err(|e| {
             let line = e.span().map_or(0, |s| lines.line(s.start));
             // toml's messages do not always name the key; a short excerpt of the line does,
             // in a file that is recognisably a model file (none of any other file is quoted).
@@ -451,13 +418,14 @@ impl Model {
         }
         let mut index: HashMap<Id, usize> = HashMap::new();
         let mut nodes = Vec::new();
+        let mut node_ids = Vec::new();
         for n in &spec.node {
             let id = n.id.get_ref().clone();
             if index.insert(id.clone(), nodes.len()).is_some() {
                 return lines.err(n.id.span(), format!("node.id = {id} is a duplicate"));
             }
-            nodes.push(NodeDesc {
-                id,
+            node_ids.push(id);
+            nodes.push(NodeSpec {
                 x: lines.finite("node.x", &n.x)?,
                 y: lines.finite("node.y", &n.y)?,
                 fixed: n.fixed,
@@ -472,6 +440,7 @@ impl Model {
         };
         let mut seen: HashMap<Id, ()> = HashMap::new();
         let mut elements = Vec::new();
+        let mut element_ids = Vec::new();
         for e in &spec.element {
             let id = e.id.get_ref().clone();
             if seen.insert(id.clone(), ()).is_some() {
@@ -494,10 +463,13 @@ impl Model {
                     e.id.span(),
                     format!(
                         "element {id}: zero length (nodes {} and {} are both at ({}, {}))",
-                        a.id, b.id, a.x, a.y
+                        node_ids[from], node_ids[to], a.x, a.y
                     ),
                 );
             }
+            // The drawn length, as the core measures it (`Network::add_element`).
+            let (dx, dy) = (b.x - a.x, b.y - a.y);
+            let drawn = (dx * dx + dy * dy).sqrt();
             let kind = match *e.kind.get_ref() {
                 KindSpec::Tendon => ElementKind::Tendon,
                 KindSpec::Strut => ElementKind::Strut,
@@ -552,11 +524,16 @@ impl Model {
                         "a muscle (use tendon_slack_length)",
                     )?;
                     unused("curve", e.curve.as_ref().map(|c| c.span()), "a muscle")?;
-                    let unit = spec
-                        .units
-                        .as_ref()
-                        .and_then(|u| u.length.as_ref())
-                        .map_or(1.0, |l| *l.get_ref());
+                    // A muscle's lengths are metres in the file (as OpenSim's), the
+                    // network's are model units.
+                    let units = Units {
+                        length_m: spec
+                            .units
+                            .as_ref()
+                            .and_then(|u| u.length.as_ref())
+                            .map_or(1.0, |l| *l.get_ref()),
+                    };
+                    let length = |m: f64| units.from_si(Quantity::Length, m);
                     let activation = match &e.activation {
                         Some(a) => {
                             let v = lines.finite("element.activation", a)?;
@@ -585,20 +562,20 @@ impl Model {
                         }
                         None => 0.0,
                     };
-                    LawDesc::Thelen2003Muscle {
+                    Law::Thelen2003Muscle {
                         max_isometric_force: required(
                             "max_isometric_force",
                             &e.max_isometric_force,
                         )?,
-                        optimal_fiber_length: required(
+                        optimal_fiber_length: length(required(
                             "optimal_fiber_length",
                             &e.optimal_fiber_length,
-                        )? / unit,
+                        )?),
                         pennation_angle_at_optimal: pennation,
                         activation,
                         tendon_slack_length: match &e.tendon_slack_length {
                             Some(t) => {
-                                Some(lines.positive("element.tendon_slack_length", t)? / unit)
+                                Some(length(lines.positive("element.tendon_slack_length", t)?))
                             }
                             None => None,
                         },
@@ -618,7 +595,7 @@ impl Model {
                     ] {
                         unused(f, v, "a tendon")?;
                     }
-                    LawDesc::Thelen2003Tendon {
+                    Law::Thelen2003Tendon {
                         max_isometric_force: required(
                             "max_isometric_force",
                             &e.max_isometric_force,
@@ -651,22 +628,24 @@ impl Model {
                         None => return lines.err(e.id.span(), format!("element {id}: element.stiffness is required (or curve = \"thelen2003\")")),
                     };
                     let slack_length = match &e.slack_length {
-                        Some(sl) => Some(lines.positive("element.slack_length", sl)?),
-                        None => None,
+                        Some(sl) => lines.positive("element.slack_length", sl)?,
+                        None => drawn,
                     };
-                    LawDesc::Linear {
-                        stiffness,
-                        slack_length,
+                    if kind == ElementKind::Strut {
+                        Law::Strut {
+                            stiffness,
+                            slack_length,
+                        }
+                    } else {
+                        Law::Tendon {
+                            stiffness,
+                            slack_length,
+                        }
                     }
                 }
             };
-            elements.push(ElementDesc {
-                id,
-                from,
-                to,
-                kind,
-                law,
-            });
+            element_ids.push(id);
+            elements.push(ElementSpec { from, to, law });
         }
         // The solver keeps every triangle a strut forms with two elements to one node
         // oriented as drawn (tendon_core::network::Triangle); a collinear one has no
@@ -674,16 +653,16 @@ impl Model {
         let ends = |k: usize| {
             elements
                 .get(k)
-                .map(|e: &ElementDesc| (e.from, e.to, e.kind == ElementKind::Strut))
+                .map(|e: &ElementSpec| (e.from, e.to, e.law.kind() == ElementKind::Strut))
         };
-        let position = |i: usize| nodes.get(i).map_or([0.0; 2], |n: &NodeDesc| [n.x, n.y]);
+        let position = |i: usize| nodes.get(i).map_or([0.0; 2], |n: &NodeSpec| [n.x, n.y]);
         if let Err(tendon_core::Error::CollinearTriangle {
             strut,
             first,
             second,
         }) = tendon_core::network::strut_triangles(elements.len(), ends, position, |_| Ok(()))
         {
-            let id = |k: usize| elements[k].id.clone();
+            let id = |k: usize| element_ids[k].clone();
             return lines.err(
                 spec.element[strut].id.span(),
                 format!(
@@ -705,9 +684,10 @@ impl Model {
             }
         }
         let mut joints = Vec::new();
+        let mut joint_ids: Vec<Id> = Vec::new();
         for j in &spec.joint {
             let id = j.id.get_ref().clone();
-            if joints.iter().any(|k: &JointDesc| k.id == id) {
+            if joint_ids.contains(&id) {
                 return lines.err(j.id.span(), format!("joint.id = {id} is a duplicate"));
             }
             let node = lookup("joint.node", &j.node)?;
@@ -732,11 +712,11 @@ impl Model {
             let ends = |k: usize| {
                 elements
                     .get(k)
-                    .map(|e: &ElementDesc| (e.from, e.to, e.kind == ElementKind::Strut))
+                    .map(|e: &ElementSpec| (e.from, e.to, e.law.kind() == ElementKind::Strut))
             };
             let outward =
                 tendon_core::posture::outward_along_tendons(node, elements.len(), ends, |i| {
-                    nodes.get(i).map_or([0.0; 2], |n: &NodeDesc| [n.x, n.y])
+                    nodes.get(i).map_or([0.0; 2], |n: &NodeSpec| [n.x, n.y])
                 });
             let Some(outward) = outward else {
                 return lines.err(j.node.span(), format!("joint.node = {} has no tendon or muscle ending there (a joint moves a tendon's insertion)", j.node.get_ref()));
@@ -768,8 +748,8 @@ impl Model {
                     d
                 }
             };
-            joints.push(JointDesc {
-                id,
+            joint_ids.push(id);
+            joints.push(JointSpec {
                 node,
                 moment_arm,
                 direction,
@@ -780,7 +760,7 @@ impl Model {
             Some(l) => Some(lines.positive("units.length", l)?),
             None => None,
         };
-        let mut settings = Settings::<f64>::default();
+        let mut solver = SolverSpec::default();
         if let Some(s) = &spec.solver {
             if let Some(m) = &s.max_iterations {
                 let v = *m.get_ref();
@@ -790,7 +770,7 @@ impl Model {
                         format!("solver.max_iterations = {v} is outside 1…10000"),
                     );
                 }
-                settings.max_iterations = v as usize;
+                solver.max_iterations = v as usize;
             }
             if let Some(t) = &s.relative_tolerance {
                 let v = lines.positive("solver.relative_tolerance", t)?;
@@ -800,7 +780,7 @@ impl Model {
                         format!("solver.relative_tolerance = {v} must be < 1"),
                     );
                 }
-                settings.relative_tolerance = v;
+                solver.relative_tolerance = Some(v);
             }
         }
         Ok(Model {
@@ -808,80 +788,58 @@ impl Model {
             elements,
             loads,
             joints,
+            ids: Ids {
+                nodes: node_ids,
+                elements: element_ids,
+                joints: joint_ids,
+            },
             length_unit_m,
-            settings,
+            solver,
         })
     }
 
-    /// The joints, bound to `net` (built by [`Model::network`]).
-    pub fn joints<const N: usize, const E: usize>(
-        &self,
-        net: &Network<f64, N, E>,
-    ) -> Result<Vec<tendon_core::posture::Joint<f64>>, tendon_core::Error> {
-        self.joints
-            .iter()
-            .map(|j| {
-                tendon_core::posture::Joint::new(net, j.node, j.direction, j.moment_arm, j.action)
-            })
-            .collect()
+    /// The model as the core's borrowed description.
+    pub fn spec(&self) -> ModelSpec<'_> {
+        ModelSpec {
+            nodes: &self.nodes,
+            elements: &self.elements,
+            loads: &self.loads,
+            joints: &self.joints,
+            units: self.units(),
+            solver: self.solver,
+        }
+    }
+
+    /// Metres per model length unit (1 when the file gives none).
+    pub fn units(&self) -> Units {
+        Units {
+            length_m: self.length_unit_m.unwrap_or(1.0),
+        }
     }
 
     /// Index of the node with id `id`.
     pub fn node_index(&self, id: &Id) -> Option<usize> {
-        self.nodes.iter().position(|n| &n.id == id)
+        self.ids.nodes.iter().position(|n| n == id)
     }
 
-    /// Builds the fixed-size network (capacity checked by [`Model::parse`]).
-    pub fn network<const N: usize, const E: usize>(
+    /// Index of the element with id `id`.
+    pub fn element_index(&self, id: &Id) -> Option<usize> {
+        self.ids.elements.iter().position(|n| n == id)
+    }
+
+    /// Index of the joint with id `id`.
+    pub fn joint_index(&self, id: &Id) -> Option<usize> {
+        self.ids.joints.iter().position(|n| n == id)
+    }
+
+    /// Builds the fixed-size network in precision `T` and the joints bound to it
+    /// ([`ModelSpec::build`]; capacity checked by [`Model::parse`]).
+    pub fn build<T: Real, const N: usize, const E: usize>(
         &self,
-    ) -> Result<Network<f64, N, E>, tendon_core::Error> {
+    ) -> Result<(Network<T, N, E>, Vec<Joint<T>>), tendon_core::Error> {
         let mut net = Network::new();
-        for n in &self.nodes {
-            net.add_node(n.x, n.y, n.fixed)?;
-        }
-        for e in &self.elements {
-            match e.law {
-                LawDesc::Linear {
-                    stiffness,
-                    slack_length,
-                } => {
-                    net.add_element_with_slack_length(
-                        e.from,
-                        e.to,
-                        stiffness,
-                        e.kind,
-                        slack_length,
-                    )?;
-                }
-                LawDesc::Thelen2003Tendon {
-                    max_isometric_force,
-                    slack_length,
-                } => {
-                    net.add_thelen_tendon(e.from, e.to, max_isometric_force, slack_length)?;
-                }
-                LawDesc::Thelen2003Muscle {
-                    max_isometric_force,
-                    optimal_fiber_length,
-                    pennation_angle_at_optimal,
-                    activation,
-                    tendon_slack_length,
-                } => {
-                    // Without its own tendon the slack length is unused by the fibers;
-                    // any positive value keeps the parameters valid.
-                    let lts = tendon_slack_length.unwrap_or(optimal_fiber_length);
-                    let m = Thelen2003::new(
-                        max_isometric_force,
-                        optimal_fiber_length,
-                        lts,
-                        pennation_angle_at_optimal,
-                    )?;
-                    net.add_muscle(e.from, e.to, m, activation, tendon_slack_length.is_some())?;
-                }
-            }
-        }
-        for (i, l) in self.loads.iter().enumerate() {
-            net.set_load(i, l[0], l[1])?;
-        }
-        Ok(net)
+        let mut joints = vec![None; self.joints.len()];
+        self.spec().build(&mut net, &mut joints)?;
+        Ok((net, joints.into_iter().flatten().collect()))
     }
 }

@@ -1,4 +1,4 @@
-//! Every malformed model file is rejected with its line and the field (issue 3).
+//! Every malformed model file is rejected with its line and the field.
 
 use tendon_model::Model;
 
@@ -62,13 +62,14 @@ fn good_model_parses_and_builds() {
     assert_eq!(m.nodes.len(), 3);
     assert_eq!(
         m.elements[1].law,
-        tendon_model::LawDesc::Linear {
+        tendon_model::Law::Tendon {
             stiffness: 300.0,
-            slack_length: Some(3.9)
+            slack_length: 3.9
         }
     );
     assert_eq!(m.loads[0], [0.0, -10.0]);
-    let net = m.network::<4, 3>().unwrap();
+    // Element 0 gives no slack length: it is the drawn distance, 5 (from y = -5 to 0).
+    let (net, _) = m.build::<f64, 4, 3>().unwrap();
     assert_eq!(net.elements()[0].slack_length, 5.0);
 }
 

@@ -18,6 +18,7 @@ use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::Network;
 use tendon_core::posture::Joint;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::spec::Quantity;
 
 const N: usize = 16;
 const E: usize = 24;
@@ -60,7 +61,13 @@ fn stack_high_water() -> usize {
 
 /// The built joints as a plain array (the simulator takes a slice of its first `joints`).
 fn joint_list<const K: usize>(joints: &[Option<Joint<f32>>; K]) -> [Joint<f32>; K] {
-    let mut list = [Joint { node: 0, neutral: [0.0; 2], direction: [1.0, 0.0], moment_arm: 1.0, action: tendon_core::posture::Action::Extensor }; K];
+    let mut list = [Joint {
+        node: 0,
+        neutral: [0.0; 2],
+        direction: [1.0, 0.0],
+        moment_arm: 1.0,
+        action: tendon_core::posture::Action::Extensor,
+    }; K];
     for (l, j) in list.iter_mut().zip(joints.iter()) {
         if let Some(j) = j {
             *l = *j;
@@ -73,13 +80,22 @@ fn run() -> Result<(), tendon_core::Error> {
     let mut net = Network::<f32, N, E>::new();
     let mut joints = [None; J];
     let built = builtin::build(builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints)?;
+    let units = builtin::spec(builtin::ECRL_TO_TWO_TENDONS)?.units;
+    let torque = |t: f32| units.to_si(Quantity::Torque, t);
     let list = joint_list(&joints);
-    let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
+    let settings = SimulatorSettings::<f32> {
+        solver: built.solver,
+        ..SimulatorSettings::default()
+    };
     let mut sim = Sim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     hprintln!("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations (f32 bits in hex)");
     for k in 0..STEPS {
         let (amplitude, pulse_width, frequency, angle) = schedule(k);
-        let stim = Stimulation { amplitude, pulse_width, frequency };
+        let stim = Stimulation {
+            amplitude,
+            pulse_width,
+            frequency,
+        };
         sim.set_stimulation(0, stim)?;
         sim.set_joint_angle(0, angle.to_degrees())?;
         let o = sim.step(DT)?;
@@ -93,8 +109,8 @@ fn run() -> Result<(), tendon_core::Error> {
             angle.to_bits(),
             first(&o.activation).to_bits(),
             first(&o.solution.force).to_bits(),
-            (first(&o.joint_torque) * built.length_unit).to_bits(),
-            (second(&o.joint_torque) * built.length_unit).to_bits(),
+            torque(first(&o.joint_torque)).to_bits(),
+            torque(second(&o.joint_torque)).to_bits(),
             o.solution.iterations
         );
     }
@@ -124,7 +140,10 @@ fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
     let mut joints = [None; 2];
     let built = builtin::build(builtin::THESIS_PDM, &mut net, &mut joints)?;
     let list = joint_list(&joints);
-    let settings = SimulatorSettings::<f32> { solver: built.solver, ..SimulatorSettings::default() };
+    let settings = SimulatorSettings::<f32> {
+        solver: built.solver,
+        ..SimulatorSettings::default()
+    };
     let mut sim = PdmSim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     let mut sum = 0.0f32;
     for k in 0..31u8 {
@@ -143,7 +162,8 @@ fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
 #[inline(never)]
 #[no_mangle]
 fn thesis_pdm_posture(index: usize, pose: usize, force: f32) -> f32 {
-    tendon_core::thesis::posture::<f32>(tendon_core::thesis::ThesisNetwork::Pdm, index, pose, force).map_or(f32::NAN, |f| f.toe1 + f.toe2)
+    tendon_core::thesis::posture::<f32>(tendon_core::thesis::ThesisNetwork::Pdm, index, pose, force)
+        .map_or(f32::NAN, |f| f.toe1 + f.toe2)
 }
 
 /// The 300 postures of a thesis PDM sweep at a fixed muscle force; prints a checksum (as
