@@ -2,18 +2,21 @@
 //! `fmi2FunctionTypes.h`). Each function checks its pointers, catches panics, and turns a
 //! refused call into `fmi2Error`/`fmi2Discard` with a logged reason. An `fmi2Error` moves the
 //! instance to its error phase, from which `fmi2Reset` or `fmi2SetFMUstate` recover it.
-#![allow(non_snake_case, clippy::missing_safety_doc)]
+#![allow(non_snake_case)]
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Fail, Instance, Phase, Status};
+use crate::ffi::{
+    bad_pointer, c_string, code, get_strings, get_values, set_strings, set_values, slice, text,
+    with, Shell,
+};
+use crate::instance::{Fail, Instance, Status};
+use crate::state;
 use crate::variables::Type;
 use crate::{resource_dir, token_ok};
 
 pub type Fmi2Status = c_int;
-const OK: Fmi2Status = 0;
-const ERROR: Fmi2Status = 3;
 const FMI2_COSIMULATION: c_int = 1;
 
 type Logger =
@@ -28,90 +31,6 @@ pub struct CallbackFunctions {
     pub component_environment: *mut c_void,
 }
 
-pub struct Component {
-    inst: Instance,
-    /// Keeps the strings `fmi2GetString` hands out alive until the next call.
-    strings: Vec<CString>,
-}
-
-pub(crate) fn c_string(s: &str) -> CString {
-    CString::new(s.replace('\0', " ")).unwrap_or_default()
-}
-
-pub(crate) unsafe fn text(p: *const c_char) -> Option<String> {
-    if p.is_null() {
-        None
-    } else {
-        Some(CStr::from_ptr(p).to_string_lossy().into_owned())
-    }
-}
-
-pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(p, n))
-    }
-}
-
-pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts_mut(p, n))
-    }
-}
-
-pub(crate) fn category(s: Status) -> &'static str {
-    match s {
-        Status::Discard => "logStatusDiscard",
-        Status::Warning => "logStatusWarning",
-        _ => "logStatusError",
-    }
-}
-
-/// Runs `f` on the component behind `c`: null check, panic barrier, logging, error phase.
-unsafe fn with(
-    c: *mut c_void,
-    call: &str,
-    f: impl FnOnce(&mut Component) -> Result<(), Fail>,
-) -> Fmi2Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    let comp = &mut *(c as *mut Component);
-    comp.inst.log(Status::Ok, "logCalls", call);
-    let result = catch_unwind(AssertUnwindSafe(|| f(comp)));
-    let fail = match result {
-        Ok(Ok(())) => return OK,
-        Ok(Err(fail)) => fail,
-        Err(_) => Fail {
-            status: Status::Error,
-            message: format!("{call}: internal error (panic caught); please report it"),
-        },
-    };
-    comp.inst.log(
-        fail.status,
-        category(fail.status),
-        &format!("{call}: {}", fail.message),
-    );
-    if fail.status >= Status::Error {
-        comp.inst.phase = Phase::Error;
-    }
-    fail.status as Fmi2Status
-}
-
-pub(crate) fn bad_pointer(what: &str) -> Fail {
-    Fail {
-        status: Status::Error,
-        message: format!("{what} is a null pointer"),
-    }
-}
-
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
@@ -122,6 +41,11 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// `fmi2Instantiate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
@@ -133,11 +57,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
     logging_on: c_int,
 ) -> *mut c_void {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        let name = text(instance_name).unwrap_or_else(|| "tendon".into());
+        // SAFETY (this and the other C strings): FMI strings are null or NUL-terminated.
+        let name = unsafe { text(instance_name) }.unwrap_or_else(|| "tendon".into());
         let (logger, env) = if functions.is_null() {
             (None, std::ptr::null_mut())
         } else {
-            ((*functions).logger, (*functions).component_environment)
+            // SAFETY: non-null; the importer's callback struct outlives the instance.
+            let f = unsafe { &*functions };
+            (f.logger, f.component_environment)
         };
         let cname = c_string(&name);
         let log_fn = logger.map(|l| {
@@ -146,39 +73,41 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 // The message is the format string (FMI 2: printf-like), so '%' is doubled;
                 // importers that print it raw (Python ones) then still show the text.
                 let (cat, msg) = (c_string(cat), c_string(&msg.replace('%', "%%")));
-                l(env, cname.as_ptr(), s as c_int, cat.as_ptr(), msg.as_ptr());
+                // SAFETY: the importer's logger, called with its own environment and
+                // NUL-terminated strings that outlive the call (FMI 2.0 §2.1.5).
+                unsafe { l(env, cname.as_ptr(), s as c_int, cat.as_ptr(), msg.as_ptr()) };
             }) as crate::instance::LogFn
         });
         let report = |m: &str| {
             if let Some(l) = logger {
                 let msg = c_string(&format!("fmi2Instantiate: {m}").replace('%', "%%"));
-                l(
-                    env,
-                    cname.as_ptr(),
-                    Status::Error as c_int,
-                    c"logStatusError".as_ptr(),
-                    msg.as_ptr(),
-                );
+                // SAFETY: as the logger above.
+                unsafe {
+                    l(
+                        env,
+                        cname.as_ptr(),
+                        Status::Error as c_int,
+                        c"logStatusError".as_ptr(),
+                        msg.as_ptr(),
+                    )
+                };
             }
         };
         if fmu_type != FMI2_COSIMULATION {
             report("this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)");
             return std::ptr::null_mut();
         }
-        let Some(dir) = text(resource_location).and_then(|u| resource_dir(&u)) else {
+        let Some(dir) = unsafe { text(resource_location) }.and_then(|u| resource_dir(&u)) else {
             report("fmuResourceLocation is missing or not a file URI");
             return std::ptr::null_mut();
         };
-        let guid = text(guid);
+        let guid = unsafe { text(guid) };
         if !token_ok(guid.as_deref()) {
             report("fmuGUID is missing");
             return std::ptr::null_mut();
         }
         match Instance::new(&name, dir, guid.as_deref(), log_fn, logging_on != 0) {
-            Ok(inst) => Box::into_raw(Box::new(Component {
-                inst,
-                strings: Vec::new(),
-            })) as *mut c_void,
+            Ok(inst) => Shell::into_handle(inst),
             Err(fail) => {
                 report(&fail.message);
                 std::ptr::null_mut()
@@ -188,15 +117,23 @@ pub unsafe extern "C" fn fmi2Instantiate(
     r.unwrap_or(std::ptr::null_mut())
 }
 
+/// `fmi2FreeInstance` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
-    if !c.is_null() {
-        let _ = catch_unwind(AssertUnwindSafe(|| {
-            drop(Box::from_raw(c as *mut Component))
-        }));
-    }
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { Shell::free(c) }
 }
 
+/// `fmi2SetDebugLogging` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: *mut c_void,
@@ -204,13 +141,22 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     n: usize,
     categories: *const *const c_char,
 ) -> Fmi2Status {
-    with(c, "fmi2SetDebugLogging", |comp| {
-        let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
-        let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
-        comp.inst.set_debug_logging(on != 0, &names)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetDebugLogging", |shell| {
+            let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
+            let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
+            shell.inst.set_debug_logging(on != 0, &names)
+        })
+    }
 }
 
+/// `fmi2SetupExperiment` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: *mut c_void,
@@ -220,40 +166,82 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _stop_defined: c_int,
     _stop: f64,
 ) -> Fmi2Status {
-    with(c, "fmi2SetupExperiment", |comp| {
-        comp.inst.setup_experiment(start)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetupExperiment", |shell| {
+            shell.inst.setup_experiment(start)
+        })
+    }
 }
 
+/// `fmi2EnterInitializationMode` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2EnterInitializationMode", |comp| {
-        let t = comp.inst.time();
-        comp.inst.enter_initialization(t)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2EnterInitializationMode", |shell| {
+            let t = shell.inst.time();
+            shell.inst.enter_initialization(t)
+        })
+    }
 }
 
+/// `fmi2ExitInitializationMode` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2ExitInitializationMode", |comp| {
-        comp.inst.exit_initialization()
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2ExitInitializationMode", |shell| {
+            shell.inst.exit_initialization()
+        })
+    }
 }
 
+/// `fmi2Terminate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2Terminate", |comp| comp.inst.terminate())
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi2Terminate", |shell| shell.inst.terminate()) }
 }
 
+/// `fmi2Reset` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2Reset", |comp| {
-        comp.inst.reset();
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2Reset", |shell| {
+            shell.inst.reset();
+            Ok(())
+        })
+    }
 }
 
-unsafe fn get_numeric<T: Copy>(
+/// Gets numeric values behind the barrier ([`get_values`]).
+///
+/// # Safety
+/// The calling entry point's FMI contract (`c` live, arrays valid for their lengths).
+unsafe fn get_numeric<T>(
     c: *mut c_void,
     call: &str,
     ty: Type,
@@ -262,18 +250,18 @@ unsafe fn get_numeric<T: Copy>(
     values: *mut T,
     conv: impl Fn(f64) -> T,
 ) -> Fmi2Status {
-    with(c, call, |comp| {
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-        let out = slice_mut(values, n).ok_or_else(|| bad_pointer("value"))?;
-        let mut buf = vec![0.0; n];
-        comp.inst.get(ty, vrs, &mut buf)?;
-        for (o, x) in out.iter_mut().zip(buf) {
-            *o = conv(x);
-        }
-        Ok(())
-    })
+    // SAFETY: the calling entry point's FMI contract, passed on.
+    unsafe {
+        with(c, call, |shell| {
+            get_values(&mut shell.inst, ty, vr, n, values, conv)
+        })
+    }
 }
 
+/// Sets numeric values behind the barrier ([`set_values`]).
+///
+/// # Safety
+/// The calling entry point's FMI contract (`c` live, arrays valid for their lengths).
 unsafe fn set_numeric<T: Copy>(
     c: *mut c_void,
     call: &str,
@@ -283,14 +271,19 @@ unsafe fn set_numeric<T: Copy>(
     values: *const T,
     conv: impl Fn(T) -> f64,
 ) -> Fmi2Status {
-    with(c, call, |comp| {
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-        let vals = slice(values, n).ok_or_else(|| bad_pointer("value"))?;
-        let buf: Vec<f64> = vals.iter().map(|v| conv(*v)).collect();
-        comp.inst.set(ty, vrs, &buf)
-    })
+    // SAFETY: the calling entry point's FMI contract, passed on.
+    unsafe {
+        with(c, call, |shell| {
+            set_values(&mut shell.inst, ty, vr, n, values, conv)
+        })
+    }
 }
 
+/// `fmi2GetReal` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(
     c: *mut c_void,
@@ -298,8 +291,15 @@ pub unsafe extern "C" fn fmi2GetReal(
     n: usize,
     values: *mut f64,
 ) -> Fmi2Status {
-    get_numeric(c, "fmi2GetReal", Type::Real, vr, n, values, |x| x)
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { get_numeric(c, "fmi2GetReal", Type::Real, vr, n, values, |x| x) }
 }
+/// `fmi2GetInteger` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: *mut c_void,
@@ -307,10 +307,19 @@ pub unsafe extern "C" fn fmi2GetInteger(
     n: usize,
     values: *mut c_int,
 ) -> Fmi2Status {
-    get_numeric(c, "fmi2GetInteger", Type::Integer, vr, n, values, |x| {
-        x as c_int
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        get_numeric(c, "fmi2GetInteger", Type::Integer, vr, n, values, |x| {
+            x as c_int
+        })
+    }
 }
+/// `fmi2GetBoolean` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: *mut c_void,
@@ -318,10 +327,19 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     n: usize,
     values: *mut c_int,
 ) -> Fmi2Status {
-    get_numeric(c, "fmi2GetBoolean", Type::Boolean, vr, n, values, |x| {
-        (x != 0.0) as c_int
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        get_numeric(c, "fmi2GetBoolean", Type::Boolean, vr, n, values, |x| {
+            (x != 0.0) as c_int
+        })
+    }
 }
+/// `fmi2SetReal` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(
     c: *mut c_void,
@@ -329,8 +347,15 @@ pub unsafe extern "C" fn fmi2SetReal(
     n: usize,
     values: *const f64,
 ) -> Fmi2Status {
-    set_numeric(c, "fmi2SetReal", Type::Real, vr, n, values, |x| x)
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { set_numeric(c, "fmi2SetReal", Type::Real, vr, n, values, |x| x) }
 }
+/// `fmi2SetInteger` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: *mut c_void,
@@ -338,10 +363,19 @@ pub unsafe extern "C" fn fmi2SetInteger(
     n: usize,
     values: *const c_int,
 ) -> Fmi2Status {
-    set_numeric(c, "fmi2SetInteger", Type::Integer, vr, n, values, |x| {
-        x as f64
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        set_numeric(c, "fmi2SetInteger", Type::Integer, vr, n, values, |x| {
+            x as f64
+        })
+    }
 }
+/// `fmi2SetBoolean` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: *mut c_void,
@@ -349,11 +383,20 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     n: usize,
     values: *const c_int,
 ) -> Fmi2Status {
-    set_numeric(c, "fmi2SetBoolean", Type::Boolean, vr, n, values, |x| {
-        (x != 0) as u8 as f64
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        set_numeric(c, "fmi2SetBoolean", Type::Boolean, vr, n, values, |x| {
+            (x != 0) as u8 as f64
+        })
+    }
 }
 
+/// `fmi2GetString` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(
     c: *mut c_void,
@@ -361,30 +404,20 @@ pub unsafe extern "C" fn fmi2GetString(
     n: usize,
     values: *mut *const c_char,
 ) -> Fmi2Status {
-    with(c, "fmi2GetString", |comp| {
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-        let out = slice_mut(values, n).ok_or_else(|| bad_pointer("value"))?;
-        comp.inst.require_phase(
-            "fmi2GetString",
-            &[
-                Phase::Instantiated,
-                Phase::Initialization,
-                Phase::StepComplete,
-                Phase::Terminated,
-            ],
-        )?;
-        let mut strings = Vec::new();
-        for vr in vrs {
-            strings.push(c_string(&comp.inst.get_string(*vr)?));
-        }
-        for (o, s) in out.iter_mut().zip(&strings) {
-            *o = s.as_ptr();
-        }
-        comp.strings = strings;
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetString", |shell| {
+            get_strings(shell, vr, n, values)
+        })
+    }
 }
 
+/// `fmi2SetString` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(
     c: *mut c_void,
@@ -392,17 +425,20 @@ pub unsafe extern "C" fn fmi2SetString(
     n: usize,
     values: *const *const c_char,
 ) -> Fmi2Status {
-    with(c, "fmi2SetString", |comp| {
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-        let vals = slice(values, n).ok_or_else(|| bad_pointer("value"))?;
-        let mut strings = Vec::new();
-        for p in vals {
-            strings.push(text(*p).ok_or_else(|| bad_pointer("string value"))?);
-        }
-        comp.inst.set_string(vrs, &strings)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetString", |shell| {
+            set_strings(&mut shell.inst, vr, n, values)
+        })
+    }
 }
 
+/// `fmi2DoStep` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(
     c: *mut c_void,
@@ -410,114 +446,175 @@ pub unsafe extern "C" fn fmi2DoStep(
     h: f64,
     _no_set_prior: c_int,
 ) -> Fmi2Status {
-    with(c, "fmi2DoStep", |comp| comp.inst.do_step(current, h))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi2DoStep", |shell| shell.inst.do_step(current, h)) }
 }
 
+/// `fmi2CancelStep` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2CancelStep", |_| {
-        Err(Fail {
-            status: Status::Error,
-            message: "steps are synchronous (canRunAsynchronuously=false): nothing to cancel"
-                .into(),
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2CancelStep", |_| {
+            Err(Fail {
+                status: Status::Error,
+                message: "steps are synchronous (canRunAsynchronuously=false): nothing to cancel"
+                    .into(),
+            })
         })
-    })
+    }
 }
 
+/// `fmi2GetStatus` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: *mut c_void,
     kind: c_int,
     value: *mut c_int,
 ) -> Fmi2Status {
-    with(c, "fmi2GetStatus", |_| {
-        if value.is_null() {
-            return Err(bad_pointer("value"));
-        }
-        if kind == 0 {
-            *value = OK; // fmi2DoStepStatus: steps are synchronous, the last one is done.
-            Ok(())
-        } else {
-            Err(Fail {
-                status: Status::Discard,
-                message: format!("status kind {kind} is not an fmi2Status query"),
-            })
-        }
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetStatus", |_| {
+            if value.is_null() {
+                return Err(bad_pointer("value"));
+            }
+            if kind == 0 {
+                *value = code(Status::Ok); // fmi2DoStepStatus: steps are synchronous, the last one is done.
+                Ok(())
+            } else {
+                Err(Fail {
+                    status: Status::Discard,
+                    message: format!("status kind {kind} is not an fmi2Status query"),
+                })
+            }
+        })
+    }
 }
 
+/// `fmi2GetRealStatus` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: *mut c_void,
     kind: c_int,
     value: *mut f64,
 ) -> Fmi2Status {
-    with(c, "fmi2GetRealStatus", |comp| {
-        if value.is_null() {
-            return Err(bad_pointer("value"));
-        }
-        if kind == 2 {
-            *value = comp.inst.time(); // fmi2LastSuccessfulTime
-            Ok(())
-        } else {
-            Err(Fail {
-                status: Status::Discard,
-                message: format!("status kind {kind} is not an fmi2Real status"),
-            })
-        }
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetRealStatus", |shell| {
+            if value.is_null() {
+                return Err(bad_pointer("value"));
+            }
+            if kind == 2 {
+                *value = shell.inst.time(); // fmi2LastSuccessfulTime
+                Ok(())
+            } else {
+                Err(Fail {
+                    status: Status::Discard,
+                    message: format!("status kind {kind} is not an fmi2Real status"),
+                })
+            }
+        })
+    }
 }
 
+/// `fmi2GetIntegerStatus` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: *mut c_void,
     kind: c_int,
     _value: *mut c_int,
 ) -> Fmi2Status {
-    with(c, "fmi2GetIntegerStatus", |_| {
-        Err(Fail {
-            status: Status::Discard,
-            message: format!("no integer status (kind {kind})"),
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetIntegerStatus", |_| {
+            Err(Fail {
+                status: Status::Discard,
+                message: format!("no integer status (kind {kind})"),
+            })
         })
-    })
+    }
 }
 
+/// `fmi2GetBooleanStatus` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: *mut c_void,
     kind: c_int,
     value: *mut c_int,
 ) -> Fmi2Status {
-    with(c, "fmi2GetBooleanStatus", |_| {
-        if value.is_null() {
-            return Err(bad_pointer("value"));
-        }
-        if kind == 3 {
-            *value = 0; // fmi2Terminated: the FMU never asks to stop.
-            Ok(())
-        } else {
-            Err(Fail {
-                status: Status::Discard,
-                message: format!("status kind {kind} is not an fmi2Boolean status"),
-            })
-        }
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetBooleanStatus", |_| {
+            if value.is_null() {
+                return Err(bad_pointer("value"));
+            }
+            if kind == 3 {
+                *value = 0; // fmi2Terminated: the FMU never asks to stop.
+                Ok(())
+            } else {
+                Err(Fail {
+                    status: Status::Discard,
+                    message: format!("status kind {kind} is not an fmi2Boolean status"),
+                })
+            }
+        })
+    }
 }
 
+/// `fmi2GetStringStatus` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: *mut c_void,
     kind: c_int,
     _value: *mut *const c_char,
 ) -> Fmi2Status {
-    with(c, "fmi2GetStringStatus", |_| {
-        Err(Fail {
-            status: Status::Discard,
-            message: format!("no string status (kind {kind}): steps are synchronous"),
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetStringStatus", |_| {
+            Err(Fail {
+                status: Status::Discard,
+                message: format!("no string status (kind {kind}): steps are synchronous"),
+            })
         })
-    })
+    }
 }
 
+/// `fmi2SetRealInputDerivatives` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: *mut c_void,
@@ -526,14 +623,23 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const c_int,
     _v: *const f64,
 ) -> Fmi2Status {
-    with(c, "fmi2SetRealInputDerivatives", |_| {
-        Err(Fail {
-            status: Status::Error,
-            message: "inputs are held constant over a step (canInterpolateInputs=false)".into(),
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetRealInputDerivatives", |_| {
+            Err(Fail {
+                status: Status::Error,
+                message: "inputs are held constant over a step (canInterpolateInputs=false)".into(),
+            })
         })
-    })
+    }
 }
 
+/// `fmi2GetRealOutputDerivatives` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: *mut c_void,
@@ -542,14 +648,23 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const c_int,
     _v: *mut f64,
 ) -> Fmi2Status {
-    with(c, "fmi2GetRealOutputDerivatives", |_| {
-        Err(Fail {
-            status: Status::Error,
-            message: "no output derivatives (maxOutputDerivativeOrder=0)".into(),
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetRealOutputDerivatives", |_| {
+            Err(Fail {
+                status: Status::Error,
+                message: "no output derivatives (maxOutputDerivativeOrder=0)".into(),
+            })
         })
-    })
+    }
 }
 
+/// `fmi2GetDirectionalDerivative` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: *mut c_void,
@@ -560,46 +675,85 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv: *const f64,
     _dz: *mut f64,
 ) -> Fmi2Status {
-    with(c, "fmi2GetDirectionalDerivative", |_| {
-        Err(Fail {
-            status: Status::Error,
-            message:
-                "directional derivatives are not provided (providesDirectionalDerivative=false)"
-                    .into(),
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetDirectionalDerivative", |_| {
+            Err(Fail {
+                status: Status::Error,
+                message:
+                    "directional derivatives are not provided (providesDirectionalDerivative=false)"
+                        .into(),
+            })
         })
-    })
+    }
 }
 
+/// `fmi2GetFMUstate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2GetFMUstate", |comp| {
-        crate::state_ffi::get(&comp.inst, state)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi2GetFMUstate", |shell| state::get(&shell.inst, state)) }
 }
 
+/// `fmi2SetFMUstate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2SetFMUstate", |comp| {
-        crate::state_ffi::set(&mut comp.inst, state)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetFMUstate", |shell| {
+            state::set(&mut shell.inst, state)
+        })
+    }
 }
 
+/// `fmi2FreeFMUstate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, "fmi2FreeFMUstate", |_| crate::state_ffi::free(state))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi2FreeFMUstate", |_| state::free(state)) }
 }
 
+/// `fmi2SerializedFMUstateSize` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: *mut c_void,
     state: *mut c_void,
     size: *mut usize,
 ) -> Fmi2Status {
-    with(c, "fmi2SerializedFMUstateSize", |comp| {
-        crate::state_ffi::size(&comp.inst, state, size)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SerializedFMUstateSize", |shell| {
+            state::size(&shell.inst, state, size)
+        })
+    }
 }
 
+/// `fmi2SerializeFMUstate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: *mut c_void,
@@ -607,11 +761,20 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     bytes: *mut c_char,
     size: usize,
 ) -> Fmi2Status {
-    with(c, "fmi2SerializeFMUstate", |comp| {
-        crate::state_ffi::serialize(&comp.inst, state, bytes as *mut u8, size)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SerializeFMUstate", |shell| {
+            state::serialize(&shell.inst, state, bytes as *mut u8, size)
+        })
+    }
 }
 
+/// `fmi2DeSerializeFMUstate` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: *mut c_void,
@@ -619,9 +782,13 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut *mut c_void,
 ) -> Fmi2Status {
-    with(c, "fmi2DeSerializeFMUstate", |comp| {
-        crate::state_ffi::deserialize(&comp.inst, bytes as *const u8, size, state)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2DeSerializeFMUstate", |shell| {
+            state::deserialize(&shell.inst, bytes as *const u8, size, state)
+        })
+    }
 }
 
 /// Model Exchange functions: exported so that importers which resolve every `fmi2*`
@@ -635,24 +802,56 @@ fn model_exchange_only(call: &str) -> Fail {
     }
 }
 
+/// `fmi2EnterEventMode` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2EnterEventMode", |_| {
-        Err(model_exchange_only("fmi2EnterEventMode"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2EnterEventMode", |_| {
+            Err(model_exchange_only("fmi2EnterEventMode"))
+        })
+    }
 }
+/// `fmi2NewDiscreteStates` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: *mut c_void, _info: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2NewDiscreteStates", |_| {
-        Err(model_exchange_only("fmi2NewDiscreteStates"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2NewDiscreteStates", |_| {
+            Err(model_exchange_only("fmi2NewDiscreteStates"))
+        })
+    }
 }
+/// `fmi2EnterContinuousTimeMode` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> Fmi2Status {
-    with(c, "fmi2EnterContinuousTimeMode", |_| {
-        Err(model_exchange_only("fmi2EnterContinuousTimeMode"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2EnterContinuousTimeMode", |_| {
+            Err(model_exchange_only("fmi2EnterContinuousTimeMode"))
+        })
+    }
 }
+/// `fmi2CompletedIntegratorStep` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: *mut c_void,
@@ -660,59 +859,117 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     _enter: *mut c_int,
     _term: *mut c_int,
 ) -> Fmi2Status {
-    with(c, "fmi2CompletedIntegratorStep", |_| {
-        Err(model_exchange_only("fmi2CompletedIntegratorStep"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2CompletedIntegratorStep", |_| {
+            Err(model_exchange_only("fmi2CompletedIntegratorStep"))
+        })
+    }
 }
+/// `fmi2SetTime` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetTime(c: *mut c_void, _t: f64) -> Fmi2Status {
-    with(c, "fmi2SetTime", |_| {
-        Err(model_exchange_only("fmi2SetTime"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetTime", |_| {
+            Err(model_exchange_only("fmi2SetTime"))
+        })
+    }
 }
+/// `fmi2SetContinuousStates` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: *mut c_void,
     _x: *const f64,
     _n: usize,
 ) -> Fmi2Status {
-    with(c, "fmi2SetContinuousStates", |_| {
-        Err(model_exchange_only("fmi2SetContinuousStates"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2SetContinuousStates", |_| {
+            Err(model_exchange_only("fmi2SetContinuousStates"))
+        })
+    }
 }
+/// `fmi2GetDerivatives` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, _x: *mut f64, _n: usize) -> Fmi2Status {
-    with(c, "fmi2GetDerivatives", |_| {
-        Err(model_exchange_only("fmi2GetDerivatives"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetDerivatives", |_| {
+            Err(model_exchange_only("fmi2GetDerivatives"))
+        })
+    }
 }
+/// `fmi2GetEventIndicators` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi2Status {
-    with(c, "fmi2GetEventIndicators", |_| {
-        Err(model_exchange_only("fmi2GetEventIndicators"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetEventIndicators", |_| {
+            Err(model_exchange_only("fmi2GetEventIndicators"))
+        })
+    }
 }
+/// `fmi2GetContinuousStates` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetContinuousStates(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi2Status {
-    with(c, "fmi2GetContinuousStates", |_| {
-        Err(model_exchange_only("fmi2GetContinuousStates"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetContinuousStates", |_| {
+            Err(model_exchange_only("fmi2GetContinuousStates"))
+        })
+    }
 }
+/// `fmi2GetNominalsOfContinuousStates` (FMI 2.0).
+///
+/// # Safety
+/// FMI 2.0's contract for the importer: the instance pointer from `fmi2Instantiate` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi2Status {
-    with(c, "fmi2GetNominalsOfContinuousStates", |_| {
-        Err(model_exchange_only("fmi2GetNominalsOfContinuousStates"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi2GetNominalsOfContinuousStates", |_| {
+            Err(model_exchange_only("fmi2GetNominalsOfContinuousStates"))
+        })
+    }
 }

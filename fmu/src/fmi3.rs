@@ -3,55 +3,35 @@
 //! Exchange and Scheduled Execution ones included (importers look them all up); those this
 //! FMU does not support log why and return `fmi3Error`. Same guarantees as the FMI 2 layer:
 //! pointer checks, a panic barrier, logged reasons, an error phase left by Reset.
-#![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+#![allow(non_snake_case, clippy::too_many_arguments)]
 
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::{c_char, c_int, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::fmi2::{bad_pointer, c_string, category, slice, slice_mut, text};
-use crate::instance::{Fail, Instance, Phase, Status};
+use crate::ffi::{
+    bad_pointer, c_string, get_strings, get_values, set_strings, set_values, slice, slice_mut,
+    text, with, Shell,
+};
+use crate::instance::{Fail, Instance, Status};
+use crate::state;
 use crate::variables::{Causality, Source, Type};
 use crate::{resource_dir, token_ok};
 
 pub type Fmi3Status = c_int;
-const OK: Fmi3Status = 0;
-const ERROR: Fmi3Status = 3;
 
 type LogMessage = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
 type Vr = u32;
 
-pub struct Instance3 {
-    inst: Instance,
-    strings: Vec<CString>,
-}
-
-unsafe fn with(
-    c: *mut c_void,
-    call: &str,
-    f: impl FnOnce(&mut Instance3) -> Result<(), Fail>,
-) -> Fmi3Status {
-    if c.is_null() {
-        return ERROR;
+/// FMI 3 passes each array with its length twice (`nValueReferences`, `nValues`); every
+/// variable here is a scalar, so they must agree.
+fn scalars(n: usize, nv: usize) -> Result<(), Fail> {
+    if nv == n {
+        return Ok(());
     }
-    let comp = &mut *(c as *mut Instance3);
-    comp.inst.log(Status::Ok, "logCalls", call);
-    let fail = match catch_unwind(AssertUnwindSafe(|| f(comp))) {
-        Ok(Ok(())) => return OK,
-        Ok(Err(fail)) => fail,
-        Err(_) => Fail {
-            status: Status::Error,
-            message: format!("{call}: internal error (panic caught); please report it"),
-        },
-    };
-    comp.inst.log(
-        fail.status,
-        category(fail.status),
-        &format!("{call}: {}", fail.message),
-    );
-    if fail.status >= Status::Error {
-        comp.inst.phase = Phase::Error;
-    }
-    fail.status as Fmi3Status
+    Err(Fail {
+        status: Status::Error,
+        message: format!("nValues = {nv} but {n} value references (all variables are scalars)"),
+    })
 }
 
 fn unsupported(what: &str) -> Fail {
@@ -66,6 +46,11 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }
 
+/// `fmi3SetDebugLogging` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetDebugLogging(
     c: *mut c_void,
@@ -73,13 +58,22 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     n: usize,
     categories: *const *const c_char,
 ) -> Fmi3Status {
-    with(c, "fmi3SetDebugLogging", |comp| {
-        let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
-        let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
-        comp.inst.set_debug_logging(on, &names)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3SetDebugLogging", |shell| {
+            let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
+            let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
+            shell.inst.set_debug_logging(on, &names)
+        })
+    }
 }
 
+/// `fmi3InstantiateCoSimulation` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     instance_name: *const c_char,
@@ -96,42 +90,45 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     _intermediate_update: *mut c_void,
 ) -> *mut c_void {
     catch_unwind(AssertUnwindSafe(|| {
-        let name = text(instance_name).unwrap_or_else(|| "tendon".into());
+        // SAFETY (this and the other C strings): FMI strings are null or NUL-terminated.
+        let name = unsafe { text(instance_name) }.unwrap_or_else(|| "tendon".into());
         let log_fn = log_message.map(|l| {
             Box::new(move |s: Status, cat: &str, msg: &str| {
                 let (cat, msg) = (c_string(cat), c_string(msg));
-                l(env, s as c_int, cat.as_ptr(), msg.as_ptr());
+                // SAFETY: the importer's logger, called with its own environment and
+                // NUL-terminated strings that outlive the call (FMI 3.0 §2.3.1).
+                unsafe { l(env, s as c_int, cat.as_ptr(), msg.as_ptr()) };
             }) as crate::instance::LogFn
         });
         let report = |m: &str| {
             if let Some(l) = log_message {
                 let msg = c_string(&format!("fmi3InstantiateCoSimulation: {m}"));
-                l(
-                    env,
-                    Status::Error as c_int,
-                    c"logStatusError".as_ptr(),
-                    msg.as_ptr(),
-                );
+                // SAFETY: as the logger above.
+                unsafe {
+                    l(
+                        env,
+                        Status::Error as c_int,
+                        c"logStatusError".as_ptr(),
+                        msg.as_ptr(),
+                    )
+                };
             }
         };
         if event_mode_used {
             report("event mode is not supported (hasEventMode=false)");
             return std::ptr::null_mut();
         }
-        let Some(dir) = text(resource_path).and_then(|p| resource_dir(&p)) else {
+        let Some(dir) = unsafe { text(resource_path) }.and_then(|p| resource_dir(&p)) else {
             report("resourcePath is missing or not an absolute path");
             return std::ptr::null_mut();
         };
-        let token = text(token);
+        let token = unsafe { text(token) };
         if !token_ok(token.as_deref()) {
             report("instantiationToken is missing");
             return std::ptr::null_mut();
         }
         match Instance::new(&name, dir, token.as_deref(), log_fn, logging_on) {
-            Ok(inst) => Box::into_raw(Box::new(Instance3 {
-                inst,
-                strings: Vec::new(),
-            })) as *mut c_void,
+            Ok(inst) => Shell::into_handle(inst),
             Err(fail) => {
                 report(&fail.message);
                 std::ptr::null_mut()
@@ -141,6 +138,10 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     .unwrap_or(std::ptr::null_mut())
 }
 
+/// Logs why an interface type is refused and returns no instance.
+///
+/// # Safety
+/// `log_message` is null or the importer's logger for `env`.
 unsafe fn refuse_instantiation(
     log_message: Option<LogMessage>,
     env: *mut c_void,
@@ -148,16 +149,24 @@ unsafe fn refuse_instantiation(
 ) -> *mut c_void {
     if let Some(l) = log_message {
         let msg = c_string(&format!("{what}: this FMU supports co-simulation only"));
-        l(
-            env,
-            Status::Error as c_int,
-            c"logStatusError".as_ptr(),
-            msg.as_ptr(),
-        );
+        // SAFETY: the importer's logger with its own environment (FMI 3.0 §2.3.1).
+        unsafe {
+            l(
+                env,
+                Status::Error as c_int,
+                c"logStatusError".as_ptr(),
+                msg.as_ptr(),
+            )
+        };
     }
     std::ptr::null_mut()
 }
 
+/// `fmi3InstantiateModelExchange` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     _name: *const c_char,
@@ -168,9 +177,16 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     env: *mut c_void,
     log: Option<LogMessage>,
 ) -> *mut c_void {
-    refuse_instantiation(log, env, "fmi3InstantiateModelExchange")
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { refuse_instantiation(log, env, "fmi3InstantiateModelExchange") }
 }
 
+/// `fmi3InstantiateScheduledExecution` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _name: *const c_char,
@@ -184,18 +200,28 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _lock: *mut c_void,
     _unlock: *mut c_void,
 ) -> *mut c_void {
-    refuse_instantiation(log, env, "fmi3InstantiateScheduledExecution")
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { refuse_instantiation(log, env, "fmi3InstantiateScheduledExecution") }
 }
 
+/// `fmi3FreeInstance` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: *mut c_void) {
-    if !c.is_null() {
-        let _ = catch_unwind(AssertUnwindSafe(|| {
-            drop(Box::from_raw(c as *mut Instance3))
-        }));
-    }
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { Shell::free(c) }
 }
 
+/// `fmi3EnterInitializationMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterInitializationMode(
     c: *mut c_void,
@@ -205,37 +231,77 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     _stop_defined: bool,
     _stop: f64,
 ) -> Fmi3Status {
-    with(c, "fmi3EnterInitializationMode", |comp| {
-        comp.inst.enter_initialization(start)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3EnterInitializationMode", |shell| {
+            shell.inst.enter_initialization(start)
+        })
+    }
 }
 
+/// `fmi3ExitInitializationMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3ExitInitializationMode", |comp| {
-        comp.inst.exit_initialization()
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3ExitInitializationMode", |shell| {
+            shell.inst.exit_initialization()
+        })
+    }
 }
 
+/// `fmi3EnterEventMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterEventMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterEventMode", |_| Err(unsupported("event mode")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3EnterEventMode", |_| Err(unsupported("event mode"))) }
 }
 
+/// `fmi3Terminate` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3Terminate", |comp| comp.inst.terminate())
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3Terminate", |shell| shell.inst.terminate()) }
 }
 
+/// `fmi3Reset` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3Reset", |comp| {
-        comp.inst.reset();
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3Reset", |shell| {
+            shell.inst.reset();
+            Ok(())
+        })
+    }
 }
 
-unsafe fn get_numeric<T: Copy>(
+/// Gets numeric values behind the barrier ([`get_values`]).
+///
+/// # Safety
+/// The calling entry point's FMI contract (`c` live, arrays valid for their lengths).
+unsafe fn get_numeric<T>(
     c: *mut c_void,
     call: &str,
     ty: Type,
@@ -245,26 +311,19 @@ unsafe fn get_numeric<T: Copy>(
     nv: usize,
     conv: impl Fn(f64) -> T,
 ) -> Fmi3Status {
-    with(c, call, |comp| {
-        if nv != n {
-            return Err(Fail {
-                status: Status::Error,
-                message: format!(
-                    "nValues = {nv} but {n} value references (all variables are scalars)"
-                ),
-            });
-        }
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
-        let out = slice_mut(values, n).ok_or_else(|| bad_pointer("values"))?;
-        let mut buf = vec![0.0; n];
-        comp.inst.get(ty, vrs, &mut buf)?;
-        for (o, x) in out.iter_mut().zip(buf) {
-            *o = conv(x);
-        }
-        Ok(())
-    })
+    // SAFETY: the calling entry point's FMI contract, passed on.
+    unsafe {
+        with(c, call, |shell| {
+            scalars(n, nv)?;
+            get_values(&mut shell.inst, ty, vr, n, values, conv)
+        })
+    }
 }
 
+/// Sets numeric values behind the barrier ([`set_values`]).
+///
+/// # Safety
+/// The calling entry point's FMI contract (`c` live, arrays valid for their lengths).
 unsafe fn set_numeric<T: Copy>(
     c: *mut c_void,
     call: &str,
@@ -275,22 +334,20 @@ unsafe fn set_numeric<T: Copy>(
     nv: usize,
     conv: impl Fn(T) -> f64,
 ) -> Fmi3Status {
-    with(c, call, |comp| {
-        if nv != n {
-            return Err(Fail {
-                status: Status::Error,
-                message: format!(
-                    "nValues = {nv} but {n} value references (all variables are scalars)"
-                ),
-            });
-        }
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
-        let vals = slice(values, n).ok_or_else(|| bad_pointer("values"))?;
-        let buf: Vec<f64> = vals.iter().map(|v| conv(*v)).collect();
-        comp.inst.set(ty, vrs, &buf)
-    })
+    // SAFETY: the calling entry point's FMI contract, passed on.
+    unsafe {
+        with(c, call, |shell| {
+            scalars(n, nv)?;
+            set_values(&mut shell.inst, ty, vr, n, values, conv)
+        })
+    }
 }
 
+/// `fmi3GetFloat64` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFloat64(
     c: *mut c_void,
@@ -299,8 +356,15 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut f64,
     nv: usize,
 ) -> Fmi3Status {
-    get_numeric(c, "fmi3GetFloat64", Type::Real, vr, n, values, nv, |x| x)
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { get_numeric(c, "fmi3GetFloat64", Type::Real, vr, n, values, nv, |x| x) }
 }
+/// `fmi3SetFloat64` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFloat64(
     c: *mut c_void,
@@ -309,8 +373,15 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const f64,
     nv: usize,
 ) -> Fmi3Status {
-    set_numeric(c, "fmi3SetFloat64", Type::Real, vr, n, values, nv, |x| x)
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { set_numeric(c, "fmi3SetFloat64", Type::Real, vr, n, values, nv, |x| x) }
 }
+/// `fmi3GetInt32` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetInt32(
     c: *mut c_void,
@@ -319,10 +390,19 @@ pub unsafe extern "C" fn fmi3GetInt32(
     values: *mut i32,
     nv: usize,
 ) -> Fmi3Status {
-    get_numeric(c, "fmi3GetInt32", Type::Integer, vr, n, values, nv, |x| {
-        x as i32
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        get_numeric(c, "fmi3GetInt32", Type::Integer, vr, n, values, nv, |x| {
+            x as i32
+        })
+    }
 }
+/// `fmi3SetInt32` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetInt32(
     c: *mut c_void,
@@ -331,10 +411,19 @@ pub unsafe extern "C" fn fmi3SetInt32(
     values: *const i32,
     nv: usize,
 ) -> Fmi3Status {
-    set_numeric(c, "fmi3SetInt32", Type::Integer, vr, n, values, nv, |x| {
-        x as f64
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        set_numeric(c, "fmi3SetInt32", Type::Integer, vr, n, values, nv, |x| {
+            x as f64
+        })
+    }
 }
+/// `fmi3GetBoolean` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetBoolean(
     c: *mut c_void,
@@ -343,10 +432,19 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     values: *mut bool,
     nv: usize,
 ) -> Fmi3Status {
-    get_numeric(c, "fmi3GetBoolean", Type::Boolean, vr, n, values, nv, |x| {
-        x != 0.0
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        get_numeric(c, "fmi3GetBoolean", Type::Boolean, vr, n, values, nv, |x| {
+            x != 0.0
+        })
+    }
 }
+/// `fmi3SetBoolean` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetBoolean(
     c: *mut c_void,
@@ -355,28 +453,47 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     values: *const bool,
     nv: usize,
 ) -> Fmi3Status {
-    set_numeric(c, "fmi3SetBoolean", Type::Boolean, vr, n, values, nv, |x| {
-        x as u8 as f64
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        set_numeric(c, "fmi3SetBoolean", Type::Boolean, vr, n, values, nv, |x| {
+            x as u8 as f64
+        })
+    }
 }
 
 /// Getters and setters of types this FMU has no variables of: fine for zero references,
 /// an error naming the first reference otherwise.
 macro_rules! no_variables_of_type {
     ($($get:ident, $set:ident, $t:ty);* $(;)?) => {$(
+        /// A getter or setter of a type without variables (FMI 3.0).
+        ///
+        /// # Safety
+        /// FMI 3.0's contract for the importer: the instance pointer live, `vr` valid for `n`.
         #[no_mangle]
         pub unsafe extern "C" fn $get(c: *mut c_void, vr: *const Vr, n: usize, _values: *mut $t, _nv: usize) -> Fmi3Status {
-            with(c, stringify!($get), |comp| no_such(comp, vr, n, stringify!($t)))
+            // SAFETY: the importer keeps FMI's contract (`c` live, `vr` of length `n`).
+            unsafe { with(c, stringify!($get), |shell| no_such(shell, vr, n, stringify!($t))) }
         }
+        /// A getter or setter of a type without variables (FMI 3.0).
+        ///
+        /// # Safety
+        /// FMI 3.0's contract for the importer: the instance pointer live, `vr` valid for `n`.
         #[no_mangle]
         pub unsafe extern "C" fn $set(c: *mut c_void, vr: *const Vr, n: usize, _values: *const $t, _nv: usize) -> Fmi3Status {
-            with(c, stringify!($set), |comp| no_such(comp, vr, n, stringify!($t)))
+            // SAFETY: the importer keeps FMI's contract (`c` live, `vr` of length `n`).
+            unsafe { with(c, stringify!($set), |shell| no_such(shell, vr, n, stringify!($t))) }
         }
     )*};
 }
 
-unsafe fn no_such(comp: &Instance3, vr: *const Vr, n: usize, ty: &str) -> Result<(), Fail> {
-    let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
+/// Refuses `n` value references of type `ty`, none of which exist (fine for `n = 0`).
+///
+/// # Safety
+/// `vr` is null or valid for `n` elements.
+unsafe fn no_such(comp: &Shell, vr: *const Vr, n: usize, ty: &str) -> Result<(), Fail> {
+    // SAFETY: `vr` is null or valid for `n` (the caller's contract).
+    let vrs = unsafe { slice(vr, n) }.ok_or_else(|| bad_pointer("valueReferences"))?;
     match vrs.first() {
         None => Ok(()),
         Some(v) => {
@@ -401,6 +518,11 @@ no_variables_of_type! {
     fmi3GetUInt64, fmi3SetUInt64, u64;
 }
 
+/// `fmi3GetString` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetString(
     c: *mut c_void,
@@ -409,36 +531,21 @@ pub unsafe extern "C" fn fmi3GetString(
     values: *mut *const c_char,
     nv: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetString", |comp| {
-        if nv != n {
-            return Err(Fail {
-                status: Status::Error,
-                message: format!("nValues = {nv} but {n} value references"),
-            });
-        }
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
-        let out = slice_mut(values, n).ok_or_else(|| bad_pointer("values"))?;
-        comp.inst.require_phase(
-            "fmi3GetString",
-            &[
-                Phase::Instantiated,
-                Phase::Initialization,
-                Phase::StepComplete,
-                Phase::Terminated,
-            ],
-        )?;
-        let mut strings = Vec::new();
-        for vr in vrs {
-            strings.push(c_string(&comp.inst.get_string(*vr)?));
-        }
-        for (o, s) in out.iter_mut().zip(&strings) {
-            *o = s.as_ptr();
-        }
-        comp.strings = strings;
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetString", |shell| {
+            scalars(n, nv)?;
+            get_strings(shell, vr, n, values)
+        })
+    }
 }
 
+/// `fmi3SetString` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetString(
     c: *mut c_void,
@@ -447,23 +554,21 @@ pub unsafe extern "C" fn fmi3SetString(
     values: *const *const c_char,
     nv: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3SetString", |comp| {
-        if nv != n {
-            return Err(Fail {
-                status: Status::Error,
-                message: format!("nValues = {nv} but {n} value references"),
-            });
-        }
-        let vrs = slice(vr, n).ok_or_else(|| bad_pointer("valueReferences"))?;
-        let vals = slice(values, n).ok_or_else(|| bad_pointer("values"))?;
-        let mut strings = Vec::new();
-        for p in vals {
-            strings.push(text(*p).ok_or_else(|| bad_pointer("string value"))?);
-        }
-        comp.inst.set_string(vrs, &strings)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3SetString", |shell| {
+            scalars(n, nv)?;
+            set_strings(&mut shell.inst, vr, n, values)
+        })
+    }
 }
 
+/// `fmi3GetBinary` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetBinary(
     c: *mut c_void,
@@ -473,8 +578,15 @@ pub unsafe extern "C" fn fmi3GetBinary(
     _values: *mut *const u8,
     _nv: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetBinary", |comp| no_such(comp, vr, n, "Binary"))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetBinary", |shell| no_such(shell, vr, n, "Binary")) }
 }
+/// `fmi3SetBinary` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetBinary(
     c: *mut c_void,
@@ -484,8 +596,15 @@ pub unsafe extern "C" fn fmi3SetBinary(
     _values: *const *const u8,
     _nv: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3SetBinary", |comp| no_such(comp, vr, n, "Binary"))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetBinary", |shell| no_such(shell, vr, n, "Binary")) }
 }
+/// `fmi3GetClock` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetClock(
     c: *mut c_void,
@@ -493,8 +612,15 @@ pub unsafe extern "C" fn fmi3GetClock(
     n: usize,
     _values: *mut bool,
 ) -> Fmi3Status {
-    with(c, "fmi3GetClock", |comp| no_such(comp, vr, n, "Clock"))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetClock", |shell| no_such(shell, vr, n, "Clock")) }
 }
+/// `fmi3SetClock` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetClock(
     c: *mut c_void,
@@ -502,7 +628,9 @@ pub unsafe extern "C" fn fmi3SetClock(
     n: usize,
     _values: *const bool,
 ) -> Fmi3Status {
-    with(c, "fmi3SetClock", |comp| no_such(comp, vr, n, "Clock"))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetClock", |shell| no_such(shell, vr, n, "Clock")) }
 }
 
 fn posture_inputs(inst: &Instance) -> Vec<Vr> {
@@ -532,21 +660,35 @@ fn dependencies(inst: &Instance, vr: Vr) -> Result<Vec<Vr>, Fail> {
     )
 }
 
+/// `fmi3GetNumberOfVariableDependencies` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     c: *mut c_void,
     vr: Vr,
     n: *mut usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetNumberOfVariableDependencies", |comp| {
-        if n.is_null() {
-            return Err(bad_pointer("nDependencies"));
-        }
-        *n = dependencies(&comp.inst, vr)?.len();
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetNumberOfVariableDependencies", |shell| {
+            if n.is_null() {
+                return Err(bad_pointer("nDependencies"));
+            }
+            *n = dependencies(&shell.inst, vr)?.len();
+            Ok(())
+        })
+    }
 }
 
+/// `fmi3GetVariableDependencies` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetVariableDependencies(
     c: *mut c_void,
@@ -557,62 +699,101 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     kinds: *mut c_int,
     n: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetVariableDependencies", |comp| {
-        let deps = dependencies(&comp.inst, dependent)?;
-        if n != deps.len() {
-            return Err(Fail {
-                status: Status::Error,
-                message: format!("nDependencies = {n}, but the variable has {}", deps.len()),
-            });
-        }
-        let (ed, ind, ei, k) = (
-            slice_mut(element_dependent, n)
-                .ok_or_else(|| bad_pointer("elementIndicesOfDependent"))?,
-            slice_mut(independents, n).ok_or_else(|| bad_pointer("independents"))?,
-            slice_mut(element_independents, n)
-                .ok_or_else(|| bad_pointer("elementIndicesOfIndependents"))?,
-            slice_mut(kinds, n).ok_or_else(|| bad_pointer("dependencyKinds"))?,
-        );
-        for (i, d) in deps.iter().enumerate() {
-            ed[i] = 0;
-            ind[i] = *d;
-            ei[i] = 0;
-            k[i] = 5; // fmi3Dependent
-        }
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetVariableDependencies", |shell| {
+            let deps = dependencies(&shell.inst, dependent)?;
+            if n != deps.len() {
+                return Err(Fail {
+                    status: Status::Error,
+                    message: format!("nDependencies = {n}, but the variable has {}", deps.len()),
+                });
+            }
+            let (ed, ind, ei, k) = (
+                slice_mut(element_dependent, n)
+                    .ok_or_else(|| bad_pointer("elementIndicesOfDependent"))?,
+                slice_mut(independents, n).ok_or_else(|| bad_pointer("independents"))?,
+                slice_mut(element_independents, n)
+                    .ok_or_else(|| bad_pointer("elementIndicesOfIndependents"))?,
+                slice_mut(kinds, n).ok_or_else(|| bad_pointer("dependencyKinds"))?,
+            );
+            for (i, d) in deps.iter().enumerate() {
+                ed[i] = 0;
+                ind[i] = *d;
+                ei[i] = 0;
+                k[i] = 5; // fmi3Dependent
+            }
+            Ok(())
+        })
+    }
 }
 
+/// `fmi3GetFMUState` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3GetFMUState", |comp| {
-        crate::state_ffi::get(&comp.inst, state)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetFMUState", |shell| state::get(&shell.inst, state)) }
 }
 
+/// `fmi3SetFMUState` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3SetFMUState", |comp| {
-        crate::state_ffi::set(&mut comp.inst, state)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3SetFMUState", |shell| {
+            state::set(&mut shell.inst, state)
+        })
+    }
 }
 
+/// `fmi3FreeFMUState` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, "fmi3FreeFMUState", |_| crate::state_ffi::free(state))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3FreeFMUState", |_| state::free(state)) }
 }
 
+/// `fmi3SerializedFMUStateSize` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     c: *mut c_void,
     state: *mut c_void,
     size: *mut usize,
 ) -> Fmi3Status {
-    with(c, "fmi3SerializedFMUStateSize", |comp| {
-        crate::state_ffi::size(&comp.inst, state, size)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3SerializedFMUStateSize", |shell| {
+            state::size(&shell.inst, state, size)
+        })
+    }
 }
 
+/// `fmi3SerializeFMUState` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializeFMUState(
     c: *mut c_void,
@@ -620,11 +801,20 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     bytes: *mut u8,
     size: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3SerializeFMUState", |comp| {
-        crate::state_ffi::serialize(&comp.inst, state, bytes, size)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3SerializeFMUState", |shell| {
+            state::serialize(&shell.inst, state, bytes, size)
+        })
+    }
 }
 
+/// `fmi3DeserializeFMUState` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(
     c: *mut c_void,
@@ -632,11 +822,20 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     size: usize,
     state: *mut *mut c_void,
 ) -> Fmi3Status {
-    with(c, "fmi3DeserializeFMUState", |comp| {
-        crate::state_ffi::deserialize(&comp.inst, bytes, size, state)
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3DeserializeFMUState", |shell| {
+            state::deserialize(&shell.inst, bytes, size, state)
+        })
+    }
 }
 
+/// `fmi3GetDirectionalDerivative` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     c: *mut c_void,
@@ -649,12 +848,21 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     _sens: *mut f64,
     _nsens: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetDirectionalDerivative", |_| {
-        Err(unsupported(
-            "directional derivatives (providesDirectionalDerivatives=false)",
-        ))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetDirectionalDerivative", |_| {
+            Err(unsupported(
+                "directional derivatives (providesDirectionalDerivatives=false)",
+            ))
+        })
+    }
 }
+/// `fmi3GetAdjointDerivative` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     c: *mut c_void,
@@ -667,24 +875,51 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     _sens: *mut f64,
     _nsens: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetAdjointDerivative", |_| {
-        Err(unsupported(
-            "adjoint derivatives (providesAdjointDerivatives=false)",
-        ))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetAdjointDerivative", |_| {
+            Err(unsupported(
+                "adjoint derivatives (providesAdjointDerivatives=false)",
+            ))
+        })
+    }
 }
+/// `fmi3EnterConfigurationMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterConfigurationMode", |_| {
-        Err(unsupported("configuration mode (no structural parameters)"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3EnterConfigurationMode", |_| {
+            Err(unsupported("configuration mode (no structural parameters)"))
+        })
+    }
 }
+/// `fmi3ExitConfigurationMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3ExitConfigurationMode", |_| {
-        Err(unsupported("configuration mode (no structural parameters)"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3ExitConfigurationMode", |_| {
+            Err(unsupported("configuration mode (no structural parameters)"))
+        })
+    }
 }
+/// `fmi3GetIntervalDecimal` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     c: *mut c_void,
@@ -693,8 +928,15 @@ pub unsafe extern "C" fn fmi3GetIntervalDecimal(
     _i: *mut f64,
     _q: *mut c_int,
 ) -> Fmi3Status {
-    with(c, "fmi3GetIntervalDecimal", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetIntervalDecimal", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3GetIntervalFraction` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetIntervalFraction(
     c: *mut c_void,
@@ -704,8 +946,15 @@ pub unsafe extern "C" fn fmi3GetIntervalFraction(
     _res: *mut u64,
     _q: *mut c_int,
 ) -> Fmi3Status {
-    with(c, "fmi3GetIntervalFraction", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetIntervalFraction", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3GetShiftDecimal` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetShiftDecimal(
     c: *mut c_void,
@@ -713,8 +962,15 @@ pub unsafe extern "C" fn fmi3GetShiftDecimal(
     _n: usize,
     _s: *mut f64,
 ) -> Fmi3Status {
-    with(c, "fmi3GetShiftDecimal", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetShiftDecimal", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3GetShiftFraction` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetShiftFraction(
     c: *mut c_void,
@@ -723,8 +979,15 @@ pub unsafe extern "C" fn fmi3GetShiftFraction(
     _cnt: *mut u64,
     _res: *mut u64,
 ) -> Fmi3Status {
-    with(c, "fmi3GetShiftFraction", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3GetShiftFraction", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3SetIntervalDecimal` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetIntervalDecimal(
     c: *mut c_void,
@@ -732,8 +995,15 @@ pub unsafe extern "C" fn fmi3SetIntervalDecimal(
     _n: usize,
     _i: *const f64,
 ) -> Fmi3Status {
-    with(c, "fmi3SetIntervalDecimal", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetIntervalDecimal", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3SetIntervalFraction` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetIntervalFraction(
     c: *mut c_void,
@@ -742,8 +1012,15 @@ pub unsafe extern "C" fn fmi3SetIntervalFraction(
     _cnt: *const u64,
     _res: *const u64,
 ) -> Fmi3Status {
-    with(c, "fmi3SetIntervalFraction", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetIntervalFraction", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3SetShiftDecimal` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetShiftDecimal(
     c: *mut c_void,
@@ -751,8 +1028,15 @@ pub unsafe extern "C" fn fmi3SetShiftDecimal(
     _n: usize,
     _s: *const f64,
 ) -> Fmi3Status {
-    with(c, "fmi3SetShiftDecimal", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetShiftDecimal", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3SetShiftFraction` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetShiftFraction(
     c: *mut c_void,
@@ -761,14 +1045,30 @@ pub unsafe extern "C" fn fmi3SetShiftFraction(
     _cnt: *const u64,
     _res: *const u64,
 ) -> Fmi3Status {
-    with(c, "fmi3SetShiftFraction", |_| Err(unsupported("clocks")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetShiftFraction", |_| Err(unsupported("clocks"))) }
 }
+/// `fmi3EvaluateDiscreteStates` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EvaluateDiscreteStates", |_| {
-        Err(unsupported("event mode"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3EvaluateDiscreteStates", |_| {
+            Err(unsupported("event mode"))
+        })
+    }
 }
+/// `fmi3UpdateDiscreteStates` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     c: *mut c_void,
@@ -779,16 +1079,34 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     _f: *mut bool,
     _t: *mut f64,
 ) -> Fmi3Status {
-    with(c, "fmi3UpdateDiscreteStates", |_| {
-        Err(unsupported("event mode"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3UpdateDiscreteStates", |_| {
+            Err(unsupported("event mode"))
+        })
+    }
 }
+/// `fmi3EnterContinuousTimeMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterContinuousTimeMode", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3EnterContinuousTimeMode", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3CompletedIntegratorStep` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     c: *mut c_void,
@@ -796,98 +1114,186 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     _enter: *mut bool,
     _term: *mut bool,
 ) -> Fmi3Status {
-    with(c, "fmi3CompletedIntegratorStep", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3CompletedIntegratorStep", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3SetTime` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetTime(c: *mut c_void, _t: f64) -> Fmi3Status {
-    with(c, "fmi3SetTime", |_| Err(unsupported("model exchange")))
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe { with(c, "fmi3SetTime", |_| Err(unsupported("model exchange"))) }
 }
+/// `fmi3SetContinuousStates` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetContinuousStates(
     c: *mut c_void,
     _x: *const f64,
     _n: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3SetContinuousStates", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3SetContinuousStates", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3GetContinuousStateDerivatives` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetContinuousStateDerivatives", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetContinuousStateDerivatives", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3GetEventIndicators` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetEventIndicators(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetEventIndicators", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetEventIndicators", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3GetContinuousStates` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetContinuousStates(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetContinuousStates", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetContinuousStates", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3GetNominalsOfContinuousStates` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     c: *mut c_void,
     _x: *mut f64,
     _n: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetNominalsOfContinuousStates", |_| {
-        Err(unsupported("model exchange"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetNominalsOfContinuousStates", |_| {
+            Err(unsupported("model exchange"))
+        })
+    }
 }
+/// `fmi3GetNumberOfEventIndicators` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
     c: *mut c_void,
     n: *mut usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetNumberOfEventIndicators", |_| {
-        if n.is_null() {
-            return Err(bad_pointer("nEventIndicators"));
-        }
-        *n = 0;
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetNumberOfEventIndicators", |_| {
+            if n.is_null() {
+                return Err(bad_pointer("nEventIndicators"));
+            }
+            *n = 0;
+            Ok(())
+        })
+    }
 }
+/// `fmi3GetNumberOfContinuousStates` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
     c: *mut c_void,
     n: *mut usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetNumberOfContinuousStates", |_| {
-        if n.is_null() {
-            return Err(bad_pointer("nContinuousStates"));
-        }
-        *n = 0;
-        Ok(())
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetNumberOfContinuousStates", |_| {
+            if n.is_null() {
+                return Err(bad_pointer("nContinuousStates"));
+            }
+            *n = 0;
+            Ok(())
+        })
+    }
 }
+/// `fmi3EnterStepMode` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterStepMode(c: *mut c_void) -> Fmi3Status {
-    with(c, "fmi3EnterStepMode", |_| {
-        Err(unsupported(
-            "event mode (step mode is entered by ExitInitializationMode)",
-        ))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3EnterStepMode", |_| {
+            Err(unsupported(
+                "event mode (step mode is entered by ExitInitializationMode)",
+            ))
+        })
+    }
 }
+/// `fmi3GetOutputDerivatives` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     c: *mut c_void,
@@ -897,13 +1303,22 @@ pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     _v: *mut f64,
     _nv: usize,
 ) -> Fmi3Status {
-    with(c, "fmi3GetOutputDerivatives", |_| {
-        Err(unsupported(
-            "output derivatives (maxOutputDerivativeOrder=0)",
-        ))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3GetOutputDerivatives", |_| {
+            Err(unsupported(
+                "output derivatives (maxOutputDerivativeOrder=0)",
+            ))
+        })
+    }
 }
 
+/// `fmi3DoStep` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DoStep(
     c: *mut c_void,
@@ -915,7 +1330,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     early_return: *mut bool,
     last_successful_time: *mut f64,
 ) -> Fmi3Status {
-    let status = with(c, "fmi3DoStep", |comp| {
+    let step = |shell: &mut Shell| {
         if event_handling_needed.is_null()
             || terminate_simulation.is_null()
             || early_return.is_null()
@@ -923,33 +1338,37 @@ pub unsafe extern "C" fn fmi3DoStep(
         {
             return Err(bad_pointer("an output argument of fmi3DoStep"));
         }
-        comp.inst.do_step(current, h)
-    });
-    if !c.is_null() {
-        let comp = &*(c as *const Instance3);
-        if !event_handling_needed.is_null() {
+        let result = shell.inst.do_step(current, h);
+        // SAFETY: the four output arguments are non-null (checked above) and, by FMI 3.0
+        // §4.2.3, point to the importer's writable variables.
+        unsafe {
             *event_handling_needed = false;
-        }
-        if !terminate_simulation.is_null() {
             *terminate_simulation = false;
-        }
-        if !early_return.is_null() {
             *early_return = false;
+            *last_successful_time = shell.inst.time();
         }
-        if !last_successful_time.is_null() {
-            *last_successful_time = comp.inst.time();
-        }
-    }
-    status
+        result
+    };
+    // SAFETY: `c` from Instantiate and not yet freed (FMI's contract for this call).
+    unsafe { with(c, "fmi3DoStep", step) }
 }
 
+/// `fmi3ActivateModelPartition` (FMI 3.0).
+///
+/// # Safety
+/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
+/// not yet freed, every array valid for its length, every string NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ActivateModelPartition(
     c: *mut c_void,
     _clock: Vr,
     _t: f64,
 ) -> Fmi3Status {
-    with(c, "fmi3ActivateModelPartition", |_| {
-        Err(unsupported("scheduled execution"))
-    })
+    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
+    // and not yet freed, every array valid for its length.
+    unsafe {
+        with(c, "fmi3ActivateModelPartition", |_| {
+            Err(unsupported("scheduled execution"))
+        })
+    }
 }

@@ -52,6 +52,54 @@ pub enum Phase {
     Error,
 }
 
+/// The calls whose order the FMI state machines restrict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    /// Set a Real, Integer or Boolean value.
+    Set,
+    SetString,
+    /// Get a Real, Integer or Boolean value.
+    Get,
+    GetString,
+    DoStep,
+}
+
+/// Which call is allowed in which phase: the co-simulation state machines of FMI 2.0
+/// (§4.2.4) and FMI 3.0 (§4.2.3) over the phases both have, in one table. Reset,
+/// FreeInstance and the FMU-state calls are allowed in every phase and are not listed.
+pub const ALLOWED: [(Call, &[Phase]); 9] = {
+    use Phase::*;
+    [
+        (Call::SetupExperiment, &[Instantiated]),
+        (Call::EnterInitializationMode, &[Instantiated]),
+        (Call::ExitInitializationMode, &[Initialization]),
+        (Call::Terminate, &[Initialization, StepComplete]),
+        (Call::Set, &[Instantiated, Initialization, StepComplete]),
+        (Call::SetString, &[Instantiated, Initialization]),
+        (
+            Call::Get,
+            &[Instantiated, Initialization, StepComplete, Terminated],
+        ),
+        (
+            Call::GetString,
+            &[Instantiated, Initialization, StepComplete, Terminated],
+        ),
+        (Call::DoStep, &[StepComplete]),
+    ]
+};
+
+/// The phases [`ALLOWED`] lists for `call`.
+fn allowed(call: Call) -> &'static [Phase] {
+    ALLOWED
+        .iter()
+        .find(|(c, _)| *c == call)
+        .map_or(&[], |(_, phases)| phases)
+}
+
 pub const LOG_CATEGORIES: [(&str, &str); 5] = [
     ("logStatusError", "Calls that return Error, with the reason"),
     (
@@ -208,9 +256,9 @@ impl Instance {
         Ok(())
     }
 
-    /// Fails with the call-order error unless the phase is one of `allowed`.
-    pub fn require_phase(&self, call: &str, allowed: &[Phase]) -> Result<(), Fail> {
-        if allowed.contains(&self.phase) {
+    /// Fails with the call-order error unless [`ALLOWED`] lets `call` run in this phase.
+    pub fn require_phase(&self, call: Call) -> Result<(), Fail> {
+        if allowed(call).contains(&self.phase) {
             return Ok(());
         }
         let hint = if self.phase == Phase::Error {
@@ -219,7 +267,7 @@ impl Instance {
             ""
         };
         Err(error(format!(
-            "{call} is not allowed in phase {:?}{hint}",
+            "{call:?} is not allowed in phase {:?}{hint}",
             self.phase
         )))
     }
@@ -236,7 +284,7 @@ impl Instance {
     /// FMI 2 `SetupExperiment`: the start time (tolerance and stop time are not used: the
     /// step is exact in the activation and the equilibrium is solved to its own tolerance).
     pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), Fail> {
-        self.require_phase("SetupExperiment", &[Phase::Instantiated])?;
+        self.require_phase(Call::SetupExperiment)?;
         if !start_time.is_finite() {
             return Err(error(format!("start time {start_time} is not finite")));
         }
@@ -245,7 +293,7 @@ impl Instance {
     }
 
     pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), Fail> {
-        self.require_phase("EnterInitializationMode", &[Phase::Instantiated])?;
+        self.require_phase(Call::EnterInitializationMode)?;
         if !start_time.is_finite() {
             return Err(error(format!("start time {start_time} is not finite")));
         }
@@ -255,14 +303,14 @@ impl Instance {
     }
 
     pub fn exit_initialization(&mut self) -> Result<(), Fail> {
-        self.require_phase("ExitInitializationMode", &[Phase::Initialization])?;
+        self.require_phase(Call::ExitInitializationMode)?;
         self.fresh()?;
         self.phase = Phase::StepComplete;
         Ok(())
     }
 
     pub fn terminate(&mut self) -> Result<(), Fail> {
-        self.require_phase("Terminate", &[Phase::StepComplete, Phase::Initialization])?;
+        self.require_phase(Call::Terminate)?;
         self.phase = Phase::Terminated;
         Ok(())
     }
@@ -420,14 +468,7 @@ impl Instance {
     /// Sets numeric values (Real/Integer/Boolean as f64). All values are checked before
     /// any is taken; a refused call changes nothing.
     pub fn set(&mut self, ty: Type, vrs: &[u32], values: &[f64]) -> Result<(), Fail> {
-        self.require_phase(
-            "Set",
-            &[
-                Phase::Instantiated,
-                Phase::Initialization,
-                Phase::StepComplete,
-            ],
-        )?;
+        self.require_phase(Call::Set)?;
         for (vr, x) in vrs.iter().zip(values) {
             let v = self.var(*vr)?;
             if v.ty != ty {
@@ -498,7 +539,7 @@ impl Instance {
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), Fail> {
-        self.require_phase("SetString", &[Phase::Instantiated, Phase::Initialization])?;
+        self.require_phase(Call::SetString)?;
         for (vr, s) in vrs.iter().zip(values) {
             let v = self.var(*vr)?;
             if v.source != Source::ModelFile {
@@ -516,6 +557,7 @@ impl Instance {
     }
 
     pub fn get_string(&self, vr: u32) -> Result<String, Fail> {
+        self.require_phase(Call::GetString)?;
         let v = self.var(vr)?;
         if v.source != Source::ModelFile {
             return Err(error(format!("{} is not a String variable", v.name)));
@@ -525,15 +567,7 @@ impl Instance {
 
     /// Reads numeric values (as f64). Outputs are computed from the current inputs first.
     pub fn get(&mut self, ty: Type, vrs: &[u32], out: &mut [f64]) -> Result<(), Fail> {
-        self.require_phase(
-            "Get",
-            &[
-                Phase::Instantiated,
-                Phase::Initialization,
-                Phase::StepComplete,
-                Phase::Terminated,
-            ],
-        )?;
+        self.require_phase(Call::Get)?;
         for vr in vrs {
             let v = self.var(*vr)?;
             if v.ty != ty {
@@ -595,7 +629,7 @@ impl Instance {
 
     /// One communication step from `current` over `h`.
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), Fail> {
-        self.require_phase("DoStep", &[Phase::StepComplete])?;
+        self.require_phase(Call::DoStep)?;
         if !h.is_finite() || h <= 0.0 {
             return Err(error(format!(
                 "communication step size {h} must be positive and finite"
@@ -768,4 +802,31 @@ fn code_phase(c: f64) -> Option<Phase> {
         4 => Phase::Error,
         _ => return None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_call_is_in_the_phase_table_once() {
+        use Call::*;
+        for call in [
+            SetupExperiment,
+            EnterInitializationMode,
+            ExitInitializationMode,
+            Terminate,
+            Set,
+            SetString,
+            Get,
+            GetString,
+            DoStep,
+        ] {
+            let rows = ALLOWED.iter().filter(|(c, _)| *c == call).count();
+            assert_eq!(rows, 1, "{call:?}");
+            // After an error only Reset and SetFMUState (not in the table) lead out.
+            assert!(!allowed(call).contains(&Phase::Error), "{call:?}");
+        }
+        assert_eq!(allowed(DoStep), &[Phase::StepComplete]);
+    }
 }

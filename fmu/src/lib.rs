@@ -1,3 +1,4 @@
+#![deny(unsafe_op_in_unsafe_fn)]
 //! FMI 2.0 and FMI 3.0 co-simulation FMU over `tendon-core`'s per-timestep simulator.
 //!
 //! `cargo xtask fmu` packages this library with a model file (`resources/model.toml`) and
@@ -6,10 +7,11 @@
 //! simulator's inputs and outputs, and [`fmi2`]/[`fmi3`] are the C entry points.
 
 pub mod description;
+mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
-mod state_ffi;
+mod state;
 pub mod variables;
 
 /// FMI 2 passes the resources folder as a `file:` URI; FMI 3 as a path. Percent-escapes
