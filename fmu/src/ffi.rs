@@ -236,3 +236,23 @@ pub(crate) fn bad_pointer(what: &str) -> Fail {
         message: format!("{what} is a null pointer"),
     }
 }
+
+/// Declares an FMI entry point `name(c, args…) -> status`: its C signature, its `# Safety`
+/// contract and a body `|shell| …` run behind [`with`] — the one shape of every FMI 2 and
+/// FMI 3 call on an instance, so each layer is a table of signatures.
+macro_rules! entry_point {
+    ($(#[doc = $doc:literal])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:expr) => {
+        $(#[doc = $doc])*
+        ///
+        /// # Safety
+        /// FMI's contract for the importer: the instance pointer `c` from Instantiate and
+        /// not yet freed, every array valid for its length, every string NUL-terminated.
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: *mut c_void, $($arg: $ty),*) -> std::ffi::c_int {
+            // SAFETY: the contract above, on which `with` and the body's pointer accesses
+            // rely; the body checks each pointer for null before it uses it.
+            unsafe { $crate::ffi::with(c, stringify!($name), $body) }
+        }
+    };
+}
+pub(crate) use entry_point;

@@ -9,8 +9,8 @@ use std::ffi::{c_char, c_int, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::ffi::{
-    bad_pointer, c_string, get_strings, get_values, set_strings, set_values, slice, slice_mut,
-    text, with, Shell,
+    bad_pointer, c_string, entry_point, get_strings, get_values, set_strings, set_values, slice,
+    slice_mut, text, with, Shell,
 };
 use crate::instance::{Fail, Instance, Status};
 use crate::state;
@@ -46,26 +46,13 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }
 
-/// `fmi3SetDebugLogging` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetDebugLogging(
-    c: *mut c_void,
-    on: bool,
-    n: usize,
-    categories: *const *const c_char,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3SetDebugLogging", |shell| {
-            let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
-            let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
-            shell.inst.set_debug_logging(on, &names)
-        })
+entry_point! {
+    /// `fmi3SetDebugLogging` (FMI 3.0).
+    fn fmi3SetDebugLogging(on: bool, n: usize, categories: *const *const c_char)
+    |shell| {
+        let cats = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
+        let names: Vec<String> = cats.iter().map(|p| text(*p).unwrap_or_default()).collect();
+        shell.inst.set_debug_logging(on, &names)
     }
 }
 
@@ -217,249 +204,118 @@ pub unsafe extern "C" fn fmi3FreeInstance(c: *mut c_void) {
     unsafe { Shell::free(c) }
 }
 
-/// `fmi3EnterInitializationMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterInitializationMode(
-    c: *mut c_void,
-    _tol_defined: bool,
-    _tol: f64,
-    start: f64,
-    _stop_defined: bool,
-    _stop: f64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3EnterInitializationMode", |shell| {
-            shell.inst.enter_initialization(start)
-        })
+entry_point! {
+    /// `fmi3EnterInitializationMode` (FMI 3.0).
+    fn fmi3EnterInitializationMode(_tol_defined: bool, _tol: f64, start: f64, _stop_defined: bool, _stop: f64)
+    |shell| {
+        shell.inst.enter_initialization(start)
     }
 }
 
-/// `fmi3ExitInitializationMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3ExitInitializationMode(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3ExitInitializationMode", |shell| {
-            shell.inst.exit_initialization()
-        })
+entry_point! {
+    /// `fmi3ExitInitializationMode` (FMI 3.0).
+    fn fmi3ExitInitializationMode()
+    |shell| {
+        shell.inst.exit_initialization()
     }
 }
 
-/// `fmi3EnterEventMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterEventMode(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3EnterEventMode", |_| Err(unsupported("event mode"))) }
+entry_point! {
+    /// `fmi3EnterEventMode` (FMI 3.0).
+    fn fmi3EnterEventMode()
+    |_| Err(unsupported("event mode"))
 }
 
-/// `fmi3Terminate` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3Terminate(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3Terminate", |shell| shell.inst.terminate()) }
+entry_point! {
+    /// `fmi3Terminate` (FMI 3.0).
+    fn fmi3Terminate()
+    |shell| shell.inst.terminate()
 }
 
-/// `fmi3Reset` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3Reset(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3Reset", |shell| {
-            shell.inst.reset();
-            Ok(())
-        })
+entry_point! {
+    /// `fmi3Reset` (FMI 3.0).
+    fn fmi3Reset()
+    |shell| {
+        shell.inst.reset();
+        Ok(())
     }
 }
 
-/// Gets numeric values behind the barrier ([`get_values`]).
+/// The body of a numeric getter: [`get_values`] for the importer's type `T` (every variable a scalar).
 ///
 /// # Safety
-/// The calling entry point's FMI contract (`c` live, arrays valid for their lengths).
+/// Called by an entry point under FMI's contract (arrays valid for their lengths).
 unsafe fn get_numeric<T>(
-    c: *mut c_void,
-    call: &str,
     ty: Type,
     vr: *const Vr,
     n: usize,
     values: *mut T,
     nv: usize,
     conv: impl Fn(f64) -> T,
-) -> Fmi3Status {
-    // SAFETY: the calling entry point's FMI contract, passed on.
-    unsafe {
-        with(c, call, |shell| {
-            scalars(n, nv)?;
-            get_values(&mut shell.inst, ty, vr, n, values, conv)
-        })
+) -> impl FnOnce(&mut Shell) -> Result<(), Fail> {
+    move |shell| {
+        scalars(n, nv)?;
+        // SAFETY: the arrays are valid for `n` (the entry point's contract).
+        unsafe { get_values(&mut shell.inst, ty, vr, n, values, conv) }
     }
 }
 
-/// Sets numeric values behind the barrier ([`set_values`]).
+/// The body of a numeric setter: [`set_values`] from the importer's type `T` (every variable a scalar).
 ///
 /// # Safety
-/// The calling entry point's FMI contract (`c` live, arrays valid for their lengths).
+/// Called by an entry point under FMI's contract (arrays valid for their lengths).
 unsafe fn set_numeric<T: Copy>(
-    c: *mut c_void,
-    call: &str,
     ty: Type,
     vr: *const Vr,
     n: usize,
     values: *const T,
     nv: usize,
     conv: impl Fn(T) -> f64,
-) -> Fmi3Status {
-    // SAFETY: the calling entry point's FMI contract, passed on.
-    unsafe {
-        with(c, call, |shell| {
-            scalars(n, nv)?;
-            set_values(&mut shell.inst, ty, vr, n, values, conv)
-        })
+) -> impl FnOnce(&mut Shell) -> Result<(), Fail> {
+    move |shell| {
+        scalars(n, nv)?;
+        // SAFETY: the arrays are valid for `n` (the entry point's contract).
+        unsafe { set_values(&mut shell.inst, ty, vr, n, values, conv) }
     }
 }
 
-/// `fmi3GetFloat64` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *mut f64,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { get_numeric(c, "fmi3GetFloat64", Type::Real, vr, n, values, nv, |x| x) }
+entry_point! {
+    /// `fmi3GetFloat64` (FMI 3.0).
+    fn fmi3GetFloat64(vr: *const Vr, n: usize, values: *mut f64, nv: usize)
+    get_numeric(Type::Real, vr, n, values, nv, |x| x)
 }
-/// `fmi3SetFloat64` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *const f64,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { set_numeric(c, "fmi3SetFloat64", Type::Real, vr, n, values, nv, |x| x) }
+entry_point! {
+    /// `fmi3SetFloat64` (FMI 3.0).
+    fn fmi3SetFloat64(vr: *const Vr, n: usize, values: *const f64, nv: usize)
+    set_numeric(Type::Real, vr, n, values, nv, |x| x)
 }
-/// `fmi3GetInt32` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt32(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *mut i32,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        get_numeric(c, "fmi3GetInt32", Type::Integer, vr, n, values, nv, |x| {
-            x as i32
-        })
-    }
+entry_point! {
+    /// `fmi3GetInt32` (FMI 3.0).
+    fn fmi3GetInt32(vr: *const Vr, n: usize, values: *mut i32, nv: usize)
+    get_numeric(Type::Integer, vr, n, values, nv, |x| {
+        x as i32
+    })
 }
-/// `fmi3SetInt32` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt32(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *const i32,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        set_numeric(c, "fmi3SetInt32", Type::Integer, vr, n, values, nv, |x| {
-            x as f64
-        })
-    }
+entry_point! {
+    /// `fmi3SetInt32` (FMI 3.0).
+    fn fmi3SetInt32(vr: *const Vr, n: usize, values: *const i32, nv: usize)
+    set_numeric(Type::Integer, vr, n, values, nv, |x| {
+        x as f64
+    })
 }
-/// `fmi3GetBoolean` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *mut bool,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        get_numeric(c, "fmi3GetBoolean", Type::Boolean, vr, n, values, nv, |x| {
-            x != 0.0
-        })
-    }
+entry_point! {
+    /// `fmi3GetBoolean` (FMI 3.0).
+    fn fmi3GetBoolean(vr: *const Vr, n: usize, values: *mut bool, nv: usize)
+    get_numeric(Type::Boolean, vr, n, values, nv, |x| {
+        x != 0.0
+    })
 }
-/// `fmi3SetBoolean` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *const bool,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        set_numeric(c, "fmi3SetBoolean", Type::Boolean, vr, n, values, nv, |x| {
-            x as u8 as f64
-        })
-    }
+entry_point! {
+    /// `fmi3SetBoolean` (FMI 3.0).
+    fn fmi3SetBoolean(vr: *const Vr, n: usize, values: *const bool, nv: usize)
+    set_numeric(Type::Boolean, vr, n, values, nv, |x| {
+        x as u8 as f64
+    })
 }
 
 /// Getters and setters of types this FMU has no variables of: fine for zero references,
@@ -518,119 +374,43 @@ no_variables_of_type! {
     fmi3GetUInt64, fmi3SetUInt64, u64;
 }
 
-/// `fmi3GetString` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetString(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *mut *const c_char,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetString", |shell| {
-            scalars(n, nv)?;
-            get_strings(shell, vr, n, values)
-        })
+entry_point! {
+    /// `fmi3GetString` (FMI 3.0).
+    fn fmi3GetString(vr: *const Vr, n: usize, values: *mut *const c_char, nv: usize)
+    |shell| {
+        scalars(n, nv)?;
+        get_strings(shell, vr, n, values)
     }
 }
 
-/// `fmi3SetString` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetString(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    values: *const *const c_char,
-    nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3SetString", |shell| {
-            scalars(n, nv)?;
-            set_strings(&mut shell.inst, vr, n, values)
-        })
+entry_point! {
+    /// `fmi3SetString` (FMI 3.0).
+    fn fmi3SetString(vr: *const Vr, n: usize, values: *const *const c_char, nv: usize)
+    |shell| {
+        scalars(n, nv)?;
+        set_strings(&mut shell.inst, vr, n, values)
     }
 }
 
-/// `fmi3GetBinary` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBinary(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    _sizes: *mut usize,
-    _values: *mut *const u8,
-    _nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetBinary", |shell| no_such(shell, vr, n, "Binary")) }
+entry_point! {
+    /// `fmi3GetBinary` (FMI 3.0).
+    fn fmi3GetBinary(vr: *const Vr, n: usize, _sizes: *mut usize, _values: *mut *const u8, _nv: usize)
+    |shell| no_such(shell, vr, n, "Binary")
 }
-/// `fmi3SetBinary` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBinary(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    _sizes: *const usize,
-    _values: *const *const u8,
-    _nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetBinary", |shell| no_such(shell, vr, n, "Binary")) }
+entry_point! {
+    /// `fmi3SetBinary` (FMI 3.0).
+    fn fmi3SetBinary(vr: *const Vr, n: usize, _sizes: *const usize, _values: *const *const u8, _nv: usize)
+    |shell| no_such(shell, vr, n, "Binary")
 }
-/// `fmi3GetClock` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetClock(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    _values: *mut bool,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetClock", |shell| no_such(shell, vr, n, "Clock")) }
+entry_point! {
+    /// `fmi3GetClock` (FMI 3.0).
+    fn fmi3GetClock(vr: *const Vr, n: usize, _values: *mut bool)
+    |shell| no_such(shell, vr, n, "Clock")
 }
-/// `fmi3SetClock` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetClock(
-    c: *mut c_void,
-    vr: *const Vr,
-    n: usize,
-    _values: *const bool,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetClock", |shell| no_such(shell, vr, n, "Clock")) }
+entry_point! {
+    /// `fmi3SetClock` (FMI 3.0).
+    fn fmi3SetClock(vr: *const Vr, n: usize, _values: *const bool)
+    |shell| no_such(shell, vr, n, "Clock")
 }
 
 fn posture_inputs(inst: &Instance) -> Vec<Vr> {
@@ -660,657 +440,269 @@ fn dependencies(inst: &Instance, vr: Vr) -> Result<Vec<Vr>, Fail> {
     )
 }
 
-/// `fmi3GetNumberOfVariableDependencies` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
-    c: *mut c_void,
-    vr: Vr,
-    n: *mut usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetNumberOfVariableDependencies", |shell| {
-            if n.is_null() {
-                return Err(bad_pointer("nDependencies"));
-            }
-            *n = dependencies(&shell.inst, vr)?.len();
-            Ok(())
-        })
+entry_point! {
+    /// `fmi3GetNumberOfVariableDependencies` (FMI 3.0).
+    fn fmi3GetNumberOfVariableDependencies(vr: Vr, n: *mut usize)
+    |shell| {
+        if n.is_null() {
+            return Err(bad_pointer("nDependencies"));
+        }
+        *n = dependencies(&shell.inst, vr)?.len();
+        Ok(())
     }
 }
 
-/// `fmi3GetVariableDependencies` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetVariableDependencies(
-    c: *mut c_void,
-    dependent: Vr,
-    element_dependent: *mut usize,
-    independents: *mut Vr,
-    element_independents: *mut usize,
-    kinds: *mut c_int,
-    n: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetVariableDependencies", |shell| {
-            let deps = dependencies(&shell.inst, dependent)?;
-            if n != deps.len() {
-                return Err(Fail {
-                    status: Status::Error,
-                    message: format!("nDependencies = {n}, but the variable has {}", deps.len()),
-                });
-            }
-            let (ed, ind, ei, k) = (
-                slice_mut(element_dependent, n)
-                    .ok_or_else(|| bad_pointer("elementIndicesOfDependent"))?,
-                slice_mut(independents, n).ok_or_else(|| bad_pointer("independents"))?,
-                slice_mut(element_independents, n)
-                    .ok_or_else(|| bad_pointer("elementIndicesOfIndependents"))?,
-                slice_mut(kinds, n).ok_or_else(|| bad_pointer("dependencyKinds"))?,
-            );
-            for (i, d) in deps.iter().enumerate() {
-                ed[i] = 0;
-                ind[i] = *d;
-                ei[i] = 0;
-                k[i] = 5; // fmi3Dependent
-            }
-            Ok(())
-        })
+entry_point! {
+    /// `fmi3GetVariableDependencies` (FMI 3.0).
+    fn fmi3GetVariableDependencies(dependent: Vr, element_dependent: *mut usize, independents: *mut Vr, element_independents: *mut usize, kinds: *mut c_int, n: usize)
+    |shell| {
+        let deps = dependencies(&shell.inst, dependent)?;
+        if n != deps.len() {
+            return Err(Fail {
+                status: Status::Error,
+                message: format!("nDependencies = {n}, but the variable has {}", deps.len()),
+            });
+        }
+        let (ed, ind, ei, k) = (
+            slice_mut(element_dependent, n)
+                .ok_or_else(|| bad_pointer("elementIndicesOfDependent"))?,
+            slice_mut(independents, n).ok_or_else(|| bad_pointer("independents"))?,
+            slice_mut(element_independents, n)
+                .ok_or_else(|| bad_pointer("elementIndicesOfIndependents"))?,
+            slice_mut(kinds, n).ok_or_else(|| bad_pointer("dependencyKinds"))?,
+        );
+        for (i, d) in deps.iter().enumerate() {
+            ed[i] = 0;
+            ind[i] = *d;
+            ei[i] = 0;
+            k[i] = 5; // fmi3Dependent
+        }
+        Ok(())
     }
 }
 
-/// `fmi3GetFMUState` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetFMUState", |shell| state::get(&shell.inst, state)) }
+entry_point! {
+    /// `fmi3GetFMUState` (FMI 3.0).
+    fn fmi3GetFMUState(state: *mut *mut c_void)
+    |shell| state::get(&shell.inst, state)
 }
 
-/// `fmi3SetFMUState` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFMUState(c: *mut c_void, state: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3SetFMUState", |shell| {
-            state::set(&mut shell.inst, state)
-        })
+entry_point! {
+    /// `fmi3SetFMUState` (FMI 3.0).
+    fn fmi3SetFMUState(state: *mut c_void)
+    |shell| {
+        state::set(&mut shell.inst, state)
     }
 }
 
-/// `fmi3FreeFMUState` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3FreeFMUState(c: *mut c_void, state: *mut *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3FreeFMUState", |_| state::free(state)) }
+entry_point! {
+    /// `fmi3FreeFMUState` (FMI 3.0).
+    fn fmi3FreeFMUState(state: *mut *mut c_void)
+    |_| state::free(state)
 }
 
-/// `fmi3SerializedFMUStateSize` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-    c: *mut c_void,
-    state: *mut c_void,
-    size: *mut usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3SerializedFMUStateSize", |shell| {
-            state::size(&shell.inst, state, size)
-        })
+entry_point! {
+    /// `fmi3SerializedFMUStateSize` (FMI 3.0).
+    fn fmi3SerializedFMUStateSize(state: *mut c_void, size: *mut usize)
+    |shell| {
+        state::size(&shell.inst, state, size)
     }
 }
 
-/// `fmi3SerializeFMUState` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SerializeFMUState(
-    c: *mut c_void,
-    state: *mut c_void,
-    bytes: *mut u8,
-    size: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3SerializeFMUState", |shell| {
-            state::serialize(&shell.inst, state, bytes, size)
-        })
+entry_point! {
+    /// `fmi3SerializeFMUState` (FMI 3.0).
+    fn fmi3SerializeFMUState(state: *mut c_void, bytes: *mut u8, size: usize)
+    |shell| {
+        state::serialize(&shell.inst, state, bytes, size)
     }
 }
 
-/// `fmi3DeserializeFMUState` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3DeserializeFMUState(
-    c: *mut c_void,
-    bytes: *const u8,
-    size: usize,
-    state: *mut *mut c_void,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3DeserializeFMUState", |shell| {
-            state::deserialize(&shell.inst, bytes, size, state)
-        })
+entry_point! {
+    /// `fmi3DeserializeFMUState` (FMI 3.0).
+    fn fmi3DeserializeFMUState(bytes: *const u8, size: usize, state: *mut *mut c_void)
+    |shell| {
+        state::deserialize(&shell.inst, bytes, size, state)
     }
 }
 
-/// `fmi3GetDirectionalDerivative` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-    c: *mut c_void,
-    _u: *const Vr,
-    _nu: usize,
-    _k: *const Vr,
-    _nk: usize,
-    _seed: *const f64,
-    _ns: usize,
-    _sens: *mut f64,
-    _nsens: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetDirectionalDerivative", |_| {
-            Err(unsupported(
-                "directional derivatives (providesDirectionalDerivatives=false)",
-            ))
-        })
+entry_point! {
+    /// `fmi3GetDirectionalDerivative` (FMI 3.0).
+    fn fmi3GetDirectionalDerivative(_u: *const Vr, _nu: usize, _k: *const Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize)
+    |_| {
+        Err(unsupported(
+            "directional derivatives (providesDirectionalDerivatives=false)",
+        ))
     }
 }
-/// `fmi3GetAdjointDerivative` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-    c: *mut c_void,
-    _u: *const Vr,
-    _nu: usize,
-    _k: *const Vr,
-    _nk: usize,
-    _seed: *const f64,
-    _ns: usize,
-    _sens: *mut f64,
-    _nsens: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetAdjointDerivative", |_| {
-            Err(unsupported(
-                "adjoint derivatives (providesAdjointDerivatives=false)",
-            ))
-        })
+entry_point! {
+    /// `fmi3GetAdjointDerivative` (FMI 3.0).
+    fn fmi3GetAdjointDerivative(_u: *const Vr, _nu: usize, _k: *const Vr, _nk: usize, _seed: *const f64, _ns: usize, _sens: *mut f64, _nsens: usize)
+    |_| {
+        Err(unsupported(
+            "adjoint derivatives (providesAdjointDerivatives=false)",
+        ))
     }
 }
-/// `fmi3EnterConfigurationMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3EnterConfigurationMode", |_| {
-            Err(unsupported("configuration mode (no structural parameters)"))
-        })
+entry_point! {
+    /// `fmi3EnterConfigurationMode` (FMI 3.0).
+    fn fmi3EnterConfigurationMode()
+    |_| {
+        Err(unsupported("configuration mode (no structural parameters)"))
     }
 }
-/// `fmi3ExitConfigurationMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3ExitConfigurationMode", |_| {
-            Err(unsupported("configuration mode (no structural parameters)"))
-        })
+entry_point! {
+    /// `fmi3ExitConfigurationMode` (FMI 3.0).
+    fn fmi3ExitConfigurationMode()
+    |_| {
+        Err(unsupported("configuration mode (no structural parameters)"))
     }
 }
-/// `fmi3GetIntervalDecimal` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetIntervalDecimal(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _i: *mut f64,
-    _q: *mut c_int,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetIntervalDecimal", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3GetIntervalDecimal` (FMI 3.0).
+    fn fmi3GetIntervalDecimal(_vr: *const Vr, _n: usize, _i: *mut f64, _q: *mut c_int)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3GetIntervalFraction` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetIntervalFraction(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _cnt: *mut u64,
-    _res: *mut u64,
-    _q: *mut c_int,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetIntervalFraction", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3GetIntervalFraction` (FMI 3.0).
+    fn fmi3GetIntervalFraction(_vr: *const Vr, _n: usize, _cnt: *mut u64, _res: *mut u64, _q: *mut c_int)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3GetShiftDecimal` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetShiftDecimal(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _s: *mut f64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetShiftDecimal", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3GetShiftDecimal` (FMI 3.0).
+    fn fmi3GetShiftDecimal(_vr: *const Vr, _n: usize, _s: *mut f64)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3GetShiftFraction` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetShiftFraction(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _cnt: *mut u64,
-    _res: *mut u64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3GetShiftFraction", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3GetShiftFraction` (FMI 3.0).
+    fn fmi3GetShiftFraction(_vr: *const Vr, _n: usize, _cnt: *mut u64, _res: *mut u64)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3SetIntervalDecimal` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetIntervalDecimal(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _i: *const f64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetIntervalDecimal", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3SetIntervalDecimal` (FMI 3.0).
+    fn fmi3SetIntervalDecimal(_vr: *const Vr, _n: usize, _i: *const f64)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3SetIntervalFraction` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetIntervalFraction(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _cnt: *const u64,
-    _res: *const u64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetIntervalFraction", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3SetIntervalFraction` (FMI 3.0).
+    fn fmi3SetIntervalFraction(_vr: *const Vr, _n: usize, _cnt: *const u64, _res: *const u64)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3SetShiftDecimal` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetShiftDecimal(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _s: *const f64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetShiftDecimal", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3SetShiftDecimal` (FMI 3.0).
+    fn fmi3SetShiftDecimal(_vr: *const Vr, _n: usize, _s: *const f64)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3SetShiftFraction` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetShiftFraction(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _cnt: *const u64,
-    _res: *const u64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetShiftFraction", |_| Err(unsupported("clocks"))) }
+entry_point! {
+    /// `fmi3SetShiftFraction` (FMI 3.0).
+    fn fmi3SetShiftFraction(_vr: *const Vr, _n: usize, _cnt: *const u64, _res: *const u64)
+    |_| Err(unsupported("clocks"))
 }
-/// `fmi3EvaluateDiscreteStates` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3EvaluateDiscreteStates", |_| {
-            Err(unsupported("event mode"))
-        })
+entry_point! {
+    /// `fmi3EvaluateDiscreteStates` (FMI 3.0).
+    fn fmi3EvaluateDiscreteStates()
+    |_| {
+        Err(unsupported("event mode"))
     }
 }
-/// `fmi3UpdateDiscreteStates` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-    c: *mut c_void,
-    _a: *mut bool,
-    _b: *mut bool,
-    _d: *mut bool,
-    _e: *mut bool,
-    _f: *mut bool,
-    _t: *mut f64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3UpdateDiscreteStates", |_| {
-            Err(unsupported("event mode"))
-        })
+entry_point! {
+    /// `fmi3UpdateDiscreteStates` (FMI 3.0).
+    fn fmi3UpdateDiscreteStates(_a: *mut bool, _b: *mut bool, _d: *mut bool, _e: *mut bool, _f: *mut bool, _t: *mut f64)
+    |_| {
+        Err(unsupported("event mode"))
     }
 }
-/// `fmi3EnterContinuousTimeMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3EnterContinuousTimeMode", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3EnterContinuousTimeMode` (FMI 3.0).
+    fn fmi3EnterContinuousTimeMode()
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3CompletedIntegratorStep` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-    c: *mut c_void,
-    _no_set: bool,
-    _enter: *mut bool,
-    _term: *mut bool,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3CompletedIntegratorStep", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3CompletedIntegratorStep` (FMI 3.0).
+    fn fmi3CompletedIntegratorStep(_no_set: bool, _enter: *mut bool, _term: *mut bool)
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3SetTime` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetTime(c: *mut c_void, _t: f64) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe { with(c, "fmi3SetTime", |_| Err(unsupported("model exchange"))) }
+entry_point! {
+    /// `fmi3SetTime` (FMI 3.0).
+    fn fmi3SetTime(_t: f64)
+    |_| Err(unsupported("model exchange"))
 }
-/// `fmi3SetContinuousStates` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetContinuousStates(
-    c: *mut c_void,
-    _x: *const f64,
-    _n: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3SetContinuousStates", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3SetContinuousStates` (FMI 3.0).
+    fn fmi3SetContinuousStates(_x: *const f64, _n: usize)
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3GetContinuousStateDerivatives` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-    c: *mut c_void,
-    _x: *mut f64,
-    _n: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetContinuousStateDerivatives", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3GetContinuousStateDerivatives` (FMI 3.0).
+    fn fmi3GetContinuousStateDerivatives(_x: *mut f64, _n: usize)
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3GetEventIndicators` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetEventIndicators(
-    c: *mut c_void,
-    _x: *mut f64,
-    _n: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetEventIndicators", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3GetEventIndicators` (FMI 3.0).
+    fn fmi3GetEventIndicators(_x: *mut f64, _n: usize)
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3GetContinuousStates` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetContinuousStates(
-    c: *mut c_void,
-    _x: *mut f64,
-    _n: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetContinuousStates", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3GetContinuousStates` (FMI 3.0).
+    fn fmi3GetContinuousStates(_x: *mut f64, _n: usize)
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3GetNominalsOfContinuousStates` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-    c: *mut c_void,
-    _x: *mut f64,
-    _n: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetNominalsOfContinuousStates", |_| {
-            Err(unsupported("model exchange"))
-        })
+entry_point! {
+    /// `fmi3GetNominalsOfContinuousStates` (FMI 3.0).
+    fn fmi3GetNominalsOfContinuousStates(_x: *mut f64, _n: usize)
+    |_| {
+        Err(unsupported("model exchange"))
     }
 }
-/// `fmi3GetNumberOfEventIndicators` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
-    c: *mut c_void,
-    n: *mut usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetNumberOfEventIndicators", |_| {
-            if n.is_null() {
-                return Err(bad_pointer("nEventIndicators"));
-            }
-            *n = 0;
-            Ok(())
-        })
+entry_point! {
+    /// `fmi3GetNumberOfEventIndicators` (FMI 3.0).
+    fn fmi3GetNumberOfEventIndicators(n: *mut usize)
+    |_| {
+        if n.is_null() {
+            return Err(bad_pointer("nEventIndicators"));
+        }
+        *n = 0;
+        Ok(())
     }
 }
-/// `fmi3GetNumberOfContinuousStates` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
-    c: *mut c_void,
-    n: *mut usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetNumberOfContinuousStates", |_| {
-            if n.is_null() {
-                return Err(bad_pointer("nContinuousStates"));
-            }
-            *n = 0;
-            Ok(())
-        })
+entry_point! {
+    /// `fmi3GetNumberOfContinuousStates` (FMI 3.0).
+    fn fmi3GetNumberOfContinuousStates(n: *mut usize)
+    |_| {
+        if n.is_null() {
+            return Err(bad_pointer("nContinuousStates"));
+        }
+        *n = 0;
+        Ok(())
     }
 }
-/// `fmi3EnterStepMode` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterStepMode(c: *mut c_void) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3EnterStepMode", |_| {
-            Err(unsupported(
-                "event mode (step mode is entered by ExitInitializationMode)",
-            ))
-        })
+entry_point! {
+    /// `fmi3EnterStepMode` (FMI 3.0).
+    fn fmi3EnterStepMode()
+    |_| {
+        Err(unsupported(
+            "event mode (step mode is entered by ExitInitializationMode)",
+        ))
     }
 }
-/// `fmi3GetOutputDerivatives` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetOutputDerivatives(
-    c: *mut c_void,
-    _vr: *const Vr,
-    _n: usize,
-    _orders: *const i32,
-    _v: *mut f64,
-    _nv: usize,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3GetOutputDerivatives", |_| {
-            Err(unsupported(
-                "output derivatives (maxOutputDerivativeOrder=0)",
-            ))
-        })
+entry_point! {
+    /// `fmi3GetOutputDerivatives` (FMI 3.0).
+    fn fmi3GetOutputDerivatives(_vr: *const Vr, _n: usize, _orders: *const i32, _v: *mut f64, _nv: usize)
+    |_| {
+        Err(unsupported(
+            "output derivatives (maxOutputDerivativeOrder=0)",
+        ))
     }
 }
 
@@ -1353,22 +745,10 @@ pub unsafe extern "C" fn fmi3DoStep(
     unsafe { with(c, "fmi3DoStep", step) }
 }
 
-/// `fmi3ActivateModelPartition` (FMI 3.0).
-///
-/// # Safety
-/// FMI 3.0's contract for the importer: the instance pointer from `fmi3InstantiateCoSimulation` and
-/// not yet freed, every array valid for its length, every string NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3ActivateModelPartition(
-    c: *mut c_void,
-    _clock: Vr,
-    _t: f64,
-) -> Fmi3Status {
-    // SAFETY: the importer keeps FMI's contract for this call: `c` from Instantiate
-    // and not yet freed, every array valid for its length.
-    unsafe {
-        with(c, "fmi3ActivateModelPartition", |_| {
-            Err(unsupported("scheduled execution"))
-        })
+entry_point! {
+    /// `fmi3ActivateModelPartition` (FMI 3.0).
+    fn fmi3ActivateModelPartition(_clock: Vr, _t: f64)
+    |_| {
+        Err(unsupported("scheduled execution"))
     }
 }
