@@ -105,9 +105,15 @@ const char *tendon_status_message(enum tendon_status status);
 
 // The message of the last refused call on `sim` (field, value and limit), or "" if none.
 // Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
+//
+// # Safety
+// `sim` is NULL or a handle whose storage is still alive.
 const char *tendon_last_message(const struct tendon_simulator *sim);
 
 // Fills `out` with the default settings.
+//
+// # Safety
+// `out` is NULL or writable.
 enum tendon_status tendon_default_settings(struct tendon_settings *out);
 
 // Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
@@ -115,6 +121,10 @@ enum tendon_status tendon_default_settings(struct tendon_settings *out);
 // the defaults. On success `*out` is the handle (it points into `storage`). The initial
 // state is the model's equilibrium with every joint at 0 and every muscle at its
 // model-file activation.
+//
+// # Safety
+// `storage` is NULL or writable for `size` bytes and outlives the handle; `settings` is
+// NULL or readable; `out` is NULL or writable.
 enum tendon_status tendon_init_builtin(void *storage,
                                        size_t size,
                                        uint32_t model,
@@ -123,6 +133,9 @@ enum tendon_status tendon_init_builtin(void *storage,
 
 #if defined(TENDON_HOSTED)
 // Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`).
+//
+// # Safety
+// As [`tendon_init_builtin`]; `path` is NULL or a NUL-terminated string.
 enum tendon_status tendon_init_file(void *storage,
                                     size_t size,
                                     const char *path,
@@ -131,25 +144,50 @@ enum tendon_status tendon_init_file(void *storage,
 #endif
 
 // Counts of nodes, elements and joints.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_counts(struct tendon_simulator *sim, struct tendon_counts *out);
 
 // Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
 // (and to `tendon_refresh`).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_set_joint_angle(struct tendon_simulator *sim,
                                           uint32_t joint,
                                           double angle);
 
 // Moves a held node that no joint places to (`x`, `y`) m.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_set_endpoint_position(struct tendon_simulator *sim,
                                                 uint32_t node,
                                                 double x,
                                                 double y);
 
 // Drives muscle element `element` with excitation `u` (0…1).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_set_excitation(struct tendon_simulator *sim, uint32_t element, double u);
 
 // Drives muscle element `element` by FES: pulse amplitude (mA), pulse width (µs),
 // frequency (Hz), none negative.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_set_stimulation(struct tendon_simulator *sim,
                                           uint32_t element,
                                           double amplitude_ma,
@@ -158,51 +196,106 @@ enum tendon_status tendon_set_stimulation(struct tendon_simulator *sim,
 
 // Advances `dt` seconds (at least 1e-9): activations exactly, then the equilibrium. On
 // `TENDON_NO_EQUILIBRIUM` the state is as before the call.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_step(struct tendon_simulator *sim, double dt);
 
 // Re-solves the outputs for inputs changed since the last step, without advancing time.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_refresh(struct tendon_simulator *sim);
 
 // Back to the initial state (time 0, joints at 0, initial activations).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_reset(struct tendon_simulator *sim);
 
 // Simulation time (s).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_time(struct tendon_simulator *sim, double *out);
 
 // Torque of joint `joint` (N·m), positive in the joint's own action: an extension torque
 // for an extensor joint (the thesis' chicken toes), a flexion torque for a flexor (the
 // human FDP models); a taut tendon gives a positive torque either way.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_joint_torque(struct tendon_simulator *sim,
                                            uint32_t joint,
                                            double *out);
 
 // Axial force of element `element` (N, tension positive).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_element_force(struct tendon_simulator *sim,
                                             uint32_t element,
                                             double *out);
 
 // Whether element `element` is slack (a tendon carrying nothing).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_element_slack(struct tendon_simulator *sim,
                                             uint32_t element,
                                             bool *out);
 
 // Fiber length of muscle element `element` (m).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_fiber_length(struct tendon_simulator *sim,
                                            uint32_t element,
                                            double *out);
 
 // Activation of muscle element `element`.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_activation(struct tendon_simulator *sim,
                                          uint32_t element,
                                          double *out);
 
 // Force the network applies to held node `node` (N): what a force sensor there reads.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_endpoint_force(struct tendon_simulator *sim,
                                              uint32_t node,
                                              double *fx,
                                              double *fy);
 
 // The last equilibrium's iterations, residual and convergence.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; every output pointer is NULL or
+// writable.
 enum tendon_status tendon_get_solver_info(struct tendon_simulator *sim,
                                           struct tendon_solver_info *out);
 

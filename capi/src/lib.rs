@@ -12,7 +12,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 // `as f64` is needed in the `single` (f32) build, where `R` is f32; in the default build it is a no-op.
 #![allow(clippy::unnecessary_cast)]
-#![allow(non_camel_case_types, clippy::missing_safety_doc)]
+#![allow(non_camel_case_types)]
+#![deny(unsafe_op_in_unsafe_fn)]
 
 use core::ffi::c_char;
 use core::fmt::Write as _;
@@ -176,14 +177,18 @@ fn status_of(e: &Error) -> tendon_status {
     match e {
         Error::NotFinite { .. } => TENDON_NOT_FINITE,
         Error::OutOfRange { .. } => TENDON_OUT_OF_RANGE,
-        Error::IndexOutOfRange { .. } => TENDON_INDEX_OUT_OF_RANGE,
+        Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } => TENDON_INDEX_OUT_OF_RANGE,
         Error::NotConverged { .. } | Error::StrutInverted { .. } => TENDON_NO_EQUILIBRIUM,
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
         _ => TENDON_INVALID_MODEL,
     }
 }
 
-/// Runs `f` on the initialised storage behind `sim`; a refusal is recorded as the message.
+/// Runs `f` on the initialised storage behind `sim` behind the panic barrier; a refusal is
+/// recorded as the message. The one wrapper of every call on a handle.
+///
+/// # Safety
+/// `sim` is NULL or points to storage that was passed to an init function and is alive.
 unsafe fn with(
     sim: *mut tendon_simulator,
     f: impl FnOnce(&mut Storage) -> Result<(), (tendon_status, Option<Error>)>,
@@ -194,7 +199,10 @@ unsafe fn with(
     if !(sim as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
         return TENDON_STORAGE_MISALIGNED;
     }
-    let s = &mut *(sim as *mut Storage);
+    // SAFETY: non-null and aligned (checked above), and by the contract the caller's live
+    // storage of at least `size_of::<Storage>()` bytes (the init functions checked its size);
+    // the magic tells an initialised one from raw bytes.
+    let s = unsafe { &mut *(sim as *mut Storage) };
     if s.magic != MAGIC {
         return TENDON_NOT_INITIALISED;
     }
@@ -266,12 +274,16 @@ fn status_text(status: tendon_status) -> &'static [u8] {
 
 /// The message of the last refused call on `sim` (field, value and limit), or "" if none.
 /// Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
+///
+/// # Safety
+/// `sim` is NULL or a handle whose storage is still alive.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *const c_char {
     if sim.is_null() || !(sim as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
         return core::ptr::null();
     }
-    let s = &*(sim as *const Storage);
+    // SAFETY: non-null and aligned (checked above), live by the contract.
+    let s = unsafe { &*(sim as *const Storage) };
     if s.magic != MAGIC {
         return core::ptr::null();
     }
@@ -279,13 +291,23 @@ pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *c
 }
 
 /// Fills `out` with the default settings.
+///
+/// # Safety
+/// `out` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_default_settings(out: *mut tendon_settings) -> tendon_status {
     if out.is_null() {
         return TENDON_NULL_POINTER;
     }
+    // SAFETY: non-null (checked above) and writable by the contract.
+    unsafe { *out = defaults() };
+    TENDON_OK
+}
+
+/// The default settings as the C struct.
+fn defaults() -> tendon_settings {
     let d = SimulatorSettings::<f64>::default();
-    *out = tendon_settings {
+    tendon_settings {
         force_velocity: d.fiber_dynamics == FiberDynamics::ForceVelocity,
         activation_time_constant: d.activation.activation_time_constant,
         deactivation_time_constant: d.activation.deactivation_time_constant,
@@ -293,8 +315,7 @@ pub unsafe extern "C" fn tendon_default_settings(out: *mut tendon_settings) -> t
         fes_saturation_charge: d.fes.saturation_charge,
         fes_frequency_constant: d.fes.frequency_constant,
         max_iterations: d.solver.max_iterations as u32,
-    };
-    TENDON_OK
+    }
 }
 
 fn to_settings(s: &tendon_settings, solver: Settings<R>) -> SimulatorSettings<R> {
@@ -317,7 +338,7 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> SimulatorSettings<R>
 }
 
 /// Checks the storage; on success the storage is ready to be written.
-unsafe fn check_storage(
+fn check_storage(
     storage: *mut core::ffi::c_void,
     size: usize,
     out: *mut *mut tendon_simulator,
@@ -334,6 +355,10 @@ unsafe fn check_storage(
     Ok(())
 }
 
+/// Moves the simulator into `storage` and hands out the handle.
+///
+/// # Safety
+/// `storage` and `out` passed [`check_storage`] and are writable.
 unsafe fn finish(
     storage: *mut core::ffi::c_void,
     out: *mut *mut tendon_simulator,
@@ -341,16 +366,18 @@ unsafe fn finish(
     units: Units,
 ) -> tendon_status {
     let p = storage as *mut Storage;
-    core::ptr::write(
-        p,
-        Storage {
-            magic: MAGIC,
-            sim,
-            units,
-            message: [0; MESSAGE],
-        },
-    );
-    *out = p as *mut tendon_simulator;
+    let storage = Storage {
+        magic: MAGIC,
+        sim,
+        units,
+        message: [0; MESSAGE],
+    };
+    // SAFETY: `p` is non-null, aligned and large enough (check_storage), writable by the
+    // contract; `write` does not read or drop the bytes that were there.
+    unsafe {
+        core::ptr::write(p, storage);
+        *out = p as *mut tendon_simulator;
+    }
     TENDON_OK
 }
 
@@ -359,6 +386,10 @@ unsafe fn finish(
 /// the defaults. On success `*out` is the handle (it points into `storage`). The initial
 /// state is the model's equilibrium with every joint at 0 and every muscle at its
 /// model-file activation.
+///
+/// # Safety
+/// `storage` is NULL or writable for `size` bytes and outlives the handle; `settings` is
+/// NULL or readable; `out` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_init_builtin(
     storage: *mut core::ffi::c_void,
@@ -370,13 +401,11 @@ pub unsafe extern "C" fn tendon_init_builtin(
     if let Err(s) = check_storage(storage, size, out) {
         return s;
     }
-    if model >= builtin::COUNT {
-        return TENDON_UNKNOWN_MODEL;
-    }
     let Ok(spec) = builtin::spec(model) else {
         return TENDON_UNKNOWN_MODEL;
     };
-    guard(|| init_spec(storage, out, spec, settings))
+    // SAFETY: `storage` and `out` passed check_storage; `settings` by the contract.
+    guard(|| unsafe { init_spec(storage, out, spec, settings) })
 }
 
 /// Builds `spec` ([`ModelSpec::build`]: the one path from a model to a network) and
@@ -399,12 +428,11 @@ unsafe fn init_spec(
         Ok(b) => b,
         Err(e) => return status_of(&e),
     };
-    let mut defaults = core::mem::MaybeUninit::<tendon_settings>::uninit();
     let s = if settings.is_null() {
-        tendon_default_settings(defaults.as_mut_ptr());
-        defaults.assume_init()
+        defaults()
     } else {
-        *settings
+        // SAFETY: non-null, and readable by the contract.
+        unsafe { *settings }
     };
     let mut list = [Joint {
         node: 0,
@@ -419,12 +447,16 @@ unsafe fn init_spec(
         }
     }
     match Sim::new(net, &list[..built.joints], to_settings(&s, built.solver)) {
-        Ok(sim) => finish(storage, out, sim, spec.units),
+        // SAFETY: the contract above, passed on.
+        Ok(sim) => unsafe { finish(storage, out, sim, spec.units) },
         Err(e) => status_of(&e),
     }
 }
 
 /// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`).
+///
+/// # Safety
+/// As [`tendon_init_builtin`]; `path` is NULL or a NUL-terminated string.
 #[cfg(feature = "std")]
 #[no_mangle]
 pub unsafe extern "C" fn tendon_init_file(
@@ -441,7 +473,8 @@ pub unsafe extern "C" fn tendon_init_file(
         return TENDON_NULL_POINTER;
     }
     guard(|| {
-        let path = std::ffi::CStr::from_ptr(path)
+        // SAFETY: non-null (checked above) and NUL-terminated by the contract.
+        let path = unsafe { std::ffi::CStr::from_ptr(path) }
             .to_string_lossy()
             .into_owned();
         let Ok(m) = ::tendon_model::Model::from_file(
@@ -451,27 +484,37 @@ pub unsafe extern "C" fn tendon_init_file(
         ) else {
             return TENDON_MODEL_FILE;
         };
-        init_spec(storage, out, &m.spec(), settings)
+        // SAFETY: `storage` and `out` passed check_storage; `settings` by the contract.
+        unsafe { init_spec(storage, out, &m.spec(), settings) }
     })
 }
 
 /// Counts of nodes, elements and joints.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_counts(
     sim: *mut tendon_simulator,
     out: *mut tendon_counts,
 ) -> tendon_status {
-    with(sim, |s| {
-        if out.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
-        *out = tendon_counts {
-            nodes: s.sim.network().nodes().len() as u32,
-            elements: s.sim.network().elements().len() as u32,
-            joints: s.sim.joint_count() as u32,
-        };
-        Ok(())
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            if out.is_null() {
+                return Err((TENDON_NULL_POINTER, None));
+            }
+            *out = tendon_counts {
+                nodes: s.sim.network().nodes().len() as u32,
+                elements: s.sim.network().elements().len() as u32,
+                joints: s.sim.joint_count() as u32,
+            };
+            Ok(())
+        })
+    }
 }
 
 fn finite(field: &'static str, x: f64) -> Result<(), (tendon_status, Option<Error>)> {
@@ -488,29 +531,43 @@ fn finite(field: &'static str, x: f64) -> Result<(), (tendon_status, Option<Erro
 
 /// Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
 /// (and to `tendon_refresh`).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_set_joint_angle(
     sim: *mut tendon_simulator,
     joint: u32,
     angle: f64,
 ) -> tendon_status {
-    with(sim, |s| {
-        finite("joint angle", angle)?;
-        if !(-core::f64::consts::PI..=core::f64::consts::PI).contains(&angle) {
-            return Err(core_err(Error::OutOfRange {
-                field: "joint angle (rad)",
-                value: angle,
-                min: -core::f64::consts::PI,
-                max: core::f64::consts::PI,
-            }));
-        }
-        s.sim
-            .set_joint_angle(joint as usize, (angle as R).to_degrees())
-            .map_err(core_err)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            finite("joint angle", angle)?;
+            if !(-core::f64::consts::PI..=core::f64::consts::PI).contains(&angle) {
+                return Err(core_err(Error::OutOfRange {
+                    field: "joint angle (rad)",
+                    value: angle,
+                    min: -core::f64::consts::PI,
+                    max: core::f64::consts::PI,
+                }));
+            }
+            s.sim
+                .set_joint_angle(joint as usize, (angle as R).to_degrees())
+                .map_err(core_err)
+        })
+    }
 }
 
 /// Moves a held node that no joint places to (`x`, `y`) m.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_set_endpoint_position(
     sim: *mut tendon_simulator,
@@ -518,33 +575,51 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
     x: f64,
     y: f64,
 ) -> tendon_status {
-    with(sim, |s| {
-        finite("endpoint x", x)?;
-        finite("endpoint y", y)?;
-        let length = |v: f64| s.units.from_si(Quantity::Length, v as R);
-        s.sim
-            .set_endpoint_position(node as usize, length(x), length(y))
-            .map_err(core_err)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            finite("endpoint x", x)?;
+            finite("endpoint y", y)?;
+            let length = |v: f64| s.units.from_si(Quantity::Length, v as R);
+            s.sim
+                .set_endpoint_position(node as usize, length(x), length(y))
+                .map_err(core_err)
+        })
+    }
 }
 
 /// Drives muscle element `element` with excitation `u` (0…1).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_set_excitation(
     sim: *mut tendon_simulator,
     element: u32,
     u: f64,
 ) -> tendon_status {
-    with(sim, |s| {
-        finite("excitation", u)?;
-        s.sim
-            .set_excitation(element as usize, u as R)
-            .map_err(core_err)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            finite("excitation", u)?;
+            s.sim
+                .set_excitation(element as usize, u as R)
+                .map_err(core_err)
+        })
+    }
 }
 
 /// Drives muscle element `element` by FES: pulse amplitude (mA), pulse width (µs),
 /// frequency (Hz), none negative.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_set_stimulation(
     sim: *mut tendon_simulator,
@@ -553,57 +628,101 @@ pub unsafe extern "C" fn tendon_set_stimulation(
     pulse_width_us: f64,
     frequency_hz: f64,
 ) -> tendon_status {
-    with(sim, |s| {
-        finite("stimulation.amplitude", amplitude_ma)?;
-        finite("stimulation.pulse_width", pulse_width_us)?;
-        finite("stimulation.frequency", frequency_hz)?;
-        s.sim
-            .set_stimulation(
-                element as usize,
-                Stimulation {
-                    amplitude: amplitude_ma as R,
-                    pulse_width: pulse_width_us as R,
-                    frequency: frequency_hz as R,
-                },
-            )
-            .map_err(core_err)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            finite("stimulation.amplitude", amplitude_ma)?;
+            finite("stimulation.pulse_width", pulse_width_us)?;
+            finite("stimulation.frequency", frequency_hz)?;
+            s.sim
+                .set_stimulation(
+                    element as usize,
+                    Stimulation {
+                        amplitude: amplitude_ma as R,
+                        pulse_width: pulse_width_us as R,
+                        frequency: frequency_hz as R,
+                    },
+                )
+                .map_err(core_err)
+        })
+    }
 }
 
 /// Advances `dt` seconds (at least 1e-9): activations exactly, then the equilibrium. On
 /// `TENDON_NO_EQUILIBRIUM` the state is as before the call.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> tendon_status {
-    with(sim, |s| {
-        finite("dt", dt)?;
-        s.sim.step(dt as R).map(|_| ()).map_err(core_err)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            finite("dt", dt)?;
+            s.sim.step(dt as R).map(|_| ()).map_err(core_err)
+        })
+    }
 }
 
 /// Re-solves the outputs for inputs changed since the last step, without advancing time.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_status {
-    with(sim, |s| s.sim.refresh().map(|_| ()).map_err(core_err))
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe { with(sim, |s| s.sim.refresh().map(|_| ()).map_err(core_err)) }
 }
 
 /// Back to the initial state (time 0, joints at 0, initial activations).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_status {
-    with(sim, |s| s.sim.reset().map_err(core_err))
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe { with(sim, |s| s.sim.reset().map_err(core_err)) }
 }
 
+/// Writes one output, computed by `f`, to `out`.
+///
+/// # Safety
+/// As [`with`]; `out` is NULL or writable.
 unsafe fn output(
     sim: *mut tendon_simulator,
     out: *mut f64,
     f: impl FnOnce(&Storage) -> Result<f64, Error>,
 ) -> tendon_status {
-    with(sim, |s| {
+    let write = |s: &mut Storage| {
         if out.is_null() {
             return Err((TENDON_NULL_POINTER, None));
         }
-        *out = f(s).map_err(core_err)?;
+        // SAFETY: non-null (checked above) and writable by the contract.
+        unsafe { *out = f(s).map_err(core_err)? };
         Ok(())
-    })
+    };
+    // SAFETY: the contract above, passed on.
+    unsafe { with(sim, write) }
+}
+
+/// `e` as the index of a muscle element, or why it is not one.
+fn muscle_index(s: &Storage, e: u32) -> Result<usize, Error> {
+    let e = element_index(s, e)?;
+    if s.sim.is_muscle(e) {
+        Ok(e)
+    } else {
+        Err(Error::NotAMuscle { element: e })
+    }
 }
 
 fn element_index(s: &Storage, e: u32) -> Result<usize, Error> {
@@ -620,109 +739,152 @@ fn element_index(s: &Storage, e: u32) -> Result<usize, Error> {
 }
 
 /// Simulation time (s).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_time(
     sim: *mut tendon_simulator,
     out: *mut f64,
 ) -> tendon_status {
-    output(sim, out, |s| Ok(s.sim.outputs().time.seconds()))
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe { output(sim, out, |s| Ok(s.sim.outputs().time.seconds())) }
 }
 
 /// Torque of joint `joint` (N·m), positive in the joint's own action: an extension torque
 /// for an extensor joint (the thesis' chicken toes), a flexion torque for a flexor (the
 /// human FDP models); a taut tendon gives a positive torque either way.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_joint_torque(
     sim: *mut tendon_simulator,
     joint: u32,
     out: *mut f64,
 ) -> tendon_status {
-    output(sim, out, |s| {
-        let n = s.sim.joint_count();
-        if (joint as usize) >= n {
-            return Err(Error::IndexOutOfRange {
-                field: "joint",
-                index: joint as usize,
-                limit: n,
-            });
-        }
-        let torque = s.sim.outputs().joint_torque[joint as usize];
-        Ok(s.units.to_si(Quantity::Torque, torque) as f64)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        output(sim, out, |s| {
+            let n = s.sim.joint_count();
+            if (joint as usize) >= n {
+                return Err(Error::IndexOutOfRange {
+                    field: "joint",
+                    index: joint as usize,
+                    limit: n,
+                });
+            }
+            let torque = s.sim.outputs().joint_torque[joint as usize];
+            Ok(s.units.to_si(Quantity::Torque, torque) as f64)
+        })
+    }
 }
 
 /// Axial force of element `element` (N, tension positive).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_element_force(
     sim: *mut tendon_simulator,
     element: u32,
     out: *mut f64,
 ) -> tendon_status {
-    output(sim, out, |s| {
-        Ok(s.sim.outputs().solution.force[element_index(s, element)?] as f64)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        output(sim, out, |s| {
+            Ok(s.sim.outputs().solution.force[element_index(s, element)?] as f64)
+        })
+    }
 }
 
 /// Whether element `element` is slack (a tendon carrying nothing).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_element_slack(
     sim: *mut tendon_simulator,
     element: u32,
     out: *mut bool,
 ) -> tendon_status {
-    with(sim, |s| {
-        if out.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
-        let e = element_index(s, element).map_err(core_err)?;
-        *out = s.sim.outputs().solution.slack[e]
-            && s.sim.network().elements()[e].kind == ElementKind::Tendon;
-        Ok(())
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            if out.is_null() {
+                return Err((TENDON_NULL_POINTER, None));
+            }
+            let e = element_index(s, element).map_err(core_err)?;
+            *out = s.sim.outputs().solution.slack[e]
+                && s.sim.network().elements()[e].kind == ElementKind::Tendon;
+            Ok(())
+        })
+    }
 }
 
 /// Fiber length of muscle element `element` (m).
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_fiber_length(
     sim: *mut tendon_simulator,
     element: u32,
     out: *mut f64,
 ) -> tendon_status {
-    output(sim, out, |s| {
-        let e = element_index(s, element)?;
-        if !s.sim.is_muscle(e) {
-            return Err(Error::IndexOutOfRange {
-                field: "element (not a muscle)",
-                index: e,
-                limit: s.sim.network().elements().len(),
-            });
-        }
-        let length = s.sim.outputs().solution.fiber_length[e];
-        Ok(s.units.to_si(Quantity::Length, length) as f64)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        output(sim, out, |s| {
+            let e = muscle_index(s, element)?;
+            let length = s.sim.outputs().solution.fiber_length[e];
+            Ok(s.units.to_si(Quantity::Length, length) as f64)
+        })
+    }
 }
 
 /// Activation of muscle element `element`.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_activation(
     sim: *mut tendon_simulator,
     element: u32,
     out: *mut f64,
 ) -> tendon_status {
-    output(sim, out, |s| {
-        let e = element_index(s, element)?;
-        if !s.sim.is_muscle(e) {
-            return Err(Error::IndexOutOfRange {
-                field: "element (not a muscle)",
-                index: e,
-                limit: s.sim.network().elements().len(),
-            });
-        }
-        Ok(s.sim.outputs().activation[e] as f64)
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        output(sim, out, |s| {
+            let e = muscle_index(s, element)?;
+            Ok(s.sim.outputs().activation[e] as f64)
+        })
+    }
 }
 
 /// Force the network applies to held node `node` (N): what a force sensor there reads.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_endpoint_force(
     sim: *mut tendon_simulator,
@@ -730,35 +892,48 @@ pub unsafe extern "C" fn tendon_get_endpoint_force(
     fx: *mut f64,
     fy: *mut f64,
 ) -> tendon_status {
-    with(sim, |s| {
-        if fx.is_null() || fy.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
-        let f = s.sim.endpoint_force(node as usize).map_err(core_err)?;
-        *fx = f[0] as f64;
-        *fy = f[1] as f64;
-        Ok(())
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            if fx.is_null() || fy.is_null() {
+                return Err((TENDON_NULL_POINTER, None));
+            }
+            let f = s.sim.endpoint_force(node as usize).map_err(core_err)?;
+            *fx = f[0] as f64;
+            *fy = f[1] as f64;
+            Ok(())
+        })
+    }
 }
 
 /// The last equilibrium's iterations, residual and convergence.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread; every output pointer is NULL or
+/// writable.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_get_solver_info(
     sim: *mut tendon_simulator,
     out: *mut tendon_solver_info,
 ) -> tendon_status {
-    with(sim, |s| {
-        if out.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
-        let sol = &s.sim.outputs().solution;
-        *out = tendon_solver_info {
-            converged: sol.converged,
-            iterations: sol.iterations as u32,
-            residual: sol.residual as f64,
-        };
-        Ok(())
-    })
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe {
+        with(sim, |s| {
+            if out.is_null() {
+                return Err((TENDON_NULL_POINTER, None));
+            }
+            let sol = &s.sim.outputs().solution;
+            *out = tendon_solver_info {
+                converged: sol.converged,
+                iterations: sol.iterations as u32,
+                residual: sol.residual as f64,
+            };
+            Ok(())
+        })
+    }
 }
 
 /// Bytes the simulator object needs in this build (≤ `TENDON_STORAGE_SIZE`).

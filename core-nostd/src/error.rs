@@ -69,6 +69,12 @@ pub enum Error {
         first: usize,
         second: usize,
     },
+    /// A muscle input or output (activation, excitation, stimulation, fiber length) for an
+    /// element that is not a muscle.
+    NotAMuscle { element: usize },
+    /// A muscle added as a linear element: a muscle's force comes from the Thelen 2003 law
+    /// (`Network::add_muscle`), not a stiffness.
+    LinearMuscle,
 }
 
 impl Error {
@@ -87,6 +93,8 @@ impl Error {
             Error::JointAgainstTendon { .. } => "joint.direction (against its action)",
             Error::CollinearTriangle { .. } => "strut triangle (collinear as drawn)",
             Error::StrutInverted { .. } => "equilibrium (only with a strut inverted)",
+            Error::NotAMuscle { .. } => "element (not a muscle)",
+            Error::LinearMuscle => "element.kind (a muscle needs add_muscle)",
         }
     }
 }
@@ -127,6 +135,13 @@ impl fmt::Display for Error {
             Error::CollinearTriangle { strut, first, second } => write!(
                 f,
                 "strut element {strut} and elements {first} and {second} (which join its ends to one node) are collinear as drawn: an implant drawn through the node that pulls on it has no orientation to keep"
+            ),
+            Error::NotAMuscle { element } => {
+                write!(f, "element {element} is not a muscle (only a muscle has an activation, excitation, stimulation or fiber length)")
+            }
+            Error::LinearMuscle => write!(
+                f,
+                "a muscle element needs the Thelen 2003 law (add_muscle), not a stiffness"
             ),
             Error::JointAgainstTendon { node, action, along } => write!(
                 f,

@@ -303,12 +303,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         slack_length: Option<T>,
     ) -> Result<usize, Error> {
         if kind == ElementKind::Muscle {
-            return Err(Error::OutOfRange {
-                field: "element.kind (use add_muscle)",
-                value: 0.0,
-                min: 0.0,
-                max: 0.0,
-            });
+            return Err(Error::LinearMuscle);
         }
         let (i, distance) = self.check_new_element(from, to)?;
         if !stiffness.is_finite() {
@@ -534,11 +529,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 *activation = a;
                 Ok(())
             }
-            _ => Err(Error::IndexOutOfRange {
-                field: "element (not a muscle)",
-                index: element,
-                limit: self.element_count,
-            }),
+            _ => Err(Error::NotAMuscle { element }),
         }
     }
 
@@ -572,11 +563,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 *motion = m;
                 Ok(())
             }
-            _ => Err(Error::IndexOutOfRange {
-                field: "element (not a muscle)",
-                index: element,
-                limit: self.element_count,
-            }),
+            _ => Err(Error::NotAMuscle { element }),
         }
     }
 

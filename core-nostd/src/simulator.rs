@@ -376,11 +376,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let count = self.network.elements().len();
         match self.network.elements().get(element) {
             Some(e) if is_muscle(&e.law) => Ok(()),
-            Some(_) => Err(Error::IndexOutOfRange {
-                field: "element (not a muscle)",
-                index: element,
-                limit: count,
-            }),
+            Some(_) => Err(Error::NotAMuscle { element }),
             None => Err(Error::IndexOutOfRange {
                 field: "element",
                 index: element,
