@@ -12,6 +12,8 @@
 #     firmware run under QEMU (mps2-an386, Cortex-M4F)
 #   - the thumbv7em-none-eabihf and thumbv6m-none-eabi targets: the core and the C ABI
 #     build for a Cortex-M4F and a Cortex-M0
+#   - rustfmt and clippy, and the Rust versions the manifests declare (rustup toolchains):
+#     formatting, lints and the minimum versions are checked too
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -48,6 +50,18 @@ fi
 echo "== rust targets"
 rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi
 
+echo "== formatting (rustfmt) and lints (clippy, every warning an error)"
+rustup component add rustfmt clippy
+cargo fmt --all --check
+(cd fuzz && cargo fmt --check)
+(cd examples/firmware-cortex-m/rust && cargo fmt --check)
+cargo clippy --workspace --all-targets --locked -- -D warnings
+echo "== the documented Rust versions: libraries and CLI (Cargo.toml), tools (xtask/Cargo.toml)"
+msrv=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' Cargo.toml)
+tools=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' xtask/Cargo.toml)
+rustup toolchain install "$msrv" "$tools" --profile minimal
+cargo +"$msrv" check --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi -p tendon-fmu -p tendon-bench -p tendon-cli
+cargo +"$tools" check --locked --workspace --all-targets
 echo "== build"
 cargo build --workspace --all-targets --locked
 echo "== FMUs (FMI 2.0 and 3.0 co-simulation)"

@@ -196,7 +196,7 @@ unsafe fn with(
     if sim.is_null() {
         return TENDON_NULL_POINTER;
     }
-    if !(sim as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
+    if !aligned(sim as usize) {
         return TENDON_STORAGE_MISALIGNED;
     }
     // SAFETY: non-null and aligned (checked above), and by the contract the caller's live
@@ -279,7 +279,7 @@ fn status_text(status: tendon_status) -> &'static [u8] {
 /// `sim` is NULL or a handle whose storage is still alive.
 #[no_mangle]
 pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *const c_char {
-    if sim.is_null() || !(sim as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
+    if sim.is_null() || !aligned(sim as usize) {
         return core::ptr::null();
     }
     // SAFETY: non-null and aligned (checked above), live by the contract.
@@ -337,6 +337,11 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> SimulatorSettings<R>
     out
 }
 
+/// Whether an address is aligned for [`Storage`].
+fn aligned(address: usize) -> bool {
+    address % core::mem::align_of::<Storage>() == 0
+}
+
 /// Checks the storage; on success the storage is ready to be written.
 fn check_storage(
     storage: *mut core::ffi::c_void,
@@ -349,7 +354,7 @@ fn check_storage(
     if size < core::mem::size_of::<Storage>() {
         return Err(TENDON_STORAGE_TOO_SMALL);
     }
-    if !(storage as usize).is_multiple_of(core::mem::align_of::<Storage>()) {
+    if !aligned(storage as usize) {
         return Err(TENDON_STORAGE_MISALIGNED);
     }
     Ok(())

@@ -341,8 +341,8 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
     // are taken.
     let mut reaction: DofVector<T, N> = DofVector::filled(T::ZERO);
     for (i, e) in net.elements().iter().enumerate() {
-        let held_from = slot.get(e.from).map_or(true, |s| *s == usize::MAX);
-        let held_to = slot.get(e.to).map_or(true, |s| *s == usize::MAX);
+        let held_from = slot.get(e.from).is_none_or(|s| *s == usize::MAX);
+        let held_to = slot.get(e.to).is_none_or(|s| *s == usize::MAX);
         let (held, other) = match (held_from, held_to) {
             (true, false) => (e.from, e.to),
             (false, true) => (e.to, e.from),
