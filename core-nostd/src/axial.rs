@@ -48,7 +48,7 @@ impl<T: Real> AxialState<T> {
 
 /// Evaluates the element's law at length `l`.
 #[inline]
-pub fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+pub(crate) fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
     // The linear law inline (a few flops: every element of the thesis networks, at every
     // evaluation of every Newton iteration), the Thelen laws out of line.
     match e.law {

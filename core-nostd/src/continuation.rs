@@ -75,6 +75,7 @@ impl<T: Real, const N: usize> Path<T, N> {
         self.len
     }
 
+    /// No equilibrium on record yet.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

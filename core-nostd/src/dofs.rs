@@ -16,14 +16,17 @@ pub struct DofVector<X, const N: usize> {
 }
 
 impl<X: Copy + Default, const N: usize> DofVector<X, N> {
+    /// Every component `x`.
     pub fn filled(x: X) -> Self {
         DofVector { v: [[x; 2]; N] }
     }
     #[inline]
+    /// Component `i` (node `i / 2`, axis `i % 2`); the default beyond the capacity.
     pub fn get(&self, i: usize) -> X {
         self.v.get(i >> 1).map_or(X::default(), |b| b[i & 1])
     }
     #[inline]
+    /// Sets component `i` (dropped beyond the capacity).
     pub fn set(&mut self, i: usize, x: X) {
         if let Some(b) = self.v.get_mut(i >> 1) {
             b[i & 1] = x;
@@ -40,10 +43,12 @@ impl<X: Copy + Default, const N: usize> DofVector<X, N> {
         &self.v
     }
     #[inline]
-    pub fn nodes_mut(&mut self) -> &mut [[X; 2]; N] {
+    /// All `N` nodes' components, to write.
+    pub(crate) fn nodes_mut(&mut self) -> &mut [[X; 2]; N] {
         &mut self.v
     }
     #[inline]
+    /// Sets both components of node `n` (dropped beyond the capacity).
     pub fn set_node(&mut self, n: usize, x: [X; 2]) {
         if let Some(b) = self.v.get_mut(n) {
             *b = x;
@@ -58,12 +63,14 @@ pub struct DofMatrix<T, const N: usize> {
 }
 
 impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
+    /// Every entry `x`.
     pub fn filled(x: T) -> Self {
         DofMatrix {
             b: [[[[x; 2]; 2]; N]; N],
         }
     }
     #[inline]
+    /// Entry `(i, j)`; the default beyond the capacity.
     pub fn get(&self, i: usize, j: usize) -> T {
         self.b
             .get(i >> 1)
@@ -71,6 +78,7 @@ impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
             .map_or(T::default(), |blk| blk[i & 1][j & 1])
     }
     #[inline]
+    /// Sets entry `(i, j)` (dropped beyond the capacity).
     pub fn set(&mut self, i: usize, j: usize, x: T) {
         if let Some(blk) = self.b.get_mut(i >> 1).and_then(|row| row.get_mut(j >> 1)) {
             blk[i & 1][j & 1] = x;
@@ -79,28 +87,20 @@ impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
     /// Block `(r, c)`: the coupling of node `r`'s DOFs with node `c`'s (`None` beyond
     /// the capacity).
     #[inline]
-    pub fn block_mut(&mut self, r: usize, c: usize) -> Option<&mut [[T; 2]; 2]> {
+    pub(crate) fn block_mut(&mut self, r: usize, c: usize) -> Option<&mut [[T; 2]; 2]> {
         self.b.get_mut(r).and_then(|row| row.get_mut(c))
     }
     #[inline]
+    /// Block `(r, c)` to read (`None` beyond the capacity).
     pub fn block(&self, r: usize, c: usize) -> Option<&[[T; 2]; 2]> {
         self.b.get(r).and_then(|row| row.get(c))
     }
     /// Zeroes the blocks on and below the diagonal of the leading `nodes × nodes` ones,
     /// leaving the rest: what a symmetric assembly for [`crate::linalg::ldlt_blocks`]
     /// (which reads only those) needs, at half the work.
-    pub fn clear_lower_leading(&mut self, nodes: usize) {
+    pub(crate) fn clear_lower_leading(&mut self, nodes: usize) {
         for (r, row) in self.b.iter_mut().enumerate().take(nodes) {
             for blk in row.iter_mut().take(r + 1) {
-                *blk = [[T::default(); 2]; 2];
-            }
-        }
-    }
-    /// Zeroes the leading `nodes × nodes` blocks (DOFs `0..2·nodes`), leaving the rest:
-    /// work proportional to the network, not to the capacity.
-    pub fn clear_leading(&mut self, nodes: usize) {
-        for row in self.b.iter_mut().take(nodes) {
-            for blk in row.iter_mut().take(nodes) {
                 *blk = [[T::default(); 2]; 2];
             }
         }

@@ -12,7 +12,9 @@ pub type Block<T> = [[T; 2]; 2];
 /// Direction cosines `(c, s)` of an element.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Direction<T> {
+    /// cos θ of the element's angle from the x axis.
     pub c: T,
+    /// sin θ.
     pub s: T,
 }
 
@@ -40,7 +42,7 @@ impl<T: Real> Direction<T> {
 
 /// The block `k·[c² cs; cs s²]`.
 #[inline]
-pub fn stiffness_block<T: Real>(k: T, d: Direction<T>) -> Block<T> {
+pub(crate) fn stiffness_block<T: Real>(k: T, d: Direction<T>) -> Block<T> {
     let cs = k * (d.c * d.s);
     [[k * (d.c * d.c), cs], [cs, k * (d.s * d.s)]]
 }

@@ -76,7 +76,9 @@ impl<T: Real> Default for Settings<T> {
 /// An equilibrium (or the best state reached).
 #[derive(Clone, Copy, Debug)]
 pub struct Solution<T, const N: usize, const E: usize> {
+    /// The force balance holds to the tolerance (the residual below it).
     pub converged: bool,
+    /// Newton iterations used.
     pub iterations: usize,
     /// Largest out-of-balance force component at the free nodes.
     pub residual: T,
@@ -84,7 +86,9 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub positions: DofVector<T, N>,
     /// Axial force of each element, tension positive.
     pub force: [T; E],
+    /// Length of each element.
     pub length: [T; E],
+    /// Each tendon shorter than its slack length (force 0).
     pub slack: [bool; E],
     /// Fiber length of muscle elements (0 for others).
     pub fiber_length: [T; E],

@@ -8,70 +8,110 @@ use core::fmt;
 pub enum Error {
     /// A value that must be finite was NaN or infinite.
     NotFinite {
+        /// What the value is.
         field: &'static str,
+        /// Which one (element, node or table index; 0 for a scalar).
         index: usize,
+        /// The value given.
         value: f64,
     },
     /// A table needs at least `min` points.
     TooFewPoints {
+        /// The table.
         field: &'static str,
+        /// How many points it has.
         count: usize,
+        /// How many it needs.
         min: usize,
     },
     /// More items than the compile-time capacity.
     CapacityExceeded {
+        /// What there are too many of.
         field: &'static str,
+        /// How many were asked for.
         count: usize,
+        /// How many fit.
         capacity: usize,
     },
     /// Sample abscissae must increase strictly.
     NotIncreasing {
+        /// The table.
         field: &'static str,
+        /// Where it stops increasing.
         index: usize,
+        /// The value before.
         previous: f64,
+        /// The value there.
         value: f64,
     },
     /// An index (node, sweep point, pose) beyond its range.
     IndexOutOfRange {
+        /// What the index is of.
         field: &'static str,
+        /// The index given.
         index: usize,
+        /// One past the largest allowed.
         limit: usize,
     },
     /// An element whose two end nodes coincide (no direction, no stiffness matrix).
-    ZeroLengthElement { element: usize },
+    ZeroLengthElement {
+        /// The element.
+        element: usize,
+    },
     /// A value outside its allowed interval.
     OutOfRange {
+        /// What the value is.
         field: &'static str,
+        /// The value given.
         value: f64,
+        /// Smallest allowed.
         min: f64,
+        /// Largest allowed.
         max: f64,
     },
     /// The equilibrium solver stopped without an equilibrium (a muscle stretched or
     /// shortened beyond any balance, a snap-through); nothing was changed.
-    NotConverged { iterations: usize, residual: f64 },
+    NotConverged {
+        /// Newton iterations used.
+        iterations: usize,
+        /// Largest out-of-balance force left.
+        residual: f64,
+    },
     /// A joint's flexion direction contradicts its stated action (see
     /// [`crate::posture`]): `along` is the cosine between the direction and the tendons
     /// that end at `node` (outwards), which must be > 0 for an extensor and < 0 for a
     /// flexor (0: no tendon ends there, or the direction is perpendicular to it).
     JointAgainstTendon {
+        /// The joint's node.
         node: usize,
+        /// `"extensor"` or `"flexor"`.
         action: &'static str,
+        /// The cosine (see above).
         along: f64,
     },
     /// The only balance the solver found flips a strut through a node joined to both its
     /// ends (an implant through its tendons, see `network::Triangle`), which the model
     /// forbids: no equilibrium; nothing was changed.
-    StrutInverted { iterations: usize },
+    StrutInverted {
+        /// Newton iterations used.
+        iterations: usize,
+    },
     /// A strut and two elements joining its ends to one node are collinear as drawn: the
     /// triangle has no orientation for the solver to keep (see `network::Triangle`).
     CollinearTriangle {
+        /// The strut element.
         strut: usize,
+        /// One element joining its ends to the node.
         first: usize,
+        /// The other.
         second: usize,
     },
     /// A muscle input or output (activation, excitation, stimulation, fiber length) for an
     /// element that is not a muscle.
-    NotAMuscle { element: usize },
+    NotAMuscle {
+        /// The element.
+        element: usize,
+    },
     /// A muscle added as a linear element: a muscle's force comes from the Thelen 2003 law
     /// (`Network::add_muscle`), not a stiffness.
     LinearMuscle,

@@ -12,8 +12,11 @@ use crate::real::Real;
 /// are the forces the network exerts on the world.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Node<T> {
+    /// Position, x.
     pub x: T,
+    /// Position, y.
     pub y: T,
+    /// Held in place: reports its reaction.
     pub fixed: bool,
 }
 
@@ -35,15 +38,22 @@ pub enum Law<T> {
     Linear,
     /// Thelen 2003 tendon force–strain curve (toe region + linear), scaled by
     /// `max_isometric_force`, strain `l/slack_length − 1`.
-    Thelen2003Tendon { max_isometric_force: T },
+    Thelen2003Tendon {
+        /// Force at the curve's 4 % strain, N.
+        max_isometric_force: T,
+    },
     /// Thelen 2003 muscle fibers at `activation`; the element's length is the fiber
     /// length along the line of action `l_m cos φ`. With `with_tendon`, the element is
     /// the whole muscle–tendon unit (its tendon's slack length in `muscle`). `motion`:
     /// isometric (statics) or one implicit time step of the fiber (force–velocity).
     Thelen2003Muscle {
+        /// The muscle's parameters.
         muscle: Thelen2003<T>,
+        /// Its activation (0…1).
         activation: T,
+        /// The element includes the muscle's own tendon.
         with_tendon: bool,
+        /// How the fiber moves during the next solve.
         motion: FiberMotion<T>,
     },
 }
@@ -51,15 +61,19 @@ pub enum Law<T> {
 /// A two-node axial element.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Element<T> {
+    /// First node (a muscle's origin).
     pub from: usize,
+    /// Second node.
     pub to: usize,
     /// Axial stiffness, force per unit extension.
     pub stiffness: T,
+    /// Material: tendon (tension only), strut or muscle.
     pub kind: ElementKind,
     /// Length at which the element carries no force: a tendon's slack length (it is
     /// slack, force 0, when shorter), a strut's natural length; for a muscle, its
     /// optimal fiber length (plus its tendon slack length), a length scale only.
     pub slack_length: T,
+    /// How its force depends on its length.
     pub law: Law<T>,
 }
 
@@ -97,7 +111,9 @@ pub struct Triangle {
     /// The strut's ends and the node joined to both (node indices; 16 bits keep the list
     /// small in the C ABI's storage).
     pub p: u16,
+    /// The strut's other end.
     pub q: u16,
+    /// The node joined to both its ends.
     pub r: u16,
     /// `(q − p) × (r − p) > 0` as drawn (counter-clockwise).
     pub counter_clockwise: bool,
@@ -216,6 +232,7 @@ impl<T: Real, const N: usize, const E: usize> Default for Network<T, N, E> {
 }
 
 impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
+    /// An empty network.
     pub fn new() -> Self {
         Network {
             nodes: [Node {
@@ -534,7 +551,11 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     }
 
     /// Sets how a muscle element's fiber moves in the next solve (see [`FiberMotion`]).
-    pub fn set_fiber_motion(&mut self, element: usize, m: FiberMotion<T>) -> Result<(), Error> {
+    pub(crate) fn set_fiber_motion(
+        &mut self,
+        element: usize,
+        m: FiberMotion<T>,
+    ) -> Result<(), Error> {
         if element >= self.element_count {
             return Err(Error::IndexOutOfRange {
                 field: "element",
@@ -569,7 +590,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
 
     /// A muscle element's activation and fiber motion (`None` for other elements): what
     /// a step changes, so that a failed step can put it back ([`Network::restore_muscle_drive`]).
-    pub fn muscle_drive(&self, element: usize) -> Option<(T, FiberMotion<T>)> {
+    pub(crate) fn muscle_drive(&self, element: usize) -> Option<(T, FiberMotion<T>)> {
         match self.elements().get(element)?.law {
             Law::Thelen2003Muscle {
                 activation, motion, ..
@@ -580,7 +601,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
 
     /// Puts back what [`Network::muscle_drive`] returned (values this network held, so
     /// not validated again); other elements are left alone.
-    pub fn restore_muscle_drive(&mut self, element: usize, drive: (T, FiberMotion<T>)) {
+    pub(crate) fn restore_muscle_drive(&mut self, element: usize, drive: (T, FiberMotion<T>)) {
         if let Some(Element {
             law: Law::Thelen2003Muscle {
                 activation, motion, ..
@@ -661,9 +682,11 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
 
     // The accessors below never panic (counts never exceed the capacity; `get` makes
     // that visible to the compiler, so the firmware links with `panic-never`).
+    /// The nodes added so far, in index order.
     pub fn nodes(&self) -> &[Node<T>] {
         self.nodes.get(..self.node_count).unwrap_or(&[])
     }
+    /// The elements added so far, in index order.
     pub fn elements(&self) -> &[Element<T>] {
         self.elements.get(..self.element_count).unwrap_or(&[])
     }
@@ -672,15 +695,15 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         self.loads.get(..self.node_count).unwrap_or(&[])
     }
     /// How many nodes are free (not held).
-    pub fn free_node_count(&self) -> usize {
+    pub(crate) fn free_node_count(&self) -> usize {
         self.free_count
     }
     /// Every element's law is [`Law::Linear`].
-    pub fn all_linear(&self) -> bool {
+    pub(crate) fn all_linear(&self) -> bool {
         !self.nonlinear_law
     }
     /// Some element is a strut (which takes compression).
-    pub fn has_strut(&self) -> bool {
+    pub(crate) fn has_strut(&self) -> bool {
         self.strut
     }
     /// Position of `node` (`[0, 0]` beyond the node count).

@@ -45,6 +45,7 @@ impl Action {
 /// A joint that places one held node.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Joint<T> {
+    /// The held node it places.
     pub node: usize,
     /// Position of the node at 0° (the neutral posture).
     pub neutral: [T; 2],

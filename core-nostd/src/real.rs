@@ -26,32 +26,48 @@ pub trait Real:
     + MulAssign
     + DivAssign
 {
+    /// 0.
     const ZERO: Self;
+    /// 1.
     const ONE: Self;
     /// Machine epsilon (distance from 1.0 to the next larger number).
     const EPSILON: Self;
+    /// π.
     const PI: Self;
 
     /// Nearest representable value (rounding for `f32`).
     fn from_f64(x: f64) -> Self;
+    /// The value as `f64` (exact).
     fn to_f64(self) -> f64;
     /// Exact for the small counts the core uses (indices, capacities).
     fn from_usize(n: usize) -> Self {
         Self::from_f64(n as f64)
     }
 
+    /// Square root.
     fn sqrt(self) -> Self;
+    /// Sine (radians).
     fn sin(self) -> Self;
+    /// Cosine (radians).
     fn cos(self) -> Self;
+    /// Four-quadrant arctangent of `self / x`.
     fn atan2(self, x: Self) -> Self;
+    /// Largest integer not above.
     fn floor(self) -> Self;
+    /// Nearest integer, halves away from zero.
     fn round(self) -> Self;
+    /// e to the power.
     fn exp(self) -> Self;
+    /// Natural logarithm.
     fn ln(self) -> Self;
+    /// Error function.
     fn erf(self) -> Self;
+    /// Arcsine.
     fn asin(self) -> Self;
+    /// Arccosine.
     fn acos(self) -> Self;
 
+    /// Absolute value.
     fn abs(self) -> Self {
         if self < Self::ZERO {
             -self
@@ -59,10 +75,12 @@ pub trait Real:
             self
         }
     }
+    /// Neither NaN nor infinite.
     fn is_finite(self) -> bool {
         // NaN fails both comparisons; ±inf fails one.
         self.abs() <= Self::MAX_FINITE
     }
+    /// Largest finite value.
     const MAX_FINITE: Self;
     /// Largest of two values (NaN-naive: only called on finite values).
     fn max(self, other: Self) -> Self {
@@ -72,6 +90,7 @@ pub trait Real:
             self
         }
     }
+    /// Smallest of two values (NaN-naive: only called on finite values).
     fn min(self, other: Self) -> Self {
         if other < self {
             other

@@ -51,9 +51,13 @@ pub enum FiberDynamics {
 /// Models and numerical settings of a simulator.
 #[derive(Clone, Copy, Debug)]
 pub struct SimulatorSettings<T> {
+    /// Equilibrium solver settings.
     pub solver: Settings<T>,
+    /// Activation dynamics of every muscle.
     pub activation: ActivationDynamics<T>,
+    /// How stimulation becomes excitation.
     pub fes: FesModel<T>,
+    /// Fibers quasistatic or with force–velocity.
     pub fiber_dynamics: FiberDynamics,
 }
 
@@ -76,11 +80,14 @@ impl<T: Real> Default for SimulatorSettings<T> {
 /// keeps `T`'s alignment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Time<T> {
+    /// The leading part (the time rounded to `T`).
     pub high: T,
+    /// What rounding the leading part left off.
     pub low: T,
 }
 
 impl<T: Real> Time<T> {
+    /// Time 0.
     pub const ZERO: Self = Time {
         high: T::ZERO,
         low: T::ZERO,
@@ -870,18 +877,23 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
+    /// The outputs of the last step (or of the start).
     pub fn outputs(&self) -> &Outputs<T, N, E, J> {
         self.out()
     }
+    /// The network in its current posture.
     pub fn network(&self) -> &Network<T, N, E> {
         &self.network
     }
+    /// The settings it was built with.
     pub fn settings(&self) -> &SimulatorSettings<T> {
         &self.settings
     }
+    /// Number of joints.
     pub fn joint_count(&self) -> usize {
         self.joints.iter().flatten().count()
     }
+    /// Joint `joint`'s angle as last set, degrees (0 beyond the joint count).
     pub fn joint_angle(&self, joint: usize) -> T {
         self.joint_angle.get(joint).copied().unwrap_or(T::ZERO)
     }

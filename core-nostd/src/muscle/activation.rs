@@ -19,9 +19,13 @@ use crate::error::Error;
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// First-order activation dynamics (Thelen 2003; OpenSim's defaults).
 pub struct ActivationDynamics<T> {
+    /// Time constant while activation rises, s.
     pub activation_time_constant: T,
+    /// Time constant while it falls, s.
     pub deactivation_time_constant: T,
+    /// The floor activation never drops below.
     pub minimum_activation: T,
 }
 
@@ -36,6 +40,7 @@ impl<T: Real> Default for ActivationDynamics<T> {
 }
 
 impl<T: Real> ActivationDynamics<T> {
+    /// Refuses non-positive or non-finite time constants and a floor outside (0, 1).
     pub fn validate(&self) -> Result<(), Error> {
         for (field, v) in [
             ("activation_time_constant", self.activation_time_constant),

@@ -18,6 +18,7 @@ use crate::error::Error;
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// Recruitment and force–frequency of a stimulated muscle (Riener 1996).
 pub struct FesModel<T> {
     /// Charge per pulse at which recruitment starts (nC = mA·µs).
     pub threshold_charge: T,
@@ -49,6 +50,8 @@ impl<T: Real> Default for FesModel<T> {
 }
 
 impl<T: Real> FesModel<T> {
+    /// Refuses a negative threshold, a saturation not above it, a non-positive frequency
+    /// constant, and any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
         let (th, sat) = (self.threshold_charge, self.saturation_charge);
         if !th.is_finite() || th < T::ZERO {

@@ -19,6 +19,7 @@ use crate::error::Error;
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// The Thelen 2003 force–velocity curve's parameters (OpenSim's defaults).
 pub struct ForceVelocity<T> {
     /// `Af`, the shape factor of the concentric branch (OpenSim default 0.25).
     pub af: T,
@@ -39,6 +40,8 @@ impl<T: Real> Default for ForceVelocity<T> {
 }
 
 impl<T: Real> ForceVelocity<T> {
+    /// Refuses `Af ≤ 0`, `Flen ≤ 1`, an extrapolation threshold outside (1/`Flen`, 1), and
+    /// any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
         if !self.af.is_finite() || !(self.af > T::ZERO) {
             return Err(Error::OutOfRange {
@@ -103,7 +106,7 @@ impl<T: Real> ForceVelocity<T> {
     /// Distance in `v` from `v = 0` to the pole of the rational branch on the side of the
     /// motion (concentric: at `v = k·A_f`; eccentric: at `v = −k/c`), which sets how finely
     /// a quadrature of `f_v` from `v = 0` must be cut.
-    pub fn pole_distance(&self, a: T, lengthening: bool) -> T {
+    pub(crate) fn pole_distance(&self, a: T, lengthening: bool) -> T {
         let k = Self::k(a);
         if lengthening {
             k / self.c()

@@ -26,14 +26,23 @@ use crate::real::Real;
 /// Parameters of one Thelen 2003 muscle–tendon unit (SI units).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Thelen2003<T> {
+    /// Maximum isometric force, N.
     pub max_isometric_force: T,
+    /// Optimal fiber length (the network's length unit).
     pub optimal_fiber_length: T,
+    /// Tendon slack length (same unit).
     pub tendon_slack_length: T,
+    /// Pennation angle at the optimal fiber length, rad.
     pub pennation_angle_at_optimal: T,
+    /// Tendon strain at the maximum isometric force (0.04).
     pub fmax_tendon_strain: T,
+    /// Passive fiber strain at the maximum isometric force (0.6).
     pub fmax_muscle_strain: T,
+    /// Width of the active force–length Gaussian (0.45).
     pub kshape_active: T,
+    /// Exponential shape of the passive force–length curve (4).
     pub kshape_passive: T,
+    /// Largest pennation angle the fiber may reach, rad (acos 0.1).
     pub maximum_pennation_angle: T,
     /// Force–velocity relation (`Af`, `Flen`, `fv_linear_extrap_threshold`).
     pub force_velocity: ForceVelocity<T>,
@@ -44,8 +53,11 @@ pub struct Thelen2003<T> {
 /// The state of the fiber and tendon at an isometric equilibrium.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MuscleState<T> {
+    /// Fiber length.
     pub fiber_length: T,
+    /// Pennation angle, rad.
     pub pennation_angle: T,
+    /// Tendon length.
     pub tendon_length: T,
     /// Tendon force = muscle–tendon force (N).
     pub force: T,
@@ -65,7 +77,12 @@ pub enum FiberMotion<T> {
     /// One backward-Euler step of the fiber from `previous_fiber_length` over `dt`
     /// seconds: the velocity is `(l_m − l_m,prev)/dt`, and the active force is scaled by
     /// `f_v` at that velocity. Implicit, so stable at any `dt`; first order in `dt`.
-    BackwardEuler { previous_fiber_length: T, dt: T },
+    BackwardEuler {
+        /// Fiber length at the end of the previous step.
+        previous_fiber_length: T,
+        /// The step, s.
+        dt: T,
+    },
 }
 
 /// Tendon curve of Thelen 2003 with its toe region, shared by muscle tendons and by
@@ -81,6 +98,7 @@ const K_TOE: f64 = 3.0;
 const F_TOE: f64 = 0.33;
 
 impl<T: Real> ThelenTendon<T> {
+    /// The curve for a tendon reaching the maximum isometric force at `fmax_tendon_strain`.
     pub fn new(fmax_tendon_strain: T) -> Self {
         let e0 = fmax_tendon_strain;
         let t1 = T::from_f64(K_TOE).exp();
@@ -156,6 +174,7 @@ impl<T: Real> Thelen2003<T> {
         Ok(m)
     }
 
+    /// Refuses non-finite or non-positive lengths and forces and a pennation outside its range.
     pub fn validate(&self) -> Result<(), Error> {
         let positive = [
             ("max_isometric_force", self.max_isometric_force),
@@ -373,7 +392,7 @@ impl<T: Real> Thelen2003<T> {
     }
 
     /// [`Self::fibers`] with the fiber moving as `motion` says.
-    pub fn fibers_moving(
+    pub(crate) fn fibers_moving(
         &self,
         x: T,
         a: T,

@@ -34,6 +34,7 @@ pub const SWEEP_ROWS: usize = SWEEP_POINTS * TOE2_POSES.len();
 /// MTP moment arms measured post mortem (seed F.1.1: `lat_r`, `med_r`), metres.
 /// Toe1 is digit IV, Toe2 digit II.
 pub const MOMENT_ARM_TOE1_M: f64 = (57.37 + 61.11) / 2.0 / 1000.0;
+/// Toe2's MTP moment arm (seed F.1.1), metres.
 pub const MOMENT_ARM_TOE2_M: f64 = (53.83 + 55.96) / 2.0 / 1000.0;
 
 /// The two networks of the appendix.
@@ -54,6 +55,7 @@ impl ThesisNetwork {
             ThesisNetwork::Pdm => 1.2,
         }
     }
+    /// The network's name on the command line (`parallel`, `pdm`).
     pub fn name(self) -> &'static str {
         match self {
             ThesisNetwork::Parallel => "parallel",
@@ -66,16 +68,22 @@ impl ThesisNetwork {
 /// (`F_T1 = sqrt(F34(1)^2 + F34(2)^2)`), in the units of the muscle force.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ToeForces<T> {
+    /// Toe1 (digit IV).
     pub toe1: T,
+    /// Toe2 (digit II).
     pub toe2: T,
 }
 
 /// One row of the sweep CSV (SPEC.md contract).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepRow<T> {
+    /// Row number.
     pub index: usize,
+    /// The muscle-length sample `L_M`.
     pub muscle_length: T,
+    /// Toe2's pose (MTP angle, degrees).
     pub toe2_pose: T,
+    /// The toe forces there.
     pub forces: ToeForces<T>,
 }
 
