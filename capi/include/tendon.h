@@ -16,11 +16,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// Largest network the library holds: nodes, elements, joints.
+// Most nodes a model may have.
 #define TENDON_MAX_NODES 16
 
+// Most elements a model may have.
 #define TENDON_MAX_ELEMENTS 24
 
+// Most joints a model may have.
 #define TENDON_MAX_JOINTS 6
 
 // Bytes of caller-provided storage for one simulator (enough for either precision).
@@ -32,19 +34,33 @@
 // Result of every call. Each failure has its own code; `tendon_status_message` names it
 // and `tendon_last_message` gives the field, value and limit of the last refusal.
 typedef enum tendon_status {
+  // The call succeeded.
   TENDON_OK = 0,
+  // A pointer argument is NULL.
   TENDON_NULL_POINTER = 1,
+  // The storage is smaller than `TENDON_STORAGE_SIZE`.
   TENDON_STORAGE_TOO_SMALL = 2,
+  // The storage is not aligned to `TENDON_STORAGE_ALIGN`.
   TENDON_STORAGE_MISALIGNED = 3,
+  // The handle's storage holds no initialised simulator.
   TENDON_NOT_INITIALISED = 4,
+  // A value is NaN or infinite.
   TENDON_NOT_FINITE = 5,
+  // A value is outside its allowed range.
   TENDON_OUT_OF_RANGE = 6,
+  // An index is out of range, or names an element of the wrong kind.
   TENDON_INDEX_OUT_OF_RANGE = 7,
+  // No equilibrium was found; the state is unchanged.
   TENDON_NO_EQUILIBRIUM = 8,
+  // No built-in model has that number.
   TENDON_UNKNOWN_MODEL = 9,
+  // The model is invalid (the message says why).
   TENDON_INVALID_MODEL = 10,
+  // The model file cannot be read or does not parse.
   TENDON_MODEL_FILE = 11,
+  // The model exceeds `TENDON_MAX_NODES`, `_ELEMENTS` or `_JOINTS`.
   TENDON_CAPACITY = 12,
+  // An internal error (a bug: please report it).
   TENDON_INTERNAL = 13,
 } tendon_status;
 
@@ -53,11 +69,17 @@ typedef enum tendon_status {
 // 100 N load as the muscle); the human ECRL-to-FDP transfer to four fingers, coupled and
 // with a hierarchical PDM (SI; joints index, middle, ring, little).
 typedef enum tendon_model {
+  // `models/muscle/ecrl_to_two_tendons.toml`: an ECRL transfer to two tendons.
   TENDON_MODEL_ECRL_TO_TWO_TENDONS = 0,
+  // `models/thesis/single_anatomical.toml`: one tendon.
   TENDON_MODEL_THESIS_SINGLE = 1,
+  // `models/thesis/parallel_anatomical.toml`: two tendons coupled (Y).
   TENDON_MODEL_THESIS_PARALLEL = 2,
+  // `models/thesis/pdm_anatomical.toml`: two tendons through a PDM.
   TENDON_MODEL_THESIS_PDM = 3,
+  // `models/human/ecrl_fdp_coupled.toml`: four FDP tendons coupled.
   TENDON_MODEL_HUMAN_COUPLED = 4,
+  // `models/human/ecrl_fdp_pdm.toml`: four FDP tendons through a hierarchical PDM.
   TENDON_MODEL_HUMAN_PDM = 5,
 } tendon_model;
 
@@ -69,13 +91,16 @@ typedef struct tendon_settings {
   // Fiber length as a state with the force–velocity curve (backward Euler); false:
   // isometric fibers at every step.
   bool force_velocity;
-  // Thelen 2003 activation and deactivation time constants (s).
+  // Thelen 2003 activation time constant (s).
   double activation_time_constant;
+  // Thelen 2003 deactivation time constant (s).
   double deactivation_time_constant;
-  // FES recruitment: threshold and saturation pulse charge (nC); force–frequency
-  // constant (s). Defaults are illustrative (Riener 1996 shapes).
+  // FES recruitment threshold pulse charge (nC). The FES defaults are illustrative
+  // (Riener 1996 shapes).
   double fes_threshold_charge;
+  // FES pulse charge of full recruitment (nC).
   double fes_saturation_charge;
+  // FES force–frequency constant (s).
   double fes_frequency_constant;
   // Newton iterations at most per equilibrium.
   uint32_t max_iterations;
@@ -83,14 +108,19 @@ typedef struct tendon_settings {
 
 // Sizes of the loaded network.
 typedef struct tendon_counts {
+  // Nodes.
   uint32_t nodes;
+  // Elements.
   uint32_t elements;
+  // Joints.
   uint32_t joints;
 } tendon_counts;
 
 // The last equilibrium's solver status.
 typedef struct tendon_solver_info {
+  // The force balance holds to the solver's tolerance.
   bool converged;
+  // Newton iterations used.
   uint32_t iterations;
   // Largest out-of-balance force (N).
   double residual;

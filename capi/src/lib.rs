@@ -13,7 +13,7 @@
 // `as f64` is needed in the `single` (f32) build, where `R` is f32; in the default build it is a no-op.
 #![allow(clippy::unnecessary_cast)]
 #![allow(non_camel_case_types)]
-#![deny(unsafe_op_in_unsafe_fn)]
+#![deny(unsafe_op_in_unsafe_fn, missing_docs)]
 
 use core::ffi::c_char;
 use core::fmt::Write as _;
@@ -31,9 +31,11 @@ type R = f32;
 #[cfg(not(feature = "single"))]
 type R = f64;
 
-/// Largest network the library holds: nodes, elements, joints.
+/// Most nodes a model may have.
 pub const TENDON_MAX_NODES: usize = 16;
+/// Most elements a model may have.
 pub const TENDON_MAX_ELEMENTS: usize = 24;
+/// Most joints a model may have.
 pub const TENDON_MAX_JOINTS: usize = 6;
 /// Bytes of caller-provided storage for one simulator (enough for either precision).
 pub const TENDON_STORAGE_SIZE: usize = 16384;
@@ -51,11 +53,17 @@ use tendon_builtin as builtin;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum tendon_model {
+    /// `models/muscle/ecrl_to_two_tendons.toml`: an ECRL transfer to two tendons.
     TENDON_MODEL_ECRL_TO_TWO_TENDONS = 0,
+    /// `models/thesis/single_anatomical.toml`: one tendon.
     TENDON_MODEL_THESIS_SINGLE = 1,
+    /// `models/thesis/parallel_anatomical.toml`: two tendons coupled (Y).
     TENDON_MODEL_THESIS_PARALLEL = 2,
+    /// `models/thesis/pdm_anatomical.toml`: two tendons through a PDM.
     TENDON_MODEL_THESIS_PDM = 3,
+    /// `models/human/ecrl_fdp_coupled.toml`: four FDP tendons coupled.
     TENDON_MODEL_HUMAN_COUPLED = 4,
+    /// `models/human/ecrl_fdp_pdm.toml`: four FDP tendons through a hierarchical PDM.
     TENDON_MODEL_HUMAN_PDM = 5,
 }
 
@@ -75,19 +83,33 @@ const _: () = assert!(
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum tendon_status {
+    /// The call succeeded.
     TENDON_OK = 0,
+    /// A pointer argument is NULL.
     TENDON_NULL_POINTER = 1,
+    /// The storage is smaller than `TENDON_STORAGE_SIZE`.
     TENDON_STORAGE_TOO_SMALL = 2,
+    /// The storage is not aligned to `TENDON_STORAGE_ALIGN`.
     TENDON_STORAGE_MISALIGNED = 3,
+    /// The handle's storage holds no initialised simulator.
     TENDON_NOT_INITIALISED = 4,
+    /// A value is NaN or infinite.
     TENDON_NOT_FINITE = 5,
+    /// A value is outside its allowed range.
     TENDON_OUT_OF_RANGE = 6,
+    /// An index is out of range, or names an element of the wrong kind.
     TENDON_INDEX_OUT_OF_RANGE = 7,
+    /// No equilibrium was found; the state is unchanged.
     TENDON_NO_EQUILIBRIUM = 8,
+    /// No built-in model has that number.
     TENDON_UNKNOWN_MODEL = 9,
+    /// The model is invalid (the message says why).
     TENDON_INVALID_MODEL = 10,
+    /// The model file cannot be read or does not parse.
     TENDON_MODEL_FILE = 11,
+    /// The model exceeds `TENDON_MAX_NODES`, `_ELEMENTS` or `_JOINTS`.
     TENDON_CAPACITY = 12,
+    /// An internal error (a bug: please report it).
     TENDON_INTERNAL = 13,
 }
 use tendon_status::*;
@@ -104,13 +126,16 @@ pub struct tendon_settings {
     /// Fiber length as a state with the force–velocity curve (backward Euler); false:
     /// isometric fibers at every step.
     pub force_velocity: bool,
-    /// Thelen 2003 activation and deactivation time constants (s).
+    /// Thelen 2003 activation time constant (s).
     pub activation_time_constant: f64,
+    /// Thelen 2003 deactivation time constant (s).
     pub deactivation_time_constant: f64,
-    /// FES recruitment: threshold and saturation pulse charge (nC); force–frequency
-    /// constant (s). Defaults are illustrative (Riener 1996 shapes).
+    /// FES recruitment threshold pulse charge (nC). The FES defaults are illustrative
+    /// (Riener 1996 shapes).
     pub fes_threshold_charge: f64,
+    /// FES pulse charge of full recruitment (nC).
     pub fes_saturation_charge: f64,
+    /// FES force–frequency constant (s).
     pub fes_frequency_constant: f64,
     /// Newton iterations at most per equilibrium.
     pub max_iterations: u32,
@@ -120,8 +145,11 @@ pub struct tendon_settings {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct tendon_counts {
+    /// Nodes.
     pub nodes: u32,
+    /// Elements.
     pub elements: u32,
+    /// Joints.
     pub joints: u32,
 }
 
@@ -129,7 +157,9 @@ pub struct tendon_counts {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct tendon_solver_info {
+    /// The force balance holds to the solver's tolerance.
     pub converged: bool,
+    /// Newton iterations used.
     pub iterations: u32,
     /// Largest out-of-balance force (N).
     pub residual: f64,

@@ -44,6 +44,7 @@
 //! missing or duplicate ids, unknown node references, an element joining a node to
 //! itself or of zero length, non-finite numbers, non-positive stiffness or slack
 //! length, more nodes or elements than the compiled capacity.
+#![deny(missing_docs)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
 use std::collections::HashMap;
@@ -61,7 +62,9 @@ use toml::Spanned;
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Deserialize, serde::Serialize)]
 #[serde(untagged)]
 pub enum Id {
+    /// An integer id (`id = 3`).
     Int(i64),
+    /// A string id (`id = "toe1"`).
     Str(String),
 }
 
@@ -166,9 +169,11 @@ struct FileTable {
 /// Why a model file was rejected.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelError {
+    /// The file as the caller named it.
     pub file: String,
     /// 1-based line, 0 when the error concerns the whole file.
     pub line: usize,
+    /// What is wrong: the field, the value and the limit.
     pub message: String,
 }
 
