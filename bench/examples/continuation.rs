@@ -28,7 +28,7 @@ fn sweep<T: Real>(label: &str) {
     let mut warm: DofVector<T, 16> = solve(&net, None, &built.solver).expect("solve").positions;
     let (mut plain, mut path, mut postures) = (0usize, 0usize, 0usize);
     for k in 1..=240i64 {
-        let angle = T::from_f64(((k % 120) - 60).abs() as f64 - 30.0);
+        let angle = T::from_f64((((k % 120) - 60).abs() as f64 - 30.0).to_radians());
         joints[0].place(&mut net, angle).expect("place");
         let s = solve(&net, Some(&warm), &built.solver).expect("solve");
         sim.set_joint_angle(0, angle).expect("angle");

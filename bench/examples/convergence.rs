@@ -21,7 +21,9 @@ fn main() {
     );
     for k in 1..=60i64 {
         let angle = ((k % 120) - 60).abs() as f64 - 30.0;
-        joints[0].place(&mut net, angle).expect("place");
+        joints[0]
+            .place(&mut net, angle.to_radians())
+            .expect("place");
         let mut row = format!("{angle}");
         for limit in 1..=4 {
             let mut settings = built.solver;

@@ -57,7 +57,9 @@ fn warm_sweep(id: u32, joint: usize) -> Box<dyn FnMut() -> f64> {
     Box::new(move || {
         k += 1;
         let angle = ((k % 120) - 60).abs() as f64 - 30.0;
-        joints[joint].place(&mut net, angle).expect("place");
+        joints[joint]
+            .place(&mut net, angle.to_radians())
+            .expect("place");
         solve_into(&net, Some(&warm), &settings, &mut s).expect("solve");
         warm = s.positions;
         s.force[0]
@@ -94,7 +96,7 @@ pub fn workload(name: &str) -> Option<Workload> {
             Box::new(move || {
                 k += 1;
                 let angle = ((k % 120) - 60).abs() as f64 - 30.0;
-                sim.set_joint_angle(0, angle).expect("angle");
+                sim.set_joint_angle(0, angle.to_radians()).expect("angle");
                 sim.step(1e-3).map_or(f64::NAN, |o| o.solution.force[0])
             })
         }
@@ -105,7 +107,7 @@ pub fn workload(name: &str) -> Option<Workload> {
             Box::new(move || {
                 k += 1;
                 joints[0]
-                    .place(&mut net, (k % 90) as f64 - 30.0)
+                    .place(&mut net, ((k % 90) as f64 - 30.0).to_radians())
                     .expect("place");
                 solve_into(&net, None, &settings, &mut s).expect("solve");
                 s.force[0]
@@ -136,7 +138,7 @@ pub fn workload(name: &str) -> Option<Workload> {
                     },
                 )
                 .expect("stimulation");
-                sim.set_joint_angle(0, 20.0 * (3.0 * t).sin())
+                sim.set_joint_angle(0, (20.0 * (3.0 * t).sin()).to_radians())
                     .expect("angle");
                 sim.step(1e-3).map_or(f64::NAN, |o| o.solution.force[0])
             })
@@ -182,12 +184,14 @@ pub fn pdm_sweep_spread(repeats: usize) -> (f64, f64, usize, usize) {
         let mut warm: Option<DofVector<f64, N>> = None;
         for (k, (t1, t2)) in steps.iter().enumerate() {
             if k % 90 == 0 {
-                joints[0].place(&mut net, -30.0).expect("place");
-                joints[1].place(&mut net, *t2).expect("place");
+                joints[0]
+                    .place(&mut net, -30.0_f64.to_radians())
+                    .expect("place");
+                joints[1].place(&mut net, t2.to_radians()).expect("place");
                 warm = Some(solve(&net, None, &settings).expect("solve").positions);
             }
-            joints[0].place(&mut net, *t1).expect("place");
-            joints[1].place(&mut net, *t2).expect("place");
+            joints[0].place(&mut net, t1.to_radians()).expect("place");
+            joints[1].place(&mut net, t2.to_radians()).expect("place");
             let start = std::time::Instant::now();
             let s = solve(&net, warm.as_ref(), &settings).expect("solve");
             best[k] = best[k].min(start.elapsed().as_secs_f64() * 1e9);

@@ -81,8 +81,7 @@ fn run<T: Real>(id: u32) -> Option<Run> {
         }
         for j in 0..joints.len() {
             let rad = if j == 0 { (0.6 * s).min(0.2) } else { 0.6 * s };
-            sim.set_joint_angle(j, T::from_f64(rad.to_degrees()))
-                .unwrap();
+            sim.set_joint_angle(j, T::from_f64(rad)).unwrap();
         }
         let o = *sim.step(T::from_f64(0.01)).unwrap_or_else(|e| {
             panic!("model {id} ({}) step {k}: {e}", core::any::type_name::<T>())

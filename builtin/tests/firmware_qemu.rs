@@ -80,7 +80,7 @@ fn host() -> Vec<[f32; 5]> {
                 },
             )
             .unwrap();
-            sim.set_joint_angle(0, angle.to_degrees()).unwrap();
+            sim.set_joint_angle(0, angle).unwrap();
             let o = sim.step(DT).unwrap();
             [
                 o.time.seconds() as f32,
@@ -112,7 +112,7 @@ fn host_pdm_fitted() -> (f32, f32) {
     .unwrap();
     let mut sum = 0.0f32;
     for k in 0..31u8 {
-        sim.set_joint_angle(0, f32::from(k)).unwrap();
+        sim.set_joint_angle(0, f32::from(k).to_radians()).unwrap();
         sum += sim.step(DT).unwrap().joint_torque[0];
     }
     let units = tendon_builtin::spec(tendon_builtin::THESIS_PDM)

@@ -34,7 +34,7 @@ fn fresh(
 ) -> Vec<f64> {
     let mut posed = *net;
     for (j, a) in joints.iter().zip(angles) {
-        j.place(&mut posed, *a).unwrap();
+        j.place(&mut posed, a.to_radians()).unwrap();
     }
     let s = equilibrium::solve(&posed, None, settings).unwrap();
     assert!(s.converged, "fresh solve at {angles:?} did not converge");
@@ -67,7 +67,7 @@ fn every_stepped_sweep_equals_fresh_solves() {
                     let mut angles = vec![other; joints.len()];
                     angles[0] = -30.0 + 5.0 * k as f64;
                     for (j, a) in angles.iter().enumerate() {
-                        sim.set_joint_angle(j, *a).unwrap();
+                        sim.set_joint_angle(j, a.to_radians()).unwrap();
                     }
                     for _ in 0..steps {
                         sim.step(0.01)

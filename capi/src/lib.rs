@@ -591,7 +591,7 @@ pub unsafe extern "C" fn tendon_set_joint_angle(
                 }));
             }
             s.sim
-                .set_joint_angle(joint as usize, (angle as R).to_degrees())
+                .set_joint_angle(joint as usize, angle as R)
                 .map_err(core_err)
         })
     }

@@ -71,8 +71,12 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
         let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
         for i in 0..=count {
             let toe1 = -30.0 + 90.0 * i as f64 / count as f64;
-            joints[0].place(&mut net, toe1).map_err(|e| e.to_string())?;
-            joints[1].place(&mut net, toe2).map_err(|e| e.to_string())?;
+            joints[0]
+                .place(&mut net, toe1.to_radians())
+                .map_err(|e| e.to_string())?;
+            joints[1]
+                .place(&mut net, toe2.to_radians())
+                .map_err(|e| e.to_string())?;
             let s = equilibrium::solve(&net, warm.as_ref(), &model.solver.settings())
                 .map_err(|e| e.to_string())?;
             let mut force = [0.0; 2];

@@ -89,7 +89,7 @@ pub fn sweep(
         angles[blocked] = closing.min(block_at);
         for (f, a) in FINGERS.iter().zip(angles) {
             joints[joint_of(f)]
-                .place(&mut net, a)
+                .place(&mut net, a.to_radians())
                 .map_err(|e| e.to_string())?;
         }
         let s = equilibrium::solve(&net, warm.as_ref(), &model.solver.settings())

@@ -163,20 +163,21 @@ impl<T: Real> Joint<T> {
         })
     }
 
-    /// Moves the node to joint angle `angle_deg` (degrees).
+    /// Moves the node to joint angle `angle` (radians, flexion positive): along
+    /// `direction` by the excursion `moment_arm · angle`.
     pub fn place<const N: usize, const E: usize>(
         &self,
         net: &mut Network<T, N, E>,
-        angle_deg: T,
+        angle: T,
     ) -> Result<(), Error> {
-        if !angle_deg.is_finite() {
+        if !angle.is_finite() {
             return Err(Error::NotFinite {
                 field: "joint angle",
                 index: self.node,
-                value: angle_deg.to_f64(),
+                value: angle.to_f64(),
             });
         }
-        let s = self.moment_arm * angle_deg * T::PI / T::from_f64(180.0);
+        let s = self.moment_arm * angle;
         net.set_position(
             self.node,
             self.neutral[0] + s * self.direction[0],

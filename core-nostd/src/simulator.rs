@@ -425,8 +425,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
-    /// Sets joint `joint` to `angle_deg` degrees (flexion positive), from the next step on.
-    pub fn set_joint_angle(&mut self, joint: usize, angle_deg: T) -> Result<(), Error> {
+    /// Sets joint `joint` to `angle` radians (flexion positive), from the next step on.
+    pub fn set_joint_angle(&mut self, joint: usize, angle: T) -> Result<(), Error> {
         let j = self
             .joints
             .get(joint)
@@ -437,8 +437,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 index: joint,
                 limit: self.joint_count(),
             })?;
-        j.place(&mut self.network, angle_deg)?;
-        self.joint_angle[joint] = angle_deg;
+        j.place(&mut self.network, angle)?;
+        self.joint_angle[joint] = angle;
         Ok(())
     }
 
@@ -893,7 +893,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn joint_count(&self) -> usize {
         self.joints.iter().flatten().count()
     }
-    /// Joint `joint`'s angle as last set, degrees (0 beyond the joint count).
+    /// Joint `joint`'s angle as last set, radians (0 beyond the joint count).
     pub fn joint_angle(&self, joint: usize) -> T {
         self.joint_angle.get(joint).copied().unwrap_or(T::ZERO)
     }

@@ -199,11 +199,11 @@ fn simulator_steps_started_from_the_extrapolation_reach_the_cold_equilibria() {
         .chain((1..=30).map(|k| (-30.0, 2.0 * k as f64)))
         .collect();
     for (k, &(toe1, toe2)) in postures.iter().enumerate() {
-        sim.set_joint_angle(0, toe1).unwrap();
-        sim.set_joint_angle(1, toe2).unwrap();
+        sim.set_joint_angle(0, toe1.to_radians()).unwrap();
+        sim.set_joint_angle(1, toe2.to_radians()).unwrap();
         let out = *sim.step(1e-3).unwrap();
-        joints[0].place(&mut reference, toe1).unwrap();
-        joints[1].place(&mut reference, toe2).unwrap();
+        joints[0].place(&mut reference, toe1.to_radians()).unwrap();
+        joints[1].place(&mut reference, toe2.to_radians()).unwrap();
         let cold = solve(&reference, None, &settings).unwrap();
         // (Positions are not compared: with a toe far enough flexed its tendon goes slack
         // and the PDM is free to turn, so the equilibrium positions are a set; the forces
@@ -237,9 +237,9 @@ fn on_a_smooth_sweep_the_simulator_takes_fewer_newton_iterations_than_the_last_e
     let (mut with_path, mut from_last) = (0, 0);
     for k in 1..=20 {
         let toe1 = k as f64;
-        sim.set_joint_angle(0, toe1).unwrap();
+        sim.set_joint_angle(0, toe1.to_radians()).unwrap();
         with_path += sim.step(1e-3).unwrap().solution.iterations;
-        joints[0].place(&mut reference, toe1).unwrap();
+        joints[0].place(&mut reference, toe1.to_radians()).unwrap();
         let plain = solve(&reference, Some(&warm), &settings).unwrap();
         from_last += plain.iterations;
         warm = plain.positions;

@@ -139,7 +139,7 @@ fn joint_angle_moves_the_toe_and_changes_the_force() {
     let l = LTS + LOPT;
     let (mut sim, m) = chain(0.5, l);
     let before = sim.outputs().solution.force[1];
-    sim.set_joint_angle(0, 20.0).unwrap();
+    sim.set_joint_angle(0, 20.0_f64.to_radians()).unwrap();
     let o = *sim.step(0.001).unwrap();
     let stretch = MOMENT_ARM * 20f64.to_radians();
     let unit = m.equilibrium(l + stretch, o.activation[0]).unwrap();
@@ -252,8 +252,11 @@ fn bad_input_is_an_error_and_changes_nothing() {
     }
     assert!(sim.set_excitation(1, 0.5).is_err(), "element 1 is a tendon");
     assert!(sim.set_excitation(7, 0.5).is_err());
-    assert!(sim.set_joint_angle(0, f64::NAN).is_err());
-    assert!(sim.set_joint_angle(1, 10.0).is_err(), "only one joint");
+    assert!(sim.set_joint_angle(0, (f64::NAN).to_radians()).is_err());
+    assert!(
+        sim.set_joint_angle(1, 10.0_f64.to_radians()).is_err(),
+        "only one joint"
+    );
     assert!(
         sim.set_endpoint_position(1, 0.1, 0.0).is_err(),
         "node 1 is free"
@@ -287,7 +290,7 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     let (mut sim, m) = unit_to_toe(SimulatorSettings::default());
     sim.step(0.001).unwrap();
     let before = *sim.outputs();
-    let reach = -(LOPT * 1.2) / MOMENT_ARM * 180.0 / std::f64::consts::PI;
+    let reach = -(LOPT * 1.2) / MOMENT_ARM; // rad
     sim.set_joint_angle(0, reach).unwrap();
     // A new excitation, so that the failed step would have changed the activation too.
     sim.set_excitation(0, 1.0).unwrap();
@@ -299,7 +302,7 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     assert_eq!(sim.network().elements(), network_before.elements());
     sim.set_excitation(0, 0.5).unwrap(); // the steady excitation of the start
                                          // Back in reach, stepping goes on.
-    sim.set_joint_angle(0, 0.0).unwrap();
+    sim.set_joint_angle(0, 0.0_f64.to_radians()).unwrap();
     let o = *sim.step(0.001).unwrap();
     let unit = m.equilibrium(LTS + LOPT, o.activation[0]).unwrap();
     assert!((o.solution.force[0] - unit.force).abs() <= 1e-9 * FMAX);
@@ -325,11 +328,11 @@ fn a_failed_step_leaves_no_trace_in_the_trajectory() {
     let (mut a, mut b) = (build(), build());
     // Shorter than the tendon's slack length: no fiber length balances it, so a step and a
     // refresh there fail.
-    let reach = -(LOPT * 1.2) / MOMENT_ARM * 180.0 / std::f64::consts::PI;
+    let reach = -(LOPT * 1.2) / MOMENT_ARM; // rad
     a.set_joint_angle(0, reach).unwrap();
     assert!(a.step(0.001).is_err());
     assert!(a.refresh().is_err());
-    a.set_joint_angle(0, 0.0).unwrap();
+    a.set_joint_angle(0, 0.0_f64.to_radians()).unwrap();
     for k in 0..5 {
         let (oa, ob) = (*a.step(0.001).unwrap(), *b.step(0.001).unwrap());
         assert_eq!(oa.time, ob.time, "step {k}");
@@ -354,7 +357,7 @@ fn warm_start_and_reset() {
         o.solution.iterations
     );
     sim.set_excitation(0, 1.0).unwrap();
-    sim.set_joint_angle(0, 15.0).unwrap();
+    sim.set_joint_angle(0, 15.0_f64.to_radians()).unwrap();
     for _ in 0..20 {
         sim.step(0.001).unwrap();
     }
@@ -405,7 +408,7 @@ fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
     let (mut sim, m) = chain(0.5, l);
     sim.step(0.001).unwrap();
     let t = sim.outputs().time;
-    sim.set_joint_angle(0, 25.0).unwrap();
+    sim.set_joint_angle(0, 25.0_f64.to_radians()).unwrap();
     let o = *sim.refresh().unwrap();
     assert_eq!(o.time, t);
     let unit = m
@@ -424,9 +427,9 @@ fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
     a.set_excitation(0, 1.0).unwrap();
     b.set_excitation(0, 1.0).unwrap();
     a.step(0.002).unwrap();
-    a.set_joint_angle(0, -10.0).unwrap();
+    a.set_joint_angle(0, -10.0_f64.to_radians()).unwrap();
     let ra = *a.refresh().unwrap();
-    b.set_joint_angle(0, -10.0).unwrap();
+    b.set_joint_angle(0, -10.0_f64.to_radians()).unwrap();
     let rb = *b.step(0.002).unwrap();
     assert!(
         (ra.solution.force[0] - rb.solution.force[0]).abs() <= 1e-7 * FMAX,
@@ -450,7 +453,7 @@ fn saved_state_restores_exactly_into_another_simulator() {
     )
     .unwrap();
     for k in 0..30 {
-        a.set_joint_angle(0, k as f64).unwrap();
+        a.set_joint_angle(0, (k as f64).to_radians()).unwrap();
         a.step(0.001).unwrap();
     }
     let mut saved = [0.0; Sim::SAVED_LEN];
@@ -473,8 +476,8 @@ fn saved_state_restores_exactly_into_another_simulator() {
     );
     assert_eq!(b.outputs().time, a.outputs().time);
     for k in 30..60 {
-        a.set_joint_angle(0, k as f64).unwrap();
-        b.set_joint_angle(0, k as f64).unwrap();
+        a.set_joint_angle(0, (k as f64).to_radians()).unwrap();
+        b.set_joint_angle(0, (k as f64).to_radians()).unwrap();
         let (oa, ob) = (*a.step(0.001).unwrap(), *b.step(0.001).unwrap());
         assert_eq!(oa.solution.force, ob.solution.force, "step {k}");
         assert_eq!(oa.activation, ob.activation);
@@ -491,8 +494,8 @@ fn refreshing_outputs_never_changes_the_trajectory() {
     b.set_excitation(0, 1.0).unwrap();
     for k in 0..40 {
         let angle = 20.0 * (k as f64 / 7.0).sin();
-        a.set_joint_angle(0, angle).unwrap();
-        b.set_joint_angle(0, angle).unwrap();
+        a.set_joint_angle(0, angle.to_radians()).unwrap();
+        b.set_joint_angle(0, angle.to_radians()).unwrap();
         b.refresh().unwrap(); // an importer reading outputs before the step
         let (fa, fb) = (
             a.step(0.001).unwrap().solution.force,
@@ -547,7 +550,7 @@ fn f32_time_advances_after_262144_seconds() {
     for k in 1..=20 {
         let angle = k as f32 * 0.5;
         for s in [&mut early, &mut late] {
-            s.set_joint_angle(0, angle).unwrap();
+            s.set_joint_angle(0, angle.to_radians()).unwrap();
         }
         let a = *early.step(0.01).unwrap();
         let b = *late.step(0.01).unwrap();

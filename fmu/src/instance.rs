@@ -420,7 +420,7 @@ impl Instance {
             )
         };
         let r = match s {
-            Source::JointAngle(j) => sim.set_joint_angle(j, self.value_of(s).to_degrees()),
+            Source::JointAngle(j) => sim.set_joint_angle(j, self.value_of(s)),
             Source::EndpointPosition(n, _) => {
                 sim.set_endpoint_position(n, length(n, 0), length(n, 1))
             }

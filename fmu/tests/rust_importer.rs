@@ -43,7 +43,7 @@ fn reference() -> Vec<f64> {
     sim.set_excitation(0, 1.0).unwrap();
     (0..STEPS)
         .map(|k| {
-            sim.set_joint_angle(0, angle(k).to_degrees()).unwrap();
+            sim.set_joint_angle(0, angle(k)).unwrap();
             sim.step(H).unwrap().solution.force[0]
         })
         .collect()

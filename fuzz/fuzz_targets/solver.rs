@@ -105,7 +105,7 @@ fuzz_target!(|data: &[u8]| {
     };
     for _ in 0..(b.byte() % 6) {
         let before = *sim.outputs();
-        let _ = sim.set_joint_angle(0, b.real() * 10.0);
+        let _ = sim.set_joint_angle(0, (b.real() * 10.0).to_radians());
         let _ = sim.set_excitation(b.byte() as usize % 12, b.real());
         match sim.step(b.real()) {
             Ok(o) => assert!(

@@ -97,7 +97,7 @@ fn run() -> Result<(), tendon_core::Error> {
             frequency,
         };
         sim.set_stimulation(0, stim)?;
-        sim.set_joint_angle(0, angle.to_degrees())?;
+        sim.set_joint_angle(0, angle)?;
         let o = sim.step(DT)?;
         let first = |a: &[f32]| a.first().copied().unwrap_or(0.0);
         let second = |a: &[f32]| a.get(1).copied().unwrap_or(0.0);
@@ -124,12 +124,12 @@ fn run() -> Result<(), tendon_core::Error> {
 /// is the same posture through the C ABI).
 type PdmSim = Simulator<f32, 8, 8, 2>;
 
-/// One nonlinear PDM posture: Toe1 moved to `toe1_deg`, the equilibrium re-solved warm from
+/// One nonlinear PDM posture: Toe1 moved to `toe1` (rad), the equilibrium re-solved warm from
 /// the previous posture. Not inlined, for `count-insns ... pdm_step_fitted`.
 #[inline(never)]
 #[no_mangle]
-fn pdm_step_fitted(sim: &mut PdmSim, toe1_deg: f32) -> Result<f32, tendon_core::Error> {
-    sim.set_joint_angle(0, toe1_deg)?;
+fn pdm_step_fitted(sim: &mut PdmSim, toe1: f32) -> Result<f32, tendon_core::Error> {
+    sim.set_joint_angle(0, toe1)?;
     Ok(sim.step(DT)?.joint_torque[0])
 }
 
@@ -147,7 +147,7 @@ fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
     let mut sim = PdmSim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     let mut sum = 0.0f32;
     for k in 0..31u8 {
-        sum += pdm_step_fitted(&mut sim, f32::from(k))?;
+        sum += pdm_step_fitted(&mut sim, f32::from(k).to_radians())?;
     }
     hprintln!("pdm_fitted_torque_sum_bits={:08x}", sum.to_bits());
     Ok(())
