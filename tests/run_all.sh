@@ -68,7 +68,8 @@ echo "== FMUs (FMI 2.0 and 3.0 co-simulation)"
 cargo xtask fmu
 echo "== C header up to date with cbindgen"
 cargo xtask header --check
-echo "== tests (unit, Octave cross-checks, CLI end-to-end)"
+echo "== tests (unit, Octave cross-checks, CLI end-to-end); a missing outside tool fails here"
+export TENDON_REQUIRE_TOOLS=1
 cargo test --workspace --locked
 echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"
 MPLBACKEND=Agg .venv/bin/python examples/python/posture_sweep.py --check

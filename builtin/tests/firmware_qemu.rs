@@ -5,7 +5,7 @@
 //! bit for the Rust firmware (same code, IEEE single, software libm), to the C firmware's
 //! printed precision otherwise (its schedule uses newlib's sinf).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use tendon_core::muscle::fes::Stimulation;
@@ -13,24 +13,9 @@ use tendon_core::network::Network;
 use tendon_core::posture::Joint;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 use tendon_core::spec::Quantity;
+use tendon_crosscheck::{root, run};
 
 include!("../../examples/firmware-cortex-m/schedule.rs");
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn run(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
-    assert!(
-        o.status.success(),
-        "{cmd:?} failed ({}): {}{}",
-        o.status,
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
 
 fn qemu(elf: &Path) -> String {
     run(Command::new("timeout")
@@ -132,6 +117,13 @@ fn report(out: &str, key: &str) -> usize {
 
 #[test]
 fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
+    use tendon_crosscheck::{need, Tool};
+    if !need(
+        Tool::Qemu,
+        "firmware_runs_under_qemu_and_matches_the_host_f32_build",
+    ) {
+        return;
+    }
     let reference = host();
     let fw = root().join("examples/firmware-cortex-m");
 

@@ -8,21 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use tendon_crosscheck::*;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn run(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
-    assert!(
-        o.status.success(),
-        "{cmd:?} failed: {}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
+use tendon_crosscheck::{root, run};
 
 fn pkg(prefix: &Path, args: &[&str]) -> Vec<String> {
     let out = run(Command::new("pkg-config")
@@ -108,6 +94,12 @@ fn solve_json(path: &Path) -> serde_json::Value {
 
 #[test]
 fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::CToolchain,
+        "c_and_cpp_examples_build_run_clean_and_match_tendon_solve",
+    ) {
+        return;
+    }
     let dir = scratch("capi-examples");
     let prefix = dir.join("prefix");
     run(Command::new(env!("CARGO"))

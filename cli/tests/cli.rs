@@ -29,6 +29,12 @@ fn sweep(dir: &Path, network: &str, table: &Path, extra: &[&str]) -> (Output, st
 
 #[test]
 fn thesis_sweep_matches_octave_for_both_networks() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Octave,
+        "thesis_sweep_matches_octave_for_both_networks",
+    ) {
+        return;
+    }
     let dir = scratch("cli-octave");
     let mut rng = Rng(0xc11_0c7a);
     for network in ["parallel", "pdm"] {

@@ -8,11 +8,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use tendon_crosscheck::root;
 use tendon_crosscheck::*;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
 
 fn build_fmus() {
     let s = Command::new(env!("CARGO"))
@@ -232,6 +229,12 @@ fn check(version: u32) {
 
 #[test]
 fn fmus_in_fmpy() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["fmpy", "numpy"]),
+        "fmus_in_fmpy",
+    ) {
+        return;
+    }
     build_fmus();
     check(2);
     check(3);
@@ -242,6 +245,12 @@ fn fmus_in_fmpy() {
 /// at random its finger forces equal `tendon solve` on the same posture.
 #[test]
 fn human_pdm_fmu_matches_tendon_solve() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["fmpy", "numpy"]),
+        "human_pdm_fmu_matches_tendon_solve",
+    ) {
+        return;
+    }
     let dir = scratch("fmu-human");
     let model = root().join("models/human/ecrl_fdp_pdm.toml");
     let s = Command::new(env!("CARGO"))

@@ -5,23 +5,10 @@
 //! rigid implant) giving F/4 to every finger at unequal postures; a rigid join of linear
 //! tendons splitting as k_i/Σk. Variants are built by `models/human/make_models.py`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use tendon_crosscheck::*;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn run(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
-    assert!(
-        o.status.success(),
-        "{cmd:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
+use tendon_crosscheck::{root, run};
 
 fn variant(dir: &Path, args: &[&str]) {
     run(Command::new("python3")
@@ -84,6 +71,12 @@ const README_FIGURES: [(&str, f64, [f64; 4], f64); 4] = [
 
 #[test]
 fn the_blocked_finger_takes_the_coupled_force_and_the_pdm_shares_it() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "scipy", "opensim"]),
+        "the_blocked_finger_takes_the_coupled_force_and_the_pdm_shares_it",
+    ) {
+        return;
+    }
     let dir = scratch("human-grasp");
     let rows = grasp(&dir, &[]);
     for (net, closing, f, muscle) in &rows {
@@ -277,6 +270,12 @@ fn each_differential_balances_its_moment_about_its_apex() {
 
 #[test]
 fn an_ideal_differential_tree_gives_each_finger_a_quarter() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "scipy", "opensim"]),
+        "an_ideal_differential_tree_gives_each_finger_a_quarter",
+    ) {
+        return;
+    }
     let dir = scratch("human-ideal");
     // Apex offsets 100× smaller, implant 1000× stiffer: the struts rock about points on
     // their own lines, so every finger gets F/4 whatever the postures (within range).
@@ -329,6 +328,12 @@ fn an_ideal_differential_tree_gives_each_finger_a_quarter() {
 
 #[test]
 fn a_rigid_join_of_linear_tendons_splits_by_stiffness() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "scipy", "opensim"]),
+        "a_rigid_join_of_linear_tendons_splits_by_stiffness",
+    ) {
+        return;
+    }
     let dir = scratch("human-join");
     // Long (5 m) linear FDP tendons from the one suture node: nearly parallel, all
     // stretched by the suture's displacement, so tension_i / Σ = k_i / Σk.

@@ -38,6 +38,12 @@ fn node(id: &str, x: f64, fixed: bool) -> String {
 
 #[test]
 fn muscle_paths_match_opensim_equilibrium() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "opensim"]),
+        "muscle_paths_match_opensim_equilibrium",
+    ) {
+        return;
+    }
     let dir = scratch("muscle-opensim");
     let mut rng = Rng(0x0915_1a2e);
     // (Fmax N, l_opt m, l_ts m, pennation rad): Holzbaur et al. 2005 ECRL, FDP2, and others.
@@ -151,6 +157,12 @@ fn a_muscle_shorter_than_its_tendon_reports_no_equilibrium() {
 /// OpenSim's curve at the length `tendon solve` reports, and the suture node balances.
 #[test]
 fn shipped_muscle_example_agrees_with_opensim_curves() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "opensim"]),
+        "shipped_muscle_example_agrees_with_opensim_curves",
+    ) {
+        return;
+    }
     let dir = scratch("muscle-example");
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../models/muscle/ecrl_to_two_tendons.toml");

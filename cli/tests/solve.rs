@@ -140,11 +140,23 @@ fn compare_with_scipy_shaped(seed: u64, count: usize, struts: bool, shape: &Netw
 
 #[test]
 fn random_tendon_networks_match_scipy_energy_minimum() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "scipy"]),
+        "random_tendon_networks_match_scipy_energy_minimum",
+    ) {
+        return;
+    }
     compare_with_scipy(0x7e4d_0001, 40, false);
 }
 
 #[test]
 fn random_networks_with_struts_match_scipy_energy_minimum() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "scipy"]),
+        "random_networks_with_struts_match_scipy_energy_minimum",
+    ) {
+        return;
+    }
     compare_with_scipy(0x7e4d_0002, 30, true);
 }
 
@@ -153,6 +165,12 @@ fn random_networks_with_struts_match_scipy_energy_minimum() {
 /// The energy is convex, so the minimum is unique and must agree.
 #[test]
 fn large_displacement_tendon_networks_match_scipy_energy_minimum() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "scipy"]),
+        "large_displacement_tendon_networks_match_scipy_energy_minimum",
+    ) {
+        return;
+    }
     let shape = NetworkShape {
         max_free: 10,
         stiffness: (10.0, 10000.0),

@@ -1,12 +1,93 @@
-//! Helpers shared by the cross-check tests: deterministic random inputs, GNU Octave as
-//! the independent reference, CSV reading and tolerance checks.
+//! Helpers shared by the cross-check tests: the outside tools they need ([`need`]),
+//! deterministic random inputs, GNU Octave and Python as independent references, CSV
+//! reading and tolerance checks.
 //!
-//! Octave is required, not optional: a missing `octave-cli` fails the test with the
-//! install command (`tests/run_all.sh` installs it on a fresh machine).
+//! A test that needs an outside tool asks [`need`] first. Under `tests/run_all.sh`, which
+//! installs every tool and sets `TENDON_REQUIRE_TOOLS=1`, a missing tool fails the test with
+//! the install command; under a plain `cargo test` on a machine without it, the test says
+//! on stderr that it is skipped and why, and passes.
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// An outside program a test runs as its reference or its toolchain.
+#[derive(Clone, Copy, Debug)]
+pub enum Tool {
+    /// GNU Octave (`octave-cli`), running the seed's appendix code.
+    Octave,
+    /// The project's Python venv (`.venv`, made by `tests/run_all.sh`) with these modules.
+    Python(&'static [&'static str]),
+    /// gcc, g++, cmake, pkg-config and valgrind: the C and C++ examples as a C user builds them.
+    CToolchain,
+    /// `qemu-system-arm`, `arm-none-eabi-gcc` with newlib and the `thumbv7em-none-eabihf`
+    /// Rust target: the Cortex-M firmware.
+    Qemu,
+}
+
+impl Tool {
+    fn present(self) -> bool {
+        let runs = |program: &str, args: &[&str]| {
+            Command::new(program)
+                .args(args)
+                .output()
+                .is_ok_and(|o| o.status.success())
+        };
+        match self {
+            Tool::Octave => runs("octave-cli", &["--version"]),
+            Tool::Python(modules) => {
+                let py = root().join(".venv").join("bin").join("python");
+                let import = format!("import {}", modules.join(", "));
+                py.exists() && runs(py.to_str().unwrap_or(""), &["-c", &import])
+            }
+            Tool::CToolchain => ["gcc", "g++", "cmake", "pkg-config", "valgrind"]
+                .iter()
+                .all(|p| runs(p, &["--version"])),
+            Tool::Qemu => {
+                let target = Command::new("rustup")
+                    .args(["target", "list", "--installed"])
+                    .output()
+                    .is_ok_and(|o| {
+                        String::from_utf8_lossy(&o.stdout).contains("thumbv7em-none-eabihf")
+                    });
+                target
+                    && runs("qemu-system-arm", &["--version"])
+                    && runs("arm-none-eabi-gcc", &["--version"])
+            }
+        }
+    }
+
+    fn install(self) -> String {
+        match self {
+            Tool::Octave => "apt-get install -y octave".into(),
+            Tool::Python(modules) => format!(
+                "python3 -m venv .venv && .venv/bin/pip install {}",
+                modules.join(" ")
+            ),
+            Tool::CToolchain => "apt-get install -y gcc g++ cmake pkg-config valgrind".into(),
+            Tool::Qemu => {
+                "apt-get install -y qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi; rustup target add thumbv7em-none-eabihf".into()
+            }
+        }
+    }
+}
+
+/// Whether `test` can run: `true` when `tool` is here. Without it: under
+/// `tests/run_all.sh` (`TENDON_REQUIRE_TOOLS=1`) the test fails, naming the install
+/// command; otherwise it prints that it is skipped and why, and the caller returns.
+pub fn need(tool: Tool, test: &str) -> bool {
+    if tool.present() {
+        return true;
+    }
+    let why = format!("{test} needs {tool:?}, which is not installed (`{}`; tests/run_all.sh installs everything)", tool.install());
+    if std::env::var_os("TENDON_REQUIRE_TOOLS").is_some() {
+        panic!("{why}");
+    }
+    // Straight to the stream, past the test harness's capture, so a passing run shows it.
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "skipped: {why}");
+    false
+}
 
 /// The workspace root.
 pub fn root() -> PathBuf {
@@ -14,6 +95,20 @@ pub fn root() -> PathBuf {
         .parent()
         .unwrap()
         .to_path_buf()
+}
+
+/// Runs `cmd` to success and returns its standard output; a failure shows its status and
+/// both outputs.
+pub fn run(cmd: &mut Command) -> String {
+    let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    assert!(
+        o.status.success(),
+        "{cmd:?} failed ({}): {}{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap_or_default()
 }
 
 /// A fresh scratch directory under `target/crosscheck/<name>`.

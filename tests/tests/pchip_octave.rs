@@ -7,6 +7,12 @@ use tendon_crosscheck::*;
 
 #[test]
 fn pchip_matches_octave_on_random_data() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Octave,
+        "pchip_matches_octave_on_random_data",
+    ) {
+        return;
+    }
     let dir = scratch("pchip");
     let mut rng = Rng(0x9c41_7e57);
     let mut tables = Vec::new();

@@ -56,6 +56,12 @@ fn rel(a: f64, b: f64, floor: f64) -> f64 {
 
 #[test]
 fn curves_equilibria_and_activation_match_opensim() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "opensim"]),
+        "curves_equilibria_and_activation_match_opensim",
+    ) {
+        return;
+    }
     let dir = scratch("thelen-opensim");
     let mut rng = Rng(0x7e1e_2003);
     let ms = muscles();
@@ -246,6 +252,12 @@ fn curves_equilibria_and_activation_match_opensim() {
 /// and be small at 0.1 ms.
 #[test]
 fn simulator_fiber_dynamics_converge_to_opensim_forward_dynamics() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Python(&["numpy", "opensim"]),
+        "simulator_fiber_dynamics_converge_to_opensim_forward_dynamics",
+    ) {
+        return;
+    }
     use tendon_core::network::Network;
     use tendon_core::simulator::{Simulator, SimulatorSettings};
     let dir = scratch("thelen-opensim-forward");

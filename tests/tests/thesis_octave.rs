@@ -88,10 +88,22 @@ fn check(network: ThesisNetwork, seed: u64, cases: usize) {
 
 #[test]
 fn parallel_network_matches_octave_appendix_f21() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Octave,
+        "parallel_network_matches_octave_appendix_f21",
+    ) {
+        return;
+    }
     check(ThesisNetwork::Parallel, 0x5eed_0001, 6);
 }
 
 #[test]
 fn pdm_network_matches_octave_appendix_f22() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Octave,
+        "pdm_network_matches_octave_appendix_f22",
+    ) {
+        return;
+    }
     check(ThesisNetwork::Pdm, 0x5eed_0002, 6);
 }
