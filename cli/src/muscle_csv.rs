@@ -1,4 +1,4 @@
-//! The measured muscle table of `--muscle-csv` (SPEC.md): a header line, then rows
+//! The measured muscle table of `--muscle-csv` (docs/cli.md): a header line, then rows
 //! `toe1_angle_deg,torque`. Every rejection names the file, the line and the value.
 
 use std::fmt;

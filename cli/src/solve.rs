@@ -1,5 +1,5 @@
 //! `tendon solve MODEL.toml`: model file → fixed-size network → nonlinear equilibrium →
-//! SPEC.md's JSON on stdout.
+//! the JSON of docs/cli.md on stdout.
 
 use std::path::Path;
 
@@ -11,7 +11,7 @@ use tendon_model::Model;
 pub const MAX_NODES: usize = 32;
 pub const MAX_ELEMENTS: usize = 64;
 
-/// The solved model as SPEC.md's JSON object, and whether the only balance found inverts a
+/// The solved model as the JSON object of docs/cli.md, and whether the only balance found inverts a
 /// strut triangle (`Solution::inverted`, which the JSON does not carry).
 pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
     let (net, _) = model

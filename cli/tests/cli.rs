@@ -1,4 +1,4 @@
-//! End-to-end checks of the `tendon` binary: the SPEC.md contract of `thesis-sweep`
+//! End-to-end checks of the `tendon` binary: the contract (docs/cli.md) of `thesis-sweep`
 //! against GNU Octave running the appendix code, the plot, and bad input.
 
 use std::path::Path;
@@ -41,7 +41,7 @@ fn thesis_sweep_matches_octave_for_both_networks() {
         let table = random_table(&mut rng);
         let csv = dir.join(format!("muscle-{network}.csv"));
         write_table(&csv, &table);
-        // Default scale: 1.0 for parallel, 1.2 for pdm (SPEC.md).
+        // Default scale: 1.0 for parallel, 1.2 for pdm (docs/cli.md).
         let scale = if network == "pdm" { "1.2" } else { "1.0" };
         let (o, out) = sweep(&dir, network, &csv, &[]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -1,5 +1,5 @@
 //! `tendon solve` against an independent solver (SciPy minimising the potential energy,
-//! `tests/python/energy_min.py`) on random networks, and the SPEC.md JSON contract.
+//! `tests/python/energy_min.py`) on random networks, and the JSON contract (docs/cli.md).
 
 use std::process::Command;
 use tendon_crosscheck::*;

@@ -1,7 +1,7 @@
 //! Constitutive laws of the axial elements in the nonlinear mode.
 //!
 //! A tendon is tension-only: with slack length `L₀` and stiffness `k` (force per unit
-//! extension, SPEC.md) its tension is `T = k·max(l − L₀, 0)` and its strain energy
+//! extension) its tension is `T = k·max(l − L₀, 0)` and its strain energy
 //! `U = ½k·max(l − L₀, 0)²`. Because `t ↦ ½k·max(t, 0)²` is convex and non-decreasing
 //! and `l = |x_to − x_from|` is convex in the node positions, `U` is convex: a network
 //! of tendons under fixed loads has a convex total potential energy, which the solver

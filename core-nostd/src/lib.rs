@@ -120,6 +120,11 @@ pub mod simulator;
 pub mod spec;
 pub mod thesis;
 
+/// The README's example, run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
+
 pub use equilibrium::{solve, Settings, Solution};
 pub use error::Error;
 pub use network::{ElementKind, Network};

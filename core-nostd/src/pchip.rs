@@ -1,7 +1,7 @@
 //! Piecewise cubic Hermite interpolation, identical to MATLAB/Octave `pchip`.
 //!
 //! The thesis fits the measured active torque–angle table with a piecewise cubic
-//! interpolant (seed §3.2.2, §3.3.1) and drives the network with it. SPEC.md fixes that
+//! interpolant (seed §3.2.2, §3.3.1) and drives the network with it. The CLI contract (docs/cli.md) fixes that
 //! interpolant as `pchip`. The slopes are SLATEC `DPCHIM` (Fritsch & Carlson 1980 with
 //! the Brodlie modification of Butland's formula), which is what Octave's
 //! `__pchip_deriv__` calls and what MATLAB's `pchip` computes; the end slopes use the

@@ -1,4 +1,4 @@
-//! Model files: TOML descriptions of tendon networks (SPEC.md), parsed and validated at
+//! Model files: TOML descriptions of tendon networks (models/README.md), parsed and validated at
 //! the boundary into `tendon-core`'s fixed-size [`Network`]. Hosted only (the core stays
 //! `no_std`); the CLI, the FMU and the hosted C ABI share this crate.
 //!

@@ -6,7 +6,7 @@
 //!
 //! A sweep is 3 Toe2 poses (outer) × 100 sweep indices (inner). At index `n` the muscle
 //! length is `L_M(n) = linspace(0, 2, 100)(n)`, which chapter 4.3.1 maps to the Toe1 MTP
-//! angle `−30 + 45·L` degrees; the muscle force is supplied by the caller (SPEC.md:
+//! angle `−30 + 45·L` degrees; the muscle force is supplied by the caller (docs/cli.md:
 //! `scale · pchip(angles, torques, −30 + 45·L)`, see [`muscle_force`]).
 //!
 //! Where the appendix code departs from its own prose (Tables 3.2.2/4.2.1) the code is
@@ -47,7 +47,7 @@ pub enum ThesisNetwork {
 }
 
 impl ThesisNetwork {
-    /// SPEC.md: the muscle curve is scaled by 1.0 in chapter 3 and by 1.2 in chapter 4
+    /// docs/cli.md: the muscle curve is scaled by 1.0 in chapter 3 and by 1.2 in chapter 4
     /// (F.2.2: `init_FLR_CURVE = actFit(L_M) .* 1.2`).
     pub fn default_scale(self) -> f64 {
         match self {
@@ -74,7 +74,7 @@ pub struct ToeForces<T> {
     pub toe2: T,
 }
 
-/// One row of the sweep CSV (SPEC.md contract).
+/// One row of the sweep CSV (the CLI contract, docs/cli.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepRow<T> {
     /// Row number.
@@ -97,7 +97,7 @@ pub fn toe1_angle_deg<T: Real>(l: T) -> T {
     T::from_f64(-30.0) + T::from_f64(45.0) * l
 }
 
-/// `scale · pchip(angles, torques, −30 + 45·L)` (SPEC.md, thesis-sweep contract).
+/// `scale · pchip(angles, torques, −30 + 45·L)` (the thesis-sweep contract, docs/cli.md).
 pub fn muscle_force<T: Real, const M: usize>(curve: &Pchip<T, M>, scale: T, l: T) -> T {
     scale * curve.eval(toe1_angle_deg(l))
 }
