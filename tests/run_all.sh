@@ -56,6 +56,8 @@ cargo fmt --all --check
 (cd fuzz && cargo fmt --check)
 (cd examples/firmware-cortex-m/rust && cargo fmt --check)
 cargo clippy --workspace --all-targets --locked -- -D warnings
+echo "== API documentation (rustdoc, missing docs and broken links are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi
 echo "== the documented Rust versions: libraries and CLI (Cargo.toml), tools (xtask/Cargo.toml)"
 msrv=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' Cargo.toml)
 tools=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' xtask/Cargo.toml)

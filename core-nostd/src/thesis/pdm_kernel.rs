@@ -1,6 +1,6 @@
 //! The F.2.2 procedure for the thesis PDM's own topology, without the generic network.
 //!
-//! [`super::two_pass`] solves any network: it builds one (validating each node and
+//! [`super::two_pass()`] solves any network: it builds one (validating each node and
 //! element), finds the free slots, gathers the force method's columns and matches their
 //! ends pairwise to assemble the Gram matrix. For the thesis PDM all of that is the same
 //! at every posture — six elements, Node0, Node1, NodeA, NodeB free, the toes held, and

@@ -1,0 +1,153 @@
+//! The tangent stiffness `Kₑ = k_m·n nᵀ + (T/l)(I − n nᵀ)` per element (material plus
+//! geometric), assembled over the free nodes, and the Newton step it gives.
+
+use super::evaluate::Evaluation;
+use crate::dofs::{DofMatrix, DofVector};
+use crate::linalg::{ldlt_blocks, ldlt_blocks_solve};
+use crate::network::Network;
+use crate::real::Real;
+
+/// Which part of the tangent [`assemble_tangent`] builds.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum TangentPart {
+    /// The consistent tangent (quadratic convergence), indefinite if a strut is
+    /// compressed enough.
+    Consistent,
+    /// Without the negative geometric stiffness of struts in compression: positive
+    /// semidefinite, so the step is a descent direction.
+    PositiveSemidefinite,
+}
+
+/// Assembles the tangent of the evaluated state `ev` into the leading
+/// `free × free` node blocks of `k`; the rest of `k` is not touched, so the cost
+/// follows the network, not the capacity. Per element `Kₑ = k_m·n nᵀ + (T/l)(I − n nᵀ)`.
+pub(super) fn assemble_tangent<
+    T: Real,
+    const N: usize,
+    const E: usize,
+    const P: usize,
+    const F: usize,
+    const M: usize,
+>(
+    net: &Network<T, N, E>,
+    ev: &Evaluation<T, P, F>,
+    slot: &[usize; P],
+    free: usize,
+    part: TangentPart,
+    k: &mut DofMatrix<T, M>,
+) {
+    // The lower block triangle only: the factorisation reads nothing else.
+    k.clear_lower_leading(free);
+    for (e, es) in net.elements().iter().zip(ev.elements.iter()) {
+        let (st, g, n) = (&es.state, es.geometric, es.direction);
+        if n == [T::ZERO; 2] {
+            continue; // coincident ends
+        }
+        let (sa, sb) = (
+            slot.get(e.from).copied().unwrap_or(usize::MAX),
+            slot.get(e.to).copied().unwrap_or(usize::MAX),
+        );
+        if sa == usize::MAX && sb == usize::MAX {
+            continue;
+        }
+        let mut g = g;
+        if part == TangentPart::PositiveSemidefinite && g < T::ZERO {
+            g = T::ZERO;
+        }
+        let km = st.material_stiffness;
+        // The element's symmetric 2×2 block [[b00, b01], [b01, b11]].
+        let b00 = km * (n[0] * n[0]) + g * (T::ONE - n[0] * n[0]);
+        let b01 = (km - g) * (n[0] * n[1]);
+        let b11 = km * (n[1] * n[1]) + g * (T::ONE - n[1] * n[1]);
+        for p in [sa, sb] {
+            if let Some(d) = k.block_mut(p, p) {
+                d[0][0] += b00;
+                d[1][0] += b01;
+                d[1][1] += b11;
+            }
+        }
+        if sa != usize::MAX && sb != usize::MAX {
+            // −block at (larger slot, smaller slot): symmetric, so no transpose.
+            let (p, q) = if sa > sb { (sa, sb) } else { (sb, sa) };
+            if let Some(o) = k.block_mut(p, q) {
+                o[0][0] -= b00;
+                o[0][1] -= b01;
+                o[1][0] -= b01;
+                o[1][1] -= b11;
+            }
+        }
+    }
+}
+
+/// The Newton step `(K + μI) Δ = r` on the free DOFs of the evaluated state `ev`, with its
+/// right-hand side `r`; `None` if no shift makes the tangent factorisable.
+///
+/// The consistent tangent first (quadratic convergence). If compression makes it
+/// indefinite, drop the negative geometric part: the rest is positive semidefinite, so the
+/// step stays a descent direction at the price of a linear rate while struts are
+/// compressed; only then grow the shift (Levenberg–Marquardt). A failed factorisation
+/// overwrote `k`, so each retry reassembles it (only on these paths).
+#[inline]
+#[allow(clippy::type_complexity)]
+pub(super) fn newton_step<
+    T: Real,
+    const N: usize,
+    const E: usize,
+    const M: usize,
+    const P: usize,
+    const F: usize,
+>(
+    net: &Network<T, N, E>,
+    ev: &Evaluation<T, P, F>,
+    slot: &[usize; P],
+    free_nodes: &[usize],
+    k: &mut DofMatrix<T, M>,
+) -> Option<(DofVector<T, M>, DofVector<T, M>)> {
+    let free = free_nodes.len();
+    let n = 2 * free;
+    let mut r: DofVector<T, M> = DofVector::filled(T::ZERO);
+    for (r, &i) in r.nodes_mut().iter_mut().zip(free_nodes) {
+        *r = ev.out_of_balance.node(i);
+    }
+    let first = if ev.compression {
+        TangentPart::Consistent
+    } else {
+        TangentPart::PositiveSemidefinite
+    };
+    assemble_tangent(net, ev, slot, free, first, k);
+    // The shift and the pivot floor scale with the largest diagonal entry, read off the
+    // assembled tangent.
+    let mut maxdiag = T::ZERO;
+    for j in 0..free {
+        if let Some(d) = k.block(j, j) {
+            maxdiag = maxdiag.max(d[0][0].abs()).max(d[1][1].abs());
+        }
+    }
+    if maxdiag == T::ZERO {
+        // Nothing is taut: a pure stiffness-free start. Move along the load.
+        maxdiag = T::ONE;
+    }
+    let floor = T::from_usize(n) * T::EPSILON * maxdiag;
+    let mu0 = maxdiag * T::from_f64(1e-10);
+    let mut ok = ldlt_blocks(k, free, mu0, floor);
+    // Then the positive-semidefinite part with μ₀, 100μ₀, … (twelve shifts in all).
+    let (mut mu, retries) = if first == TangentPart::Consistent {
+        (mu0, 12)
+    } else {
+        (mu0 * T::from_f64(100.0), 11)
+    };
+    for _ in 0..retries {
+        if ok {
+            break;
+        }
+        assemble_tangent(net, ev, slot, free, TangentPart::PositiveSemidefinite, k);
+        ok = ldlt_blocks(k, free, mu, floor);
+        mu *= T::from_f64(100.0);
+    }
+    if !ok {
+        return None;
+    }
+    let mut step = r;
+    ldlt_blocks_solve(k, &mut step, free);
+    Some((r, step))
+}
