@@ -62,6 +62,11 @@ typedef enum tendon_status {
   TENDON_CAPACITY = 12,
   // An internal error (a bug: please report it).
   TENDON_INTERNAL = 13,
+  // A buffer is smaller than the call needs (`tendon_state_size()` for a saved state).
+  TENDON_BUFFER_TOO_SMALL = 14,
+  // A saved state is not one this simulator can restore (other bytes, another build's
+  // precision or capacity, another model); the simulator is unchanged.
+  TENDON_BAD_STATE = 15,
 } tendon_status;
 
 // Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
@@ -328,6 +333,34 @@ enum tendon_status tendon_get_endpoint_force(struct tendon_simulator *sim,
 // writable.
 enum tendon_status tendon_get_solver_info(struct tendon_simulator *sim,
                                           struct tendon_solver_info *out);
+
+// Bytes of a saved state in this build (the simulator's versioned snapshot: a 16-byte
+// header naming the format, the precision and the capacities, then the state).
+size_t tendon_state_size(void);
+
+// Saves the simulator's whole state (time, posture, drives, activations, fiber states,
+// equilibrium, the predictor's path) into `out` (`size` bytes, at least
+// `tendon_state_size()`); `*written` is the number of bytes. `tendon_load_state` on a
+// simulator of the same model and build restores it, and stepping on from there gives
+// the same outputs, bit for bit, as stepping on from here.
+//
+// # Safety
+// `sim` as for every call on a handle; `out` is NULL or writable for `size` bytes;
+// `written` is NULL or writable.
+enum tendon_status tendon_save_state(struct tendon_simulator *sim,
+                                     uint8_t *out,
+                                     size_t size,
+                                     size_t *written);
+
+// Restores a state `tendon_save_state` wrote (`size` bytes). A state of another model,
+// precision or capacity, or damaged bytes, is refused with `TENDON_BAD_STATE` and the
+// simulator is unchanged.
+//
+// # Safety
+// `sim` as for every call on a handle; `bytes` is NULL or readable for `size` bytes.
+enum tendon_status tendon_load_state(struct tendon_simulator *sim,
+                                     const uint8_t *bytes,
+                                     size_t size);
 
 // Bytes the simulator object needs in this build (≤ `TENDON_STORAGE_SIZE`).
 size_t tendon_storage_size(void);

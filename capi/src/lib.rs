@@ -111,6 +111,11 @@ pub enum tendon_status {
     TENDON_CAPACITY = 12,
     /// An internal error (a bug: please report it).
     TENDON_INTERNAL = 13,
+    /// A buffer is smaller than the call needs (`tendon_state_size()` for a saved state).
+    TENDON_BUFFER_TOO_SMALL = 14,
+    /// A saved state is not one this simulator can restore (other bytes, another build's
+    /// precision or capacity, another model); the simulator is unchanged.
+    TENDON_BAD_STATE = 15,
 }
 use tendon_status::*;
 
@@ -299,6 +304,10 @@ fn status_text(status: tendon_status) -> &'static [u8] {
             b"the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)\0"
         }
         TENDON_INTERNAL => b"internal error (please report it)\0",
+        TENDON_BUFFER_TOO_SMALL => b"the buffer is smaller than the call needs\0",
+        TENDON_BAD_STATE => {
+            b"the saved state does not belong to this simulator (precision, capacity or model)\0"
+        }
     }
 }
 
@@ -969,6 +978,71 @@ pub unsafe extern "C" fn tendon_get_solver_info(
             Ok(())
         })
     }
+}
+
+/// Bytes of a saved state in this build (the simulator's versioned snapshot: a 16-byte
+/// header naming the format, the precision and the capacities, then the state).
+#[no_mangle]
+pub extern "C" fn tendon_state_size() -> usize {
+    Sim::SNAPSHOT_LEN
+}
+
+/// Saves the simulator's whole state (time, posture, drives, activations, fiber states,
+/// equilibrium, the predictor's path) into `out` (`size` bytes, at least
+/// `tendon_state_size()`); `*written` is the number of bytes. `tendon_load_state` on a
+/// simulator of the same model and build restores it, and stepping on from there gives
+/// the same outputs, bit for bit, as stepping on from here.
+///
+/// # Safety
+/// `sim` as for every call on a handle; `out` is NULL or writable for `size` bytes;
+/// `written` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_save_state(
+    sim: *mut tendon_simulator,
+    out: *mut u8,
+    size: usize,
+    written: *mut usize,
+) -> tendon_status {
+    let save = |s: &mut Storage| {
+        if out.is_null() || written.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        if size < Sim::SNAPSHOT_LEN {
+            return Err((TENDON_BUFFER_TOO_SMALL, None));
+        }
+        // SAFETY: non-null and writable for `size` bytes (the contract above).
+        let bytes = unsafe { core::slice::from_raw_parts_mut(out, size) };
+        let n = s.sim.snapshot(bytes).map_err(core_err)?;
+        // SAFETY: non-null (checked above) and writable by the contract.
+        unsafe { *written = n };
+        Ok(())
+    };
+    // SAFETY: the contract above; `with` checks `sim` before it is dereferenced.
+    unsafe { with(sim, save) }
+}
+
+/// Restores a state `tendon_save_state` wrote (`size` bytes). A state of another model,
+/// precision or capacity, or damaged bytes, is refused with `TENDON_BAD_STATE` and the
+/// simulator is unchanged.
+///
+/// # Safety
+/// `sim` as for every call on a handle; `bytes` is NULL or readable for `size` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_load_state(
+    sim: *mut tendon_simulator,
+    bytes: *const u8,
+    size: usize,
+) -> tendon_status {
+    let load = |s: &mut Storage| {
+        if bytes.is_null() {
+            return Err((TENDON_NULL_POINTER, None));
+        }
+        // SAFETY: non-null and readable for `size` bytes (the contract above).
+        let data = unsafe { core::slice::from_raw_parts(bytes, size) };
+        s.sim.restore(data).map_err(|e| (TENDON_BAD_STATE, Some(e)))
+    };
+    // SAFETY: the contract above; `with` checks `sim` before it is dereferenced.
+    unsafe { with(sim, load) }
 }
 
 /// Bytes the simulator object needs in this build (≤ `TENDON_STORAGE_SIZE`).

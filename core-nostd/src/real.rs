@@ -82,6 +82,14 @@ pub trait Real:
     }
     /// Largest finite value.
     const MAX_FINITE: Self;
+    /// Bytes of one value (4 or 8).
+    const BYTES: usize;
+    /// Writes the value's little-endian bytes into the front of `out` (at least
+    /// [`Real::BYTES`] long; shorter: nothing is written).
+    fn write_le(self, out: &mut [u8]);
+    /// The value of the little-endian bytes at the front of `bytes` (shorter than
+    /// [`Real::BYTES`]: 0).
+    fn read_le(bytes: &[u8]) -> Self;
     /// Largest of two values (NaN-naive: only called on finite values).
     fn max(self, other: Self) -> Self {
         if other > self {
@@ -106,6 +114,18 @@ impl Real for f64 {
     const EPSILON: Self = f64::EPSILON;
     const PI: Self = core::f64::consts::PI;
     const MAX_FINITE: Self = f64::MAX;
+    const BYTES: usize = 8;
+    fn write_le(self, out: &mut [u8]) {
+        if let Some(b) = out.get_mut(..8) {
+            b.copy_from_slice(&self.to_le_bytes());
+        }
+    }
+    fn read_le(bytes: &[u8]) -> Self {
+        bytes
+            .get(..8)
+            .and_then(|b| <[u8; 8]>::try_from(b).ok())
+            .map_or(0.0, f64::from_le_bytes)
+    }
 
     fn from_f64(x: f64) -> Self {
         x
@@ -159,6 +179,18 @@ impl Real for f32 {
     const EPSILON: Self = f32::EPSILON;
     const PI: Self = core::f32::consts::PI;
     const MAX_FINITE: Self = f32::MAX;
+    const BYTES: usize = 4;
+    fn write_le(self, out: &mut [u8]) {
+        if let Some(b) = out.get_mut(..4) {
+            b.copy_from_slice(&self.to_le_bytes());
+        }
+    }
+    fn read_le(bytes: &[u8]) -> Self {
+        bytes
+            .get(..4)
+            .and_then(|b| <[u8; 4]>::try_from(b).ok())
+            .map_or(0.0, f32::from_le_bytes)
+    }
 
     fn from_f64(x: f64) -> Self {
         x as f32

@@ -566,3 +566,66 @@ fn f32_time_advances_after_262144_seconds() {
         );
     }
 }
+
+/// A snapshot (the versioned bytes the FMU and the C ABI carry) restored into a fresh
+/// simulator continues bit for bit; an f64 snapshot is refused by an f32 simulator and by
+/// one of other capacities, naming the header field, and changes nothing.
+#[test]
+fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
+    let l = LTS + LOPT;
+    let (mut a, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+    a.set_excitation(0, 1.0).unwrap();
+    for k in 0..5 {
+        a.set_joint_angle(0, 0.01 * k as f64).unwrap();
+        a.step(0.002).unwrap();
+    }
+    let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
+    assert_eq!(a.snapshot(&mut bytes).unwrap(), Sim::SNAPSHOT_LEN);
+    assert_eq!(&bytes[..6], b"TNDN\x01\x08");
+    let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+    b.restore(&bytes).unwrap();
+    for k in 5..15 {
+        for s in [&mut a, &mut b] {
+            s.set_joint_angle(0, 0.01 * k as f64).unwrap();
+            s.step(0.002).unwrap();
+        }
+        let (oa, ob) = (a.outputs(), b.outputs());
+        assert_eq!(oa.time, ob.time, "step {k}");
+        let bits = |f: &[f64]| f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&oa.solution.force),
+            bits(&ob.solution.force),
+            "step {k}"
+        );
+        assert_eq!(bits(&oa.activation), bits(&ob.activation), "step {k}");
+    }
+    // Refused: an f64 snapshot by an f32 simulator, and by one with another joint capacity.
+    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
+    let mut net = Network::<f32, 4, 4>::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
+    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
+    net.add_muscle(o, j, m32, 0.5, false).unwrap();
+    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
+        .unwrap();
+    let mut s32 = Simulator::<f32, 4, 4, 2>::new(net, &[], SimulatorSettings::default()).unwrap();
+    let before = *s32.outputs();
+    match s32.restore(&bytes) {
+        Err(Error::OutOfRange { field, .. }) => assert!(field.contains("snapshot"), "{field}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(s32.outputs().solution.force, before.solution.force);
+    let (c, _) = chain(0.1, l);
+    let mut other =
+        Simulator::<f64, 4, 4, 3>::new(*c.network(), &[], SimulatorSettings::default()).unwrap();
+    let mut padded = bytes.clone();
+    padded.resize(Simulator::<f64, 4, 4, 3>::SNAPSHOT_LEN, 0);
+    match other.restore(&padded) {
+        Err(Error::OutOfRange { field, .. }) => assert!(field.contains("capacities"), "{field}"),
+        r => panic!("{r:?}"),
+    }
+    assert!(matches!(
+        other.restore(&bytes[..10]),
+        Err(Error::TooFewPoints { .. })
+    ));
+}

@@ -683,7 +683,8 @@ impl Instance {
         self.start_time = s.start_time;
     }
 
-    /// Bytes of a snapshot: a header, the variable values, then the simulator's saved state.
+    /// Bytes of a snapshot: the FMU's header and variable values (little-endian `f64`s),
+    /// the simulator's own versioned snapshot (`Simulator::snapshot`), the model file name.
     pub fn serialize(&self, s: &Snapshot) -> Vec<u8> {
         let mut f: Vec<f64> = vec![
             SERIAL_MAGIC,
@@ -694,16 +695,13 @@ impl Instance {
             s.rebuild as u8 as f64,
         ];
         f.extend(&s.values);
-        match &s.sim {
-            Some(sim) => {
-                let mut saved = vec![0.0; Sim::SAVED_LEN];
-                let _ = sim.save(&mut saved);
-                f.push(1.0);
-                f.extend(saved);
-            }
-            None => f.push(0.0),
-        }
+        f.push(if s.sim.is_some() { 1.0 } else { 0.0 });
         let mut bytes: Vec<u8> = f.iter().flat_map(|x| x.to_le_bytes()).collect();
+        if let Some(sim) = &s.sim {
+            let mut saved = vec![0u8; Sim::SNAPSHOT_LEN];
+            let _ = sim.snapshot(&mut saved);
+            bytes.extend(saved);
+        }
         bytes.extend(s.model_file.as_bytes());
         bytes
     }
@@ -730,21 +728,21 @@ impl Instance {
             code_phase(num(2)).ok_or_else(|| error("serialized state has an invalid phase"))?;
         let values: Vec<f64> = (6..6 + n).map(num).collect();
         let has_sim = num(6 + n) == 1.0;
-        let end = head + if has_sim { Sim::SAVED_LEN } else { 0 };
-        if bytes.len() < end * 8 {
+        let end = head * 8 + if has_sim { Sim::SNAPSHOT_LEN } else { 0 };
+        if bytes.len() < end {
             return Err(error("serialized state is truncated"));
         }
-        let model_file = String::from_utf8(bytes[end * 8..].to_vec())
+        let model_file = String::from_utf8(bytes[end..].to_vec())
             .map_err(|_| error("serialized model file name is not UTF-8"))?;
         let sim = if has_sim {
-            let saved: Vec<f64> = (head..end).map(num).collect();
+            let saved = &bytes[head * 8..end];
             let scratch = Instance {
                 values: values.clone(),
                 model_file: model_file.clone(),
                 ..self.shallow()
             };
             let mut sim = scratch.build()?;
-            sim.load(&saved)
+            sim.restore(saved)
                 .map_err(|e| error(format!("serialized simulator state refused: {e}")))?;
             Some(sim)
         } else {
@@ -781,7 +779,9 @@ impl Instance {
     }
 }
 
-const SERIAL_MAGIC: f64 = 7_464_110.2;
+/// First value of a serialized FMU state, as a format check (7 464 110.2 before the
+/// simulator's part became its versioned snapshot).
+const SERIAL_MAGIC: f64 = 7_464_110.3;
 
 fn phase_code(p: Phase) -> f64 {
     match p {

@@ -58,7 +58,7 @@ fuzz_target!(|data: &[u8]| {
         let idx = *b.next().unwrap_or(&0) as u32 % 40;
         let x = real(&mut b);
         let s = unsafe {
-            match op % 12 {
+            match op % 14 {
                 0 => tendon_set_joint_angle(sim, idx, x),
                 1 => tendon_set_excitation(sim, idx, x),
                 2 => tendon_set_stimulation(sim, idx, x, real(&mut b), real(&mut b)),
@@ -83,13 +83,29 @@ fuzz_target!(|data: &[u8]| {
                     tendon_get_endpoint_force(sim, idx, &mut fx, &mut fy)
                 }
                 10 => tendon_get_time(sim, std::ptr::null_mut()),
+                11 => {
+                    // Save, flip one byte chosen by the input, load: a damaged state is
+                    // refused or, if the flip lands where any value is valid, taken.
+                    let mut state = vec![0u8; tendon_state_size()];
+                    let mut n = 0;
+                    let s = tendon_save_state(sim, state.as_mut_ptr(), state.len(), &mut n);
+                    assert_eq!(s, TENDON_OK);
+                    let at = (x.to_bits() as usize) % state.len();
+                    state[at] ^= 1 << (idx % 8);
+                    tendon_load_state(sim, state.as_ptr(), state.len())
+                }
+                12 => {
+                    // Arbitrary bytes as a state: refused, never a crash.
+                    let rest: Vec<u8> = b.by_ref().take(64).copied().collect();
+                    tendon_load_state(sim, rest.as_ptr(), rest.len())
+                }
                 _ => {
                     let mut info = tendon_solver_info::default();
                     tendon_get_solver_info(sim, &mut info)
                 }
             }
         };
-        assert!((s as u32) <= TENDON_INTERNAL as u32);
+        assert!((s as u32) <= TENDON_BAD_STATE as u32);
         assert_ne!(s, TENDON_INTERNAL, "internal error (a caught panic)");
         let _ = unsafe { tendon_last_message(sim) };
     }

@@ -1,0 +1,116 @@
+//! Saved states through the C ABI: a state saved mid-run and loaded into a fresh simulator
+//! of the same model continues bit for bit as the original does; a state of another model,
+//! a damaged one or a short buffer is refused with its own status, changing nothing.
+
+use tendon::*;
+
+#[repr(C, align(8))]
+struct Buffer([u8; TENDON_STORAGE_SIZE]);
+
+fn init(model: u32) -> (Box<Buffer>, *mut tendon_simulator) {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let mut sim = std::ptr::null_mut();
+    let status = unsafe {
+        tendon_init_builtin(
+            buf.0.as_mut_ptr().cast(),
+            TENDON_STORAGE_SIZE,
+            model,
+            std::ptr::null(),
+            &mut sim,
+        )
+    };
+    assert_eq!(status, tendon_status::TENDON_OK);
+    (buf, sim)
+}
+
+/// One step at posture `k` (Toe1 swept, the muscle's load fixed), returning every
+/// element force's and the first joint torque's bits.
+fn step(sim: *mut tendon_simulator, k: usize) -> Vec<u64> {
+    let angle = 0.02 * k as f64;
+    assert_eq!(
+        unsafe { tendon_set_joint_angle(sim, 0, angle) },
+        tendon_status::TENDON_OK
+    );
+    assert_eq!(unsafe { tendon_step(sim, 0.01) }, tendon_status::TENDON_OK);
+    let mut counts = tendon_counts::default();
+    unsafe { tendon_get_counts(sim, &mut counts) };
+    let mut bits = Vec::new();
+    for e in 0..counts.elements {
+        let mut f = 0.0;
+        unsafe { tendon_get_element_force(sim, e, &mut f) };
+        bits.push(f.to_bits());
+    }
+    let (mut t, mut torque) = (0.0, 0.0);
+    unsafe {
+        tendon_get_time(sim, &mut t);
+        tendon_get_joint_torque(sim, 0, &mut torque);
+    }
+    bits.push(t.to_bits());
+    bits.push(torque.to_bits());
+    bits
+}
+
+#[test]
+fn a_loaded_state_continues_bit_for_bit() {
+    let model = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let (_a, original) = init(model);
+    for k in 0..7 {
+        step(original, k);
+    }
+    let mut state = vec![0u8; tendon_state_size()];
+    let mut written = 0;
+    let status =
+        unsafe { tendon_save_state(original, state.as_mut_ptr(), state.len(), &mut written) };
+    assert_eq!(status, tendon_status::TENDON_OK);
+    assert_eq!(written, tendon_state_size());
+    let (_b, copy) = init(model);
+    assert_eq!(
+        unsafe { tendon_load_state(copy, state.as_ptr(), written) },
+        tendon_status::TENDON_OK
+    );
+    for k in 7..20 {
+        assert_eq!(step(original, k), step(copy, k), "step {k}");
+    }
+}
+
+#[test]
+fn foreign_damaged_or_short_states_are_refused_and_change_nothing() {
+    let pdm = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let single = tendon_model::TENDON_MODEL_THESIS_SINGLE as u32;
+    let (_a, other) = init(single);
+    step(other, 3);
+    let mut state = vec![0u8; tendon_state_size()];
+    let mut written = 0;
+    unsafe { tendon_save_state(other, state.as_mut_ptr(), state.len(), &mut written) };
+
+    let (_b, sim) = init(pdm);
+    let before = step(sim, 1);
+    let refused = |bytes: &[u8]| unsafe { tendon_load_state(sim, bytes.as_ptr(), bytes.len()) };
+    // Another model's state.
+    assert_eq!(refused(&state), tendon_status::TENDON_BAD_STATE);
+    // This model's state with a damaged header (the precision byte) or cut short.
+    let mut own = vec![0u8; tendon_state_size()];
+    unsafe { tendon_save_state(sim, own.as_mut_ptr(), own.len(), &mut written) };
+    let mut damaged = own.clone();
+    damaged[5] ^= 0x0c; // 4 ↔ 8 bytes per number
+    assert_eq!(refused(&damaged), tendon_status::TENDON_BAD_STATE);
+    assert_eq!(
+        refused(&own[..own.len() - 1]),
+        tendon_status::TENDON_BAD_STATE
+    );
+    let message = unsafe { std::ffi::CStr::from_ptr(tendon_last_message(sim)) };
+    assert!(
+        message.to_string_lossy().contains("snapshot"),
+        "{message:?}"
+    );
+    // A buffer too small to save into.
+    let mut small = vec![0u8; tendon_state_size() - 1];
+    assert_eq!(
+        unsafe { tendon_save_state(sim, small.as_mut_ptr(), small.len(), &mut written) },
+        tendon_status::TENDON_BUFFER_TOO_SMALL
+    );
+    // Nothing changed: the next step is the one an untouched simulator takes.
+    let (_c, untouched) = init(pdm);
+    assert_eq!(step(untouched, 1), before);
+    assert_eq!(step(sim, 2), step(untouched, 2));
+}
