@@ -872,7 +872,7 @@ pub unsafe extern "C" fn tendon_get_element_slack(
             }
             let e = element_index(s, element).map_err(core_err)?;
             *out = s.sim.outputs().solution.slack[e]
-                && s.sim.network().elements()[e].kind == ElementKind::Tendon;
+                && s.sim.network().elements()[e].kind() == ElementKind::Tendon;
             Ok(())
         })
     }

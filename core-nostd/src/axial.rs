@@ -10,7 +10,7 @@
 //! is not convex, and the solver's shift handles the indefinite tangent.
 
 use crate::muscle::thelen2003::ThelenTendon;
-use crate::network::{Element, ElementKind, Law};
+use crate::network::{Element, Law};
 use crate::real::Real;
 
 /// The state of one element at length `l`.
@@ -52,17 +52,30 @@ pub(crate) fn evaluate<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
     // The linear law inline (a few flops: every element of the thesis networks, at every
     // evaluation of every Newton iteration), the Thelen laws out of line.
     match e.law {
-        Law::Linear => linear(e, l),
+        Law::Tendon { stiffness } => linear(e, stiffness, true, l),
+        Law::Strut { stiffness } => linear(e, stiffness, false, l),
         _ => thelen(e, l),
     }
 }
 
-/// A Thelen 2003 tendon or muscle–tendon unit (`Law::Linear` goes to [`linear`]).
+/// [`evaluate`] for a network whose laws are all linear (`Network::all_linear`): the
+/// linear laws first, so the loop over elements keeps the Thelen call off its path.
+#[inline(always)]
+pub(crate) fn evaluate_linear<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+    match e.law {
+        Law::Strut { stiffness } => linear(e, stiffness, false, l),
+        Law::Tendon { stiffness } => linear(e, stiffness, true, l),
+        // Not in an all-linear network; evaluated in full if it ever were.
+        _ => thelen(e, l),
+    }
+}
+
+/// A Thelen 2003 tendon or muscle–tendon unit (the linear laws go to [`linear`]).
 #[inline(never)]
 fn thelen<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
     let slack = AxialState::slack();
     match e.law {
-        Law::Linear => {}
+        Law::Tendon { .. } | Law::Strut { .. } => {}
         Law::Thelen2003Tendon {
             max_isometric_force,
         } => {
@@ -114,32 +127,39 @@ fn thelen<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
             };
         }
     }
-    linear(e, l)
+    slack
 }
 
-/// A linear tendon (tension-only), strut or linear muscle element.
+/// A linear element of `stiffness`: a tendon (`tension_only`) or a strut.
 #[inline(always)]
-pub(crate) fn linear<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
+pub(crate) fn linear<T: Real>(
+    e: &Element<T>,
+    stiffness: T,
+    tension_only: bool,
+    l: T,
+) -> AxialState<T> {
     let slack = AxialState::slack();
     let extension = l - e.slack_length;
     let half = T::from_f64(0.5);
-    match e.kind {
-        ElementKind::Tendon if extension < T::ZERO => slack,
+    if tension_only && extension < T::ZERO {
+        return slack;
+    }
+    if tension_only && extension == T::ZERO {
         // Exactly at the slack length: no force, but the tangent takes the taut side's
         // stiffness (a valid generalised Hessian at the kink), so that a stress-free
         // start — every thesis posture — gets an exact first Newton step instead of a
         // zero-stiffness one.
-        ElementKind::Tendon if extension == T::ZERO => AxialState {
-            material_stiffness: e.stiffness,
+        return AxialState {
+            material_stiffness: stiffness,
             ..slack
-        },
-        ElementKind::Tendon | ElementKind::Strut | ElementKind::Muscle => AxialState {
-            tension: e.stiffness * extension,
-            material_stiffness: e.stiffness,
-            energy: half * e.stiffness * extension * extension,
-            slack: false,
-            valid: true,
-            fiber_length: T::ZERO,
-        },
+        };
+    }
+    AxialState {
+        tension: stiffness * extension,
+        material_stiffness: stiffness,
+        energy: half * stiffness * extension * extension,
+        slack: false,
+        valid: true,
+        fiber_length: T::ZERO,
     }
 }

@@ -31,11 +31,21 @@ pub enum ElementKind {
     Muscle,
 }
 
-/// How an element's force depends on its length.
+/// What an element is and how its force depends on its length: one enum, so no element
+/// can be a strut with a tendon's curve or a muscle with a stiffness.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law<T> {
-    /// `T = stiffness·(l − slack_length)` (clipped at 0 for tendons).
-    Linear,
+    /// Linear tendon, tension only: `T = stiffness·(l − slack_length)` when taut, 0 when
+    /// slack (seed §3.2.1).
+    Tendon {
+        /// Force per unit extension.
+        stiffness: T,
+    },
+    /// The PDM implant, tension and compression: `T = stiffness·(l − slack_length)`.
+    Strut {
+        /// Force per unit extension or compression.
+        stiffness: T,
+    },
     /// Thelen 2003 tendon force–strain curve (toe region + linear), scaled by
     /// `max_isometric_force`, strain `l/slack_length − 1`.
     Thelen2003Tendon {
@@ -58,6 +68,34 @@ pub enum Law<T> {
     },
 }
 
+impl<T: Real> Element<T> {
+    /// The element's material (its law's).
+    pub fn kind(&self) -> ElementKind {
+        self.law.kind()
+    }
+
+    /// A linear element's stiffness, force per unit extension (0 for the Thelen laws,
+    /// which have no constant stiffness: the thesis replica's small-displacement matrices
+    /// take it).
+    pub fn stiffness(&self) -> T {
+        match self.law {
+            Law::Tendon { stiffness } | Law::Strut { stiffness } => stiffness,
+            Law::Thelen2003Tendon { .. } | Law::Thelen2003Muscle { .. } => T::ZERO,
+        }
+    }
+}
+
+impl<T> Law<T> {
+    /// The element's material.
+    pub fn kind(&self) -> ElementKind {
+        match self {
+            Law::Tendon { .. } | Law::Thelen2003Tendon { .. } => ElementKind::Tendon,
+            Law::Strut { .. } => ElementKind::Strut,
+            Law::Thelen2003Muscle { .. } => ElementKind::Muscle,
+        }
+    }
+}
+
 /// A two-node axial element.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Element<T> {
@@ -65,10 +103,6 @@ pub struct Element<T> {
     pub from: usize,
     /// Second node.
     pub to: usize,
-    /// Axial stiffness, force per unit extension.
-    pub stiffness: T,
-    /// Material: tendon (tension only), strut or muscle.
-    pub kind: ElementKind,
     /// Length at which the element carries no force: a tendon's slack length (it is
     /// slack, force 0, when shorter), a strut's natural length; for a muscle, its
     /// optimal fiber length (plus its tendon slack length), a length scale only.
@@ -244,10 +278,8 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             elements: [Element {
                 from: 0,
                 to: 0,
-                stiffness: T::ZERO,
-                kind: ElementKind::Tendon,
                 slack_length: T::ZERO,
-                law: Law::Linear,
+                law: Law::Tendon { stiffness: T::ZERO },
             }; E],
             element_count: 0,
             loads: [[T::ZERO; 2]; N],
@@ -357,10 +389,12 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         *self.element_slot(i)? = Element {
             from,
             to,
-            stiffness,
-            kind,
             slack_length,
-            law: Law::Linear,
+            law: if kind == ElementKind::Strut {
+                Law::Strut { stiffness }
+            } else {
+                Law::Tendon { stiffness }
+            },
         };
         self.commit_element()?;
         self.strut |= kind == ElementKind::Strut;
@@ -393,7 +427,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         let ends = |k: usize| {
             self.elements()
                 .get(k)
-                .map(|e| (e.from, e.to, e.kind == ElementKind::Strut))
+                .map(|e| (e.from, e.to, e.kind() == ElementKind::Strut))
         };
         strut_triangles(
             self.element_count,
@@ -480,8 +514,6 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         *self.element_slot(i)? = Element {
             from,
             to,
-            stiffness: T::ZERO,
-            kind: ElementKind::Tendon,
             slack_length,
             law: Law::Thelen2003Tendon {
                 max_isometric_force,
@@ -516,8 +548,6 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         *self.element_slot(i)? = Element {
             from,
             to,
-            stiffness: T::ZERO,
-            kind: ElementKind::Muscle,
             slack_length: scale,
             law: Law::Thelen2003Muscle {
                 muscle,
@@ -698,7 +728,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     pub(crate) fn free_node_count(&self) -> usize {
         self.free_count
     }
-    /// Every element's law is [`Law::Linear`].
+    /// Every element's law is linear ([`Law::Tendon`] or [`Law::Strut`]).
     pub(crate) fn all_linear(&self) -> bool {
         !self.nonlinear_law
     }

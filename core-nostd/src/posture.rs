@@ -129,7 +129,7 @@ impl<T: Real> Joint<T> {
         let ends = |k: usize| {
             net.elements()
                 .get(k)
-                .map(|e| (e.from, e.to, e.kind == ElementKind::Strut))
+                .map(|e| (e.from, e.to, e.kind() == ElementKind::Strut))
         };
         let along =
             match outward_along_tendons(node, net.elements().len(), ends, |i| net.position(i)) {

@@ -68,12 +68,12 @@ fn build_gives_each_law_its_element() {
     let mut net = Network::<f64, 4, 4>::new();
     spec(&els).build(&mut net, &mut []).unwrap();
     let e = net.elements();
-    assert_eq!(e[0].kind, ElementKind::Muscle);
+    assert_eq!(e[0].kind(), ElementKind::Muscle);
     assert!(
         matches!(e[0].law, NetLaw::Thelen2003Muscle { activation, with_tendon: false, .. } if activation == 0.5)
     );
     assert_eq!(
-        (e[1].kind, e[1].stiffness, e[1].slack_length),
+        (e[1].kind(), e[1].stiffness(), e[1].slack_length),
         (ElementKind::Strut, 5000.0, 5.0)
     );
     // Building again replaces the network rather than adding to it.

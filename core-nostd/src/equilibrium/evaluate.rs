@@ -2,7 +2,7 @@
 //! the out-of-balance force and the energy — what every Newton iteration and line-search
 //! trial evaluates.
 
-use crate::axial::{evaluate, linear, AxialState};
+use crate::axial::{evaluate, evaluate_linear, AxialState};
 use crate::dofs::DofVector;
 use crate::network::Network;
 use crate::real::Real;
@@ -185,7 +185,11 @@ pub(super) fn evaluate_laws<
         };
         let d = [b[0] - a[0], b[1] - a[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let st = if LINEAR { linear(e, l) } else { evaluate(e, l) };
+        let st = if LINEAR {
+            evaluate_linear(e, l)
+        } else {
+            evaluate(e, l)
+        };
         es.state = st;
         es.length = l;
         valid &= st.valid;

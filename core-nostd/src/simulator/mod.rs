@@ -685,7 +685,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.network
             .elements()
             .get(element)
-            .is_some_and(|e| e.kind == ElementKind::Muscle)
+            .is_some_and(|e| e.kind() == ElementKind::Muscle)
     }
 }
 

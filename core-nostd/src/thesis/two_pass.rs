@@ -78,7 +78,7 @@ impl<T: Real, const N: usize, const E: usize> FreeBlock<'_, T, N, E> {
     /// sign on the diagonal blocks and the opposite one off the diagonal.
     fn assemble(&self, mut add: impl FnMut(usize, usize, &Block<T>, T)) {
         for (e, d) in self.net.elements().iter().zip(self.dirs.iter()) {
-            let b = stiffness_block(e.stiffness, *d);
+            let b = stiffness_block(e.stiffness(), *d);
             let sf = self.slot.get(e.from).copied().unwrap_or(usize::MAX);
             let st = self.slot.get(e.to).copied().unwrap_or(usize::MAX);
             if sf != usize::MAX {
@@ -145,7 +145,7 @@ impl<T: Real, const N: usize, const E: usize> FreeBlock<'_, T, N, E> {
             }
             // More columns than fit (so more than DOFs), or a stiffness that is not a
             // positive weight: the general path decides.
-            if m >= D || !(e.stiffness > T::ZERO) {
+            if m >= D || !(e.stiffness() > T::ZERO) {
                 return None;
             }
             let (c, s) = (d.c, d.s);
@@ -160,7 +160,7 @@ impl<T: Real, const N: usize, const E: usize> FreeBlock<'_, T, N, E> {
             }
             ends[m] = (sf, st);
             dir[m] = [c, s];
-            inv_k[m] = T::ONE / e.stiffness;
+            inv_k[m] = T::ONE / e.stiffness();
             bt_f[m] = r;
             m += 1;
         }
@@ -350,7 +350,7 @@ pub fn solve<T: Real, const N: usize, const E: usize>(
         };
         let d = Direction::thesis(pos.node(e.from), pos.node(e.to))
             .ok_or(Error::ZeroLengthElement { element: i })?;
-        let b = stiffness_block(e.stiffness, d);
+        let b = stiffness_block(e.stiffness(), d);
         let u = displacement.node(other);
         let r = reaction.node(held);
         reaction.set_node(
