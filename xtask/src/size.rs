@@ -4,7 +4,7 @@
 //! mark, simulator object size). Written to `target/size-report.md` and printed.
 //!
 //! With `--insns [COUNT_INSNS]` it also counts the instructions per call of the firmware's
-//! measured entry points under QEMU with the team's `qemu-insn-count` tool (default
+//! measured entry points under QEMU with `qemu-insn-count`'s `count-insns` (default
 //! `../shared/tools/qemu-insn-count/count-insns` beside the repository): the Rust
 //! firmware's `thesis_pdm_posture` (one F.2.2 posture, f32) and `pdm_step_fitted` (one
 //! nonlinear PDM posture, warm, in a simulator sized for the model), and the C firmware's
@@ -62,9 +62,14 @@ fn qemu_report(elf: &Path, key: &str) -> Result<String, String> {
         .ok_or(format!("{key} missing"))
 }
 
-/// Mean instructions per call of `function` in `elf` (the tool reports the total inside
-/// the call windows and their number).
-fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<(u64, u64), String> {
+/// Instructions per call of `function` in `elf`: the worst call, the mean, and the number
+/// of calls (the tool reports the total inside the call windows, their number, and the
+/// smallest and largest window). The worst call is what a control period must allow.
+fn instructions_per_call(
+    tool: &Path,
+    elf: &Path,
+    function: &str,
+) -> Result<(u64, u64, u64), String> {
     let out = output(Command::new(tool).arg(elf).arg(function).args([
         "--",
         "qemu-system-arm",
@@ -82,11 +87,15 @@ fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<(u64
             .and_then(|v| v.parse::<u64>().ok())
             .ok_or(format!("{function}: no {key} in {out}"))
     };
-    let (windows, insns) = (field("windows=")?, field("insns_in_windows=")?);
+    let (windows, insns, worst) = (
+        field("windows=")?,
+        field("insns_in_windows=")?,
+        field("max=")?,
+    );
     if windows == 0 {
         return Err(format!("{function}: never called"));
     }
-    Ok((insns / windows, windows))
+    Ok((worst, insns / windows, windows))
 }
 
 pub fn run(args: &[String]) -> Result<(), String> {
@@ -148,15 +157,15 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .filter(|a| !a.starts_with("--"))
             .map(PathBuf::from)
             .unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
-        md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions per call | calls |\n|---|---|---|\n";
+        md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions, worst call | mean | calls |\n|---|---|---|---|\n";
         for (label, elf, function) in [
             ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", &rust_elf, "thesis_pdm_posture"),
             ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
             ("the same posture, Rust firmware, simulator sized for the model (8 nodes, 8 elements, 2 joints)", &rust_elf, "pdm_step_fitted"),
             ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
         ] {
-            let (per_call, calls) = instructions_per_call(&tool, elf, function)?;
-            md += &format!("| {label} | {per_call} | {calls} |\n");
+            let (worst, mean, calls) = instructions_per_call(&tool, elf, function)?;
+            md += &format!("| {label} | {worst} | {mean} | {calls} |\n");
         }
         md += &format!(
             "\n`cargo xtask size-report --insns` ({}).\n",
