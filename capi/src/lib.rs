@@ -20,8 +20,7 @@ use core::fmt::Write as _;
 
 use tendon_core::equilibrium::Settings;
 use tendon_core::muscle::fes::Stimulation;
-use tendon_core::network::{ElementKind, Network};
-use tendon_core::posture::Joint;
+use tendon_core::network::ElementKind;
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::spec::{ModelSpec, Quantity, Units};
 use tendon_core::Error;
@@ -466,31 +465,13 @@ unsafe fn init_spec(
     if spec.joints.len() > TENDON_MAX_JOINTS {
         return TENDON_CAPACITY;
     }
-    let mut net = Network::<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS>::new();
-    let mut joints = [None; TENDON_MAX_JOINTS];
-    let built = match spec.build(&mut net, &mut joints) {
-        Ok(b) => b,
-        Err(e) => return status_of(&e),
-    };
     let s = if settings.is_null() {
         defaults()
     } else {
         // SAFETY: non-null, and readable by the contract.
         unsafe { *settings }
     };
-    let mut list = [Joint {
-        node: 0,
-        neutral: [0.0; 2],
-        direction: [1.0, 0.0],
-        moment_arm: 1.0,
-        action: tendon_core::posture::Action::Extensor,
-    }; TENDON_MAX_JOINTS];
-    for (l, j) in list.iter_mut().zip(joints.iter()) {
-        if let Some(j) = j {
-            *l = *j;
-        }
-    }
-    match Sim::new(net, &list[..built.joints], to_settings(&s, built.solver)) {
+    match Sim::from_spec(spec, to_settings(&s, spec.solver.settings())) {
         // SAFETY: the contract above, passed on.
         Ok(sim) => unsafe { finish(storage, out, sim, spec.units) },
         Err(e) => status_of(&e),

@@ -31,6 +31,7 @@ use crate::muscle::thelen2003::FiberMotion;
 use crate::network::{ElementKind, Law, Network};
 use crate::posture::Joint;
 use crate::real::Real;
+use crate::spec::ModelSpec;
 
 /// What drives one muscle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -228,6 +229,39 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             *slot = Some(*j);
         }
         Self::build(network, js, settings)
+    }
+
+    /// A simulator for the model `spec` ([`ModelSpec::build`], the one path from a model to
+    /// a network), as [`Simulator::new`] makes it; `settings.solver` is used as given (the
+    /// model's own is `spec.solver.settings()`).
+    ///
+    /// ```
+    /// use tendon_core::spec::{ElementSpec, Law, ModelSpec, NodeSpec, SolverSpec, Units};
+    /// use tendon_core::{Simulator, SimulatorSettings};
+    ///
+    /// let nodes = [
+    ///     NodeSpec { x: 0.0, y: -0.10, fixed: true },
+    ///     NodeSpec { x: 0.0, y: -0.05, fixed: false },
+    ///     NodeSpec { x: 0.0, y: 0.0, fixed: true },
+    /// ];
+    /// let elements = [
+    ///     ElementSpec { from: 0, to: 1, law: Law::Thelen2003Muscle {
+    ///         max_isometric_force: 100.0, optimal_fiber_length: 0.05,
+    ///         pennation_angle_at_optimal: 0.0, activation: 0.5, tendon_slack_length: None } },
+    ///     ElementSpec { from: 1, to: 2, law: Law::Tendon { stiffness: 2e4, slack_length: 0.05 } },
+    /// ];
+    /// let spec = ModelSpec { nodes: &nodes, elements: &elements, loads: &[], joints: &[],
+    ///     units: Units::default(), solver: SolverSpec::default() };
+    /// let settings = SimulatorSettings { solver: spec.solver.settings(), ..Default::default() };
+    /// let sim = Simulator::<f32, 4, 4, 1>::from_spec(&spec, settings)?;
+    /// assert!(sim.outputs().solution.converged);
+    /// # Ok::<(), tendon_core::Error>(())
+    /// ```
+    pub fn from_spec(spec: &ModelSpec<'_>, settings: SimulatorSettings<T>) -> Result<Self, Error> {
+        let mut network = Network::new();
+        let mut joints = [None; J];
+        spec.build(&mut network, &mut joints)?;
+        Self::build(network, joints, settings)
     }
 
     fn build(

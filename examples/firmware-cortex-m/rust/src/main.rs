@@ -15,8 +15,6 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use tendon_builtin as builtin;
 use tendon_core::muscle::fes::Stimulation;
-use tendon_core::network::Network;
-use tendon_core::posture::Joint;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 use tendon_core::spec::Quantity;
 
@@ -59,35 +57,22 @@ fn stack_high_water() -> usize {
     top - p
 }
 
-/// The built joints as a plain array (the simulator takes a slice of its first `joints`).
-fn joint_list<const K: usize>(joints: &[Option<Joint<f32>>; K]) -> [Joint<f32>; K] {
-    let mut list = [Joint {
-        node: 0,
-        neutral: [0.0; 2],
-        direction: [1.0, 0.0],
-        moment_arm: 1.0,
-        action: tendon_core::posture::Action::Extensor,
-    }; K];
-    for (l, j) in list.iter_mut().zip(joints.iter()) {
-        if let Some(j) = j {
-            *l = *j;
-        }
-    }
-    list
+/// A simulator for built-in model `index` with the model's own solver settings.
+fn simulator<const N: usize, const E: usize, const J: usize>(
+    index: u32,
+) -> Result<Simulator<f32, N, E, J>, tendon_core::Error> {
+    let spec = builtin::spec(index)?;
+    let settings = SimulatorSettings::<f32> {
+        solver: spec.solver.settings(),
+        ..SimulatorSettings::default()
+    };
+    Simulator::from_spec(spec, settings)
 }
 
 fn run() -> Result<(), tendon_core::Error> {
-    let mut net = Network::<f32, N, E>::new();
-    let mut joints = [None; J];
-    let built = builtin::build(builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints)?;
+    let mut sim: Sim = simulator(builtin::ECRL_TO_TWO_TENDONS)?;
     let units = builtin::spec(builtin::ECRL_TO_TWO_TENDONS)?.units;
     let torque = |t: f32| units.to_si(Quantity::Torque, t);
-    let list = joint_list(&joints);
-    let settings = SimulatorSettings::<f32> {
-        solver: built.solver,
-        ..SimulatorSettings::default()
-    };
-    let mut sim = Sim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
     hprintln!("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations (f32 bits in hex)");
     for k in 0..STEPS {
         let (amplitude, pulse_width, frequency, angle) = schedule(k);
@@ -136,15 +121,7 @@ fn pdm_step_fitted(sim: &mut PdmSim, toe1: f32) -> Result<f32, tendon_core::Erro
 /// Toe1 from 0° to 30° in 1° steps, as the C firmware's PDM sweep; prints the sum of the
 /// Toe1 torques (as bits), which the host test compares with the host f32 build.
 fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
-    let mut net = Network::<f32, 8, 8>::new();
-    let mut joints = [None; 2];
-    let built = builtin::build(builtin::THESIS_PDM, &mut net, &mut joints)?;
-    let list = joint_list(&joints);
-    let settings = SimulatorSettings::<f32> {
-        solver: built.solver,
-        ..SimulatorSettings::default()
-    };
-    let mut sim = PdmSim::new(net, list.get(..built.joints).unwrap_or(&[]), settings)?;
+    let mut sim: PdmSim = simulator(builtin::THESIS_PDM)?;
     let mut sum = 0.0f32;
     for k in 0..31u8 {
         sum += pdm_step_fitted(&mut sim, f32::from(k).to_radians())?;
