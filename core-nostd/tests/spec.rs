@@ -193,3 +193,20 @@ fn muscle_calls_on_other_elements_say_so() {
         Err(Error::LinearMuscle)
     );
 }
+
+#[test]
+fn fes_inputs_convert_from_si_once() {
+    use tendon_core::muscle::fes::{FesModel, Stimulation};
+    // 8 mA, 300 µs, 40 Hz given in SI.
+    let s = Stimulation::from_si(0.008f64, 300e-6, 40.0);
+    assert!((s.amplitude - 8.0).abs() < 1e-12 && (s.pulse_width - 300.0).abs() < 1e-9);
+    assert_eq!(s.frequency, 40.0);
+    // 250 nC and 3000 nC are 2.5e-7 C and 3e-6 C, both ways.
+    let mut f = FesModel::<f64>::default();
+    let (th, sat) = f.charges_si();
+    assert!((th - 2.5e-7).abs() < 1e-20 && (sat - 3e-6).abs() < 1e-19);
+    f.set_charges_si(1e-7, 2e-6);
+    assert!(
+        (f.threshold_charge - 100.0).abs() < 1e-9 && (f.saturation_charge - 2000.0).abs() < 1e-9
+    );
+}

@@ -380,8 +380,10 @@ impl Instance {
         settings.activation.activation_time_constant = self.param(Param::ActivationTimeConstant);
         settings.activation.deactivation_time_constant =
             self.param(Param::DeactivationTimeConstant);
-        settings.fes.threshold_charge = self.param(Param::FesThresholdCharge) * 1e9;
-        settings.fes.saturation_charge = self.param(Param::FesSaturationCharge) * 1e9;
+        settings.fes.set_charges_si(
+            self.param(Param::FesThresholdCharge),
+            self.param(Param::FesSaturationCharge),
+        );
         settings.fes.frequency_constant = self.param(Param::FesFrequencyConstant);
         settings.fiber_dynamics = if self.param(Param::ForceVelocity) != 0.0 {
             FiberDynamics::ForceVelocity
@@ -432,11 +434,11 @@ impl Instance {
                 if self.value_of(Source::UseFes(e)) != 0.0 {
                     sim.set_stimulation(
                         e,
-                        Stimulation {
-                            amplitude: self.value_of(Source::StimAmplitude(e)) * 1e3,
-                            pulse_width: self.value_of(Source::StimPulseWidth(e)) * 1e6,
-                            frequency: self.value_of(Source::StimFrequency(e)),
-                        },
+                        Stimulation::from_si(
+                            self.value_of(Source::StimAmplitude(e)),
+                            self.value_of(Source::StimPulseWidth(e)),
+                            self.value_of(Source::StimFrequency(e)),
+                        ),
                     )
                 } else {
                     sim.set_excitation(e, self.value_of(Source::Excitation(e)))

@@ -417,13 +417,14 @@ pub fn variables(model: &Model) -> Vec<Variable> {
     )
     .min = Some(POSITIVE);
     let f = settings.fes;
+    let (threshold_c, saturation_c) = f.charges_si();
     t.add(
         "fes.threshold_charge".into(),
         "Pulse charge where recruitment starts (Riener 1996 recruitment; ILLUSTRATIVE default)",
         Real,
         Parameter,
         Source::Param(Param::FesThresholdCharge),
-        f.threshold_charge * 1e-9,
+        threshold_c,
         Some("C"),
         Some("nC"),
     )
@@ -434,7 +435,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Real,
         Parameter,
         Source::Param(Param::FesSaturationCharge),
-        f.saturation_charge * 1e-9,
+        saturation_c,
         Some("C"),
         Some("nC"),
     )

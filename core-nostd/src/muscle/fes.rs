@@ -39,6 +39,37 @@ pub struct Stimulation<T> {
     pub frequency: T,
 }
 
+impl<T: Real> Stimulation<T> {
+    /// A stimulation given in SI (amplitude in A, pulse width in s, frequency in Hz), as an
+    /// FMI importer passes it; the core's units are a stimulator's own, mA and µs. The one
+    /// place these are converted.
+    pub fn from_si(amplitude_a: T, pulse_width_s: T, frequency_hz: T) -> Self {
+        Stimulation {
+            amplitude: amplitude_a * T::from_f64(1e3),
+            pulse_width: pulse_width_s * T::from_f64(1e6),
+            frequency: frequency_hz,
+        }
+    }
+}
+
+/// Nanocoulombs per coulomb: the FES charges are nC (mA·µs) in the core, C in SI.
+const NC_PER_C: f64 = 1e9;
+
+impl<T: Real> FesModel<T> {
+    /// The recruitment threshold and saturation charges in coulombs (SI).
+    pub fn charges_si(&self) -> (T, T) {
+        let c = T::from_f64(1.0 / NC_PER_C);
+        (self.threshold_charge * c, self.saturation_charge * c)
+    }
+
+    /// Sets the recruitment threshold and saturation charges from coulombs (SI).
+    pub fn set_charges_si(&mut self, threshold_c: T, saturation_c: T) {
+        let nc = T::from_f64(NC_PER_C);
+        self.threshold_charge = threshold_c * nc;
+        self.saturation_charge = saturation_c * nc;
+    }
+}
+
 impl<T: Real> Default for FesModel<T> {
     fn default() -> Self {
         FesModel {
