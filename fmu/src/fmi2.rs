@@ -16,6 +16,7 @@ use crate::state;
 use crate::variables::Type;
 use crate::{resource_dir, token_ok};
 
+/// `fmi2Status` (0 OK … 5 Pending).
 pub type Fmi2Status = c_int;
 const FMI2_COSIMULATION: c_int = 1;
 
@@ -23,20 +24,28 @@ type Logger =
     unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
 
 #[repr(C)]
+/// `fmi2CallbackFunctions`: what the importer passes to `fmi2Instantiate`.
 pub struct CallbackFunctions {
+    /// The importer's logger.
     pub logger: Option<Logger>,
+    /// The importer's allocator (unused: this FMU allocates with Rust's).
     pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// The importer's deallocator (unused).
     pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// Asynchronous step callback (unused: steps are synchronous).
     pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    /// Passed back to the logger.
     pub component_environment: *mut c_void,
 }
 
 #[no_mangle]
+/// `fmi2GetTypesPlatform`: `"default"`.
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
 #[no_mangle]
+/// `fmi2GetVersion`: `"2.0"`.
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }

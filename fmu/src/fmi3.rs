@@ -17,6 +17,7 @@ use crate::state;
 use crate::variables::{Causality, Source, Type};
 use crate::{resource_dir, token_ok};
 
+/// `fmi3Status` (0 OK … 4 Fatal).
 pub type Fmi3Status = c_int;
 
 type LogMessage = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
@@ -42,6 +43,7 @@ fn unsupported(what: &str) -> Fail {
 }
 
 #[no_mangle]
+/// `fmi3GetVersion`: `"3.0"`.
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }

@@ -12,25 +12,36 @@ use tendon_model::Model;
 
 use crate::variables::{token, variables, Causality, Param, Source, Type, Variable, POSITIVE};
 
+/// Most nodes a packaged model may have.
 pub const MAX_NODES: usize = 32;
+/// Most elements a packaged model may have.
 pub const MAX_ELEMENTS: usize = 64;
+/// Most joints a packaged model may have.
 pub const MAX_JOINTS: usize = 8;
+/// The simulator an instance runs.
 pub type Sim = Simulator<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>;
 
 /// FMI status, in both versions' order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
+    /// The call succeeded.
     Ok = 0,
+    /// Succeeded, with something logged.
     Warning = 1,
+    /// Refused without harm (a step without an equilibrium): the state is kept.
     Discard = 2,
+    /// Refused: the instance enters its error phase.
     Error = 3,
+    /// Not used (nothing is shared between instances).
     Fatal = 4,
 }
 
 /// A refused call: its status and the logged reason.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fail {
+    /// The status the call returns.
     pub status: Status,
+    /// Why, for the log.
     pub message: String,
 }
 
@@ -44,9 +55,13 @@ fn error(message: impl Into<String>) -> Fail {
 /// Where in its life the instance is (FMI 2 co-simulation state machine; FMI 3 maps onto it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
+    /// After Instantiate or Reset.
     Instantiated,
+    /// Between Enter- and ExitInitializationMode.
     Initialization,
+    /// Stepping (FMI 2 stepComplete, FMI 3 Step mode).
     StepComplete,
+    /// After Terminate.
     Terminated,
     /// After an Error: only Reset, SetFMUState and FreeInstance are accepted.
     Error,
@@ -55,16 +70,23 @@ pub enum Phase {
 /// The calls whose order the FMI state machines restrict.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
+    /// FMI 2 `SetupExperiment`.
     SetupExperiment,
+    /// `EnterInitializationMode`.
     EnterInitializationMode,
+    /// `ExitInitializationMode`.
     ExitInitializationMode,
+    /// `Terminate`.
     Terminate,
     /// Set a Real, Integer or Boolean value.
     Set,
+    /// Set a String value (the model file).
     SetString,
     /// Get a Real, Integer or Boolean value.
     Get,
+    /// Get a String value.
     GetString,
+    /// `DoStep`.
     DoStep,
 }
 
@@ -100,6 +122,7 @@ fn allowed(call: Call) -> &'static [Phase] {
         .map_or(&[], |(_, phases)| phases)
 }
 
+/// The log categories (name, description), as modelDescription.xml lists them.
 pub const LOG_CATEGORIES: [(&str, &str); 5] = [
     ("logStatusError", "Calls that return Error, with the reason"),
     (
@@ -114,6 +137,7 @@ pub const LOG_CATEGORIES: [(&str, &str); 5] = [
     ),
 ];
 
+/// The importer's logger, wrapped: status, category, message.
 pub type LogFn = Box<dyn Fn(Status, &str, &str)>;
 
 /// What get/set FMU state keeps.
@@ -128,7 +152,9 @@ pub struct Snapshot {
     start_time: f64,
 }
 
+/// One FMU instance: its variables and their values, its phase, its simulator.
 pub struct Instance {
+    /// The instance name the importer gave.
     pub name: String,
     resources: PathBuf,
     base: Model,
@@ -140,6 +166,7 @@ pub struct Instance {
     rebuild: bool,
     /// Inputs changed since the outputs were computed.
     dirty: bool,
+    /// Where the instance is in the FMI state machine.
     pub phase: Phase,
     start_time: f64,
     logger: Option<LogFn>,
@@ -222,6 +249,7 @@ impl Instance {
         })
     }
 
+    /// The variable table (value reference = index).
     pub fn variables(&self) -> &[Variable] {
         &self.vars
     }
@@ -292,6 +320,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `EnterInitializationMode` at `start_time`: builds the simulator from the parameters.
     pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), Fail> {
         self.require_phase(Call::EnterInitializationMode)?;
         if !start_time.is_finite() {
@@ -302,6 +331,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `ExitInitializationMode`: parameters are fixed from here on.
     pub fn exit_initialization(&mut self) -> Result<(), Fail> {
         self.require_phase(Call::ExitInitializationMode)?;
         self.fresh()?;
@@ -309,6 +339,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `Terminate`.
     pub fn terminate(&mut self) -> Result<(), Fail> {
         self.require_phase(Call::Terminate)?;
         self.phase = Phase::Terminated;
@@ -540,6 +571,7 @@ impl Instance {
         Ok(())
     }
 
+    /// Sets String values (the model file; the simulator is rebuilt on the next need).
     pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), Fail> {
         self.require_phase(Call::SetString)?;
         for (vr, s) in vrs.iter().zip(values) {
@@ -558,6 +590,7 @@ impl Instance {
         Ok(())
     }
 
+    /// The String value of `vr` (the model file).
     pub fn get_string(&self, vr: u32) -> Result<String, Fail> {
         self.require_phase(Call::GetString)?;
         let v = self.var(vr)?;
@@ -621,6 +654,7 @@ impl Instance {
         Ok(())
     }
 
+    /// The current simulation time (the start time plus the simulator's).
     pub fn time(&self) -> f64 {
         self.start_time
             + self
@@ -663,6 +697,7 @@ impl Instance {
         }
     }
 
+    /// `GetFMUState`: everything the instance would need to come back here.
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
             values: self.values.clone(),
@@ -675,6 +710,7 @@ impl Instance {
         }
     }
 
+    /// `SetFMUState`: back to a snapshot.
     pub fn restore(&mut self, s: &Snapshot) {
         self.values = s.values.clone();
         self.model_file = s.model_file.clone();
@@ -708,6 +744,7 @@ impl Instance {
         bytes
     }
 
+    /// `DeSerializeFMUState`: a snapshot from [`Instance::serialize`]'s bytes, checked against this FMU.
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot, Fail> {
         let n = self.vars.len();
         let head = 6 + n + 1;

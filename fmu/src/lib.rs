@@ -1,4 +1,4 @@
-#![deny(unsafe_op_in_unsafe_fn)]
+#![deny(unsafe_op_in_unsafe_fn, missing_docs)]
 //! FMI 2.0 and FMI 3.0 co-simulation FMU over `tendon-core`'s per-timestep simulator.
 //!
 //! `cargo xtask fmu` packages this library with a model file (`resources/model.toml`) and

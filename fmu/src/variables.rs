@@ -13,75 +13,123 @@ use tendon_model::{Id, Model};
 pub const POSITIVE: f64 = f64::MIN_POSITIVE;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A variable's FMI type.
 pub enum Type {
+    /// Real (FMI 3 Float64).
     Real,
+    /// Integer (FMI 3 Int32).
     Integer,
+    /// Boolean.
     Boolean,
+    /// String.
     String,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A variable's causality.
 pub enum Causality {
+    /// The time.
     Independent,
+    /// Fixed after initialisation.
     Parameter,
+    /// Set by the importer, held over a step.
     Input,
+    /// Computed.
     Output,
 }
 
 /// What a value reference stands for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Source {
+    /// The time.
     Time,
+    /// Joint `.0`'s angle.
     JointAngle(usize),
     /// Position of a held node not placed by a joint (`[node, axis]`).
     EndpointPosition(usize, usize),
+    /// Muscle `.0`'s excitation.
     Excitation(usize),
+    /// Whether muscle `.0` is driven by FES.
     UseFes(usize),
+    /// Muscle `.0`'s FES pulse amplitude.
     StimAmplitude(usize),
+    /// Muscle `.0`'s FES pulse width.
     StimPulseWidth(usize),
+    /// Muscle `.0`'s FES pulse frequency.
     StimFrequency(usize),
+    /// Joint `.0`'s torque.
     JointTorque(usize),
+    /// The force on held node `.0` along axis `.1`.
     EndpointForce(usize, usize),
+    /// Element `.0`'s force.
     ElementForce(usize),
+    /// Whether tendon `.0` is slack.
     ElementSlack(usize),
+    /// Muscle `.0`'s fiber length.
     FiberLength(usize),
+    /// Muscle `.0`'s activation.
     Activation(usize),
+    /// The last equilibrium's Newton iterations.
     SolverIterations,
+    /// Whether the last equilibrium converged.
     SolverConverged,
+    /// The last equilibrium's residual.
     SolverResidual,
     /// A parameter applied when the simulator is built.
     Param(Param),
+    /// The model file parameter.
     ModelFile,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// A parameter, applied when the simulator is built.
 pub enum Param {
     /// A parameter of element `.0`'s law.
     Law(usize, Parameter),
+    /// Activation time constant.
     ActivationTimeConstant,
+    /// Deactivation time constant.
     DeactivationTimeConstant,
+    /// FES recruitment threshold charge.
     FesThresholdCharge,
+    /// FES saturation charge.
     FesSaturationCharge,
+    /// FES force–frequency constant.
     FesFrequencyConstant,
+    /// Fibers with force–velocity, or quasistatic.
     ForceVelocity,
+    /// Newton iterations at most.
     MaxIterations,
+    /// The solver's relative tolerance.
     RelativeTolerance,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// One row of the variable table.
 pub struct Variable {
+    /// Value reference (its index).
     pub vr: u32,
+    /// Structured name.
     pub name: String,
+    /// Description for modelDescription.xml.
     pub description: String,
+    /// FMI type.
     pub ty: Type,
+    /// Causality.
     pub causality: Causality,
+    /// What it stands for.
     pub source: Source,
     /// Start value (Reals, Integers and Booleans as f64; Strings have `start_text`).
     pub start: f64,
+    /// Start value of a String.
     pub start_text: String,
+    /// SI unit.
     pub unit: Option<&'static str>,
+    /// Display unit.
     pub display_unit: Option<&'static str>,
+    /// Smallest allowed value (declared and enforced).
     pub min: Option<f64>,
+    /// Largest allowed value (declared and enforced).
     pub max: Option<f64>,
 }
 
