@@ -135,8 +135,10 @@ typedef struct tendon_solver_info {
 extern "C" {
 #endif // __cplusplus
 
-// A static, NUL-terminated description of `status`.
-const char *tendon_status_message(enum tendon_status status);
+// A static, NUL-terminated description of `status` ("unknown status" for a number that is
+// no `tendon_status`). Takes an `int`, not the enum: a C caller may pass any value, and an
+// enum outside its variants is undefined behaviour on the Rust side.
+const char *tendon_status_message(int status);
 
 // The message of the last refused call on `sim` (field, value and limit), or "" if none.
 // Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
@@ -340,7 +342,8 @@ size_t tendon_state_size(void);
 
 // Saves the simulator's whole state (time, posture, drives, activations, fiber states,
 // equilibrium, the predictor's path) into `out` (`size` bytes, at least
-// `tendon_state_size()`); `*written` is the number of bytes. `tendon_load_state` on a
+// `tendon_state_size()`); `*written` is the number of bytes (with
+// `TENDON_BUFFER_TOO_SMALL`: the number needed). `tendon_load_state` on a
 // simulator of the same model and build restores it, and stepping on from there gives
 // the same outputs, bit for bit, as stepping on from here.
 //

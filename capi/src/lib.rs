@@ -272,11 +272,40 @@ fn message_of(s: tendon_status) -> &'static str {
         .map_or("", |(_, text)| core::str::from_utf8(text).unwrap_or(""))
 }
 
-/// A static, NUL-terminated description of `status`.
+/// A static, NUL-terminated description of `status` ("unknown status" for a number that is
+/// no `tendon_status`). Takes an `int`, not the enum: a C caller may pass any value, and an
+/// enum outside its variants is undefined behaviour on the Rust side.
 #[no_mangle]
-pub extern "C" fn tendon_status_message(status: tendon_status) -> *const c_char {
-    status_text(status).as_ptr() as *const c_char
+pub extern "C" fn tendon_status_message(status: core::ffi::c_int) -> *const c_char {
+    let text = STATUSES
+        .iter()
+        .find(|s| **s as core::ffi::c_int == status)
+        .map_or(&b"unknown status\0"[..], |s| status_text(*s));
+    text.as_ptr() as *const c_char
 }
+
+// Every status is in the list (they are numbered 0, 1, … in order).
+const _: () = assert!(STATUSES.len() == TENDON_BAD_STATE as usize + 1);
+
+/// Every status, for `tendon_status_message`'s lookup.
+const STATUSES: [tendon_status; 16] = [
+    TENDON_OK,
+    TENDON_NULL_POINTER,
+    TENDON_STORAGE_TOO_SMALL,
+    TENDON_STORAGE_MISALIGNED,
+    TENDON_NOT_INITIALISED,
+    TENDON_NOT_FINITE,
+    TENDON_OUT_OF_RANGE,
+    TENDON_INDEX_OUT_OF_RANGE,
+    TENDON_NO_EQUILIBRIUM,
+    TENDON_UNKNOWN_MODEL,
+    TENDON_INVALID_MODEL,
+    TENDON_MODEL_FILE,
+    TENDON_CAPACITY,
+    TENDON_INTERNAL,
+    TENDON_BUFFER_TOO_SMALL,
+    TENDON_BAD_STATE,
+];
 
 /// The one list of status descriptions, each NUL-terminated for C.
 fn status_text(status: tendon_status) -> &'static [u8] {
@@ -571,15 +600,7 @@ pub unsafe extern "C" fn tendon_set_joint_angle(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            finite("joint angle", angle)?;
-            if !(-core::f64::consts::PI..=core::f64::consts::PI).contains(&angle) {
-                return Err(core_err(Error::OutOfRange {
-                    field: "joint angle (rad)",
-                    value: angle,
-                    min: -core::f64::consts::PI,
-                    max: core::f64::consts::PI,
-                }));
-            }
+            // The range is the core's (`simulator::MAX_JOINT_ANGLE`).
             s.sim
                 .set_joint_angle(joint as usize, angle as R)
                 .map_err(core_err)
@@ -970,7 +991,8 @@ pub extern "C" fn tendon_state_size() -> usize {
 
 /// Saves the simulator's whole state (time, posture, drives, activations, fiber states,
 /// equilibrium, the predictor's path) into `out` (`size` bytes, at least
-/// `tendon_state_size()`); `*written` is the number of bytes. `tendon_load_state` on a
+/// `tendon_state_size()`); `*written` is the number of bytes (with
+/// `TENDON_BUFFER_TOO_SMALL`: the number needed). `tendon_load_state` on a
 /// simulator of the same model and build restores it, and stepping on from there gives
 /// the same outputs, bit for bit, as stepping on from here.
 ///
@@ -989,7 +1011,14 @@ pub unsafe extern "C" fn tendon_save_state(
             return Err((TENDON_NULL_POINTER, None));
         }
         if size < Sim::SNAPSHOT_LEN {
-            return Err((TENDON_BUFFER_TOO_SMALL, None));
+            // SAFETY: non-null (checked above) and writable by the contract.
+            unsafe { *written = Sim::SNAPSHOT_LEN };
+            let e = Error::BufferTooSmall {
+                field: "state buffer (bytes)",
+                needed: Sim::SNAPSHOT_LEN,
+                given: size,
+            };
+            return Err((TENDON_BUFFER_TOO_SMALL, Some(e)));
         }
         // SAFETY: non-null and writable for `size` bytes (the contract above).
         let bytes = unsafe { core::slice::from_raw_parts_mut(out, size) };

@@ -166,7 +166,7 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
         for ((label, status, field), want) in cases.iter().zip(expected) {
             assert_eq!(*status, want, "{label}");
             let _ = field;
-            let msg = CStr::from_ptr(tendon_status_message(*status)).to_string_lossy();
+            let msg = CStr::from_ptr(tendon_status_message(*status as i32)).to_string_lossy();
             assert!(!msg.is_empty() && msg != "ok", "{label}: {msg}");
         }
         // The last refusal's message names its field and value.
@@ -277,4 +277,17 @@ fn init_file_refuses_devices_directories_huge_and_non_model_files() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_status_number_has_a_message_and_others_are_unknown() {
+    use std::ffi::CStr;
+    for n in 0..=tendon_status::TENDON_BAD_STATE as i32 {
+        let m = unsafe { CStr::from_ptr(tendon_status_message(n)) }.to_string_lossy();
+        assert!(!m.is_empty() && m != "unknown status", "{n}: {m}");
+    }
+    for n in [-1, 16, 99, i32::MAX] {
+        let m = unsafe { CStr::from_ptr(tendon_status_message(n)) }.to_string_lossy();
+        assert_eq!(m, "unknown status", "{n}");
+    }
 }

@@ -1,6 +1,7 @@
 //! Saved states through the C ABI: a state saved mid-run and loaded into a fresh simulator
 //! of the same model continues bit for bit as the original does; a state of another model,
-//! a damaged one or a short buffer is refused with its own status, changing nothing.
+//! a damaged one (header or values) or a short buffer is refused with its own status,
+//! changing nothing.
 
 use tendon::*;
 
@@ -93,22 +94,29 @@ fn foreign_damaged_or_short_states_are_refused_and_change_nothing() {
     unsafe { tendon_save_state(sim, own.as_mut_ptr(), own.len(), &mut written) };
     let mut damaged = own.clone();
     damaged[5] ^= 0x0c; // 4 ↔ 8 bytes per number
+    let message = || {
+        let m = unsafe { std::ffi::CStr::from_ptr(tendon_last_message(sim)) };
+        m.to_string_lossy().into_owned()
+    };
     assert_eq!(refused(&damaged), tendon_status::TENDON_BAD_STATE);
+    assert!(message().contains("another precision"), "{}", message());
     assert_eq!(
         refused(&own[..own.len() - 1]),
         tendon_status::TENDON_BAD_STATE
     );
-    let message = unsafe { std::ffi::CStr::from_ptr(tendon_last_message(sim)) };
-    assert!(
-        message.to_string_lossy().contains("snapshot"),
-        "{message:?}"
-    );
+    assert!(message().contains("needed"), "{}", message());
     // A buffer too small to save into.
     let mut small = vec![0u8; tendon_state_size() - 1];
+    written = 0;
     assert_eq!(
         unsafe { tendon_save_state(sim, small.as_mut_ptr(), small.len(), &mut written) },
         tendon_status::TENDON_BUFFER_TOO_SMALL
     );
+    assert_eq!(written, tendon_state_size(), "the size needed");
+    // A damaged value (one bit of the time), not the header: the checksum refuses it.
+    let mut flipped = own.clone();
+    flipped[40] ^= 0x10;
+    assert_eq!(refused(&flipped), tendon_status::TENDON_BAD_STATE);
     // Nothing changed: the next step is the one an untouched simulator takes.
     let (_c, untouched) = init(pdm);
     assert_eq!(step(untouched, 1), before);

@@ -54,7 +54,7 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         muscle_csv: Option<PathBuf>,
         /// Scale of the muscle curve (default 1.0 for parallel, 1.2 for pdm, as in the thesis).
-        #[arg(long, value_name = "S")]
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
         scale: Option<f64>,
         /// Output CSV file (written only if the whole sweep succeeds).
         #[arg(long, value_name = "FILE.csv")]
@@ -181,8 +181,10 @@ fn thesis_sweep(
     }
     .map_err(|e| e.to_string())?;
     let scale = scale.unwrap_or(network.default_scale());
-    if !scale.is_finite() {
-        return Err(format!("--scale {scale} is not a finite number"));
+    if !scale.is_finite() || !(scale > 0.0) {
+        return Err(format!(
+            "--scale {scale} must be a positive finite number (the muscle curve's factor)"
+        ));
     }
 
     let mut csv = String::from("index,muscle_length,toe2_pose,force_toe1,force_toe2\n");
@@ -263,7 +265,15 @@ fn thesis_sweep(
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // A refused argument exits 1, as every refused input does (clap's own default is 2,
+    // which `tendon solve` keeps for "no equilibrium"); help and version exit 0.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 1 } else { 0 });
+        }
+    };
     let result = match cli.command {
         Command::ThesisSweep {
             network,

@@ -11,6 +11,11 @@ use tendon_model::Model;
 pub const MAX_NODES: usize = 32;
 pub const MAX_ELEMENTS: usize = 64;
 
+/// `x` with a negative zero made positive (`-0.0 + 0.0 = 0.0`): the JSON says `0.0`.
+fn tidy(x: f64) -> f64 {
+    x + 0.0
+}
+
 /// The solved model as the JSON object of docs/cli.md, and whether the only balance found inverts a
 /// strut triangle (`Solution::inverted`, which the JSON does not carry).
 pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
@@ -22,7 +27,7 @@ pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
     let nodes: Vec<Value> = (0..model.nodes.len())
         .map(|i| {
             let p = s.positions.node(i);
-            json!({"id": ids.nodes[i], "x": p[0], "y": p[1]})
+            json!({"id": ids.nodes[i], "x": tidy(p[0]), "y": tidy(p[1])})
         })
         .collect();
     let elements: Vec<Value> = model
@@ -30,7 +35,7 @@ pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
         .iter()
         .enumerate()
         .map(|(i, e)| {
-            let mut v = json!({"id": ids.elements[i], "force": s.force[i], "length": s.length[i], "slack": s.slack[i]});
+            let mut v = json!({"id": ids.elements[i], "force": tidy(s.force[i]), "length": s.length[i], "slack": s.slack[i]});
             if matches!(e.law, tendon_model::Law::Thelen2003Muscle { .. }) {
                 v["fiber_length"] = json!(s.fiber_length[i]);
             }
@@ -44,7 +49,7 @@ pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
         .filter(|(_, n)| n.fixed)
         .map(|(i, _)| {
             let r = s.reaction.node(i);
-            json!({"node": ids.nodes[i], "fx": r[0], "fy": r[1]})
+            json!({"node": ids.nodes[i], "fx": tidy(r[0]), "fy": tidy(r[1])})
         })
         .collect();
     Ok((

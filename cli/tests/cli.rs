@@ -252,3 +252,48 @@ fn bad_muscle_tables_are_rejected_with_file_line_and_value_and_leave_no_output()
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// Every refused argument or file exits 1 (docs/cli.md), including the ones the argument
+/// parser refuses; help exits 0; a negative scale, an empty model and no arguments are
+/// refused; no `-0.0` reaches the JSON.
+#[test]
+fn refusals_exit_1_and_the_json_has_no_negative_zero() {
+    let dir = tendon_crosscheck::scratch("cli_refusals");
+    for args in [
+        vec!["solve"],
+        vec!["solve", "a.toml", "b.toml"],
+        vec!["thesis-sweep", "--network", "foo", "--out", "x.csv"],
+    ] {
+        let o = tendon(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+    }
+    assert_eq!(tendon(&["--help"]).status.code(), Some(0));
+    let out = dir.join("s.csv");
+    for scale in ["-1", "0", "nan"] {
+        let o = tendon(&[
+            "thesis-sweep",
+            "--network",
+            "pdm",
+            "--scale",
+            scale,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "--scale {scale}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--scale"));
+        assert!(!out.exists());
+    }
+    let empty = dir.join("empty.toml");
+    std::fs::write(&empty, "").unwrap();
+    let o = tendon(&["solve", empty.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("at least one [[node]]"));
+    let root = tendon_crosscheck::root();
+    for m in [
+        "models/thesis/pdm_anatomical.toml",
+        "models/human/ecrl_fdp_pdm.toml",
+    ] {
+        let o = tendon(&["solve", root.join(m).to_str().unwrap()]);
+        assert!(!String::from_utf8_lossy(&o.stdout).contains("-0.0,"), "{m}");
+    }
+}

@@ -112,6 +112,21 @@ pub enum Error {
         /// The element.
         element: usize,
     },
+    /// A buffer too small for what is to be written into it or read from it.
+    BufferTooSmall {
+        /// The buffer.
+        field: &'static str,
+        /// Bytes or values needed.
+        needed: usize,
+        /// Bytes or values given.
+        given: usize,
+    },
+    /// A saved state that does not belong to this simulator: `field` says why (another
+    /// format version, precision, capacity or model, or damaged bytes).
+    StateMismatch {
+        /// What differs.
+        field: &'static str,
+    },
     /// A muscle added as a linear element: a muscle's force comes from the Thelen 2003 law
     /// (`Network::add_muscle`), not a stiffness.
     LinearMuscle,
@@ -135,6 +150,26 @@ impl Error {
             Error::StrutInverted { .. } => "equilibrium (only with a strut inverted)",
             Error::NotAMuscle { .. } => "element (not a muscle)",
             Error::LinearMuscle => "element.kind (a muscle needs add_muscle)",
+            Error::BufferTooSmall { field, .. } | Error::StateMismatch { field } => field,
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// A number as a message shows it: plainly when that is short, in exponent form when it is
+/// very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
+struct Shown(f64);
+
+impl fmt::Display for Shown {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x.is_infinite() || x.abs() == f64::MAX {
+            write!(f, "{}∞", if x < 0.0 { "−" } else { "" })
+        } else if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
         }
     }
 }
@@ -162,7 +197,15 @@ impl fmt::Display for Error {
                 write!(f, "element {element} has zero length (its two nodes coincide)")
             }
             Error::OutOfRange { field, value, min, max } => {
-                write!(f, "{field} = {value} is outside [{min}, {max}]")
+                let (v, lo, hi) = (Shown(value), Shown(min), Shown(max));
+                let unbounded = max.is_infinite() || max == f64::MAX;
+                if min == f64::MIN_POSITIVE && unbounded {
+                    write!(f, "{field} = {v} must be positive")
+                } else if min == f64::MIN_POSITIVE {
+                    write!(f, "{field} = {v} must be positive and at most {hi}")
+                } else {
+                    write!(f, "{field} = {v} is outside [{lo}, {hi}]")
+                }
             }
             Error::NotConverged { iterations, residual } => write!(
                 f,
@@ -178,6 +221,12 @@ impl fmt::Display for Error {
             ),
             Error::NotAMuscle { element } => {
                 write!(f, "element {element} is not a muscle (only a muscle has an activation, excitation, stimulation or fiber length)")
+            }
+            Error::BufferTooSmall { field, needed, given } => {
+                write!(f, "{field}: {given} given, {needed} needed")
+            }
+            Error::StateMismatch { field } => {
+                write!(f, "the saved state does not belong to this simulator: {field}")
             }
             Error::LinearMuscle => write!(
                 f,

@@ -35,13 +35,13 @@
 //! # A model stepped in time
 //!
 //! [`ModelSpec`] is a whole model as data (what a model file or a built-in holds);
-//! [`ModelSpec::build`] makes the network and joints, and the [`Simulator`] steps activation
-//! dynamics, joint angles and the equilibrium (see the [`spec`] module for a spec written
-//! out).
+//! [`Simulator::from_spec`] builds it ([`ModelSpec::build`]) and steps activation dynamics,
+//! joint angles (radians) and the equilibrium; [`Simulator::snapshot`] saves its state (see
+//! the [`spec`] module for a spec with joints written out).
 //!
 //! ```
 //! use tendon_core::spec::{ElementSpec, Law, ModelSpec, NodeSpec, SolverSpec, Units};
-//! use tendon_core::{Network, Simulator, SimulatorSettings};
+//! use tendon_core::{Simulator, SimulatorSettings};
 //!
 //! // A Thelen 2003 muscle (100 N, 5 cm fibers) from a fixed origin to a node held by a
 //! // tendon to a fixed tip. Lengths in metres.
@@ -58,10 +58,9 @@
 //! ];
 //! let spec = ModelSpec { nodes: &nodes, elements: &elements, loads: &[], joints: &[],
 //!     units: Units::default(), solver: SolverSpec::default() };
-//! let mut net = Network::<f64, 4, 4>::new();
-//! let built = spec.build(&mut net, &mut [])?;
-//! let settings = SimulatorSettings { solver: built.solver, ..SimulatorSettings::default() };
-//! let mut sim = Simulator::<f64, 4, 4, 1>::new(net, &[], settings)?;
+//! // The model's own solver settings; `from_spec` builds the network and joints.
+//! let settings = SimulatorSettings { solver: spec.solver.settings(), ..Default::default() };
+//! let mut sim = Simulator::<f64, 4, 4, 1>::from_spec(&spec, settings)?;
 //! let rest = sim.outputs().solution.force[1];
 //! sim.set_excitation(0, 1.0)?;
 //! for _ in 0..100 {

@@ -581,7 +581,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     }
     let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
     assert_eq!(a.snapshot(&mut bytes).unwrap(), Sim::SNAPSHOT_LEN);
-    assert_eq!(&bytes[..6], b"TNDN\x01\x08");
+    assert_eq!(&bytes[..6], b"TNDN\x02\x08");
     let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
     b.restore(&bytes).unwrap();
     for k in 5..15 {
@@ -611,7 +611,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     let mut s32 = Simulator::<f32, 4, 4, 2>::new(net, &[], SimulatorSettings::default()).unwrap();
     let before = *s32.outputs();
     match s32.restore(&bytes) {
-        Err(Error::OutOfRange { field, .. }) => assert!(field.contains("snapshot"), "{field}"),
+        Err(Error::StateMismatch { field }) => assert!(field.contains("precision"), "{field}"),
         other => panic!("{other:?}"),
     }
     assert_eq!(s32.outputs().solution.force, before.solution.force);
@@ -621,11 +621,41 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     let mut padded = bytes.clone();
     padded.resize(Simulator::<f64, 4, 4, 3>::SNAPSHOT_LEN, 0);
     match other.restore(&padded) {
-        Err(Error::OutOfRange { field, .. }) => assert!(field.contains("capacities"), "{field}"),
+        Err(Error::StateMismatch { field }) => assert!(field.contains("capacity"), "{field}"),
         r => panic!("{r:?}"),
     }
     assert!(matches!(
         other.restore(&bytes[..10]),
-        Err(Error::TooFewPoints { .. })
+        Err(Error::BufferTooSmall { .. })
     ));
+    // The same model with one stiffness changed is another model; one flipped bit of a
+    // value is damage.
+    let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let junction = net.add_node(LOPT, 0.0, false).unwrap();
+    let toe = net.add_node(l, 0.0, true).unwrap();
+    net.add_muscle(origin, junction, m, 0.1, false).unwrap();
+    net.add_thelen_tendon(junction, toe, 1.1 * FMAX, LTS)
+        .unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM, Action::Extensor).unwrap();
+    let settings = SimulatorSettings {
+        fiber_dynamics: FiberDynamics::ForceVelocity,
+        ..SimulatorSettings::default()
+    };
+    let mut stiffer = Sim::new(net, &[joint], settings).unwrap();
+    assert_eq!(
+        stiffer.restore(&bytes),
+        Err(Error::StateMismatch {
+            field: "another model (its network differs)"
+        })
+    );
+    let mut flipped = bytes.clone();
+    flipped[100] ^= 1;
+    assert_eq!(
+        b.restore(&flipped),
+        Err(Error::StateMismatch {
+            field: "damaged bytes (the checksum differs)"
+        })
+    );
 }

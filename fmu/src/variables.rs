@@ -217,8 +217,8 @@ pub fn variables(model: &Model) -> Vec<Variable> {
             Some("rad"),
             Some("deg"),
         );
-        v.min = Some(-std::f64::consts::PI);
-        v.max = Some(std::f64::consts::PI);
+        v.min = Some(-tendon_core::simulator::MAX_JOINT_ANGLE);
+        v.max = Some(tendon_core::simulator::MAX_JOINT_ANGLE);
     }
     let placed: Vec<usize> = model.joints.iter().map(|j| j.node).collect();
     for (n, node) in model.nodes.iter().enumerate() {
@@ -500,7 +500,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
     )
     .min = Some(POSITIVE);
     t.add("fibers.force_velocity".into(), "Fiber length as a state with the force-velocity curve (backward Euler); false: isometric at every step", Boolean, Parameter, Source::Param(Param::ForceVelocity), 1.0, None, None);
-    t.add(
+    let v = t.add(
         "solver.max_iterations".into(),
         "Newton iterations at most per equilibrium",
         Integer,
@@ -509,8 +509,9 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         model.solver.max_iterations as f64,
         None,
         None,
-    )
-    .min = Some(1.0);
+    );
+    v.min = Some(1.0);
+    v.max = Some(tendon_core::Settings::<f64>::MAX_ITERATIONS as f64);
     t.add(
         "solver.relative_tolerance".into(),
         "Residual tolerance relative to the largest force",

@@ -401,6 +401,13 @@ impl Model {
             };
             ModelError { file: file.to_string(), line, message: format!("{}{context}", sanitised(e.message())) }
         })?;
+        if spec.node.is_empty() || spec.element.is_empty() {
+            return Err(ModelError {
+                file: file.to_string(),
+                line: 0,
+                message: "a model needs at least one [[node]] and one [[element]]".into(),
+            });
+        }
         if spec.node.len() > max_nodes {
             let n = &spec.node[max_nodes];
             return lines.err(
@@ -769,10 +776,11 @@ impl Model {
         if let Some(s) = &spec.solver {
             if let Some(m) = &s.max_iterations {
                 let v = *m.get_ref();
-                if !(1..=10_000).contains(&v) {
+                let most = tendon_core::Settings::<f64>::MAX_ITERATIONS;
+                if !(1..=most as i64).contains(&v) {
                     return lines.err(
                         m.span(),
-                        format!("solver.max_iterations = {v} is outside 1…10000"),
+                        format!("solver.max_iterations = {v} is outside 1…{most}"),
                     );
                 }
                 solver.max_iterations = v as usize;

@@ -60,6 +60,34 @@ pub struct Settings<T> {
     pub relative_tolerance: T,
 }
 
+impl<T: Real> Settings<T> {
+    /// The most Newton iterations a solve may be given.
+    pub const MAX_ITERATIONS: usize = 10_000;
+
+    /// Refuses an iteration bound outside 1…[`Settings::MAX_ITERATIONS`] and a relative
+    /// tolerance that is not finite or not in (0, 1).
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(1..=Self::MAX_ITERATIONS).contains(&self.max_iterations) {
+            return Err(Error::OutOfRange {
+                field: "solver.max_iterations",
+                value: self.max_iterations as f64,
+                min: 1.0,
+                max: Self::MAX_ITERATIONS as f64,
+            });
+        }
+        let t = self.relative_tolerance;
+        if !t.is_finite() || !(t > T::ZERO) || !(t < T::ONE) {
+            return Err(Error::OutOfRange {
+                field: "solver.relative_tolerance",
+                value: t.to_f64(),
+                min: f64::MIN_POSITIVE,
+                max: 1.0,
+            });
+        }
+        Ok(())
+    }
+}
+
 impl<T: Real> Default for Settings<T> {
     fn default() -> Self {
         // 1e-11 in f64, 1e-5 in f32: about 10⁵ ε (f64) and 10² ε (f32) above the

@@ -131,8 +131,9 @@ pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
     /// The equilibrium: element forces, lengths, slack flags, fiber lengths, node
     /// positions, support reactions, and the solver's iterations and residual.
     pub solution: Solution<T, N, E>,
-    /// Torque of each joint (force × model length; positive = extension, the network
-    /// pulling the toe back against flexion).
+    /// Torque of each joint (force × model length), positive in the joint's own action
+    /// (`posture::Joint::torque`): an extensor's when the network pulls its node back
+    /// against flexion, a flexor's when it pulls the node along flexion.
     pub joint_torque: [T; J],
     /// Activation of each element (0 for elements that are not muscles).
     pub activation: [T; E],
@@ -269,6 +270,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         joints: [Option<Joint<T>>; J],
         settings: SimulatorSettings<T>,
     ) -> Result<Self, Error> {
+        settings.solver.validate()?;
         settings.activation.validate()?;
         settings.fes.validate()?;
         let mut placed = network;
@@ -461,8 +463,24 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
-    /// Sets joint `joint` to `angle` radians (flexion positive), from the next step on.
+    /// Sets joint `joint` to `angle` radians (flexion positive, at most
+    /// [`MAX_JOINT_ANGLE`] either way), from the next step on.
     pub fn set_joint_angle(&mut self, joint: usize, angle: T) -> Result<(), Error> {
+        if !angle.is_finite() {
+            return Err(Error::NotFinite {
+                field: "joint angle (rad)",
+                index: joint,
+                value: angle.to_f64(),
+            });
+        }
+        if !(angle.abs() <= T::from_f64(MAX_JOINT_ANGLE)) {
+            return Err(Error::OutOfRange {
+                field: "joint angle (rad)",
+                value: angle.to_f64(),
+                min: -MAX_JOINT_ANGLE,
+                max: MAX_JOINT_ANGLE,
+            });
+        }
         let j = self
             .joints
             .get(joint)
@@ -722,6 +740,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             .is_some_and(|e| e.kind() == ElementKind::Muscle)
     }
 }
+
+/// Largest joint angle either way, rad (half a turn: a joint beyond it has wrapped).
+pub const MAX_JOINT_ANGLE: f64 = core::f64::consts::PI;
 
 /// Smallest time step `step` accepts (s).
 pub const MIN_DT: f64 = 1e-9;

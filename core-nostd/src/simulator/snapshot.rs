@@ -3,11 +3,14 @@
 //! as versioned bytes — the one format the FMU's FMU states and the C ABI's saved states
 //! carry.
 //!
-//! The bytes: a 16-byte header — `b"TNDN"`, the format version (1), the precision
-//! (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J` as
-//! little-endian `u16`, two zero bytes — then the [`Simulator::SAVED_LEN`] numbers of
-//! [`Simulator::save`], each little-endian. A snapshot restores only into a simulator of
-//! the same precision, capacities and network.
+//! The bytes: a 32-byte header, then the [`Simulator::SAVED_LEN`] numbers of
+//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (2),
+//! the precision (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J`
+//! as little-endian `u16`, two zero bytes, the model's fingerprint (64-bit FNV-1a of the
+//! network as built: every node's drawn position, load and whether it is held, every
+//! element's ends, slack length and law with its constants) and a checksum (FNV-1a of everything
+//! before and after it). A snapshot restores only into a simulator of the same precision,
+//! capacities and model, and only undamaged.
 
 use crate::continuation::Path;
 use crate::dofs::DofVector;
@@ -23,9 +26,12 @@ use super::{equilibrium, is_muscle, Drive, Simulator, Time};
 /// The first four bytes of a snapshot.
 const SNAPSHOT_MAGIC: [u8; 4] = *b"TNDN";
 /// The snapshot format's version.
-const SNAPSHOT_VERSION: u8 = 1;
+const SNAPSHOT_VERSION: u8 = 2;
 /// Bytes before the numbers.
-const SNAPSHOT_HEADER: usize = 16;
+const SNAPSHOT_HEADER: usize = 32;
+/// Where the header holds the model's fingerprint and the checksum.
+const FINGERPRINT_AT: usize = 16;
+const CHECKSUM_AT: usize = 24;
 
 impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
     /// Length of the array [`Simulator::save`] fills.
@@ -37,10 +43,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// network and settings restores it exactly. Returns the number of values written.
     pub fn save(&self, out: &mut [T]) -> Result<usize, Error> {
         if out.len() < Self::SAVED_LEN {
-            return Err(Error::CapacityExceeded {
-                field: "saved state buffer",
-                count: Self::SAVED_LEN,
-                capacity: out.len(),
+            return Err(Error::BufferTooSmall {
+                field: "saved state buffer (values)",
+                needed: Self::SAVED_LEN,
+                given: out.len(),
             });
         }
         let mut w = Numbers { out, at: 0 };
@@ -129,10 +135,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// different network, or values out of range — leaves the simulator unchanged.
     pub fn load(&mut self, data: &[T]) -> Result<(), Error> {
         if data.len() < Self::SAVED_LEN {
-            return Err(Error::TooFewPoints {
-                field: "saved state",
-                count: data.len(),
-                min: Self::SAVED_LEN,
+            return Err(Error::BufferTooSmall {
+                field: "saved state (values)",
+                needed: Self::SAVED_LEN,
+                given: data.len(),
             });
         }
         self.read_state(&data)
@@ -150,11 +156,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             T::from_usize(self.joint_count()),
         ];
         if (0..4).any(|i| data.at(i) != header[i]) || data.at(7) != T::from_usize(J) {
-            return Err(Error::OutOfRange {
-                field: "saved state (made by a different network)",
-                value: data.at(1).to_f64(),
-                min: nodes as f64,
-                max: nodes as f64,
+            return Err(Error::StateMismatch {
+                field: "made by another network (nodes, elements or joints)",
             });
         }
         for i in 0..Self::SAVED_LEN {
@@ -286,17 +289,19 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// Writes the state as versioned bytes (the module documentation has the layout) into
     /// the front of `out`; returns their number, [`Simulator::SNAPSHOT_LEN`].
     pub fn snapshot(&self, out: &mut [u8]) -> Result<usize, Error> {
-        let capacity = out.len();
+        let given = out.len();
         let Some(out) = out.get_mut(..Self::SNAPSHOT_LEN) else {
-            return Err(Error::CapacityExceeded {
-                field: "snapshot buffer",
-                count: Self::SNAPSHOT_LEN,
-                capacity,
+            return Err(Error::BufferTooSmall {
+                field: "snapshot buffer (bytes)",
+                needed: Self::SNAPSHOT_LEN,
+                given,
             });
         };
         let (head, body) = out.split_at_mut(SNAPSHOT_HEADER);
-        head.copy_from_slice(&Self::snapshot_header());
+        head.copy_from_slice(&self.snapshot_header());
         self.write_state(&mut LeBytes { out: body, at: 0 });
+        let sum = checksum(out).to_le_bytes();
+        out[CHECKSUM_AT..CHECKSUM_AT + 8].copy_from_slice(&sum);
         Ok(Self::SNAPSHOT_LEN)
     }
 
@@ -304,33 +309,36 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// format version, precision, capacity or network; values out of range) leaves the
     /// simulator unchanged.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        let mismatch = |field| Err(Error::StateMismatch { field });
+        if bytes.get(..4) != Some(&SNAPSHOT_MAGIC[..]) {
+            return mismatch("not a tendon simulator state");
+        }
         let Some(bytes) = bytes.get(..Self::SNAPSHOT_LEN) else {
-            return Err(Error::TooFewPoints {
+            return Err(Error::BufferTooSmall {
                 field: "snapshot bytes",
-                count: bytes.len(),
-                min: Self::SNAPSHOT_LEN,
+                needed: Self::SNAPSHOT_LEN,
+                given: bytes.len(),
             });
         };
         let (head, body) = bytes.split_at(SNAPSHOT_HEADER);
-        let expected = Self::snapshot_header();
-        if let Some(k) = (0..SNAPSHOT_HEADER).find(|&k| head[k] != expected[k]) {
-            return Err(Error::OutOfRange {
-                field: match k {
-                    0..=3 => "snapshot (not a tendon simulator state)",
-                    4 => "snapshot format version",
-                    5 => "snapshot precision (bytes per number)",
-                    _ => "snapshot capacities (nodes, elements, joints)",
-                },
-                value: f64::from(head[k]),
-                min: f64::from(expected[k]),
-                max: f64::from(expected[k]),
+        let expected = self.snapshot_header();
+        if let Some(k) = (0..CHECKSUM_AT).find(|&k| head[k] != expected[k]) {
+            return mismatch(match k {
+                4 => "another format version",
+                5 => "another precision (bytes per number)",
+                FINGERPRINT_AT.. => "another model (its network differs)",
+                _ => "another capacity (nodes, elements, joints)",
             });
+        }
+        let stored = u64::from_le_bytes(head[CHECKSUM_AT..].try_into().unwrap_or([0; 8]));
+        if stored != checksum(bytes) {
+            return mismatch("damaged bytes (the checksum differs)");
         }
         self.read_state(&LeBytesIn(body))
     }
 
-    /// The header of this simulator type's snapshots.
-    fn snapshot_header() -> [u8; SNAPSHOT_HEADER] {
+    /// The header of this simulator's snapshots, up to the checksum.
+    fn snapshot_header(&self) -> [u8; SNAPSHOT_HEADER] {
         let mut h = [0u8; SNAPSHOT_HEADER];
         h[..4].copy_from_slice(&SNAPSHOT_MAGIC);
         h[4] = SNAPSHOT_VERSION;
@@ -339,7 +347,58 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             let n = u16::try_from(n).unwrap_or(u16::MAX).to_le_bytes();
             h[8 + 2 * k..10 + 2 * k].copy_from_slice(&n);
         }
+        h[FINGERPRINT_AT..CHECKSUM_AT].copy_from_slice(&self.fingerprint().to_le_bytes());
         h
+    }
+
+    /// 64-bit FNV-1a of the model as built: every node's drawn position, load and whether it
+    /// is held, every element's ends, slack length and law with its constants (not the
+    /// activation or fiber state, which a saved state carries).
+    fn fingerprint(&self) -> u64 {
+        let mut h = Fnv::new();
+        for n in self.initial.nodes() {
+            h.number(n.x);
+            h.number(n.y);
+            h.byte(u8::from(n.fixed));
+        }
+        for l in self.initial.loads() {
+            h.number(l[0]);
+            h.number(l[1]);
+        }
+        for e in self.initial.elements() {
+            h.word(e.from as u64);
+            h.word(e.to as u64);
+            h.number(e.slack_length);
+            match e.law {
+                Law::Tendon { stiffness } => {
+                    h.byte(1);
+                    h.number(stiffness);
+                }
+                Law::Strut { stiffness } => {
+                    h.byte(2);
+                    h.number(stiffness);
+                }
+                Law::Thelen2003Tendon {
+                    max_isometric_force,
+                } => {
+                    h.byte(3);
+                    h.number(max_isometric_force);
+                }
+                Law::Thelen2003Muscle {
+                    muscle,
+                    with_tendon,
+                    ..
+                } => {
+                    h.byte(4);
+                    h.number(muscle.max_isometric_force);
+                    h.number(muscle.optimal_fiber_length);
+                    h.number(muscle.tendon_slack_length);
+                    h.number(muscle.pennation_angle_at_optimal);
+                    h.byte(u8::from(with_tendon));
+                }
+            }
+        }
+        h.0
     }
 }
 
@@ -399,6 +458,39 @@ impl<T: Real> Source<T> for LeBytesIn<'_> {
             .get(i * T::BYTES..(i + 1) * T::BYTES)
             .map_or(T::ZERO, T::read_le)
     }
+}
+
+/// 64-bit FNV-1a (Fowler–Noll–Vo): a fingerprint and a checksum against accidental damage,
+/// not against tampering.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn byte(&mut self, b: u8) {
+        self.0 ^= u64::from(b);
+        self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+    }
+    fn word(&mut self, w: u64) {
+        for b in w.to_le_bytes() {
+            self.byte(b);
+        }
+    }
+    fn number<T: Real>(&mut self, x: T) {
+        self.word(x.to_f64().to_bits());
+    }
+}
+
+/// The checksum of a snapshot: FNV-1a of all its bytes but the checksum's own eight.
+fn checksum(snapshot: &[u8]) -> u64 {
+    let mut h = Fnv::new();
+    for (i, b) in snapshot.iter().enumerate() {
+        if !(CHECKSUM_AT..CHECKSUM_AT + 8).contains(&i) {
+            h.byte(*b);
+        }
+    }
+    h.0
 }
 
 /// First value of a saved state, as a format check (7 464 110 before the continuation
