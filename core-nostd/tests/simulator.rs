@@ -279,9 +279,13 @@ fn unit_to_toe(settings: SimulatorSettings<f64>) -> (Sim, Thelen2003<f64>) {
     let origin = net.add_node(0.0, 0.0, true).unwrap();
     let toe = net.add_node(LTS + LOPT, 0.0, true).unwrap();
     net.add_muscle(origin, toe, m, 0.5, true).unwrap();
-    let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM, Action::Extensor).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], UNIT_MOMENT_ARM, Action::Extensor).unwrap();
     (Sim::new(net, &[joint], settings).unwrap(), m)
 }
+
+/// The moment arm of [`unit_to_toe`]'s joint: large enough that shortening the unit below
+/// its tendon slack length is a joint angle within ±π.
+const UNIT_MOMENT_ARM: f64 = 0.05;
 
 #[test]
 fn no_equilibrium_is_an_error_and_the_state_stays() {
@@ -290,7 +294,7 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     let (mut sim, m) = unit_to_toe(SimulatorSettings::default());
     sim.step(0.001).unwrap();
     let before = *sim.outputs();
-    let reach = -(LOPT * 1.2) / MOMENT_ARM; // rad
+    let reach = -(LOPT * 1.2) / UNIT_MOMENT_ARM; // rad
     sim.set_joint_angle(0, reach).unwrap();
     // A new excitation, so that the failed step would have changed the activation too.
     sim.set_excitation(0, 1.0).unwrap();
@@ -328,7 +332,7 @@ fn a_failed_step_leaves_no_trace_in_the_trajectory() {
     let (mut a, mut b) = (build(), build());
     // Shorter than the tendon's slack length: no fiber length balances it, so a step and a
     // refresh there fail.
-    let reach = -(LOPT * 1.2) / MOMENT_ARM; // rad
+    let reach = -(LOPT * 1.2) / UNIT_MOMENT_ARM; // rad
     a.set_joint_angle(0, reach).unwrap();
     assert!(a.step(0.001).is_err());
     assert!(a.refresh().is_err());
@@ -624,10 +628,21 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
         Err(Error::StateMismatch { field }) => assert!(field.contains("capacity"), "{field}"),
         r => panic!("{r:?}"),
     }
+    // Cut short: the header still says it is another capacity's; this simulator's own
+    // state cut short is too short.
     assert!(matches!(
-        other.restore(&bytes[..10]),
+        other.restore(&bytes[..14]),
+        Err(Error::StateMismatch { .. })
+    ));
+    assert!(matches!(
+        b.restore(&bytes[..bytes.len() - 1]),
         Err(Error::BufferTooSmall { .. })
     ));
+    // A smaller capacity's state, unpadded, is refused as another capacity.
+    match other.restore(&bytes) {
+        Err(Error::StateMismatch { field }) => assert!(field.contains("capacity"), "{field}"),
+        r => panic!("{r:?}"),
+    }
     // The same model with one stiffness changed is another model; one flipped bit of a
     // value is damage.
     let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();

@@ -16,6 +16,26 @@ fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
+/// A variable's `min` and `max` attributes (integers written as integers, as the schemas'
+/// `xs:int` requires).
+fn bounds(v: &Variable) -> String {
+    let value = |x: f64| {
+        if v.ty == Type::Integer {
+            (x as i64).to_string()
+        } else {
+            num(x)
+        }
+    };
+    let mut a = String::new();
+    if let Some(m) = v.min {
+        a += &format!(" min=\"{}\"", value(m));
+    }
+    if let Some(m) = v.max {
+        a += &format!(" max=\"{}\"", value(m));
+    }
+    a
+}
+
 /// A unit: its name, its base-unit exponents, and its display units with their factors.
 type Unit = (&'static str, &'static str, &'static [(&'static str, f64)]);
 
@@ -170,16 +190,7 @@ pub fn fmi2(vars: &[Variable], model_name: &str) -> String {
                     a += &format!(" displayUnit=\"{}\"", esc(d));
                 }
             }
-            if let Some(m) = v.min {
-                a += &if v.ty == Type::Integer {
-                    format!(" min=\"{}\"", m as i64)
-                } else {
-                    format!(" min=\"{}\"", num(m))
-                };
-            }
-            if let Some(m) = v.max {
-                a += &format!(" max=\"{}\"", num(m));
-            }
+            a += &bounds(v);
             a
         };
         x += &match v.ty {
@@ -256,16 +267,7 @@ pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
         if let (Type::Real, Some(u)) = (v.ty, v.unit) {
             a += &format!(" declaredType=\"{}\"", quantity(u, v.display_unit));
         }
-        if let Some(m) = v.min {
-            a += &if v.ty == Type::Integer {
-                format!(" min=\"{}\"", m as i64)
-            } else {
-                format!(" min=\"{}\"", num(m))
-            };
-        }
-        if let Some(m) = v.max {
-            a += &format!(" max=\"{}\"", num(m));
-        }
+        a += &bounds(v);
         if v.ty == Type::String {
             x += &format!(
                 "{a}>\n      <Start value=\"{}\"/>\n    </String>\n",

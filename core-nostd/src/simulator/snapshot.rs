@@ -313,6 +313,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if bytes.get(..4) != Some(&SNAPSHOT_MAGIC[..]) {
             return mismatch("not a tendon simulator state");
         }
+        // The header first, so that a state of another build or model says so whatever its
+        // length; then the length, then the checksum.
+        let expected = self.snapshot_header();
+        let head = bytes.get(..CHECKSUM_AT).unwrap_or(bytes);
+        if let Some(k) = (0..head.len()).find(|&k| head[k] != expected[k]) {
+            return mismatch(match k {
+                4 => "another format version",
+                5 => "another precision (bytes per number)",
+                FINGERPRINT_AT.. => "another model (its network differs)",
+                _ => "another capacity (nodes, elements, joints)",
+            });
+        }
         let Some(bytes) = bytes.get(..Self::SNAPSHOT_LEN) else {
             return Err(Error::BufferTooSmall {
                 field: "snapshot bytes",
@@ -321,15 +333,6 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             });
         };
         let (head, body) = bytes.split_at(SNAPSHOT_HEADER);
-        let expected = self.snapshot_header();
-        if let Some(k) = (0..CHECKSUM_AT).find(|&k| head[k] != expected[k]) {
-            return mismatch(match k {
-                4 => "another format version",
-                5 => "another precision (bytes per number)",
-                FINGERPRINT_AT.. => "another model (its network differs)",
-                _ => "another capacity (nodes, elements, joints)",
-            });
-        }
         let stored = u64::from_le_bytes(head[CHECKSUM_AT..].try_into().unwrap_or([0; 8]));
         if stored != checksum(bytes) {
             return mismatch("damaged bytes (the checksum differs)");
