@@ -66,7 +66,7 @@ pub enum tendon_model {
     TENDON_MODEL_HUMAN_PDM = 5,
 }
 
-// The header's numbers are the generated builder's.
+// The header's numbers are the built-in table's indices (tendon_builtin::MODELS).
 const _: () = assert!(
     tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32 == builtin::ECRL_TO_TWO_TENDONS
         && tendon_model::TENDON_MODEL_THESIS_SINGLE as u32 == builtin::THESIS_SINGLE
