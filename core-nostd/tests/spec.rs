@@ -210,3 +210,16 @@ fn fes_inputs_convert_from_si_once() {
         (f.threshold_charge - 100.0).abs() < 1e-9 && (f.saturation_charge - 2000.0).abs() < 1e-9
     );
 }
+
+#[test]
+fn each_quantity_names_its_si_unit_as_fmi_spells_it() {
+    assert_eq!(Quantity::Length.si_unit(), Some("m"));
+    assert_eq!(Quantity::Stiffness.si_unit(), Some("N/m"));
+    assert_eq!(Quantity::Torque.si_unit(), Some("N.m"));
+    assert_eq!(Quantity::Force.si_unit(), Some("N"));
+    assert_eq!(Quantity::Fraction.si_unit(), None);
+    assert_eq!(Parameter::Stiffness.quantity(), Quantity::Stiffness);
+    assert_eq!(Parameter::OptimalFiberLength.quantity(), Quantity::Length);
+    assert_eq!(Parameter::Activation.quantity(), Quantity::Fraction);
+    assert_eq!(Parameter::MaxIsometricForce.quantity(), Quantity::Force);
+}
