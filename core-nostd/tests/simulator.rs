@@ -49,6 +49,20 @@ fn chain_with(activation: f64, length: f64, fibers: FiberDynamics) -> (Sim, Thel
     )
 }
 
+/// [`chain`] in f32, its tendon's toe 5 % beyond the unit's rest length: the network and
+/// the toe node.
+fn chain_f32(activation: f32) -> (Network<f32, 4, 4>, usize) {
+    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
+    let mut net = Network::<f32, 4, 4>::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
+    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
+    net.add_muscle(o, j, m32, activation, false).unwrap();
+    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
+        .unwrap();
+    (net, t)
+}
+
 /// Elapsed time from `a0` to `a` at constant excitation `u`, from the closed-form
 /// solution of the separable ODE (τ_act(0.5 + 1.5a) rising, τ_deact/(0.5 + 1.5a) falling).
 fn elapsed(d: &ActivationDynamics<f64>, a0: f64, a: f64, u: f64) -> f64 {
@@ -376,14 +390,7 @@ fn warm_start_and_reset() {
 
 #[test]
 fn f32_simulator_tracks_f64() {
-    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
-    let mut net = Network::<f32, 4, 4>::new();
-    let o = net.add_node(0.0, 0.0, true).unwrap();
-    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
-    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
-    net.add_muscle(o, j, m32, 0.01, false).unwrap();
-    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
-        .unwrap();
+    let (net, t) = chain_f32(0.01);
     let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32, Action::Extensor).unwrap();
     let mut s32 =
         Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
@@ -533,14 +540,7 @@ fn subnormal_steps_are_refused() {
 /// step and its predictor still follows the path (the same equilibria as at time 0).
 #[test]
 fn f32_time_advances_after_262144_seconds() {
-    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
-    let mut net = Network::<f32, 4, 4>::new();
-    let o = net.add_node(0.0, 0.0, true).unwrap();
-    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
-    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
-    net.add_muscle(o, j, m32, 0.5, false).unwrap();
-    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
-        .unwrap();
+    let (net, t) = chain_f32(0.5);
     let joint = Joint::new(&net, t, [1.0, 0.0], MOMENT_ARM as f32, Action::Extensor).unwrap();
     let make =
         || Simulator::<f32, 4, 4, 2>::new(net, &[joint], SimulatorSettings::default()).unwrap();
@@ -604,14 +604,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
         assert_eq!(bits(&oa.activation), bits(&ob.activation), "step {k}");
     }
     // Refused: an f64 snapshot by an f32 simulator, and by one with another joint capacity.
-    let m32 = Thelen2003::<f32>::new(FMAX as f32, LOPT as f32, LTS as f32, 0.0).unwrap();
-    let mut net = Network::<f32, 4, 4>::new();
-    let o = net.add_node(0.0, 0.0, true).unwrap();
-    let j = net.add_node(LOPT as f32, 0.0, false).unwrap();
-    let t = net.add_node((LTS + LOPT * 1.05) as f32, 0.0, true).unwrap();
-    net.add_muscle(o, j, m32, 0.5, false).unwrap();
-    net.add_thelen_tendon(j, t, FMAX as f32, LTS as f32)
-        .unwrap();
+    let (net, _) = chain_f32(0.5);
     let mut s32 = Simulator::<f32, 4, 4, 2>::new(net, &[], SimulatorSettings::default()).unwrap();
     let before = *s32.outputs();
     match s32.restore(&bytes) {

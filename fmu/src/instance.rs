@@ -526,16 +526,18 @@ impl Instance {
             if !x.is_finite() {
                 return Err(error(format!("{} = {x} is not a finite number", v.name)));
             }
-            if v.min == Some(POSITIVE) && *x <= 0.0 {
-                return Err(error(format!("{} = {x} must be positive", v.name)));
-            }
+            // The declared range is the enforced one; a positive minimum reads as such.
             if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
-                return Err(error(format!(
-                    "{} = {x} is outside [{}, {}]",
-                    v.name,
-                    v.min.unwrap_or(f64::NEG_INFINITY),
-                    v.max.unwrap_or(f64::INFINITY)
-                )));
+                return Err(error(if v.min == Some(POSITIVE) && v.max.is_none() {
+                    format!("{} = {x} must be positive", v.name)
+                } else {
+                    format!(
+                        "{} = {x} is outside [{}, {}]",
+                        v.name,
+                        v.min.unwrap_or(f64::NEG_INFINITY),
+                        v.max.unwrap_or(f64::INFINITY)
+                    )
+                }));
             }
         }
         let before = self.values.clone();
