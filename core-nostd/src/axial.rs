@@ -121,7 +121,6 @@ fn thelen<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
                 },
                 Err(_) => AxialState {
                     valid: false,
-                    slack: true,
                     ..slack
                 },
             };
@@ -161,5 +160,85 @@ pub(crate) fn linear<T: Real>(
         slack: false,
         valid: true,
         fiber_length: T::ZERO,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Closed forms of each law at, below and above its slack length.
+    use super::*;
+
+    fn element(slack_length: f64, law: Law<f64>) -> Element<f64> {
+        Element {
+            from: 0,
+            to: 1,
+            slack_length,
+            law,
+        }
+    }
+
+    #[test]
+    fn a_linear_tendon_is_slack_below_its_slack_length_and_linear_above() {
+        let e = element(2.0, Law::Tendon { stiffness: 10.0 });
+        for eval in [evaluate::<f64>, evaluate_linear::<f64>] {
+            assert_eq!(eval(&e, 1.5), AxialState::slack());
+            let at = eval(&e, 2.0);
+            assert_eq!((at.tension, at.energy, at.slack), (0.0, 0.0, true));
+            // The taut side's stiffness at the kink (the stress-free first step).
+            assert_eq!(at.material_stiffness, 10.0);
+            let taut = eval(&e, 2.5);
+            assert_eq!((taut.tension, taut.material_stiffness), (5.0, 10.0));
+            assert_eq!((taut.energy, taut.slack, taut.valid), (1.25, false, true));
+        }
+    }
+
+    #[test]
+    fn a_strut_pushes_when_shorter_than_its_natural_length() {
+        let e = element(2.0, Law::Strut { stiffness: 10.0 });
+        for eval in [evaluate::<f64>, evaluate_linear::<f64>] {
+            let s = eval(&e, 1.5);
+            assert_eq!(
+                (s.tension, s.material_stiffness, s.energy),
+                (-5.0, 10.0, 1.25)
+            );
+            assert!(!s.slack && s.valid);
+            let at = eval(&e, 2.0);
+            assert_eq!((at.tension, at.energy, at.slack), (0.0, 0.0, false));
+        }
+    }
+
+    #[test]
+    fn a_thelen_tendon_is_slack_when_short_and_stiff_from_its_slack_length_on() {
+        let fmax = 100.0;
+        let e = element(
+            0.2,
+            Law::Thelen2003Tendon {
+                max_isometric_force: fmax,
+            },
+        );
+        let short = evaluate(&e, 0.19);
+        assert_eq!(short, AxialState::slack());
+        // At the slack length: no force, the toe region's stiffness at 0⁺,
+        // F·(1/l_s)·F_toe·k_toe/((e^k_toe − 1)·ε_toe) (Thelen 2003, eq. 4's derivative).
+        let at = evaluate(&e, 0.2);
+        assert_eq!((at.tension, at.energy, at.slack), (0.0, 0.0, true));
+        let e0 = 0.04;
+        let t1 = 3.0f64.exp();
+        let e_toe = 99.0 * e0 * t1 / (166.0 * t1 - 67.0);
+        let k0 = fmax / 0.2 * 0.33 * 3.0 / ((t1 - 1.0) * e_toe);
+        assert!(
+            (at.material_stiffness - k0).abs() < 1e-9 * k0,
+            "{at:?} vs {k0}"
+        );
+        // Past the toe region: linear, F·(k_lin·(ε − ε_toe) + F_toe).
+        let strain = 0.03;
+        let taut = evaluate(&e, 0.2 * (1.0 + strain));
+        let k_lin = 0.67 / (e0 - e_toe);
+        let force = fmax * (k_lin * (strain - e_toe) + 0.33);
+        assert!(
+            (taut.tension - force).abs() < 1e-9 * force,
+            "{taut:?} vs {force}"
+        );
+        assert!(!taut.slack && taut.valid);
     }
 }

@@ -159,7 +159,15 @@ impl core::error::Error for Error {}
 
 /// A number as a message shows it: plainly when that is short, in exponent form when it is
 /// very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
-struct Shown(f64);
+/// Every message of the product shows its numbers this way.
+///
+/// ```
+/// use tendon_core::error::Shown;
+/// assert_eq!(Shown(2.5).to_string(), "2.5");
+/// assert_eq!(Shown(1e308).to_string(), "1e308");
+/// assert_eq!(Shown(f64::MAX).to_string(), "∞");
+/// ```
+pub struct Shown(pub f64);
 
 impl fmt::Display for Shown {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

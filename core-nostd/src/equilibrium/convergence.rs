@@ -118,13 +118,152 @@ impl<T: Real> Progress<T> {
             && res <= T::from_f64(10.0) * tolerance + (T::from_f64(64.0) * rounding).min(cap);
         let rounding = rounding.min(cap);
         // A force or residual that overflowed (coordinates near the float range) is never an
-        // equilibrium, however the comparison below would read.
-        if !res.is_finite() || !scale.is_finite() || !rounding.is_finite() {
+        // equilibrium, however the comparison below would read. (The floor is finite here:
+        // capped by a finite multiple of the forces.)
+        if !res.is_finite() || !scale.is_finite() {
             return Verdict::Overflowed;
         }
         if res <= tolerance + rounding || scale == T::ZERO || kink_limited {
             return Verdict::Balanced;
         }
         Verdict::Unbalanced
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The convergence test's rules, one at a time, on hand-set evaluations of a network of
+    //! one tendon along x (its tangent's largest diagonal entry is its stiffness).
+    use super::super::evaluate::ElementState;
+    use super::*;
+    use crate::axial::AxialState;
+
+    const TOL: f64 = 1e-11;
+    const EPS16: f64 = 16.0 * f64::EPSILON;
+
+    fn tendon(k: f64) -> Network<f64, 2, 1> {
+        let mut net = Network::new();
+        net.add_node(0.0, 0.0, true).unwrap();
+        net.add_node(1.0, 0.0, false).unwrap();
+        net.add_element(0, 1, k, crate::network::ElementKind::Tendon)
+            .unwrap();
+        net
+    }
+
+    /// An evaluation with this residual, largest force and energy; the stiffness bound and
+    /// the diagonal are the tendon's `k`, the coordinates' size 1.
+    fn state(k: f64, residual: f64, force: f64, energy: f64) -> Evaluation<f64, 2, 1> {
+        let mut ev = Evaluation::empty();
+        ev.elements[0] = ElementState {
+            state: AxialState {
+                tension: force,
+                material_stiffness: k,
+                energy: 0.0,
+                slack: false,
+                valid: true,
+                fiber_length: 0.0,
+            },
+            length: 1.0,
+            direction: [1.0, 0.0],
+            geometric: 0.0,
+        };
+        ev.residual = residual;
+        ev.largest_force = force;
+        ev.energy = energy;
+        ev.energy_magnitude = energy.abs();
+        ev.stiffness_bound = k;
+        ev.size = 1.0;
+        ev.valid = true;
+        ev
+    }
+
+    fn settings() -> Settings<f64> {
+        Settings {
+            max_iterations: 100,
+            relative_tolerance: TOL,
+        }
+    }
+
+    fn verdict(k: f64, residual: f64, force: f64) -> Verdict {
+        Progress::new().verdict(&tendon(k), &state(k, residual, force, 0.0), &settings())
+    }
+
+    #[test]
+    fn balanced_means_the_residual_within_the_tolerance_of_the_forces() {
+        assert!(verdict(1.0, 0.9e-11, 1.0) == Verdict::Balanced);
+        assert!(verdict(1.0, 1.1e-11, 1.0) == Verdict::Unbalanced);
+        assert!(verdict(1.0, 0.9e-8, 1e3) == Verdict::Balanced);
+        assert!(verdict(1.0, 1.1e-8, 1e3) == Verdict::Unbalanced);
+        // No force anywhere: nothing to balance.
+        assert!(verdict(1.0, 1.0, 0.0) == Verdict::Balanced);
+    }
+
+    #[test]
+    fn stiff_elements_excuse_their_rounding_floor_up_to_the_cap() {
+        // Floor 16ε·k·size: k = 1e6 gives 3.6e-9 above the tolerance of a 1 N force.
+        let floor = EPS16 * 1e6;
+        assert!(verdict(1e6, TOL + 0.9 * floor, 1.0) == Verdict::Balanced);
+        assert!(verdict(1e6, TOL + 1.1 * floor, 1.0) == Verdict::Unbalanced);
+        // The floor is the largest diagonal entry's, not its upper bound's: with the bound
+        // 100× too high, a residual 1.1 floors above the tolerance stays unbalanced.
+        let mut loose = state(1e6, TOL + 1.1 * floor, 1.0, 0.0);
+        loose.stiffness_bound = 1e8;
+        let v = Progress::new().verdict(&tendon(1e6), &loose, &settings());
+        assert!(v == Verdict::Unbalanced);
+        // k = 1e12: the floor (3.6e-3) is capped at 1e-6 of the largest force.
+        assert!(verdict(1e12, TOL + 0.9e-6, 1.0) == Verdict::Balanced);
+        assert!(verdict(1e12, TOL + 1.1e-6, 1.0) == Verdict::Unbalanced);
+    }
+
+    #[test]
+    fn an_overflowed_residual_or_force_is_never_balanced() {
+        assert!(verdict(1.0, f64::INFINITY, 1.0) == Verdict::Overflowed);
+        assert!(verdict(1.0, f64::NAN, 1.0) == Verdict::Overflowed);
+        assert!(verdict(1.0, 0.0, f64::INFINITY) == Verdict::Overflowed);
+        // A stiffness that overflowed only raises the floor to its cap: the residual and
+        // the forces decide.
+        let ev = state(f64::INFINITY, 2e-6, 1.0, 0.0);
+        let v = Progress::new().verdict(&tendon(1.0), &ev, &settings());
+        assert!(v == Verdict::Unbalanced);
+    }
+
+    #[test]
+    fn three_stalled_iterations_near_the_tolerance_are_a_kink() {
+        // The residual 5× the tolerance stays put: balanced at the fourth look (three
+        // stalls), never at 20×.
+        for (times, balanced_at) in [(5.0, Some(3)), (20.0, None)] {
+            let (net, s) = (tendon(1.0), settings());
+            let mut p = Progress::new();
+            let ev = state(1.0, times * TOL, 1.0, 0.0);
+            let first = (0..6).position(|_| p.verdict(&net, &ev, &s) == Verdict::Balanced);
+            assert_eq!(first, balanced_at, "{times}× the tolerance");
+            assert_eq!(p.stalled, first.unwrap_or(5));
+        }
+    }
+
+    #[test]
+    fn progress_is_a_residual_2_to_the_minus_10_smaller_or_a_real_lower_energy() {
+        let (net, s) = (tendon(1.0), settings());
+        let mut p = Progress::new();
+        let mut look = |residual: f64, energy: f64, alpha: f64| {
+            p.last_alpha = alpha;
+            p.verdict(&net, &state(1.0, residual, 1.0, energy), &s);
+            (p.idle, p.stalled)
+        };
+        // The first look is progress; the same again is none.
+        assert_eq!(look(1.0, 0.0, 1.0), (0, 0));
+        assert_eq!(look(1.0, 0.0, 1.0), (1, 1));
+        // Smaller, but by less than 2⁻¹⁰: a new best residual, still no progress.
+        assert_eq!(look(0.9995, 0.0, 1.0), (2, 0));
+        // 2⁻¹⁰ below the last progress (1.0): progress.
+        assert_eq!(look(0.999, 0.0, 1.0), (0, 0));
+        // A lower energy from a full step: progress, though the residual rose.
+        assert_eq!(look(2.0, -1.0, 1.0), (0, 1));
+        // A lower energy from a step cut 2¹¹-fold: creeping, no progress.
+        assert_eq!(look(2.0, -2.0, 1.0 / 2048.0), (1, 2));
+        // An energy lower by less than its rounding (64ε): no progress.
+        assert_eq!(look(2.0, -2.0 - 1e-15, 1.0), (2, 3));
+        // After a cut of exactly 2¹⁰, a lower energy counts again.
+        assert_eq!(look(2.0, -3.0, 1.0 / 1024.0), (0, 4));
     }
 }

@@ -84,6 +84,23 @@ pub(super) struct Loads<T, const P: usize> {
 }
 
 impl<T: Real, const P: usize> Loads<T, P> {
+    /// `net`'s loads times `load_factor`, in a new buffer: for the tests (the solver builds
+    /// its own in place, [`Loads::scale`]).
+    #[cfg(test)]
+    pub(super) fn of<const N: usize, const E: usize>(
+        net: &Network<T, N, E>,
+        load_factor: T,
+    ) -> Self {
+        let mut loads = Loads {
+            scaled: DofVector::filled(T::ZERO),
+            loaded: [0; P],
+            count: 0,
+            largest: T::ZERO,
+        };
+        loads.scale(net, load_factor);
+        loads
+    }
+
     /// `net`'s loads times `load_factor`, written into `self` (built in place: returned
     /// by value, its 200 bytes were copied once more).
     pub(super) fn scale<const N: usize, const E: usize>(
@@ -281,4 +298,167 @@ pub(super) fn stiffest_diagonal<
         }
     }
     stiffest
+}
+
+#[cfg(test)]
+mod tests {
+    //! One evaluation worked by hand: a taut tendon and a compressed strut meeting at a
+    //! loaded node moved off its drawn position.
+    use super::*;
+    use crate::network::ElementKind;
+
+    /// A held at (0, 0), B drawn at (3, 3.5) and evaluated at (3, 4), C held at (3, 0);
+    /// tendon A–B (k 10, L₀ 4: l 5, T = 10), strut B–C (k 2, L₀ 5: l 4, T = −2), and a stiff
+    /// tendon A–C between the held nodes at its slack length (k 100, T = 0); loads (1, 2) on
+    /// B and (3, 0) on A.
+    fn case() -> (Network<f64, 3, 3>, DofVector<f64, 3>) {
+        let mut net = Network::new();
+        net.add_node(0.0, 0.0, true).unwrap();
+        net.add_node(3.0, 3.5, false).unwrap();
+        net.add_node(3.0, 0.0, true).unwrap();
+        net.add_element_with_slack_length(0, 1, 10.0, ElementKind::Tendon, Some(4.0))
+            .unwrap();
+        net.add_element_with_slack_length(1, 2, 2.0, ElementKind::Strut, Some(5.0))
+            .unwrap();
+        net.add_element(0, 2, 100.0, ElementKind::Tendon).unwrap();
+        net.set_load(1, 1.0, 2.0).unwrap();
+        net.set_load(0, 3.0, 0.0).unwrap();
+        let mut x = DofVector::filled(0.0);
+        x.set_node(1, [3.0, 4.0]);
+        x.set_node(2, [3.0, 0.0]);
+        (net, x)
+    }
+
+    fn loads(net: &Network<f64, 3, 3>, factor: f64) -> Loads<f64, 3> {
+        Loads::of(net, factor)
+    }
+
+    #[test]
+    fn loads_are_scaled_and_every_loaded_node_listed() {
+        let (net, _) = case();
+        let l = loads(&net, 0.5);
+        // A's load has no y component: listed all the same.
+        assert_eq!((l.count, &l.loaded[..2]), (2, &[0, 1][..]));
+        assert_eq!(
+            (l.scaled.node(0), l.scaled.node(1)),
+            ([1.5, 0.0], [0.5, 1.0])
+        );
+        assert_eq!(l.largest, 1.5);
+    }
+
+    /// Equal to the hand values but for a few roundings (1/l is taken once, then
+    /// multiplied).
+    fn near(got: &[f64], want: &[f64]) {
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            assert!(
+                (g - w).abs() <= 1e-14 * (1.0 + w.abs()),
+                "{got:?} vs {want:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_evaluation_is_the_hand_worked_one() {
+        let (net, x) = case();
+        for laws in [Laws::Any, Laws::Linear] {
+            let mut ev: Evaluation<f64, 3, 3> = Evaluation::empty();
+            evaluate_into(&net, &x, &loads(&net, 1.0), laws, &mut ev);
+            let (t, s) = (ev.elements[0], ev.elements[1]);
+            let (tn, sn) = (t.direction, s.direction);
+            near(
+                &[t.length, t.state.tension, tn[0], tn[1], t.geometric],
+                &[5.0, 10.0, 0.6, 0.8, 2.0],
+            );
+            near(
+                &[s.length, s.state.tension, sn[0], sn[1], s.geometric],
+                &[4.0, -2.0, 0.0, -1.0, -0.5],
+            );
+            // B: its load (1, 2), the tendon's pull towards A −10·(0.6, 0.8), the strut's push
+            // away from C (0, 2). A: its load (3, 0) and the tendon's pull towards B. C: the
+            // strut's push (0, −2).
+            let oob = |i: usize| ev.out_of_balance.node(i);
+            near(
+                &[
+                    oob(1)[0],
+                    oob(1)[1],
+                    oob(0)[0],
+                    oob(0)[1],
+                    oob(2)[0],
+                    oob(2)[1],
+                ],
+                &[-5.0, -4.0, 9.0, 8.0, 0.0, -2.0],
+            );
+            // The residual: free nodes only (B). Strain energies 5 and 1, minus the work
+            // (1, 2)·(0, 0.5) = 1 of B's load (A's does none: A is where it was drawn).
+            near(
+                &[ev.residual, ev.energy, ev.energy_magnitude],
+                &[5.0, 5.0, 7.0],
+            );
+            assert!(ev.compression && ev.valid);
+            // Largest force: the tendon's; max(|k_m|, T/l) per element: 10, 2 and 100 (at
+            // its slack length a tendon has its taut stiffness); the largest coordinate:
+            // B's y.
+            near(
+                &[ev.largest_force, ev.stiffness_bound, ev.size],
+                &[10.0, 112.0, 4.0],
+            );
+            // The largest diagonal entry at a free node, B's y: the tendon's
+            // 10·0.8² + 2·(1 − 0.8²) and the strut's 2·1² (its compression adds nothing);
+            // the held nodes' 100 does not count.
+            near(&[stiffest_diagonal(&net, &ev)], &[7.12 + 2.0]);
+        }
+    }
+
+    #[test]
+    fn a_tension_that_overflows_makes_the_state_invalid() {
+        let mut net: Network<f64, 2, 1> = Network::new();
+        net.add_node(0.0, 0.0, true).unwrap();
+        net.add_node(0.0, -20.0, false).unwrap();
+        net.add_element_with_slack_length(0, 1, 1e308, ElementKind::Tendon, Some(10.0))
+            .unwrap();
+        let mut x = DofVector::filled(0.0);
+        x.set_node(1, [0.0, -20.0]);
+        let l = Loads::of(&net, 1.0);
+        let mut ev: Evaluation<f64, 2, 1> = Evaluation::empty();
+        evaluate_into(&net, &x, &l, Laws::Linear, &mut ev);
+        assert!(ev.elements[0].state.tension.is_infinite() && !ev.valid);
+    }
+
+    #[test]
+    fn coincident_ends_have_no_direction_and_pull_nothing() {
+        let (net, mut x) = case();
+        x.set_node(1, [0.0, 0.0]);
+        let mut ev: Evaluation<f64, 3, 3> = Evaluation::empty();
+        evaluate_into(&net, &x, &loads(&net, 1.0), Laws::Linear, &mut ev);
+        let t = ev.elements[0];
+        assert_eq!((t.length, t.direction, t.geometric), (0.0, [0.0; 2], 0.0));
+        assert!(t.state.slack && ev.valid);
+        // A and B feel their loads and the strut only.
+        assert_eq!(ev.out_of_balance.node(0)[0], 3.0);
+    }
+
+    #[test]
+    fn tension_only_states_are_not_compression_and_the_diagonal_is_per_component() {
+        // B at (4, 3) on a tendon from A (k 10, L₀ 1: T = 40, T/l = 8), and a slack tendon
+        // to C (l 3 < L₀ 3.5: T = 0, no stiffness): no compression. B's diagonal: x 10·0.8² + 8·0.6² = 9.28 (the
+        // largest), y 10·0.6² + 8·0.8² = 8.72.
+        let mut net: Network<f64, 3, 2> = Network::new();
+        net.add_node(0.0, 0.0, true).unwrap();
+        net.add_node(4.0, 3.0, false).unwrap();
+        net.add_node(4.0, 0.0, true).unwrap();
+        net.add_element_with_slack_length(0, 1, 10.0, ElementKind::Tendon, Some(1.0))
+            .unwrap();
+        net.add_element_with_slack_length(1, 2, 10.0, ElementKind::Tendon, Some(3.5))
+            .unwrap();
+        let mut x = DofVector::filled(0.0);
+        for i in 0..3 {
+            x.set_node(i, net.position(i));
+        }
+        let l = Loads::of(&net, 1.0);
+        let mut ev: Evaluation<f64, 3, 2> = Evaluation::empty();
+        evaluate_into(&net, &x, &l, Laws::Linear, &mut ev);
+        assert!(!ev.compression);
+        near(&[stiffest_diagonal(&net, &ev)], &[9.28]);
+    }
 }

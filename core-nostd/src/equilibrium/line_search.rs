@@ -54,3 +54,61 @@ impl<T: Real, const N: usize, const E: usize, const M: usize, const P: usize>
         None
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! A tendon along x pulled along itself: along a step `s` (in units of the Newton step)
+    //! the energy is the quadratic `E(α) = E₀ − 10·s·α + 5·s²·α²`, so Armijo's condition
+    //! with `c = 1e-4`, `E(α) ≤ E₀ + c·α·slope`, holds exactly for `α ≤ 2(1 − c)/s`.
+    use super::*;
+    use crate::network::ElementKind;
+
+    /// The step factor the search accepts for a step `s` times the Newton step (+1 in x).
+    fn accepted(s: f64) -> Option<f64> {
+        // Held A at (0, 0); B at (5, 0), tendon k = 10, L₀ = 4 (tension 10), load 20 along
+        // x: out of balance by 10, equilibrium at x = 6.
+        let mut net: Network<f64, 2, 1> = Network::new();
+        net.add_node(0.0, 0.0, true).unwrap();
+        net.add_node(5.0, 0.0, false).unwrap();
+        net.add_element_with_slack_length(0, 1, 10.0, ElementKind::Tendon, Some(4.0))
+            .unwrap();
+        net.set_load(1, 20.0, 0.0).unwrap();
+        let loads = Loads::of(&net, 1.0);
+        let mut x = DofVector::filled(0.0);
+        x.set_node(1, [5.0, 0.0]);
+        let mut ev: Evaluation<f64, 2, 1> = Evaluation::empty();
+        evaluate_into(&net, &x, &loads, Laws::Linear, &mut ev);
+        assert_eq!(ev.residual, 10.0);
+        let mut step: DofVector<f64, 1> = DofVector::filled(0.0);
+        step.set_node(0, [s, 0.0]);
+        let search = LineSearch {
+            net: &net,
+            loads: &loads,
+            laws: Laws::Linear,
+            free_nodes: &[1],
+            step: &step,
+            slope: -10.0 * s,
+        };
+        let (mut trial, mut trial_ev) = (x, Evaluation::empty());
+        search.run(&x, &ev, &mut trial, &mut trial_ev)
+    }
+
+    #[test]
+    fn the_newton_step_is_taken_whole() {
+        assert_eq!(accepted(1.0), Some(1.0));
+    }
+
+    #[test]
+    fn armijo_takes_the_whole_step_up_to_twice_newtons_less_c() {
+        // 2(1 − 1e-4) = 1.9998: just below it the whole step, just above it half.
+        assert_eq!(accepted(1.99975), Some(1.0));
+        assert_eq!(accepted(1.99985), Some(0.5));
+        // Four times: E(1/2) = E₀ (no decrease), E(1/4) the minimum.
+        assert_eq!(accepted(4.0), Some(0.25));
+    }
+
+    #[test]
+    fn an_uphill_step_is_refused_after_forty_halvings() {
+        assert_eq!(accepted(-1.0), None);
+    }
+}

@@ -121,7 +121,7 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub force: [T; E],
     /// Length of each element.
     pub length: [T; E],
-    /// Each tendon shorter than its slack length (force 0).
+    /// Each tendon at or below its slack length (force 0).
     pub slack: [bool; E],
     /// Fiber length of muscle elements (0 for others).
     pub fiber_length: [T; E],
@@ -165,7 +165,8 @@ impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
 /// of a network with struts fails, the load is applied in increments from the drawn
 /// configuration (λ = ¼, ½, …, 1, halving an increment that does not converge), as an
 /// incremental finite-element analysis would. `max_iterations` bounds each of the two
-/// attempts (so at most 2× in all).
+/// attempts (so at most 2× in all). Settings outside [`Settings::validate`]'s ranges are
+/// refused.
 pub fn solve<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     warm_start: Option<&DofVector<T, N>>,
@@ -197,6 +198,7 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) -> Result<(), Error> {
+    settings.validate()?;
     solve_unchecked(net, warm_start, settings, out)?;
     out.inverted = false;
     if out.converged && !orientation_kept(net, &out.positions) {
@@ -220,14 +222,6 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) -> Result<(), Error> {
-    if !(settings.relative_tolerance > T::ZERO) || !settings.relative_tolerance.is_finite() {
-        return Err(Error::OutOfRange {
-            field: "relative_tolerance",
-            value: settings.relative_tolerance.to_f64(),
-            min: f64::MIN_POSITIVE,
-            max: 1.0,
-        });
-    }
     // The start: the warm start's free nodes (checked), or the drawn configuration; the
     // held nodes are always taken from `net` (by `newton`).
     let mut drawn: DofVector<T, N> = DofVector::filled(T::ZERO);
@@ -344,18 +338,85 @@ fn newton<T: Real, const N: usize, const E: usize>(
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) {
-    let free = net.free_node_count();
-    let small = net.nodes().len() <= 8 && net.elements().len() <= 8;
-    // Each tier is a copy of the solver in flash (~8 KB on the Cortex-M4F): four at most,
-    // three at the C ABI's capacities (a network of ≤ 4 free nodes that is not small takes
-    // the 8-block tier there).
-    if N >= 8 && E >= 8 && small && free <= 4 {
-        newton_sized::<T, N, E, 4, 8, 8>(net, x, lambda, max_iterations, settings, out)
-    } else if N > 8 && free <= 8 {
-        newton_sized::<T, N, E, 8, N, E>(net, x, lambda, max_iterations, settings, out)
-    } else if N > 4 && N <= 8 && free <= 4 {
-        newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, out)
+    let (nodes, elements) = (net.nodes().len(), net.elements().len());
+    match tier(N, E, nodes, elements, net.free_node_count()) {
+        Tier::Small => {
+            newton_sized::<T, N, E, 4, 8, 8>(net, x, lambda, max_iterations, settings, out)
+        }
+        Tier::Blocks8 => {
+            newton_sized::<T, N, E, 8, N, E>(net, x, lambda, max_iterations, settings, out)
+        }
+        Tier::Blocks4 => {
+            newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, out)
+        }
+        Tier::Full => {
+            newton_sized::<T, N, E, N, N, E>(net, x, lambda, max_iterations, settings, out)
+        }
+    }
+}
+
+/// The buffers a solve uses, by (free-node blocks of the tangent, nodes, elements).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Tier {
+    /// (4, 8, 8): the thesis PDM at any capacity of at least 8 nodes and 8 elements.
+    Small,
+    /// (8, `N`, `E`).
+    Blocks8,
+    /// (4, `N`, `E`), for capacities of 5 to 8 nodes.
+    Blocks4,
+    /// (`N`, `N`, `E`): the capacity.
+    Full,
+}
+
+/// The smallest tier that holds a network of `nodes`, `elements` and `free` nodes at the
+/// capacities `n` and `e`. Each tier is a copy of the solver in flash (~8 KB on the
+/// Cortex-M4F): four at most, three at the C ABI's capacities (a network of ≤ 4 free nodes
+/// that is not small takes the 8-block tier there).
+#[inline]
+const fn tier(n: usize, e: usize, nodes: usize, elements: usize, free: usize) -> Tier {
+    let small = nodes <= 8 && elements <= 8;
+    if n >= 8 && e >= 8 && small && free <= 4 {
+        Tier::Small
+    } else if n > 8 && free <= 8 {
+        Tier::Blocks8
+    } else if n > 4 && n <= 8 && free <= 4 {
+        Tier::Blocks4
     } else {
-        newton_sized::<T, N, E, N, N, E>(net, x, lambda, max_iterations, settings, out)
+        Tier::Full
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{tier, Tier};
+
+    #[test]
+    fn each_network_gets_the_smallest_tier_that_holds_it() {
+        // (capacity N, E; nodes, elements, free nodes) → tier.
+        for (n, e, nodes, elements, free, expected) in [
+            // The C ABI's capacities: the thesis PDM, one node or element more, up to
+            // eight free nodes, then the capacity.
+            (16, 24, 8, 8, 4, Tier::Small),
+            (16, 24, 9, 8, 4, Tier::Blocks8),
+            (16, 24, 8, 9, 4, Tier::Blocks8),
+            (16, 24, 8, 8, 5, Tier::Blocks8),
+            (16, 24, 16, 24, 8, Tier::Blocks8),
+            (16, 24, 16, 24, 9, Tier::Full),
+            // Exactly the small tier's capacity.
+            (8, 8, 8, 8, 4, Tier::Small),
+            (8, 8, 8, 8, 5, Tier::Full),
+            (8, 7, 8, 7, 4, Tier::Blocks4),
+            (7, 8, 7, 8, 4, Tier::Blocks4),
+            // Between 5 and 8 nodes: 4 blocks while 4 free nodes fit.
+            (5, 6, 5, 6, 4, Tier::Blocks4),
+            (6, 6, 6, 6, 5, Tier::Full),
+            (4, 8, 4, 8, 4, Tier::Full),
+        ] {
+            assert_eq!(
+                tier(n, e, nodes, elements, free),
+                expected,
+                "{n} {e} {nodes} {elements} {free}"
+            );
+        }
     }
 }

@@ -255,3 +255,48 @@ pub(super) fn write_solution<
         *len = es.length;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::bound_step;
+    use crate::dofs::DofVector;
+
+    fn vector(nodes: &[[f64; 2]]) -> DofVector<f64, 2> {
+        let mut v = DofVector::filled(0.0);
+        for (i, p) in nodes.iter().enumerate() {
+            v.set_node(i, *p);
+        }
+        v
+    }
+
+    #[test]
+    fn a_step_within_the_bound_is_kept_and_its_slope_is_minus_r_dot_step() {
+        let r = vector(&[[10.0, 0.0], [0.0, -4.0]]);
+        let mut step = vector(&[[1.0, 2.0], [0.5, 1.0]]);
+        // −(10·1 + 0·2) − (0·0.5 − 4·1) = −6.
+        assert_eq!(bound_step(&r, &mut step, 2, 10.0), Some(-6.0));
+        assert_eq!(step, vector(&[[1.0, 2.0], [0.5, 1.0]]));
+        // Only the free nodes count.
+        let mut step = vector(&[[1.0, 2.0], [0.5, 1.0]]);
+        assert_eq!(bound_step(&r, &mut step, 1, 10.0), Some(-10.0));
+    }
+
+    #[test]
+    fn a_longer_step_is_cut_to_the_bound_and_its_slope_with_it() {
+        // The largest nodal move, (30, 40) = 50 long, is cut to 10: all of it by 1/5.
+        let r = vector(&[[1.0, 1.0], [2.0, 0.0]]);
+        let mut step = vector(&[[30.0, 40.0], [5.0, 0.0]]);
+        let slope = bound_step(&r, &mut step, 2, 10.0).unwrap();
+        assert_eq!(step, vector(&[[6.0, 8.0], [1.0, 0.0]]));
+        assert!((slope - (-(70.0 + 10.0) / 5.0)).abs() < 1e-12, "{slope}");
+    }
+
+    #[test]
+    fn an_overflowed_or_nan_step_is_refused() {
+        let r = vector(&[[1.0, 1.0], [0.0, 0.0]]);
+        for bad in [f64::NAN, f64::INFINITY, 1e200] {
+            let mut step = vector(&[[1.0, bad], [0.0, 0.0]]);
+            assert_eq!(bound_step(&r, &mut step, 2, 10.0), None, "{bad}");
+        }
+    }
+}

@@ -151,3 +151,108 @@ pub(super) fn newton_step<
     ldlt_blocks_solve(k, &mut step, free);
     Some((r, step))
 }
+
+#[cfg(test)]
+mod tests {
+    //! The assembled tangent against the derivative of the out-of-balance force, taken by
+    //! central differences of the evaluation (an independent route to `−∂r/∂x`).
+    use super::super::evaluate::{evaluate_into, Laws, Loads};
+    use super::*;
+    use crate::network::ElementKind;
+
+    type Net = Network<f64, 4, 3>;
+
+    /// A held at (0, 0), D held at (6, −3); free B at (3, 4) and C at (6, 1). Tendon A–B
+    /// taut (l 5, L₀ 4), strut B–C compressed (l √18, L₀ 5), tendon C–D taut (l 4, L₀ 3).
+    fn case() -> (Net, DofVector<f64, 4>, [usize; 4]) {
+        let mut net = Net::new();
+        for (x, y, fixed) in [
+            (0.0, 0.0, true),
+            (3.0, 4.0, false),
+            (6.0, 1.0, false),
+            (6.0, -3.0, true),
+        ] {
+            net.add_node(x, y, fixed).unwrap();
+        }
+        for (a, b, k, kind, l0) in [
+            (0, 1, 10.0, ElementKind::Tendon, 4.0),
+            (1, 2, 20.0, ElementKind::Strut, 5.0),
+            (2, 3, 7.0, ElementKind::Tendon, 3.0),
+        ] {
+            net.add_element_with_slack_length(a, b, k, kind, Some(l0))
+                .unwrap();
+        }
+        let mut x = DofVector::filled(0.0);
+        for i in 0..4 {
+            x.set_node(i, net.position(i));
+        }
+        (net, x, [usize::MAX, 0, 1, usize::MAX])
+    }
+
+    fn evaluated(net: &Net, x: &DofVector<f64, 4>) -> Evaluation<f64, 4, 3> {
+        let loads = Loads::of(net, 1.0);
+        let mut ev = Evaluation::empty();
+        evaluate_into(net, x, &loads, Laws::Linear, &mut ev);
+        ev
+    }
+
+    fn assembled(part: TangentPart) -> DofMatrix<f64, 2> {
+        let (net, x, slot) = case();
+        let mut k = DofMatrix::filled(f64::NAN);
+        assemble_tangent(&net, &evaluated(&net, &x), &slot, 2, part, &mut k);
+        k
+    }
+
+    #[test]
+    fn the_consistent_tangent_is_the_derivative_of_the_out_of_balance_force() {
+        let (net, x, _) = case();
+        let k = assembled(TangentPart::Consistent);
+        let (free, h) = ([1usize, 2], 1e-6);
+        for j in 0..4 {
+            let (node, c) = (free[j / 2], j % 2);
+            let moved = |d: f64| {
+                let mut y = x;
+                let mut p = y.node(node);
+                p[c] += d;
+                y.set_node(node, p);
+                evaluated(&net, &y).out_of_balance
+            };
+            let (plus, minus) = (moved(h), moved(-h));
+            // The lower triangle is what is assembled (the factorisation reads only it).
+            for i in j..4 {
+                let (ni, ci) = (free[i / 2], i % 2);
+                let fd = -(plus.node(ni)[ci] - minus.node(ni)[ci]) / (2.0 * h);
+                let got = k.get(i, j);
+                assert!(
+                    (got - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
+                    "K[{i}][{j}] = {got}, by differences {fd}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_semidefinite_part_drops_only_the_compressed_struts_geometric_stiffness() {
+        let (net, x, _) = case();
+        let ev = evaluated(&net, &x);
+        let strut = ev.elements[1];
+        assert!(strut.geometric < 0.0);
+        // −(T/l)·(I − n nᵀ) comes off the diagonal blocks and goes onto the coupling.
+        let (g, n) = (strut.geometric, strut.direction);
+        let lateral = [
+            [1.0 - n[0] * n[0], -n[0] * n[1]],
+            [-n[0] * n[1], 1.0 - n[1] * n[1]],
+        ];
+        let (full, part) = (
+            assembled(TangentPart::Consistent),
+            assembled(TangentPart::PositiveSemidefinite),
+        );
+        for i in 0..4 {
+            for j in 0..=i {
+                let sign = if i / 2 == j / 2 { 1.0 } else { -1.0 };
+                let want = full.get(i, j) - sign * g * lateral[i % 2][j % 2];
+                assert!((part.get(i, j) - want).abs() < 1e-12, "[{i}][{j}]");
+            }
+        }
+    }
+}

@@ -139,3 +139,122 @@ impl<T: Real> ActivationDynamics<T> {
         Ok(next.max(amin).min(T::ONE))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Closed forms: the ODE's right-hand side, and its two first integrals.
+    use super::*;
+
+    const D: ActivationDynamics<f64> = ActivationDynamics {
+        activation_time_constant: 0.015,
+        deactivation_time_constant: 0.050,
+        minimum_activation: 0.01,
+    };
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn the_defaults_are_opensims() {
+        assert_eq!(ActivationDynamics::<f64>::default(), D);
+        assert_eq!(D.validate(), Ok(()));
+    }
+
+    #[test]
+    fn each_bad_parameter_is_refused_by_name() {
+        let t = |activation_time_constant, deactivation_time_constant, minimum_activation| {
+            ActivationDynamics {
+                activation_time_constant,
+                deactivation_time_constant,
+                minimum_activation,
+            }
+        };
+        for (d, field) in [
+            (t(0.0, 0.05, 0.01), "activation_time_constant"),
+            (t(-0.015, 0.05, 0.01), "activation_time_constant"),
+            (t(f64::INFINITY, 0.05, 0.01), "activation_time_constant"),
+            (t(0.015, 0.0, 0.01), "deactivation_time_constant"),
+            (t(0.015, f64::NAN, 0.01), "deactivation_time_constant"),
+            (t(0.015, 0.05, 0.0), "minimum_activation"),
+            (t(0.015, 0.05, 1.0), "minimum_activation"),
+            (t(0.015, 0.05, f64::NAN), "minimum_activation"),
+            (t(0.015, 0.05, f64::INFINITY), "minimum_activation"),
+        ] {
+            match d.validate() {
+                Err(Error::OutOfRange { field: f, .. }) => assert_eq!(f, field, "{d:?}"),
+                other => panic!("{d:?}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn the_derivative_is_thelens_eq_1() {
+        // Rising: (u − a)/(τ_act·(0.5 + 1.5a)); falling: (u − a)·(0.5 + 1.5a)/τ_deact.
+        assert!(close(D.derivative(0.3, 0.8), 0.5 / (0.015 * 0.95), 1e-15));
+        assert!(close(D.derivative(0.6, 0.1), -0.5 * 1.4 / 0.05, 1e-15));
+        assert_eq!(D.derivative(0.4, 0.4), 0.0);
+        // Activation is taken within [a_min, 1].
+        assert!(close(D.derivative(0.0, 0.5), 0.49 / (0.015 * 0.515), 1e-15));
+        // a = 1.5 is taken as 1: (0 − 1)·2/τ_deact.
+        assert!(close(D.derivative(1.5, 0.0), -2.0 / 0.05, 1e-15));
+    }
+
+    #[test]
+    fn a_rising_step_keeps_its_first_integral() {
+        // With w = u − a and c = 0.5 + 1.5u: −c·ln w + 1.5·w grows by exactly dt/τ_act.
+        for (a, u, dt) in [
+            (0.01, 1.0, 0.002),
+            (0.2, 0.6, 0.01),
+            (0.5, 0.51, 0.001),
+            (0.0, 0.9, 0.03),
+        ] {
+            let next = D.advance(a, u, dt).unwrap();
+            let (c, a0) = (0.5 + 1.5 * u, f64::max(a, 0.01));
+            let h = |a: f64| -c * (u - a).ln() + 1.5 * (u - a);
+            assert!(next > a0 && next < u, "{a} {u} {dt}: {next}");
+            assert!(
+                close(h(next) - h(a0), dt / 0.015, 1e-10),
+                "{a} {u} {dt}: {next}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_falling_step_keeps_its_first_integral() {
+        // ln((0.5 + 1.5a)/(a − u)) grows by exactly c·dt/τ_deact.
+        for (a, u, dt) in [(1.0, 0.0, 0.01), (0.6, 0.2, 0.05), (0.3, 0.29, 0.001)] {
+            let next = D.advance(a, u, dt).unwrap();
+            let c = 0.5 + 1.5 * u;
+            let g = |a: f64| ((0.5 + 1.5 * a) / (a - u)).ln();
+            assert!(next < a && next > u, "{a} {u} {dt}: {next}");
+            assert!(
+                close(g(next) - g(a), c * dt / 0.05, 1e-10),
+                "{a} {u} {dt}: {next}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_steady_excitation_holds_and_the_floor_holds() {
+        assert_eq!(D.advance(0.4, 0.4, 0.01), Ok(0.4));
+        // Below the floor, activation is raised to it, never lowered past it.
+        assert_eq!(D.advance(0.0, 0.0, 0.01), Ok(0.01));
+        assert_eq!(D.advance(0.005, 0.0, 10.0), Ok(0.01));
+        assert_eq!(D.advance(1.0, 1.0, 1.0), Ok(1.0));
+        for (a, u, dt, field) in [
+            (0.5, 0.5, 0.0, "dt"),
+            (0.5, 0.5, f64::INFINITY, "dt"),
+            (0.5, 1.0 + 1e-12, 0.01, "excitation"),
+            (0.5, -1e-12, 0.01, "excitation"),
+            (1.0 + 1e-12, 0.5, 0.01, "activation"),
+            (-1e-12, 0.5, 0.01, "activation"),
+            (f64::NAN, 0.5, 0.01, "activation"),
+        ] {
+            match D.advance(a, u, dt) {
+                Err(Error::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{a} {u} {dt}: {other:?}"),
+            }
+        }
+    }
+}

@@ -158,3 +158,142 @@ impl<T: Real> FesModel<T> {
         Ok(self.recruitment(s.amplitude * s.pulse_width) * self.frequency_factor(s.frequency))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Closed forms of Riener 1996's recruitment and force–frequency relations.
+    use super::*;
+
+    const DEFAULT: FesModel<f64> = FesModel {
+        threshold_charge: 250.0,
+        saturation_charge: 3000.0,
+        frequency_constant: 0.1,
+    };
+
+    fn with(
+        threshold_charge: f64,
+        saturation_charge: f64,
+        frequency_constant: f64,
+    ) -> FesModel<f64> {
+        FesModel {
+            threshold_charge,
+            saturation_charge,
+            frequency_constant,
+        }
+    }
+
+    #[test]
+    fn the_defaults_are_the_documented_ones_and_valid() {
+        assert_eq!(FesModel::<f64>::default(), DEFAULT);
+        assert_eq!(DEFAULT.validate(), Ok(()));
+        // A zero threshold is a muscle that answers any charge.
+        assert_eq!(with(0.0, 1.0, 1e-300).validate(), Ok(()));
+    }
+
+    #[test]
+    fn each_bad_parameter_is_refused_by_name() {
+        for (m, field) in [
+            (with(-1.0, 3000.0, 0.1), "threshold_charge"),
+            (with(f64::NAN, 3000.0, 0.1), "threshold_charge"),
+            (with(f64::INFINITY, 3000.0, 0.1), "threshold_charge"),
+            (with(250.0, 250.0, 0.1), "saturation_charge"),
+            (with(250.0, 100.0, 0.1), "saturation_charge"),
+            (with(250.0, f64::INFINITY, 0.1), "saturation_charge"),
+            (with(250.0, f64::NAN, 0.1), "saturation_charge"),
+            (with(250.0, 3000.0, 0.0), "frequency_constant"),
+            (with(250.0, 3000.0, -0.1), "frequency_constant"),
+            (with(250.0, 3000.0, f64::INFINITY), "frequency_constant"),
+            (with(250.0, 3000.0, f64::NAN), "frequency_constant"),
+        ] {
+            match m.validate() {
+                Err(Error::OutOfRange { field: f, .. }) => assert_eq!(f, field, "{m:?}"),
+                other => panic!("{m:?}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn recruitment_is_the_smoothstep_between_threshold_and_saturation() {
+        let f = DEFAULT;
+        assert_eq!(f.recruitment(250.0), 0.0);
+        assert_eq!(f.recruitment(3000.0), 1.0);
+        assert_eq!(f.recruitment(1e9), 1.0);
+        // s = 1/4: 3s² − 2s³ = 5/32; s = 3/4: 27/32.
+        for (s, r) in [(0.25, 5.0 / 32.0), (0.75, 27.0 / 32.0)] {
+            let q = 250.0 + s * 2750.0;
+            assert!((f.recruitment(q) - r).abs() < 1e-15, "{s}");
+        }
+    }
+
+    #[test]
+    fn frequency_factor_is_riener_eq_5_on_both_sides_of_one() {
+        let f = DEFAULT;
+        // λν = ½, 1, 2: ¼/(5/4), ½, 4/5.
+        for (nu, want) in [(0.0, 0.0), (5.0, 0.2), (10.0, 0.5), (20.0, 0.8)] {
+            assert!((f.frequency_factor(nu) - want).abs() < 1e-15, "{nu}");
+        }
+    }
+
+    #[test]
+    fn excitation_is_recruitment_times_frequency_factor() {
+        let f = DEFAULT;
+        // The thesis' 5 mA, 500 µs, 50 Hz: Q = 2500 nC, s = 2250/2750, λν = 5.
+        let s: f64 = 2250.0 / 2750.0;
+        let want = s * s * (3.0 - 2.0 * s) * (25.0 / 26.0);
+        let u = f
+            .excitation(&Stimulation {
+                amplitude: 5.0,
+                pulse_width: 500.0,
+                frequency: 50.0,
+            })
+            .unwrap();
+        assert!((u - want).abs() < 1e-15, "{u} vs {want}");
+        let off = Stimulation {
+            amplitude: 0.0,
+            pulse_width: 500.0,
+            frequency: 50.0,
+        };
+        assert_eq!(f.excitation(&off), Ok(0.0));
+        for (bad, field) in [
+            (
+                Stimulation {
+                    amplitude: -1e-9,
+                    ..off
+                },
+                "stimulation.amplitude",
+            ),
+            (
+                Stimulation {
+                    pulse_width: f64::INFINITY,
+                    ..off
+                },
+                "stimulation.pulse_width",
+            ),
+            (
+                Stimulation {
+                    frequency: -50.0,
+                    ..off
+                },
+                "stimulation.frequency",
+            ),
+        ] {
+            match f.excitation(&bad) {
+                Err(Error::OutOfRange { field: got, .. }) => assert_eq!(got, field),
+                other => panic!("{bad:?}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn si_units_convert_to_milliamps_microseconds_and_nanocoulombs() {
+        let s = Stimulation::<f64>::from_si(0.005, 500e-6, 50.0);
+        assert!((s.amplitude - 5.0).abs() < 1e-15 && (s.pulse_width - 500.0).abs() < 1e-12);
+        assert_eq!(s.frequency, 50.0);
+        let mut f = DEFAULT;
+        let (th, sat) = f.charges_si();
+        assert!((th - 250e-9).abs() < 1e-22 && (sat - 3e-6).abs() < 1e-21);
+        f.set_charges_si(1e-7, 2e-6);
+        assert!((f.threshold_charge - 100.0).abs() < 1e-12);
+        assert!((f.saturation_charge - 2000.0).abs() < 1e-12);
+    }
+}
