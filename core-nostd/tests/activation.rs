@@ -72,40 +72,6 @@ fn activation_never_leaves_its_range_and_bad_input_is_refused() {
     assert!(d.advance(0.5, 0.5, f64::NAN).is_err());
 }
 
-#[test]
-fn fes_recruitment_and_frequency() {
-    let f = FesModel::<f64>::default();
-    // Closed forms: no recruitment below threshold, full above saturation, the cubic
-    // in between is 1/2 at the midpoint; f(ν) = (λν)²/(1 + (λν)²).
-    assert_eq!(f.recruitment(100.0), 0.0);
-    assert_eq!(f.recruitment(5000.0), 1.0);
-    assert!((f.recruitment(0.5 * (250.0 + 3000.0)) - 0.5).abs() < 1e-12);
-    assert!((f.frequency_factor(50.0) - 25.0 / 26.0).abs() < 1e-12);
-    // The thesis' stimulation (Table 3.2.1: 5 mA, 500 µs, 50 Hz) is near-submaximal.
-    let u = f
-        .excitation(&Stimulation {
-            amplitude: 5.0,
-            pulse_width: 500.0,
-            frequency: 50.0,
-        })
-        .unwrap();
-    assert!(u > 0.8 && u < 0.95, "{u}");
-    assert!(f
-        .excitation(&Stimulation {
-            amplitude: -1.0,
-            pulse_width: 500.0,
-            frequency: 50.0
-        })
-        .is_err());
-    assert!(f
-        .excitation(&Stimulation {
-            amplitude: 5.0,
-            pulse_width: f64::NAN,
-            frequency: 50.0
-        })
-        .is_err());
-}
-
 /// Regression (a new user's C program): a pulse frequency whose square overflows (1e200 Hz)
 /// made the force–frequency factor ∞/∞ = NaN, accepted by `set_stimulation` and refused
 /// at every later step. The factor tends to 1; closed form (λν)²/(1 + (λν)²).

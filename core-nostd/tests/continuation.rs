@@ -244,8 +244,16 @@ fn on_a_smooth_sweep_the_simulator_takes_fewer_newton_iterations_than_the_last_e
         from_last += plain.iterations;
         warm = plain.positions;
     }
+    // The figure docs/muscle-and-simulator.md quotes (`-- --nocapture` prints it): one
+    // iteration fewer per step, 2.0 instead of 3.0.
+    let per_step = |n: usize| n as f64 / 20.0;
+    eprintln!(
+        "Newton iterations per step: {} from the path's extrapolation, {} from the last equilibrium",
+        per_step(with_path),
+        per_step(from_last)
+    );
     assert!(
-        with_path < from_last,
+        with_path + 20 <= from_last,
         "{with_path} iterations with the path, {from_last} without"
     );
 }

@@ -348,8 +348,9 @@ fn rigid_motion_of_the_whole_model_moves_the_solution_with_it() {
     }
 }
 
-#[test]
-fn warm_and_cold_starts_reach_the_same_equilibrium_and_warm_is_faster() {
+/// A muscle node pulling a branch node that two tendons hold (the parallel network's Y);
+/// returns it with the index of the first tendon's held end.
+fn tendon_y() -> (Net, usize) {
     let mut net = Net::new();
     let m = net.add_node(0.0, -5.0, false).unwrap();
     let b = net.add_node(0.0, 0.0, false).unwrap();
@@ -359,6 +360,12 @@ fn warm_and_cold_starts_reach_the_same_equilibrium_and_warm_is_faster() {
     net.add_element(b, t1, 300.0, TENDON).unwrap();
     net.add_element(b, t2, 300.0, TENDON).unwrap();
     net.set_load(m, 0.0, -100.0).unwrap();
+    (net, t1)
+}
+
+#[test]
+fn warm_and_cold_starts_reach_the_same_equilibrium_and_warm_is_faster() {
+    let (mut net, t1) = tendon_y();
     let mut prev: Option<DofVector<f64, 8>> = None;
     for step in 0..20 {
         net.set_position(t1, -0.5, 4.0 + 0.05 * step as f64)
@@ -507,5 +514,282 @@ fn overflowing_forces_are_not_an_equilibrium() {
         !s.converged,
         "reported converged with force {} and residual {}",
         s.force[0], s.residual
+    );
+}
+
+/// One tendon from a held origin to a loaded tip drawn at its slack length.
+fn hanging_tendon() -> Net {
+    let mut net = Net::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let tip = net.add_node(0.0, -2.0, false).unwrap();
+    net.add_element_with_slack_length(origin, tip, 300.0, TENDON, Some(2.0))
+        .unwrap();
+    net.set_load(tip, 0.0, -45.0).unwrap();
+    net
+}
+
+#[test]
+fn a_warm_start_at_the_equilibrium_takes_no_newton_step() {
+    // A cold solve of the Y takes several steps; from its own answer, none.
+    let (net, _) = tendon_y();
+    let cold = solved(&net);
+    assert!(cold.iterations > 1, "{}", cold.iterations);
+    let warm = solve(&net, Some(&cold.positions), &Settings::default()).unwrap();
+    assert!(warm.converged);
+    assert_eq!(warm.iterations, 0);
+}
+
+#[test]
+fn an_unconverged_warm_solve_reports_the_state_its_own_start_reached() {
+    // Warm-started 100 length units down with one iteration allowed: the step is capped
+    // (half the largest element length), so the tip is still far below the equilibrium
+    // at y = −2.15 — and the solver says so rather than answering from another start.
+    let net = hanging_tendon();
+    let settings = Settings {
+        max_iterations: 1,
+        ..Settings::default()
+    };
+    let mut far = DofVector::<f64, 8>::filled(0.0);
+    far.set_node(1, [0.0, -100.0]);
+    let s = solve(&net, Some(&far), &settings).unwrap();
+    assert!(!s.converged);
+    assert_eq!(s.iterations, 1);
+    // The step, cut to half the largest element length (the tendon's 100 at the start),
+    // leaves the tip exactly at y = −50.
+    let tip = s.positions.node(1);
+    assert!(tip[0] == 0.0 && (tip[1] + 50.0).abs() < 1e-9, "{tip:?}");
+}
+
+#[test]
+fn settings_outside_their_ranges_are_refused_and_their_limits_accepted() {
+    let net = hanging_tendon();
+    let with = |max_iterations, relative_tolerance| Settings {
+        max_iterations,
+        relative_tolerance,
+    };
+    for (settings, field) in [
+        (with(0, 1e-11), "solver.max_iterations"),
+        (with(10_001, 1e-11), "solver.max_iterations"),
+        (with(100, 0.0), "solver.relative_tolerance"),
+        (with(100, -1e-6), "solver.relative_tolerance"),
+        (with(100, 1.0), "solver.relative_tolerance"),
+        (with(100, f64::NAN), "solver.relative_tolerance"),
+        (with(100, f64::INFINITY), "solver.relative_tolerance"),
+    ] {
+        match solve(&net, None, &settings) {
+            Err(tendon_core::Error::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{settings:?}: {other:?}"),
+        }
+    }
+    // One iteration is a valid bound (not enough here: the step lands, its check is the
+    // next iteration's).
+    assert!(!solve(&net, None, &with(1, 1e-11)).unwrap().converged);
+    assert!(solve(&net, None, &with(2, 1e-11)).unwrap().converged);
+    for settings in [with(10_000, 0.999), with(100, 1e-300)] {
+        assert!(
+            solve(&net, None, &settings).unwrap().converged,
+            "{settings:?}"
+        );
+    }
+}
+
+/// A double pendulum of struts: node 1 hangs off the held origin by a stiff strut, node 2
+/// off node 1 by a soft one, and the loads swing both up and stretch the soft strut
+/// ~110-fold. Closed form: each strut lines up with the load it carries (node 2's, then
+/// the sum), its force that load's magnitude and its length `L₀ + T/k`.
+fn swinging_struts() -> (Net, [[f64; 2]; 2]) {
+    let mut net = Net::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let a = net.add_node(-0.5, -0.1, false).unwrap();
+    let b = net.add_node(0.1, 0.6, false).unwrap();
+    net.add_element_with_slack_length(a, b, 10.0, STRUT, Some(0.9))
+        .unwrap();
+    net.add_element_with_slack_length(a, o, 900.0, STRUT, Some(0.5))
+        .unwrap();
+    let (fa, fb) = ([500.0, -900.0], [50.0, 1000.0]);
+    net.set_load(a, fa[0], fa[1]).unwrap();
+    net.set_load(b, fb[0], fb[1]).unwrap();
+    let along = |f: [f64; 2], l0: f64, k: f64| {
+        let t = f[0].hypot(f[1]);
+        let l = l0 + t / k;
+        [l * f[0] / t, l * f[1] / t]
+    };
+    let pa = along([fa[0] + fb[0], fa[1] + fb[1]], 0.5, 900.0);
+    let d = along(fb, 0.9, 10.0);
+    (net, [pa, [pa[0] + d[0], pa[1] + d[1]]])
+}
+
+/// The largest out-of-balance force at the free nodes, re-derived from the positions
+/// alone (element forces `k·(l − L₀)` along the elements, plus the loads).
+fn residual_of(net: &Net, x: &DofVector<f64, 8>) -> f64 {
+    let mut r = [[0.0f64; 2]; 8];
+    for (i, f) in net.loads().iter().enumerate() {
+        r[i] = *f;
+    }
+    for e in net.elements() {
+        let (p, q) = (x.node(e.from), x.node(e.to));
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        let l = dx.hypot(dy);
+        let t = e.stiffness() * (l - e.slack_length);
+        let (ux, uy) = (t * dx / l, t * dy / l);
+        r[e.from][0] += ux;
+        r[e.from][1] += uy;
+        r[e.to][0] -= ux;
+        r[e.to][1] -= uy;
+    }
+    (0..net.nodes().len())
+        .filter(|&i| !net.nodes()[i].fixed)
+        .flat_map(|i| r[i])
+        .fold(0.0, |m, v| m.max(v.abs()))
+}
+
+#[test]
+fn struts_the_direct_solve_cannot_reach_are_reached_by_load_increments() {
+    let (net, exact) = swinging_struts();
+    let settings = Settings::default();
+    let s = solve(&net, None, &settings).unwrap();
+    assert!(s.converged);
+    // More than the direct attempt's 100 iterations: the load was applied in increments
+    // (pinned, with the schedule λ = ¼, then doubling steps, halving a failed one).
+    assert_eq!(s.iterations, 167);
+    for (i, p) in exact.iter().enumerate() {
+        let q = s.positions.node(i + 1);
+        assert!(
+            close(q[0], p[0], 1e-9) && close(q[1], p[1], 1e-9),
+            "{q:?} vs {p:?}"
+        );
+    }
+    assert!(residual_of(&net, &s.positions) <= s.residual.max(1e-9 * 1000.0));
+    balance(&net, &s);
+    // Given iterations enough, the direct solve creeps there too (the same equilibrium).
+    let direct = solve(
+        &net,
+        None,
+        &Settings {
+            max_iterations: 1000,
+            ..settings
+        },
+    )
+    .unwrap();
+    assert!(direct.converged && direct.iterations > 100 && direct.iterations <= 1000);
+    assert!(close(direct.positions.node(2)[1], exact[1][1], 1e-9));
+}
+
+#[test]
+fn a_failed_incremental_solve_reports_its_state_under_the_full_load() {
+    // 30 iterations: too few for the direct solve and for the increments. The state
+    // reached is reported with its residual under the whole load, not the increment's.
+    let (net, _) = swinging_struts();
+    let settings = Settings {
+        max_iterations: 30,
+        ..Settings::default()
+    };
+    let s = solve(&net, None, &settings).unwrap();
+    assert!(!s.converged);
+    assert!(s.iterations > 30 && s.iterations <= 60, "{}", s.iterations);
+    let r = residual_of(&net, &s.positions);
+    assert!((s.residual - r).abs() <= 1e-9 * r, "{} vs {r}", s.residual);
+    // Its forces are the positions' forces.
+    for (i, e) in net.elements().iter().enumerate() {
+        let (p, q) = (s.positions.node(e.from), s.positions.node(e.to));
+        let l = (q[0] - p[0]).hypot(q[1] - p[1]);
+        assert!(close(s.length[i], l, 1e-12));
+        assert!(close(
+            s.force[i],
+            e.stiffness() * (l - e.slack_length),
+            1e-9
+        ));
+    }
+}
+
+#[test]
+fn a_warm_start_from_the_mirrored_implant_comes_back_to_its_drawn_side() {
+    // A strut P–Q hung from a held node R by two tendons, loaded down. The energy's
+    // mirror image (P and Q swapped, the triangle inverted) is an equilibrium as good;
+    // a warm start there is not taken (the implant cannot pass through its tendons): the
+    // solve starts from the drawn configuration and reports the drawn side's equilibrium.
+    let mut net = Net::new();
+    let r = net.add_node(0.0, 0.0, true).unwrap();
+    let p = net.add_node(-1.0, -2.0, false).unwrap();
+    let q = net.add_node(1.0, -2.0, false).unwrap();
+    net.add_element(p, q, 1000.0, STRUT).unwrap();
+    net.add_element(r, p, 500.0, TENDON).unwrap();
+    net.add_element(r, q, 500.0, TENDON).unwrap();
+    net.set_load(p, 0.0, -10.0).unwrap();
+    net.set_load(q, 0.0, -10.0).unwrap();
+    let cold = solved(&net);
+    let mut mirrored = cold.positions;
+    mirrored.set_node(p, cold.positions.node(q));
+    mirrored.set_node(q, cold.positions.node(p));
+    let s = solve(&net, Some(&mirrored), &Settings::default()).unwrap();
+    assert!(s.converged && !s.inverted);
+    assert_eq!(s.iterations, cold.iterations);
+    assert!(s.positions.node(p)[0] < 0.0 && s.positions.node(q)[0] > 0.0);
+    for i in [p, q] {
+        let (a, b) = (s.positions.node(i), cold.positions.node(i));
+        assert!(close(a[0], b[0], 1e-9) && close(a[1], b[1], 1e-9));
+    }
+}
+
+#[test]
+fn networks_just_past_the_small_tier_solve_as_their_closed_forms() {
+    // The solver sizes its buffers by tier (≤ 8 nodes and ≤ 8 elements with ≤ 4 free
+    // nodes is "small"); a network one element or one node past it must take a larger
+    // tier. Nine parallel tendons on one loaded node share the load by stiffness; one
+    // hanging tendon beside eight unused held nodes stretches by F/k.
+    type Wide = Network<f64, 16, 24>;
+    let f = 90.0;
+    let mut parallel = Wide::new();
+    let o = parallel.add_node(0.0, 0.0, true).unwrap();
+    let tip = parallel.add_node(0.0, -1.0, false).unwrap();
+    for i in 0..9 {
+        parallel
+            .add_element(o, tip, 100.0 * (i + 1) as f64, TENDON)
+            .unwrap();
+    }
+    parallel.set_load(tip, 0.0, -f).unwrap();
+    let s = solve(&parallel, None, &Settings::default()).unwrap();
+    assert!(s.converged);
+    let total: f64 = (1..=9).map(|i| 100.0 * i as f64).sum();
+    for i in 0..9 {
+        assert!(close(s.force[i], f * 100.0 * (i + 1) as f64 / total, 1e-9));
+    }
+    assert!(close(s.positions.node(tip)[1], -1.0 - f / total, 1e-12));
+
+    let mut spread = Wide::new();
+    for i in 0..8 {
+        spread.add_node(10.0 + i as f64, 5.0, true).unwrap();
+    }
+    let o = spread.add_node(0.0, 0.0, true).unwrap();
+    let tip = spread.add_node(0.0, -1.0, false).unwrap();
+    spread.add_element(o, tip, 300.0, TENDON).unwrap();
+    spread.set_load(tip, 0.0, -f).unwrap();
+    let s = solve(&spread, None, &Settings::default()).unwrap();
+    assert!(s.converged);
+    assert!(close(s.positions.node(tip)[1], -1.0 - f / 300.0, 1e-12));
+}
+
+#[test]
+fn a_warm_start_that_is_not_finite_is_refused_naming_its_coordinate() {
+    // Coordinate 2·node + axis: node 2's x is coordinate 4.
+    let (struts, _) = swinging_struts();
+    let mut bad = DofVector::<f64, 8>::filled(0.0);
+    bad.set_node(2, [f64::NAN, 0.0]);
+    match solve(&struts, Some(&bad), &Settings::default()) {
+        Err(tendon_core::Error::NotFinite { field, index, .. }) => {
+            assert_eq!((field, index), ("warm start position", 4));
+        }
+        other => panic!("{other:?}"),
+    }
+    let net = hanging_tendon();
+    // A held node's warm-start entry is not read (held nodes stay where the network holds
+    // them).
+    let mut held = DofVector::<f64, 8>::filled(0.0);
+    held.set_node(0, [f64::NAN, f64::NAN]);
+    held.set_node(1, [0.0, -2.0]);
+    assert!(
+        solve(&net, Some(&held), &Settings::default())
+            .unwrap()
+            .converged
     );
 }

@@ -2,8 +2,9 @@
 //! near the solution, an energy that falls at every iteration (the line search's
 //! sufficient decrease), the exact first step from a stress-free start (the taut-side
 //! tangent at the kink), the regularisation of a zero-stiffness mode, and the iteration
-//! counts on reference problems. Stopping the solve after `k` iterations
-//! (`Settings::max_iterations = k`) exposes its iterates through the public API.
+//! counts on reference problems. Stopping the solve after `k ≥ 1` iterations
+//! (`Settings::max_iterations = k`) exposes its iterates through the public API; the start
+//! (`k = 0`, which the solver does not take as a bound) is computed here by hand.
 
 use tendon_core::{solve, ElementKind, Network, Settings, Solution};
 
@@ -22,6 +23,21 @@ fn hanging() -> Network<f64, 4, 4> {
     net
 }
 
+/// [`hanging`] as drawn: its residual (the largest out-of-balance component) and its
+/// energy relative to itself (the tendons' strain energy ½k·(l − L₀)²; no load work yet).
+fn hanging_start() -> (f64, f64) {
+    let (m, k, l0) = ([0.5f64, -3.0], 300.0, 3.5);
+    let (mut f, mut energy) = ([20.0f64, -100.0], 0.0);
+    for tip in [[-3.0f64, 0.0], [3.0, 0.0]] {
+        let d = [tip[0] - m[0], tip[1] - m[1]];
+        let l = d[0].hypot(d[1]);
+        let t = k * (l - l0);
+        f = [f[0] + t * d[0] / l, f[1] + t * d[1] / l];
+        energy += 0.5 * k * (l - l0) * (l - l0);
+    }
+    (f[0].abs().max(f[1].abs()), energy)
+}
+
 /// The solve stopped after `k` iterations.
 fn after(net: &Network<f64, 4, 4>, k: usize) -> Solution<f64, 4, 4> {
     let settings = Settings {
@@ -38,7 +54,9 @@ fn convergence_is_quadratic_near_the_solution() {
     assert!(full.converged);
     let n = full.iterations;
     // Residuals relative to the load, iterate by iterate.
-    let r: Vec<f64> = (0..=n).map(|k| after(&net, k).residual / 100.0).collect();
+    let r: Vec<f64> = core::iter::once(hanging_start().0 / 100.0)
+        .chain((1..=n).map(|k| after(&net, k).residual / 100.0))
+        .collect();
     // The last two steps above the rounding floor: each squares the relative residual
     // (exponent ≥ 1.8; a tangent without its geometric part gives about 1).
     let tail: Vec<&f64> = r.iter().filter(|x| **x > 1e-13).collect();
@@ -54,7 +72,9 @@ fn convergence_is_quadratic_near_the_solution() {
 fn the_energy_falls_at_every_iteration() {
     let net = hanging();
     let n = after(&net, 100).iterations;
-    let e: Vec<f64> = (0..=n).map(|k| after(&net, k).energy).collect();
+    let e: Vec<f64> = core::iter::once(hanging_start().1)
+        .chain((1..=n).map(|k| after(&net, k).energy))
+        .collect();
     for (k, w) in e.windows(2).enumerate() {
         assert!(
             w[1] < w[0] || (w[1] - w[0]).abs() < 1e-12 * w[0].abs().max(1.0),
