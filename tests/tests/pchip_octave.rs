@@ -71,3 +71,37 @@ fn pchip_matches_octave_on_random_data() {
     assert_eq!(k, reference.len());
     eprintln!("pchip: {k} points, max error {worst:.2e} of the table's largest |torque|");
 }
+
+/// The core's PCHIP test vectors (core-nostd/tests/data) are Octave's: Octave, run again on
+/// the committed tables and query points, gives the committed values digit for digit.
+#[test]
+fn committed_pchip_vectors_are_octaves() {
+    if !tendon_crosscheck::need(
+        tendon_crosscheck::Tool::Octave,
+        "committed_pchip_vectors_are_octaves",
+    ) {
+        return;
+    }
+    let data = root().join("core-nostd/tests/data");
+    let committed = std::fs::read_to_string(data.join("pchip_octave.csv")).unwrap();
+    let dir = scratch("pchip_vectors");
+    let queries: String = committed
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
+        .collect();
+    std::fs::write(dir.join("query.csv"), queries).unwrap();
+    let out = dir.join("octave.csv");
+    octave(
+        "pchip_eval.m",
+        &[
+            data.join("pchip_tables.csv").to_str().unwrap(),
+            dir.join("query.csv").to_str().unwrap(),
+            out.to_str().unwrap(),
+        ],
+    );
+    let fresh = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(fresh.lines().count(), committed.lines().count());
+    for (a, b) in fresh.lines().zip(committed.lines()) {
+        assert_eq!(a, b, "Octave now gives {a}, committed {b}");
+    }
+}
