@@ -14,6 +14,8 @@
 #     build for a Cortex-M4F and a Cortex-M0
 #   - rustfmt and clippy, and the Rust versions the manifests declare (rustup toolchains):
 #     formatting, lints and the minimum versions are checked too
+#   - cargo-mutants (crates.io): every mutant of a core line the last commit changed is
+#     caught by a test (tests/mutants.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -73,6 +75,9 @@ cargo xtask header --check
 echo "== tests (unit, Octave cross-checks, CLI end-to-end); a missing outside tool fails here"
 export TENDON_REQUIRE_TOOLS=1
 cargo test --workspace --locked
+echo "== mutation testing of the core lines the last commit changed (cargo-mutants, at most 48 mutants)"
+command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked --quiet cargo-mutants
+bash tests/mutants.sh
 echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"
 MPLBACKEND=Agg .venv/bin/python examples/python/posture_sweep.py --check
 .venv/bin/python examples/python/opensim_pipeline.py --check
