@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use tendon_core::error::Shown;
 use tendon_core::thesis::{self, ThesisNetwork, TOE2_ANGLES_DEG};
 
 #[derive(Parser)]
@@ -59,7 +60,7 @@ enum Command {
         /// Output CSV file (written only if the whole sweep succeeds).
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
-        /// Also draw the Toe1 torque–angle curves for the three Toe2 angles (Figures 3.3.3/4.3.4).
+        /// Also draw the Toe1 force–angle curves for the three Toe2 angles (Figures 3.3.3/4.3.4).
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
     },
@@ -86,7 +87,7 @@ enum Command {
         #[arg(long, value_name = "MODEL.toml")]
         pdm: Option<PathBuf>,
         /// Toe1 angle step in degrees.
-        #[arg(long, default_value_t = 2.5)]
+        #[arg(long, default_value_t = 2.5, allow_negative_numbers = true)]
         step: f64,
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
@@ -117,14 +118,14 @@ enum Command {
         #[arg(long, default_value = "index")]
         blocked: String,
         /// MCP angle (degrees) at which the blocked finger meets the object.
-        #[arg(long, default_value_t = 20.0)]
+        #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
         block_at: f64,
         /// Final MCP angle (degrees) of the free fingers.
-        #[arg(long, default_value_t = 60.0)]
+        #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
         to: f64,
         /// Angle step (degrees), rounded so that --to is a whole number of steps (at most
         /// 100 000 postures).
-        #[arg(long, default_value_t = 2.0)]
+        #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
         step: f64,
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
@@ -183,7 +184,8 @@ fn thesis_sweep(
     let scale = scale.unwrap_or(network.default_scale());
     if !scale.is_finite() || !(scale > 0.0) {
         return Err(format!(
-            "--scale {scale} must be a positive finite number (the muscle curve's factor)"
+            "--scale {} must be a positive finite number (the muscle curve's factor)",
+            Shown(scale)
         ));
     }
 
@@ -198,7 +200,17 @@ fn thesis_sweep(
         );
         rows.push(r);
     })
-    .map_err(|e| format!("thesis sweep ({}): {e}", network.name()))?;
+    .map_err(|e| match e {
+        // The table's force times the scale overflowed: the user's number is the scale.
+        tendon_core::Error::NotFinite {
+            field: "muscle force",
+            ..
+        } => format!(
+            "--scale {} is too large for the muscle table: the muscle force ({e}) overflows",
+            Shown(scale)
+        ),
+        e => format!("thesis sweep ({}): {e}", network.name()),
+    })?;
 
     // Render everything before writing anything.
     let svg = plot.as_ref().map(|_| {
@@ -239,9 +251,9 @@ fn thesis_sweep(
         svg::Plot {
             title: match network {
                 ThesisNetwork::Parallel => {
-                    format!("Toe1 torque–angle, tendons coupled in parallel ({source})")
+                    format!("Toe1 force–angle, tendons coupled in parallel ({source})")
                 }
-                ThesisNetwork::Pdm => format!("Toe1 torque–angle, with PDM ({source})"),
+                ThesisNetwork::Pdm => format!("Toe1 force–angle, with PDM ({source})"),
             },
             x_label: "Toe1 MTP angle (deg)".into(),
             y_label: "Toe1 force (muscle-table units; mNm in the thesis)".into(),

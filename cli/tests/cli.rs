@@ -254,8 +254,8 @@ fn bad_muscle_tables_are_rejected_with_file_line_and_value_and_leave_no_output()
 }
 
 /// Every refused argument or file exits 1 (docs/cli.md), including the ones the argument
-/// parser refuses; help exits 0; a negative scale, an empty model and no arguments are
-/// refused; no `-0.0` reaches the JSON.
+/// parser refuses; help exits 0; a negative or overflowing scale, negative grasp angles, an
+/// empty model and no arguments are refused by name; no `-0.0` reaches the JSON.
 #[test]
 fn refusals_exit_1_and_the_json_has_no_negative_zero() {
     let dir = tendon_crosscheck::scratch("cli_refusals");
@@ -269,7 +269,7 @@ fn refusals_exit_1_and_the_json_has_no_negative_zero() {
     }
     assert_eq!(tendon(&["--help"]).status.code(), Some(0));
     let out = dir.join("s.csv");
-    for scale in ["-1", "0", "nan"] {
+    for scale in ["-1", "0", "nan", "1e308"] {
         let o = tendon(&[
             "thesis-sweep",
             "--network",
@@ -282,6 +282,20 @@ fn refusals_exit_1_and_the_json_has_no_negative_zero() {
         assert_eq!(o.status.code(), Some(1), "--scale {scale}");
         assert!(String::from_utf8_lossy(&o.stderr).contains("--scale"));
         assert!(!out.exists());
+    }
+    // Negative numbers are values, refused by name (not taken for flags).
+    let grasp = dir.join("g.csv");
+    for (command, flag, value) in [
+        ("grasp", "--step", "-5"),
+        ("grasp", "--block-at", "-10"),
+        ("grasp", "--to", "-30"),
+        ("compare-networks", "--step", "-1"),
+    ] {
+        let o = tendon(&[command, flag, value, "--out", grasp.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{flag} {value}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("{flag} {value} must be")), "{err}");
+        assert!(!grasp.exists());
     }
     let empty = dir.join("empty.toml");
     std::fs::write(&empty, "").unwrap();

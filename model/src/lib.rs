@@ -322,7 +322,49 @@ fn io_reason(e: &std::io::Error) -> String {
 /// Text of a message derived from a parser's (toml, serde) wording: at most 160
 /// characters ([`excerpt`]), since such wording can carry the file's own keys and values.
 fn sanitised(message: &str) -> String {
-    excerpt(message, 160)
+    unknown_field(message).unwrap_or_else(|| excerpt(message, 160))
+}
+
+/// serde's "unknown field `k`, expected one of `a`, `b`, …" lists every field of the table,
+/// which the 160-character cut would end mid-word. Instead: the key (clipped), and the
+/// nearest field when the key is one or two edits from it (a typo), else the whole list
+/// (the parser's own names, so safe to print in full).
+fn unknown_field(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (key, rest) = rest.split_once('`')?;
+    let fields: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    let key_text = excerpt(key, 40);
+    let nearest = fields
+        .iter()
+        .map(|f| (edit_distance(key, f), *f))
+        .min()
+        .filter(|(d, _)| *d <= 2);
+    Some(match (nearest, fields.is_empty()) {
+        (Some((_, f)), _) => format!("unknown field `{key_text}`; did you mean `{f}`?"),
+        (None, true) => format!("unknown field `{key_text}`: this table takes no fields"),
+        (None, false) => format!(
+            "unknown field `{key_text}`; the fields here are {}",
+            fields.join(", ")
+        ),
+    })
+}
+
+/// Levenshtein distance of two short strings (insertions, deletions, substitutions).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let above = row[j + 1];
+            row[j + 1] = (above + 1)
+                .min(row[j] + 1)
+                .min(diagonal + usize::from(ca != *cb));
+            diagonal = above;
+        }
+    }
+    row[b.len()]
 }
 
 /// Whether `text` is recognisably a model file: it has a `[[node]]` table. Only then does a

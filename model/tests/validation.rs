@@ -94,6 +94,9 @@ fn each_defect_names_line_and_field() {
         (GOOD.to_string() + "\n[[node]]\nid = 9\nx = 1.0\ny = 1.0\n[[node]]\nid = 10\nx = 2.0\ny = 1.0\n", "id = 10", "capacity of 4"),
         (GOOD.to_string() + "\n[[element]]\nid = \"t2\"\nfrom = \"m\"\nto = 3\nkind = \"strut\"\nstiffness = 1.0\n[[element]]\nid = \"t3\"\nfrom = \"m\"\nto = 3\nkind = \"strut\"\nstiffness = 1.0\n", "id = \"t3\"", "capacity of 3"),
         (GOOD.to_string() + "\n[solver]\nmax_iterations = 0\n", "max_iterations = 0", "max_iterations"),
+        // A typo gets the field it is one or two edits from; another key the whole list.
+        (GOOD.replace("stiffness = 300.0\nslack", "stifness = 300.0\nslack"), "stifness = 300.0", "did you mean `stiffness`?"),
+        (GOOD.replace("stiffness = 300.0\nslack", "colour = 3\nstiffness = 300.0\nslack"), "colour = 3", "pennation_angle_at_optimal, tendon_slack_length ("),
     ];
     for (text, at, word) in &cases {
         let (line, msg) = err(text);
