@@ -301,7 +301,7 @@ fn refusals_exit_1_and_the_json_has_no_negative_zero() {
     std::fs::write(&empty, "").unwrap();
     let o = tendon(&["solve", empty.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("at least one [[node]]"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("empty.toml: is empty"));
     let root = tendon_crosscheck::root();
     for m in [
         "models/thesis/pdm_anatomical.toml",

@@ -10,8 +10,8 @@ pub enum Error {
     NotFinite {
         /// What the value is.
         field: &'static str,
-        /// Which one (element, node or table index; 0 for a scalar).
-        index: usize,
+        /// Which one (element, node, joint or table index; `None` for a scalar).
+        index: Option<usize>,
         /// The value given.
         value: f64,
     },
@@ -157,24 +157,45 @@ impl Error {
 
 impl core::error::Error for Error {}
 
-/// A number as a message shows it: plainly when that is short, in exponent form when it is
-/// very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
+/// `value` when it is finite, else [`Error::NotFinite`] naming the scalar `field`: the first
+/// check of every validated setting, so a NaN or infinity is reported as such and not as a
+/// value out of range.
+pub(crate) fn finite<T: crate::Real>(field: &'static str, value: T) -> Result<T, Error> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::NotFinite {
+            field,
+            index: None,
+            value: value.to_f64(),
+        })
+    }
+}
+
+/// A number as a message shows it: plainly when that is short or a whole number below 10¹⁰
+/// (a count), in exponent form when it is otherwise very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
 /// Every message of the product shows its numbers this way.
 ///
 /// ```
 /// use tendon_core::error::Shown;
 /// assert_eq!(Shown(2.5).to_string(), "2.5");
 /// assert_eq!(Shown(1e308).to_string(), "1e308");
+/// assert_eq!(Shown(4294967295.0).to_string(), "4294967295");
 /// assert_eq!(Shown(f64::MAX).to_string(), "∞");
 /// ```
 pub struct Shown(pub f64);
+
+/// Whether `x` is a whole number a count or a 32-bit integer can hold (shown in full).
+fn counts(x: f64) -> bool {
+    x.abs() < 1e10 && x == (x as i64) as f64
+}
 
 impl fmt::Display for Shown {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let x = self.0;
         if x.is_infinite() || x.abs() == f64::MAX {
             write!(f, "{}∞", if x < 0.0 { "−" } else { "" })
-        } else if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+        } else if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x) {
             write!(f, "{x:e}")
         } else {
             write!(f, "{x}")
@@ -185,8 +206,11 @@ impl fmt::Display for Shown {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Error::NotFinite { field, index, value } => {
-                write!(f, "{field}[{index}] = {value} is not a finite number")
+            Error::NotFinite { field, index: Some(i), value } => {
+                write!(f, "{field}[{i}] = {value} is not a finite number")
+            }
+            Error::NotFinite { field, index: None, value } => {
+                write!(f, "{field} = {value} is not a finite number")
             }
             Error::TooFewPoints { field, count, min } => {
                 write!(f, "{field} has {count} points; at least {min} are needed")

@@ -309,14 +309,14 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !x.is_finite() {
             return Err(Error::NotFinite {
                 field: "node.x",
-                index: i,
+                index: Some(i),
                 value: x.to_f64(),
             });
         }
         if !y.is_finite() {
             return Err(Error::NotFinite {
                 field: "node.y",
-                index: i,
+                index: Some(i),
                 value: y.to_f64(),
             });
         }
@@ -358,7 +358,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !stiffness.is_finite() {
             return Err(Error::NotFinite {
                 field: "element.stiffness",
-                index: i,
+                index: Some(i),
                 value: stiffness.to_f64(),
             });
         }
@@ -374,7 +374,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !slack_length.is_finite() {
             return Err(Error::NotFinite {
                 field: "element.slack_length",
-                index: i,
+                index: Some(i),
                 value: slack_length.to_f64(),
             });
         }
@@ -658,14 +658,14 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !x.is_finite() {
             return Err(Error::NotFinite {
                 field: "node.x",
-                index: node,
+                index: Some(node),
                 value: x.to_f64(),
             });
         }
         if !y.is_finite() {
             return Err(Error::NotFinite {
                 field: "node.y",
-                index: node,
+                index: Some(node),
                 value: y.to_f64(),
             });
         }
@@ -691,14 +691,14 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         if !fx.is_finite() {
             return Err(Error::NotFinite {
                 field: "load.fx",
-                index: node,
+                index: Some(node),
                 value: fx.to_f64(),
             });
         }
         if !fy.is_finite() {
             return Err(Error::NotFinite {
                 field: "load.fy",
-                index: node,
+                index: Some(node),
                 value: fy.to_f64(),
             });
         }

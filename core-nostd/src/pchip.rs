@@ -84,14 +84,14 @@ impl<T: Real, const M: usize> Pchip<T, M> {
             if !xs[i].is_finite() {
                 return Err(Error::NotFinite {
                     field: field_x,
-                    index: i,
+                    index: Some(i),
                     value: xs[i].to_f64(),
                 });
             }
             if !ys[i].is_finite() {
                 return Err(Error::NotFinite {
                     field: field_y,
-                    index: i,
+                    index: Some(i),
                     value: ys[i].to_f64(),
                 });
             }

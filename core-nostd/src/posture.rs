@@ -173,7 +173,7 @@ impl<T: Real> Joint<T> {
         if !angle.is_finite() {
             return Err(Error::NotFinite {
                 field: "joint angle",
-                index: self.node,
+                index: Some(self.node),
                 value: angle.to_f64(),
             });
         }

@@ -576,8 +576,18 @@ fn settings_outside_their_ranges_are_refused_and_their_limits_accepted() {
         (with(100, f64::NAN), "solver.relative_tolerance"),
         (with(100, f64::INFINITY), "solver.relative_tolerance"),
     ] {
+        // NaN and ∞ are reported as not finite, the rest as out of range.
         match solve(&net, None, &settings) {
-            Err(tendon_core::Error::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+            Err(tendon_core::Error::OutOfRange {
+                field: f, value, ..
+            }) if value.is_finite() => {
+                assert_eq!(f, field)
+            }
+            Err(tendon_core::Error::NotFinite {
+                field: f, value, ..
+            }) if !value.is_finite() => {
+                assert_eq!(f, field)
+            }
             other => panic!("{settings:?}: {other:?}"),
         }
     }
@@ -777,7 +787,7 @@ fn a_warm_start_that_is_not_finite_is_refused_naming_its_coordinate() {
     bad.set_node(2, [f64::NAN, 0.0]);
     match solve(&struts, Some(&bad), &Settings::default()) {
         Err(tendon_core::Error::NotFinite { field, index, .. }) => {
-            assert_eq!((field, index), ("warm start position", 4));
+            assert_eq!((field, index), ("warm start position", Some(4)));
         }
         other => panic!("{other:?}"),
     }

@@ -105,7 +105,7 @@ fn zero_matrix_gives_zero_and_nan_is_an_error() {
         min_norm_solve(&mut a, &b, 4),
         Err(Error::NotFinite {
             field: "load",
-            index: 2,
+            index: Some(2),
             ..
         })
     ));

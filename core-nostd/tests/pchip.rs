@@ -58,7 +58,7 @@ fn rejects_bad_tables() {
         }
     );
     let e = Pchip::<f64, 4>::new(&[0.0, 1.0], &[1.0, f64::NAN]).unwrap_err();
-    assert!(matches!(e, Error::NotFinite { index: 1, .. }));
+    assert!(matches!(e, Error::NotFinite { index: Some(1), .. }));
     let e = Pchip::<f64, 2>::new(&[0.0, 1.0, 2.0], &[1.0, 2.0, 3.0]).unwrap_err();
     assert!(matches!(e, Error::CapacityExceeded { capacity: 2, .. }));
 }

@@ -225,14 +225,36 @@ fn bad_input_is_an_error_and_changes_nothing() {
         assert_eq!(now.solution.force, before.solution.force);
         assert_eq!(now.solution.positions, before.solution.positions);
     };
-    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+    for dt in [0.0, -1e-3, 1000.001, 1e300] {
         assert!(
-            matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })),
+            matches!(
+                sim.step(dt),
+                Err(Error::OutOfRange {
+                    field: "dt (s)",
+                    min: 1e-9,
+                    max: 1e3,
+                    ..
+                })
+            ),
             "dt = {dt}"
         );
         check(&sim);
     }
-    for u in [-0.1, 1.5, f64::NAN] {
+    for dt in [f64::NAN, f64::INFINITY] {
+        assert!(
+            matches!(
+                sim.step(dt),
+                Err(Error::NotFinite {
+                    field: "dt (s)",
+                    index: None,
+                    ..
+                })
+            ),
+            "dt = {dt}"
+        );
+        check(&sim);
+    }
+    for u in [-0.1, 1.5] {
         assert!(matches!(
             sim.set_excitation(0, u),
             Err(Error::OutOfRange {
@@ -241,6 +263,13 @@ fn bad_input_is_an_error_and_changes_nothing() {
             })
         ));
     }
+    assert!(matches!(
+        sim.set_excitation(0, f64::NAN),
+        Err(Error::NotFinite {
+            field: "excitation",
+            ..
+        })
+    ));
     for a in [-0.1, 1.01, f64::NAN] {
         assert!(sim.set_activation(0, a).is_err());
     }
@@ -283,6 +312,60 @@ fn bad_input_is_an_error_and_changes_nothing() {
     check(&sim);
     let o = *sim.step(0.002).unwrap();
     assert_eq!(o.excitation[0], 0.9);
+}
+
+/// A held node moves at most `MAX_REACH` (10) times the network's drawn extent from where
+/// it is drawn, along either axis: [`chain`]'s origin is drawn at (0, 0) and the network is
+/// `length` long and flat, so x and y may each be within ±10·length.
+#[test]
+fn an_endpoint_moves_within_ten_extents_of_where_it_is_drawn() {
+    let length = LTS + LOPT;
+    let (mut sim, _) = chain(0.3, length);
+    let reach = 10.0 * length;
+    for (x, y, field) in [
+        (1.000_001 * reach, 0.0, "endpoint x"),
+        (-1.000_001 * reach, 0.0, "endpoint x"),
+        (0.0, 1.000_001 * reach, "endpoint y"),
+        (0.0, 1e300, "endpoint y"),
+    ] {
+        match sim.set_endpoint_position(0, x, y) {
+            Err(Error::OutOfRange {
+                field: f, min, max, ..
+            }) => {
+                assert_eq!(f, field);
+                assert_eq!((min, max), (-reach, reach));
+            }
+            other => panic!("({x}, {y}): {other:?}"),
+        }
+        assert_eq!(sim.network().nodes()[0].x, 0.0, "unchanged");
+    }
+    assert!(matches!(
+        sim.set_endpoint_position(0, f64::NAN, 0.0),
+        Err(Error::NotFinite {
+            field: "endpoint x",
+            ..
+        })
+    ));
+    sim.set_endpoint_position(0, -reach, 0.999 * reach).unwrap();
+    assert_eq!(sim.network().nodes()[0].x, -reach);
+}
+
+/// Time stops at `MAX_TIME` (10⁹ s): a step past it is refused and changes nothing.
+#[test]
+fn no_step_goes_past_the_latest_time() {
+    let (mut sim, _) = chain(0.3, LTS + LOPT);
+    let mut saved = vec![0.0f64; Sim::SAVED_LEN];
+    sim.save(&mut saved).unwrap();
+    saved[4] = 1e9 - 0.5; // the time (the slot after it holds the rest: 0)
+    sim.load(&saved).unwrap();
+    match sim.step(1.0) {
+        Err(Error::OutOfRange { field, max, .. }) => {
+            assert_eq!((field, max), ("time after the step (s)", 1e9))
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(sim.outputs().time.seconds(), 1e9 - 0.5);
+    assert_eq!(sim.step(0.5).unwrap().time.seconds(), 1e9);
 }
 
 /// A whole muscle–tendon unit (fibers and tendon, activation 0.5) straight from a fixed
@@ -526,7 +609,13 @@ fn subnormal_steps_are_refused() {
     let before = *sim.outputs();
     for dt in [2e-320, 1e-12, 9.9e-10] {
         assert!(
-            matches!(sim.step(dt), Err(Error::OutOfRange { field: "dt", .. })),
+            matches!(
+                sim.step(dt),
+                Err(Error::OutOfRange {
+                    field: "dt (s)",
+                    ..
+                })
+            ),
             "dt = {dt}"
         );
     }

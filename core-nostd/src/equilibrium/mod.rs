@@ -45,6 +45,7 @@ mod newton;
 mod tangent;
 
 use crate::dofs::DofVector;
+use crate::error::finite;
 use crate::error::Error;
 use crate::network::Network;
 use crate::real::Real;
@@ -75,8 +76,8 @@ impl<T: Real> Settings<T> {
                 max: Self::MAX_ITERATIONS as f64,
             });
         }
-        let t = self.relative_tolerance;
-        if !t.is_finite() || !(t > T::ZERO) || !(t < T::ONE) {
+        let t = finite("solver.relative_tolerance", self.relative_tolerance)?;
+        if !(t > T::ZERO) || !(t < T::ONE) {
             return Err(Error::OutOfRange {
                 field: "solver.relative_tolerance",
                 value: t.to_f64(),
@@ -235,7 +236,7 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
                     if !v.is_finite() {
                         return Err(Error::NotFinite {
                             field: "warm start position",
-                            index: 2 * i + c,
+                            index: Some(2 * i + c),
                             value: v.to_f64(),
                         });
                     }

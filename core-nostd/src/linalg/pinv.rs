@@ -79,7 +79,7 @@ pub(crate) fn check_finite<T: Real>(
             if !v.is_finite() {
                 return Err(Error::NotFinite {
                     field: "stiffness matrix",
-                    index: i * n + j,
+                    index: Some(i * n + j),
                     value: v.to_f64(),
                 });
             }
@@ -87,7 +87,7 @@ pub(crate) fn check_finite<T: Real>(
         if !b(i).is_finite() {
             return Err(Error::NotFinite {
                 field: "load",
-                index: i,
+                index: Some(i),
                 value: b(i).to_f64(),
             });
         }

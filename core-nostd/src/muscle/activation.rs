@@ -15,6 +15,7 @@
 //!
 //! So the result does not depend on how a stimulation schedule is cut into steps.
 
+use crate::error::finite;
 use crate::error::Error;
 use crate::real::Real;
 
@@ -49,7 +50,7 @@ impl<T: Real> ActivationDynamics<T> {
                 self.deactivation_time_constant,
             ),
         ] {
-            if !v.is_finite() || !(v > T::ZERO) {
+            if !(finite(field, v)? > T::ZERO) {
                 return Err(Error::OutOfRange {
                     field,
                     value: v.to_f64(),
@@ -58,8 +59,8 @@ impl<T: Real> ActivationDynamics<T> {
                 });
             }
         }
-        let m = self.minimum_activation;
-        if !m.is_finite() || !(m > T::ZERO) || !(m < T::ONE) {
+        let m = finite("minimum_activation", self.minimum_activation)?;
+        if !(m > T::ZERO) || !(m < T::ONE) {
             return Err(Error::OutOfRange {
                 field: "minimum_activation",
                 value: m.to_f64(),
@@ -181,8 +182,20 @@ mod tests {
             (t(0.015, 0.05, f64::NAN), "minimum_activation"),
             (t(0.015, 0.05, f64::INFINITY), "minimum_activation"),
         ] {
+            // NaN and ∞ are reported as not finite, the rest as out of range.
             match d.validate() {
-                Err(Error::OutOfRange { field: f, .. }) => assert_eq!(f, field, "{d:?}"),
+                Err(Error::OutOfRange {
+                    field: f, value, ..
+                }) if value.is_finite() => {
+                    assert_eq!(f, field, "{d:?}")
+                }
+                Err(Error::NotFinite {
+                    field: f,
+                    index: None,
+                    value,
+                }) if !value.is_finite() => {
+                    assert_eq!(f, field, "{d:?}")
+                }
                 other => panic!("{d:?}: {other:?}"),
             }
         }

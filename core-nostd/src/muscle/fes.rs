@@ -14,6 +14,7 @@
 //! 5 mA, 500 µs, 50 Hz, "near-submaximal") gives an excitation of about 0.88; fit them
 //! to the muscle and electrode at hand.
 
+use crate::error::finite;
 use crate::error::Error;
 use crate::real::Real;
 
@@ -84,8 +85,9 @@ impl<T: Real> FesModel<T> {
     /// Refuses a negative threshold, a saturation not above it, a non-positive frequency
     /// constant, and any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
-        let (th, sat) = (self.threshold_charge, self.saturation_charge);
-        if !th.is_finite() || th < T::ZERO {
+        let th = finite("threshold_charge", self.threshold_charge)?;
+        let sat = finite("saturation_charge", self.saturation_charge)?;
+        if th < T::ZERO {
             return Err(Error::OutOfRange {
                 field: "threshold_charge",
                 value: th.to_f64(),
@@ -93,7 +95,7 @@ impl<T: Real> FesModel<T> {
                 max: f64::MAX,
             });
         }
-        if !sat.is_finite() || !(sat > th) {
+        if !(sat > th) {
             return Err(Error::OutOfRange {
                 field: "saturation_charge",
                 value: sat.to_f64(),
@@ -101,8 +103,8 @@ impl<T: Real> FesModel<T> {
                 max: f64::MAX,
             });
         }
-        let l = self.frequency_constant;
-        if !l.is_finite() || !(l > T::ZERO) {
+        let l = finite("frequency_constant", self.frequency_constant)?;
+        if !(l > T::ZERO) {
             return Err(Error::OutOfRange {
                 field: "frequency_constant",
                 value: l.to_f64(),
@@ -146,7 +148,7 @@ impl<T: Real> FesModel<T> {
             ("stimulation.pulse_width", s.pulse_width),
             ("stimulation.frequency", s.frequency),
         ] {
-            if !v.is_finite() || v < T::ZERO {
+            if finite(field, v)? < T::ZERO {
                 return Err(Error::OutOfRange {
                     field,
                     value: v.to_f64(),
@@ -205,8 +207,20 @@ mod tests {
             (with(250.0, 3000.0, f64::INFINITY), "frequency_constant"),
             (with(250.0, 3000.0, f64::NAN), "frequency_constant"),
         ] {
+            // NaN and ∞ are reported as not finite, the rest as out of range.
             match m.validate() {
-                Err(Error::OutOfRange { field: f, .. }) => assert_eq!(f, field, "{m:?}"),
+                Err(Error::OutOfRange {
+                    field: f, value, ..
+                }) if value.is_finite() => {
+                    assert_eq!(f, field, "{m:?}")
+                }
+                Err(Error::NotFinite {
+                    field: f,
+                    index: None,
+                    value,
+                }) if !value.is_finite() => {
+                    assert_eq!(f, field, "{m:?}")
+                }
                 other => panic!("{m:?}: {other:?}"),
             }
         }
@@ -278,7 +292,16 @@ mod tests {
             ),
         ] {
             match f.excitation(&bad) {
-                Err(Error::OutOfRange { field: got, .. }) => assert_eq!(got, field),
+                Err(Error::OutOfRange {
+                    field: got, value, ..
+                }) if value.is_finite() => {
+                    assert_eq!(got, field)
+                }
+                Err(Error::NotFinite {
+                    field: got, value, ..
+                }) if !value.is_finite() => {
+                    assert_eq!(got, field)
+                }
                 other => panic!("{bad:?}: {other:?}"),
             }
         }

@@ -15,6 +15,7 @@
 //! length-driven (network) model needs. Because the relation is homogeneous of degree
 //! 0 in `(F, a f_al)`, `f_v` depends on the velocity and the activation only.
 
+use crate::error::finite;
 use crate::error::Error;
 use crate::real::Real;
 
@@ -43,7 +44,7 @@ impl<T: Real> ForceVelocity<T> {
     /// Refuses `Af ≤ 0`, `Flen ≤ 1`, an extrapolation threshold outside (1/`Flen`, 1), and
     /// any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
-        if !self.af.is_finite() || !(self.af > T::ZERO) {
+        if !(finite("Af", self.af)? > T::ZERO) {
             return Err(Error::OutOfRange {
                 field: "Af",
                 value: self.af.to_f64(),
@@ -51,7 +52,7 @@ impl<T: Real> ForceVelocity<T> {
                 max: f64::MAX,
             });
         }
-        if !self.flen.is_finite() || !(self.flen > T::ONE) {
+        if !(finite("Flen", self.flen)? > T::ONE) {
             return Err(Error::OutOfRange {
                 field: "Flen",
                 value: self.flen.to_f64(),
@@ -61,8 +62,11 @@ impl<T: Real> ForceVelocity<T> {
         }
         // OpenSim: the threshold must exceed 1/Flen, so that the linear part starts above
         // the isometric force; below 1 so that it starts before the asymptote.
-        let t = self.linear_extrapolation_threshold;
-        if !t.is_finite() || !(t * self.flen > T::ONE) || !(t < T::ONE) {
+        let t = finite(
+            "fv_linear_extrap_threshold",
+            self.linear_extrapolation_threshold,
+        )?;
+        if !(t * self.flen > T::ONE) || !(t < T::ONE) {
             return Err(Error::OutOfRange {
                 field: "fv_linear_extrap_threshold",
                 value: t.to_f64(),

@@ -19,6 +19,7 @@
 //! `1/(1/k_t + 1/k_m)` and potential energy (tendon + passive + active work, the last via
 //! `∫f_al = √(πγ)/2·erf((l̃ − 1)/√γ)`), which is what the network solver needs.
 
+use crate::error::finite;
 use crate::error::Error;
 use crate::muscle::force_velocity::ForceVelocity;
 use crate::real::Real;
@@ -187,7 +188,7 @@ impl<T: Real> Thelen2003<T> {
             ("max_contraction_velocity", self.max_contraction_velocity),
         ];
         for (field, v) in positive {
-            if !v.is_finite() || !(v > T::ZERO) {
+            if !(finite(field, v)? > T::ZERO) {
                 return Err(Error::OutOfRange {
                     field,
                     value: v.to_f64(),
@@ -197,8 +198,11 @@ impl<T: Real> Thelen2003<T> {
             }
         }
         self.force_velocity.validate()?;
-        let p = self.pennation_angle_at_optimal;
-        if !p.is_finite() || p < T::ZERO || !(p < self.maximum_pennation_angle) {
+        let p = finite(
+            "pennation_angle_at_optimal",
+            self.pennation_angle_at_optimal,
+        )?;
+        if p < T::ZERO || !(p < self.maximum_pennation_angle) {
             return Err(Error::OutOfRange {
                 field: "pennation_angle_at_optimal",
                 value: p.to_f64(),

@@ -24,6 +24,7 @@ mod snapshot;
 use crate::continuation::Path;
 use crate::dofs::DofVector;
 use crate::equilibrium::{solve_into, Settings, Solution};
+use crate::error::finite;
 use crate::error::Error;
 use crate::muscle::activation::ActivationDynamics;
 use crate::muscle::fes::{FesModel, Stimulation};
@@ -433,7 +434,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// Drives muscle `element` with excitation `u` (0…1) from the next step on.
     pub fn set_excitation(&mut self, element: usize, u: T) -> Result<(), Error> {
         self.muscle_index(element)?;
-        if !u.is_finite() || u < T::ZERO || u > T::ONE {
+        if finite("excitation", u)? < T::ZERO || u > T::ONE {
             return Err(Error::OutOfRange {
                 field: "excitation",
                 value: u.to_f64(),
@@ -466,10 +467,20 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// Sets joint `joint` to `angle` radians (flexion positive, at most
     /// [`MAX_JOINT_ANGLE`] either way), from the next step on.
     pub fn set_joint_angle(&mut self, joint: usize, angle: T) -> Result<(), Error> {
+        let j = self
+            .joints
+            .get(joint)
+            .copied()
+            .flatten()
+            .ok_or(Error::IndexOutOfRange {
+                field: "joint",
+                index: joint,
+                limit: self.joint_count(),
+            })?;
         if !angle.is_finite() {
             return Err(Error::NotFinite {
                 field: "joint angle (rad)",
-                index: joint,
+                index: Some(joint),
                 value: angle.to_f64(),
             });
         }
@@ -481,23 +492,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 max: MAX_JOINT_ANGLE,
             });
         }
-        let j = self
-            .joints
-            .get(joint)
-            .copied()
-            .flatten()
-            .ok_or(Error::IndexOutOfRange {
-                field: "joint",
-                index: joint,
-                limit: self.joint_count(),
-            })?;
         j.place(&mut self.network, angle)?;
         self.joint_angle[joint] = angle;
         Ok(())
     }
 
-    /// Moves a held node (an endpoint) to `(x, y)`, from the next step on. A node that a
-    /// joint places is moved by its joint angle instead.
+    /// Moves a held node (an endpoint) to `(x, y)`, from the next step on, at most
+    /// [`MAX_REACH`] times the network's drawn extent from where the model draws it along
+    /// either axis. A node that a joint places is moved by its joint angle instead.
     pub fn set_endpoint_position(&mut self, node: usize, x: T, y: T) -> Result<(), Error> {
         let count = self.network.nodes().len();
         let n = self
@@ -523,23 +525,33 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 limit: count,
             });
         }
+        let x = finite("endpoint x", x)?;
+        let y = finite("endpoint y", y)?;
+        let drawn = self
+            .initial
+            .nodes()
+            .get(node)
+            .map_or([x, y], |n| [n.x, n.y]);
+        let reach = T::from_f64(MAX_REACH) * drawn_extent(&self.initial);
+        for (field, v, d) in [("endpoint x", x, drawn[0]), ("endpoint y", y, drawn[1])] {
+            if !((v - d).abs() <= reach) {
+                return Err(Error::OutOfRange {
+                    field,
+                    value: v.to_f64(),
+                    min: (d - reach).to_f64(),
+                    max: (d + reach).to_f64(),
+                });
+            }
+        }
         self.network.set_position(node, x, y)
     }
 
-    /// Advances time by `dt` seconds: activations first (exact, at the excitation held
-    /// over the step), then the equilibrium at the end of the step. On `Err` (bad `dt`, no
-    /// equilibrium) nothing changes.
+    /// Advances time by `dt` seconds ([`MIN_DT`] to [`MAX_DT`], up to [`MAX_TIME`]):
+    /// activations first (exact, at the excitation held over the step), then the
+    /// equilibrium at the end of the step. On `Err` (bad `dt`, no equilibrium) nothing
+    /// changes.
     pub fn step(&mut self, dt: T) -> Result<&Outputs<T, N, E, J>, Error> {
-        // At least 1 ns: below it the fiber velocity (length change / dt) overflows.
-        if !dt.is_finite() || !(dt >= T::from_f64(MIN_DT)) {
-            return Err(Error::OutOfRange {
-                field: "dt",
-                value: dt.to_f64(),
-                min: MIN_DT,
-                max: f64::MAX,
-            });
-        }
-        let time = self.out().time.advanced(dt);
+        let time = self.advanced_time(dt)?;
         if !self.has_muscles {
             // Nothing but the equilibrium moves with time: no excitation, activation or
             // fiber state to advance, keep or restore.
@@ -593,6 +605,31 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             .advance(dt, &self.outputs[spare].solution.positions);
         self.stepped = true;
         Ok(self.publish(time, torque, Some((&activation, &excitation))))
+    }
+
+    /// The time after a step of `dt`, or why `dt` is refused: at least [`MIN_DT`] (below it
+    /// the fiber velocity, length change / dt, overflows), at most [`MAX_DT`], and not past
+    /// [`MAX_TIME`] (the double-word time resolves 10 ms steps up to there, also in f32).
+    fn advanced_time(&self, dt: T) -> Result<Time<T>, Error> {
+        let dt = finite("dt (s)", dt)?;
+        if !(dt >= T::from_f64(MIN_DT)) || !(dt <= T::from_f64(MAX_DT)) {
+            return Err(Error::OutOfRange {
+                field: "dt (s)",
+                value: dt.to_f64(),
+                min: MIN_DT,
+                max: MAX_DT,
+            });
+        }
+        let time = self.out().time.advanced(dt);
+        if !(time.high <= T::from_f64(MAX_TIME)) {
+            return Err(Error::OutOfRange {
+                field: "time after the step (s)",
+                value: time.seconds(),
+                min: 0.0,
+                max: MAX_TIME,
+            });
+        }
+        Ok(time)
     }
 
     /// The equilibrium `dt` after the path's newest point, of the network as it now is,
@@ -746,3 +783,31 @@ pub const MAX_JOINT_ANGLE: f64 = core::f64::consts::PI;
 
 /// Smallest time step `step` accepts (s).
 pub const MIN_DT: f64 = 1e-9;
+
+/// Largest time step `step` accepts (s): a thousand seconds between two equilibria is
+/// longer than any stimulation or experiment steps, and bounds how far time can jump.
+pub const MAX_DT: f64 = 1e3;
+
+/// Latest time a step may reach (s, about 32 years): up to it the simulator's double-word
+/// time resolves a 10 ms step in f32 and f64 alike ([`Time`]).
+pub const MAX_TIME: f64 = 1e9;
+
+/// How far a held node may be moved from where the model draws it, in multiples of the
+/// network's drawn extent (its bounding box's larger side): a tendon stretched beyond ten
+/// times the whole network is no posture, and the bound keeps every length and force the
+/// solver forms finite.
+pub const MAX_REACH: f64 = 10.0;
+
+/// The larger side of the bounding box of `net`'s nodes (0 for a single node).
+fn drawn_extent<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>) -> T {
+    let mut nodes = net.nodes().iter();
+    let Some(first) = nodes.next() else {
+        return T::ZERO;
+    };
+    let (mut lo, mut hi) = ([first.x, first.y], [first.x, first.y]);
+    for n in nodes {
+        lo = [lo[0].min(n.x), lo[1].min(n.y)];
+        hi = [hi[0].max(n.x), hi[1].max(n.y)];
+    }
+    (hi[0] - lo[0]).max(hi[1] - lo[1])
+}

@@ -165,7 +165,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             if !v.is_finite() {
                 return Err(Error::NotFinite {
                     field: "saved state",
-                    index: i,
+                    index: Some(i),
                     value: v.to_f64(),
                 });
             }

@@ -275,7 +275,7 @@ pub fn posture<T: Real>(
     if !force.is_finite() {
         return Err(Error::NotFinite {
             field: "muscle force",
-            index,
+            index: Some(index),
             value: force.to_f64(),
         });
     }
@@ -316,7 +316,7 @@ pub fn sweep<T: Real, const M: usize>(
     if !scale.is_finite() {
         return Err(Error::NotFinite {
             field: "scale",
-            index: 0,
+            index: None,
             value: scale.to_f64(),
         });
     }
