@@ -175,6 +175,20 @@ pub struct ModelError {
     pub line: usize,
     /// What is wrong: the field, the value and the limit.
     pub message: String,
+    /// Which kind of problem it is (for callers that answer each with its own code).
+    pub problem: Problem,
+}
+
+/// The kinds of [`ModelError`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Problem {
+    /// The file cannot be read, is no TOML, or is not a model file.
+    File,
+    /// The file is a model file, but the model it describes is invalid (a value out of
+    /// range, a duplicate or unknown id, a missing field).
+    Invalid,
+    /// The model has more nodes or elements than the capacity it is read for.
+    Capacity,
 }
 
 impl fmt::Display for ModelError {
@@ -266,6 +280,7 @@ pub fn read_text_file(path: &std::path::Path, file: &str) -> Result<String, Mode
         file: file.to_string(),
         line: 0,
         message,
+        problem: Problem::File,
     };
     let meta =
         std::fs::metadata(path).map_err(|e| refuse(format!("cannot read: {}", io_reason(&e))))?;
@@ -390,6 +405,7 @@ impl Lines<'_> {
             file: self.file.to_string(),
             line: self.line(span.start),
             message,
+            problem: Problem::Invalid,
         })
     }
     fn finite(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
@@ -430,45 +446,64 @@ impl Model {
         max_elements: usize,
     ) -> Result<Model, ModelError> {
         let lines = Lines { text, file };
+        if text.trim().is_empty() {
+            return Err(ModelError {
+                file: file.to_string(),
+                line: 0,
+                message: "is empty (a model file has [[node]] and [[element]] tables; models/README.md describes the format)".into(),
+                problem: Problem::File,
+            });
+        }
         let spec: FileTable = toml::from_str(text).map_err(|e| {
             let line = e.span().map_or(0, |s| lines.line(s.start));
             // toml's messages do not always name the key; a short excerpt of the line does,
             // in a file that is recognisably a model file (none of any other file is quoted).
             if !looks_like_a_model(text) {
-                return ModelError { file: file.to_string(), line: 0, message: "is not a model file (no [[node]] table; models/README.md describes the format)".to_string() };
+                return ModelError { file: file.to_string(), line: 0, message: "is not a model file (no [[node]] table; models/README.md describes the format)".to_string(), problem: Problem::File };
             }
             let context = match text.lines().nth(line.wrapping_sub(1)) {
                 Some(l) if line > 0 && !l.trim().is_empty() => format!(" (in {})", quoted(l.trim())),
                 _ => String::new(),
             };
-            ModelError { file: file.to_string(), line, message: format!("{}{context}", sanitised(e.message())) }
+            ModelError { file: file.to_string(), line, message: format!("{}{context}", sanitised(e.message())), problem: Problem::File }
         })?;
         if spec.node.is_empty() || spec.element.is_empty() {
             return Err(ModelError {
                 file: file.to_string(),
                 line: 0,
                 message: "a model needs at least one [[node]] and one [[element]]".into(),
+                problem: Problem::Invalid,
             });
         }
         if spec.node.len() > max_nodes {
             let n = &spec.node[max_nodes];
-            return lines.err(
-                n.id.span(),
-                format!(
-                    "node: {} nodes exceed the compiled capacity of {max_nodes}",
-                    spec.node.len()
-                ),
-            );
+            return lines
+                .err(
+                    n.id.span(),
+                    format!(
+                        "node: {} nodes exceed the compiled capacity of {max_nodes}",
+                        spec.node.len()
+                    ),
+                )
+                .map_err(|e| ModelError {
+                    problem: Problem::Capacity,
+                    ..e
+                });
         }
         if spec.element.len() > max_elements {
             let e = &spec.element[max_elements];
-            return lines.err(
-                e.id.span(),
-                format!(
-                    "element: {} elements exceed the compiled capacity of {max_elements}",
-                    spec.element.len()
-                ),
-            );
+            return lines
+                .err(
+                    e.id.span(),
+                    format!(
+                        "element: {} elements exceed the compiled capacity of {max_elements}",
+                        spec.element.len()
+                    ),
+                )
+                .map_err(|e| ModelError {
+                    problem: Problem::Capacity,
+                    ..e
+                });
         }
         let mut index: HashMap<Id, usize> = HashMap::new();
         let mut nodes = Vec::new();
@@ -490,6 +525,7 @@ impl Model {
                 file: file.to_string(),
                 line: lines.line(r.span().start),
                 message: format!("{field} = {} names no node", r.get_ref()),
+                problem: Problem::Invalid,
             })
         };
         let mut seen: HashMap<Id, ()> = HashMap::new();

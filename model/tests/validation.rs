@@ -139,3 +139,30 @@ fn a_strut_triangle_drawn_collinear_is_refused_with_the_element_names() {
     }
     assert!(tendon_model::Model::parse(&text, "pdm.toml", 16, 24).is_ok());
 }
+
+/// Each error says which kind of problem it is, so a caller (the C ABI) can answer a file
+/// that is no model, an invalid model and one beyond its capacity with their own codes.
+#[test]
+fn each_error_names_its_kind_of_problem() {
+    use tendon_model::Problem;
+    let kind = |text: &str, nodes: usize, elements: usize| {
+        Model::parse(text, "t.toml", nodes, elements)
+            .unwrap_err()
+            .problem
+    };
+    assert_eq!(kind("", 8, 8), Problem::File);
+    assert_eq!(kind("[[node]\nid = 1", 8, 8), Problem::File);
+    assert_eq!(kind("title = \"not a model\"\n", 8, 8), Problem::File);
+    assert_eq!(
+        kind(&GOOD.replace("300.0", "-300.0"), 8, 8),
+        Problem::Invalid
+    );
+    assert_eq!(
+        kind(&GOOD.replace("to = 3", "to = 4"), 8, 8),
+        Problem::Invalid
+    );
+    assert_eq!(kind(GOOD, 2, 8), Problem::Capacity);
+    assert_eq!(kind(GOOD, 8, 1), Problem::Capacity);
+    let missing = Model::from_file(std::path::Path::new("/no/such/model.toml"), 8, 8);
+    assert_eq!(missing.unwrap_err().problem, Problem::File);
+}
