@@ -93,9 +93,10 @@ typedef struct tendon_simulator tendon_simulator;
 
 // Settings fixed at initialisation. `tendon_default_settings` fills the defaults.
 typedef struct tendon_settings {
-  // Fiber length as a state with the force–velocity curve (backward Euler); false:
-  // isometric fibers at every step.
-  bool force_velocity;
+  // 1: fiber length as a state with the force–velocity curve (backward Euler); 0:
+  // isometric fibers at every step. A byte (not a C `bool`, which may not hold other
+  // values): any other value is refused with `TENDON_OUT_OF_RANGE`.
+  uint8_t force_velocity;
   // Thelen 2003 activation time constant (s).
   double activation_time_constant;
   // Thelen 2003 deactivation time constant (s).
@@ -140,8 +141,9 @@ extern "C" {
 // enum outside its variants is undefined behaviour on the Rust side.
 const char *tendon_status_message(int status);
 
-// The message of the last refused call on `sim` (field, value and limit), or "" if none.
-// Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
+// The message of the last refused call on `sim` (field, value and limit), or "" if none;
+// after a failed init, why it failed. Valid until the next call on `sim`. NULL if `sim`
+// is NULL, misaligned or storage no init was called on.
 //
 // # Safety
 // `sim` is NULL or a handle whose storage is still alive.
@@ -155,9 +157,13 @@ enum tendon_status tendon_default_settings(struct tendon_settings *out);
 
 // Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
 // `TENDON_STORAGE_SIZE`, aligned to `TENDON_STORAGE_ALIGN`); `settings` may be NULL for
-// the defaults. On success `*out` is the handle (it points into `storage`). The initial
-// state is the model's equilibrium with every joint at 0 and every muscle at its
-// model-file activation.
+// the defaults. The initial state is the model's equilibrium with every joint at 0 and
+// every muscle at its model-file activation.
+//
+// `*out` is the handle (it points into `storage`) on success, and also on any failure
+// after the storage itself passed its checks (not NULL, large enough, aligned): then
+// `tendon_last_message(*out)` says why, and every other call on it answers
+// `TENDON_NOT_INITIALISED`.
 //
 // # Safety
 // `storage` is NULL or writable for `size` bytes and outlives the handle; `settings` is
@@ -169,7 +175,10 @@ enum tendon_status tendon_init_builtin(void *storage,
                                        struct tendon_simulator **out);
 
 #if defined(TENDON_HOSTED)
-// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`).
+// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`),
+// as `tendon_init_builtin` does: a file that cannot be read or is no model file is
+// `TENDON_MODEL_FILE`, an invalid model `TENDON_INVALID_MODEL`, one beyond the capacity
+// `TENDON_CAPACITY`, each with the file, line and field in `tendon_last_message(*out)`.
 //
 // # Safety
 // As [`tendon_init_builtin`]; `path` is NULL or a NUL-terminated string.
@@ -199,7 +208,9 @@ enum tendon_status tendon_set_joint_angle(struct tendon_simulator *sim,
                                           uint32_t joint,
                                           double angle);
 
-// Moves a held node that no joint places to (`x`, `y`) m.
+// Moves a held node that no joint places to (`x`, `y`) m, at most ten times the network's
+// drawn extent (its bounding box's larger side) from where the model draws it along
+// either axis; the refusal's message gives the allowed interval in metres.
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -231,8 +242,8 @@ enum tendon_status tendon_set_stimulation(struct tendon_simulator *sim,
                                           double pulse_width_us,
                                           double frequency_hz);
 
-// Advances `dt` seconds (at least 1e-9): activations exactly, then the equilibrium. On
-// `TENDON_NO_EQUILIBRIUM` the state is as before the call.
+// Advances `dt` seconds (1e-9 to 1000, and time at most 1e9 s): activations exactly, then
+// the equilibrium. On `TENDON_NO_EQUILIBRIUM` the state is as before the call.
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

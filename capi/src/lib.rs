@@ -127,9 +127,10 @@ pub struct tendon_simulator {
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct tendon_settings {
-    /// Fiber length as a state with the force–velocity curve (backward Euler); false:
-    /// isometric fibers at every step.
-    pub force_velocity: bool,
+    /// 1: fiber length as a state with the force–velocity curve (backward Euler); 0:
+    /// isometric fibers at every step. A byte (not a C `bool`, which may not hold other
+    /// values): any other value is refused with `TENDON_OUT_OF_RANGE`.
+    pub force_velocity: u8,
     /// Thelen 2003 activation time constant (s).
     pub activation_time_constant: f64,
     /// Thelen 2003 deactivation time constant (s).
@@ -169,42 +170,128 @@ pub struct tendon_solver_info {
     pub residual: f64,
 }
 
+/// The storage holds a live simulator.
 const MAGIC: u32 = 0x7e6d_0a11;
-const MESSAGE: usize = 160;
+/// The storage holds only the message of an init that failed.
+const FAILED: u32 = 0x7e6d_fa11;
+/// Bytes of a message, its NUL included.
+const MESSAGE: usize = 256;
 
+/// What a handle points to. `repr(C)` with the magic and the message first: a failed init
+/// writes just those two (the simulator's bytes are never formed), and
+/// `tendon_last_message` reads them whatever the rest holds.
+#[repr(C)]
 struct Storage {
     magic: u32,
+    message: [u8; MESSAGE],
     sim: Sim,
     units: Units,
-    message: [u8; MESSAGE],
 }
 
 const _: () = assert!(core::mem::size_of::<Storage>() <= TENDON_STORAGE_SIZE);
 const _: () = assert!(core::mem::align_of::<Storage>() <= TENDON_STORAGE_ALIGN);
 
-/// Writes a message into a fixed buffer, truncating, always NUL-terminated.
+/// Writes a message into a fixed buffer, always NUL-terminated; a message too long for it
+/// ends in "..." (cut at a character boundary, so the bytes stay UTF-8).
 struct MessageWriter<'a> {
     buf: &'a mut [u8; MESSAGE],
     len: usize,
+    cut: bool,
 }
 
 impl core::fmt::Write for MessageWriter<'_> {
     fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        for b in s.bytes() {
-            if self.len + 1 < MESSAGE {
-                self.buf[self.len] = b;
-                self.len += 1;
+        for c in s.chars() {
+            let mut utf8 = [0u8; 4];
+            let bytes = c.encode_utf8(&mut utf8).as_bytes();
+            // Room for the character, "..." and the NUL.
+            if self.cut || self.len + bytes.len() + 4 > MESSAGE {
+                self.cut = true;
+                break;
             }
+            self.buf[self.len..self.len + bytes.len()].copy_from_slice(bytes);
+            self.len += bytes.len();
         }
-        self.buf[self.len] = 0;
         Ok(())
     }
 }
 
 fn set_message(buf: &mut [u8; MESSAGE], args: core::fmt::Arguments<'_>) {
-    buf[0] = 0;
-    let mut w = MessageWriter { buf, len: 0 };
+    let mut w = MessageWriter {
+        buf,
+        len: 0,
+        cut: false,
+    };
     let _ = w.write_fmt(args);
+    let (len, cut) = (w.len, w.cut);
+    if cut {
+        buf[len..len + 3].copy_from_slice(b"...");
+    }
+    buf[len + if cut { 3 } else { 0 }] = 0;
+}
+
+/// Why a call was refused: its status and what the message says.
+enum Refusal {
+    /// The core refused an input: its error names the field, value and limit.
+    Core(Error),
+    /// The named pointer argument is NULL.
+    Null(&'static str),
+    /// A saved state was refused: the core's error says why.
+    BadState(Error),
+    /// No built-in model has the number: the core's error gives it and the limit.
+    UnknownModel(Error),
+    /// A panic was caught: a bug in tendon.
+    Internal,
+    /// The named `bool` argument holds a byte other than 0 or 1.
+    NotABool(&'static str, u8),
+    /// A model file was refused (hosted builds): the status and the model's message.
+    #[cfg(feature = "std")]
+    Model(tendon_status, ::tendon_model::ModelError),
+}
+
+impl Refusal {
+    fn status(&self) -> tendon_status {
+        match self {
+            Refusal::Core(e) => status_of(e),
+            Refusal::Null(_) => TENDON_NULL_POINTER,
+            Refusal::BadState(_) => TENDON_BAD_STATE,
+            Refusal::UnknownModel(_) => TENDON_UNKNOWN_MODEL,
+            Refusal::Internal => TENDON_INTERNAL,
+            Refusal::NotABool(..) => TENDON_OUT_OF_RANGE,
+            #[cfg(feature = "std")]
+            Refusal::Model(status, _) => *status,
+        }
+    }
+
+    fn write(&self, buf: &mut [u8; MESSAGE]) {
+        match self {
+            Refusal::Core(e) | Refusal::BadState(e) | Refusal::UnknownModel(e) => {
+                set_message(buf, format_args!("{e}"))
+            }
+            Refusal::Internal => set_message(buf, format_args!("{}", text(TENDON_INTERNAL))),
+            Refusal::Null(field) => set_message(buf, format_args!("{field} is NULL")),
+            Refusal::NotABool(field, v) => {
+                set_message(buf, format_args!("{field} = {v} is not a bool (0 or 1)"))
+            }
+            #[cfg(feature = "std")]
+            Refusal::Model(_, e) => set_message(buf, format_args!("{e}")),
+        }
+    }
+}
+
+impl From<Error> for Refusal {
+    fn from(e: Error) -> Self {
+        Refusal::Core(e)
+    }
+}
+
+/// `Ok` if `p` is not NULL, else the refusal naming `field`.
+fn non_null<P>(p: *const P, field: &'static str) -> Result<(), Refusal> {
+    if p.is_null() {
+        Err(Refusal::Null(field))
+    } else {
+        Ok(())
+    }
 }
 
 fn status_of(e: &Error) -> tendon_status {
@@ -214,7 +301,14 @@ fn status_of(e: &Error) -> tendon_status {
         Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } => TENDON_INDEX_OUT_OF_RANGE,
         Error::NotConverged { .. } | Error::StrutInverted { .. } => TENDON_NO_EQUILIBRIUM,
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
-        _ => TENDON_INVALID_MODEL,
+        Error::BufferTooSmall { .. } => TENDON_BUFFER_TOO_SMALL,
+        Error::StateMismatch { .. } => TENDON_BAD_STATE,
+        Error::TooFewPoints { .. }
+        | Error::NotIncreasing { .. }
+        | Error::ZeroLengthElement { .. }
+        | Error::JointAgainstTendon { .. }
+        | Error::CollinearTriangle { .. }
+        | Error::LinearMuscle => TENDON_INVALID_MODEL,
     }
 }
 
@@ -225,7 +319,7 @@ fn status_of(e: &Error) -> tendon_status {
 /// `sim` is NULL or points to storage that was passed to an init function and is alive.
 unsafe fn with(
     sim: *mut tendon_simulator,
-    f: impl FnOnce(&mut Storage) -> Result<(), (tendon_status, Option<Error>)>,
+    f: impl FnOnce(&mut Storage) -> Result<(), Refusal>,
 ) -> tendon_status {
     if sim.is_null() {
         return TENDON_NULL_POINTER;
@@ -233,43 +327,35 @@ unsafe fn with(
     if !aligned(sim as usize) {
         return TENDON_STORAGE_MISALIGNED;
     }
+    let p = sim as *mut Storage;
     // SAFETY: non-null and aligned (checked above), and by the contract the caller's live
-    // storage of at least `size_of::<Storage>()` bytes (the init functions checked its size);
-    // the magic tells an initialised one from raw bytes.
-    let s = unsafe { &mut *(sim as *mut Storage) };
-    if s.magic != MAGIC {
+    // storage of at least `size_of::<Storage>()` bytes (the init functions checked its
+    // size); the magic, the first field, is read through a raw pointer, so no reference to
+    // storage that holds no simulator (raw bytes, a failed init) is formed.
+    if unsafe { core::ptr::addr_of!((*p).magic).read() } != MAGIC {
         return TENDON_NOT_INITIALISED;
     }
-    guard(move || match f(s) {
-        Ok(()) => TENDON_OK,
-        Err((status, err)) => {
-            match err {
-                Some(e) => set_message(&mut s.message, format_args!("{e}")),
-                None => set_message(&mut s.message, format_args!("{}", message_of(status))),
-            }
-            status
+    // SAFETY: as above, and the magic says a successful init wrote a whole `Storage`.
+    let s = unsafe { &mut *p };
+    let refused = guard(|| f(&mut *s).err(), || Some(Refusal::Internal));
+    match refused {
+        None => TENDON_OK,
+        Some(refusal) => {
+            refusal.write(&mut s.message);
+            refusal.status()
         }
-    })
+    }
 }
 
+/// The panic barrier: `f()`, or `on_panic()` if it panics (hosted builds; the firmware
+/// build has no unwinding). No panic is expected: every input is validated.
 #[cfg(feature = "std")]
-fn guard(f: impl FnOnce() -> tendon_status) -> tendon_status {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or(TENDON_INTERNAL)
+fn guard<T>(f: impl FnOnce() -> T, on_panic: impl FnOnce() -> T) -> T {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| on_panic())
 }
 #[cfg(not(feature = "std"))]
-fn guard(f: impl FnOnce() -> tendon_status) -> tendon_status {
+fn guard<T>(f: impl FnOnce() -> T, _on_panic: impl FnOnce() -> T) -> T {
     f()
-}
-
-fn core_err(e: Error) -> (tendon_status, Option<Error>) {
-    (status_of(&e), Some(e))
-}
-
-fn message_of(s: tendon_status) -> &'static str {
-    // Each entry ends in its NUL; the text before it is ASCII.
-    status_text(s)
-        .split_last()
-        .map_or("", |(_, text)| core::str::from_utf8(text).unwrap_or(""))
 }
 
 /// A static, NUL-terminated description of `status` ("unknown status" for a number that is
@@ -307,6 +393,13 @@ const STATUSES: [tendon_status; 16] = [
     TENDON_BAD_STATE,
 ];
 
+/// `status`'s description, without its NUL (the text before it is ASCII).
+fn text(status: tendon_status) -> &'static str {
+    status_text(status)
+        .split_last()
+        .map_or("", |(_, text)| core::str::from_utf8(text).unwrap_or(""))
+}
+
 /// The one list of status descriptions, each NUL-terminated for C.
 fn status_text(status: tendon_status) -> &'static [u8] {
     match status {
@@ -331,7 +424,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
         TENDON_CAPACITY => {
             b"the model exceeds the library's capacity (TENDON_MAX_NODES/ELEMENTS/JOINTS)\0"
         }
-        TENDON_INTERNAL => b"internal error (please report it)\0",
+        TENDON_INTERNAL => {
+            b"internal error: a bug in tendon, not in the call (re-initialise the simulator)\0"
+        }
         TENDON_BUFFER_TOO_SMALL => b"the buffer is smaller than the call needs\0",
         TENDON_BAD_STATE => {
             b"the saved state does not belong to this simulator (precision, capacity or model)\0"
@@ -339,8 +434,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
     }
 }
 
-/// The message of the last refused call on `sim` (field, value and limit), or "" if none.
-/// Valid until the next call on `sim`. NULL if `sim` is NULL or not initialised.
+/// The message of the last refused call on `sim` (field, value and limit), or "" if none;
+/// after a failed init, why it failed. Valid until the next call on `sim`. NULL if `sim`
+/// is NULL, misaligned or storage no init was called on.
 ///
 /// # Safety
 /// `sim` is NULL or a handle whose storage is still alive.
@@ -350,11 +446,17 @@ pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *c
         return core::ptr::null();
     }
     // SAFETY: non-null and aligned (checked above), live by the contract.
-    let s = unsafe { &*(sim as *const Storage) };
-    if s.magic != MAGIC {
-        return core::ptr::null();
+    let p = sim as *const Storage;
+    // SAFETY: as above; only the magic and the message (the `repr(C)` storage's first
+    // fields, written by every init) are read, through raw field pointers: after a failed
+    // init the rest is not a simulator.
+    unsafe {
+        let magic = core::ptr::addr_of!((*p).magic).read();
+        if magic != MAGIC && magic != FAILED {
+            return core::ptr::null();
+        }
+        core::ptr::addr_of!((*p).message) as *const c_char
     }
-    s.message.as_ptr() as *const c_char
 }
 
 /// Fills `out` with the default settings.
@@ -375,7 +477,7 @@ pub unsafe extern "C" fn tendon_default_settings(out: *mut tendon_settings) -> t
 fn defaults() -> tendon_settings {
     let d = SimulatorSettings::<f64>::default();
     tendon_settings {
-        force_velocity: d.fiber_dynamics == FiberDynamics::ForceVelocity,
+        force_velocity: (d.fiber_dynamics == FiberDynamics::ForceVelocity) as u8,
         activation_time_constant: d.activation.activation_time_constant,
         deactivation_time_constant: d.activation.deactivation_time_constant,
         fes_threshold_charge: d.fes.threshold_charge,
@@ -385,23 +487,27 @@ fn defaults() -> tendon_settings {
     }
 }
 
-fn to_settings(s: &tendon_settings, solver: Settings<R>) -> SimulatorSettings<R> {
+/// The C settings in the core's terms, each value narrowed by [`narrow`]; the core
+/// validates their ranges when the simulator is built.
+fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSettings<R>, Refusal> {
     let mut out = SimulatorSettings::<R> {
         solver,
         ..SimulatorSettings::default()
     };
     out.solver.max_iterations = s.max_iterations as usize;
-    out.activation.activation_time_constant = s.activation_time_constant as R;
-    out.activation.deactivation_time_constant = s.deactivation_time_constant as R;
-    out.fes.threshold_charge = s.fes_threshold_charge as R;
-    out.fes.saturation_charge = s.fes_saturation_charge as R;
-    out.fes.frequency_constant = s.fes_frequency_constant as R;
-    out.fiber_dynamics = if s.force_velocity {
-        FiberDynamics::ForceVelocity
-    } else {
-        FiberDynamics::Quasistatic
+    out.activation.activation_time_constant =
+        narrow("activation_time_constant", s.activation_time_constant)?;
+    out.activation.deactivation_time_constant =
+        narrow("deactivation_time_constant", s.deactivation_time_constant)?;
+    out.fes.threshold_charge = narrow("fes_threshold_charge", s.fes_threshold_charge)?;
+    out.fes.saturation_charge = narrow("fes_saturation_charge", s.fes_saturation_charge)?;
+    out.fes.frequency_constant = narrow("fes_frequency_constant", s.fes_frequency_constant)?;
+    out.fiber_dynamics = match s.force_velocity {
+        1 => FiberDynamics::ForceVelocity,
+        0 => FiberDynamics::Quasistatic,
+        v => return Err(Refusal::NotABool("settings.force_velocity", v)),
     };
-    out
+    Ok(out)
 }
 
 /// Whether an address is aligned for [`Storage`].
@@ -409,55 +515,98 @@ fn aligned(address: usize) -> bool {
     address % core::mem::align_of::<Storage>() == 0
 }
 
-/// Checks the storage; on success the storage is ready to be written.
-fn check_storage(
+/// The one path of every init: checks the storage, runs `make` (the simulator and its
+/// units, or why not) behind the panic barrier and moves its result into `storage`. After
+/// the storage checks pass, `*out` (when `out` is not NULL) is the handle whether or not
+/// the init succeeds: on failure the storage holds only the message, which
+/// `tendon_last_message` returns, and every other call answers `TENDON_NOT_INITIALISED`.
+///
+/// # Safety
+/// `storage` is NULL or writable for `size` bytes; `out` is NULL or writable; `make` reads
+/// only memory its caller vouches for.
+unsafe fn init(
     storage: *mut core::ffi::c_void,
     size: usize,
     out: *mut *mut tendon_simulator,
-) -> Result<(), tendon_status> {
-    if storage.is_null() || out.is_null() {
-        return Err(TENDON_NULL_POINTER);
+    make: impl FnOnce() -> Result<(Sim, Units), Refusal>,
+) -> tendon_status {
+    // Before these hold there is nowhere to write a message: the status says it all.
+    if storage.is_null() {
+        return TENDON_NULL_POINTER;
     }
     if size < core::mem::size_of::<Storage>() {
-        return Err(TENDON_STORAGE_TOO_SMALL);
+        return TENDON_STORAGE_TOO_SMALL;
     }
     if !aligned(storage as usize) {
-        return Err(TENDON_STORAGE_MISALIGNED);
+        return TENDON_STORAGE_MISALIGNED;
     }
-    Ok(())
+    let p = storage as *mut Storage;
+    let made = guard(
+        || non_null(out, "out (the handle's address)").and_then(|()| make()),
+        || Err(Refusal::Internal),
+    );
+    match made {
+        Ok((sim, units)) => {
+            let live = Storage {
+                magic: MAGIC,
+                message: [0; MESSAGE],
+                sim,
+                units,
+            };
+            // SAFETY: `p` is non-null, aligned and large enough (checked above) and
+            // writable by the contract; `write` neither reads nor drops the old bytes;
+            // `out` is non-null (checked by `make`'s guard) and writable by the contract.
+            unsafe {
+                core::ptr::write(p, live);
+                *out = p as *mut tendon_simulator;
+            }
+            TENDON_OK
+        }
+        Err(refusal) => {
+            // SAFETY: as above; only the magic and the message (the first fields of the
+            // `repr(C)` storage) are written, through raw field pointers, so no reference
+            // to the rest (which may hold any bytes) is formed.
+            unsafe {
+                core::ptr::addr_of_mut!((*p).magic).write(FAILED);
+                refusal.write(&mut *core::ptr::addr_of_mut!((*p).message));
+                if !out.is_null() {
+                    *out = p as *mut tendon_simulator;
+                }
+            }
+            refusal.status()
+        }
+    }
 }
 
-/// Moves the simulator into `storage` and hands out the handle.
+/// Builds `spec` ([`ModelSpec::build`]: the one path from a model to a network) into a
+/// simulator with `settings` (NULL: the defaults).
 ///
 /// # Safety
-/// `storage` and `out` passed [`check_storage`] and are writable.
-unsafe fn finish(
-    storage: *mut core::ffi::c_void,
-    out: *mut *mut tendon_simulator,
-    sim: Sim,
-    units: Units,
-) -> tendon_status {
-    let p = storage as *mut Storage;
-    let storage = Storage {
-        magic: MAGIC,
-        sim,
-        units,
-        message: [0; MESSAGE],
+/// `settings` is NULL or readable.
+unsafe fn from_spec(
+    spec: &ModelSpec<'_>,
+    settings: *const tendon_settings,
+) -> Result<(Sim, Units), Refusal> {
+    let s = if settings.is_null() {
+        defaults()
+    } else {
+        // SAFETY: non-null, and readable by the contract; every field's type takes any
+        // bytes (`force_velocity` is a byte, checked by `to_settings`).
+        unsafe { *settings }
     };
-    // SAFETY: `p` is non-null, aligned and large enough (check_storage), writable by the
-    // contract; `write` does not read or drop the bytes that were there.
-    unsafe {
-        core::ptr::write(p, storage);
-        *out = p as *mut tendon_simulator;
-    }
-    TENDON_OK
+    let sim = Sim::from_spec(spec, to_settings(&s, spec.solver.settings())?)?;
+    Ok((sim, spec.units))
 }
 
 /// Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
 /// `TENDON_STORAGE_SIZE`, aligned to `TENDON_STORAGE_ALIGN`); `settings` may be NULL for
-/// the defaults. On success `*out` is the handle (it points into `storage`). The initial
-/// state is the model's equilibrium with every joint at 0 and every muscle at its
-/// model-file activation.
+/// the defaults. The initial state is the model's equilibrium with every joint at 0 and
+/// every muscle at its model-file activation.
+///
+/// `*out` is the handle (it points into `storage`) on success, and also on any failure
+/// after the storage itself passed its checks (not NULL, large enough, aligned): then
+/// `tendon_last_message(*out)` says why, and every other call on it answers
+/// `TENDON_NOT_INITIALISED`.
 ///
 /// # Safety
 /// `storage` is NULL or writable for `size` bytes and outlives the handle; `settings` is
@@ -470,44 +619,19 @@ pub unsafe extern "C" fn tendon_init_builtin(
     settings: *const tendon_settings,
     out: *mut *mut tendon_simulator,
 ) -> tendon_status {
-    if let Err(s) = check_storage(storage, size, out) {
-        return s;
-    }
-    let Ok(spec) = builtin::spec(model) else {
-        return TENDON_UNKNOWN_MODEL;
+    let make = || {
+        let spec = builtin::spec(model).map_err(Refusal::UnknownModel)?;
+        // SAFETY: `settings` by the contract.
+        unsafe { from_spec(spec, settings) }
     };
-    // SAFETY: `storage` and `out` passed check_storage; `settings` by the contract.
-    guard(|| unsafe { init_spec(storage, out, spec, settings) })
+    // SAFETY: the contract above, passed on.
+    unsafe { init(storage, size, out, make) }
 }
 
-/// Builds `spec` ([`ModelSpec::build`]: the one path from a model to a network) and
-/// starts the simulator in `storage`.
-///
-/// # Safety
-/// `storage` and `out` passed [`check_storage`]; `settings` is NULL or readable.
-unsafe fn init_spec(
-    storage: *mut core::ffi::c_void,
-    out: *mut *mut tendon_simulator,
-    spec: &ModelSpec<'_>,
-    settings: *const tendon_settings,
-) -> tendon_status {
-    if spec.joints.len() > TENDON_MAX_JOINTS {
-        return TENDON_CAPACITY;
-    }
-    let s = if settings.is_null() {
-        defaults()
-    } else {
-        // SAFETY: non-null, and readable by the contract.
-        unsafe { *settings }
-    };
-    match Sim::from_spec(spec, to_settings(&s, spec.solver.settings())) {
-        // SAFETY: the contract above, passed on.
-        Ok(sim) => unsafe { finish(storage, out, sim, spec.units) },
-        Err(e) => status_of(&e),
-    }
-}
-
-/// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`).
+/// Hosted builds: initialises a simulator from a model file (TOML, `models/README.md`),
+/// as `tendon_init_builtin` does: a file that cannot be read or is no model file is
+/// `TENDON_MODEL_FILE`, an invalid model `TENDON_INVALID_MODEL`, one beyond the capacity
+/// `TENDON_CAPACITY`, each with the file, line and field in `tendon_last_message(*out)`.
 ///
 /// # Safety
 /// As [`tendon_init_builtin`]; `path` is NULL or a NUL-terminated string.
@@ -520,27 +644,29 @@ pub unsafe extern "C" fn tendon_init_file(
     settings: *const tendon_settings,
     out: *mut *mut tendon_simulator,
 ) -> tendon_status {
-    if let Err(s) = check_storage(storage, size, out) {
-        return s;
-    }
-    if path.is_null() {
-        return TENDON_NULL_POINTER;
-    }
-    guard(|| {
+    let make = || {
+        non_null(path, "path")?;
         // SAFETY: non-null (checked above) and NUL-terminated by the contract.
-        let path = unsafe { std::ffi::CStr::from_ptr(path) }
-            .to_string_lossy()
-            .into_owned();
-        let Ok(m) = ::tendon_model::Model::from_file(
-            std::path::Path::new(&path),
+        let path = unsafe { std::ffi::CStr::from_ptr(path) }.to_string_lossy();
+        let model = ::tendon_model::Model::from_file(
+            std::path::Path::new(path.as_ref()),
             TENDON_MAX_NODES,
             TENDON_MAX_ELEMENTS,
-        ) else {
-            return TENDON_MODEL_FILE;
-        };
-        // SAFETY: `storage` and `out` passed check_storage; `settings` by the contract.
-        unsafe { init_spec(storage, out, &m.spec(), settings) }
-    })
+        )
+        .map_err(|e| {
+            use ::tendon_model::Problem;
+            let status = match e.problem {
+                Problem::File => TENDON_MODEL_FILE,
+                Problem::Invalid => TENDON_INVALID_MODEL,
+                Problem::Capacity => TENDON_CAPACITY,
+            };
+            Refusal::Model(status, e)
+        })?;
+        // SAFETY: `settings` by the contract.
+        unsafe { from_spec(&model.spec(), settings) }
+    };
+    // SAFETY: the contract above, passed on.
+    unsafe { init(storage, size, out, make) }
 }
 
 /// Counts of nodes, elements and joints.
@@ -558,9 +684,7 @@ pub unsafe extern "C" fn tendon_get_counts(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            if out.is_null() {
-                return Err((TENDON_NULL_POINTER, None));
-            }
+            non_null(out, "out")?;
             *out = tendon_counts {
                 nodes: s.sim.network().nodes().len() as u32,
                 elements: s.sim.network().elements().len() as u32,
@@ -571,16 +695,20 @@ pub unsafe extern "C" fn tendon_get_counts(
     }
 }
 
-fn finite(field: &'static str, x: f64) -> Result<(), (tendon_status, Option<Error>)> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(core_err(Error::NotFinite {
+/// `x` in the build's precision: the one place a C `double` becomes the core's number. In
+/// the `single` build a finite value beyond f32's range is refused as out of range (not
+/// rounded to ∞); NaN and ∞ pass on to the core, which refuses them naming the field.
+fn narrow(field: &'static str, x: f64) -> Result<R, Refusal> {
+    let max = R::MAX as f64;
+    if x.is_finite() && x.abs() > max {
+        return Err(Refusal::Core(Error::OutOfRange {
             field,
-            index: 0,
             value: x,
-        }))
+            min: -max,
+            max,
+        }));
     }
+    Ok(x as R)
 }
 
 /// Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
@@ -601,14 +729,17 @@ pub unsafe extern "C" fn tendon_set_joint_angle(
     unsafe {
         with(sim, |s| {
             // The range is the core's (`simulator::MAX_JOINT_ANGLE`).
+            let angle = narrow("joint angle (rad)", angle)?;
             s.sim
-                .set_joint_angle(joint as usize, angle as R)
-                .map_err(core_err)
+                .set_joint_angle(joint as usize, angle)
+                .map_err(Refusal::from)
         })
     }
 }
 
-/// Moves a held node that no joint places to (`x`, `y`) m.
+/// Moves a held node that no joint places to (`x`, `y`) m, at most ten times the network's
+/// drawn extent (its bounding box's larger side) from where the model draws it along
+/// either axis; the refusal's message gives the allowed interval in metres.
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -625,12 +756,27 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            finite("endpoint x", x)?;
-            finite("endpoint y", y)?;
-            let length = |v: f64| s.units.from_si(Quantity::Length, v as R);
+            let length = |v: R| s.units.from_si(Quantity::Length, v);
+            let (x, y) = (narrow("endpoint x", x)?, narrow("endpoint y", y)?);
+            // The core states its limits in model units; the message gives them in metres.
+            let si = |v: f64| s.units.to_si(Quantity::Length, v as R) as f64;
             s.sim
                 .set_endpoint_position(node as usize, length(x), length(y))
-                .map_err(core_err)
+                .map_err(|e| match e {
+                    Error::OutOfRange {
+                        field,
+                        value,
+                        min,
+                        max,
+                    } => Error::OutOfRange {
+                        field,
+                        value: si(value),
+                        min: si(min),
+                        max: si(max),
+                    },
+                    other => other,
+                })
+                .map_err(Refusal::from)
         })
     }
 }
@@ -651,10 +797,10 @@ pub unsafe extern "C" fn tendon_set_excitation(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            finite("excitation", u)?;
+            let u = narrow("excitation", u)?;
             s.sim
-                .set_excitation(element as usize, u as R)
-                .map_err(core_err)
+                .set_excitation(element as usize, u)
+                .map_err(Refusal::from)
         })
     }
 }
@@ -678,25 +824,20 @@ pub unsafe extern "C" fn tendon_set_stimulation(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            finite("stimulation.amplitude", amplitude_ma)?;
-            finite("stimulation.pulse_width", pulse_width_us)?;
-            finite("stimulation.frequency", frequency_hz)?;
+            let stimulation = Stimulation {
+                amplitude: narrow("stimulation.amplitude", amplitude_ma)?,
+                pulse_width: narrow("stimulation.pulse_width", pulse_width_us)?,
+                frequency: narrow("stimulation.frequency", frequency_hz)?,
+            };
             s.sim
-                .set_stimulation(
-                    element as usize,
-                    Stimulation {
-                        amplitude: amplitude_ma as R,
-                        pulse_width: pulse_width_us as R,
-                        frequency: frequency_hz as R,
-                    },
-                )
-                .map_err(core_err)
+                .set_stimulation(element as usize, stimulation)
+                .map_err(Refusal::from)
         })
     }
 }
 
-/// Advances `dt` seconds (at least 1e-9): activations exactly, then the equilibrium. On
-/// `TENDON_NO_EQUILIBRIUM` the state is as before the call.
+/// Advances `dt` seconds (1e-9 to 1000, and time at most 1e9 s): activations exactly, then
+/// the equilibrium. On `TENDON_NO_EQUILIBRIUM` the state is as before the call.
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -708,8 +849,8 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            finite("dt", dt)?;
-            s.sim.step(dt as R).map(|_| ()).map_err(core_err)
+            let dt = narrow("dt (s)", dt)?;
+            s.sim.step(dt).map(|_| ()).map_err(Refusal::from)
         })
     }
 }
@@ -724,7 +865,7 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
 pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_status {
     // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
     // initialisation before it is dereferenced.
-    unsafe { with(sim, |s| s.sim.refresh().map(|_| ()).map_err(core_err)) }
+    unsafe { with(sim, |s| s.sim.refresh().map(|_| ()).map_err(Refusal::from)) }
 }
 
 /// Back to the initial state (time 0, joints at 0, initial activations).
@@ -737,7 +878,7 @@ pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_st
 pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_status {
     // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
     // initialisation before it is dereferenced.
-    unsafe { with(sim, |s| s.sim.reset().map_err(core_err)) }
+    unsafe { with(sim, |s| s.sim.reset().map_err(Refusal::from)) }
 }
 
 /// Writes one output, computed by `f`, to `out`.
@@ -750,11 +891,9 @@ unsafe fn output(
     f: impl FnOnce(&Storage) -> Result<f64, Error>,
 ) -> tendon_status {
     let write = |s: &mut Storage| {
-        if out.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
+        non_null(out, "out")?;
         // SAFETY: non-null (checked above) and writable by the contract.
-        unsafe { *out = f(s).map_err(core_err)? };
+        unsafe { *out = f(s)? };
         Ok(())
     };
     // SAFETY: the contract above, passed on.
@@ -869,10 +1008,8 @@ pub unsafe extern "C" fn tendon_get_element_slack(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            if out.is_null() {
-                return Err((TENDON_NULL_POINTER, None));
-            }
-            let e = element_index(s, element).map_err(core_err)?;
+            non_null(out, "out")?;
+            let e = element_index(s, element).map_err(Refusal::from)?;
             *out = s.sim.outputs().solution.slack[e]
                 && s.sim.network().elements()[e].kind() == ElementKind::Tendon;
             Ok(())
@@ -942,10 +1079,9 @@ pub unsafe extern "C" fn tendon_get_endpoint_force(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            if fx.is_null() || fy.is_null() {
-                return Err((TENDON_NULL_POINTER, None));
-            }
-            let f = s.sim.endpoint_force(node as usize).map_err(core_err)?;
+            non_null(fx, "fx")?;
+            non_null(fy, "fy")?;
+            let f = s.sim.endpoint_force(node as usize).map_err(Refusal::from)?;
             *fx = f[0] as f64;
             *fy = f[1] as f64;
             Ok(())
@@ -968,9 +1104,7 @@ pub unsafe extern "C" fn tendon_get_solver_info(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            if out.is_null() {
-                return Err((TENDON_NULL_POINTER, None));
-            }
+            non_null(out, "out")?;
             let sol = &s.sim.outputs().solution;
             *out = tendon_solver_info {
                 converged: sol.converged,
@@ -1007,9 +1141,8 @@ pub unsafe extern "C" fn tendon_save_state(
     written: *mut usize,
 ) -> tendon_status {
     let save = |s: &mut Storage| {
-        if out.is_null() || written.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
+        non_null(out, "out")?;
+        non_null(written, "written")?;
         if size < Sim::SNAPSHOT_LEN {
             // SAFETY: non-null (checked above) and writable by the contract.
             unsafe { *written = Sim::SNAPSHOT_LEN };
@@ -1018,11 +1151,11 @@ pub unsafe extern "C" fn tendon_save_state(
                 needed: Sim::SNAPSHOT_LEN,
                 given: size,
             };
-            return Err((TENDON_BUFFER_TOO_SMALL, Some(e)));
+            return Err(Refusal::Core(e));
         }
         // SAFETY: non-null and writable for `size` bytes (the contract above).
         let bytes = unsafe { core::slice::from_raw_parts_mut(out, size) };
-        let n = s.sim.snapshot(bytes).map_err(core_err)?;
+        let n = s.sim.snapshot(bytes).map_err(Refusal::from)?;
         // SAFETY: non-null (checked above) and writable by the contract.
         unsafe { *written = n };
         Ok(())
@@ -1044,12 +1177,10 @@ pub unsafe extern "C" fn tendon_load_state(
     size: usize,
 ) -> tendon_status {
     let load = |s: &mut Storage| {
-        if bytes.is_null() {
-            return Err((TENDON_NULL_POINTER, None));
-        }
+        non_null(bytes, "bytes")?;
         // SAFETY: non-null and readable for `size` bytes (the contract above).
         let data = unsafe { core::slice::from_raw_parts(bytes, size) };
-        s.sim.restore(data).map_err(|e| (TENDON_BAD_STATE, Some(e)))
+        s.sim.restore(data).map_err(Refusal::BadState)
     };
     // SAFETY: the contract above; `with` checks `sim` before it is dereferenced.
     unsafe { with(sim, load) }

@@ -100,89 +100,151 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
             (t, f, a)
         };
         let before = snapshot(sim);
-        let cases: [(&str, tendon_status, &str); 12] = [
-            ("dt 0", tendon_step(sim, 0.0), "dt"),
-            ("dt < 0", tendon_step(sim, -1e-3), "dt"),
-            ("dt NaN", tendon_step(sim, f64::NAN), "dt"),
+        // Each refusal: its status, and its message names the field, the value and the
+        // limit (the limits are the core's: MIN_DT, MAX_DT, ±π, MAX_REACH = 10 times the
+        // network's drawn extent, 0.318 m in models/muscle/ecrl_to_two_tendons.toml).
+        let mut outputs = [0.0f64; 3];
+        let [x, fx, fy]: [*mut f64; 3] = {
+            let p = outputs.as_mut_ptr();
+            [p, p.add(1), p.add(2)]
+        };
+        type Call<'a> = (
+            &'a str,
+            Box<dyn Fn() -> tendon_status + 'a>,
+            tendon_status,
+            &'a str,
+        );
+        let cases: Vec<Call> = vec![
+            (
+                "dt 0",
+                Box::new(|| tendon_step(sim, 0.0)),
+                TENDON_OUT_OF_RANGE,
+                "dt (s) = 0 is outside [1e-9, 1000]",
+            ),
+            (
+                "dt < 0",
+                Box::new(|| tendon_step(sim, -1e-3)),
+                TENDON_OUT_OF_RANGE,
+                "dt (s) = -0.001 is outside",
+            ),
+            (
+                "dt 1e300",
+                Box::new(|| tendon_step(sim, 1e300)),
+                TENDON_OUT_OF_RANGE,
+                "dt (s) = 1e300 is outside [1e-9, 1000]",
+            ),
+            (
+                "dt NaN",
+                Box::new(|| tendon_step(sim, f64::NAN)),
+                TENDON_NOT_FINITE,
+                "dt (s) = NaN is not a finite number",
+            ),
             (
                 "angle NaN",
-                tendon_set_joint_angle(sim, 0, f64::NAN),
-                "joint angle",
+                Box::new(|| tendon_set_joint_angle(sim, 1, f64::NAN)),
+                TENDON_NOT_FINITE,
+                "joint angle (rad)[1] = NaN",
             ),
             (
                 "angle 4 rad",
-                tendon_set_joint_angle(sim, 0, 4.0),
-                "joint angle",
+                Box::new(|| tendon_set_joint_angle(sim, 0, 4.0)),
+                TENDON_OUT_OF_RANGE,
+                "joint angle (rad) = 4 is outside [-3.14159",
             ),
-            ("joint 7", tendon_set_joint_angle(sim, 7, 0.1), "joint"),
+            (
+                "joint 7",
+                Box::new(|| tendon_set_joint_angle(sim, 7, f64::NAN)),
+                TENDON_INDEX_OUT_OF_RANGE,
+                "joint = 7 is out of range (must be < 2)",
+            ),
             (
                 "excitation 2",
-                tendon_set_excitation(sim, 0, 2.0),
-                "excitation",
+                Box::new(|| tendon_set_excitation(sim, 0, 2.0)),
+                TENDON_OUT_OF_RANGE,
+                "excitation = 2 is outside [0, 1]",
+            ),
+            (
+                "excitation ∞",
+                Box::new(|| tendon_set_excitation(sim, 0, f64::INFINITY)),
+                TENDON_NOT_FINITE,
+                "excitation = inf",
             ),
             (
                 "excitation on a tendon",
-                tendon_set_excitation(sim, 1, 0.5),
-                "not a muscle",
+                Box::new(|| tendon_set_excitation(sim, 1, 0.5)),
+                TENDON_INDEX_OUT_OF_RANGE,
+                "element 1 is not a muscle",
             ),
             (
                 "negative amplitude",
-                tendon_set_stimulation(sim, 0, -1.0, 300.0, 40.0),
-                "stimulation.amplitude",
+                Box::new(|| tendon_set_stimulation(sim, 0, -1.0, 300.0, 40.0)),
+                TENDON_OUT_OF_RANGE,
+                "stimulation.amplitude = -1",
             ),
             (
                 "infinite frequency",
-                tendon_set_stimulation(sim, 0, 5.0, 300.0, f64::INFINITY),
-                "stimulation.frequency",
+                Box::new(|| tendon_set_stimulation(sim, 0, 5.0, 300.0, f64::INFINITY)),
+                TENDON_NOT_FINITE,
+                "stimulation.frequency = inf",
             ),
             (
                 "endpoint of a joint node",
-                tendon_set_endpoint_position(sim, 2, 0.3, 0.0),
-                "joint",
+                Box::new(|| tendon_set_endpoint_position(sim, 2, 0.3, 0.0)),
+                TENDON_INDEX_OUT_OF_RANGE,
+                "placed by a joint",
+            ),
+            (
+                "endpoint 1e300 m away",
+                Box::new(|| tendon_set_endpoint_position(sim, 0, 0.0, 1e300)),
+                TENDON_OUT_OF_RANGE,
+                "endpoint y = 1e300 is outside [-3.18, 3.18]",
+            ),
+            (
+                "endpoint NaN",
+                Box::new(|| tendon_set_endpoint_position(sim, 0, f64::NAN, 0.0)),
+                TENDON_NOT_FINITE,
+                "endpoint x = NaN",
             ),
             (
                 "force of element 40",
-                {
-                    let mut x = 0.0;
-                    tendon_get_element_force(sim, 40, &mut x)
-                },
-                "element",
+                Box::new(|| tendon_get_element_force(sim, 40, x)),
+                TENDON_INDEX_OUT_OF_RANGE,
+                "element = 40 is out of range (must be < 3)",
+            ),
+            (
+                "time to NULL",
+                Box::new(|| tendon_get_time(sim, std::ptr::null_mut())),
+                TENDON_NULL_POINTER,
+                "out is NULL",
+            ),
+            (
+                "fx to NULL",
+                Box::new(|| tendon_get_endpoint_force(sim, 0, std::ptr::null_mut(), fy)),
+                TENDON_NULL_POINTER,
+                "fx is NULL",
+            ),
+            (
+                "fy to NULL",
+                Box::new(|| tendon_get_endpoint_force(sim, 0, fx, std::ptr::null_mut())),
+                TENDON_NULL_POINTER,
+                "fy is NULL",
+            ),
+            (
+                "state from NULL",
+                Box::new(|| tendon_load_state(sim, std::ptr::null(), 8)),
+                TENDON_NULL_POINTER,
+                "bytes is NULL",
             ),
         ];
-        let expected = [
-            TENDON_OUT_OF_RANGE,
-            TENDON_OUT_OF_RANGE,
-            TENDON_NOT_FINITE,
-            TENDON_NOT_FINITE,
-            TENDON_OUT_OF_RANGE,
-            TENDON_INDEX_OUT_OF_RANGE,
-            TENDON_OUT_OF_RANGE,
-            TENDON_INDEX_OUT_OF_RANGE,
-            TENDON_OUT_OF_RANGE,
-            TENDON_NOT_FINITE,
-            TENDON_INDEX_OUT_OF_RANGE,
-            TENDON_INDEX_OUT_OF_RANGE,
-        ];
-        for ((label, status, field), want) in cases.iter().zip(expected) {
-            assert_eq!(*status, want, "{label}");
-            let _ = field;
-            let msg = CStr::from_ptr(tendon_status_message(*status as i32)).to_string_lossy();
-            assert!(!msg.is_empty() && msg != "ok", "{label}: {msg}");
+        for (label, call, want, says) in &cases {
+            assert_eq!(call(), *want, "{label}");
+            let m = message(sim);
+            assert!(m.contains(says), "{label}: {m:?} does not say {says:?}");
+            let text = CStr::from_ptr(tendon_status_message(*want as i32)).to_string_lossy();
+            assert!(!text.is_empty() && text != "ok", "{label}: {text}");
         }
-        // The last refusal's message names its field and value.
-        assert_eq!(tendon_set_joint_angle(sim, 0, 4.0), TENDON_OUT_OF_RANGE);
-        let m = message(sim);
-        assert!(m.contains("joint angle") && m.contains('4'), "{m}");
+        drop(cases);
         assert_eq!(snapshot(sim), before, "a refused call changed the state");
-        // Null output pointers.
-        assert_eq!(
-            tendon_get_time(sim, std::ptr::null_mut()),
-            TENDON_NULL_POINTER
-        );
-        assert_eq!(
-            tendon_get_endpoint_force(sim, 0, std::ptr::null_mut(), std::ptr::null_mut()),
-            TENDON_NULL_POINTER
-        );
         // Still usable.
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
         let after = snapshot(sim);
@@ -190,14 +252,12 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
     }
 }
 
-/// A step that cannot converge fails fast. Found by the `capi` fuzz target: the human PDM's
-/// muscle origin moved 5·10⁶⁰ m away made every Newton iteration accept a step cut 20 times
-/// and lower the energy and the residual by a few parts per million, so the solve ran all of
-/// its 100 iterations (2 450 evaluations, ~45 ms) before failing. The solver's stall rule
-/// (equilibrium.rs: ten iterations without real progress) bounds it; the bound checked here,
-/// 2 × 10 iterations plus the first, comes from that rule, not from a run of the code.
+/// Found by the `capi` fuzz target: the human PDM's muscle origin moved 5·10⁶⁰ m away and a
+/// step of 3.55·10⁵⁹ s made every Newton iteration cut its step 20 times for a few parts
+/// per million of progress. Both inputs are beyond the stated limits (the origin may move
+/// 10 drawn extents, the step at most 1000 s) and are refused before any solve.
 #[test]
-fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
+fn inputs_far_beyond_the_network_are_refused_before_a_solve() {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
     let mut sim = std::ptr::null_mut();
     unsafe {
@@ -215,21 +275,11 @@ fn a_hopeless_step_fails_fast_and_the_simulator_goes_on() {
         // Node 0, the muscle origin, is held at (-0.305, 0) m in models/human/ecrl_fdp_pdm.toml.
         assert_eq!(
             tendon_set_endpoint_position(sim, 0, -3.875, 4.968e60),
-            TENDON_OK
+            TENDON_OUT_OF_RANGE
         );
-        assert_eq!(tendon_step(sim, 3.55e59), TENDON_NO_EQUILIBRIUM);
-        let msg = message(sim);
-        let iterations: usize = msg
-            .split("after ")
-            .nth(1)
-            .and_then(|s| s.split(' ').next())
-            .and_then(|s| s.parse().ok())
-            .unwrap_or_else(|| panic!("no iteration count in {msg:?}"));
-        assert!(
-            iterations <= 21,
-            "the hopeless solve took {iterations} iterations: {msg}"
-        );
-        assert_eq!(tendon_set_endpoint_position(sim, 0, -0.305, 0.0), TENDON_OK);
+        assert!(message(sim).starts_with("endpoint y = 4.968e60 is outside"));
+        assert_eq!(tendon_step(sim, 3.55e59), TENDON_OUT_OF_RANGE);
+        assert!(message(sim).starts_with("dt (s) = 3.55e59 is outside"));
         assert_eq!(tendon_step(sim, 1e-3), TENDON_OK);
     }
 }

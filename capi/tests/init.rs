@@ -1,0 +1,258 @@
+//! A failed init says why: after the storage checks pass, the handle is written even on
+//! failure, `tendon_last_message` on it gives the reason (field, value and limit; file and
+//! line for a model file), and every other call on it is `TENDON_NOT_INITIALISED`.
+
+use std::ffi::{CStr, CString};
+use tendon::tendon_status::*;
+use tendon::*;
+
+#[repr(C, align(8))]
+struct Buffer([u8; TENDON_STORAGE_SIZE]);
+
+fn message(sim: *const tendon_simulator) -> String {
+    let p = unsafe { tendon_last_message(sim) };
+    assert!(!p.is_null(), "no message");
+    unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_owned()
+}
+
+/// Runs `init` on fresh storage (once on storage that held a live simulator, to show a
+/// failure there leaves no usable simulator behind); returns the status and the message.
+fn failed_init(
+    init: impl Fn(*mut core::ffi::c_void, *mut *mut tendon_simulator) -> tendon_status,
+) -> (tendon_status, String) {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let storage = buf.0.as_mut_ptr().cast();
+    let mut live = std::ptr::null_mut();
+    let m = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let ok = unsafe {
+        tendon_init_builtin(storage, TENDON_STORAGE_SIZE, m, std::ptr::null(), &mut live)
+    };
+    assert_eq!(ok, TENDON_OK);
+    let mut sim = std::ptr::null_mut();
+    let status = init(storage, &mut sim);
+    assert_ne!(status, TENDON_OK);
+    assert_eq!(sim, storage.cast(), "the handle is written on failure too");
+    let said = message(sim);
+    unsafe {
+        assert_eq!(tendon_step(sim, 1e-3), TENDON_NOT_INITIALISED);
+        assert_eq!(tendon_step(live, 1e-3), TENDON_NOT_INITIALISED);
+    }
+    assert_eq!(
+        message(sim),
+        said,
+        "a call on the failed handle keeps the reason"
+    );
+    (status, said)
+}
+
+fn settings() -> tendon_settings {
+    let mut s = unsafe { std::mem::zeroed::<tendon_settings>() };
+    assert_eq!(unsafe { tendon_default_settings(&mut s) }, TENDON_OK);
+    s
+}
+
+#[test]
+fn a_refused_builtin_init_names_the_setting_or_model() {
+    let builtin = |model: u32, s: tendon_settings| {
+        failed_init(move |storage, out| unsafe {
+            tendon_init_builtin(storage, TENDON_STORAGE_SIZE, model, &s, out)
+        })
+    };
+    let pdm = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let with = |f: &dyn Fn(&mut tendon_settings)| {
+        let mut s = settings();
+        f(&mut s);
+        s
+    };
+    for ((status, msg), (want, says)) in [
+        (
+            builtin(99, settings()),
+            (
+                TENDON_UNKNOWN_MODEL,
+                "model = 99 is out of range (must be < 6)",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.activation_time_constant = f64::NAN)),
+            (
+                TENDON_NOT_FINITE,
+                "activation_time_constant = NaN is not a finite number",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.fes_frequency_constant = f64::INFINITY)),
+            (TENDON_NOT_FINITE, "frequency_constant = inf"),
+        ),
+        (
+            builtin(pdm, with(&|s| s.deactivation_time_constant = -1.0)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "deactivation_time_constant = -1 must be positive",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.force_velocity = 7)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.force_velocity = 7 is not a bool (0 or 1)",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.max_iterations = 0)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "solver.max_iterations = 0 is outside [1, 10000]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.max_iterations = u32::MAX)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "solver.max_iterations = 4294967295 is outside [1, 10000]",
+            ),
+        ),
+    ] {
+        assert_eq!(status, want, "{msg}");
+        assert!(msg.contains(says), "{msg:?} does not say {says:?}");
+    }
+}
+
+/// A model file's refusal has its own status by kind: no file or no model file
+/// (`MODEL_FILE`), an invalid model (`INVALID_MODEL`), beyond the capacity of 16 nodes and
+/// 24 elements (`CAPACITY`); the message names the file and the line.
+#[test]
+fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
+    let dir = std::env::temp_dir().join(format!("tendon-capi-init-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let chain = |nodes: usize, elements: usize| {
+        let mut t = String::new();
+        for i in 0..nodes {
+            t += &format!(
+                "[[node]]\nid = {i}\nx = {i}.0\ny = 0.0\nfixed = {}\n",
+                i == 0
+            );
+        }
+        for i in 0..elements {
+            t += &format!(
+                "[[element]]\nid = {i}\nfrom = {}\nto = {}\nkind = \"tendon\"\nstiffness = 1.0\n",
+                i % (nodes - 1),
+                i % (nodes - 1) + 1
+            );
+        }
+        t
+    };
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let cases = [
+        (
+            file("empty.toml", ""),
+            TENDON_MODEL_FILE,
+            "empty.toml: is empty",
+        ),
+        (
+            dir.join("missing.toml"),
+            TENDON_MODEL_FILE,
+            "missing.toml: cannot read",
+        ),
+        (
+            file("notes.toml", "title = 1\n"),
+            TENDON_MODEL_FILE,
+            "is not a model file",
+        ),
+        (
+            file("nodes.toml", &chain(17, 16)),
+            TENDON_CAPACITY,
+            "17 nodes exceed the compiled capacity of 16",
+        ),
+        (
+            file("elements.toml", &chain(4, 25)),
+            TENDON_CAPACITY,
+            "25 elements exceed the compiled capacity of 24",
+        ),
+        (
+            file(
+                "negative.toml",
+                &chain(3, 2).replace("stiffness = 1.0", "stiffness = -1.0"),
+            ),
+            TENDON_INVALID_MODEL,
+            "negative.toml:21: element.stiffness = -1 must be > 0",
+        ),
+    ];
+    for (path, want, says) in cases {
+        let c = CString::new(path.to_str().unwrap()).unwrap();
+        let (status, msg) = failed_init(|storage, out| unsafe {
+            tendon_init_file(
+                storage,
+                TENDON_STORAGE_SIZE,
+                c.as_ptr(),
+                std::ptr::null(),
+                out,
+            )
+        });
+        assert_eq!(status, want, "{msg}");
+        assert!(msg.contains(says), "{msg:?} does not say {says:?}");
+    }
+    let (status, msg) = failed_init(|storage, out| unsafe {
+        tendon_init_file(
+            storage,
+            TENDON_STORAGE_SIZE,
+            std::ptr::null(),
+            std::ptr::null(),
+            out,
+        )
+    });
+    assert_eq!(
+        (status, msg.as_str()),
+        (TENDON_NULL_POINTER, "path is NULL")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A message longer than the 256-byte buffer ends in "..." and stays UTF-8; a NULL `out`
+/// leaves its message in the storage (the handle is the storage's address).
+#[test]
+fn a_long_message_is_cut_with_an_ellipsis_and_a_null_out_is_named() {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let storage = buf.0.as_mut_ptr().cast::<core::ffi::c_void>();
+    let long = format!("/{}é/model.toml", "ü".repeat(200));
+    let c = CString::new(long).unwrap();
+    let mut sim = std::ptr::null_mut();
+    let status = unsafe {
+        tendon_init_file(
+            storage,
+            TENDON_STORAGE_SIZE,
+            c.as_ptr(),
+            std::ptr::null(),
+            &mut sim,
+        )
+    };
+    assert_eq!(status, TENDON_MODEL_FILE);
+    let msg = message(sim);
+    assert!(
+        msg.ends_with("...") && msg.len() <= 255,
+        "{} bytes: {msg}",
+        msg.len()
+    );
+    assert!(msg.starts_with("/üü"), "{msg}");
+    let m = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let status = unsafe {
+        tendon_init_builtin(
+            storage,
+            TENDON_STORAGE_SIZE,
+            m,
+            std::ptr::null(),
+            std::ptr::null_mut(),
+        )
+    };
+    assert_eq!(status, TENDON_NULL_POINTER);
+    assert_eq!(
+        message(storage.cast()),
+        "out (the handle's address) is NULL"
+    );
+    // Storage no init was called on has no message.
+    let fresh = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    assert!(unsafe { tendon_last_message(fresh.0.as_ptr().cast()) }.is_null());
+}
