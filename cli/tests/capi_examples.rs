@@ -11,11 +11,25 @@ use tendon_crosscheck::*;
 use tendon_crosscheck::{root, run};
 
 fn pkg(prefix: &Path, args: &[&str]) -> Vec<String> {
+    pkg_of("tendon", prefix, args)
+}
+
+fn pkg_of(package: &str, prefix: &Path, args: &[&str]) -> Vec<String> {
     let out = run(Command::new("pkg-config")
         .args(args)
-        .arg("tendon")
+        .arg(package)
         .env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig")));
     out.split_whitespace().map(String::from).collect()
+}
+
+/// The dynamic section's entries of `kind` (`NEEDED`, `SONAME`) of an ELF file (binutils'
+/// readelf, installed with gcc).
+fn dynamic(file: &Path, kind: &str) -> Vec<String> {
+    run(Command::new("readelf").arg("-d").arg(file))
+        .lines()
+        .filter(|l| l.contains(&format!("({kind})")))
+        .filter_map(|l| Some(l.split('[').nth(1)?.trim_end_matches(']').to_string()))
+        .collect()
 }
 
 /// `pdm_anatomical.toml` with Toe1 and Toe2 moved along +y by their moment arm × angle.
@@ -124,6 +138,43 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         .args(&libs)
         .arg("-o")
         .arg(&cpp_bin));
+    // The shared library names its ABI (0.MINOR before 1.0), and the links lead to it.
+    let lib = prefix.join("lib");
+    let version = env!("CARGO_PKG_VERSION");
+    let abi = format!("0.{}", env!("CARGO_PKG_VERSION_MINOR"));
+    assert_eq!(
+        dynamic(&lib.join(format!("libtendon.so.{version}")), "SONAME"),
+        [format!("libtendon.so.{abi}")]
+    );
+    for link in [format!("libtendon.so.{abi}"), "libtendon.so".into()] {
+        let target = std::fs::read_link(lib.join(&link)).unwrap();
+        assert_eq!(
+            target,
+            Path::new(&format!("libtendon.so.{version}")),
+            "{link}"
+        );
+    }
+    // tendon-static links the archive: the program needs no libtendon.so.
+    let static_bin = dir.join("posture_sweep_pkg_static");
+    run(Command::new("gcc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror"])
+        .args(pkg_of("tendon-static", &prefix, &["--cflags"]))
+        .arg(root().join("examples/c/posture_sweep.c"))
+        .args(pkg_of("tendon-static", &prefix, &["--libs"]))
+        .arg("-o")
+        .arg(&static_bin));
+    let needed = dynamic(&static_bin, "NEEDED");
+    assert!(
+        !needed.iter().any(|n| n.starts_with("libtendon")),
+        "{needed:?}"
+    );
+    assert_eq!(
+        dynamic(&c_bin, "NEEDED")
+            .iter()
+            .filter(|n| n.starts_with("libtendon"))
+            .collect::<Vec<_>>(),
+        [&format!("libtendon.so.{abi}")]
+    );
     let build = dir.join("cmake-build");
     run(Command::new("cmake")
         .arg("-S")
@@ -140,6 +191,7 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         ("C++", cpp_bin.clone()),
         ("CMake shared", build.join("posture_sweep")),
         ("CMake static", build.join("posture_sweep_static")),
+        ("pkg-config tendon-static", static_bin.clone()),
     ] {
         assert_eq!(
             run(&mut Command::new(&bin)),
@@ -166,6 +218,75 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         assert!(
             out.status.success(),
             "{label} under valgrind: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    versions_are_checked_by_find_package(&prefix, &dir);
+    // The installation moved: the programs linked against it find the library by its
+    // SONAME on the library path, and the moved pkg-config files name the new place.
+    let moved = dir.join("moved-prefix");
+    std::fs::rename(&prefix, &moved).unwrap();
+    for (label, bin) in [
+        ("C", &c_bin),
+        ("CMake shared", &build.join("posture_sweep")),
+    ] {
+        let out = run(Command::new(bin).env("LD_LIBRARY_PATH", moved.join("lib")));
+        assert_eq!(out, c, "{label} after the prefix moved");
+    }
+    assert_eq!(run(&mut Command::new(&static_bin)), c);
+    let cflags = pkg(&moved, &["--cflags"]);
+    assert!(
+        cflags
+            .iter()
+            .any(|f| f.starts_with("-I") && f.contains("moved-prefix")),
+        "{cflags:?}"
+    );
+    let rebuilt = dir.join("posture_sweep_moved");
+    run(Command::new("gcc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror"])
+        .args(&cflags)
+        .arg(root().join("examples/c/posture_sweep.c"))
+        .args(pkg(&moved, &["--libs"]))
+        .arg("-o")
+        .arg(&rebuilt));
+    assert_eq!(
+        run(&mut Command::new(&rebuilt)),
+        c,
+        "built from the moved prefix"
+    );
+}
+
+/// `find_package(tendon X.Y)` accepts the installed version and its earlier patch levels
+/// of the same 0.MINOR, and refuses a newer or another minor version.
+fn versions_are_checked_by_find_package(prefix: &Path, dir: &Path) {
+    let minor: u32 = env!("CARGO_PKG_VERSION_MINOR").parse().unwrap();
+    let version = env!("CARGO_PKG_VERSION");
+    for (requested, found) in [
+        (format!("0.{minor}"), true),
+        (version.to_string(), true),
+        (format!("0.{}", minor + 1), false),
+        (format!("{version}.1"), false),
+        ("1.0".to_string(), false),
+    ] {
+        let project = dir.join(format!("find-{requested}"));
+        std::fs::create_dir_all(&project).unwrap();
+        std::fs::write(
+            project.join("CMakeLists.txt"),
+            format!("cmake_minimum_required(VERSION 3.13)\nproject(probe C)\nfind_package(tendon {requested} REQUIRED)\n"),
+        )
+        .unwrap();
+        let out = Command::new("cmake")
+            .arg("-S")
+            .arg(&project)
+            .arg("-B")
+            .arg(project.join("build"))
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display()))
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.success(),
+            found,
+            "find_package(tendon {requested}): {}",
             String::from_utf8_lossy(&out.stderr)
         );
     }

@@ -3,7 +3,7 @@
 #   cmake --build build
 cmake_minimum_required(VERSION 3.13)
 project(tendon_posture_sweep C)
-find_package(tendon REQUIRED)
+find_package(tendon 0.1 REQUIRED)
 add_executable(posture_sweep posture_sweep.c)
 target_compile_options(posture_sweep PRIVATE -std=c11 -Wall -Wextra -Werror)
 target_link_libraries(posture_sweep PRIVATE tendon::tendon)

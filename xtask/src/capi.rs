@@ -1,8 +1,11 @@
 //! `cargo xtask header [--check]`: capi/include/tendon.h from cbindgen (`--check` fails if
 //! the committed header differs from a fresh generation).
 //! `cargo xtask capi-install --prefix DIR`: the hosted C library installed for C users:
-//! DIR/lib/libtendon.{a,so}, DIR/include/tendon.h, DIR/lib/pkgconfig/tendon.pc,
-//! DIR/lib/cmake/tendon/tendonConfig.cmake.
+//! DIR/lib/libtendon.a, DIR/lib/libtendon.so.VERSION with the links libtendon.so.ABI (its
+//! SONAME, see capi/build.rs) and libtendon.so, DIR/include/tendon.h,
+//! DIR/lib/pkgconfig/tendon.pc and tendon-static.pc, and
+//! DIR/lib/cmake/tendon/tendonConfig.cmake and tendonConfigVersion.cmake. Every installed
+//! file finds the others relative to itself, so the prefix can move.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -79,26 +82,64 @@ pub fn install(args: &[String]) -> Result<(), String> {
     ] {
         std::fs::create_dir_all(&d).map_err(|e| format!("{}: {e}", d.display()))?;
     }
-    for f in ["libtendon.a", "libtendon.so"] {
-        std::fs::copy(r.join("target/release").join(f), lib.join(f))
-            .map_err(|e| format!("{f}: {e}"))?;
+    let version = env!("CARGO_PKG_VERSION");
+    let so = format!("libtendon.so.{version}");
+    let copy = |from: PathBuf, to: PathBuf| {
+        std::fs::copy(&from, &to)
+            .map(|_| ())
+            .map_err(|e| format!("{} → {}: {e}", from.display(), to.display()))
+    };
+    copy(
+        r.join("target/release/libtendon.a"),
+        lib.join("libtendon.a"),
+    )?;
+    copy(r.join("target/release/libtendon.so"), lib.join(&so))?;
+    for link in [
+        format!("libtendon.so.{}", abi(version)),
+        "libtendon.so".into(),
+    ] {
+        let path = lib.join(link);
+        let _ = std::fs::remove_file(&path);
+        std::os::unix::fs::symlink(&so, &path).map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    std::fs::copy(
+    copy(
         r.join("capi/include/tendon.h"),
         prefix.join("include/tendon.h"),
-    )
-    .map_err(|e| e.to_string())?;
-    std::fs::copy(
-        r.join("capi/cmake/tendonConfig.cmake"),
-        lib.join("cmake/tendon/tendonConfig.cmake"),
-    )
-    .map_err(|e| e.to_string())?;
-    let pc = std::fs::read_to_string(r.join("capi/pkgconfig/tendon.pc.in"))
-        .map_err(|e| e.to_string())?;
-    let pc = pc
-        .replace("@PREFIX@", &prefix.display().to_string())
-        .replace("@VERSION@", env!("CARGO_PKG_VERSION"));
-    std::fs::write(lib.join("pkgconfig/tendon.pc"), pc).map_err(|e| e.to_string())?;
+    )?;
+    let templates = [
+        (
+            "capi/cmake/tendonConfig.cmake.in",
+            "cmake/tendon/tendonConfig.cmake",
+        ),
+        (
+            "capi/cmake/tendonConfigVersion.cmake.in",
+            "cmake/tendon/tendonConfigVersion.cmake",
+        ),
+        ("capi/pkgconfig/tendon.pc.in", "pkgconfig/tendon.pc"),
+        (
+            "capi/pkgconfig/tendon-static.pc.in",
+            "pkgconfig/tendon-static.pc",
+        ),
+    ];
+    for (template, to) in templates {
+        let text =
+            std::fs::read_to_string(r.join(template)).map_err(|e| format!("{template}: {e}"))?;
+        let text = text
+            .replace("@VERSION@", version)
+            .replace("@ABI@", &abi(version));
+        std::fs::write(lib.join(to), text).map_err(|e| format!("{to}: {e}"))?;
+    }
     eprintln!("xtask: installed the C library in {}", prefix.display());
     Ok(())
+}
+
+/// The ABI part of the SONAME: the major version, or `0.MINOR` before 1.0 (the rule of
+/// capi/build.rs, which sets the SONAME; the install test reads it back from the library).
+fn abi(version: &str) -> String {
+    let mut parts = version.split('.');
+    match (parts.next(), parts.next()) {
+        (Some("0"), Some(minor)) => format!("0.{minor}"),
+        (Some(major), _) => major.to_string(),
+        _ => version.to_string(),
+    }
 }
