@@ -129,11 +129,29 @@ fn model(m: &Model) -> String {
     s
 }
 
+/// A model's ids as an `Ids` expression: each id as written in the file, NUL-terminated
+/// for C (the id itself holds no NUL: `Model::parse` refuses control characters).
+fn ids(m: &Model) -> String {
+    let list = |ids: &[tendon_model::Id]| {
+        ids.iter()
+            .map(|id| format!("{:?}", format!("{}\0", id.text())))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "Ids {{ nodes: &[{}], elements: &[{}], joints: &[{}] }}",
+        list(&m.ids.nodes),
+        list(&m.ids.elements),
+        list(&m.ids.joints)
+    )
+}
+
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut code =
         String::from("// Written by builtin/build.rs from the model files. Do not edit.\n\n");
     let mut table = String::new();
+    let mut id_table = String::new();
     for (i, (name, path)) in MODELS.iter().enumerate() {
         let file = root.join(path);
         println!("cargo:rerun-if-changed={}", file.display());
@@ -143,10 +161,12 @@ fn main() {
         writeln!(code, "/// Index of `{path}` in [`MODELS`].").unwrap();
         writeln!(code, "pub const {name}: u32 = {i};").unwrap();
         writeln!(table, "    // {path}\n    {},", model(&m)).unwrap();
+        writeln!(id_table, "    // {path}\n    {},", ids(&m)).unwrap();
     }
     writeln!(
         code,
-        "\n/// Number of built-in models.\npub const COUNT: u32 = {};\n\n/// The built-in models, by index.\npub static MODELS: [ModelSpec<'static>; {}] = [\n{table}];",
+        "\n/// Number of built-in models.\npub const COUNT: u32 = {};\n\n/// The built-in models, by index.\npub static MODELS: [ModelSpec<'static>; {}] = [\n{table}];\n\n/// The built-in models' ids, by index.\npub static IDS: [Ids; {}] = [\n{id_table}];",
+        MODELS.len(),
         MODELS.len(),
         MODELS.len()
     )

@@ -33,6 +33,34 @@ mod generated {
 }
 pub use generated::*;
 
+/// A built-in model's ids as its file writes them (`3`, `toe1`), index `i` naming item `i`;
+/// each string ends in a NUL (for the C ABI), which [`Ids::text`] leaves off.
+#[derive(Clone, Copy, Debug)]
+pub struct Ids {
+    /// Node ids.
+    pub nodes: &'static [&'static str],
+    /// Element ids.
+    pub elements: &'static [&'static str],
+    /// Joint ids.
+    pub joints: &'static [&'static str],
+}
+
+impl Ids {
+    /// An id without its NUL.
+    pub fn text(id: &'static str) -> &'static str {
+        id.strip_suffix('\0').unwrap_or(id)
+    }
+}
+
+/// Built-in model `index`'s ids; [`Error::IndexOutOfRange`] for an index ≥ [`COUNT`].
+pub fn ids(index: u32) -> Result<&'static Ids, Error> {
+    IDS.get(index as usize).ok_or(Error::IndexOutOfRange {
+        field: "model",
+        index: index as usize,
+        limit: COUNT as usize,
+    })
+}
+
 /// Builds built-in model `index` into `net` and the front of `joints`
 /// ([`ModelSpec::build`]); [`Error::IndexOutOfRange`] for an index ≥ [`COUNT`].
 pub fn build<T: Real, const N: usize, const E: usize>(

@@ -67,7 +67,20 @@ typedef enum tendon_status {
   // A saved state is not one this simulator can restore (other bytes, another build's
   // precision or capacity, another model); the simulator is unchanged.
   TENDON_BAD_STATE = 15,
+  // No node, element or joint of the model has that id.
+  TENDON_UNKNOWN_ID = 16,
 } tendon_status;
+
+// What an element is.
+typedef enum tendon_element_kind {
+  // A tendon: tension only, slack below its slack length.
+  TENDON_ELEMENT_TENDON = 0,
+  // A strut (the PDM implant): tension and compression.
+  TENDON_ELEMENT_STRUT = 1,
+  // A muscle: its activation, excitation, stimulation and fiber length can be set and
+  // read.
+  TENDON_ELEMENT_MUSCLE = 2,
+} tendon_element_kind;
 
 // Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
 // SI); the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths (a
@@ -346,6 +359,59 @@ enum tendon_status tendon_get_endpoint_force(struct tendon_simulator *sim,
 // writable.
 enum tendon_status tendon_get_solver_info(struct tendon_simulator *sim,
                                           struct tendon_solver_info *out);
+
+// The index of the node whose id (as the model file writes it: `3`, `"toe1"` without the
+// quotes) is `id`; `TENDON_UNKNOWN_ID` if none.
+//
+// # Safety
+// `sim` as for every call on a handle; `id` is NULL or NUL-terminated; `index` is NULL or
+// writable.
+enum tendon_status tendon_find_node(struct tendon_simulator *sim, const char *id, uint32_t *index);
+
+// The index of the element whose id is `id` (e.g. `"ecrl"`); `TENDON_UNKNOWN_ID` if none.
+//
+// # Safety
+// As [`tendon_find_node`].
+enum tendon_status tendon_find_element(struct tendon_simulator *sim,
+                                       const char *id,
+                                       uint32_t *index);
+
+// The index of the joint whose id is `id`; `TENDON_UNKNOWN_ID` if none.
+//
+// # Safety
+// As [`tendon_find_node`].
+enum tendon_status tendon_find_joint(struct tendon_simulator *sim, const char *id, uint32_t *index);
+
+// The id of node `node` (NUL-terminated, valid while the storage holds this simulator).
+//
+// # Safety
+// `sim` as for every call on a handle; `id` is NULL or writable.
+enum tendon_status tendon_get_node_id(struct tendon_simulator *sim, uint32_t node, const char **id);
+
+// The id of element `element` (NUL-terminated, valid while the storage holds this
+// simulator).
+//
+// # Safety
+// As [`tendon_get_node_id`].
+enum tendon_status tendon_get_element_id(struct tendon_simulator *sim,
+                                         uint32_t element,
+                                         const char **id);
+
+// The id of joint `joint` (NUL-terminated, valid while the storage holds this simulator).
+//
+// # Safety
+// As [`tendon_get_node_id`].
+enum tendon_status tendon_get_joint_id(struct tendon_simulator *sim,
+                                       uint32_t joint,
+                                       const char **id);
+
+// What element `element` is, into `kind`.
+//
+// # Safety
+// `sim` as for every call on a handle; `kind` is NULL or writable.
+enum tendon_status tendon_get_element_kind(struct tendon_simulator *sim,
+                                           uint32_t element,
+                                           enum tendon_element_kind *kind);
 
 // Bytes of a saved state in this build (the simulator's versioned snapshot: a 16-byte
 // header naming the format, the precision and the capacities, then the state).

@@ -45,6 +45,9 @@ type Sim = Simulator<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS
 
 use tendon_builtin as builtin;
 
+mod ids;
+use ids::{Ids, Item};
+
 /// Built-in models (from `models/`): the ECRL transfer to two tendons (a Thelen muscle,
 /// SI); the thesis' single, parallel (Y) and PDM networks with anatomical slack lengths (a
 /// 100 N load as the muscle); the human ECRL-to-FDP transfer to four fingers, coupled and
@@ -115,6 +118,8 @@ pub enum tendon_status {
     /// A saved state is not one this simulator can restore (other bytes, another build's
     /// precision or capacity, another model); the simulator is unchanged.
     TENDON_BAD_STATE = 15,
+    /// No node, element or joint of the model has that id.
+    TENDON_UNKNOWN_ID = 16,
 }
 use tendon_status::*;
 
@@ -186,6 +191,7 @@ struct Storage {
     message: [u8; MESSAGE],
     sim: Sim,
     units: Units,
+    ids: Ids,
 }
 
 const _: () = assert!(core::mem::size_of::<Storage>() <= TENDON_STORAGE_SIZE);
@@ -240,6 +246,8 @@ enum Refusal {
     BadState(Error),
     /// No built-in model has the number: the core's error gives it and the limit.
     UnknownModel(Error),
+    /// No item of the list has the id (its first bytes, and how many of them).
+    UnknownId(Item, [u8; 64], usize),
     /// A panic was caught: a bug in tendon.
     Internal,
     /// The named `bool` argument holds a byte other than 0 or 1.
@@ -256,6 +264,7 @@ impl Refusal {
             Refusal::Null(_) => TENDON_NULL_POINTER,
             Refusal::BadState(_) => TENDON_BAD_STATE,
             Refusal::UnknownModel(_) => TENDON_UNKNOWN_MODEL,
+            Refusal::UnknownId(..) => TENDON_UNKNOWN_ID,
             Refusal::Internal => TENDON_INTERNAL,
             Refusal::NotABool(..) => TENDON_OUT_OF_RANGE,
             #[cfg(feature = "std")]
@@ -269,6 +278,14 @@ impl Refusal {
                 set_message(buf, format_args!("{e}"))
             }
             Refusal::Internal => set_message(buf, format_args!("{}", text(TENDON_INTERNAL))),
+            Refusal::UnknownId(item, id, len) => {
+                let id = core::str::from_utf8(&id[..*len]).unwrap_or("(not UTF-8)");
+                let what = item.name();
+                set_message(
+                    buf,
+                    format_args!("{what} id \"{id}\" names no {what} of the model"),
+                )
+            }
             Refusal::Null(field) => set_message(buf, format_args!("{field} is NULL")),
             Refusal::NotABool(field, v) => {
                 set_message(buf, format_args!("{field} = {v} is not a bool (0 or 1)"))
@@ -371,10 +388,10 @@ pub extern "C" fn tendon_status_message(status: core::ffi::c_int) -> *const c_ch
 }
 
 // Every status is in the list (they are numbered 0, 1, … in order).
-const _: () = assert!(STATUSES.len() == TENDON_BAD_STATE as usize + 1);
+const _: () = assert!(STATUSES.len() == TENDON_UNKNOWN_ID as usize + 1);
 
 /// Every status, for `tendon_status_message`'s lookup.
-const STATUSES: [tendon_status; 16] = [
+const STATUSES: [tendon_status; 17] = [
     TENDON_OK,
     TENDON_NULL_POINTER,
     TENDON_STORAGE_TOO_SMALL,
@@ -391,6 +408,7 @@ const STATUSES: [tendon_status; 16] = [
     TENDON_INTERNAL,
     TENDON_BUFFER_TOO_SMALL,
     TENDON_BAD_STATE,
+    TENDON_UNKNOWN_ID,
 ];
 
 /// `status`'s description, without its NUL (the text before it is ASCII).
@@ -431,6 +449,7 @@ fn status_text(status: tendon_status) -> &'static [u8] {
         TENDON_BAD_STATE => {
             b"the saved state does not belong to this simulator (precision, capacity or model)\0"
         }
+        TENDON_UNKNOWN_ID => b"no node, element or joint of the model has that id\0",
     }
 }
 
@@ -528,7 +547,7 @@ unsafe fn init(
     storage: *mut core::ffi::c_void,
     size: usize,
     out: *mut *mut tendon_simulator,
-    make: impl FnOnce() -> Result<(Sim, Units), Refusal>,
+    make: impl FnOnce() -> Result<(Sim, Units, Ids), Refusal>,
 ) -> tendon_status {
     // Before these hold there is nowhere to write a message: the status says it all.
     if storage.is_null() {
@@ -546,12 +565,13 @@ unsafe fn init(
         || Err(Refusal::Internal),
     );
     match made {
-        Ok((sim, units)) => {
+        Ok((sim, units, ids)) => {
             let live = Storage {
                 magic: MAGIC,
                 message: [0; MESSAGE],
                 sim,
                 units,
+                ids,
             };
             // SAFETY: `p` is non-null, aligned and large enough (checked above) and
             // writable by the contract; `write` neither reads nor drops the old bytes;
@@ -579,14 +599,15 @@ unsafe fn init(
 }
 
 /// Builds `spec` ([`ModelSpec::build`]: the one path from a model to a network) into a
-/// simulator with `settings` (NULL: the defaults).
+/// simulator with `settings` (NULL: the defaults), kept with the model's `ids`.
 ///
 /// # Safety
 /// `settings` is NULL or readable.
 unsafe fn from_spec(
     spec: &ModelSpec<'_>,
+    ids: Ids,
     settings: *const tendon_settings,
-) -> Result<(Sim, Units), Refusal> {
+) -> Result<(Sim, Units, Ids), Refusal> {
     let s = if settings.is_null() {
         defaults()
     } else {
@@ -595,7 +616,7 @@ unsafe fn from_spec(
         unsafe { *settings }
     };
     let sim = Sim::from_spec(spec, to_settings(&s, spec.solver.settings())?)?;
-    Ok((sim, spec.units))
+    Ok((sim, spec.units, ids))
 }
 
 /// Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
@@ -621,8 +642,9 @@ pub unsafe extern "C" fn tendon_init_builtin(
 ) -> tendon_status {
     let make = || {
         let spec = builtin::spec(model).map_err(Refusal::UnknownModel)?;
+        let ids = builtin::ids(model).map_err(Refusal::UnknownModel)?;
         // SAFETY: `settings` by the contract.
-        unsafe { from_spec(spec, settings) }
+        unsafe { from_spec(spec, Ids::Builtin(ids), settings) }
     };
     // SAFETY: the contract above, passed on.
     unsafe { init(storage, size, out, make) }
@@ -662,8 +684,9 @@ pub unsafe extern "C" fn tendon_init_file(
             };
             Refusal::Model(status, e)
         })?;
+        let ids = Ids::copied(&model.ids)?;
         // SAFETY: `settings` by the contract.
-        unsafe { from_spec(&model.spec(), settings) }
+        unsafe { from_spec(&model.spec(), ids, settings) }
     };
     // SAFETY: the contract above, passed on.
     unsafe { init(storage, size, out, make) }
@@ -1114,6 +1137,203 @@ pub unsafe extern "C" fn tendon_get_solver_info(
             Ok(())
         })
     }
+}
+
+/// The index of the item of `item`'s list with id `id` (a NUL-terminated string) into `out`.
+///
+/// # Safety
+/// As [`with`]; `id` is NULL or NUL-terminated; `out` is NULL or writable.
+unsafe fn find(
+    sim: *mut tendon_simulator,
+    item: Item,
+    id: *const c_char,
+    out: *mut u32,
+) -> tendon_status {
+    let find = |s: &mut Storage| {
+        non_null(id, "id")?;
+        non_null(out, "out")?;
+        // SAFETY: non-null (checked above) and NUL-terminated by the contract.
+        let text = unsafe { core::ffi::CStr::from_ptr(id) }.to_bytes();
+        match s.ids.find(item, text) {
+            Some(i) => {
+                // SAFETY: non-null (checked above) and writable by the contract.
+                unsafe { *out = i as u32 };
+                Ok(())
+            }
+            None => {
+                // The message quotes the id's first bytes, cut at a character boundary.
+                let mut shown = [0u8; 64];
+                let mut len = text.len().min(shown.len());
+                while len > 0 && core::str::from_utf8(&text[..len]).is_err() {
+                    len -= 1;
+                }
+                shown[..len].copy_from_slice(&text[..len]);
+                Err(Refusal::UnknownId(item, shown, len))
+            }
+        }
+    };
+    // SAFETY: the contract above, passed on.
+    unsafe { with(sim, find) }
+}
+
+/// The id of item `index` of `item`'s list into `out`: a NUL-terminated string that stays
+/// valid while the storage holds this simulator.
+///
+/// # Safety
+/// As [`with`]; `out` is NULL or writable.
+unsafe fn id_of(
+    sim: *mut tendon_simulator,
+    item: Item,
+    index: u32,
+    out: *mut *const c_char,
+) -> tendon_status {
+    let id = |s: &mut Storage| {
+        non_null(out, "out")?;
+        let limit = match item {
+            Item::Node => s.sim.network().nodes().len(),
+            Item::Element => s.sim.network().elements().len(),
+            Item::Joint => s.sim.joint_count(),
+        };
+        let text = s
+            .ids
+            .id(item, index as usize)
+            .ok_or(Error::IndexOutOfRange {
+                field: item.name(),
+                index: index as usize,
+                limit,
+            })?;
+        // SAFETY: non-null (checked above) and writable by the contract.
+        unsafe { *out = text.as_ptr() as *const c_char };
+        Ok(())
+    };
+    // SAFETY: the contract above, passed on.
+    unsafe { with(sim, id) }
+}
+
+/// The index of the node whose id (as the model file writes it: `3`, `"toe1"` without the
+/// quotes) is `id`; `TENDON_UNKNOWN_ID` if none.
+///
+/// # Safety
+/// `sim` as for every call on a handle; `id` is NULL or NUL-terminated; `index` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_find_node(
+    sim: *mut tendon_simulator,
+    id: *const c_char,
+    index: *mut u32,
+) -> tendon_status {
+    // SAFETY: the contract above, passed on.
+    unsafe { find(sim, Item::Node, id, index) }
+}
+
+/// The index of the element whose id is `id` (e.g. `"ecrl"`); `TENDON_UNKNOWN_ID` if none.
+///
+/// # Safety
+/// As [`tendon_find_node`].
+#[no_mangle]
+pub unsafe extern "C" fn tendon_find_element(
+    sim: *mut tendon_simulator,
+    id: *const c_char,
+    index: *mut u32,
+) -> tendon_status {
+    // SAFETY: the contract above, passed on.
+    unsafe { find(sim, Item::Element, id, index) }
+}
+
+/// The index of the joint whose id is `id`; `TENDON_UNKNOWN_ID` if none.
+///
+/// # Safety
+/// As [`tendon_find_node`].
+#[no_mangle]
+pub unsafe extern "C" fn tendon_find_joint(
+    sim: *mut tendon_simulator,
+    id: *const c_char,
+    index: *mut u32,
+) -> tendon_status {
+    // SAFETY: the contract above, passed on.
+    unsafe { find(sim, Item::Joint, id, index) }
+}
+
+/// The id of node `node` (NUL-terminated, valid while the storage holds this simulator).
+///
+/// # Safety
+/// `sim` as for every call on a handle; `id` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_node_id(
+    sim: *mut tendon_simulator,
+    node: u32,
+    id: *mut *const c_char,
+) -> tendon_status {
+    // SAFETY: the contract above, passed on.
+    unsafe { id_of(sim, Item::Node, node, id) }
+}
+
+/// The id of element `element` (NUL-terminated, valid while the storage holds this
+/// simulator).
+///
+/// # Safety
+/// As [`tendon_get_node_id`].
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_element_id(
+    sim: *mut tendon_simulator,
+    element: u32,
+    id: *mut *const c_char,
+) -> tendon_status {
+    // SAFETY: the contract above, passed on.
+    unsafe { id_of(sim, Item::Element, element, id) }
+}
+
+/// The id of joint `joint` (NUL-terminated, valid while the storage holds this simulator).
+///
+/// # Safety
+/// As [`tendon_get_node_id`].
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_joint_id(
+    sim: *mut tendon_simulator,
+    joint: u32,
+    id: *mut *const c_char,
+) -> tendon_status {
+    // SAFETY: the contract above, passed on.
+    unsafe { id_of(sim, Item::Joint, joint, id) }
+}
+
+/// What an element is.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum tendon_element_kind {
+    /// A tendon: tension only, slack below its slack length.
+    TENDON_ELEMENT_TENDON = 0,
+    /// A strut (the PDM implant): tension and compression.
+    TENDON_ELEMENT_STRUT = 1,
+    /// A muscle: its activation, excitation, stimulation and fiber length can be set and
+    /// read.
+    TENDON_ELEMENT_MUSCLE = 2,
+}
+
+/// What element `element` is, into `kind`.
+///
+/// # Safety
+/// `sim` as for every call on a handle; `kind` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_get_element_kind(
+    sim: *mut tendon_simulator,
+    element: u32,
+    kind: *mut tendon_element_kind,
+) -> tendon_status {
+    let get = |s: &mut Storage| {
+        non_null(kind, "kind")?;
+        let e = element_index(s, element)?;
+        let k = match s.sim.network().elements().get(e).map(|e| e.kind()) {
+            Some(ElementKind::Strut) => tendon_element_kind::TENDON_ELEMENT_STRUT,
+            Some(ElementKind::Muscle) => tendon_element_kind::TENDON_ELEMENT_MUSCLE,
+            _ => tendon_element_kind::TENDON_ELEMENT_TENDON,
+        };
+        // SAFETY: non-null (checked above) and writable by the contract.
+        unsafe { *kind = k };
+        Ok(())
+    };
+    // SAFETY: the contract above, passed on.
+    unsafe { with(sim, get) }
 }
 
 /// Bytes of a saved state in this build (the simulator's versioned snapshot: a 16-byte

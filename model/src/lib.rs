@@ -68,6 +68,16 @@ pub enum Id {
     Str(String),
 }
 
+impl Id {
+    /// The id as written in the file, without quotes: `3` or `toe1`.
+    pub fn text(&self) -> String {
+        match self {
+            Id::Int(i) => i.to_string(),
+            Id::Str(s) => s.clone(),
+        }
+    }
+}
+
 impl fmt::Display for Id {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
