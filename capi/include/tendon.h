@@ -69,6 +69,9 @@ typedef enum tendon_status {
   TENDON_BAD_STATE = 15,
   // No node, element or joint of the model has that id.
   TENDON_UNKNOWN_ID = 16,
+  // The storage was overwritten since init (its last bytes, or a count or index no
+  // call produces): initialise it again. Nothing was changed or read.
+  TENDON_STORAGE_DAMAGED = 17,
 } tendon_status;
 
 // What an element is.

@@ -34,16 +34,20 @@ pub(crate) const POOL: usize = 640;
 #[cfg(feature = "std")]
 const MOST: usize = crate::TENDON_MAX_NODES + crate::TENDON_MAX_ELEMENTS + crate::TENDON_MAX_JOINTS;
 
-/// A model's ids. The copy is large by design: the storage holds it in place of an
-/// allocation (nothing in the C ABI allocates).
-#[allow(clippy::large_enum_variant)]
-pub(crate) enum Ids {
-    /// A built-in model's.
-    Builtin(&'static builtin::Ids),
-    /// A model file's, copied.
+/// A model's ids: a built-in model's by its number (looked up, bounds-checked, on each
+/// use: no pointer in the storage that an overwrite could send astray), a model file's
+/// copied into the storage.
+pub(crate) struct Ids {
+    /// The built-in model's number, or [`FROM_FILE`].
+    builtin: u32,
+    /// A model file's ids (empty for a built-in model).
     #[cfg(feature = "std")]
-    File(Pool),
+    pool: Pool,
 }
+
+/// [`Ids::builtin`] of a model file's ids.
+#[cfg(feature = "std")]
+const FROM_FILE: u32 = u32::MAX;
 
 /// A model file's ids in one buffer: node ids, then element ids, then joint ids, each
 /// NUL-terminated, `at[k]` the start of the `k`-th.
@@ -56,6 +60,19 @@ pub(crate) struct Pool {
 }
 
 impl Ids {
+    /// Built-in model `model`'s ids.
+    pub(crate) fn builtin(model: u32) -> Ids {
+        Ids {
+            builtin: model,
+            #[cfg(feature = "std")]
+            pool: Pool {
+                bytes: [0; POOL],
+                at: [0; MOST],
+                counts: [0; 3],
+            },
+        }
+    }
+
     /// A model file's ids, or [`Error::CapacityExceeded`] if their text exceeds [`POOL`].
     #[cfg(feature = "std")]
     pub(crate) fn copied(ids: &::tendon_model::Ids) -> Result<Ids, Error> {
@@ -85,36 +102,25 @@ impl Ids {
             pool.bytes[end..end + text.len()].copy_from_slice(text.as_bytes());
             end += text.len() + 1; // the NUL is already there
         }
-        Ok(Ids::File(pool))
+        Ok(Ids {
+            builtin: FROM_FILE,
+            pool,
+        })
     }
 
     /// Item `index`'s id with its NUL, or `None` beyond the list.
     pub(crate) fn id(&self, item: Item, index: usize) -> Option<&[u8]> {
-        match self {
-            Ids::Builtin(ids) => {
-                let list = match item {
-                    Item::Node => ids.nodes,
-                    Item::Element => ids.elements,
-                    Item::Joint => ids.joints,
-                };
-                list.get(index).map(|s| s.as_bytes())
-            }
-            #[cfg(feature = "std")]
-            Ids::File(pool) => {
-                let (before, count) = match item {
-                    Item::Node => (0, pool.counts[0]),
-                    Item::Element => (pool.counts[0], pool.counts[1]),
-                    Item::Joint => (pool.counts[0] + pool.counts[1], pool.counts[2]),
-                };
-                if index >= count {
-                    return None;
-                }
-                let start = usize::from(*pool.at.get(before + index)?);
-                let rest = pool.bytes.get(start..)?;
-                let len = rest.iter().position(|&b| b == 0)?;
-                rest.get(..=len)
-            }
+        #[cfg(feature = "std")]
+        if self.builtin == FROM_FILE {
+            return self.pool.id(item, index);
         }
+        let ids = builtin::ids(self.builtin).ok()?;
+        let list = match item {
+            Item::Node => ids.nodes,
+            Item::Element => ids.elements,
+            Item::Joint => ids.joints,
+        };
+        list.get(index).map(|s| s.as_bytes())
     }
 
     /// The index of the item of `item`'s list whose id is `text` (without a NUL).
@@ -123,5 +129,26 @@ impl Ids {
             .map_while(|i| self.id(item, i).map(|id| (i, id)))
             .find(|(_, id)| id.strip_suffix(&[0]) == Some(text))
             .map(|(i, _)| i)
+    }
+}
+
+#[cfg(feature = "std")]
+impl Pool {
+    /// Item `index`'s id with its NUL, or `None` beyond the list (or wherever an
+    /// overwritten offset or count points outside the pool).
+    fn id(&self, item: Item, index: usize) -> Option<&[u8]> {
+        let [nodes, elements, joints] = self.counts;
+        let (before, count) = match item {
+            Item::Node => (0, nodes),
+            Item::Element => (nodes, elements),
+            Item::Joint => (nodes.checked_add(elements)?, joints),
+        };
+        if index >= count {
+            return None;
+        }
+        let start = usize::from(*self.at.get(before.checked_add(index)?)?);
+        let rest = self.bytes.get(start..)?;
+        let len = rest.iter().position(|&b| b == 0)?;
+        rest.get(..=len)
     }
 }

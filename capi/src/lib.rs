@@ -120,6 +120,9 @@ pub enum tendon_status {
     TENDON_BAD_STATE = 15,
     /// No node, element or joint of the model has that id.
     TENDON_UNKNOWN_ID = 16,
+    /// The storage was overwritten since init (its last bytes, or a count or index no
+    /// call produces): initialise it again. Nothing was changed or read.
+    TENDON_STORAGE_DAMAGED = 17,
 }
 use tendon_status::*;
 
@@ -192,6 +195,9 @@ struct Storage {
     sim: Sim,
     units: Units,
     ids: Ids,
+    /// [`MAGIC`] again: an overrun from the memory after the storage (or a storage given
+    /// shorter than it was) shows here.
+    tail: u32,
 }
 
 const _: () = assert!(core::mem::size_of::<Storage>() <= TENDON_STORAGE_SIZE);
@@ -320,6 +326,7 @@ fn status_of(e: &Error) -> tendon_status {
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
         Error::BufferTooSmall { .. } => TENDON_BUFFER_TOO_SMALL,
         Error::StateMismatch { .. } => TENDON_BAD_STATE,
+        Error::Damaged { .. } => TENDON_STORAGE_DAMAGED,
         Error::TooFewPoints { .. }
         | Error::NotIncreasing { .. }
         | Error::ZeroLengthElement { .. }
@@ -354,6 +361,19 @@ unsafe fn with(
     }
     // SAFETY: as above, and the magic says a successful init wrote a whole `Storage`.
     let s = unsafe { &mut *p };
+    // The guard against stray writes from the rest of the program: the storage's ends and
+    // the simulator's counts and indices (not its numbers, which any value may be).
+    let damage = if s.tail != MAGIC {
+        Some(Error::Damaged {
+            field: "the storage's last bytes",
+        })
+    } else {
+        s.sim.check_integrity().err()
+    };
+    if let Some(e) = damage {
+        Refusal::Core(e).write(&mut s.message);
+        return TENDON_STORAGE_DAMAGED;
+    }
     let refused = guard(|| f(&mut *s).err(), || Some(Refusal::Internal));
     match refused {
         None => TENDON_OK,
@@ -388,10 +408,10 @@ pub extern "C" fn tendon_status_message(status: core::ffi::c_int) -> *const c_ch
 }
 
 // Every status is in the list (they are numbered 0, 1, … in order).
-const _: () = assert!(STATUSES.len() == TENDON_UNKNOWN_ID as usize + 1);
+const _: () = assert!(STATUSES.len() == TENDON_STORAGE_DAMAGED as usize + 1);
 
 /// Every status, for `tendon_status_message`'s lookup.
-const STATUSES: [tendon_status; 17] = [
+const STATUSES: [tendon_status; 18] = [
     TENDON_OK,
     TENDON_NULL_POINTER,
     TENDON_STORAGE_TOO_SMALL,
@@ -409,6 +429,7 @@ const STATUSES: [tendon_status; 17] = [
     TENDON_BUFFER_TOO_SMALL,
     TENDON_BAD_STATE,
     TENDON_UNKNOWN_ID,
+    TENDON_STORAGE_DAMAGED,
 ];
 
 /// `status`'s description, without its NUL (the text before it is ASCII).
@@ -450,6 +471,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
             b"the saved state does not belong to this simulator (precision, capacity or model)\0"
         }
         TENDON_UNKNOWN_ID => b"no node, element or joint of the model has that id\0",
+        TENDON_STORAGE_DAMAGED => {
+            b"the storage was overwritten since init: initialise the simulator again\0"
+        }
     }
 }
 
@@ -474,7 +498,12 @@ pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *c
         if magic != MAGIC && magic != FAILED {
             return core::ptr::null();
         }
-        core::ptr::addr_of!((*p).message) as *const c_char
+        // A message every byte of which was overwritten has no NUL: not handed to C.
+        let message = &*core::ptr::addr_of!((*p).message);
+        if !message.contains(&0) {
+            return c"(the message was overwritten)".as_ptr();
+        }
+        message.as_ptr() as *const c_char
     }
 }
 
@@ -572,6 +601,7 @@ unsafe fn init(
                 sim,
                 units,
                 ids,
+                tail: MAGIC,
             };
             // SAFETY: `p` is non-null, aligned and large enough (checked above) and
             // writable by the contract; `write` neither reads nor drops the old bytes;
@@ -642,9 +672,9 @@ pub unsafe extern "C" fn tendon_init_builtin(
 ) -> tendon_status {
     let make = || {
         let spec = builtin::spec(model).map_err(Refusal::UnknownModel)?;
-        let ids = builtin::ids(model).map_err(Refusal::UnknownModel)?;
+        let ids = Ids::builtin(model);
         // SAFETY: `settings` by the contract.
-        unsafe { from_spec(spec, Ids::Builtin(ids), settings) }
+        unsafe { from_spec(spec, ids, settings) }
     };
     // SAFETY: the contract above, passed on.
     unsafe { init(storage, size, out, make) }

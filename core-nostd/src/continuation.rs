@@ -34,6 +34,12 @@ pub struct Path<T, const N: usize> {
 }
 
 impl<T: Real, const N: usize> Path<T, N> {
+    /// Whether the path's bookkeeping is possible (at most three points, the newest one of
+    /// them): `false` means its memory was overwritten.
+    pub fn is_sound(&self) -> bool {
+        self.len <= self.points.len() && self.newest < self.points.len()
+    }
+
     /// A path with no equilibrium on it yet.
     pub fn new() -> Self {
         Path {
@@ -202,4 +208,20 @@ fn fill_predicting_held_nodes<T: Real, const N: usize, const E: usize>(
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Path;
+
+    #[test]
+    fn a_path_is_sound_with_at_most_three_points_and_its_newest_among_them() {
+        let path = Path::<f64, 2>::new();
+        assert!(path.is_sound());
+        for (len, newest, sound) in [(3, 2, true), (4, 0, false), (0, 3, false), (3, 3, false)] {
+            let mut p = path;
+            (p.len, p.newest) = (len, newest);
+            assert_eq!(p.is_sound(), sound, "len {len}, newest {newest}");
+        }
+    }
 }

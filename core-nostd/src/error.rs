@@ -130,6 +130,12 @@ pub enum Error {
     /// A muscle added as a linear element: a muscle's force comes from the Thelen 2003 law
     /// (`Network::add_muscle`), not a stiffness.
     LinearMuscle,
+    /// A count or index that no method produces ([`crate::simulator::Simulator::check_integrity`]):
+    /// the memory was overwritten from outside.
+    Damaged {
+        /// What holds the impossible value.
+        field: &'static str,
+    },
 }
 
 impl Error {
@@ -150,7 +156,9 @@ impl Error {
             Error::StrutInverted { .. } => "equilibrium (only with a strut inverted)",
             Error::NotAMuscle { .. } => "element (not a muscle)",
             Error::LinearMuscle => "element.kind (a muscle needs add_muscle)",
-            Error::BufferTooSmall { field, .. } | Error::StateMismatch { field } => field,
+            Error::BufferTooSmall { field, .. }
+            | Error::StateMismatch { field }
+            | Error::Damaged { field } => field,
         }
     }
 }
@@ -260,6 +268,10 @@ impl fmt::Display for Error {
             Error::StateMismatch { field } => {
                 write!(f, "the saved state does not belong to this simulator: {field}")
             }
+            Error::Damaged { field } => write!(
+                f,
+                "the simulator's memory was overwritten since it was initialised: {field} holds an impossible value (initialise it again)"
+            ),
             Error::LinearMuscle => write!(
                 f,
                 "a muscle element needs the Thelen 2003 law (add_muscle), not a stiffness"
@@ -268,6 +280,50 @@ impl fmt::Display for Error {
                 f,
                 "joint at node {node}: action = \"{action}\" but its direction makes cosine {along} with the tendon ending there (pointing from the tendon's far end to the node); an extensor's flexion moves the node away from the muscle (cosine > 0), a flexor's back along its tendon (cosine < 0), and a node needs a tendon ending there"
             ),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Error;
+
+    #[test]
+    fn each_error_names_its_field_as_static_text() {
+        for (e, field) in [
+            (
+                Error::NotFinite {
+                    field: "dt (s)",
+                    index: None,
+                    value: f64::NAN,
+                },
+                "dt (s)",
+            ),
+            (
+                Error::ZeroLengthElement { element: 3 },
+                "element (zero length)",
+            ),
+            (
+                Error::NotConverged {
+                    iterations: 5,
+                    residual: 1.0,
+                },
+                "equilibrium (not converged)",
+            ),
+            (Error::NotAMuscle { element: 1 }, "element (not a muscle)"),
+            (Error::StateMismatch { field: "model" }, "model"),
+            (
+                Error::Damaged {
+                    field: "joint nodes",
+                },
+                "joint nodes",
+            ),
+            (
+                Error::LinearMuscle,
+                "element.kind (a muscle needs add_muscle)",
+            ),
+        ] {
+            assert_eq!(e.field(), field, "{e:?}");
         }
     }
 }

@@ -454,6 +454,48 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         self.triangles.get(..self.triangle_count).unwrap_or(&[])
     }
 
+    /// The node and element counts, for tests that overwrite them as a stray write would.
+    #[cfg(test)]
+    pub(crate) fn counts_mut(&mut self) -> (&mut usize, &mut usize) {
+        (&mut self.node_count, &mut self.element_count)
+    }
+
+    /// The first of the network's counts and indices that is impossible — a count beyond
+    /// the capacity, an element end, triangle corner or free-node count beyond the nodes —
+    /// or `None`: what the network's own methods never produce, so `Some` means its memory
+    /// was overwritten. (Numbers are not checked: any value is a possible one.)
+    pub fn damage(&self) -> Option<&'static str> {
+        let nodes = self.node_count;
+        if nodes > N {
+            return Some("network node count");
+        }
+        if self.element_count > E {
+            return Some("network element count");
+        }
+        if self.free_count > nodes {
+            return Some("network free-node count");
+        }
+        if self.triangle_count > E {
+            return Some("network triangle count");
+        }
+        if self
+            .elements()
+            .iter()
+            .any(|e| e.from >= nodes || e.to >= nodes)
+        {
+            return Some("network element ends");
+        }
+        let corner = |i: u16| usize::from(i) >= nodes;
+        if self
+            .triangles()
+            .iter()
+            .any(|t| corner(t.p) || corner(t.q) || corner(t.r))
+        {
+            return Some("network triangle corners");
+        }
+        None
+    }
+
     fn element_slot(&mut self, i: usize) -> Result<&mut Element<T>, Error> {
         self.elements.get_mut(i).ok_or(Error::CapacityExceeded {
             field: "elements",
@@ -739,5 +781,78 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     /// Position of `node` (`[0, 0]` beyond the node count).
     pub fn position(&self, node: usize) -> [T; 2] {
         self.nodes().get(node).map_or([T::ZERO; 2], |n| [n.x, n.y])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ElementKind, Network, Triangle};
+
+    /// Two held nodes and a free one joined by two tendons and a strut (one triangle).
+    fn triangle() -> Network<f64, 4, 4> {
+        let mut net = Network::new();
+        let a = net.add_node(0.0, 0.0, true).unwrap();
+        let b = net.add_node(1.0, 0.0, true).unwrap();
+        let c = net.add_node(0.5, 1.0, false).unwrap();
+        net.add_element(a, c, 10.0, ElementKind::Tendon).unwrap();
+        net.add_element(b, c, 10.0, ElementKind::Tendon).unwrap();
+        net.add_element(a, b, 100.0, ElementKind::Strut).unwrap();
+        net
+    }
+
+    #[test]
+    fn a_built_network_is_undamaged_and_each_impossible_count_or_index_is_named() {
+        let net = triangle();
+        assert_eq!(net.damage(), None);
+        assert_eq!(net.triangles().len(), 1);
+        let damaged = |f: &dyn Fn(&mut Network<f64, 4, 4>)| {
+            let mut n = net;
+            f(&mut n);
+            n.damage()
+        };
+        assert_eq!(damaged(&|n| n.node_count = 5), Some("network node count"));
+        assert_eq!(
+            damaged(&|n| n.element_count = 5),
+            Some("network element count")
+        );
+        assert_eq!(
+            damaged(&|n| n.free_count = 4),
+            Some("network free-node count")
+        );
+        assert_eq!(
+            damaged(&|n| n.triangle_count = 5),
+            Some("network triangle count")
+        );
+        assert_eq!(
+            damaged(&|n| n.elements[1].to = 3),
+            Some("network element ends")
+        );
+        assert_eq!(
+            damaged(&|n| n.elements[0].from = 3),
+            Some("network element ends")
+        );
+        for corner in 0..3 {
+            let mut n = net;
+            let t = &mut n.triangles[0];
+            *[&mut t.p, &mut t.q, &mut t.r][corner] = 3;
+            assert_eq!(
+                n.damage(),
+                Some("network triangle corners"),
+                "corner {corner}"
+            );
+        }
+        // The limits themselves are possible: a full network, the last node as an end.
+        assert_eq!(damaged(&|n| n.node_count = 4), None);
+        assert_eq!(damaged(&|n| n.free_count = 3), None);
+        assert_eq!(damaged(&|n| n.element_count = 4), None);
+        assert_eq!(damaged(&|n| n.triangle_count = 4), None);
+        assert_eq!(damaged(&|n| n.elements[1].to = 2), None);
+        assert_eq!(
+            damaged(&|n| n.triangles[0] = Triangle {
+                p: 2,
+                ..n.triangles[0]
+            }),
+            None
+        );
     }
 }

@@ -769,6 +769,35 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }),
         }
     }
+    /// `Err(Error::Damaged)` naming the first impossible count or index in the simulator —
+    /// in its network or initial network, their node and element counts differing, a
+    /// joint's node beyond the nodes, the current output buffer other than 0 or 1, the
+    /// predictor's path — else `Ok`. No method produces one: it means the simulator's
+    /// memory was overwritten (a stray write from elsewhere in a C program), and every
+    /// other method may then give wrong answers. Cheap (a pass over the elements), so a
+    /// caller that shares memory with other code can check before each call, as the C ABI
+    /// does. Numbers are not checked: any value is a possible one.
+    pub fn check_integrity(&self) -> Result<(), Error> {
+        let damaged = |field| Err(Error::Damaged { field });
+        if let Some(field) = self.network.damage().or(self.initial.damage()) {
+            return damaged(field);
+        }
+        let (nodes, elements) = (self.network.nodes().len(), self.network.elements().len());
+        if nodes != self.initial.nodes().len() || elements != self.initial.elements().len() {
+            return damaged("network counts (differ from the initial network's)");
+        }
+        if self.joints.iter().flatten().any(|j| j.node >= nodes) {
+            return damaged("joint nodes");
+        }
+        if self.current > 1 {
+            return damaged("current output buffer");
+        }
+        if !self.path.is_sound() {
+            return damaged("predictor path");
+        }
+        Ok(())
+    }
+
     /// Whether `element` is a muscle.
     pub fn is_muscle(&self, element: usize) -> bool {
         self.network
@@ -810,4 +839,79 @@ fn drawn_extent<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>)
         hi = [hi[0].max(n.x), hi[1].max(n.y)];
     }
     (hi[0] - lo[0]).max(hi[1] - lo[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Simulator, SimulatorSettings};
+    use crate::network::{ElementKind, Network};
+    use crate::posture::{Action, Joint};
+    use crate::Error;
+
+    /// A load hung from two held nodes by two tendons (a V), with no joint.
+    fn hanging() -> Simulator<f64, 4, 4, 2> {
+        let mut net = Network::new();
+        let a = net.add_node(0.0, 0.0, true).unwrap();
+        let b = net.add_node(2.0, 0.0, true).unwrap();
+        let c = net.add_node(1.0, -1.0, false).unwrap();
+        net.add_element(a, c, 10.0, ElementKind::Tendon).unwrap();
+        net.add_element(b, c, 10.0, ElementKind::Tendon).unwrap();
+        net.set_load(c, 0.0, -1.0).unwrap();
+        Simulator::new(net, &[], SimulatorSettings::default()).unwrap()
+    }
+
+    #[test]
+    fn a_built_simulator_is_sound_and_each_impossible_count_or_index_is_named() {
+        let mut sim = hanging();
+        sim.step(1e-3).unwrap();
+        assert_eq!(sim.check_integrity(), Ok(()));
+        let damaged = |f: &dyn Fn(&mut Simulator<f64, 4, 4, 2>)| {
+            let mut s = sim;
+            f(&mut s);
+            match s.check_integrity() {
+                Err(Error::Damaged { field }) => Some(field),
+                Ok(()) => None,
+                Err(e) => panic!("{e:?}"),
+            }
+        };
+        assert_eq!(
+            damaged(&|s| *s.network.counts_mut().0 = 5),
+            Some("network node count")
+        );
+        assert_eq!(
+            damaged(&|s| *s.initial.counts_mut().1 = 5),
+            Some("network element count")
+        );
+        assert_eq!(
+            damaged(&|s| *s.initial.counts_mut().0 = 2),
+            Some("network element ends"),
+            "the initial network's elements end at node 2"
+        );
+        assert_eq!(
+            damaged(&|s| {
+                *s.initial.counts_mut().0 = 4;
+            }),
+            Some("network counts (differ from the initial network's)")
+        );
+        assert_eq!(
+            damaged(&|s| {
+                *s.network.counts_mut().1 = 1;
+            }),
+            Some("network counts (differ from the initial network's)")
+        );
+        let joint = |node| Joint {
+            node,
+            neutral: [2.0, 0.0],
+            direction: [0.0, 1.0],
+            moment_arm: 1.0,
+            action: Action::Extensor,
+        };
+        assert_eq!(
+            damaged(&|s| s.joints[1] = Some(joint(3))),
+            Some("joint nodes")
+        );
+        assert_eq!(damaged(&|s| s.joints[1] = Some(joint(2))), None);
+        assert_eq!(damaged(&|s| s.current = 2), Some("current output buffer"));
+        assert_eq!(damaged(&|s| s.current = 1), None);
+    }
 }
