@@ -249,7 +249,9 @@ impl fmt::Display for Error {
             }
             Error::NotConverged { iterations, residual } => write!(
                 f,
-                "no equilibrium found: the solver stopped after {iterations} iterations with an out-of-balance force of {residual}"
+                "no equilibrium found: the solver stopped after {iterations} iteration{} with an out-of-balance force of {}",
+                if iterations == 1 { "" } else { "s" },
+                Shown(residual)
             ),
             Error::StrutInverted { iterations } => write!(
                 f,

@@ -368,6 +368,72 @@ fn no_step_goes_past_the_latest_time() {
     assert_eq!(sim.step(0.5).unwrap().time.seconds(), 1e9);
 }
 
+/// A saved state steps on bit for bit only in a simulator with the same joints and
+/// settings as well as the same network: another moment arm, activation time constant or
+/// fiber dynamics is another model, and so is a time outside 0…`MAX_TIME`.
+#[test]
+fn a_state_is_refused_by_other_joints_or_settings_and_at_an_impossible_time() {
+    let l = LTS + LOPT;
+    let (mut a, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+    a.set_excitation(0, 1.0).unwrap();
+    a.step(0.002).unwrap();
+    let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
+    a.snapshot(&mut bytes).unwrap();
+    let make = |arm: f64, settings: SimulatorSettings<f64>| {
+        let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
+        let mut net = Network::<f64, 4, 4>::new();
+        let origin = net.add_node(0.0, 0.0, true).unwrap();
+        let junction = net.add_node(LOPT, 0.0, false).unwrap();
+        let toe = net.add_node(l, 0.0, true).unwrap();
+        net.add_muscle(origin, junction, m, 0.1, false).unwrap();
+        net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
+        let joint = Joint::new(&net, toe, [1.0, 0.0], arm, Action::Extensor).unwrap();
+        Sim::new(net, &[joint], settings).unwrap()
+    };
+    let same = SimulatorSettings {
+        fiber_dynamics: FiberDynamics::ForceVelocity,
+        ..SimulatorSettings::default()
+    };
+    let mut twin = make(MOMENT_ARM, same);
+    twin.restore(&bytes).unwrap();
+    assert_eq!(twin.outputs().solution.force, a.outputs().solution.force);
+    let mut slower = same;
+    slower.activation.activation_time_constant = 0.5;
+    for (label, mut other) in [
+        ("moment arm", make(1.1 * MOMENT_ARM, same)),
+        ("activation time constant", make(MOMENT_ARM, slower)),
+        (
+            "fiber dynamics",
+            make(
+                MOMENT_ARM,
+                SimulatorSettings {
+                    fiber_dynamics: FiberDynamics::Quasistatic,
+                    ..same
+                },
+            ),
+        ),
+    ] {
+        assert_eq!(
+            other.restore(&bytes),
+            Err(Error::StateMismatch {
+                field: "another model (its network, joints or settings differ)"
+            }),
+            "{label}"
+        );
+    }
+    // A time of −1 s or past 10⁹ s, saved as numbers, is refused on loading.
+    let mut saved = vec![0.0f64; Sim::SAVED_LEN];
+    a.save(&mut saved).unwrap();
+    for t in [-1.0, 2e9] {
+        let mut bad = saved.clone();
+        bad[4] = t;
+        match twin.load(&bad) {
+            Err(Error::OutOfRange { field, .. }) => assert_eq!(field, "saved time (s)"),
+            other => panic!("{t}: {other:?}"),
+        }
+    }
+}
+
 /// A whole muscle–tendon unit (fibers and tendon, activation 0.5) straight from a fixed
 /// origin to a toe held by a joint, at its optimal-plus-slack length.
 fn unit_to_toe(settings: SimulatorSettings<f64>) -> (Sim, Thelen2003<f64>) {
@@ -744,7 +810,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     assert_eq!(
         stiffer.restore(&bytes),
         Err(Error::StateMismatch {
-            field: "another model (its network differs)"
+            field: "another model (its network, joints or settings differ)"
         })
     );
     let mut flipped = bytes.clone();

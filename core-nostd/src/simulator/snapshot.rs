@@ -8,7 +8,8 @@
 //! the precision (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J`
 //! as little-endian `u16`, two zero bytes, the model's fingerprint (64-bit FNV-1a of the
 //! network as built: every node's drawn position, load and whether it is held, every
-//! element's ends, slack length and law with its constants) and a checksum (FNV-1a of everything
+//! element's ends, slack length and law with its constants; every joint; the settings)
+//! and a checksum (FNV-1a of everything
 //! before and after it). A snapshot restores only into a simulator of the same precision,
 //! capacities and model, and only undamaged.
 
@@ -266,7 +267,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if next.path.is_empty() {
             next.path = Path::starting_at(T::ZERO, &position_state);
         }
-        next.out_mut().time = Time::from_parts(time_high, take());
+        let time = Time::from_parts(time_high, take());
+        if !(time.seconds() >= 0.0 && time.seconds() <= super::MAX_TIME) {
+            return Err(Error::OutOfRange {
+                field: "saved time (s)",
+                value: time.seconds(),
+                min: 0.0,
+                max: super::MAX_TIME,
+            });
+        }
+        next.out_mut().time = time;
         let mut solution = Solution::empty();
         let torque = equilibrium(
             &next.settings,
@@ -321,7 +331,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             return mismatch(match k {
                 4 => "another format version",
                 5 => "another precision (bytes per number)",
-                FINGERPRINT_AT.. => "another model (its network differs)",
+                FINGERPRINT_AT.. => "another model (its network, joints or settings differ)",
                 _ => "another capacity (nodes, elements, joints)",
             });
         }
@@ -354,10 +364,47 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         h
     }
 
-    /// 64-bit FNV-1a of the model as built: every node's drawn position, load and whether it
-    /// is held, every element's ends, slack length and law with its constants (not the
-    /// activation or fiber state, which a saved state carries).
+    /// 64-bit FNV-1a of the model as built and simulated: every node's drawn position, load
+    /// and whether it is held, every element's ends, slack length and law with its
+    /// constants, every joint, and the settings (not the activation or fiber state, which a
+    /// saved state carries): a state steps on bit for bit only where all of these are the
+    /// same.
     fn fingerprint(&self) -> u64 {
+        let mut h = self.network_fingerprint();
+        for j in self.joints.iter().flatten() {
+            h.word(j.node as u64);
+            for x in [
+                j.neutral[0],
+                j.neutral[1],
+                j.direction[0],
+                j.direction[1],
+                j.moment_arm,
+            ] {
+                h.number(x);
+            }
+            h.byte(j.action as u8);
+        }
+        let s = &self.settings;
+        h.word(s.solver.max_iterations as u64);
+        let a = &s.activation;
+        let f = &s.fes;
+        for x in [
+            s.solver.relative_tolerance,
+            a.activation_time_constant,
+            a.deactivation_time_constant,
+            a.minimum_activation,
+            f.threshold_charge,
+            f.saturation_charge,
+            f.frequency_constant,
+        ] {
+            h.number(x);
+        }
+        h.byte(s.fiber_dynamics as u8);
+        h.0
+    }
+
+    /// The network part of [`Simulator::fingerprint`].
+    fn network_fingerprint(&self) -> Fnv {
         let mut h = Fnv::new();
         for n in self.initial.nodes() {
             h.number(n.x);
@@ -401,7 +448,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 }
             }
         }
-        h.0
+        h
     }
 }
 
