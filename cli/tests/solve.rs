@@ -258,12 +258,28 @@ fn no_equilibrium_prints_the_json_and_exits_2() {
     }
 }
 
-/// A tendon of stiffness 1e308 under a 10 N load: whatever the solver reports, "converged"
-/// must mean the balance holds against the forces acting, re-derived here from the JSON.
+/// A tendon of the largest stiffness a model file accepts (1e12) under a 10 N load:
+/// whatever the solver reports, "converged" must mean the balance holds against the forces
+/// acting, re-derived here from the JSON. Beyond 1e12 the file is refused, naming the line.
 #[test]
 fn converged_means_balanced_even_for_extreme_stiffness() {
     let dir = scratch("solve-stiff");
-    for k in ["1e308", "1e200", "1e12", "1e6"] {
+    for k in ["1e308", "1e200"] {
+        let p = dir.join(format!("stiff-{k}.toml"));
+        std::fs::write(&p, format!("[[node]]\nid = \"toe\"\nx = 0.0\ny = 0.0\nfixed = true\n\n[[node]]\nid = \"m\"\nx = 0.0\ny = -5.0\n\n[[element]]\nid = \"t\"\nfrom = \"m\"\nto = \"toe\"\nkind = \"tendon\"\nstiffness = {k}\nslack_length = 4.999\n")).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
+            .arg("solve")
+            .arg(&p)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "k = {k}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            e.contains(&format!(":17: element.stiffness = {k} is beyond ±1e12")),
+            "{e}"
+        );
+    }
+    for k in ["1e12", "1e6"] {
         let p = dir.join(format!("stiff-{k}.toml"));
         std::fs::write(&p, format!("[[node]]\nid = \"toe\"\nx = 0.0\ny = 0.0\nfixed = true\n\n[[node]]\nid = \"m\"\nx = 0.0\ny = -5.0\n\n[[element]]\nid = \"t\"\nfrom = \"m\"\nto = \"toe\"\nkind = \"tendon\"\nstiffness = {k}\nslack_length = 4.999\n\n[[load]]\nnode = \"m\"\nfy = -10.0\n")).unwrap();
         let o = Command::new(env!("CARGO_BIN_EXE_tendon"))

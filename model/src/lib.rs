@@ -51,6 +51,7 @@ use std::collections::HashMap;
 use std::fmt;
 
 use serde::Deserialize;
+use tendon_core::error::Shown;
 use tendon_core::network::{ElementKind, Network};
 pub use tendon_core::posture::Action;
 use tendon_core::posture::Joint;
@@ -175,6 +176,14 @@ struct FileTable {
     units: Option<UnitsTable>,
     solver: Option<SolverTable>,
 }
+
+/// The largest magnitude of any number in a model file: beyond it (a kilometre-long
+/// network drawn in micrometres, a giganewton load) no tendon network lies, and every
+/// length, force and product the solver forms stays far from overflow.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// The smallest stiffness a model file accepts (force per model length unit).
+pub const MIN_STIFFNESS: f64 = 1e-12;
 
 /// Why a model file was rejected.
 #[derive(Clone, Debug, PartialEq)]
@@ -418,17 +427,54 @@ impl Lines<'_> {
             problem: Problem::Invalid,
         })
     }
+    /// A finite number of magnitude at most [`MAX_MAGNITUDE`].
     fn finite(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
         let x = *v.get_ref();
         if !x.is_finite() {
             return self.err(v.span(), format!("{field} = {x} is not a finite number"));
+        }
+        if !(x.abs() <= MAX_MAGNITUDE) {
+            return self.err(
+                v.span(),
+                format!(
+                    "{field} = {} is beyond ±{} (no tendon network needs such a number, at any scale)",
+                    Shown(x),
+                    Shown(MAX_MAGNITUDE)
+                ),
+            );
         }
         Ok(x)
     }
     fn positive(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
         let x = self.finite(field, v)?;
         if !(x > 0.0) {
-            return self.err(v.span(), format!("{field} = {x} must be > 0"));
+            return self.err(v.span(), format!("{field} = {} must be > 0", Shown(x)));
+        }
+        Ok(x)
+    }
+    /// An id without control characters (a NUL would cut it short for C, which reads ids
+    /// as NUL-terminated strings).
+    fn id(&self, field: &str, v: &Spanned<Id>) -> Result<Id, ModelError> {
+        let id = v.get_ref().clone();
+        if let Id::Str(text) = &id {
+            if text.chars().any(char::is_control) {
+                return self.err(
+                    v.span(),
+                    format!("{field} = {id} holds a control character"),
+                );
+            }
+        }
+        Ok(id)
+    }
+    /// A stiffness: positive and at least [`MIN_STIFFNESS`] (a softer element stretches
+    /// without bound under any load).
+    fn stiffness(&self, field: &str, v: &Spanned<f64>) -> Result<f64, ModelError> {
+        let x = self.positive(field, v)?;
+        if x < MIN_STIFFNESS {
+            return self.err(
+                v.span(),
+                format!("{field} = {} is below {}", Shown(x), Shown(MIN_STIFFNESS)),
+            );
         }
         Ok(x)
     }
@@ -519,7 +565,7 @@ impl Model {
         let mut nodes = Vec::new();
         let mut node_ids = Vec::new();
         for n in &spec.node {
-            let id = n.id.get_ref().clone();
+            let id = lines.id("node.id", &n.id)?;
             if index.insert(id.clone(), nodes.len()).is_some() {
                 return lines.err(n.id.span(), format!("node.id = {id} is a duplicate"));
             }
@@ -542,7 +588,7 @@ impl Model {
         let mut elements = Vec::new();
         let mut element_ids = Vec::new();
         for e in &spec.element {
-            let id = e.id.get_ref().clone();
+            let id = lines.id("element.id", &e.id)?;
             if seen.insert(id.clone(), ()).is_some() {
                 return lines.err(e.id.span(), format!("element.id = {id} is a duplicate"));
             }
@@ -724,7 +770,7 @@ impl Model {
                         unused(f, v, "a linear element")?;
                     }
                     let stiffness = match &e.stiffness {
-                        Some(k) => lines.positive("element.stiffness", k)?,
+                        Some(k) => lines.stiffness("element.stiffness", k)?,
                         None => return lines.err(e.id.span(), format!("element {id}: element.stiffness is required (or curve = \"thelen2003\")")),
                     };
                     let slack_length = match &e.slack_length {
@@ -786,7 +832,7 @@ impl Model {
         let mut joints = Vec::new();
         let mut joint_ids: Vec<Id> = Vec::new();
         for j in &spec.joint {
-            let id = j.id.get_ref().clone();
+            let id = lines.id("joint.id", &j.id)?;
             if joint_ids.contains(&id) {
                 return lines.err(j.id.span(), format!("joint.id = {id} is a duplicate"));
             }

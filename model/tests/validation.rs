@@ -166,3 +166,54 @@ fn each_error_names_its_kind_of_problem() {
     let missing = Model::from_file(std::path::Path::new("/no/such/model.toml"), 8, 8);
     assert_eq!(missing.unwrap_err().problem, Problem::File);
 }
+
+/// Beyond ±1e12 no number describes a tendon network; a stiffness below 1e-12 stretches
+/// without bound; an id holding a control character (a NUL would cut it short for C) is
+/// refused. Each with its line and field.
+#[test]
+fn numbers_beyond_any_network_and_ids_with_control_characters_are_refused() {
+    for (from, to, says) in [
+        ("x = 0.5", "x = 1e300", "node.x = 1e300 is beyond ±1e12"),
+        ("y = 4.0", "y = -2e12", "node.y = -2e12 is beyond ±1e12"),
+        (
+            "fy = -10.0",
+            "fy = -1e13",
+            "load.fy = -1e13 is beyond ±1e12",
+        ),
+        (
+            "stiffness = 300.0\n\n[[element]]",
+            "stiffness = 1e300\n\n[[element]]",
+            "element.stiffness = 1e300 is beyond ±1e12",
+        ),
+        (
+            "stiffness = 300.0\n\n[[element]]",
+            "stiffness = 1e-300\n\n[[element]]",
+            "element.stiffness = 1e-300 is below 1e-12",
+        ),
+        (
+            "id = \"b\"",
+            "id = \"b\\u0000a\"",
+            "node.id = \"b\\0a\" holds a control character",
+        ),
+        (
+            "id = \"t1\"",
+            "id = \"t\\u0007\"",
+            "element.id = \"t\\u{7}\" holds a control character",
+        ),
+    ] {
+        assert!(GOOD.contains(from), "{from}");
+        let text = GOOD.replacen(from, to, 1);
+        let (line, message) = err(&text);
+        assert!(message.contains(says), "{message:?} does not say {says:?}");
+        assert_eq!(
+            line,
+            line_of(&text, to.lines().next().unwrap()),
+            "{message}"
+        );
+    }
+    // The limits themselves are accepted.
+    let text = GOOD
+        .replacen("x = 0.5", "x = 1e12", 1)
+        .replacen("fy = -10.0", "fy = -1e12", 1);
+    Model::parse(&text, "ok.toml", 4, 3).unwrap();
+}
