@@ -167,7 +167,7 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
             "tendon-capi",
             "--no-default-features",
             "--features",
-            "single",
+            "single,small",
             "--target",
             "thumbv7em-none-eabihf",
         ])

@@ -3,6 +3,8 @@
  *
  * Caller-owned memory: give tendon_init_builtin() (or, hosted, tendon_init_file()) a
  * buffer of TENDON_STORAGE_SIZE bytes aligned to TENDON_STORAGE_ALIGN; nothing allocates.
+ * Define TENDON_SINGLE and TENDON_SMALL as the library was built (single precision, the
+ * small capacity): they select the capacity and storage size below.
  * Every function returns a tendon_status; a refused call changes nothing, and
  * tendon_last_message() tells why. Units: m, rad, N, N*m, s; FES mA, us, Hz.
  */
@@ -16,17 +18,59 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#if !defined(TENDON_SMALL)
 // Most nodes a model may have.
 #define TENDON_MAX_NODES 16
+#endif
 
+#if defined(TENDON_SMALL)
+// Most nodes a model may have (the small build: the ECRL transfer and the thesis models).
+#define TENDON_MAX_NODES 8
+#endif
+
+#if !defined(TENDON_SMALL)
 // Most elements a model may have.
 #define TENDON_MAX_ELEMENTS 24
+#endif
 
+#if defined(TENDON_SMALL)
+// Most elements a model may have (the small build).
+#define TENDON_MAX_ELEMENTS 8
+#endif
+
+#if !defined(TENDON_SMALL)
 // Most joints a model may have.
 #define TENDON_MAX_JOINTS 6
+#endif
 
-// Bytes of caller-provided storage for one simulator (enough for either precision).
+#if defined(TENDON_SMALL)
+// Most joints a model may have (the small build).
+#define TENDON_MAX_JOINTS 2
+#endif
+
+#if (!defined(TENDON_SINGLE) && !defined(TENDON_SMALL))
+// Bytes of caller-provided storage for one simulator: exactly the size every init
+// checks for (the double-precision build of the full capacity; define `TENDON_SINGLE`
+// and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
+// mismatch is refused at init, never overrun).
 #define TENDON_STORAGE_SIZE 16384
+#endif
+
+#if (defined(TENDON_SINGLE) && !defined(TENDON_SMALL))
+// Bytes of caller-provided storage (the single-precision build of the full capacity).
+#define TENDON_STORAGE_SIZE 9600
+#endif
+
+#if (!defined(TENDON_SINGLE) && defined(TENDON_SMALL))
+// Bytes of caller-provided storage (the double-precision build of the small capacity).
+#define TENDON_STORAGE_SIZE 6784
+#endif
+
+#if (defined(TENDON_SINGLE) && defined(TENDON_SMALL))
+// Bytes of caller-provided storage (the single-precision build of the small capacity: a
+// small MCU's).
+#define TENDON_STORAGE_SIZE 4288
+#endif
 
 // Alignment the storage must have.
 #define TENDON_STORAGE_ALIGN 8
@@ -174,12 +218,14 @@ enum tendon_status tendon_default_settings(struct tendon_settings *out);
 // Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
 // `TENDON_STORAGE_SIZE`, aligned to `TENDON_STORAGE_ALIGN`); `settings` may be NULL for
 // the defaults. The initial state is the model's equilibrium with every joint at 0 and
-// every muscle at its model-file activation.
+// every muscle at its model-file activation (`TENDON_NO_EQUILIBRIUM` if the solver finds
+// none within `max_iterations`, twice: from the drawn state, then by load increments).
 //
 // `*out` is the handle (it points into `storage`) on success, and also on any failure
 // after the storage itself passed its checks (not NULL, large enough, aligned): then
 // `tendon_last_message(*out)` says why, and every other call on it answers
-// `TENDON_NOT_INITIALISED`.
+// `TENDON_NOT_INITIALISED` — unless the storage held a live simulator, which a refused
+// init leaves as it was (only its message is the refusal's).
 //
 // # Safety
 // `storage` is NULL or writable for `size` bytes and outlives the handle; `settings` is
@@ -445,7 +491,8 @@ enum tendon_status tendon_load_state(struct tendon_simulator *sim,
                                      const uint8_t *bytes,
                                      size_t size);
 
-// Bytes the simulator object needs in this build (≤ `TENDON_STORAGE_SIZE`).
+// Bytes of the storage the simulator uses in this build (at most `TENDON_STORAGE_SIZE`,
+// which is what every init checks for).
 size_t tendon_storage_size(void);
 
 #ifdef __cplusplus

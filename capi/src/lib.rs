@@ -31,13 +31,40 @@ type R = f32;
 type R = f64;
 
 /// Most nodes a model may have.
+#[cfg(not(feature = "small"))]
 pub const TENDON_MAX_NODES: usize = 16;
 /// Most elements a model may have.
+#[cfg(not(feature = "small"))]
 pub const TENDON_MAX_ELEMENTS: usize = 24;
 /// Most joints a model may have.
+#[cfg(not(feature = "small"))]
 pub const TENDON_MAX_JOINTS: usize = 6;
-/// Bytes of caller-provided storage for one simulator (enough for either precision).
+/// Most nodes a model may have (the small build: the ECRL transfer and the thesis models).
+#[cfg(feature = "small")]
+pub const TENDON_MAX_NODES: usize = 8;
+/// Most elements a model may have (the small build).
+#[cfg(feature = "small")]
+pub const TENDON_MAX_ELEMENTS: usize = 8;
+/// Most joints a model may have (the small build).
+#[cfg(feature = "small")]
+pub const TENDON_MAX_JOINTS: usize = 2;
+
+/// Bytes of caller-provided storage for one simulator: exactly the size every init
+/// checks for (the double-precision build of the full capacity; define `TENDON_SINGLE`
+/// and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
+/// mismatch is refused at init, never overrun).
+#[cfg(all(not(feature = "single"), not(feature = "small")))]
 pub const TENDON_STORAGE_SIZE: usize = 16384;
+/// Bytes of caller-provided storage (the single-precision build of the full capacity).
+#[cfg(all(feature = "single", not(feature = "small")))]
+pub const TENDON_STORAGE_SIZE: usize = 9600;
+/// Bytes of caller-provided storage (the double-precision build of the small capacity).
+#[cfg(all(not(feature = "single"), feature = "small"))]
+pub const TENDON_STORAGE_SIZE: usize = 6784;
+/// Bytes of caller-provided storage (the single-precision build of the small capacity: a
+/// small MCU's).
+#[cfg(all(feature = "single", feature = "small"))]
+pub const TENDON_STORAGE_SIZE: usize = 4288;
 /// Alignment the storage must have.
 pub const TENDON_STORAGE_ALIGN: usize = 8;
 
@@ -200,7 +227,12 @@ struct Storage {
     tail: u32,
 }
 
+// The storage size is the simulator's (on a 64-bit host; a 32-bit target's is a little
+// smaller, by its narrower counts and indices), rounded up to 64 bytes.
 const _: () = assert!(core::mem::size_of::<Storage>() <= TENDON_STORAGE_SIZE);
+#[cfg(target_pointer_width = "64")]
+const _: () =
+    assert!(TENDON_STORAGE_SIZE - core::mem::size_of::<Storage>() < 64 + TENDON_STORAGE_SIZE / 8);
 const _: () = assert!(core::mem::align_of::<Storage>() <= TENDON_STORAGE_ALIGN);
 
 /// Writes a message into a fixed buffer, always NUL-terminated; a message too long for it
@@ -254,6 +286,8 @@ enum Refusal {
     UnknownModel(Error),
     /// No item of the list has the id (its first bytes, and how many of them).
     UnknownId(Item, [u8; 64], usize),
+    /// The model has no equilibrium at its initial posture (every joint at 0).
+    Initial(Error),
     /// A panic was caught: a bug in tendon.
     Internal,
     /// The named `bool` argument holds a byte other than 0 or 1.
@@ -266,7 +300,7 @@ enum Refusal {
 impl Refusal {
     fn status(&self) -> tendon_status {
         match self {
-            Refusal::Core(e) => status_of(e),
+            Refusal::Core(e) | Refusal::Initial(e) => status_of(e),
             Refusal::Null(_) => TENDON_NULL_POINTER,
             Refusal::BadState(_) => TENDON_BAD_STATE,
             Refusal::UnknownModel(_) => TENDON_UNKNOWN_MODEL,
@@ -284,6 +318,10 @@ impl Refusal {
                 set_message(buf, format_args!("{e}"))
             }
             Refusal::Internal => set_message(buf, format_args!("{}", text(TENDON_INTERNAL))),
+            Refusal::Initial(e) => set_message(
+                buf,
+                format_args!("at the model's initial posture (every joint at 0): {e}"),
+            ),
             Refusal::UnknownId(item, id, len) => {
                 let id = core::str::from_utf8(&id[..*len]).unwrap_or("(not UTF-8)");
                 let what = item.name();
@@ -297,7 +335,20 @@ impl Refusal {
                 set_message(buf, format_args!("{field} = {v} is not a bool (0 or 1)"))
             }
             #[cfg(feature = "std")]
-            Refusal::Model(_, e) => set_message(buf, format_args!("{e}")),
+            Refusal::Model(_, e) => {
+                // A long path would crowd out the reason: its end is what tells files apart.
+                let mut file = e.file.as_str();
+                let mut cut = "";
+                while file.len() > 60 {
+                    cut = "...";
+                    let next = file.char_indices().nth(1).map_or(file.len(), |(i, _)| i);
+                    file = &file[next..];
+                }
+                match e.line {
+                    0 => set_message(buf, format_args!("{cut}{file}: {}", e.message)),
+                    line => set_message(buf, format_args!("{cut}{file}:{line}: {}", e.message)),
+                }
+            }
         }
     }
 }
@@ -582,7 +633,7 @@ unsafe fn init(
     if storage.is_null() {
         return TENDON_NULL_POINTER;
     }
-    if size < core::mem::size_of::<Storage>() {
+    if size < TENDON_STORAGE_SIZE {
         return TENDON_STORAGE_TOO_SMALL;
     }
     if !aligned(storage as usize) {
@@ -614,10 +665,15 @@ unsafe fn init(
         }
         Err(refusal) => {
             // SAFETY: as above; only the magic and the message (the first fields of the
-            // `repr(C)` storage) are written, through raw field pointers, so no reference
-            // to the rest (which may hold any bytes) is formed.
+            // `repr(C)` storage) are read and written, through raw field pointers, so no
+            // reference to the rest (which may hold any bytes) is formed. A live
+            // simulator there stays as it was (a refused call changes nothing): only its
+            // message becomes the init's reason.
             unsafe {
-                core::ptr::addr_of_mut!((*p).magic).write(FAILED);
+                let magic = core::ptr::addr_of_mut!((*p).magic);
+                if magic.read() != MAGIC {
+                    magic.write(FAILED);
+                }
                 refusal.write(&mut *core::ptr::addr_of_mut!((*p).message));
                 if !out.is_null() {
                     *out = p as *mut tendon_simulator;
@@ -645,19 +701,25 @@ unsafe fn from_spec(
         // bytes (`force_velocity` is a byte, checked by `to_settings`).
         unsafe { *settings }
     };
-    let sim = Sim::from_spec(spec, to_settings(&s, spec.solver.settings())?)?;
+    let sim =
+        Sim::from_spec(spec, to_settings(&s, spec.solver.settings())?).map_err(|e| match e {
+            Error::NotConverged { .. } | Error::StrutInverted { .. } => Refusal::Initial(e),
+            other => Refusal::Core(other),
+        })?;
     Ok((sim, spec.units, ids))
 }
 
 /// Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
 /// `TENDON_STORAGE_SIZE`, aligned to `TENDON_STORAGE_ALIGN`); `settings` may be NULL for
 /// the defaults. The initial state is the model's equilibrium with every joint at 0 and
-/// every muscle at its model-file activation.
+/// every muscle at its model-file activation (`TENDON_NO_EQUILIBRIUM` if the solver finds
+/// none within `max_iterations`, twice: from the drawn state, then by load increments).
 ///
 /// `*out` is the handle (it points into `storage`) on success, and also on any failure
 /// after the storage itself passed its checks (not NULL, large enough, aligned): then
 /// `tendon_last_message(*out)` says why, and every other call on it answers
-/// `TENDON_NOT_INITIALISED`.
+/// `TENDON_NOT_INITIALISED` — unless the storage held a live simulator, which a refused
+/// init leaves as it was (only its message is the refusal's).
 ///
 /// # Safety
 /// `storage` is NULL or writable for `size` bytes and outlives the handle; `settings` is
@@ -1436,10 +1498,33 @@ pub unsafe extern "C" fn tendon_load_state(
     unsafe { with(sim, load) }
 }
 
-/// Bytes the simulator object needs in this build (≤ `TENDON_STORAGE_SIZE`).
+/// Bytes of the storage the simulator uses in this build (at most `TENDON_STORAGE_SIZE`,
+/// which is what every init checks for).
 #[no_mangle]
 pub extern "C" fn tendon_storage_size() -> usize {
     core::mem::size_of::<Storage>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{set_message, MESSAGE};
+
+    #[test]
+    fn a_message_too_long_for_its_buffer_ends_in_an_ellipsis_at_a_character_boundary() {
+        let mut buf = [0xffu8; MESSAGE];
+        let text = "ü".repeat(200); // 400 bytes
+        set_message(&mut buf, format_args!("{text}"));
+        let end = buf.iter().position(|&b| b == 0).unwrap();
+        let shown = core::str::from_utf8(&buf[..end]).unwrap();
+        // Room for the NUL and "...": 252 bytes, 126 two-byte characters.
+        assert_eq!(shown, format!("{}...", "ü".repeat(126)));
+        set_message(&mut buf, format_args!("short"));
+        assert_eq!(&buf[..6], b"short\0");
+        // Exactly the room there is: no ellipsis.
+        let fits = "a".repeat(MESSAGE - 4);
+        set_message(&mut buf, format_args!("{fits}"));
+        assert_eq!(&buf[..MESSAGE - 3], format!("{fits}\0").as_bytes());
+    }
 }
 
 #[cfg(all(not(feature = "std"), not(test)))]

@@ -15,8 +15,8 @@ fn message(sim: *const tendon_simulator) -> String {
     unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_owned()
 }
 
-/// Runs `init` on fresh storage (once on storage that held a live simulator, to show a
-/// failure there leaves no usable simulator behind); returns the status and the message.
+/// Runs `init` on storage that holds a live simulator (which must stay usable: a refused
+/// call changes nothing) and on fresh storage; returns the status and the message.
 fn failed_init(
     init: impl Fn(*mut core::ffi::c_void, *mut *mut tendon_simulator) -> tendon_status,
 ) -> (tendon_status, String) {
@@ -33,10 +33,15 @@ fn failed_init(
     assert_ne!(status, TENDON_OK);
     assert_eq!(sim, storage.cast(), "the handle is written on failure too");
     let said = message(sim);
-    unsafe {
-        assert_eq!(tendon_step(sim, 1e-3), TENDON_NOT_INITIALISED);
-        assert_eq!(tendon_step(live, 1e-3), TENDON_NOT_INITIALISED);
-    }
+    assert_eq!(unsafe { tendon_step(live, 1e-3) }, TENDON_OK, "{said}");
+    // On fresh storage the failed handle answers NOT_INITIALISED and keeps the reason.
+    let mut fresh = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let storage = fresh.0.as_mut_ptr().cast();
+    let mut sim = std::ptr::null_mut();
+    assert_eq!(init(storage, &mut sim), status);
+    assert_eq!(sim, storage.cast(), "the handle is written on failure too");
+    assert_eq!(message(sim), said);
+    assert_eq!(unsafe { tendon_step(sim, 1e-3) }, TENDON_NOT_INITIALISED);
     assert_eq!(
         message(sim),
         said,
@@ -103,6 +108,10 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
                 TENDON_OUT_OF_RANGE,
                 "solver.max_iterations = 0 is outside [1, 10000]",
             ),
+        ),
+        (
+            builtin(0, with(&|s| s.max_iterations = 1)),
+            (TENDON_NO_EQUILIBRIUM, "at the model's initial posture (every joint at 0): no equilibrium found: the solver stopped after 1 iteration with"),
         ),
         (
             builtin(pdm, with(&|s| s.max_iterations = u32::MAX)),
@@ -211,10 +220,10 @@ fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A message longer than the 256-byte buffer ends in "..." and stays UTF-8; a NULL `out`
-/// leaves its message in the storage (the handle is the storage's address).
+/// A long path in a message is cut at its start (the reason stays); a NULL `out` leaves its
+/// message in the storage (the handle is the storage's address).
 #[test]
-fn a_long_message_is_cut_with_an_ellipsis_and_a_null_out_is_named() {
+fn a_long_path_is_cut_at_its_start_and_a_null_out_is_named() {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
     let storage = buf.0.as_mut_ptr().cast::<core::ffi::c_void>();
     let long = format!("/{}é/model.toml", "ü".repeat(200));
@@ -230,13 +239,12 @@ fn a_long_message_is_cut_with_an_ellipsis_and_a_null_out_is_named() {
         )
     };
     assert_eq!(status, TENDON_MODEL_FILE);
+    // A long path is cut at its start, so the reason and the path's end show.
     let msg = message(sim);
-    assert!(
-        msg.ends_with("...") && msg.len() <= 255,
-        "{} bytes: {msg}",
-        msg.len()
-    );
-    assert!(msg.starts_with("/üü"), "{msg}");
+    assert!(msg.starts_with("...üü"), "{msg}");
+    assert!(msg.contains("üé/model.toml: cannot read: "), "{msg}");
+    // The path's last 60 bytes at most: "é/model.toml" (13) and 23 two-byte "ü".
+    assert_eq!(msg.chars().filter(|&c| c == 'ü').count(), 23, "{msg}");
     let m = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
     let status = unsafe {
         tendon_init_builtin(

@@ -163,6 +163,16 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         .args(pkg_of("tendon-static", &prefix, &["--libs"]))
         .arg("-o")
         .arg(&static_bin));
+    // With -static, no shared library at all (the unwinder is libgcc_eh, not libgcc_s).
+    let fully_static = dir.join("posture_sweep_fully_static");
+    run(Command::new("gcc")
+        .args(["-std=c11", "-static"])
+        .args(pkg_of("tendon-static", &prefix, &["--cflags"]))
+        .arg(root().join("examples/c/posture_sweep.c"))
+        .args(pkg_of("tendon-static", &prefix, &["--libs"]))
+        .arg("-o")
+        .arg(&fully_static));
+    assert_eq!(dynamic(&fully_static, "NEEDED"), Vec::<String>::new());
     let needed = dynamic(&static_bin, "NEEDED");
     assert!(
         !needed.iter().any(|n| n.starts_with("libtendon")),
@@ -184,24 +194,38 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display())));
     run(Command::new("cmake").arg("--build").arg(&build));
 
-    let c = run(&mut Command::new(&c_bin));
+    // pkg-config's tendon sets no run path (a relative one would depend on the current
+    // directory): programs linked through it find libtendon.so on the library path.
+    let on_path = |bin: &Path, lib: &Path| {
+        let mut c = Command::new(bin);
+        c.env("LD_LIBRARY_PATH", lib);
+        c
+    };
+    let c = run(&mut on_path(&c_bin, &lib));
     let worst = compare(&c, &dir, "C");
     eprintln!("C posture sweep: 57 postures, worst difference from tendon solve {worst:.1e} (of the 100 N muscle)");
-    for (label, bin) in [
-        ("C++", cpp_bin.clone()),
-        ("CMake shared", build.join("posture_sweep")),
-        ("CMake static", build.join("posture_sweep_static")),
-        ("pkg-config tendon-static", static_bin.clone()),
+    for (label, mut command) in [
+        ("C++", on_path(&cpp_bin, &lib)),
+        ("CMake shared", Command::new(build.join("posture_sweep"))),
+        (
+            "CMake static",
+            Command::new(build.join("posture_sweep_static")),
+        ),
+        ("pkg-config tendon-static", Command::new(&static_bin)),
+        (
+            "pkg-config tendon-static, -static",
+            Command::new(&fully_static),
+        ),
     ] {
         assert_eq!(
-            run(&mut Command::new(&bin)),
+            run(&mut command),
             c,
             "{label} output differs from the C example's"
         );
     }
     // A model file through the hosted entry point gives the same sweep.
     assert_eq!(
-        run(Command::new(&c_bin).arg(root().join("models/thesis/pdm_anatomical.toml"))),
+        run(on_path(&c_bin, &lib).arg(root().join("models/thesis/pdm_anatomical.toml"))),
         c
     );
     for (label, bin) in [("C", &c_bin), ("C++", &cpp_bin)] {
@@ -213,6 +237,7 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
                 "-q",
             ])
             .arg(bin)
+            .env("LD_LIBRARY_PATH", &lib)
             .output()
             .unwrap();
         assert!(
@@ -250,7 +275,7 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         .arg("-o")
         .arg(&rebuilt));
     assert_eq!(
-        run(&mut Command::new(&rebuilt)),
+        run(&mut on_path(&rebuilt, &moved.join("lib"))),
         c,
         "built from the moved prefix"
     );
@@ -267,12 +292,16 @@ fn versions_are_checked_by_find_package(prefix: &Path, dir: &Path) {
         (format!("0.{}", minor + 1), false),
         (format!("{version}.1"), false),
         ("1.0".to_string(), false),
+        ("0".to_string(), false),
+        (format!("0.0...0.{minor}"), true),
+        (format!("0.0...<0.{minor}"), false),
+        (format!("0.{}...0.{}", minor + 1, minor + 2), false),
     ] {
         let project = dir.join(format!("find-{requested}"));
         std::fs::create_dir_all(&project).unwrap();
         std::fs::write(
             project.join("CMakeLists.txt"),
-            format!("cmake_minimum_required(VERSION 3.13)\nproject(probe C)\nfind_package(tendon {requested} REQUIRED)\n"),
+            format!("cmake_minimum_required(VERSION 3.19)\nproject(probe C)\nfind_package(tendon {requested} REQUIRED)\n"),
         )
         .unwrap();
         let out = Command::new("cmake")

@@ -116,7 +116,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 "tendon-capi",
                 "--no-default-features",
                 "--features",
-                "single",
+                "single,small",
                 "--target",
                 "thumbv7em-none-eabihf",
             ])
@@ -150,7 +150,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             data + bss
         );
     }
-    md += "\nCapacities: 16 nodes, 24 elements, 6 joints, f32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints); `cargo xtask size-report`.\n";
+    md += "\nf32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints). Capacities: the Rust firmware's FES simulator 16 nodes, 24 elements, 6 joints; the C ABI's small build (`--features single,small`) 8 nodes, 8 elements, 2 joints; `cargo xtask size-report`.\n";
     if let Some(i) = args.iter().position(|a| a == "--insns") {
         let tool = args
             .get(i + 1)
