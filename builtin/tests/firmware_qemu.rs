@@ -18,20 +18,48 @@ use tendon_crosscheck::{root, run};
 include!("../../examples/firmware-cortex-m/schedule.rs");
 
 fn qemu(elf: &Path) -> String {
+    qemu_on(elf, &["-machine", "mps2-an386", "-cpu", "cortex-m4"])
+}
+
+/// `elf` under QEMU on `machine` (semihosting, 120 s at most).
+fn qemu_on(elf: &Path, machine: &[&str]) -> String {
     run(Command::new("timeout")
+        .args(["120", "qemu-system-arm"])
+        .args(machine)
         .args([
-            "120",
-            "qemu-system-arm",
-            "-machine",
-            "mps2-an386",
-            "-cpu",
-            "cortex-m4",
             "-nographic",
             "-semihosting-config",
             "enable=on,target=native",
             "-kernel",
         ])
         .arg(elf))
+}
+
+/// The C firmware built by CMake with the toolchain file for `cpu`, linking `lib`.
+fn cmake_firmware(cpu: &str, lib: &Path) -> std::path::PathBuf {
+    let fw = root().join("examples/firmware-cortex-m/c");
+    let build = root().join(format!("target/firmware-cmake-{cpu}"));
+    let _ = std::fs::remove_dir_all(&build);
+    run(Command::new("cmake")
+        .arg("-S")
+        .arg(&fw)
+        .arg("-B")
+        .arg(&build)
+        .arg(format!(
+            "-DCMAKE_TOOLCHAIN_FILE={}",
+            fw.join("arm-none-eabi.cmake").display()
+        ))
+        .arg(format!("-DTENDON_CPU={cpu}"))
+        .arg(format!("-DTENDON_LIB={}", lib.display())));
+    run(Command::new("cmake").arg("--build").arg(&build));
+    build.join("tendon-firmware-c.elf")
+}
+
+/// A firmware's output without its stack figure (which depends on the code generated).
+fn results(out: &str) -> Vec<&str> {
+    out.lines()
+        .filter(|l| !l.starts_with("stack_high_water_bytes="))
+        .collect()
 }
 
 /// The host f32 reference: per step (time, activation, force, torque0, torque1).
@@ -206,8 +234,8 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
             );
         }
     }
-    // The same PDM sweep through the C ABI (16 nodes, 24 elements; torques in N·m): the
-    // capacity must not change the result beyond the printed precision.
+    // The same PDM sweep through the C ABI (its small build: 8 nodes, 8 elements; torques in
+    // N·m): the result must be the Rust firmware's to the printed precision.
     let c_pdm: f64 = c_out
         .lines()
         .filter_map(|l| l.strip_prefix("pdm,"))
@@ -218,6 +246,41 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
         (c_pdm - want).abs() <= 1e-5 * want.abs(),
         "C firmware PDM sweep {c_pdm} N·m vs Rust firmware {want} N·m"
     );
+
+    // The same firmware built by CMake with the toolchain file prints the same; so does
+    // the Cortex-M0 build (thumbv6m-none-eabi, soft float: no FPU instruction), run on
+    // QEMU's Cortex-M3 board (which executes ARMv6-M code), bit for bit: IEEE single
+    // arithmetic in software and in the FPU round alike.
+    let m4_lib = root().join("target/thumbv7em-none-eabihf/release/libtendon.a");
+    let m4 = qemu(&cmake_firmware("cortex-m4", &m4_lib));
+    assert_eq!(results(&m4), results(&c_out), "CMake build");
+    run(Command::new(env!("CARGO"))
+        .args([
+            "build",
+            "--release",
+            "--locked",
+            "-p",
+            "tendon-capi",
+            "--no-default-features",
+            "--features",
+            "single,small",
+            "--target",
+            "thumbv6m-none-eabi",
+        ])
+        .current_dir(root()));
+    let m0_elf = cmake_firmware(
+        "cortex-m0",
+        &root().join("target/thumbv6m-none-eabi/release/libtendon.a"),
+    );
+    let disassembly = run(Command::new("arm-none-eabi-objdump").arg("-d").arg(&m0_elf));
+    assert!(
+        !disassembly
+            .lines()
+            .any(|l| l.contains("\tv") && l.contains(".f32")),
+        "the Cortex-M0 image holds FPU instructions"
+    );
+    let m0 = qemu_on(&m0_elf, &["-machine", "mps2-an385"]);
+    assert_eq!(results(&m0), results(&c_out), "Cortex-M0 build");
 
     for (label, out) in [("Rust", &rust_out), ("C", &c_out)] {
         eprintln!(

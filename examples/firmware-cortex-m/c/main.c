@@ -111,7 +111,7 @@ static int run(void) {
 }
 
 int main(void) {
-    printf("tendon C firmware (Cortex-M4F)\n"); /* allocates newlib's stdout buffer first */
+    printf("tendon C firmware\n"); /* allocates newlib's stdout buffer first */
     paint_stack();
     int status = run();
     if (status == 0) status = pdm_sweep();

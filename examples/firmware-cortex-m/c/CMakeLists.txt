@@ -1,0 +1,29 @@
+# The C firmware built with CMake (the Makefile builds the same, for the Cortex-M4F only):
+#   cargo build --release -p tendon-capi --no-default-features --features single,small \
+#     --target thumbv7em-none-eabihf            # or thumbv6m-none-eabi for a Cortex-M0
+#   cmake -S examples/firmware-cortex-m/c -B build-fw \
+#     -DCMAKE_TOOLCHAIN_FILE=examples/firmware-cortex-m/c/arm-none-eabi.cmake \
+#     -DTENDON_CPU=cortex-m4 -DTENDON_LIB=$PWD/target/thumbv7em-none-eabihf/release/libtendon.a
+#   cmake --build build-fw
+#   qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
+#     -semihosting-config enable=on,target=native -kernel build-fw/tendon-firmware-c.elf
+# (a Cortex-M0 image runs on -machine mps2-an385, a Cortex-M3, which executes ARMv6-M code).
+cmake_minimum_required(VERSION 3.13)
+project(tendon_firmware C)
+
+set(TENDON_LIB "" CACHE FILEPATH "libtendon.a built for the target (--features single,small)")
+if(NOT EXISTS "${TENDON_LIB}")
+  message(FATAL_ERROR "TENDON_LIB = '${TENDON_LIB}': build it first (see the top of this file)")
+endif()
+get_filename_component(_tendon_root "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
+
+add_executable(tendon-firmware-c startup.c main.c)
+set_target_properties(tendon-firmware-c PROPERTIES SUFFIX ".elf")
+target_compile_options(tendon-firmware-c PRIVATE -std=c11 -O2 -Wall -Wextra -Werror)
+# The library's build: single precision, the small capacity (the header follows these).
+target_compile_definitions(tendon-firmware-c PRIVATE TENDON_SINGLE TENDON_SMALL)
+target_include_directories(tendon-firmware-c PRIVATE "${_tendon_root}/capi/include")
+target_link_options(tendon-firmware-c PRIVATE
+  -T "${CMAKE_CURRENT_LIST_DIR}/mps2-an386.ld"
+  --specs=rdimon.specs -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments)
+target_link_libraries(tendon-firmware-c PRIVATE "${TENDON_LIB}" m)
