@@ -211,6 +211,10 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
                 .display()
         ))
         .arg(format!("OUT={}", elf.display()))
+        .arg(format!(
+            "CONTROLLER={}",
+            root().join("target/tendon-controller.elf").display()
+        ))
         .arg("-B"));
     let c_out = qemu(&elf);
     let rows: Vec<Vec<f64>> = c_out
@@ -290,4 +294,130 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
         );
     }
     eprintln!("C firmware vs host f32: worst relative difference {worst:.1e}");
+}
+
+/// The ECRL model as the C firmware's small single-precision build holds it, at rest: with
+/// the C ABI's default settings, or with the FES threshold and saturation charges scaled
+/// (the controller's plant: an electrode that recruits less), after `settle` steps without
+/// stimulation.
+fn ecrl_at_rest(fes_scale: f64, settle: usize) -> Simulator<f32, 8, 8, 2> {
+    let spec = tendon_builtin::spec(tendon_builtin::ECRL_TO_TWO_TENDONS).unwrap();
+    let mut settings = SimulatorSettings::<f32> {
+        solver: spec.solver.settings(),
+        ..SimulatorSettings::default()
+    };
+    // As the C program does: the default (a double) scaled, then narrowed.
+    let d = SimulatorSettings::<f64>::default().fes;
+    settings.fes.threshold_charge = (d.threshold_charge * fes_scale) as f32;
+    settings.fes.saturation_charge = (d.saturation_charge * fes_scale) as f32;
+    let mut sim = Simulator::<f32, 8, 8, 2>::from_spec(spec, settings).unwrap();
+    for _ in 0..settle {
+        drive(&mut sim, 0.0, 0.0);
+    }
+    sim
+}
+
+/// One 20 ms period of `sim` at `amplitude` mA (300 µs, 40 Hz) with the index MCP at
+/// `angle`; the index tendon's force after it (N).
+fn drive(sim: &mut Simulator<f32, 8, 8, 2>, amplitude: f64, angle: f64) -> f32 {
+    let stimulation = Stimulation {
+        amplitude: amplitude as f32,
+        pulse_width: 300.0,
+        frequency: 40.0,
+    };
+    sim.set_stimulation(0, stimulation).unwrap();
+    sim.set_joint_angle(0, angle as f32).unwrap();
+    sim.step(0.02).unwrap().solution.force[1]
+}
+
+/// The closed-loop FES controller (`examples/firmware-cortex-m/c/controller.c`) under QEMU.
+/// Checked from outside, by replaying its printed inputs in the host f32 simulator:
+/// - its two plants (the moved electrode) give exactly the forces it prints, so the
+///   tracking it reports is the plant's;
+/// - the open loop's amplitudes drive the nominal model to its target within the
+///   controller's 0.25 N tolerance wherever its trials converged (the model inverse works);
+/// - closed loop, the plant tracks the profile: RMS error below a fifth of the open loop's,
+///   and within 1 N over the last 10 periods of each hold, where the open loop is far off.
+#[test]
+fn the_closed_loop_controller_tracks_a_force_profile_on_a_mismatched_plant() {
+    use tendon_crosscheck::{need, Tool};
+    if !need(
+        Tool::Qemu,
+        "the_closed_loop_controller_tracks_a_force_profile_on_a_mismatched_plant",
+    ) {
+        return;
+    }
+    run(Command::new(env!("CARGO"))
+        .args([
+            "build",
+            "--release",
+            "--locked",
+            "-p",
+            "tendon-capi",
+            "--no-default-features",
+            "--features",
+            "single,small",
+            "--target",
+            "thumbv7em-none-eabihf",
+        ])
+        .current_dir(root()));
+    let elf = root().join("target/tendon-controller-test.elf");
+    run(Command::new("make")
+        .arg("-C")
+        .arg(root().join("examples/firmware-cortex-m/c"))
+        .arg(format!(
+            "TENDON_LIB={}",
+            root()
+                .join("target/thumbv7em-none-eabihf/release/libtendon.a")
+                .display()
+        ))
+        .arg(format!("CONTROLLER={}", elf.display()))
+        .arg(elf.display().to_string())
+        .arg("-B"));
+    let out = qemu(&elf);
+    let rows: Vec<Vec<f64>> = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("ctl,"))
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 75, "{out}");
+    const SETTLE: usize = 25;
+    let (mut closed, mut open) = (ecrl_at_rest(1.3, SETTLE), ecrl_at_rest(1.3, SETTLE));
+    let mut model = ecrl_at_rest(1.0, SETTLE);
+    let (mut sq_closed, mut sq_open) = (0.0, 0.0);
+    for row in &rows {
+        let [k, target, f_closed, f_open, a_closed, a_open, trials, angle] = row[..] else {
+            panic!("{row:?}")
+        };
+        let plant_closed = drive(&mut closed, a_closed, angle);
+        let plant_open = drive(&mut open, a_open, angle);
+        assert_eq!(
+            plant_closed, f_closed as f32,
+            "period {k}: the closed-loop plant"
+        );
+        assert_eq!(plant_open, f_open as f32, "period {k}: the open-loop plant");
+        let nominal = drive(&mut model, a_open, angle) as f64;
+        if trials < 4.0 && a_open > 0.0 && a_open < 20.0 {
+            assert!(
+                (nominal - target).abs() <= 0.25 + 1e-4,
+                "period {k}: the model at the open loop's amplitude gives {nominal} N for {target} N"
+            );
+        }
+        sq_closed += (f_closed - target).powi(2);
+        sq_open += (f_open - target).powi(2);
+        // The last 10 periods of each hold (30 N until period 49, 15 N from 60 on).
+        if (40..50).contains(&(k as usize)) || (65..75).contains(&(k as usize)) {
+            assert!(
+                (f_closed - target).abs() <= 1.0,
+                "period {k}: closed loop {f_closed} N for {target} N"
+            );
+            assert!(
+                (f_open - target).abs() > 5.0,
+                "period {k}: open loop {f_open} N"
+            );
+        }
+    }
+    let (rms_closed, rms_open) = ((sq_closed / 75.0).sqrt(), (sq_open / 75.0).sqrt());
+    eprintln!("closed-loop FES: RMS tracking error {rms_closed:.2} N closed loop, {rms_open:.2} N open loop");
+    assert!(rms_closed < 0.2 * rms_open, "{rms_closed} vs {rms_open}");
 }

@@ -123,6 +123,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .current_dir(&r),
     )?;
     let c_elf = r.join("target/tendon-firmware-c.elf");
+    let controller_elf = r.join("target/tendon-controller.elf");
     output(
         Command::new("make")
             .arg("-C")
@@ -133,6 +134,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
                     .display()
             ))
             .arg(format!("OUT={}", c_elf.display()))
+            .arg(format!("CONTROLLER={}", controller_elf.display()))
             .arg("-B"),
     )?;
     let rust_elf = fw.join("rust/target/thumbv7em-none-eabihf/release/tendon-firmware");
@@ -163,6 +165,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
             ("the same posture, Rust firmware, simulator sized for the model (8 nodes, 8 elements, 2 joints)", &rust_elf, "pdm_step_fitted"),
             ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
+            ("closed-loop FES control period, 20 ms (C controller: model inverse, at most 4 trial steps and a re-step)", &controller_elf, "control_period"),
         ] {
             let (worst, mean, calls) = instructions_per_call(&tool, elf, function)?;
             md += &format!("| {label} | {worst} | {mean} | {calls} |\n");

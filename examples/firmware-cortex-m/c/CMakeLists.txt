@@ -17,13 +17,20 @@ if(NOT EXISTS "${TENDON_LIB}")
 endif()
 get_filename_component(_tendon_root "${CMAKE_CURRENT_LIST_DIR}/../../.." ABSOLUTE)
 
-add_executable(tendon-firmware-c startup.c main.c)
-set_target_properties(tendon-firmware-c PROPERTIES SUFFIX ".elf")
-target_compile_options(tendon-firmware-c PRIVATE -std=c11 -O2 -Wall -Wextra -Werror)
-# The library's build: single precision, the small capacity (the header follows these).
-target_compile_definitions(tendon-firmware-c PRIVATE TENDON_SINGLE TENDON_SMALL)
-target_include_directories(tendon-firmware-c PRIVATE "${_tendon_root}/capi/include")
-target_link_options(tendon-firmware-c PRIVATE
-  -T "${CMAKE_CURRENT_LIST_DIR}/mps2-an386.ld"
-  --specs=rdimon.specs -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments)
-target_link_libraries(tendon-firmware-c PRIVATE "${TENDON_LIB}" m)
+# The FES schedule (main.c) and the closed-loop FES controller (controller.c).
+foreach(program IN ITEMS tendon-firmware-c tendon-controller)
+  if(program STREQUAL "tendon-firmware-c")
+    add_executable(${program} startup.c main.c)
+  else()
+    add_executable(${program} startup.c controller.c)
+  endif()
+  set_target_properties(${program} PROPERTIES SUFFIX ".elf")
+  target_compile_options(${program} PRIVATE -std=c11 -O2 -Wall -Wextra -Werror)
+  # The library's build: single precision, the small capacity (the header follows these).
+  target_compile_definitions(${program} PRIVATE TENDON_SINGLE TENDON_SMALL)
+  target_include_directories(${program} PRIVATE "${_tendon_root}/capi/include")
+  target_link_options(${program} PRIVATE
+    -T "${CMAKE_CURRENT_LIST_DIR}/mps2-an386.ld"
+    --specs=rdimon.specs -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments)
+  target_link_libraries(${program} PRIVATE "${TENDON_LIB}" m)
+endforeach()

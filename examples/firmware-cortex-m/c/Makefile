@@ -5,14 +5,21 @@
 ROOT ?= ../../..
 TENDON_LIB ?= $(ROOT)/target/thumbv7em-none-eabihf/release/libtendon.a
 OUT ?= tendon-firmware-c.elf
+CONTROLLER ?= tendon-controller.elf
 CC = arm-none-eabi-gcc
 # TENDON_SINGLE and TENDON_SMALL: the library's build (single precision, the small capacity).
 CFLAGS = -std=c11 -O2 -Wall -Wextra -Werror -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -I$(ROOT)/capi/include -DTENDON_SINGLE -DTENDON_SMALL
 LDFLAGS = -T mps2-an386.ld --specs=rdimon.specs -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments
 
+all: $(OUT) $(CONTROLLER)
+
 $(OUT): startup.c main.c mps2-an386.ld $(TENDON_LIB)
 	$(CC) $(CFLAGS) $(LDFLAGS) startup.c main.c $(TENDON_LIB) -lm -o $@
 
-.PHONY: clean
+# The closed-loop FES controller (controller.c).
+$(CONTROLLER): startup.c controller.c mps2-an386.ld $(TENDON_LIB)
+	$(CC) $(CFLAGS) $(LDFLAGS) startup.c controller.c $(TENDON_LIB) -lm -o $@
+
+.PHONY: all clean
 clean:
-	rm -f $(OUT)
+	rm -f $(OUT) $(CONTROLLER)
