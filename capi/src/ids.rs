@@ -4,8 +4,6 @@
 //! for C.
 
 use tendon_builtin as builtin;
-#[cfg(feature = "std")]
-use tendon_core::Error;
 
 /// Which list of the model an id is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,9 +71,10 @@ impl Ids {
         }
     }
 
-    /// A model file's ids, or [`Error::CapacityExceeded`] if their text exceeds [`POOL`].
+    /// A model file's ids, or the bytes they need (each with its NUL) if that exceeds
+    /// [`POOL`].
     #[cfg(feature = "std")]
-    pub(crate) fn copied(ids: &::tendon_model::Ids) -> Result<Ids, Error> {
+    pub(crate) fn copied(ids: &::tendon_model::Ids) -> Result<Ids, usize> {
         let lists = [&ids.nodes, &ids.elements, &ids.joints];
         let mut pool = Pool {
             bytes: [0; POOL],
@@ -89,11 +88,7 @@ impl Ids {
             .sum();
         let count: usize = pool.counts.iter().sum();
         if needed > POOL || count > MOST {
-            return Err(Error::CapacityExceeded {
-                field: "ids (bytes of text, each with its NUL)",
-                count: needed,
-                capacity: POOL,
-            });
+            return Err(needed);
         }
         let mut end = 0;
         for (k, id) in lists.iter().flat_map(|l| l.iter()).enumerate() {

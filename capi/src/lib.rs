@@ -372,7 +372,9 @@ fn status_of(e: &Error) -> tendon_status {
     match e {
         Error::NotFinite { .. } => TENDON_NOT_FINITE,
         Error::OutOfRange { .. } => TENDON_OUT_OF_RANGE,
-        Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } => TENDON_INDEX_OUT_OF_RANGE,
+        Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } | Error::WrongNode { .. } => {
+            TENDON_INDEX_OUT_OF_RANGE
+        }
         Error::NotConverged { .. } | Error::StrutInverted { .. } => TENDON_NO_EQUILIBRIUM,
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
         Error::BufferTooSmall { .. } => TENDON_BUFFER_TOO_SMALL,
@@ -594,13 +596,18 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSett
         ..SimulatorSettings::default()
     };
     out.solver.max_iterations = s.max_iterations as usize;
-    out.activation.activation_time_constant =
-        narrow("activation_time_constant", s.activation_time_constant)?;
-    out.activation.deactivation_time_constant =
-        narrow("deactivation_time_constant", s.deactivation_time_constant)?;
-    out.fes.threshold_charge = narrow("fes_threshold_charge", s.fes_threshold_charge)?;
-    out.fes.saturation_charge = narrow("fes_saturation_charge", s.fes_saturation_charge)?;
-    out.fes.frequency_constant = narrow("fes_frequency_constant", s.fes_frequency_constant)?;
+    out.activation.activation_time_constant = narrow(
+        "settings.activation_time_constant",
+        s.activation_time_constant,
+    )?;
+    out.activation.deactivation_time_constant = narrow(
+        "settings.deactivation_time_constant",
+        s.deactivation_time_constant,
+    )?;
+    out.fes.threshold_charge = narrow("settings.fes_threshold_charge", s.fes_threshold_charge)?;
+    out.fes.saturation_charge = narrow("settings.fes_saturation_charge", s.fes_saturation_charge)?;
+    out.fes.frequency_constant =
+        narrow("settings.fes_frequency_constant", s.fes_frequency_constant)?;
     out.fiber_dynamics = match s.force_velocity {
         1 => FiberDynamics::ForceVelocity,
         0 => FiberDynamics::Quasistatic,
@@ -701,12 +708,46 @@ unsafe fn from_spec(
         // bytes (`force_velocity` is a byte, checked by `to_settings`).
         unsafe { *settings }
     };
-    let sim =
-        Sim::from_spec(spec, to_settings(&s, spec.solver.settings())?).map_err(|e| match e {
-            Error::NotConverged { .. } | Error::StrutInverted { .. } => Refusal::Initial(e),
-            other => Refusal::Core(other),
-        })?;
+    let sim = Sim::from_spec(spec, to_settings(&s, spec.solver.settings())?).map_err(built)?;
     Ok((sim, spec.units, ids))
+}
+
+/// Why the simulator was not built, for C: no equilibrium at the initial posture says so,
+/// and a setting is named as the C caller set it (`tendon_settings`' field).
+fn built(e: Error) -> Refusal {
+    let c_name = |field| match field {
+        "solver.max_iterations" => "settings.max_iterations",
+        "activation_time_constant" => "settings.activation_time_constant",
+        "deactivation_time_constant" => "settings.deactivation_time_constant",
+        "threshold_charge" => "settings.fes_threshold_charge",
+        "saturation_charge" => "settings.fes_saturation_charge",
+        "frequency_constant" => "settings.fes_frequency_constant",
+        other => other,
+    };
+    match e {
+        Error::NotConverged { .. } | Error::StrutInverted { .. } => Refusal::Initial(e),
+        Error::NotFinite {
+            field,
+            index,
+            value,
+        } => Refusal::Core(Error::NotFinite {
+            field: c_name(field),
+            index,
+            value,
+        }),
+        Error::OutOfRange {
+            field,
+            value,
+            min,
+            max,
+        } => Refusal::Core(Error::OutOfRange {
+            field: c_name(field),
+            value,
+            min,
+            max,
+        }),
+        other => Refusal::Core(other),
+    }
 }
 
 /// Initialises a simulator for built-in `model` in `storage` (`size` bytes, at least
@@ -776,7 +817,28 @@ pub unsafe extern "C" fn tendon_init_file(
             };
             Refusal::Model(status, e)
         })?;
-        let ids = Ids::copied(&model.ids)?;
+        // The C ABI's own capacities, named with the file as the model's are.
+        let beyond = |message: String| {
+            let e = ::tendon_model::ModelError {
+                file: path.to_string(),
+                line: 0,
+                message,
+                problem: ::tendon_model::Problem::Capacity,
+            };
+            Refusal::Model(TENDON_CAPACITY, e)
+        };
+        if model.joints.len() > TENDON_MAX_JOINTS {
+            return Err(beyond(format!(
+                "joint: {} joints exceed the compiled capacity of {TENDON_MAX_JOINTS}",
+                model.joints.len()
+            )));
+        }
+        let ids = Ids::copied(&model.ids).map_err(|needed| {
+            beyond(format!(
+                "ids: {needed} bytes of text (each id with its NUL) exceed the {} the C ABI keeps",
+                ids::POOL
+            ))
+        })?;
         // SAFETY: `settings` by the contract.
         unsafe { from_spec(&model.spec(), ids, settings) }
     };

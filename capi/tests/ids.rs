@@ -261,7 +261,9 @@ fn ids_beyond_the_storage_are_refused_at_init() {
         .unwrap()
         .to_owned();
     assert!(
-        m.contains("753 entries; the compiled capacity is 640"),
+        m.ends_with(
+            ".toml: ids: 753 bytes of text (each id with its NUL) exceed the 640 the C ABI keeps"
+        ),
         "{m}"
     );
     let _ = std::fs::remove_file(&path);

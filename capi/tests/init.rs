@@ -81,18 +81,18 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             builtin(pdm, with(&|s| s.activation_time_constant = f64::NAN)),
             (
                 TENDON_NOT_FINITE,
-                "activation_time_constant = NaN is not a finite number",
+                "settings.activation_time_constant = NaN is not a finite number",
             ),
         ),
         (
             builtin(pdm, with(&|s| s.fes_frequency_constant = f64::INFINITY)),
-            (TENDON_NOT_FINITE, "frequency_constant = inf"),
+            (TENDON_NOT_FINITE, "settings.fes_frequency_constant = inf"),
         ),
         (
             builtin(pdm, with(&|s| s.deactivation_time_constant = -1.0)),
             (
                 TENDON_OUT_OF_RANGE,
-                "deactivation_time_constant = -1 must be positive",
+                "settings.deactivation_time_constant = -1 must be positive",
             ),
         ),
         (
@@ -106,7 +106,7 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             builtin(pdm, with(&|s| s.max_iterations = 0)),
             (
                 TENDON_OUT_OF_RANGE,
-                "solver.max_iterations = 0 is outside [1, 10000]",
+                "settings.max_iterations = 0 is outside [1, 10000]",
             ),
         ),
         (
@@ -117,7 +117,7 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             builtin(pdm, with(&|s| s.max_iterations = u32::MAX)),
             (
                 TENDON_OUT_OF_RANGE,
-                "solver.max_iterations = 4294967295 is outside [1, 10000]",
+                "settings.max_iterations = 4294967295 is outside [1, 10000]",
             ),
         ),
     ] {
@@ -182,6 +182,11 @@ fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
             "25 elements exceed the compiled capacity of 24",
         ),
         (
+            file("joints.toml", &seven_joints()),
+            TENDON_CAPACITY,
+            "joints.toml: joint: 7 joints exceed the compiled capacity of 6",
+        ),
+        (
             file(
                 "negative.toml",
                 &chain(3, 2).replace("stiffness = 1.0", "stiffness = -1.0"),
@@ -218,6 +223,20 @@ fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
         (TENDON_NULL_POINTER, "path is NULL")
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A muscle origin, a free junction and seven held tips, each tendon's tip on a joint.
+fn seven_joints() -> String {
+    let mut t = String::from(
+        "[[node]]\nid = \"o\"\nx = 0.0\ny = 0.0\nfixed = true\n[[node]]\nid = \"j\"\nx = 1.0\ny = 0.0\n[[element]]\nid = \"m\"\nfrom = \"o\"\nto = \"j\"\nkind = \"tendon\"\nstiffness = 100.0\n",
+    );
+    for i in 0..7 {
+        t += &format!(
+            "[[node]]\nid = \"t{i}\"\nx = 2.0\ny = {}\nfixed = true\n[[element]]\nid = \"e{i}\"\nfrom = \"j\"\nto = \"t{i}\"\nkind = \"tendon\"\nstiffness = 100.0\n[[joint]]\nid = \"q{i}\"\nnode = \"t{i}\"\nmoment_arm = 0.01\naction = \"extensor\"\n",
+            0.1 * i as f64 - 0.3
+        );
+    }
+    t
 }
 
 /// A long path in a message is cut at its start (the reason stays); a NULL `out` leaves its

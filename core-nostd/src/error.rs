@@ -130,6 +130,14 @@ pub enum Error {
     /// A muscle added as a linear element: a muscle's force comes from the Thelen 2003 law
     /// (`Network::add_muscle`), not a stiffness.
     LinearMuscle,
+    /// A node that exists but is of the wrong kind for the call (a free node where a held
+    /// one is needed, a node a joint places where one it does not is needed).
+    WrongNode {
+        /// The node.
+        node: usize,
+        /// What it is, and what to do instead.
+        why: &'static str,
+    },
     /// A count or index that no method produces ([`crate::simulator::Simulator::check_integrity`]):
     /// the memory was overwritten from outside.
     Damaged {
@@ -156,6 +164,7 @@ impl Error {
             Error::StrutInverted { .. } => "equilibrium (only with a strut inverted)",
             Error::NotAMuscle { .. } => "element (not a muscle)",
             Error::LinearMuscle => "element.kind (a muscle needs add_muscle)",
+            Error::WrongNode { .. } => "node (of the wrong kind)",
             Error::BufferTooSmall { field, .. }
             | Error::StateMismatch { field }
             | Error::Damaged { field } => field,
@@ -270,6 +279,7 @@ impl fmt::Display for Error {
             Error::StateMismatch { field } => {
                 write!(f, "the saved state does not belong to this simulator: {field}")
             }
+            Error::WrongNode { node, why } => write!(f, "node {node} {why}"),
             Error::Damaged { field } => write!(
                 f,
                 "the simulator's memory was overwritten since it was initialised: {field} holds an impossible value (initialise it again)"
@@ -323,6 +333,13 @@ mod tests {
             (
                 Error::LinearMuscle,
                 "element.kind (a muscle needs add_muscle)",
+            ),
+            (
+                Error::WrongNode {
+                    node: 1,
+                    why: "is free",
+                },
+                "node (of the wrong kind)",
             ),
         ] {
             assert_eq!(e.field(), field, "{e:?}");

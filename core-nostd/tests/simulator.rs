@@ -300,13 +300,22 @@ fn bad_input_is_an_error_and_changes_nothing() {
         sim.set_joint_angle(1, 10.0_f64.to_radians()).is_err(),
         "only one joint"
     );
-    assert!(
-        sim.set_endpoint_position(1, 0.1, 0.0).is_err(),
-        "node 1 is free"
+    assert_eq!(
+        sim.set_endpoint_position(1, 0.1, 0.0)
+            .unwrap_err()
+            .to_string(),
+        "node 1 is not a held node (free nodes are solved for, not moved)"
     );
-    assert!(
-        sim.set_endpoint_position(2, 0.1, 0.0).is_err(),
-        "node 2 is placed by its joint"
+    assert_eq!(
+        sim.endpoint_force(1).unwrap_err().to_string(),
+        "node 1 is not a held node (only a held node has a support reaction)"
+    );
+    assert_eq!(
+        sim.set_endpoint_position(2, 0.1, 0.0),
+        Err(Error::WrongNode {
+            node: 2,
+            why: "is placed by a joint (set its joint angle instead)"
+        })
     );
     // The drive stayed as it was: the next step continues toward 0.9.
     check(&sim);

@@ -512,17 +512,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 limit: count,
             })?;
         if !n.fixed {
-            return Err(Error::IndexOutOfRange {
-                field: "node (not a held node; free nodes are solved for)",
-                index: node,
-                limit: count,
+            return Err(Error::WrongNode {
+                node,
+                why: "is not a held node (free nodes are solved for, not moved)",
             });
         }
         if self.joints.iter().flatten().any(|j| j.node == node) {
-            return Err(Error::IndexOutOfRange {
-                field: "node (placed by a joint; set its joint angle)",
-                index: node,
-                limit: count,
+            return Err(Error::WrongNode {
+                node,
+                why: "is placed by a joint (set its joint angle instead)",
             });
         }
         let x = finite("endpoint x", x)?;
@@ -757,10 +755,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 let r = self.out().solution.reaction.node(node);
                 Ok([-r[0], -r[1]])
             }
-            Some(_) => Err(Error::IndexOutOfRange {
-                field: "node (not a held node)",
-                index: node,
-                limit: count,
+            Some(_) => Err(Error::WrongNode {
+                node,
+                why: "is not a held node (only a held node has a support reaction)",
             }),
             None => Err(Error::IndexOutOfRange {
                 field: "node",
