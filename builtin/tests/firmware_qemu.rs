@@ -55,11 +55,9 @@ fn cmake_firmware(cpu: &str, lib: &Path) -> std::path::PathBuf {
     build.join("tendon-firmware-c.elf")
 }
 
-/// A firmware's output without its stack figure (which depends on the code generated).
+/// A firmware's output without its stack figures (which depend on the code generated).
 fn results(out: &str) -> Vec<&str> {
-    out.lines()
-        .filter(|l| !l.starts_with("stack_high_water_bytes="))
-        .collect()
+    out.lines().filter(|l| !l.starts_with("stack_")).collect()
 }
 
 /// The host f32 reference: per step (time, activation, force, torque0, torque1).

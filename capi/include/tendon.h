@@ -82,7 +82,8 @@ typedef enum tendon_status {
   TENDON_OK = 0,
   // A pointer argument is NULL.
   TENDON_NULL_POINTER = 1,
-  // The storage is smaller than `TENDON_STORAGE_SIZE`.
+  // The storage is smaller than the library build's `TENDON_STORAGE_SIZE`
+  // (`tendon_build_storage_size()`).
   TENDON_STORAGE_TOO_SMALL = 2,
   // The storage is not aligned to `TENDON_STORAGE_ALIGN`.
   TENDON_STORAGE_MISALIGNED = 3,
@@ -491,9 +492,15 @@ enum tendon_status tendon_load_state(struct tendon_simulator *sim,
                                      const uint8_t *bytes,
                                      size_t size);
 
-// Bytes of the storage the simulator uses in this build (at most `TENDON_STORAGE_SIZE`,
-// which is what every init checks for).
+// Bytes of the storage the simulator uses in this build (at most the build's
+// `TENDON_STORAGE_SIZE`, which is what every init checks for:
+// `tendon_build_storage_size()`).
 size_t tendon_storage_size(void);
+
+// The library build's `TENDON_STORAGE_SIZE`: the bytes every init checks for. Compare it
+// with the header's `TENDON_STORAGE_SIZE` at start-up: they differ when the C program's
+// `TENDON_SINGLE` and `TENDON_SMALL` do not match the library's build.
+size_t tendon_build_storage_size(void);
 
 #ifdef __cplusplus
 }  // extern "C"

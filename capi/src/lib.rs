@@ -116,7 +116,8 @@ pub enum tendon_status {
     TENDON_OK = 0,
     /// A pointer argument is NULL.
     TENDON_NULL_POINTER = 1,
-    /// The storage is smaller than `TENDON_STORAGE_SIZE`.
+    /// The storage is smaller than the library build's `TENDON_STORAGE_SIZE`
+    /// (`tendon_build_storage_size()`).
     TENDON_STORAGE_TOO_SMALL = 2,
     /// The storage is not aligned to `TENDON_STORAGE_ALIGN`.
     TENDON_STORAGE_MISALIGNED = 3,
@@ -497,7 +498,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
     match status {
         TENDON_OK => b"ok\0",
         TENDON_NULL_POINTER => b"a pointer argument is NULL\0",
-        TENDON_STORAGE_TOO_SMALL => b"the storage is smaller than TENDON_STORAGE_SIZE\0",
+        TENDON_STORAGE_TOO_SMALL => {
+            b"the storage is smaller than the library's TENDON_STORAGE_SIZE (tendon_build_storage_size(); do TENDON_SINGLE and TENDON_SMALL match its build?)\0"
+        }
         TENDON_STORAGE_MISALIGNED => b"the storage is not aligned to TENDON_STORAGE_ALIGN\0",
         TENDON_NOT_INITIALISED => {
             b"the simulator was not initialised (call tendon_init_builtin or tendon_init_file)\0"
@@ -1560,11 +1563,20 @@ pub unsafe extern "C" fn tendon_load_state(
     unsafe { with(sim, load) }
 }
 
-/// Bytes of the storage the simulator uses in this build (at most `TENDON_STORAGE_SIZE`,
-/// which is what every init checks for).
+/// Bytes of the storage the simulator uses in this build (at most the build's
+/// `TENDON_STORAGE_SIZE`, which is what every init checks for:
+/// `tendon_build_storage_size()`).
 #[no_mangle]
 pub extern "C" fn tendon_storage_size() -> usize {
     core::mem::size_of::<Storage>()
+}
+
+/// The library build's `TENDON_STORAGE_SIZE`: the bytes every init checks for. Compare it
+/// with the header's `TENDON_STORAGE_SIZE` at start-up: they differ when the C program's
+/// `TENDON_SINGLE` and `TENDON_SMALL` do not match the library's build.
+#[no_mangle]
+pub extern "C" fn tendon_build_storage_size() -> usize {
+    TENDON_STORAGE_SIZE
 }
 
 #[cfg(test)]

@@ -93,4 +93,26 @@ fn storage_fits() {
         TENDON_STORAGE_SIZE
     );
     assert!(tendon_storage_size() <= TENDON_STORAGE_SIZE);
+    assert_eq!(tendon_build_storage_size(), TENDON_STORAGE_SIZE);
+    // The header's number is the one checked: one byte less is refused.
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let mut sim = std::ptr::null_mut();
+    for (size, want) in [
+        (
+            TENDON_STORAGE_SIZE - 1,
+            tendon_status::TENDON_STORAGE_TOO_SMALL,
+        ),
+        (TENDON_STORAGE_SIZE, tendon_status::TENDON_OK),
+    ] {
+        let st = unsafe {
+            tendon_init_builtin(
+                buf.0.as_mut_ptr().cast(),
+                size,
+                0,
+                std::ptr::null(),
+                &mut sim,
+            )
+        };
+        assert_eq!(st, want, "{size} bytes");
+    }
 }

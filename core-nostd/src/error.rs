@@ -298,7 +298,59 @@ impl fmt::Display for Error {
 
 #[cfg(test)]
 mod tests {
-    use super::Error;
+    extern crate std;
+    use super::{Error, Shown};
+    use std::string::ToString;
+
+    #[test]
+    fn numbers_show_plainly_when_short_in_full_when_whole_and_in_exponent_form_otherwise() {
+        for (x, shown) in [
+            (2.5, "2.5"),
+            (0.0, "0"),
+            (-0.001, "-0.001"),
+            (1e-4, "0.0001"),
+            (9.9e-5, "9.9e-5"),
+            (999_999.5, "999999.5"),
+            (1_000_000.5, "1.0000005e6"),
+            (4_294_967_295.0, "4294967295"),
+            (-3e7, "-30000000"),
+            (9_999_999_999.0, "9999999999"),
+            (1e10, "1e10"),
+            (1e300, "1e300"),
+            (f64::MAX, "∞"),
+            (-f64::MAX, "−∞"),
+            (f64::INFINITY, "∞"),
+            (f64::NEG_INFINITY, "−∞"),
+            (f64::NAN, "NaN"),
+        ] {
+            assert_eq!(Shown(x).to_string(), shown, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn an_out_of_range_value_shows_its_limits() {
+        let e = |value, min, max| {
+            Error::OutOfRange {
+                field: "dt (s)",
+                value,
+                min,
+                max,
+            }
+            .to_string()
+        };
+        assert_eq!(
+            e(1e300, 1e-9, 1e3),
+            "dt (s) = 1e300 is outside [1e-9, 1000]"
+        );
+        assert_eq!(
+            e(-1.0, f64::MIN_POSITIVE, f64::MAX),
+            "dt (s) = -1 must be positive"
+        );
+        assert_eq!(
+            e(-1.0, f64::MIN_POSITIVE, 2.0),
+            "dt (s) = -1 must be positive and at most 2"
+        );
+    }
 
     #[test]
     fn each_error_names_its_field_as_static_text() {

@@ -254,6 +254,20 @@ fn bad_input_is_an_error_and_changes_nothing() {
         );
         check(&sim);
     }
+    // The limits themselves are accepted (and changed back below by the drive check).
+    for u in [0.0, 1.0] {
+        sim.set_excitation(0, u).unwrap();
+    }
+    sim.set_excitation(0, 0.9).unwrap();
+    assert_eq!(
+        sim.set_joint_angle(0, 3.5),
+        Err(Error::OutOfRange {
+            field: "joint angle (rad)",
+            value: 3.5,
+            min: -std::f64::consts::PI,
+            max: std::f64::consts::PI
+        })
+    );
     for u in [-0.1, 1.5] {
         assert!(matches!(
             sim.set_excitation(0, u),
@@ -357,6 +371,41 @@ fn an_endpoint_moves_within_ten_extents_of_where_it_is_drawn() {
     ));
     sim.set_endpoint_position(0, -reach, 0.999 * reach).unwrap();
     assert_eq!(sim.network().nodes()[0].x, -reach);
+}
+
+/// The reach is measured from where the node is drawn, in the network's drawn extent (the
+/// larger side of its bounding box): two held nodes at (1, 0) and (2, 0) and a free one at
+/// (1.5, −2) are 1 wide and 2 tall, so (2, 0) may move along x within 2 ± 20 and along y
+/// within ±20.
+#[test]
+fn the_reach_is_ten_extents_from_the_drawn_position_along_each_axis() {
+    let mut net = Network::<f64, 4, 4>::new();
+    let a = net.add_node(1.0, 0.0, true).unwrap();
+    let b = net.add_node(2.0, 0.0, true).unwrap();
+    let c = net.add_node(1.5, -2.0, false).unwrap();
+    net.add_element(a, c, 10.0, tendon_core::network::ElementKind::Tendon)
+        .unwrap();
+    net.add_element(b, c, 10.0, tendon_core::network::ElementKind::Tendon)
+        .unwrap();
+    net.set_load(c, 0.0, -1.0).unwrap();
+    let mut sim = Simulator::<f64, 4, 4, 2>::new(net, &[], SimulatorSettings::default()).unwrap();
+    for (x, y, field, min, max) in [
+        (22.5, 0.0, "endpoint x", -18.0, 22.0),
+        (-18.5, 0.0, "endpoint x", -18.0, 22.0),
+        (2.0, 20.5, "endpoint y", -20.0, 20.0),
+    ] {
+        assert_eq!(
+            sim.set_endpoint_position(b, x, y),
+            Err(Error::OutOfRange {
+                field,
+                value: if field == "endpoint x" { x } else { y },
+                min,
+                max
+            })
+        );
+    }
+    sim.set_endpoint_position(b, 22.0, -20.0).unwrap();
+    sim.set_endpoint_position(b, -18.0, 20.0).unwrap();
 }
 
 /// Time stops at `MAX_TIME` (10⁹ s): a step past it is refused and changes nothing.

@@ -152,6 +152,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
             data + bss
         );
     }
+    md += &format!(
+        "\nThe C firmware's stack: {} B for init (its deepest call), {} B for its 25 steps (each painted afresh).\n",
+        qemu_report(&c_elf, "stack_init_bytes=")?,
+        qemu_report(&c_elf, "stack_step_bytes=")?
+    );
     md += "\nf32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints). Capacities: the Rust firmware's FES simulator 16 nodes, 24 elements, 6 joints; the C ABI's small build (`--features single,small`) 8 nodes, 8 elements, 2 joints; `cargo xtask size-report`.\n";
     if let Some(i) = args.iter().position(|a| a == "--insns") {
         let tool = args

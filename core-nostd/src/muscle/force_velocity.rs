@@ -192,3 +192,59 @@ impl<T: Real> ForceVelocity<T> {
         }
     }
 }
+
+#[cfg(test)]
+mod validation {
+    use super::ForceVelocity;
+    use crate::Error;
+
+    fn with(af: f64, flen: f64, threshold: f64) -> ForceVelocity<f64> {
+        ForceVelocity {
+            af,
+            flen,
+            linear_extrapolation_threshold: threshold,
+        }
+    }
+
+    /// `Af > 0`, `Flen > 1`, and the threshold in (1/`Flen`, 1); NaN is not finite. At
+    /// `Flen = 2` the lower limit is exactly 0.5.
+    #[test]
+    fn each_constant_is_refused_beyond_its_open_interval_and_accepted_inside() {
+        assert_eq!(ForceVelocity::<f64>::default().validate(), Ok(()));
+        for fv in [
+            with(1e-300, 2.0, 0.75),
+            with(0.25, 1.0 + 1e-12, 0.999_999_999_999_9),
+            with(0.25, 2.0, 0.500_000_001),
+        ] {
+            assert_eq!(fv.validate(), Ok(()), "{fv:?}");
+        }
+        for (fv, field, min, max) in [
+            (with(0.0, 2.0, 0.75), "Af", f64::MIN_POSITIVE, f64::MAX),
+            (with(-1.0, 2.0, 0.75), "Af", f64::MIN_POSITIVE, f64::MAX),
+            (with(0.25, 1.0, 0.75), "Flen", 1.0, f64::MAX),
+            (with(0.25, 2.0, 0.5), "fv_linear_extrap_threshold", 0.5, 1.0),
+            (with(0.25, 2.0, 0.4), "fv_linear_extrap_threshold", 0.5, 1.0),
+            (with(0.25, 2.0, 1.0), "fv_linear_extrap_threshold", 0.5, 1.0),
+        ] {
+            match fv.validate() {
+                Err(Error::OutOfRange {
+                    field: f,
+                    min: lo,
+                    max: hi,
+                    ..
+                }) => assert_eq!((f, lo, hi), (field, min, max), "{fv:?}"),
+                other => panic!("{fv:?}: {other:?}"),
+            }
+        }
+        for (fv, field) in [
+            (with(f64::NAN, 2.0, 0.75), "Af"),
+            (with(0.25, f64::INFINITY, 0.75), "Flen"),
+            (with(0.25, 2.0, f64::NAN), "fv_linear_extrap_threshold"),
+        ] {
+            assert!(
+                matches!(fv.validate(), Err(Error::NotFinite { field: f, .. }) if f == field),
+                "{fv:?}"
+            );
+        }
+    }
+}

@@ -690,3 +690,52 @@ fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Thelen2003;
+    use crate::Error;
+
+    /// The pennation at optimal fiber length lies in [0, the maximum pennation angle):
+    /// 0 is a parallel-fibred muscle, the maximum (acos 0.1, where the fixed-width model's
+    /// fiber length would grow without bound) is refused, and so is any angle past it.
+    #[test]
+    fn the_pennation_lies_from_zero_up_to_but_not_at_the_maximum() {
+        let at = |p: f64| Thelen2003::new(300.0, 0.08, 0.22, p);
+        let max = 0.1f64.acos();
+        assert!(at(0.0).is_ok());
+        assert!(at(max - 1e-9).is_ok());
+        for p in [max, max + 0.1, -1e-9] {
+            match at(p) {
+                Err(Error::OutOfRange {
+                    field,
+                    min,
+                    max: limit,
+                    ..
+                }) => {
+                    assert_eq!(
+                        (field, min, limit),
+                        ("pennation_angle_at_optimal", 0.0, max)
+                    )
+                }
+                other => panic!("{p}: {other:?}"),
+            }
+        }
+        assert!(matches!(
+            at(f64::NAN),
+            Err(Error::NotFinite {
+                field: "pennation_angle_at_optimal",
+                ..
+            })
+        ));
+        // Every length and force is positive: 0 is refused, the smallest positive is not.
+        assert!(matches!(
+            Thelen2003::new(0.0, 0.08, 0.22, 0.0),
+            Err(Error::OutOfRange {
+                field: "max_isometric_force",
+                ..
+            })
+        ));
+        assert!(Thelen2003::new(1e-300, 0.08, 0.22, 0.0).is_ok());
+    }
+}

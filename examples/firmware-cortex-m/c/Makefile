@@ -2,13 +2,15 @@
 #   cargo build --release -p tendon-capi --no-default-features --features single,small --target thumbv7em-none-eabihf
 #   make TENDON_LIB=<workspace>/target/thumbv7em-none-eabihf/release/libtendon.a
 #   qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config enable=on,target=native -kernel tendon-firmware-c.elf
+# ROOT: the tendon repository (copied elsewhere, set ROOT, or TENDON_INCLUDE and TENDON_LIB).
 ROOT ?= ../../..
 TENDON_LIB ?= $(ROOT)/target/thumbv7em-none-eabihf/release/libtendon.a
+TENDON_INCLUDE ?= $(ROOT)/capi/include
 OUT ?= tendon-firmware-c.elf
 CONTROLLER ?= tendon-controller.elf
 CC = arm-none-eabi-gcc
 # TENDON_SINGLE and TENDON_SMALL: the library's build (single precision, the small capacity).
-CFLAGS = -std=c11 -O2 -Wall -Wextra -Werror -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -I$(ROOT)/capi/include -DTENDON_SINGLE -DTENDON_SMALL
+CFLAGS = -std=c11 -O2 -Wall -Wextra -Werror -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -I$(TENDON_INCLUDE) -DTENDON_SINGLE -DTENDON_SMALL
 LDFLAGS = -T mps2-an386.ld --specs=rdimon.specs -nostartfiles -Wl,--gc-sections -Wl,--no-warn-rwx-segments
 
 all: $(OUT) $(CONTROLLER)

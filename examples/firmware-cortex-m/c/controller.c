@@ -112,16 +112,21 @@ static int fail(tendon_status s, const tendon_simulator *sim, const char *what) 
 }
 
 int main(void) {
+    if (tendon_build_storage_size() != TENDON_STORAGE_SIZE) {
+        printf("error: the library needs %u bytes of storage, the header says %u: set TENDON_SINGLE and TENDON_SMALL as the library was built\n",
+               (unsigned)tendon_build_storage_size(), (unsigned)TENDON_STORAGE_SIZE);
+        return 2;
+    }
     tendon_settings moved;
     tendon_default_settings(&moved);
     moved.fes_threshold_charge *= 1.3;
     moved.fes_saturation_charge *= 1.3;
-    tendon_simulator *sim[4];
+    tendon_simulator *sim[4] = {NULL, NULL, NULL, NULL};
     for (int i = 0; i < 4; i++) {
         /* 0, 2: the models (default settings); 1, 3: the plants (the moved electrode). */
         tendon_status s = tendon_init_builtin(storage[i], sizeof storage[i], TENDON_MODEL_ECRL_TO_TWO_TENDONS,
                                               i % 2 ? &moved : NULL, &sim[i]);
-        if (s != TENDON_OK) return fail(s, NULL, "init");
+        if (s != TENDON_OK) return fail(s, sim[i], "init");
     }
     if (tendon_state_size() > sizeof saved) return fail(TENDON_BUFFER_TOO_SMALL, NULL, "saved state");
     /* Rest first: the model files start the muscle at its model-file activation, which

@@ -68,7 +68,7 @@ __attribute__((noinline)) static tendon_status pdm_step(tendon_simulator *sim, f
 static int pdm_sweep(void) {
     tendon_simulator *sim = NULL;
     tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_THESIS_PDM, NULL, &sim);
-    if (s != TENDON_OK) return fail(s, NULL, "init pdm");
+    if (s != TENDON_OK) return fail(s, sim, "init pdm");
     for (int k = 0; k < PDM_POSTURES; k++) {
         float angle = (float)k * 0.017453292f;
         if ((s = pdm_step(sim, angle)) != TENDON_OK) return fail(s, sim, "pdm step");
@@ -82,10 +82,15 @@ static int pdm_sweep(void) {
     return 0;
 }
 
+/* The deepest stack of init, and of the steps after it (each painted afresh). */
+static unsigned stack_init, stack_steps;
+
 static int run(void) {
     tendon_simulator *sim = NULL;
     tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_ECRL_TO_TWO_TENDONS, NULL, &sim);
-    if (s != TENDON_OK) return fail(s, NULL, "init");
+    if (s != TENDON_OK) return fail(s, sim, "init");
+    stack_init = stack_high_water();
+    paint_stack();
     printf("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations\n");
     for (int k = 0; k < STEPS; k++) {
         float t = (float)k * DT;
@@ -103,6 +108,7 @@ static int run(void) {
         /* 9 significant digits: every float reads back exactly. */
         printf("%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u\n", k, time, (double)amplitude, (double)angle, act, force, t0, t1, (unsigned)info.iterations);
     }
+    stack_steps = stack_high_water();
     /* Bad input: its own status, and the simulator goes on. */
     if (tendon_step(sim, -1.0) != TENDON_OUT_OF_RANGE) return 1;
     if (tendon_set_joint_angle(sim, 0, NAN) != TENDON_NOT_FINITE) return 1;
@@ -112,10 +118,19 @@ static int run(void) {
 
 int main(void) {
     printf("tendon C firmware\n"); /* allocates newlib's stdout buffer first */
+    /* The header's storage size is the library's only if TENDON_SINGLE and TENDON_SMALL
+       match its build. */
+    if (tendon_build_storage_size() != TENDON_STORAGE_SIZE) {
+        printf("error: the library needs %u bytes of storage, the header says %u: set TENDON_SINGLE and TENDON_SMALL as the library was built\n",
+               (unsigned)tendon_build_storage_size(), (unsigned)TENDON_STORAGE_SIZE);
+        exit(2);
+    }
     paint_stack();
     int status = run();
     if (status == 0) status = pdm_sweep();
-    printf("stack_high_water_bytes=%u\n", stack_high_water());
+    unsigned rest = stack_high_water();
+    printf("stack_init_bytes=%u\nstack_step_bytes=%u\n", stack_init, stack_steps);
+    printf("stack_high_water_bytes=%u\n", stack_init > rest ? stack_init : rest);
     printf("simulator_state_bytes=%u\n", (unsigned)tendon_storage_size());
     exit(status);
 }
