@@ -35,6 +35,22 @@ fn qemu_on(elf: &Path, machine: &[&str]) -> String {
         .arg(elf))
 }
 
+/// The C ABI's static library for `target` as the firmware links it (no_std, single
+/// precision, the small capacity), built; its path.
+fn c_library(target: &str) -> std::path::PathBuf {
+    run(Command::new(env!("CARGO"))
+        .args(["build", "--release", "--locked", "-p", "tendon-capi"])
+        .args([
+            "--no-default-features",
+            "--features",
+            "single,small",
+            "--target",
+            target,
+        ])
+        .current_dir(root()));
+    root().join(format!("target/{target}/release/libtendon.a"))
+}
+
 /// The C firmware built by CMake with the toolchain file for `cpu`, linking `lib`.
 fn cmake_firmware(cpu: &str, lib: &Path) -> std::path::PathBuf {
     let fw = root().join("examples/firmware-cortex-m/c");
@@ -184,30 +200,12 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
     );
 
     // C firmware: the C ABI's static library built no_std for the same target.
-    run(Command::new(env!("CARGO"))
-        .args([
-            "build",
-            "--release",
-            "--locked",
-            "-p",
-            "tendon-capi",
-            "--no-default-features",
-            "--features",
-            "single,small",
-            "--target",
-            "thumbv7em-none-eabihf",
-        ])
-        .current_dir(root()));
+    let m4_lib = c_library("thumbv7em-none-eabihf");
     let elf = root().join("target/tendon-firmware-c.elf");
     run(Command::new("make")
         .arg("-C")
         .arg(fw.join("c"))
-        .arg(format!(
-            "TENDON_LIB={}",
-            root()
-                .join("target/thumbv7em-none-eabihf/release/libtendon.a")
-                .display()
-        ))
+        .arg(format!("TENDON_LIB={}", m4_lib.display()))
         .arg(format!("OUT={}", elf.display()))
         .arg(format!(
             "CONTROLLER={}",
@@ -253,27 +251,9 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
     // the Cortex-M0 build (thumbv6m-none-eabi, soft float: no FPU instruction), run on
     // QEMU's Cortex-M3 board (which executes ARMv6-M code), bit for bit: IEEE single
     // arithmetic in software and in the FPU round alike.
-    let m4_lib = root().join("target/thumbv7em-none-eabihf/release/libtendon.a");
     let m4 = qemu(&cmake_firmware("cortex-m4", &m4_lib));
     assert_eq!(results(&m4), results(&c_out), "CMake build");
-    run(Command::new(env!("CARGO"))
-        .args([
-            "build",
-            "--release",
-            "--locked",
-            "-p",
-            "tendon-capi",
-            "--no-default-features",
-            "--features",
-            "single,small",
-            "--target",
-            "thumbv6m-none-eabi",
-        ])
-        .current_dir(root()));
-    let m0_elf = cmake_firmware(
-        "cortex-m0",
-        &root().join("target/thumbv6m-none-eabi/release/libtendon.a"),
-    );
+    let m0_elf = cmake_firmware("cortex-m0", &c_library("thumbv6m-none-eabi"));
     let disassembly = run(Command::new("arm-none-eabi-objdump").arg("-d").arg(&m0_elf));
     assert!(
         !disassembly
@@ -345,30 +325,12 @@ fn the_closed_loop_controller_tracks_a_force_profile_on_a_mismatched_plant() {
     ) {
         return;
     }
-    run(Command::new(env!("CARGO"))
-        .args([
-            "build",
-            "--release",
-            "--locked",
-            "-p",
-            "tendon-capi",
-            "--no-default-features",
-            "--features",
-            "single,small",
-            "--target",
-            "thumbv7em-none-eabihf",
-        ])
-        .current_dir(root()));
+    let lib = c_library("thumbv7em-none-eabihf");
     let elf = root().join("target/tendon-controller-test.elf");
     run(Command::new("make")
         .arg("-C")
         .arg(root().join("examples/firmware-cortex-m/c"))
-        .arg(format!(
-            "TENDON_LIB={}",
-            root()
-                .join("target/thumbv7em-none-eabihf/release/libtendon.a")
-                .display()
-        ))
+        .arg(format!("TENDON_LIB={}", lib.display()))
         .arg(format!("CONTROLLER={}", elf.display()))
         .arg(elf.display().to_string())
         .arg("-B"));
