@@ -20,8 +20,8 @@ pub enum Tool {
     Python(&'static [&'static str]),
     /// gcc, g++, cmake, pkg-config and valgrind: the C and C++ examples as a C user builds them.
     CToolchain,
-    /// `qemu-system-arm`, `arm-none-eabi-gcc` with newlib and the `thumbv7em-none-eabihf`
-    /// Rust target: the Cortex-M firmware.
+    /// `qemu-system-arm`, `arm-none-eabi-gcc` with newlib, make and cmake, and the
+    /// `thumbv7em-none-eabihf` and `thumbv6m-none-eabi` Rust targets: the Cortex-M firmware.
     Qemu,
 }
 
@@ -44,15 +44,20 @@ impl Tool {
                 .iter()
                 .all(|p| runs(p, &["--version"])),
             Tool::Qemu => {
-                let target = Command::new("rustup")
+                // The Cortex-M4F and Cortex-M0 targets, QEMU, the Arm C toolchain, and make
+                // and cmake (the C firmware is built both ways).
+                let targets = Command::new("rustup")
                     .args(["target", "list", "--installed"])
                     .output()
                     .is_ok_and(|o| {
-                        String::from_utf8_lossy(&o.stdout).contains("thumbv7em-none-eabihf")
+                        let installed = String::from_utf8_lossy(&o.stdout);
+                        installed.contains("thumbv7em-none-eabihf")
+                            && installed.contains("thumbv6m-none-eabi")
                     });
-                target
-                    && runs("qemu-system-arm", &["--version"])
-                    && runs("arm-none-eabi-gcc", &["--version"])
+                targets
+                    && ["qemu-system-arm", "arm-none-eabi-gcc", "make", "cmake"]
+                        .iter()
+                        .all(|p| runs(p, &["--version"]))
             }
         }
     }
@@ -66,7 +71,7 @@ impl Tool {
             ),
             Tool::CToolchain => "apt-get install -y gcc g++ cmake pkg-config valgrind".into(),
             Tool::Qemu => {
-                "apt-get install -y qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi; rustup target add thumbv7em-none-eabihf".into()
+                "apt-get install -y qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi make cmake; rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi".into()
             }
         }
     }
