@@ -1541,9 +1541,10 @@ pub unsafe extern "C" fn tendon_save_state(
     unsafe { with(sim, save) }
 }
 
-/// Restores a state `tendon_save_state` wrote (`size` bytes). A state of another model,
-/// precision or capacity, or damaged bytes, is refused with `TENDON_BAD_STATE` and the
-/// simulator is unchanged.
+/// Restores a state `tendon_save_state` wrote (`size` bytes; bytes after the state's
+/// `tendon_state_size()` are not read). A state of another model (network, joints or
+/// settings), precision or capacity, fewer bytes than the state, or damaged bytes, is
+/// refused with `TENDON_BAD_STATE` and the simulator is unchanged.
 ///
 /// # Safety
 /// `sim` as for every call on a handle; `bytes` is NULL or readable for `size` bytes.
