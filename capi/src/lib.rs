@@ -1589,10 +1589,10 @@ mod tests {
         let mut buf = [0xffu8; MESSAGE];
         let text = "ü".repeat(200); // 400 bytes
         set_message(&mut buf, format_args!("{text}"));
-        let end = buf.iter().position(|&b| b == 0).unwrap();
-        let shown = core::str::from_utf8(&buf[..end]).unwrap();
+        let end = buf.iter().position(|&b| b == 0);
+        let shown = end.and_then(|end| core::str::from_utf8(&buf[..end]).ok());
         // Room for the NUL and "...": 252 bytes, 126 two-byte characters.
-        assert_eq!(shown, format!("{}...", "ü".repeat(126)));
+        assert_eq!(shown, Some(format!("{}...", "ü".repeat(126)).as_str()));
         set_message(&mut buf, format_args!("short"));
         assert_eq!(&buf[..6], b"short\0");
         // Exactly the room there is: no ellipsis.

@@ -298,9 +298,48 @@ impl fmt::Display for Error {
 
 #[cfg(test)]
 mod tests {
-    extern crate std;
     use super::{Error, Shown};
-    use std::string::ToString;
+    use core::fmt::{self, Write};
+
+    /// A value's `Display` text in a fixed buffer: the crate has no allocator, in its tests
+    /// too.
+    struct Text {
+        buf: [u8; 256],
+        len: usize,
+    }
+
+    impl Write for Text {
+        fn write_str(&mut self, s: &str) -> fmt::Result {
+            let end = self.len + s.len();
+            let room = self.buf.get_mut(self.len..end).ok_or(fmt::Error)?;
+            room.copy_from_slice(s.as_bytes());
+            self.len = end;
+            Ok(())
+        }
+    }
+
+    impl PartialEq<&str> for Text {
+        fn eq(&self, other: &&str) -> bool {
+            self.buf.get(..self.len) == Some(other.as_bytes())
+        }
+    }
+
+    impl fmt::Debug for Text {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            let text = self.buf.get(..self.len).unwrap_or(&[]);
+            write!(f, "{:?}", core::str::from_utf8(text))
+        }
+    }
+
+    fn text(value: impl fmt::Display) -> Text {
+        let mut t = Text {
+            buf: [0; 256],
+            len: 0,
+        };
+        // A text longer than the buffer fails the comparison, as it should.
+        let _ = write!(t, "{value}");
+        t
+    }
 
     #[test]
     fn numbers_show_plainly_when_short_in_full_when_whole_and_in_exponent_form_otherwise() {
@@ -323,20 +362,19 @@ mod tests {
             (f64::NEG_INFINITY, "−∞"),
             (f64::NAN, "NaN"),
         ] {
-            assert_eq!(Shown(x).to_string(), shown, "{x:e}");
+            assert_eq!(text(Shown(x)), shown, "{x:e}");
         }
     }
 
     #[test]
     fn an_out_of_range_value_shows_its_limits() {
         let e = |value, min, max| {
-            Error::OutOfRange {
+            text(Error::OutOfRange {
                 field: "dt (s)",
                 value,
                 min,
                 max,
-            }
-            .to_string()
+            })
         };
         assert_eq!(
             e(1e300, 1e-9, 1e3),

@@ -787,22 +787,24 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
 #[cfg(test)]
 mod tests {
     use super::{ElementKind, Network, Triangle};
+    use crate::Error;
 
     /// Two held nodes and a free one joined by two tendons and a strut (one triangle).
-    fn triangle() -> Network<f64, 4, 4> {
+    fn triangle() -> Result<Network<f64, 4, 4>, Error> {
         let mut net = Network::new();
-        let a = net.add_node(0.0, 0.0, true).unwrap();
-        let b = net.add_node(1.0, 0.0, true).unwrap();
-        let c = net.add_node(0.5, 1.0, false).unwrap();
-        net.add_element(a, c, 10.0, ElementKind::Tendon).unwrap();
-        net.add_element(b, c, 10.0, ElementKind::Tendon).unwrap();
-        net.add_element(a, b, 100.0, ElementKind::Strut).unwrap();
-        net
+        let a = net.add_node(0.0, 0.0, true)?;
+        let b = net.add_node(1.0, 0.0, true)?;
+        let c = net.add_node(0.5, 1.0, false)?;
+        net.add_element(a, c, 10.0, ElementKind::Tendon)?;
+        net.add_element(b, c, 10.0, ElementKind::Tendon)?;
+        net.add_element(a, b, 100.0, ElementKind::Strut)?;
+        Ok(net)
     }
 
     #[test]
-    fn a_built_network_is_undamaged_and_each_impossible_count_or_index_is_named() {
-        let net = triangle();
+    fn a_built_network_is_undamaged_and_each_impossible_count_or_index_is_named(
+    ) -> Result<(), Error> {
+        let net = triangle()?;
         assert_eq!(net.damage(), None);
         assert_eq!(net.triangles().len(), 1);
         let damaged = |f: &dyn Fn(&mut Network<f64, 4, 4>)| {
@@ -854,5 +856,6 @@ mod tests {
             }),
             None
         );
+        Ok(())
     }
 }

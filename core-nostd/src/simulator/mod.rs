@@ -846,21 +846,22 @@ mod tests {
     use crate::Error;
 
     /// A load hung from two held nodes by two tendons (a V), with no joint.
-    fn hanging() -> Simulator<f64, 4, 4, 2> {
+    fn hanging() -> Result<Simulator<f64, 4, 4, 2>, Error> {
         let mut net = Network::new();
-        let a = net.add_node(0.0, 0.0, true).unwrap();
-        let b = net.add_node(2.0, 0.0, true).unwrap();
-        let c = net.add_node(1.0, -1.0, false).unwrap();
-        net.add_element(a, c, 10.0, ElementKind::Tendon).unwrap();
-        net.add_element(b, c, 10.0, ElementKind::Tendon).unwrap();
-        net.set_load(c, 0.0, -1.0).unwrap();
-        Simulator::new(net, &[], SimulatorSettings::default()).unwrap()
+        let a = net.add_node(0.0, 0.0, true)?;
+        let b = net.add_node(2.0, 0.0, true)?;
+        let c = net.add_node(1.0, -1.0, false)?;
+        net.add_element(a, c, 10.0, ElementKind::Tendon)?;
+        net.add_element(b, c, 10.0, ElementKind::Tendon)?;
+        net.set_load(c, 0.0, -1.0)?;
+        Simulator::new(net, &[], SimulatorSettings::default())
     }
 
     #[test]
-    fn a_built_simulator_is_sound_and_each_impossible_count_or_index_is_named() {
-        let mut sim = hanging();
-        sim.step(1e-3).unwrap();
+    fn a_built_simulator_is_sound_and_each_impossible_count_or_index_is_named() -> Result<(), Error>
+    {
+        let mut sim = hanging()?;
+        sim.step(1e-3)?;
         assert_eq!(sim.check_integrity(), Ok(()));
         let damaged = |f: &dyn Fn(&mut Simulator<f64, 4, 4, 2>)| {
             let mut s = sim;
@@ -910,5 +911,6 @@ mod tests {
         assert_eq!(damaged(&|s| s.joints[1] = Some(joint(2))), None);
         assert_eq!(damaged(&|s| s.current = 2), Some("current output buffer"));
         assert_eq!(damaged(&|s| s.current = 1), None);
+        Ok(())
     }
 }
