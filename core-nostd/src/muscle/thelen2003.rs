@@ -306,29 +306,6 @@ impl<T: Real> Thelen2003<T> {
                 dt,
             } => {
                 let scale = dt * self.max_contraction_velocity * lopt;
-                // Gauss–Legendre nodes and weights on [−1, 1].
-                const X: [f64; 5] = [
-                    0.0,
-                    -0.538_469_310_105_683_1,
-                    0.538_469_310_105_683_1,
-                    -0.906_179_845_938_664,
-                    0.906_179_845_938_664,
-                ];
-                const W: [f64; 5] = [
-                    0.568_888_888_888_888_9,
-                    0.478_628_670_499_366_5,
-                    0.478_628_670_499_366_5,
-                    0.236_926_885_056_189_1,
-                    0.236_926_885_056_189_1,
-                ];
-                // The integrand fal·(f_v − 1) is analytic between the curve's formula
-                // changes, so the interval [l0, lm] is split at the change: first the
-                // rational branch (concentric or eccentric) from v = 0, then the linear
-                // extension. The rational branch has a pole at distance `d` (in v) beyond
-                // v = 0, so its piece is cut geometrically toward l0 (halves) until the
-                // innermost sub-piece is no wider than d; every sub-piece then sees the
-                // pole at least its own width away, where 5-point Gauss–Legendre is good to
-                // ~1e-8 relative. Slow motion (span ≤ d) needs one piece; 20 levels at most.
                 let (vj0, vj1) = self.force_velocity.joints(a);
                 let lengthening = lm > l0;
                 let join = l0 + scale * if lengthening { vj1 } else { vj0 };
@@ -341,24 +318,26 @@ impl<T: Real> Thelen2003<T> {
                     self.active_force_length(l / lopt)
                         * (self.force_velocity.multiplier(a, (l - l0) / scale) - T::ONE)
                 };
+                // 5-point Gauss–Legendre on [p0, p1] (Abramowitz & Stegun 25.4.30), the
+                // symmetric nodes paired. Written out rather than looped over tables: the
+                // constants then fold to `T` at compile time, where a loop over `f64`
+                // tables converted each on every call (software `f64` on the Cortex-M4F).
                 let gauss = |p0: T, p1: T| {
                     let (mid, half) = (T::from_f64(0.5) * (p0 + p1), T::from_f64(0.5) * (p1 - p0));
-                    let mut piece = T::ZERO;
-                    for k in 0..5 {
-                        piece += T::from_f64(W[k]) * g(mid + half * T::from_f64(X[k]));
-                    }
+                    let (x1, x2) = (
+                        half * T::from_f64(0.538_469_310_105_683_1),
+                        half * T::from_f64(0.906_179_845_938_664),
+                    );
+                    let piece = T::from_f64(0.568_888_888_888_888_9) * g(mid)
+                        + T::from_f64(0.478_628_670_499_366_5) * (g(mid - x1) + g(mid + x1))
+                        + T::from_f64(0.236_926_885_056_189_1) * (g(mid - x2) + g(mid + x2));
                     half * piece
                 };
                 let mut extra = T::ZERO;
                 if c != l0 {
                     let span = ((c - l0) / scale).abs();
                     let d = self.force_velocity.pole_distance(a, lengthening);
-                    let ratio = (span / d).to_f64();
-                    let levels = if ratio > 1.0 {
-                        (libm::ceil(libm::log2(ratio)) as usize).min(20)
-                    } else {
-                        0
-                    };
+                    let levels = halvings(span / d, 20);
                     let mut outer = T::ONE;
                     for j in 0..=levels {
                         let inner = if j == levels {
@@ -373,8 +352,7 @@ impl<T: Real> Thelen2003<T> {
                 if c != lm {
                     // The linear extension: fal varies on the scale of l_opt; pieces of at
                     // most l_opt/4 keep the quadrature exact to rounding.
-                    let pieces = ((lm - c).abs() / (T::from_f64(0.25) * lopt)).to_f64();
-                    let n = (libm::ceil(pieces) as usize).clamp(1, 16);
+                    let n = ceiling((lm - c).abs() / (T::from_f64(0.25) * lopt), 16);
                     for i in 0..n {
                         let (t0, t1) = (
                             T::from_usize(i) / T::from_usize(n),
@@ -651,6 +629,28 @@ impl<T: Real> Thelen2003<T> {
     }
 }
 
+/// `⌈log₂ ratio⌉` (0 for a ratio up to 1 or NaN), at most `max`: how many times `ratio`
+/// halves to 1 or less, counted by exact halvings (`log2` works in `f64`, software on the
+/// Cortex-M4F).
+fn halvings<T: Real>(mut ratio: T, max: usize) -> usize {
+    let mut n = 0;
+    while ratio > T::ONE && n < max {
+        ratio *= T::from_f64(0.5);
+        n += 1;
+    }
+    n
+}
+
+/// `⌈x⌉` clamped to `1…max` (1 for NaN), counted in `T` rather than through `f64` and
+/// `ceil`.
+fn ceiling<T: Real>(x: T, max: usize) -> usize {
+    let mut n = 1;
+    while T::from_usize(n) < x && n < max {
+        n += 1;
+    }
+    n
+}
+
 /// One step of a safeguarded Newton iteration on the bracket `(lo, hi)`: the Newton point
 /// if `usable` and inside the bracket, else the bisection point; and whether the Newton
 /// step was below roundoff (the root resolved as far as the arithmetic allows).
@@ -693,8 +693,97 @@ fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::Thelen2003;
+    use super::{ceiling, halvings, FiberMotion, Thelen2003};
     use crate::Error;
+
+    /// The quadrature's piece counts against their closed forms, ⌈log₂ r⌉ and ⌈x⌉, at and
+    /// around powers of two and integers, at their caps, and for NaN.
+    #[test]
+    fn the_piece_counts_are_their_ceilings_within_their_caps() {
+        for (r, n) in [
+            (0.5, 0),
+            (1.0, 0),
+            (1.0 + 1e-15, 1),
+            (2.0, 1),
+            (2.0 + 4e-15, 2),
+            (3.0, 2),
+            (1024.0, 10),
+            (1025.0, 11),
+            (1e6, 20),
+            (1e300, 20),
+            (f64::NAN, 0),
+        ] {
+            assert_eq!(halvings(r, 20), n, "halvings({r})");
+            if f64::from(r as f32) == r {
+                assert_eq!(halvings(r as f32, 20), n, "halvings({r}) in f32");
+            }
+        }
+        for (x, n) in [
+            (0.0, 1),
+            (0.5, 1),
+            (1.0, 1),
+            (1.0 + 1e-15, 2),
+            (2.5, 3),
+            (15.0, 15),
+            (15.5, 16),
+            (16.0, 16),
+            (1e9, 16),
+            (f64::NAN, 1),
+        ] {
+            assert_eq!(ceiling(x, 16), n, "ceiling({x})");
+        }
+    }
+
+    /// With motion, the fiber energy is the work of the fiber force: `E(l_m) − E(l₀) =
+    /// ∫_{l₀}^{l_m} F_m dl` (what makes it a merit function for the line search), checked
+    /// against composite Simpson with 40 000 panels of the force itself (each panel ~1e-6
+    /// of l_opt, so its error, also across the force–velocity curve's kinks, is far below
+    /// the tolerance): slow and fast shortening and lengthening, past the rational
+    /// branch's end into its linear extension, at low and full activation.
+    #[test]
+    fn the_moving_fiber_energy_is_the_work_of_the_fiber_force() -> Result<(), Error> {
+        let m = Thelen2003::new(300.0, 0.08, 0.22, 0.0)?;
+        let simpson = |a: f64, motion: FiberMotion<f64>, l0: f64, lm: f64| {
+            let panels = 40_000;
+            let h = (lm - l0) / f64::from(panels);
+            let f = |l: f64| m.fiber_force(l, a, motion).0;
+            let mut sum = f(l0) + f(lm);
+            for i in 1..panels {
+                let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+                sum += w * f(l0 + h * f64::from(i));
+            }
+            sum * h / 3.0
+        };
+        // (activation, dt, previous length, new length): the velocity (lm − l0)/dt runs
+        // from 0.2 to 50 l_opt/s (V_max is 10), shortening and lengthening.
+        let cases = [
+            (1.0, 0.02, 0.08, 0.0797),
+            (1.0, 0.02, 0.08, 0.0803),
+            (0.3, 0.001, 0.08, 0.079),
+            (0.3, 0.001, 0.08, 0.081),
+            (1.0, 0.001, 0.09, 0.086),
+            (1.0, 0.001, 0.07, 0.074),
+            (0.05, 0.0005, 0.085, 0.083),
+            (0.6, 0.02, 0.06, 0.1),
+            (0.6, 0.02, 0.1, 0.05),
+            // A whole optimal length in one step: most of it on the linear extension.
+            (1.0, 0.02, 0.05, 0.13),
+            (1.0, 0.02, 0.13, 0.05),
+        ];
+        for (a, dt, l0, lm) in cases {
+            let motion = FiberMotion::BackwardEuler {
+                previous_fiber_length: l0,
+                dt,
+            };
+            let work = m.fiber_energy(lm, a, motion) - m.fiber_energy(l0, a, motion);
+            let want = simpson(a, motion, l0, lm);
+            assert!(
+                (work - want).abs() <= 1e-8 * 300.0 * (lm - l0).abs(),
+                "a {a}, dt {dt}, {l0} → {lm}: {work} vs Simpson {want}"
+            );
+        }
+        Ok(())
+    }
 
     /// The pennation at optimal fiber length lies in [0, the maximum pennation angle):
     /// 0 is a parallel-fibred muscle, the maximum (acos 0.1, where the fixed-width model's
