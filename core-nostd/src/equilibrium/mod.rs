@@ -10,9 +10,10 @@
 //!
 //! Newton's method on `Π`:
 //! - the step solves `(K + μI)·Δ = r` by an LDLᵀ (Cholesky) factorisation.
-//!   `μ = 1e-10·max diag K` so that zero-stiffness modes (an all-slack branch, the
-//!   lateral mode of a straight stress-free cable, a floating node) give a finite step
-//!   instead of a singular factorisation; the residual has no component along a truly
+//!   `μ = 1e-10·max diag K` (at least twice the pivot floor `n·ε·max diag K`, under
+//!   which a pivot counts as zero; that binds only in f32) so that zero-stiffness modes
+//!   (an all-slack branch, the lateral mode of a straight stress-free cable, a floating
+//!   node) give a finite step instead of a singular factorisation; the residual has no component along a truly
 //!   free mode, so such a node does not move. A strut in compression adds negative
 //!   geometric stiffness; if it makes `K` indefinite, that part is dropped (the rest is
 //!   positive semidefinite, so `Δ` stays a descent direction), and only if that fails

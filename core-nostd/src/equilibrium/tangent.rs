@@ -128,7 +128,10 @@ pub(super) fn newton_step<
         maxdiag = T::ONE;
     }
     let floor = T::from_usize(n) * T::EPSILON * maxdiag;
-    let mu0 = maxdiag * T::from_f64(1e-10);
+    // At least twice the pivot floor: a smaller shift cannot make a singular tangent's
+    // pivots pass the floor, so it would only spend a factorisation. That decides in f32
+    // (floor ~1e-6·maxdiag at 4 free nodes); in f64 the floor is far below 1e-10·maxdiag.
+    let mu0 = (maxdiag * T::from_f64(1e-10)).max(floor + floor);
     let mut ok = ldlt_blocks(k, free, mu0, floor);
     // Then the positive-semidefinite part with μ₀, 100μ₀, … (twelve shifts in all).
     let (mut mu, retries) = if first == TangentPart::Consistent {
