@@ -62,14 +62,18 @@ fn qemu_report(elf: &Path, key: &str) -> Result<String, String> {
         .ok_or(format!("{key} missing"))
 }
 
-/// Instructions per call of `function` in `elf`: the worst call, the mean, and the number
-/// of calls (the tool reports the total inside the call windows, their number, and the
-/// smallest and largest window). The worst call is what a control period must allow.
-fn instructions_per_call(
-    tool: &Path,
-    elf: &Path,
-    function: &str,
-) -> Result<(u64, u64, u64), String> {
+/// Instructions per call of `function` in `elf`, over every call of the firmware's run:
+/// the smallest, the median and the largest call, and the number of calls (the tool
+/// prints each call's count after `per-window`). The largest is what a control period
+/// must allow.
+struct PerCall {
+    min: u64,
+    median: u64,
+    max: u64,
+    calls: usize,
+}
+
+fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<PerCall, String> {
     let out = output(Command::new(tool).arg(elf).arg(function).args([
         "--",
         "qemu-system-arm",
@@ -81,21 +85,26 @@ fn instructions_per_call(
         "-semihosting-config",
         "enable=on,target=native",
     ]))?;
-    let field = |key: &str| {
-        out.split_whitespace()
-            .find_map(|w| w.strip_prefix(key))
-            .and_then(|v| v.parse::<u64>().ok())
-            .ok_or(format!("{function}: no {key} in {out}"))
-    };
-    let (windows, insns, worst) = (
-        field("windows=")?,
-        field("insns_in_windows=")?,
-        field("max=")?,
-    );
-    if windows == 0 {
+    let mut per: Vec<u64> = out
+        .lines()
+        .find_map(|l| l.split("per-window").nth(1))
+        .ok_or(format!("{function}: no per-window counts in {out}"))?
+        .split_whitespace()
+        .map(|w| {
+            w.parse::<u64>()
+                .map_err(|e| format!("{function}: {w}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    per.sort_unstable();
+    let (Some(&min), Some(&max)) = (per.first(), per.last()) else {
         return Err(format!("{function}: never called"));
-    }
-    Ok((worst, insns / windows, windows))
+    };
+    Ok(PerCall {
+        min,
+        median: per[per.len() / 2],
+        max,
+        calls: per.len(),
+    })
 }
 
 pub fn run(args: &[String]) -> Result<(), String> {
@@ -164,7 +173,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .filter(|a| !a.starts_with("--"))
             .map(PathBuf::from)
             .unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
-        md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions, worst call | mean | calls |\n|---|---|---|---|\n";
+        md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions: least call | median | worst call | calls |\n|---|---|---|---|---|\n";
         for (label, elf, function) in [
             ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", &rust_elf, "thesis_pdm_posture"),
             ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
@@ -172,8 +181,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
             ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
             ("closed-loop FES control period, 20 ms (C controller: model inverse, at most 4 trial steps and a re-step)", &controller_elf, "control_period"),
         ] {
-            let (worst, mean, calls) = instructions_per_call(&tool, elf, function)?;
-            md += &format!("| {label} | {worst} | {mean} | {calls} |\n");
+            let c = instructions_per_call(&tool, elf, function)?;
+            md += &format!(
+                "| {label} | {} | {} | {} | {} |\n",
+                c.min, c.median, c.max, c.calls
+            );
         }
         md += &format!(
             "\n`cargo xtask size-report --insns` ({}).\n",
