@@ -258,4 +258,36 @@ mod tests {
             }
         }
     }
+
+    /// A stress-free cable's lateral mode is a zero pivot: the step along it is the load
+    /// over the shift, so it shows the shift taken. That is 1e-10 of the diagonal in f64,
+    /// and in f32 twice the pivot floor `n·ε·max diag` (n = 2 DOFs), the first shift that
+    /// can pass it (1e-10 and 1e-8 of the diagonal cannot).
+    fn lateral_step<T: Real>() -> Result<(T, T), crate::Error> {
+        let mut net: Network<T, 2, 1> = Network::new();
+        net.add_node(T::ZERO, T::ZERO, true)?;
+        net.add_node(T::ONE, T::ZERO, false)?;
+        let k = T::from_f64(300.0);
+        net.add_element_with_slack_length(0, 1, k, ElementKind::Tendon, Some(T::ONE))?;
+        net.set_load(1, T::ZERO, T::ONE)?;
+        let mut x = DofVector::filled(T::ZERO);
+        x.set_node(1, [T::ONE, T::ZERO]);
+        let mut ev: Evaluation<T, 2, 1> = Evaluation::empty();
+        evaluate_into(&net, &x, &Loads::of(&net, T::ONE), Laws::Linear, &mut ev);
+        let mut m: DofMatrix<T, 1> = DofMatrix::filled(T::ZERO);
+        let (_, step) = newton_step(&net, &ev, &[usize::MAX, 0], &[1], &mut m)
+            .ok_or(crate::Error::Damaged { field: "no step" })?;
+        Ok((step.get(1), k))
+    }
+
+    #[test]
+    fn a_zero_pivot_takes_the_smallest_shift_that_passes_the_floor() -> Result<(), crate::Error> {
+        let (step, k) = lateral_step::<f64>()?;
+        let want = 1.0 / (1e-10 * k);
+        assert!((step - want).abs() <= 1e-9 * want, "f64: {step} vs {want}");
+        let (step, k) = lateral_step::<f32>()?;
+        let want = 1.0 / (4.0 * f32::EPSILON * k);
+        assert!((step - want).abs() <= 1e-5 * want, "f32: {step} vs {want}");
+        Ok(())
+    }
 }
