@@ -985,8 +985,9 @@ pub unsafe extern "C" fn tendon_set_excitation(
     }
 }
 
-/// Drives muscle element `element` by FES: pulse amplitude (mA), pulse width (µs),
-/// frequency (Hz), none negative.
+/// Drives muscle element `element` by FES: pulse amplitude (mA, 0 to 200), pulse width
+/// (µs, 0 to 10 000, and at most the period between pulses: width × frequency ≤ 10⁶),
+/// frequency (Hz, 0 to 1000).
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -1005,9 +1006,9 @@ pub unsafe extern "C" fn tendon_set_stimulation(
     unsafe {
         with(sim, |s| {
             let stimulation = Stimulation {
-                amplitude: narrow("stimulation.amplitude", amplitude_ma)?,
-                pulse_width: narrow("stimulation.pulse_width", pulse_width_us)?,
-                frequency: narrow("stimulation.frequency", frequency_hz)?,
+                amplitude: narrow("stimulation.amplitude (mA)", amplitude_ma)?,
+                pulse_width: narrow("stimulation.pulse_width (us)", pulse_width_us)?,
+                frequency: narrow("stimulation.frequency (Hz)", frequency_hz)?,
             };
             s.sim
                 .set_stimulation(element as usize, stimulation)
@@ -1505,7 +1506,10 @@ pub extern "C" fn tendon_state_size() -> usize {
 /// `tendon_state_size()`); `*written` is the number of bytes (with
 /// `TENDON_BUFFER_TOO_SMALL`: the number needed). `tendon_load_state` on a
 /// simulator of the same model and build restores it, and stepping on from there gives
-/// the same outputs, bit for bit, as stepping on from here.
+/// the same outputs, bit for bit, as stepping on from here. Every byte is written, and
+/// the bytes are a function of the state alone: the same state (reached by the same calls,
+/// or loaded) saves the same bytes, so a CRC of them checks a state. The storage itself
+/// is no such image (its padding and spare buffers vary from call to call).
 ///
 /// # Safety
 /// `sim` as for every call on a handle; `out` is NULL or writable for `size` bytes;

@@ -74,7 +74,9 @@ fn activation_never_leaves_its_range_and_bad_input_is_refused() {
 
 /// Regression (a new user's C program): a pulse frequency whose square overflows (1e200 Hz)
 /// made the force–frequency factor ∞/∞ = NaN, accepted by `set_stimulation` and refused
-/// at every later step. The factor tends to 1; closed form (λν)²/(1 + (λν)²).
+/// at every later step. The factor tends to 1; closed form (λν)²/(1 + (λν)²). Such a
+/// stimulation is now refused at `set_stimulation` (above 1000 Hz), and the factor
+/// still saturates for any frequency.
 #[test]
 fn an_enormous_frequency_saturates_instead_of_nan() {
     let f = FesModel::<f64>::default();
@@ -89,12 +91,21 @@ fn an_enormous_frequency_saturates_instead_of_nan() {
     }
     let f32m = FesModel::<f32>::default();
     assert_eq!(f32m.frequency_factor(1e30), 1.0);
-    let e = f
-        .excitation(&Stimulation {
-            amplitude: 8.0,
-            pulse_width: 300.0,
-            frequency: 1e200,
-        })
-        .unwrap();
-    assert!(e.is_finite() && (0.0..=1.0).contains(&e), "{e}");
+    // A stimulation that fast is refused, by name and limit, rather than saturated.
+    let refused = f.excitation(&Stimulation {
+        amplitude: 8.0,
+        pulse_width: 300.0,
+        frequency: 1e200,
+    });
+    assert!(
+        matches!(
+            refused,
+            Err(tendon_core::Error::OutOfRange {
+                field: "stimulation.frequency (Hz)",
+                max: 1000.0,
+                ..
+            })
+        ),
+        "{refused:?}"
+    );
 }

@@ -263,7 +263,8 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     None,
                     None,
                 );
-                t.add(
+                let limits = tendon_core::muscle::fes::Stimulation::<f64>::limits_si();
+                let v = t.add(
                     format!("muscle.{p}.fes.amplitude"),
                     "FES pulse amplitude",
                     Real,
@@ -272,9 +273,10 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     0.0,
                     Some("A"),
                     Some("mA"),
-                )
-                .min = Some(0.0);
-                t.add(
+                );
+                v.min = Some(0.0);
+                v.max = Some(limits.0);
+                let v = t.add(
                     format!("muscle.{p}.fes.pulse_width"),
                     "FES pulse width",
                     Real,
@@ -283,9 +285,10 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     0.0,
                     Some("s"),
                     Some("us"),
-                )
-                .min = Some(0.0);
-                t.add(
+                );
+                v.min = Some(0.0);
+                v.max = Some(limits.1);
+                let v = t.add(
                     format!("muscle.{p}.fes.frequency"),
                     "FES pulse frequency",
                     Real,
@@ -294,8 +297,9 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     0.0,
                     Some("Hz"),
                     None,
-                )
-                .min = Some(0.0);
+                );
+                v.min = Some(0.0);
+                v.max = Some(limits.2);
                 t.add(
                     format!("muscle.{p}.force"),
                     "Muscle force (tension positive)",

@@ -40,14 +40,42 @@ pub struct Stimulation<T> {
     pub frequency: T,
 }
 
+/// Largest pulse amplitude accepted (mA): above every stimulator's range (surface
+/// stimulators reach about 150 mA, implanted ones tens of mA).
+pub const MAX_AMPLITUDE: f64 = 200.0;
+
+/// Largest pulse width accepted (µs): 10 ms, ten times the longest FES pulse in use.
+pub const MAX_PULSE_WIDTH: f64 = 10_000.0;
+
+/// Largest pulse frequency accepted (Hz): FES trains run at 1–100 Hz; kilohertz currents
+/// block a nerve instead of recruiting it, which the force–frequency relation does not
+/// describe.
+pub const MAX_FREQUENCY: f64 = 1_000.0;
+
+/// Microseconds per second (a pulse of `w` µs at `ν` Hz fits its period when `w·ν ≤ 10⁶`).
+const US_PER_S: f64 = 1e6;
+
+/// Milliamperes per ampere.
+const MA_PER_A: f64 = 1e3;
+
 impl<T: Real> Stimulation<T> {
+    /// [`MAX_AMPLITUDE`], [`MAX_PULSE_WIDTH`] and [`MAX_FREQUENCY`] in SI (A, s, Hz), as
+    /// an FMI importer's bounds.
+    pub fn limits_si() -> (f64, f64, f64) {
+        (
+            MAX_AMPLITUDE / MA_PER_A,
+            MAX_PULSE_WIDTH / US_PER_S,
+            MAX_FREQUENCY,
+        )
+    }
+
     /// A stimulation given in SI (amplitude in A, pulse width in s, frequency in Hz), as an
     /// FMI importer passes it; the core's units are a stimulator's own, mA and µs. The one
     /// place these are converted.
     pub fn from_si(amplitude_a: T, pulse_width_s: T, frequency_hz: T) -> Self {
         Stimulation {
-            amplitude: amplitude_a * T::from_f64(1e3),
-            pulse_width: pulse_width_s * T::from_f64(1e6),
+            amplitude: amplitude_a * T::from_f64(MA_PER_A),
+            pulse_width: pulse_width_s * T::from_f64(US_PER_S),
             frequency: frequency_hz,
         }
     }
@@ -141,21 +169,36 @@ impl<T: Real> FesModel<T> {
         }
     }
 
-    /// Excitation in [0, 1] for a stimulation; negative or non-finite settings are errors.
+    /// Excitation in [0, 1] for a stimulation. Refused: a value that is not finite,
+    /// negative or above its limit ([`MAX_AMPLITUDE`] mA, [`MAX_PULSE_WIDTH`] µs,
+    /// [`MAX_FREQUENCY`] Hz), and a pulse longer than the period between pulses.
     pub fn excitation(&self, s: &Stimulation<T>) -> Result<T, Error> {
-        for (field, v) in [
-            ("stimulation.amplitude", s.amplitude),
-            ("stimulation.pulse_width", s.pulse_width),
-            ("stimulation.frequency", s.frequency),
+        for (field, v, max) in [
+            ("stimulation.amplitude (mA)", s.amplitude, MAX_AMPLITUDE),
+            (
+                "stimulation.pulse_width (us)",
+                s.pulse_width,
+                MAX_PULSE_WIDTH,
+            ),
+            ("stimulation.frequency (Hz)", s.frequency, MAX_FREQUENCY),
         ] {
-            if finite(field, v)? < T::ZERO {
+            let v = finite(field, v)?;
+            if !(v >= T::ZERO) || !(v <= T::from_f64(max)) {
                 return Err(Error::OutOfRange {
                     field,
                     value: v.to_f64(),
                     min: 0.0,
-                    max: f64::MAX,
+                    max,
                 });
             }
+        }
+        if s.pulse_width * s.frequency > T::from_f64(US_PER_S) {
+            return Err(Error::OutOfRange {
+                field: "stimulation.pulse_width (us, at most the period 1/frequency)",
+                value: s.pulse_width.to_f64(),
+                min: 0.0,
+                max: US_PER_S / s.frequency.to_f64(),
+            });
         }
         Ok(self.recruitment(s.amplitude * s.pulse_width) * self.frequency_factor(s.frequency))
     }
@@ -268,27 +311,72 @@ mod tests {
             frequency: 50.0,
         };
         assert_eq!(f.excitation(&off), Ok(0.0));
+        // Each limit itself is accepted, and so is a pulse exactly as long as its period.
+        for (amplitude, pulse_width, frequency) in [
+            (200.0, 500.0, 50.0),
+            (5.0, 10_000.0, 100.0),
+            (5.0, 1000.0, 1000.0),
+            (5.0, 2000.0, 500.0),
+        ] {
+            let at = Stimulation {
+                amplitude,
+                pulse_width,
+                frequency,
+            };
+            assert!(f.excitation(&at).is_ok(), "{at:?}");
+        }
         for (bad, field) in [
             (
                 Stimulation {
                     amplitude: -1e-9,
                     ..off
                 },
-                "stimulation.amplitude",
+                "stimulation.amplitude (mA)",
             ),
             (
                 Stimulation {
                     pulse_width: f64::INFINITY,
                     ..off
                 },
-                "stimulation.pulse_width",
+                "stimulation.pulse_width (us)",
             ),
             (
                 Stimulation {
                     frequency: -50.0,
                     ..off
                 },
-                "stimulation.frequency",
+                "stimulation.frequency (Hz)",
+            ),
+            (
+                Stimulation {
+                    amplitude: 200.0 + 1e-12,
+                    ..off
+                },
+                "stimulation.amplitude (mA)",
+            ),
+            (
+                Stimulation {
+                    pulse_width: 10_000.0 + 1e-9,
+                    frequency: 1.0,
+                    ..off
+                },
+                "stimulation.pulse_width (us)",
+            ),
+            (
+                Stimulation {
+                    frequency: 1000.0 + 1e-10,
+                    pulse_width: 1.0,
+                    ..off
+                },
+                "stimulation.frequency (Hz)",
+            ),
+            (
+                Stimulation {
+                    pulse_width: 2000.0 + 1e-9,
+                    frequency: 500.0,
+                    ..off
+                },
+                "stimulation.pulse_width (us, at most the period 1/frequency)",
             ),
         ] {
             match f.excitation(&bad) {
@@ -309,6 +397,12 @@ mod tests {
 
     #[test]
     fn si_units_convert_to_milliamps_microseconds_and_nanocoulombs() {
+        // The limits in SI are the limits the core checks, converted.
+        let (a, w, nu) = Stimulation::<f64>::limits_si();
+        let max = Stimulation::<f64>::from_si(a, w, nu);
+        assert!((max.amplitude - MAX_AMPLITUDE).abs() < 1e-12, "{max:?}");
+        assert!((max.pulse_width - MAX_PULSE_WIDTH).abs() < 1e-9, "{max:?}");
+        assert_eq!(max.frequency, MAX_FREQUENCY);
         let s = Stimulation::<f64>::from_si(0.005, 500e-6, 50.0);
         assert!((s.amplitude - 5.0).abs() < 1e-15 && (s.pulse_width - 500.0).abs() < 1e-12);
         assert_eq!(s.frequency, 50.0);
