@@ -1,7 +1,8 @@
 //! Saved states through the C ABI: a state saved mid-run and loaded into a fresh simulator
 //! of the same model continues bit for bit as the original does; a state of another model,
 //! a damaged one (header or values) or a short buffer is refused with its own status,
-//! changing nothing.
+//! changing nothing. A saved state's bytes are all written and are a function of the
+//! state alone, so a CRC of them checks a state.
 
 use tendon::*;
 
@@ -121,4 +122,38 @@ fn foreign_damaged_or_short_states_are_refused_and_change_nothing() {
     let (_c, untouched) = init(pdm);
     assert_eq!(step(untouched, 1), before);
     assert_eq!(step(sim, 2), step(untouched, 2));
+}
+
+/// Every byte of a saved state is written (buffers filled with 0x00 and 0xFF beforehand
+/// come back equal) and the bytes depend only on the state: two simulators taken through
+/// the same calls, and a third loaded from one of them, save the same bytes.
+#[test]
+fn a_saved_state_is_the_same_bytes_for_the_same_state() {
+    let model = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let (_a, first) = init(model);
+    let (_b, second) = init(model);
+    for k in 0..5 {
+        step(first, k);
+        step(second, k);
+    }
+    let save = |sim, fill: u8| {
+        let mut bytes = vec![fill; tendon_state_size()];
+        let mut written = 0;
+        let status =
+            unsafe { tendon_save_state(sim, bytes.as_mut_ptr(), bytes.len(), &mut written) };
+        assert_eq!((status, written), (tendon_status::TENDON_OK, bytes.len()));
+        bytes
+    };
+    let state = save(first, 0x00);
+    assert!(save(first, 0xff) == state, "a byte left unwritten");
+    assert!(save(second, 0x5a) == state, "the same calls, other bytes");
+    let (_c, loaded) = init(model);
+    assert_eq!(
+        unsafe { tendon_load_state(loaded, state.as_ptr(), state.len()) },
+        tendon_status::TENDON_OK
+    );
+    assert!(
+        save(loaded, 0xa5) == state,
+        "a loaded state saves other bytes"
+    );
 }
