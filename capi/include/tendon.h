@@ -53,7 +53,7 @@
 // checks for (the double-precision build of the full capacity; define `TENDON_SINGLE`
 // and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 // mismatch is refused at init, never overrun).
-#define TENDON_STORAGE_SIZE 16384
+#define TENDON_STORAGE_SIZE 16704
 #endif
 
 #if (defined(TENDON_SINGLE) && !defined(TENDON_SMALL))
@@ -63,7 +63,7 @@
 
 #if (!defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the double-precision build of the small capacity).
-#define TENDON_STORAGE_SIZE 6784
+#define TENDON_STORAGE_SIZE 6976
 #endif
 
 #if (defined(TENDON_SINGLE) && defined(TENDON_SMALL))
@@ -330,6 +330,20 @@ enum tendon_status tendon_refresh(struct tendon_simulator *sim);
 // is still alive and not in use by another thread; every output pointer is NULL or
 // writable.
 enum tendon_status tendon_reset(struct tendon_simulator *sim);
+
+// Checks every constant of the model — node layout and loads, element ends, slack
+// lengths and law constants, joints, settings — against its checksum at init:
+// `TENDON_STORAGE_DAMAGED` if a stray write changed one. Every call already checks what
+// would make it crash (counts, indices, the magic); a changed number would instead give
+// wrong answers, which only this finds. A full pass over the model (about 6 100
+// Cortex-M4F instructions for the built-in ECRL model, `cargo xtask size-report --insns`),
+// so call it as often as the safety case asks (each control period, or in idle time),
+// not before every call.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread.
+enum tendon_status tendon_check_constants(struct tendon_simulator *sim);
 
 // Simulation time (s).
 //

@@ -54,13 +54,13 @@ pub const TENDON_MAX_JOINTS: usize = 2;
 /// and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 /// mismatch is refused at init, never overrun).
 #[cfg(all(not(feature = "single"), not(feature = "small")))]
-pub const TENDON_STORAGE_SIZE: usize = 16384;
+pub const TENDON_STORAGE_SIZE: usize = 16704;
 /// Bytes of caller-provided storage (the single-precision build of the full capacity).
 #[cfg(all(feature = "single", not(feature = "small")))]
 pub const TENDON_STORAGE_SIZE: usize = 9600;
 /// Bytes of caller-provided storage (the double-precision build of the small capacity).
 #[cfg(all(not(feature = "single"), feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 6784;
+pub const TENDON_STORAGE_SIZE: usize = 6976;
 /// Bytes of caller-provided storage (the single-precision build of the small capacity: a
 /// small MCU's).
 #[cfg(all(feature = "single", feature = "small"))]
@@ -1060,6 +1060,25 @@ pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_stat
     // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
     // initialisation before it is dereferenced.
     unsafe { with(sim, |s| s.sim.reset().map_err(Refusal::from)) }
+}
+
+/// Checks every constant of the model — node layout and loads, element ends, slack
+/// lengths and law constants, joints, settings — against its checksum at init:
+/// `TENDON_STORAGE_DAMAGED` if a stray write changed one. Every call already checks what
+/// would make it crash (counts, indices, the magic); a changed number would instead give
+/// wrong answers, which only this finds. A full pass over the model (about 6 100
+/// Cortex-M4F instructions for the built-in ECRL model, `cargo xtask size-report --insns`),
+/// so call it as often as the safety case asks (each control period, or in idle time),
+/// not before every call.
+///
+/// # Safety
+/// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+/// is still alive and not in use by another thread.
+#[no_mangle]
+pub unsafe extern "C" fn tendon_check_constants(sim: *mut tendon_simulator) -> tendon_status {
+    // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
+    // initialisation before it is dereferenced.
+    unsafe { with(sim, |s| s.sim.check_constants().map_err(Refusal::from)) }
 }
 
 /// Writes one output, computed by `f`, to `out`.

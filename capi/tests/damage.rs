@@ -2,9 +2,11 @@
 //! before they are read: the storage's last bytes, and every count and index (node and
 //! element counts, element ends, joint nodes, the output buffer, the predictor's path).
 //! The overwrites here write the 64-bit value 2³² (bytes 0 and 1 only, so every bool and
-//! enum tag it lands on still holds a valid value): at a count or an index it is an
+//! enum tag it lands on still holds a valid value: the state's enums keep their variant in
+//! an explicit tag byte, `repr(u8)`, never in a niche of their payload): at a count or an index it is an
 //! impossible one; at a number it is a possible (tiny) value, which no guard can tell from
-//! a computed one.
+//! a computed one — except a constant of the model, which the full check
+//! (`tendon_check_constants`) compares with its checksum.
 
 use std::ffi::CStr;
 use tendon::tendon_status::*;
@@ -115,4 +117,52 @@ fn an_overwritten_message_is_not_read_past_its_end() {
         message(buf.0.as_ptr().cast()),
         "(the message was overwritten)"
     );
+}
+
+/// A changed number is no crash and passes every call's check, but would give wrong
+/// answers: the full check of the constants finds it in either copy of the network (as
+/// given, and as solved), and finds nothing after a run of every kind of call on a model
+/// with a muscle.
+#[test]
+fn a_changed_constant_is_found_by_the_full_check() {
+    let pdm = live(tendon_model::TENDON_MODEL_THESIS_PDM);
+    let sim = |b: &mut Buffer| -> *mut tendon_simulator { b.0.as_mut_ptr().cast() };
+    // The implant's stiffness (5000 N per model unit, unique in the model), wherever it is.
+    let stiffness = 5000.0f64.to_le_bytes();
+    let at: Vec<usize> = (0..tendon_storage_size() - 8)
+        .step_by(8)
+        .filter(|&i| pdm.0[i..i + 8] == stiffness)
+        .collect();
+    assert!(at.len() >= 2, "the strut stiffness at {at:?}");
+    for i in at {
+        let mut buf = pdm.clone();
+        buf.0[i..i + 8].copy_from_slice(&5001.0f64.to_le_bytes());
+        let s = sim(&mut buf);
+        assert_eq!(unsafe { tendon_step(s, 1e-3) }, TENDON_OK, "offset {i}");
+        assert_eq!(
+            unsafe { tendon_check_constants(s) },
+            TENDON_STORAGE_DAMAGED,
+            "offset {i}"
+        );
+        assert!(message(s).contains("model constants"), "{}", message(s));
+    }
+    let mut ecrl = live(tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS);
+    let s = sim(&mut ecrl);
+    let mut state = vec![0u8; tendon_state_size()];
+    let mut written = 0;
+    unsafe {
+        assert_eq!(tendon_set_stimulation(s, 0, 6.0, 300.0, 40.0), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(s, 0, 0.3), TENDON_OK);
+        assert_eq!(tendon_step(s, 0.02), TENDON_OK);
+        assert_eq!(tendon_set_excitation(s, 0, 0.4), TENDON_OK);
+        assert_eq!(tendon_step(s, 0.02), TENDON_OK);
+        assert_eq!(
+            tendon_save_state(s, state.as_mut_ptr(), state.len(), &mut written),
+            TENDON_OK
+        );
+        assert_eq!(tendon_refresh(s), TENDON_OK);
+        assert_eq!(tendon_load_state(s, state.as_ptr(), written), TENDON_OK);
+        assert_eq!(tendon_reset(s), TENDON_OK);
+        assert_eq!(tendon_check_constants(s), TENDON_OK);
+    }
 }

@@ -33,7 +33,14 @@ pub enum ElementKind {
 
 /// What an element is and how its force depends on its length: one enum, so no element
 /// can be a strut with a tendon's curve or a muscle with a stiffness.
+///
+/// `repr(u8)`: the variant is an explicit tag byte (0 tendon, 1 strut, 2 Thelen tendon,
+/// 3 muscle), never a niche in the payload (Rust would otherwise keep it in the muscle's
+/// `with_tendon` byte). A C program's stray write of the bytes 0 or 1 into a simulator's
+/// storage then leaves a valid law (a linear one, whose payload any bytes are), where a
+/// niche would have made a muscle of a tendon's payload.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
 pub enum Law<T> {
     /// Linear tendon, tension only: `T = stiffness·(l − slack_length)` when taut, 0 when
     /// slack (seed §3.2.1).

@@ -70,8 +70,10 @@ pub struct MuscleState<T> {
     pub iterations: usize,
 }
 
-/// How the fiber moves during the solve that uses this state.
+/// How the fiber moves during the solve that uses this state. `repr(u8)`: an explicit tag
+/// (see `network::Law`).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
 pub enum FiberMotion<T> {
     /// Isometric (statics): fiber velocity 0, `f_v = 1`.
     Isometric,

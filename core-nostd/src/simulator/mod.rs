@@ -34,8 +34,11 @@ use crate::posture::Joint;
 use crate::real::Real;
 use crate::spec::ModelSpec;
 
-/// What drives one muscle.
+/// What drives one muscle. `repr(u8)`: an explicit tag, 0 or 1, never a niche in the
+/// payload, so a C program's stray write of the bytes 0 or 1 leaves a valid value (see
+/// `network::Law`).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
 pub enum Drive<T> {
     /// Neural excitation `u` in [0, 1].
     Excitation(T),
@@ -172,6 +175,8 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// The network has muscle elements (fixed at construction): without any, a step skips
     /// the excitation, activation and fiber bookkeeping.
     has_muscles: bool,
+    /// Checksum of every constant as built ([`Simulator::check_constants`]).
+    constants: u64,
 }
 
 /// The equilibrium of `net` into `out`, and the joint torques; `Err` (and `out`
@@ -321,7 +326,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             path: Path::new(),
             stepped: false,
             has_muscles: network.elements().iter().any(|e| is_muscle(&e.law)),
+            constants: 0,
         };
+        sim.constants = sim.constants_checksum();
         let torque = equilibrium(
             &sim.settings,
             &sim.joints,
@@ -795,6 +802,23 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
+    /// [`Simulator::check_integrity`], then every constant of the model against its
+    /// checksum at construction: node layout and loads, element ends, slack lengths and law
+    /// constants (of the network as given and of the one solved), joints and settings.
+    /// `Err(Error::Damaged)` means a stray write changed one, which would give wrong
+    /// answers rather than a crash; a full pass over the model (a 64-bit FNV-1a of every
+    /// constant), so a caller runs it as often as its safety case asks, not before every
+    /// call.
+    pub fn check_constants(&self) -> Result<(), Error> {
+        self.check_integrity()?;
+        if self.constants_checksum() != self.constants {
+            return Err(Error::Damaged {
+                field: "model constants (their checksum differs from the one at construction)",
+            });
+        }
+        Ok(())
+    }
+
     /// Whether `element` is a muscle.
     pub fn is_muscle(&self, element: usize) -> bool {
         self.network
@@ -855,6 +879,50 @@ mod tests {
         net.add_element(b, c, 10.0, ElementKind::Tendon)?;
         net.set_load(c, 0.0, -1.0)?;
         Simulator::new(net, &[], SimulatorSettings::default())
+    }
+
+    /// Every method keeps the constants' checksum (they change only state), and a changed
+    /// constant anywhere — a load, a drawn position, a slack length's element, a joint, a
+    /// setting — is found, where the integrity check (counts and indices) finds none.
+    #[test]
+    fn the_constants_checksum_survives_every_method_and_finds_each_changed_constant(
+    ) -> Result<(), Error> {
+        let mut sim = hanging()?;
+        assert_eq!(sim.check_constants(), Ok(()));
+        sim.set_endpoint_position(1, 2.1, 0.1)?;
+        sim.step(1e-3)?;
+        sim.refresh()?;
+        let mut state = [0u8; 4096];
+        let n = sim.snapshot(&mut state)?;
+        sim.step(1e-3)?;
+        sim.restore(&state[..n])?;
+        sim.reset()?;
+        sim.step(1e-3)?;
+        assert_eq!(sim.check_constants(), Ok(()));
+        type Change = dyn Fn(&mut Simulator<f64, 4, 4, 2>) -> Result<(), Error>;
+        let changed: [&Change; 5] = [
+            &|s| s.network.set_load(2, 0.0, -1.5),
+            &|s| s.initial.set_position(2, 1.0, -1.1),
+            &|s| s.initial.set_load(2, 0.1, -1.0),
+            &|s| {
+                s.settings.solver.relative_tolerance *= 2.0;
+                Ok(())
+            },
+            &|s| {
+                s.settings.activation.activation_time_constant *= 2.0;
+                Ok(())
+            },
+        ];
+        for (i, change) in changed.iter().enumerate() {
+            let mut s = sim;
+            change(&mut s)?;
+            assert_eq!(s.check_integrity(), Ok(()), "change {i}");
+            assert!(
+                matches!(s.check_constants(), Err(Error::Damaged { field }) if field.contains("constants")),
+                "change {i}"
+            );
+        }
+        Ok(())
     }
 
     #[test]

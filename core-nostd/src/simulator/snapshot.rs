@@ -19,7 +19,7 @@ use crate::equilibrium::Solution;
 use crate::error::Error;
 use crate::muscle::fes::Stimulation;
 use crate::muscle::thelen2003::FiberMotion;
-use crate::network::Law;
+use crate::network::{Element, Law};
 use crate::real::Real;
 
 use super::{equilibrium, is_muscle, Drive, Simulator, Time};
@@ -416,39 +416,64 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             h.number(l[1]);
         }
         for e in self.initial.elements() {
-            h.word(e.from as u64);
-            h.word(e.to as u64);
-            h.number(e.slack_length);
-            match e.law {
-                Law::Tendon { stiffness } => {
-                    h.byte(1);
-                    h.number(stiffness);
-                }
-                Law::Strut { stiffness } => {
-                    h.byte(2);
-                    h.number(stiffness);
-                }
-                Law::Thelen2003Tendon {
-                    max_isometric_force,
-                } => {
-                    h.byte(3);
-                    h.number(max_isometric_force);
-                }
-                Law::Thelen2003Muscle {
-                    muscle,
-                    with_tendon,
-                    ..
-                } => {
-                    h.byte(4);
-                    h.number(muscle.max_isometric_force);
-                    h.number(muscle.optimal_fiber_length);
-                    h.number(muscle.tendon_slack_length);
-                    h.number(muscle.pennation_angle_at_optimal);
-                    h.byte(u8::from(with_tendon));
-                }
-            }
+            element_constants(e, &mut h);
         }
         h
+    }
+
+    /// FNV-1a of every constant the simulator holds: [`Simulator::fingerprint`] (the
+    /// initial network, the joints, the settings) and the constants of the network it
+    /// solves (which nodes are held, the loads, each element's ends, slack length and
+    /// law), which no method changes once built — only a stray write does.
+    pub(super) fn constants_checksum(&self) -> u64 {
+        let mut h = Fnv(self.fingerprint());
+        for n in self.network.nodes() {
+            h.byte(u8::from(n.fixed));
+        }
+        for l in self.network.loads() {
+            h.number(l[0]);
+            h.number(l[1]);
+        }
+        for e in self.network.elements() {
+            element_constants(e, &mut h);
+        }
+        h.0
+    }
+}
+
+/// An element's ends, slack length and law with its constants (not its activation or
+/// fiber motion, which are state), into `h`.
+fn element_constants<T: Real>(e: &Element<T>, h: &mut Fnv) {
+    h.word(e.from as u64);
+    h.word(e.to as u64);
+    h.number(e.slack_length);
+    match e.law {
+        Law::Tendon { stiffness } => {
+            h.byte(1);
+            h.number(stiffness);
+        }
+        Law::Strut { stiffness } => {
+            h.byte(2);
+            h.number(stiffness);
+        }
+        Law::Thelen2003Tendon {
+            max_isometric_force,
+        } => {
+            h.byte(3);
+            h.number(max_isometric_force);
+        }
+        Law::Thelen2003Muscle {
+            muscle,
+            with_tendon,
+            ..
+        } => {
+            h.byte(4);
+            h.number(muscle.max_isometric_force);
+            h.number(muscle.optimal_fiber_length);
+            h.number(muscle.tendon_slack_length);
+            h.number(muscle.pennation_angle_at_optimal);
+            h.byte(u8::from(with_tendon));
+        }
     }
 }
 

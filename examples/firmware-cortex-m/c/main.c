@@ -61,6 +61,12 @@ __attribute__((noinline)) static tendon_status pdm_step(tendon_simulator *sim, f
     return tendon_step(sim, DT);
 }
 
+/* The full check of the model's constants (a stray write into a number), once per period
+   here. Not inlined, for `count-insns ... check_model_constants`. */
+__attribute__((noinline)) static tendon_status check_model_constants(tendon_simulator *sim) {
+    return tendon_check_constants(sim);
+}
+
 #define PDM_POSTURES 31
 
 /* Toe1 from 0 to 30 degrees in 1-degree steps; lines start with "pdm," (the schedule's
@@ -97,6 +103,7 @@ static int run(void) {
         float amplitude = t < 0.3f ? 20.0f * t : 6.0f;
         float angle = 0.3f * sinf(6.0f * t);
         if ((s = muscle_step(sim, amplitude, angle)) != TENDON_OK) return fail(s, sim, "step");
+        if ((s = check_model_constants(sim)) != TENDON_OK) return fail(s, sim, "constants");
         double time, act, force, t0, t1;
         tendon_solver_info info;
         tendon_get_time(sim, &time);
