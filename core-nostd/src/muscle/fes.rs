@@ -393,6 +393,17 @@ mod tests {
                 other => panic!("{bad:?}: {other:?}"),
             }
         }
+        // The limit a pulse too long for its period is given: the period, 1/500 s = 2000 µs.
+        let long = Stimulation {
+            pulse_width: 2500.0,
+            frequency: 500.0,
+            ..off
+        };
+        assert!(
+            matches!(f.excitation(&long), Err(Error::OutOfRange { min, max, .. }) if min == 0.0 && max == 2000.0),
+            "{:?}",
+            f.excitation(&long)
+        );
     }
 
     #[test]

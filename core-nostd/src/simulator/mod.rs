@@ -899,8 +899,28 @@ mod tests {
         sim.reset()?;
         sim.step(1e-3)?;
         assert_eq!(sim.check_constants(), Ok(()));
-        type Change = dyn Fn(&mut Simulator<f64, 4, 4, 2>) -> Result<(), Error>;
-        let changed: [&Change; 5] = [
+        // The same hanging network with a stiffer second tendon, whose networks stand in
+        // for a stray write into an element's law constant.
+        let stiffer = {
+            let mut net = Network::new();
+            net.add_node(0.0, 0.0, true)?;
+            net.add_node(2.0, 0.0, true)?;
+            net.add_node(1.0, -1.0, false)?;
+            net.add_element(0, 2, 10.0, ElementKind::Tendon)?;
+            net.add_element(1, 2, 10.5, ElementKind::Tendon)?;
+            net.set_load(2, 0.0, -1.0)?;
+            Simulator::<f64, 4, 4, 2>::new(net, &[], SimulatorSettings::default())?
+        };
+        type Change<'a> = dyn Fn(&mut Simulator<f64, 4, 4, 2>) -> Result<(), Error> + 'a;
+        let changed: [&Change<'_>; 7] = [
+            &|s| {
+                s.network = stiffer.network;
+                Ok(())
+            },
+            &|s| {
+                s.initial = stiffer.initial;
+                Ok(())
+            },
             &|s| s.network.set_load(2, 0.0, -1.5),
             &|s| s.initial.set_position(2, 1.0, -1.1),
             &|s| s.initial.set_load(2, 0.1, -1.0),
