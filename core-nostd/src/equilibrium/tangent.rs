@@ -166,7 +166,9 @@ mod tests {
     type Net = Network<f64, 4, 3>;
 
     /// A held at (0, 0), D held at (6, −3); free B at (3, 4) and C at (6, 1). Tendon A–B
-    /// taut (l 5, L₀ 4), strut B–C compressed (l √18, L₀ 5), tendon C–D taut (l 4, L₀ 3).
+    /// taut (l 5, L₀ 4), strut C–B compressed (l √18, L₀ 5), tendon C–D taut (l 4, L₀ 3).
+    /// The strut is drawn from C to B, so one element runs from a later free slot to an
+    /// earlier one (its coupling block still lands in the lower triangle).
     fn case() -> (Net, DofVector<f64, 4>, [usize; 4]) {
         let mut net = Net::new();
         for (x, y, fixed) in [
@@ -179,7 +181,7 @@ mod tests {
         }
         for (a, b, k, kind, l0) in [
             (0, 1, 10.0, ElementKind::Tendon, 4.0),
-            (1, 2, 20.0, ElementKind::Strut, 5.0),
+            (2, 1, 20.0, ElementKind::Strut, 5.0),
             (2, 3, 7.0, ElementKind::Tendon, 3.0),
         ] {
             net.add_element_with_slack_length(a, b, k, kind, Some(l0))
@@ -259,35 +261,94 @@ mod tests {
         }
     }
 
-    /// A stress-free cable's lateral mode is a zero pivot: the step along it is the load
-    /// over the shift, so it shows the shift taken. That is 1e-10 of the diagonal in f64,
-    /// and in f32 twice the pivot floor `n·ε·max diag` (n = 2 DOFs), the first shift that
-    /// can pass it (1e-10 and 1e-8 of the diagonal cannot).
-    fn lateral_step<T: Real>() -> Result<(T, T), crate::Error> {
-        let mut net: Network<T, 2, 1> = Network::new();
+    /// A straight stress-free chain, held at its first node, loaded across at its last:
+    /// every free node's lateral mode is a zero pivot, so the step across at the loaded
+    /// node is the load over the shift taken. `free` nodes after the held one, tendons of
+    /// stiffness 300; `soften` makes the first tendon's material stiffness that (negative:
+    /// a muscle on the descending limb of its force–length curve, which makes even the
+    /// semidefinite part indefinite); `strut` makes the last element a compressed strut.
+    fn chain_step<T: Real, const N: usize, const E: usize>(
+        free: usize,
+        soften: Option<f64>,
+        strut: bool,
+    ) -> Result<T, crate::Error> {
+        let mut net: Network<T, N, E> = Network::new();
         net.add_node(T::ZERO, T::ZERO, true)?;
-        net.add_node(T::ONE, T::ZERO, false)?;
         let k = T::from_f64(300.0);
-        net.add_element_with_slack_length(0, 1, k, ElementKind::Tendon, Some(T::ONE))?;
-        net.set_load(1, T::ZERO, T::ONE)?;
         let mut x = DofVector::filled(T::ZERO);
-        x.set_node(1, [T::ONE, T::ZERO]);
-        let mut ev: Evaluation<T, 2, 1> = Evaluation::empty();
+        for i in 1..=free {
+            let at = T::from_usize(i);
+            net.add_node(at, T::ZERO, false)?;
+            x.set_node(i, [at, T::ZERO]);
+            let (kind, slack) = if strut && i == free {
+                (ElementKind::Strut, T::from_f64(1.01))
+            } else {
+                (ElementKind::Tendon, T::ONE)
+            };
+            net.add_element_with_slack_length(i - 1, i, k, kind, Some(slack))?;
+        }
+        net.set_load(free, T::ZERO, T::ONE)?;
+        let mut ev: Evaluation<T, N, E> = Evaluation::empty();
         evaluate_into(&net, &x, &Loads::of(&net, T::ONE), Laws::Linear, &mut ev);
-        let mut m: DofMatrix<T, 1> = DofMatrix::filled(T::ZERO);
-        let (_, step) = newton_step(&net, &ev, &[usize::MAX, 0], &[1], &mut m)
+        if let Some(km) = soften {
+            ev.elements[0].state.material_stiffness = T::from_f64(km);
+        }
+        let mut slot = [usize::MAX; N];
+        let mut nodes = [0usize; N];
+        for i in 1..=free {
+            slot[i] = i - 1;
+            nodes[i - 1] = i;
+        }
+        let mut m: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
+        let (_, step) = newton_step(&net, &ev, &slot, &nodes[..free], &mut m)
             .ok_or(crate::Error::Damaged { field: "no step" })?;
-        Ok((step.get(1), k))
+        Ok(step.get(2 * (free - 1) + 1))
     }
 
+    /// The shift a zero pivot takes: 1e-10 of the largest diagonal entry in f64, and in
+    /// f32 twice the pivot floor `n·ε·max diag` (n DOFs), the first shift that can pass it
+    /// (1e-10 and 1e-8 of the diagonal cannot). One free node's diagonal is `k`; with two,
+    /// the middle node's is `2k`.
     #[test]
     fn a_zero_pivot_takes_the_smallest_shift_that_passes_the_floor() -> Result<(), crate::Error> {
-        let (step, k) = lateral_step::<f64>()?;
-        let want = 1.0 / (1e-10 * k);
-        assert!((step - want).abs() <= 1e-9 * want, "f64: {step} vs {want}");
-        let (step, k) = lateral_step::<f32>()?;
-        let want = 1.0 / (4.0 * f32::EPSILON * k);
-        assert!((step - want).abs() <= 1e-5 * want, "f32: {step} vs {want}");
+        let close = |got: f64, want: f64, tol: f64, what: &str| {
+            assert!((got - want).abs() <= tol * want, "{what}: {got} vs {want}")
+        };
+        let eps = f64::from(f32::EPSILON);
+        close(
+            chain_step::<f64, 2, 1>(1, None, false)?,
+            1e10 / 300.0,
+            1e-9,
+            "f64, one node",
+        );
+        close(
+            chain_step::<f64, 3, 2>(2, None, false)?,
+            1e10 / 600.0,
+            1e-9,
+            "f64, two nodes",
+        );
+        let one = f64::from(chain_step::<f32, 2, 1>(1, None, false)?);
+        close(one, 1.0 / (2.0 * 2.0 * eps * 300.0), 1e-5, "f32, one node");
+        let two = f64::from(chain_step::<f32, 3, 2>(2, None, false)?);
+        close(two, 1.0 / (2.0 * 4.0 * eps * 600.0), 1e-5, "f32, two nodes");
+        Ok(())
+    }
+
+    /// Where even the semidefinite part is indefinite (the first tendon softened to −5:
+    /// its x-block `[[295, −300], [−300, 300]]` has a negative determinant), the shift grows
+    /// ×100 from 100·μ₀ (μ₀ = 1e-10·300) until the factorisation passes: 3e-6, 3e-4, 3e-2
+    /// fail, 3 passes (it needs μ > 2.51). Where only the consistent tangent is indefinite
+    /// (a compressed strut's negative lateral stiffness), the semidefinite part is
+    /// factorised at μ₀ itself (μ₀ = 1e-10·600, the middle node's diagonal). Either way
+    /// the step across at the last node is the load over the shift, the lateral modes
+    /// having no other stiffness.
+    #[test]
+    fn an_indefinite_tangent_takes_the_shift_schedule() -> Result<(), crate::Error> {
+        let softened = chain_step::<f64, 3, 2>(2, Some(-5.0), false)?;
+        assert!((softened - 1.0 / 3.0).abs() <= 1e-12, "{softened}");
+        let strut = chain_step::<f64, 3, 2>(2, None, true)?;
+        let want = 1.0 / (1e-10 * 600.0);
+        assert!((strut - want).abs() <= 1e-9 * want, "{strut} vs {want}");
         Ok(())
     }
 }
