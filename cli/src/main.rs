@@ -65,15 +65,29 @@ enum Command {
         plot: Option<PathBuf>,
     },
     /// Finds the static equilibrium of a model file (nonlinear mode: tension-only tendons
-    /// with slack, struts, finite displacement) and prints one JSON object:
-    /// `{"converged","iterations","residual","nodes":[{"id","x","y"}],
-    /// "elements":[{"id","force","length","slack"}],"reactions":[{"node","fx","fy"}]}`.
+    /// with slack, struts, finite displacement) at its joints' angles and prints one JSON
+    /// object: `{"converged","iterations","residual","nodes":[{"id","x","y"}],
+    /// "elements":[{"id","force","length","slack"}],"reactions":[{"node","fx","fy"}],
+    /// "torques":[{"joint","torque"}]}`; with `--postures`, one CSV row per posture.
     /// The format of MODEL.toml is described in models/README.md. Exit status 0: an
-    /// equilibrium; 2: the JSON is printed but holds none (`"converged": false`); 1: the
-    /// model was refused (nothing printed).
+    /// equilibrium; 2: the output is printed but holds none (`"converged": false`, or a
+    /// posture's row says so); 1: the input was refused (nothing printed).
     Solve {
-        /// The model file (TOML).
+        /// The model file (TOML), or `-` to read it from standard input.
         model: PathBuf,
+        /// A joint's angle, degrees (flexion positive; the others stay at 0°): `--angle
+        /// toe1_mtp=30`. Repeatable.
+        #[arg(long = "angle", value_name = "JOINT=DEG")]
+        angles: Vec<String>,
+        /// A number of the model changed by name, checked as in a model file:
+        /// `element.<id>.<field>`, `node.<id>.<field>`, `joint.<id>.<field>`,
+        /// `load.<node id>.<field>`, `solver.<field>`, `units.<field>`. Repeatable.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        /// Solve every posture of a CSV (a header of joint ids, then one row of degrees per
+        /// posture, each warm-started from the one before) and print one CSV row each.
+        #[arg(long, value_name = "FILE.csv")]
+        postures: Option<PathBuf>,
     },
     /// Compares how evenly the muscle force splits between Toe1 and Toe2 with and without
     /// the PDM, across postures (Toe1 −30…60°, Toe2 −30°, 0°, 60°), in the nonlinear mode
@@ -294,7 +308,17 @@ fn main() -> ExitCode {
             out,
             plot,
         } => thesis_sweep(network, muscle_csv, scale, out, plot),
-        Command::Solve { model } => match solve::run(&model) {
+        Command::Solve {
+            model,
+            angles,
+            sets,
+            postures,
+        } => match solve::run(&solve::Request {
+            model: &model,
+            angles: &angles,
+            sets: &sets,
+            postures: postures.as_deref(),
+        }) {
             Ok(solve::Outcome::Converged) => Ok(()),
             Ok(solve::Outcome::NotConverged) => return ExitCode::from(solve::EXIT_NOT_CONVERGED),
             Err(e) => Err(e),

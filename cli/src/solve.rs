@@ -1,118 +1,284 @@
-//! `tendon solve MODEL.toml`: model file → fixed-size network → nonlinear equilibrium →
-//! the JSON of docs/cli.md on stdout.
+//! `tendon solve MODEL.toml [--angle JOINT=DEG]… [--set NAME=VALUE]… [--postures FILE.csv]`:
+//! model file (or `-`, standard input) → its numbers changed by name → fixed-size network
+//! → nonlinear equilibrium at the joint angles → the JSON of docs/cli.md on stdout, or one
+//! CSV row per posture of a batch.
 
+use std::io::Write;
 use std::path::Path;
 
-use serde_json::{json, Value};
-use tendon_core::equilibrium;
-use tendon_model::Model;
+use tendon_core::dofs::DofVector;
+use tendon_model::solve::{Posable, Solved};
+use tendon_model::{edit, read_text_file, Model};
 
 /// Compiled capacity of the networks the CLI solves.
 pub const MAX_NODES: usize = 32;
 pub const MAX_ELEMENTS: usize = 64;
 
-/// `x` with a negative zero made positive (`-0.0 + 0.0 = 0.0`): the JSON says `0.0`.
-fn tidy(x: f64) -> f64 {
-    x + 0.0
-}
-
-/// The solved model as the JSON object of docs/cli.md, and whether the only balance found inverts a
-/// strut triangle (`Solution::inverted`, which the JSON does not carry).
-pub fn solve_to_json(model: &Model) -> Result<(Value, bool), String> {
-    let (net, _) = model
-        .build::<f64, MAX_NODES, MAX_ELEMENTS>()
-        .map_err(|e| e.to_string())?;
-    let s = equilibrium::solve(&net, None, &model.solver.settings()).map_err(|e| e.to_string())?;
-    let ids = &model.ids;
-    let nodes: Vec<Value> = (0..model.nodes.len())
-        .map(|i| {
-            let p = s.positions.node(i);
-            json!({"id": ids.nodes[i], "x": tidy(p[0]), "y": tidy(p[1])})
-        })
-        .collect();
-    let elements: Vec<Value> = model
-        .elements
-        .iter()
-        .enumerate()
-        .map(|(i, e)| {
-            let mut v = json!({"id": ids.elements[i], "force": tidy(s.force[i]), "length": s.length[i], "slack": s.slack[i]});
-            if matches!(e.law, tendon_model::Law::Thelen2003Muscle { .. }) {
-                v["fiber_length"] = json!(s.fiber_length[i]);
-            }
-            v
-        })
-        .collect();
-    let reactions: Vec<Value> = model
-        .nodes
-        .iter()
-        .enumerate()
-        .filter(|(_, n)| n.fixed)
-        .map(|(i, _)| {
-            let r = s.reaction.node(i);
-            json!({"node": ids.nodes[i], "fx": tidy(r[0]), "fy": tidy(r[1])})
-        })
-        .collect();
-    Ok((
-        json!({
-            "converged": s.converged,
-            "iterations": s.iterations,
-            "residual": s.residual,
-            "nodes": nodes,
-            "elements": elements,
-            "reactions": reactions,
-        }),
-        s.inverted,
-    ))
-}
-
-/// Exit status of `tendon solve` when the JSON was printed but holds no equilibrium
-/// (`"converged": false`); 1 is every other failure (bad input, unreadable file).
+/// Exit status of `tendon solve` when the output was printed but holds no equilibrium
+/// (`"converged": false`, or a batch row that did not converge); 1 is every other failure
+/// (bad input, unreadable file).
 pub const EXIT_NOT_CONVERGED: u8 = 2;
 
-/// Whether the printed JSON holds an equilibrium.
+/// Whether the printed output holds an equilibrium (every posture's, for a batch).
 pub enum Outcome {
     Converged,
     NotConverged,
 }
 
-pub fn run(path: &Path) -> Result<Outcome, String> {
-    let file = path.display().to_string();
-    let model = Model::from_file(path, MAX_NODES, MAX_ELEMENTS).map_err(|e| e.to_string())?;
-    let (out, inverted) = solve_to_json(&model).map_err(|e| format!("{file}: {e}"))?;
-    let outcome = if out["converged"] == true {
+/// What `tendon solve` was asked.
+pub struct Request<'a> {
+    /// The model file, or `-` for standard input.
+    pub model: &'a Path,
+    /// `JOINT=DEG`: the joint angles (the others at 0°).
+    pub angles: &'a [String],
+    /// `NAME=VALUE`: numbers of the model changed by name (`element.<id>.stiffness`, …).
+    pub sets: &'a [String],
+    /// A CSV of postures (a header of joint ids, one row of degrees per posture).
+    pub postures: Option<&'a Path>,
+}
+
+/// `NAME=VALUE` split, the value a number; `what` names the option in errors.
+fn assignment<'s>(what: &str, text: &'s str) -> Result<(&'s str, f64), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or(format!("{what} {text:?}: expected NAME=VALUE"))?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("{what} {text:?}: {value:?} is not a number"))?;
+    Ok((name.trim(), v))
+}
+
+/// The model of the request: read, parsed, its numbers changed as `--set` says.
+fn model(request: &Request<'_>) -> Result<(Model, String), String> {
+    let file = if request.model == Path::new("-") {
+        "<stdin>".to_string()
+    } else {
+        request.model.display().to_string()
+    };
+    let text = if request.model == Path::new("-") {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin().lock(), &mut text)
+            .map_err(|e| format!("{file}: cannot read standard input: {e}"))?;
+        text
+    } else {
+        read_text_file(request.model, &file).map_err(|e| e.to_string())?
+    };
+    let sets = request
+        .sets
+        .iter()
+        .map(|s| assignment("--set", s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (model, _) = edit::with_values(&text, &file, &sets, MAX_NODES, MAX_ELEMENTS)
+        .map_err(|e| e.to_string())?;
+    Ok((model, file))
+}
+
+/// The index of the joint with id `id` (as written), or why there is none.
+fn joint(model: &Model, what: &str, id: &str) -> Result<usize, String> {
+    model
+        .ids
+        .joints
+        .iter()
+        .position(|j| j.text() == id)
+        .ok_or_else(|| {
+            let known: Vec<String> = model.ids.joints.iter().map(|j| j.text()).collect();
+            if known.is_empty() {
+                format!("{what}: the model has no joints")
+            } else {
+                format!(
+                    "{what}: no joint {id:?} (the model's joints: {})",
+                    known.join(", ")
+                )
+            }
+        })
+}
+
+pub fn run(request: &Request<'_>) -> Result<Outcome, String> {
+    let (model, file) = model(request)?;
+    let mut degrees = vec![0.0; model.joints.len()];
+    for a in request.angles {
+        let (id, deg) = assignment("--angle", a)?;
+        degrees[joint(&model, &format!("--angle {a:?}"), id)?] = deg;
+    }
+    let mut posable =
+        Posable::<MAX_NODES, MAX_ELEMENTS>::new(&model, &file).map_err(|e| e.to_string())?;
+    match request.postures {
+        Some(csv) => batch(&model, &file, &mut posable, &degrees, csv),
+        None => one(&model, &file, &mut posable, &degrees),
+    }
+}
+
+fn radians(degrees: &[f64]) -> Vec<f64> {
+    degrees.iter().map(|d| d.to_radians()).collect()
+}
+
+/// One posture: its JSON on stdout, and a warning on stderr if it holds no equilibrium.
+fn one(
+    model: &Model,
+    file: &str,
+    posable: &mut Posable<MAX_NODES, MAX_ELEMENTS>,
+    degrees: &[f64],
+) -> Result<Outcome, String> {
+    let solved = posable
+        .solve(model, file, &radians(degrees), None)
+        .map_err(|e| e.to_string())?;
+    let report = solved.report(model);
+    let out = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+    let outcome = if report.converged {
         Outcome::Converged
     } else {
+        warn_not_converged(model, file, &solved, "");
         Outcome::NotConverged
     };
-    if let Outcome::NotConverged = outcome {
-        let iterations = out["iterations"].as_u64().unwrap_or(0);
-        let limit = model.solver.max_iterations as u64;
-        let why = if inverted {
-            "the only balance found flips a strut through a node that pulls on both its ends (an implant through its tendons), which the model forbids".to_string()
-        } else if iterations >= limit {
-            format!("the solver used all {limit} iterations")
-        } else {
-            format!("the solver stopped after {iterations} of {limit} iterations without progress")
-        };
-        let held = model.nodes.iter().any(|n| n.fixed);
-        let hint = if held {
-            ""
-        } else {
-            " (no node is fixed: nothing holds the network)"
-        };
-        if inverted {
-            eprintln!("tendon: warning: {file}: no equilibrium: {why}{hint}; exit status {EXIT_NOT_CONVERGED}");
-        } else {
-            eprintln!("tendon: warning: {file}: no equilibrium: {why}{hint}; the out-of-balance force is {} (\"residual\"); exit status {EXIT_NOT_CONVERGED}", out["residual"]);
-        }
+    print(&format!("{out}\n"))?;
+    Ok(outcome)
+}
+
+/// Why a posture holds no equilibrium, on stderr.
+fn warn_not_converged(
+    model: &Model,
+    file: &str,
+    solved: &Solved<MAX_NODES, MAX_ELEMENTS>,
+    at: &str,
+) {
+    let s = &solved.solution;
+    let limit = model.solver.max_iterations;
+    let why = if s.inverted {
+        "the only balance found flips a strut through a node that pulls on both its ends (an implant through its tendons), which the model forbids".to_string()
+    } else if s.iterations >= limit {
+        format!("the solver used all {limit} iterations")
+    } else {
+        format!(
+            "the solver stopped after {} of {limit} iterations without progress",
+            s.iterations
+        )
+    };
+    let hint = if model.nodes.iter().any(|n| n.fixed) {
+        ""
+    } else {
+        " (no node is fixed: nothing holds the network)"
+    };
+    if s.inverted {
+        eprintln!("tendon: warning: {file}{at}: no equilibrium: {why}{hint}; exit status {EXIT_NOT_CONVERGED}");
+    } else {
+        eprintln!("tendon: warning: {file}{at}: no equilibrium: {why}{hint}; the out-of-balance force is {} (\"residual\"); exit status {EXIT_NOT_CONVERGED}", s.residual);
     }
-    use std::io::Write;
+}
+
+/// Writes `text` to stdout; a closed pipe (`tendon solve m.toml | head`) is the reader's
+/// choice, not an error.
+fn print(text: &str) -> Result<(), String> {
     let mut stdout = std::io::stdout().lock();
-    match writeln!(stdout, "{out}") {
-        // A closed pipe (`tendon solve m.toml | head`) is the reader's choice, not an error.
+    match stdout.write_all(text.as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
             Err(format!("cannot write to stdout: {e}"))
         }
-        _ => Ok(outcome),
+        _ => Ok(()),
     }
+}
+
+/// The postures of a CSV: a header naming joints (each once), then one row of degrees per
+/// posture; the joints it does not name keep `degrees`.
+fn postures(model: &Model, csv: &Path, degrees: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+    let name = csv.display().to_string();
+    let text = read_text_file(csv, &name).map_err(|e| e.to_string())?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines
+        .next()
+        .ok_or(format!("{name}: empty (expected a header of joint ids)"))?;
+    let mut columns = Vec::new();
+    for id in header.split(',').map(str::trim) {
+        let j = joint(model, &format!("{name}:1"), id)?;
+        if columns.contains(&j) {
+            return Err(format!("{name}:1: joint {id:?} named twice"));
+        }
+        columns.push(j);
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != columns.len() {
+            return Err(format!(
+                "{name}:{}: {} fields, the header has {}",
+                i + 1,
+                fields.len(),
+                columns.len()
+            ));
+        }
+        let mut row = degrees.to_vec();
+        for (&j, f) in columns.iter().zip(&fields) {
+            row[j] = f
+                .parse()
+                .map_err(|_| format!("{name}:{}: {f:?} is not a number of degrees", i + 1))?;
+        }
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return Err(format!("{name}: no postures after the header"));
+    }
+    Ok(rows)
+}
+
+/// A batch: every posture of the CSV, each warm-started from the one before, as one CSV
+/// row (angles in degrees, whether it converged, its iterations and residual, every
+/// element's force and every joint's torque); a posture without equilibrium says so in its
+/// row and on stderr, and the exit status is 2.
+fn batch(
+    model: &Model,
+    file: &str,
+    posable: &mut Posable<MAX_NODES, MAX_ELEMENTS>,
+    degrees: &[f64],
+    csv: &Path,
+) -> Result<Outcome, String> {
+    let rows = postures(model, csv, degrees)?;
+    let ids = &model.ids;
+    let mut out = String::new();
+    let header: Vec<String> = ids
+        .joints
+        .iter()
+        .map(|j| format!("{}_deg", j.text()))
+        .chain(["converged", "iterations", "residual"].map(String::from))
+        .chain(ids.elements.iter().map(|e| format!("force_{}", e.text())))
+        .chain(ids.joints.iter().map(|j| format!("torque_{}", j.text())))
+        .collect();
+    out += &header.join(",");
+    out.push('\n');
+    let mut outcome = Outcome::Converged;
+    let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
+    for (k, row) in rows.iter().enumerate() {
+        let solved = posable
+            .solve(model, file, &radians(row), warm.as_ref())
+            .map_err(|e| e.to_string())?;
+        let s = &solved.solution;
+        if s.converged {
+            warm = Some(s.positions);
+        } else {
+            warn_not_converged(model, file, &solved, &format!(" (posture {})", k + 1));
+            outcome = Outcome::NotConverged;
+        }
+        let fields: Vec<String> = row
+            .iter()
+            .map(|d| d.to_string())
+            .chain([
+                s.converged.to_string(),
+                s.iterations.to_string(),
+                s.residual.to_string(),
+            ])
+            .chain(
+                s.force
+                    .iter()
+                    .take(ids.elements.len())
+                    .map(|f| (f + 0.0).to_string()),
+            )
+            .chain(solved.torques.iter().map(|t| (t + 0.0).to_string()))
+            .collect();
+        out += &fields.join(",");
+        out.push('\n');
+    }
+    print(&out)?;
+    Ok(outcome)
 }

@@ -200,9 +200,11 @@ fn json_follows_the_contract() {
             "residual",
             "nodes",
             "elements",
-            "reactions"
+            "reactions",
+            "torques"
         ]
     );
+    assert_eq!(v["torques"], serde_json::json!([]), "no joints, no torques");
     assert_eq!(v["nodes"][0]["id"], 0);
     assert_eq!(v["nodes"][1]["id"], "toe");
     assert_eq!(v["elements"][0]["id"], 7);
@@ -304,5 +306,242 @@ fn converged_means_balanced_even_for_extreme_stiffness() {
             );
         }
         eprintln!("k = {k}: converged {converged}, residual {}", v["residual"]);
+    }
+}
+
+/// `tendon solve` with `args` (the model path among them), its stdout as text, and its exit
+/// status; `stdin` is fed to it.
+fn tendon_solve(args: &[&str], stdin: Option<&str>) -> (String, String, Option<i32>) {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tendon"))
+        .arg("solve")
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    if let Some(text) = stdin {
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
+            .unwrap();
+    }
+    drop(child.stdin.take());
+    let o = child.wait_with_output().unwrap();
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        o.status.code(),
+    )
+}
+
+/// The thesis PDM with anatomical slack lengths posed by `--angle` against the same model
+/// posed by hand: each joint's node moved, in the file, to `neutral + moment_arm · θ ·
+/// direction` (models/README.md's joint), and solved at 0°. Positions and forces agree to
+/// rounding, and each torque is re-derived from the printed reaction at its node:
+/// `moment_arm · (reaction · direction)` (an extensor's sign), in N·m through `[units]
+/// length`.
+#[test]
+fn an_angle_poses_the_joint_as_moving_its_node_by_hand_and_the_torque_is_the_reactions_moment() {
+    let file = root().join("models/thesis/pdm_anatomical.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let doc: toml::Table = text.parse().unwrap();
+    let unit = doc["units"]["length"].as_float().unwrap();
+    let (toe1, toe2) = (25.0f64, -15.0f64);
+    let (out, err, code) = tendon_solve(
+        &[
+            file.to_str().unwrap(),
+            "--angle",
+            &format!("toe1_mtp={toe1}"),
+            "--angle",
+            &format!("toe2_mtp={toe2}"),
+        ],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let posed: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The same posture by hand.
+    let mut by_hand = doc.clone();
+    let mut arms = Vec::new();
+    for (joint, deg) in [("toe1_mtp", toe1), ("toe2_mtp", toe2)] {
+        let j = doc["joint"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| j["id"].as_str() == Some(joint))
+            .unwrap();
+        let node = j["node"].as_str().unwrap();
+        let arm = j["moment_arm"].as_float().unwrap();
+        assert_eq!(j["action"].as_str(), Some("extensor"));
+        let dir: Vec<f64> = j["direction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|d| d.as_float().or(d.as_integer().map(|i| i as f64)).unwrap())
+            .collect();
+        let excursion = arm * deg.to_radians();
+        for n in by_hand["node"].as_array_mut().unwrap() {
+            if n["id"].as_str() == Some(node) {
+                let t = n.as_table_mut().unwrap();
+                let (x, y) = (t["x"].as_float().unwrap(), t["y"].as_float().unwrap());
+                t.insert("x".into(), (x + excursion * dir[0]).into());
+                t.insert("y".into(), (y + excursion * dir[1]).into());
+            }
+        }
+        arms.push((node.to_string(), arm, dir));
+    }
+    by_hand.remove("joint");
+    let hand = scratch("solve-angle").join("by_hand.toml");
+    std::fs::write(&hand, toml::to_string(&by_hand).unwrap()).unwrap();
+    let reference = solve(&hand);
+    for (a, b) in posed["elements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(reference["elements"].as_array().unwrap())
+    {
+        let (fa, fb) = (a["force"].as_f64().unwrap(), b["force"].as_f64().unwrap());
+        assert!((fa - fb).abs() <= 1e-9 * 100.0, "{a} vs {b}");
+    }
+    for ((node, arm, dir), t) in arms.iter().zip(posed["torques"].as_array().unwrap()) {
+        let r = posed["reactions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["node"].as_str() == Some(node))
+            .unwrap();
+        let along = r["fx"].as_f64().unwrap() * dir[0] + r["fy"].as_f64().unwrap() * dir[1];
+        let want = arm * along * unit;
+        let got = t["torque"].as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+            "{t}: {want}"
+        );
+    }
+}
+
+/// `--set` gives the JSON of the model file edited by hand, `-` reads the model from
+/// standard input, and a refused change or angle names itself and prints nothing.
+#[test]
+fn set_and_stdin_are_the_file_edited_by_hand_and_refusals_name_the_change() {
+    let file = root().join("models/thesis/pdm.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let edited = text.replace("stiffness = 5000.0", "stiffness = 4000.0");
+    assert_ne!(edited, text);
+    let hand = scratch("solve-set").join("edited.toml");
+    std::fs::write(&hand, &edited).unwrap();
+    let (want, _, _) = tendon_solve(&[hand.to_str().unwrap()], None);
+    let (set, err, code) = tendon_solve(
+        &[
+            file.to_str().unwrap(),
+            "--set",
+            "element.implant.stiffness=4000",
+        ],
+        None,
+    );
+    assert_eq!((set.as_str(), code), (want.as_str(), Some(0)), "{err}");
+    let (piped, err, code) = tendon_solve(&["-"], Some(&edited));
+    assert_eq!((piped.as_str(), code), (want.as_str(), Some(0)), "{err}");
+    for (args, says) in [
+        (
+            vec!["--set", "element.implant.stiffness=-4"],
+            "\"element.implant.stiffness\" = -4: element.stiffness = -4 must be > 0",
+        ),
+        (
+            vec!["--set", "element.nope.stiffness=4"],
+            "no element with id \"nope\"",
+        ),
+        (
+            vec!["--set", "element.implant.stiffness"],
+            "expected NAME=VALUE",
+        ),
+        (vec!["--angle", "toe9=3"], "the model has no joints"),
+    ] {
+        let mut all = vec![file.to_str().unwrap()];
+        all.extend(args.iter());
+        let (out, err, code) = tendon_solve(&all, None);
+        assert_eq!((out.as_str(), code), ("", Some(1)), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    let anatomical = root().join("models/thesis/pdm_anatomical.toml");
+    let (out, err, code) = tendon_solve(
+        &[anatomical.to_str().unwrap(), "--angle", "toe1_mtp=200"],
+        None,
+    );
+    assert_eq!((out.as_str(), code), ("", Some(1)));
+    assert!(
+        err.contains("joint \"toe1_mtp\" angle = 3.49") && err.contains("outside"),
+        "{err}"
+    );
+}
+
+/// A batch of postures gives, row by row, what one solve at each posture gives (to the
+/// solver's tolerance: each row starts from the one before), with the joints the file
+/// does not name at `--angle`'s value.
+#[test]
+fn a_batch_row_is_the_single_solve_of_its_posture() {
+    let file = root().join("models/thesis/pdm_anatomical.toml");
+    let model = file.to_str().unwrap();
+    let csv = scratch("solve-batch").join("postures.csv");
+    std::fs::write(&csv, "toe1_mtp\n-20\n0\n15\n40\n").unwrap();
+    let (out, err, code) = tendon_solve(
+        &[
+            model,
+            "--postures",
+            csv.to_str().unwrap(),
+            "--angle",
+            "toe2_mtp=10",
+        ],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..5],
+        [
+            "toe1_mtp_deg",
+            "toe2_mtp_deg",
+            "converged",
+            "iterations",
+            "residual"
+        ]
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    for (row, toe1) in rows.iter().zip(["-20", "0", "15", "40"]) {
+        assert_eq!((row[0], row[1], row[2]), (toe1, "10", "true"));
+        let (one, _, _) = tendon_solve(
+            &[
+                model,
+                "--angle",
+                &format!("toe1_mtp={toe1}"),
+                "--angle",
+                "toe2_mtp=10",
+            ],
+            None,
+        );
+        let v: serde_json::Value = serde_json::from_str(&one).unwrap();
+        let forces = v["elements"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["force"].as_f64().unwrap());
+        let torques = v["torques"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["torque"].as_f64().unwrap());
+        for (i, want) in forces.chain(torques).enumerate() {
+            let got: f64 = row[5 + i].parse().unwrap();
+            assert!(
+                (got - want).abs() <= 1e-8 * 100.0,
+                "toe1 {toe1}, column {}: {got} vs {want}",
+                header[5 + i]
+            );
+        }
     }
 }

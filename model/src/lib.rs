@@ -47,6 +47,9 @@
 #![deny(missing_docs)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
+pub mod edit;
+pub mod solve;
+
 use std::collections::HashMap;
 use std::fmt;
 

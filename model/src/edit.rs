@@ -1,0 +1,225 @@
+//! A model's numbers changed by name — `element.<id>.stiffness = 250` — for `tendon solve
+//! --set` and the Python binding's `Model.with_values`.
+//!
+//! Each change is made in the model file's text and the text is parsed again, so an edited
+//! model passes exactly the checks, and is refused with exactly the messages, of a model
+//! file; the message then names the change instead of a line. What the file leaves to its
+//! drawing follows a change as it would in the file: a tendon without `slack_length` is
+//! stress-free as drawn, so moving one of its nodes changes its slack length.
+//!
+//! Names:
+//! - `node.<id>.<field>`, `element.<id>.<field>`, `joint.<id>.<field>`: the `[[node]]`,
+//!   `[[element]]` or `[[joint]]` table with that id (the id as written: `3` finds both
+//!   `id = 3` and `id = "3"`; an id may hold dots, the field is after the last one);
+//! - `load.<node id>.<field>`: the `[[load]]` on that node (`fx`, `fy`);
+//! - `solver.<field>`, `units.<field>`: those tables, made if the file has none.
+
+use crate::{quoted, Model, ModelError, Problem};
+
+/// The model `text` (named `file` in errors) with every change made, in order, and its
+/// text; `max_nodes`/`max_elements` as for [`Model::parse`]. The first change that names
+/// nothing or makes the model invalid is refused, naming the change.
+pub fn with_values(
+    text: &str,
+    file: &str,
+    changes: &[(&str, f64)],
+    max_nodes: usize,
+    max_elements: usize,
+) -> Result<(Model, String), ModelError> {
+    let mut text = text.to_string();
+    let mut model = Model::parse(&text, file, max_nodes, max_elements)?;
+    for &(name, value) in changes {
+        let refuse = |message: String, problem: Problem| ModelError {
+            file: file.to_string(),
+            line: 0,
+            message: format!("{} = {}: {message}", quoted(name), shown(value)),
+            problem,
+        };
+        let mut table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| refuse(e.message().to_string(), Problem::File))?;
+        set(&mut table, name, value).map_err(|m| refuse(m, Problem::Invalid))?;
+        let edited = toml::to_string(&table).map_err(|e| refuse(e.to_string(), Problem::File))?;
+        model = Model::parse(&edited, file, max_nodes, max_elements)
+            .map_err(|e| refuse(e.message, e.problem))?;
+        text = edited;
+    }
+    Ok((model, text))
+}
+
+/// A number as a message shows it (`250`, `0.1`, `nan`).
+fn shown(value: f64) -> String {
+    tendon_core::error::Shown(value).to_string()
+}
+
+/// Sets the value `name` names in a parsed model file.
+fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
+    let (group, rest) = name.split_once('.').ok_or_else(expected)?;
+    let v = toml::Value::Float(value);
+    match group {
+        "solver" | "units" => {
+            if rest.is_empty() || rest.contains('.') {
+                return Err(expected());
+            }
+            let t = table
+                .entry(group)
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let t = t
+                .as_table_mut()
+                .ok_or(format!("[{group}] is not a table"))?;
+            t.insert(rest.to_string(), v);
+            Ok(())
+        }
+        "node" | "element" | "joint" | "load" => {
+            let (id, field) = rest.rsplit_once('.').ok_or_else(expected)?;
+            if id.is_empty() || field.is_empty() {
+                return Err(expected());
+            }
+            // A table is found by its `id`; a load by the node it is on.
+            let key = if group == "load" { "node" } else { "id" };
+            let list = table
+                .get_mut(group)
+                .and_then(|l| l.as_array_mut())
+                .ok_or(format!("the model has no [[{group}]]"))?;
+            let mut found = list
+                .iter_mut()
+                .filter_map(|t| t.as_table_mut())
+                .filter(|t| t.get(key).is_some_and(|k| same_id(k, id)));
+            let Some(t) = found.next() else {
+                return Err(format!("no {group} with {key} {}", quoted(id)));
+            };
+            if found.next().is_some() {
+                return Err(format!(
+                    "more than one [[{group}]] with {key} {}: name one change per table",
+                    quoted(id)
+                ));
+            }
+            t.insert(field.to_string(), v);
+            Ok(())
+        }
+        _ => Err(expected()),
+    }
+}
+
+fn expected() -> String {
+    "expected node.<id>.<field>, element.<id>.<field>, joint.<id>.<field>, load.<node id>.<field>, solver.<field> or units.<field>".to_string()
+}
+
+/// Whether a file's id (a string or an integer) is `id` as written in a name.
+fn same_id(value: &toml::Value, id: &str) -> bool {
+    match value {
+        toml::Value::String(s) => s == id,
+        toml::Value::Integer(i) => i.to_string() == id,
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::with_values;
+    use crate::{Id, Problem};
+
+    const PDM: &str = include_str!("../../models/thesis/pdm.toml");
+
+    fn edit(changes: &[(&str, f64)]) -> Result<crate::Model, crate::ModelError> {
+        with_values(PDM, "pdm.toml", changes, 32, 64).map(|(m, _)| m)
+    }
+
+    #[test]
+    fn each_kind_of_name_changes_its_number_and_nothing_else() -> Result<(), crate::ModelError> {
+        let plain = edit(&[])?;
+        let m = edit(&[
+            ("element.implant.stiffness", 4000.0),
+            ("element.tendon1b.slack_length", 3.6),
+            ("node.node_a.x", -0.6),
+            ("load.node0.fy", -120.0),
+            ("solver.relative_tolerance", 1e-9),
+            ("units.length", 0.02),
+        ])?;
+        let index = |ids: &[Id], id: &str| ids.iter().position(|i| i.text() == id);
+        let (implant, t1b, a) = (
+            index(&m.ids.elements, "implant"),
+            index(&m.ids.elements, "tendon1b"),
+            index(&m.ids.nodes, "node_a"),
+        );
+        let (Some(implant), Some(t1b), Some(a)) = (implant, t1b, a) else {
+            panic!("ids: {:?}", m.ids);
+        };
+        use crate::Law::{Strut, Tendon};
+        assert!(matches!(m.elements[implant].law, Strut { stiffness, .. } if stiffness == 4000.0));
+        assert!(matches!(m.elements[t1b].law, Tendon { slack_length, .. } if slack_length == 3.6));
+        assert_eq!(m.nodes[a].x, -0.6);
+        assert_eq!(m.loads[0], [0.0, -120.0]);
+        assert_eq!(m.solver.relative_tolerance, Some(1e-9));
+        assert_eq!(m.length_unit_m, Some(0.02));
+        // Everything else as the file has it, but for the slack lengths the file leaves
+        // to the drawing: those of the tendons at the moved node follow it.
+        for (i, (e, p)) in m.elements.iter().zip(&plain.elements).enumerate() {
+            if i != implant && i != t1b && e.from != a && e.to != a {
+                assert_eq!(e, p, "element {i}");
+            }
+        }
+        let t1a = index(&m.ids.elements, "tendon1a").unwrap_or(99);
+        let drawn = (0.6f64 * 0.6 + 0.5 * 0.5).sqrt();
+        assert!(
+            matches!(m.elements[t1a].law, Tendon { slack_length, .. } if (slack_length - drawn).abs() < 1e-15)
+        );
+        assert_eq!(m.nodes.len(), plain.nodes.len());
+        Ok(())
+    }
+
+    #[test]
+    fn a_change_the_model_file_would_refuse_is_refused_with_its_message() {
+        for (change, problem, says) in [
+            (
+                ("element.implant.stiffness", -1.0),
+                Problem::Invalid,
+                "stiffness",
+            ),
+            (
+                ("element.implant.stiffness", f64::NAN),
+                Problem::Invalid,
+                "NaN is not a finite",
+            ),
+            (
+                ("element.implant.stifness", 1.0),
+                Problem::File,
+                "stiffness",
+            ),
+            (
+                ("element.nope.stiffness", 1.0),
+                Problem::Invalid,
+                "no element with id \"nope\"",
+            ),
+            (
+                ("tendon.implant.stiffness", 1.0),
+                Problem::Invalid,
+                "expected node.<id>",
+            ),
+            (
+                ("element.implant", 1.0),
+                Problem::Invalid,
+                "expected node.<id>",
+            ),
+            (
+                ("load.toe1.fy", 1.0),
+                Problem::Invalid,
+                "no load with node \"toe1\"",
+            ),
+            (("node.toe1.x", 1e300), Problem::Invalid, "1e300"),
+        ] {
+            match edit(&[change]) {
+                Err(e) => {
+                    assert_eq!(e.problem, problem, "{change:?}: {e}");
+                    assert!(
+                        e.message.starts_with(&format!("\"{}\" = ", change.0)),
+                        "{e}"
+                    );
+                    assert!(e.message.contains(says), "{change:?}: {e}");
+                    assert_eq!(e.line, 0, "{e}");
+                }
+                Ok(_) => panic!("{change:?} accepted"),
+            }
+        }
+    }
+}

@@ -1,0 +1,229 @@
+//! The static equilibrium of a model at joint angles, and its report: what `tendon solve`
+//! prints and the Python binding's `Model.solve` returns, from one function each.
+
+use serde::Serialize;
+use tendon_core::dofs::DofVector;
+use tendon_core::equilibrium::{self, Solution};
+use tendon_core::network::Network;
+use tendon_core::posture::Joint;
+use tendon_core::simulator::MAX_JOINT_ANGLE;
+use tendon_core::spec::Quantity;
+
+use crate::{Id, Model, ModelError, Problem};
+
+/// A model built for solving at many postures: its network and joints, built once.
+pub struct Posable<const N: usize, const E: usize> {
+    network: Network<f64, N, E>,
+    joints: Vec<Joint<f64>>,
+}
+
+/// An equilibrium at one posture (or the best state the solver reached).
+pub struct Solved<const N: usize, const E: usize> {
+    /// The solver's result: positions, forces, lengths, slack, reactions.
+    pub solution: Solution<f64, N, E>,
+    /// Each joint's torque, file order: N·m when the model gives `[units] length`, else
+    /// N times the model's length unit.
+    pub torques: Vec<f64>,
+}
+
+/// Why a posture could not be solved: a refused angle (as a model file's error, naming
+/// the joint) or an error of the core.
+fn refused(model_file: &str, message: String) -> ModelError {
+    ModelError {
+        file: model_file.to_string(),
+        line: 0,
+        message,
+        problem: Problem::Invalid,
+    }
+}
+
+impl<const N: usize, const E: usize> Posable<N, E> {
+    /// `model`'s network and joints (capacity `N` nodes, `E` elements, as the model was
+    /// parsed for).
+    pub fn new(model: &Model, file: &str) -> Result<Self, ModelError> {
+        let (network, joints) = model
+            .build::<f64, N, E>()
+            .map_err(|e| refused(file, e.to_string()))?;
+        Ok(Posable { network, joints })
+    }
+
+    /// The equilibrium with joint `j` at `angles[j]` radians (flexion positive, at most
+    /// π either way; every joint, file order), from `warm` (an earlier posture's
+    /// positions) or the drawn configuration. A refused angle names its joint.
+    pub fn solve(
+        &mut self,
+        model: &Model,
+        file: &str,
+        angles: &[f64],
+        warm: Option<&DofVector<f64, N>>,
+    ) -> Result<Solved<N, E>, ModelError> {
+        if angles.len() != self.joints.len() {
+            return Err(refused(
+                file,
+                format!(
+                    "{} joint angles given for the model's {} joints",
+                    angles.len(),
+                    self.joints.len()
+                ),
+            ));
+        }
+        for ((j, &angle), id) in self.joints.iter().zip(angles).zip(&model.ids.joints) {
+            if !angle.is_finite() || angle.abs() > MAX_JOINT_ANGLE {
+                return Err(refused(
+                    file,
+                    format!(
+                        "joint {} angle = {} rad is outside [-{MAX_JOINT_ANGLE:.6}, {MAX_JOINT_ANGLE:.6}]",
+                        crate::quoted(&id.text()),
+                        tendon_core::error::Shown(angle)
+                    ),
+                ));
+            }
+            j.place(&mut self.network, angle)
+                .map_err(|e| refused(file, e.to_string()))?;
+        }
+        let solution = equilibrium::solve(&self.network, warm, &model.solver.settings())
+            .map_err(|e| refused(file, e.to_string()))?;
+        let units = model.units();
+        let torques = self
+            .joints
+            .iter()
+            .map(|j| units.to_si(Quantity::Torque, j.torque(&solution.reaction)))
+            .collect();
+        Ok(Solved { solution, torques })
+    }
+}
+
+/// `x` with a negative zero made positive (`-0.0 + 0.0 = 0.0`): a report says `0.0`.
+fn tidy(x: f64) -> f64 {
+    x + 0.0
+}
+
+/// A solved posture as `tendon solve` prints it (docs/cli.md) and `Solution.to_dict()`
+/// returns it: fields in this order.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct Report {
+    /// The force balance holds to the tolerance.
+    pub converged: bool,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Largest out-of-balance force component.
+    pub residual: f64,
+    /// Every node's position.
+    pub nodes: Vec<NodeReport>,
+    /// Every element's force, length and slack.
+    pub elements: Vec<ElementReport>,
+    /// The force each held node's support applies.
+    pub reactions: Vec<ReactionReport>,
+    /// Each joint's torque.
+    pub torques: Vec<TorqueReport>,
+}
+
+/// A node's position.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct NodeReport {
+    /// Its id.
+    pub id: Id,
+    /// Position, model length units.
+    pub x: f64,
+    /// Position, model length units.
+    pub y: f64,
+}
+
+/// An element's state.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct ElementReport {
+    /// Its id.
+    pub id: Id,
+    /// Axial force, N, tension positive.
+    pub force: f64,
+    /// Length, model length units.
+    pub length: f64,
+    /// At or below its slack length (no force).
+    pub slack: bool,
+    /// A muscle's fiber length (muscles only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fiber_length: Option<f64>,
+}
+
+/// A support's reaction.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct ReactionReport {
+    /// The held node.
+    pub node: Id,
+    /// Force on the network, N.
+    pub fx: f64,
+    /// Force on the network, N.
+    pub fy: f64,
+}
+
+/// A joint's torque.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct TorqueReport {
+    /// The joint.
+    pub joint: Id,
+    /// Torque (see [`Solved::torques`] for its unit).
+    pub torque: f64,
+}
+
+impl<const N: usize, const E: usize> Solved<N, E> {
+    /// The report of this posture of `model`.
+    pub fn report(&self, model: &Model) -> Report {
+        let (s, ids) = (&self.solution, &model.ids);
+        Report {
+            converged: s.converged,
+            iterations: s.iterations,
+            residual: s.residual,
+            nodes: ids
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, id)| {
+                    let p = s.positions.node(i);
+                    NodeReport {
+                        id: id.clone(),
+                        x: tidy(p[0]),
+                        y: tidy(p[1]),
+                    }
+                })
+                .collect(),
+            elements: model
+                .elements
+                .iter()
+                .zip(&ids.elements)
+                .enumerate()
+                .map(|(i, (e, id))| ElementReport {
+                    id: id.clone(),
+                    force: tidy(s.force[i]),
+                    length: s.length[i],
+                    slack: s.slack[i],
+                    fiber_length: matches!(e.law, crate::Law::Thelen2003Muscle { .. })
+                        .then_some(s.fiber_length[i]),
+                })
+                .collect(),
+            reactions: model
+                .nodes
+                .iter()
+                .zip(&ids.nodes)
+                .enumerate()
+                .filter(|(_, (n, _))| n.fixed)
+                .map(|(i, (_, id))| {
+                    let r = s.reaction.node(i);
+                    ReactionReport {
+                        node: id.clone(),
+                        fx: tidy(r[0]),
+                        fy: tidy(r[1]),
+                    }
+                })
+                .collect(),
+            torques: ids
+                .joints
+                .iter()
+                .zip(&self.torques)
+                .map(|(id, &t)| TorqueReport {
+                    joint: id.clone(),
+                    torque: tidy(t),
+                })
+                .collect(),
+        }
+    }
+}
