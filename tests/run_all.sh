@@ -65,7 +65,7 @@ echo "== the documented Rust versions: libraries and CLI (Cargo.toml), tools (xt
 msrv=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' Cargo.toml)
 tools=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' xtask/Cargo.toml)
 rustup toolchain install "$msrv" "$tools" --profile minimal
-cargo +"$msrv" check --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi -p tendon-fmu -p tendon-bench -p tendon-cli
+cargo +"$msrv" check --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi -p tendon-fmu -p tendon-bench -p tendon-cli -p tendon-python
 cargo +"$tools" check --locked --workspace --all-targets
 echo "== build"
 cargo build --workspace --all-targets --locked
@@ -82,6 +82,10 @@ bash tests/mutants.sh
 echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"
 MPLBACKEND=Agg .venv/bin/python examples/python/posture_sweep.py --check
 .venv/bin/python examples/python/opensim_pipeline.py --check
+echo "== Python module (import tendon): installed with pip from ./python, its tests against the CLI"
+cargo build --release --locked -p tendon-cli
+.venv/bin/python -m pip install -q ./python
+TENDON_BIN=target/release/tendon .venv/bin/python -m unittest discover -s python/tests
 echo "== fuzz targets: the regression inputs, then 60 s each from the committed corpus (FUZZING.md)"
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
 export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain

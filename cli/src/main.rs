@@ -5,7 +5,7 @@
 mod bench;
 mod compare;
 mod grasp;
-mod muscle_csv;
+use tendon_model::muscle_csv;
 mod solve;
 mod svg;
 

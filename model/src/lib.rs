@@ -48,6 +48,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x > limit)` also refuses NaN, on purpose
 
 pub mod edit;
+pub mod muscle_csv;
 pub mod solve;
 
 use std::collections::HashMap;

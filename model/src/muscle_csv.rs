@@ -1,11 +1,11 @@
-//! The measured muscle table of `--muscle-csv` (docs/cli.md): a header line, then rows
+//! The measured muscle table of the thesis sweep (`tendon thesis-sweep --muscle-csv`, docs/cli.md; `tendon.thesis_sweep(muscle_table=…)`): a header line, then rows
 //! `toe1_angle_deg,torque`. Every rejection names the file, the line and the value.
 
 use std::fmt;
 use std::path::Path;
 
+use crate::quoted;
 use tendon_core::pchip::Pchip;
-use tendon_model::quoted;
 
 /// Most rows a table may have (the interpolant is stored in fixed arrays).
 pub const MAX_ROWS: usize = 1024;
@@ -19,10 +19,14 @@ pub type MuscleCurve = Pchip<f64, MAX_ROWS>;
 /// magnitudes inside the 0–120 mNm axes of Figure 3.3.1.
 pub const ILLUSTRATIVE_TABLE: &str = include_str!("../../models/thesis/muscle_illustrative.csv");
 
+/// Why a muscle table was refused.
 #[derive(Debug)]
 pub struct TableError {
+    /// The file as the caller named it.
     pub file: String,
+    /// 1-based line, 0 for the whole file.
     pub line: usize,
+    /// What is wrong: the value and the rule it breaks.
     pub message: String,
 }
 
@@ -39,7 +43,7 @@ impl fmt::Display for TableError {
 /// Reads and validates a table from `path`.
 pub fn read(path: &Path) -> Result<MuscleCurve, TableError> {
     let file = path.display().to_string();
-    let text = tendon_model::read_text_file(path, &file).map_err(|e| TableError {
+    let text = crate::read_text_file(path, &file).map_err(|e| TableError {
         file: e.file,
         line: 0,
         message: e.message,

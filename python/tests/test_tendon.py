@@ -1,0 +1,237 @@
+"""`import tendon` against the command line it must agree with: `tendon solve` (JSON, and
+CSV for batches), `tendon thesis-sweep` (CSV), and model files edited by hand; every refusal
+raises with the CLI's message and changes nothing.
+
+Run from the repository's root after `.venv/bin/python -m pip install ./python`:
+`.venv/bin/python -m unittest discover -s python/tests -v` (TENDON_BIN names the CLI binary;
+default target/release/tendon).
+"""
+
+import csv
+import io
+import json
+import math
+import os
+import pathlib
+import subprocess
+import unittest
+
+import numpy as np
+
+import tendon
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BIN = os.environ.get("TENDON_BIN", str(ROOT / "target" / "release" / "tendon"))
+MODELS = sorted((ROOT / "models").rglob("*.toml"))
+
+
+def cli(*args, stdin=None):
+    """The CLI's stdout, for an exit status 0 or 2 (2: printed, no equilibrium)."""
+    out = subprocess.run([BIN, *map(str, args)], capture_output=True, text=True, input=stdin)
+    if out.returncode not in (0, 2):
+        raise AssertionError(f"tendon {' '.join(map(str, args))}: {out.stderr}")
+    return out.stdout
+
+
+class SolveAgreesWithTheCommandLine(unittest.TestCase):
+    def test_every_model_file_at_its_drawn_and_at_a_bent_posture(self):
+        """to_dict() is json.loads of `tendon solve` for every model file in models/, at
+        the drawn posture and with every joint bent to 20°."""
+        self.assertGreater(len(MODELS), 5)
+        for path in MODELS:
+            m = tendon.Model.from_toml(path)
+            self.assertEqual(m.solve(check=False).to_dict(), json.loads(cli("solve", path)), path)
+            if m.joint_ids:
+                angles = {j: math.radians(20.0) for j in m.joint_ids}
+                args = [a for j in m.joint_ids for a in ("--angle", f"{j}=20")]
+                want = json.loads(cli("solve", path, *args))
+                self.assertEqual(m.solve(angles, check=False).to_dict(), want, path)
+
+    def test_the_arrays_are_the_report_in_id_order(self):
+        m = tendon.Model.from_toml(ROOT / "models/thesis/pdm_anatomical.toml")
+        s = m.solve({"toe1_mtp": 0.4})
+        d = s.to_dict()
+        self.assertEqual([n["id"] for n in d["nodes"]], m.node_ids)
+        self.assertEqual([e["id"] for e in d["elements"]], m.element_ids)
+        np.testing.assert_array_equal(s.positions, [[n["x"], n["y"]] for n in d["nodes"]])
+        np.testing.assert_array_equal(s.forces, [e["force"] for e in d["elements"]])
+        np.testing.assert_array_equal(s.lengths, [e["length"] for e in d["elements"]])
+        np.testing.assert_array_equal(s.slack, [e["slack"] for e in d["elements"]])
+        self.assertEqual(s.reactions, {r["node"]: (r["fx"], r["fy"]) for r in d["reactions"]})
+        self.assertEqual(s.torques, {t["joint"]: t["torque"] for t in d["torques"]})
+        # Converged means balanced: at every free node the element forces and the load sum
+        # to zero (re-derived from the positions and forces, not from the solver's residual).
+        doc = tomllib_load(ROOT / "models/thesis/pdm_anatomical.toml")
+        ends = {e["id"]: (e["from"], e["to"]) for e in doc["element"]}
+        index = {n: i for i, n in enumerate(m.node_ids)}
+        total = np.zeros((len(m.node_ids), 2))
+        for load in doc.get("load", []):
+            total[index[load["node"]]] += [load.get("fx", 0.0), load.get("fy", 0.0)]
+        for e, f in zip(m.element_ids, s.forces):
+            a, b = index[ends[e][0]], index[ends[e][1]]
+            d_ab = s.positions[b] - s.positions[a]
+            n = d_ab / np.linalg.norm(d_ab)
+            total[a] += f * n
+            total[b] -= f * n
+        fixed = {n["id"] for n in doc["node"] if n.get("fixed")}
+        for i, node in enumerate(m.node_ids):
+            if node not in fixed:
+                self.assertLess(np.abs(total[i]).max(), 1e-9 * 100, node)
+
+
+def tomllib_load(path):
+    """A model file's tables (tomllib from Python 3.11; the venv's Python is 3.11)."""
+    import tomllib
+
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+class SweepAgreesWithTheBatch(unittest.TestCase):
+    def test_a_sweep_is_the_command_lines_batch_row_by_row(self):
+        """Model.sweep and `tendon solve --postures` take the same warm-started path: the
+        same forces, torques, iterations to the last bit."""
+        path = ROOT / "models/thesis/pdm_anatomical.toml"
+        m = tendon.Model.from_toml(path)
+        degrees = np.column_stack([np.linspace(-30, 60, 31), np.tile([-30.0, 0.0, 60.0], 11)[:31]])
+        table = pathlib.Path(self.id().replace(".", "_") + ".csv")
+        postures = ROOT / "target" / table
+        postures.write_text("toe1_mtp,toe2_mtp\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in degrees))
+        rows = list(csv.DictReader(io.StringIO(cli("solve", path, "--postures", postures))))
+        sw = m.sweep(np.radians(degrees))
+        self.assertEqual(len(sw), len(rows))
+        for k, row in enumerate(rows):
+            self.assertEqual(row["converged"] == "true", bool(sw.converged[k]))
+            self.assertEqual(int(row["iterations"]), int(sw.iterations[k]))
+            for i, e in enumerate(m.element_ids):
+                self.assertEqual(float(row[f"force_{e}"]), sw.forces[k, i], (k, e))
+            for i, j in enumerate(m.joint_ids):
+                self.assertEqual(float(row[f"torque_{j}"]), sw.torques[k, i], (k, j))
+
+    def test_a_row_without_equilibrium_is_flagged_not_raised(self):
+        """A node with nothing holding it (a load on a free end): every row says so."""
+        m = tendon.Model.from_str(
+            '[[node]]\nid = "a"\nx = 0.0\ny = 0.0\n[[node]]\nid = "b"\nx = 1.0\ny = 0.0\n'
+            '[[element]]\nid = "t"\nfrom = "a"\nto = "b"\nkind = "tendon"\nstiffness = 10.0\n'
+            '[[load]]\nnode = "b"\nfx = 1.0\n'
+        )
+        sw = m.sweep(np.zeros((3, 0)))
+        self.assertEqual(sw.converged.tolist(), [False] * 3)
+        with self.assertRaises(tendon.NotConverged) as caught:
+            m.solve()
+        self.assertFalse(caught.exception.solution.converged)
+        self.assertIn("no equilibrium", str(caught.exception))
+
+
+class ThesisSweepAgreesWithTheCommandLine(unittest.TestCase):
+    def test_both_networks_default_and_with_a_table_and_scale(self):
+        table = ROOT / "models/thesis/muscle_illustrative.csv"
+        rows = np.loadtxt(table, delimiter=",", skiprows=1)
+        for network, kwargs, args in [
+            ("pdm", {}, []),
+            ("parallel", {}, []),
+            ("pdm", {"muscle_table": str(table), "scale": 0.8}, ["--muscle-csv", table, "--scale", "0.8"]),
+            ("parallel", {"muscle_table": rows}, ["--muscle-csv", table]),
+        ]:
+            out = ROOT / "target" / f"py_thesis_{network}.csv"
+            cli("thesis-sweep", "--network", network, "--out", out, *args)
+            want = np.loadtxt(out, delimiter=",", skiprows=1)
+            got = tendon.thesis_sweep(network, **kwargs)
+            self.assertEqual(got.shape, (300, 5))
+            np.testing.assert_array_equal(got, want, err_msg=f"{network} {kwargs}")
+
+
+class WithValuesIsTheFileEditedByHand(unittest.TestCase):
+    def test_a_changed_number_solves_as_the_edited_file_and_the_original_stays(self):
+        path = ROOT / "models/thesis/pdm.toml"
+        text = path.read_text()
+        m = tendon.Model.from_toml(path)
+        before = m.solve().to_dict()
+        edited = m.with_values({"element.implant.stiffness": 4000.0, "load.node0.fy": -80})
+        by_hand = tendon.Model.from_str(
+            text.replace("stiffness = 5000.0", "stiffness = 4000.0").replace("fy = -100.0", "fy = -80.0")
+        )
+        self.assertEqual(edited.solve().to_dict(), by_hand.solve().to_dict())
+        self.assertEqual(m.solve().to_dict(), before)
+
+    def test_each_refusal_names_what_is_wrong_and_changes_nothing(self):
+        m = tendon.Model.from_toml(ROOT / "models/thesis/pdm_anatomical.toml")
+        before = m.solve().to_dict()
+        for call, says in [
+            (lambda: m.with_values({"element.implant.stiffness": -1.0}), "must be > 0"),
+            (lambda: m.with_values({"element.implant.stiffness": float("nan")}), "not a finite number"),
+            (lambda: m.with_values({"element.nope.stiffness": 1.0}), 'no element with id "nope"'),
+            (lambda: m.with_values({"element.implant.stiffness": "stiff"}), "not a number"),
+            (lambda: m.solve({"toe3_mtp": 0.1}), 'no "toe3_mtp" (the model\'s: toe1_mtp, toe2_mtp)'),
+            (lambda: m.solve({"toe1_mtp": float("inf")}), "outside"),
+            (lambda: m.solve({"toe1_mtp": 4.0}), "angle = 4 rad is outside"),
+            (lambda: m.sweep(np.zeros(2)), "(k × 2) array"),
+            (lambda: m.sweep(np.zeros((4, 3))), "got shape [4, 3]"),
+            (lambda: m.sweep([[0.0, float("nan")]]), "sweep row 0"),
+            (lambda: m.sweep([["a", "b"]]), "no array of numbers"),
+            (lambda: tendon.Model.from_str("[[node]]\nid = 0\nx = 0.0\ny = 0.0\nwidth = 3\n"), "<string>:5"),
+            (lambda: tendon.Model.from_toml(ROOT / "no" / "such.toml"), "such.toml"),
+            (lambda: tendon.thesis_sweep("tripod"), '"parallel" or "pdm"'),
+            (lambda: tendon.thesis_sweep("pdm", scale=-1.0), "positive"),
+            (lambda: tendon.thesis_sweep("pdm", muscle_table=np.zeros((3, 3))), "(n × 2)"),
+            (lambda: tendon.thesis_sweep("pdm", muscle_table=[[0, 1], [0, 2]]), "muscle_table"),
+        ]:
+            with self.assertRaises(ValueError) as caught:
+                call()
+            self.assertIn(says, str(caught.exception))
+        self.assertEqual(m.solve().to_dict(), before)
+
+
+class SimulatorSteps(unittest.TestCase):
+    def setUp(self):
+        self.model = tendon.Model.from_toml(ROOT / "models/muscle/ecrl_to_two_tendons.toml")
+
+    def test_a_state_restores_the_trajectory_bit_for_bit(self):
+        sim = tendon.Simulator(self.model)
+        muscle = self.model.element_ids[0]
+        sim.set_stimulation(muscle, 6.0, 300.0, 40.0)
+        for k in range(5):
+            sim.set_joint_angles({self.model.joint_ids[0]: 0.05 * k})
+            sim.step(0.02)
+        saved = sim.state()
+        ahead = []
+        for k in range(5):
+            sim.step(0.02)
+            ahead.append((sim.time, sim.forces.tolist(), sim.torques))
+        sim.set_state(saved)
+        for k in range(5):
+            sim.step(0.02)
+            self.assertEqual((sim.time, sim.forces.tolist(), sim.torques), ahead[k])
+        other = tendon.Simulator(self.model)
+        other.set_state(saved)
+        self.assertEqual(other.state(), saved)
+
+    def test_refusals_raise_and_change_nothing(self):
+        sim = tendon.Simulator(self.model)
+        sim.step(0.01)
+        saved = sim.state()
+        muscle = self.model.element_ids[0]
+        for call, kind, says in [
+            (lambda: sim.step(-1.0), ValueError, "dt"),
+            (lambda: sim.set_excitation(muscle, 1.5), ValueError, "excitation"),
+            (lambda: sim.set_excitation("nope", 0.5), ValueError, 'no "nope"'),
+            (lambda: sim.set_stimulation(muscle, 250.0, 300.0, 40.0), ValueError, "outside [0, 200]"),
+            (lambda: sim.set_joint_angles({self.model.joint_ids[0]: 0.1, "x": 0.2}), ValueError, 'no "x"'),
+            (lambda: sim.set_joint_angles({j: a for j, a in zip(self.model.joint_ids, [0.1, 99.0])}), ValueError, "outside"),
+            (lambda: sim.set_state(b"\x00" * 10), ValueError, ""),
+        ]:
+            with self.assertRaises(kind) as caught:
+                call()
+            self.assertIn(says, str(caught.exception))
+        self.assertEqual(sim.state(), saved)
+
+    def test_the_initial_equilibrium_is_the_solve_at_the_drawn_posture(self):
+        """At time 0 the simulator holds the model's static equilibrium: its forces are
+        `tendon solve`'s (the same model, its muscles at their file activation)."""
+        sim = tendon.Simulator(self.model, force_velocity=False)
+        want = json.loads(cli("solve", ROOT / "models/muscle/ecrl_to_two_tendons.toml"))
+        np.testing.assert_allclose(sim.forces, [e["force"] for e in want["elements"]], rtol=1e-9, atol=1e-9)
+
+
+if __name__ == "__main__":
+    unittest.main()
