@@ -142,27 +142,8 @@ fn warn_not_converged(
     solved: &Solved<MAX_NODES, MAX_ELEMENTS>,
     at: &str,
 ) {
-    let s = &solved.solution;
-    let limit = model.solver.max_iterations;
-    let why = if s.inverted {
-        "the only balance found flips a strut through a node that pulls on both its ends (an implant through its tendons), which the model forbids".to_string()
-    } else if s.iterations >= limit {
-        format!("the solver used all {limit} iterations")
-    } else {
-        format!(
-            "the solver stopped after {} of {limit} iterations without progress",
-            s.iterations
-        )
-    };
-    let hint = if model.nodes.iter().any(|n| n.fixed) {
-        ""
-    } else {
-        " (no node is fixed: nothing holds the network)"
-    };
-    if s.inverted {
-        eprintln!("tendon: warning: {file}{at}: no equilibrium: {why}{hint}; exit status {EXIT_NOT_CONVERGED}");
-    } else {
-        eprintln!("tendon: warning: {file}{at}: no equilibrium: {why}{hint}; the out-of-balance force is {} (\"residual\"); exit status {EXIT_NOT_CONVERGED}", s.residual);
+    if let Some(why) = solved.failure(model) {
+        eprintln!("tendon: warning: {file}{at}: {why}; exit status {EXIT_NOT_CONVERGED}");
     }
 }
 

@@ -545,3 +545,26 @@ fn a_batch_row_is_the_single_solve_of_its_posture() {
         }
     }
 }
+
+/// A muscle–tendon unit shorter than its tendon's slack length has no internal equilibrium:
+/// the forces balance (residual 0) but there is no equilibrium, and the warning says which
+/// of the reasons it is rather than "no progress".
+#[test]
+fn a_muscle_without_internal_equilibrium_is_named_as_the_reason() {
+    let file = root().join("models/human/ecrl_fdp_pdm.toml");
+    let (out, err, code) = tendon_solve(
+        &[
+            file.to_str().unwrap(),
+            "--set",
+            "element.ecrl.tendon_slack_length=0.4",
+        ],
+        None,
+    );
+    assert_eq!(code, Some(2), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["converged"], false);
+    assert!(
+        err.contains("a muscle has no internal equilibrium") && !err.contains("without progress"),
+        "{err}"
+    );
+}

@@ -55,7 +55,13 @@ fn shown(value: f64) -> String {
 /// Sets the value `name` names in a parsed model file.
 fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
     let (group, rest) = name.split_once('.').ok_or_else(expected)?;
-    let v = toml::Value::Float(value);
+    // A whole number is written as a TOML integer, which a count (`max_iterations`) needs
+    // and a length or force reads the same; every other number as a float.
+    let v = if value.fract() == 0.0 && value.abs() < 9.007_199_254_740_992e15 {
+        toml::Value::Integer(value as i64)
+    } else {
+        toml::Value::Float(value)
+    };
     match group {
         "solver" | "units" => {
             if rest.is_empty() || rest.contains('.') {
@@ -134,6 +140,7 @@ mod tests {
             ("node.node_a.x", -0.6),
             ("load.node0.fy", -120.0),
             ("solver.relative_tolerance", 1e-9),
+            ("solver.max_iterations", 40.0),
             ("units.length", 0.02),
         ])?;
         let index = |ids: &[Id], id: &str| ids.iter().position(|i| i.text() == id);
@@ -151,6 +158,7 @@ mod tests {
         assert_eq!(m.nodes[a].x, -0.6);
         assert_eq!(m.loads[0], [0.0, -120.0]);
         assert_eq!(m.solver.relative_tolerance, Some(1e-9));
+        assert_eq!(m.solver.max_iterations, 40);
         assert_eq!(m.length_unit_m, Some(0.02));
         // Everything else as the file has it, but for the slack lengths the file leaves
         // to the drawing: those of the tendons at the moved node follow it.
@@ -207,6 +215,7 @@ mod tests {
                 "no load with node \"toe1\"",
             ),
             (("node.toe1.x", 1e300), Problem::Invalid, "1e300"),
+            (("solver.max_iterations", 2.5), Problem::File, "2.5"),
         ] {
             match edit(&[change]) {
                 Err(e) => {

@@ -166,6 +166,45 @@ pub struct TorqueReport {
 }
 
 impl<const N: usize, const E: usize> Solved<N, E> {
+    /// Why this posture of `model` holds no equilibrium (`None` when it holds one), as
+    /// `tendon solve` warns it and `tendon.NotConverged` says it.
+    pub fn failure(&self, model: &Model) -> Option<String> {
+        let s = &self.solution;
+        if s.converged {
+            return None;
+        }
+        let limit = model.solver.max_iterations;
+        let tolerance = model.solver.settings::<f64>().relative_tolerance;
+        let scale = s
+            .force
+            .iter()
+            .chain(model.loads.iter().flatten())
+            .fold(0.0f64, |m, f| m.max(f.abs()));
+        let why = if s.inverted {
+            "the only balance found flips a strut through a node that pulls on both its ends (an implant through its tendons), which the model forbids".to_string()
+        } else if s.residual <= tolerance * scale {
+            // Balanced, so the solver refused the state itself: a muscle without an
+            // internal equilibrium (`Solution::converged`).
+            "the forces balance, but a muscle has no internal equilibrium (a muscle–tendon unit shorter than its tendon's slack length)".to_string()
+        } else if s.iterations >= limit {
+            format!("the solver used all {limit} iterations")
+        } else {
+            format!(
+                "the solver stopped after {} of {limit} iterations without progress",
+                s.iterations
+            )
+        };
+        let hint = if model.nodes.iter().any(|n| n.fixed) {
+            ""
+        } else {
+            " (no node is fixed: nothing holds the network)"
+        };
+        Some(format!(
+            "no equilibrium: {why}{hint}; the out-of-balance force is {} (\"residual\")",
+            s.residual
+        ))
+    }
+
     /// The report of this posture of `model`.
     pub fn report(&self, model: &Model) -> Report {
         let (s, ids) = (&self.solution, &model.ids);

@@ -34,7 +34,7 @@ pub(crate) fn value_error(message: impl std::fmt::Display) -> PyErr {
 pub(crate) const MAX_NODES: usize = 32;
 pub(crate) const MAX_ELEMENTS: usize = 64;
 /// Joints a simulator holds.
-pub(crate) const MAX_JOINTS: usize = 8;
+pub(crate) const MAX_JOINTS: usize = 16;
 
 #[pymodule]
 fn _tendon(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyInt, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 use tendon_core::dofs::DofVector;
 use tendon_model::solve::{Posable, Report, Solved};
 use tendon_model::{edit, read_text_file, Id};
@@ -38,13 +38,14 @@ pub(crate) fn id_object<'py>(py: Python<'py>, id: &Id) -> PyResult<Bound<'py, Py
     })
 }
 
-/// A key naming an id (`"toe1"`, or `3` for `id = 3`), as written in the file.
+/// A key naming an id (`"toe1"`, or `3` for `id = 3`, also a NumPy integer), as written in
+/// the file.
 pub(crate) fn id_text(key: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
     if key.is_instance_of::<PyString>() {
         return key.extract::<String>();
     }
-    if key.is_instance_of::<PyInt>() {
-        return Ok(key.extract::<i64>()?.to_string());
+    if !key.is_instance_of::<PyBool>() && key.hasattr("__index__")? {
+        return Ok(key.call_method0("__index__")?.extract::<i64>()?.to_string());
     }
     Err(value_error(format!(
         "{what}: an id is a str or an int, not {}",
@@ -68,8 +69,49 @@ pub(crate) fn index_of(ids: &[Id], key: &Bound<'_, PyAny>, what: &str) -> PyResu
     })
 }
 
-/// A float from Python (an int is accepted), named `what` in errors.
+/// A mapping (a `dict` or any `collections.abc.Mapping`) as a `dict`.
+pub(crate) fn as_dict<'py>(value: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyDict>> {
+    if let Ok(d) = value.cast::<PyDict>() {
+        return Ok(d.clone());
+    }
+    let dict = value.py().import("builtins")?.getattr("dict")?;
+    match dict.call1((value,)) {
+        Ok(d) => Ok(d.cast_into::<PyDict>()?),
+        Err(_) => Err(value_error(format!(
+            "{what}: a mapping of ids to numbers, not {value}"
+        ))),
+    }
+}
+
+/// The (joint index, radians) pairs of a mapping of joint ids to angles; a joint named
+/// twice (`7` and `"7"`) is refused.
+pub(crate) fn joint_values(
+    ids: &[Id],
+    mapping: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<Vec<(usize, f64)>> {
+    let mut out: Vec<(usize, f64)> = Vec::new();
+    for (k, v) in as_dict(mapping, what)?.iter() {
+        let j = index_of(ids, &k, what)?;
+        if out.iter().any(|(i, _)| *i == j) {
+            return Err(value_error(format!(
+                "{what}: joint {:?} named twice",
+                ids[j].text()
+            )));
+        }
+        out.push((j, number(&v, &format!("{what}[{k}]"))?));
+    }
+    Ok(out)
+}
+
+/// A float from Python (an int or a NumPy number is accepted, a bool is not), named
+/// `what` in errors.
 pub(crate) fn number(value: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+    if value.is_instance_of::<PyBool>() {
+        return Err(value_error(format!(
+            "{what}: a number, not the bool {value}"
+        )));
+    }
     if value.is_instance_of::<PyFloat>() || value.is_instance_of::<PyInt>() {
         return value.extract::<f64>();
     }
@@ -95,14 +137,13 @@ impl Model {
         })
     }
 
-    /// Joint angles (radians, file order) from a dict of joint id → angle; joints it
+    /// Joint angles (radians, file order) from a mapping of joint id → angle; joints it
     /// does not name stay at 0.
-    fn angles(&self, joint_angles: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<f64>> {
+    fn angles(&self, joint_angles: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
         let mut angles = vec![0.0; self.model.joints.len()];
         if let Some(d) = joint_angles {
-            for (k, v) in d.iter() {
-                let j = index_of(&self.model.ids.joints, &k, "joint_angles")?;
-                angles[j] = number(&v, &format!("joint_angles[{k}]"))?;
+            for (j, a) in joint_values(&self.model.ids.joints, d, "joint_angles")? {
+                angles[j] = a;
             }
         }
         Ok(angles)
@@ -181,9 +222,9 @@ impl Model {
     /// A copy with numbers changed by name, checked as a model file is:
     /// `{"element.<id>.stiffness": 250.0, "node.<id>.x": 0.1, ...}` (also `joint.<id>.<field>`,
     /// `load.<node id>.<field>`, `solver.<field>`, `units.<field>`). This model is unchanged.
-    fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Model> {
+    fn with_values(&self, values: &Bound<'_, PyAny>) -> PyResult<Model> {
         let mut changes = Vec::new();
-        for (k, v) in values.iter() {
+        for (k, v) in as_dict(values, "with_values")?.iter() {
             let name: String = k
                 .extract()
                 .map_err(|_| value_error(format!("with_values: a name is a str, not {k}")))?;
@@ -205,17 +246,14 @@ impl Model {
     fn solve(
         &self,
         py: Python<'_>,
-        joint_angles: Option<&Bound<'_, PyDict>>,
+        joint_angles: Option<&Bound<'_, PyAny>>,
         check: bool,
     ) -> PyResult<Solution> {
         let angles = self.angles(joint_angles)?;
         let solved = py.detach(|| self.posed(&angles, None))?;
         let solution = Solution::of(&self.model, &solved);
-        if check && !solution.report.converged {
-            let message = format!(
-                "{}: no equilibrium after {} iterations; the out-of-balance force is {} (\"residual\")",
-                self.file, solution.report.iterations, solution.report.residual
-            );
+        if let (true, Some(why)) = (check, solved.failure(&self.model)) {
+            let message = format!("{}: {why}", self.file);
             let err = NotConverged::new_err(message);
             err.value(py).setattr("solution", Py::new(py, solution)?)?;
             return Err(err);
@@ -237,6 +275,9 @@ impl Model {
             ))
         };
         let np = py.import("numpy")?;
+        if np.call_method1("iscomplexobj", (angles,))?.is_truthy()? {
+            return Err(shape_error("complex numbers".into()));
+        }
         let kwargs = PyDict::new(py);
         kwargs.set_item("dtype", "float64")?;
         let array = np
@@ -261,8 +302,19 @@ impl Model {
                     .posed(row, warm.as_ref())
                     .map_err(|e| value_error(format!("sweep row {r}: {e}")))?;
                 let s = &solved.solution;
-                data.forces[r * elements..(r + 1) * elements].copy_from_slice(&s.force[..elements]);
-                data.torques[r * joints..(r + 1) * joints].copy_from_slice(&solved.torques);
+                // (+ 0.0: a negative zero reads 0.0, as in the report and the CLI's rows.)
+                for (d, f) in data.forces[r * elements..(r + 1) * elements]
+                    .iter_mut()
+                    .zip(&s.force[..elements])
+                {
+                    *d = f + 0.0;
+                }
+                for (d, t) in data.torques[r * joints..(r + 1) * joints]
+                    .iter_mut()
+                    .zip(&solved.torques)
+                {
+                    *d = t + 0.0;
+                }
                 data.converged[r] = s.converged;
                 data.iterations[r] = s.iterations as u64;
                 data.residual[r] = s.residual;

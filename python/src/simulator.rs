@@ -10,7 +10,7 @@ use tendon_core::simulator::{FiberDynamics, SimulatorSettings};
 use tendon_core::spec::{Quantity, Units};
 use tendon_core::Error;
 
-use crate::model::{id_object, index_of, number, Model};
+use crate::model::{id_object, index_of, joint_values, Model};
 use crate::{value_error, NotConverged, MAX_ELEMENTS, MAX_JOINTS, MAX_NODES};
 
 type Core = tendon_core::Simulator<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>;
@@ -35,6 +35,16 @@ pub struct Simulator {
     sim: Box<Core>,
     units: Units,
     model: tendon_model::Model,
+}
+
+/// [`raised`], the message prefixed with the call and the id it was given (the core's
+/// messages count elements, nodes and joints by index).
+fn named(e: Error, call: &str, id: &tendon_model::Id) -> PyErr {
+    let message = format!("{call}({:?}): {e}", id.text());
+    match e {
+        Error::NotConverged { .. } | Error::StrutInverted { .. } => NotConverged::new_err(message),
+        _ => value_error(message),
+    }
 }
 
 impl Simulator {
@@ -107,12 +117,8 @@ impl Simulator {
 
     /// Sets joint angles from a dict joint id → radians (flexion positive), from the next
     /// step on. All are checked before any is set.
-    fn set_joint_angles(&mut self, angles: &Bound<'_, PyDict>) -> PyResult<()> {
-        let mut set = Vec::new();
-        for (k, v) in angles.iter() {
-            let j = index_of(&self.model.ids.joints, &k, "set_joint_angles")?;
-            set.push((j, number(&v, &format!("set_joint_angles[{k}]"))?));
-        }
+    fn set_joint_angles(&mut self, angles: &Bound<'_, PyAny>) -> PyResult<()> {
+        let set = joint_values(&self.model.ids.joints, angles, "set_joint_angles")?;
         // Set in turn; on a refusal, the ones set before it go back to their old angles.
         let old: Vec<f64> = set.iter().map(|&(j, _)| self.sim.joint_angle(j)).collect();
         for (k, &(j, a)) in set.iter().enumerate() {
@@ -120,7 +126,7 @@ impl Simulator {
                 for (&(j, _), &was) in set[..k].iter().zip(&old).rev() {
                     let _ = self.sim.set_joint_angle(j, was);
                 }
-                return Err(raised(e));
+                return Err(named(e, "set_joint_angles", &self.model.ids.joints[j]));
             }
         }
         Ok(())
@@ -129,7 +135,10 @@ impl Simulator {
     /// Drives muscle `muscle` (its element id) by the neural excitation `u` (0…1).
     fn set_excitation(&mut self, muscle: &Bound<'_, PyAny>, u: f64) -> PyResult<()> {
         let e = self.element(muscle, "set_excitation")?;
-        self.sim.set_excitation(e, u).map_err(raised)
+        let id = &self.model.ids.elements[e];
+        self.sim
+            .set_excitation(e, u)
+            .map_err(|err| named(err, "set_excitation", id))
     }
 
     /// Drives muscle `muscle` by FES: pulse amplitude (mA), pulse width (µs) and frequency
@@ -143,6 +152,7 @@ impl Simulator {
         frequency_hz: f64,
     ) -> PyResult<()> {
         let e = self.element(muscle, "set_stimulation")?;
+        let id = &self.model.ids.elements[e];
         self.sim
             .set_stimulation(
                 e,
@@ -152,13 +162,16 @@ impl Simulator {
                     frequency: frequency_hz,
                 },
             )
-            .map_err(raised)
+            .map_err(|err| named(err, "set_stimulation", id))
     }
 
     /// Sets muscle `muscle`'s activation state (0…1) directly.
     fn set_activation(&mut self, muscle: &Bound<'_, PyAny>, a: f64) -> PyResult<()> {
         let e = self.element(muscle, "set_activation")?;
-        self.sim.set_activation(e, a).map_err(raised)
+        let id = &self.model.ids.elements[e];
+        self.sim
+            .set_activation(e, a)
+            .map_err(|err| named(err, "set_activation", id))
     }
 
     /// Moves held node `node` (its id; one no joint places) to `(x, y)`, m.
@@ -168,7 +181,10 @@ impl Simulator {
             self.units.from_si(Quantity::Length, x),
             self.units.from_si(Quantity::Length, y),
         );
-        self.sim.set_endpoint_position(n, x, y).map_err(raised)
+        let id = &self.model.ids.nodes[n];
+        self.sim
+            .set_endpoint_position(n, x, y)
+            .map_err(|err| named(err, "set_endpoint_position", id))
     }
 
     /// Advances `dt` seconds: activations exactly, then the equilibrium. Raises

@@ -9,8 +9,8 @@ line, the FMU and the C library::
     s.forces, s.torques, s.to_dict()            # to_dict() is `tendon solve`'s JSON
 
 ``Model.sweep`` solves many postures at once, ``Simulator`` steps a model in time (activation,
-FES, the Thelen muscle), ``thesis_sweep`` replays the seed thesis' appendix sweep, and
-``tendon.plot`` draws the figures (matplotlib). A refused model, value, id or array shape
+FES, the Thelen muscle), and ``thesis_sweep`` replays the seed thesis' appendix sweep. A
+refused model, value, id or array shape
 raises ``ValueError`` with the message the command line prints; a posture without
 equilibrium raises ``NotConverged``.
 """

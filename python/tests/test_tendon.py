@@ -175,11 +175,38 @@ class WithValuesIsTheFileEditedByHand(unittest.TestCase):
             (lambda: tendon.thesis_sweep("pdm", scale=-1.0), "positive"),
             (lambda: tendon.thesis_sweep("pdm", muscle_table=np.zeros((3, 3))), "(n × 2)"),
             (lambda: tendon.thesis_sweep("pdm", muscle_table=[[0, 1], [0, 2]]), "muscle_table"),
+            (lambda: m.solve({"toe1_mtp": True}), "not the bool True"),
+            (lambda: m.with_values({"element.implant.stiffness": True}), "not the bool True"),
+            (lambda: m.solve({"toe1_mtp": 0.1, "toe2_mtp": 0.1, "toe1_mtp ": 0.2}), 'no "toe1_mtp "'),
+            (lambda: m.sweep(np.zeros((2, 2), dtype=complex)), "complex numbers"),
+            (lambda: m.with_values({"solver.max_iterations": 2.5}), "2.5"),
         ]:
             with self.assertRaises(ValueError) as caught:
                 call()
             self.assertIn(says, str(caught.exception))
         self.assertEqual(m.solve().to_dict(), before)
+
+    def test_mappings_numpy_ids_and_counts_are_taken(self):
+        """Any mapping, NumPy integers and floats, and a whole number for a count."""
+        import types
+
+        m = tendon.Model.from_toml(ROOT / "models/thesis/pdm_anatomical.toml")
+        want = m.solve({"toe1_mtp": 0.25}).to_dict()
+        self.assertEqual(m.solve(types.MappingProxyType({"toe1_mtp": np.float64(0.25)})).to_dict(), want)
+        numbered = tendon.Model.from_str(
+            "[[node]]\nid = 0\nx = 0.0\ny = -5.0\n[[node]]\nid = 1\nx = 0.0\ny = 0.0\nfixed = true\n"
+            '[[element]]\nid = 7\nfrom = 0\nto = 1\nkind = "tendon"\nstiffness = 200.0\n'
+            "[[load]]\nnode = 0\nfy = -50.0\n"
+        )
+        self.assertEqual(
+            numbered.with_values({"element.7.stiffness": 250}).solve().to_dict(),
+            numbered.with_values({f"element.{np.int64(7)}.stiffness": np.int64(250)}).solve().to_dict(),
+        )
+        few = m.with_values({"solver.max_iterations": 2})
+        self.assertFalse(few.solve({"toe1_mtp": 1.0}, check=False).converged)
+        # A torque of exactly zero is +0.0 in a sweep, as in the report and the CLI's rows.
+        sw = m.sweep(np.radians([[-30.0, 0.0]]))
+        self.assertTrue(all(math.copysign(1.0, t) > 0 for t in sw.torques[sw.torques == 0.0]))
 
 
 class SimulatorSteps(unittest.TestCase):
