@@ -10,7 +10,7 @@ use tendon_core::posture::Joint;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 use tendon_core::thesis::{posture, ThesisNetwork};
 
-pub const NAMES: [(&str, &str); 7] = [
+pub const NAMES: [(&str, &str); 9] = [
     ("thesis_y_posture", "thesis Y network (F.2.1), one posture: two-pass linear solve with pinv"),
     ("thesis_pdm_posture", "thesis PDM network (F.2.2), one posture"),
     ("pdm_warm_step", "nonlinear PDM (anatomical slack lengths), Toe1 moved 1°, warm-started from the previous posture"),
@@ -18,7 +18,18 @@ pub const NAMES: [(&str, &str); 7] = [
     ("pdm_cold_solve", "nonlinear PDM, one posture solved from the drawn configuration"),
     ("muscle_step", "per-timestep step of the ECRL muscle driving two tendons (FES input, force-velocity, 1 ms)"),
     ("four_endpoint_pdm_step", "human ECRL to four fingers through the hierarchical PDM, one finger moved 1°, warm-started"),
+    ("pdm_sweep_rows", "nonlinear PDM, the sweep's 270 postures (Toe1 −29…60° for Toe2 −30°, 0°, 60°) in turn, each warm-started from the one before, as Python's Model.sweep does: one call = one posture"),
+    ("pdm_drawn_solve", "nonlinear PDM at its drawn posture solved from the drawn configuration, as Python's Model.solve() does"),
 ];
+
+/// The postures of the nonlinear PDM sweep, degrees: Toe1 −29…60° for each Toe2 posture
+/// (−30°, 0°, 60°), in order.
+pub fn pdm_sweep_postures() -> Vec<(f64, f64)> {
+    [-30.0, 0.0, 60.0]
+        .iter()
+        .flat_map(|&t2| (1..=90).map(move |i| (-30.0 + i as f64, t2)))
+        .collect()
+}
 
 const N: usize = 16;
 const E: usize = 24;
@@ -100,6 +111,30 @@ pub fn workload(name: &str) -> Option<Workload> {
                 sim.step(1e-3).map_or(f64::NAN, |o| o.solution.force[0])
             })
         }
+        "pdm_sweep_rows" => {
+            let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
+            let rows = pdm_sweep_postures();
+            let mut s = Solution::empty();
+            let mut warm: Option<DofVector<f64, N>> = None;
+            let mut k = 0usize;
+            Box::new(move || {
+                let (t1, t2) = rows[k % rows.len()];
+                k += 1;
+                joints[0].place(&mut net, t1.to_radians()).expect("place");
+                joints[1].place(&mut net, t2.to_radians()).expect("place");
+                solve_into(&net, warm.as_ref(), &settings, &mut s).expect("solve");
+                warm = Some(s.positions);
+                s.force[0]
+            })
+        }
+        "pdm_drawn_solve" => {
+            let (net, _, settings) = builtin(tendon_builtin::THESIS_PDM);
+            let mut s = Solution::empty();
+            Box::new(move || {
+                solve_into(&net, None, &settings, &mut s).expect("solve");
+                s.force[0]
+            })
+        }
         "pdm_cold_solve" => {
             let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
             let mut s = Solution::empty();
@@ -173,11 +208,7 @@ pub fn thesis_sweep_once() -> f64 {
 /// then (median ns, worst ns, worst posture's Newton iterations, median iterations).
 pub fn pdm_sweep_spread(repeats: usize) -> (f64, f64, usize, usize) {
     let (mut net, joints, settings) = builtin(tendon_builtin::THESIS_PDM);
-    let toe2 = [-30.0, 0.0, 60.0];
-    let steps: Vec<(f64, f64)> = toe2
-        .iter()
-        .flat_map(|&t2| (1..=90).map(move |i| (-30.0 + i as f64, t2)))
-        .collect();
+    let steps = pdm_sweep_postures();
     let mut best = vec![f64::INFINITY; steps.len()];
     let mut iterations = vec![0usize; steps.len()];
     for _ in 0..repeats.max(1) {

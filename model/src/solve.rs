@@ -57,6 +57,21 @@ impl<const N: usize, const E: usize> Posable<N, E> {
         angles: &[f64],
         warm: Option<&DofVector<f64, N>>,
     ) -> Result<Solved<N, E>, ModelError> {
+        let mut out = Solved::empty();
+        self.solve_into(model, file, angles, warm, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Posable::solve`] into an existing result (a sweep's rows reuse one: the solution
+    /// is capacity-sized, and building it anew each row costs more than small solves).
+    pub fn solve_into(
+        &mut self,
+        model: &Model,
+        file: &str,
+        angles: &[f64],
+        warm: Option<&DofVector<f64, N>>,
+        out: &mut Solved<N, E>,
+    ) -> Result<(), ModelError> {
         if angles.len() != self.joints.len() {
             return Err(refused(
                 file,
@@ -81,15 +96,21 @@ impl<const N: usize, const E: usize> Posable<N, E> {
             j.place(&mut self.network, angle)
                 .map_err(|e| refused(file, e.to_string()))?;
         }
-        let solution = equilibrium::solve(&self.network, warm, &model.solver.settings())
-            .map_err(|e| refused(file, e.to_string()))?;
+        equilibrium::solve_into(
+            &self.network,
+            warm,
+            &model.solver.settings(),
+            &mut out.solution,
+        )
+        .map_err(|e| refused(file, e.to_string()))?;
         let units = model.units();
-        let torques = self
-            .joints
-            .iter()
-            .map(|j| units.to_si(Quantity::Torque, j.torque(&solution.reaction)))
-            .collect();
-        Ok(Solved { solution, torques })
+        out.torques.clear();
+        out.torques.extend(
+            self.joints
+                .iter()
+                .map(|j| units.to_si(Quantity::Torque, j.torque(&out.solution.reaction))),
+        );
+        Ok(())
     }
 }
 
@@ -166,6 +187,14 @@ pub struct TorqueReport {
 }
 
 impl<const N: usize, const E: usize> Solved<N, E> {
+    /// A result to solve into ([`Posable::solve_into`]).
+    pub fn empty() -> Self {
+        Solved {
+            solution: Solution::empty(),
+            torques: Vec::new(),
+        }
+    }
+
     /// Why this posture of `model` holds no equilibrium (`None` when it holds one), as
     /// `tendon solve` warns it and `tendon.NotConverged` says it.
     pub fn failure(&self, model: &Model) -> Option<String> {

@@ -153,13 +153,14 @@ impl Model {
         &self,
         angles: &[f64],
         warm: Option<&DofVector<f64, MAX_NODES>>,
-    ) -> PyResult<Solved<MAX_NODES, MAX_ELEMENTS>> {
+        out: &mut Solved<MAX_NODES, MAX_ELEMENTS>,
+    ) -> PyResult<()> {
         let mut posable = self
             .posable
             .lock()
             .map_err(|_| value_error("the model's network was poisoned by a panic"))?;
         posable
-            .solve(&self.model, &self.file, angles, warm)
+            .solve_into(&self.model, &self.file, angles, warm, out)
             .map_err(value_error)
     }
 }
@@ -250,7 +251,10 @@ impl Model {
         check: bool,
     ) -> PyResult<Solution> {
         let angles = self.angles(joint_angles)?;
-        let solved = py.detach(|| self.posed(&angles, None))?;
+        let solved = py.detach(|| {
+            let mut out = Solved::empty();
+            self.posed(&angles, None, &mut out).map(|()| out)
+        })?;
         let solution = Solution::of(&self.model, &solved);
         if let (true, Some(why)) = (check, solved.failure(&self.model)) {
             let message = format!("{}: {why}", self.file);
@@ -296,10 +300,10 @@ impl Model {
         let result = py.detach(|| -> PyResult<SweepData> {
             let mut data = SweepData::new(k, elements, joints);
             let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
+            let mut solved = Solved::empty();
             for r in 0..k {
                 let row = &rows[r * joints..(r + 1) * joints];
-                let solved = self
-                    .posed(row, warm.as_ref())
+                self.posed(row, warm.as_ref(), &mut solved)
                     .map_err(|e| value_error(format!("sweep row {r}: {e}")))?;
                 let s = &solved.solution;
                 // (+ 0.0: a negative zero reads 0.0, as in the report and the CLI's rows.)
