@@ -86,6 +86,7 @@ echo "== Python module (import tendon): installed with pip from ./python, its te
 cargo build --release --locked -p tendon-cli
 .venv/bin/python -m pip install -q ./python
 TENDON_BIN=target/release/tendon .venv/bin/python -m unittest discover -s python/tests
+MPLBACKEND=Agg .venv/bin/python examples/python/slack_length_study.py --out target/slack_study.csv --plot target/slack_study.png --check
 echo "== fuzz targets: the regression inputs, then 60 s each from the committed corpus (FUZZING.md)"
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
 export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain
