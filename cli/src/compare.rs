@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use tendon_core::dofs::DofVector;
 use tendon_core::equilibrium;
+use tendon_core::spec::Quantity;
 use tendon_model::Model;
 
 use crate::solve::{MAX_ELEMENTS, MAX_NODES};
@@ -64,7 +65,7 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
     let (mut net, joints) = model
         .build::<f64, MAX_NODES, MAX_ELEMENTS>()
         .map_err(|e| e.to_string())?;
-    let unit = model.length_unit_m.unwrap_or(1.0);
+    let units = model.units();
     let mut rows = Vec::new();
     let count = (90.0 / step).round() as usize;
     for &toe2 in &TOE2_ANGLES {
@@ -85,7 +86,7 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
             for (t, j) in joints.iter().enumerate() {
                 let r = s.reaction.node(j.node);
                 force[t] = (r[0] * r[0] + r[1] * r[1]).sqrt();
-                torque[t] = j.torque(&s.reaction) * unit;
+                torque[t] = units.to_si(Quantity::Torque, j.torque(&s.reaction));
                 slack[t] = net
                     .elements()
                     .iter()

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 use tendon_core::dofs::DofVector;
-use tendon_model::solve::{Posable, Solved};
+use tendon_model::solve::{tidy, Posable, Solved};
 use tendon_model::{edit, read_text_file, Model};
 
 /// Compiled capacity of the networks the CLI solves.
@@ -230,9 +230,10 @@ fn batch(
     out.push('\n');
     let mut outcome = Outcome::Converged;
     let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
+    let mut solved = Solved::empty();
     for (k, row) in rows.iter().enumerate() {
-        let solved = posable
-            .solve(model, file, &radians(row), warm.as_ref())
+        posable
+            .solve_into(model, file, &radians(row), warm.as_ref(), &mut solved)
             .map_err(|e| e.to_string())?;
         let s = &solved.solution;
         if s.converged {
@@ -253,9 +254,9 @@ fn batch(
                 s.force
                     .iter()
                     .take(ids.elements.len())
-                    .map(|f| (f + 0.0).to_string()),
+                    .map(|&f| tidy(f).to_string()),
             )
-            .chain(solved.torques.iter().map(|t| (t + 0.0).to_string()))
+            .chain(solved.torques.iter().map(|&t| tidy(t).to_string()))
             .collect();
         out += &fields.join(",");
         out.push('\n');

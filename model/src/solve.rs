@@ -114,8 +114,9 @@ impl<const N: usize, const E: usize> Posable<N, E> {
     }
 }
 
-/// `x` with a negative zero made positive (`-0.0 + 0.0 = 0.0`): a report says `0.0`.
-fn tidy(x: f64) -> f64 {
+/// `x` with a negative zero made positive (`-0.0 + 0.0 = 0.0`): a report, a batch row and
+/// a sweep say `0.0`.
+pub fn tidy(x: f64) -> f64 {
     x + 0.0
 }
 

@@ -2,14 +2,14 @@
 //! one posture, and at many.
 
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard};
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 use tendon_core::dofs::DofVector;
-use tendon_model::solve::{Posable, Report, Solved};
+use tendon_model::solve::{tidy, Posable, Report, Solved};
 use tendon_model::{edit, read_text_file, Id};
 
 use crate::{value_error, NotConverged, MAX_ELEMENTS, MAX_NODES};
@@ -149,19 +149,12 @@ impl Model {
         Ok(angles)
     }
 
-    fn posed(
-        &self,
-        angles: &[f64],
-        warm: Option<&DofVector<f64, MAX_NODES>>,
-        out: &mut Solved<MAX_NODES, MAX_ELEMENTS>,
-    ) -> PyResult<()> {
-        let mut posable = self
-            .posable
+    /// The model's network, to pose and solve: locked once per call (a sweep's rows share
+    /// the lock), so threads solving one model take turns.
+    fn network(&self) -> PyResult<MutexGuard<'_, Posable<MAX_NODES, MAX_ELEMENTS>>> {
+        self.posable
             .lock()
-            .map_err(|_| value_error("the model's network was poisoned by a panic"))?;
-        posable
-            .solve_into(&self.model, &self.file, angles, warm, out)
-            .map_err(value_error)
+            .map_err(|_| value_error("the model's network was poisoned by a panic"))
     }
 }
 
@@ -253,7 +246,10 @@ impl Model {
         let angles = self.angles(joint_angles)?;
         let solved = py.detach(|| {
             let mut out = Solved::empty();
-            self.posed(&angles, None, &mut out).map(|()| out)
+            self.network()?
+                .solve_into(&self.model, &self.file, &angles, None, &mut out)
+                .map_err(value_error)
+                .map(|()| out)
         })?;
         let solution = Solution::of(&self.model, &solved);
         if let (true, Some(why)) = (check, solved.failure(&self.model)) {
@@ -301,23 +297,24 @@ impl Model {
             let mut data = SweepData::new(k, elements, joints);
             let mut warm: Option<DofVector<f64, MAX_NODES>> = None;
             let mut solved = Solved::empty();
+            let mut network = self.network()?;
             for r in 0..k {
                 let row = &rows[r * joints..(r + 1) * joints];
-                self.posed(row, warm.as_ref(), &mut solved)
+                network
+                    .solve_into(&self.model, &self.file, row, warm.as_ref(), &mut solved)
                     .map_err(|e| value_error(format!("sweep row {r}: {e}")))?;
                 let s = &solved.solution;
-                // (+ 0.0: a negative zero reads 0.0, as in the report and the CLI's rows.)
-                for (d, f) in data.forces[r * elements..(r + 1) * elements]
+                for (d, &f) in data.forces[r * elements..(r + 1) * elements]
                     .iter_mut()
                     .zip(&s.force[..elements])
                 {
-                    *d = f + 0.0;
+                    *d = tidy(f);
                 }
-                for (d, t) in data.torques[r * joints..(r + 1) * joints]
+                for (d, &t) in data.torques[r * joints..(r + 1) * joints]
                     .iter_mut()
                     .zip(&solved.torques)
                 {
-                    *d = t + 0.0;
+                    *d = tidy(t);
                 }
                 data.converged[r] = s.converged;
                 data.iterations[r] = s.iterations as u64;
