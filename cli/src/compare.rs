@@ -111,12 +111,92 @@ pub fn sweep(model: &Model, name: &str, step: f64) -> Result<Vec<Row>, String> {
     Ok(rows)
 }
 
+const NETWORKS: [(&str, bool, &str); 2] =
+    [("parallel", false, "coupled (Y)"), ("pdm", true, "PDM")];
+
+/// One series per network and Toe2 angle of `value` against the Toe1 angle; the series of
+/// network `n` and Toe2 angle `k` has colour `k` and symbol `3n + k`.
+fn series_by_posture(
+    rows: &[Row],
+    value: impl Fn(&Row) -> f64,
+    marks: impl Fn(&[&Row], &dyn Fn(&Row) -> f64) -> Vec<svg::Marks>,
+) -> Vec<svg::Series> {
+    let mut series = Vec::new();
+    for (n, (net, dashed, label)) in NETWORKS.into_iter().enumerate() {
+        for (k, &toe2) in TOE2_ANGLES.iter().enumerate() {
+            let sel: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.network == net && r.toe2_deg == toe2)
+                .collect();
+            series.push(svg::Series {
+                label: format!("{label}, Toe2 {toe2}°"),
+                color: svg::COLORS[k],
+                dashed,
+                shape: svg::SHAPES[3 * n + k],
+                points: sel.iter().map(|r| (r.toe1_deg, value(r))).collect(),
+                marks: marks(&sel, &value),
+            });
+        }
+    }
+    series
+}
+
+/// Rings where Toe1's tendon is slack and crosses where Toe2's is.
+fn slack_marks(sel: &[&Row], value: &dyn Fn(&Row) -> f64) -> Vec<svg::Marks> {
+    [(0, svg::Shape::Circle), (1, svg::Shape::Cross)]
+        .into_iter()
+        .map(|(toe, shape)| svg::Marks {
+            label: format!("Toe{}'s tendon slack", toe + 1),
+            shape,
+            points: sel
+                .iter()
+                .filter(|r| r.slack[toe])
+                .map(|r| (r.toe1_deg, value(r)))
+                .collect(),
+        })
+        .collect()
+}
+
+fn toe1_ticks() -> Vec<f64> {
+    vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0]
+}
+
+/// Toe1's share of the two toe forces (undefined, so not drawn, where both are slack).
+fn share_plot(rows: &[Row]) -> String {
+    svg::Plot {
+        title: "Toe1's share of the two toe forces".into(),
+        x_label: "Toe1 MTP angle (deg)".into(),
+        y_label: "Toe1 force / (Toe1 force + Toe2 force)".into(),
+        x_ticks: toe1_ticks(),
+        series: series_by_posture(rows, Row::share_toe1, slack_marks),
+        bands: Vec::new(),
+    }
+    .render()
+}
+
+/// The thesis' Figure 4.3.4 in the nonlinear mode: Toe1's joint torque against its angle,
+/// one curve per Toe2 angle, for both networks.
+fn torque_plot_svg(rows: &[Row], unit: &str) -> String {
+    let unit = if unit == "nm" { "N·m" } else { "model units" };
+    svg::Plot {
+        title: "Toe1 torque–angle, nonlinear mode (Figure 4.3.4's form)".into(),
+        x_label: "Toe1 MTP angle (deg)".into(),
+        y_label: format!("Toe1 torque ({unit}; the joint's action: extension for the toes)"),
+        x_ticks: toe1_ticks(),
+        series: series_by_posture(rows, |r| r.torque[0], slack_marks),
+        bands: Vec::new(),
+    }
+    .render()
+}
+
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     parallel: Option<PathBuf>,
     pdm: Option<PathBuf>,
     step: f64,
     out: &Path,
     plot: Option<&Path>,
+    torque_plot: Option<&Path>,
 ) -> Result<(), String> {
     if !(step > 0.0 && step <= 90.0) {
         return Err(format!("--step {step} must be in (0, 90] degrees"));
@@ -157,39 +237,13 @@ pub fn run(
             r.residual
         );
     }
-    let svg = plot.map(|_| {
-        let mut series = Vec::new();
-        for (net, dashed, label) in [("parallel", false, "coupled (Y)"), ("pdm", true, "PDM")] {
-            for (k, &toe2) in TOE2_ANGLES.iter().enumerate() {
-                let sel: Vec<&Row> = rows
-                    .iter()
-                    .filter(|r| r.network == net && r.toe2_deg == toe2)
-                    .collect();
-                series.push(svg::Series {
-                    label: format!("{label}, Toe2 {toe2}°"),
-                    color: svg::COLORS[k],
-                    dashed,
-                    points: sel.iter().map(|r| (r.toe1_deg, r.share_toe1())).collect(),
-                    markers: sel
-                        .iter()
-                        .filter(|r| r.slack[0] || r.slack[1])
-                        .map(|r| (r.toe1_deg, r.share_toe1()))
-                        .collect(),
-                });
-            }
-        }
-        svg::Plot {
-            title: "Share of the muscle force reaching Toe1 (○: a toe's tendon is slack)".into(),
-            x_label: "Toe1 MTP angle (deg)".into(),
-            y_label: "Toe1 force / (Toe1 + Toe2 force)".into(),
-            x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
-            series,
-            y_clip: None,
-        }
-        .render()
-    });
+    let share_svg = plot.map(|_| share_plot(&rows));
+    let torque_svg = torque_plot.map(|_| torque_plot_svg(&rows, torque_unit));
     crate::write_atomic(out, csv.as_bytes())?;
-    if let (Some(p), Some(s)) = (plot, svg) {
+    if let (Some(p), Some(s)) = (plot, share_svg) {
+        crate::write_atomic(p, s.as_bytes())?;
+    }
+    if let (Some(p), Some(s)) = (torque_plot, torque_svg) {
         crate::write_atomic(p, s.as_bytes())?;
     }
     let failed = rows.iter().filter(|r| !r.converged).count();

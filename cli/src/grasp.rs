@@ -185,12 +185,17 @@ pub fn run(
                     label: format!("{label}: {f}{}", if k == b { " (blocked)" } else { "" }),
                     color: svg::COLORS[k],
                     dashed,
+                    shape: svg::SHAPES[k],
                     points: sel.iter().map(|r| (r.closing_deg, r.force[k])).collect(),
-                    markers: sel
-                        .iter()
-                        .filter(|r| r.slack[k])
-                        .map(|r| (r.closing_deg, r.force[k]))
-                        .collect(),
+                    marks: vec![svg::Marks {
+                        label: "tendon slack".into(),
+                        shape: svg::Shape::Circle,
+                        points: sel
+                            .iter()
+                            .filter(|r| r.slack[k])
+                            .map(|r| (r.closing_deg, r.force[k]))
+                            .collect(),
+                    }],
                 });
             }
         }
@@ -198,12 +203,12 @@ pub fn run(
             .map(|i| i as f64 * 10.0)
             .collect();
         svg::Plot {
-            title: format!("FDP tendon forces, {blocked} blocked at {block_at}° (○: slack)"),
+            title: format!("FDP tendon forces, {blocked} blocked at {block_at}°"),
             x_label: "closing angle of the free fingers, MCP (deg)".into(),
             y_label: "tendon force (N)".into(),
             x_ticks: ticks,
             series,
-            y_clip: None,
+            bands: Vec::new(),
         }
         .render()
     });

@@ -92,7 +92,7 @@ enum Command {
     /// Compares how evenly the muscle force splits between Toe1 and Toe2 with and without
     /// the PDM, across postures (Toe1 −30…60°, Toe2 −30°, 0°, 60°), in the nonlinear mode
     /// with anatomical slack lengths, so tendons go slack where anatomy says they do.
-    /// Writes CSV (and an SVG of Toe1's share of the total toe force).
+    /// Writes CSV (and SVGs of Toe1's share of the two toe forces and of Toe1's torque).
     CompareNetworks {
         /// Coupled (Y) model with two [[joint]]s (default: models/thesis/parallel_anatomical.toml).
         #[arg(long, value_name = "MODEL.toml")]
@@ -105,8 +105,13 @@ enum Command {
         step: f64,
         #[arg(long, value_name = "FILE.csv")]
         out: PathBuf,
+        /// Draw Toe1's share of the two toe forces against its angle.
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
+        /// Draw Toe1's torque against its angle, one curve per Toe2 angle (the form of the
+        /// thesis' Figure 4.3.4), for both networks.
+        #[arg(long, value_name = "FILE.svg")]
+        torque_plot: Option<PathBuf>,
     },
     /// Times the benchmark workloads in this binary (median ns per call): thesis Y and PDM
     /// postures, nonlinear PDM warm step and cold solve, a muscle-driven per-timestep step, a
@@ -227,67 +232,117 @@ fn thesis_sweep(
     })?;
 
     // Render everything before writing anything.
-    let svg = plot.as_ref().map(|_| {
-        let mut series: Vec<svg::Series> = (0..thesis::TOE2_POSES.len())
-            .map(|pose| svg::Series {
-                label: format!("Toe2 at {}°", TOE2_ANGLES_DEG[pose]),
-                color: svg::COLORS[pose],
-                dashed: false,
-                markers: Vec::new(),
-                points: rows
-                    .iter()
-                    .skip(pose * thesis::SWEEP_POINTS)
-                    .take(thesis::SWEEP_POINTS)
-                    .map(|r| (thesis::toe1_angle_deg(r.muscle_length), r.forces.toe1))
-                    .collect(),
-            })
-            .collect();
-        series.push(svg::Series {
-            label: format!("muscle ×{scale}"),
-            color: "#808080",
-            dashed: true,
-            markers: Vec::new(),
-            points: rows
-                .iter()
-                .take(thesis::SWEEP_POINTS)
-                .map(|r| {
-                    (
-                        thesis::toe1_angle_deg(r.muscle_length),
-                        thesis::muscle_force(&curve, scale, r.muscle_length),
-                    )
-                })
-                .collect(),
-        });
-        let source = match &muscle_csv {
-            Some(p) => p.display().to_string(),
-            None => "illustrative table".to_string(),
-        };
-        svg::Plot {
-            title: match network {
-                ThesisNetwork::Parallel => {
-                    format!("Toe1 force–angle, tendons coupled in parallel ({source})")
-                }
-                ThesisNetwork::Pdm => format!("Toe1 force–angle, with PDM ({source})"),
-            },
-            x_label: "Toe1 MTP angle (deg)".into(),
-            y_label: "Toe1 force (muscle-table units; mNm in the thesis)".into(),
-            x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
-            // The PDM code's near-collinear triangle (sweep index 39–40) yields forces
-            // hundreds of times the muscle's; keep the rest of the curves readable.
-            y_clip: Some(
-                3.0 * series.last().map_or(1.0, |m| {
-                    m.points.iter().fold(0.0f64, |a, p| a.max(p.1.abs()))
-                }),
-            ),
-            series,
-        }
-        .render()
-    });
+    let svg = plot
+        .as_ref()
+        .map(|_| thesis_plot(network, &rows, &curve, scale, muscle_csv.as_deref()));
     write_atomic(&out, csv.as_bytes())?;
     if let (Some(path), Some(svg)) = (plot, svg) {
         write_atomic(&path, svg.as_bytes())?;
     }
     Ok(())
+}
+
+/// The thesis' Figures 3.3.3 and 4.3.4 from a sweep: Toe1's resultant force against its
+/// angle, one curve per Toe2 pose, and the muscle's input force.
+///
+/// The appendix PDM code has near-collinear triangles (sweep index 39–40) whose forces
+/// are hundreds of times the muscle's. Those values are no reading of the figure: they are
+/// left out of the curves, and the range of Toe1 angles they fill is shaded and labelled
+/// with the largest force it hides.
+fn thesis_plot(
+    network: ThesisNetwork,
+    rows: &[thesis::SweepRow<f64>],
+    curve: &muscle_csv::MuscleCurve,
+    scale: f64,
+    muscle_csv: Option<&Path>,
+) -> String {
+    let angle = |r: &thesis::SweepRow<f64>| thesis::toe1_angle_deg(r.muscle_length);
+    let muscle: Vec<(f64, f64)> = rows
+        .iter()
+        .take(thesis::SWEEP_POINTS)
+        .map(|r| {
+            (
+                angle(r),
+                thesis::muscle_force(curve, scale, r.muscle_length),
+            )
+        })
+        .collect();
+    let limit = 3.0 * muscle.iter().fold(0.0f64, |a, p| a.max(p.1.abs()));
+    let outside = |f: f64| !(f.abs() <= limit);
+    let pose_rows = |pose: usize| {
+        rows.iter()
+            .skip(pose * thesis::SWEEP_POINTS)
+            .take(thesis::SWEEP_POINTS)
+    };
+    let mut series: Vec<svg::Series> = (0..thesis::TOE2_POSES.len())
+        .map(|pose| svg::Series {
+            label: format!("Toe2 at {}°", TOE2_ANGLES_DEG[pose]),
+            color: svg::COLORS[pose],
+            dashed: false,
+            shape: svg::SHAPES[pose],
+            marks: Vec::new(),
+            points: pose_rows(pose)
+                .map(|r| {
+                    let f = r.forces.toe1;
+                    (angle(r), if outside(f) { f64::NAN } else { f })
+                })
+                .collect(),
+        })
+        .collect();
+    series.push(svg::Series {
+        label: format!("muscle force ×{scale}"),
+        color: "#808080",
+        dashed: true,
+        shape: svg::Shape::Cross,
+        marks: Vec::new(),
+        points: muscle,
+    });
+    // Sweep indices at which some pose's force is left out, grouped into runs; each run
+    // is shaded from midway to its neighbours on either side.
+    let left_out: Vec<(usize, f64)> = (0..thesis::SWEEP_POINTS)
+        .filter_map(|i| {
+            let worst = (0..thesis::TOE2_POSES.len())
+                .map(|pose| rows[pose * thesis::SWEEP_POINTS + i].forces.toe1)
+                .filter(|f| outside(*f))
+                .fold(None, |m: Option<f64>, f| {
+                    Some(m.map_or(f.abs(), |m| m.max(f.abs())))
+                });
+            worst.map(|w| (i, w))
+        })
+        .collect();
+    let x = |i: usize| angle(&rows[i.min(thesis::SWEEP_POINTS - 1)]);
+    let mut bands = Vec::new();
+    for run in left_out.chunk_by(|a, b| b.0 == a.0 + 1) {
+        let (first, last) = (run[0].0, run[run.len() - 1].0);
+        let worst = run.iter().fold(0.0f64, |a, r| a.max(r.1));
+        bands.push(svg::Band {
+            x0: if first == 0 {
+                x(0)
+            } else {
+                (x(first - 1) + x(first)) / 2.0
+            },
+            x1: (x(last) + x(last + 1)) / 2.0,
+            label: format!("near-collinear PDM: |force| up to {worst:.0}, not drawn"),
+        });
+    }
+    let source = match muscle_csv {
+        Some(p) => p.display().to_string(),
+        None => "illustrative table".to_string(),
+    };
+    svg::Plot {
+        title: match network {
+            ThesisNetwork::Parallel => {
+                format!("Toe1 force–angle, tendons coupled in parallel ({source})")
+            }
+            ThesisNetwork::Pdm => format!("Toe1 force–angle, with PDM ({source})"),
+        },
+        x_label: "Toe1 MTP angle (deg)".into(),
+        y_label: "Toe1 resultant force (muscle-table units; the thesis' mN·m)".into(),
+        x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
+        series,
+        bands,
+    }
+    .render()
 }
 
 fn main() -> ExitCode {
@@ -329,7 +384,15 @@ fn main() -> ExitCode {
             step,
             out,
             plot,
-        } => compare::run(parallel, pdm, step, &out, plot.as_deref()),
+            torque_plot,
+        } => compare::run(
+            parallel,
+            pdm,
+            step,
+            &out,
+            plot.as_deref(),
+            torque_plot.as_deref(),
+        ),
         Command::Bench { json } => bench::run(json),
         Command::Grasp {
             coupled,

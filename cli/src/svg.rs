@@ -1,14 +1,62 @@
-//! A small, dependency-free SVG line plot: enough for the thesis figures (3.3.3, 4.3.4).
+//! A small, dependency-free SVG line plot for the CLI's figures (the thesis' 3.3.3 and
+//! 4.3.4, the network comparison, the grasp).
+//!
+//! It draws only what is data: a point whose value is not finite is a gap in its curve,
+//! never a value on the frame, and a caller that leaves points out says why with a shaded,
+//! labelled [`Band`]. Every curve carries its own symbol, placed at points staggered between
+//! curves, so curves that lie on one another stay visible, and a curve equal to an earlier
+//! one says so in the legend. The legend sits outside the frame and covers no data.
+//!
+//! The elements carry classes that the tests read back: `frame` (the axes), `curve` (one
+//! polyline per unbroken run of a series, `data-series` its index), `symbol` (`data-at`
+//! its centre) and `mark` (points drawn on a curve), `band`, and `legend` (one entry per series, band and mark).
 
 use std::fmt::Write;
+
+/// The symbol a series or a mark is drawn with.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Shape {
+    Circle,
+    Square,
+    Triangle,
+    Diamond,
+    Cross,
+    TriangleDown,
+}
+
+/// Symbols for series, in the order the legend lists them.
+pub const SHAPES: [Shape; 6] = [
+    Shape::Circle,
+    Shape::Square,
+    Shape::Triangle,
+    Shape::Diamond,
+    Shape::TriangleDown,
+    Shape::Cross,
+];
+
+/// Points of a series singled out for a reason stated once in the legend (e.g. postures in
+/// which Toe1's tendon is slack). Marks with the same label share one legend entry.
+pub struct Marks {
+    pub label: String,
+    pub shape: Shape,
+    pub points: Vec<(f64, f64)>,
+}
 
 pub struct Series {
     pub label: String,
     pub color: &'static str,
     pub dashed: bool,
+    pub shape: Shape,
+    /// `(x, y)`; a non-finite `y` breaks the curve there.
     pub points: Vec<(f64, f64)>,
-    /// Points to ring (e.g. postures where a tendon is slack).
-    pub markers: Vec<(f64, f64)>,
+    pub marks: Vec<Marks>,
+}
+
+/// A shaded range of x where the caller left data out, with the reason.
+pub struct Band {
+    pub x0: f64,
+    pub x1: f64,
+    pub label: String,
 }
 
 pub struct Plot {
@@ -17,9 +65,7 @@ pub struct Plot {
     pub y_label: String,
     pub x_ticks: Vec<f64>,
     pub series: Vec<Series>,
-    /// Upper end of the y axis; points above it are drawn on the top edge and counted
-    /// in a note (the thesis PDM code has near-singular postures with huge forces).
-    pub y_clip: Option<f64>,
+    pub bands: Vec<Band>,
 }
 
 /// MATLAB's default line colours, as in the thesis figures.
@@ -47,51 +93,141 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// An SVG path of `shape` centred on `(x, y)`, `r` its half-size.
+fn shape_path(shape: Shape, x: f64, y: f64, r: f64) -> String {
+    match shape {
+        Shape::Circle => format!(
+            "M{:.2},{y:.2}a{r},{r} 0 1,0 {},0a{r},{r} 0 1,0 {},0",
+            x - r,
+            2.0 * r,
+            -2.0 * r
+        ),
+        Shape::Square => format!(
+            "M{:.2},{:.2}h{}v{}h{}z",
+            x - r,
+            y - r,
+            2.0 * r,
+            2.0 * r,
+            -2.0 * r
+        ),
+        Shape::Triangle => format!(
+            "M{x:.2},{:.2}L{:.2},{:.2}L{:.2},{:.2}z",
+            y - r,
+            x + r,
+            y + r,
+            x - r,
+            y + r
+        ),
+        Shape::TriangleDown => format!(
+            "M{x:.2},{:.2}L{:.2},{:.2}L{:.2},{:.2}z",
+            y + r,
+            x + r,
+            y - r,
+            x - r,
+            y - r
+        ),
+        Shape::Diamond => format!(
+            "M{x:.2},{:.2}L{:.2},{y:.2}L{x:.2},{:.2}L{:.2},{y:.2}z",
+            y - r,
+            x + r,
+            y + r,
+            x - r
+        ),
+        Shape::Cross => format!(
+            "M{:.2},{:.2}l{},{}m0,{}l{},{}",
+            x - r,
+            y - r,
+            2.0 * r,
+            2.0 * r,
+            -2.0 * r,
+            -2.0 * r,
+            2.0 * r
+        ),
+    }
+}
+
+/// The index of an earlier series drawn exactly under series `j`, if any: same abscissae,
+/// ordinates equal to 1e-9 of the larger magnitude, gaps in the same places.
+fn coincides_with(series: &[Series], j: usize) -> Option<usize> {
+    let b = &series[j];
+    (0..j).find(|&i| {
+        let a = &series[i];
+        a.points.len() == b.points.len()
+            && a.points.iter().zip(&b.points).all(|(p, q)| {
+                p.0 == q.0
+                    && (p.1 == q.1
+                        || (p.1.is_nan() && q.1.is_nan())
+                        || (p.1 - q.1).abs() <= 1e-9 * p.1.abs().max(q.1.abs()))
+            })
+    })
+}
+
 impl Plot {
     pub fn render(&self) -> String {
-        let longest = self
-            .series
+        let labels: Vec<String> = (0..self.series.len())
+            .map(|j| match coincides_with(&self.series, j) {
+                Some(i) => format!(
+                    "{} (on top of {})",
+                    self.series[j].label, self.series[i].label
+                ),
+                None => self.series[j].label.clone(),
+            })
+            .collect();
+        let mut mark_keys: Vec<(&str, Shape)> = Vec::new();
+        for m in self.series.iter().flat_map(|s| &s.marks) {
+            if !m.points.is_empty() && !mark_keys.iter().any(|k| k.0 == m.label) {
+                mark_keys.push((&m.label, m.shape));
+            }
+        }
+        mark_keys.sort_by(|a, b| a.0.cmp(b.0));
+        let longest = labels
             .iter()
-            .map(|s| s.label.chars().count())
+            .map(String::as_str)
+            .chain(self.bands.iter().map(|b| b.label.as_str()))
+            .chain(mark_keys.iter().map(|k| k.0))
+            .map(|l| l.chars().count())
             .max()
             .unwrap_or(10) as f64;
+        let entries = labels.len() + self.bands.len() + mark_keys.len();
         let (ml, mr, mt, mb) = (80.0, 70.0 + 7.5 * longest.max(16.0), 50.0, 60.0);
-        let (w, h) = (570.0 + mr, 500.0);
+        let w = 570.0 + mr;
+        let h = (500.0f64).max(mt + 40.0 + 22.0 * entries as f64);
         let pw = w - ml - mr;
         let ph = h - mt - mb;
-        let xs = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0));
-        let ys = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1));
-        let (mut x0, mut x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        for &t in &self.x_ticks {
-            x0 = x0.min(t);
-            x1 = x1.max(t);
-        }
-        let (ymin, ydata) = ys.fold((0.0f64, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        let ymax = match self.y_clip {
-            Some(c) if c < ydata => c,
-            _ => ydata,
+
+        let finite = || {
+            self.series
+                .iter()
+                .flat_map(|s| {
+                    s.points
+                        .iter()
+                        .chain(s.marks.iter().flat_map(|m| &m.points))
+                })
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
         };
-        let ymax = if ymax > ymin { ymax } else { ymin + 1.0 };
-        let clipped: usize = self
-            .series
+        let (mut x0, mut x1) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+        for t in self
+            .x_ticks
             .iter()
-            .map(|s| s.points.iter().filter(|p| p.1 > ymax).count())
-            .sum();
+            .chain(self.bands.iter().flat_map(|b| [&b.x0, &b.x1]))
+        {
+            x0 = x0.min(*t);
+            x1 = x1.max(*t);
+        }
+        if !(x1 > x0) {
+            (x0, x1) = (x0.min(0.0), x0.max(0.0) + 1.0);
+        }
+        let (ymin, ymax) = finite().fold((0.0f64, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+        let ymax = if ymax > ymin { ymax } else { ymin + 1.0 };
         let step = nice_step(ymax - ymin);
         let y0 = (ymin / step).floor() * step;
         let y1 = (ymax / step).ceil() * step;
         let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
-        let sy = |y: f64| mt + ph - (y.min(y1) - y0) / (y1 - y0) * ph;
+        let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
 
         let mut s = String::new();
         let _ = writeln!(
@@ -105,6 +241,14 @@ impl Plot {
             ml + pw / 2.0,
             escape(&self.title)
         );
+        for b in &self.bands {
+            let _ = writeln!(
+                s,
+                r##"<rect class="band" x="{:.2}" y="{mt}" width="{:.2}" height="{ph}" fill="#c8c8c8" fill-opacity="0.6"/>"##,
+                sx(b.x0),
+                sx(b.x1) - sx(b.x0)
+            );
+        }
         // Grid and ticks.
         let mut y = y0;
         while y <= y1 + step * 1e-9 {
@@ -139,7 +283,7 @@ impl Plot {
         }
         let _ = writeln!(
             s,
-            r#"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+            r#"<rect class="frame" x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
         );
         let _ = writeln!(
             s,
@@ -155,48 +299,58 @@ impl Plot {
             mt + ph / 2.0,
             escape(&self.y_label)
         );
-        if clipped > 0 {
-            let (x, y) = (ml + pw + 15.0, mt + 30.0 + 22.0 * self.series.len() as f64);
-            let _ = writeln!(
-                s,
-                r##"<text x="{x}" y="{y}" font-size="11" fill="#b00000">{clipped} points above the axis,</text>"##
-            );
-            let _ = writeln!(
-                s,
-                r##"<text x="{x}" y="{}" font-size="11" fill="#b00000">largest {:.1}</text>"##,
-                y + 14.0,
-                ydata
-            );
-        }
-        // Curves and legend.
+
+        let n = self.series.len().max(1);
+        let (lx, mut ly) = (ml + pw + 15.0, mt + 20.0);
         for (i, ser) in self.series.iter().enumerate() {
-            let pts: Vec<String> = ser
-                .points
-                .iter()
-                .map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y)))
-                .collect();
             let dash = if ser.dashed {
                 r#" stroke-dasharray="6 4""#
             } else {
                 ""
             };
-            let _ = writeln!(
-                s,
-                r#"<polyline fill="none" stroke="{}" stroke-width="2"{dash} points="{}"/>"#,
-                ser.color,
-                pts.join(" ")
-            );
-            for &(x, y) in &ser.markers {
+            for run in ser.points.split(|p| !p.1.is_finite()) {
+                if run.is_empty() {
+                    continue;
+                }
+                let pts: Vec<String> = run
+                    .iter()
+                    .map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y)))
+                    .collect();
                 let _ = writeln!(
                     s,
-                    r#"<circle cx="{:.2}" cy="{:.2}" r="4" fill="none" stroke="{}"/>"#,
-                    sx(x),
-                    sy(y),
+                    r#"<polyline class="curve" data-series="{i}" fill="none" stroke="{}" stroke-width="2"{dash} points="{}"/>"#,
+                    ser.color,
+                    pts.join(" ")
+                );
+            }
+            // Symbols every `stride` points, each series starting at its own offset so
+            // that curves drawn on top of one another still show every symbol.
+            let stride = (ser.points.len() / 10).max(n);
+            for &(x, y) in ser
+                .points
+                .iter()
+                .skip(i * stride / n)
+                .step_by(stride)
+                .filter(|p| p.1.is_finite())
+            {
+                let (px, py) = (sx(x), sy(y));
+                let _ = writeln!(
+                    s,
+                    r#"<path class="symbol" data-series="{i}" data-at="{px:.2},{py:.2}" d="{}" fill="white" stroke="{}" stroke-width="1.5"/>"#,
+                    shape_path(ser.shape, px, py, 3.5),
                     ser.color
                 );
             }
-            let ly = mt + 20.0 + 22.0 * i as f64;
-            let lx = ml + pw + 15.0;
+            for m in &ser.marks {
+                for &(x, y) in m.points.iter().filter(|p| p.1.is_finite()) {
+                    let _ = writeln!(
+                        s,
+                        r#"<path class="mark" data-series="{i}" d="{}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
+                        shape_path(m.shape, sx(x), sy(y), 6.0),
+                        ser.color
+                    );
+                }
+            }
             let _ = writeln!(
                 s,
                 r#"<line x1="{lx}" x2="{}" y1="{ly}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#,
@@ -205,11 +359,48 @@ impl Plot {
             );
             let _ = writeln!(
                 s,
-                r#"<text x="{}" y="{}">{}</text>"#,
+                r#"<path d="{}" fill="white" stroke="{}" stroke-width="1.5"/>"#,
+                shape_path(ser.shape, lx + 14.0, ly, 3.5),
+                ser.color
+            );
+            let _ = writeln!(
+                s,
+                r#"<text class="legend" data-series="{i}" x="{}" y="{}">{}</text>"#,
                 lx + 34.0,
                 ly + 4.0,
-                escape(&ser.label)
+                escape(&labels[i])
             );
+            ly += 22.0;
+        }
+        for (label, shape) in &mark_keys {
+            let _ = writeln!(
+                s,
+                r#"<path d="{}" fill="none" stroke="black" stroke-width="1.5"/>"#,
+                shape_path(*shape, lx + 14.0, ly, 6.0)
+            );
+            let _ = writeln!(
+                s,
+                r#"<text class="legend" data-mark="" x="{}" y="{}">{}</text>"#,
+                lx + 34.0,
+                ly + 4.0,
+                escape(label)
+            );
+            ly += 22.0;
+        }
+        for b in &self.bands {
+            let _ = writeln!(
+                s,
+                r##"<rect x="{lx}" y="{}" width="28" height="12" fill="#c8c8c8" fill-opacity="0.6"/>"##,
+                ly - 6.0
+            );
+            let _ = writeln!(
+                s,
+                r#"<text class="legend" data-band="" x="{}" y="{}">{}</text>"#,
+                lx + 34.0,
+                ly + 4.0,
+                escape(&b.label)
+            );
+            ly += 22.0;
         }
         s.push_str("</svg>\n");
         s
@@ -222,5 +413,69 @@ fn fmt_tick(v: f64) -> String {
         format!("{}", r as i64)
     } else {
         format!("{r}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn series(label: &str, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            label: label.into(),
+            color: COLORS[0],
+            dashed: false,
+            shape: Shape::Circle,
+            points,
+            marks: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_gap_breaks_the_curve_and_is_not_drawn() {
+        let p = Plot {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_ticks: vec![0.0, 4.0],
+            series: vec![series(
+                "a",
+                vec![
+                    (0.0, 1.0),
+                    (1.0, 2.0),
+                    (2.0, f64::NAN),
+                    (3.0, 2.0),
+                    (4.0, 1.0),
+                ],
+            )],
+            bands: vec![Band {
+                x0: 1.5,
+                x1: 2.5,
+                label: "left out".into(),
+            }],
+        }
+        .render();
+        assert_eq!(p.matches(r#"class="curve""#).count(), 2);
+        assert!(!p.contains("NaN"));
+        assert_eq!(p.matches(r#"class="band""#).count(), 1);
+        assert!(p.contains(">left out<"));
+    }
+
+    #[test]
+    fn an_equal_curve_says_so_and_a_different_one_does_not() {
+        let a = vec![(0.0, 1.0), (1.0, 2.0)];
+        let b = vec![(0.0, 1.0), (1.0, 2.0 + 1e-12)];
+        let c = vec![(0.0, 1.0), (1.0, 2.1)];
+        let p = Plot {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_ticks: vec![],
+            series: vec![series("a", a), series("b", b), series("c", c)],
+            bands: vec![],
+        }
+        .render();
+        assert!(p.contains(">b (on top of a)<"));
+        assert!(p.contains(">c<"));
     }
 }

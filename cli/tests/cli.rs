@@ -91,42 +91,81 @@ fn thesis_sweep_matches_octave_for_both_networks() {
     }
 }
 
+/// The thesis figures: three Toe2 curves and the muscle input, the x axis in degrees, and
+/// (for the PDM) the near-collinear postures left out of the curves under a labelled band,
+/// never drawn as values on the frame.
 #[test]
-fn plot_draws_three_toe2_curves_in_degrees() {
+fn plot_draws_three_toe2_curves_in_degrees_and_marks_what_it_leaves_out() {
     let dir = scratch("cli-plot");
-    let svg = dir.join("pdm.svg");
-    let out = dir.join("pdm.csv");
-    let o = tendon(&[
-        "thesis-sweep",
-        "--network",
-        "pdm",
-        "--out",
-        out.to_str().unwrap(),
-        "--plot",
-        svg.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s = std::fs::read_to_string(&svg).unwrap();
-    assert!(s.starts_with("<svg"));
-    assert_eq!(
-        s.matches("<polyline").count(),
-        4,
-        "three Toe2 curves and the muscle input"
-    );
-    for label in [
-        "Toe2 at -30°",
-        "Toe2 at 0°",
-        "Toe2 at 60°",
-        "Toe1 MTP angle (deg)",
-        "illustrative",
-    ] {
-        assert!(s.contains(label), "missing {label}");
-    }
-    for tick in [">-30<", ">-15<", ">0<", ">15<", ">30<", ">45<", ">60<"] {
-        assert!(s.contains(tick), "missing x tick {tick}");
-    }
-    for line in s.lines().filter(|l| l.starts_with("<polyline")) {
-        assert_eq!(line.matches(',').count(), 100, "100 points per curve");
+    // The illustrative table's largest value: PCHIP does not overshoot its data, so the
+    // muscle force never exceeds scale × this.
+    let table =
+        std::fs::read_to_string(root().join("models/thesis/muscle_illustrative.csv")).unwrap();
+    let table_max = table
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(1)?.trim().parse::<f64>().ok())
+        .fold(0.0f64, f64::max);
+    for (network, scale, bands) in [("parallel", 1.0, 0), ("pdm", 1.2, 1)] {
+        let svg = dir.join(format!("{network}.svg"));
+        let out = dir.join(format!("{network}.csv"));
+        let o = tendon(&[
+            "thesis-sweep",
+            "--network",
+            network,
+            "--out",
+            out.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s = std::fs::read_to_string(&svg).unwrap();
+        let fig = read_figure(&s);
+        fig.check(network);
+        assert_eq!(
+            fig.curves.len(),
+            4,
+            "three Toe2 curves and the muscle input"
+        );
+        assert_eq!(fig.bands, bands, "{network}: shaded bands");
+        for label in ["Toe2 at -30°", "Toe2 at 0°", "Toe2 at 60°"] {
+            assert!(fig.legend.values().any(|l| l == label), "missing {label}");
+        }
+        assert!(fig.texts.iter().any(|t| t == "Toe1 MTP angle (deg)"));
+        assert!(fig.texts.iter().any(|t| t.contains("illustrative")));
+        for tick in ["-30", "-15", "0", "15", "30", "45", "60"] {
+            assert!(fig.texts.iter().any(|t| t == tick), "missing x tick {tick}");
+        }
+        // Of the 300 forces, those far above the muscle's are left out, those near it drawn.
+        let forces: Vec<f64> = read_csv(&out).1.iter().map(|r| r[3].abs()).collect();
+        let huge = forces
+            .iter()
+            .filter(|f| **f > 3.0 * scale * table_max)
+            .count();
+        let modest = forces
+            .iter()
+            .filter(|f| **f <= 2.0 * scale * table_max)
+            .count();
+        let drawn = fig.points() - 100; // the muscle curve has all 100
+        assert!(
+            drawn >= modest && drawn <= 300 - huge,
+            "{network}: {drawn} forces drawn; {modest} are within 2× the muscle, {huge} beyond 3×"
+        );
+        if network == "pdm" {
+            assert!(huge > 0, "the appendix PDM has near-collinear postures");
+            let band = fig.keys.iter().find(|k| k.contains("not drawn")).unwrap();
+            let worst = forces.iter().fold(0.0f64, |a, f| a.max(*f));
+            assert!(
+                band.contains(&format!("{worst:.0}")),
+                "{band} names the largest force {worst}"
+            );
+            assert!(
+                fig.pieces.values().any(|&p| p > 1),
+                "the left-out postures break a curve"
+            );
+        } else {
+            assert_eq!(drawn, 300);
+        }
     }
 }
 

@@ -18,6 +18,7 @@ fn run(step: &str) -> Vec<Row> {
     let dir = scratch(&format!("compare-{step}"));
     let out = dir.join("cmp.csv");
     let svg = dir.join("cmp.svg");
+    let torque_svg = dir.join("torque.svg");
     let o = Command::new(env!("CARGO_BIN_EXE_tendon"))
         .args([
             "compare-networks",
@@ -27,11 +28,38 @@ fn run(step: &str) -> Vec<Row> {
             out.to_str().unwrap(),
             "--plot",
             svg.to_str().unwrap(),
+            "--torque-plot",
+            torque_svg.to_str().unwrap(),
         ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
+    for (what, path) in [("share", &svg), ("torque", &torque_svg)] {
+        let fig = read_figure(&std::fs::read_to_string(path).unwrap());
+        fig.check(what);
+        assert_eq!(
+            fig.curves.len(),
+            6,
+            "{what}: two networks × three Toe2 angles"
+        );
+        for toe2 in ["-30", "0", "60"] {
+            for net in ["coupled (Y)", "PDM"] {
+                let label = format!("{net}, Toe2 {toe2}°");
+                assert!(
+                    fig.legend.values().any(|l| l.starts_with(&label)),
+                    "{what}: {label}"
+                );
+            }
+        }
+        // Which toe is slack is told apart: the default sweep has postures of each.
+        for key in ["Toe1's tendon slack", "Toe2's tendon slack"] {
+            assert!(
+                fig.keys.iter().any(|k| k == key),
+                "{what}: key {key:?} in {:?}",
+                fig.keys
+            );
+        }
+    }
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
     assert_eq!(

@@ -35,6 +35,9 @@ fn grasp(dir: &Path, extra: &[&str]) -> Vec<(String, f64, [f64; 4], f64)> {
         .arg(&out)
         .arg("--plot")
         .arg(dir.join("grasp.svg")));
+    let fig = read_figure(&std::fs::read_to_string(dir.join("grasp.svg")).unwrap());
+    fig.check(&format!("grasp {extra:?}"));
+    assert_eq!(fig.curves.len(), 8, "two networks × four fingers");
     let text = std::fs::read_to_string(&out).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -361,5 +364,29 @@ fn a_rigid_join_of_linear_tendons_splits_by_stiffness() {
         (tf - s.force("ecrl")).abs() <= 1e-3 * tf,
         "the tendons carry the muscle's force: {tf} vs {}",
         s.force("ecrl")
+    );
+}
+
+/// The grasp figure with the ring finger blocked, where the PDM's ring and little fingers
+/// carry nearly the same force: every curve still shows (`Figure::check`: a symbol of each
+/// where no other has one), each has its legend entry, and slack tendons have a key.
+#[test]
+fn grasp_figure_tells_overlapping_fingers_apart() {
+    let dir = scratch("human-grasp-figure");
+    let rows = grasp(&dir, &["--blocked", "ring", "--block-at", "30"]);
+    let near = rows
+        .iter()
+        .filter(|r| r.0 == "pdm")
+        .filter(|r| (r.2[2] - r.2[3]).abs() < 0.05 * r.2[3])
+        .count();
+    assert!(
+        near > rows.len() / 4,
+        "the PDM's ring and little forces lie close ({near} postures)"
+    );
+    let fig = read_figure(&std::fs::read_to_string(dir.join("grasp.svg")).unwrap());
+    assert!(
+        fig.legend.values().any(|l| l == "PDM: ring (blocked)"),
+        "{:?}",
+        fig.legend
     );
 }

@@ -343,3 +343,170 @@ pub fn random_network_toml_with(rng: &mut Rng, struts: bool, shape: &NetworkShap
     }
     s
 }
+
+/// What an SVG figure of the `tendon` CLI draws, read back from its classed elements (the
+/// plotter's contract, `cli/src/svg.rs`): its frame, each series' drawn points, its legend.
+#[derive(Debug)]
+pub struct Figure {
+    /// `x, y, width, height` of the axes' frame.
+    pub frame: [f64; 4],
+    /// Per series index: the points of its curves, in drawing coordinates.
+    pub curves: std::collections::BTreeMap<usize, Vec<(f64, f64)>>,
+    /// Per series index: the number of unbroken curve pieces.
+    pub pieces: std::collections::BTreeMap<usize, usize>,
+    /// Per series index: the centres of its symbols.
+    pub symbols: std::collections::BTreeMap<usize, Vec<(f64, f64)>>,
+    /// Per series index: its legend text.
+    pub legend: std::collections::BTreeMap<usize, String>,
+    /// Legend texts that are no series (marks and shaded bands).
+    pub keys: Vec<String>,
+    /// The number of shaded bands.
+    pub bands: usize,
+    /// The leftmost x of a legend text.
+    pub legend_x: f64,
+    /// Every text in the figure.
+    pub texts: Vec<String>,
+}
+
+fn attr<'a>(element: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let start = element.find(&key)? + key.len();
+    Some(&element[start..start + element[start..].find('"')?])
+}
+
+/// Reads a figure, panicking (a failed test) on one the contract does not describe.
+pub fn read_figure(svg: &str) -> Figure {
+    let mut f = Figure {
+        frame: [0.0; 4],
+        curves: Default::default(),
+        pieces: Default::default(),
+        symbols: Default::default(),
+        legend: Default::default(),
+        keys: Vec::new(),
+        bands: 0,
+        legend_x: f64::INFINITY,
+        texts: Vec::new(),
+    };
+    let num = |e: &str, n: &str| -> f64 { attr(e, n).unwrap().parse().unwrap() };
+    for line in svg.lines() {
+        let class = attr(line, "class");
+        let series = || -> usize { attr(line, "data-series").unwrap().parse().unwrap() };
+        if let Some(t) = line.find('>').and_then(|a| {
+            line[a + 1..].find("</text>").map(|b| {
+                line[a + 1..a + 1 + b]
+                    .replace("&lt;", "<")
+                    .replace("&gt;", ">")
+                    .replace("&amp;", "&")
+            })
+        }) {
+            if line.starts_with("<text") {
+                f.texts.push(t.clone());
+                if class == Some("legend") {
+                    f.legend_x = f.legend_x.min(num(line, "x"));
+                    match attr(line, "data-series") {
+                        Some(_) => assert!(
+                            f.legend.insert(series(), t).is_none(),
+                            "two legend entries: {line}"
+                        ),
+                        None => f.keys.push(t),
+                    }
+                }
+            }
+        }
+        match class {
+            Some("frame") => {
+                f.frame = [
+                    num(line, "x"),
+                    num(line, "y"),
+                    num(line, "width"),
+                    num(line, "height"),
+                ]
+            }
+            Some("band") => f.bands += 1,
+            Some("symbol") => {
+                let (x, y) = attr(line, "data-at").unwrap().split_once(',').unwrap();
+                let at = (x.parse().unwrap(), y.parse().unwrap());
+                f.symbols.entry(series()).or_default().push(at);
+            }
+            Some("curve") => {
+                let pts = attr(line, "points").unwrap().split(' ').map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                });
+                f.curves.entry(series()).or_default().extend(pts);
+                *f.pieces.entry(series()).or_default() += 1;
+            }
+            _ => {}
+        }
+    }
+    f
+}
+
+impl Figure {
+    /// Asserts what every figure must hold: each series drawn has one legend entry (and
+    /// each legend entry a series drawn), distinct legend texts, a legend outside the
+    /// frame (so it covers no data), no curve point outside the frame, and every series
+    /// with a symbol at a place no other series has one (so a curve drawn over another
+    /// still shows).
+    pub fn check(&self, what: &str) {
+        let drawn: Vec<usize> = self.curves.keys().copied().collect();
+        let listed: Vec<usize> = self.legend.keys().copied().collect();
+        assert_eq!(
+            drawn, listed,
+            "{what}: series drawn vs listed in the legend"
+        );
+        let mut texts: Vec<&String> = self.legend.values().chain(&self.keys).collect();
+        texts.sort();
+        texts.dedup();
+        assert_eq!(
+            texts.len(),
+            self.legend.len() + self.keys.len(),
+            "{what}: legend texts repeat"
+        );
+        let [x, y, w, h] = self.frame;
+        assert!(w > 0.0 && h > 0.0, "{what}: no frame");
+        assert!(
+            self.legend_x > x + w,
+            "{what}: the legend is inside the frame"
+        );
+        for (s, pts) in &self.curves {
+            for &(px, py) in pts {
+                assert!(
+                    px >= x - 0.01 && px <= x + w + 0.01 && py >= y - 0.01 && py <= y + h + 0.01,
+                    "{what}: series {s} ({}) has a point ({px}, {py}) outside the frame {:?}",
+                    self.legend[s],
+                    self.frame
+                );
+            }
+        }
+        assert_eq!(
+            self.symbols.keys().collect::<Vec<_>>(),
+            self.curves.keys().collect::<Vec<_>>(),
+            "{what}: a symbol on every curve"
+        );
+        self.check_symbols(what);
+    }
+
+    /// Asserts that every series shows a symbol at a place no other series has one.
+    fn check_symbols(&self, what: &str) {
+        for (s, mine) in &self.symbols {
+            let others: Vec<&(f64, f64)> = self
+                .symbols
+                .iter()
+                .filter(|(o, _)| *o != s)
+                .flat_map(|(_, v)| v)
+                .collect();
+            let near = |a: &(f64, f64), b: &&(f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < 4.0;
+            assert!(
+                mine.iter().any(|p| !others.iter().any(|o| near(p, o))),
+                "{what}: every symbol of series {s} ({}) lies on another series' symbol",
+                self.legend[s]
+            );
+        }
+    }
+
+    /// The number of curve points drawn, over all series.
+    pub fn points(&self) -> usize {
+        self.curves.values().map(Vec::len).sum()
+    }
+}
