@@ -7,7 +7,8 @@ and 4.3.4).
     .venv/bin/pip install fmpy matplotlib
     .venv/bin/python examples/python/posture_sweep.py [--fmu target/fmu/fmi2/TendonNetwork.fmu] [--out out/fmu_sweep]
 
-Writes OUT.csv and OUT.png. With --check it also asserts that the sweep converged and that
+Writes OUT.csv and OUT.png. With --check it also asserts that the figure has a legend entry per curve, no data
+outside its axes and its legend outside them, that the sweep converged, and that
 the index torque falls as the index finger flexes (the FDP is a flexor: flexing shortens its
 tendon's path, so the held muscle pulls it less).
 """
@@ -37,6 +38,21 @@ def sweep(fmu, middle_deg):
     )
 
 
+def check_figure(fig, ax, curves):
+    """A legend entry per curve, no data outside the axes, a legend outside them."""
+    fig.canvas.draw()
+    lines = [l for l in ax.get_lines() if not l.get_label().startswith("_")]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert len(lines) == curves and sorted(texts) == sorted(l.get_label() for l in lines), texts
+    assert len(set(texts)) == len(texts), f"legend texts repeat: {texts}"
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    for l in lines:
+        x, y = np.asarray(l.get_xdata()), np.asarray(l.get_ydata())
+        assert ((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)).all(), f"{l.get_label()}: data outside the axes"
+    r = fig.canvas.get_renderer()
+    assert not ax.get_legend().get_window_extent(r).overlaps(ax.get_window_extent(r)), "the legend covers the axes"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--fmu", default="target/fmu/fmi2/TendonNetwork.fmu")
@@ -53,17 +69,25 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for m, r in runs.items():
-        ax.plot(np.degrees(r["joint.index_mcp.angle"]), r["joint.index_mcp.torque"], label=f"index, middle MCP {m:g}°")
-        ax.plot(np.degrees(r["joint.index_mcp.angle"]), r["joint.middle_mcp.torque"], "--", label=f"middle, middle MCP {m:g}°")
+    # One colour per middle-finger posture; the index finger's torque solid, the middle's
+    # dashed; markers staggered so that curves lying on one another both show; the legend
+    # outside the axes, covering nothing.
+    fig, ax = plt.subplots(figsize=(8, 4.2), layout="constrained")
+    colors = ["#0072BD", "#D95319", "#EDB120"]
+    for k, (m, r) in enumerate(runs.items()):
+        x = np.degrees(r["joint.index_mcp.angle"])
+        for n, (name, style) in enumerate((("index", "-"), ("middle", "--"))):
+            i = 2 * k + n
+            ax.plot(x, r[f"joint.{name}_mcp.torque"], style, color=colors[k], marker="osD^v*"[i],
+                    markevery=(i * 2, 12), mfc="white", ms=5, label=f"{name} MCP torque, middle at {m:g}°")
+    ax.set_title("FMU posture sweep: joint torques against the index MCP angle")
     ax.set_xlabel("index MCP angle (deg, flexion positive)")
-    ax.set_ylabel("extension torque (N·m)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
+    ax.set_ylabel("flexion torque (N·m)")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     fig.savefig(a.out + ".png", dpi=120)
     print(f"wrote {a.out}.csv and {a.out}.png")
     if a.check:
+        check_figure(fig, ax, 2 * len(runs))
         for m, r in runs.items():
             assert r["solver.converged"].all(), f"middle {m}: a posture did not converge"
             tau = r["joint.index_mcp.torque"]

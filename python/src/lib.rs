@@ -44,6 +44,7 @@ fn _tendon(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Sweep>()?;
     m.add_class::<simulator::Simulator>()?;
     m.add_function(wrap_pyfunction!(thesis::thesis_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(thesis::thesis_muscle, m)?)?;
     m.add("MAX_NODES", MAX_NODES)?;
     m.add("MAX_ELEMENTS", MAX_ELEMENTS)?;
     m.add("MAX_JOINTS", MAX_JOINTS)?;

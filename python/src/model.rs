@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 use tendon_core::dofs::DofVector;
@@ -310,6 +312,14 @@ impl Model {
                 {
                     *d = tidy(f);
                 }
+                data.slack[r * elements..(r + 1) * elements].copy_from_slice(&s.slack[..elements]);
+                for (d, j) in data.joint_reactions[r * joints * 2..(r + 1) * joints * 2]
+                    .chunks_mut(2)
+                    .zip(&self.model.joints)
+                {
+                    let f = s.reaction.node(j.node);
+                    d.copy_from_slice(&[tidy(f[0]), tidy(f[1])]);
+                }
                 for (d, &t) in data.torques[r * joints..(r + 1) * joints]
                     .iter_mut()
                     .zip(&solved.torques)
@@ -453,6 +463,8 @@ impl Solution {
 /// The numbers of a sweep, row-major.
 struct SweepData {
     forces: Vec<f64>,
+    slack: Vec<bool>,
+    joint_reactions: Vec<f64>,
     torques: Vec<f64>,
     converged: Vec<bool>,
     iterations: Vec<u64>,
@@ -463,6 +475,8 @@ impl SweepData {
     fn new(k: usize, elements: usize, joints: usize) -> Self {
         SweepData {
             forces: vec![0.0; k * elements],
+            slack: vec![false; k * elements],
+            joint_reactions: vec![0.0; k * joints * 2],
             torques: vec![0.0; k * joints],
             converged: vec![false; k],
             iterations: vec![0; k],
@@ -502,6 +516,27 @@ impl Sweep {
         Array2::from_shape_vec((self.rows(), self.elements), self.data.forces.clone())
             .map(|a| a.into_pyarray(py))
             .map_err(value_error)
+    }
+
+    /// Whether each element is slack, (k × elements).
+    #[getter]
+    fn slack<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        Array2::from_shape_vec((self.rows(), self.elements), self.data.slack.clone())
+            .map(|a| a.into_pyarray(py))
+            .map_err(value_error)
+    }
+
+    /// The reaction holding each joint's node, (k × joints × 2) N: x and y, the force
+    /// `tendon solve` reports for that node (its size is the tension the joint's tendons
+    /// pull the node with).
+    #[getter]
+    fn joint_reactions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        Array3::from_shape_vec(
+            (self.rows(), self.joints, 2),
+            self.data.joint_reactions.clone(),
+        )
+        .map(|a| a.into_pyarray(py))
+        .map_err(value_error)
     }
 
     /// Joint torques, (k × joints).

@@ -52,6 +52,58 @@ fn curve(py: Python<'_>, table: Option<&Bound<'_, PyAny>>) -> PyResult<muscle_cs
     muscle_csv::parse(&text, "muscle_table").map_err(value_error)
 }
 
+/// The network named by `network`.
+fn network_of(network: &str) -> PyResult<ThesisNetwork> {
+    match network {
+        "parallel" => Ok(ThesisNetwork::Parallel),
+        "pdm" => Ok(ThesisNetwork::Pdm),
+        other => Err(value_error(format!(
+            "network {other:?}: \"parallel\" or \"pdm\""
+        ))),
+    }
+}
+
+/// `scale`, or the network's default, checked.
+fn scale_of(network: ThesisNetwork, scale: Option<f64>) -> PyResult<f64> {
+    let scale = scale.unwrap_or(network.default_scale());
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(value_error(format!(
+            "scale {} must be a positive finite number (the muscle curve's factor)",
+            tendon_core::error::Shown(scale)
+        )));
+    }
+    Ok(scale)
+}
+
+/// The muscle force the thesis sweep of `network` applies at each of its 100 muscle
+/// lengths: a (100 × 2) array of (Toe1 angle in degrees, force), the same for every Toe2
+/// pose. `muscle_table` and `scale` as for `thesis_sweep`.
+#[pyfunction]
+#[pyo3(signature = (network, muscle_table = None, scale = None))]
+pub fn thesis_muscle<'py>(
+    py: Python<'py>,
+    network: &str,
+    muscle_table: Option<&Bound<'py, PyAny>>,
+    scale: Option<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let network = network_of(network)?;
+    let curve = curve(py, muscle_table)?;
+    let scale = scale_of(network, scale)?;
+    let mut rows = Vec::with_capacity(thesis::SWEEP_POINTS * 2);
+    thesis::sweep(network, &curve, scale, |r| {
+        if rows.len() < thesis::SWEEP_POINTS * 2 {
+            rows.extend([
+                thesis::toe1_angle_deg(r.muscle_length),
+                thesis::muscle_force(&curve, scale, r.muscle_length),
+            ]);
+        }
+    })
+    .map_err(|e| value_error(format!("thesis sweep ({}): {e}", network.name())))?;
+    Array2::from_shape_vec((rows.len() / 2, 2), rows)
+        .map(|a| a.into_pyarray(py))
+        .map_err(value_error)
+}
+
 /// The thesis sweep of `network` (`"parallel"` or `"pdm"`): a (300 × 5) array with the
 /// columns of `tendon thesis-sweep`'s CSV — index, muscle_length, toe2_pose, force_toe1,
 /// force_toe2 — Toe2 pose 2, 2.25, 4 (outer), sweep index 0…99 (inner). `muscle_table`:
@@ -66,23 +118,9 @@ pub fn thesis_sweep<'py>(
     muscle_table: Option<&Bound<'py, PyAny>>,
     scale: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let network = match network {
-        "parallel" => ThesisNetwork::Parallel,
-        "pdm" => ThesisNetwork::Pdm,
-        other => {
-            return Err(value_error(format!(
-                "network {other:?}: \"parallel\" or \"pdm\""
-            )))
-        }
-    };
+    let network = network_of(network)?;
     let curve = curve(py, muscle_table)?;
-    let scale = scale.unwrap_or(network.default_scale());
-    if !(scale.is_finite() && scale > 0.0) {
-        return Err(value_error(format!(
-            "scale {} must be a positive finite number (the muscle curve's factor)",
-            tendon_core::error::Shown(scale)
-        )));
-    }
+    let scale = scale_of(network, scale)?;
     let mut rows = Vec::with_capacity(thesis::SWEEP_ROWS * 5);
     thesis::sweep(network, &curve, scale, |r| {
         rows.extend([

@@ -9,7 +9,8 @@ line, the FMU and the C library::
     s.forces, s.torques, s.to_dict()            # to_dict() is `tendon solve`'s JSON
 
 ``Model.sweep`` solves many postures at once, ``Simulator`` steps a model in time (activation,
-FES, the Thelen muscle), and ``thesis_sweep`` replays the seed thesis' appendix sweep. A
+FES, the Thelen muscle), ``thesis_sweep`` replays the seed thesis' appendix sweep, and
+``tendon.plot`` draws the figures (with matplotlib, if it is installed). A
 refused model, value, id or array shape
 raises ``ValueError`` with the message the command line prints; a posture without
 equilibrium raises ``NotConverged``.
@@ -24,6 +25,7 @@ from ._tendon import (
     Simulator,
     Solution,
     Sweep,
+    thesis_muscle,
     thesis_sweep,
 )
 
@@ -36,7 +38,11 @@ __all__ = [
     "Simulator",
     "Solution",
     "Sweep",
+    "thesis_muscle",
     "thesis_sweep",
+    "plot",
 ]
+
+from . import plot  # noqa: E402  (matplotlib is imported only when a figure is drawn)
 
 __version__ = "0.1.0"

@@ -68,6 +68,10 @@ class Sweep:
     @property
     def forces(self) -> npt.NDArray[np.float64]: ...
     @property
+    def slack(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def joint_reactions(self) -> npt.NDArray[np.float64]: ...
+    @property
     def torques(self) -> npt.NDArray[np.float64]: ...
     @property
     def converged(self) -> npt.NDArray[np.bool_]: ...
@@ -121,6 +125,12 @@ class Simulator:
     def residual(self) -> float: ...
 
 def thesis_sweep(
+    network: str,
+    muscle_table: Union[None, str, os.PathLike, npt.ArrayLike] = None,
+    scale: Optional[float] = None,
+) -> npt.NDArray[np.float64]: ...
+
+def thesis_muscle(
     network: str,
     muscle_table: Union[None, str, os.PathLike, npt.ArrayLike] = None,
     scale: Optional[float] = None,

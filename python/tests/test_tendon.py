@@ -25,6 +25,29 @@ BIN = os.environ.get("TENDON_BIN", str(ROOT / "target" / "release" / "tendon"))
 MODELS = sorted((ROOT / "models").rglob("*.toml"))
 
 
+def tomllib_joints(path):
+    """The `[[joint]]` tables of a model file, read without the module (Python 3.11's
+    tomllib, or a line scan of `id`/`node` on older Pythons)."""
+    try:
+        import tomllib
+
+        with open(path, "rb") as f:
+            return tomllib.load(f)["joint"]
+    except ImportError:  # pragma: no cover - Python < 3.11
+        joints, cur = [], None
+        for line in open(path):
+            line = line.split("#")[0].strip()
+            if line == "[[joint]]":
+                cur = {}
+                joints.append(cur)
+            elif line.startswith("["):
+                cur = None
+            elif cur is not None and "=" in line:
+                k, v = (x.strip() for x in line.split("=", 1))
+                cur[k] = v.strip('"')
+        return joints
+
+
 def cli(*args, stdin=None):
     """The CLI's stdout, for an exit status 0 or 2 (2: printed, no equilibrium)."""
     out = subprocess.run([BIN, *map(str, args)], capture_output=True, text=True, input=stdin)
@@ -107,6 +130,27 @@ class SweepAgreesWithTheBatch(unittest.TestCase):
                 self.assertEqual(float(row[f"force_{e}"]), sw.forces[k, i], (k, e))
             for i, j in enumerate(m.joint_ids):
                 self.assertEqual(float(row[f"torque_{j}"]), sw.torques[k, i], (k, j))
+
+    def test_a_sweeps_slack_and_joint_reactions_are_tendon_solves(self):
+        """Sweep.slack and Sweep.joint_reactions row by row against `tendon solve --angle`'s
+        JSON (its elements' slack, its reactions at the joints' nodes), at postures where
+        each toe's tendon goes slack."""
+        path = ROOT / "models/thesis/pdm_anatomical.toml"
+        m = tendon.Model.from_toml(path)
+        nodes = {j["id"]: j["node"] for j in tomllib_joints(path)}
+        degrees = [(-30.0, 60.0), (0.0, 0.0), (60.0, -30.0), (45.0, 0.0)]
+        slack_seen = set()
+        for a, b in degrees:
+            # A sweep of one row starts cold, as `tendon solve` does: the same path.
+            sw, k = m.sweep(np.radians([[a, b]])), 0
+            want = json.loads(cli("solve", path, "--angle", f"toe1_mtp={a}", "--angle", f"toe2_mtp={b}"))
+            scale = max(abs(e["force"]) for e in want["elements"])
+            self.assertEqual(sw.slack[k].tolist(), [e["slack"] for e in want["elements"]], (a, b))
+            slack_seen |= {e["id"] for e in want["elements"] if e["slack"]}
+            reactions = {r["node"]: (r["fx"], r["fy"]) for r in want["reactions"]}
+            for i, j in enumerate(m.joint_ids):
+                np.testing.assert_allclose(sw.joint_reactions[k, i], reactions[nodes[j]], atol=1e-9 * scale, err_msg=f"{a},{b} {j}")
+        self.assertTrue({"tendon1b", "tendon2b"} <= slack_seen, slack_seen)
 
     def test_a_row_without_equilibrium_is_flagged_not_raised(self):
         """A node with nothing holding it (a load on a free end): every row says so."""
