@@ -3,7 +3,8 @@
 #   - GNU Octave (Debian `octave`): the independent reference running the seed's appendix code
 #   - a Python venv with numpy and scipy (the independent solver for `tendon solve`) and
 #     opensim (PyPI; OpenSim 4.x itself, the reference for the Thelen 2003 muscle) and
-#     fmpy (PyPI; the independent FMI importer and validator for the FMUs)
+#     fmpy (PyPI; the independent FMI importer and validator for the FMUs), matplotlib (the
+#     figures) and dask.distributed (the population study's cluster)
 #   - libclang (Debian `libclang-dev`): the `fmi` crate (rust-fmi), the Rust FMU importer
 #     the FMU tests use, generates its bindings with it
 #   - cmake, pkg-config, valgrind (Debian): the C/C++ examples are built the ways a C user
@@ -43,11 +44,11 @@ if ! command -v cbindgen >/dev/null 2>&1; then
   echo "== installing cbindgen (crates.io), for the C header check"
   cargo install --locked --quiet cbindgen
 fi
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy, matplotlib' 2>/dev/null; then
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy, matplotlib, distributed' 2>/dev/null; then
   echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
   python3 -m venv .venv || { as_root apt-get install -y -qq python3-venv >/dev/null && python3 -m venv .venv; }
-  .venv/bin/pip install -q --upgrade pip
-  .venv/bin/pip install -q numpy scipy opensim fmpy matplotlib
+  .venv/bin/python -m pip install -q --upgrade pip
+  .venv/bin/python -m pip install -q numpy scipy opensim fmpy matplotlib "dask[distributed]"
   .venv/bin/python -c 'import numpy, scipy, opensim, fmpy; print("opensim", opensim.GetVersion(), "fmpy", fmpy.__version__)'
 fi
 echo "== rust targets"
@@ -79,14 +80,17 @@ cargo test --workspace --locked
 echo "== mutation testing of the core lines the last commit changed (cargo-mutants, at most 48 mutants)"
 command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked --quiet cargo-mutants
 bash tests/mutants.sh
-echo "== Python examples with the FMU (fmpy posture sweep, OpenSim closed loop), checked"
+echo "== Python example with the FMU (fmpy posture sweep), checked"
 MPLBACKEND=Agg .venv/bin/python examples/python/posture_sweep.py --check
-.venv/bin/python examples/python/opensim_pipeline.py --check
 echo "== Python module (import tendon): installed with pip from ./python, its tests against the CLI"
 cargo build --release --locked -p tendon-cli
 .venv/bin/python -m pip install -q ./python
 TENDON_BIN=target/release/tendon .venv/bin/python -m unittest discover -s python/tests
 MPLBACKEND=Agg .venv/bin/python examples/python/slack_length_study.py --out target/slack_study.csv --plot target/slack_study.png --check
+echo "== OpenSim closed loop through the FMU and through the module, checked against each other"
+.venv/bin/python examples/python/opensim_pipeline.py --out target/opensim_pipeline.csv --check
+echo "== population study on a dask.distributed LocalCluster, checked against a serial run"
+.venv/bin/python examples/python/population_study.py --out target/population.csv --check
 echo "== fuzz targets: the regression inputs, then 60 s each from the committed corpus (FUZZING.md)"
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
 export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain

@@ -16,12 +16,18 @@ use crate::{value_error, NotConverged, MAX_ELEMENTS, MAX_JOINTS, MAX_NODES};
 type Core = tendon_core::Simulator<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>;
 
 /// A core error as a Python exception: no equilibrium is `NotConverged`, the rest
-/// `ValueError`, each with the core's message.
+/// `ValueError`, each with the core's message. A simulator keeps its state when a step
+/// finds no equilibrium, so the exception's `solution` is `None` (`Model.solve`'s holds
+/// the state reached).
 fn raised(e: Error) -> PyErr {
     match e {
-        Error::NotConverged { .. } | Error::StrutInverted { .. } => {
-            NotConverged::new_err(e.to_string())
-        }
+        Error::NotConverged { .. } | Error::StrutInverted { .. } => Python::attach(|py| {
+            let err = NotConverged::new_err(e.to_string());
+            match err.value(py).setattr("solution", py.None()) {
+                Ok(()) => err,
+                Err(other) => other,
+            }
+        }),
         e => value_error(e),
     }
 }

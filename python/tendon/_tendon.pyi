@@ -13,9 +13,10 @@ MAX_ELEMENTS: int
 MAX_JOINTS: int
 
 class NotConverged(RuntimeError):
-    """No equilibrium; ``solution`` (from ``Model.solve``) holds the state reached."""
+    """No equilibrium. ``solution`` holds the state reached (from ``Model.solve``), or is
+    ``None`` (from ``Simulator``, which keeps its state as it was before the call)."""
 
-    solution: "Solution"
+    solution: Optional["Solution"]
 
 class Model:
     """A model file's model, parsed and checked as ``tendon solve`` checks it."""

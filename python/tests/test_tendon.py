@@ -296,6 +296,18 @@ class SimulatorSteps(unittest.TestCase):
             self.assertIn(says, str(caught.exception))
         self.assertEqual(sim.state(), saved)
 
+    def test_no_equilibrium_raises_not_converged_whose_solution_is_none(self):
+        """A simulator of a model with no equilibrium (a load on a free end) raises
+        NotConverged, and its `solution` is None (a Simulator keeps its state)."""
+        m = tendon.Model.from_str(
+            '[[node]]\nid = "a"\nx = 0.0\ny = 0.0\n[[node]]\nid = "b"\nx = 1.0\ny = 0.0\n'
+            '[[element]]\nid = "t"\nfrom = "a"\nto = "b"\nkind = "tendon"\nstiffness = 10.0\n'
+            '[[load]]\nnode = "b"\nfx = 1.0\n'
+        )
+        with self.assertRaises(tendon.NotConverged) as caught:
+            tendon.Simulator(m)
+        self.assertIsNone(caught.exception.solution)
+
     def test_the_initial_equilibrium_is_the_solve_at_the_drawn_posture(self):
         """At time 0 the simulator holds the model's static equilibrium: its forces are
         `tendon solve`'s (the same model, its muscles at their file activation)."""
