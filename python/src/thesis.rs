@@ -75,6 +75,31 @@ fn scale_of(network: ThesisNetwork, scale: Option<f64>) -> PyResult<f64> {
     Ok(scale)
 }
 
+/// The first `keep` rows of the thesis sweep of `network` as a (rows × W) array, each
+/// row's numbers from `columns(row, muscle curve, scale)`.
+fn sweep_array<'py, const W: usize>(
+    py: Python<'py>,
+    network: &str,
+    muscle_table: Option<&Bound<'py, PyAny>>,
+    scale: Option<f64>,
+    keep: usize,
+    columns: impl Fn(&thesis::SweepRow<f64>, &muscle_csv::MuscleCurve, f64) -> [f64; W],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let network = network_of(network)?;
+    let curve = curve(py, muscle_table)?;
+    let scale = scale_of(network, scale)?;
+    let mut rows = Vec::with_capacity(keep * W);
+    thesis::sweep(network, &curve, scale, |r| {
+        if rows.len() < keep * W {
+            rows.extend(columns(&r, &curve, scale));
+        }
+    })
+    .map_err(|e| value_error(format!("thesis sweep ({}): {e}", network.name())))?;
+    Array2::from_shape_vec((rows.len() / W, W), rows)
+        .map(|a| a.into_pyarray(py))
+        .map_err(value_error)
+}
+
 /// The muscle force the thesis sweep of `network` applies at each of its 100 muscle
 /// lengths: a (100 × 2) array of (Toe1 angle in degrees, force), the same for every Toe2
 /// pose. `muscle_table` and `scale` as for `thesis_sweep`.
@@ -86,22 +111,19 @@ pub fn thesis_muscle<'py>(
     muscle_table: Option<&Bound<'py, PyAny>>,
     scale: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let network = network_of(network)?;
-    let curve = curve(py, muscle_table)?;
-    let scale = scale_of(network, scale)?;
-    let mut rows = Vec::with_capacity(thesis::SWEEP_POINTS * 2);
-    thesis::sweep(network, &curve, scale, |r| {
-        if rows.len() < thesis::SWEEP_POINTS * 2 {
-            rows.extend([
+    sweep_array(
+        py,
+        network,
+        muscle_table,
+        scale,
+        thesis::SWEEP_POINTS,
+        |r, curve, scale| {
+            [
                 thesis::toe1_angle_deg(r.muscle_length),
-                thesis::muscle_force(&curve, scale, r.muscle_length),
-            ]);
-        }
-    })
-    .map_err(|e| value_error(format!("thesis sweep ({}): {e}", network.name())))?;
-    Array2::from_shape_vec((rows.len() / 2, 2), rows)
-        .map(|a| a.into_pyarray(py))
-        .map_err(value_error)
+                thesis::muscle_force(curve, scale, r.muscle_length),
+            ]
+        },
+    )
 }
 
 /// The thesis sweep of `network` (`"parallel"` or `"pdm"`): a (300 × 5) array with the
@@ -118,21 +140,20 @@ pub fn thesis_sweep<'py>(
     muscle_table: Option<&Bound<'py, PyAny>>,
     scale: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let network = network_of(network)?;
-    let curve = curve(py, muscle_table)?;
-    let scale = scale_of(network, scale)?;
-    let mut rows = Vec::with_capacity(thesis::SWEEP_ROWS * 5);
-    thesis::sweep(network, &curve, scale, |r| {
-        rows.extend([
-            r.index as f64,
-            r.muscle_length,
-            r.toe2_pose,
-            r.forces.toe1,
-            r.forces.toe2,
-        ]);
-    })
-    .map_err(|e| value_error(format!("thesis sweep ({}): {e}", network.name())))?;
-    Array2::from_shape_vec((rows.len() / 5, 5), rows)
-        .map(|a| a.into_pyarray(py))
-        .map_err(value_error)
+    sweep_array(
+        py,
+        network,
+        muscle_table,
+        scale,
+        thesis::SWEEP_ROWS,
+        |r, _, _| {
+            [
+                r.index as f64,
+                r.muscle_length,
+                r.toe2_pose,
+                r.forces.toe1,
+                r.forces.toe2,
+            ]
+        },
+    )
 }
