@@ -181,7 +181,7 @@ fn torque_plot_svg(rows: &[Row], unit: &str) -> String {
     svg::Plot {
         title: "Toe1 torque–angle, nonlinear mode (Figure 4.3.4's form)".into(),
         x_label: "Toe1 MTP angle (deg)".into(),
-        y_label: format!("Toe1 torque ({unit}; the joint's action: extension for the toes)"),
+        y_label: format!("Toe1 torque ({unit}, in the joint's action)"),
         x_ticks: toe1_ticks(),
         series: series_by_posture(rows, |r| r.torque[0], slack_marks),
         bands: Vec::new(),

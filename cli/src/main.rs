@@ -293,7 +293,7 @@ fn thesis_plot(
         label: format!("muscle force ×{scale}"),
         color: "#808080",
         dashed: true,
-        shape: svg::Shape::Cross,
+        shape: svg::SHAPES[3],
         marks: Vec::new(),
         points: muscle,
     });

@@ -22,16 +22,19 @@ pub enum Shape {
     Diamond,
     Cross,
     TriangleDown,
+    TriangleLeft,
+    TriangleRight,
 }
 
-/// Symbols for series, in the order the legend lists them.
+/// Symbols for series, in the order the legend lists them: no circle and no cross, the
+/// shapes of [`Marks`] (slack postures).
 pub const SHAPES: [Shape; 6] = [
-    Shape::Circle,
     Shape::Square,
     Shape::Triangle,
     Shape::Diamond,
     Shape::TriangleDown,
-    Shape::Cross,
+    Shape::TriangleLeft,
+    Shape::TriangleRight,
 ];
 
 /// Points of a series singled out for a reason stated once in the legend (e.g. postures in
@@ -126,6 +129,22 @@ fn shape_path(shape: Shape, x: f64, y: f64, r: f64) -> String {
             x - r,
             y - r
         ),
+        Shape::TriangleLeft => format!(
+            "M{:.2},{y:.2}L{:.2},{:.2}L{:.2},{:.2}z",
+            x - r,
+            x + r,
+            y - r,
+            x + r,
+            y + r
+        ),
+        Shape::TriangleRight => format!(
+            "M{:.2},{y:.2}L{:.2},{:.2}L{:.2},{:.2}z",
+            x + r,
+            x - r,
+            y - r,
+            x - r,
+            y + r
+        ),
         Shape::Diamond => format!(
             "M{x:.2},{:.2}L{:.2},{y:.2}L{x:.2},{:.2}L{:.2},{y:.2}z",
             y - r,
@@ -219,13 +238,17 @@ impl Plot {
         if !(x1 > x0) {
             (x0, x1) = (x0.min(0.0), x0.max(0.0) + 1.0);
         }
+        let xpad = 0.02 * (x1 - x0);
+        let (x0, x1) = (x0 - xpad, x1 + xpad);
         let (ymin, ymax) = finite().fold((0.0f64, f64::NEG_INFINITY), |(a, b), p| {
             (a.min(p.1), b.max(p.1))
         });
         let ymax = if ymax > ymin { ymax } else { ymin + 1.0 };
-        let step = nice_step(ymax - ymin);
-        let y0 = (ymin / step).floor() * step;
-        let y1 = (ymax / step).ceil() * step;
+        // A margin, so that no curve runs along the frame and no mark is cut by it.
+        let pad = 0.04 * (ymax - ymin);
+        let step = nice_step(ymax - ymin + 2.0 * pad);
+        let y0 = ((ymin - pad) / step).floor() * step;
+        let y1 = ((ymax + pad) / step).ceil() * step;
         let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
         let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
 

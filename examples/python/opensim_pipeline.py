@@ -173,14 +173,16 @@ def write(path, rows):
 
 def main():
     osim.Logger.setLevelString("warn")  # the Manager logs every integrate() call at info
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--fmu", default="target/fmu/fmi2/TendonNetwork.fmu")
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("--fmu", default="target/fmu/fmi2/TendonNetwork.fmu", help="the FMI 2.0 FMU (made by `cargo xtask fmu`)")
     ap.add_argument("--model", default="models/muscle/ecrl_to_two_tendons.toml",
                     help="the model file the FMU packages, for the module's run")
-    ap.add_argument("--backend", choices=["fmu", "module", "both"], default="both")
-    ap.add_argument("--out", default="out/opensim_pipeline.csv")
-    ap.add_argument("--check", action="store_true")
+    ap.add_argument("--backend", choices=["fmu", "module", "both"], default="both", help="which network closes the loop")
+    ap.add_argument("--out", default="out/opensim_pipeline.csv", help="the trajectory CSV; with both backends, OUT_fmu.csv and OUT_module.csv")
+    ap.add_argument("--check", action="store_true", help="assert the rest posture, and that the two backends agree")
     a = ap.parse_args()
+    if a.backend != "module" and not os.path.exists(a.fmu):
+        ap.error(f"--fmu {a.fmu}: no such file; make it with `cargo xtask fmu`, or run --backend module")
     q0 = [REST] * len(FINGERS)
     runs = {}
     if a.backend in ("fmu", "both"):

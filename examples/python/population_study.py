@@ -9,10 +9,12 @@ strength (±20 %). For each patient both networks run the adaptive grasp of `ten
 force at the end, how many tendons are slack, and the evenness of the split (the weakest
 finger's force over the strongest's).
 
-The patients are tasks on a dask.distributed cluster: here a LocalCluster of worker
+A patient's numbers are factors on the model files' own values (each network has its own:
+the coupled transfer's FDP tendons are longer). The patients are tasks on a
+dask.distributed cluster: here a LocalCluster of worker
 processes; on a real cluster pass its scheduler's address (--scheduler tcp://host:8786)
 and nothing else changes. A task gets the model files' text and the patient's numbers,
-which pickle; it builds its models with tendon.Model.from_str(...).with_values(...) on the
+which pickle; it builds its models (Python ≥ 3.11, for tomllib) with tendon.Model.from_str(...).with_values(...) on the
 worker (a Model itself does not pickle).
 
     .venv/bin/python -m pip install ./python "dask[distributed]"
@@ -27,6 +29,7 @@ twice the coupled transfer's, and that fewer patients have a slack finger with t
 import argparse
 import os
 import pathlib
+import tomllib
 
 import numpy as np
 
@@ -36,23 +39,39 @@ BLOCKED, BLOCK_AT, TO, STEP = "index", 20.0, 60.0, 2.0
 
 
 def patients(n, seed):
-    """`n` patients' changes to the nominal model (patient 0 is the nominal hand)."""
+    """`n` patients, each the factors by which its numbers differ from the model files'
+    (patient 0 is the nominal hand: every factor 1)."""
     rng = np.random.default_rng(seed)
-    out = [{}]
+    out = [{key: 1.0 for key in factor_keys()}]
     for _ in range(n - 1):
         p = {}
         for f in FINGERS:
-            p[f"element.fdp_{f}.slack_length"] = 0.18 * (1 + 0.02 * rng.standard_normal())
+            p[f"element.fdp_{f}.slack_length"] = 1 + 0.02 * rng.standard_normal()
             # The Thelen 2003 tendon curve's force scale, so its stiffness.
-            p[f"element.fdp_{f}.max_isometric_force"] = 76.225 * float(np.exp(0.15 * rng.standard_normal()))
-            p[f"joint.{f}_mcp.moment_arm"] = 0.01 * (1 + 0.08 * rng.standard_normal())
-        p["element.ecrl.max_isometric_force"] = 304.9 * float(np.exp(0.2 * rng.standard_normal()))
+            p[f"element.fdp_{f}.max_isometric_force"] = float(np.exp(0.15 * rng.standard_normal()))
+            p[f"joint.{f}_mcp.moment_arm"] = 1 + 0.08 * rng.standard_normal()
+        p["element.ecrl.max_isometric_force"] = float(np.exp(0.2 * rng.standard_normal()))
         out.append(p)
     return out
 
 
+def factor_keys():
+    keys = ["element.ecrl.max_isometric_force"]
+    for f in FINGERS:
+        keys += [f"element.fdp_{f}.slack_length", f"element.fdp_{f}.max_isometric_force", f"joint.{f}_mcp.moment_arm"]
+    return keys
+
+
+def nominal_values(text):
+    """The model file's own value of every number a patient changes (each network has its
+    own: the coupled transfer's FDP tendons are longer, it has no PDM between them)."""
+    model = tomllib.loads(text)
+    tables = {("element", e["id"]): e for e in model["element"]} | {("joint", j["id"]): j for j in model["joint"]}
+    return {key: float(tables[tuple(key.split(".")[:2])][key.split(".")[2]]) for key in factor_keys()}
+
+
 def grasp_outcome(texts, changes):
-    """One patient, both networks, at the end of the grasp: each finger's FDP force (N),
+    """One patient, both networks (`changes[name]`: that network's numbers for the patient), at the end of the grasp: each finger's FDP force (N),
     how many of the fingers' tendons are slack, and whether every posture converged.
     Runs on a worker: builds everything it needs from its (picklable) inputs."""
     import tendon
@@ -60,7 +79,7 @@ def grasp_outcome(texts, changes):
     closing = np.linspace(0.0, TO, int(round(TO / STEP)) + 1)
     result = {}
     for name, text in texts.items():
-        model = tendon.Model.from_str(text, f"models/human/ecrl_fdp_{name}.toml").with_values(changes)
+        model = tendon.Model.from_str(text, f"models/human/ecrl_fdp_{name}.toml").with_values(changes[name])
         angles = np.zeros((len(closing), len(model.joint_ids)))
         for f in FINGERS:
             j = model.joint_ids.index(f"{f}_mcp")
@@ -96,7 +115,9 @@ def main():
     from dask.distributed import Client, LocalCluster
 
     texts = {name: (ROOT / f"models/human/ecrl_fdp_{name}.toml").read_text() for name in ("coupled", "pdm")}
-    cohort = patients(a.patients, a.seed)
+    factors = patients(a.patients, a.seed)
+    nominal = {name: nominal_values(text) for name, text in texts.items()}
+    cohort = [{name: {k: nominal[name][k] * f[k] for k in f} for name in texts} for f in factors]
     if a.scheduler:
         client = Client(a.scheduler)
     else:
@@ -108,17 +129,17 @@ def main():
         workers = len(client.scheduler_info()["workers"])
 
     os.makedirs(os.path.dirname(a.out) or ".", exist_ok=True)
-    keys = sorted({k for p in cohort for k in p})
+    keys = factor_keys()
     nets = ("coupled", "pdm")
     with open(a.out, "w") as f:
         cols = [f"{n}_{c}" for n in nets for c in [*(f"force_{g}_N" for g in FINGERS), "slack_fingers", "evenness", "converged"]]
-        f.write(",".join(["patient", *cols, *keys]) + "\n")
-        for i, (p, r) in enumerate(zip(cohort, results)):
+        f.write(",".join(["patient", *cols, *(f"factor:{k}" for k in keys)]) + "\n")
+        for i, (p, r) in enumerate(zip(factors, results)):
             row = [str(i)]
             for n in nets:
                 row += [repr(x) for x in r[n]["forces"]]
                 row += [str(r[n]["slack"]), repr(evenness(r[n]["forces"])), str(r[n]["converged"]).lower()]
-            row += [repr(p.get(k, float("nan"))) for k in keys]
+            row += [repr(float(p[k])) for k in keys]
             f.write(",".join(row) + "\n")
     even = {n: np.array([evenness(r[n]["forces"]) for r in results]) for n in nets}
     slack = {n: sum(r[n]["slack"] > 0 for r in results) for n in nets}

@@ -62,7 +62,8 @@ def write_csv(path, toe1, results, columns):
     lines = ["tendon1b_slack_length,toe1_deg,force_toe1_N,force_toe2_N,share_toe1"]
     for _, slack, sw, share in results:
         for k, a in enumerate(toe1):
-            lines.append(f"{slack!r},{a!r},{sw.forces[k, t1b]!r},{sw.forces[k, t2b]!r},{share[k]!r}")
+            row = (slack, a, sw.forces[k, t1b], sw.forces[k, t2b], share[k])
+            lines.append(",".join(repr(float(x)) for x in row))  # shortest exact, not np.float64(...)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
     print(f"wrote {path}: {len(lines) - 1} rows")

@@ -16,6 +16,8 @@ Joints are given by id or by index; angles are in degrees on the axes and in rad
 models, as everywhere in ``tendon``.
 """
 
+import re
+
 import numpy as np
 
 from ._tendon import Model, thesis_muscle, thesis_sweep
@@ -24,8 +26,8 @@ __all__ = ["thesis", "torque_angle", "network_comparison", "grasp"]
 
 #: MATLAB's default line colours, as in the thesis figures.
 COLORS = ["#0072BD", "#D95319", "#EDB120", "#7E2F8E", "#77AC30", "#4DBEEE"]
-#: A marker per curve, in legend order.
-MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
+#: A marker per curve, in legend order: no circle and no cross, the slack marks' shapes.
+MARKERS = ["s", "^", "D", "v", "<", ">", "p", "h"]
 _TOE1_TICKS = [-30, -15, 0, 15, 30, 45, 60]
 _TOE2_ANGLES = (-30.0, 0.0, 60.0)
 
@@ -88,13 +90,15 @@ def thesis(network="pdm", muscle_table=None, scale=None, *, limit=3.0, ax=None):
     dashed. A force above ``limit`` times the muscle's largest (the appendix PDM's
     near-collinear triangle, sweep index 39-40) is left out; its range is shaded and labelled
     with the largest force it hides."""
-    ax = _axes(ax)
+    if not (isinstance(limit, (int, float, np.number)) and np.isfinite(limit) and limit >= 1.0):
+        raise ValueError(f"limit {limit!r}: a finite number ≥ 1 (forces above limit × the muscle's largest are left out)")
     rows = thesis_sweep(network, muscle_table, scale)
     muscle = thesis_muscle(network, muscle_table, scale)
     x = muscle[:, 0]
     cap = limit * np.abs(muscle[:, 1]).max()
     forces = rows[:, 3].reshape(3, -1)
     outside = ~(np.abs(forces) <= cap)
+    ax = _axes(ax)
     for k, toe2 in enumerate(_TOE2_ANGLES):
         y = np.where(outside[k], np.nan, forces[k])
         _curve(ax, x, y, index=k, count=4, color=COLORS[k], label=f"Toe2 at {toe2:g}°")
@@ -157,29 +161,47 @@ def torque_angle(
     the torque is zero (the joint's tendons slack). ``label`` prefixes the legend entries;
     ``first`` and ``count`` place the curves among others on the same axes (markers and
     their stagger), as ``network_comparison`` does."""
-    ax = _axes(ax)
     joint, other = _joint(model, joint), _joint(model, other)
     if joint == other:
         raise ValueError(f"joint and other are the same joint ({model.joint_ids[joint]!r})")
     angles_deg = np.arange(-30.0, 60.0 + 1e-9, 2.5) if angles_deg is None else np.asarray(angles_deg, float)
     count = len(other_angles_deg) if count is None else count
     ids = model.joint_ids
+    runs = [(o, _posture_sweep(model, joint, other, angles_deg, o)) for o in other_angles_deg]
+    ax = _axes(ax)
     failed = 0
-    for k, o in enumerate(other_angles_deg):
-        sw = _posture_sweep(model, joint, other, angles_deg, o)
+    for k, (o, sw) in enumerate(runs):
         tau = np.where(sw.converged, sw.torques[:, joint], np.nan)
         failed += int((~sw.converged).sum())
         name = f"{ids[other]} {o:g}°" if label is None else f"{label}, {ids[other]} {o:g}°"
         line = _curve(ax, angles_deg, tau, index=first + k, count=count, color=COLORS[k % len(COLORS)], dashed=dashed, label=name)
-        slack = sw.converged & (tau == 0.0)
-        ax.plot(angles_deg[slack], tau[slack], "o", ms=9, mfc="none", mec=line.get_color(), label="_slack")
+        # Zero torque: that joint's tendons are slack.
+        for j, marker in ((joint, "o"), (other, "x")):
+            at = sw.converged & (sw.torques[:, j] == 0.0)
+            ax.plot(angles_deg[at], tau[at], marker, ms=9, mfc="none", mec=line.get_color(), label="_slack")
     _unconverged_key(ax, failed)
     _slack_key(ax, "o", f"{ids[joint]}'s tendons slack (zero torque)")
+    _slack_key(ax, "x", f"{ids[other]}'s tendons slack (zero torque)")
     ax.set_title(f"{ids[joint]} torque–angle, nonlinear mode (Figure 4.3.4's form)")
     ax.set_xlabel(f"{ids[joint]} angle (deg, flexion positive)")
-    ax.set_ylabel(f"{ids[joint]} torque (N·m, in the joint's action)")
+    ax.set_ylabel(f"{ids[joint]} torque ({_torque_unit(model)}, in the joint's action)")
     _legend(ax)
     return ax
+
+
+def _torque_unit(model):
+    """N·m for a model with `[units] length`; else N × its length unit (docs/python.md)."""
+    text = model.to_toml()
+    units = re.search(r"^\s*\[units\](.*?)(^\s*\[|\Z)", text, re.M | re.S)
+    if units and re.search(r"^\s*length\s*=", units.group(1), re.M):
+        return "N·m"
+    return "N × model length unit"
+
+
+def _step_count(step_deg, span, what):
+    if not (isinstance(step_deg, (int, float, np.number)) and np.isfinite(step_deg) and 0 < step_deg <= span):
+        raise ValueError(f"{what} {step_deg!r} must be in (0, {span:g}] degrees")
+    return max(1, int(round(span / step_deg)))
 
 
 def _slack_key(ax, marker, text):
@@ -191,7 +213,7 @@ def _slack_key(ax, marker, text):
 def _share_rows(model, step_deg):
     """Toe1's share of the two toe forces over Toe1 -30…60° for each Toe2 angle, and which
     toe's tendon is slack (the reaction at its node is zero)."""
-    x = np.linspace(-30.0, 60.0, int(round(90.0 / step_deg)) + 1)
+    x = np.linspace(-30.0, 60.0, _step_count(step_deg, 90.0, "step_deg") + 1)
     out = []
     for o in _TOE2_ANGLES:
         sw = _posture_sweep(model, 0, 1, x, o)
@@ -209,12 +231,14 @@ def network_comparison(coupled, pdm, *, step_deg=2.5, ax=None):
     network solid and the PDM dashed. Each model needs two joints, Toe1 then Toe2. A ring
     marks a posture with Toe1's tendon slack, a cross one with Toe2's; the share is not
     drawn where both are slack."""
-    ax = _axes(ax)
-    failed = 0
-    for n, (model, name, dashed) in enumerate(((coupled, "coupled (Y)", False), (pdm, "PDM", True))):
+    runs = []
+    for model, name, dashed in ((coupled, "coupled (Y)", False), (pdm, "PDM", True)):
         if len(model.joint_ids) != 2:
             raise ValueError(f"{name} model: needs exactly two joints (Toe1, then Toe2); it has {model.joint_ids}")
-        x, rows = _share_rows(model, step_deg)
+        runs.append((name, dashed, *_share_rows(model, step_deg)))
+    ax = _axes(ax)
+    failed = 0
+    for n, (name, dashed, x, rows) in enumerate(runs):
         for k, (o, share, slack, converged) in enumerate(rows):
             line = _curve(ax, x, share, index=3 * n + k, count=6, color=COLORS[k], dashed=dashed, label=f"{name}, Toe2 {o:g}°")
             failed += int((~converged).sum())
@@ -241,16 +265,13 @@ def grasp(coupled, pdm, *, blocked="index", block_at_deg=20.0, to_deg=60.0, step
     transfer (solid) and the PDM (dashed). The models need joints ``<finger>_mcp`` and
     elements ``fdp_<finger>`` for index, middle, ring and little. A ring marks a slack
     tendon."""
-    ax = _axes(ax)
     if blocked not in FINGERS:
         raise ValueError(f"blocked {blocked!r}: one of {FINGERS}")
-    if not (0.0 < to_deg <= 90.0 and 0.0 <= block_at_deg <= to_deg and 0.0 < step_deg <= to_deg):
-        raise ValueError(
-            f"to_deg {to_deg} must be in (0, 90], block_at_deg {block_at_deg} in [0, to_deg], step_deg {step_deg} in (0, to_deg]"
-        )
-    closing = np.linspace(0.0, to_deg, max(1, int(round(to_deg / step_deg))) + 1)
-    failed = 0
-    for n, (model, name, dashed) in enumerate(((coupled, "coupled", False), (pdm, "PDM", True))):
+    if not (0.0 < to_deg <= 90.0 and 0.0 <= block_at_deg <= to_deg):
+        raise ValueError(f"to_deg {to_deg} must be in (0, 90] and block_at_deg {block_at_deg} in [0, to_deg]")
+    closing = np.linspace(0.0, to_deg, _step_count(step_deg, to_deg, "step_deg") + 1)
+    sweeps = []
+    for model, name, dashed in ((coupled, "coupled", False), (pdm, "PDM", True)):
         joints = [_joint(model, f"{f}_mcp") for f in FINGERS]
         try:
             tendons = [model.element_ids.index(f"fdp_{f}") for f in FINGERS]
@@ -259,7 +280,10 @@ def grasp(coupled, pdm, *, blocked="index", block_at_deg=20.0, to_deg=60.0, step
         a = np.zeros((len(closing), len(model.joint_ids)))
         for f, j in zip(FINGERS, joints):
             a[:, j] = np.radians(np.minimum(closing, block_at_deg) if f == blocked else closing)
-        sw = model.sweep(a)
+        sweeps.append((name, dashed, tendons, model.sweep(a)))
+    ax = _axes(ax)
+    failed = 0
+    for n, (name, dashed, tendons, sw) in enumerate(sweeps):
         failed += int((~sw.converged).sum())
         for k, (f, e) in enumerate(zip(FINGERS, tendons)):
             force = np.where(sw.converged, sw.forces[:, e], np.nan)

@@ -159,6 +159,14 @@ class Figures(unittest.TestCase):
             tendon.plot.network_comparison(tendon.Model.from_toml(HUMAN / "ecrl_fdp_pdm.toml"), pdm)
         with self.assertRaisesRegex(ValueError, "blocked"):
             tendon.plot.grasp(pdm, pdm, blocked="thumb")
+        coupled = tendon.Model.from_toml(THESIS / "parallel_anatomical.toml")
+        for step in (0, -5, float("nan"), 200):
+            with self.assertRaisesRegex(ValueError, "step_deg"):
+                tendon.plot.network_comparison(coupled, pdm, step_deg=step)
+        for limit in (float("nan"), 0, 0.5):
+            with self.assertRaisesRegex(ValueError, "limit"):
+                tendon.plot.thesis("parallel", limit=limit)
+        self.assertEqual(plt.get_fignums(), [], "a refused call opens no figure")
 
 
 if __name__ == "__main__":

@@ -479,6 +479,17 @@ impl Figure {
                 );
             }
         }
+        for (s, at) in &self.symbols {
+            for &(px, py) in at {
+                // A symbol or mark, 6 px at most, whole inside the frame.
+                assert!(
+                    px >= x + 6.0 && px <= x + w - 6.0 && py >= y + 6.0 && py <= y + h - 6.0,
+                    "{what}: series {s} ({}) has a symbol at ({px}, {py}) on the frame {:?}",
+                    self.legend[s],
+                    self.frame
+                );
+            }
+        }
         assert_eq!(
             self.symbols.keys().collect::<Vec<_>>(),
             self.curves.keys().collect::<Vec<_>>(),
