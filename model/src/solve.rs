@@ -231,7 +231,7 @@ impl<const N: usize, const E: usize> Solved<N, E> {
         };
         Some(format!(
             "no equilibrium: {why}{hint}; the out-of-balance force is {} (\"residual\")",
-            s.residual
+            tendon_core::error::Shown(s.residual)
         ))
     }
 
@@ -294,5 +294,27 @@ impl<const N: usize, const E: usize> Solved<N, E> {
                 })
                 .collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A residual of any size reads as a number, not as 240 digits (`Shown`).
+    #[test]
+    fn a_huge_residual_is_shown_in_exponent_form() {
+        let text = "[[node]]\nid = \"a\"\nx = 0.0\ny = 0.0\nfixed = true\n[[node]]\nid = \"b\"\nx = 1.0\ny = 0.0\n\
+                    [[element]]\nid = \"t\"\nfrom = \"a\"\nto = \"b\"\nkind = \"tendon\"\nstiffness = 10.0\n";
+        let model = Model::parse(text, "m.toml", 4, 4).unwrap();
+        let mut solved = Solved::<4, 4>::empty();
+        solved.solution.converged = false;
+        solved.solution.iterations = 100;
+        solved.solution.residual = 6.261911201147760e239;
+        let why = solved.failure(&model).unwrap();
+        assert!(
+            why.ends_with("is 6.26191120114776e239 (\"residual\")"),
+            "{why}"
+        );
     }
 }

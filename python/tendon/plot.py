@@ -47,6 +47,19 @@ def _curve(ax, x, y, *, index, count, color, dashed=False, label=None):
     """One curve whose markers start at its own offset: with ``count`` curves on the axes,
     curve ``index`` marks points ``index·s/count, +s, ...`` (``s`` at least ``count``)."""
     stride = max(count, len(x) // 10, 1)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if label is not None:
+        # A curve drawn exactly over an earlier one says so, as the CLI's figures do.
+        for other in ax.get_lines():
+            ox, oy = np.asarray(other.get_xdata(), float), np.asarray(other.get_ydata(), float)
+            if (
+                not other.get_label().startswith("_")
+                and len(ox) == len(x)
+                and np.array_equal(ox, x)
+                and np.allclose(oy, y, rtol=1e-9, atol=0.0, equal_nan=True)
+            ):
+                label = f"{label} (on top of {other.get_label()})"
+                break
     return ax.plot(
         x,
         y,
@@ -61,7 +74,13 @@ def _curve(ax, x, y, *, index, count, color, dashed=False, label=None):
 
 
 def _legend(ax):
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
+    """The legend outside the axes: the curves in drawing order, then the keys (slack
+    marks, postures left out) and the shaded bands."""
+    handles, labels = ax.get_legend_handles_labels()
+    is_curve = [getattr(h, "get_xdata", None) is not None and len(h.get_xdata()) > 0 for h in handles]
+    order = [i for i, c in enumerate(is_curve) if c] + [i for i, c in enumerate(is_curve) if not c]
+    ax.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper left",
+              bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
 
 
 def _runs(mask):

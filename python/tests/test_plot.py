@@ -149,6 +149,14 @@ class Figures(unittest.TestCase):
                 np.testing.assert_allclose(x, [float(r["closing_deg"]) for r in sel], atol=1e-12)
                 np.testing.assert_allclose(y, [float(r[f"force_{f}_N"]) for r in sel], rtol=1e-9, atol=1e-9)
 
+    def test_a_curve_over_another_says_so_and_the_keys_come_last(self):
+        pdm = tendon.Model.from_toml(THESIS / "pdm_anatomical.toml")
+        ax = tendon.plot.torque_angle(pdm, label="A", other_angles_deg=(0,), count=2)
+        tendon.plot.torque_angle(pdm, label="B", other_angles_deg=(0,), first=1, count=2, dashed=True, ax=ax)
+        texts = [t.get_text() for t in ax.get_legend().get_texts()]
+        self.assertIn("B, toe2_mtp 0° (on top of A, toe2_mtp 0°)", texts)
+        self.assertEqual(texts[:2], ["A, toe2_mtp 0°", "B, toe2_mtp 0° (on top of A, toe2_mtp 0°)"], "curves first, then the keys")
+
     def test_bad_arguments_raise_value_error(self):
         pdm = tendon.Model.from_toml(THESIS / "pdm_anatomical.toml")
         with self.assertRaisesRegex(ValueError, "not a joint"):
