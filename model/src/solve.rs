@@ -310,7 +310,7 @@ mod tests {
         let mut solved = Solved::<4, 4>::empty();
         solved.solution.converged = false;
         solved.solution.iterations = 100;
-        solved.solution.residual = 6.261911201147760e239;
+        solved.solution.residual = 6.26191120114776e239;
         let why = solved.failure(&model).unwrap();
         assert!(
             why.ends_with("is 6.26191120114776e239 (\"residual\")"),
