@@ -200,6 +200,9 @@ fn thesis_sweep(
         ),
     }
     .map_err(|e| e.to_string())?;
+    if let Some(w) = muscle_csv::extrapolation_warning(&curve) {
+        eprintln!("tendon: warning: {w}");
+    }
     let scale = scale.unwrap_or(network.default_scale());
     if !scale.is_finite() || !(scale > 0.0) {
         return Err(format!(

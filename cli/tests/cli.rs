@@ -350,3 +350,42 @@ fn refusals_exit_1_and_the_json_has_no_negative_zero() {
         assert!(!String::from_utf8_lossy(&o.stdout).contains("-0.0,"), "{m}");
     }
 }
+
+/// A table narrower than the sweep's −30…60° is used (extrapolated, as Octave's `pchip`),
+/// with a warning naming its span and, here, the negative torque it extrapolates to (SciPy's
+/// `PchipInterpolator` of these rows: −20.0 at 40°); a table spanning the sweep warns nothing.
+#[test]
+fn a_narrow_muscle_table_warns_of_its_extrapolation() {
+    let dir = scratch("cli-narrow-table");
+    let table = dir.join("narrow.csv");
+    std::fs::write(&table, "angle,torque\n-10,60\n0,80\n10,70\n20,40\n").unwrap();
+    let out = dir.join("out.csv");
+    let o = tendon(&[
+        "thesis-sweep",
+        "--network",
+        "parallel",
+        "--muscle-csv",
+        table.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: the muscle table spans -10…20°")
+            && err.contains("falls to -20.000 at 40.0°"),
+        "{err}"
+    );
+    let o = tendon(&[
+        "thesis-sweep",
+        "--network",
+        "parallel",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success() && o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -138,6 +138,18 @@ impl<T: Real, const M: usize> Pchip<T, M> {
         self.len
     }
 
+    /// The first and last sample's abscissa: [`Pchip::eval`] interpolates between them
+    /// and extrapolates the end cubics outside.
+    ///
+    /// ```
+    /// use tendon_core::pchip::Pchip;
+    /// let p = Pchip::<f64, 4>::new(&[-10.0, 0.0, 20.0], &[1.0, 2.0, 0.5]).unwrap();
+    /// assert_eq!(p.domain(), (-10.0, 20.0));
+    /// ```
+    pub fn domain(&self) -> (T, T) {
+        (self.x[0], self.x[self.len - 1])
+    }
+
     /// Always false: an interpolant has at least two samples.
     pub fn is_empty(&self) -> bool {
         false

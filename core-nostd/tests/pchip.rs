@@ -104,3 +104,12 @@ fn matches_octaves_test_vectors() {
     assert_eq!(checked, values.len());
     assert!(sets >= 20 && checked > 400, "{sets} sets, {checked} values");
 }
+
+/// The domain is the first and last sample, whatever the table's length.
+#[test]
+fn domain_is_the_first_and_last_sample() {
+    let p = Pchip::<f64, 8>::new(&[-3.5, -1.0, 2.0, 7.25], &[1.0, 0.0, 4.0, 2.0]).unwrap();
+    assert_eq!(p.domain(), (-3.5, 7.25));
+    let two = Pchip::<f64, 8>::new(&[1.0, 2.0], &[5.0, 6.0]).unwrap();
+    assert_eq!(two.domain(), (1.0, 2.0));
+}

@@ -207,3 +207,64 @@ mod tests {
         assert!(e.to_string().contains("2 fields"), "{e}");
     }
 }
+
+/// What a table narrower than the thesis sweep's Toe1 angles (−30…60°) does to it, if
+/// anything: outside its rows the force is its end cubics' extrapolation (as Octave's
+/// `pchip`), which can turn negative. `None` when the table spans the sweep.
+pub fn extrapolation_warning(curve: &MuscleCurve) -> Option<String> {
+    use tendon_core::thesis;
+    let (lo, hi) = curve.domain();
+    let angles =
+        (0..thesis::SWEEP_POINTS).map(|i| thesis::toe1_angle_deg(thesis::muscle_length::<f64>(i)));
+    let (first, last) = (
+        thesis::toe1_angle_deg(thesis::muscle_length::<f64>(0)),
+        thesis::toe1_angle_deg(thesis::muscle_length::<f64>(thesis::SWEEP_POINTS - 1)),
+    );
+    if lo <= first && hi >= last {
+        return None;
+    }
+    let (at, least) = angles
+        .map(|a| (a, curve.eval(a)))
+        .fold((first, f64::INFINITY), |m, p| if p.1 < m.1 { p } else { m });
+    let negative = if least < 0.0 {
+        format!(
+            "; the extrapolated torque falls to {least:.3} at {at:.1}° (a muscle force below zero)"
+        )
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "the muscle table spans {lo}…{hi}°, the sweep {first}…{last}°: outside the table the torque is extrapolated{negative}"
+    ))
+}
+
+#[cfg(test)]
+mod extrapolation_tests {
+    use super::*;
+
+    #[test]
+    fn a_table_spanning_the_sweep_gives_no_warning() {
+        let curve = parse(ILLUSTRATIVE_TABLE, "t").unwrap();
+        assert_eq!(extrapolation_warning(&curve), None);
+    }
+
+    /// Rows −10…20°: SciPy's `PchipInterpolator` of these rows, extrapolated at the
+    /// sweep's angles, is least at 40° with −20.0; the warning says the span and that.
+    #[test]
+    fn a_narrow_table_is_named_with_its_negative_extrapolation() {
+        let curve = parse("a,t\n-10,60\n0,80\n10,70\n20,40\n", "t").unwrap();
+        let w = extrapolation_warning(&curve).unwrap();
+        assert!(
+            w.starts_with("the muscle table spans -10…20°, the sweep -30…60°"),
+            "{w}"
+        );
+        assert!(
+            w.ends_with("falls to -20.000 at 40.0° (a muscle force below zero)"),
+            "{w}"
+        );
+        let wide = parse("a,t\n-30,60\n0,80\n60,40\n", "t").unwrap();
+        assert_eq!(extrapolation_warning(&wide), None);
+        let short_end = parse("a,t\n-30,60\n0,80\n59,40\n", "t").unwrap();
+        assert!(extrapolation_warning(&short_end).is_some());
+    }
+}

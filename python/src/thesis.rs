@@ -88,6 +88,15 @@ fn sweep_array<'py, const W: usize>(
     let network = network_of(network)?;
     let curve = curve(py, muscle_table)?;
     let scale = scale_of(network, scale)?;
+    if let Some(w) = muscle_csv::extrapolation_warning(&curve) {
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(
+            py,
+            &category,
+            &std::ffi::CString::new(w).map_err(value_error)?,
+            1,
+        )?;
+    }
     let mut rows = Vec::with_capacity(keep * W);
     thesis::sweep(network, &curve, scale, |r| {
         if rows.len() < keep * W {

@@ -185,6 +185,16 @@ class ThesisSweepAgreesWithTheCommandLine(unittest.TestCase):
             np.testing.assert_array_equal(got, want, err_msg=f"{network} {kwargs}")
 
 
+class NarrowMuscleTablesWarn(unittest.TestCase):
+    def test_a_table_narrower_than_the_sweep_warns_and_is_used(self):
+        """Rows -10…20°: a UserWarning naming the span and the negative extrapolation (SciPy's
+        PchipInterpolator of these rows: -20.0 at 40°); the sweep runs."""
+        rows = np.array([[-10, 60.0], [0, 80.0], [10, 70.0], [20, 40.0]])
+        with self.assertWarnsRegex(UserWarning, "spans -10…20°.*falls to -20.000 at 40.0°"):
+            got = tendon.thesis_sweep("parallel", muscle_table=rows)
+        self.assertEqual(got.shape, (300, 5))
+
+
 class WithValuesIsTheFileEditedByHand(unittest.TestCase):
     def test_a_changed_number_solves_as_the_edited_file_and_the_original_stays(self):
         path = ROOT / "models/thesis/pdm.toml"
