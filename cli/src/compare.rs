@@ -132,6 +132,7 @@ fn series_by_posture(
                 label: format!("{label}, Toe2 {toe2}°"),
                 color: svg::COLORS[k],
                 dashed,
+                line: true,
                 shape: svg::SHAPES[3 * n + k],
                 points: sel.iter().map(|r| (r.toe1_deg, value(r))).collect(),
                 marks: marks(&sel, &value),

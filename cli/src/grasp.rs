@@ -185,6 +185,7 @@ pub fn run(
                     label: format!("{label}: {f}{}", if k == b { " (blocked)" } else { "" }),
                     color: svg::COLORS[k],
                     dashed,
+                    line: true,
                     shape: svg::SHAPES[k],
                     points: sel.iter().map(|r| (r.closing_deg, r.force[k])).collect(),
                     marks: vec![svg::Marks {

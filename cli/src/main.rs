@@ -4,6 +4,7 @@
 
 mod bench;
 mod compare;
+mod fit;
 mod grasp;
 use tendon_model::muscle_csv;
 mod solve;
@@ -112,6 +113,30 @@ enum Command {
         /// thesis' Figure 4.3.4), for both networks.
         #[arg(long, value_name = "FILE.svg")]
         torque_plot: Option<PathBuf>,
+    },
+    /// Calibrates named values of a model file to measured postures: weighted least
+    /// squares (Levenberg–Marquardt within bounds, several starts) of the model's joint
+    /// torques and element forces against DATA.csv (columns `angle:<joint>` in degrees,
+    /// `torque:<joint>`, `force:<element>`, optional `weight`). Writes DIR/model.toml (the
+    /// fitted model), DIR/fit.json (`{"parameters","standard_errors","at_bound",
+    /// "rms_residual","converged","message","evaluations"}`) and DIR/fit.svg.
+    Fit {
+        /// The model file (TOML).
+        model: PathBuf,
+        /// The measured postures (CSV).
+        #[arg(long, value_name = "DATA.csv")]
+        data: PathBuf,
+        /// A value to fit, by its `--set` name, within LO…HI (from START, else the file's
+        /// value, else the middle): `--param element.implant.stiffness=100:10000`.
+        /// Repeatable.
+        #[arg(long = "param", value_name = "NAME=LO:HI[:START]", required = true)]
+        params: Vec<String>,
+        /// Starts: the model's own values, then points of a Halton sequence in the bounds.
+        #[arg(long, default_value_t = 3)]
+        starts: usize,
+        /// The folder to write into (made if needed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
     },
     /// Times the benchmark workloads in this binary (median ns per call): thesis Y and PDM
     /// postures, nonlinear PDM warm step and cold solve, a muscle-driven per-timestep step, a
@@ -282,6 +307,7 @@ fn thesis_plot(
             label: format!("Toe2 at {}°", TOE2_ANGLES_DEG[pose]),
             color: svg::COLORS[pose],
             dashed: false,
+            line: true,
             shape: svg::SHAPES[pose],
             marks: Vec::new(),
             points: pose_rows(pose)
@@ -296,6 +322,7 @@ fn thesis_plot(
         label: format!("muscle force ×{scale}"),
         color: "#808080",
         dashed: true,
+        line: true,
         shape: svg::SHAPES[3],
         marks: Vec::new(),
         points: muscle,
@@ -397,6 +424,13 @@ fn main() -> ExitCode {
             torque_plot.as_deref(),
         ),
         Command::Bench { json } => bench::run(json),
+        Command::Fit {
+            model,
+            data,
+            params,
+            starts,
+            out,
+        } => fit::run(&model, &data, &params, starts, &out),
         Command::Grasp {
             coupled,
             pdm,

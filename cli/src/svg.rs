@@ -49,6 +49,8 @@ pub struct Series {
     pub label: String,
     pub color: &'static str,
     pub dashed: bool,
+    /// A line through the points (else a symbol at each point only: measured data).
+    pub line: bool,
     pub shape: Shape,
     /// `(x, y)`; a non-finite `y` breaks the curve there.
     pub points: Vec<(f64, f64)>,
@@ -66,13 +68,16 @@ pub struct Plot {
     pub title: String,
     pub x_label: String,
     pub y_label: String,
+    /// Where to mark the x axis (empty: round numbers over the data's range).
     pub x_ticks: Vec<f64>,
     pub series: Vec<Series>,
     pub bands: Vec<Band>,
 }
 
 /// MATLAB's default line colours, as in the thesis figures.
-pub const COLORS: [&str; 4] = ["#0072BD", "#D95319", "#EDB120", "#7E2F8E"];
+pub const COLORS: [&str; 6] = [
+    "#0072BD", "#D95319", "#EDB120", "#7E2F8E", "#77AC30", "#4DBEEE",
+];
 
 fn nice_step(span: f64) -> f64 {
     let raw = span / 6.0;
@@ -165,13 +170,16 @@ fn shape_path(shape: Shape, x: f64, y: f64, r: f64) -> String {
     }
 }
 
-/// The index of an earlier series drawn exactly under series `j`, if any: same abscissae,
+/// The index of an earlier line drawn exactly under line `j`, if any: same abscissae,
 /// ordinates equal to 1e-9 of the larger magnitude, gaps in the same places.
 fn coincides_with(series: &[Series], j: usize) -> Option<usize> {
     let b = &series[j];
     (0..j).find(|&i| {
         let a = &series[i];
-        a.points.len() == b.points.len()
+        // Symbols alone (measured points) are all drawn: only a line can hide a line.
+        a.line
+            && b.line
+            && a.points.len() == b.points.len()
             && a.points.iter().zip(&b.points).all(|(p, q)| {
                 p.0 == q.0
                     && (p.1 == q.1
@@ -290,7 +298,21 @@ impl Plot {
             );
             y += step;
         }
-        for &t in &self.x_ticks {
+        // No ticks given: round ones over the data's range.
+        let auto = |a: f64, b: f64| {
+            let step = nice_step(b - a);
+            let first = (a / step).ceil() as i64;
+            let last = (b / step).floor() as i64;
+            (first..=last)
+                .map(|k| k as f64 * step)
+                .collect::<Vec<f64>>()
+        };
+        let x_ticks = if self.x_ticks.is_empty() {
+            auto(x0, x1)
+        } else {
+            self.x_ticks.clone()
+        };
+        for &t in &x_ticks {
             let px = sx(t);
             let _ = writeln!(
                 s,
@@ -331,7 +353,7 @@ impl Plot {
             } else {
                 ""
             };
-            for run in ser.points.split(|p| !p.1.is_finite()) {
+            for run in ser.points.split(|p| !p.1.is_finite()).filter(|_| ser.line) {
                 if run.is_empty() {
                     continue;
                 }
@@ -348,11 +370,15 @@ impl Plot {
             }
             // Symbols every `stride` points, each series starting at its own offset so
             // that curves drawn on top of one another still show every symbol.
-            let stride = (ser.points.len() / 10).max(n);
+            let stride = if ser.line {
+                (ser.points.len() / 10).max(n)
+            } else {
+                1
+            };
             for &(x, y) in ser
                 .points
                 .iter()
-                .skip(i * stride / n)
+                .skip(if ser.line { i * stride / n } else { 0 })
                 .step_by(stride)
                 .filter(|p| p.1.is_finite())
             {
@@ -374,12 +400,14 @@ impl Plot {
                     );
                 }
             }
-            let _ = writeln!(
-                s,
-                r#"<line x1="{lx}" x2="{}" y1="{ly}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#,
-                lx + 28.0,
-                ser.color
-            );
+            if ser.line {
+                let _ = writeln!(
+                    s,
+                    r#"<line x1="{lx}" x2="{}" y1="{ly}" y2="{ly}" stroke="{}" stroke-width="2"{dash}/>"#,
+                    lx + 28.0,
+                    ser.color
+                );
+            }
             let _ = writeln!(
                 s,
                 r#"<path d="{}" fill="white" stroke="{}" stroke-width="1.5"/>"#,
@@ -448,7 +476,8 @@ mod tests {
             label: label.into(),
             color: COLORS[0],
             dashed: false,
-            shape: Shape::Circle,
+            line: true,
+            shape: Shape::Square,
             points,
             marks: Vec::new(),
         }

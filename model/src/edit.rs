@@ -26,6 +26,34 @@ pub fn with_values(
     max_nodes: usize,
     max_elements: usize,
 ) -> Result<(Model, String), ModelError> {
+    // All changes made at once and the model parsed once (a fit evaluates thousands of
+    // changed models); when that is refused, the changes are made again one at a time,
+    // so the refusal names the change that caused it.
+    if !changes.is_empty() {
+        let once = || -> Option<(Model, String)> {
+            let mut table: toml::Table = text.parse().ok()?;
+            for &(name, value) in changes {
+                set(&mut table, name, value).ok()?;
+            }
+            let edited = toml::to_string(&table).ok()?;
+            let model = Model::parse(&edited, file, max_nodes, max_elements).ok()?;
+            Some((model, edited))
+        };
+        if let Some(done) = once() {
+            return Ok(done);
+        }
+    }
+    one_at_a_time(text, file, changes, max_nodes, max_elements)
+}
+
+/// [`with_values`], each change made and checked in turn.
+fn one_at_a_time(
+    text: &str,
+    file: &str,
+    changes: &[(&str, f64)],
+    max_nodes: usize,
+    max_elements: usize,
+) -> Result<(Model, String), ModelError> {
     let mut text = text.to_string();
     let mut model = Model::parse(&text, file, max_nodes, max_elements)?;
     for &(name, value) in changes {
@@ -54,7 +82,6 @@ fn shown(value: f64) -> String {
 
 /// Sets the value `name` names in a parsed model file.
 fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
-    let (group, rest) = name.split_once('.').ok_or_else(expected)?;
     // A whole number is written as a TOML integer, which a count (`max_iterations`) needs
     // and a length or force reads the same; every other number as a float.
     let v = if value.fract() == 0.0 && value.abs() < 9.007_199_254_740_992e15 {
@@ -62,6 +89,43 @@ fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
     } else {
         toml::Value::Float(value)
     };
+    let (t, field) = locate(table, name)?;
+    t.insert(field.to_string(), v);
+    Ok(())
+}
+
+/// The number `name` names in the model file `text` (named `file` in errors), or `None`
+/// when the file leaves that field to its default. A name that names no table, or a field
+/// holding no number, is refused as [`with_values`] refuses it.
+pub fn value_of(text: &str, file: &str, name: &str) -> Result<Option<f64>, ModelError> {
+    let refuse = |message: String, problem: Problem| ModelError {
+        file: file.to_string(),
+        line: 0,
+        message: format!("{}: {message}", quoted(name)),
+        problem,
+    };
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| refuse(e.message().to_string(), Problem::File))?;
+    let (t, field) = locate(&mut table, name).map_err(|m| refuse(m, Problem::Invalid))?;
+    match t.get(field) {
+        None => Ok(None),
+        Some(toml::Value::Float(x)) => Ok(Some(*x)),
+        Some(toml::Value::Integer(i)) => Ok(Some(*i as f64)),
+        Some(other) => Err(refuse(
+            format!("holds {}, not a number", other.type_str()),
+            Problem::Invalid,
+        )),
+    }
+}
+
+/// The table that holds the field `name` names (made, for `solver.` and `units.`, if the
+/// file has none), and the field.
+fn locate<'t, 'n>(
+    table: &'t mut toml::Table,
+    name: &'n str,
+) -> Result<(&'t mut toml::Table, &'n str), String> {
+    let (group, rest) = name.split_once('.').ok_or_else(expected)?;
     match group {
         "solver" | "units" => {
             if rest.is_empty() || rest.contains('.') {
@@ -73,8 +137,7 @@ fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
             let t = t
                 .as_table_mut()
                 .ok_or(format!("[{group}] is not a table"))?;
-            t.insert(rest.to_string(), v);
-            Ok(())
+            Ok((t, rest))
         }
         "node" | "element" | "joint" | "load" => {
             let (id, field) = rest.rsplit_once('.').ok_or_else(expected)?;
@@ -100,8 +163,7 @@ fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
                     quoted(id)
                 ));
             }
-            t.insert(field.to_string(), v);
-            Ok(())
+            Ok((t, field))
         }
         _ => Err(expected()),
     }
@@ -230,5 +292,37 @@ mod tests {
                 Ok(_) => panic!("{change:?} accepted"),
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod value_tests {
+    use super::*;
+
+    const TEXT: &str = "[[node]]\nid = \"a\"\nx = 0.0\ny = 0.0\nfixed = true\n\
+                        [[node]]\nid = 3\nx = 2\ny = 0.5\n\
+                        [[element]]\nid = \"t\"\nfrom = \"a\"\nto = 3\nkind = \"tendon\"\nstiffness = 10.5\n";
+
+    #[test]
+    fn a_value_is_read_as_written_and_an_absent_one_is_none() {
+        assert_eq!(
+            value_of(TEXT, "m", "element.t.stiffness").unwrap(),
+            Some(10.5)
+        );
+        assert_eq!(value_of(TEXT, "m", "node.3.x").unwrap(), Some(2.0));
+        assert_eq!(value_of(TEXT, "m", "element.t.slack_length").unwrap(), None);
+        assert_eq!(value_of(TEXT, "m", "solver.max_iterations").unwrap(), None);
+    }
+
+    #[test]
+    fn a_name_of_nothing_or_of_no_number_is_refused() {
+        let e = value_of(TEXT, "m", "element.nope.stiffness").unwrap_err();
+        assert_eq!(
+            e.message,
+            "\"element.nope.stiffness\": no element with id \"nope\""
+        );
+        let e = value_of(TEXT, "m", "element.t.kind").unwrap_err();
+        assert_eq!(e.message, "\"element.t.kind\": holds string, not a number");
+        assert!(value_of(TEXT, "m", "stiffness").is_err());
     }
 }

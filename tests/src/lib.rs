@@ -449,7 +449,14 @@ impl Figure {
     /// with a symbol at a place no other series has one (so a curve drawn over another
     /// still shows).
     pub fn check(&self, what: &str) {
-        let drawn: Vec<usize> = self.curves.keys().copied().collect();
+        let mut drawn: Vec<usize> = self
+            .curves
+            .keys()
+            .chain(self.symbols.keys())
+            .copied()
+            .collect();
+        drawn.sort_unstable();
+        drawn.dedup();
         let listed: Vec<usize> = self.legend.keys().copied().collect();
         assert_eq!(
             drawn, listed,
@@ -490,9 +497,8 @@ impl Figure {
                 );
             }
         }
-        assert_eq!(
-            self.symbols.keys().collect::<Vec<_>>(),
-            self.curves.keys().collect::<Vec<_>>(),
+        assert!(
+            self.curves.keys().all(|s| self.symbols.contains_key(s)),
             "{what}: a symbol on every curve"
         );
         self.check_symbols(what);

@@ -1,0 +1,518 @@
+//! Calibration of a model file to measured postures (`tendon fit`, `tendon.fit`): the values
+//! of named model numbers — the `--set` names of `tendon solve` (`element.<id>.stiffness`,
+//! `node.<id>.x`, `load.<node>.fy`, …) — that best reproduce measured joint torques and
+//! element forces, in the weighted least-squares sense, within bounds.
+//!
+//! - The model: every evaluation makes the changes in the model file's text and parses it
+//!   again ([`tendon_model::edit::with_values`]), so a fitted model is a valid model file
+//!   and a value a file may not hold is never tried twice; each measured posture is solved
+//!   by the nonlinear equilibrium, warm-started from the posture before it.
+//! - The optimiser: MINPACK's Levenberg–Marquardt (the `levenberg-marquardt` crate, a port
+//!   of `lmder`), on unbounded variables `θ` mapped into the bounds by
+//!   `p = lo + (hi − lo)(1 + sin θ)/2` (the transformation MINUIT uses for two-sided
+//!   limits, James & Roos 1975), from several starts (the first the model's own values, the
+//!   rest a Halton sequence in the box); the best converged start is the answer.
+//! - The Jacobian: central differences in `p` (one-sided at a bound), step
+//!   `1e-6 · max(|p|, 1e-3 · (hi − lo))`, against the solver's relative tolerance 1e-11.
+//! - Standard errors: `sqrt(diag(s² (JᵀJ)⁻¹))` at the optimum with `s² = Σr²/(m − n)`, the
+//!   usual linearised estimate (Bates & Watts 1988, §2.3); undefined (`None`) when there are
+//!   no more measurements than parameters or `JᵀJ` is singular. A value within 1e-6 of its
+//!   range from a bound is flagged: its error is not a confidence interval there.
+
+use std::cell::Cell;
+use std::fmt;
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use tendon_core::dofs::DofVector;
+use tendon_core::error::Shown;
+use tendon_model::edit;
+use tendon_model::solve::{Posable, Solved};
+use tendon_model::{Id, Model};
+
+mod data;
+pub use data::{Data, Measured, Measurement, Posture};
+
+/// Why a fit could not be made: the message names the input, the value and the rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitError(pub String);
+
+impl fmt::Display for FitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for FitError {}
+
+/// A model value to fit, by its `--set` name, within `[lo, hi]`, from `start` (default: the
+/// model file's value, else the middle of the range).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    pub name: String,
+    pub lo: f64,
+    pub hi: f64,
+    pub start: Option<f64>,
+}
+
+impl Param {
+    /// `NAME=LO:HI` or `NAME=LO:HI:START`, as `tendon fit --param` takes it.
+    pub fn parse(arg: &str) -> Result<Param, FitError> {
+        let bad = |why: &str| {
+            FitError(format!(
+                "--param {arg:?}: {why} (expected NAME=LO:HI or NAME=LO:HI:START)"
+            ))
+        };
+        let (name, range) = arg.split_once('=').ok_or_else(|| bad("no '='"))?;
+        let numbers: Vec<&str> = range.split(':').collect();
+        if !(2..=3).contains(&numbers.len()) {
+            return Err(bad("the range needs two or three numbers"));
+        }
+        let number = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(&format!("{s:?} is not a number")))
+        };
+        let p = Param {
+            name: name.trim().to_string(),
+            lo: number(numbers[0])?,
+            hi: number(numbers[1])?,
+            start: numbers.get(2).map(|s| number(s)).transpose()?,
+        };
+        p.check()?;
+        Ok(p)
+    }
+
+    /// The bounds are finite with `lo < hi`, and a start lies within them.
+    pub fn check(&self) -> Result<(), FitError> {
+        let name = &self.name;
+        if name.is_empty() {
+            return Err(FitError("a parameter without a name".into()));
+        }
+        if !(self.lo.is_finite() && self.hi.is_finite()) {
+            return Err(FitError(format!(
+                "{name}: the bounds {}:{} must be finite",
+                Shown(self.lo),
+                Shown(self.hi)
+            )));
+        }
+        if !(self.lo < self.hi) {
+            return Err(FitError(format!(
+                "{name}: the range {}:{} is empty or inverted (lo must be < hi)",
+                Shown(self.lo),
+                Shown(self.hi)
+            )));
+        }
+        if let Some(s) = self.start {
+            if !(self.lo <= s && s <= self.hi) {
+                return Err(FitError(format!(
+                    "{name}: start {} is outside {}:{}",
+                    Shown(s),
+                    Shown(self.lo),
+                    Shown(self.hi)
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn span(&self) -> f64 {
+        self.hi - self.lo
+    }
+
+    /// `p(θ)`: the bounded value of an unbounded variable.
+    fn value(&self, theta: f64) -> f64 {
+        (self.lo + self.span() * (1.0 + theta.sin()) / 2.0).clamp(self.lo, self.hi)
+    }
+
+    /// `θ(p)`, the inverse of [`Param::value`] on `[−π/2, π/2]`.
+    fn theta(&self, p: f64) -> f64 {
+        (2.0 * (p - self.lo) / self.span() - 1.0)
+            .clamp(-1.0, 1.0)
+            .asin()
+    }
+
+    /// `dp/dθ`.
+    fn slope(&self, theta: f64) -> f64 {
+        self.span() / 2.0 * theta.cos()
+    }
+}
+
+/// How to fit: the number of starts and the evaluation budget per start.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// Starts: the model's own values first, then points of a Halton sequence in the box.
+    pub starts: usize,
+    /// Most Levenberg–Marquardt residual evaluations per start (`patience` × (n + 1)).
+    pub patience: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            starts: 3,
+            patience: 100,
+        }
+    }
+}
+
+/// A fit's outcome.
+#[derive(Debug, Clone)]
+pub struct Fit {
+    /// The fitted values, as the parameters were given.
+    pub values: Vec<f64>,
+    /// Their standard errors (`None` where undefined).
+    pub standard_errors: Vec<Option<f64>>,
+    /// Whether each value lies at a bound.
+    pub at_bound: Vec<bool>,
+    /// `sqrt(Σ w (model − measured)² / m)` over the `m` measurements.
+    pub rms_residual: f64,
+    /// The optimiser converged (MINPACK's tests on the step and the decrease).
+    pub converged: bool,
+    /// Why the best start stopped, in words.
+    pub message: String,
+    /// Model evaluations (every measured posture solved once), over all starts and the
+    /// differences.
+    pub evaluations: usize,
+    /// The fitted model file's text.
+    pub model_text: String,
+    /// The model's value at each measurement, in [`Data::measurements`] order.
+    pub fitted: Vec<f64>,
+}
+
+/// The fit of `params` of the model file `text` (named `file`) to `data`. Capacity: `N`
+/// nodes and `E` elements, as the model is parsed for.
+pub fn fit<const N: usize, const E: usize>(
+    text: &str,
+    file: &str,
+    params: &[Param],
+    data: &Data,
+    options: Options,
+) -> Result<Fit, FitError> {
+    if params.is_empty() {
+        return Err(FitError("nothing to fit: give at least one --param".into()));
+    }
+    for (i, p) in params.iter().enumerate() {
+        p.check()?;
+        if params[..i].iter().any(|q| q.name == p.name) {
+            return Err(FitError(format!("{}: named twice", p.name)));
+        }
+    }
+    if options.starts == 0 {
+        return Err(FitError("starts must be at least 1".into()));
+    }
+    let model = Evaluator::<N, E>::new(text, file, params, data)?;
+    let first: Vec<f64> = params
+        .iter()
+        .map(|p| -> Result<f64, FitError> {
+            let own = edit::value_of(text, file, &p.name).map_err(|e| FitError(e.to_string()))?;
+            Ok(p.start
+                .or(own)
+                .unwrap_or((p.lo + p.hi) / 2.0)
+                .clamp(p.lo, p.hi))
+        })
+        .collect::<Result<_, _>>()?;
+    // The model's own values must solve: otherwise the data or the model is wrong, and no
+    // optimiser should be blamed for it.
+    model.outputs(&first)?;
+
+    let mut best: Option<(f64, bool, Vec<f64>, String)> = None;
+    for k in 0..options.starts {
+        let start: Vec<f64> = if k == 0 {
+            first.clone()
+        } else {
+            params
+                .iter()
+                .enumerate()
+                .map(|(i, p)| p.lo + p.span() * halton(k, PRIMES[i % PRIMES.len()]))
+                .collect()
+        };
+        let problem = Problem {
+            model: &model,
+            theta: DVector::from_iterator(
+                params.len(),
+                params.iter().zip(&start).map(|(p, &v)| p.theta(v)),
+            ),
+        };
+        let (solved, report) = LevenbergMarquardt::new()
+            .with_patience(options.patience)
+            .minimize(problem);
+        let values = model.values(&solved.theta);
+        let Ok(r) = model.residuals(&values) else {
+            continue;
+        };
+        let ssr = r.norm_squared();
+        let ok = report.termination.was_successful();
+        let better = match &best {
+            None => true,
+            Some((b, b_ok, ..)) => (ok && !b_ok) || (ok == *b_ok && ssr < *b),
+        };
+        if better {
+            best = Some((ssr, ok, values, termination(&report.termination)));
+        }
+    }
+    let (ssr, converged, values, message) = best.ok_or_else(|| {
+        FitError("no start reached a model that solves every measured posture".into())
+    })?;
+    let (standard_errors, fitted) = model.errors(&values, ssr)?;
+    let at_bound = params
+        .iter()
+        .zip(&values)
+        .map(|(p, &v)| (v - p.lo).min(p.hi - v) <= 1e-6 * p.span())
+        .collect();
+    let changes: Vec<(&str, f64)> = params
+        .iter()
+        .map(|p| p.name.as_str())
+        .zip(values.iter().copied())
+        .collect();
+    let (_, model_text) =
+        edit::with_values(text, file, &changes, N, E).map_err(|e| FitError(e.to_string()))?;
+    Ok(Fit {
+        values,
+        standard_errors,
+        at_bound,
+        rms_residual: (ssr / data.measurements().len() as f64).sqrt(),
+        converged,
+        message,
+        evaluations: model.evaluations.get(),
+        model_text,
+        fitted,
+    })
+}
+
+/// Bases of the Halton sequence, one per parameter.
+const PRIMES: [usize; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
+
+/// Element `k ≥ 1` of the van der Corput sequence in base `b`, in (0, 1).
+fn halton(mut k: usize, b: usize) -> f64 {
+    let (mut f, mut x) = (1.0, 0.0);
+    while k > 0 {
+        f /= b as f64;
+        x += f * (k % b) as f64;
+        k /= b;
+    }
+    x
+}
+
+fn termination(t: &levenberg_marquardt::TerminationReason) -> String {
+    use levenberg_marquardt::TerminationReason as T;
+    match t {
+        T::ResidualsZero => "the model reproduces the data exactly".into(),
+        T::Converged {
+            ftol: true,
+            xtol: true,
+        } => "converged: neither the sum of squares nor the values change any more".into(),
+        T::Converged { ftol: true, .. } => {
+            "converged: the sum of squares no longer decreases".into()
+        }
+        T::Converged { .. } => "converged: the values no longer change".into(),
+        T::Orthogonal => "converged: the residuals are orthogonal to the Jacobian".into(),
+        T::LostPatience => {
+            "stopped: the evaluation budget of a start ran out before convergence".into()
+        }
+        T::NoImprovementPossible(why) => format!("stopped: no improvement possible ({why})"),
+        T::Numerical(why) => format!("stopped: a model evaluation failed ({why})"),
+        other => format!("stopped: {other:?}"),
+    }
+}
+
+/// The data's model, evaluated at parameter values.
+struct Evaluator<'a, const N: usize, const E: usize> {
+    text: &'a str,
+    file: &'a str,
+    params: &'a [Param],
+    data: &'a Data,
+    /// Per measurement: the posture's index and what is measured (joint or element index).
+    targets: Vec<(usize, Measured)>,
+    evaluations: Cell<usize>,
+}
+
+impl<'a, const N: usize, const E: usize> Evaluator<'a, N, E> {
+    fn new(
+        text: &'a str,
+        file: &'a str,
+        params: &'a [Param],
+        data: &'a Data,
+    ) -> Result<Self, FitError> {
+        Ok(Evaluator {
+            text,
+            file,
+            params,
+            data,
+            targets: data
+                .measurements()
+                .iter()
+                .map(|m| (m.posture, m.what))
+                .collect(),
+            evaluations: Cell::new(0),
+        })
+    }
+
+    fn values(&self, theta: &DVector<f64>) -> Vec<f64> {
+        self.params
+            .iter()
+            .zip(theta.iter())
+            .map(|(p, &t)| p.value(t))
+            .collect()
+    }
+
+    /// The model's value at every measurement, at parameter values `p`.
+    fn outputs(&self, p: &[f64]) -> Result<Vec<f64>, FitError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let changes: Vec<(&str, f64)> = self
+            .params
+            .iter()
+            .map(|q| q.name.as_str())
+            .zip(p.iter().copied())
+            .collect();
+        let (model, _) = edit::with_values(self.text, self.file, &changes, N, E)
+            .map_err(|e| FitError(e.to_string()))?;
+        let mut net =
+            Posable::<N, E>::new(&model, self.file).map_err(|e| FitError(e.to_string()))?;
+        let mut solved = Solved::<N, E>::empty();
+        let mut warm: Option<DofVector<f64, N>> = None;
+        let mut at = vec![0.0; self.targets.len()];
+        let postures = self.data.postures();
+        let mut next = 0;
+        for (k, posture) in postures.iter().enumerate() {
+            net.solve_into(
+                &model,
+                self.file,
+                &posture.angles,
+                warm.as_ref(),
+                &mut solved,
+            )
+            .map_err(|e| FitError(e.to_string()))?;
+            if let Some(why) = solved.failure(&model) {
+                return Err(FitError(format!(
+                    "{}, posture {} ({}): {why}",
+                    self.file,
+                    k + 1,
+                    posture.describe(&model)
+                )));
+            }
+            while next < self.targets.len() && self.targets[next].0 == k {
+                at[next] = match self.targets[next].1 {
+                    Measured::Torque(j) => solved.torques[j],
+                    Measured::Force(e) => solved.solution.force[e],
+                };
+                next += 1;
+            }
+            warm = Some(solved.solution.positions);
+        }
+        Ok(at)
+    }
+
+    /// `sqrt(w) (model − measured)` per measurement.
+    fn residuals(&self, p: &[f64]) -> Result<DVector<f64>, FitError> {
+        let at = self.outputs(p)?;
+        let m = self.data.measurements();
+        Ok(DVector::from_iterator(
+            m.len(),
+            at.iter()
+                .zip(m)
+                .map(|(a, m)| m.weight.sqrt() * (a - m.value)),
+        ))
+    }
+
+    /// `∂r/∂p` by differences (central, one-sided at a bound).
+    fn jacobian_p(&self, p: &[f64]) -> Result<DMatrix<f64>, FitError> {
+        let m = self.data.measurements().len();
+        let mut j = DMatrix::zeros(m, p.len());
+        for (i, q) in self.params.iter().enumerate() {
+            let h = 1e-6 * p[i].abs().max(1e-3 * q.span());
+            let (lo, hi) = ((p[i] - h).max(q.lo), (p[i] + h).min(q.hi));
+            let at = |v: f64| -> Result<DVector<f64>, FitError> {
+                let mut x = p.to_vec();
+                x[i] = v;
+                self.residuals(&x)
+            };
+            let column = (at(hi)? - at(lo)?) / (hi - lo);
+            j.set_column(i, &column);
+        }
+        Ok(j)
+    }
+
+    /// Standard errors at `p` (sum of squares `ssr`) and the model's values there.
+    fn errors(&self, p: &[f64], ssr: f64) -> Result<(Vec<Option<f64>>, Vec<f64>), FitError> {
+        let (m, n) = (self.data.measurements().len(), p.len());
+        let fitted = self.outputs(p)?;
+        if m <= n {
+            return Ok((vec![None; n], fitted));
+        }
+        let j = self.jacobian_p(p)?;
+        let s2 = ssr / (m - n) as f64;
+        let errors = match (j.transpose() * &j).try_inverse() {
+            Some(inv) => (0..n)
+                .map(|i| {
+                    let v = s2 * inv[(i, i)];
+                    (v.is_finite() && v >= 0.0).then(|| v.sqrt())
+                })
+                .collect(),
+            None => vec![None; n],
+        };
+        Ok((errors, fitted))
+    }
+}
+
+/// The least-squares problem in the unbounded variables `θ`.
+struct Problem<'e, 'a, const N: usize, const E: usize> {
+    model: &'e Evaluator<'a, N, E>,
+    theta: DVector<f64>,
+}
+
+impl<const N: usize, const E: usize> LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_, N, E> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.theta.copy_from(x);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.theta.clone()
+    }
+
+    /// `None` where the model has no equilibrium: the optimiser then shortens its step.
+    fn residuals(&self) -> Option<DVector<f64>> {
+        self.model.residuals(&self.model.values(&self.theta)).ok()
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let p = self.model.values(&self.theta);
+        let mut j = self.model.jacobian_p(&p).ok()?;
+        for (i, (q, &t)) in self.model.params.iter().zip(self.theta.iter()).enumerate() {
+            let slope = q.slope(t);
+            j.column_mut(i).scale_mut(slope);
+        }
+        Some(j)
+    }
+}
+
+/// A joint's or an element's id as a message shows it.
+fn shown_id(id: &Id) -> String {
+    format!("\"{}\"", id.text())
+}
+
+/// The model's joints, for messages.
+fn joint_list(model: &Model) -> String {
+    model
+        .ids
+        .joints
+        .iter()
+        .map(shown_id)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The model's elements, for messages.
+fn element_list(model: &Model) -> String {
+    model
+        .ids
+        .elements
+        .iter()
+        .map(shown_id)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
