@@ -61,12 +61,12 @@ cargo fmt --all --check
 (cd examples/firmware-cortex-m/rust && cargo fmt --check)
 cargo clippy --workspace --all-targets --locked -- -D warnings
 echo "== API documentation (rustdoc, missing docs and broken links are errors)"
-RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi -p tendon-fit
 echo "== the documented Rust versions: libraries and CLI (Cargo.toml), tools (xtask/Cargo.toml)"
 msrv=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' Cargo.toml)
 tools=$(sed -n 's/^rust-version = "\(.*\)"/\1/p' xtask/Cargo.toml)
 rustup toolchain install "$msrv" "$tools" --profile minimal
-cargo +"$msrv" check --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi -p tendon-fmu -p tendon-bench -p tendon-cli -p tendon-python
+cargo +"$msrv" check --locked -p tendon-core -p tendon-model -p tendon-builtin -p tendon-capi -p tendon-fmu -p tendon-bench -p tendon-cli -p tendon-python -p tendon-fit
 cargo +"$tools" check --locked --workspace --all-targets
 echo "== build"
 cargo build --workspace --all-targets --locked

@@ -176,7 +176,7 @@ impl Data {
                     }
                     Column::Weight if !cell.is_empty() => {
                         weight = number()?;
-                        if !(weight > 0.0) {
+                        if weight <= 0.0 {
                             return Err(FitError(format!(
                                 "{file}:{at}: weight = {cell} must be > 0"
                             )));

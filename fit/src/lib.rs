@@ -96,7 +96,7 @@ impl Param {
                 Shown(self.hi)
             )));
         }
-        if !(self.lo < self.hi) {
+        if self.lo >= self.hi {
             return Err(FitError(format!(
                 "{name}: the range {}:{} is empty or inverted (lo must be < hi)",
                 Shown(self.lo),
@@ -515,4 +515,69 @@ fn element_list(model: &Model) -> String {
         .map(shown_id)
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_box_map_is_onto_the_bounds_and_inverts() {
+        let p = Param::parse("element.t.stiffness=100:300").unwrap();
+        assert_eq!(
+            (
+                p.value(-std::f64::consts::FRAC_PI_2),
+                p.value(std::f64::consts::FRAC_PI_2)
+            ),
+            (100.0, 300.0)
+        );
+        for v in [100.0, 137.5, 200.0, 299.0, 300.0] {
+            assert!((p.value(p.theta(v)) - v).abs() < 1e-9, "{v}");
+        }
+        // dp/dθ against a central difference.
+        for t in [-1.2, -0.3, 0.0, 0.8] {
+            let h = 1e-6;
+            let fd = (p.value(t + h) - p.value(t - h)) / (2.0 * h);
+            assert!(
+                (p.slope(t) - fd).abs() < 1e-6,
+                "{t}: {} vs {fd}",
+                p.slope(t)
+            );
+        }
+    }
+
+    #[test]
+    fn halton_points_are_the_van_der_corput_radical_inverses() {
+        let base2: Vec<f64> = (1..=6).map(|k| halton(k, 2)).collect();
+        assert_eq!(base2, [0.5, 0.25, 0.75, 0.125, 0.625, 0.375]);
+        let base3: Vec<f64> = (1..=4).map(|k| halton(k, 3)).collect();
+        for (a, b) in base3
+            .iter()
+            .zip([1.0 / 3.0, 2.0 / 3.0, 1.0 / 9.0, 4.0 / 9.0])
+        {
+            assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn a_param_is_read_with_an_optional_start_and_refused_by_rule() {
+        let p = Param::parse(" node.a.x = -1.5 : 2 : 0.25 ").unwrap();
+        assert_eq!(
+            (p.name.as_str(), p.lo, p.hi, p.start),
+            ("node.a.x", -1.5, 2.0, Some(0.25))
+        );
+        for (arg, says) in [
+            ("x", "no '='"),
+            ("x=1", "two or three numbers"),
+            ("x=1:2:3:4", "two or three numbers"),
+            ("x=a:2", "\"a\" is not a number"),
+            ("x=2:1", "empty or inverted"),
+            ("x=1:inf", "must be finite"),
+            ("x=1:2:5", "start 5 is outside 1:2"),
+            ("=1:2", "without a name"),
+        ] {
+            let e = Param::parse(arg).unwrap_err().0;
+            assert!(e.contains(says), "{arg}: {e}");
+        }
+    }
 }
