@@ -9,6 +9,7 @@
 //! `tendon.NotConverged` from `Model.solve` and `Simulator.step`, and is a row flag in
 //! `Model.sweep`.
 
+mod fit;
 mod model;
 mod simulator;
 mod thesis;
@@ -43,6 +44,8 @@ fn _tendon(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Solution>()?;
     m.add_class::<model::Sweep>()?;
     m.add_class::<simulator::Simulator>()?;
+    m.add_class::<fit::FitResult>()?;
+    m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(thesis::thesis_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(thesis::thesis_muscle, m)?)?;
     m.add("MAX_NODES", MAX_NODES)?;

@@ -123,7 +123,17 @@ pub(crate) fn number(value: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
 }
 
 impl Model {
-    fn new(text: String, file: String) -> PyResult<Self> {
+    /// The model file's text.
+    pub(crate) fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// How errors name the model.
+    pub(crate) fn file(&self) -> &str {
+        &self.file
+    }
+
+    pub(crate) fn new(text: String, file: String) -> PyResult<Self> {
         let model = tendon_model::Model::parse(&text, &file, MAX_NODES, MAX_ELEMENTS)
             .map_err(value_error)?;
         Self::built(text, file, model)

@@ -8,7 +8,8 @@ line, the FMU and the C library::
     s = model.solve({"toe1_mtp": 0.3})          # joint angles in radians
     s.forces, s.torques, s.to_dict()            # to_dict() is `tendon solve`'s JSON
 
-``Model.sweep`` solves many postures at once, ``Simulator`` steps a model in time (activation,
+``Model.sweep`` solves many postures at once, ``fit`` calibrates a model's values to
+measured torques and forces, ``Simulator`` steps a model in time (activation,
 FES, the Thelen muscle), ``thesis_sweep`` replays the seed thesis' appendix sweep, and
 ``tendon.plot`` draws the figures (with matplotlib, if it is installed). A
 refused model, value, id or array shape
@@ -18,6 +19,7 @@ equilibrium raises ``NotConverged``.
 
 from ._tendon import (
     MAX_ELEMENTS,
+    FitResult,
     MAX_JOINTS,
     MAX_NODES,
     Model,
@@ -25,12 +27,14 @@ from ._tendon import (
     Simulator,
     Solution,
     Sweep,
+    fit,
     thesis_muscle,
     thesis_sweep,
 )
 
 __all__ = [
     "MAX_ELEMENTS",
+    "FitResult",
     "MAX_JOINTS",
     "MAX_NODES",
     "Model",
@@ -38,6 +42,7 @@ __all__ = [
     "Simulator",
     "Solution",
     "Sweep",
+    "fit",
     "thesis_muscle",
     "thesis_sweep",
     "plot",

@@ -1,7 +1,7 @@
 """Type stubs of the native module (``tendon._tendon``); see ``tendon``'s docstrings."""
 
 import os
-from typing import Dict, List, Mapping, Optional, Tuple, Union
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -136,3 +136,35 @@ def thesis_muscle(
     muscle_table: Union[None, str, os.PathLike, npt.ArrayLike] = None,
     scale: Optional[float] = None,
 ) -> npt.NDArray[np.float64]: ...
+
+class FitResult:
+    """The outcome of ``fit``: values, standard errors (``None`` where undefined), the
+    names that ended at a bound, the rms residual, whether it converged and why it
+    stopped, the evaluations, the fitted ``model`` and its ``fitted`` values."""
+
+    @property
+    def parameters(self) -> Dict[str, float]: ...
+    @property
+    def standard_errors(self) -> Dict[str, Optional[float]]: ...
+    @property
+    def at_bound(self) -> List[str]: ...
+    @property
+    def rms_residual(self) -> float: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def model(self) -> Model: ...
+    @property
+    def fitted(self) -> npt.NDArray[np.float64]: ...
+
+def fit(
+    model: Model,
+    data: Union[str, os.PathLike, Mapping[str, Sequence[Optional[float]]]],
+    params: Mapping[str, Union[Tuple[float, float], Tuple[float, float, float]]],
+    *,
+    starts: int = 3,
+) -> FitResult: ...
