@@ -91,6 +91,8 @@ echo "== OpenSim closed loop through the FMU and through the module, checked aga
 .venv/bin/python examples/python/opensim_pipeline.py --out target/opensim_pipeline.csv --check
 echo "== population study on a dask.distributed LocalCluster, checked against a serial run"
 .venv/bin/python examples/python/population_study.py --out target/population.csv --check
+echo "== the fitting examples (hidden values recovered within their standard errors)"
+.venv/bin/python examples/python/fit_examples.py --check
 echo "== fuzz targets: the regression inputs, then 60 s each from the committed corpus (FUZZING.md)"
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
 export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain
