@@ -4,6 +4,7 @@
 
 mod bench;
 mod compare;
+mod design;
 mod fit;
 mod grasp;
 use tendon_model::muscle_csv;
@@ -131,6 +132,20 @@ enum Command {
         /// Repeatable.
         #[arg(long = "param", value_name = "NAME=LO:HI[:START]", required = true)]
         params: Vec<String>,
+        /// Starts: the model's own values, then points of a Halton sequence in the bounds.
+        #[arg(long, default_value_t = 3)]
+        starts: usize,
+        /// The folder to write into (made if needed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// Chooses implant and surgical values (named model numbers, within bounds) that share
+    /// the muscle's force most evenly among chosen tendons over grasp scenarios: SPEC.toml
+    /// names the model, the values, the scenarios, the objective and the constraints
+    /// (docs/design.md). Writes DIR/model.toml, DIR/design.json and DIR/design.svg.
+    Design {
+        /// The design specification (TOML).
+        spec: PathBuf,
         /// Starts: the model's own values, then points of a Halton sequence in the bounds.
         #[arg(long, default_value_t = 3)]
         starts: usize,
@@ -424,6 +439,7 @@ fn main() -> ExitCode {
             torque_plot.as_deref(),
         ),
         Command::Bench { json } => bench::run(json),
+        Command::Design { spec, starts, out } => design::run(&spec, starts, &out),
         Command::Fit {
             model,
             data,

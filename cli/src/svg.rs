@@ -370,7 +370,8 @@ impl Plot {
             }
             // Symbols every `stride` points, each series starting at its own offset so
             // that curves drawn on top of one another still show every symbol.
-            let stride = if ser.line {
+            // (A short series, or measured points: every point.)
+            let stride = if ser.line && ser.points.len() > 12 {
                 (ser.points.len() / 10).max(n)
             } else {
                 1
@@ -378,7 +379,7 @@ impl Plot {
             for &(x, y) in ser
                 .points
                 .iter()
-                .skip(if ser.line { i * stride / n } else { 0 })
+                .skip(if stride > 1 { i * stride / n } else { 0 })
                 .step_by(stride)
                 .filter(|p| p.1.is_finite())
             {

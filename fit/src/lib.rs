@@ -31,6 +31,7 @@ use tendon_model::solve::{Posable, Solved};
 use tendon_model::{Id, Model};
 
 mod data;
+pub mod design;
 pub use data::{Data, Measured, Measurement, Posture};
 
 /// Why a fit could not be made: the message names the input, the value and the rule.
@@ -121,12 +122,12 @@ impl Param {
     }
 
     /// `p(θ)`: the bounded value of an unbounded variable.
-    fn value(&self, theta: f64) -> f64 {
+    pub(crate) fn value(&self, theta: f64) -> f64 {
         (self.lo + self.span() * (1.0 + theta.sin()) / 2.0).clamp(self.lo, self.hi)
     }
 
     /// `θ(p)`, the inverse of [`Param::value`] on `[−π/2, π/2]`.
-    fn theta(&self, p: f64) -> f64 {
+    pub(crate) fn theta(&self, p: f64) -> f64 {
         (2.0 * (p - self.lo) / self.span() - 1.0)
             .clamp(-1.0, 1.0)
             .asin()
@@ -281,10 +282,10 @@ pub fn fit<const N: usize, const E: usize>(
 }
 
 /// Bases of the Halton sequence, one per parameter.
-const PRIMES: [usize; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
+pub(crate) const PRIMES: [usize; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
 
 /// Element `k ≥ 1` of the van der Corput sequence in base `b`, in (0, 1).
-fn halton(mut k: usize, b: usize) -> f64 {
+pub(crate) fn halton(mut k: usize, b: usize) -> f64 {
     let (mut f, mut x) = (1.0, 0.0);
     while k > 0 {
         f /= b as f64;
@@ -496,7 +497,7 @@ fn shown_id(id: &Id) -> String {
 }
 
 /// The model's joints, for messages.
-fn joint_list(model: &Model) -> String {
+pub(crate) fn joint_list(model: &Model) -> String {
     model
         .ids
         .joints
@@ -507,7 +508,7 @@ fn joint_list(model: &Model) -> String {
 }
 
 /// The model's elements, for messages.
-fn element_list(model: &Model) -> String {
+pub(crate) fn element_list(model: &Model) -> String {
     model
         .ids
         .elements

@@ -119,6 +119,34 @@ pub fn value_of(text: &str, file: &str, name: &str) -> Result<Option<f64>, Model
     }
 }
 
+/// The model file `text` (named `file` in errors) without the fields `names` names, so
+/// that each takes its default: a slack length its drawn length (stress-free as drawn,
+/// wherever its nodes are moved). A name that names nothing is refused, naming it.
+pub fn without(text: &str, file: &str, names: &[&str]) -> Result<String, ModelError> {
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ModelError {
+        file: file.to_string(),
+        line: 0,
+        message: e.message().to_string(),
+        problem: Problem::File,
+    })?;
+    for &name in names {
+        let refuse = |message: String| ModelError {
+            file: file.to_string(),
+            line: 0,
+            message: format!("{}: {message}", quoted(name)),
+            problem: Problem::Invalid,
+        };
+        let (t, field) = locate(&mut table, name).map_err(refuse)?;
+        t.remove(field);
+    }
+    toml::to_string(&table).map_err(|e| ModelError {
+        file: file.to_string(),
+        line: 0,
+        message: e.to_string(),
+        problem: Problem::File,
+    })
+}
+
 /// The table that holds the field `name` names (made, for `solver.` and `units.`, if the
 /// file has none), and the field.
 fn locate<'t, 'n>(
@@ -312,6 +340,18 @@ mod value_tests {
         assert_eq!(value_of(TEXT, "m", "node.3.x").unwrap(), Some(2.0));
         assert_eq!(value_of(TEXT, "m", "element.t.slack_length").unwrap(), None);
         assert_eq!(value_of(TEXT, "m", "solver.max_iterations").unwrap(), None);
+    }
+
+    #[test]
+    fn a_field_left_out_takes_its_default() {
+        let text = without(TEXT, "m", &["element.t.stiffness"]).unwrap();
+        assert_eq!(value_of(&text, "m", "element.t.stiffness").unwrap(), None);
+        assert_eq!(value_of(&text, "m", "node.3.x").unwrap(), Some(2.0));
+        let e = without(TEXT, "m", &["element.u.stiffness"]).unwrap_err();
+        assert_eq!(
+            e.message,
+            "\"element.u.stiffness\": no element with id \"u\""
+        );
     }
 
     #[test]

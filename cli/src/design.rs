@@ -1,0 +1,161 @@
+//! `tendon design`: the implant and surgical values that share the muscle's force most
+//! evenly over grasp scenarios (`tendon_fit::design`), written as the designed model, the
+//! numbers of the design and a before/after figure.
+
+use std::path::Path;
+
+use serde_json::{json, Map, Value};
+use tendon_fit::design::{self, Evaluation, Spec};
+
+use crate::solve::{MAX_ELEMENTS, MAX_NODES};
+use crate::svg;
+
+/// Reads SPEC.toml (its `model` relative to the spec's folder), designs, and writes
+/// `out/model.toml`, `out/design.json` and `out/design.svg`.
+pub fn run(spec_path: &Path, starts: usize, out: &Path) -> Result<(), String> {
+    let file = spec_path.display().to_string();
+    let text = tendon_model::read_text_file(spec_path, &file).map_err(|e| e.to_string())?;
+    let folder = spec_path.parent().unwrap_or(Path::new("."));
+    let spec = Spec::parse::<MAX_NODES, MAX_ELEMENTS>(&text, &file, |m| {
+        let path = folder.join(m);
+        let name = path.display().to_string();
+        tendon_model::read_text_file(&path, &name)
+            .map(|t| (t, name))
+            .map_err(|e| e.to_string())
+    })
+    .map_err(|e| e.to_string())?;
+    let d =
+        design::design::<MAX_NODES, MAX_ELEMENTS>(&spec, starts, 400).map_err(|e| e.to_string())?;
+    let report =
+        serde_json::to_string_pretty(&report(&spec, &d)).map_err(|e| e.to_string())? + "\n";
+    let figure = figure(&spec, &d.before, &d.after);
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("{}: cannot make the folder: {e}", out.display()))?;
+    crate::write_atomic(&out.join("model.toml"), d.model_text.as_bytes())?;
+    crate::write_atomic(&out.join("design.json"), report.as_bytes())?;
+    crate::write_atomic(&out.join("design.svg"), figure.as_bytes())?;
+    for (v, &b) in spec.values.iter().zip(&d.at_bound) {
+        if b {
+            eprintln!(
+                "tendon: warning: {} ended at a bound of {}:{}: the bound is what limits the design",
+                v.id, v.range.lo, v.range.hi
+            );
+        }
+    }
+    if !d.after.feasible(spec.no_slack) {
+        eprintln!("tendon: warning: {}", d.message);
+    }
+    Ok(())
+}
+
+fn forces(spec: &Spec, f: Option<&Vec<f64>>) -> Value {
+    match f {
+        Some(f) => Value::Object(
+            spec.forces
+                .iter()
+                .zip(f)
+                .map(|((_, id), &x)| (id.clone(), json!(x)))
+                .collect(),
+        ),
+        None => Value::Null,
+    }
+}
+
+/// `design.json`.
+fn report(spec: &Spec, d: &design::Design) -> Value {
+    let values: Map<String, Value> = spec
+        .values
+        .iter()
+        .zip(&d.values)
+        .map(|(v, &x)| (v.id.clone(), json!(x)))
+        .collect();
+    let at_bound: Vec<&str> = spec
+        .values
+        .iter()
+        .zip(&d.at_bound)
+        .filter(|(_, b)| **b)
+        .map(|(v, _)| v.id.as_str())
+        .collect();
+    let scenarios: Vec<Value> = spec
+        .scenarios
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let angles: Map<String, Value> =
+                s.given.iter().map(|(j, a)| (j.clone(), json!(a))).collect();
+            let slack: Vec<&str> = d.after.slack.get(k).map_or(Vec::new(), |sl| {
+                spec.forces
+                    .iter()
+                    .zip(sl)
+                    .filter(|(_, s)| **s)
+                    .map(|((_, id), _)| id.as_str())
+                    .collect()
+            });
+            json!({
+                "name": s.name,
+                "angles": angles,
+                "forces": forces(spec, d.after.forces.get(k)),
+                "forces_before": forces(spec, d.before.forces.get(k)),
+                "slack": slack,
+            })
+        })
+        .collect();
+    json!({
+        "objective": spec.objective_name(),
+        "values": values,
+        "at_bound": at_bound,
+        "objective_before": d.before.objective,
+        "objective_after": d.after.objective,
+        "feasible_before": d.before.feasible(spec.no_slack),
+        "feasible_after": d.after.feasible(spec.no_slack),
+        "scenarios": scenarios,
+        "evaluations": d.evaluations,
+        "message": d.message,
+    })
+}
+
+/// Each scenario's forces over the chosen elements (1 … n), before (dashed) and after.
+fn figure(spec: &Spec, before: &Evaluation, after: &Evaluation) -> String {
+    let mut series = Vec::new();
+    for (k, s) in spec.scenarios.iter().enumerate() {
+        let color = svg::COLORS[k % svg::COLORS.len()];
+        for (e, tag, dashed) in [(before, "before", true), (after, "after", false)] {
+            if let Some(f) = e.forces.get(k) {
+                series.push(svg::Series {
+                    label: format!("{}, {tag}", s.name),
+                    color,
+                    dashed,
+                    line: true,
+                    shape: svg::SHAPES[(2 * k + usize::from(!dashed)) % svg::SHAPES.len()],
+                    points: f
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &x)| (i as f64 + 1.0, x))
+                        .collect(),
+                    marks: Vec::new(),
+                });
+            }
+        }
+    }
+    let ids: Vec<String> = spec
+        .forces
+        .iter()
+        .enumerate()
+        .map(|(i, (_, id))| format!("{} {id}", i + 1))
+        .collect();
+    let show = |o: Option<f64>| o.map_or("none".to_string(), |v| format!("{v:.4}"));
+    svg::Plot {
+        title: format!(
+            "{}: {} before, {} after",
+            spec.objective_name(),
+            show(before.objective),
+            show(after.objective)
+        ),
+        x_label: format!("tendon: {}", ids.join(", ")),
+        y_label: "tendon force (N)".into(),
+        x_ticks: (1..=spec.forces.len()).map(|i| i as f64).collect(),
+        series,
+        bands: Vec::new(),
+    }
+    .render()
+}

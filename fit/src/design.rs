@@ -1,0 +1,657 @@
+//! Implant and surgical design (`tendon design`, `tendon.design`): the values of named model
+//! numbers, within bounds, that share the muscle's force most evenly among chosen tendons
+//! over a set of scenarios (postures such as one finger blocked while the others close).
+//!
+//! - Objectives: `worst_ratio` maximises the worst scenario's weakest-over-strongest force
+//!   ratio (1: an ideal differential, every tendon `F/n`); `share_spread` minimises the
+//!   worst scenario's spread of force shares (largest share minus smallest).
+//! - Constraint `no_slack`: no chosen tendon slack in any scenario. A design that breaks it,
+//!   or in which a scenario has no equilibrium, is infeasible: its cost is 10 plus the number
+//!   of slack tendons, above every feasible design's.
+//! - The optimiser: the objective is a minimum over scenarios and tendons, continuous but
+//!   not smooth, so a derivative-free Nelder–Mead (argmin's) on the box-mapped variables of
+//!   [`crate::Param`] (`p = lo + (hi − lo)(1 + sin θ)/2`), from several starts (the model's
+//!   own values first, then a Halton sequence); the best start is the answer.
+//! - Each scenario is solved from the drawn configuration (scenarios are independent), so a
+//!   design's objective is what `tendon solve` gives for its model at those angles.
+
+use std::cell::Cell;
+
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use tendon_model::edit;
+use tendon_model::solve::{Posable, Solved};
+use tendon_model::Model;
+
+use crate::{halton, FitError, Param, PRIMES};
+
+/// What "even" means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// Maximise `min over scenarios of (min force / max force)`.
+    WorstRatio,
+    /// Minimise `max over scenarios of (max share − min share)`, share = force / Σ forces.
+    ShareSpread,
+}
+
+impl Objective {
+    fn name(self) -> &'static str {
+        match self {
+            Objective::WorstRatio => "worst_ratio",
+            Objective::ShareSpread => "share_spread",
+        }
+    }
+
+    /// The objective over scenarios' forces; `None` if a scenario's forces sum to zero.
+    fn of(self, forces: &[Vec<f64>]) -> Option<f64> {
+        let per = forces.iter().map(|f| {
+            let (lo, hi) = f
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            let sum: f64 = f.iter().sum();
+            match self {
+                Objective::WorstRatio => (hi > 0.0).then(|| lo.max(0.0) / hi),
+                Objective::ShareSpread => (sum > 0.0).then(|| (hi - lo) / sum),
+            }
+        });
+        let per: Option<Vec<f64>> = per.collect();
+        let per = per?;
+        Some(match self {
+            Objective::WorstRatio => per.iter().cloned().fold(f64::INFINITY, f64::min),
+            Objective::ShareSpread => per.iter().cloned().fold(0.0, f64::max),
+        })
+    }
+
+    /// Cost to minimise.
+    fn cost(self, objective: f64) -> f64 {
+        match self {
+            Objective::WorstRatio => -objective,
+            Objective::ShareSpread => objective,
+        }
+    }
+}
+
+/// A design value: one number `v` set into one or more model names, each as
+/// `scale · v + offset` — `"NAME"` (v), `"-NAME"` (−v: a mirrored node), or
+/// `{ name = "NAME", scale = s, offset = c }` (a length that follows a moved node).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignValue {
+    pub id: String,
+    pub range: Param,
+    /// (name, scale, offset).
+    pub set: Vec<(String, f64, f64)>,
+}
+
+/// A scenario: a name and every joint's angle (radians, model order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub angles: Vec<f64>,
+    /// The angles as given (joint id, degrees), for reports.
+    pub given: Vec<(String, f64)>,
+}
+
+/// A design problem, read from a SPEC.toml.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    /// The model file's text, with the `drawn` fields left out.
+    pub model_text: String,
+    pub model_file: String,
+    /// The elements whose forces are evened, by index, and their ids.
+    pub forces: Vec<(usize, String)>,
+    pub values: Vec<DesignValue>,
+    pub scenarios: Vec<Scenario>,
+    pub objective: Objective,
+    pub no_slack: bool,
+}
+
+/// A design's evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// The objective (`None`: a scenario without equilibrium, or with no force at all).
+    pub objective: Option<f64>,
+    /// Per scenario, the chosen elements' forces (N) and slack flags.
+    pub forces: Vec<Vec<f64>>,
+    pub slack: Vec<Vec<bool>>,
+    /// Why a scenario has no equilibrium, if one has none.
+    pub failure: Option<String>,
+}
+
+impl Evaluation {
+    /// Feasible: every scenario solved, and no chosen element slack where that is asked.
+    pub fn feasible(&self, no_slack: bool) -> bool {
+        self.objective.is_some() && !(no_slack && self.slack.iter().flatten().any(|&s| s))
+    }
+}
+
+/// A design's outcome.
+#[derive(Debug, Clone)]
+pub struct Design {
+    pub values: Vec<f64>,
+    pub at_bound: Vec<bool>,
+    pub before: Evaluation,
+    pub after: Evaluation,
+    pub evaluations: usize,
+    pub message: String,
+    /// The designed model file's text.
+    pub model_text: String,
+}
+
+fn field<'t>(
+    t: &'t toml::Table,
+    key: &str,
+    file: &str,
+    what: &str,
+) -> Result<&'t toml::Value, FitError> {
+    t.get(key)
+        .ok_or_else(|| FitError(format!("{file}: {what} needs `{key}`")))
+}
+
+/// A table holds only the `keys` it may.
+fn only(t: &toml::Table, keys: &[&str], file: &str, what: &str) -> Result<(), FitError> {
+    match t.keys().find(|k| !keys.contains(&k.as_str())) {
+        Some(k) => Err(FitError(format!(
+            "{file}: {what}: unknown key `{k}` (expected {})",
+            keys.join(", ")
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn float(v: &toml::Value, file: &str, what: &str) -> Result<f64, FitError> {
+    let x = match v {
+        toml::Value::Float(x) => *x,
+        toml::Value::Integer(i) => *i as f64,
+        other => {
+            return Err(FitError(format!(
+                "{file}: {what} = {other} is not a number"
+            )))
+        }
+    };
+    if !x.is_finite() {
+        return Err(FitError(format!(
+            "{file}: {what} = {x} is not a finite number"
+        )));
+    }
+    Ok(x)
+}
+
+fn strings(v: &toml::Value, file: &str, what: &str) -> Result<Vec<String>, FitError> {
+    v.as_array()
+        .ok_or_else(|| FitError(format!("{file}: {what} must be a list of strings")))?
+        .iter()
+        .map(|s| {
+            s.as_str().map(String::from).ok_or_else(|| {
+                FitError(format!("{file}: {what} must be a list of strings, not {s}"))
+            })
+        })
+        .collect()
+}
+
+impl Spec {
+    /// Reads a SPEC.toml (`text`, named `file`); `read_model(path)` gives the text of the
+    /// model file it names (relative paths are the caller's to resolve).
+    pub fn parse<const N: usize, const E: usize>(
+        text: &str,
+        file: &str,
+        read_model: impl Fn(&str) -> Result<(String, String), String>,
+    ) -> Result<Spec, FitError> {
+        let t: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| FitError(format!("{file}: {}", e.message())))?;
+        for key in t.keys() {
+            if ![
+                "model",
+                "forces",
+                "objective",
+                "drawn",
+                "constraints",
+                "value",
+                "scenario",
+            ]
+            .contains(&key.as_str())
+            {
+                return Err(FitError(format!(
+                    "{file}: unknown key `{key}` (expected model, forces, objective, drawn, constraints, [[value]], [[scenario]])"
+                )));
+            }
+        }
+        let model_path = field(&t, "model", file, "the spec")?
+            .as_str()
+            .ok_or_else(|| FitError(format!("{file}: model must be a path (a string)")))?;
+        let (raw, model_file) = read_model(model_path).map_err(FitError)?;
+        let drawn = match t.get("drawn") {
+            Some(v) => strings(v, file, "drawn")?,
+            None => Vec::new(),
+        };
+        let names: Vec<&str> = drawn.iter().map(String::as_str).collect();
+        let model_text = edit::without(&raw, &model_file, &names)
+            .map_err(|e| FitError(format!("{file}: drawn: {e}")))?;
+        let model =
+            Model::parse(&model_text, &model_file, N, E).map_err(|e| FitError(e.to_string()))?;
+
+        let forces = strings(field(&t, "forces", file, "the spec")?, file, "forces")?
+            .into_iter()
+            .map(
+                |id| match model.ids.elements.iter().position(|e| e.text() == id) {
+                    Some(i) => Ok((i, id)),
+                    None => Err(FitError(format!(
+                        "{file}: forces: no element {id:?} (the model's: {})",
+                        crate::element_list(&model)
+                    ))),
+                },
+            )
+            .collect::<Result<Vec<_>, _>>()?;
+        if forces.len() < 2 {
+            return Err(FitError(format!(
+                "{file}: forces names {} elements; evenness needs at least 2",
+                forces.len()
+            )));
+        }
+        let objective = match t.get("objective").map(|v| v.as_str()) {
+            None | Some(Some("worst_ratio")) => Objective::WorstRatio,
+            Some(Some("share_spread")) => Objective::ShareSpread,
+            Some(other) => {
+                return Err(FitError(format!(
+                    "{file}: objective = {}: expected \"worst_ratio\" or \"share_spread\"",
+                    other.map_or("a non-string".to_string(), |s| format!("{s:?}"))
+                )))
+            }
+        };
+        let no_slack = match t.get("constraints") {
+            None => false,
+            Some(c) => {
+                let c = c
+                    .as_table()
+                    .ok_or_else(|| FitError(format!("{file}: constraints must be a table")))?;
+                for key in c.keys() {
+                    if key != "no_slack" {
+                        return Err(FitError(format!("{file}: constraints: unknown key `{key}` (expected no_slack; bound implant sizes with the values' ranges)")));
+                    }
+                }
+                c.get("no_slack").map_or(Ok(false), |v| {
+                    v.as_bool().ok_or_else(|| {
+                        FitError(format!(
+                            "{file}: constraints.no_slack must be true or false"
+                        ))
+                    })
+                })?
+            }
+        };
+
+        let tables = |key: &str| -> Result<Vec<&toml::Table>, FitError> {
+            t.get(key)
+                .ok_or_else(|| FitError(format!("{file}: no [[{key}]]")))?
+                .as_array()
+                .ok_or_else(|| {
+                    FitError(format!(
+                        "{file}: {key} must be an array of tables ([[{key}]])"
+                    ))
+                })?
+                .iter()
+                .map(|v| {
+                    v.as_table()
+                        .ok_or_else(|| FitError(format!("{file}: each [[{key}]] must be a table")))
+                })
+                .collect()
+        };
+        let mut values = Vec::new();
+        for (k, v) in tables("value")?.into_iter().enumerate() {
+            let what = format!("[[value]] {}", k + 1);
+            only(v, &["id", "lo", "hi", "set"], file, &what)?;
+            let id = field(v, "id", file, &what)?
+                .as_str()
+                .ok_or_else(|| FitError(format!("{file}: {what}: id must be a string")))?
+                .to_string();
+            let what = format!("value {id:?}");
+            let range = Param {
+                name: id.clone(),
+                lo: float(field(v, "lo", file, &what)?, file, &format!("{what}.lo"))?,
+                hi: float(field(v, "hi", file, &what)?, file, &format!("{what}.hi"))?,
+                start: None,
+            };
+            range
+                .check()
+                .map_err(|e| FitError(format!("{file}: {e}")))?;
+            let entries = field(v, "set", file, &what)?.as_array().ok_or_else(|| {
+                FitError(format!("{file}: {what}.set must be a list of names or {{ name, scale, offset }} tables"))
+            })?;
+            let mut set = Vec::new();
+            for e in entries {
+                set.push(match e {
+                    toml::Value::String(n) => match n.strip_prefix('-') {
+                        Some(m) => (m.to_string(), -1.0, 0.0),
+                        None => (n.clone(), 1.0, 0.0),
+                    },
+                    toml::Value::Table(t) => {
+                        for key in t.keys() {
+                            if !["name", "scale", "offset"].contains(&key.as_str()) {
+                                return Err(FitError(format!("{file}: {what}.set: unknown key `{key}` (expected name, scale, offset)")));
+                            }
+                        }
+                        let name = field(t, "name", file, &format!("{what}.set"))?
+                            .as_str()
+                            .ok_or_else(|| FitError(format!("{file}: {what}.set: name must be a string")))?;
+                        let scale = t.get("scale").map_or(Ok(1.0), |x| float(x, file, &format!("{what}.set.scale")))?;
+                        let offset = t.get("offset").map_or(Ok(0.0), |x| float(x, file, &format!("{what}.set.offset")))?;
+                        if scale == 0.0 {
+                            return Err(FitError(format!("{file}: {what}.set: scale = 0 sets {name} to a constant")));
+                        }
+                        (name.to_string(), scale, offset)
+                    }
+                    other => return Err(FitError(format!("{file}: {what}.set: {other} is neither a name nor a table"))),
+                });
+            }
+            if set.is_empty() {
+                return Err(FitError(format!("{file}: {what}.set names no model value")));
+            }
+            for (name, _, _) in &set {
+                edit::value_of(&model_text, &model_file, name)
+                    .map_err(|e| FitError(format!("{file}: {what}: {e}")))?;
+            }
+            if values.iter().any(|d: &DesignValue| d.id == id) {
+                return Err(FitError(format!("{file}: two values with id {id:?}")));
+            }
+            values.push(DesignValue { id, range, set });
+        }
+        let mut scenarios = Vec::new();
+        for (k, s) in tables("scenario")?.into_iter().enumerate() {
+            let name = s
+                .get("name")
+                .and_then(|n| n.as_str())
+                .map_or(format!("scenario {}", k + 1), String::from);
+            let what = format!("scenario {name:?}");
+            only(s, &["name", "angles"], file, &what)?;
+            let given = field(s, "angles", file, &what)?.as_table().ok_or_else(|| {
+                FitError(format!(
+                    "{file}: {what}: angles must be a table of joint = degrees"
+                ))
+            })?;
+            let mut angles = vec![0.0; model.joints.len()];
+            let mut list = Vec::new();
+            for (joint, v) in given {
+                let j = model
+                    .ids
+                    .joints
+                    .iter()
+                    .position(|i| i.text() == *joint)
+                    .ok_or_else(|| {
+                        FitError(format!(
+                            "{file}: {what}: no joint {joint:?} (the model's: {})",
+                            crate::joint_list(&model)
+                        ))
+                    })?;
+                let deg = float(v, file, &format!("{what}.angles.{joint}"))?;
+                if deg.abs() > 180.0 {
+                    return Err(FitError(format!(
+                        "{file}: {what}.angles.{joint} = {deg} is outside [-180, 180] degrees"
+                    )));
+                }
+                angles[j] = deg.to_radians();
+                list.push((joint.clone(), deg));
+            }
+            scenarios.push(Scenario {
+                name,
+                angles,
+                given: list,
+            });
+        }
+        Ok(Spec {
+            model_text,
+            model_file,
+            forces,
+            values,
+            scenarios,
+            objective,
+            no_slack,
+        })
+    }
+
+    /// The model changes of design values `v`.
+    fn changes(&self, v: &[f64]) -> Vec<(&str, f64)> {
+        self.values
+            .iter()
+            .zip(v)
+            .flat_map(|(d, &x)| {
+                d.set
+                    .iter()
+                    .map(move |(n, scale, offset)| (n.as_str(), scale * x + offset))
+            })
+            .collect()
+    }
+
+    /// The model's own values of the design values (the first name each sets; the middle
+    /// of the range where the file leaves it to a default).
+    fn own(&self) -> Result<Vec<f64>, FitError> {
+        self.values
+            .iter()
+            .map(|d| {
+                let (name, scale, offset) = &d.set[0];
+                let v = edit::value_of(&self.model_text, &self.model_file, name)
+                    .map_err(|e| FitError(e.to_string()))?;
+                Ok(
+                    v.map_or((d.range.lo + d.range.hi) / 2.0, |v| (v - offset) / scale)
+                        .clamp(d.range.lo, d.range.hi),
+                )
+            })
+            .collect()
+    }
+
+    /// The design `v` evaluated at every scenario.
+    pub fn evaluate<const N: usize, const E: usize>(
+        &self,
+        v: &[f64],
+    ) -> Result<(Evaluation, String), FitError> {
+        self.evaluate_changes::<N, E>(&self.changes(v))
+    }
+
+    /// The model with `changes` evaluated at every scenario (no changes: the model file as
+    /// it is), and its text.
+    pub fn evaluate_changes<const N: usize, const E: usize>(
+        &self,
+        changes: &[(&str, f64)],
+    ) -> Result<(Evaluation, String), FitError> {
+        let (model, text) = edit::with_values(&self.model_text, &self.model_file, changes, N, E)
+            .map_err(|e| FitError(e.to_string()))?;
+        let mut net =
+            Posable::<N, E>::new(&model, &self.model_file).map_err(|e| FitError(e.to_string()))?;
+        let mut solved = Solved::<N, E>::empty();
+        let mut eval = Evaluation {
+            objective: None,
+            forces: Vec::new(),
+            slack: Vec::new(),
+            failure: None,
+        };
+        for s in &self.scenarios {
+            net.solve_into(&model, &self.model_file, &s.angles, None, &mut solved)
+                .map_err(|e| FitError(e.to_string()))?;
+            if let Some(why) = solved.failure(&model) {
+                eval.failure = Some(format!("scenario {:?}: {why}", s.name));
+                return Ok((eval, text));
+            }
+            eval.forces.push(
+                self.forces
+                    .iter()
+                    .map(|&(e, _)| solved.solution.force[e])
+                    .collect(),
+            );
+            eval.slack.push(
+                self.forces
+                    .iter()
+                    .map(|&(e, _)| solved.solution.slack[e])
+                    .collect(),
+            );
+        }
+        eval.objective = self.objective.of(&eval.forces);
+        Ok((eval, text))
+    }
+
+    /// The objective's name, as `design.json` gives it.
+    pub fn objective_name(&self) -> &'static str {
+        self.objective.name()
+    }
+}
+
+/// Nelder–Mead's cost of a design.
+struct Cost<'s, const N: usize, const E: usize> {
+    spec: &'s Spec,
+    evaluations: &'s Cell<usize>,
+}
+
+impl<const N: usize, const E: usize> Cost<'_, N, E> {
+    fn at(&self, v: &[f64]) -> f64 {
+        self.evaluations.set(self.evaluations.get() + 1);
+        match self.spec.evaluate::<N, E>(v) {
+            Ok((e, _)) if e.feasible(self.spec.no_slack) => {
+                self.spec.objective.cost(e.objective.unwrap_or(0.0))
+            }
+            Ok((e, _)) => 10.0 + e.slack.iter().flatten().filter(|&&s| s).count() as f64,
+            Err(_) => 100.0,
+        }
+    }
+}
+
+impl<const N: usize, const E: usize> CostFunction for Cost<'_, N, E> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, theta: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        let v: Vec<f64> = self
+            .spec
+            .values
+            .iter()
+            .zip(theta)
+            .map(|(d, &t)| d.range.value(t))
+            .collect();
+        Ok(self.at(&v))
+    }
+}
+
+/// The design of `spec` from `starts` starts, at most `iterations` Nelder–Mead iterations
+/// each.
+pub fn design<const N: usize, const E: usize>(
+    spec: &Spec,
+    starts: usize,
+    iterations: u64,
+) -> Result<Design, FitError> {
+    if starts == 0 {
+        return Err(FitError("starts must be at least 1".into()));
+    }
+    let own = spec.own()?;
+    // Before: the model file as it is (its own values may lie outside the ranges).
+    let (before, _) = spec.evaluate_changes::<N, E>(&[])?;
+    let evaluations = Cell::new(1);
+    let n = spec.values.len();
+    let mut best: Option<(f64, Vec<f64>, String)> = None;
+    for k in 0..starts {
+        let start: Vec<f64> = if k == 0 {
+            own.clone()
+        } else {
+            spec.values
+                .iter()
+                .enumerate()
+                .map(|(i, d)| {
+                    d.range.lo + (d.range.hi - d.range.lo) * halton(k, PRIMES[i % PRIMES.len()])
+                })
+                .collect()
+        };
+        let theta0: Vec<f64> = spec
+            .values
+            .iter()
+            .zip(&start)
+            .map(|(d, &v)| d.range.theta(v))
+            .collect();
+        // The initial simplex: the start and a step of 0.4 rad in each variable (towards
+        // the middle of its range, so no vertex starts pinned at a bound).
+        let mut simplex = vec![theta0.clone()];
+        for i in 0..n {
+            let mut t = theta0.clone();
+            t[i] += if t[i] > 0.0 { -0.4 } else { 0.4 };
+            simplex.push(t);
+        }
+        let solver = NelderMead::new(simplex)
+            .with_sd_tolerance(1e-10)
+            .map_err(|e| FitError(e.to_string()))?;
+        let cost = Cost::<N, E> {
+            spec,
+            evaluations: &evaluations,
+        };
+        let result = Executor::new(cost, solver)
+            .configure(|state| state.max_iters(iterations))
+            .run()
+            .map_err(|e| FitError(format!("the optimiser failed: {e}")))?;
+        let state = result.state();
+        let Some(theta) = state.get_best_param() else {
+            continue;
+        };
+        let values: Vec<f64> = spec
+            .values
+            .iter()
+            .zip(theta)
+            .map(|(d, &t)| d.range.value(t))
+            .collect();
+        let c = state.get_best_cost();
+        let why = match state.get_termination_reason() {
+            Some(argmin::core::TerminationReason::SolverConverged) => {
+                "converged (the simplex shrank below its tolerance)".to_string()
+            }
+            Some(argmin::core::TerminationReason::MaxItersReached) => {
+                format!("stopped at the iteration limit ({iterations} per start)")
+            }
+            Some(r) => format!("stopped: {r:?}"),
+            None => "stopped".into(),
+        };
+        if best.as_ref().is_none_or(|b| c < b.0) {
+            best = Some((c, values, why));
+        }
+    }
+    let (_, values, why) = best.ok_or_else(|| FitError("no start gave a design".into()))?;
+    let (after, model_text) = spec.evaluate::<N, E>(&values)?;
+    let at_bound = spec
+        .values
+        .iter()
+        .zip(&values)
+        .map(|(d, &v)| (v - d.range.lo).min(d.range.hi - v) <= 1e-6 * (d.range.hi - d.range.lo))
+        .collect();
+    let message = if after.feasible(spec.no_slack) {
+        format!("Nelder–Mead: {why}")
+    } else {
+        format!("no feasible design found (Nelder–Mead: {why}); the values reported are the least infeasible")
+    };
+    Ok(Design {
+        values,
+        at_bound,
+        before,
+        after,
+        evaluations: evaluations.get(),
+        message,
+        model_text,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_objectives_follow_their_definitions() {
+        let f = vec![vec![1.0, 2.0, 4.0], vec![3.0, 3.0, 3.0]];
+        assert_eq!(Objective::WorstRatio.of(&f), Some(0.25));
+        // Shares (1, 2, 4)/7 and 1/3 each: spreads 3/7 and 0.
+        assert_eq!(Objective::ShareSpread.of(&f), Some(3.0 / 7.0));
+        let none = vec![vec![0.0, 0.0], vec![1.0, 1.0]];
+        assert_eq!(Objective::WorstRatio.of(&none), None);
+        assert_eq!(Objective::ShareSpread.of(&none), None);
+        // A negative force (a strut in compression among the chosen) counts as none.
+        assert_eq!(Objective::WorstRatio.of(&[vec![-1.0, 2.0]]), Some(0.0));
+        assert_eq!(
+            (
+                Objective::WorstRatio.cost(0.7),
+                Objective::ShareSpread.cost(0.7)
+            ),
+            (-0.7, 0.7)
+        );
+    }
+}
