@@ -4,7 +4,6 @@
 
 use std::path::Path;
 
-use serde_json::{json, Map, Value};
 use tendon_fit::design::{self, Evaluation, Spec};
 
 use crate::solve::{MAX_ELEMENTS, MAX_NODES};
@@ -26,8 +25,7 @@ pub fn run(spec_path: &Path, starts: usize, out: &Path) -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     let d =
         design::design::<MAX_NODES, MAX_ELEMENTS>(&spec, starts, 400).map_err(|e| e.to_string())?;
-    let report =
-        serde_json::to_string_pretty(&report(&spec, &d)).map_err(|e| e.to_string())? + "\n";
+    let report = serde_json::to_string_pretty(&d.to_json(&spec)).map_err(|e| e.to_string())? + "\n";
     let figure = figure(&spec, &d.before, &d.after);
     std::fs::create_dir_all(out)
         .map_err(|e| format!("{}: cannot make the folder: {e}", out.display()))?;
@@ -46,72 +44,6 @@ pub fn run(spec_path: &Path, starts: usize, out: &Path) -> Result<(), String> {
         eprintln!("tendon: warning: {}", d.message);
     }
     Ok(())
-}
-
-fn forces(spec: &Spec, f: Option<&Vec<f64>>) -> Value {
-    match f {
-        Some(f) => Value::Object(
-            spec.forces
-                .iter()
-                .zip(f)
-                .map(|((_, id), &x)| (id.clone(), json!(x)))
-                .collect(),
-        ),
-        None => Value::Null,
-    }
-}
-
-/// `design.json`.
-fn report(spec: &Spec, d: &design::Design) -> Value {
-    let values: Map<String, Value> = spec
-        .values
-        .iter()
-        .zip(&d.values)
-        .map(|(v, &x)| (v.id.clone(), json!(x)))
-        .collect();
-    let at_bound: Vec<&str> = spec
-        .values
-        .iter()
-        .zip(&d.at_bound)
-        .filter(|(_, b)| **b)
-        .map(|(v, _)| v.id.as_str())
-        .collect();
-    let scenarios: Vec<Value> = spec
-        .scenarios
-        .iter()
-        .enumerate()
-        .map(|(k, s)| {
-            let angles: Map<String, Value> =
-                s.given.iter().map(|(j, a)| (j.clone(), json!(a))).collect();
-            let slack: Vec<&str> = d.after.slack.get(k).map_or(Vec::new(), |sl| {
-                spec.forces
-                    .iter()
-                    .zip(sl)
-                    .filter(|(_, s)| **s)
-                    .map(|((_, id), _)| id.as_str())
-                    .collect()
-            });
-            json!({
-                "name": s.name,
-                "angles": angles,
-                "forces": forces(spec, d.after.forces.get(k)),
-                "forces_before": forces(spec, d.before.forces.get(k)),
-                "slack": slack,
-            })
-        })
-        .collect();
-    json!({
-        "objective": spec.objective_name(),
-        "values": values,
-        "at_bound": at_bound,
-        "objective_before": d.before.objective,
-        "objective_after": d.after.objective,
-        "feasible_before": d.before.feasible(spec.no_slack),
-        "feasible_after": d.after.feasible(spec.no_slack),
-        "scenarios": scenarios,
-        "evaluations": d.evaluations,
-        "message": d.message,
-    })
 }
 
 /// Each scenario's forces over the chosen elements (1 … n), before (dashed) and after.

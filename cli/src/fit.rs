@@ -4,7 +4,6 @@
 
 use std::path::Path;
 
-use serde_json::{json, Map, Value};
 use tendon_fit::{Data, Fit, Options, Param};
 use tendon_model::Model;
 
@@ -44,13 +43,33 @@ pub fn run(
     )
     .map_err(|e| e.to_string())?;
     let report =
-        serde_json::to_string_pretty(&report(&params, &fit)).map_err(|e| e.to_string())? + "\n";
-    let figure = figure(&model, &data, &fit);
+        serde_json::to_string_pretty(&fit.to_json(&params)).map_err(|e| e.to_string())? + "\n";
+    // Torques and forces on axes of their own: fit.svg (the torques, or the forces when
+    // only forces are measured) and fit-forces.svg (the forces, when both are).
+    let torques = data.columns().iter().any(|c| c.starts_with("torque:"));
+    let forces = data.columns().iter().any(|c| c.starts_with("force:"));
+    let mut figures = vec![(
+        "fit.svg",
+        figure(
+            &model,
+            &data,
+            &fit,
+            if torques { "torque:" } else { "force:" },
+        ),
+    )];
+    if torques && forces {
+        figures.push(("fit-forces.svg", figure(&model, &data, &fit, "force:")));
+    }
     std::fs::create_dir_all(out)
         .map_err(|e| format!("{}: cannot make the folder: {e}", out.display()))?;
     crate::write_atomic(&out.join("model.toml"), fit.model_text.as_bytes())?;
     crate::write_atomic(&out.join("fit.json"), report.as_bytes())?;
-    crate::write_atomic(&out.join("fit.svg"), figure.as_bytes())?;
+    for (name, svg) in &figures {
+        crate::write_atomic(&out.join(name), svg.as_bytes())?;
+    }
+    for w in &fit.warnings {
+        eprintln!("tendon: warning: {w}");
+    }
     for (p, &b) in params.iter().zip(&fit.at_bound) {
         if b {
             eprintln!(
@@ -65,38 +84,16 @@ pub fn run(
     Ok(())
 }
 
-/// `fit.json`.
-fn report(params: &[Param], fit: &Fit) -> Value {
-    let mut values = Map::new();
-    let mut errors = Map::new();
-    for ((p, &v), e) in params.iter().zip(&fit.values).zip(&fit.standard_errors) {
-        values.insert(p.name.clone(), json!(v));
-        errors.insert(p.name.clone(), e.map_or(Value::Null, |e| json!(e)));
-    }
-    let at_bound: Vec<&str> = params
-        .iter()
-        .zip(&fit.at_bound)
-        .filter(|(_, b)| **b)
-        .map(|(p, _)| p.name.as_str())
-        .collect();
-    json!({
-        "parameters": values,
-        "standard_errors": errors,
-        "at_bound": at_bound,
-        "rms_residual": fit.rms_residual,
-        "converged": fit.converged,
-        "message": fit.message,
-        "evaluations": fit.evaluations,
-    })
-}
-
-/// Measured values (symbols) and the fitted model's (lines) against the angle of the joint
-/// with the most distinct angles in the data, a curve per measured column and setting of
-/// the other joints (at most six settings; more are drawn as one curve per column).
-fn figure(model: &Model, data: &Data, fit: &Fit) -> String {
+/// The measured values of the columns starting with `kind` (symbols) and the fitted
+/// model's (lines), against the angle of the joint with the most distinct angles in the
+/// data: a curve per column and setting of the other joints (their angles to 0.1°), each in
+/// increasing angle. With more than six settings, one set of points per column, measured
+/// and fitted both as symbols (no line would join like postures).
+fn figure(model: &Model, data: &Data, fit: &Fit, kind: &str) -> String {
     let postures = data.postures();
+    let tenth = |rad: f64| (rad.to_degrees() * 10.0).round() / 10.0;
     let distinct = |j: usize| {
-        let mut a: Vec<f64> = postures.iter().map(|p| p.angles[j]).collect();
+        let mut a: Vec<f64> = postures.iter().map(|p| tenth(p.angles[j])).collect();
         a.sort_by(f64::total_cmp);
         a.dedup();
         a.len()
@@ -109,9 +106,11 @@ fn figure(model: &Model, data: &Data, fit: &Fit) -> String {
         (0..model.joints.len())
             .filter(|&j| Some(j) != joint)
             .map(|j| {
-                // Degrees as the data gave them, not their round trip through radians.
-                let deg = (postures[posture].angles[j].to_degrees() * 1e6).round() / 1e6;
-                format!("{} {deg}°", model.ids.joints[j].text())
+                format!(
+                    "{} {}°",
+                    model.ids.joints[j].text(),
+                    tenth(postures[posture].angles[j])
+                )
             })
             .collect::<Vec<_>>()
             .join(", ")
@@ -123,17 +122,18 @@ fn figure(model: &Model, data: &Data, fit: &Fit) -> String {
             settings.push(s);
         }
     }
-    if settings.len() > 6 {
+    let grouped = settings.len() <= 6;
+    if !grouped {
         settings = vec![String::new()];
     }
-    let grouped = settings.len() > 1 || settings.first().is_some_and(|s| !s.is_empty());
+    let named = grouped && settings.iter().any(|s| !s.is_empty());
     let mut series = Vec::new();
-    for column in data.columns() {
+    for column in data.columns().iter().filter(|c| c.starts_with(kind)) {
         for set in &settings {
             let k = series.len() / 2;
             let color = svg::COLORS[k % svg::COLORS.len()];
             let dashed = k >= svg::COLORS.len();
-            let picked: Vec<(f64, f64, f64)> = data
+            let mut picked: Vec<(f64, f64, f64)> = data
                 .measurements()
                 .iter()
                 .zip(&fit.fitted)
@@ -143,7 +143,8 @@ fn figure(model: &Model, data: &Data, fit: &Fit) -> String {
             if picked.is_empty() {
                 continue;
             }
-            let name = if grouped {
+            picked.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let name = if named {
                 format!("{column}, {set}")
             } else {
                 column.clone()
@@ -161,7 +162,7 @@ fn figure(model: &Model, data: &Data, fit: &Fit) -> String {
                 label: format!("{name}, fitted"),
                 color,
                 dashed,
-                line: true,
+                line: grouped,
                 shape: svg::SHAPES[(2 * k + 1) % svg::SHAPES.len()],
                 points: picked.iter().map(|p| (p.0, p.2)).collect(),
                 marks: Vec::new(),
@@ -172,13 +173,22 @@ fn figure(model: &Model, data: &Data, fit: &Fit) -> String {
         Some(j) => format!("{} angle (deg)", model.ids.joints[j].text()),
         None => "posture (row)".to_string(),
     };
+    let y_label = if kind == "torque:" {
+        if model.length_unit_m.is_some() {
+            "joint torque (N·m)"
+        } else {
+            "joint torque (N × model length unit)"
+        }
+    } else {
+        "element force (N)"
+    };
     svg::Plot {
         title: format!(
-            "Measured and fitted (rms residual {:.3e})",
+            "Measured and fitted (rms residual {:.3e} over all columns)",
             fit.rms_residual
         ),
         x_label,
-        y_label: "torque (N·m with [units] length) or force (N)".into(),
+        y_label: y_label.into(),
         x_ticks: Vec::new(),
         series,
         bands: Vec::new(),

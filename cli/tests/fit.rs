@@ -347,3 +347,93 @@ fn bad_input_is_refused_by_name_and_writes_nothing() {
         assert!(!out.exists(), "{param}: wrote {}", out.display());
     }
 }
+
+/// A range holding values the model may not have is refused before any fit; a value the
+/// data do not determine (Tendon0's stiffness: a force load sets its tension whatever it is)
+/// is warned of; fewer measured values than fitted ones are refused; a spreadsheet's
+/// byte-order mark is no part of a column's name; the figure passes the figures' checks.
+#[test]
+fn ranges_undetermined_values_and_spreadsheet_files() {
+    let dir = scratch("fit-checks");
+    let data = synthetic(&dir, &[], &mut || 0.0);
+    let model = pdm();
+    let run = |data: &Path, params: &[&str]| {
+        let mut args = vec![
+            "fit",
+            model.to_str().unwrap(),
+            "--data",
+            data.to_str().unwrap(),
+        ];
+        let out = dir.join("out");
+        let out = out.to_str().unwrap().to_string();
+        for p in params {
+            args.push("--param");
+            args.push(p);
+        }
+        let mut args: Vec<String> = args.into_iter().map(String::from).collect();
+        args.push("--out".into());
+        args.push(out);
+        Command::new(env!("CARGO_BIN_EXE_tendon"))
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&data, &["element.tendon1b.stiffness=-100:100"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("element.tendon1b.stiffness: the range's LO = -100 is refused")
+            && err.contains("must be > 0"),
+        "{err}"
+    );
+
+    let o = run(
+        &data,
+        &[
+            "element.tendon0.stiffness=100:1000",
+            "load.node0.fy=-150:-50",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{:?} {err}", o.status);
+    assert!(
+        err.contains("warning: element.tendon0.stiffness: the measured values hardly depend on it"),
+        "{err}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/fit.json")).unwrap()).unwrap();
+    assert_eq!(json["warnings"].as_array().unwrap().len(), 1, "{json}");
+    let c = &json["correlations"];
+    assert!(
+        c.is_null() || (c[0][0].as_f64().unwrap() - 1.0).abs() < 1e-9,
+        "{json}"
+    );
+
+    let two = dir.join("two.csv");
+    std::fs::write(&two, "angle:toe1_mtp,torque:toe1_mtp\n0,1.0\n").unwrap();
+    let o = run(
+        &two,
+        &[
+            "element.tendon1b.slack_length=3:4",
+            "load.node0.fy=-150:-50",
+        ],
+    );
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("1 measured values cannot determine 2 model values"));
+
+    let bom = dir.join("bom.csv");
+    std::fs::write(
+        &bom,
+        format!("\u{feff}{}", std::fs::read_to_string(&data).unwrap()),
+    )
+    .unwrap();
+    let o = run(&bom, &["load.node0.fy=-150:-50"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fig = read_figure(&std::fs::read_to_string(dir.join("out/fit.svg")).unwrap());
+    fig.check_layout("fit.svg"); // fitted lines on their measured points, by design
+    assert_eq!(
+        fig.legend.len(),
+        12,
+        "two columns × three Toe2 settings × measured and fitted"
+    );
+}

@@ -81,6 +81,8 @@ fn find(ids: &[Id], id: &str) -> Option<usize> {
 impl Data {
     /// Reads `text` (named `file` in errors) against `model`'s joints and elements.
     pub fn parse(text: &str, file: &str, model: &Model) -> Result<Data, FitError> {
+        // A spreadsheet's "CSV UTF-8" starts with a byte-order mark: not part of a name.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text
             .lines()
             .enumerate()

@@ -19,6 +19,7 @@ use std::cell::Cell;
 
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
+use serde_json::{json, Map, Value};
 use tendon_model::edit;
 use tendon_model::solve::{Posable, Solved};
 use tendon_model::Model;
@@ -629,6 +630,79 @@ pub fn design<const N: usize, const E: usize>(
         message,
         model_text,
     })
+}
+
+/// A scenario's forces as `{element id: N}`.
+fn forces_json(spec: &Spec, f: Option<&Vec<f64>>) -> Value {
+    match f {
+        Some(f) => Value::Object(
+            spec.forces
+                .iter()
+                .zip(f)
+                .map(|((_, id), &x)| (id.clone(), json!(x)))
+                .collect(),
+        ),
+        None => Value::Null,
+    }
+}
+
+impl Design {
+    /// `design.json` (and `tendon.design`'s result), built in one place: `{"objective",
+    /// "values", "at_bound", "objective_before", "objective_after", "feasible_before",
+    /// "feasible_after", "scenarios": [{"name", "angles", "forces", "forces_before",
+    /// "slack"}], "evaluations", "message"}`.
+    pub fn to_json(&self, spec: &Spec) -> Value {
+        let d = self;
+        let values: Map<String, Value> = spec
+            .values
+            .iter()
+            .zip(&d.values)
+            .map(|(v, &x)| (v.id.clone(), json!(x)))
+            .collect();
+        let at_bound: Vec<&str> = spec
+            .values
+            .iter()
+            .zip(&d.at_bound)
+            .filter(|(_, b)| **b)
+            .map(|(v, _)| v.id.as_str())
+            .collect();
+        let scenarios: Vec<Value> = spec
+            .scenarios
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let angles: Map<String, Value> =
+                    s.given.iter().map(|(j, a)| (j.clone(), json!(a))).collect();
+                let slack: Vec<&str> = d.after.slack.get(k).map_or(Vec::new(), |sl| {
+                    spec.forces
+                        .iter()
+                        .zip(sl)
+                        .filter(|(_, s)| **s)
+                        .map(|((_, id), _)| id.as_str())
+                        .collect()
+                });
+                json!({
+                    "name": s.name,
+                    "angles": angles,
+                    "forces": forces_json(spec, d.after.forces.get(k)),
+                    "forces_before": forces_json(spec, d.before.forces.get(k)),
+                    "slack": slack,
+                })
+            })
+            .collect();
+        json!({
+            "objective": spec.objective_name(),
+            "values": values,
+            "at_bound": at_bound,
+            "objective_before": d.before.objective,
+            "objective_after": d.after.objective,
+            "feasible_before": d.before.feasible(spec.no_slack),
+            "feasible_after": d.after.feasible(spec.no_slack),
+            "scenarios": scenarios,
+            "evaluations": d.evaluations,
+            "message": d.message,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -179,6 +179,47 @@ pub struct Fit {
     pub model_text: String,
     /// The model's value at each measurement, in [`Data::measurements`] order.
     pub fitted: Vec<f64>,
+    /// The values' correlation matrix (row-major, `n × n`), where the standard errors are
+    /// defined.
+    pub correlations: Option<Vec<f64>>,
+    /// What the user should know about this fit: values the data do not determine, a
+    /// start moved into its range, as many values as measurements.
+    pub warnings: Vec<String>,
+}
+
+impl Fit {
+    /// `fit.json` (and `tendon.fit`'s numbers), built in one place: `{"parameters",
+    /// "standard_errors", "at_bound", "rms_residual", "converged", "message",
+    /// "evaluations", "correlations", "warnings"}`, the names as `params` gives them.
+    pub fn to_json(&self, params: &[Param]) -> serde_json::Value {
+        use serde_json::{json, Map, Value};
+        let fit = self;
+        let mut values = Map::new();
+        let mut errors = Map::new();
+        for ((p, &v), e) in params.iter().zip(&fit.values).zip(&fit.standard_errors) {
+            values.insert(p.name.clone(), json!(v));
+            errors.insert(p.name.clone(), e.map_or(Value::Null, |e| json!(e)));
+        }
+        let at_bound: Vec<&str> = params
+            .iter()
+            .zip(&fit.at_bound)
+            .filter(|(_, b)| **b)
+            .map(|(p, _)| p.name.as_str())
+            .collect();
+        json!({
+            "parameters": values,
+            "standard_errors": errors,
+            "at_bound": at_bound,
+            "rms_residual": fit.rms_residual,
+            "converged": fit.converged,
+            "message": fit.message,
+            "evaluations": fit.evaluations,
+            "correlations": fit.correlations.as_ref().map(|c| {
+                c.chunks(params.len()).map(|row| row.to_vec()).collect::<Vec<_>>()
+            }),
+            "warnings": fit.warnings,
+        })
+    }
 }
 
 /// The fit of `params` of the model file `text` (named `file`) to `data`. Capacity: `N`
@@ -191,7 +232,7 @@ pub fn fit<const N: usize, const E: usize>(
     options: Options,
 ) -> Result<Fit, FitError> {
     if params.is_empty() {
-        return Err(FitError("nothing to fit: give at least one --param".into()));
+        return Err(FitError("nothing to fit: no value to fit was given".into()));
     }
     for (i, p) in params.iter().enumerate() {
         p.check()?;
@@ -202,17 +243,55 @@ pub fn fit<const N: usize, const E: usize>(
     if options.starts == 0 {
         return Err(FitError("starts must be at least 1".into()));
     }
+    if options.starts > MAX_STARTS {
+        return Err(FitError(format!(
+            "starts = {} is more than {MAX_STARTS}",
+            options.starts
+        )));
+    }
+    let (m, n) = (data.measurements().len(), params.len());
+    if m < n {
+        return Err(FitError(format!(
+            "{m} measured values cannot determine {n} model values: measure more, or fit fewer"
+        )));
+    }
+    let mut warnings = Vec::new();
+    if m == n {
+        warnings.push(format!(
+            "as many measured values as fitted ones ({m}): the fit passes through the data and no standard error is defined"
+        ));
+    }
+    // Each bound must be a value the model file may hold: an optimiser should never have
+    // to discover that a stiffness must be positive.
+    for p in params {
+        for (end, v) in [("LO", p.lo), ("HI", p.hi)] {
+            edit::with_values(text, file, &[(p.name.as_str(), v)], N, E).map_err(|e| {
+                FitError(format!(
+                    "{}: the range's {end} = {} is refused: {e}",
+                    p.name,
+                    Shown(v)
+                ))
+            })?;
+        }
+    }
     let model = Evaluator::<N, E>::new(text, file, params, data)?;
-    let first: Vec<f64> = params
-        .iter()
-        .map(|p| -> Result<f64, FitError> {
-            let own = edit::value_of(text, file, &p.name).map_err(|e| FitError(e.to_string()))?;
-            Ok(p.start
-                .or(own)
-                .unwrap_or((p.lo + p.hi) / 2.0)
-                .clamp(p.lo, p.hi))
-        })
-        .collect::<Result<_, _>>()?;
+    let mut first = Vec::with_capacity(n);
+    for p in params {
+        let own = edit::value_of(text, file, &p.name).map_err(|e| FitError(e.to_string()))?;
+        let start = p.start.or(own).unwrap_or((p.lo + p.hi) / 2.0);
+        let inside = start.clamp(p.lo, p.hi);
+        if inside != start {
+            warnings.push(format!(
+                "{}: the model's value {} is outside {}:{}; the fit starts from {}",
+                p.name,
+                Shown(start),
+                Shown(p.lo),
+                Shown(p.hi),
+                Shown(inside)
+            ));
+        }
+        first.push(inside);
+    }
     // The model's own values must solve: otherwise the data or the model is wrong, and no
     // optimiser should be blamed for it.
     model.outputs(&first)?;
@@ -255,7 +334,32 @@ pub fn fit<const N: usize, const E: usize>(
     let (ssr, converged, values, message) = best.ok_or_else(|| {
         FitError("no start reached a model that solves every measured posture".into())
     })?;
-    let (standard_errors, fitted) = model.errors(&values, ssr)?;
+    let (standard_errors, correlations, fitted, reach) = model.errors(&values, ssr)?;
+    let widest = reach.iter().cloned().fold(0.0, f64::max);
+    for (((p, e), v), r) in params.iter().zip(&standard_errors).zip(&values).zip(&reach) {
+        // Over its whole range it moves the measured values a millionth of what the most
+        // telling value does: exact data fit it as well anywhere.
+        if *r <= 1e-6 * widest {
+            warnings.push(format!(
+                "{}: the measured values hardly depend on it (over its range it changes them by {} of what the value that changes them most does; fitted {}): measure what it changes, or fix it",
+                p.name,
+                Shown(r / widest),
+                Shown(*v)
+            ));
+            continue;
+        }
+        if let Some(e) = e {
+            if *e > p.span() {
+                warnings.push(format!(
+                    "{}: the data hardly determine it (standard error {} over a range of {}; fitted {}): measure what it changes, or fix it",
+                    p.name,
+                    Shown(*e),
+                    Shown(p.span()),
+                    Shown(*v)
+                ));
+            }
+        }
+    }
     let at_bound = params
         .iter()
         .zip(&values)
@@ -278,8 +382,13 @@ pub fn fit<const N: usize, const E: usize>(
         evaluations: model.evaluations.get(),
         model_text,
         fitted,
+        correlations,
+        warnings,
     })
 }
+
+/// Most starts a fit takes (each runs a whole Levenberg–Marquardt minimisation).
+pub const MAX_STARTS: usize = 1000;
 
 /// Bases of the Halton sequence, one per parameter.
 pub(crate) const PRIMES: [usize; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
@@ -434,25 +543,47 @@ impl<'a, const N: usize, const E: usize> Evaluator<'a, N, E> {
         Ok(j)
     }
 
-    /// Standard errors at `p` (sum of squares `ssr`) and the model's values there.
-    fn errors(&self, p: &[f64], ssr: f64) -> Result<(Vec<Option<f64>>, Vec<f64>), FitError> {
+    /// Standard errors at `p` (sum of squares `ssr`), the correlations, and the model's
+    /// values there.
+    /// (And each value's reach: `‖∂r/∂p‖ · (hi − lo)`, how much it can move the residuals
+    /// over its range.)
+    #[allow(clippy::type_complexity)]
+    fn errors(
+        &self,
+        p: &[f64],
+        ssr: f64,
+    ) -> Result<(Vec<Option<f64>>, Option<Vec<f64>>, Vec<f64>, Vec<f64>), FitError> {
         let (m, n) = (self.data.measurements().len(), p.len());
         let fitted = self.outputs(p)?;
-        if m <= n {
-            return Ok((vec![None; n], fitted));
-        }
         let j = self.jacobian_p(p)?;
+        let reach: Vec<f64> = self
+            .params
+            .iter()
+            .enumerate()
+            .map(|(i, q)| j.column(i).norm() * q.span())
+            .collect();
+        if m <= n {
+            return Ok((vec![None; n], None, fitted, reach));
+        }
         let s2 = ssr / (m - n) as f64;
-        let errors = match (j.transpose() * &j).try_inverse() {
-            Some(inv) => (0..n)
-                .map(|i| {
-                    let v = s2 * inv[(i, i)];
-                    (v.is_finite() && v >= 0.0).then(|| v.sqrt())
-                })
-                .collect(),
-            None => vec![None; n],
+        let Some(inv) = (j.transpose() * &j).try_inverse() else {
+            return Ok((vec![None; n], None, fitted, reach));
         };
-        Ok((errors, fitted))
+        let errors: Vec<Option<f64>> = (0..n)
+            .map(|i| {
+                let v = s2 * inv[(i, i)];
+                (v.is_finite() && v >= 0.0).then(|| v.sqrt())
+            })
+            .collect();
+        let correlations = errors.iter().all(|e| e.is_some_and(|e| e > 0.0)).then(|| {
+            (0..n * n)
+                .map(|k| {
+                    let (a, b) = (k / n, k % n);
+                    inv[(a, b)] / (inv[(a, a)] * inv[(b, b)]).sqrt()
+                })
+                .collect()
+        });
+        Ok((errors, correlations, fitted, reach))
     }
 }
 

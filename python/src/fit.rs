@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use numpy::{IntoPyArray, PyArray1};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 use tendon_fit::{Data, Options, Param};
@@ -106,8 +107,10 @@ pub fn fit(
     model: &Model,
     data: &Bound<'_, PyAny>,
     params: &Bound<'_, PyAny>,
-    starts: usize,
+    starts: i64,
 ) -> PyResult<FitResult> {
+    let starts = usize::try_from(starts)
+        .map_err(|_| value_error(format!("starts = {starts} must be ≥ 1")))?;
     let (text, file) = data_text(data)?;
     let data = Data::parse(&text, &file, &model.model).map_err(value_error)?;
     let params = params_of(params)?;
@@ -210,6 +213,29 @@ impl FitResult {
         self.model.clone_ref(py)
     }
 
+    /// What to know about the fit: values the data do not determine, a start moved into
+    /// its range, as many values as measurements (the CLI prints them as warnings).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.fit.warnings.clone()
+    }
+
+    /// The values' correlation matrix, (n × n) in `parameters` order, or `None` where the
+    /// standard errors are undefined.
+    #[getter]
+    fn correlations<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        let n = self.names.len();
+        self.fit
+            .correlations
+            .as_ref()
+            .map(|c| {
+                Array2::from_shape_vec((n, n), c.clone())
+                    .map(|a| a.into_pyarray(py))
+                    .map_err(value_error)
+            })
+            .transpose()
+    }
+
     /// The fitted model's value at each measurement, in the data's order (row by row,
     /// columns in order within a row).
     #[getter]
@@ -224,5 +250,68 @@ impl FitResult {
             self.fit.rms_residual,
             if self.fit.converged { "True" } else { "False" }
         )
+    }
+}
+
+/// Designs implant and surgical values as `tendon design` does (docs/design.md), from a
+/// SPEC.toml path (its `model` relative to the spec's folder). Raises `ValueError` for a
+/// refused specification; a design without a feasible point is returned with `feasible`
+/// false and its `message`.
+#[pyfunction]
+#[pyo3(signature = (spec, *, starts = 3))]
+pub fn design(py: Python<'_>, spec: PathBuf, starts: i64) -> PyResult<DesignResult> {
+    let starts = usize::try_from(starts)
+        .map_err(|_| value_error(format!("starts = {starts} must be ≥ 1")))?;
+    let file = spec.display().to_string();
+    let text = tendon_model::read_text_file(&spec, &file).map_err(value_error)?;
+    let folder = spec.parent().map(PathBuf::from).unwrap_or_default();
+    let spec = tendon_fit::design::Spec::parse::<MAX_NODES, MAX_ELEMENTS>(&text, &file, |m| {
+        let path = folder.join(m);
+        let name = path.display().to_string();
+        tendon_model::read_text_file(&path, &name)
+            .map(|t| (t, name))
+            .map_err(|e| e.to_string())
+    })
+    .map_err(value_error)?;
+    let d = py
+        .detach(|| tendon_fit::design::design::<MAX_NODES, MAX_ELEMENTS>(&spec, starts, 400))
+        .map_err(value_error)?;
+    let json = serde_json::to_string(&d.to_json(&spec)).map_err(value_error)?;
+    let model = Model::new(
+        d.model_text.clone(),
+        format!("{} (designed)", spec.model_file),
+    )?;
+    Ok(DesignResult {
+        json,
+        model: Py::new(py, model)?,
+    })
+}
+
+/// The outcome of `tendon.design`.
+#[pyclass(frozen, module = "tendon")]
+pub struct DesignResult {
+    /// `design.json`'s text.
+    json: String,
+    model: Py<Model>,
+}
+
+#[pymethods]
+impl DesignResult {
+    /// `design.json` as a dict: values, at_bound, objective_before/after,
+    /// feasible_before/after, scenarios (name, angles, forces, forces_before, slack),
+    /// evaluations, message.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?
+            .call_method1("loads", (self.json.as_str(),))
+    }
+
+    /// The designed model (a `tendon.Model`; `model.to_toml()` is its file).
+    #[getter]
+    fn model(&self, py: Python<'_>) -> Py<Model> {
+        self.model.clone_ref(py)
+    }
+
+    fn __repr__(&self) -> String {
+        "tendon.DesignResult (to_dict() for the numbers)".to_string()
     }
 }

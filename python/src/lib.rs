@@ -46,6 +46,8 @@ fn _tendon(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulator::Simulator>()?;
     m.add_class::<fit::FitResult>()?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
+    m.add_class::<fit::DesignResult>()?;
+    m.add_function(wrap_pyfunction!(fit::design, m)?)?;
     m.add_function(wrap_pyfunction!(thesis::thesis_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(thesis::thesis_muscle, m)?)?;
     m.add("MAX_NODES", MAX_NODES)?;

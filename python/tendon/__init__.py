@@ -9,7 +9,7 @@ line, the FMU and the C library::
     s.forces, s.torques, s.to_dict()            # to_dict() is `tendon solve`'s JSON
 
 ``Model.sweep`` solves many postures at once, ``fit`` calibrates a model's values to
-measured torques and forces, ``Simulator`` steps a model in time (activation,
+measured torques and forces, ``design`` chooses implant values for even grasps, ``Simulator`` steps a model in time (activation,
 FES, the Thelen muscle), ``thesis_sweep`` replays the seed thesis' appendix sweep, and
 ``tendon.plot`` draws the figures (with matplotlib, if it is installed). A
 refused model, value, id or array shape
@@ -19,6 +19,7 @@ equilibrium raises ``NotConverged``.
 
 from ._tendon import (
     MAX_ELEMENTS,
+    DesignResult,
     FitResult,
     MAX_JOINTS,
     MAX_NODES,
@@ -27,6 +28,7 @@ from ._tendon import (
     Simulator,
     Solution,
     Sweep,
+    design,
     fit,
     thesis_muscle,
     thesis_sweep,
@@ -34,6 +36,7 @@ from ._tendon import (
 
 __all__ = [
     "MAX_ELEMENTS",
+    "DesignResult",
     "FitResult",
     "MAX_JOINTS",
     "MAX_NODES",
@@ -42,6 +45,7 @@ __all__ = [
     "Simulator",
     "Solution",
     "Sweep",
+    "design",
     "fit",
     "thesis_muscle",
     "thesis_sweep",

@@ -449,6 +449,13 @@ impl Figure {
     /// with a symbol at a place no other series has one (so a curve drawn over another
     /// still shows).
     pub fn check(&self, what: &str) {
+        self.check_layout(what);
+        self.check_symbols(what);
+    }
+
+    /// [`Figure::check`] without the symbols' test: for a figure whose curves are meant to
+    /// lie on its points (a fit on its measurements).
+    pub fn check_layout(&self, what: &str) {
         let mut drawn: Vec<usize> = self
             .curves
             .keys()
@@ -501,7 +508,6 @@ impl Figure {
             self.curves.keys().all(|s| self.symbols.contains_key(s)),
             "{what}: a symbol on every curve"
         );
-        self.check_symbols(what);
     }
 
     /// Asserts that every series shows a symbol at a place no other series has one.
