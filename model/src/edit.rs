@@ -1,9 +1,10 @@
 //! A model's numbers changed by name — `element.<id>.stiffness = 250` — for `tendon solve
 //! --set` and the Python binding's `Model.with_values`.
 //!
-//! Each change is made in the model file's text and the text is parsed again, so an edited
-//! model passes exactly the checks, and is refused with exactly the messages, of a model
-//! file; the message then names the change instead of a line. What the file leaves to its
+//! Each change is made in the model file's text — its layout and comments kept, only the
+//! number changed — and the text is parsed again, so an edited model passes exactly the
+//! checks, and is refused with exactly the messages, of a model file; the message then
+//! names the change instead of a line. What the file leaves to its
 //! drawing follows a change as it would in the file: a tendon without `slack_length` is
 //! stress-free as drawn, so moving one of its nodes changes its slack length.
 //!
@@ -14,11 +15,14 @@
 //! - `load.<node id>.<field>`: the `[[load]]` on that node (`fx`, `fy`);
 //! - `solver.<field>`, `units.<field>`: those tables, made if the file has none.
 
+use toml_edit::{DocumentMut, Item, Table, Value};
+
 use crate::{quoted, Model, ModelError, Problem};
 
 /// The model `text` (named `file` in errors) with every change made, in order, and its
 /// text; `max_nodes`/`max_elements` as for [`Model::parse`]. The first change that names
-/// nothing or makes the model invalid is refused, naming the change.
+/// nothing or makes the model invalid is refused, naming the change. The text keeps its
+/// layout and comments: only the changed numbers differ.
 pub fn with_values(
     text: &str,
     file: &str,
@@ -31,11 +35,11 @@ pub fn with_values(
     // so the refusal names the change that caused it.
     if !changes.is_empty() {
         let once = || -> Option<(Model, String)> {
-            let mut table: toml::Table = text.parse().ok()?;
+            let mut doc = document(text).ok()?;
             for &(name, value) in changes {
-                set(&mut table, name, value).ok()?;
+                set(&mut doc, name, value).ok()?;
             }
-            let edited = toml::to_string(&table).ok()?;
+            let edited = doc.to_string();
             let model = Model::parse(&edited, file, max_nodes, max_elements).ok()?;
             Some((model, edited))
         };
@@ -63,11 +67,9 @@ fn one_at_a_time(
             message: format!("{} = {}: {message}", quoted(name), shown(value)),
             problem,
         };
-        let mut table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| refuse(e.message().to_string(), Problem::File))?;
-        set(&mut table, name, value).map_err(|m| refuse(m, Problem::Invalid))?;
-        let edited = toml::to_string(&table).map_err(|e| refuse(e.to_string(), Problem::File))?;
+        let mut doc = document(&text).map_err(|m| refuse(m, Problem::File))?;
+        set(&mut doc, name, value).map_err(|m| refuse(m, Problem::Invalid))?;
+        let edited = doc.to_string();
         model = Model::parse(&edited, file, max_nodes, max_elements)
             .map_err(|e| refuse(e.message, e.problem))?;
         text = edited;
@@ -80,17 +82,32 @@ fn shown(value: f64) -> String {
     tendon_core::error::Shown(value).to_string()
 }
 
-/// Sets the value `name` names in a parsed model file.
-fn set(table: &mut toml::Table, name: &str, value: f64) -> Result<(), String> {
+/// The model file's text as an editable document (its layout and comments kept).
+fn document(text: &str) -> Result<DocumentMut, String> {
+    text.parse::<DocumentMut>()
+        .map_err(|e| e.message().to_string())
+}
+
+/// Sets the value `name` names, keeping the comment written after it.
+fn set(doc: &mut DocumentMut, name: &str, value: f64) -> Result<(), String> {
     // A whole number is written as a TOML integer, which a count (`max_iterations`) needs
     // and a length or force reads the same; every other number as a float.
-    let v = if value.fract() == 0.0 && value.abs() < 9.007_199_254_740_992e15 {
-        toml::Value::Integer(value as i64)
+    let new = if value.fract() == 0.0 && value.abs() < 9.007_199_254_740_992e15 {
+        Value::from(value as i64)
     } else {
-        toml::Value::Float(value)
+        Value::from(value)
     };
-    let (t, field) = locate(table, name)?;
-    t.insert(field.to_string(), v);
+    let (t, field) = locate(doc, name)?;
+    match t.get_mut(field).and_then(|i| i.as_value_mut()) {
+        Some(old) => {
+            let decor = old.decor().clone();
+            *old = new;
+            *old.decor_mut() = decor;
+        }
+        None => {
+            t.insert(field, Item::Value(new));
+        }
+    }
     Ok(())
 }
 
@@ -104,18 +121,22 @@ pub fn value_of(text: &str, file: &str, name: &str) -> Result<Option<f64>, Model
         message: format!("{}: {message}", quoted(name)),
         problem,
     };
-    let mut table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| refuse(e.message().to_string(), Problem::File))?;
-    let (t, field) = locate(&mut table, name).map_err(|m| refuse(m, Problem::Invalid))?;
+    let mut doc = document(text).map_err(|m| refuse(m, Problem::File))?;
+    let (t, field) = locate(&mut doc, name).map_err(|m| refuse(m, Problem::Invalid))?;
     match t.get(field) {
         None => Ok(None),
-        Some(toml::Value::Float(x)) => Ok(Some(*x)),
-        Some(toml::Value::Integer(i)) => Ok(Some(*i as f64)),
-        Some(other) => Err(refuse(
-            format!("holds {}, not a number", other.type_str()),
-            Problem::Invalid,
-        )),
+        Some(item) => match item.as_value() {
+            Some(Value::Float(x)) => Ok(Some(*x.value())),
+            Some(Value::Integer(i)) => Ok(Some(*i.value() as f64)),
+            Some(other) => Err(refuse(
+                format!("holds {}, not a number", other.type_name()),
+                Problem::Invalid,
+            )),
+            None => Err(refuse(
+                format!("holds {}, not a number", item.type_name()),
+                Problem::Invalid,
+            )),
+        },
     }
 }
 
@@ -123,46 +144,39 @@ pub fn value_of(text: &str, file: &str, name: &str) -> Result<Option<f64>, Model
 /// that each takes its default: a slack length its drawn length (stress-free as drawn,
 /// wherever its nodes are moved). A name that names nothing is refused, naming it.
 pub fn without(text: &str, file: &str, names: &[&str]) -> Result<String, ModelError> {
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| ModelError {
+    let mut doc = document(text).map_err(|message| ModelError {
         file: file.to_string(),
         line: 0,
-        message: e.message().to_string(),
+        message,
         problem: Problem::File,
     })?;
     for &name in names {
-        let refuse = |message: String| ModelError {
+        let (t, field) = locate(&mut doc, name).map_err(|m| ModelError {
             file: file.to_string(),
             line: 0,
-            message: format!("{}: {message}", quoted(name)),
+            message: format!("{}: {m}", quoted(name)),
             problem: Problem::Invalid,
-        };
-        let (t, field) = locate(&mut table, name).map_err(refuse)?;
+        })?;
         t.remove(field);
     }
-    toml::to_string(&table).map_err(|e| ModelError {
-        file: file.to_string(),
-        line: 0,
-        message: e.to_string(),
-        problem: Problem::File,
-    })
+    Ok(doc.to_string())
 }
 
 /// The table that holds the field `name` names (made, for `solver.` and `units.`, if the
 /// file has none), and the field.
 fn locate<'t, 'n>(
-    table: &'t mut toml::Table,
+    doc: &'t mut DocumentMut,
     name: &'n str,
-) -> Result<(&'t mut toml::Table, &'n str), String> {
+) -> Result<(&'t mut Table, &'n str), String> {
     let (group, rest) = name.split_once('.').ok_or_else(expected)?;
     match group {
         "solver" | "units" => {
             if rest.is_empty() || rest.contains('.') {
                 return Err(expected());
             }
-            let t = table
+            let t = doc
                 .entry(group)
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            let t = t
+                .or_insert(toml_edit::table())
                 .as_table_mut()
                 .ok_or(format!("[{group}] is not a table"))?;
             Ok((t, rest))
@@ -174,14 +188,15 @@ fn locate<'t, 'n>(
             }
             // A table is found by its `id`; a load by the node it is on.
             let key = if group == "load" { "node" } else { "id" };
-            let list = table
+            let list = doc
                 .get_mut(group)
-                .and_then(|l| l.as_array_mut())
+                .and_then(|l| l.as_array_of_tables_mut())
                 .ok_or(format!("the model has no [[{group}]]"))?;
-            let mut found = list
-                .iter_mut()
-                .filter_map(|t| t.as_table_mut())
-                .filter(|t| t.get(key).is_some_and(|k| same_id(k, id)));
+            let mut found = list.iter_mut().filter(|t| {
+                t.get(key)
+                    .and_then(|k| k.as_value())
+                    .is_some_and(|k| same_id(k, id))
+            });
             let Some(t) = found.next() else {
                 return Err(format!("no {group} with {key} {}", quoted(id)));
             };
@@ -202,10 +217,10 @@ fn expected() -> String {
 }
 
 /// Whether a file's id (a string or an integer) is `id` as written in a name.
-fn same_id(value: &toml::Value, id: &str) -> bool {
+fn same_id(value: &Value, id: &str) -> bool {
     match value {
-        toml::Value::String(s) => s == id,
-        toml::Value::Integer(i) => i.to_string() == id,
+        Value::String(s) => s.value() == id,
+        Value::Integer(i) => i.value().to_string() == id,
         _ => false,
     }
 }
@@ -340,6 +355,41 @@ mod value_tests {
         assert_eq!(value_of(TEXT, "m", "node.3.x").unwrap(), Some(2.0));
         assert_eq!(value_of(TEXT, "m", "element.t.slack_length").unwrap(), None);
         assert_eq!(value_of(TEXT, "m", "solver.max_iterations").unwrap(), None);
+    }
+
+    #[test]
+    fn a_change_keeps_the_files_layout_and_comments() {
+        let text = format!("# a model\n{TEXT}");
+        let text = text.replace("stiffness = 10.5\n", "stiffness = 10.5  # N per unit\n");
+        let (_, edited) = with_values(
+            &text,
+            "m",
+            &[
+                ("element.t.stiffness", 20.25),
+                ("solver.max_iterations", 50.0),
+            ],
+            4,
+            4,
+        )
+        .unwrap();
+        assert!(
+            edited.starts_with("# a model\n[[node]]\nid = \"a\"\n"),
+            "{edited}"
+        );
+        assert!(
+            edited.contains("stiffness = 20.25  # N per unit\n"),
+            "{edited}"
+        );
+        assert!(
+            edited.contains("[solver]\nmax_iterations = 50\n"),
+            "{edited}"
+        );
+        assert_eq!(
+            edited
+                .replace("20.25", "10.5")
+                .replace("\n[solver]\nmax_iterations = 50\n", ""),
+            text
+        );
     }
 
     #[test]

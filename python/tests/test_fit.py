@@ -119,5 +119,27 @@ class FitAgreesWithTheCommandLineAndSciPy(unittest.TestCase):
         self.assertTrue(r.converged, r.message)
 
 
+class DesignAgreesWithTheCommandLine(unittest.TestCase):
+    def test_the_design_is_tendon_designs(self):
+        spec = ROOT / "examples" / "design" / "human_coupled.toml"
+        r = tendon.design(spec)
+        with tempfile.TemporaryDirectory() as d:
+            subprocess.run([BIN, "design", str(spec), "--out", d], check=True, capture_output=True)
+            cli = json.loads((pathlib.Path(d) / "design.json").read_text())
+            text = (pathlib.Path(d) / "model.toml").read_text()
+        self.assertEqual(r.to_dict(), cli)
+        self.assertEqual(r.model.to_toml(), text)
+        self.assertGreaterEqual(cli["objective_after"], cli["objective_before"])
+
+    def test_a_refused_spec_raises_value_error(self):
+        with tempfile.TemporaryDirectory() as d:
+            spec = pathlib.Path(d) / "spec.toml"
+            spec.write_text(f"model = {str(ROOT / 'models/human/ecrl_fdp_pdm.toml')!r}\nforces = [\"fdp_index\"]\n")
+            with self.assertRaisesRegex(ValueError, "at least 2"):
+                tendon.design(spec)
+            with self.assertRaisesRegex(ValueError, "must be ≥ 1"):
+                tendon.design(ROOT / "examples" / "design" / "human_coupled.toml", starts=-1)
+
+
 if __name__ == "__main__":
     unittest.main()
