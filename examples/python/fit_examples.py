@@ -2,10 +2,12 @@
 PDM (models/thesis/pdm_anatomical.toml), both toes' torques at 57 postures (Toe1 -30…60° in
 5° steps for Toe2 at -30°, 0° and 60°) with Gaussian noise.
 
-1. The chapter-4 scale. The thesis multiplied its muscle curve by 1.2 so that the model's
-   torques matched the measured ones (§4.3.1). Here the "measured" torques come from a
-   muscle force the model does not know (drawn at random); fitting the muscle force
-   (`load.node0.fy`) recovers it, and its ratio to the model's 100 N is the scale.
+0. The chapter-4 scale, as the thesis found it by hand (×1.2, §4.3.1): the appendix PDM
+   sweep of the illustrative muscle table at a scale drawn at random, with 1 % noise,
+   recovered by SciPy's least_squares over `tendon.thesis_sweep`.
+1. The same in the nonlinear mode: the "measured" torques come from a muscle force the
+   model does not know (drawn at random); fitting the muscle force (`load.node0.fy`)
+   recovers it, and its ratio to the model's 100 N is the scale.
 2. Tendon stiffnesses: Tendon1b's, Tendon2b's and the implant's, drawn at random, recovered
    from the torques alone. The two tendons' are determined to a fraction of a percent; the
    implant's, a stiff strut that hardly deforms, is barely determined by joint torques at
@@ -14,8 +16,8 @@ PDM (models/thesis/pdm_anatomical.toml), both toes' torques at 57 postures (Toe1
     .venv/bin/python -m pip install ./python
     .venv/bin/python examples/python/fit_examples.py [--seed 4] [--check]
 
-With --check it asserts that each fit converged, that every hidden value lies within four
-standard errors of its fitted value, and that the muscle force and the two tendons'
+With --check it asserts that each fit converged, that every hidden value (the thesis-mode
+scale too) lies within four standard errors of its fitted value, and that the muscle force and the two tendons'
 stiffnesses are known to 1 %.
 """
 import argparse
@@ -64,6 +66,22 @@ def main():
     rng = np.random.default_rng(a.seed)
     model = tendon.Model.from_toml(ROOT / "models/thesis/pdm_anatomical.toml")
 
+    # 0. The chapter-4 scale in the thesis mode itself: the appendix PDM sweep of the
+    # illustrative muscle table at a scale drawn at random, with 1 % noise, fitted by SciPy's
+    # least_squares over tendon.thesis_sweep (the near-collinear postures, whose forces
+    # the thesis' own code gives hundreds of times too large, left out).
+    from scipy.optimize import least_squares
+
+    hidden_scale = rng.uniform(1.05, 1.35)
+    clean = tendon.thesis_sweep("pdm", scale=hidden_scale)[:, 3:5]
+    cap = 3 * np.abs(tendon.thesis_muscle("pdm", scale=hidden_scale)[:, 1]).max()  # as tendon.plot.thesis
+    keep = np.all(np.abs(clean) <= cap, axis=1)
+    measured = clean * (1 + 0.01 * rng.standard_normal(clean.shape))
+    sweep_scale = least_squares(lambda s: (tendon.thesis_sweep("pdm", scale=s[0])[:, 3:5] - measured)[keep].ravel(), [1.0], bounds=([0.1], [10.0]))
+    jac = sweep_scale.jac
+    sigma = np.sqrt(np.sum(sweep_scale.fun**2) / (sweep_scale.fun.size - 1) / np.sum(jac**2))
+    print(f"0. the thesis-mode scale of the illustrative table: {keep.sum()} of 300 postures, hidden {hidden_scale:.4f}, fitted {sweep_scale.x[0]:.4f} ± {sigma:.4f}")
+
     force = -100.0 * rng.uniform(1.05, 1.35)  # the model's muscle force is 100 N
     hidden = {"load.node0.fy": force}
     scale = tendon.fit(model, measure(model, hidden, rng), {"load.node0.fy": (-300.0, -50.0)})
@@ -81,6 +99,7 @@ def main():
     report("2. tendon and implant stiffnesses (N per model length unit)", hidden, stiff)
 
     if a.check:
+        assert sweep_scale.success and abs(sweep_scale.x[0] - hidden_scale) <= 4 * sigma, (sweep_scale.x, hidden_scale, sigma)
         check({"load.node0.fy": force}, scale, ["load.node0.fy"])
         check(hidden, stiff, ["element.tendon1b.stiffness", "element.tendon2b.stiffness"])
         print("check: both fits converged; every hidden value within four standard errors of its fit;")
