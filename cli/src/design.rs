@@ -32,16 +32,8 @@ pub fn run(spec_path: &Path, starts: usize, out: &Path) -> Result<(), String> {
     crate::write_atomic(&out.join("model.toml"), d.model_text.as_bytes())?;
     crate::write_atomic(&out.join("design.json"), report.as_bytes())?;
     crate::write_atomic(&out.join("design.svg"), figure.as_bytes())?;
-    for (v, &b) in spec.values.iter().zip(&d.at_bound) {
-        if b {
-            eprintln!(
-                "tendon: warning: {} ended at a bound of {}:{}: the bound is what limits the design",
-                v.id, v.range.lo, v.range.hi
-            );
-        }
-    }
-    if !d.after.feasible(spec.no_slack) {
-        eprintln!("tendon: warning: {}", d.message);
+    for w in &d.warnings {
+        eprintln!("tendon: warning: {w}");
     }
     Ok(())
 }

@@ -204,6 +204,10 @@ fn bad_specifications_are_refused_by_name_and_write_nothing() {
         (format!("{forces}[[value]]\nid = \"a\"\nlo = 0.002\nhi = 0.012\nset = [{{ name = \"node.l1_radial.x\", scale = 0 }}]\n{scenario}"), "scale = 0"),
         (format!("{forces}drawn = [\"element.nope.slack_length\"]\n{value}{scenario}"), "no element with id \"nope\""),
         (format!("{forces}[constraints]\nmax_size = 3\n{value}{scenario}"), "unknown key `max_size`"),
+        (format!("{forces}[constraints]\nmargin = 0.7\n{value}{scenario}"), "margin = 0.7 must be in (0, 0.5)"),
+        (format!("forces = [\"fdp_index\", \"fdp_index\"]\n{value}{scenario}"), "names \"fdp_index\" twice"),
+        (format!("{forces}{value}[[value]]\nid = \"b\"\nlo = 0.002\nhi = 0.012\nset = [\"node.l1_radial.x\"]\n{scenario}"), "node.l1_radial.x is set twice"),
+        (format!("{forces}[[value]]\nid = \"a\"\nlo = -0.1\nhi = 0.2\nset = [\"element.fdp_index.slack_length\"]\n{scenario}"), "at lo = -0.1, element.fdp_index.slack_length = -0.1 is refused"),
     ] {
         let spec = spec_with(&dir, "spec.toml", &body);
         let out = dir.join("never");
@@ -213,4 +217,36 @@ fn bad_specifications_are_refused_by_name_and_write_nothing() {
         assert!(err.contains(says), "{says:?} not in: {err}\n{body}");
         assert!(!out.exists());
     }
+}
+
+/// Designed without a margin, the PDM's level-2 struts run onto the level-1 strut's nodes
+/// (the apex offset of a differential goes to zero, its triangle to collinear): the design
+/// says it sits on a knife edge, names the value, and the model written solves.
+#[test]
+fn a_design_on_a_knife_edge_says_so() {
+    let dir = scratch("design-knife");
+    let spec = root().join("examples/design/human_pdm.toml");
+    let text = std::fs::read_to_string(&spec)
+        .unwrap()
+        .replace(
+            "model = \"../../models/",
+            &format!("model = \"{}/models/", root().display()),
+        )
+        .replace("lo = 0.010 ", "lo = 0.004 ");
+    let wide = dir.join("wide.toml");
+    std::fs::write(&wide, text.replace("[[value]]\nid = \"level1_half_length\"", "[[value]]\nid = \"level1_apex_offset\"\nlo = 0.002\nhi = 0.03\nset = [\"node.l1_radial.x\", \"node.l1_ulnar.x\"]\n\n[[value]]\nid = \"level1_half_length\"")).unwrap();
+    let out = dir.join("out");
+    let o = tendon(&[
+        "design",
+        wide.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("design.json")).unwrap()).unwrap();
+    assert!(!json["fragile"].as_array().unwrap().is_empty(), "{json}");
+    assert!(err.contains("sits on a knife edge"), "{err}");
+    solved_forces(&out.join("model.toml"), &[]);
 }

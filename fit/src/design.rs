@@ -106,6 +106,9 @@ pub struct Spec {
     pub scenarios: Vec<Scenario>,
     pub objective: Objective,
     pub no_slack: bool,
+    /// `[constraints] margin`: the fraction of each range by which the design must stay
+    /// feasible.
+    pub margin: Option<f64>,
 }
 
 /// A design's evaluation.
@@ -131,14 +134,29 @@ impl Evaluation {
 #[derive(Debug, Clone)]
 pub struct Design {
     pub values: Vec<f64>,
-    pub at_bound: Vec<bool>,
+    /// Per value: `Some("lower")` or `Some("upper")` when it ends at that bound.
+    pub at_bound: Vec<Option<&'static str>>,
     pub before: Evaluation,
     pub after: Evaluation,
     pub evaluations: usize,
     pub message: String,
     /// The designed model file's text.
     pub model_text: String,
+    /// What the user should know: values at a bound, a start moved into the bounds, a
+    /// design no better than the model as it is, why no design is feasible, a design on a
+    /// knife edge.
+    pub warnings: Vec<String>,
+    /// The values a margin of whose range away the design is infeasible (`[constraints]
+    /// margin`, else [`MARGIN`]).
+    pub fragile: Vec<usize>,
 }
+
+/// The step, as a fraction of each value's range, by which a design is checked to stay
+/// feasible when `[constraints] margin` does not say: a design that loses its equilibrium
+/// or a tendon's tension 1 % of a range away sits on a knife edge (a strut triangle about
+/// to turn collinear), which no surgeon can place. It is reported (`fragile`); with
+/// `margin` given, the design keeps that margin from every such edge.
+pub const MARGIN: f64 = 1e-2;
 
 fn field<'t>(
     t: &'t toml::Table,
@@ -199,9 +217,9 @@ impl Spec {
         file: &str,
         read_model: impl Fn(&str) -> Result<(String, String), String>,
     ) -> Result<Spec, FitError> {
-        let t: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| FitError(format!("{file}: {}", e.message())))?;
+        let t: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            FitError(format!("{file}: {}", e.to_string().trim_end()))
+        })?;
         for key in t.keys() {
             if ![
                 "model",
@@ -222,7 +240,8 @@ impl Spec {
         let model_path = field(&t, "model", file, "the spec")?
             .as_str()
             .ok_or_else(|| FitError(format!("{file}: model must be a path (a string)")))?;
-        let (raw, model_file) = read_model(model_path).map_err(FitError)?;
+        let (raw, model_file) = read_model(model_path)
+            .map_err(|e| FitError(format!("{file}: model = {model_path:?}: {e}")))?;
         let drawn = match t.get("drawn") {
             Some(v) => strings(v, file, "drawn")?,
             None => Vec::new(),
@@ -230,8 +249,15 @@ impl Spec {
         let names: Vec<&str> = drawn.iter().map(String::as_str).collect();
         let model_text = edit::without(&raw, &model_file, &names)
             .map_err(|e| FitError(format!("{file}: drawn: {e}")))?;
-        let model =
-            Model::parse(&model_text, &model_file, N, E).map_err(|e| FitError(e.to_string()))?;
+        let model = Model::parse(&model_text, &model_file, N, E).map_err(|e| {
+            if drawn.is_empty() {
+                FitError(format!("{file}: model = {model_path:?}: {e}"))
+            } else {
+                FitError(format!(
+                    "{file}: drawn: the model without those fields is refused: {e}"
+                ))
+            }
+        })?;
 
         let forces = strings(field(&t, "forces", file, "the spec")?, file, "forces")?
             .into_iter()
@@ -245,6 +271,11 @@ impl Spec {
                 },
             )
             .collect::<Result<Vec<_>, _>>()?;
+        for (k, (_, id)) in forces.iter().enumerate() {
+            if forces[..k].iter().any(|(_, other)| other == id) {
+                return Err(FitError(format!("{file}: forces names {id:?} twice")));
+            }
+        }
         if forces.len() < 2 {
             return Err(FitError(format!(
                 "{file}: forces names {} elements; evenness needs at least 2",
@@ -261,27 +292,35 @@ impl Spec {
                 )))
             }
         };
-        let no_slack = match t.get("constraints") {
-            None => false,
+        let (no_slack, margin) = match t.get("constraints") {
+            None => (false, None),
             Some(c) => {
                 let c = c
                     .as_table()
                     .ok_or_else(|| FitError(format!("{file}: constraints must be a table")))?;
-                for key in c.keys() {
-                    if key != "no_slack" {
-                        return Err(FitError(format!("{file}: constraints: unknown key `{key}` (expected no_slack; bound implant sizes with the values' ranges)")));
-                    }
-                }
-                c.get("no_slack").map_or(Ok(false), |v| {
+                only(c, &["no_slack", "margin"], file, "constraints")?;
+                let no_slack = c.get("no_slack").map_or(Ok(false), |v| {
                     v.as_bool().ok_or_else(|| {
                         FitError(format!(
                             "{file}: constraints.no_slack must be true or false"
                         ))
                     })
-                })?
+                })?;
+                let margin = c
+                    .get("margin")
+                    .map(|v| float(v, file, "constraints.margin"))
+                    .transpose()?;
+                if let Some(m) = margin {
+                    if !(m > 0.0 && m < 0.5) {
+                        return Err(FitError(format!(
+                            "{file}: constraints.margin = {} must be in (0, 0.5): a fraction of each value's range",
+                            tendon_core::error::Shown(m)
+                        )));
+                    }
+                }
+                (no_slack, margin)
             }
         };
-
         let tables = |key: &str| -> Result<Vec<&toml::Table>, FitError> {
             t.get(key)
                 .ok_or_else(|| FitError(format!("{file}: no [[{key}]]")))?
@@ -348,9 +387,38 @@ impl Spec {
             if set.is_empty() {
                 return Err(FitError(format!("{file}: {what}.set names no model value")));
             }
-            for (name, _, _) in &set {
+            for (k, (name, scale, offset)) in set.iter().enumerate() {
                 edit::value_of(&model_text, &model_file, name)
                     .map_err(|e| FitError(format!("{file}: {what}: {e}")))?;
+                let twice = set[..k].iter().any(|(n, ..)| n == name)
+                    || values
+                        .iter()
+                        .any(|d: &DesignValue| d.set.iter().any(|(n, ..)| n == name));
+                if twice {
+                    return Err(FitError(format!("{file}: {what}: {name} is set twice (by one value or two): one value per model number")));
+                }
+                // Either end of the range must give a number the model file may hold in
+                // that field (a length > 0); a geometry the other values, at their own
+                // values, make invalid there (a strut turned collinear) is the design's
+                // to avoid, not the spec's error.
+                let field = name.rsplit('.').next().unwrap_or(name);
+                for (end, v) in [("lo", range.lo), ("hi", range.hi)] {
+                    let x = scale * v + offset;
+                    if let Err(e) =
+                        edit::with_values(&model_text, &model_file, &[(name.as_str(), x)], N, E)
+                    {
+                        let about_field = e.message.contains(&format!(".{field} ="))
+                            || e.message.contains(&format!(" {field} "));
+                        if about_field {
+                            return Err(FitError(format!(
+                                "{file}: {what}: at {end} = {}, {name} = {} is refused: {}",
+                                tendon_core::error::Shown(v),
+                                tendon_core::error::Shown(x),
+                                e.message
+                            )));
+                        }
+                    }
+                }
             }
             if values.iter().any(|d: &DesignValue| d.id == id) {
                 return Err(FitError(format!("{file}: two values with id {id:?}")));
@@ -407,6 +475,7 @@ impl Spec {
             scenarios,
             objective,
             no_slack,
+            margin,
         })
     }
 
@@ -424,18 +493,28 @@ impl Spec {
     }
 
     /// The model's own values of the design values (the first name each sets; the middle
-    /// of the range where the file leaves it to a default).
-    fn own(&self) -> Result<Vec<f64>, FitError> {
+    /// of the range where the file leaves it to a default), moved into the bounds with a
+    /// warning.
+    fn own(&self, warnings: &mut Vec<String>) -> Result<Vec<f64>, FitError> {
         self.values
             .iter()
             .map(|d| {
                 let (name, scale, offset) = &d.set[0];
                 let v = edit::value_of(&self.model_text, &self.model_file, name)
                     .map_err(|e| FitError(e.to_string()))?;
-                Ok(
-                    v.map_or((d.range.lo + d.range.hi) / 2.0, |v| (v - offset) / scale)
-                        .clamp(d.range.lo, d.range.hi),
-                )
+                let own = v.map_or((d.range.lo + d.range.hi) / 2.0, |v| (v - offset) / scale);
+                let inside = own.clamp(d.range.lo, d.range.hi);
+                if inside != own {
+                    warnings.push(format!(
+                        "{}: the model's value {} is outside {}:{}; the first start is {}",
+                        d.id,
+                        tendon_core::error::Shown(own),
+                        tendon_core::error::Shown(d.range.lo),
+                        tendon_core::error::Shown(d.range.hi),
+                        tendon_core::error::Shown(inside)
+                    ));
+                }
+                Ok(inside)
             })
             .collect()
     }
@@ -502,12 +581,40 @@ struct Cost<'s, const N: usize, const E: usize> {
 }
 
 impl<const N: usize, const E: usize> Cost<'_, N, E> {
-    fn at(&self, v: &[f64]) -> f64 {
+    fn feasible_cost(&self, v: &[f64]) -> Option<f64> {
         self.evaluations.set(self.evaluations.get() + 1);
         match self.spec.evaluate::<N, E>(v) {
             Ok((e, _)) if e.feasible(self.spec.no_slack) => {
-                self.spec.objective.cost(e.objective.unwrap_or(0.0))
+                Some(self.spec.objective.cost(e.objective.unwrap_or(0.0)))
             }
+            _ => None,
+        }
+    }
+
+    /// The values a `margin` of whose range away, on either side, the design is
+    /// infeasible (none: the design is robust).
+    fn fragile(&self, v: &[f64], margin: f64) -> Vec<usize> {
+        (0..v.len())
+            .filter(|&i| {
+                let d = &self.spec.values[i];
+                [-1.0, 1.0].iter().any(|side| {
+                    let mut w = v.to_vec();
+                    w[i] = (v[i] + side * margin * (d.range.hi - d.range.lo))
+                        .clamp(d.range.lo, d.range.hi);
+                    self.feasible_cost(&w).is_none()
+                })
+            })
+            .collect()
+    }
+
+    fn at(&self, v: &[f64]) -> f64 {
+        self.evaluations.set(self.evaluations.get() + 1);
+        match self.spec.evaluate::<N, E>(v) {
+            Ok((e, _)) if e.feasible(self.spec.no_slack) => match self.spec.margin {
+                // A design that must keep a margin and does not is as good as infeasible.
+                Some(m) if !self.fragile(v, m).is_empty() => 9.0,
+                _ => self.spec.objective.cost(e.objective.unwrap_or(0.0)),
+            },
             Ok((e, _)) => 10.0 + e.slack.iter().flatten().filter(|&&s| s).count() as f64,
             Err(_) => 100.0,
         }
@@ -531,7 +638,9 @@ impl<const N: usize, const E: usize> CostFunction for Cost<'_, N, E> {
 }
 
 /// The design of `spec` from `starts` starts, at most `iterations` Nelder–Mead iterations
-/// each.
+/// each, every start restarted from its best point with a fresh simplex until a restart
+/// no longer improves it (at most five times: Nelder–Mead can stall on a simplex that has
+/// collapsed, and a restart is the standard remedy).
 pub fn design<const N: usize, const E: usize>(
     spec: &Spec,
     starts: usize,
@@ -540,12 +649,26 @@ pub fn design<const N: usize, const E: usize>(
     if starts == 0 {
         return Err(FitError("starts must be at least 1".into()));
     }
-    let own = spec.own()?;
+    if starts > crate::MAX_STARTS {
+        return Err(FitError(format!(
+            "starts = {starts} is more than {}",
+            crate::MAX_STARTS
+        )));
+    }
+    let mut warnings = Vec::new();
+    let own = spec.own(&mut warnings)?;
     // Before: the model file as it is (its own values may lie outside the ranges).
     let (before, _) = spec.evaluate_changes::<N, E>(&[])?;
     let evaluations = Cell::new(1);
     let n = spec.values.len();
     let mut best: Option<(f64, Vec<f64>, String)> = None;
+    let to_values = |theta: &[f64]| -> Vec<f64> {
+        spec.values
+            .iter()
+            .zip(theta)
+            .map(|(d, &t)| d.range.value(t))
+            .collect()
+    };
     for k in 0..starts {
         let start: Vec<f64> = if k == 0 {
             own.clone()
@@ -558,69 +681,159 @@ pub fn design<const N: usize, const E: usize>(
                 })
                 .collect()
         };
-        let theta0: Vec<f64> = spec
+        let mut theta: Vec<f64> = spec
             .values
             .iter()
             .zip(&start)
             .map(|(d, &v)| d.range.theta(v))
             .collect();
-        // The initial simplex: the start and a step of 0.4 rad in each variable (towards
-        // the middle of its range, so no vertex starts pinned at a bound).
-        let mut simplex = vec![theta0.clone()];
-        for i in 0..n {
-            let mut t = theta0.clone();
-            t[i] += if t[i] > 0.0 { -0.4 } else { 0.4 };
-            simplex.push(t);
+        let mut cost_here = f64::INFINITY;
+        let mut why = String::new();
+        for restart in 0..3 {
+            // The simplex: the point and a step in each variable (0.4 rad at first, then
+            // 0.1: a restart looks near), towards the middle of its range.
+            let step = if restart == 0 { 0.4 } else { 0.1 };
+            let mut simplex = vec![theta.clone()];
+            for i in 0..n {
+                let mut t = theta.clone();
+                t[i] += if t[i] > 0.0 { -step } else { step };
+                simplex.push(t);
+            }
+            let solver = NelderMead::new(simplex)
+                .with_sd_tolerance(1e-8)
+                .map_err(|e| FitError(e.to_string()))?;
+            let cost = Cost::<N, E> {
+                spec,
+                evaluations: &evaluations,
+            };
+            let result = Executor::new(cost, solver)
+                .configure(|state| state.max_iters(iterations))
+                .run()
+                .map_err(|e| FitError(format!("the optimiser failed: {e}")))?;
+            let state = result.state();
+            let Some(t) = state.get_best_param() else {
+                break;
+            };
+            let c = state.get_best_cost();
+            why = match state.get_termination_reason() {
+                Some(argmin::core::TerminationReason::SolverConverged) => {
+                    format!(
+                        "converged (the simplex shrank below its tolerance; {} restarts)",
+                        restart
+                    )
+                }
+                Some(argmin::core::TerminationReason::MaxItersReached) => {
+                    format!("stopped at the iteration limit ({iterations} per run)")
+                }
+                Some(r) => format!("stopped: {r:?}"),
+                None => "stopped".into(),
+            };
+            let improved = c < cost_here - 1e-5 * c.abs().max(1e-12);
+            if c <= cost_here {
+                (theta, cost_here) = (t.clone(), c);
+            }
+            if !improved {
+                break;
+            }
         }
-        let solver = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-10)
-            .map_err(|e| FitError(e.to_string()))?;
-        let cost = Cost::<N, E> {
-            spec,
-            evaluations: &evaluations,
-        };
-        let result = Executor::new(cost, solver)
-            .configure(|state| state.max_iters(iterations))
-            .run()
-            .map_err(|e| FitError(format!("the optimiser failed: {e}")))?;
-        let state = result.state();
-        let Some(theta) = state.get_best_param() else {
-            continue;
-        };
-        let values: Vec<f64> = spec
-            .values
-            .iter()
-            .zip(theta)
-            .map(|(d, &t)| d.range.value(t))
-            .collect();
-        let c = state.get_best_cost();
-        let why = match state.get_termination_reason() {
-            Some(argmin::core::TerminationReason::SolverConverged) => {
-                "converged (the simplex shrank below its tolerance)".to_string()
-            }
-            Some(argmin::core::TerminationReason::MaxItersReached) => {
-                format!("stopped at the iteration limit ({iterations} per start)")
-            }
-            Some(r) => format!("stopped: {r:?}"),
-            None => "stopped".into(),
-        };
-        if best.as_ref().is_none_or(|b| c < b.0) {
-            best = Some((c, values, why));
+        let values = to_values(&theta);
+        if best.as_ref().is_none_or(|b| cost_here < b.0) {
+            best = Some((cost_here, values, why));
         }
     }
     let (_, values, why) = best.ok_or_else(|| FitError("no start gave a design".into()))?;
     let (after, model_text) = spec.evaluate::<N, E>(&values)?;
-    let at_bound = spec
+    let at_bound: Vec<Option<&'static str>> = spec
         .values
         .iter()
         .zip(&values)
-        .map(|(d, &v)| (v - d.range.lo).min(d.range.hi - v) <= 1e-6 * (d.range.hi - d.range.lo))
+        .map(|(d, &v)| {
+            let tol = 1e-6 * (d.range.hi - d.range.lo);
+            if v - d.range.lo <= tol {
+                Some("lower")
+            } else if d.range.hi - v <= tol {
+                Some("upper")
+            } else {
+                None
+            }
+        })
         .collect();
-    let message = if after.feasible(spec.no_slack) {
+    for (d, b) in spec.values.iter().zip(&at_bound) {
+        if let Some(side) = b {
+            let bound = if *side == "lower" {
+                d.range.lo
+            } else {
+                d.range.hi
+            };
+            warnings.push(format!(
+                "{} ended at its {side} bound {}: the bound, not the mechanics, limits the design there",
+                d.id,
+                tendon_core::error::Shown(bound)
+            ));
+        }
+    }
+    let feasible = after.feasible(spec.no_slack);
+    let margin = spec.margin.unwrap_or(MARGIN);
+    let fragile = if feasible {
+        Cost::<N, E> {
+            spec,
+            evaluations: &evaluations,
+        }
+        .fragile(&values, margin)
+    } else {
+        Vec::new()
+    };
+    if !fragile.is_empty() {
+        let ids: Vec<&str> = fragile
+            .iter()
+            .map(|&i| spec.values[i].id.as_str())
+            .collect();
+        warnings.push(format!(
+            "the design is infeasible {} % of a range away in {}: it sits on a knife edge (a strut triangle about to turn collinear, a tendon about to go slack); `[constraints] margin = {}` designs away from it",
+            margin * 100.0,
+            ids.join(", "),
+            margin
+        ));
+    }
+    let message = if feasible {
         format!("Nelder–Mead: {why}")
     } else {
-        format!("no feasible design found (Nelder–Mead: {why}); the values reported are the least infeasible")
+        let reason = match (
+            &after.failure,
+            after.slack.iter().flatten().filter(|&&s| s).count(),
+        ) {
+            (Some(f), _) => f.clone(),
+            (None, k) if k > 0 => format!("{k} chosen tendon-scenario pairs slack"),
+            _ => "a scenario carries no force".to_string(),
+        };
+        format!("no feasible design found (Nelder–Mead: {why}); the values reported are the least infeasible: {reason}")
     };
+    if !feasible {
+        warnings.push(message.clone());
+    }
+    if let (Some(b), Some(a)) = (before.objective, after.objective) {
+        let worse = match spec.objective {
+            Objective::WorstRatio => a < b,
+            Objective::ShareSpread => a > b,
+        };
+        if worse && feasible {
+            warnings.push(format!(
+                "the design ({}) is worse than the model as it is ({}): the model's own values lie outside the bounds, or are infeasible",
+                tendon_core::error::Shown(a),
+                tendon_core::error::Shown(b)
+            ));
+        }
+    }
+    let header = format!(
+        "# Designed by `tendon design` ({}): {}. Comments below describe the model before the design.\n",
+        spec.objective.name(),
+        spec.values
+            .iter()
+            .zip(&values)
+            .map(|(d, v)| format!("{} = {}", d.id, tendon_core::error::Shown(*v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     Ok(Design {
         values,
         at_bound,
@@ -628,7 +841,9 @@ pub fn design<const N: usize, const E: usize>(
         after,
         evaluations: evaluations.get(),
         message,
-        model_text,
+        model_text: header + &model_text,
+        warnings,
+        fragile,
     })
 }
 
@@ -663,7 +878,7 @@ impl Design {
             .values
             .iter()
             .zip(&d.at_bound)
-            .filter(|(_, b)| **b)
+            .filter(|(_, b)| b.is_some())
             .map(|(v, _)| v.id.as_str())
             .collect();
         let scenarios: Vec<Value> = spec
@@ -701,6 +916,9 @@ impl Design {
             "scenarios": scenarios,
             "evaluations": d.evaluations,
             "message": d.message,
+            "failure": d.after.failure,
+            "fragile": d.fragile.iter().map(|&i| spec.values[i].id.as_str()).collect::<Vec<_>>(),
+            "warnings": d.warnings,
         })
     }
 }

@@ -372,6 +372,13 @@ pub fn fit<const N: usize, const E: usize>(
         .collect();
     let (_, model_text) =
         edit::with_values(text, file, &changes, N, E).map_err(|e| FitError(e.to_string()))?;
+    // The file keeps its comments; the first line says which numbers the fit set.
+    let model_text = format!(
+        "# Fitted by `tendon fit` to {} measured values (rms residual {:.3e}): {}. Comments below describe the model before the fit.\n{model_text}",
+        data.measurements().len(),
+        (ssr / data.measurements().len() as f64).sqrt(),
+        changes.iter().map(|(n, v)| format!("{n} = {}", Shown(*v))).collect::<Vec<_>>().join(", ")
+    );
     Ok(Fit {
         values,
         standard_errors,

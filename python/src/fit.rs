@@ -263,6 +263,11 @@ pub fn design(py: Python<'_>, spec: PathBuf, starts: i64) -> PyResult<DesignResu
     let starts = usize::try_from(starts)
         .map_err(|_| value_error(format!("starts = {starts} must be ≥ 1")))?;
     let file = spec.display().to_string();
+    if !spec.is_file() {
+        return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+            "{file}: no such file"
+        )));
+    }
     let text = tendon_model::read_text_file(&spec, &file).map_err(value_error)?;
     let folder = spec.parent().map(PathBuf::from).unwrap_or_default();
     let spec = tendon_fit::design::Spec::parse::<MAX_NODES, MAX_ELEMENTS>(&text, &file, |m| {
@@ -283,6 +288,16 @@ pub fn design(py: Python<'_>, spec: PathBuf, starts: i64) -> PyResult<DesignResu
     )?;
     Ok(DesignResult {
         json,
+        values: spec
+            .values
+            .iter()
+            .map(|v| v.id.clone())
+            .zip(d.values.iter().copied())
+            .collect(),
+        objective_before: d.before.objective,
+        objective_after: d.after.objective,
+        feasible: d.after.feasible(spec.no_slack),
+        warnings: d.warnings.clone(),
         model: Py::new(py, model)?,
     })
 }
@@ -292,6 +307,11 @@ pub fn design(py: Python<'_>, spec: PathBuf, starts: i64) -> PyResult<DesignResu
 pub struct DesignResult {
     /// `design.json`'s text.
     json: String,
+    values: Vec<(String, f64)>,
+    objective_before: Option<f64>,
+    objective_after: Option<f64>,
+    feasible: bool,
+    warnings: Vec<String>,
     model: Py<Model>,
 }
 
@@ -311,7 +331,48 @@ impl DesignResult {
         self.model.clone_ref(py)
     }
 
+    /// The designed values: dict id → value.
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in &self.values {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// The objective of the model as it is (`None`: a scenario without equilibrium).
+    #[getter]
+    fn objective_before(&self) -> Option<f64> {
+        self.objective_before
+    }
+
+    /// The objective of the designed model.
+    #[getter]
+    fn objective_after(&self) -> Option<f64> {
+        self.objective_after
+    }
+
+    /// Whether the designed model meets the constraints in every scenario.
+    #[getter]
+    fn feasible(&self) -> bool {
+        self.feasible
+    }
+
+    /// What to know: values at a bound, starts moved into the bounds, a design no better
+    /// than the model as it is, why no design is feasible (the CLI prints them).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
     fn __repr__(&self) -> String {
-        "tendon.DesignResult (to_dict() for the numbers)".to_string()
+        format!(
+            "tendon.DesignResult(objective {:?} → {:?}, feasible={}, {} warnings)",
+            self.objective_before,
+            self.objective_after,
+            if self.feasible { "True" } else { "False" },
+            self.warnings.len()
+        )
     }
 }
