@@ -96,7 +96,7 @@ echo "== the fitting examples (hidden values recovered within their standard err
 echo "== fuzz targets: the regression inputs, then 60 s each from the committed corpus (FUZZING.md)"
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked --quiet cargo-fuzz
 export RUSTC_BOOTSTRAP=1  # cargo fuzz's sanitizer flags on the stable toolchain
-for t in model_file solver capi fmu; do
+for t in model_file solver capi fmu calibration; do
   mkdir -p "target/fuzz-corpus/$t"
   cp -r "fuzz/seeds/$t/." "target/fuzz-corpus/$t/" 2>/dev/null || true
   if [ -d "fuzz/regressions/$t" ]; then
