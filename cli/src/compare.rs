@@ -169,6 +169,7 @@ fn share_plot(rows: &[Row]) -> String {
         x_label: "Toe1 MTP angle (deg)".into(),
         y_label: "Toe1 force / (Toe1 force + Toe2 force)".into(),
         x_ticks: toe1_ticks(),
+        x_tick_labels: Vec::new(),
         series: series_by_posture(rows, Row::share_toe1, slack_marks),
         bands: Vec::new(),
     }
@@ -184,6 +185,7 @@ fn torque_plot_svg(rows: &[Row], unit: &str) -> String {
         x_label: "Toe1 MTP angle (deg)".into(),
         y_label: format!("Toe1 torque ({unit}, in the joint's action)"),
         x_ticks: toe1_ticks(),
+        x_tick_labels: Vec::new(),
         series: series_by_posture(rows, |r| r.torque[0], slack_marks),
         bands: Vec::new(),
     }

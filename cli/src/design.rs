@@ -40,13 +40,39 @@ pub fn run(spec_path: &Path, starts: usize, out: &Path) -> Result<(), String> {
 
 /// Each scenario's forces over the chosen elements (1 … n), before (dashed) and after.
 fn figure(spec: &Spec, before: &Evaluation, after: &Evaluation) -> String {
+    // The scenario that sets the objective after the design: the least even one.
+    let unevenness = |f: &Vec<f64>| {
+        let (lo, hi) = f
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        let sum: f64 = f.iter().sum();
+        if spec.objective_name() == "worst_ratio" {
+            -(lo / hi)
+        } else {
+            (hi - lo) / sum
+        }
+    };
+    let worst = after
+        .forces
+        .iter()
+        .enumerate()
+        .max_by(|a, b| unevenness(a.1).total_cmp(&unevenness(b.1)))
+        .map(|(k, _)| k);
     let mut series = Vec::new();
     for (k, s) in spec.scenarios.iter().enumerate() {
         let color = svg::COLORS[k % svg::COLORS.len()];
         for (e, tag, dashed) in [(before, "before", true), (after, "after", false)] {
             if let Some(f) = e.forces.get(k) {
                 series.push(svg::Series {
-                    label: format!("{}, {tag}", s.name),
+                    label: format!(
+                        "{}, {tag}{}",
+                        s.name,
+                        if !dashed && worst == Some(k) {
+                            " (the worst)"
+                        } else {
+                            ""
+                        }
+                    ),
                     color,
                     dashed,
                     line: true,
@@ -61,12 +87,6 @@ fn figure(spec: &Spec, before: &Evaluation, after: &Evaluation) -> String {
             }
         }
     }
-    let ids: Vec<String> = spec
-        .forces
-        .iter()
-        .enumerate()
-        .map(|(i, (_, id))| format!("{} {id}", i + 1))
-        .collect();
     let show = |o: Option<f64>| o.map_or("none".to_string(), |v| format!("{v:.4}"));
     svg::Plot {
         title: format!(
@@ -75,9 +95,10 @@ fn figure(spec: &Spec, before: &Evaluation, after: &Evaluation) -> String {
             show(before.objective),
             show(after.objective)
         ),
-        x_label: format!("tendon: {}", ids.join(", ")),
+        x_label: "tendon".into(),
         y_label: "tendon force (N)".into(),
         x_ticks: (1..=spec.forces.len()).map(|i| i as f64).collect(),
+        x_tick_labels: spec.forces.iter().map(|(_, id)| id.clone()).collect(),
         series,
         bands: Vec::new(),
     }

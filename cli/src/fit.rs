@@ -190,6 +190,7 @@ fn figure(model: &Model, data: &Data, fit: &Fit, kind: &str) -> String {
         x_label,
         y_label: y_label.into(),
         x_ticks: Vec::new(),
+        x_tick_labels: Vec::new(),
         series,
         bands: Vec::new(),
     }

@@ -208,6 +208,7 @@ pub fn run(
             x_label: "closing angle of the free fingers, MCP (deg)".into(),
             y_label: "tendon force (N)".into(),
             x_ticks: ticks,
+            x_tick_labels: Vec::new(),
             series,
             bands: Vec::new(),
         }

@@ -384,6 +384,7 @@ fn thesis_plot(
         x_label: "Toe1 MTP angle (deg)".into(),
         y_label: "Toe1 resultant force (muscle-table units; the thesis' mN·m)".into(),
         x_ticks: vec![-30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0],
+        x_tick_labels: Vec::new(),
         series,
         bands,
     }

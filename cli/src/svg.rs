@@ -70,6 +70,8 @@ pub struct Plot {
     pub y_label: String,
     /// Where to mark the x axis (empty: round numbers over the data's range).
     pub x_ticks: Vec<f64>,
+    /// Names for the marks of `x_ticks`, in order (empty: their numbers).
+    pub x_tick_labels: Vec<String>,
     pub series: Vec<Series>,
     pub bands: Vec<Band>,
 }
@@ -312,8 +314,12 @@ impl Plot {
         } else {
             self.x_ticks.clone()
         };
-        for &t in &x_ticks {
+        for (k, &t) in x_ticks.iter().enumerate() {
             let px = sx(t);
+            let label = self
+                .x_tick_labels
+                .get(k)
+                .map_or_else(|| fmt_tick(t), |l| escape(l));
             let _ = writeln!(
                 s,
                 r##"<line x1="{px:.2}" x2="{px:.2}" y1="{mt}" y2="{}" stroke="#e0e0e0"/>"##,
@@ -321,9 +327,8 @@ impl Plot {
             );
             let _ = writeln!(
                 s,
-                r#"<text x="{px:.2}" y="{}" text-anchor="middle">{}</text>"#,
+                r#"<text x="{px:.2}" y="{}" text-anchor="middle">{label}</text>"#,
                 mt + ph + 18.0,
-                fmt_tick(t)
             );
         }
         let _ = writeln!(
@@ -491,6 +496,7 @@ mod tests {
             x_label: "x".into(),
             y_label: "y".into(),
             x_ticks: vec![0.0, 4.0],
+            x_tick_labels: Vec::new(),
             series: vec![series(
                 "a",
                 vec![
@@ -524,6 +530,7 @@ mod tests {
             x_label: "x".into(),
             y_label: "y".into(),
             x_ticks: vec![],
+            x_tick_labels: Vec::new(),
             series: vec![series("a", a), series("b", b), series("c", c)],
             bands: vec![],
         }

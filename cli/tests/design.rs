@@ -99,6 +99,26 @@ fn the_claimed_objectives_are_what_tendon_solve_gives() {
     ] {
         let dir = scratch(&format!("design-{spec}"));
         let json = design(&root().join("examples/design").join(spec), &dir);
+        let fig = read_figure(&std::fs::read_to_string(dir.join("design.svg")).unwrap());
+        fig.check_layout(spec); // before and after may coincide for a tendon
+        assert_eq!(
+            fig.legend.len(),
+            10,
+            "{spec}: five scenarios, before and after"
+        );
+        assert_eq!(
+            fig.legend
+                .values()
+                .filter(|l| l.ends_with("(the worst)"))
+                .count(),
+            1
+        );
+        for f in FINGERS {
+            assert!(
+                fig.texts.iter().any(|t| *t == format!("fdp_{f}")),
+                "{spec}: tick fdp_{f}"
+            );
+        }
         let before = solved_forces(&root().join("models/human").join(model), &[]);
         let after = solved_forces(&dir.join("model.toml"), &[]);
         let claimed = |k: &str| json[k].as_f64().unwrap();
