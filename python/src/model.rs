@@ -220,6 +220,13 @@ impl Model {
             .collect()
     }
 
+    /// Metres per model length unit (`[units] length`), or `None` when the file gives none:
+    /// torques are then N times the model's length unit, not N·m.
+    #[getter]
+    fn length_unit_m(&self) -> Option<f64> {
+        self.model.length_unit_m
+    }
+
     /// The model file's text (with any `with_values` changes made in it).
     fn to_toml(&self) -> String {
         self.text.clone()

@@ -16,8 +16,6 @@ Joints are given by id or by index; angles are in degrees on the axes and in rad
 models, as everywhere in ``tendon``.
 """
 
-import re
-
 import numpy as np
 
 from ._tendon import Model, thesis_muscle, thesis_sweep
@@ -210,11 +208,7 @@ def torque_angle(
 
 def _torque_unit(model):
     """N·m for a model with `[units] length`; else N × its length unit (docs/python.md)."""
-    text = model.to_toml()
-    units = re.search(r"^\s*\[units\](.*?)(^\s*\[|\Z)", text, re.M | re.S)
-    if units and re.search(r"^\s*length\s*=", units.group(1), re.M):
-        return "N·m"
-    return "N × model length unit"
+    return "N·m" if model.length_unit_m is not None else "N × model length unit"
 
 
 def _step_count(step_deg, span, what):

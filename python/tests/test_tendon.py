@@ -81,6 +81,8 @@ class SolveAgreesWithTheCommandLine(unittest.TestCase):
         np.testing.assert_array_equal(s.lengths, [e["length"] for e in d["elements"]])
         np.testing.assert_array_equal(s.slack, [e["slack"] for e in d["elements"]])
         self.assertEqual(s.reactions, {r["node"]: (r["fx"], r["fy"]) for r in d["reactions"]})
+        self.assertEqual(m.length_unit_m, 0.02326349359983242)  # the file's [units] length
+        self.assertIsNone(tendon.Model.from_toml(ROOT / "models/thesis/pdm.toml").length_unit_m)
         self.assertEqual(s.torques, {t["joint"]: t["torque"] for t in d["torques"]})
         # Converged means balanced: at every free node the element forces and the load sum
         # to zero (re-derived from the positions and forces, not from the solver's residual).
