@@ -53,23 +53,23 @@
 // checks for (the double-precision build of the full capacity; define `TENDON_SINGLE`
 // and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 // mismatch is refused at init, never overrun).
-#define TENDON_STORAGE_SIZE 16704
+#define TENDON_STORAGE_SIZE 16960
 #endif
 
 #if (defined(TENDON_SINGLE) && !defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the single-precision build of the full capacity).
-#define TENDON_STORAGE_SIZE 9600
+#define TENDON_STORAGE_SIZE 9728
 #endif
 
 #if (!defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the double-precision build of the small capacity).
-#define TENDON_STORAGE_SIZE 6976
+#define TENDON_STORAGE_SIZE 7040
 #endif
 
 #if (defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the single-precision build of the small capacity: a
 // small MCU's).
-#define TENDON_STORAGE_SIZE 4288
+#define TENDON_STORAGE_SIZE 4352
 #endif
 
 // Alignment the storage must have.
@@ -154,7 +154,7 @@ typedef struct tendon_simulator tendon_simulator;
 
 // Settings fixed at initialisation. `tendon_default_settings` fills the defaults.
 typedef struct tendon_settings {
-  // 1: fiber length as a state with the force–velocity curve (backward Euler); 0:
+  // 1: fiber length as a state with the force–velocity curve (BDF2 with sub-steps, docs/muscle-and-simulator.md); 0:
   // isometric fibers at every step. A byte (not a C `bool`, which may not hold other
   // values): any other value is refused with `TENDON_OUT_OF_RANGE`.
   uint8_t force_velocity;
@@ -171,6 +171,11 @@ typedef struct tendon_settings {
   double fes_frequency_constant;
   // Newton iterations at most per equilibrium.
   uint32_t max_iterations;
+  // Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
+  // (default 16): the fiber sub-steps that keep the muscle force accurate at a
+  // stimulator's 20–50 ms period (docs/muscle-and-simulator.md). A step's worst case is
+  // this many solves; 1 is one BDF2 step per call.
+  uint32_t max_fiber_substeps;
 } tendon_settings;
 
 // Sizes of the loaded network.

@@ -54,17 +54,17 @@ pub const TENDON_MAX_JOINTS: usize = 2;
 /// and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 /// mismatch is refused at init, never overrun).
 #[cfg(all(not(feature = "single"), not(feature = "small")))]
-pub const TENDON_STORAGE_SIZE: usize = 16704;
+pub const TENDON_STORAGE_SIZE: usize = 16960;
 /// Bytes of caller-provided storage (the single-precision build of the full capacity).
 #[cfg(all(feature = "single", not(feature = "small")))]
-pub const TENDON_STORAGE_SIZE: usize = 9600;
+pub const TENDON_STORAGE_SIZE: usize = 9728;
 /// Bytes of caller-provided storage (the double-precision build of the small capacity).
 #[cfg(all(not(feature = "single"), feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 6976;
+pub const TENDON_STORAGE_SIZE: usize = 7040;
 /// Bytes of caller-provided storage (the single-precision build of the small capacity: a
 /// small MCU's).
 #[cfg(all(feature = "single", feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 4288;
+pub const TENDON_STORAGE_SIZE: usize = 4352;
 /// Alignment the storage must have.
 pub const TENDON_STORAGE_ALIGN: usize = 8;
 
@@ -163,7 +163,7 @@ pub struct tendon_simulator {
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct tendon_settings {
-    /// 1: fiber length as a state with the force–velocity curve (backward Euler); 0:
+    /// 1: fiber length as a state with the force–velocity curve (BDF2 with sub-steps, docs/muscle-and-simulator.md); 0:
     /// isometric fibers at every step. A byte (not a C `bool`, which may not hold other
     /// values): any other value is refused with `TENDON_OUT_OF_RANGE`.
     pub force_velocity: u8,
@@ -180,6 +180,11 @@ pub struct tendon_settings {
     pub fes_frequency_constant: f64,
     /// Newton iterations at most per equilibrium.
     pub max_iterations: u32,
+    /// Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
+    /// (default 16): the fiber sub-steps that keep the muscle force accurate at a
+    /// stimulator's 20–50 ms period (docs/muscle-and-simulator.md). A step's worst case is
+    /// this many solves; 1 is one BDF2 step per call.
+    pub max_fiber_substeps: u32,
 }
 
 /// Sizes of the loaded network.
@@ -588,6 +593,7 @@ fn defaults() -> tendon_settings {
         fes_saturation_charge: d.fes.saturation_charge,
         fes_frequency_constant: d.fes.frequency_constant,
         max_iterations: d.solver.max_iterations as u32,
+        max_fiber_substeps: d.fiber_substeps.max_count,
     }
 }
 
@@ -599,6 +605,7 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSett
         ..SimulatorSettings::default()
     };
     out.solver.max_iterations = s.max_iterations as usize;
+    out.fiber_substeps.max_count = s.max_fiber_substeps;
     out.activation.activation_time_constant = narrow(
         "settings.activation_time_constant",
         s.activation_time_constant,
@@ -725,6 +732,7 @@ fn built(e: Error) -> Refusal {
         "threshold_charge" => "settings.fes_threshold_charge",
         "saturation_charge" => "settings.fes_saturation_charge",
         "frequency_constant" => "settings.fes_frequency_constant",
+        "max_fiber_substeps" => "settings.max_fiber_substeps",
         other => other,
     };
     match e {

@@ -8,6 +8,9 @@ use crate::error::Error;
 use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
 use crate::real::Real;
 
+/// The positions of a network's held nodes, by node (`None` for a free node).
+pub type HeldPositions<T, const N: usize> = [Option<[T; 2]>; N];
+
 /// A network node. Fixed nodes (toe tips, muscle origins) do not move; their reactions
 /// are the forces the network exerts on the world.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -642,12 +645,15 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 limit: self.element_count,
             });
         }
-        if let FiberMotion::BackwardEuler {
-            previous_fiber_length,
-            dt,
+        if let FiberMotion::Implicit {
+            anchor_length,
+            step: dt,
         } = m
         {
-            for (field, v) in [("dt", dt), ("previous fiber length", previous_fiber_length)] {
+            for (field, v) in [
+                ("fiber step (s)", dt),
+                ("fiber anchor length", anchor_length),
+            ] {
                 if !v.is_finite() || !(v > T::ZERO) {
                     return Err(Error::OutOfRange {
                         field,
@@ -693,6 +699,28 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         {
             (*activation, *motion) = drive;
         }
+    }
+
+    /// The position of every held node (`None` for free nodes and beyond the network):
+    /// the posture, as [`Network::set_held_positions`] puts it back.
+    pub(crate) fn held_positions(&self) -> HeldPositions<T, N> {
+        let mut held = [None; N];
+        for (h, n) in held.iter_mut().zip(self.nodes()) {
+            if n.fixed {
+                *h = Some([n.x, n.y]);
+            }
+        }
+        held
+    }
+
+    /// Moves every held node to its position in `held` (free nodes are left alone).
+    pub(crate) fn set_held_positions(&mut self, held: &HeldPositions<T, N>) -> Result<(), Error> {
+        for (i, h) in held.iter().enumerate().take(self.node_count) {
+            if let Some([x, y]) = *h {
+                self.set_position(i, x, y)?;
+            }
+        }
+        Ok(())
     }
 
     /// Moves a node (e.g. a toe to a new posture). The elements keep their slack lengths.

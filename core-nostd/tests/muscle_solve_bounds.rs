@@ -17,9 +17,9 @@ fn a_far_stretched_muscle_solves_in_few_iterations() {
         (0.5, 1e-3),
         (0.05, 1e-3),
     ] {
-        let motion = FiberMotion::BackwardEuler {
-            previous_fiber_length: 0.0598833527007506,
-            dt,
+        let motion = FiberMotion::Implicit {
+            anchor_length: 0.0598833527007506,
+            step: dt,
         };
         let s = m.equilibrium_moving(0.224 + stretch, 1.0, motion).unwrap();
         assert!(

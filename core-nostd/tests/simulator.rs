@@ -26,6 +26,18 @@ fn chain(activation: f64, length: f64) -> (Sim, Thelen2003<f64>) {
 }
 
 fn chain_with(activation: f64, length: f64, fibers: FiberDynamics) -> (Sim, Thelen2003<f64>) {
+    let settings = SimulatorSettings {
+        fiber_dynamics: fibers,
+        ..SimulatorSettings::default()
+    };
+    chain_in(activation, length, settings)
+}
+
+fn chain_in(
+    activation: f64,
+    length: f64,
+    settings: SimulatorSettings<f64>,
+) -> (Sim, Thelen2003<f64>) {
     let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
     let mut net = Network::<f64, 4, 4>::new();
     let origin = net.add_node(0.0, 0.0, true).unwrap();
@@ -35,18 +47,7 @@ fn chain_with(activation: f64, length: f64, fibers: FiberDynamics) -> (Sim, Thel
         .unwrap();
     net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
     let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM, Action::Extensor).unwrap();
-    (
-        Sim::new(
-            net,
-            &[joint],
-            SimulatorSettings {
-                fiber_dynamics: fibers,
-                ..SimulatorSettings::default()
-            },
-        )
-        .unwrap(),
-        m,
-    )
+    (Sim::new(net, &[joint], settings).unwrap(), m)
 }
 
 /// [`chain`] in f32, its tendon's toe 5 % beyond the unit's rest length: the network and
@@ -638,10 +639,12 @@ fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
         o.solution.force[1],
         unit.force
     );
-    // With force–velocity, a refresh is the last step retaken with the new posture: the
-    // same as having set the angle before that step.
-    let (mut a, _) = chain_with(0.2, l, FiberDynamics::ForceVelocity);
-    let (mut b, _) = chain_with(0.2, l, FiberDynamics::ForceVelocity);
+    // With force–velocity, a refresh is the last sub-step retaken with the new posture: in
+    // a step of one sub-step, the same as having set the angle before that step.
+    let mut one_solve = SimulatorSettings::default();
+    one_solve.fiber_substeps.max_count = 1;
+    let (mut a, _) = chain_in(0.2, l, one_solve);
+    let (mut b, _) = chain_in(0.2, l, one_solve);
     a.set_excitation(0, 1.0).unwrap();
     b.set_excitation(0, 1.0).unwrap();
     a.step(0.002).unwrap();
@@ -761,7 +764,7 @@ fn f32_time_advances_after_262144_seconds() {
     type S32 = Simulator<f32, 4, 4, 2>;
     let mut saved = vec![0.0f32; S32::SAVED_LEN];
     late.save(&mut saved).unwrap();
-    saved[4] = 262_144.0; // the time's nearest f32 (the last slot holds the rest: 0)
+    saved[4] = 262_144.0; // the time's nearest f32 (the slot before the last holds the rest: 0)
     late.load(&saved).unwrap();
     assert_eq!(late.outputs().time.seconds(), 262_144.0);
     for k in 1..=20 {
@@ -798,7 +801,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     }
     let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
     assert_eq!(a.snapshot(&mut bytes).unwrap(), Sim::SNAPSHOT_LEN);
-    assert_eq!(&bytes[..6], b"TNDN\x02\x08");
+    assert_eq!(&bytes[..6], b"TNDN\x03\x08");
     let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
     b.restore(&bytes).unwrap();
     for k in 5..15 {

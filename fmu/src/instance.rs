@@ -416,6 +416,7 @@ impl Instance {
             self.param(Param::FesSaturationCharge),
         );
         settings.fes.frequency_constant = self.param(Param::FesFrequencyConstant);
+        settings.fiber_substeps.max_count = self.param(Param::MaxFiberSubsteps) as u32;
         settings.fiber_dynamics = if self.param(Param::ForceVelocity) != 0.0 {
             FiberDynamics::ForceVelocity
         } else {

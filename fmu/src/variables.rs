@@ -98,6 +98,8 @@ pub enum Param {
     FesFrequencyConstant,
     /// Fibers with force–velocity, or quasistatic.
     ForceVelocity,
+    /// Equilibrium solves at most per step (fiber sub-steps).
+    MaxFiberSubsteps,
     /// Newton iterations at most.
     MaxIterations,
     /// The solver's relative tolerance.
@@ -503,7 +505,19 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         None,
     )
     .min = Some(POSITIVE);
-    t.add("fibers.force_velocity".into(), "Fiber length as a state with the force-velocity curve (backward Euler); false: isometric at every step", Boolean, Parameter, Source::Param(Param::ForceVelocity), 1.0, None, None);
+    t.add("fibers.force_velocity".into(), "Fiber length as a state with the force-velocity curve (BDF2 with sub-steps); false: isometric at every step", Boolean, Parameter, Source::Param(Param::ForceVelocity), 1.0, None, None);
+    let v = t.add(
+        "fibers.max_substeps".into(),
+        "Equilibrium solves at most per communication step with force-velocity: the fiber sub-steps that keep the muscle force accurate at 20-50 ms steps; 1 is one BDF2 step",
+        Integer,
+        Parameter,
+        Source::Param(Param::MaxFiberSubsteps),
+        f64::from(tendon_core::muscle::fiber_step::FiberSubsteps::<f64>::default().max_count),
+        None,
+        None,
+    );
+    v.min = Some(1.0);
+    v.max = Some(f64::from(tendon_core::muscle::fiber_step::MAX_SUBSTEPS));
     let v = t.add(
         "solver.max_iterations".into(),
         "Newton iterations at most per equilibrium",

@@ -66,11 +66,14 @@ impl Simulator {
     /// `max_iterations` and `relative_tolerance` (default: the model file's `[solver]`),
     /// `activation_time_constant`, `deactivation_time_constant` (s), and the FES model's
     /// `fes_threshold_charge`, `fes_saturation_charge` (nC) and `fes_frequency_constant`
-    /// (s); each default is the C ABI's (`tendon_default_settings`).
+    /// (s), and `max_fiber_substeps` (equilibrium solves at most per step, 1 to 64, default
+    /// 16: the fiber sub-steps that keep the force accurate at 20–50 ms steps); each
+    /// default is the C ABI's (`tendon_default_settings`).
     #[new]
     #[pyo3(signature = (model, *, force_velocity = true, max_iterations = None, relative_tolerance = None,
         activation_time_constant = None, deactivation_time_constant = None,
-        fes_threshold_charge = None, fes_saturation_charge = None, fes_frequency_constant = None))]
+        fes_threshold_charge = None, fes_saturation_charge = None, fes_frequency_constant = None,
+        max_fiber_substeps = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &Model,
@@ -82,6 +85,7 @@ impl Simulator {
         fes_threshold_charge: Option<f64>,
         fes_saturation_charge: Option<f64>,
         fes_frequency_constant: Option<f64>,
+        max_fiber_substeps: Option<u32>,
     ) -> PyResult<Self> {
         let model = model.model.clone();
         let mut settings = SimulatorSettings::<f64> {
@@ -95,6 +99,9 @@ impl Simulator {
         };
         if let Some(m) = max_iterations {
             settings.solver.max_iterations = m;
+        }
+        if let Some(m) = max_fiber_substeps {
+            settings.fiber_substeps.max_count = m;
         }
         let set = |slot: &mut f64, v: Option<f64>| {
             if let Some(v) = v {

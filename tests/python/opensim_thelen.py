@@ -11,9 +11,13 @@ QUERIES: {"curves": [{"muscle": M, "mtu_length": L, "fiber_length": l, "activati
 M = {"fmax", "lopt", "lts", "pennation"}.
 """
 import json
+import math
 import sys
 
 import opensim as osim
+
+# The Manager logs every integrate() call at info level: hundreds of calls per query.
+osim.Logger.setLevelString("warn")
 
 
 def build(m, length):
@@ -28,15 +32,33 @@ def build(m, length):
 
 
 def forward(f):
-    """Forward dynamics of one muscle-tendon unit held at a constant length: equilibrate at
-    activation a0, then excitation u (a PrescribedController) from t = 0, integrated by
-    OpenSim's Manager (its fiber-length and activation states) to tight accuracy."""
+    """Forward dynamics of one muscle-tendon unit: equilibrate at activation a0, then
+    excitation u (a PrescribedController) from t = 0, integrated by OpenSim's Manager (its
+    fiber-length and activation states) to tight accuracy. The unit is held at
+    `mtu_length`, or with "motion": {"amplitude": A, "frequency": f} its insertion slides
+    (a prescribed SliderJoint coordinate) so that its length is L + A (1 - cos 2 pi f t):
+    at rest at t = 0, as the equilibrium there assumes."""
     m = f["muscle"]
     model = osim.Model()
     g = model.getGround()
     mus = osim.Thelen2003Muscle("m", m["fmax"], m["lopt"], m["lts"], m["pennation"])
     mus.addNewPathPoint("origin", g, osim.Vec3(0, 0, 0))
-    mus.addNewPathPoint("insertion", g, osim.Vec3(f["mtu_length"], 0, 0))
+    motion = f.get("motion")
+    if motion is None:
+        mus.addNewPathPoint("insertion", g, osim.Vec3(f["mtu_length"], 0, 0))
+    else:
+        body = osim.Body("slider", 1.0, osim.Vec3(0), osim.Inertia(1e-3, 1e-3, 1e-3))
+        joint = osim.SliderJoint("slide", g, osim.Vec3(0), osim.Vec3(0), body, osim.Vec3(0), osim.Vec3(0))
+        model.addBody(body)
+        model.addJoint(joint)
+        coord = joint.updCoordinate()
+        amp, omega = motion["amplitude"], 2.0 * math.pi * motion["frequency"]
+        coord.setDefaultValue(f["mtu_length"])
+        coord.setRangeMin(-10.0)
+        coord.setRangeMax(10.0)
+        coord.setPrescribedFunction(osim.Sine(-amp, omega, math.pi / 2, f["mtu_length"] + amp))
+        coord.setDefaultIsPrescribed(True)
+        mus.addNewPathPoint("insertion", body, osim.Vec3(0, 0, 0))
     model.addForce(mus)
     ctrl = osim.PrescribedController()
     ctrl.addActuator(mus)
@@ -54,6 +76,7 @@ def forward(f):
         state = manager.integrate(t)
         model.realizeDynamics(state)
         rows.append({"time": state.getTime(), "tendon_force": mus.getTendonForce(state),
+                     "mtu_length": mus.getLength(state),
                      "fiber_length": mus.getFiberLength(state), "activation": mus.getActivation(state)})
     return rows
 

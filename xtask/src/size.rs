@@ -179,6 +179,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
             ("the same posture, Rust firmware, simulator sized for the model (8 nodes, 8 elements, 2 joints)", &rust_elf, "pdm_step_fitted"),
             ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
+            ("the same period allowed one equilibrium solve per step (`max_fiber_substeps = 1`)", &c_elf, "muscle_step_one_solve"),
             ("full check of the model's constants (`tendon_check_constants`, C firmware, ECRL model)", &c_elf, "check_model_constants"),
             ("closed-loop FES control period, 20 ms (C controller: model inverse, at most 4 trial steps and a re-step)", &controller_elf, "control_period"),
         ] {

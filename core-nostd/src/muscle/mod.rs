@@ -3,5 +3,6 @@
 
 pub mod activation;
 pub mod fes;
+pub mod fiber_step;
 pub mod force_velocity;
 pub mod thelen2003;

@@ -77,14 +77,16 @@ pub struct MuscleState<T> {
 pub enum FiberMotion<T> {
     /// Isometric (statics): fiber velocity 0, `f_v = 1`.
     Isometric,
-    /// One backward-Euler step of the fiber from `previous_fiber_length` over `dt`
-    /// seconds: the velocity is `(l_m − l_m,prev)/dt`, and the active force is scaled by
-    /// `f_v` at that velocity. Implicit, so stable at any `dt`; first order in `dt`.
-    BackwardEuler {
-        /// Fiber length at the end of the previous step.
-        previous_fiber_length: T,
-        /// The step, s.
-        dt: T,
+    /// An implicit step of the fiber: its velocity at the end of the step is
+    /// `(l_m − anchor_length)/step`, and the active force is scaled by `f_v` at that
+    /// velocity. Backward Euler is the anchor at the previous length and the step `dt`;
+    /// BDF2 is the same form with another anchor and step (`crate::muscle::fiber_step`).
+    /// The anchor is where the fiber would be isometric, so `f_v = 1` there.
+    Implicit {
+        /// Fiber length at which the step's velocity is zero, m.
+        anchor_length: T,
+        /// The step's time scale, s: the velocity is the length past the anchor over it.
+        step: T,
     },
 }
 
@@ -122,6 +124,10 @@ impl<T: Real> ThelenTendon<T> {
         } else {
             T::ZERO
         }
+    }
+    /// `d f_se / d strain` beyond the toe region (the largest).
+    pub fn linear_stiffness(&self) -> T {
+        self.k_lin
     }
     /// `d f_se / d strain`.
     pub fn stiffness(&self, x: T) -> T {
@@ -281,9 +287,9 @@ impl<T: Real> Thelen2003<T> {
                 fmax * (a * fal + passive.0),
                 fmax / lopt * (a * dfal + passive.1),
             ),
-            FiberMotion::BackwardEuler {
-                previous_fiber_length: l0,
-                dt,
+            FiberMotion::Implicit {
+                anchor_length: l0,
+                step: dt,
             } => {
                 let scale = dt * self.max_contraction_velocity * lopt;
                 let (f_v, df_v) = self.force_velocity.evaluate(a, (lm - l0) / scale);
@@ -303,9 +309,9 @@ impl<T: Real> Thelen2003<T> {
         let base = fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln));
         match motion {
             FiberMotion::Isometric => base,
-            FiberMotion::BackwardEuler {
-                previous_fiber_length: l0,
-                dt,
+            FiberMotion::Implicit {
+                anchor_length: l0,
+                step: dt,
             } => {
                 let scale = dt * self.max_contraction_velocity * lopt;
                 let (vj0, vj1) = self.force_velocity.joints(a);
@@ -527,10 +533,7 @@ impl<T: Real> Thelen2003<T> {
             let (mut lo, mut hi) = (
                 lm_max,
                 match motion {
-                    FiberMotion::BackwardEuler {
-                        previous_fiber_length,
-                        ..
-                    } => previous_fiber_length.max(lm_max),
+                    FiberMotion::Implicit { anchor_length, .. } => anchor_length.max(lm_max),
                     FiberMotion::Isometric => lm_max,
                 },
             );
@@ -571,10 +574,7 @@ impl<T: Real> Thelen2003<T> {
         let (mut lo, mut hi) = (lm_min, lm_max);
         let start = match motion {
             FiberMotion::Isometric => lopt,
-            FiberMotion::BackwardEuler {
-                previous_fiber_length,
-                ..
-            } => previous_fiber_length,
+            FiberMotion::Implicit { anchor_length, .. } => anchor_length,
         };
         let mut lm = start.max(lo).min(hi);
         let tol = fmax * T::EPSILON * T::from_f64(64.0);
@@ -668,23 +668,23 @@ fn safeguarded_step<T: Real>(lm: T, newton: T, lo: T, hi: T, usable: bool) -> (T
 }
 
 fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
-    if let FiberMotion::BackwardEuler {
-        previous_fiber_length,
-        dt,
+    if let FiberMotion::Implicit {
+        anchor_length,
+        step: dt,
     } = motion
     {
         if !dt.is_finite() || !(dt > T::ZERO) {
             return Err(Error::OutOfRange {
-                field: "dt",
+                field: "fiber step (s)",
                 value: dt.to_f64(),
                 min: f64::MIN_POSITIVE,
                 max: f64::MAX,
             });
         }
-        if !previous_fiber_length.is_finite() || !(previous_fiber_length > T::ZERO) {
+        if !anchor_length.is_finite() || !(anchor_length > T::ZERO) {
             return Err(Error::OutOfRange {
-                field: "previous fiber length",
-                value: previous_fiber_length.to_f64(),
+                field: "fiber anchor length",
+                value: anchor_length.to_f64(),
                 min: f64::MIN_POSITIVE,
                 max: f64::MAX,
             });
@@ -773,9 +773,9 @@ mod tests {
             (1.0, 0.02, 0.13, 0.05),
         ];
         for (a, dt, l0, lm) in cases {
-            let motion = FiberMotion::BackwardEuler {
-                previous_fiber_length: l0,
-                dt,
+            let motion = FiberMotion::Implicit {
+                anchor_length: l0,
+                step: dt,
             };
             let work = m.fiber_energy(lm, a, motion) - m.fiber_energy(l0, a, motion);
             let want = simpson(a, motion, l0, lm);

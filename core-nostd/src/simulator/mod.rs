@@ -7,10 +7,11 @@
 //! is separable at constant excitation, see [`crate::muscle::activation`]) and then finds
 //! the network's equilibrium at the new activations and posture. With
 //! [`FiberDynamics::ForceVelocity`] (the default) each muscle's fiber length is a state
-//! too: the step is one backward-Euler step of the fiber, its active force scaled by the
-//! Thelen force–velocity multiplier at the velocity `(l_m − l_m,prev)/dt` — implicit, so
-//! stable at any `dt` (a stimulator's 20–50 ms control period included), first order in
-//! `dt`, and exactly the isometric equilibrium when nothing moves. With
+//! too: the step is one implicit step of the fiber, its active force scaled by the Thelen
+//! force–velocity multiplier at the step's end velocity — variable-step BDF2, started from
+//! rest by the trapezoidal rule ([`crate::muscle::fiber_step`]): one equilibrium solve per
+//! step as backward Euler, second order, stable at any `dt` (a stimulator's 20–50 ms
+//! control period included), and exactly the isometric equilibrium when nothing moves. With
 //! [`FiberDynamics::Quasistatic`] the fibers are at their isometric equilibrium at every
 //! step (`f_v = 1`).
 //!
@@ -28,8 +29,9 @@ use crate::error::finite;
 use crate::error::Error;
 use crate::muscle::activation::ActivationDynamics;
 use crate::muscle::fes::{FesModel, Stimulation};
+use crate::muscle::fiber_step::{self, FiberSubsteps};
 use crate::muscle::thelen2003::FiberMotion;
-use crate::network::{ElementKind, Law, Network};
+use crate::network::{ElementKind, HeldPositions, Law, Network};
 use crate::posture::Joint;
 use crate::real::Real;
 use crate::spec::ModelSpec;
@@ -51,7 +53,7 @@ pub enum Drive<T> {
 pub enum FiberDynamics {
     /// Isometric equilibrium at every step (`f_v = 1`).
     Quasistatic,
-    /// Fiber length as a state, force–velocity active, backward Euler.
+    /// Fiber length as a state, force–velocity active, variable-step BDF2.
     ForceVelocity,
 }
 
@@ -66,6 +68,8 @@ pub struct SimulatorSettings<T> {
     pub fes: FesModel<T>,
     /// Fibers quasistatic or with force–velocity.
     pub fiber_dynamics: FiberDynamics,
+    /// How finely a step is cut into fiber sub-steps (with force–velocity).
+    pub fiber_substeps: FiberSubsteps<T>,
 }
 
 impl<T: Real> Default for SimulatorSettings<T> {
@@ -75,6 +79,7 @@ impl<T: Real> Default for SimulatorSettings<T> {
             activation: ActivationDynamics::default(),
             fes: FesModel::default(),
             fiber_dynamics: FiberDynamics::ForceVelocity,
+            fiber_substeps: FiberSubsteps::default(),
         }
     }
 }
@@ -127,6 +132,50 @@ fn two_sum<T: Real>(a: T, b: T) -> (T, T) {
     (s, (a - (s - bb)) + (b - bb))
 }
 
+/// Where the held nodes are through a step (see `Simulator::posture_motion`): at the
+/// fraction `s` of the step, `start + s·change + s(s − 1)·curvature` for each held node.
+struct PostureMotion<T, const N: usize> {
+    start: HeldPositions<T, N>,
+    change: [[T; 2]; N],
+    curvature: [[T; 2]; N],
+}
+
+impl<T: Real, const N: usize> PostureMotion<T, N> {
+    /// The largest distance a held node moves over the step (along x or y).
+    fn largest_move(&self) -> T {
+        let mut m = T::ZERO;
+        for (p, d) in self.start.iter().zip(&self.change) {
+            if p.is_some() {
+                m = m.max(d[0].abs()).max(d[1].abs());
+            }
+        }
+        m
+    }
+    fn at(&self, s: T) -> HeldPositions<T, N> {
+        let mut held = self.start;
+        for ((p, d), c) in held.iter_mut().zip(&self.change).zip(&self.curvature) {
+            if let Some(p) = p {
+                for k in 0..2 {
+                    p[k] += s * d[k] + s * (s - T::ONE) * c[k];
+                }
+            }
+        }
+        held
+    }
+}
+
+/// What one step's sub-steps share: its length, the activations and excitations it
+/// starts from, and the posture's motion to its end.
+struct Substeps<'a, T, const N: usize, const E: usize> {
+    dt: T,
+    from: &'a [T; E],
+    excitation: &'a [T; E],
+    posture: &'a PostureMotion<T, N>,
+    target: &'a HeldPositions<T, N>,
+    /// The sub-steps resolve the step (else they are backward Euler).
+    resolved: bool,
+}
+
 /// What a step produced.
 #[derive(Clone, Copy, Debug)]
 pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
@@ -143,6 +192,10 @@ pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
     pub activation: [T; E],
     /// Excitation each muscle was driven with over the last step.
     pub excitation: [T; E],
+    /// Equilibrium solves behind these outputs: a step's fiber sub-steps and those of any
+    /// try cut finer before it ([`fiber_step::FiberSubsteps`]); 1 for the start, a
+    /// refresh, and a step of a network without muscles.
+    pub solves: u32,
 }
 
 /// A network with up to `N` nodes, `E` elements and `J` joints, stepped in time.
@@ -166,6 +219,10 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// fiber lengths and node positions. A [`Simulator::refresh`] after a step changes the
     /// outputs, not this, so reading outputs never changes the trajectory.
     fiber_state: [T; E],
+    /// The fiber lengths one step before `fiber_state`, and that step (s), or
+    /// [`fiber_step::AT_REST`] or [`fiber_step::NO_HISTORY`]: the fiber's history for BDF2.
+    fiber_before: [T; E],
+    fiber_dt: T,
     /// The equilibria the last steps ended at (node positions), by time: the next step
     /// starts from their extrapolation ([`crate::continuation`]), one Newton iteration
     /// fewer on a smooth path. Never empty after [`Simulator::new`]; its newest point is
@@ -279,6 +336,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         settings.solver.validate()?;
         settings.activation.validate()?;
         settings.fes.validate()?;
+        settings.fiber_substeps.validate()?;
         let mut placed = network;
         for j in joints.iter().flatten() {
             let node = network.nodes().get(j.node).ok_or(Error::IndexOutOfRange {
@@ -319,10 +377,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 joint_torque: [T::ZERO; J],
                 activation,
                 excitation: [T::ZERO; E],
+                solves: 1,
             }; 2],
             current: 0,
             initial: network,
             fiber_state: [T::ZERO; E],
+            fiber_before: [T::ZERO; E],
+            fiber_dt: T::from_f64(fiber_step::AT_REST),
             path: Path::new(),
             stepped: false,
             has_muscles: network.elements().iter().any(|e| is_muscle(&e.law)),
@@ -341,6 +402,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         first.joint_torque = torque;
         first.excitation = excitation;
         sim.fiber_state = first.solution.fiber_length;
+        sim.fiber_before = first.solution.fiber_length;
         sim.path = Path::starting_at(T::ZERO, &first.solution.positions);
         Ok(sim)
     }
@@ -367,6 +429,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         time: Time<T>,
         joint_torque: [T; J],
         muscles: Option<(&[T; E], &[T; E])>,
+        solves: u32,
     ) -> &Outputs<T, N, E, J> {
         let spare = self.spare();
         let elements = self.network.elements().len();
@@ -374,6 +437,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let (now, next) = if spare == 1 { (&*a, b) } else { (&*b, a) };
         next.time = time;
         next.joint_torque = joint_torque;
+        next.solves = solves;
         // The network's elements only: the entries beyond stay zero in both buffers, and
         // copying all `E` of each array cost ~200 instructions per step on the Cortex-M4F.
         let pairs = next
@@ -399,17 +463,22 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.out()
     }
 
-    /// The fiber lengths the spare outputs' solution ended at become the fiber state.
-    fn keep_fiber_state(&mut self, spare: usize) {
+    /// The fiber lengths the spare outputs' solution ended at become the fiber state, after
+    /// a step of `dt` (the state before it becomes the history) or, `None`, at rest (an
+    /// isometric equilibrium: no history but the lengths themselves).
+    fn keep_fiber_state(&mut self, spare: usize, dt: Option<T>) {
         let elements = self.network.elements().len();
-        for (f, &l) in self
+        for ((f, b), &l) in self
             .fiber_state
             .iter_mut()
+            .zip(self.fiber_before.iter_mut())
             .zip(self.outputs[spare].solution.fiber_length.iter())
             .take(elements)
         {
+            *b = if dt.is_some() { *f } else { l };
             *f = l;
         }
+        self.fiber_dt = dt.unwrap_or(T::from_f64(fiber_step::AT_REST));
     }
 
     fn excitations(&self) -> Result<[T; E], Error> {
@@ -468,6 +537,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.muscle_index(element)?;
         self.network.set_activation(element, a)?;
         self.out_mut().activation[element] = a;
+        // A jump of the activation is a jump of the fiber velocity: the fibers' history no
+        // longer extrapolates, so the next step is backward Euler.
+        self.fiber_dt = T::from_f64(fiber_step::NO_HISTORY);
         Ok(())
     }
 
@@ -565,20 +637,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.path
                 .advance(dt, &self.outputs[spare].solution.positions);
             self.stepped = true;
-            return Ok(self.publish(time, torque, None));
+            return Ok(self.publish(time, torque, None, 1));
         }
         let excitation = self.excitations()?;
+        let from = self.out().activation;
         // The activations at the end of the step (fallible, so before anything changes).
-        let mut activation = self.out().activation;
-        for ((act, u), e) in activation
-            .iter_mut()
-            .zip(excitation.iter())
-            .zip(self.network.elements())
-        {
-            if is_muscle(&e.law) {
-                *act = self.settings.activation.advance(*act, *u, dt)?;
-            }
-        }
+        let mut activation = from;
+        self.advance_activations(&mut activation, &excitation, dt)?;
+        let target = self.network.held_positions();
+        let posture = self.posture_motion(&target, dt);
+        let (count, resolved) = self.substep_count(&from, &activation, &posture, dt);
         // The network is changed in place and put back if the step fails: what changes is
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
@@ -590,26 +658,243 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         {
             *u = self.network.muscle_drive(i);
         }
-        let spare = self.spare();
-        let solved = self
-            .drive_muscles(&activation, dt)
-            .and_then(|()| self.solve_along_path(dt, spare));
-        let torque = match solved {
-            Ok(s) => s,
-            Err(e) => {
-                for (i, u) in undo.iter().enumerate() {
-                    if let Some(d) = u {
-                        self.network.restore_muscle_drive(i, *d);
-                    }
+        let kept = (
+            self.fiber_state,
+            self.fiber_before,
+            self.fiber_dt,
+            self.path,
+        );
+        let steps = Substeps {
+            dt,
+            from: &from,
+            excitation: &excitation,
+            posture: &posture,
+            target: &target,
+            resolved,
+        };
+        // Cut finer while a sub-step's estimated error is above the tolerance, each try
+        // twice as many sub-steps, while the tries' solves stay within `max_count` in all:
+        // a step costs at most `max_count` solves.
+        let (limit, tolerance) = (
+            self.settings.fiber_substeps.max_count as usize,
+            self.settings.fiber_substeps.max_force_error,
+        );
+        let (mut count, mut solves) = (count, 0);
+        let done = loop {
+            solves += count;
+            match self.take_substeps(&steps, count) {
+                Ok((_, _, error)) if error > tolerance && solves + 2 * count <= limit => {
+                    self.roll_back(&undo, &target, kept);
+                    count *= 2;
                 }
-                return Err(e);
+                other => break other,
             }
         };
-        self.keep_fiber_state(spare);
-        self.path
-            .advance(dt, &self.outputs[spare].solution.positions);
-        self.stepped = true;
-        Ok(self.publish(time, torque, Some((&activation, &excitation))))
+        match done {
+            Ok((torque, activation, _)) => {
+                self.stepped = true;
+                let muscles = Some((&activation, &excitation));
+                Ok(self.publish(time, torque, muscles, solves as u32))
+            }
+            Err(e) => {
+                self.roll_back(&undo, &target, kept);
+                Err(e)
+            }
+        }
+    }
+
+    /// Takes `count` equal sub-steps of the step `steps` describes; returns the joint
+    /// torques and activations at its end, and the largest estimated error of a sub-step
+    /// ([`Simulator::fiber_error`]). On `Err` the simulator is part-way and must be rolled
+    /// back ([`Simulator::roll_back`]).
+    fn take_substeps(
+        &mut self,
+        steps: &Substeps<'_, T, N, E>,
+        count: usize,
+    ) -> Result<([T; J], [T; E], T), Error> {
+        let h = steps.dt / T::from_usize(count);
+        let spare = self.spare();
+        let mut torque = [T::ZERO; J];
+        let mut activation = *steps.from;
+        let mut error = T::ZERO;
+        for j in 1..=count {
+            let mut predicted = [None; E];
+            for (i, p) in predicted
+                .iter_mut()
+                .enumerate()
+                .take(self.network.elements().len())
+            {
+                *p = self.fiber_prediction(i, h);
+            }
+            self.advance_activations(&mut activation, steps.excitation, h)?;
+            if j < count {
+                let at = steps.posture.at(T::from_usize(j) / T::from_usize(count));
+                self.network.set_held_positions(&at)?;
+            } else {
+                // The last sub-step ends at the posture the inputs set, exactly.
+                self.network.set_held_positions(steps.target)?;
+            }
+            self.drive_muscles(&activation, h, steps.resolved)?;
+            torque = self.solve_along_path(h, spare)?;
+            error = error.max(self.fiber_error(&predicted, spare));
+            self.keep_fiber_state(spare, Some(h));
+            self.path
+                .advance(h, &self.outputs[spare].solution.positions);
+        }
+        Ok((torque, activation, error))
+    }
+
+    /// Muscle `element`'s fiber length `h` after the last sub-step, extrapolated by the
+    /// quadratic through the two lengths before and the velocity at the last (Hermite), when
+    /// its history is a BDF2 one: the predictor of Milne's device, whose distance from the
+    /// BDF2 result estimates the sub-step's error.
+    fn fiber_prediction(&self, element: usize, h: T) -> Option<T> {
+        let hp = self.fiber_dt;
+        if !(hp > T::ZERO) {
+            return None;
+        }
+        let FiberMotion::Implicit {
+            anchor_length,
+            step,
+        } = self.network.muscle_drive(element)?.1
+        else {
+            return None;
+        };
+        let (now, before) = (self.fiber_state[element], self.fiber_before[element]);
+        let v = (now - anchor_length) / step;
+        let c = (before - now + v * hp) / (hp * hp);
+        Some(now + v * h + c * h * h)
+    }
+
+    /// The largest estimated error of the sub-step just solved into the outputs `spare`, as
+    /// a fraction of each muscle's F_max: `0.4·|l − l_predicted|` (Milne's device; 0.4 is
+    /// BDF2's error constant over the difference of the two at constant steps, 2/9 over
+    /// 2/9 + 1/3), times the muscle's linear tendon stiffness over F_max.
+    fn fiber_error(&self, predicted: &[Option<T>; E], spare: usize) -> T {
+        let mut worst = T::ZERO;
+        for ((p, e), l) in predicted
+            .iter()
+            .zip(self.network.elements())
+            .zip(self.outputs[spare].solution.fiber_length.iter())
+        {
+            if let (Some(p), Law::Thelen2003Muscle { muscle, .. }) = (p, &e.law) {
+                let stiffness = muscle.tendon().linear_stiffness() / muscle.tendon_slack_length;
+                worst = worst.max(T::from_f64(0.4) * (*l - *p).abs() * stiffness);
+            }
+        }
+        worst
+    }
+
+    /// Puts back what a step changed: the muscles' drives, the posture the inputs set, the
+    /// fiber state and history, and the path.
+    fn roll_back(
+        &mut self,
+        drives: &[Option<(T, FiberMotion<T>)>; E],
+        target: &HeldPositions<T, N>,
+        kept: ([T; E], [T; E], T, Path<T, N>),
+    ) {
+        for (i, u) in drives.iter().enumerate() {
+            if let Some(d) = u {
+                self.network.restore_muscle_drive(i, *d);
+            }
+        }
+        // Positions the inputs set, valid when they were set: this cannot fail.
+        let _ = self.network.set_held_positions(target);
+        (
+            self.fiber_state,
+            self.fiber_before,
+            self.fiber_dt,
+            self.path,
+        ) = kept;
+    }
+
+    /// Advances each muscle's activation in `activation` over `dt` at `excitation`.
+    fn advance_activations(
+        &self,
+        activation: &mut [T; E],
+        excitation: &[T; E],
+        dt: T,
+    ) -> Result<(), Error> {
+        for ((act, u), e) in activation
+            .iter_mut()
+            .zip(excitation.iter())
+            .zip(self.network.elements())
+        {
+            if is_muscle(&e.law) {
+                *act = self.settings.activation.advance(*act, *u, dt)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// How many sub-steps a step of `dt` takes, and whether they resolve it
+    /// ([`FiberSubsteps::count`]; one without force–velocity), when the activations go
+    /// `from` → `to` and the held nodes move by `posture`.
+    fn substep_count(
+        &self,
+        from: &[T; E],
+        to: &[T; E],
+        posture: &PostureMotion<T, N>,
+        dt: T,
+    ) -> (usize, bool) {
+        if self.settings.fiber_dynamics != FiberDynamics::ForceVelocity {
+            return (1, true);
+        }
+        let mut change = T::ZERO;
+        for (a, b) in from.iter().zip(to.iter()) {
+            change = change.max((*b - *a).abs());
+        }
+        let mut shortest = T::MAX_FINITE;
+        for e in self.network.elements() {
+            if let Law::Thelen2003Muscle { muscle, .. } = &e.law {
+                shortest = shortest.min(muscle.optimal_fiber_length);
+            }
+        }
+        let (count, resolved) = self.settings.fiber_substeps.count(
+            change,
+            posture.largest_move(),
+            shortest,
+            dt,
+            self.fiber_dt,
+        );
+        (count as usize, resolved)
+    }
+
+    /// The held nodes' motion over a step of `dt` that ends at `target`: the inputs are
+    /// taken as samples of a smooth motion, interpolated by the quadratic through the last
+    /// two equilibria's held positions and `target` (with one on record, from rest: the
+    /// last position and zero velocity there, the start of a motion from standstill).
+    fn posture_motion(&self, target: &HeldPositions<T, N>, dt: T) -> PostureMotion<T, N> {
+        let mut m = PostureMotion {
+            start: *target,
+            change: [[T::ZERO; 2]; N],
+            curvature: [[T::ZERO; 2]; N],
+        };
+        let Some((_, last)) = self.path.point(0) else {
+            return m;
+        };
+        let before = self.path.point(1).filter(|(t, _)| *t < T::ZERO);
+        for (i, p) in m.start.iter_mut().enumerate() {
+            if let Some(p) = p {
+                let q = last.node(i);
+                for k in 0..2 {
+                    let d = p[k] - q[k];
+                    m.change[i][k] = d;
+                    // Newton's form through (−r, b), (0, q), (1, target) in units of the
+                    // step: q + s·d + s(s − 1)·(d − (q − b)/r)/(1 + r); from rest the
+                    // slope at 0 is zero: q + s²·d.
+                    m.curvature[i][k] = match before {
+                        Some((t, b)) => {
+                            let r = -*t / dt;
+                            (d - (q[k] - b.node(i)[k]) / r) / (T::ONE + r)
+                        }
+                        None => d,
+                    };
+                    p[k] = q[k];
+                }
+            }
+        }
+        m
     }
 
     /// The time after a step of `dt`, or why `dt` is refused: at least [`MIN_DT`] (below it
@@ -669,11 +954,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// Sets each muscle's activation and, with force–velocity, its fiber motion over a step
-    /// of `dt` from the fiber length the last step ended at.
-    fn drive_muscles(&mut self, activation: &[T; E], dt: T) -> Result<(), Error> {
-        for (i, (act, fiber)) in activation
+    /// of `dt` from the fiber lengths the last steps ended at ([`fiber_step::motion`]), or,
+    /// not `resolved`, by backward Euler.
+    fn drive_muscles(&mut self, activation: &[T; E], dt: T, resolved: bool) -> Result<(), Error> {
+        for (i, ((act, now), before)) in activation
             .iter()
             .zip(self.fiber_state.iter())
+            .zip(self.fiber_before.iter())
             .enumerate()
             .take(self.network.elements().len())
         {
@@ -682,13 +969,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
             self.network.set_activation(i, *act)?;
             if self.settings.fiber_dynamics == FiberDynamics::ForceVelocity {
-                self.network.set_fiber_motion(
-                    i,
-                    FiberMotion::BackwardEuler {
-                        previous_fiber_length: *fiber,
-                        dt,
-                    },
-                )?;
+                let history = if resolved {
+                    self.fiber_dt
+                } else {
+                    T::from_f64(fiber_step::NO_HISTORY)
+                };
+                let motion = fiber_step::motion(*now, *before, history, dt);
+                self.network.set_fiber_motion(i, motion)?;
             }
         }
         Ok(())
@@ -698,7 +985,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// an endpoint position, an activation) without advancing time: the outputs then
     /// reflect the inputs, as a co-simulation importer expects before the next step.
     /// With force–velocity this is the last step taken again with the new posture —
-    /// exactly what backward Euler does, which evaluates the step at its end; at time 0 it
+    /// exactly what the implicit step does, which evaluates the step at its end; at time 0 it
     /// is the isometric equilibrium. Activations do not change (an excitation acts only
     /// through the activation ODE). After a step, only the outputs change — the next step
     /// still starts from the state the last step ended in, so reading outputs never alters
@@ -715,7 +1002,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             &mut self.outputs[spare].solution,
         )?;
         if !self.stepped {
-            self.keep_fiber_state(spare);
+            self.keep_fiber_state(spare, None);
             self.path = Path::starting_at(T::ZERO, &self.outputs[spare].solution.positions);
         }
         let (time, activation, excitation) = (
@@ -723,7 +1010,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.out().activation,
             self.out().excitation,
         );
-        Ok(self.publish(time, torque, Some((&activation, &excitation))))
+        Ok(self.publish(time, torque, Some((&activation, &excitation)), 1))
     }
 
     /// Back to the state [`Simulator::new`] made (time 0, initial activations and

@@ -4,7 +4,7 @@
 //! carry.
 //!
 //! The bytes: a 32-byte header, then the [`Simulator::SAVED_LEN`] numbers of
-//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (2),
+//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (3),
 //! the precision (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J`
 //! as little-endian `u16`, two zero bytes, the model's fingerprint (64-bit FNV-1a of the
 //! network as built: every node's drawn position, load and whether it is held, every
@@ -18,6 +18,7 @@ use crate::dofs::DofVector;
 use crate::equilibrium::Solution;
 use crate::error::Error;
 use crate::muscle::fes::Stimulation;
+use crate::muscle::fiber_step;
 use crate::muscle::thelen2003::FiberMotion;
 use crate::network::{Element, Law};
 use crate::real::Real;
@@ -27,7 +28,7 @@ use super::{equilibrium, is_muscle, Drive, Simulator, Time};
 /// The first four bytes of a snapshot.
 const SNAPSHOT_MAGIC: [u8; 4] = *b"TNDN";
 /// The snapshot format's version.
-const SNAPSHOT_VERSION: u8 = 2;
+const SNAPSHOT_VERSION: u8 = 3;
 /// Bytes before the numbers.
 const SNAPSHOT_HEADER: usize = 32;
 /// Where the header holds the model's fingerprint and the checksum.
@@ -36,9 +37,9 @@ const CHECKSUM_AT: usize = 24;
 
 impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
     /// Length of the array [`Simulator::save`] fills.
-    pub const SAVED_LEN: usize = 14 + J + 10 * E + 12 * N;
+    pub const SAVED_LEN: usize = 15 + J + 11 * E + 12 * N;
 
-    /// Writes the simulator's state (time, posture, drives, activations, fiber motion,
+    /// Writes the simulator's state (time, posture, drives, activations, fiber motion and history,
     /// equilibrium positions and solver status) into `out` as numbers, for an importer's
     /// FMU-state snapshot. [`Simulator::load`] on a simulator built from the same
     /// network and settings restores it exactly. Returns the number of values written.
@@ -63,7 +64,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         w.put(T::from_usize(nodes));
         w.put(T::from_usize(elements));
         w.put(T::from_usize(self.joint_count()));
-        // The time in two values: its high part here, the low part last (below).
+        // The time in two values: its high part here, the low part near the end (below).
         w.put(self.out().time.high);
         w.put(T::from_usize(self.out().solution.iterations));
         w.put(self.out().solution.residual);
@@ -77,12 +78,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 let motion = match self.network.elements()[i].law {
                     Law::Thelen2003Muscle {
                         motion:
-                            FiberMotion::BackwardEuler {
-                                previous_fiber_length,
-                                dt,
+                            FiberMotion::Implicit {
+                                anchor_length,
+                                step: dt,
                             },
                         ..
-                    } => [T::ONE, previous_fiber_length, dt],
+                    } => [T::ONE, anchor_length, dt],
                     _ => [T::ZERO; 3],
                 };
                 let drive = match self.drive[i] {
@@ -99,6 +100,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             w.put(self.out().activation[i]);
             w.put(self.out().excitation[i]);
             w.put(self.fiber_state[i]);
+            w.put(self.fiber_before[i]);
         }
         for i in 0..N {
             let held = if i < nodes {
@@ -129,6 +131,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
         }
         w.put(self.out().time.low);
+        w.put(self.fiber_dt);
     }
 
     /// Restores a state [`Simulator::save`] wrote, then the outputs by re-solving from the
@@ -192,10 +195,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             let a = take();
             let u = take();
             let fiber = take();
+            let before = take();
             if i >= elements {
                 continue;
             }
             next.fiber_state[i] = fiber;
+            next.fiber_before[i] = before;
             if is_muscle(&next.network.elements()[i].law) {
                 next.drive[i] = if d[0] == T::ONE {
                     let s = Stimulation {
@@ -217,9 +222,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                     Drive::Excitation(d[1])
                 };
                 let motion = if m[0] == T::ONE {
-                    FiberMotion::BackwardEuler {
-                        previous_fiber_length: m[1],
-                        dt: m[2],
+                    FiberMotion::Implicit {
+                        anchor_length: m[1],
+                        step: m[2],
                     }
                 } else {
                     FiberMotion::Isometric
@@ -277,6 +282,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             });
         }
         next.out_mut().time = time;
+        let fiber_dt = take();
+        if !(fiber_dt == T::from_f64(fiber_step::NO_HISTORY)
+            || fiber_dt >= T::ZERO && fiber_dt <= T::from_f64(super::MAX_DT))
+        {
+            return Err(Error::OutOfRange {
+                field: "saved fiber step (s)",
+                value: fiber_dt.to_f64(),
+                min: fiber_step::NO_HISTORY,
+                max: super::MAX_DT,
+            });
+        }
+        next.fiber_dt = fiber_dt;
         let mut solution = Solution::empty();
         let torque = equilibrium(
             &next.settings,
@@ -289,6 +306,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         solution.residual = residual;
         next.out_mut().solution = solution;
         next.out_mut().joint_torque = torque;
+        next.out_mut().solves = 1;
         *self = next;
         Ok(())
     }

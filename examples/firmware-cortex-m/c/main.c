@@ -52,6 +52,16 @@ __attribute__((noinline)) static tendon_status muscle_step(tendon_simulator *sim
     return tendon_step(sim, DT);
 }
 
+/* The same period on a simulator allowed one equilibrium solve per step
+   (`max_fiber_substeps = 1`): the worst case of a tight budget, for
+   `count-insns ... muscle_step_one_solve` (`noipa`: never folded into its twin). */
+__attribute__((noinline, noipa)) static tendon_status muscle_step_one_solve(tendon_simulator *sim, float amplitude, float angle) {
+    tendon_status s;
+    if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return s;
+    if ((s = tendon_set_joint_angle(sim, 0, angle)) != TENDON_OK) return s;
+    return tendon_step(sim, DT);
+}
+
 /* One posture of the nonlinear PDM (the thesis network with anatomical slack lengths):
    Toe1 moved, the equilibrium re-solved warm from the previous posture. Not inlined, for
    `count-insns ... pdm_step`. */
@@ -123,6 +133,26 @@ static int run(void) {
     return 0;
 }
 
+/* The FES schedule again with one solve per step; lines start with "one,". */
+static int one_solve_run(void) {
+    tendon_settings settings;
+    tendon_default_settings(&settings);
+    settings.max_fiber_substeps = 1;
+    tendon_simulator *sim = NULL;
+    tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_ECRL_TO_TWO_TENDONS, &settings, &sim);
+    if (s != TENDON_OK) return fail(s, sim, "init (one solve per step)");
+    for (int k = 0; k < STEPS; k++) {
+        float t = (float)k * DT;
+        float amplitude = t < 0.3f ? 20.0f * t : 6.0f;
+        float angle = 0.3f * sinf(6.0f * t);
+        if ((s = muscle_step_one_solve(sim, amplitude, angle)) != TENDON_OK) return fail(s, sim, "step (one solve per step)");
+        double force;
+        tendon_get_element_force(sim, 0, &force);
+        printf("one,%d,%.9g\n", k, force);
+    }
+    return 0;
+}
+
 int main(void) {
     printf("tendon C firmware\n"); /* allocates newlib's stdout buffer first */
     /* The header's storage size is the library's only if TENDON_SINGLE and TENDON_SMALL
@@ -135,6 +165,7 @@ int main(void) {
     paint_stack();
     int status = run();
     if (status == 0) status = pdm_sweep();
+    if (status == 0) status = one_solve_run();
     unsigned rest = stack_high_water();
     printf("stack_init_bytes=%u\nstack_step_bytes=%u\n", stack_init, stack_steps);
     printf("stack_high_water_bytes=%u\n", stack_init > rest ? stack_init : rest);

@@ -1,0 +1,257 @@
+//! The fiber integrator (`muscle::fiber_step`, `Simulator::step`'s sub-steps) against the
+//! same simulator converged in its step (Richardson: a reference at a step 64× finer, one
+//! BDF2 step each, whose own error is far below the differences tested): the order of one
+//! BDF2 step per call, the accuracy of the sub-stepped 20 ms period, held and moving, in a
+//! network where the muscle's tendon is a network element; the worst case in solves; a
+//! fiber that stays put when nothing moves. The comparison with OpenSim's forward
+//! dynamics is `tests/tests/thelen_opensim.rs`.
+
+use tendon_core::muscle::fiber_step::{FiberSubsteps, MAX_SUBSTEPS};
+use tendon_core::muscle::thelen2003::Thelen2003;
+use tendon_core::network::Network;
+use tendon_core::posture::{Action, Joint};
+use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::Error;
+
+type Sim = Simulator<f64, 4, 4, 2>;
+
+// ECRL (Holzbaur et al. 2005): F_max 304.9 N, l_opt 8.1 cm, tendon slack 22.4 cm.
+const FMAX: f64 = 304.9;
+const LOPT: f64 = 0.081;
+const LTS: f64 = 0.224;
+const T_END: f64 = 0.2;
+
+/// Fibers from a fixed origin to a free junction, a Thelen tendon (a network element) from
+/// the junction to a toe that a joint moves along +x, the sub-steps as `substeps` says,
+/// activation 0.05 driven at 0.9.
+fn chain_in(substeps: FiberSubsteps<f64>) -> Sim {
+    let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let junction = net.add_node(LOPT, 0.0, false).unwrap();
+    let toe = net.add_node(LTS * 1.01 + LOPT, 0.0, true).unwrap();
+    net.add_muscle(origin, junction, m, 0.05, false).unwrap();
+    net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
+    let settings = SimulatorSettings {
+        fiber_substeps: substeps,
+        ..SimulatorSettings::default()
+    };
+    let mut sim = Sim::new(net, &[joint], settings).unwrap();
+    sim.set_excitation(0, 0.9).unwrap();
+    sim
+}
+
+/// At most `max_count` solves a step, the other limits the defaults.
+fn budget(max_count: u32) -> FiberSubsteps<f64> {
+    FiberSubsteps {
+        max_count,
+        ..FiberSubsteps::default()
+    }
+}
+
+/// One BDF2 step per call, whatever changes (limits that never ask for more).
+fn plain_bdf2() -> FiberSubsteps<f64> {
+    FiberSubsteps {
+        max_count: 1,
+        max_activation_change: 1e9,
+        max_posture_change: 1e9,
+        ..FiberSubsteps::default()
+    }
+}
+
+/// The muscle's force at every multiple of 20 ms up to [`T_END`], stepped at `dt`, the toe
+/// moved by `motion(t)` (m along x, through the joint angle at 1 cm moment arm), and the
+/// most solves any step took.
+fn run(substeps: FiberSubsteps<f64>, dt: f64, motion: &dyn Fn(f64) -> f64) -> (Vec<f64>, u32) {
+    let mut sim = chain_in(substeps);
+    let steps = (T_END / dt).round() as usize;
+    let every = (0.02 / dt).round() as usize;
+    let (mut forces, mut most) = (Vec::new(), 0);
+    for k in 1..=steps {
+        sim.set_joint_angle(0, motion(k as f64 * dt) / 0.01)
+            .unwrap();
+        let o = sim.step(dt).unwrap();
+        most = most.max(o.solves);
+        if k % every == 0 {
+            forces.push(o.solution.force[0]);
+        }
+    }
+    (forces, most)
+}
+
+fn worst(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / FMAX
+}
+
+fn held(_: f64) -> f64 {
+    0.0
+}
+
+/// A stretch of 5 mm at 2.5 Hz from rest: `5 mm · (1 − cos 2π·2.5 t)/2`.
+fn moving(t: f64) -> f64 {
+    0.0025 * (1.0 - (2.0 * std::f64::consts::PI * 2.5 * t).cos())
+}
+
+/// One BDF2 step per call is second order: halving the step quarters the difference from
+/// the converged reference (observed order above 1.8 from 4 to 2 to 1 ms), held and moving.
+#[test]
+fn one_bdf2_step_per_call_converges_at_second_order() {
+    for motion in [&held as &dyn Fn(f64) -> f64, &moving] {
+        let reference = run(plain_bdf2(), 1e-3 / 64.0, motion).0;
+        let e: Vec<f64> = [4e-3, 2e-3, 1e-3]
+            .iter()
+            .map(|&dt| worst(&run(plain_bdf2(), dt, motion).0, &reference))
+            .collect();
+        let orders = [(e[0] / e[1]).log2(), (e[1] / e[2]).log2()];
+        eprintln!("one BDF2 step: worst error {e:.2?} at 4, 2, 1 ms, orders {orders:.2?}");
+        assert!(
+            orders.iter().all(|&p| p > 1.8 && p < 2.6),
+            "orders {orders:?} ({e:?})"
+        );
+    }
+}
+
+/// At a stimulator's 20 ms period the sub-steps keep the force within 5e-3 of F_max of the
+/// converged reference, held and moving, where one BDF2 step per period is off by more
+/// than 5e-2; no step takes more solves than allowed, and 1 ms steps are one solve each
+/// once the transient has passed.
+#[test]
+fn sub_steps_make_a_20_ms_period_accurate_within_its_budget_of_solves() {
+    for motion in [&held as &dyn Fn(f64) -> f64, &moving] {
+        let reference = run(plain_bdf2(), 1e-3 / 64.0, motion).0;
+        let (cut, most) = run(budget(16), 0.02, motion);
+        let (one, one_most) = run(budget(1), 0.02, motion);
+        let (bdf2, _) = run(plain_bdf2(), 0.02, motion);
+        let e_cut = worst(&cut, &reference);
+        let (e_one, e_bdf2) = (worst(&one, &reference), worst(&bdf2, &reference));
+        eprintln!("20 ms: sub-stepped {e_cut:.2e} ({most} solves at most); one solve a step {e_one:.2e} (backward Euler where the budget cuts the steps short), {e_bdf2:.2e} (BDF2 throughout)");
+        assert!(e_cut < 5e-3, "sub-stepped: {e_cut:.2e}");
+        assert!(
+            e_one > 2e-2 && e_one < 0.8 * e_bdf2,
+            "one solve: {e_one:.2e} vs {e_bdf2:.2e}"
+        );
+        assert!(most <= 16 && most > 4, "{most} solves");
+        assert_eq!(one_most, 1);
+        for cap in [2, 5] {
+            let (_, m) = run(budget(cap), 0.02, motion);
+            assert!(m <= cap && m >= cap - 1, "cap {cap}: {m} solves");
+        }
+    }
+}
+
+/// Nothing changing — excitation equal to activation, the toe held — the fiber stays at
+/// its isometric equilibrium (to the solver's rounding), in one solve a step, at any step
+/// size.
+#[test]
+fn a_muscle_at_rest_stays_exactly_where_it_is_in_one_solve() {
+    let mut sim = chain_in(budget(16));
+    sim.set_excitation(0, 0.05).unwrap();
+    let start = sim.outputs().solution.fiber_length[0];
+    for (k, dt) in [0.02, 0.02, 0.001, 0.05, 0.02].iter().enumerate() {
+        let o = sim.step(*dt).unwrap();
+        let moved = (o.solution.fiber_length[0] - start).abs();
+        assert!(moved <= 1e-13 * LOPT, "step {k}: moved {moved:e} m");
+        assert_eq!(o.solves, 1, "step {k}");
+    }
+}
+
+/// The sub-step count's limits, in closed form: the activation change over 0.05, the
+/// largest move over 0.01 optimal lengths, the growth over 2× the last sub-step (while
+/// something drives the fibers), and the cap.
+#[test]
+fn the_sub_step_count_follows_each_limit() {
+    let s = FiberSubsteps::<f64>::default();
+    let rest = 0.0;
+    assert_eq!(s.count(0.0, 0.0, 0.1, 0.02, rest).0, 1);
+    assert_eq!(s.count(0.05, 0.0, 0.1, 0.02, rest).0, 1);
+    assert_eq!(s.count(0.23, 0.0, 0.1, 0.02, rest).0, 5);
+    assert_eq!(s.count(0.25, 0.0, 0.1, 0.02, rest).0, 5);
+    assert_eq!(s.count(0.251, 0.0, 0.1, 0.02, rest).0, 6);
+    assert_eq!(s.count(0.0, 0.0035, 0.1, 0.02, rest).0, 4);
+    assert_eq!(s.count(0.0, 0.0034, 0.05, 0.02, rest).0, 7);
+    // After sub-steps of 2 ms a 20 ms step is cut into 5 (4 ms each, twice the last) while
+    // something drives the fibers; at rest it is one.
+    let a = 0.001;
+    assert_eq!(s.count(a, 0.0, 0.1, 0.02, 0.0021).0, 5);
+    assert_eq!(s.count(0.0, 1e-6, 0.1, 0.02, 0.0021).0, 5);
+    assert_eq!(s.count(0.0, 0.0, 0.1, 0.02, 0.0021).0, 1);
+    assert_eq!(s.count(a, 0.0, 0.1, 0.02, 0.01).0, 1);
+    assert_eq!(s.count(a, 0.0, 0.1, 0.02, 0.0099).0, 2);
+    assert_eq!(s.count(a, 0.0, 0.1, 0.02, -1.0).0, 1);
+    assert_eq!(s.count(3.0, 0.0, 0.1, 0.02, rest).0, 16);
+    let capped = FiberSubsteps { max_count: 3, ..s };
+    assert_eq!(capped.count(0.23, 0.0, 0.1, 0.02, rest), (3, false));
+    assert_eq!(capped.count(0.15, 0.0, 0.1, 0.02, rest), (3, true));
+    assert_eq!(s.count(0.23, 0.0, 0.1, 0.02, rest), (5, true));
+    assert_eq!(s.count(3.0, 0.0, 0.1, 0.02, rest), (16, false));
+    let coarse = FiberSubsteps {
+        max_activation_change: 0.1,
+        max_posture_change: 0.05,
+        ..s
+    };
+    assert_eq!(coarse.count(0.23, 0.0, 0.1, 0.02, rest).0, 3);
+    assert_eq!(coarse.count(0.0, 0.0035, 0.1, 0.02, rest).0, 1);
+    assert_eq!(coarse.count(0.0, 0.0051, 0.1, 0.02, rest).0, 2);
+}
+
+/// Every sub-step setting is refused beyond its range by name, and a simulator is not
+/// built with it.
+#[test]
+fn sub_step_settings_are_refused_beyond_their_ranges() {
+    let s = FiberSubsteps::<f64>::default();
+    assert_eq!(s.validate(), Ok(()));
+    for max_count in [1, MAX_SUBSTEPS] {
+        assert_eq!(FiberSubsteps { max_count, ..s }.validate(), Ok(()));
+    }
+    let refused = |bad: FiberSubsteps<f64>, name: &str| match bad.validate() {
+        Err(Error::OutOfRange { field, .. }) | Err(Error::NotFinite { field, .. }) => {
+            assert_eq!(field, name, "{bad:?}")
+        }
+        other => panic!("{bad:?}: {other:?}"),
+    };
+    for max_count in [0, MAX_SUBSTEPS + 1, u32::MAX] {
+        refused(FiberSubsteps { max_count, ..s }, "max_fiber_substeps");
+    }
+    for v in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        refused(
+            FiberSubsteps {
+                max_activation_change: v,
+                ..s
+            },
+            "max_activation_change",
+        );
+        refused(
+            FiberSubsteps {
+                max_posture_change: v,
+                ..s
+            },
+            "max_posture_change",
+        );
+        refused(
+            FiberSubsteps {
+                max_force_error: v,
+                ..s
+            },
+            "max_force_error",
+        );
+    }
+    let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let o = net.add_node(0.0, 0.0, true).unwrap();
+    let i = net.add_node(LTS + LOPT, 0.0, true).unwrap();
+    net.add_muscle(o, i, m, 0.05, true).unwrap();
+    let mut settings = SimulatorSettings::default();
+    settings.fiber_substeps.max_count = 0;
+    assert!(matches!(
+        Sim::new(net, &[], settings),
+        Err(Error::OutOfRange {
+            field: "max_fiber_substeps",
+            ..
+        })
+    ));
+}
