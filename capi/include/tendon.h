@@ -125,8 +125,8 @@ typedef enum tendon_element_kind {
   TENDON_ELEMENT_TENDON = 0,
   // A strut (the PDM implant): tension and compression.
   TENDON_ELEMENT_STRUT = 1,
-  // A muscle: its activation, excitation, stimulation and fiber length can be set and
-  // read.
+  // A muscle: its excitation and stimulation can be set, its activation and fiber
+  // length read.
   TENDON_ELEMENT_MUSCLE = 2,
 } tendon_element_kind;
 
@@ -174,7 +174,8 @@ typedef struct tendon_settings {
   // Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
   // (default 16): the fiber sub-steps that keep the muscle force accurate at a
   // stimulator's 20–50 ms period (docs/muscle-and-simulator.md). A step's worst case is
-  // this many solves; 1 is one BDF2 step per call.
+  // this many solves. 1 is one solve per call: BDF2, or backward Euler where the fiber's
+  // transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
   uint32_t max_fiber_substeps;
 } tendon_settings;
 
@@ -196,6 +197,10 @@ typedef struct tendon_solver_info {
   uint32_t iterations;
   // Largest out-of-balance force (N).
   double residual;
+  // Equilibrium solves the last step took (its fiber sub-steps and any finer tries; at
+  // most `tendon_settings.max_fiber_substeps`): the measure of its cost. 1 after init
+  // or a refresh.
+  uint32_t solves;
 } tendon_solver_info;
 
 #ifdef __cplusplus
@@ -328,7 +333,8 @@ enum tendon_status tendon_step(struct tendon_simulator *sim, double dt);
 // writable.
 enum tendon_status tendon_refresh(struct tendon_simulator *sim);
 
-// Back to the initial state (time 0, joints at 0, initial activations).
+// Back to the initial state: time 0, joints at 0 and held nodes where the model draws
+// them, the initial activations with excitations equal to them, the initial equilibrium.
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

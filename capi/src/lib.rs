@@ -183,7 +183,8 @@ pub struct tendon_settings {
     /// Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
     /// (default 16): the fiber sub-steps that keep the muscle force accurate at a
     /// stimulator's 20–50 ms period (docs/muscle-and-simulator.md). A step's worst case is
-    /// this many solves; 1 is one BDF2 step per call.
+    /// this many solves. 1 is one solve per call: BDF2, or backward Euler where the fiber's
+    /// transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
     pub max_fiber_substeps: u32,
 }
 
@@ -209,6 +210,10 @@ pub struct tendon_solver_info {
     pub iterations: u32,
     /// Largest out-of-balance force (N).
     pub residual: f64,
+    /// Equilibrium solves the last step took (its fiber sub-steps and any finer tries; at
+    /// most `tendon_settings.max_fiber_substeps`): the measure of its cost. 1 after init
+    /// or a refresh.
+    pub solves: u32,
 }
 
 /// The storage holds a live simulator.
@@ -1057,7 +1062,8 @@ pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_st
     unsafe { with(sim, |s| s.sim.refresh().map(|_| ()).map_err(Refusal::from)) }
 }
 
-/// Back to the initial state (time 0, joints at 0, initial activations).
+/// Back to the initial state: time 0, joints at 0 and held nodes where the model draws
+/// them, the initial activations with excitations equal to them, the initial equilibrium.
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -1318,6 +1324,7 @@ pub unsafe extern "C" fn tendon_get_solver_info(
                 converged: sol.converged,
                 iterations: sol.iterations as u32,
                 residual: sol.residual as f64,
+                solves: s.sim.outputs().solves,
             };
             Ok(())
         })
@@ -1490,8 +1497,8 @@ pub enum tendon_element_kind {
     TENDON_ELEMENT_TENDON = 0,
     /// A strut (the PDM implant): tension and compression.
     TENDON_ELEMENT_STRUT = 1,
-    /// A muscle: its activation, excitation, stimulation and fiber length can be set and
-    /// read.
+    /// A muscle: its excitation and stimulation can be set, its activation and fiber
+    /// length read.
     TENDON_ELEMENT_MUSCLE = 2,
 }
 

@@ -120,6 +120,20 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
                 "settings.max_iterations = 4294967295 is outside [1, 10000]",
             ),
         ),
+        (
+            builtin(pdm, with(&|s| s.max_fiber_substeps = 0)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.max_fiber_substeps = 0 is outside [1, 64]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.max_fiber_substeps = 65)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.max_fiber_substeps = 65 is outside [1, 64]",
+            ),
+        ),
     ] {
         assert_eq!(status, want, "{msg}");
         assert!(msg.contains(says), "{msg:?} does not say {says:?}");

@@ -255,3 +255,45 @@ fn sub_step_settings_are_refused_beyond_their_ranges() {
         })
     ));
 }
+
+/// The schedule of tries, pinned: with the limits out of the way and a tolerance no step
+/// meets, the step after the first (which, from rest, has no history to estimate its error
+/// from) is taken in 1, 2, 4 and 8 sub-steps — 15 solves — while the next try would pass
+/// the budget; a budget of 15 allows the same, one of 14 stops after 1 + 2 + 4.
+#[test]
+fn finer_tries_double_the_sub_steps_within_the_budget() {
+    for (max_count, second) in [(16, 15), (15, 15), (14, 7), (3, 3), (2, 1)] {
+        let mut sim = chain_in(FiberSubsteps {
+            max_count,
+            max_activation_change: 1e9,
+            max_posture_change: 1e9,
+            max_force_error: 1e-12,
+        });
+        assert_eq!(sim.step(0.02).unwrap().solves, 1, "budget {max_count}");
+        assert_eq!(sim.step(0.02).unwrap().solves, second, "budget {max_count}");
+    }
+}
+
+/// The posture limit, pinned: the toe moved 3 mm a step (its joint's 1 cm arm turned by
+/// 0.3 rad), the muscle at rest and no error estimate asking for more, makes every step
+/// 4 sub-steps (3 mm over 0.01 of l_opt = 0.81 mm is 3.7); 0.5 mm a step, one once the
+/// sub-steps have grown back.
+#[test]
+fn a_moving_posture_is_cut_by_the_distance_its_held_nodes_move() {
+    let mut sim = chain_in(FiberSubsteps {
+        max_count: 64,
+        max_activation_change: 1e9,
+        max_force_error: 1e9,
+        ..FiberSubsteps::default()
+    });
+    sim.set_excitation(0, 0.05).unwrap();
+    for k in 1..=5 {
+        sim.set_joint_angle(0, 0.3 * k as f64).unwrap();
+        assert_eq!(sim.step(0.02).unwrap().solves, 4, "step {k}");
+    }
+    // 0.5 mm a step: the growth limit takes the sub-steps from 5 to 10 to 20 ms.
+    for (k, solves) in [(1, 2), (2, 1), (3, 1)] {
+        sim.set_joint_angle(0, 1.5 + 0.05 * k as f64).unwrap();
+        assert_eq!(sim.step(0.02).unwrap().solves, solves, "0.5 mm, step {k}");
+    }
+}

@@ -883,3 +883,60 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
         })
     );
 }
+
+/// A model's activation below the minimum (0.01, OpenSim's floor) starts at the floor, as
+/// the activation dynamics keep it afterwards: the initial force is the unit's isometric
+/// equilibrium at 0.01 (the muscle's own one-dimensional solve), and an activation set to
+/// 0 directly is raised to 0.01 too.
+#[test]
+fn an_activation_below_the_floor_starts_at_the_floor() {
+    let l = LTS + LOPT * 1.05;
+    let (mut sim, m) = chain(0.0, l);
+    let o = *sim.outputs();
+    assert_eq!(o.activation[0], 0.01);
+    let unit = m.equilibrium(l, 0.01).unwrap();
+    assert!(
+        (o.solution.force[1] - unit.force).abs() <= 1e-9 * FMAX,
+        "{} vs {}",
+        o.solution.force[1],
+        unit.force
+    );
+    sim.set_activation(0, 0.5).unwrap();
+    sim.set_activation(0, 0.0).unwrap();
+    assert_eq!(sim.outputs().activation[0], 0.01);
+    let o = *sim.step(0.001).unwrap();
+    assert!(o.activation[0] >= 0.01, "{}", o.activation[0]);
+    assert!((o.solution.force[1] - unit.force).abs() <= 1e-9 * FMAX);
+}
+
+/// A saved state's fiber history step (its last value) must be "none" (−1), "at rest" (0)
+/// or a step of at most 1000 s: anything else is refused by name and changes nothing.
+#[test]
+fn a_saved_fiber_history_step_is_checked() {
+    let l = LTS + LOPT;
+    let (mut sim, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+    sim.set_excitation(0, 1.0).unwrap();
+    sim.step(0.002).unwrap();
+    let mut saved = vec![0.0; Sim::SAVED_LEN];
+    sim.save(&mut saved).unwrap();
+    // The last sub-step of the 2 ms step (cut, the activation rising fast).
+    let last = saved[Sim::SAVED_LEN - 1];
+    assert!(last > 0.0 && last <= 0.002, "{last}");
+    for ok in [-1.0, 0.0, 0.002, 1000.0] {
+        let mut s = saved.clone();
+        s[Sim::SAVED_LEN - 1] = ok;
+        let (mut fresh, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+        assert_eq!(fresh.load(&s), Ok(()), "{ok}");
+    }
+    for bad in [-0.5, -1e-9, 1000.5, -2.0] {
+        let mut s = saved.clone();
+        s[Sim::SAVED_LEN - 1] = bad;
+        let (mut fresh, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+        let before = *fresh.outputs();
+        match fresh.load(&s) {
+            Err(Error::OutOfRange { field, .. }) => assert_eq!(field, "saved fiber step (s)"),
+            other => panic!("{bad}: {other:?}"),
+        }
+        assert_eq!(fresh.outputs().time, before.time);
+    }
+}

@@ -320,6 +320,24 @@ class SimulatorSteps(unittest.TestCase):
             tendon.Simulator(m)
         self.assertIsNone(caught.exception.solution)
 
+    def test_the_budget_of_fiber_sub_steps_is_a_keyword_refused_beyond_its_range(self):
+        """`max_fiber_substeps` bounds a step's equilibrium solves (1 to 64, as in C): a
+        20 ms step after an excitation jump differs with one solve from the default's
+        sub-steps, and 0 or 65 are refused by name."""
+        muscle = self.model.element_ids[0]
+        forces = []
+        for budget in (None, 1):
+            kw = {} if budget is None else {"max_fiber_substeps": budget}
+            sim = tendon.Simulator(self.model, **kw)
+            sim.set_excitation(muscle, 1.0)
+            sim.step(0.02)
+            forces.append(sim.forces[0])
+        self.assertGreater(abs(forces[0] - forces[1]), 1e-3)
+        for bad in (0, 65):
+            with self.assertRaises(ValueError) as caught:
+                tendon.Simulator(self.model, max_fiber_substeps=bad)
+            self.assertIn(f"max_fiber_substeps = {bad} is outside [1, 64]", str(caught.exception))
+
     def test_the_initial_equilibrium_is_the_solve_at_the_drawn_posture(self):
         """At time 0 the simulator holds the model's static equilibrium: its forces are
         `tendon solve`'s (the same model, its muscles at their file activation)."""

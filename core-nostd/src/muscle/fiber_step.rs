@@ -28,7 +28,7 @@
 //! L-stable, so the transient decays), to first order at the jump.
 
 use crate::error::{finite, Error};
-use crate::muscle::thelen2003::FiberMotion;
+use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
 use crate::real::Real;
 
 /// How finely a simulator step is cut into fiber sub-steps (each one equilibrium solve):
@@ -186,6 +186,50 @@ pub fn motion<T: Real>(now: T, before: T, dt_prev: T, dt: T) -> FiberMotion<T> {
     }
 }
 
+/// The fiber length `h` after `now`, extrapolated from its history: the quadratic through
+/// `before` (`dt_prev` earlier) and `now` with the velocity `motion` gave at `now` (Hermite).
+/// This is Milne's device's predictor, whose distance from the BDF2 result estimates that
+/// step's error ([`force_error`]); `None` without a BDF2 history (`dt_prev` not positive,
+/// or an isometric motion).
+///
+/// ```
+/// use tendon_core::muscle::fiber_step::predict;
+/// use tendon_core::muscle::thelen2003::FiberMotion;
+///
+/// // l(t) = 0.1 + 0.2 t − 3 t², velocity 0.2 − 6t: exact for a quadratic.
+/// let l = |t: f64| 0.1 + 0.2 * t - 3.0 * t * t;
+/// let (t0, t1, h) = (0.0, 0.01, 0.02);
+/// let v1 = 0.2 - 6.0 * t1;
+/// let motion = FiberMotion::Implicit { anchor_length: l(t1) - 0.005 * v1, step: 0.005 };
+/// let p = predict(l(t1), l(t0), t1 - t0, motion, h).unwrap();
+/// assert!((p - l(t1 + h)).abs() < 1e-15);
+/// ```
+pub fn predict<T: Real>(now: T, before: T, dt_prev: T, motion: FiberMotion<T>, h: T) -> Option<T> {
+    if !(dt_prev > T::ZERO) {
+        return None;
+    }
+    let FiberMotion::Implicit {
+        anchor_length,
+        step,
+    } = motion
+    else {
+        return None;
+    };
+    let v = (now - anchor_length) / step;
+    let c = (before - now + v * dt_prev) / (dt_prev * dt_prev);
+    Some(now + v * h + c * h * h)
+}
+
+/// The estimated force error of a BDF2 step that ended at the fiber length `solved` where
+/// [`predict`] gave `predicted`, as a fraction of `muscle`'s F_max: `0.4·|solved −
+/// predicted|` (Milne's device: BDF2's error constant 2/9 over 2/9 + 1/3, the predictor's
+/// being 1/3, at constant steps), times the muscle's linear tendon stiffness over F_max
+/// (`k_lin/l_s`: how much tendon force a fiber length error moves).
+pub fn force_error<T: Real>(muscle: &Thelen2003<T>, solved: T, predicted: T) -> T {
+    let stiffness = muscle.tendon().linear_stiffness() / muscle.tendon_slack_length;
+    T::from_f64(0.4) * (solved - predicted).abs() * stiffness
+}
+
 #[cfg(test)]
 mod tests {
     use super::{motion, AT_REST, MAX_STEP_RATIO, NO_HISTORY};
@@ -219,6 +263,62 @@ mod tests {
         }
     }
 
+    /// The predictor is exact on quadratics at uneven steps, and absent without history.
+    #[test]
+    fn the_predictor_extrapolates_a_quadratic_exactly() {
+        use super::predict;
+        let l = |t: f64| 0.08 - 0.4 * t + 7.0 * t * t;
+        let dl = |t: f64| -0.4 + 14.0 * t;
+        for (dt_prev, h, step) in [
+            (0.01, 0.01, 0.004),
+            (0.002, 0.005, 0.001),
+            (0.02, 0.003, 0.02),
+        ] {
+            let (t0, t1) = (0.1, 0.1 + dt_prev);
+            let motion = FiberMotion::Implicit {
+                anchor_length: l(t1) - step * dl(t1),
+                step,
+            };
+            let p = predict(l(t1), l(t0), dt_prev, motion, h).unwrap();
+            assert!(
+                (p - l(t1 + h)).abs() < 1e-14,
+                "{dt_prev} {h}: {p} vs {}",
+                l(t1 + h)
+            );
+        }
+        let moving = FiberMotion::Implicit {
+            anchor_length: 0.07,
+            step: 0.01,
+        };
+        assert_eq!(predict(0.08, 0.079, AT_REST, moving, 0.01), None);
+        assert_eq!(predict(0.08, 0.079, NO_HISTORY, moving, 0.01), None);
+        assert_eq!(
+            predict(0.08, 0.079, 0.01, FiberMotion::Isometric, 0.01),
+            None
+        );
+    }
+
+    /// The force error: 0.4 of the length difference times the linear tendon stiffness
+    /// over the slack length (Thelen's `k_lin = 0.67/(ε₀ − ε_toe)`, `ε_toe = 99ε₀e³/(166e³ − 67)`
+    /// with `ε₀ = 0.04`: a closed form), either sign of the difference.
+    #[test]
+    fn the_force_error_scales_the_length_error_by_the_tendon_stiffness() {
+        use super::force_error;
+        use crate::muscle::thelen2003::Thelen2003;
+        let m = Thelen2003::new(300.0, 0.08, 0.25, 0.1).unwrap();
+        let e3 = 3.0f64.exp();
+        let e_toe = 99.0 * 0.04 * e3 / (166.0 * e3 - 67.0);
+        let k = 0.67 / (0.04 - e_toe) / 0.25;
+        for (solved, predicted) in [(0.0801f64, 0.08), (0.08, 0.0801), (0.08, 0.08)] {
+            let want = 0.4 * (solved - predicted).abs() * k;
+            let got = force_error(&m, solved, predicted);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.max(1e-300),
+                "{got} vs {want}"
+            );
+        }
+    }
+
     /// From rest the step is exact for `l = l₀ + c t²` (zero velocity at the start).
     #[test]
     fn from_rest_the_step_is_exact_for_a_start_with_zero_velocity() {
@@ -248,6 +348,10 @@ mod tests {
         assert_eq!(parts(motion(0.1, 0.09, f64::NAN, 0.01)), be);
         // ω = 1: anchor = l_n + (l_n − l_{n−1})/3 > 0 needs l_{n−1} < 4 l_n.
         assert_eq!(parts(motion(0.1, 0.41, 0.01, 0.01)), be);
+        // ω = 1.5 exactly (0.5625 = ω²/(1 + 2ω)): an anchor of exactly zero is refused too.
+        assert_eq!(parts(motion(0.5625, 1.5625, 2.0, 3.0)), (0.5625, 3.0));
+        let (anchor, h) = parts(motion(0.5625, 1.5, 2.0, 3.0));
+        assert!((anchor - 0.035_156_25).abs() < 1e-15 && (h - 1.875).abs() < 1e-15);
         let (anchor, h) = parts(motion(0.1, 0.39, 0.01, 0.01));
         assert!((anchor - (0.1 - 0.29 / 3.0)).abs() < 1e-15 && (h - 0.02 / 3.0).abs() < 1e-15);
         let (dt_prev, dt) = (0.01, 0.01 * MAX_STEP_RATIO);

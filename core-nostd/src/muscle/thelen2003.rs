@@ -696,6 +696,41 @@ fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::{ceiling, halvings, FiberMotion, Thelen2003};
+
+    /// An implicit motion is refused by name unless its anchor and step are positive and
+    /// finite; a valid one is accepted.
+    #[test]
+    fn an_implicit_motion_needs_a_positive_anchor_and_step() {
+        let m = Thelen2003::new(300.0, 0.08, 0.25, 0.1).unwrap();
+        let at = |anchor_length: f64, step: f64| {
+            m.fibers_moving(
+                0.08,
+                0.5,
+                FiberMotion::Implicit {
+                    anchor_length,
+                    step,
+                },
+            )
+        };
+        assert!(at(0.08, 0.01).is_ok());
+        for (anchor, step, field) in [
+            (0.0, 0.01, "fiber anchor length"),
+            (-0.1, 0.01, "fiber anchor length"),
+            (f64::NAN, 0.01, "fiber anchor length"),
+            (f64::INFINITY, 0.01, "fiber anchor length"),
+            (0.08, 0.0, "fiber step (s)"),
+            (0.08, -1.0, "fiber step (s)"),
+            (0.08, f64::NAN, "fiber step (s)"),
+            (0.08, f64::INFINITY, "fiber step (s)"),
+        ] {
+            match at(anchor, step) {
+                Err(crate::Error::OutOfRange { field: f, .. }) => {
+                    assert_eq!(f, field, "{anchor} {step}")
+                }
+                other => panic!("{anchor} {step}: {other:?}"),
+            }
+        }
+    }
     use crate::Error;
 
     /// The quadrature's piece counts against their closed forms, ⌈log₂ r⌉ and ⌈x⌉, at and

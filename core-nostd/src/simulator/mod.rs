@@ -169,6 +169,8 @@ impl<T: Real, const N: usize> PostureMotion<T, N> {
 struct Substeps<'a, T, const N: usize, const E: usize> {
     dt: T,
     from: &'a [T; E],
+    /// The activations at the step's end (one sub-step takes them as they are).
+    to: &'a [T; E],
     excitation: &'a [T; E],
     posture: &'a PostureMotion<T, N>,
     target: &'a HeldPositions<T, N>,
@@ -355,12 +357,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         let mut activation = [T::ZERO; E];
         let mut drive = [Drive::Excitation(T::ZERO); E];
-        for ((act, d), e) in activation
+        let floor = settings.activation.minimum_activation;
+        for (i, ((act, d), e)) in activation
             .iter_mut()
             .zip(drive.iter_mut())
             .zip(network.elements())
+            .enumerate()
         {
             if let Law::Thelen2003Muscle { activation: a, .. } = e.law {
+                // Activation never goes below the floor (OpenSim clamps it there too): a
+                // model's 0 starts at the floor, not at 0 for the first step only.
+                let a = a.max(floor);
+                placed.set_activation(i, a)?;
                 *act = a;
                 *d = Drive::Excitation(a);
             }
@@ -531,10 +539,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
-    /// Sets a muscle's activation state directly (0…1), e.g. to start from a measured
-    /// state; the equilibrium follows at the next step.
+    /// Sets a muscle's activation state directly (0…1, raised to the minimum activation as
+    /// the activation dynamics keep it), e.g. to start from a measured state; the
+    /// equilibrium follows at the next step.
     pub fn set_activation(&mut self, element: usize, a: T) -> Result<(), Error> {
         self.muscle_index(element)?;
+        self.network.set_activation(element, a)?;
+        let a = a.max(self.settings.activation.minimum_activation);
         self.network.set_activation(element, a)?;
         self.out_mut().activation[element] = a;
         // A jump of the activation is a jump of the fiber velocity: the fibers' history no
@@ -667,6 +678,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let steps = Substeps {
             dt,
             from: &from,
+            to: &activation,
             excitation: &excitation,
             posture: &posture,
             target: &target,
@@ -682,7 +694,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let (mut count, mut solves) = (count, 0);
         let done = loop {
             solves += count;
-            match self.take_substeps(&steps, count) {
+            // An error estimate only where a finer try could follow.
+            let estimate = solves + 2 * count <= limit;
+            match self.take_substeps(&steps, count, estimate) {
                 Ok((_, _, error)) if error > tolerance && solves + 2 * count <= limit => {
                     self.roll_back(&undo, &target, kept);
                     count *= 2;
@@ -704,13 +718,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// Takes `count` equal sub-steps of the step `steps` describes; returns the joint
-    /// torques and activations at its end, and the largest estimated error of a sub-step
-    /// ([`Simulator::fiber_error`]). On `Err` the simulator is part-way and must be rolled
-    /// back ([`Simulator::roll_back`]).
+    /// torques and activations at its end, and (with `estimate`, else 0) the largest
+    /// estimated error of a sub-step ([`Simulator::fiber_error`]). On `Err` the simulator
+    /// is part-way and must be rolled back ([`Simulator::roll_back`]).
     fn take_substeps(
         &mut self,
         steps: &Substeps<'_, T, N, E>,
         count: usize,
+        estimate: bool,
     ) -> Result<([T; J], [T; E], T), Error> {
         let h = steps.dt / T::from_usize(count);
         let spare = self.spare();
@@ -719,14 +734,20 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut error = T::ZERO;
         for j in 1..=count {
             let mut predicted = [None; E];
-            for (i, p) in predicted
-                .iter_mut()
-                .enumerate()
-                .take(self.network.elements().len())
-            {
-                *p = self.fiber_prediction(i, h);
+            if estimate {
+                for (i, p) in predicted
+                    .iter_mut()
+                    .enumerate()
+                    .take(self.network.elements().len())
+                {
+                    *p = self.fiber_prediction(i, h);
+                }
             }
-            self.advance_activations(&mut activation, steps.excitation, h)?;
+            if count == 1 {
+                activation = *steps.to;
+            } else {
+                self.advance_activations(&mut activation, steps.excitation, h)?;
+            }
             if j < count {
                 let at = steps.posture.at(T::from_usize(j) / T::from_usize(count));
                 self.network.set_held_positions(&at)?;
@@ -744,32 +765,21 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok((torque, activation, error))
     }
 
-    /// Muscle `element`'s fiber length `h` after the last sub-step, extrapolated by the
-    /// quadratic through the two lengths before and the velocity at the last (Hermite), when
-    /// its history is a BDF2 one: the predictor of Milne's device, whose distance from the
-    /// BDF2 result estimates the sub-step's error.
+    /// Muscle `element`'s fiber length `h` after the last sub-step as its history predicts
+    /// it ([`fiber_step::predict`]), when that history is a BDF2 one.
     fn fiber_prediction(&self, element: usize, h: T) -> Option<T> {
-        let hp = self.fiber_dt;
-        if !(hp > T::ZERO) {
-            return None;
-        }
-        let FiberMotion::Implicit {
-            anchor_length,
-            step,
-        } = self.network.muscle_drive(element)?.1
-        else {
-            return None;
-        };
-        let (now, before) = (self.fiber_state[element], self.fiber_before[element]);
-        let v = (now - anchor_length) / step;
-        let c = (before - now + v * hp) / (hp * hp);
-        Some(now + v * h + c * h * h)
+        let (_, motion) = self.network.muscle_drive(element)?;
+        fiber_step::predict(
+            self.fiber_state[element],
+            self.fiber_before[element],
+            self.fiber_dt,
+            motion,
+            h,
+        )
     }
 
-    /// The largest estimated error of the sub-step just solved into the outputs `spare`, as
-    /// a fraction of each muscle's F_max: `0.4·|l − l_predicted|` (Milne's device; 0.4 is
-    /// BDF2's error constant over the difference of the two at constant steps, 2/9 over
-    /// 2/9 + 1/3), times the muscle's linear tendon stiffness over F_max.
+    /// The largest estimated error of the sub-step just solved into the outputs `spare`
+    /// ([`fiber_step::force_error`]), as a fraction of each muscle's F_max.
     fn fiber_error(&self, predicted: &[Option<T>; E], spare: usize) -> T {
         let mut worst = T::ZERO;
         for ((p, e), l) in predicted
@@ -778,8 +788,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             .zip(self.outputs[spare].solution.fiber_length.iter())
         {
             if let (Some(p), Law::Thelen2003Muscle { muscle, .. }) = (p, &e.law) {
-                let stiffness = muscle.tendon().linear_stiffness() / muscle.tendon_slack_length;
-                worst = worst.max(T::from_f64(0.4) * (*l - *p).abs() * stiffness);
+                worst = worst.max(fiber_step::force_error(muscle, *l, *p));
             }
         }
         worst
@@ -1157,6 +1166,61 @@ mod tests {
     use crate::Error;
 
     /// A load hung from two held nodes by two tendons (a V), with no joint.
+    /// The held nodes through a step move along the quadratic through the last two
+    /// equilibria's held positions and the target (Lagrange's form, written out here), and
+    /// from rest along `q + s²·d`; free nodes are not held.
+    #[test]
+    fn the_posture_moves_along_the_quadratic_through_the_last_equilibria() -> Result<(), Error> {
+        let mut sim = hanging()?;
+        let (dt0, dt1) = (0.01, 0.004);
+        let xs = [2.0, 2.3, 2.45, 2.9];
+        // The held node b moves along a line from where it is drawn, (2, 0).
+        let y = |x: f64| 0.25 * (x - 2.0);
+        let held = |sim: &Simulator<f64, 4, 4, 2>, x: f64| {
+            let mut t = sim.network.held_positions();
+            t[1] = Some([x, y(x)]);
+            t
+        };
+        // From rest: one equilibrium on record.
+        let target = held(&sim, xs[1]);
+        let m = sim.posture_motion(&target, dt0);
+        for s in [0.0, 0.25, 0.5, 1.0] {
+            let p = m.at(s)[1].ok_or(Error::NotAMuscle { element: 1 })?;
+            let want = xs[0] + s * s * (xs[1] - xs[0]);
+            assert!((p[0] - want).abs() < 1e-15 && (p[1] - y(want)).abs() < 1e-15);
+            assert_eq!(m.at(s)[0], Some([0.0, 0.0]));
+            assert_eq!(m.at(s)[2], None);
+        }
+        assert!((m.largest_move() - (xs[1] - xs[0])).abs() < 1e-15);
+        // Two steps on (a network without muscles: one solve each), then the quadratic
+        // through the last two equilibria (at −dt1 and 0) and the target.
+        sim.set_endpoint_position(1, xs[1], y(xs[1]))?;
+        sim.step(dt0)?;
+        sim.set_endpoint_position(1, xs[2], y(xs[2]))?;
+        sim.step(dt1)?;
+        let (t_prev, t_now, t_next) = (-dt1, 0.0, 0.007);
+        let target = held(&sim, xs[3]);
+        let m = sim.posture_motion(&target, t_next);
+        let lagrange = |t: f64| {
+            let (a, b, c) = (t_prev, t_now, t_next);
+            xs[1] * (t - b) * (t - c) / ((a - b) * (a - c))
+                + xs[2] * (t - a) * (t - c) / ((b - a) * (b - c))
+                + xs[3] * (t - a) * (t - b) / ((c - a) * (c - b))
+        };
+        for s in [0.0, 0.3, 0.5, 0.9, 1.0] {
+            let p = m.at(s)[1].ok_or(Error::NotAMuscle { element: 1 })?;
+            let want = lagrange(s * t_next);
+            assert!((p[0] - want).abs() < 1e-13, "{s}: {} vs {want}", p[0]);
+            assert!(
+                (p[1] - y(want)).abs() < 1e-13,
+                "{s}: {} vs {}",
+                p[1],
+                y(want)
+            );
+        }
+        Ok(())
+    }
+
     fn hanging() -> Result<Simulator<f64, 4, 4, 2>, Error> {
         let mut net = Network::new();
         let a = net.add_node(0.0, 0.0, true)?;
