@@ -197,6 +197,15 @@ fn the_sub_step_count_follows_each_limit() {
     assert_eq!(coarse.count(0.23, 0.0, 0.1, 0.02, rest).0, 3);
     assert_eq!(coarse.count(0.0, 0.0035, 0.1, 0.02, rest).0, 1);
     assert_eq!(coarse.count(0.0, 0.0051, 0.1, 0.02, rest).0, 2);
+    // At a limit exactly (binary fractions): that many sub-steps, not one more.
+    let exact = FiberSubsteps {
+        max_activation_change: 0.125,
+        max_posture_change: 0.5,
+        ..s
+    };
+    assert_eq!(exact.count(0.25, 0.0, 0.25, 0.02, rest).0, 2);
+    assert_eq!(exact.count(0.0, 0.25, 0.25, 0.02, rest).0, 2);
+    assert_eq!(exact.count(0.0, 0.25, 0.25, 4.0, 1.0).0, 2);
 }
 
 /// Every sub-step setting is refused beyond its range by name, and a simulator is not

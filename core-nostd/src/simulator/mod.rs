@@ -694,10 +694,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let (mut count, mut solves) = (count, 0);
         let done = loop {
             solves += count;
-            // An error estimate only where a finer try could follow.
+            // An error estimate only where a finer try could follow (without one the
+            // error is 0, and the step stands).
             let estimate = solves + 2 * count <= limit;
             match self.take_substeps(&steps, count, estimate) {
-                Ok((_, _, error)) if error > tolerance && solves + 2 * count <= limit => {
+                Ok((_, _, error)) if error > tolerance => {
                     self.roll_back(&undo, &target, kept);
                     count *= 2;
                 }
