@@ -189,6 +189,22 @@ pub(crate) fn finite<T: crate::Real>(field: &'static str, value: T) -> Result<T,
     }
 }
 
+/// `value` when it is finite and above zero: else [`Error::NotFinite`] (NaN, ∞) or
+/// [`Error::OutOfRange`] (zero or below; the range shown is `[MIN_POSITIVE, MAX]`), naming
+/// the scalar `field`. The check of every setting that must be positive.
+pub(crate) fn positive<T: crate::Real>(field: &'static str, value: T) -> Result<T, Error> {
+    if finite(field, value)? > T::ZERO {
+        Ok(value)
+    } else {
+        Err(Error::OutOfRange {
+            field,
+            value: value.to_f64(),
+            min: f64::MIN_POSITIVE,
+            max: f64::MAX,
+        })
+    }
+}
+
 /// A number as a message shows it: plainly when that is short or a whole number below 10¹⁰
 /// (a count), in exponent form when it is otherwise very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
 /// Every message of the product shows its numbers this way.

@@ -15,8 +15,8 @@
 //!
 //! So the result does not depend on how a stimulation schedule is cut into steps.
 
-use crate::error::finite;
 use crate::error::Error;
+use crate::error::{finite, positive};
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,14 +50,7 @@ impl<T: Real> ActivationDynamics<T> {
                 self.deactivation_time_constant,
             ),
         ] {
-            if !(finite(field, v)? > T::ZERO) {
-                return Err(Error::OutOfRange {
-                    field,
-                    value: v.to_f64(),
-                    min: f64::MIN_POSITIVE,
-                    max: f64::MAX,
-                });
-            }
+            positive(field, v)?;
         }
         let m = finite("minimum_activation", self.minimum_activation)?;
         if !(m > T::ZERO) || !(m < T::ONE) {

@@ -27,7 +27,7 @@
 //! such a motion. A true jump of an input is resolved over the next steps (the method is
 //! L-stable, so the transient decays), to first order at the jump.
 
-use crate::error::{finite, Error};
+use crate::error::{positive, Error};
 use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
 use crate::real::Real;
 
@@ -78,14 +78,7 @@ impl<T: Real> FiberSubsteps<T> {
             ("max_posture_change", self.max_posture_change),
             ("max_force_error", self.max_force_error),
         ] {
-            if !(finite(field, v)? > T::ZERO) {
-                return Err(Error::OutOfRange {
-                    field,
-                    value: v.to_f64(),
-                    min: f64::MIN_POSITIVE,
-                    max: f64::MAX,
-                });
-            }
+            positive(field, v)?;
         }
         if !(1..=MAX_SUBSTEPS).contains(&self.max_count) {
             return Err(Error::OutOfRange {

@@ -15,8 +15,8 @@
 //! length-driven (network) model needs. Because the relation is homogeneous of degree
 //! 0 in `(F, a f_al)`, `f_v` depends on the velocity and the activation only.
 
-use crate::error::finite;
 use crate::error::Error;
+use crate::error::{finite, positive};
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,14 +44,7 @@ impl<T: Real> ForceVelocity<T> {
     /// Refuses `Af ≤ 0`, `Flen ≤ 1`, an extrapolation threshold outside (1/`Flen`, 1), and
     /// any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
-        if !(finite("Af", self.af)? > T::ZERO) {
-            return Err(Error::OutOfRange {
-                field: "Af",
-                value: self.af.to_f64(),
-                min: f64::MIN_POSITIVE,
-                max: f64::MAX,
-            });
-        }
+        positive("Af", self.af)?;
         if !(finite("Flen", self.flen)? > T::ONE) {
             return Err(Error::OutOfRange {
                 field: "Flen",

@@ -19,8 +19,8 @@
 //! `1/(1/k_t + 1/k_m)` and potential energy (tendon + passive + active work, the last via
 //! `∫f_al = √(πγ)/2·erf((l̃ − 1)/√γ)`), which is what the network solver needs.
 
-use crate::error::finite;
 use crate::error::Error;
+use crate::error::{finite, positive};
 use crate::muscle::force_velocity::ForceVelocity;
 use crate::real::Real;
 
@@ -185,7 +185,7 @@ impl<T: Real> Thelen2003<T> {
 
     /// Refuses non-finite or non-positive lengths and forces and a pennation outside its range.
     pub fn validate(&self) -> Result<(), Error> {
-        let positive = [
+        let must_be_positive = [
             ("max_isometric_force", self.max_isometric_force),
             ("optimal_fiber_length", self.optimal_fiber_length),
             ("tendon_slack_length", self.tendon_slack_length),
@@ -195,15 +195,8 @@ impl<T: Real> Thelen2003<T> {
             ("KshapePassive", self.kshape_passive),
             ("max_contraction_velocity", self.max_contraction_velocity),
         ];
-        for (field, v) in positive {
-            if !(finite(field, v)? > T::ZERO) {
-                return Err(Error::OutOfRange {
-                    field,
-                    value: v.to_f64(),
-                    min: f64::MIN_POSITIVE,
-                    max: f64::MAX,
-                });
-            }
+        for (field, v) in must_be_positive {
+            positive(field, v)?;
         }
         self.force_velocity.validate()?;
         let p = finite(
