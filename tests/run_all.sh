@@ -13,6 +13,9 @@
 #     firmware run under QEMU (mps2-an386, Cortex-M4F)
 #   - the thumbv7em-none-eabihf and thumbv6m-none-eabi targets: the core and the C ABI
 #     build for a Cortex-M4F and a Cortex-M0
+#   - the FMU's platforms: cargo-zigbuild and ziglang (PyPI, in the venv) with the Rust
+#     targets for x86-64 and aarch64 Linux (glibc 2.17), Windows and macOS; to run them,
+#     gcc-aarch64-linux-gnu with qemu-user, and mingw-w64 with wine64 (Debian)
 #   - rustfmt and clippy, and the Rust versions the manifests declare (rustup toolchains):
 #     formatting, lints and the minimum versions are checked too
 #   - cargo-mutants (crates.io): every mutant of a core line the last commit changed is
@@ -35,6 +38,10 @@ command -v valgrind >/dev/null 2>&1 || need="$need valgrind"
 command -v qemu-system-arm >/dev/null 2>&1 || need="$need qemu-system-arm"
 command -v arm-none-eabi-gcc >/dev/null 2>&1 || need="$need gcc-arm-none-eabi"
 [ -e /usr/lib/arm-none-eabi/newlib/librdimon.a ] || need="$need libnewlib-arm-none-eabi"
+command -v aarch64-linux-gnu-gcc >/dev/null 2>&1 || need="$need gcc-aarch64-linux-gnu libc6-dev-arm64-cross"
+command -v qemu-aarch64 >/dev/null 2>&1 || need="$need qemu-user"
+command -v x86_64-w64-mingw32-gcc >/dev/null 2>&1 || need="$need mingw-w64"
+command -v wine >/dev/null 2>&1 || need="$need wine64"
 if [ -n "$need" ]; then
   echo "== installing Debian packages:$need"
   as_root apt-get update -qq
@@ -44,15 +51,16 @@ if ! command -v cbindgen >/dev/null 2>&1; then
   echo "== installing cbindgen (crates.io), for the C header check"
   cargo install --locked --quiet cbindgen
 fi
-if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy, matplotlib, distributed' 2>/dev/null; then
+if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import numpy, scipy, opensim, fmpy, matplotlib, distributed, ziglang' 2>/dev/null || [ ! -x .venv/bin/cargo-zigbuild ]; then
   echo "== python venv (numpy, scipy: energy-minimisation reference; opensim: Thelen 2003 reference)"
   python3 -m venv .venv || { as_root apt-get install -y -qq python3-venv >/dev/null && python3 -m venv .venv; }
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q numpy scipy opensim fmpy matplotlib "dask[distributed]"
+  .venv/bin/python -m pip install -q numpy scipy opensim fmpy matplotlib "dask[distributed]" cargo-zigbuild ziglang
   .venv/bin/python -c 'import numpy, scipy, opensim, fmpy; print("opensim", opensim.GetVersion(), "fmpy", fmpy.__version__)'
 fi
-echo "== rust targets"
+echo "== rust targets (Cortex-M; the FMU's platforms)"
 rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi
+rustup target add x86_64-unknown-linux-gnu aarch64-unknown-linux-gnu x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin
 
 echo "== formatting (rustfmt) and lints (clippy, every warning an error)"
 rustup component add rustfmt clippy
@@ -70,8 +78,8 @@ cargo +"$msrv" check --locked -p tendon-core -p tendon-model -p tendon-builtin -
 cargo +"$tools" check --locked --workspace --all-targets
 echo "== build"
 cargo build --workspace --all-targets --locked
-echo "== FMUs (FMI 2.0 and 3.0 co-simulation)"
-cargo xtask fmu
+echo "== FMUs (FMI 2.0 and 3.0 co-simulation; Linux x86-64 and aarch64, Windows, macOS)"
+cargo xtask fmu --platforms all
 echo "== C header up to date with cbindgen"
 cargo xtask header --check
 echo "== tests (unit, Octave cross-checks, CLI end-to-end); a missing outside tool fails here"

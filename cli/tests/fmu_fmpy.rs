@@ -286,9 +286,11 @@ fn human_pdm_fmu_matches_tendon_solve() {
     std::fs::write(dir.join("posed.toml"), posed).unwrap();
     let reference = solve(&dir.join("posed.toml"));
     for version in [2, 3] {
-        let fmu = dir.join(format!("fmi{version}/TendonNetwork.fmu"));
+        // Its own identifier, so it does not overwrite the default model's FMU.
+        assert!(!dir.join(format!("fmi{version}/TendonNetwork.fmu")).exists());
+        let fmu = dir.join(format!("fmi{version}/TendonEcrlFdpPdm.fmu"));
         let script = format!(
-            "import json, fmpy\nfrom fmpy.validation import validate_fmu\np = {fmu:?}\nprint(json.dumps({{'problems': [str(x) for x in validate_fmu(p)], 'r': fmpy.simulate_fmu(p, stop_time=0.001, step_size=0.001, start_values={{{}, 'fibers.force_velocity': False}}, output=[{}])[-1].tolist()}}))",
+            "import json, fmpy\nfrom fmpy.validation import validate_fmu\np = {fmu:?}\nmd = fmpy.read_model_description(p)\nprint(json.dumps({{'id': md.coSimulation.modelIdentifier, 'about': [md.version, md.author, md.license, md.copyright], 'problems': [str(x) for x in validate_fmu(p)], 'r': fmpy.simulate_fmu(p, stop_time=0.001, step_size=0.001, start_values={{{}, 'fibers.force_velocity': False}}, output=[{}])[-1].tolist()}}))",
             fingers.iter().zip(&angles).map(|(f, a)| format!("'joint.{f}_mcp.angle': {a:?}")).collect::<Vec<_>>().join(", "),
             fingers.iter().map(|f| format!("'tendon.fdp_{f}.force'")).collect::<Vec<_>>().join(", ")
         );
@@ -306,6 +308,16 @@ fn human_pdm_fmu_matches_tendon_solve() {
         )
         .unwrap();
         assert_eq!(v["problems"], serde_json::json!([]), "FMI {version}");
+        assert_eq!(v["id"], "TendonEcrlFdpPdm", "FMI {version}");
+        let about = v["about"].as_array().unwrap();
+        assert_eq!(about[0], env!("CARGO_PKG_VERSION"));
+        assert_eq!(about[2], "MIT OR Apache-2.0");
+        assert!(
+            about
+                .iter()
+                .all(|a| a.as_str().is_some_and(|a| !a.is_empty())),
+            "version, author, license, copyright: {about:?}"
+        );
         for (k, f) in fingers.iter().enumerate() {
             let ours = v["r"][1 + k].as_f64().unwrap();
             let theirs = reference["elements"]

@@ -148,16 +148,57 @@ fn attributes(v: &Variable) -> (&'static str, &'static str, Option<&'static str>
 
 const DESCRIPTION: &str = "One muscle driving several tendons (tendon-transfer networks, passive differential mechanisms): Thelen 2003 muscle, tendon network equilibrium, activation dynamics and FES";
 
-/// FMI 2.0 modelDescription.xml.
-pub fn fmi2(vars: &[Variable], model_name: &str) -> String {
-    let mut x = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\" description=\"{}\" generationTool=\"tendon {}\" variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">\n",
-        esc(model_name),
+/// What names an FMU: its `modelIdentifier` (the binary's file name and the FMU's, a C
+/// identifier) and its `modelName` (the model file it was packaged from).
+#[derive(Clone, Copy, Debug)]
+pub struct Identity<'a> {
+    /// `modelIdentifier`: `binaries/<platform>/<model_identifier>.so|.dll|.dylib`.
+    pub model_identifier: &'a str,
+    /// `modelName`.
+    pub model_name: &'a str,
+}
+
+/// Whether `id` can be a `modelIdentifier`: a C identifier (FMI 2.0 §2.2.1, FMI 3.0
+/// §2.4.1), since it names the binary and, in source FMUs, prefixes the functions.
+pub fn is_model_identifier(id: &str) -> bool {
+    let mut chars = id.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The attributes both versions share on `fmiModelDescription`: names, the token (under
+/// the version's attribute name), the description, the package's version and licence, and
+/// who made it.
+fn header_attributes(vars: &[Variable], id: Identity, token_attribute: &str) -> String {
+    format!(
+        "modelName=\"{}\" {token_attribute}=\"{}\" description=\"{}\" version=\"{}\" author=\"{}\" license=\"{}\" copyright=\"{}\" generationTool=\"tendon {}\" variableNamingConvention=\"structured\"",
+        esc(id.model_name),
         token(vars),
         esc(DESCRIPTION),
-        env!("CARGO_PKG_VERSION")
+        env!("CARGO_PKG_VERSION"),
+        esc(AUTHOR),
+        esc(env!("CARGO_PKG_LICENSE")),
+        esc(COPYRIGHT),
+        env!("CARGO_PKG_VERSION"),
+    )
+}
+
+const AUTHOR: &str = "the tendon project";
+const COPYRIGHT: &str = "Copyright the tendon project contributors; licensed MIT OR Apache-2.0";
+
+/// FMI 2.0 modelDescription.xml.
+pub fn fmi2(vars: &[Variable], id: Identity) -> String {
+    let mut x = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" {} numberOfEventIndicators=\"0\">\n",
+        header_attributes(vars, id, "guid")
     );
-    x += "  <CoSimulation modelIdentifier=\"TendonNetwork\" canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n";
+    x += &format!(
+        "  <CoSimulation modelIdentifier=\"{}\" ",
+        esc(id.model_identifier)
+    );
+    x += "canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n";
     x += &unit_definitions();
     x += &log_categories();
     x += "  <DefaultExperiment startTime=\"0.0\" stopTime=\"1.0\" stepSize=\"0.001\"/>\n  <ModelVariables>\n";
@@ -227,15 +268,16 @@ pub fn fmi2(vars: &[Variable], model_name: &str) -> String {
 }
 
 /// FMI 3.0 modelDescription.xml.
-pub fn fmi3(vars: &[Variable], model_name: &str) -> String {
+pub fn fmi3(vars: &[Variable], id: Identity) -> String {
     let mut x = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{}\" instantiationToken=\"{}\" description=\"{}\" generationTool=\"tendon {}\" variableNamingConvention=\"structured\">\n",
-        esc(model_name),
-        token(vars),
-        esc(DESCRIPTION),
-        env!("CARGO_PKG_VERSION")
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"3.0\" {}>\n",
+        header_attributes(vars, id, "instantiationToken")
     );
-    x += "  <CoSimulation modelIdentifier=\"TendonNetwork\" canHandleVariableCommunicationStepSize=\"true\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" hasEventMode=\"false\" providesIntermediateUpdate=\"false\" canReturnEarlyAfterIntermediateUpdate=\"false\" maxOutputDerivativeOrder=\"0\"/>\n";
+    x += &format!(
+        "  <CoSimulation modelIdentifier=\"{}\" ",
+        esc(id.model_identifier)
+    );
+    x += "canHandleVariableCommunicationStepSize=\"true\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" hasEventMode=\"false\" providesIntermediateUpdate=\"false\" canReturnEarlyAfterIntermediateUpdate=\"false\" maxOutputDerivativeOrder=\"0\"/>\n";
     x += &unit_definitions();
     x += &type_definitions(vars);
     x += &log_categories();

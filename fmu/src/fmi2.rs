@@ -14,7 +14,7 @@ use crate::ffi::{
 use crate::instance::{Fail, Instance, Status};
 use crate::state;
 use crate::variables::Type;
-use crate::{resource_dir, token_ok};
+use crate::{resource_dir_from_uri, token_ok};
 
 /// `fmi2Status` (0 OK … 5 Pending).
 pub type Fmi2Status = c_int;
@@ -106,7 +106,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
             report("this FMU supports co-simulation only (fmuType must be fmi2CoSimulation)");
             return std::ptr::null_mut();
         }
-        let Some(dir) = unsafe { text(resource_location) }.and_then(|u| resource_dir(&u)) else {
+        let Some(dir) = unsafe { text(resource_location) }.and_then(|u| resource_dir_from_uri(&u))
+        else {
             report("fmuResourceLocation is missing or not a file URI");
             return std::ptr::null_mut();
         };

@@ -15,7 +15,7 @@ use crate::ffi::{
 use crate::instance::{Fail, Instance, Status};
 use crate::state;
 use crate::variables::{Causality, Source, Type};
-use crate::{resource_dir, token_ok};
+use crate::{resource_dir_from_path, token_ok};
 
 /// `fmi3Status` (0 OK … 4 Fatal).
 pub type Fmi3Status = c_int;
@@ -107,7 +107,8 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             report("event mode is not supported (hasEventMode=false)");
             return std::ptr::null_mut();
         }
-        let Some(dir) = unsafe { text(resource_path) }.and_then(|p| resource_dir(&p)) else {
+        let Some(dir) = unsafe { text(resource_path) }.and_then(|p| resource_dir_from_path(&p))
+        else {
             report("resourcePath is missing or not an absolute path");
             return std::ptr::null_mut();
         };

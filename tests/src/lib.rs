@@ -23,7 +23,20 @@ pub enum Tool {
     /// `qemu-system-arm`, `arm-none-eabi-gcc` with newlib, make and cmake, and the
     /// `thumbv7em-none-eabihf` and `thumbv6m-none-eabi` Rust targets: the Cortex-M firmware.
     Qemu,
+    /// The FMU's other platforms: cargo-zigbuild with zig (PyPI `cargo-zigbuild`,
+    /// `ziglang`, in the venv) and the Rust targets to build them, and to run them the
+    /// aarch64 and mingw-w64 C compilers, `qemu-aarch64` (qemu-user) and Wine.
+    CrossFmu,
 }
+
+/// The Rust targets `cargo xtask fmu` builds the FMU's binaries for.
+pub const FMU_TARGETS: [&str; 5] = [
+    "x86_64-unknown-linux-gnu",
+    "aarch64-unknown-linux-gnu",
+    "x86_64-pc-windows-gnu",
+    "x86_64-apple-darwin",
+    "aarch64-apple-darwin",
+];
 
 impl Tool {
     fn present(self) -> bool {
@@ -59,6 +72,20 @@ impl Tool {
                         .iter()
                         .all(|p| runs(p, &["--version"]))
             }
+            Tool::CrossFmu => {
+                let installed = Command::new("rustup")
+                    .args(["target", "list", "--installed"])
+                    .output()
+                    .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+                    .unwrap_or_default();
+                FMU_TARGETS.iter().all(|t| installed.contains(t))
+                    && root().join(".venv/bin/cargo-zigbuild").exists()
+                    && ["aarch64-linux-gnu-gcc", "x86_64-w64-mingw32-gcc"]
+                        .iter()
+                        .all(|p| runs(p, &["--version"]))
+                    && runs("qemu-aarch64", &["--version"])
+                    && runs("wine", &["--version"])
+            }
         }
     }
 
@@ -73,6 +100,10 @@ impl Tool {
             Tool::Qemu => {
                 "apt-get install -y qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi make cmake; rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi".into()
             }
+            Tool::CrossFmu => format!(
+                "apt-get install -y gcc-aarch64-linux-gnu libc6-dev-arm64-cross mingw-w64 qemu-user wine64; .venv/bin/python -m pip install cargo-zigbuild ziglang; rustup target add {}",
+                FMU_TARGETS.join(" ")
+            ),
         }
     }
 }

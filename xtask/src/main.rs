@@ -1,7 +1,8 @@
 //! Project tasks: `cargo xtask <task>`:
 //! - `embedded`: no_std builds (Cortex-M4F, Cortex-M0) of the core, the C ABI and the Rust
 //!   firmware, and the core's embedded dependency check;
-//! - `fmu [--model FILE.toml]`: the FMI 2.0 and 3.0 co-simulation FMUs under `target/fmu/`;
+//! - `fmu [--model FILE.toml] [--identifier ID] [--platforms host|all]`: the FMI 2.0 and 3.0
+//!   co-simulation FMUs under `target/fmu/`, with a binary for each platform it can build;
 //! - `header [--check]`: the C header from cbindgen (or check the committed one);
 //! - `capi-install --prefix DIR`: the C library, header, pkg-config and CMake files;
 //! - `size-report [--insns [COUNT_INSNS]]`: flash, RAM, stack and state of the firmware, and
@@ -46,7 +47,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        "fmu" => match fmu::run(&std::env::args().skip(2).collect::<Vec<_>>()) {
+        "fmu" => match fmu::run_task(&std::env::args().skip(2).collect::<Vec<_>>()) {
             Ok(()) => true,
             Err(e) => {
                 eprintln!("xtask fmu: {e}");
@@ -54,7 +55,7 @@ fn main() -> ExitCode {
             }
         },
         _ => {
-            eprintln!("usage: cargo xtask embedded | fmu [--model FILE.toml] | header [--check] | capi-install --prefix DIR | size-report");
+            eprintln!("usage: cargo xtask embedded | fmu [--model FILE.toml] [--platforms host|all] | header [--check] | capi-install --prefix DIR | size-report");
             false
         }
     };
