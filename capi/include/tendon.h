@@ -325,7 +325,12 @@ enum tendon_status tendon_set_stimulation(struct tendon_simulator *sim,
 // writable.
 enum tendon_status tendon_step(struct tendon_simulator *sim, double dt);
 
-// Re-solves the outputs for inputs changed since the last step, without advancing time.
+// Re-solves the outputs for inputs changed since the last step, without advancing time:
+// the instant response, each muscle keeping its activation and fiber velocity (its
+// force–velocity factor frozen) while its fiber length settles. It depends on the state
+// and the inputs only, not on the last step's size; with unchanged inputs it repeats the
+// last step's outputs. The next `tendon_step` starts from the state the last step left,
+// whether or not a refresh came between. Before the first step it sets the initial state.
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

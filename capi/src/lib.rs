@@ -386,7 +386,9 @@ fn status_of(e: &Error) -> tendon_status {
         Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } | Error::WrongNode { .. } => {
             TENDON_INDEX_OUT_OF_RANGE
         }
-        Error::NotConverged { .. } | Error::StrutInverted { .. } => TENDON_NO_EQUILIBRIUM,
+        Error::NotConverged { .. }
+        | Error::StrutInverted { .. }
+        | Error::MuscleWithoutEquilibrium { .. } => TENDON_NO_EQUILIBRIUM,
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
         Error::BufferTooSmall { .. } => TENDON_BUFFER_TOO_SMALL,
         Error::StateMismatch { .. } => TENDON_BAD_STATE,
@@ -741,7 +743,9 @@ fn built(e: Error) -> Refusal {
         other => other,
     };
     match e {
-        Error::NotConverged { .. } | Error::StrutInverted { .. } => Refusal::Initial(e),
+        Error::NotConverged { .. }
+        | Error::StrutInverted { .. }
+        | Error::MuscleWithoutEquilibrium { .. } => Refusal::Initial(e),
         Error::NotFinite {
             field,
             index,
@@ -1049,7 +1053,12 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
     }
 }
 
-/// Re-solves the outputs for inputs changed since the last step, without advancing time.
+/// Re-solves the outputs for inputs changed since the last step, without advancing time:
+/// the instant response, each muscle keeping its activation and fiber velocity (its
+/// force–velocity factor frozen) while its fiber length settles. It depends on the state
+/// and the inputs only, not on the last step's size; with unchanged inputs it repeats the
+/// last step's outputs. The next `tendon_step` starts from the state the last step left,
+/// whether or not a refresh came between. Before the first step it sets the initial state.
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

@@ -77,6 +77,19 @@ pub enum Error {
         /// Largest out-of-balance force left.
         residual: f64,
     },
+    /// The forces balance, but a muscle element has no internal equilibrium at its
+    /// length: its muscle–tendon unit is shorter than its tendon slack length (or its
+    /// fibers would pass the pennation limit), so it cannot pull; nothing was changed.
+    MuscleWithoutEquilibrium {
+        /// The muscle element.
+        element: usize,
+        /// Why, as the muscle's own refusal names it.
+        why: &'static str,
+        /// The unit's length (model units).
+        length: f64,
+        /// The shortest length with an equilibrium.
+        min: f64,
+    },
     /// A joint's flexion direction contradicts its stated action (see
     /// [`crate::posture`]): `along` is the cosine between the direction and the tendons
     /// that end at `node` (outwards), which must be > 0 for an extensor and < 0 for a
@@ -159,6 +172,9 @@ impl Error {
             | Error::OutOfRange { field, .. } => field,
             Error::ZeroLengthElement { .. } => "element (zero length)",
             Error::NotConverged { .. } => "equilibrium (not converged)",
+            Error::MuscleWithoutEquilibrium { .. } => {
+                "equilibrium (a muscle shorter than its tendon slack length)"
+            }
             Error::JointAgainstTendon { .. } => "joint.direction (against its action)",
             Error::CollinearTriangle { .. } => "strut triangle (collinear as drawn)",
             Error::StrutInverted { .. } => "equilibrium (only with a strut inverted)",
@@ -277,6 +293,17 @@ impl fmt::Display for Error {
                 "no equilibrium found: the solver stopped after {iterations} iteration{} with an out-of-balance force of {}",
                 if iterations == 1 { "" } else { "s" },
                 Shown(residual)
+            ),
+            Error::MuscleWithoutEquilibrium {
+                element,
+                why,
+                length,
+                min,
+            } => write!(
+                f,
+                "no equilibrium: the forces balance, but muscle element {element} has none of its own: its muscle–tendon unit is {} long and needs at least {} ({why}); it cannot pull",
+                Shown(length),
+                Shown(min)
             ),
             Error::StrutInverted { iterations } => write!(
                 f,

@@ -512,7 +512,9 @@ const UNIT_MOMENT_ARM: f64 = 0.05;
 #[test]
 fn no_equilibrium_is_an_error_and_the_state_stays() {
     // Shortening the unit below its tendon slack length leaves no fiber length that
-    // balances the tendon.
+    // balances the tendon: the error names that cause (the element, its length, and the
+    // shortest length with an equilibrium: the slack length plus the shortest fiber the
+    // pennation limit allows), not "not converged".
     let (mut sim, m) = unit_to_toe(SimulatorSettings::default());
     sim.step(0.001).unwrap();
     let before = *sim.outputs();
@@ -521,7 +523,22 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
     // A new excitation, so that the failed step would have changed the activation too.
     sim.set_excitation(0, 1.0).unwrap();
     let network_before = *sim.network();
-    assert!(matches!(sim.step(0.001), Err(Error::NotConverged { .. })));
+    match sim.step(0.001) {
+        Err(Error::MuscleWithoutEquilibrium {
+            element: 0,
+            length,
+            min,
+            ..
+        }) => {
+            // Fixed-width pennation (width l_opt sin 0.2) at Thelen's limit acos 0.1.
+            let shortest_fiber = LOPT * 0.2f64.sin() / 0.1f64.acos().sin();
+            assert!((min - (LTS + shortest_fiber)).abs() <= 1e-12, "{min}");
+            assert!(length < min, "{length} {min}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let message = sim.step(0.001).unwrap_err().to_string();
+    assert!(message.contains("muscle element 0"), "{message}");
     assert_eq!(sim.outputs().time, before.time);
     assert_eq!(sim.outputs().solution.force, before.solution.force);
     // The step changed the muscle's activation and fiber motion in place; both are back.
@@ -639,24 +656,112 @@ fn refresh_makes_outputs_follow_a_new_posture_without_advancing_time() {
         o.solution.force[1],
         unit.force
     );
-    // With force–velocity, a refresh is the last sub-step retaken with the new posture: in
-    // a step of one sub-step, the same as having set the angle before that step.
+}
+
+/// After a step, a refresh is the instant response: the fiber keeps its velocity (its
+/// `f_v` frozen) and activation, and its length settles where the fibers balance the
+/// tendon. Re-derived here from the public curves: after a backward-Euler step (the first
+/// after an activation is set, one solve per step) the velocity is the fiber's change over
+/// the step, read from the outputs; the refreshed fiber force must be the passive force
+/// plus the active force scaled by `f_v` at that velocity, and equal the tendon's.
+#[test]
+fn a_refresh_keeps_each_fiber_velocity_and_balances_the_tendon() {
+    let l = LTS + LOPT;
     let mut one_solve = SimulatorSettings::default();
     one_solve.fiber_substeps.max_count = 1;
-    let (mut a, _) = chain_in(0.2, l, one_solve);
-    let (mut b, _) = chain_in(0.2, l, one_solve);
-    a.set_excitation(0, 1.0).unwrap();
-    b.set_excitation(0, 1.0).unwrap();
-    a.step(0.002).unwrap();
-    a.set_joint_angle(0, -10.0_f64.to_radians()).unwrap();
-    let ra = *a.refresh().unwrap();
-    b.set_joint_angle(0, -10.0_f64.to_radians()).unwrap();
-    let rb = *b.step(0.002).unwrap();
+    let (mut sim, m) = chain_in(0.2, l, one_solve);
+    let h = 0.002;
+    sim.set_activation(0, 0.9).unwrap();
+    let before = sim.outputs().solution.fiber_length[0];
+    let after = sim.step(h).unwrap().solution.fiber_length[0];
+    let velocity = (after - before) / h;
+    assert!(velocity < -0.01, "the fiber shortens: {velocity} m/s");
+    let angle = -10.0_f64.to_radians();
+    sim.set_joint_angle(0, angle).unwrap();
+    let o = *sim.refresh().unwrap();
+    let (lm, a) = (o.solution.fiber_length[0], o.activation[0]);
+    let passive = m.fibers(lm, 0.0).unwrap().force;
+    let active = m.fibers(lm, a).unwrap().force - passive;
+    let f_v = m
+        .force_velocity
+        .multiplier(a, velocity / (m.max_contraction_velocity * LOPT));
+    assert!(f_v > 0.2 && f_v < 0.99, "a shortening fiber's f_v: {f_v}");
+    let expected = passive + active * f_v;
     assert!(
-        (ra.solution.force[0] - rb.solution.force[0]).abs() <= 1e-7 * FMAX,
-        "{} vs {}",
-        ra.solution.force[0],
-        rb.solution.force[0]
+        (o.solution.force[0] - expected).abs() <= 1e-7 * FMAX,
+        "fiber force {} vs {expected} (f_v {f_v})",
+        o.solution.force[0]
+    );
+    let tendon = FMAX * m.tendon_force_length((l + MOMENT_ARM * angle - lm) / LTS - 1.0);
+    assert!(
+        (o.solution.force[1] - tendon).abs() <= 1e-7 * FMAX,
+        "tendon force {} vs {tendon}",
+        o.solution.force[1]
+    );
+    assert!((o.solution.force[0] - o.solution.force[1]).abs() <= 1e-7 * FMAX);
+}
+
+/// With the inputs as the last step left them, a refresh gives that step's outputs again:
+/// the frozen `f_v` balances at the length the step ended with.
+#[test]
+fn a_refresh_at_unchanged_inputs_repeats_the_last_step() {
+    let (mut sim, _) = chain_with(0.1, LTS + LOPT, FiberDynamics::ForceVelocity);
+    sim.set_excitation(0, 1.0).unwrap();
+    for k in 0..12 {
+        sim.set_joint_angle(0, (2.0 * k as f64).to_radians())
+            .unwrap();
+        let stepped = *sim.step(0.004).unwrap();
+        let again = *sim.refresh().unwrap();
+        for (e, (x, y)) in stepped
+            .solution
+            .force
+            .iter()
+            .zip(again.solution.force.iter())
+            .enumerate()
+        {
+            assert!(
+                (x - y).abs() <= 1e-8 * FMAX,
+                "step {k}, element {e}: {x} then {y}"
+            );
+        }
+        assert_eq!(stepped.time, again.time);
+    }
+}
+
+/// What a refresh shows after an input change does not depend on the size of the steps
+/// that led to the state: two simulators driven the same way with 20 ms and 1 ms steps,
+/// then bent to the same new angle, read the same forces to within their integration error
+/// (1 % of F_max here), the same as their step outputs before the change.
+#[test]
+fn a_refresh_does_not_depend_on_the_last_step_size() {
+    let run = |h: f64| {
+        let (mut sim, _) = chain_with(0.05, LTS + LOPT, FiberDynamics::ForceVelocity);
+        sim.set_excitation(0, 1.0).unwrap();
+        let steps = (0.2 / h).round() as usize;
+        let mut last = sim.outputs().solution;
+        for k in 1..=steps {
+            let angle = 15.0 * (k as f64 * h / 0.2);
+            sim.set_joint_angle(0, angle.to_radians()).unwrap();
+            last = sim.step(h).unwrap().solution;
+        }
+        sim.set_joint_angle(0, -15.0_f64.to_radians()).unwrap();
+        (last, sim.refresh().unwrap().solution)
+    };
+    let (coarse_step, coarse) = run(0.02);
+    let (fine_step, fine) = run(0.001);
+    let step_gap = (coarse_step.force[1] - fine_step.force[1]).abs();
+    assert!(
+        (coarse.force[1] - fine.force[1]).abs() <= 0.01 * FMAX,
+        "refreshed: {} N after 20 ms steps, {} N after 1 ms (the steps themselves differ by {step_gap} N)",
+        coarse.force[1],
+        fine.force[1]
+    );
+    // The bend reaches the muscle: its fiber takes most of the 5 mm.
+    let moved = (coarse.fiber_length[0] - coarse_step.fiber_length[0]).abs();
+    assert!(moved > 3e-3, "the fiber moves by {moved} m");
+    eprintln!(
+        "refreshed after 20 ms and 1 ms steps: {} and {} N (steps before: {} and {} N)",
+        coarse.force[1], fine.force[1], coarse_step.force[1], fine_step.force[1]
     );
 }
 

@@ -21,7 +21,9 @@ type Core = tendon_core::Simulator<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>;
 /// the state reached).
 fn raised(e: Error) -> PyErr {
     match e {
-        Error::NotConverged { .. } | Error::StrutInverted { .. } => Python::attach(|py| {
+        Error::NotConverged { .. }
+        | Error::StrutInverted { .. }
+        | Error::MuscleWithoutEquilibrium { .. } => Python::attach(|py| {
             let err = NotConverged::new_err(e.to_string());
             match err.value(py).setattr("solution", py.None()) {
                 Ok(()) => err,
@@ -48,7 +50,9 @@ pub struct Simulator {
 fn named(e: Error, call: &str, id: &tendon_model::Id) -> PyErr {
     let message = format!("{call}({:?}): {e}", id.text());
     match e {
-        Error::NotConverged { .. } | Error::StrutInverted { .. } => NotConverged::new_err(message),
+        Error::NotConverged { .. }
+        | Error::StrutInverted { .. }
+        | Error::MuscleWithoutEquilibrium { .. } => NotConverged::new_err(message),
         _ => value_error(message),
     }
 }

@@ -234,7 +234,7 @@ mod tests {
                 anchor_length,
                 step,
             } => (anchor_length, step),
-            FiberMotion::Isometric => (f64::NAN, f64::NAN),
+            FiberMotion::Isometric | FiberMotion::Steady { .. } => (f64::NAN, f64::NAN),
         }
     }
 

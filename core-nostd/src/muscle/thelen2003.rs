@@ -88,6 +88,14 @@ pub enum FiberMotion<T> {
         /// The step's time scale, s: the velocity is the length past the anchor over it.
         step: T,
     },
+    /// The fiber moving at a given velocity whatever its length: `f_v` is fixed at that
+    /// velocity, so the fiber acts as an elastic element with its active force scaled.
+    /// The instant response to an input change between steps: the fiber keeps its
+    /// velocity and activation, not its length (`Simulator::refresh`).
+    Steady {
+        /// Fiber velocity, m/s (lengthening positive).
+        velocity: T,
+    },
 }
 
 /// Tendon curve of Thelen 2003 with its toe region, shared by muscle tendons and by
@@ -291,7 +299,20 @@ impl<T: Real> Thelen2003<T> {
                     fmax / lopt * (a * dfal * f_v + passive.1) + fmax * a * fal * df_v / scale,
                 )
             }
+            FiberMotion::Steady { velocity } => {
+                let f_v = self.steady_multiplier(a, velocity);
+                (
+                    fmax * (a * fal * f_v + passive.0),
+                    fmax / lopt * (a * dfal * f_v + passive.1),
+                )
+            }
         }
+    }
+
+    /// `f_v` at `velocity` (m/s), normalised by `v_max l_opt` (Thelen 2003, eq. 6).
+    fn steady_multiplier(&self, a: T, velocity: T) -> T {
+        let v = velocity / (self.max_contraction_velocity * self.optimal_fiber_length);
+        self.force_velocity.multiplier(a, v)
     }
 
     /// `∫F_m dl_m` up to a constant, the fiber's share of the element energy.
@@ -302,6 +323,11 @@ impl<T: Real> Thelen2003<T> {
         let base = fmax * lopt * (self.passive_energy(ln) + a * self.active_energy(ln));
         match motion {
             FiberMotion::Isometric => base,
+            // f_v constant: the active work is f_v times the isometric one.
+            FiberMotion::Steady { velocity } => {
+                let f_v = self.steady_multiplier(a, velocity);
+                fmax * lopt * (self.passive_energy(ln) + a * f_v * self.active_energy(ln))
+            }
             FiberMotion::Implicit {
                 anchor_length: l0,
                 step: dt,
@@ -527,7 +553,7 @@ impl<T: Real> Thelen2003<T> {
                 lm_max,
                 match motion {
                     FiberMotion::Implicit { anchor_length, .. } => anchor_length.max(lm_max),
-                    FiberMotion::Isometric => lm_max,
+                    FiberMotion::Isometric | FiberMotion::Steady { .. } => lm_max,
                 },
             );
             // Safeguarded Newton (bisection whenever Newton leaves the bracket), to a
@@ -566,7 +592,7 @@ impl<T: Real> Thelen2003<T> {
         // (or, moving, from the previous fiber length).
         let (mut lo, mut hi) = (lm_min, lm_max);
         let start = match motion {
-            FiberMotion::Isometric => lopt,
+            FiberMotion::Isometric | FiberMotion::Steady { .. } => lopt,
             FiberMotion::Implicit { anchor_length, .. } => anchor_length,
         };
         let mut lm = start.max(lo).min(hi);
@@ -661,6 +687,15 @@ fn safeguarded_step<T: Real>(lm: T, newton: T, lo: T, hi: T, usable: bool) -> (T
 }
 
 fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
+    if let FiberMotion::Steady { velocity } = motion {
+        if !velocity.is_finite() {
+            return Err(Error::NotFinite {
+                field: "fiber velocity (m/s)",
+                index: None,
+                value: velocity.to_f64(),
+            });
+        }
+    }
     if let FiberMotion::Implicit {
         anchor_length,
         step: dt,
@@ -689,6 +724,59 @@ fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::{ceiling, halvings, FiberMotion, Thelen2003};
+
+    /// A steady motion scales the active force by `f_v` at its velocity, whatever the
+    /// length: at velocity 0 it is the isometric fiber; otherwise the force is the passive
+    /// force plus `f_v` times the active one (both from the isometric fiber), its stiffness
+    /// the central difference of that force, and its energy's central difference the force
+    /// again (the line search's merit). A non-finite velocity is refused by name.
+    #[test]
+    fn a_steady_motion_freezes_the_force_velocity_factor() {
+        let m = Thelen2003::new(300.0, 0.08, 0.25, 0.1).unwrap();
+        let steady = |x: f64, a: f64, velocity: f64| {
+            m.fibers_moving(x, a, FiberMotion::Steady { velocity })
+                .unwrap()
+        };
+        for x in [0.06, 0.08, 0.095] {
+            let iso = m.fibers(x, 0.6).unwrap();
+            let still = steady(x, 0.6, 0.0);
+            assert_eq!((still.force, still.stiffness), (iso.force, iso.stiffness));
+            for v in [-0.3, -0.05, 0.02, 0.2] {
+                let f_v = m
+                    .force_velocity
+                    .multiplier(0.6, v / (m.max_contraction_velocity * 0.08));
+                let passive = m.fibers(x, 0.0).unwrap().force;
+                let expected = passive + f_v * (iso.force - passive);
+                let s = steady(x, 0.6, v);
+                assert!(
+                    (s.force - expected).abs() <= 1e-9 * 300.0,
+                    "{x} {v}: {} vs {expected}",
+                    s.force
+                );
+                let d = 1e-6;
+                let (hi, lo) = (steady(x + d, 0.6, v), steady(x - d, 0.6, v));
+                let stiffness = (hi.force - lo.force) / (2.0 * d);
+                assert!(
+                    (s.stiffness - stiffness).abs() <= 1e-4 * stiffness.abs().max(300.0),
+                    "{x} {v}: {} vs {stiffness}",
+                    s.stiffness
+                );
+                let force = (hi.energy - lo.energy) / (2.0 * d);
+                assert!(
+                    (s.force - force).abs() <= 1e-5 * 300.0,
+                    "{x} {v}: {} vs {force}",
+                    s.force
+                );
+            }
+        }
+        assert!(matches!(
+            m.fibers_moving(0.08, 0.5, FiberMotion::Steady { velocity: f64::NAN }),
+            Err(crate::Error::NotFinite {
+                field: "fiber velocity (m/s)",
+                ..
+            })
+        ));
+    }
 
     /// An implicit motion is refused by name unless its anchor and step are positive and
     /// finite; a valid one is accepted.

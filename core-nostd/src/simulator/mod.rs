@@ -255,10 +255,12 @@ fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
         });
     }
     if !out.converged {
-        return Err(Error::NotConverged {
-            iterations: out.iterations,
-            residual: out.residual.to_f64(),
-        });
+        return Err(
+            muscle_without_equilibrium(net, out).unwrap_or(Error::NotConverged {
+                iterations: out.iterations,
+                residual: out.residual.to_f64(),
+            }),
+        );
     }
     let mut torque = [T::ZERO; J];
     for (t, j) in torque.iter_mut().zip(joints.iter()) {
@@ -267,6 +269,38 @@ fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
         }
     }
     Ok(torque)
+}
+
+/// The first muscle element with no internal equilibrium at the length `out` left it at
+/// (the solver refuses such a state however small its residual), as the muscle's own
+/// refusal names it: a cause a user can act on, where "not converged" is none.
+fn muscle_without_equilibrium<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    out: &Solution<T, N, E>,
+) -> Option<Error> {
+    net.elements()
+        .iter()
+        .zip(out.length.iter())
+        .enumerate()
+        .find_map(|(element, (e, length))| match e.law {
+            Law::Thelen2003Muscle {
+                muscle,
+                activation,
+                with_tendon: true,
+                motion,
+            } => match muscle.equilibrium_moving(*length, activation, motion) {
+                Err(Error::OutOfRange {
+                    field, value, min, ..
+                }) => Some(Error::MuscleWithoutEquilibrium {
+                    element,
+                    why: field,
+                    length: value,
+                    min,
+                }),
+                _ => None,
+            },
+            _ => None,
+        })
 }
 
 fn is_muscle<T>(law: &Law<T>) -> bool {
@@ -994,23 +1028,56 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// Re-solves the equilibrium at the current time after inputs changed (a joint angle,
     /// an endpoint position, an activation) without advancing time: the outputs then
     /// reflect the inputs, as a co-simulation importer expects before the next step.
-    /// With force–velocity this is the last step taken again with the new posture —
-    /// exactly what the implicit step does, which evaluates the step at its end; at time 0 it
-    /// is the isometric equilibrium. Activations do not change (an excitation acts only
-    /// through the activation ODE). After a step, only the outputs change — the next step
-    /// still starts from the state the last step ended in, so reading outputs never alters
-    /// the trajectory; before the first step a refresh sets the initial state (the
-    /// isometric equilibrium at the start inputs). On `Err` nothing changes.
+    ///
+    /// What it solves is the instant response: each muscle keeps its activation and, with
+    /// force–velocity, its fiber velocity at the end of the last step (`f_v` frozen,
+    /// [`FiberMotion::Steady`]); the fiber length settles elastically. So it is a function
+    /// of the state and the inputs alone, not of the last step's size, and with the inputs
+    /// unchanged it gives the last step's outputs again (the same balance). Before the
+    /// first step it is the isometric equilibrium, and it sets the initial state there;
+    /// after a step only the outputs change — the next step still starts from the state
+    /// the last step ended in, so reading outputs never alters the trajectory. An
+    /// excitation acts only through the activation ODE, at the next step. On `Err` nothing
+    /// changes.
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.out().solution.positions;
         let spare = self.spare();
-        let torque = equilibrium(
+        let mut kept: [Option<(T, FiberMotion<T>)>; E] = [None; E];
+        for (i, k) in kept
+            .iter_mut()
+            .enumerate()
+            .take(self.network.elements().len())
+        {
+            if let Some(
+                drive @ (
+                    a,
+                    FiberMotion::Implicit {
+                        anchor_length,
+                        step,
+                    },
+                ),
+            ) = self.network.muscle_drive(i)
+            {
+                // The velocity the last sub-step ended with: its f_v's argument.
+                let velocity = (self.fiber_state[i] - anchor_length) / step;
+                self.network
+                    .restore_muscle_drive(i, (a, FiberMotion::Steady { velocity }));
+                *k = Some(drive);
+            }
+        }
+        let solved = equilibrium(
             &self.settings,
             &self.joints,
             &self.network,
             Some(&warm),
             &mut self.outputs[spare].solution,
-        )?;
+        );
+        for (i, k) in kept.iter().enumerate() {
+            if let Some(drive) = k {
+                self.network.restore_muscle_drive(i, *drive);
+            }
+        }
+        let torque = solved?;
         if !self.stepped {
             self.keep_fiber_state(spare, None);
             self.path = Path::starting_at(T::ZERO, &self.outputs[spare].solution.positions);
@@ -1021,6 +1088,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.out().excitation,
         );
         Ok(self.publish(time, torque, Some((&activation, &excitation)), 1))
+    }
+
+    /// Whether a step has been taken since the simulator was made, reset or loaded at
+    /// time 0: before it, [`Simulator::refresh`] sets the initial state from the inputs.
+    pub fn has_stepped(&self) -> bool {
+        self.stepped
     }
 
     /// Back to the state [`Simulator::new`] made (time 0, initial activations and
