@@ -1045,3 +1045,19 @@ fn a_saved_fiber_history_step_is_checked() {
         assert_eq!(fresh.outputs().time, before.time);
     }
 }
+
+/// `has_stepped` tells whether a refresh still sets the initial state: not before the
+/// first step or after a reset, and from the first step on.
+#[test]
+fn has_stepped_follows_the_first_step_and_a_reset() {
+    let (mut sim, _) = chain_with(0.1, LTS + LOPT, FiberDynamics::ForceVelocity);
+    assert!(!sim.has_stepped());
+    sim.refresh().unwrap();
+    assert!(!sim.has_stepped());
+    sim.step(0.001).unwrap();
+    assert!(sim.has_stepped());
+    sim.refresh().unwrap();
+    assert!(sim.has_stepped());
+    sim.reset().unwrap();
+    assert!(!sim.has_stepped());
+}
