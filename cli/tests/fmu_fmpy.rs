@@ -190,16 +190,39 @@ fn check(version: u32) {
         "FMI {version}: logCalls on, no DoStep message: {lg}"
     );
     assert_eq!(lg["solver"], 0, "FMI {version}: logSolver was not enabled");
-    assert_ne!(lg["unknown"], "ok");
-    assert!(lg["unknown_logged"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|m| m.as_str().unwrap().contains("noSuchCategory")));
+    // An unknown category is skipped with a Warning (fmpy raises only above it).
+    assert_eq!(lg["unknown"], "ok");
+    assert!(
+        lg["unknown_logged"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m[0] == 1 && m[1].as_str().unwrap().contains("noSuchCategory")),
+        "FMI {version}: {lg}"
+    );
 
     for b in out["bad"].as_array().unwrap() {
         let label = b["case"].as_str().unwrap();
         assert_ne!(b["status"], "ok", "FMI {version}: {label} was accepted");
+        // A value the model refuses is Discard: the instance goes on without a Reset.
+        let value = ["NaN joint angle", "excitation 1.5", "negative pulse width"].contains(&label);
+        let status = b["status"].as_str().unwrap();
+        assert_eq!(
+            status.contains("status 2") || status.contains("(discard)"),
+            value,
+            "FMI {version}: {label}: {status}"
+        );
+        if value {
+            assert_eq!(
+                b["went_on"], "ok",
+                "FMI {version}: {label}: the instance stopped"
+            );
+        } else {
+            assert_ne!(
+                b["went_on"], "ok",
+                "FMI {version}: {label}: went on after an Error"
+            );
+        }
         assert!(
             !b["logged"].as_array().unwrap().is_empty(),
             "FMI {version}: {label}: no reason logged"

@@ -4,6 +4,7 @@
  * platform it was itself compiled for, as an FMI importer would:
  *
  *   fmu_harness DIR fmi2|fmi3 [STEPS [STEP_SIZE]]
+ *   fmu_harness DIR fmi2|fmi3 --time [constant|moving]   (the cost per call: `timing`)
  *
  * DIR is the unzipped FMU. The harness reads DIR/modelDescription.xml (modelIdentifier,
  * token, the Real/Float64 variables), loads DIR/binaries/<platform>/<modelIdentifier>.<ext>,
@@ -14,7 +15,7 @@
  * stderr) on any status other than OK, if the two instances differ in any bit, or if a
  * state saved half-way and restored does not replay the second half bit for bit.
  */
-#define _XOPEN_SOURCE 700 /* realpath */
+#define _XOPEN_SOURCE 700 /* realpath, clock_gettime */
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -31,9 +32,21 @@ typedef HMODULE library;
 static library open_library(const char *path) { return LoadLibraryA(path); }
 static void *symbol(library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
 static void close_library(library lib) { FreeLibrary(lib); }
+static double now_ns(void) {
+    LARGE_INTEGER t, f;
+    QueryPerformanceCounter(&t);
+    QueryPerformanceFrequency(&f);
+    return (double)t.QuadPart * 1e9 / (double)f.QuadPart;
+}
 #else
 #include <dlfcn.h>
 #include <limits.h>
+#include <time.h>
+static double now_ns(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
+}
 typedef void *library;
 static library open_library(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
 static void *symbol(library lib, const char *name) { return dlsym(lib, name); }
@@ -322,13 +335,66 @@ static size_t step_both(fmu *m, int k, double h, const unsigned *out_vr, size_t 
     return nout;
 }
 
+/* The cost per call on one instance at 1 ms steps and an excitation of 0.5, after 0.5 s
+ * to settle: a DoStep at constant inputs, and the loop an importer runs, the joint
+ * angles set (moving at 1 Hz), DoStep, every continuous output read. The median of 7
+ * runs of 5000 calls each; `only` (constant or moving) runs just that loop, for an
+ * instruction count under callgrind. */
+static void timing(fmu *m, const unsigned *out_vr, size_t nout, const char *only) {
+    int constant = !only || strcmp(only, "constant") == 0;
+    int moving = !only || strcmp(only, "moving") == 0;
+    unsigned vr[MAX_VARS];
+    double value[MAX_VARS], sample[2][7];
+    size_t n = 0;
+    int k = 0;
+    void *c = m->instance[0];
+    for (size_t i = 0; i < nvars; i++) {
+        if (strcmp(vars[i].causality, "input") != 0) continue;
+        if (has_suffix(vars[i].name, "muscle.", ".excitation")) {
+            vr[0] = vars[i].vr;
+            value[0] = 0.5;
+            CHECK(m->set(c, vr, 1, value));
+        }
+    }
+    for (size_t i = 0; i < nvars; i++)
+        if (strcmp(vars[i].causality, "input") == 0 && has_suffix(vars[i].name, "joint.", ".angle"))
+            vr[n++] = vars[i].vr;
+    double h = 1e-3, t = 0;
+    for (; k < 500; k++, t += h) CHECK(m->step(c, t, h));
+    for (int run = 0; run < 7; run++) {
+        double start = now_ns();
+        for (int j = 0; j < 5000 * constant; j++, k++, t += h) CHECK(m->step(c, t, h));
+        sample[0][run] = (now_ns() - start) / 5000;
+        start = now_ns();
+        for (int j = 0; j < 5000 * moving; j++, k++, t += h) {
+            for (size_t i = 0; i < n; i++) value[i] = 0.3 * sin(6.283185307179586 * t + (double)i);
+            CHECK(m->set(c, vr, n, value));
+            CHECK(m->step(c, t, h));
+            CHECK(m->get(c, out_vr, nout, ya));
+        }
+        sample[1][run] = (now_ns() - start) / 5000;
+    }
+    for (int r = 0; r < 2; r++)
+        for (int i = 0; i < 7; i++)
+            for (int j = i + 1; j < 7; j++)
+                if (sample[r][j] < sample[r][i]) {
+                    double x = sample[r][i];
+                    sample[r][i] = sample[r][j];
+                    sample[r][j] = x;
+                }
+    if (constant) printf("DoStep, constant inputs: %.0f ns\n", sample[0][3]);
+    if (moving) printf("set %zu joint angles + DoStep + get %zu outputs, moving: %.0f ns\n", n, nout, sample[1][3]);
+    if (constant && moving) printf("ratio: %.2f\n", sample[1][3] / sample[0][3]);
+}
+
 int main(int argc, char **argv) {
     if (argc < 3) fail("usage: fmu_harness DIR fmi2|fmi3 [STEPS [STEP_SIZE]]");
     const char *dir = argv[1];
     bool fmi3 = strcmp(argv[2], "fmi3") == 0;
     if (!fmi3 && strcmp(argv[2], "fmi2") != 0) fail("the second argument is fmi2 or fmi3");
-    int steps = argc > 3 ? atoi(argv[3]) : 200;
-    double h = argc > 4 ? atof(argv[4]) : 5e-3;
+    bool time_calls = argc > 3 && strcmp(argv[3], "--time") == 0;
+    int steps = argc > 3 && !time_calls ? atoi(argv[3]) : 200;
+    double h = argc > 4 && !time_calls ? atof(argv[4]) : 5e-3;
     if (steps < 2 || steps > 100000 || !(h > 0)) fail("STEPS is 2..100000 and STEP_SIZE positive");
     char identifier[128], token[128], path[4400];
     read_description(dir, fmi3, identifier, token);
@@ -343,6 +409,10 @@ int main(int argc, char **argv) {
     instantiate(lib, fmi3, dir, token, &m);
     unsigned out_vr[MAX_VARS];
     size_t nout = outputs(out_vr);
+    if (time_calls) {
+        timing(&m, out_vr, nout, argc > 4 ? argv[4] : NULL);
+        return 0;
+    }
     printf("# step time");
     for (size_t i = 0; i < nvars; i++)
         if (strcmp(vars[i].causality, "output") == 0) printf(" %s", vars[i].name);

@@ -99,12 +99,25 @@ pub(crate) unsafe fn get_values<T>(
     // SAFETY: the caller's contract for both arrays.
     let vrs = unsafe { slice(vr, n) }.ok_or_else(|| bad_pointer("valueReferences"))?;
     let out = unsafe { slice_mut(values, n) }.ok_or_else(|| bad_pointer("values"))?;
-    let mut buf = vec![0.0; n];
-    inst.get(ty, vrs, &mut buf)?;
-    for (o, x) in out.iter_mut().zip(buf) {
-        *o = conv(x);
+    scratch(n, |buf| {
+        inst.get(ty, vrs, buf)?;
+        for (o, x) in out.iter_mut().zip(buf.iter()) {
+            *o = conv(*x);
+        }
+        Ok(())
+    })
+}
+
+/// Runs `f` on `n` zeros: on the stack for the few values a call usually carries, so the
+/// per-step Get and Set calls do not allocate.
+pub(crate) fn scratch<R>(n: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    const ON_STACK: usize = 16;
+    if n <= ON_STACK {
+        let mut buf = [0.0; ON_STACK];
+        f(&mut buf[..n])
+    } else {
+        f(&mut vec![0.0; n])
     }
-    Ok(())
 }
 
 /// Sets `n` values of type `ty` from `values`, converted by `conv` to the instance's f64.
@@ -122,8 +135,12 @@ pub(crate) unsafe fn set_values<T: Copy>(
     // SAFETY: the caller's contract for both arrays.
     let vrs = unsafe { slice(vr, n) }.ok_or_else(|| bad_pointer("valueReferences"))?;
     let vals = unsafe { slice(values, n) }.ok_or_else(|| bad_pointer("values"))?;
-    let buf: Vec<f64> = vals.iter().map(|v| conv(*v)).collect();
-    inst.set(ty, vrs, &buf)
+    scratch(n, |buf| {
+        for (b, v) in buf.iter_mut().zip(vals) {
+            *b = conv(*v);
+        }
+        inst.set(ty, vrs, buf)
+    })
 }
 
 /// Hands out the model-file strings of `n` value references as C strings that stay valid

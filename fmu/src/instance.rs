@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use tendon_core::error::Shown;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::spec::Quantity;
@@ -43,6 +44,14 @@ pub struct Fail {
     pub status: Status,
     /// Why, for the log.
     pub message: String,
+}
+
+/// A refusal that leaves the instance as it was and lets the importer go on.
+fn discard(message: impl Into<String>) -> Fail {
+    Fail {
+        status: Status::Discard,
+        message: message.into(),
+    }
 }
 
 fn error(message: impl Into<String>) -> Fail {
@@ -257,11 +266,19 @@ impl Instance {
     /// Logs `message`: statuses other than OK always reach the importer's logger; the
     /// `logCalls`/`logSolver` categories only when debug logging enables them.
     pub fn log(&self, status: Status, category: &str, message: &str) {
-        let idx = LOG_CATEGORIES.iter().position(|(c, _)| *c == category);
-        let wanted = status != Status::Ok || idx.is_some_and(|i| self.debug[i]);
-        if let (true, Some(l)) = (wanted, &self.logger) {
+        if let (true, Some(l)) = (self.logs(status, category), &self.logger) {
             l(status, category, message);
         }
+    }
+
+    /// Whether a message of `status` in `category` would reach the importer (so that a
+    /// message nobody reads is never formatted).
+    pub fn logs(&self, status: Status, category: &str) -> bool {
+        if self.logger.is_none() || (status == Status::Ok && !self.debug.contains(&true)) {
+            return false;
+        }
+        let idx = LOG_CATEGORIES.iter().position(|(c, _)| *c == category);
+        status != Status::Ok || idx.is_some_and(|i| self.debug[i])
     }
 
     /// Turns categories on or off; an empty list means all. Unknown names are an error.
@@ -270,18 +287,27 @@ impl Instance {
             self.debug = [on; LOG_CATEGORIES.len()];
             return Ok(());
         }
+        // Unknown names are skipped with a Warning (the call is legal and the known ones
+        // take effect), so a typo does not stop the simulation.
+        let mut unknown = Vec::new();
         for c in categories {
             match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
                 Some(i) => self.debug[i] = on,
-                None => {
-                    return Err(error(format!(
-                        "unknown log category {c:?} (known: {})",
-                        LOG_CATEGORIES.map(|c| c.0).join(", ")
-                    )))
-                }
+                None => unknown.push(format!("{c:?}")),
             }
         }
-        Ok(())
+        if unknown.is_empty() {
+            return Ok(());
+        }
+        Err(Fail {
+            status: Status::Warning,
+            message: format!(
+                "unknown log categor{} {} skipped (known: {})",
+                if unknown.len() == 1 { "y" } else { "ies" },
+                unknown.join(", "),
+                LOG_CATEGORIES.map(|c| c.0).join(", ")
+            ),
+        })
     }
 
     /// Fails with the call-order error unless [`ALLOWED`] lets `call` run in this phase.
@@ -314,7 +340,10 @@ impl Instance {
     pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), Fail> {
         self.require_phase(Call::SetupExperiment)?;
         if !start_time.is_finite() {
-            return Err(error(format!("start time {start_time} is not finite")));
+            return Err(error(format!(
+                "start time {} is not finite",
+                Shown(start_time)
+            )));
         }
         self.start_time = start_time;
         Ok(())
@@ -324,7 +353,10 @@ impl Instance {
     pub fn enter_initialization(&mut self, start_time: f64) -> Result<(), Fail> {
         self.require_phase(Call::EnterInitializationMode)?;
         if !start_time.is_finite() {
-            return Err(error(format!("start time {start_time} is not finite")));
+            return Err(error(format!(
+                "start time {} is not finite",
+                Shown(start_time)
+            )));
         }
         self.start_time = start_time;
         self.phase = Phase::Initialization;
@@ -428,7 +460,7 @@ impl Instance {
         );
         for v in &self.vars {
             if v.causality == Causality::Input {
-                self.push_input(&mut sim, v.source)?;
+                self.push_input(&mut sim, v.vr, v.source)?;
             }
         }
         sim.refresh()
@@ -444,8 +476,9 @@ impl Instance {
             .map_or(0.0, |(_, x)| *x)
     }
 
-    /// Hands one input's current value to the simulator.
-    fn push_input(&self, sim: &mut Sim, s: Source) -> Result<(), Fail> {
+    /// Hands the input `vr` (whose source is `s`) to the simulator, with the inputs it is
+    /// set together with (an endpoint's other axis, a muscle's FES settings).
+    fn push_input(&self, sim: &mut Sim, vr: u32, s: Source) -> Result<(), Fail> {
         let units = self.base.units();
         let length = |n, axis| {
             units.from_si(
@@ -454,7 +487,7 @@ impl Instance {
             )
         };
         let r = match s {
-            Source::JointAngle(j) => sim.set_joint_angle(j, self.value_of(s)),
+            Source::JointAngle(j) => sim.set_joint_angle(j, self.values[vr as usize]),
             Source::EndpointPosition(n, _) => {
                 sim.set_endpoint_position(n, length(n, 0), length(n, 1))
             }
@@ -478,7 +511,7 @@ impl Instance {
             }
             _ => Ok(()),
         };
-        r.map_err(|e| error(format!("input refused: {e}")))
+        r.map_err(|e| discard(format!("input refused: {e}")))
     }
 
     /// Builds the simulator if parameters changed and re-solves if inputs changed.
@@ -492,7 +525,7 @@ impl Instance {
             let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
             sim.refresh().map_err(|e| Fail {
                 status: Status::Discard,
-                message: format!("no equilibrium at the new inputs: {e}"),
+                message: format!("at the new inputs: {e}"),
             })?;
             self.dirty = false;
         }
@@ -524,39 +557,71 @@ impl Instance {
                     )))
                 }
             }
+            // A legal call with a value the model refuses: Discard, the instance as it
+            // was, and the importer may go on (FMI 2.0 §2.1.3 allows it for Set*, FMI 3.0
+            // §2.2.4 names min/max violations as Discard's use).
             if !x.is_finite() {
-                return Err(error(format!("{} = {x} is not a finite number", v.name)));
+                return Err(discard(format!(
+                    "{} = {} is not a finite number",
+                    v.name,
+                    Shown(*x)
+                )));
             }
             // The declared range is the enforced one; a positive minimum reads as such.
             if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
-                return Err(error(if v.min == Some(POSITIVE) && v.max.is_none() {
-                    format!("{} = {x} must be positive", v.name)
+                return Err(discard(if v.min == Some(POSITIVE) && v.max.is_none() {
+                    format!("{} = {} must be positive", v.name, Shown(*x))
                 } else {
                     format!(
-                        "{} = {x} is outside [{}, {}]",
+                        "{} = {} is outside [{}, {}]",
                         v.name,
-                        v.min.unwrap_or(f64::NEG_INFINITY),
-                        v.max.unwrap_or(f64::INFINITY)
+                        Shown(*x),
+                        Shown(v.min.unwrap_or(f64::NEG_INFINITY)),
+                        Shown(v.max.unwrap_or(f64::INFINITY))
                     )
                 }));
             }
         }
-        let before = self.values.clone();
-        for (vr, x) in vrs.iter().zip(values) {
+        // Values equal to the current ones change nothing (importers set every input
+        // before every step): the outputs stay those of the last step.
+        if vrs
+            .iter()
+            .zip(values)
+            .all(|(vr, x)| self.values[*vr as usize].to_bits() == x.to_bits())
+        {
+            return Ok(());
+        }
+        crate::ffi::scratch(vrs.len(), |before| self.take(vrs, values, before))
+    }
+
+    /// [`Instance::set`] once the values are checked: stores them and hands the inputs to
+    /// the simulator; `before` (as long as `vrs`) keeps the values they replace, to put back
+    /// if the simulator refuses one.
+    fn take(&mut self, vrs: &[u32], values: &[f64], before: &mut [f64]) -> Result<(), Fail> {
+        for ((vr, x), b) in vrs.iter().zip(values).zip(before.iter_mut()) {
+            *b = self.values[*vr as usize];
             self.values[*vr as usize] = *x;
         }
         // Inputs go to a built simulator at once (it validates them against the model,
         // e.g. an FES setting); parameters wait for the next build.
         let mut params = false;
         if let Some(mut sim) = self.sim.take() {
-            let snapshot = sim.clone();
-            for vr in vrs {
+            for (k, vr) in vrs.iter().enumerate() {
                 let v = &self.vars[*vr as usize];
                 match v.causality {
                     Causality::Input => {
-                        if let Err(f) = self.push_input(&mut sim, v.source) {
-                            self.values = before;
-                            self.sim = Some(snapshot);
+                        if let Err(f) = self.push_input(&mut sim, *vr, v.source) {
+                            // Back to the values before this call, in the simulator too:
+                            // each was accepted before, so it is again (no copy of the
+                            // simulator is kept for this).
+                            for (vr, x) in vrs.iter().zip(before.iter()).rev() {
+                                self.values[*vr as usize] = *x;
+                            }
+                            for vr in &vrs[..k] {
+                                let source = self.vars[*vr as usize].source;
+                                let _ = self.push_input(&mut sim, *vr, source);
+                            }
+                            self.sim = Some(sim);
                             return Err(f);
                         }
                     }
@@ -606,55 +671,50 @@ impl Instance {
     /// Reads numeric values (as f64). Outputs are computed from the current inputs first.
     pub fn get(&mut self, ty: Type, vrs: &[u32], out: &mut [f64]) -> Result<(), Fail> {
         self.require_phase(Call::Get)?;
-        for vr in vrs {
+        let mut solved = false;
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
             let v = self.var(*vr)?;
             if v.ty != ty {
                 return Err(error(format!("{} is {:?}, not {ty:?}", v.name, v.ty)));
             }
-        }
-        let needs_outputs = vrs.iter().any(|vr| {
-            matches!(
-                self.vars[*vr as usize].causality,
-                Causality::Output | Causality::Independent
-            )
-        });
-        if needs_outputs {
-            if self.phase == Phase::Instantiated {
-                return Err(error(
-                    "outputs are computed from EnterInitializationMode on",
-                ));
-            }
-            self.fresh()?;
-        }
-        let units = self.base.units();
-        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let v = &self.vars[*vr as usize];
+            let source = v.source;
             *slot = match v.causality {
                 Causality::Input | Causality::Parameter => self.values[*vr as usize],
                 _ => {
-                    let sim = self.sim.as_ref().ok_or_else(|| error("no simulator"))?;
-                    let o = sim.outputs();
-                    match v.source {
-                        Source::Time => self.start_time + o.time.seconds(),
-                        Source::JointTorque(j) => units.to_si(Quantity::Torque, o.joint_torque[j]),
-                        Source::EndpointForce(n, axis) => {
-                            sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0)
+                    if !solved {
+                        if self.phase == Phase::Instantiated {
+                            return Err(error(
+                                "outputs are computed from EnterInitializationMode on",
+                            ));
                         }
-                        Source::ElementForce(e) => o.solution.force[e],
-                        Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
-                        Source::FiberLength(e) => {
-                            units.to_si(Quantity::Length, o.solution.fiber_length[e])
-                        }
-                        Source::Activation(e) => o.activation[e],
-                        Source::SolverIterations => o.solution.iterations as f64,
-                        Source::SolverConverged => o.solution.converged as u8 as f64,
-                        Source::SolverResidual => o.solution.residual,
-                        _ => 0.0,
+                        self.fresh()?;
+                        solved = true;
                     }
+                    self.output(source)?
                 }
             };
         }
         Ok(())
+    }
+
+    /// The output `source` of the simulator as it stands, in SI units.
+    fn output(&self, source: Source) -> Result<f64, Fail> {
+        let sim = self.sim.as_deref().ok_or_else(|| error("no simulator"))?;
+        let o = sim.outputs();
+        let units = self.base.units();
+        Ok(match source {
+            Source::Time => self.start_time + o.time.seconds(),
+            Source::JointTorque(j) => units.to_si(Quantity::Torque, o.joint_torque[j]),
+            Source::EndpointForce(n, axis) => sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0),
+            Source::ElementForce(e) => o.solution.force[e],
+            Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
+            Source::FiberLength(e) => units.to_si(Quantity::Length, o.solution.fiber_length[e]),
+            Source::Activation(e) => o.activation[e],
+            Source::SolverIterations => o.solution.iterations as f64,
+            Source::SolverConverged => o.solution.converged as u8 as f64,
+            Source::SolverResidual => o.solution.residual,
+            _ => 0.0,
+        })
     }
 
     /// The current simulation time (the start time plus the simulator's).
@@ -671,30 +731,52 @@ impl Instance {
         self.require_phase(Call::DoStep)?;
         if !h.is_finite() || h <= 0.0 {
             return Err(error(format!(
-                "communication step size {h} must be positive and finite"
+                "communication step size {} must be positive and finite",
+                Shown(h)
             )));
         }
         let now = self.time();
         if !current.is_finite() || (current - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(error(format!(
-                "DoStep at time {current}, but the FMU is at time {now}"
+                "DoStep at time {}, but the FMU is at time {}",
+                Shown(current),
+                Shown(now)
             )));
         }
-        self.fresh()?;
+        // The step starts from the state the last step ended in and ends at the inputs
+        // set since: no equilibrium at the new inputs is needed first. Before the first
+        // step the inputs set the initial state, so that one is solved.
+        if self.rebuild || !self.sim.as_ref().is_some_and(|s| s.has_stepped()) {
+            self.fresh()?;
+        }
         let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
         match sim.step(h) {
             Ok(o) => {
-                let msg = format!("t = {}: equilibrium in {} iterations, residual {:e} N", self.start_time + o.time.seconds(), o.solution.iterations, o.solution.residual);
-                self.log(Status::Ok, "logSolver", &msg);
+                let (t, iterations, residual) =
+                    (o.time.seconds(), o.solution.iterations, o.solution.residual);
+                self.dirty = false;
+                if self.logs(Status::Ok, "logSolver") {
+                    let msg = format!(
+                        "t = {}: equilibrium in {iterations} iterations, residual {} N",
+                        Shown(self.start_time + t),
+                        Shown(residual)
+                    );
+                    self.log(Status::Ok, "logSolver", &msg);
+                }
                 Ok(())
             }
-            Err(tendon_core::Error::NotConverged { iterations, residual }) => Err(Fail {
+            Err(
+                e @ (tendon_core::Error::NotConverged { .. }
+                | tendon_core::Error::StrutInverted { .. }
+                | tendon_core::Error::MuscleWithoutEquilibrium { .. }),
+            ) => Err(Fail {
                 status: Status::Discard,
-                message: format!("step {current} → {}: no equilibrium after {iterations} iterations (residual {residual:e} N); the state is kept at {now}, retry with a smaller step or other inputs", current + h),
-            }),
-            Err(e @ tendon_core::Error::StrutInverted { .. }) => Err(Fail {
-                status: Status::Discard,
-                message: format!("step {current} → {}: {e}; the state is kept at {now}, retry with other inputs", current + h),
+                message: format!(
+                    "step {} → {}: {e}; the state is kept at {}, retry with a smaller step or other inputs",
+                    Shown(current),
+                    Shown(current + h),
+                    Shown(now)
+                ),
             }),
             Err(e) => Err(error(format!("step refused: {e}"))),
         }

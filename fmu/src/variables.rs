@@ -178,7 +178,7 @@ impl Table {
             ty,
             causality,
             source,
-            start,
+            start: decimal(start),
             start_text: String::new(),
             unit,
             display_unit,
@@ -187,6 +187,16 @@ impl Table {
         });
         let last = self.vars.len() - 1;
         &mut self.vars[last]
+    }
+}
+
+/// `x` to 15 significant digits: a start value converted to SI (`250e-9` C from nC) is
+/// written and held as the decimal it stands for (`2.5e-7`, not `2.5000000000000004e-7`).
+fn decimal(x: f64) -> f64 {
+    if x.is_finite() {
+        format!("{x:.14e}").parse().unwrap_or(x)
+    } else {
+        x
     }
 }
 
@@ -207,7 +217,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     );
-    t.add("model".into(), "Model file with the same ids as the packaged one: a regular .toml file of at most 1 MiB, in the FMU's resources folder (a relative path without ..) or absolute", String, Parameter, Source::ModelFile, 0.0, None, None).start_text = "model.toml".into();
+    t.add("model_file".into(), "Model file with the same ids as the packaged one: a regular .toml file of at most 1 MiB, in the FMU's resources folder (a relative path without ..) or absolute", String, Parameter, Source::ModelFile, 0.0, None, None).start_text = "model.toml".into();
     for (j, id) in model.ids.joints.iter().enumerate() {
         let v = t.add(
             format!("joint.{}.angle", name_part(id)),
@@ -574,7 +584,13 @@ fn law_parameters(t: &mut Table, e: usize, prefix: &str, law: &Law, units: Units
             }
             (_, Parameter::SlackLength) => ("slack_length", "Slack (natural) length", None),
         };
-        let value = law.parameter(q).unwrap_or(0.0);
+        let mut value = law.parameter(q).unwrap_or(0.0);
+        // The simulator floors every activation at its minimum from the start.
+        let floor = tendon_core::muscle::activation::ActivationDynamics::<f64>::default()
+            .minimum_activation;
+        if q == Parameter::Activation {
+            value = value.max(floor);
+        }
         let v = t.add(
             format!("{prefix}.{name}"),
             description,
@@ -586,7 +602,7 @@ fn law_parameters(t: &mut Table, e: usize, prefix: &str, law: &Law, units: Units
             None,
         );
         v.min = Some(if q == Parameter::Activation {
-            0.0
+            floor
         } else {
             POSITIVE
         });

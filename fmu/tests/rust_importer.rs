@@ -179,3 +179,53 @@ fn fmi_crate_runs_both_fmus_like_the_core() {
         )
         .is_err());
 }
+
+/// Outputs read after an input change do not depend on the size of the steps before it
+/// (the instant response of the state: each fiber keeps its velocity and activation). Two
+/// instances driven alike, one with 20 ms steps and one with 1 ms steps, then bent to the
+/// same new angle, read the same torque to within 1 %; the torque responds to the bend.
+#[test]
+fn outputs_after_an_input_change_do_not_depend_on_the_step_size() {
+    let s = Command::new(env!("CARGO"))
+        .args(["xtask", "fmu"])
+        .current_dir(root())
+        .status()
+        .unwrap();
+    assert!(s.success());
+    let (exc, ang, torque) = (
+        vr("muscle.ecrl.excitation"),
+        vr("joint.index_mcp.angle"),
+        vr("joint.index_mcp.torque"),
+    );
+    let import: Fmi2Import =
+        fmi::import::from_path(root().join("target/fmu/fmi2/TendonNetwork.fmu")).unwrap();
+    let read = |h: f64| {
+        let mut i = import.instantiate_cs("step", false, true).unwrap();
+        i.setup_experiment(None, 0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        i.set_real(&[exc], &[1.0]).unwrap();
+        let steps = (0.2 / h).round() as usize;
+        for k in 0..steps {
+            let t = k as f64 * h;
+            i.set_real(&[ang], &[0.3 * (t + h) / 0.2]).unwrap();
+            i.do_step(t, h, true).unwrap();
+        }
+        let (mut before, mut after) = ([0.0], [0.0]);
+        i.get_real(&[torque], &mut before).unwrap();
+        i.set_real(&[ang], &[-0.2]).unwrap();
+        i.get_real(&[torque], &mut after).unwrap();
+        (before[0], after[0])
+    };
+    let (coarse_before, coarse) = read(0.02);
+    let (fine_before, fine) = read(0.001);
+    eprintln!("torque after the bend: {coarse} N·m (20 ms steps) and {fine} N·m (1 ms); before it {coarse_before} and {fine_before}");
+    assert!(
+        (coarse - fine).abs() <= 0.01 * fine.abs(),
+        "{coarse} vs {fine} N·m"
+    );
+    assert!(
+        (coarse - coarse_before).abs() > 0.05 * coarse_before.abs(),
+        "the bend changes the torque: {coarse_before} → {coarse}"
+    );
+}

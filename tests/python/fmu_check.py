@@ -179,10 +179,11 @@ def main(qpath, opath):
     calls = [m for m in g.log[n1:] if m[1] == "logCalls"]
     solver = [m for m in g.log[n1:] if m[1] == "logSolver"]
     unknown = g.call(g.fmu.setDebugLogging, True, ["noSuchCategory"])
-    out["logging"] = {"quiet": quiet, "calls": [m[2] for m in calls], "solver": len(solver), "unknown": unknown, "unknown_logged": [m[2] for m in g.log if m[0] >= 3]}
+    out["logging"] = {"quiet": quiet, "calls": [m[2] for m in calls], "solver": len(solver), "unknown": unknown, "unknown_logged": [(m[0], m[2]) for m in g.log if m[0] >= 1]}
 
     # 5. Bad input and wrong call order: each must fail with a logged reason, and the
-    # instance must work again after Reset.
+    # instance must work again after Reset; a refused value (Discard) must leave it
+    # usable without one.
     bad = []
     def case(label, action):
         d = Importer(q, md, unzipdir, "bad")
@@ -190,7 +191,8 @@ def main(qpath, opath):
             d.init({})
         n = len(d.log)
         status = d.call(action, d)
-        logged = [m for m in d.log[n:] if m[0] >= 3]
+        logged = [m for m in d.log[n:] if m[0] >= 2]
+        went_on = d.call(lambda: d.step(1e-3))
         d.fmu.reset()
         if q["version"] == 2:
             d.fmu.setupExperiment(startTime=0.0)
@@ -198,7 +200,7 @@ def main(qpath, opath):
         d.fmu.exitInitializationMode()
         d.t = 0.0
         recovered = d.call(lambda: d.step(1e-3))
-        bad.append({"case": label, "status": status, "logged": [m[2] for m in logged], "recovered": recovered})
+        bad.append({"case": label, "status": status, "logged": [m[2] for m in logged], "went_on": went_on, "recovered": recovered})
     case("NaN joint angle", lambda d: d.set(joints[0], float("nan")))
     case("excitation 1.5", lambda d: d.set(muscle + ".excitation", 1.5))
     case("negative pulse width", lambda d: d.set(muscle + ".fes.pulse_width", -1e-4))
@@ -211,7 +213,7 @@ def main(qpath, opath):
         d.fmu.reset()
         if q["version"] == 2:
             d.fmu.setupExperiment(startTime=0.0)
-        d.set("model", "no_such_model.toml")
+        d.set("model_file", "no_such_model.toml")
         d.fmu.enterInitializationMode()
         d.fmu.exitInitializationMode()
     case("model file that does not exist", missing_model)
@@ -231,7 +233,7 @@ def main(qpath, opath):
             d.fmu.reset()
             if q["version"] == 2:
                 d.fmu.setupExperiment(startTime=0.0)
-            d.set("model", value)
+            d.set("model_file", value)
             d.fmu.enterInitializationMode()
             d.fmu.exitInitializationMode()
         return act

@@ -43,8 +43,9 @@ fn documentation(vars: &[Variable], identifier: &str, model: &str) -> String {
 (packaged from <code>{model}</code>) is solved for its network equilibrium at every communication step, with Thelen 2003 muscles \
 (OpenSim 4.6 defaults), exact first-order activation dynamics, fiber force–velocity (variable-step BDF2 sub-steps) and an FES front end \
 (Riener 1996 recruitment and force–frequency; its default constants are illustrative).</p>\n\
-<p>Co-simulation only. Inputs are held over a step; outputs reflect inputs set before <code>DoStep</code> (the equilibrium is \
-re-solved). A step without an equilibrium returns Discard and keeps the state. FMU state get/set/serialize is supported; \
+<p>Co-simulation only. Inputs set before <code>DoStep</code> are the posture at the end of the step. Outputs read after an \
+input change are the instant response at the new inputs (each muscle keeps its activation and fiber velocity); they never change \
+the trajectory. A step without an equilibrium, or a refused input value, returns Discard and keeps the state. FMU state get/set/serialize is supported; \
 instances share nothing. Units are SI; angles are shown in degrees.</p>\n\
 <p>{inputs} inputs, {outputs} outputs.</p>\n<table border=\"1\"><tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n"
     )
