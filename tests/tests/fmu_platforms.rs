@@ -188,6 +188,10 @@ fn every_packaged_binary_runs_and_agrees_with_x86_64() {
         for folder in [linux, arm] {
             let so = binaries.join(folder).join("TendonNetwork.so");
             let glibc = highest_glibc(&so);
+            eprintln!(
+                "{version} {folder}: highest glibc symbol GLIBC_{}.{}",
+                glibc.0, glibc.1
+            );
             assert!(
                 glibc <= (2, 17),
                 "{}: needs GLIBC_{}.{}",
