@@ -77,17 +77,18 @@ pub enum Error {
         /// Largest out-of-balance force left.
         residual: f64,
     },
-    /// The forces balance, but a muscle element has no internal equilibrium at its
-    /// length: its muscle–tendon unit is shorter than its tendon slack length (or its
-    /// fibers would pass the pennation limit), so it cannot pull; nothing was changed.
+    /// The forces balance, but a muscle element has no state of its own at its length:
+    /// its muscle–tendon unit is shorter than its tendon slack length, its fibers would
+    /// pass the pennation limit, or (fibers alone) their length would not be positive;
+    /// nothing was changed.
     MuscleWithoutEquilibrium {
         /// The muscle element.
         element: usize,
         /// Why, as the muscle's own refusal names it.
         why: &'static str,
-        /// The unit's length (model units).
+        /// The element's length (model units): the unit's, or the fibers' along the line.
         length: f64,
-        /// The shortest length with an equilibrium.
+        /// The least length with a state.
         min: f64,
     },
     /// A joint's flexion direction contradicts its stated action (see
@@ -223,6 +224,8 @@ pub(crate) fn positive<T: crate::Real>(field: &'static str, value: T) -> Result<
 
 /// A number as a message shows it: plainly when that is short or a whole number below 10¹⁰
 /// (a count), in exponent form when it is otherwise very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
+/// Other numbers are shown to 12 significant digits, so a limit computed in floating point
+/// reads as the decimal it stands for, without its rounding noise.
 /// Every message of the product shows its numbers this way.
 ///
 /// ```
@@ -231,6 +234,9 @@ pub(crate) fn positive<T: crate::Real>(field: &'static str, value: T) -> Result<
 /// assert_eq!(Shown(1e308).to_string(), "1e308");
 /// assert_eq!(Shown(4294967295.0).to_string(), "4294967295");
 /// assert_eq!(Shown(f64::MAX).to_string(), "∞");
+/// assert_eq!(Shown(-2.4480000000000004).to_string(), "-2.448");
+/// assert_eq!(Shown(2.5000000000000004e-7).to_string(), "2.5e-7");
+/// assert_eq!(Shown(0.123456789012345).to_string(), "0.123456789012");
 /// ```
 pub struct Shown(pub f64);
 
@@ -239,12 +245,49 @@ fn counts(x: f64) -> bool {
     x.abs() < 1e10 && x == (x as i64) as f64
 }
 
+/// `x` rounded to 12 significant digits (through its decimal form, in a fixed buffer: the
+/// core does not allocate).
+fn significant(x: f64) -> f64 {
+    struct Digits {
+        buf: [u8; 40],
+        len: usize,
+    }
+    impl fmt::Write for Digits {
+        fn write_str(&mut self, s: &str) -> fmt::Result {
+            let end = self.len + s.len();
+            self.buf
+                .get_mut(self.len..end)
+                .ok_or(fmt::Error)?
+                .copy_from_slice(s.as_bytes());
+            self.len = end;
+            Ok(())
+        }
+    }
+    let mut d = Digits {
+        buf: [0; 40],
+        len: 0,
+    };
+    if fmt::write(&mut d, format_args!("{x:.11e}")).is_err() {
+        return x;
+    }
+    core::str::from_utf8(&d.buf[..d.len])
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(x)
+}
+
 impl fmt::Display for Shown {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let x = self.0;
         if x.is_infinite() || x.abs() == f64::MAX {
-            write!(f, "{}∞", if x < 0.0 { "−" } else { "" })
-        } else if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x) {
+            return write!(f, "{}∞", if x < 0.0 { "−" } else { "" });
+        }
+        let x = if x.is_finite() && !counts(x) {
+            significant(x)
+        } else {
+            x
+        };
+        if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x) {
             write!(f, "{x:e}")
         } else {
             write!(f, "{x}")
@@ -301,7 +344,7 @@ impl fmt::Display for Error {
                 min,
             } => write!(
                 f,
-                "no equilibrium: the forces balance, but muscle element {element} has none of its own: its muscle–tendon unit is {} long and needs at least {} ({why}); it cannot pull",
+                "no equilibrium: the forces balance, but muscle element {element} has no state of its own there ({why}: {}, at least {}); a smaller step or another posture may find one",
                 Shown(length),
                 Shown(min)
             ),

@@ -301,7 +301,7 @@ impl<const N: usize, const E: usize> Solved<N, E> {
 mod tests {
     use super::*;
 
-    /// A residual of any size reads as a number, not as 240 digits (`Shown`).
+    /// A residual of any size reads as a number to 12 digits, not as 240 digits (`Shown`).
     #[test]
     fn a_huge_residual_is_shown_in_exponent_form() {
         let text = "[[node]]\nid = \"a\"\nx = 0.0\ny = 0.0\nfixed = true\n[[node]]\nid = \"b\"\nx = 1.0\ny = 0.0\n\
@@ -313,7 +313,7 @@ mod tests {
         solved.solution.residual = 6.26191120114776e239;
         let why = solved.failure(&model).unwrap();
         assert!(
-            why.ends_with("is 6.26191120114776e239 (\"residual\")"),
+            why.ends_with("is 6.26191120115e239 (\"residual\")"),
             "{why}"
         );
     }

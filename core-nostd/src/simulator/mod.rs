@@ -286,9 +286,13 @@ fn muscle_without_equilibrium<T: Real, const N: usize, const E: usize>(
             Law::Thelen2003Muscle {
                 muscle,
                 activation,
-                with_tendon: true,
+                with_tendon,
                 motion,
-            } => match muscle.equilibrium_moving(*length, activation, motion) {
+            } => match if with_tendon {
+                muscle.equilibrium_moving(*length, activation, motion)
+            } else {
+                muscle.fibers_moving(*length, activation, motion)
+            } {
                 Err(Error::OutOfRange {
                     field, value, min, ..
                 }) => Some(Error::MuscleWithoutEquilibrium {
@@ -654,7 +658,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             .nodes()
             .get(node)
             .map_or([x, y], |n| [n.x, n.y]);
-        let reach = T::from_f64(MAX_REACH) * drawn_extent(&self.initial);
+        let reach = reach(&self.initial);
         for (field, v, d) in [("endpoint x", x, drawn[0]), ("endpoint y", y, drawn[1])] {
             if !((v - d).abs() <= reach) {
                 return Err(Error::OutOfRange {
@@ -1217,6 +1221,21 @@ pub const MAX_TIME: f64 = 1e9;
 /// times the whole network is no posture, and the bound keeps every length and force the
 /// solver forms finite.
 pub const MAX_REACH: f64 = 10.0;
+
+/// How far a held node may move from where `drawn` (the network as built) draws it,
+/// along either axis: [`MAX_REACH`] times the drawn extent (model units). The interval
+/// [`Simulator::set_endpoint_position`] enforces, for a shell to declare.
+///
+/// ```
+/// use tendon_core::network::Network;
+/// let mut net = Network::<f64, 4, 4>::new();
+/// net.add_node(0.0, 0.0, true).unwrap();
+/// net.add_node(0.3, 0.1, true).unwrap();
+/// assert_eq!(tendon_core::simulator::reach(&net), 3.0);
+/// ```
+pub fn reach<T: Real, const N: usize, const E: usize>(drawn: &Network<T, N, E>) -> T {
+    T::from_f64(MAX_REACH) * drawn_extent(drawn)
+}
 
 /// The larger side of the bounding box of `net`'s nodes (0 for a single node).
 fn drawn_extent<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>) -> T {
