@@ -201,6 +201,22 @@ fn check(version: u32) {
         "FMI {version}: {lg}"
     );
 
+    let drive = &out["drive"];
+    assert!(
+        drive["too_long"].as_str().unwrap().contains("(discard)"),
+        "FMI {version}: a pulse longer than its period: {drive}"
+    );
+    assert!(
+        drive["logged"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m.as_str().unwrap().contains("FES inputs refused")),
+        "FMI {version}: {drive}"
+    );
+    assert_eq!(drive["corrected"], "ok", "FMI {version}: {drive}");
+    assert_eq!(drive["reordered"], "ok", "FMI {version}: {drive}");
+
     for b in out["bad"].as_array().unwrap() {
         let label = b["case"].as_str().unwrap();
         assert_ne!(b["status"], "ok", "FMI {version}: {label} was accepted");

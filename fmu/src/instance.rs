@@ -46,6 +46,19 @@ pub struct Fail {
     pub message: String,
 }
 
+/// An input that is part of a muscle's drive, handed to the simulator as one with the rest
+/// of that drive.
+fn is_drive(s: Source) -> bool {
+    matches!(
+        s,
+        Source::Excitation(_)
+            | Source::UseFes(_)
+            | Source::StimAmplitude(_)
+            | Source::StimPulseWidth(_)
+            | Source::StimFrequency(_)
+    )
+}
+
 /// A refusal that leaves the instance as it was and lets the importer go on.
 fn discard(message: impl Into<String>) -> Fail {
     Fail {
@@ -175,6 +188,10 @@ pub struct Instance {
     rebuild: bool,
     /// Inputs changed since the outputs were computed.
     dirty: bool,
+    /// A muscle's drive inputs (excitation, FES on/off and settings) changed since they
+    /// were handed to the simulator: they are one setting together (a pulse no longer than
+    /// its period), so they are handed over, and checked, at the next step.
+    drives_pending: bool,
     /// Where the instance is in the FMI state machine.
     pub phase: Phase,
     start_time: f64,
@@ -251,6 +268,7 @@ impl Instance {
             sim: None,
             rebuild: true,
             dirty: true,
+            drives_pending: false,
             phase: Phase::Instantiated,
             start_time: 0.0,
             logger,
@@ -511,7 +529,45 @@ impl Instance {
             }
             _ => Ok(()),
         };
-        r.map_err(|e| discard(format!("input refused: {e}")))
+        r.map_err(|e| {
+            let name = &self.vars[vr as usize].name;
+            if is_drive(s) {
+                let muscle = name.strip_suffix(".excitation").unwrap_or(name);
+                discard(format!("{muscle}'s excitation and FES inputs refused: {e}"))
+            } else {
+                discard(format!(
+                    "{name} = {} refused: {e}",
+                    Shown(self.values[vr as usize])
+                ))
+            }
+        })
+    }
+
+    /// Hands every muscle's drive inputs to the simulator if any changed: Discard when the
+    /// model refuses a muscle's combination (the step is not taken, the values stay set
+    /// for the importer to correct).
+    fn push_drives(&mut self) -> Result<(), Fail> {
+        if !self.drives_pending {
+            return Ok(());
+        }
+        let Some(mut sim) = self.sim.take() else {
+            return Ok(());
+        };
+        let mut result = Ok(());
+        for v in self
+            .vars
+            .iter()
+            .filter(|v| matches!(v.source, Source::Excitation(_)))
+        {
+            result = self.push_input(&mut sim, v.vr, v.source);
+            if result.is_err() {
+                break;
+            }
+        }
+        self.sim = Some(sim);
+        result?;
+        self.drives_pending = false;
+        Ok(())
     }
 
     /// Builds the simulator if parameters changed and re-solves if inputs changed.
@@ -609,6 +665,7 @@ impl Instance {
             for (k, vr) in vrs.iter().enumerate() {
                 let v = &self.vars[*vr as usize];
                 match v.causality {
+                    Causality::Input if is_drive(v.source) => self.drives_pending = true,
                     Causality::Input => {
                         if let Err(f) = self.push_input(&mut sim, *vr, v.source) {
                             // Back to the values before this call, in the simulator too:
@@ -619,7 +676,9 @@ impl Instance {
                             }
                             for vr in &vrs[..k] {
                                 let source = self.vars[*vr as usize].source;
-                                let _ = self.push_input(&mut sim, *vr, source);
+                                if !is_drive(source) {
+                                    let _ = self.push_input(&mut sim, *vr, source);
+                                }
                             }
                             self.sim = Some(sim);
                             return Err(f);
@@ -702,19 +761,23 @@ impl Instance {
         let sim = self.sim.as_deref().ok_or_else(|| error("no simulator"))?;
         let o = sim.outputs();
         let units = self.base.units();
-        Ok(match source {
-            Source::Time => self.start_time + o.time.seconds(),
-            Source::JointTorque(j) => units.to_si(Quantity::Torque, o.joint_torque[j]),
-            Source::EndpointForce(n, axis) => sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0),
-            Source::ElementForce(e) => o.solution.force[e],
-            Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
-            Source::FiberLength(e) => units.to_si(Quantity::Length, o.solution.fiber_length[e]),
-            Source::Activation(e) => o.activation[e],
-            Source::SolverIterations => o.solution.iterations as f64,
-            Source::SolverConverged => o.solution.converged as u8 as f64,
-            Source::SolverResidual => o.solution.residual,
-            _ => 0.0,
-        })
+        // `+ 0.0`: a zero reads as 0, not −0.
+        Ok(0.0
+            + match source {
+                Source::Time => self.start_time + o.time.seconds(),
+                Source::JointTorque(j) => units.to_si(Quantity::Torque, o.joint_torque[j]),
+                Source::EndpointForce(n, axis) => {
+                    sim.endpoint_force(n).map(|f| f[axis]).unwrap_or(0.0)
+                }
+                Source::ElementForce(e) => o.solution.force[e],
+                Source::ElementSlack(e) => o.solution.slack[e] as u8 as f64,
+                Source::FiberLength(e) => units.to_si(Quantity::Length, o.solution.fiber_length[e]),
+                Source::Activation(e) => o.activation[e],
+                Source::SolverIterations => o.solution.iterations as f64,
+                Source::SolverConverged => o.solution.converged as u8 as f64,
+                Source::SolverResidual => o.solution.residual,
+                _ => 0.0,
+            })
     }
 
     /// The current simulation time (the start time plus the simulator's).
@@ -749,6 +812,7 @@ impl Instance {
         if self.rebuild || !self.sim.as_ref().is_some_and(|s| s.has_stepped()) {
             self.fresh()?;
         }
+        self.push_drives()?;
         let sim = self.sim.as_mut().ok_or_else(|| error("no simulator"))?;
         match sim.step(h) {
             Ok(o) => {
@@ -803,6 +867,8 @@ impl Instance {
         self.sim = s.sim.clone();
         self.dirty = s.dirty;
         self.rebuild = s.rebuild;
+        // Handing the stored drives over again changes nothing if they were already.
+        self.drives_pending = true;
         self.start_time = s.start_time;
     }
 
@@ -895,6 +961,7 @@ impl Instance {
             sim: None,
             rebuild: true,
             dirty: true,
+            drives_pending: false,
             phase: self.phase,
             start_time: self.start_time,
             logger: None,

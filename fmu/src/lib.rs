@@ -19,12 +19,19 @@ pub mod variables;
 /// are decoded, as in every URI. Some FMI 2 importers pass a bare absolute path instead:
 /// it is taken as it is. `None` for other schemes and for relative paths.
 pub fn resource_dir_from_uri(location: &str) -> Option<std::path::PathBuf> {
-    let rest = if let Some(r) = location.strip_prefix("file://") {
-        r.strip_prefix("localhost").unwrap_or(r)
-    } else if let Some(r) = location.strip_prefix("file:") {
-        r
-    } else {
+    // The scheme and the host are case-insensitive (RFC 3986 §3.1, §3.2.2).
+    let scheme = location
+        .get(..5)
+        .filter(|s| s.eq_ignore_ascii_case("file:"));
+    let Some(r) = scheme.and_then(|_| location.get(5..)) else {
         return absolute(location);
+    };
+    let rest = match r.strip_prefix("//") {
+        Some(r) => match r.get(..9) {
+            Some(host) if host.eq_ignore_ascii_case("localhost") => &r[9..],
+            _ => r,
+        },
+        None => r,
     };
     let decoded = percent_decoded(rest)?;
     // `/C:/dir` names the drive on Windows: the slash belongs to the URI, not the path.
@@ -89,6 +96,8 @@ mod tests {
             Some(PathBuf::from("/tmp/a b"))
         );
         assert_eq!(uri("file:/tmp/x"), Some(PathBuf::from("/tmp/x")));
+        assert_eq!(uri("FILE:///tmp/x"), Some(PathBuf::from("/tmp/x")));
+        assert_eq!(uri("File://LocalHost/tmp/x"), Some(PathBuf::from("/tmp/x")));
         assert_eq!(uri("/tmp/pct%41dir"), Some(PathBuf::from("/tmp/pct%41dir")));
         assert_eq!(uri("file:///tmp/100%"), Some(PathBuf::from("/tmp/100%")));
         assert_eq!(uri("file:///tmp/%zz"), Some(PathBuf::from("/tmp/%zz")));

@@ -5,6 +5,7 @@
 //! All values are SI (m, rad, N, N·m, A, s, Hz); angles display in degrees, FES amplitude in
 //! mA and pulse width in µs. A model without `[units] length` is taken to be in metres.
 
+use crate::instance::{MAX_ELEMENTS, MAX_NODES};
 use tendon_core::spec::{Law, Parameter, Quantity, Units};
 use tendon_model::{Id, Model};
 
@@ -233,12 +234,17 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         v.max = Some(tendon_core::simulator::MAX_JOINT_ANGLE);
     }
     let placed: Vec<usize> = model.joints.iter().map(|j| j.node).collect();
+    // The simulator's own bound on a held node's move, declared as min/max.
+    let reach = model
+        .build::<f64, MAX_NODES, MAX_ELEMENTS>()
+        .map(|(net, _)| tendon_core::simulator::reach(&net))
+        .ok();
     for (n, node) in model.nodes.iter().enumerate() {
         if node.fixed && !placed.contains(&n) {
             for (axis, (c, x)) in [("x", node.x), ("y", node.y)].into_iter().enumerate() {
-                t.add(
+                let v = t.add(
                     format!("node.{}.{c}", name_part(&model.ids.nodes[n])),
-                    "Position of a held node",
+                    "Position of a held node (at most 10 drawn extents of the network from where it is drawn)",
                     Real,
                     Input,
                     Source::EndpointPosition(n, axis),
@@ -246,6 +252,10 @@ pub fn variables(model: &Model) -> Vec<Variable> {
                     Some("m"),
                     None,
                 );
+                if let Some(r) = reach {
+                    v.min = Some(decimal(units.to_si(Quantity::Length, x - r)));
+                    v.max = Some(decimal(units.to_si(Quantity::Length, x + r)));
+                }
             }
         }
     }

@@ -241,6 +241,23 @@ def main(qpath, opath):
         case(f"model parameter {value}", model_parameter(value))
     out["environment"] = [e for e in open("/proc/self/environ", "rb").read().decode(errors="replace").split("\0") if len(e) >= 8]
     out["bad"] = bad
+
+    # 6. A muscle's drive is checked as a whole at the step: the order its inputs are set in
+    # does not matter, and a refused combination is a Discard the importer can correct.
+    d = Importer(q, md, unzipdir, "drive")
+    d.init({})
+    d.set(muscle + ".use_fes", True)
+    d.set(muscle + ".fes.amplitude", 0.005)
+    d.set(muscle + ".fes.pulse_width", 0.005)  # 5 ms: longer than a 1000 Hz period ...
+    d.set(muscle + ".fes.frequency", 1000.0)
+    too_long = d.call(lambda: d.step(1e-3))
+    n = len(d.log)
+    d.set(muscle + ".fes.pulse_width", 0.0005)  # ... corrected: 0.5 ms
+    corrected = d.call(lambda: d.step(1e-3))
+    d.set(muscle + ".fes.frequency", 30.0)  # 30 Hz first, then a 5 ms pulse: fine either way
+    d.set(muscle + ".fes.pulse_width", 0.005)
+    reordered = d.call(lambda: d.step(1e-3))
+    out["drive"] = {"too_long": too_long, "logged": [m[2] for m in d.log[:n] if m[0] >= 2], "corrected": corrected, "reordered": reordered}
     json.dump(out, open(opath, "w"))
 
 

@@ -16,7 +16,7 @@ use std::process::Command;
 
 use tendon_fmu::variables::{variables, Causality, Variable};
 
-fn documentation(vars: &[Variable], identifier: &str, model: &str) -> String {
+fn documentation(vars: &[Variable], identifier: &str, model: &str, platforms: &[&str]) -> String {
     let mut rows = String::new();
     for v in vars {
         rows += &format!(
@@ -37,6 +37,12 @@ fn documentation(vars: &[Variable], identifier: &str, model: &str) -> String {
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .count();
+    let binaries = platforms.join(", ")
+        + if platforms.len() == 1 {
+            " only: packaged without cargo-zigbuild, so linked against the build machine's glibc"
+        } else {
+            " (the Linux ones need glibc 2.17 or later; Windows 10 or later)"
+        };
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{identifier} FMU</title></head><body>\n\
 <h1>{identifier}</h1>\n<p>One muscle driving several tendons, from the <code>tendon</code> project: the model file <code>resources/model.toml</code> \
@@ -47,7 +53,7 @@ fn documentation(vars: &[Variable], identifier: &str, model: &str) -> String {
 input change are the instant response at the new inputs (each muscle keeps its activation and fiber velocity); they never change \
 the trajectory. A step without an equilibrium, or a refused input value, returns Discard and keeps the state. FMU state get/set/serialize is supported; \
 instances share nothing. Units are SI; angles are shown in degrees.</p>\n\
-<p>{inputs} inputs, {outputs} outputs.</p>\n<table border=\"1\"><tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n"
+<p>Binaries (FMI 3 platform names): {binaries}.</p>\n<p>{inputs} inputs, {outputs} outputs.</p>\n<table border=\"1\"><tr><th>name</th><th>value reference</th><th>causality</th><th>type</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n"
     )
 }
 
@@ -251,7 +257,19 @@ pub fn run_task(args: &[String]) -> Result<(), String> {
         model_identifier: &identifier,
         model_name: &name,
     };
-    let docs = documentation(&vars, &identifier, &model_path.display().to_string());
+    // The model as the repository names it, not the build machine's path.
+    let shown = model_path
+        .canonicalize()
+        .ok()
+        .zip(root.canonicalize().ok())
+        .and_then(|(m, r)| m.strip_prefix(r).ok().map(|p| p.display().to_string()))
+        .unwrap_or_else(|| {
+            model_path
+                .file_name()
+                .map_or(String::new(), |f| f.to_string_lossy().into_owned())
+        });
+    let platforms: Vec<&str> = binaries.iter().map(|(p, _)| p.fmi3).collect();
+    let docs = documentation(&vars, &identifier, &shown, &platforms);
     for (version, description) in [
         ("fmi2", tendon_fmu::description::fmi2(&vars, id)),
         ("fmi3", tendon_fmu::description::fmi3(&vars, id)),
