@@ -282,11 +282,8 @@ impl fmt::Display for Shown {
         if x.is_infinite() || x.abs() == f64::MAX {
             return write!(f, "{}∞", if x < 0.0 { "−" } else { "" });
         }
-        let x = if x.is_finite() && !counts(x) {
-            significant(x)
-        } else {
-            x
-        };
+        // (A NaN goes through `significant` unchanged.)
+        let x = if counts(x) { x } else { significant(x) };
         if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x) {
             write!(f, "{x:e}")
         } else {
@@ -447,6 +444,13 @@ mod tests {
             (f64::INFINITY, "∞"),
             (f64::NEG_INFINITY, "−∞"),
             (f64::NAN, "NaN"),
+            // Rounding noise of a computed value is gone at 12 significant digits.
+            (-2.4480000000000004, "-2.448"),
+            (2.5000000000000004e-7, "2.5e-7"),
+            (0.30000000000000004, "0.3"),
+            (0.123456789012345, "0.123456789012"),
+            (1_000_000.123456789, "1.00000012346e6"),
+            (-1.3393537262133997e-12, "-1.33935372621e-12"),
         ] {
             assert_eq!(text(Shown(x)), shown, "{x:e}");
         }
