@@ -76,6 +76,9 @@ pub enum Error {
         iterations: usize,
         /// Largest out-of-balance force left.
         residual: f64,
+        /// The largest element force at that state: the residual is judged against it
+        /// (a residual tiny in itself can be large against forces that are tinier).
+        largest_force: f64,
     },
     /// The forces balance, but a muscle element has no state of its own at its length:
     /// its muscle–tendon unit is shorter than its tendon slack length, its fibers would
@@ -328,11 +331,16 @@ impl fmt::Display for Error {
                     write!(f, "{field} = {v} is outside [{lo}, {hi}]")
                 }
             }
-            Error::NotConverged { iterations, residual } => write!(
+            Error::NotConverged {
+                iterations,
+                residual,
+                largest_force,
+            } => write!(
                 f,
-                "no equilibrium found: the solver stopped after {iterations} iteration{} with an out-of-balance force of {}",
+                "no equilibrium found: the solver stopped after {iterations} iteration{} with an out-of-balance force of {} against element forces of at most {}",
                 if iterations == 1 { "" } else { "s" },
-                Shown(residual)
+                Shown(residual),
+                Shown(largest_force)
             ),
             Error::MuscleWithoutEquilibrium {
                 element,
@@ -499,6 +507,7 @@ mod tests {
                 Error::NotConverged {
                     iterations: 5,
                     residual: 1.0,
+                    largest_force: 2.0,
                 },
                 "equilibrium (not converged)",
             ),

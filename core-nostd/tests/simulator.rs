@@ -1061,3 +1061,26 @@ fn has_stepped_follows_the_first_step_and_a_reset() {
     sim.reset().unwrap();
     assert!(!sim.has_stepped());
 }
+
+/// A solve stopped short names the forces its residual is judged against: the largest
+/// element force of the state it stopped at, positive and of the muscle's order here.
+#[test]
+fn a_solve_stopped_short_names_the_forces_it_balances() {
+    let mut settings = SimulatorSettings::default();
+    settings.solver.max_iterations = 4; // enough for the start, not for the bend
+    let (mut sim, _) = chain_in(0.5, LTS + LOPT, settings);
+    sim.set_joint_angle(0, 40.0_f64.to_radians()).unwrap();
+    match sim.step(0.001) {
+        Err(e @ Error::NotConverged { largest_force, .. }) => {
+            assert!(
+                largest_force > 1.0 && largest_force < 10.0 * FMAX,
+                "{largest_force}"
+            );
+            assert!(
+                e.to_string().contains("against element forces of at most"),
+                "{e}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -259,6 +259,11 @@ fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
             muscle_without_equilibrium(net, out).unwrap_or(Error::NotConverged {
                 iterations: out.iterations,
                 residual: out.residual.to_f64(),
+                largest_force: out
+                    .force
+                    .iter()
+                    .take(net.elements().len())
+                    .fold(0.0, |m: f64, f| m.max(f.abs().to_f64())),
             }),
         );
     }
