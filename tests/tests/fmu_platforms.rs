@@ -82,6 +82,42 @@ fn highest_glibc(binary: &Path) -> (u32, u32) {
         .unwrap_or_else(|| panic!("{}: no GLIBC version needed", binary.display()))
 }
 
+/// The names a Linux library exports (`nm -D --defined-only`), sorted.
+fn linux_exports(binary: &Path) -> Vec<String> {
+    let out = run(Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(binary));
+    let mut names: Vec<String> = out
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2).map(str::to_string))
+        .collect();
+    names.sort();
+    names
+}
+
+/// The names a Windows DLL exports, from the export table `objdump -p` prints (its
+/// `[Ordinal/Name Pointer] Table` rows, `[   n] name`), sorted.
+fn windows_exports(dll: &Path) -> Vec<String> {
+    let out = run(Command::new("x86_64-w64-mingw32-objdump")
+        .arg("-p")
+        .arg(dll));
+    let table = out
+        .split("[Ordinal/Name Pointer] Table")
+        .nth(1)
+        .unwrap_or_else(|| panic!("{}: no export name table in {out}", dll.display()));
+    let mut names: Vec<String> = table
+        .lines()
+        .skip(1)
+        .map_while(|l| {
+            let (index, name) = l.trim().strip_prefix('[')?.split_once(']')?;
+            index.trim().parse::<u32>().ok()?;
+            Some(name.trim().to_string())
+        })
+        .collect();
+    names.sort();
+    names
+}
+
 /// A Mach-O 64-bit library for `cpu` (`CPU_TYPE_X86_64` or `CPU_TYPE_ARM64`) whose
 /// symbols include the FMI entry points (Mach-O prefixes C names with `_`).
 fn check_mach_o(binary: &Path, cpu: u32) {
@@ -200,6 +236,27 @@ fn every_packaged_binary_runs_and_agrees_with_x86_64() {
                 glibc.1
             );
         }
+        // The DLL exports the FMI entry points and nothing else: the names the Linux
+        // library exports (its link keeps only the C ABI's; one library serves both
+        // versions, so both versions' names).
+        let win = if version == "fmi2" {
+            "win64"
+        } else {
+            "x86_64-windows"
+        };
+        let fmi = linux_exports(&binaries.join(linux).join("TendonNetwork.so"));
+        assert!(
+            fmi.iter()
+                .all(|n| n.starts_with("fmi2") || n.starts_with("fmi3"))
+                && fmi.iter().any(|n| n == "fmi2DoStep")
+                && fmi.iter().any(|n| n == "fmi3DoStep"),
+            "{version} {linux}: exports {fmi:?}"
+        );
+        assert_eq!(
+            windows_exports(&binaries.join(win).join("TendonNetwork.dll")),
+            fmi,
+            "{version} {win}: the DLL's exports"
+        );
         check_mach_o(&binaries.join(mac).join("TendonNetwork.dylib"), 0x0100_0007);
         check_mach_o(
             &binaries.join(mac_arm).join("TendonNetwork.dylib"),
