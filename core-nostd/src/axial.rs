@@ -84,16 +84,17 @@ fn thelen<T: Real>(e: &Element<T>, l: T) -> AxialState<T> {
             if x < T::ZERO {
                 return slack;
             }
+            let (f, k, energy) = curve.state(x);
             // At exactly the slack length: the taut side's stiffness (as for linear tendons).
             let k = if x == T::ZERO {
                 curve.stiffness(T::EPSILON)
             } else {
-                curve.stiffness(x)
+                k
             };
             return AxialState {
-                tension: max_isometric_force * curve.force(x),
+                tension: max_isometric_force * f,
                 material_stiffness: max_isometric_force / e.slack_length * k,
-                energy: max_isometric_force * e.slack_length * curve.energy(x),
+                energy: max_isometric_force * e.slack_length * energy,
                 slack: x == T::ZERO,
                 valid: true,
                 fiber_length: T::ZERO,

@@ -109,29 +109,26 @@ pub struct ThelenTendon<T> {
 
 const K_TOE: f64 = 3.0;
 const F_TOE: f64 = 0.33;
+/// `e^K_TOE` written out: the curve is built at every evaluation of a network tendon, and
+/// this is the number `exp(3)` gives in both precisions (a test checks it against libm).
+const EXP_K_TOE: f64 = 20.085_536_923_187_668;
 
 impl<T: Real> ThelenTendon<T> {
     /// The curve for a tendon reaching the maximum isometric force at `fmax_tendon_strain`.
     pub fn new(fmax_tendon_strain: T) -> Self {
         let e0 = fmax_tendon_strain;
-        let t1 = T::from_f64(K_TOE).exp();
+        let t1 = T::from_f64(EXP_K_TOE);
         let e_toe = T::from_f64(99.0) * e0 * t1 / (T::from_f64(166.0) * t1 - T::from_f64(67.0));
         let k_lin = T::from_f64(0.67) / (e0 - e_toe);
         ThelenTendon {
             e_toe,
             k_lin,
-            scale_toe: T::from_f64(F_TOE) / (T::from_f64(K_TOE).exp() - T::ONE),
+            scale_toe: T::from_f64(F_TOE) / (t1 - T::ONE),
         }
     }
     /// Normalised force `f_se` at strain `x`.
     pub fn force(&self, x: T) -> T {
-        if x > self.e_toe {
-            self.k_lin * (x - self.e_toe) + T::from_f64(F_TOE)
-        } else if x > T::ZERO {
-            self.scale_toe * ((T::from_f64(K_TOE) * x / self.e_toe).exp() - T::ONE)
-        } else {
-            T::ZERO
-        }
+        self.force_and_stiffness(x).0
     }
     /// `d f_se / d strain` beyond the toe region (the largest).
     pub fn linear_stiffness(&self) -> T {
@@ -139,28 +136,55 @@ impl<T: Real> ThelenTendon<T> {
     }
     /// `d f_se / d strain`.
     pub fn stiffness(&self, x: T) -> T {
+        self.force_and_stiffness(x).1
+    }
+    /// [`Self::force`] and [`Self::stiffness`] at strain `x` from one exponential (the
+    /// toe region's `e^{k x / ε_toe}` is common to both): the fiber's inner solve asks for
+    /// both at every iterate.
+    pub fn force_and_stiffness(&self, x: T) -> (T, T) {
         if x > self.e_toe {
-            self.k_lin
+            (
+                self.k_lin * (x - self.e_toe) + T::from_f64(F_TOE),
+                self.k_lin,
+            )
         } else if x > T::ZERO {
-            self.scale_toe
-                * (T::from_f64(K_TOE) / self.e_toe)
-                * (T::from_f64(K_TOE) * x / self.e_toe).exp()
+            let e = (T::from_f64(K_TOE) * x / self.e_toe).exp();
+            (
+                self.scale_toe * (e - T::ONE),
+                self.scale_toe * (T::from_f64(K_TOE) / self.e_toe) * e,
+            )
         } else {
-            T::ZERO
+            (T::ZERO, T::ZERO)
         }
     }
     /// `∫₀ˣ f_se dε` (normalised energy; multiply by `F_max·l_s`).
     pub fn energy(&self, x: T) -> T {
+        self.state(x).2
+    }
+    /// [`Self::force`], [`Self::stiffness`] and [`Self::energy`] at strain `x`; in the toe
+    /// region from one exponential, common to the three.
+    pub fn state(&self, x: T) -> (T, T, T) {
         let k = T::from_f64(K_TOE);
-        let toe =
-            |e: T| self.scale_toe * (self.e_toe / k * ((k * e / self.e_toe).exp() - T::ONE) - e);
+        // The toe's energy at `e`, given its exponential `e^{k e / ε_toe}`.
+        let toe = |e: T, exp: T| self.scale_toe * (self.e_toe / k * (exp - T::ONE) - e);
         if x > self.e_toe {
             let d = x - self.e_toe;
-            toe(self.e_toe) + T::from_f64(0.5) * self.k_lin * d * d + T::from_f64(F_TOE) * d
+            let (f, stiffness) = self.force_and_stiffness(x);
+            let at_toe = toe(self.e_toe, (k * self.e_toe / self.e_toe).exp());
+            (
+                f,
+                stiffness,
+                at_toe + T::from_f64(0.5) * self.k_lin * d * d + T::from_f64(F_TOE) * d,
+            )
         } else if x > T::ZERO {
-            toe(x)
+            let e = (k * x / self.e_toe).exp();
+            (
+                self.scale_toe * (e - T::ONE),
+                self.scale_toe * (k / self.e_toe) * e,
+                toe(x, e),
+            )
         } else {
-            T::ZERO
+            (T::ZERO, T::ZERO, T::ZERO)
         }
     }
 }
@@ -227,26 +251,28 @@ impl<T: Real> Thelen2003<T> {
         let x = l - T::ONE;
         (-(x * x) / self.kshape_active).exp()
     }
-    fn active_force_length_slope(&self, l: T) -> T {
+    /// The active force–length multiplier and its slope at `l`, from one exponential.
+    fn active_force_length_and_slope(&self, l: T) -> (T, T) {
         let x = l - T::ONE;
-        -T::from_f64(2.0) * x / self.kshape_active * (-(x * x) / self.kshape_active).exp()
+        let f = (-(x * x) / self.kshape_active).exp();
+        (f, -T::from_f64(2.0) * x / self.kshape_active * f)
     }
     /// Passive force–length multiplier.
     pub fn passive_force_length(&self, l: T) -> T {
-        if l > T::ONE {
-            ((self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp() - T::ONE)
-                / (self.kshape_passive.exp() - T::ONE)
-        } else {
-            T::ZERO
-        }
+        self.passive_force_length_and_slope(l).0
     }
-    fn passive_force_length_slope(&self, l: T) -> T {
+    /// The passive force–length multiplier and its slope at `l`: two exponentials (the
+    /// curve's and its normalising constant's), where the two separately took four.
+    fn passive_force_length_and_slope(&self, l: T) -> (T, T) {
         if l > T::ONE {
-            self.kshape_passive / self.fmax_muscle_strain
-                * (self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp()
-                / (self.kshape_passive.exp() - T::ONE)
+            let e = (self.kshape_passive * (l - T::ONE) / self.fmax_muscle_strain).exp();
+            let norm = self.kshape_passive.exp() - T::ONE;
+            (
+                (e - T::ONE) / norm,
+                self.kshape_passive / self.fmax_muscle_strain * e / norm,
+            )
         } else {
-            T::ZERO
+            (T::ZERO, T::ZERO)
         }
     }
     fn passive_energy(&self, l: T) -> T {
@@ -277,12 +303,8 @@ impl<T: Real> Thelen2003<T> {
         let fmax = self.max_isometric_force;
         let lopt = self.optimal_fiber_length;
         let ln = lm / lopt;
-        let fal = self.active_force_length(ln);
-        let passive = (
-            self.passive_force_length(ln),
-            self.passive_force_length_slope(ln),
-        );
-        let dfal = self.active_force_length_slope(ln);
+        let (fal, dfal) = self.active_force_length_and_slope(ln);
+        let passive = self.passive_force_length_and_slope(ln);
         match motion {
             FiberMotion::Isometric => (
                 fmax * (a * fal + passive.0),
@@ -516,10 +538,11 @@ impl<T: Real> Thelen2003<T> {
             let lt = l_mt - lm * cos_phi;
             let x = lt / lts - T::ONE;
             let (fm, dfm) = self.fiber_force(lm, a, motion);
-            let ft = fmax * tendon.force(x);
+            let (f_se, k_se) = tendon.force_and_stiffness(x);
+            let ft = fmax * f_se;
             let g = ft - fm * cos_phi;
             // dg/dlm: dlt/dlm = −1/cosφ; d(fm cosφ)/dlm = fm' cosφ + fm h²/(lm³ cosφ).
-            let kt = fmax / lts * tendon.stiffness(x);
+            let kt = fmax / lts * k_se;
             let dfm_along = dfm * cos_phi + fm * h * h / (lm * lm * lm * cos_phi);
             let dg = -kt / cos_phi - dfm_along;
             (g, dg, cos_phi, lt, x, ft, kt, dfm_along)
@@ -723,7 +746,109 @@ fn check_motion<T: Real>(motion: FiberMotion<T>) -> Result<(), Error> {
 
 #[cfg(test)]
 mod tests {
-    use super::{ceiling, halvings, FiberMotion, Thelen2003};
+    use super::{ceiling, halvings, FiberMotion, Thelen2003, ThelenTendon, EXP_K_TOE, K_TOE};
+
+    /// The written-out `e^K_TOE` is the number libm's `exp` gives, in both precisions, so
+    /// the curve is the one computed with the exponential.
+    #[test]
+    fn the_toe_constant_is_libms_exponential() {
+        assert_eq!(EXP_K_TOE, libm::exp(K_TOE));
+        assert_eq!(EXP_K_TOE as f32, libm::expf(K_TOE as f32));
+    }
+
+    /// The tendon curve against Thelen 2003's closed form (eq. 4, with OpenSim's toe
+    /// constants: ε_toe = 99ε₀e³/(166e³ − 67), f_toe = 0.33, k_lin = 0.67/(ε₀ − ε_toe)),
+    /// written here from the paper, not from the code: force, stiffness by central
+    /// differences of that closed form, and energy by Simpson's rule over it — below zero,
+    /// in the toe region and on the linear part.
+    #[test]
+    fn the_tendon_curve_is_thelens_closed_form() {
+        let e0 = 0.04;
+        let e3 = 3.0f64.exp();
+        let e_toe = 99.0 * e0 * e3 / (166.0 * e3 - 67.0);
+        let k_lin = 0.67 / (e0 - e_toe);
+        let f = |x: f64| {
+            if x > e_toe {
+                k_lin * (x - e_toe) + 0.33
+            } else if x > 0.0 {
+                0.33 / (e3 - 1.0) * ((3.0 * x / e_toe).exp() - 1.0)
+            } else {
+                0.0
+            }
+        };
+        let curve = ThelenTendon::new(e0);
+        for x in [-0.01, 0.0, 0.003, 0.01, 0.6 * e_toe, 0.05, 0.08] {
+            let (force, stiffness, energy) = curve.state(x);
+            assert!((force - f(x)).abs() <= 1e-14, "{x}: {force} vs {}", f(x));
+            assert_eq!((force, stiffness), curve.force_and_stiffness(x));
+            assert_eq!(
+                (force, stiffness, energy),
+                (curve.force(x), curve.stiffness(x), curve.energy(x))
+            );
+            let d = 1e-7;
+            let slope = if x > 0.0 {
+                (f(x + d) - f(x - d)) / (2.0 * d)
+            } else {
+                0.0
+            };
+            assert!(
+                (stiffness - slope).abs() <= 1e-6 * k_lin,
+                "{x}: {stiffness} vs {slope}"
+            );
+            let n = 2000;
+            let h = x.max(0.0) / n as f64;
+            let simpson = (0..n)
+                .map(|i| {
+                    let a = i as f64 * h;
+                    h / 6.0 * (f(a) + 4.0 * f(a + h / 2.0) + f(a + h))
+                })
+                .sum::<f64>();
+            assert!(
+                (energy - simpson).abs() <= 1e-12,
+                "{x}: {energy} vs {simpson}"
+            );
+        }
+    }
+
+    /// The fiber's force–length curves against their closed forms (Thelen 2003 eqs. 2–3:
+    /// `f_al = e^{−(l−1)²/γ}`, `f_pe = (e^{k_pe(l−1)/ε₀} − 1)/(e^{k_pe} − 1)` above the
+    /// optimal length), their slopes against central differences of those forms.
+    #[test]
+    fn the_force_length_curves_and_slopes_are_thelens() {
+        let m = Thelen2003::new(300.0, 0.08, 0.25, 0.1).unwrap();
+        let (gamma, k, e0) = (0.45, 5.0, 0.6);
+        let fal = |l: f64| (-(l - 1.0) * (l - 1.0) / gamma).exp();
+        let fpe = |l: f64| {
+            if l > 1.0 {
+                ((k * (l - 1.0) / e0).exp() - 1.0) / (k.exp() - 1.0)
+            } else {
+                0.0
+            }
+        };
+        let d = 1e-7;
+        for l in [0.4, 0.9, 1.0, 1.05, 1.3, 1.6] {
+            let (a, da) = m.active_force_length_and_slope(l);
+            let (p, dp) = m.passive_force_length_and_slope(l);
+            assert!(
+                (a - fal(l)).abs() <= 1e-15 && a == m.active_force_length(l),
+                "{l}"
+            );
+            assert!(
+                (p - fpe(l)).abs() <= 1e-14 && p == m.passive_force_length(l),
+                "{l}"
+            );
+            let slope = |g: &dyn Fn(f64) -> f64| (g(l + d) - g(l - d)) / (2.0 * d);
+            assert!((da - slope(&fal)).abs() <= 1e-7, "{l}: {da}");
+            if l != 1.0 {
+                assert!(
+                    (dp - slope(&fpe)).abs() <= 1e-6 * dp.abs().max(1.0),
+                    "{l}: {dp}"
+                );
+            } else {
+                assert_eq!(dp, 0.0);
+            }
+        }
+    }
 
     /// A steady motion scales the active force by `f_v` at its velocity, whatever the
     /// length: at velocity 0 it is the isometric fiber; otherwise the force is the passive
