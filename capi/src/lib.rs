@@ -425,7 +425,17 @@ unsafe fn with(
     if unsafe { core::ptr::addr_of!((*p).magic).read() } != MAGIC {
         return TENDON_NOT_INITIALISED;
     }
-    // SAFETY: as above, and the magic says a successful init wrote a whole `Storage`.
+    // The bytes only some values are valid for (bools, enum tags) are checked where they
+    // lie before the storage is read as a simulator: a stray write of another value there
+    // would make that read undefined (a crash, or a wrong branch taken).
+    if let Err(e) = Sim::check_bytes(|i| simulator_byte(p, i)) {
+        // SAFETY: as above; only the message field is formed, and any bytes are a message.
+        let message = unsafe { &mut *core::ptr::addr_of_mut!((*p).message) };
+        Refusal::Core(e).write(message);
+        return TENDON_STORAGE_DAMAGED;
+    }
+    // SAFETY: as above, the magic says a successful init wrote a whole `Storage`, and every
+    // byte with restricted values holds a valid one (checked above).
     let s = unsafe { &mut *p };
     // The guard against stray writes from the rest of the program: the storage's ends and
     // the simulator's counts and indices (not its numbers, which any value may be).
@@ -448,6 +458,20 @@ unsafe fn with(
             refusal.status()
         }
     }
+}
+
+/// Byte `i` of the simulator in the storage at `p` (0 beyond the simulator: the core asks
+/// only for bytes inside it).
+fn simulator_byte(p: *const Storage, i: usize) -> u8 {
+    if i >= core::mem::size_of::<Sim>() {
+        return 0;
+    }
+    let at = core::mem::offset_of!(Storage, sim) + i;
+    // SAFETY: `p` is the non-null, aligned handle of live storage of at least
+    // `size_of::<Storage>()` bytes (checked by `with` and by init), and `at` lies inside
+    // its simulator (checked above); the bytes the core visits are fields, all written by
+    // init, and any initialised byte is a valid `u8`.
+    unsafe { (p as *const u8).add(at).read() }
 }
 
 /// The panic barrier: `f()`, or `on_panic()` if it panics (hosted builds; the firmware

@@ -166,3 +166,221 @@ fn a_changed_constant_is_found_by_the_full_check() {
         assert_eq!(tendon_check_constants(s), TENDON_OK);
     }
 }
+
+#[cfg(not(feature = "single"))]
+type R = f64;
+#[cfg(feature = "single")]
+type R = f32;
+/// The simulator the storage holds (the library's own type).
+type Sim = tendon_core::Simulator<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS>;
+
+/// Where the simulator starts in the storage: the storage is `repr(C)`, a 4-byte magic
+/// and the 256-byte message first.
+fn sim_at() -> usize {
+    (4 + 256usize).next_multiple_of(std::mem::align_of::<Sim>())
+}
+
+/// Every byte of the simulator in `buf` that only some values are valid for, as the core
+/// lists them: (offset in the storage, how many values are valid, field, the byte).
+fn restricted(buf: &Buffer) -> Vec<(usize, u8, &'static str, u8)> {
+    struct List<'a>(&'a Buffer, Vec<(usize, u8, &'static str, u8)>);
+    impl tendon_core::bytes::ByteVisitor for List<'_> {
+        fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8 {
+            let at = sim_at() + offset;
+            let b = self.0 .0[at];
+            self.1.push((at, values, field, b));
+            b
+        }
+    }
+    let mut list = List(buf, Vec::new());
+    Sim::visit_restricted_bytes(&mut list);
+    list.1
+}
+
+/// The bytes the core lists are where it says: in a live simulator each holds a valid
+/// value, and the ones the C ABI can report agree with it — each element's law with its
+/// kind, the slack flags of the current output with `tendon_get_element_slack` (in one of
+/// the two buffers), a muscle's tendon flag (the ECRL model's fibers end at the suture, its
+/// tendons are network elements; the human models' muscle has its own tendon) and fiber
+/// motion (not isometric after a step with force–velocity), the simulator's flags.
+#[test]
+fn the_restricted_bytes_are_where_the_core_lists_them() {
+    for (model, with_tendon) in [
+        (tendon_model::TENDON_MODEL_THESIS_PDM, None),
+        (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS, Some(0)),
+        (tendon_model::TENDON_MODEL_HUMAN_PDM, Some(1)),
+    ] {
+        let muscles = with_tendon.is_some();
+        let mut buf = live(model);
+        let list = restricted(&buf);
+        let sim: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+        let mut counts = tendon_counts::default();
+        assert_eq!(unsafe { tendon_get_counts(sim, &mut counts) }, TENDON_OK);
+        for &(at, values, field, b) in &list {
+            assert!(b < values, "{model:?}: {field} at {at} holds {b}");
+        }
+        // Per network copy a node flag per node slot, a law tag and a triangle orientation
+        // per element slot and two flags (and two bytes more per muscle); a joint action
+        // per joint slot, a drive tag per element slot, the fiber-dynamics setting, two
+        // flags and a slack flag per element slot in each output buffer, two flags.
+        let (n, e, j) = (TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS);
+        let muscles_in_model = usize::from(with_tendon.is_some());
+        let expected = 2 * (n + 2 * e + 2) + j + e + 1 + 2 * (2 + e) + 2 + 4 * muscles_in_model;
+        assert_eq!(list.len(), expected, "{model:?}");
+        eprintln!("{model:?}: {} restricted bytes", list.len());
+        let named = |field: &str| -> Vec<u8> {
+            list.iter().filter(|r| r.2 == field).map(|r| r.3).collect()
+        };
+        // Both networks' laws, each element's as the ABI reports its kind (a muscle's tag
+        // is 3, a network tendon's 0 or 2, a strut's 1).
+        let laws = named("element law");
+        assert_eq!(laws.len(), 2 * TENDON_MAX_ELEMENTS, "{model:?}");
+        for e in 0..counts.elements as usize {
+            let mut kind = tendon_element_kind::TENDON_ELEMENT_TENDON;
+            assert_eq!(
+                unsafe { tendon_get_element_kind(sim, e as u32, &mut kind) },
+                TENDON_OK
+            );
+            let want: &[u8] = match kind {
+                tendon_element_kind::TENDON_ELEMENT_TENDON => &[0, 2],
+                tendon_element_kind::TENDON_ELEMENT_STRUT => &[1],
+                tendon_element_kind::TENDON_ELEMENT_MUSCLE => &[3],
+            };
+            for network in [0, 1] {
+                let tag = laws[network * TENDON_MAX_ELEMENTS + e];
+                assert!(
+                    want.contains(&tag),
+                    "{model:?}: element {e} {kind:?}: tag {tag}"
+                );
+            }
+        }
+        let slack = named("output slack flag");
+        assert_eq!(slack.len(), 2 * TENDON_MAX_ELEMENTS);
+        let reported: Vec<u8> = (0..counts.elements)
+            .map(|e| {
+                let mut s = false;
+                assert_eq!(
+                    unsafe { tendon_get_element_slack(sim, e, &mut s) },
+                    TENDON_OK
+                );
+                u8::from(s)
+            })
+            .collect();
+        let n = reported.len();
+        assert!(
+            slack[..n] == reported[..] || slack[TENDON_MAX_ELEMENTS..][..n] == reported[..],
+            "{model:?}: slack bytes {slack:?}, the ABI's {reported:?}"
+        );
+        assert!(
+            reported.contains(&0) || !muscles,
+            "{model:?}: nothing taut?"
+        );
+        assert_eq!(named("stepped flag"), [1], "{model:?}");
+        assert_eq!(named("muscle flag"), [u8::from(muscles)], "{model:?}");
+        assert_eq!(
+            named("fiber dynamics setting"),
+            [1],
+            "{model:?}: force–velocity"
+        );
+        if muscles {
+            let flag = with_tendon.unwrap_or(2);
+            assert_eq!(named("muscle tendon flag"), [flag, flag], "{model:?}");
+            let motion = named("muscle fiber motion");
+            assert_eq!(motion.len(), 2, "{model:?}");
+            assert!(
+                motion[0] != 0,
+                "{model:?}: the solved network's fiber moves: {motion:?}"
+            );
+        } else {
+            assert!(named("muscle tendon flag").is_empty());
+        }
+    }
+}
+
+/// A stray write of an impossible value into any byte the core lists is refused before
+/// the storage is read as a simulator: every call gives `TENDON_STORAGE_DAMAGED` naming
+/// the field, and with the byte put back the simulator goes on as if nothing happened.
+#[test]
+fn an_impossible_bool_or_enum_tag_is_damage_and_changes_nothing() {
+    for model in [
+        tendon_model::TENDON_MODEL_THESIS_PDM,
+        tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS,
+    ] {
+        let pristine = live(model);
+        let mut reference = pristine.clone();
+        let mut want = 0.0;
+        unsafe {
+            let s = reference.0.as_mut_ptr().cast();
+            assert_eq!(tendon_step(s, 1e-3), TENDON_OK);
+            assert_eq!(tendon_get_element_force(s, 0, &mut want), TENDON_OK);
+        }
+        let list = restricted(&pristine);
+        assert!(list.len() > 40, "{model:?}: {} bytes", list.len());
+        for &(at, values, field, b) in &list {
+            for bad in [values, 0x80, 0xFF] {
+                let mut buf = pristine.clone();
+                buf.0[at] = bad;
+                let sim: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+                let mut counts = tendon_counts::default();
+                let mut f = 0.0;
+                unsafe {
+                    assert_eq!(
+                        tendon_get_counts(sim, &mut counts),
+                        TENDON_STORAGE_DAMAGED,
+                        "{model:?}: {field} at {at} = {bad}"
+                    );
+                    assert!(message(sim).contains(field), "{}", message(sim));
+                    assert_eq!(tendon_step(sim, 1e-3), TENDON_STORAGE_DAMAGED);
+                    assert_eq!(tendon_reset(sim), TENDON_STORAGE_DAMAGED);
+                    assert_eq!(buf.0[at], bad, "{model:?}: {field}: the byte was written");
+                    buf.0[at] = b;
+                    assert_eq!(tendon_step(sim, 1e-3), TENDON_OK, "{model:?}: {field}");
+                    assert_eq!(tendon_get_element_force(sim, 0, &mut f), TENDON_OK);
+                }
+                assert_eq!(f.to_bits(), want.to_bits(), "{model:?}: {field} at {at}");
+            }
+        }
+    }
+}
+
+/// Any byte of a live storage overwritten with a value that is neither 0 nor 1 (neither a
+/// valid `bool` nor, for two-variant enums, a valid tag): every call returns a status,
+/// never crashes, and the counts stay possible.
+#[test]
+fn no_single_byte_overwrite_crashes_a_call() {
+    for model in [
+        tendon_model::TENDON_MODEL_THESIS_PDM,
+        tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS,
+    ] {
+        let pristine = live(model);
+        let mut damaged = 0;
+        for at in 0..tendon_storage_size() {
+            for bad in [2u8, 0xFF] {
+                let mut buf = pristine.clone();
+                buf.0[at] = bad;
+                let sim: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+                let mut counts = tendon_counts::default();
+                let mut f = 0.0;
+                let status = unsafe { tendon_get_counts(sim, &mut counts) };
+                match status {
+                    TENDON_OK => {
+                        assert!(
+                            counts.nodes as usize <= TENDON_MAX_NODES
+                                && counts.elements as usize <= TENDON_MAX_ELEMENTS
+                                && counts.joints as usize <= TENDON_MAX_JOINTS,
+                            "{model:?}: byte {at} = {bad}: OK with {counts:?}"
+                        );
+                        unsafe {
+                            let _ = tendon_step(sim, 1e-3);
+                            let _ = tendon_get_element_force(sim, 0, &mut f);
+                        }
+                    }
+                    TENDON_STORAGE_DAMAGED | TENDON_NOT_INITIALISED => damaged += 1,
+                    other => panic!("{model:?}: byte {at} = {bad}: {other:?}"),
+                }
+            }
+        }
+        eprintln!("{model:?}: {damaged} single-byte overwrites refused");
+        assert!(damaged > 40, "{model:?}: {damaged}");
+    }
+}

@@ -103,6 +103,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod axial;
+pub mod bytes;
 pub mod continuation;
 pub mod dofs;
 pub mod element;

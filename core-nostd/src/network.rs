@@ -4,6 +4,7 @@
 //! compile time and nothing allocates. Every mutator validates its input and returns a
 //! typed [`Error`] without changing the network on failure.
 
+use crate::bytes::ByteVisitor;
 use crate::error::Error;
 use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
 use crate::real::Real;
@@ -267,6 +268,64 @@ pub fn strut_triangles<T: Real>(
         }
     }
     Ok(())
+}
+
+/// The place of `Law::Thelen2003Muscle`'s fields: `Law` is `repr(u8)`, so each variant is
+/// laid out as this `repr(C)` struct of its tag and fields in their order
+/// ([`crate::bytes`]). Never built; its offsets locate the variant's `bool` and enum.
+#[repr(C)]
+#[allow(dead_code)]
+struct MuscleLawLayout<T> {
+    tag: u8,
+    muscle: Thelen2003<T>,
+    activation: T,
+    with_tendon: bool,
+    motion: FiberMotion<T>,
+}
+
+/// `Law`'s variants (its tag values are 0 to 3 in this order) and `Thelen2003Muscle`'s tag.
+const LAW_VARIANTS: u8 = 4;
+const MUSCLE_LAW_TAG: u8 = 3;
+/// `FiberMotion`'s variants: `Isometric`, `Implicit`, `Steady`.
+const FIBER_MOTION_VARIANTS: u8 = 3;
+
+impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
+    /// Visits every byte of a network's memory whose type allows only some values
+    /// ([`crate::bytes`]), at its offset from the network's start: each node's `fixed`,
+    /// each element's law tag (and a muscle's `with_tendon` and fiber-motion tag), each
+    /// triangle's orientation and the two flags — all `N` and `E` slots, not only those
+    /// in use, since the whole value is read.
+    pub fn visit_restricted_bytes(v: &mut impl ByteVisitor) {
+        use core::mem::{offset_of, size_of};
+        let nodes = offset_of!(Self, nodes) + offset_of!(Node<T>, fixed);
+        for i in 0..N {
+            v.restricted(nodes + i * size_of::<Node<T>>(), 2, "node held flag");
+        }
+        let laws = offset_of!(Self, elements) + offset_of!(Element<T>, law);
+        for e in 0..E {
+            let law = laws + e * size_of::<Element<T>>();
+            if v.restricted(law, LAW_VARIANTS, "element law") == MUSCLE_LAW_TAG {
+                let with_tendon = law + offset_of!(MuscleLawLayout<T>, with_tendon);
+                v.restricted(with_tendon, 2, "muscle tendon flag");
+                let motion = law + offset_of!(MuscleLawLayout<T>, motion);
+                v.restricted(motion, FIBER_MOTION_VARIANTS, "muscle fiber motion");
+            }
+        }
+        let turns = offset_of!(Self, triangles) + offset_of!(Triangle, counter_clockwise);
+        for t in 0..E {
+            v.restricted(
+                turns + t * size_of::<Triangle>(),
+                2,
+                "strut triangle orientation",
+            );
+        }
+        v.restricted(
+            offset_of!(Self, nonlinear_law),
+            2,
+            "network nonlinear-law flag",
+        );
+        v.restricted(offset_of!(Self, strut), 2, "network strut flag");
+    }
 }
 
 impl<T: Real, const N: usize, const E: usize> Default for Network<T, N, E> {

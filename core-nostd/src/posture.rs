@@ -24,7 +24,10 @@ use crate::network::{ElementKind, Network};
 use crate::real::Real;
 
 /// Which way a joint's flexion moves its node relative to the tendon that ends there.
+/// `repr(u8)`: its variant is a byte of known place and values, so a simulator's memory can
+/// be checked for an impossible one (`Simulator::check_bytes`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 pub enum Action {
     /// Flexion moves the node away from the muscle, stretching the tendon (chicken EDL).
     Extensor,

@@ -20,6 +20,8 @@
 //! equilibrium, a snap-through) is an `Err` too, with the state as before the call, so no
 //! force from a non-equilibrium ever reaches an output.
 
+mod joints;
+mod restricted;
 mod snapshot;
 
 use crate::continuation::Path;
@@ -35,6 +37,7 @@ use crate::network::{ElementKind, HeldPositions, Law, Network};
 use crate::posture::Joint;
 use crate::real::Real;
 use crate::spec::ModelSpec;
+use joints::Joints;
 
 /// What drives one muscle. `repr(u8)`: an explicit tag, 0 or 1, never a niche in the
 /// payload, so a C program's stray write of the bytes 0 or 1 leaves a valid value (see
@@ -48,8 +51,9 @@ pub enum Drive<T> {
     Stimulation(Stimulation<T>),
 }
 
-/// How the fibers move between steps.
+/// How the fibers move between steps (`repr(u8)`, as [`crate::posture::Action`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 pub enum FiberDynamics {
     /// Isometric equilibrium at every step (`f_v = 1`).
     Quasistatic,
@@ -204,7 +208,7 @@ pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
 #[derive(Clone, Copy, Debug)]
 pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     network: Network<T, N, E>,
-    joints: [Option<Joint<T>>; J],
+    joints: Joints<T, J>,
     joint_angle: [T; J],
     drive: [Drive<T>; E],
     settings: SimulatorSettings<T>,
@@ -243,7 +247,7 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
 /// so that `out` can be one of its own output buffers.
 fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
     settings: &SimulatorSettings<T>,
-    joints: &[Option<Joint<T>>; J],
+    joints: &[Joint<T>],
     net: &Network<T, N, E>,
     warm: Option<&DofVector<T, N>>,
     out: &mut Solution<T, N, E>,
@@ -268,10 +272,8 @@ fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
         );
     }
     let mut torque = [T::ZERO; J];
-    for (t, j) in torque.iter_mut().zip(joints.iter()) {
-        if let Some(j) = j {
-            *t = j.torque(&out.reaction);
-        }
+    for (t, j) in torque.iter_mut().zip(joints) {
+        *t = j.torque(&out.reaction);
     }
     Ok(torque)
 }
@@ -337,7 +339,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         for (slot, j) in js.iter_mut().zip(joints) {
             *slot = Some(*j);
         }
-        Self::build(network, js, settings)
+        Self::build(network, Joints::from_options(&js), settings)
     }
 
     /// A simulator for the model `spec` ([`ModelSpec::build`], the one path from a model to
@@ -370,12 +372,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut network = Network::new();
         let mut joints = [None; J];
         spec.build(&mut network, &mut joints)?;
-        Self::build(network, joints, settings)
+        Self::build(network, Joints::from_options(&joints), settings)
     }
 
     fn build(
         network: Network<T, N, E>,
-        joints: [Option<Joint<T>>; J],
+        joints: Joints<T, J>,
         settings: SimulatorSettings<T>,
     ) -> Result<Self, Error> {
         settings.solver.validate()?;
@@ -383,7 +385,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         settings.fes.validate()?;
         settings.fiber_substeps.validate()?;
         let mut placed = network;
-        for j in joints.iter().flatten() {
+        for j in joints.held() {
             let node = network.nodes().get(j.node).ok_or(Error::IndexOutOfRange {
                 field: "joint.node",
                 index: j.node,
@@ -443,7 +445,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         sim.constants = sim.constants_checksum();
         let torque = equilibrium(
             &sim.settings,
-            &sim.joints,
+            sim.joints.held(),
             &sim.network,
             None,
             &mut sim.outputs[0].solution,
@@ -604,7 +606,6 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             .joints
             .get(joint)
             .copied()
-            .flatten()
             .ok_or(Error::IndexOutOfRange {
                 field: "joint",
                 index: joint,
@@ -650,7 +651,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 why: "is not a held node (free nodes are solved for, not moved)",
             });
         }
-        if self.joints.iter().flatten().any(|j| j.node == node) {
+        if self.joints.held().iter().any(|j| j.node == node) {
             return Err(Error::WrongNode {
                 node,
                 why: "is placed by a joint (set its joint angle instead)",
@@ -737,11 +738,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let (mut count, mut solves) = (count, 0);
         let done = loop {
             solves += count;
-            // An error estimate only where a finer try could follow (without one the
-            // error is 0, and the step stands).
+            // An error estimate only where a finer try could follow; without one the step
+            // stands, whatever the tolerance holds (one overwritten to a negative number
+            // would otherwise retry for ever).
             let estimate = solves + 2 * count <= limit;
             match self.take_substeps(&steps, count, estimate) {
-                Ok((_, _, error)) if error > tolerance => {
+                Ok((_, _, error)) if estimate && error > tolerance => {
                     self.roll_back(&undo, &target, kept);
                     count *= 2;
                 }
@@ -988,7 +990,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let start = if through > 1 { Some(&predicted) } else { last };
         let first = equilibrium(
             &self.settings,
-            &self.joints,
+            self.joints.held(),
             &self.network,
             start,
             &mut self.outputs[spare].solution,
@@ -996,7 +998,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if first.is_err() && through > 1 {
             equilibrium(
                 &self.settings,
-                &self.joints,
+                self.joints.held(),
                 &self.network,
                 last,
                 &mut self.outputs[spare].solution,
@@ -1076,7 +1078,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         let solved = equilibrium(
             &self.settings,
-            &self.joints,
+            self.joints.held(),
             &self.network,
             Some(&warm),
             &mut self.outputs[spare].solution,
@@ -1126,7 +1128,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
     /// Number of joints.
     pub fn joint_count(&self) -> usize {
-        self.joints.iter().flatten().count()
+        self.joints.held().len()
     }
     /// Joint `joint`'s angle as last set, radians (0 beyond the joint count).
     pub fn joint_angle(&self, joint: usize) -> T {
@@ -1153,9 +1155,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
     }
     /// `Err(Error::Damaged)` naming the first impossible count or index in the simulator —
-    /// in its network or initial network, their node and element counts differing, a
-    /// joint's node beyond the nodes, the current output buffer other than 0 or 1, the
-    /// predictor's path — else `Ok`. No method produces one: it means the simulator's
+    /// in its network or initial network, their node and element counts differing, the
+    /// joint count, a joint's node beyond the nodes, the solver's iteration limit or the
+    /// fiber sub-step limit outside its range, the current output buffer other than 0 or 1,
+    /// the predictor's path — else `Ok`. No method produces one: it means the simulator's
     /// memory was overwritten (a stray write from elsewhere in a C program), and every
     /// other method may then give wrong answers. Cheap (a pass over the elements), so a
     /// caller that shares memory with other code can check before each call, as the C ABI
@@ -1169,7 +1172,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if nodes != self.initial.nodes().len() || elements != self.initial.elements().len() {
             return damaged("network counts (differ from the initial network's)");
         }
-        if self.joints.iter().flatten().any(|j| j.node >= nodes) {
+        if !self.joints.is_sound() {
+            return damaged("joint count");
+        }
+        // The two work bounds of a step: overwritten beyond their range, a step could run
+        // for hours instead of failing.
+        if !(1..=Settings::<T>::MAX_ITERATIONS).contains(&self.settings.solver.max_iterations) {
+            return damaged("solver iteration limit");
+        }
+        if !(1..=fiber_step::MAX_SUBSTEPS).contains(&self.settings.fiber_substeps.max_count) {
+            return damaged("fiber sub-step limit");
+        }
+        if self.joints.held().iter().any(|j| j.node >= nodes) {
             return damaged("joint nodes");
         }
         if self.current > 1 {
@@ -1330,6 +1344,29 @@ mod tests {
         Simulator::new(net, &[], SimulatorSettings::default())
     }
 
+    /// A step's tries stop where no finer one fits the budget, whatever the error tolerance
+    /// holds: one overwritten to a negative number (no error is below it) gives steps of at
+    /// most `max_count` solves, not endless retries.
+    #[test]
+    fn a_step_stays_within_its_budget_whatever_the_tolerance() -> Result<(), Error> {
+        use crate::muscle::thelen2003::Thelen2003;
+        let m = Thelen2003::new(300.0, 0.08, 0.2, 0.0)?;
+        let mut net = Network::<f64, 4, 4>::new();
+        let o = net.add_node(0.0, 0.0, true)?;
+        let j = net.add_node(0.08, 0.0, false)?;
+        let t = net.add_node(0.29, 0.0, true)?;
+        net.add_muscle(o, j, m, 0.05, false)?;
+        net.add_thelen_tendon(j, t, 300.0, 0.2)?;
+        let mut sim = Simulator::<f64, 4, 4, 1>::new(net, &[], SimulatorSettings::default())?;
+        sim.settings.fiber_substeps.max_force_error = -1.0;
+        sim.set_excitation(0, 1.0)?;
+        for _ in 0..3 {
+            let solves = sim.step(0.02)?.solves;
+            assert!((1..=16).contains(&solves), "{solves}");
+        }
+        Ok(())
+    }
+
     /// Every method keeps the constants' checksum (they change only state), and a changed
     /// constant anywhere — a load, a drawn position, a slack length's element, a joint, a
     /// setting — is found, where the integrity check (counts and indices) finds none.
@@ -1442,10 +1479,42 @@ mod tests {
             action: Action::Extensor,
         };
         assert_eq!(
-            damaged(&|s| s.joints[1] = Some(joint(3))),
+            damaged(&|s| {
+                s.joints.slots[1] = joint(3);
+                s.joints.count = 2;
+            }),
             Some("joint nodes")
         );
-        assert_eq!(damaged(&|s| s.joints[1] = Some(joint(2))), None);
+        assert_eq!(
+            damaged(&|s| {
+                s.joints.slots[1] = joint(2);
+                s.joints.count = 2;
+            }),
+            None
+        );
+        assert_eq!(damaged(&|s| s.joints.count = 3), Some("joint count"));
+        for (n, field) in [
+            (0, Some("solver iteration limit")),
+            (10_000, None),
+            (10_001, Some("solver iteration limit")),
+        ] {
+            assert_eq!(
+                damaged(&|s| s.settings.solver.max_iterations = n),
+                field,
+                "{n}"
+            );
+        }
+        for (n, field) in [
+            (0, Some("fiber sub-step limit")),
+            (64, None),
+            (65, Some("fiber sub-step limit")),
+        ] {
+            assert_eq!(
+                damaged(&|s| s.settings.fiber_substeps.max_count = n),
+                field,
+                "{n}"
+            );
+        }
         assert_eq!(damaged(&|s| s.current = 2), Some("current output buffer"));
         assert_eq!(damaged(&|s| s.current = 1), None);
         Ok(())

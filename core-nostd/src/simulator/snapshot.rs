@@ -297,7 +297,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut solution = Solution::empty();
         let torque = equilibrium(
             &next.settings,
-            &next.joints,
+            next.joints.held(),
             &next.network,
             Some(&positions),
             &mut solution,
@@ -389,7 +389,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// same.
     fn fingerprint(&self) -> u64 {
         let mut h = self.network_fingerprint();
-        for j in self.joints.iter().flatten() {
+        for j in self.joints.held() {
             h.word(j.node as u64);
             for x in [
                 j.neutral[0],

@@ -1,0 +1,77 @@
+//! The bytes of a simulator's memory whose type allows only some values — a `bool` (0 or
+//! 1), an enum's tag (one per variant) — so that a shell holding the simulator in memory a
+//! C program shares (the C ABI's storage) can check them before it reads that memory as
+//! a simulator: a stray write of any other value there would make the read undefined, a
+//! crash or a wrong branch. Every other byte belongs to a number (any bits are one) or a
+//! count or index (checked by value: `Simulator::check_integrity`).
+//!
+//! Each enum in a simulator is `repr(u8)`, so its tag is its first byte, numbered from 0 in
+//! declaration order, and an enum with fields is laid out as a `repr(C)` union of
+//! `repr(C)` structs, each the tag followed by that variant's fields (the Rust Reference,
+//! "Primitive representation of enums with fields"): where a variant's own fields hold a
+//! `bool` or another enum, their place follows from a `repr(C)` struct of the same fields.
+
+/// What a walk over a value's restricted bytes does with each one.
+pub trait ByteVisitor {
+    /// The byte at `offset` from the start of the value, valid below `values` (2 for a
+    /// `bool`, the number of variants for an enum's tag), named `field`. Returns the byte
+    /// as the memory holds it: where it is a tag, the variant's own bytes are visited next.
+    fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8;
+}
+
+/// The visitor that checks: reads each byte with `read` and keeps the first one out of
+/// range.
+pub(crate) struct Check<R> {
+    pub(crate) read: R,
+    pub(crate) bad: Option<&'static str>,
+}
+
+impl<R: Fn(usize) -> u8> ByteVisitor for Check<R> {
+    #[inline]
+    fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8 {
+        let b = (self.read)(offset);
+        if b >= values && self.bad.is_none() {
+            self.bad = Some(field);
+        }
+        b
+    }
+}
+
+/// A visitor that adds `base` to every offset: the bytes of a value inside another one.
+pub(crate) struct Within<'v, V> {
+    pub(crate) visitor: &'v mut V,
+    pub(crate) base: usize,
+}
+
+impl<V: ByteVisitor> ByteVisitor for Within<'_, V> {
+    #[inline]
+    fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8 {
+        self.visitor.restricted(self.base + offset, values, field)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_check_keeps_the_first_byte_out_of_range_and_returns_what_it_read() {
+        let memory = [1u8, 0, 2, 7];
+        let mut check = Check {
+            read: |i: usize| memory[i],
+            bad: None,
+        };
+        assert_eq!(check.restricted(0, 2, "a bool"), 1);
+        assert_eq!(check.restricted(2, 3, "a tag of three"), 2);
+        assert_eq!(check.bad, None);
+        assert_eq!(check.restricted(2, 2, "a bool at 2"), 2);
+        assert_eq!(check.restricted(3, 4, "a tag of four"), 7);
+        assert_eq!(check.bad, Some("a bool at 2"));
+        let mut inner = Within {
+            visitor: &mut check,
+            base: 1,
+        };
+        assert_eq!(inner.restricted(0, 2, "at 1"), 0);
+        assert_eq!(inner.restricted(2, 8, "at 3"), 7);
+    }
+}
