@@ -37,7 +37,12 @@ fi
 status=0
 # The unit and integration tests (the doctests, compiled one by one, would double the time).
 cargo mutants "${args[@]}" -- --lib --tests || status=$?
-# 0: every mutant caught; 3: some only by a timeout (an endless loop is caught too).
+# 0: every mutant caught; 3: some only by a timeout (an endless loop is caught too) — but
+# cargo-mutants also answers 3 when some were missed besides, so the list of missed ones
+# decides.
+if [ "$status" = 3 ] && [ -s "$out/mutants.out/missed.txt" ]; then
+  status=2
+fi
 case "$status" in
   0 | 3) ;;
   *)

@@ -1,0 +1,289 @@
+//! The bytes `Simulator::visit_restricted_bytes` lists are where it says: read from a live
+//! simulator's memory (the only unsafe code here: single-byte reads of fields), each holds
+//! what the simulator's typed value says — every node's held flag, every element's law
+//! tag (and a muscle's tendon flag and fiber-motion tag) in both networks, each strut
+//! triangle's orientation, each joint's action, each muscle's drive, the settings' fiber
+//! dynamics, the solver's flags of the current outputs, the simulator's flags — in the
+//! order it visits them; and `check_bytes` refuses each one set out of range.
+
+use core::mem::{offset_of, size_of};
+use tendon_core::bytes::ByteVisitor;
+use tendon_core::equilibrium::Solution;
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::muscle::thelen2003::{FiberMotion, Thelen2003};
+use tendon_core::network::{Element, ElementKind, Law, Network, Node, Triangle};
+use tendon_core::posture::{Action, Joint};
+use tendon_core::simulator::{Drive, Outputs};
+use tendon_core::{Error, Real, Simulator, SimulatorSettings};
+
+type Sim<T> = Simulator<T, 12, 12, 4>;
+
+/// The thesis PDM (a strut, its triangles; toes as an extensor and a flexor joint) beside a
+/// fibers-alone muscle pulling a Thelen tendon to a held toe, and a muscle with its own
+/// tendon between two held nodes.
+fn model<T: Real>() -> (Network<T, 12, 12>, [Joint<T>; 3]) {
+    let r = T::from_f64;
+    let mut net = Network::new();
+    for (x, y, held) in [
+        (0.0, -5.0, false),
+        (0.0, 0.0, false),
+        (-0.5, 0.5, false),
+        (0.5, 0.5, false),
+        (-0.5, 4.0, true),
+        (0.5, 4.0, true),
+        (1.0, 0.0, true),
+        (1.08, 0.0, false),
+        (1.29, 0.0, true),
+        (2.0, 0.0, true),
+        (2.29, 0.0, true),
+    ] {
+        net.add_node(r(x), r(y), held).unwrap();
+    }
+    let diagonal = std::f64::consts::FRAC_1_SQRT_2;
+    for (a, b, k, kind, slack) in [
+        (0, 1, 300.0, ElementKind::Tendon, 5.0),
+        (1, 2, 900.0, ElementKind::Tendon, diagonal),
+        (1, 3, 900.0, ElementKind::Tendon, diagonal),
+        (2, 3, 5000.0, ElementKind::Strut, 1.0),
+        (2, 4, 300.0, ElementKind::Tendon, 3.5),
+        (3, 5, 300.0, ElementKind::Tendon, 3.5),
+    ] {
+        net.add_element_with_slack_length(a, b, r(k), kind, Some(r(slack)))
+            .unwrap();
+    }
+    net.set_load(0, r(0.0), r(-100.0)).unwrap();
+    let m = Thelen2003::new(r(300.0), r(0.08), r(0.2), r(0.0)).unwrap();
+    net.add_muscle(6, 7, m, r(0.05), false).unwrap();
+    net.add_thelen_tendon(7, 8, r(300.0), r(0.2)).unwrap();
+    net.add_muscle(9, 10, m, r(0.3), true).unwrap();
+    let joint = |node, along: [f64; 2], arm, action| {
+        Joint::new(&net, node, [r(along[0]), r(along[1])], r(arm), action).unwrap()
+    };
+    let joints = [
+        joint(4, [0.0, 1.0], 2.546_479_089_470_325_4, Action::Extensor),
+        joint(5, [0.0, -1.0], 2.359_705_766_652_152_4, Action::Flexor),
+        joint(8, [1.0, 0.0], 0.01, Action::Extensor),
+    ];
+    (net, joints)
+}
+
+/// Each visited byte: (offset, values, field, the byte in memory).
+struct Read<'a, T>(&'a Sim<T>, Vec<(usize, u8, &'static str, u8)>);
+
+impl<T> ByteVisitor for Read<'_, T> {
+    fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8 {
+        assert!(offset < size_of::<Sim<T>>(), "{field} at {offset}");
+        // SAFETY: inside the simulator (asserted above), and every visited byte is a
+        // field (a bool or an enum's tag), initialised like the rest of the value.
+        let b = unsafe { (self.0 as *const Sim<T> as *const u8).add(offset).read() };
+        self.1.push((offset, values, field, b));
+        b
+    }
+}
+
+fn law_tag<T>(law: &Law<T>) -> u8 {
+    match law {
+        Law::Tendon { .. } => 0,
+        Law::Strut { .. } => 1,
+        Law::Thelen2003Tendon { .. } => 2,
+        Law::Thelen2003Muscle { .. } => 3,
+    }
+}
+
+fn motion_tag<T>(motion: &FiberMotion<T>) -> u8 {
+    match motion {
+        FiberMotion::Isometric => 0,
+        FiberMotion::Implicit { .. } => 1,
+        FiberMotion::Steady { .. } => 2,
+    }
+}
+
+/// What a network's bytes hold, in the order they are visited.
+fn network_bytes<T: Real>(net: &Network<T, 12, 12>) -> Vec<(&'static str, u8)> {
+    let mut v = Vec::new();
+    for i in 0..12 {
+        let held = net.nodes().get(i).is_some_and(|n| n.fixed);
+        v.push(("node held flag", u8::from(held)));
+    }
+    for e in 0..12 {
+        match net.elements().get(e).map(|e| e.law) {
+            Some(
+                law @ Law::Thelen2003Muscle {
+                    with_tendon,
+                    motion,
+                    ..
+                },
+            ) => {
+                v.push(("element law", law_tag(&law)));
+                v.push(("muscle tendon flag", u8::from(with_tendon)));
+                v.push(("muscle fiber motion", motion_tag(&motion)));
+            }
+            Some(law) => v.push(("element law", law_tag(&law))),
+            None => v.push(("element law", 0)),
+        }
+    }
+    for t in 0..12 {
+        let ccw = net.triangles().get(t).is_some_and(|t| t.counter_clockwise);
+        v.push(("strut triangle orientation", u8::from(ccw)));
+    }
+    v.push(("network nonlinear-law flag", 1));
+    v.push(("network strut flag", 1));
+    v
+}
+
+/// In both precisions: their layouts differ (an element's law is the first field of an f64
+/// element, not of an f32 one), and the offsets must follow.
+#[test]
+fn every_restricted_byte_holds_what_the_simulator_says() -> Result<(), Error> {
+    check::<f64>()?;
+    check::<f32>()
+}
+
+fn check<T: Real>() -> Result<(), Error> {
+    let r = T::from_f64;
+    let (net, joints) = model::<T>();
+    let mut sim = Sim::<T>::new(net, &joints, SimulatorSettings::default())?;
+    assert_eq!(sim.joint_count(), 3);
+    let pulses = Stimulation {
+        amplitude: r(20.0),
+        pulse_width: r(300.0),
+        frequency: r(40.0),
+    };
+    sim.set_stimulation(6, pulses)?;
+    sim.set_excitation(8, r(0.6))?;
+    // Toe1 far enough that a tendon goes slack in the last step but not the one before:
+    // the two output buffers then differ.
+    for degrees in [0.0, 30.0, 20.0] {
+        sim.set_joint_angle(0, r(f64::to_radians(degrees)))?;
+        sim.step(r(0.005))?;
+    }
+    let mut read = Read(&sim, Vec::new());
+    Sim::<T>::visit_restricted_bytes(&mut read);
+    let got = read.1;
+    let mut offsets: Vec<usize> = got.iter().map(|g| g.0).collect();
+    offsets.sort_unstable();
+    offsets.dedup();
+    assert_eq!(offsets.len(), got.len(), "two fields at one offset");
+
+    let mut want = network_bytes(sim.network());
+    want.extend(network_bytes(&net));
+    for j in 0..4 {
+        let action = joints.get(j).map_or(Action::Extensor, |j| j.action);
+        want.push(("joint action", action as u8));
+    }
+    for e in 0..12 {
+        want.push(("muscle drive", u8::from(e == 6)));
+    }
+    want.push((
+        "fiber dynamics setting",
+        sim.settings().fiber_dynamics as u8,
+    ));
+    let head = want.len();
+    let named: Vec<(&str, u8)> = got.iter().map(|g| (g.2, g.3)).collect();
+    assert_eq!(named[..head], want[..], "the bytes before the outputs");
+
+    // The two output buffers: one is the current outputs, and they differ.
+    let out = &sim.outputs().solution;
+    let mut current = vec![
+        ("output converged flag", u8::from(out.converged)),
+        ("output inverted flag", u8::from(out.inverted)),
+    ];
+    current.extend(
+        out.slack
+            .iter()
+            .map(|s| ("output slack flag", u8::from(*s))),
+    );
+    let buffers = [&named[head..][..14], &named[head + 14..][..14]];
+    assert!(
+        buffers.contains(&&current[..]),
+        "outputs {current:?} in neither {buffers:?}"
+    );
+    assert_ne!(
+        buffers[0], buffers[1],
+        "the last two steps' flags are the same"
+    );
+    assert_eq!(
+        named[head + 28..],
+        [
+            ("stepped flag", u8::from(sim.has_stepped())),
+            ("muscle flag", 1)
+        ]
+    );
+    for (offset, values, field, b) in &got {
+        assert!(b < values, "{field} at {offset}: {b}");
+    }
+    // The layout from the public types' own offsets and sizes: each array's bytes a stride
+    // of its element apart, the two networks' bytes one shift apart, and each output
+    // buffer's flags at their `Solution` offsets from one base, a buffer apart.
+    let at =
+        |field: &str| -> Vec<usize> { got.iter().filter(|g| g.2 == field).map(|g| g.0).collect() };
+    let strided = |field: &str, stride: usize, per_copy: usize| {
+        let a = at(field);
+        for copy in a.chunks(per_copy) {
+            for w in copy.windows(2) {
+                assert_eq!(w[1] - w[0], stride, "{field}: {a:?}");
+            }
+        }
+    };
+    strided("node held flag", size_of::<Node<T>>(), 12);
+    strided("element law", size_of::<Element<T>>(), 12);
+    strided("strut triangle orientation", size_of::<Triangle>(), 12);
+    strided("joint action", size_of::<Joint<T>>(), 4);
+    strided("muscle drive", size_of::<Drive<T>>(), 12);
+    let copies = network_bytes(&net).len();
+    let shift = got[copies].0 - got[0].0;
+    for k in 0..copies {
+        assert_eq!(got[copies + k].0 - got[k].0, shift, "{}", got[k].2);
+    }
+    let solution = |k: usize, field: &str, offset: usize| at(field)[k] - offset;
+    for k in 0..2 {
+        let base = solution(
+            k,
+            "output converged flag",
+            offset_of!(Solution<T, 12, 12>, converged),
+        );
+        assert_eq!(
+            base,
+            solution(
+                k,
+                "output inverted flag",
+                offset_of!(Solution<T, 12, 12>, inverted)
+            )
+        );
+        for e in 0..12 {
+            let slack = at("output slack flag")[k * 12 + e];
+            assert_eq!(slack, base + offset_of!(Solution<T, 12, 12>, slack) + e);
+        }
+    }
+    let bases: Vec<usize> = at("output converged flag")
+        .iter()
+        .map(|o| o - offset_of!(Solution<T, 12, 12>, converged))
+        .collect();
+    assert_eq!(bases[1] - bases[0], size_of::<Outputs<T, 12, 12, 4>>());
+
+    // Each one out of range is refused by name; in range, the memory passes.
+    let bytes = |poke: Option<(usize, u8)>| {
+        move |i: usize| match poke {
+            Some((at, b)) if at == i => b,
+            // SAFETY: as in `Read`: the check asks only for listed bytes.
+            _ => unsafe { (&sim as *const Sim<T> as *const u8).add(i).read() },
+        }
+    };
+    assert_eq!(Sim::<T>::check_bytes(bytes(None)), Ok(()));
+    for &(offset, values, field, _) in &got {
+        assert_eq!(
+            Sim::<T>::check_bytes(bytes(Some((offset, values)))),
+            Err(Error::Damaged { field }),
+            "{field} at {offset}"
+        );
+        // The largest valid value passes too (a law tag is left out: 3 on another law's
+        // element reads its payload as a muscle's flags).
+        if field != "element law" {
+            assert_eq!(
+                Sim::<T>::check_bytes(bytes(Some((offset, values - 1)))),
+                Ok(())
+            );
+        }
+    }
+    Ok(())
+}
