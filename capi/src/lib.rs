@@ -428,7 +428,7 @@ unsafe fn with(
     // The bytes only some values are valid for (bools, enum tags) are checked where they
     // lie before the storage is read as a simulator: a stray write of another value there
     // would make that read undefined (a crash, or a wrong branch taken).
-    if let Err(e) = Sim::check_bytes(|i| simulator_byte(p, i)) {
+    if let Err(e) = restricted_bytes(p) {
         // SAFETY: as above; only the message field is formed, and any bytes are a message.
         let message = unsafe { &mut *core::ptr::addr_of_mut!((*p).message) };
         Refusal::Core(e).write(message);
@@ -460,17 +460,23 @@ unsafe fn with(
     }
 }
 
-/// Byte `i` of the simulator in the storage at `p` (0 beyond the simulator: the core asks
-/// only for bytes inside it).
+/// The check of the simulator's restricted bytes in the storage at `p`, out of line: one
+/// copy for every entry point (inlined into each, it cost 45 KB of firmware flash).
+#[inline(never)]
+fn restricted_bytes(p: *const Storage) -> Result<(), Error> {
+    Sim::check_bytes(|i| simulator_byte(p, i))
+}
+
+/// Byte `i` of the simulator in the storage at `p`: `i` is an offset the core lists, inside
+/// the simulator (`Simulator::check_bytes`'s contract, which
+/// `core-nostd/tests/restricted_bytes.rs` asserts for every offset in both precisions).
+#[inline(always)]
 fn simulator_byte(p: *const Storage, i: usize) -> u8 {
-    if i >= core::mem::size_of::<Sim>() {
-        return 0;
-    }
     let at = core::mem::offset_of!(Storage, sim) + i;
     // SAFETY: `p` is the non-null, aligned handle of live storage of at least
     // `size_of::<Storage>()` bytes (checked by `with` and by init), and `at` lies inside
-    // its simulator (checked above); the bytes the core visits are fields, all written by
-    // init, and any initialised byte is a valid `u8`.
+    // its simulator (the contract above); the bytes the core visits are fields, all
+    // written by init, and any initialised byte is a valid `u8`.
     unsafe { (p as *const u8).add(at).read() }
 }
 

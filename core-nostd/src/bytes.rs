@@ -19,15 +19,39 @@ pub trait ByteVisitor {
     fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8;
 }
 
-/// The visitor that checks: reads each byte with `read` and keeps the first one out of
-/// range.
+/// The visitor that checks: reads each byte with `read` and notes whether any is out of
+/// range, without a branch or a compare per byte (the fast path of a check that passes on
+/// every call): `b + 256 − values` has bit 8 set exactly when `b ≥ values` (it is below
+/// 512), so the OR of these sums has it set when any byte is out of range.
 pub(crate) struct Check<R> {
+    pub(crate) read: R,
+    pub(crate) sums: u16,
+}
+
+impl<R: Fn(usize) -> u8> Check<R> {
+    /// Some byte visited was out of range.
+    pub(crate) fn out_of_range(&self) -> bool {
+        self.sums & 0x100 != 0
+    }
+}
+
+impl<R: Fn(usize) -> u8> ByteVisitor for Check<R> {
+    #[inline(always)]
+    fn restricted(&mut self, offset: usize, values: u8, _field: &'static str) -> u8 {
+        let b = (self.read)(offset);
+        self.sums |= u16::from(b) + (256 - u16::from(values));
+        b
+    }
+}
+
+/// The visitor that names: the first byte out of range (the slow path, after a
+/// [`Check`] found one).
+pub(crate) struct FirstBad<R> {
     pub(crate) read: R,
     pub(crate) bad: Option<&'static str>,
 }
 
-impl<R: Fn(usize) -> u8> ByteVisitor for Check<R> {
-    #[inline]
+impl<R: Fn(usize) -> u8> ByteVisitor for FirstBad<R> {
     fn restricted(&mut self, offset: usize, values: u8, field: &'static str) -> u8 {
         let b = (self.read)(offset);
         if b >= values && self.bad.is_none() {
@@ -55,20 +79,42 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_check_keeps_the_first_byte_out_of_range_and_returns_what_it_read() {
+    fn the_check_finds_a_byte_out_of_range_and_the_slow_walk_names_the_first() {
         let memory = [1u8, 0, 2, 7];
         let mut check = Check {
             read: |i: usize| memory[i],
-            bad: None,
+            sums: 0,
         };
         assert_eq!(check.restricted(0, 2, "a bool"), 1);
         assert_eq!(check.restricted(2, 3, "a tag of three"), 2);
-        assert_eq!(check.bad, None);
+        assert_eq!(check.restricted(3, 8, "a tag of eight"), 7);
+        assert!(!check.out_of_range());
         assert_eq!(check.restricted(2, 2, "a bool at 2"), 2);
-        assert_eq!(check.restricted(3, 4, "a tag of four"), 7);
-        assert_eq!(check.bad, Some("a bool at 2"));
+        assert!(check.out_of_range());
+        assert_eq!(check.restricted(1, 2, "a bool at 1"), 0);
+        assert!(check.out_of_range(), "stays found");
+        // Every byte against every count of values: out of range exactly when b ≥ values.
+        for values in 1..=255u8 {
+            for b in 0..=255u8 {
+                let mut one = Check {
+                    read: |_| b,
+                    sums: 0,
+                };
+                one.restricted(0, values, "b");
+                assert_eq!(one.out_of_range(), b >= values, "{b} of {values}");
+            }
+        }
+        let mut first = FirstBad {
+            read: |i: usize| memory[i],
+            bad: None,
+        };
+        assert_eq!(first.restricted(0, 2, "a bool"), 1);
+        assert_eq!(first.bad, None);
+        assert_eq!(first.restricted(2, 2, "a bool at 2"), 2);
+        assert_eq!(first.restricted(3, 4, "a tag of four"), 7);
+        assert_eq!(first.bad, Some("a bool at 2"));
         let mut inner = Within {
-            visitor: &mut check,
+            visitor: &mut first,
             base: 1,
         };
         assert_eq!(inner.restricted(0, 2, "at 1"), 0);

@@ -3,7 +3,7 @@
 
 use super::joints::Joints;
 use super::{Outputs, Simulator, SimulatorSettings};
-use crate::bytes::{ByteVisitor, Check, Within};
+use crate::bytes::{ByteVisitor, Check, FirstBad, Within};
 use crate::equilibrium::Solution;
 use crate::error::Error;
 use crate::network::Network;
@@ -71,11 +71,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// stray write can reach it: it checks the memory with this before reading it as a
     /// simulator, then [`Simulator::check_integrity`] on the simulator.
     pub fn check_bytes(read: impl Fn(usize) -> u8) -> Result<(), Error> {
-        let mut check = Check { read, bad: None };
+        let mut check = Check { read, sums: 0 };
         Self::visit_restricted_bytes(&mut check);
-        match check.bad {
-            Some(field) => Err(Error::Damaged { field }),
-            None => Ok(()),
+        if !check.out_of_range() {
+            return Ok(());
         }
+        let mut first = FirstBad {
+            read: check.read,
+            bad: None,
+        };
+        Self::visit_restricted_bytes(&mut first);
+        Err(Error::Damaged {
+            field: first.bad.unwrap_or("a restricted byte"),
+        })
     }
 }
