@@ -59,6 +59,32 @@ fn an_overrun_into_the_storages_last_bytes_is_damage() {
     assert_eq!(unsafe { tendon_reset(sim) }, TENDON_STORAGE_DAMAGED);
 }
 
+/// The calls a program goes on with on a storage a stray write reached: the counts (which
+/// must be possible when given), then, if they are given, a step, a force and (with
+/// `reset`) a reset, each to a status, never a crash. The counts' status.
+fn calls_after_overwrite(buf: &mut Buffer, what: &str, reset: bool) -> tendon_status {
+    let sim: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+    let mut counts = tendon_counts::default();
+    let status = unsafe { tendon_get_counts(sim, &mut counts) };
+    if status == TENDON_OK {
+        assert!(
+            counts.nodes as usize <= TENDON_MAX_NODES
+                && counts.elements as usize <= TENDON_MAX_ELEMENTS
+                && counts.joints as usize <= TENDON_MAX_JOINTS,
+            "{what}: OK with {counts:?}"
+        );
+        let mut f = 0.0;
+        unsafe {
+            let _ = tendon_step(sim, 1e-3);
+            let _ = tendon_get_element_force(sim, 0, &mut f);
+            if reset {
+                let _ = tendon_reset(sim);
+            }
+        }
+    }
+    status
+}
+
 #[test]
 fn no_overwrite_of_a_count_or_index_gives_ok_with_impossible_counts() {
     for model in [
@@ -70,25 +96,10 @@ fn no_overwrite_of_a_count_or_index_gives_ok_with_impossible_counts() {
         for at in (8..tendon_storage_size() - 8).step_by(8) {
             let mut buf = pristine.clone();
             buf.0[at..at + 8].copy_from_slice(&(1u64 << 32).to_le_bytes());
+            let status = calls_after_overwrite(&mut buf, &format!("offset {at}"), true);
             let sim: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
-            let mut counts = tendon_counts::default();
-            let status = unsafe { tendon_get_counts(sim, &mut counts) };
             match status {
-                TENDON_OK => {
-                    assert!(
-                        counts.nodes as usize <= TENDON_MAX_NODES
-                            && counts.elements as usize <= TENDON_MAX_ELEMENTS
-                            && counts.joints as usize <= TENDON_MAX_JOINTS,
-                        "offset {at}: OK with {counts:?}"
-                    );
-                    // The rest of a call sequence runs to a status, never a crash.
-                    let mut f = 0.0;
-                    unsafe {
-                        let _ = tendon_step(sim, 1e-3);
-                        let _ = tendon_get_element_force(sim, 0, &mut f);
-                        let _ = tendon_reset(sim);
-                    }
-                }
+                TENDON_OK => {}
                 TENDON_STORAGE_DAMAGED => {
                     caught += 1;
                     assert!(message(sim).starts_with("the simulator's memory was overwritten"));
@@ -358,25 +369,11 @@ fn no_single_byte_overwrite_crashes_a_call() {
             for bad in [2u8, 0xFF] {
                 let mut buf = pristine.clone();
                 buf.0[at] = bad;
-                let sim: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
-                let mut counts = tendon_counts::default();
-                let mut f = 0.0;
-                let status = unsafe { tendon_get_counts(sim, &mut counts) };
-                match status {
-                    TENDON_OK => {
-                        assert!(
-                            counts.nodes as usize <= TENDON_MAX_NODES
-                                && counts.elements as usize <= TENDON_MAX_ELEMENTS
-                                && counts.joints as usize <= TENDON_MAX_JOINTS,
-                            "{model:?}: byte {at} = {bad}: OK with {counts:?}"
-                        );
-                        unsafe {
-                            let _ = tendon_step(sim, 1e-3);
-                            let _ = tendon_get_element_force(sim, 0, &mut f);
-                        }
-                    }
+                let what = format!("{model:?}: byte {at} = {bad}");
+                match calls_after_overwrite(&mut buf, &what, false) {
+                    TENDON_OK => {}
                     TENDON_STORAGE_DAMAGED | TENDON_NOT_INITIALISED => damaged += 1,
-                    other => panic!("{model:?}: byte {at} = {bad}: {other:?}"),
+                    other => panic!("{what}: {other:?}"),
                 }
             }
         }
