@@ -114,8 +114,10 @@ typedef enum tendon_status {
   TENDON_BAD_STATE = 15,
   // No node, element or joint of the model has that id.
   TENDON_UNKNOWN_ID = 16,
-  // The storage was overwritten since init (its last bytes, or a count or index no
-  // call produces): initialise it again. Nothing was changed or read.
+  // The storage was overwritten since init (its last bytes, a byte only some values
+  // are valid for, a count or index no call produces, or — found by
+  // `tendon_check_constants` and `tendon_reset` — a model constant): initialise it
+  // again. Nothing was changed.
   TENDON_STORAGE_DAMAGED = 17,
 } tendon_status;
 

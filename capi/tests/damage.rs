@@ -155,7 +155,7 @@ fn a_changed_constant_is_found_by_the_full_check() {
             TENDON_STORAGE_DAMAGED,
             "offset {i}"
         );
-        assert!(message(s).contains("model constants"), "{}", message(s));
+        assert!(message(s).contains("a model constant"), "{}", message(s));
     }
     let mut ecrl = live(tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS);
     let s = sim(&mut ecrl);

@@ -373,7 +373,7 @@ impl fmt::Display for Error {
             Error::WrongNode { node, why } => write!(f, "node {node} {why}"),
             Error::Damaged { field } => write!(
                 f,
-                "the simulator's memory was overwritten since it was initialised: {field} holds an impossible value (initialise it again)"
+                "the simulator's memory was overwritten since it was initialised: {field} (initialise it again)"
             ),
             Error::LinearMuscle => write!(
                 f,

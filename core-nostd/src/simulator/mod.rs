@@ -1108,8 +1108,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// Back to the state [`Simulator::new`] made (time 0, initial activations and
-    /// excitations, joints at 0°, the initial equilibrium).
+    /// excitations, joints at 0°, the initial equilibrium). The model's constants are
+    /// checked first ([`Simulator::check_constants`]): a reset rebuilds from them and
+    /// takes their checksum again, so one from a changed constant would make the change
+    /// the model for good.
     pub fn reset(&mut self) -> Result<(), Error> {
+        self.check_constants()?;
         *self = Self::build(self.initial, self.joints, self.settings)?;
         Ok(())
     }
@@ -1206,7 +1210,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.check_integrity()?;
         if self.constants_checksum() != self.constants {
             return Err(Error::Damaged {
-                field: "model constants (their checksum differs from the one at construction)",
+                field: "a model constant (the constants' checksum differs from the one at construction)",
             });
         }
         Ok(())
@@ -1342,6 +1346,24 @@ mod tests {
         net.add_element(b, c, 10.0, ElementKind::Tendon)?;
         net.set_load(c, 0.0, -1.0)?;
         Simulator::new(net, &[], SimulatorSettings::default())
+    }
+
+    /// A reset rebuilds from the model's constants and takes their checksum again: after a
+    /// stray write into one (here a load of the initial network) it refuses, instead of
+    /// making the change the model for good.
+    #[test]
+    fn a_reset_does_not_make_a_changed_constant_the_model() -> Result<(), Error> {
+        let mut sim = hanging()?;
+        sim.step(1e-3)?;
+        sim.reset()?;
+        sim.initial.set_load(2, 0.0, -2.0)?;
+        let damaged = Err(Error::Damaged {
+            field:
+                "a model constant (the constants' checksum differs from the one at construction)",
+        });
+        assert_eq!(sim.reset(), damaged);
+        assert_eq!(sim.check_constants(), damaged);
+        Ok(())
     }
 
     /// A step's tries stop where no finer one fits the budget, whatever the error tolerance
