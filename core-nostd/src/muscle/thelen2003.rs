@@ -148,14 +148,21 @@ impl<T: Real> ThelenTendon<T> {
                 self.k_lin,
             )
         } else if x > T::ZERO {
-            let e = (T::from_f64(K_TOE) * x / self.e_toe).exp();
-            (
-                self.scale_toe * (e - T::ONE),
-                self.scale_toe * (T::from_f64(K_TOE) / self.e_toe) * e,
-            )
+            self.toe(self.toe_exp(x))
         } else {
             (T::ZERO, T::ZERO)
         }
+    }
+    /// The toe region's exponential `e^{k x / ε_toe}` at strain `x`.
+    fn toe_exp(&self, x: T) -> T {
+        (T::from_f64(K_TOE) * x / self.e_toe).exp()
+    }
+    /// The toe region's force and stiffness from its exponential `e` at the strain.
+    fn toe(&self, e: T) -> (T, T) {
+        (
+            self.scale_toe * (e - T::ONE),
+            self.scale_toe * (T::from_f64(K_TOE) / self.e_toe) * e,
+        )
     }
     /// `∫₀ˣ f_se dε` (normalised energy; multiply by `F_max·l_s`).
     pub fn energy(&self, x: T) -> T {
@@ -170,19 +177,16 @@ impl<T: Real> ThelenTendon<T> {
         if x > self.e_toe {
             let d = x - self.e_toe;
             let (f, stiffness) = self.force_and_stiffness(x);
-            let at_toe = toe(self.e_toe, (k * self.e_toe / self.e_toe).exp());
+            let at_toe = toe(self.e_toe, self.toe_exp(self.e_toe));
             (
                 f,
                 stiffness,
                 at_toe + T::from_f64(0.5) * self.k_lin * d * d + T::from_f64(F_TOE) * d,
             )
         } else if x > T::ZERO {
-            let e = (k * x / self.e_toe).exp();
-            (
-                self.scale_toe * (e - T::ONE),
-                self.scale_toe * (k / self.e_toe) * e,
-                toe(x, e),
-            )
+            let e = self.toe_exp(x);
+            let (f, stiffness) = self.toe(e);
+            (f, stiffness, toe(x, e))
         } else {
             (T::ZERO, T::ZERO, T::ZERO)
         }
