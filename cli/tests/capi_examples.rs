@@ -154,6 +154,19 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
             "{link}"
         );
     }
+    // The installed archive carries no debug sections and no embedded LLVM bitcode (what a
+    // C link never reads: they made it 28 MB).
+    let sections = run(Command::new("objdump")
+        .arg("-h")
+        .arg(lib.join("libtendon.a")));
+    let stray: Vec<&str> = sections
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(1))
+        .filter(|name| name.starts_with(".debug") || name.starts_with(".llvmbc"))
+        .collect();
+    assert!(stray.is_empty(), "in the installed libtendon.a: {stray:?}");
+    let archive_bytes = std::fs::metadata(lib.join("libtendon.a")).unwrap().len();
+    assert!(archive_bytes < 10 << 20, "libtendon.a: {archive_bytes} bytes");
     // tendon-static links the archive: the program needs no libtendon.so.
     let static_bin = dir.join("posture_sweep_pkg_static");
     run(Command::new("gcc")

@@ -93,6 +93,7 @@ pub fn install(args: &[String]) -> Result<(), String> {
         r.join("target/release/libtendon.a"),
         lib.join("libtendon.a"),
     )?;
+    strip_archive(&lib.join("libtendon.a"))?;
     copy(r.join("target/release/libtendon.so"), lib.join(&so))?;
     for link in [
         format!("libtendon.so.{}", abi(version)),
@@ -131,6 +132,24 @@ pub fn install(args: &[String]) -> Result<(), String> {
     }
     eprintln!("xtask: installed the C library in {}", prefix.display());
     Ok(())
+}
+
+/// Drops from the installed archive what no C link reads: the debug sections (most of
+/// them std's) and the LLVM bitcode cargo embeds in every object for a later LTO. A
+/// linker sees the same code and symbols; the archive falls from about 28 MB to 6.5 MB
+/// (`cli/tests/capi_examples.rs` checks that the sections are gone). `strip` is
+/// binutils', installed with gcc.
+fn strip_archive(archive: &Path) -> Result<(), String> {
+    let s = Command::new("strip")
+        .args(["--strip-debug", "-R", ".llvmbc", "-R", ".llvmcmd"])
+        .arg(archive)
+        .status()
+        .map_err(|e| format!("cannot run strip ({e}); install binutils"))?;
+    if s.success() {
+        Ok(())
+    } else {
+        Err(format!("strip {} failed", archive.display()))
+    }
 }
 
 /// The ABI part of the SONAME: the major version, or `0.MINOR` before 1.0 (the rule of
