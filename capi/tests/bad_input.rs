@@ -16,6 +16,16 @@ fn message(sim: *const tendon_simulator) -> String {
     }
 }
 
+/// The message for a value beyond f32's range: the field's own limit, except in the
+/// `single` build, which refuses it by f32's range first (it is not rounded to ∞).
+fn beyond_single(message: &'static str) -> &'static str {
+    if !cfg!(feature = "single") {
+        return message;
+    }
+    let head = message.split(" [").next().unwrap_or(message);
+    Box::leak(format!("{head} [-3.4028235e38, 3.4028235e38]").into_boxed_str())
+}
+
 #[test]
 fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
@@ -131,7 +141,7 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
                 "dt 1e300",
                 Box::new(|| tendon_step(sim, 1e300)),
                 TENDON_OUT_OF_RANGE,
-                "dt (s) = 1e300 is outside [1e-9, 1000]",
+                beyond_single("dt (s) = 1e300 is outside [1e-9, 1000]"),
             ),
             (
                 "dt NaN",
@@ -221,7 +231,7 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
                 "endpoint 1e300 m away",
                 Box::new(|| tendon_set_endpoint_position(sim, 0, 0.0, 1e300)),
                 TENDON_OUT_OF_RANGE,
-                "endpoint y = 1e300 is outside [-3.18, 3.18]",
+                beyond_single("endpoint y = 1e300 is outside [-3.18, 3.18]"),
             ),
             (
                 "endpoint NaN",
@@ -281,6 +291,10 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
 /// per million of progress. Both inputs are beyond the stated limits (the origin may move
 /// 10 drawn extents, the step at most 1000 s) and are refused before any solve.
 #[test]
+#[cfg_attr(
+    feature = "small",
+    ignore = "the human PDM exceeds the small build's capacity"
+)]
 fn inputs_far_beyond_the_network_are_refused_before_a_solve() {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
     let mut sim = std::ptr::null_mut();

@@ -52,6 +52,15 @@ fn builtin_models_equal_their_model_files() {
                 &mut sim,
             )
         };
+        // A small build holds the thesis networks and the ECRL transfer, not the human
+        // four-finger models: those are refused by capacity.
+        if m.nodes.len() > TENDON_MAX_NODES
+            || m.elements.len() > TENDON_MAX_ELEMENTS
+            || m.joints.len() > TENDON_MAX_JOINTS
+        {
+            assert_eq!(status, tendon_status::TENDON_CAPACITY, "{file}");
+            continue;
+        }
         assert_eq!(status, tendon_status::TENDON_OK, "{file}");
         // The same model from the file through the hosted entry point.
         let mut buf2 = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));

@@ -285,9 +285,20 @@ impl fmt::Display for Shown {
         if x.is_infinite() || x.abs() == f64::MAX {
             return write!(f, "{}∞", if x < 0.0 { "−" } else { "" });
         }
+        let exponent = |x: f64| x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x);
+        // A value an f32 holds exactly (every value of an f32 build) in its shortest f32
+        // form: -0.001 as it was written, not -0.0010000000475 (its 12 digits in f64).
+        let single = x as f32;
+        if f64::from(single) == x && !counts(x) {
+            return if exponent(x) {
+                write!(f, "{single:e}")
+            } else {
+                write!(f, "{single}")
+            };
+        }
         // (A NaN goes through `significant` unchanged.)
         let x = if counts(x) { x } else { significant(x) };
-        if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x) {
+        if exponent(x) {
             write!(f, "{x:e}")
         } else {
             write!(f, "{x}")
