@@ -63,7 +63,7 @@
 
 #if (!defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the double-precision build of the small capacity).
-#define TENDON_STORAGE_SIZE 7040
+#define TENDON_STORAGE_SIZE 7104
 #endif
 
 #if (defined(TENDON_SINGLE) && defined(TENDON_SMALL))
@@ -216,7 +216,9 @@ const char *tendon_status_message(int status);
 
 // The message of the last refused call on `sim` (field, value and limit), or "" if none;
 // after a failed init, why it failed. Valid until the next call on `sim`. NULL if `sim`
-// is NULL, misaligned or storage no init was called on.
+// is NULL, misaligned or storage no init was called on. A message a stray write changed
+// since it was written (it is sealed with a checksum) reads "(the message was
+// overwritten)".
 //
 // # Safety
 // `sim` is NULL or a handle whose storage is still alive.

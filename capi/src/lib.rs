@@ -60,7 +60,7 @@ pub const TENDON_STORAGE_SIZE: usize = 16960;
 pub const TENDON_STORAGE_SIZE: usize = 9728;
 /// Bytes of caller-provided storage (the double-precision build of the small capacity).
 #[cfg(all(not(feature = "single"), feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 7040;
+pub const TENDON_STORAGE_SIZE: usize = 7104;
 /// Bytes of caller-provided storage (the single-precision build of the small capacity: a
 /// small MCU's).
 #[cfg(all(feature = "single", feature = "small"))]
@@ -231,7 +231,7 @@ const MESSAGE: usize = 256;
 #[repr(C)]
 struct Storage {
     magic: u32,
-    message: [u8; MESSAGE],
+    message: Message,
     sim: Sim,
     units: Units,
     ids: Ids,
@@ -247,6 +247,48 @@ const _: () = assert!(core::mem::size_of::<Storage>() <= TENDON_STORAGE_SIZE);
 const _: () =
     assert!(TENDON_STORAGE_SIZE - core::mem::size_of::<Storage>() < 64 + TENDON_STORAGE_SIZE / 8);
 const _: () = assert!(core::mem::align_of::<Storage>() <= TENDON_STORAGE_ALIGN);
+
+/// The message of the last refused call, sealed with a checksum of its text: a stray write
+/// into it then reads as "(the message was overwritten)" in `tendon_last_message`, not as
+/// the stray bytes in the middle of a message.
+#[repr(C)]
+struct Message {
+    text: [u8; MESSAGE],
+    /// [`text_checksum`] of `text` when it was written.
+    check: u32,
+}
+
+impl Message {
+    /// No message yet: the empty text, sealed.
+    fn empty() -> Self {
+        let text = [0; MESSAGE];
+        Message {
+            check: text_checksum(&text).unwrap_or(0),
+            text,
+        }
+    }
+
+    /// Writes `args` and seals it.
+    fn set(&mut self, args: core::fmt::Arguments<'_>) {
+        set_message(&mut self.text, args);
+        self.check = text_checksum(&self.text).unwrap_or(0);
+    }
+
+    /// The NUL-terminated text as written, or `None` if any byte of it (or of the checksum)
+    /// changed since.
+    fn text(&self) -> Option<&[u8; MESSAGE]> {
+        (text_checksum(&self.text) == Some(self.check)).then_some(&self.text)
+    }
+}
+
+/// FNV-1a (32-bit) of `text` up to and with its first NUL; `None` if it has none. Read only
+/// where a message is written or handed out, never on a call's path.
+fn text_checksum(text: &[u8; MESSAGE]) -> Option<u32> {
+    let end = text.iter().position(|&b| b == 0)?;
+    Some(text.iter().take(end + 1).fold(0x811c_9dc5u32, |h, &b| {
+        (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+    }))
+}
 
 /// Writes a message into a fixed buffer, always NUL-terminated; a message too long for it
 /// ends in "..." (cut at a character boundary, so the bytes stay UTF-8).
@@ -325,27 +367,25 @@ impl Refusal {
         }
     }
 
-    fn write(&self, buf: &mut [u8; MESSAGE]) {
+    fn write(&self, buf: &mut Message) {
         match self {
             Refusal::Core(e) | Refusal::BadState(e) | Refusal::UnknownModel(e) => {
-                set_message(buf, format_args!("{e}"))
+                buf.set(format_args!("{e}"))
             }
-            Refusal::Internal => set_message(buf, format_args!("{}", text(TENDON_INTERNAL))),
-            Refusal::Initial(e) => set_message(
-                buf,
-                format_args!("at the model's initial posture (every joint at 0): {e}"),
-            ),
+            Refusal::Internal => buf.set(format_args!("{}", text(TENDON_INTERNAL))),
+            Refusal::Initial(e) => buf.set(format_args!(
+                "at the model's initial posture (every joint at 0): {e}"
+            )),
             Refusal::UnknownId(item, id, len) => {
                 let id = core::str::from_utf8(&id[..*len]).unwrap_or("(not UTF-8)");
                 let what = item.name();
-                set_message(
-                    buf,
-                    format_args!("{what} id \"{id}\" names no {what} of the model"),
-                )
+                buf.set(format_args!(
+                    "{what} id \"{id}\" names no {what} of the model"
+                ))
             }
-            Refusal::Null(field) => set_message(buf, format_args!("{field} is NULL")),
+            Refusal::Null(field) => buf.set(format_args!("{field} is NULL")),
             Refusal::NotABool(field, v) => {
-                set_message(buf, format_args!("{field} = {v} is not a bool (0 or 1)"))
+                buf.set(format_args!("{field} = {v} is not a bool (0 or 1)"))
             }
             #[cfg(feature = "std")]
             Refusal::Model(_, e) => {
@@ -358,8 +398,8 @@ impl Refusal {
                     file = &file[next..];
                 }
                 match e.line {
-                    0 => set_message(buf, format_args!("{cut}{file}: {}", e.message)),
-                    line => set_message(buf, format_args!("{cut}{file}:{line}: {}", e.message)),
+                    0 => buf.set(format_args!("{cut}{file}: {}", e.message)),
+                    line => buf.set(format_args!("{cut}{file}:{line}: {}", e.message)),
                 }
             }
         }
@@ -456,6 +496,14 @@ unsafe fn with(
     match refused {
         None => TENDON_OK,
         Some(refusal) => {
+            // A refusal is rare, so it can afford the full check: a call that fails on a
+            // stray write into a constant or a number (a NaN time refused as out of range, a
+            // NaN position as no equilibrium) reports the damage, not the failure it led to.
+            // A refused call changed nothing, so this checks the state the call found.
+            if let Err(e) = guard(|| s.sim.check_constants(), || Ok(())) {
+                Refusal::Core(e).write(&mut s.message);
+                return TENDON_STORAGE_DAMAGED;
+            }
             refusal.write(&mut s.message);
             refusal.status()
         }
@@ -579,7 +627,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
 
 /// The message of the last refused call on `sim` (field, value and limit), or "" if none;
 /// after a failed init, why it failed. Valid until the next call on `sim`. NULL if `sim`
-/// is NULL, misaligned or storage no init was called on.
+/// is NULL, misaligned or storage no init was called on. A message a stray write changed
+/// since it was written (it is sealed with a checksum) reads "(the message was
+/// overwritten)".
 ///
 /// # Safety
 /// `sim` is NULL or a handle whose storage is still alive.
@@ -598,12 +648,12 @@ pub unsafe extern "C" fn tendon_last_message(sim: *const tendon_simulator) -> *c
         if magic != MAGIC && magic != FAILED {
             return core::ptr::null();
         }
-        // A message every byte of which was overwritten has no NUL: not handed to C.
-        let message = &*core::ptr::addr_of!((*p).message);
-        if !message.contains(&0) {
-            return c"(the message was overwritten)".as_ptr();
+        // A message with a byte changed since it was written (its checksum differs, or no
+        // NUL is left) is not handed to C.
+        match (*core::ptr::addr_of!((*p).message)).text() {
+            Some(text) => text.as_ptr() as *const c_char,
+            None => c"(the message was overwritten)".as_ptr(),
         }
-        message.as_ptr() as *const c_char
     }
 }
 
@@ -704,7 +754,7 @@ unsafe fn init(
         Ok((sim, units, ids)) => {
             let live = Storage {
                 magic: MAGIC,
-                message: [0; MESSAGE],
+                message: Message::empty(),
                 sim,
                 units,
                 ids,

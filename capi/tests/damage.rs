@@ -139,15 +139,15 @@ fn a_changed_constant_is_found_by_the_full_check() {
     let pdm = live(tendon_model::TENDON_MODEL_THESIS_PDM);
     let sim = |b: &mut Buffer| -> *mut tendon_simulator { b.0.as_mut_ptr().cast() };
     // The implant's stiffness (5000 N per model unit, unique in the model), wherever it is.
-    let stiffness = 5000.0f64.to_le_bytes();
-    let at: Vec<usize> = (0..tendon_storage_size() - 8)
-        .step_by(8)
-        .filter(|&i| pdm.0[i..i + 8] == stiffness)
+    let (stiffness, width) = ((5000.0 as R).to_le_bytes(), std::mem::size_of::<R>());
+    let at: Vec<usize> = (0..tendon_storage_size() - width)
+        .step_by(width)
+        .filter(|&i| pdm.0[i..i + width] == stiffness)
         .collect();
     assert!(at.len() >= 2, "the strut stiffness at {at:?}");
     for i in at {
         let mut buf = pdm.clone();
-        buf.0[i..i + 8].copy_from_slice(&5001.0f64.to_le_bytes());
+        buf.0[i..i + width].copy_from_slice(&(5001.0 as R).to_le_bytes());
         let s = sim(&mut buf);
         assert_eq!(unsafe { tendon_step(s, 1e-3) }, TENDON_OK, "offset {i}");
         assert_eq!(
@@ -186,9 +186,9 @@ type R = f32;
 type Sim = tendon_core::Simulator<R, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS>;
 
 /// Where the simulator starts in the storage: the storage is `repr(C)`, a 4-byte magic
-/// and the 256-byte message first.
+/// and the 256-byte message with its 4-byte checksum first.
 fn sim_at() -> usize {
-    (4 + 256usize).next_multiple_of(std::mem::align_of::<Sim>())
+    (4 + 256 + 4usize).next_multiple_of(std::mem::align_of::<Sim>())
 }
 
 /// Every byte of the simulator in `buf` that only some values are valid for, as the core
@@ -379,5 +379,83 @@ fn no_single_byte_overwrite_crashes_a_call() {
         }
         eprintln!("{model:?}: {damaged} single-byte overwrites refused");
         assert!(damaged > 40, "{model:?}: {damaged}");
+    }
+}
+
+/// The calls [`a_stray_nan_is_damage_never_another_failure`] makes on a storage, each with
+/// its status, and the element force it reads.
+fn calls_on(buf: &mut Buffer) -> ([(&'static str, tendon_status); 6], f64) {
+    let s: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+    let mut f = 0.0;
+    let mut state = vec![0u8; tendon_state_size()];
+    let mut written = 0;
+    let statuses = unsafe {
+        [
+            ("step", tendon_step(s, 1e-3)),
+            ("set_joint_angle", tendon_set_joint_angle(s, 0, 0.05)),
+            ("step", tendon_step(s, 0.02)),
+            ("get_element_force", tendon_get_element_force(s, 0, &mut f)),
+            (
+                "save_state",
+                tendon_save_state(s, state.as_mut_ptr(), state.len(), &mut written),
+            ),
+            ("load_state", tendon_load_state(s, state.as_ptr(), written)),
+        ]
+    };
+    (statuses, f)
+}
+
+/// A NaN written over any number of a live simulator, one at a time: every call goes on to
+/// `TENDON_OK` or `TENDON_STORAGE_DAMAGED`, never to the failure the NaN would lead to (no
+/// equilibrium, a time or an angle out of range, a saved state refused); where a call fails
+/// on it, or the full check runs, the damage is what is reported. Where neither a call nor
+/// the full check finds it, the NaN lay where the simulator writes before it reads (the
+/// spare output buffer, capacity beyond the model): the force read is then the pristine
+/// storage's, bit for bit.
+#[test]
+fn a_stray_nan_is_damage_never_another_failure() {
+    let width = std::mem::size_of::<R>();
+    let nan = R::NAN.to_le_bytes();
+    for model in [
+        tendon_model::TENDON_MODEL_THESIS_PDM,
+        tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS,
+    ] {
+        let pristine = live(model);
+        let (reference, force) = calls_on(&mut pristine.clone());
+        assert!(reference.iter().all(|(_, st)| *st == TENDON_OK));
+        let (mut found, mut harmless) = (0, 0);
+        let sim_end = sim_at() + std::mem::size_of::<Sim>();
+        for at in (sim_at()..sim_end).step_by(width) {
+            let mut buf = pristine.clone();
+            buf.0[at..at + width].copy_from_slice(&nan);
+            let (statuses, f) = calls_on(&mut buf);
+            let s: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+            for (call, status) in statuses {
+                assert!(
+                    matches!(status, TENDON_OK | TENDON_STORAGE_DAMAGED),
+                    "{model:?}: NaN at offset {at}: {call} gave {status:?}: {}",
+                    message(s)
+                );
+            }
+            let check = unsafe { tendon_check_constants(s) };
+            let reported = statuses.iter().any(|(_, st)| *st != TENDON_OK);
+            match check {
+                // Found by a call (the NaN made it fail; a later step may have written over
+                // it) or by the check.
+                _ if reported => found += 1,
+                TENDON_STORAGE_DAMAGED => found += 1,
+                TENDON_OK => {
+                    harmless += 1;
+                    assert_eq!(
+                        f.to_bits(),
+                        force.to_bits(),
+                        "{model:?}: NaN at offset {at}"
+                    );
+                }
+                other => panic!("{model:?}: offset {at}: check gave {other:?}"),
+            }
+        }
+        eprintln!("{model:?}: a NaN found at {found} offsets, harmless at {harmless}");
+        assert!(found > 100, "{model:?}: {found}");
     }
 }

@@ -166,7 +166,10 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
         .collect();
     assert!(stray.is_empty(), "in the installed libtendon.a: {stray:?}");
     let archive_bytes = std::fs::metadata(lib.join("libtendon.a")).unwrap().len();
-    assert!(archive_bytes < 10 << 20, "libtendon.a: {archive_bytes} bytes");
+    assert!(
+        archive_bytes < 10 << 20,
+        "libtendon.a: {archive_bytes} bytes"
+    );
     // tendon-static links the archive: the program needs no libtendon.so.
     let static_bin = dir.join("posture_sweep_pkg_static");
     run(Command::new("gcc")

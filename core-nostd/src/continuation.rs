@@ -35,9 +35,23 @@ pub struct Path<T, const N: usize> {
 
 impl<T: Real, const N: usize> Path<T, N> {
     /// Whether the path's bookkeeping is possible (at most three points, the newest one of
-    /// them): `false` means its memory was overwritten.
+    /// them, every parameter finite): `false` means its memory was overwritten. (A NaN
+    /// parameter would not fail a solve: it would only turn the extrapolation off, and
+    /// change the answer within the tolerance without a trace.)
     pub fn is_sound(&self) -> bool {
-        self.len <= self.points.len() && self.newest < self.points.len()
+        self.len <= self.points.len()
+            && self.newest < self.points.len()
+            && self.points.iter().all(|p| p.0.is_finite())
+    }
+
+    /// Every coordinate of every point finite: `false` means a stray write (no solve
+    /// records a point that is not). Read only where a solve failed.
+    pub fn is_finite(&self) -> bool {
+        self.points.iter().all(|(_, x)| {
+            x.nodes()
+                .iter()
+                .all(|c| c[0].is_finite() && c[1].is_finite())
+        })
     }
 
     /// A path with no equilibrium on it yet.
@@ -204,6 +218,19 @@ fn fill_predicting_held_nodes<T: Real, const N: usize, const E: usize>(
         let allowed =
             T::from_f64(0.25) * (moved[0] * moved[0] + moved[1] * moved[1]) + rounding * rounding;
         if !(miss_sq <= allowed) {
+            // A miss (rare, so the scan is paid only here): a NaN prediction, which only a
+            // stray write into the path makes, would have made it without a trace — the next
+            // order or the newest equilibrium taken instead, the answer changed within the
+            // tolerance. The start is made NaN instead, so that the solve fails on it and
+            // the damage is reported.
+            let nan = |j: usize| {
+                let p = at(j);
+                !(p[0].is_finite() && p[1].is_finite())
+            };
+            if (0..=i).any(nan) {
+                *x = DofVector::filled(T::NAN);
+                return true;
+            }
             return false;
         }
     }

@@ -529,10 +529,44 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         (&mut self.node_count, &mut self.element_count)
     }
 
+    /// The field of the first of the network's changing numbers (node positions, muscle
+    /// activations and fiber motions) that no valid use leaves as it is — a position not
+    /// finite, an activation outside 0…1 — or `None`. Its constants are `Simulator::check_constants`'
+    /// business, its counts [`Network::damage`]'s (which this relies on).
+    pub fn number_damage(&self) -> Option<&'static str> {
+        if self
+            .nodes()
+            .iter()
+            .any(|n| !n.x.is_finite() || !n.y.is_finite())
+        {
+            return Some("network node positions");
+        }
+        for e in self.elements() {
+            if let Law::Thelen2003Muscle {
+                activation, motion, ..
+            } = e.law
+            {
+                if check_activation(activation).is_err() {
+                    return Some("network muscle activation");
+                }
+                if let FiberMotion::Implicit {
+                    anchor_length,
+                    step,
+                } = motion
+                {
+                    if !anchor_length.is_finite() || !step.is_finite() {
+                        return Some("network muscle fiber motion");
+                    }
+                }
+            }
+        }
+        None
+    }
+
     /// The first of the network's counts and indices that is impossible — a count beyond
     /// the capacity, an element end, triangle corner or free-node count beyond the nodes —
     /// or `None`: what the network's own methods never produce, so `Some` means its memory
-    /// was overwritten. (Numbers are not checked: any value is a possible one.)
+    /// was overwritten. (Numbers: [`Network::number_damage`].)
     pub fn damage(&self) -> Option<&'static str> {
         let nodes = self.node_count;
         if nodes > N {

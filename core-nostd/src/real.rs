@@ -82,6 +82,8 @@ pub trait Real:
     }
     /// Largest finite value.
     const MAX_FINITE: Self;
+    /// Not a number: the start a solve is given to fail on (`continuation`).
+    const NAN: Self;
     /// Bytes of one value (4 or 8).
     const BYTES: usize;
     /// Writes the value's little-endian bytes into the front of `out` (at least
@@ -114,6 +116,7 @@ impl Real for f64 {
     const EPSILON: Self = f64::EPSILON;
     const PI: Self = core::f64::consts::PI;
     const MAX_FINITE: Self = f64::MAX;
+    const NAN: Self = f64::NAN;
     const BYTES: usize = 8;
     fn write_le(self, out: &mut [u8]) {
         if let Some(b) = out.get_mut(..8) {
@@ -179,6 +182,7 @@ impl Real for f32 {
     const EPSILON: Self = f32::EPSILON;
     const PI: Self = core::f32::consts::PI;
     const MAX_FINITE: Self = f32::MAX;
+    const NAN: Self = f32::NAN;
     const BYTES: usize = 4;
     fn write_le(self, out: &mut [u8]) {
         if let Some(b) = out.get_mut(..4) {

@@ -906,7 +906,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     }
     let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
     assert_eq!(a.snapshot(&mut bytes).unwrap(), Sim::SNAPSHOT_LEN);
-    assert_eq!(&bytes[..6], b"TNDN\x03\x08");
+    assert_eq!(&bytes[..6], b"TNDN\x04\x08");
     let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
     b.restore(&bytes).unwrap();
     for k in 5..15 {

@@ -51,6 +51,50 @@ pub struct Thelen2003<T> {
     pub max_contraction_velocity: T,
 }
 
+/// How many numbers [`Thelen2003::constants`] gives.
+pub const THELEN_CONSTANTS: usize = 13;
+
+impl<T: Copy> Thelen2003<T> {
+    /// Every constant of the unit, in field order: what a checksum or fingerprint of the
+    /// model hashes. Destructured without `..`, so a field added to the struct does not
+    /// compile here until it is listed.
+    pub fn constants(&self) -> [T; THELEN_CONSTANTS] {
+        let Thelen2003 {
+            max_isometric_force,
+            optimal_fiber_length,
+            tendon_slack_length,
+            pennation_angle_at_optimal,
+            fmax_tendon_strain,
+            fmax_muscle_strain,
+            kshape_active,
+            kshape_passive,
+            maximum_pennation_angle,
+            force_velocity:
+                ForceVelocity {
+                    af,
+                    flen,
+                    linear_extrapolation_threshold,
+                },
+            max_contraction_velocity,
+        } = *self;
+        [
+            max_isometric_force,
+            optimal_fiber_length,
+            tendon_slack_length,
+            pennation_angle_at_optimal,
+            fmax_tendon_strain,
+            fmax_muscle_strain,
+            kshape_active,
+            kshape_passive,
+            maximum_pennation_angle,
+            af,
+            flen,
+            linear_extrapolation_threshold,
+            max_contraction_velocity,
+        ]
+    }
+}
+
 /// The state of the fiber and tendon at an isometric equilibrium.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MuscleState<T> {

@@ -21,6 +21,7 @@
 //! force from a non-equilibrium ever reaches an output.
 
 mod joints;
+mod numbers;
 mod restricted;
 mod snapshot;
 
@@ -996,6 +997,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             &mut self.outputs[spare].solution,
         );
         if first.is_err() && through > 1 {
+            // A failed extrapolated start is tried again from the newest equilibrium, unless
+            // the path holds a NaN (only a stray write makes one, and the predictor then
+            // starts at NaN): that failure is the damage, not a start to recover from.
+            if !self.path.is_finite() {
+                return Err(Error::Damaged {
+                    field: "predictor path (a point is not finite)",
+                });
+            }
             equilibrium(
                 &self.settings,
                 self.joints.held(),
@@ -1205,7 +1214,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// `Err(Error::Damaged)` means a stray write changed one, which would give wrong
     /// answers rather than a crash; a full pass over the model (a 64-bit FNV-1a of every
     /// constant), so a caller runs it as often as its safety case asks, not before every
-    /// call.
+    /// call. Last, every number of the state within its range
+    /// ([`Simulator::check_numbers`]).
     pub fn check_constants(&self) -> Result<(), Error> {
         self.check_integrity()?;
         if self.constants_checksum() != self.constants {
@@ -1213,7 +1223,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 field: "a model constant (the constants' checksum differs from the one at construction)",
             });
         }
-        Ok(())
+        if self.has_muscles != self.network.elements().iter().any(|e| is_muscle(&e.law)) {
+            return Err(Error::Damaged {
+                field: "muscle flag (differs from the network's elements)",
+            });
+        }
+        self.check_numbers()
     }
 
     /// Whether `element` is a muscle.

@@ -4,7 +4,7 @@
 //! carry.
 //!
 //! The bytes: a 32-byte header, then the [`Simulator::SAVED_LEN`] numbers of
-//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (3),
+//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (4),
 //! the precision (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J`
 //! as little-endian `u16`, two zero bytes, the model's fingerprint (64-bit FNV-1a of the
 //! network as built: every node's drawn position, load and whether it is held, every
@@ -28,7 +28,7 @@ use super::{equilibrium, is_muscle, Drive, Simulator, Time};
 /// The first four bytes of a snapshot.
 const SNAPSHOT_MAGIC: [u8; 4] = *b"TNDN";
 /// The snapshot format's version.
-const SNAPSHOT_VERSION: u8 = 3;
+const SNAPSHOT_VERSION: u8 = 4;
 /// Bytes before the numbers.
 const SNAPSHOT_HEADER: usize = 32;
 /// Where the header holds the model's fingerprint and the checksum.
@@ -307,6 +307,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         next.out_mut().solution = solution;
         next.out_mut().joint_torque = torque;
         next.out_mut().solves = 1;
+        // A number no valid history leaves (a joint angle beyond half a turn, an output
+        // excitation above 1) is refused here, as the check of a live simulator would find
+        // it damaged.
+        next.check_numbers()
+            .map_err(|e| Error::StateMismatch { field: e.field() })?;
         *self = next;
         Ok(())
     }
@@ -486,10 +491,9 @@ fn element_constants<T: Real>(e: &Element<T>, h: &mut Fnv) {
             ..
         } => {
             h.byte(4);
-            h.number(muscle.max_isometric_force);
-            h.number(muscle.optimal_fiber_length);
-            h.number(muscle.tendon_slack_length);
-            h.number(muscle.pennation_angle_at_optimal);
+            for c in muscle.constants() {
+                h.number(c);
+            }
             h.byte(u8::from(with_tendon));
         }
     }

@@ -1,0 +1,105 @@
+//! The simulator's numbers against what any valid history leaves in them: each finite and
+//! within the range its setter or a step keeps it in. A number outside is a stray write
+//! into the state (C programs only: safe Rust cannot make one), which would otherwise show
+//! as the failure it leads to — a NaN time as a step refused for time, a NaN position as no
+//! equilibrium — or as a wrong output.
+
+use super::{fiber_step, Drive, Simulator, MAX_JOINT_ANGLE, MAX_TIME};
+use crate::equilibrium::Settings;
+use crate::error::Error;
+use crate::real::Real;
+
+/// Every value finite.
+fn finite<T: Real>(values: &[T]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+/// Every value in `[lo, hi]` (a NaN is in none).
+fn within<T: Real>(values: &[T], lo: T, hi: T) -> bool {
+    values.iter().all(|&v| v >= lo && v <= hi)
+}
+
+/// Every node's coordinates finite.
+fn finite_nodes<T: Real>(nodes: &[[T; 2]]) -> bool {
+    nodes.iter().all(|p| p[0].is_finite() && p[1].is_finite())
+}
+
+impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
+    /// Every number of the state finite and within its range: the network's positions and
+    /// activations, the joint angles (at most [`MAX_JOINT_ANGLE`]), the muscles' drives
+    /// (as their setters accept them), the fibers' history, the predictor's equilibria, and
+    /// the current outputs (time within 0…[`MAX_TIME`], iterations within the solver's
+    /// limit, activation and excitation within 0…1). `Err(Error::Damaged)` names the first
+    /// that is not.
+    pub fn check_numbers(&self) -> Result<(), Error> {
+        let damaged = |field| Err(Error::Damaged { field });
+        if let Some(field) = self.network.number_damage() {
+            return damaged(field);
+        }
+        // Whole arrays, to the capacity: what lies beyond the model's counts is the value
+        // construction wrote, and a saved state carries it.
+        let limit = T::from_f64(MAX_JOINT_ANGLE);
+        if !within(&self.joint_angle, -limit, limit) {
+            return damaged("joint angle");
+        }
+        let fes = &self.settings.fes;
+        let sound = |d: &Drive<T>| match d {
+            Drive::Excitation(u) => within(&[*u], T::ZERO, T::ONE),
+            Drive::Stimulation(s) => fes.excitation(s).is_ok(),
+        };
+        if !self.drive.iter().all(sound) {
+            return damaged("muscle drive (excitation or stimulation)");
+        }
+        if !finite(&self.fiber_state) || !finite(&self.fiber_before) {
+            return damaged("fiber length history");
+        }
+        let dt = self.fiber_dt;
+        let (at_rest, none) = (
+            T::from_f64(fiber_step::AT_REST),
+            T::from_f64(fiber_step::NO_HISTORY),
+        );
+        if !(dt.is_finite() && (dt > T::ZERO || dt == at_rest || dt == none)) {
+            return damaged("fiber step history");
+        }
+        for k in 0..self.path.len() {
+            if let Some((s, x)) = self.path.point(k) {
+                if !s.is_finite() || !finite_nodes(x.nodes()) {
+                    return damaged("predictor path");
+                }
+            }
+        }
+        self.check_output_numbers()
+    }
+
+    /// The current outputs' part of [`Simulator::check_numbers`].
+    fn check_output_numbers(&self) -> Result<(), Error> {
+        let damaged = |field| Err(Error::Damaged { field });
+        let out = self.out();
+        let t = out.time;
+        let seconds = T::from_f64(t.seconds());
+        let finite_time = t.high.is_finite() && t.low.is_finite();
+        if !(finite_time && within(&[seconds], T::ZERO, T::from_f64(MAX_TIME))) {
+            return damaged("output time");
+        }
+        let s = &out.solution;
+        if s.iterations > Settings::<T>::MAX_ITERATIONS {
+            return damaged("output solver iterations");
+        }
+        if !finite(&[s.residual, s.energy])
+            || !finite_nodes(s.positions.nodes())
+            || !finite_nodes(s.reaction.nodes())
+            || !finite(&s.force)
+            || !finite(&s.length)
+            || !finite(&s.fiber_length)
+        {
+            return damaged("output equilibrium (a position, force, length or reaction)");
+        }
+        if !finite(&out.joint_torque) {
+            return damaged("output joint torque");
+        }
+        if !within(&out.activation, T::ZERO, T::ONE) || !within(&out.excitation, T::ZERO, T::ONE) {
+            return damaged("output activation or excitation");
+        }
+        Ok(())
+    }
+}
