@@ -1,0 +1,225 @@
+//! `Simulator::check_numbers` (through `check_constants`, the full check) finds a number no
+//! valid history leaves, by the field it lies in, and a load refuses one; a NaN in the
+//! predictor's path fails the next step as damage instead of a quiet fallback. The numbers
+//! are found in a live simulator's memory by their values (set through the API, so each is
+//! distinctive) and overwritten there, as a C program's stray write would: the only unsafe
+//! code here, reads and writes of `f64`s inside the simulator.
+
+use core::mem::size_of;
+use tendon_core::muscle::fes::Stimulation;
+use tendon_core::muscle::thelen2003::Thelen2003;
+use tendon_core::network::Network;
+use tendon_core::posture::{Action, Joint};
+use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
+use tendon_core::Error;
+
+type Sim = Simulator<f64, 4, 4, 2>;
+
+/// ECRL-like fibers from a held origin to a free junction, a Thelen tendon from there to a
+/// toe a joint moves along +x; force–velocity fibers, one solve per step (so that a step's
+/// length is the fibers' last step and the path's spacing).
+fn chain() -> Sim {
+    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let junction = net.add_node(0.081, 0.0, false).unwrap();
+    let toe = net.add_node(0.224 + 0.081 * 1.05, 0.0, true).unwrap();
+    net.add_muscle(origin, junction, m, 0.3, false).unwrap();
+    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
+    let mut settings = SimulatorSettings {
+        fiber_dynamics: FiberDynamics::ForceVelocity,
+        ..SimulatorSettings::default()
+    };
+    settings.fiber_substeps.max_count = 1;
+    Sim::new(net, &[joint], settings).unwrap()
+}
+
+/// A simulator after two steps of different lengths, the joint moved before each.
+fn stepped() -> Sim {
+    let mut sim = chain();
+    sim.set_excitation(0, 0.35).unwrap();
+    sim.set_joint_angle(0, 0.05).unwrap();
+    sim.step(0.01).unwrap();
+    sim.set_joint_angle(0, 0.123456789).unwrap();
+    sim.step(0.0123456789).unwrap();
+    sim
+}
+
+/// Byte offsets of every 8-aligned `f64` in `sim` equal to `v` bit for bit.
+fn occurrences(sim: &Sim, v: f64) -> Vec<usize> {
+    let base = sim as *const Sim as *const u8;
+    (0..size_of::<Sim>() / 8)
+        .map(|k| 8 * k)
+        .filter(|&at| {
+            // SAFETY: `at + 8 <= size_of::<Sim>()` and `Sim` is 8-aligned (it holds f64s):
+            // an aligned read of eight bytes inside the value, compared as bits.
+            let read = unsafe { base.add(at).cast::<u64>().read() };
+            read == v.to_bits()
+        })
+        .collect()
+}
+
+/// `sim` with the `f64` at byte offset `at` set to `v`.
+fn overwritten(sim: &Sim, at: usize, v: f64) -> Sim {
+    let mut copy = *sim;
+    let base = &mut copy as *mut Sim as *mut u8;
+    // SAFETY: as in `occurrences`; `at` is one of its offsets, where an `f64` lies.
+    unsafe { base.add(at).cast::<f64>().write(v) };
+    copy
+}
+
+/// The fields the full check names with `value` written over each occurrence of `found` in
+/// turn (at least one occurrence is asserted), `None` where it finds nothing.
+fn fields_found(sim: &Sim, found: f64, value: f64) -> Vec<Option<&'static str>> {
+    let at = occurrences(sim, found);
+    assert!(!at.is_empty(), "{found} is nowhere in the simulator");
+    at.iter()
+        .map(|&i| match overwritten(sim, i, value).check_constants() {
+            Ok(()) => None,
+            Err(Error::Damaged { field }) => Some(field),
+            Err(e) => panic!("{found} -> {value} at {i}: {e:?}"),
+        })
+        .collect()
+}
+
+/// Asserts that `value` over some occurrence of `found` makes the full check name `field`.
+fn named(sim: &Sim, found: f64, value: f64, field: &str) {
+    let fields = fields_found(sim, found, value);
+    assert!(
+        fields.iter().flatten().any(|f| f.starts_with(field)),
+        "{found} -> {value}: {fields:?}, not {field}"
+    );
+}
+
+#[test]
+fn a_live_simulator_passes_the_full_check() {
+    let mut sim = stepped();
+    assert_eq!(sim.check_constants(), Ok(()));
+    sim.set_stimulation(
+        0,
+        Stimulation {
+            amplitude: 7.654321,
+            pulse_width: 300.0,
+            frequency: 40.0,
+        },
+    )
+    .unwrap();
+    sim.step(0.02).unwrap();
+    sim.set_activation(0, 0.8).unwrap();
+    assert_eq!(sim.check_constants(), Ok(()));
+    sim.reset().unwrap();
+    assert_eq!(sim.check_constants(), Ok(()));
+}
+
+#[test]
+fn each_number_out_of_its_range_is_named() {
+    let sim = stepped();
+    let out = *sim.outputs();
+    named(&sim, 0.123456789, 4.0, "joint angle");
+    named(&sim, 0.123456789, f64::NAN, "joint angle");
+    named(&sim, 0.35, 1.5, "muscle drive");
+    named(&sim, 0.35, 1.5, "output activation or excitation");
+    let time = out.time.high;
+    assert_eq!(time, 0.01 + 0.0123456789);
+    for bad in [f64::NAN, -1.0, 2e9] {
+        named(&sim, time, bad, "output time");
+    }
+    named(&sim, 0.0123456789, -0.5, "fiber step history");
+    named(&sim, 0.0123456789, f64::NAN, "fiber step history");
+    // The path's parameters: the older point's lies one step back.
+    named(&sim, -0.0123456789, f64::NAN, "predictor path");
+    named(&sim, out.solution.force[0], f64::NAN, "output equilibrium");
+    named(&sim, out.joint_torque[0], f64::NAN, "output joint torque");
+    named(&sim, out.activation[0], 1.5, "network muscle activation");
+    named(
+        &sim,
+        out.activation[0],
+        1.5,
+        "output activation or excitation",
+    );
+    named(
+        &sim,
+        out.solution.fiber_length[0],
+        f64::NAN,
+        "fiber length history",
+    );
+    let toe = out.solution.positions.node(2)[0];
+    named(&sim, toe, f64::NAN, "network node positions");
+    let junction = out.solution.positions.node(1)[0];
+    named(&sim, junction, f64::NAN, "predictor path");
+}
+
+#[test]
+fn a_drive_out_of_range_is_named() {
+    let mut sim = stepped();
+    sim.set_stimulation(
+        0,
+        Stimulation {
+            amplitude: 7.654321,
+            pulse_width: 300.0,
+            frequency: 40.0,
+        },
+    )
+    .unwrap();
+    named(&sim, 7.654321, -1.0, "muscle drive");
+    named(&sim, 7.654321, 1e9, "muscle drive");
+}
+
+/// What a load refuses: a finite number beyond its range, which the full check would find
+/// in the simulator it made.
+#[test]
+fn a_load_holds_every_number_to_its_range() {
+    let sim = stepped();
+    let mut saved = vec![0.0; Sim::SAVED_LEN];
+    sim.save(&mut saved).unwrap();
+    // The layout of `Simulator::save`: the iterations at 5, the joint angles from 9.
+    for (at, bad, field) in [
+        (5, 20_000.0, "output solver iterations"),
+        (9, 4.0, "joint angle"),
+    ] {
+        let mut data = saved.clone();
+        data[at] = bad;
+        let mut target = sim;
+        assert_eq!(
+            target.load(&data),
+            Err(Error::StateMismatch { field }),
+            "{field}"
+        );
+    }
+    let mut target = chain();
+    assert_eq!(target.load(&saved), Ok(()));
+}
+
+/// A NaN over an older point of the predictor's path, where it holds the toe (a held node):
+/// the extrapolation through it misses the toe, which would have fallen back to the newest
+/// equilibrium and changed the answer without a trace; the next step fails as damage
+/// instead, and changes nothing.
+#[test]
+fn a_nan_in_the_path_fails_the_next_step_as_damage() {
+    let mut sim = chain();
+    sim.set_joint_angle(0, 0.05).unwrap();
+    sim.step(0.01).unwrap();
+    // The toe where this step left it: after two more steps only the path's oldest point
+    // keeps it.
+    let toe = sim.outputs().solution.positions.node(2)[0];
+    for angle in [0.07, 0.09] {
+        sim.set_joint_angle(0, angle).unwrap();
+        sim.step(0.01).unwrap();
+    }
+    let at = occurrences(&sim, toe);
+    assert_eq!(at.len(), 1, "{at:?}");
+    let mut damaged = overwritten(&sim, at[0], f64::NAN);
+    damaged.set_joint_angle(0, 0.11).unwrap();
+    let before = damaged.outputs().time;
+    assert_eq!(
+        damaged.step(0.01).map(|_| ()),
+        Err(Error::Damaged {
+            field: "predictor path (a point is not finite)"
+        })
+    );
+    assert_eq!(damaged.outputs().time, before);
+    // The same step on the intact simulator succeeds.
+    sim.set_joint_angle(0, 0.11).unwrap();
+    assert!(sim.step(0.01).is_ok());
+}
