@@ -986,4 +986,54 @@ mod tests {
         );
         Ok(())
     }
+
+    /// A node position or a muscle's activation or fiber motion that no valid use leaves:
+    /// each named, one number at a time.
+    #[test]
+    fn each_impossible_number_is_named() -> Result<(), Error> {
+        use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
+        let mut net = triangle()?;
+        let m = Thelen2003::new(300.0, 0.08, 0.2, 0.0)?;
+        let d = net.add_node(0.5, 2.0, true)?;
+        net.add_muscle(2, d, m, 0.5, false)?;
+        assert_eq!(net.number_damage(), None);
+        let motion = |anchor_length, step| FiberMotion::Implicit {
+            anchor_length,
+            step,
+        };
+        for (activation, fiber, want) in [
+            (0.5, motion(0.08, 0.01), None),
+            (
+                1.5,
+                FiberMotion::Isometric,
+                Some("network muscle activation"),
+            ),
+            (
+                f64::NAN,
+                FiberMotion::Isometric,
+                Some("network muscle activation"),
+            ),
+            (
+                0.5,
+                motion(f64::NAN, 0.01),
+                Some("network muscle fiber motion"),
+            ),
+            (
+                0.5,
+                motion(0.08, f64::INFINITY),
+                Some("network muscle fiber motion"),
+            ),
+        ] {
+            let mut n = net;
+            n.restore_muscle_drive(3, (activation, fiber));
+            assert_eq!(n.number_damage(), want, "{activation} {fiber:?}");
+        }
+        for (x, y) in [(f64::NAN, 1.0), (0.5, f64::INFINITY)] {
+            let mut n = net;
+            n.nodes[2].x = x;
+            n.nodes[2].y = y;
+            assert_eq!(n.number_damage(), Some("network node positions"));
+        }
+        Ok(())
+    }
 }

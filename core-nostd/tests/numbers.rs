@@ -8,7 +8,7 @@
 use core::mem::size_of;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::muscle::thelen2003::Thelen2003;
-use tendon_core::network::Network;
+use tendon_core::network::{ElementKind, Network};
 use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::Error;
@@ -94,6 +94,8 @@ fn named(sim: &Sim, found: f64, value: f64, field: &str) {
 
 #[test]
 fn a_live_simulator_passes_the_full_check() {
+    // Fresh: the fibers at rest (their last step 0).
+    assert_eq!(chain().check_constants(), Ok(()));
     let mut sim = stepped();
     assert_eq!(sim.check_constants(), Ok(()));
     sim.set_stimulation(
@@ -129,7 +131,19 @@ fn each_number_out_of_its_range_is_named() {
     named(&sim, 0.0123456789, f64::NAN, "fiber step history");
     // The path's parameters: the older point's lies one step back.
     named(&sim, -0.0123456789, f64::NAN, "predictor path");
-    named(&sim, out.solution.force[0], f64::NAN, "output equilibrium");
+    // Each number of the equilibrium on its own.
+    let equilibrium = [
+        out.solution.residual,
+        out.solution.energy,
+        out.solution.positions.node(1)[0],
+        out.solution.reaction.node(0)[0],
+        out.solution.force[0],
+        out.solution.length[0],
+        out.solution.fiber_length[0],
+    ];
+    for v in equilibrium {
+        named(&sim, v, f64::NAN, "output equilibrium");
+    }
     named(&sim, out.joint_torque[0], f64::NAN, "output joint torque");
     named(&sim, out.activation[0], 1.5, "network muscle activation");
     named(
@@ -174,8 +188,12 @@ fn a_load_holds_every_number_to_its_range() {
     let mut saved = vec![0.0; Sim::SAVED_LEN];
     sim.save(&mut saved).unwrap();
     // The layout of `Simulator::save`: the iterations at 5, the joint angles from 9.
+    // The solver's own limit is a possible count.
+    let mut data = saved.clone();
+    data[5] = 10_000.0;
+    assert_eq!(chain().load(&data), Ok(()));
     for (at, bad, field) in [
-        (5, 20_000.0, "output solver iterations"),
+        (5, 10_001.0, "output solver iterations"),
         (9, 4.0, "joint angle"),
     ] {
         let mut data = saved.clone();
@@ -222,4 +240,76 @@ fn a_nan_in_the_path_fails_the_next_step_as_damage() {
     // The same step on the intact simulator succeeds.
     sim.set_joint_angle(0, 0.11).unwrap();
     assert!(sim.step(0.01).is_ok());
+}
+
+/// The thesis PDM (its strut makes two triangles the solver keeps oriented), both toes on
+/// extensor joints.
+fn pdm() -> Simulator<f64, 8, 8, 2> {
+    let mut net = Network::<f64, 8, 8>::new();
+    for (x, y, held) in [
+        (0.0, -5.0, false),
+        (0.0, 0.0, false),
+        (-0.5, 0.5, false),
+        (0.5, 0.5, false),
+        (-0.5, 4.0, true),
+        (0.5, 4.0, true),
+    ] {
+        net.add_node(x, y, held).unwrap();
+    }
+    let diagonal = std::f64::consts::FRAC_1_SQRT_2;
+    for (a, b, k, kind, slack) in [
+        (0, 1, 300.0, ElementKind::Tendon, 5.0),
+        (1, 2, 900.0, ElementKind::Tendon, diagonal),
+        (1, 3, 900.0, ElementKind::Tendon, diagonal),
+        (2, 3, 5000.0, ElementKind::Strut, 1.0),
+        (2, 4, 300.0, ElementKind::Tendon, 3.5),
+        (3, 5, 300.0, ElementKind::Tendon, 3.5),
+    ] {
+        net.add_element_with_slack_length(a, b, k, kind, Some(slack))
+            .unwrap();
+    }
+    net.set_load(0, 0.0, -100.0).unwrap();
+    let joint = |node| Joint::new(&net, node, [0.0, 1.0], 2.5, Action::Extensor).unwrap();
+    let joints = [joint(4), joint(5)];
+    Simulator::new(net, &joints, SimulatorSettings::default()).unwrap()
+}
+
+/// A NaN over a coordinate of a free node in the path of a network with strut triangles:
+/// the step it starts fails as that damage (not as a solve that did not converge, and not
+/// recovered from another start).
+#[test]
+fn a_nan_in_the_path_of_a_strut_network_fails_the_step_as_damage() {
+    type Pdm = Simulator<f64, 8, 8, 2>;
+    let mut sim = pdm();
+    for k in 1..=3 {
+        sim.set_joint_angle(0, 0.01 * f64::from(k)).unwrap();
+        sim.step(0.01).unwrap();
+    }
+    sim.set_joint_angle(0, 0.04).unwrap();
+    let y = sim.outputs().solution.positions.node(2)[1];
+    let base = &sim as *const Pdm as *const u8;
+    let mut outcomes = Vec::new();
+    for at in (0..size_of::<Pdm>() / 8).map(|k| 8 * k) {
+        // SAFETY: an aligned read of an `f64`'s bytes inside the simulator (8-aligned).
+        if unsafe { base.add(at).cast::<u64>().read() } != y.to_bits() {
+            continue;
+        }
+        let mut damaged = sim;
+        let p = &mut damaged as *mut Pdm as *mut u8;
+        // SAFETY: as above, a write of an `f64` where one lies.
+        unsafe { p.add(at).cast::<f64>().write(f64::NAN) };
+        outcomes.push(damaged.step(0.01).map(|_| ()));
+    }
+    assert!(
+        outcomes.contains(&Err(Error::Damaged {
+            field: "predictor path (a point is not finite)"
+        })),
+        "{outcomes:?}"
+    );
+    assert!(
+        !outcomes
+            .iter()
+            .any(|o| matches!(o, Err(e) if !matches!(e, Error::Damaged { .. }))),
+        "{outcomes:?}"
+    );
 }

@@ -136,7 +136,7 @@ pub(super) fn free_slots<T: Real, const N: usize, const E: usize, const P: usize
 
 /// The positions a solve starts from: held nodes where `net` holds them, free ones from
 /// `start`, unless that inverts a strut triangle (a warm start or a prediction from
-/// another branch) with every start finite: then the drawn configuration, which keeps every one, since an
+/// another branch): then the drawn configuration, which keeps every one, since an
 /// equilibrium reached from the inverted start would be refused anyway (`solve_into`,
 /// `network::Triangle`).
 #[inline]
@@ -156,14 +156,7 @@ pub(super) fn start_positions<T: Real, const N: usize, const E: usize, const P: 
             },
         );
     }
-    // A NaN start fails the orientation test too. Only a stray write makes one (the
-    // predictor turns a NaN in its path into a NaN start, `continuation`): it is kept, so
-    // that the solve fails on it and the damage is reported, not rescued by the drawing.
-    let finite = |&i: &usize| {
-        let p = x.node(i);
-        p[0].is_finite() && p[1].is_finite()
-    };
-    if !orientation_kept(net, &x) && free_nodes.iter().all(finite) {
+    if !orientation_kept(net, &x) {
         for &i in free_nodes {
             x.set_node(i, net.position(i));
         }

@@ -53,12 +53,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !finite(&self.fiber_state) || !finite(&self.fiber_before) {
             return damaged("fiber length history");
         }
+        // A step's length (positive), AT_REST (0) or NO_HISTORY.
         let dt = self.fiber_dt;
         let (at_rest, none) = (
             T::from_f64(fiber_step::AT_REST),
             T::from_f64(fiber_step::NO_HISTORY),
         );
-        if !(dt.is_finite() && (dt > T::ZERO || dt == at_rest || dt == none)) {
+        if !(dt.is_finite() && (dt >= at_rest || dt == none)) {
             return damaged("fiber step history");
         }
         for k in 0..self.path.len() {
@@ -77,20 +78,19 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let out = self.out();
         let t = out.time;
         let seconds = T::from_f64(t.seconds());
-        let finite_time = t.high.is_finite() && t.low.is_finite();
-        if !(finite_time && within(&[seconds], T::ZERO, T::from_f64(MAX_TIME))) {
+        // (A part that is not finite makes the sum NaN or infinite.)
+        if !within(&[seconds], T::ZERO, T::from_f64(MAX_TIME)) {
             return damaged("output time");
         }
         let s = &out.solution;
         if s.iterations > Settings::<T>::MAX_ITERATIONS {
             return damaged("output solver iterations");
         }
-        if !finite(&[s.residual, s.energy])
-            || !finite_nodes(s.positions.nodes())
-            || !finite_nodes(s.reaction.nodes())
-            || !finite(&s.force)
-            || !finite(&s.length)
-            || !finite(&s.fiber_length)
+        let per_element = [&s.force, &s.length, &s.fiber_length];
+        if !(finite(&[s.residual, s.energy])
+            && finite_nodes(s.positions.nodes())
+            && finite_nodes(s.reaction.nodes())
+            && per_element.iter().all(|v| finite(&v[..])))
         {
             return damaged("output equilibrium (a position, force, length or reaction)");
         }
