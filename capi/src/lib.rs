@@ -500,7 +500,7 @@ unsafe fn with(
             // stray write into a constant or a number (a NaN time refused as out of range, a
             // NaN position as no equilibrium) reports the damage, not the failure it led to.
             // A refused call changed nothing, so this checks the state the call found.
-            if let Err(e) = guard(|| s.sim.check_constants(), || Ok(())) {
+            if let Err(e) = full_check(&s.sim) {
                 Refusal::Core(e).write(&mut s.message);
                 return TENDON_STORAGE_DAMAGED;
             }
@@ -508,6 +508,13 @@ unsafe fn with(
             refusal.status()
         }
     }
+}
+
+/// The full check behind a refusal, out of line: one copy for every entry point, as
+/// [`restricted_bytes`].
+#[inline(never)]
+fn full_check(sim: &Sim) -> Result<(), Error> {
+    guard(|| sim.check_constants(), || Ok(()))
 }
 
 /// The check of the simulator's restricted bytes in the storage at `p`, out of line: one
