@@ -115,7 +115,8 @@ done
 unset RUSTC_BOOTSTRAP
 echo "== f32 with the micromath feature"
 cargo test --locked -p tendon-crosscheck --features micromath --test f32_vs_f64
-echo "== the C ABI in single precision, as the firmware builds it, on the host"
+echo "== the C ABI in single precision at both capacities (the small one is the firmware's), on the host"
 cargo test --locked -p tendon-capi --no-default-features --features std,single
+cargo test --locked -p tendon-capi --no-default-features --features std,single,small
 echo "== embedded build of the core (no_std, no allocator)"
 cargo xtask embedded

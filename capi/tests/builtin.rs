@@ -39,8 +39,8 @@ fn builtin_models_equal_their_model_files() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for (id, file) in FILES {
         let text = std::fs::read_to_string(root.join(file)).unwrap();
-        let m = ::tendon_model::Model::parse(&text, file, TENDON_MAX_NODES, TENDON_MAX_ELEMENTS)
-            .unwrap();
+        // Parsed at the full capacity: a small build refuses the larger models at init.
+        let m = ::tendon_model::Model::parse(&text, file, 16, 24).unwrap();
         let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
         let mut sim = std::ptr::null_mut();
         let status = unsafe {

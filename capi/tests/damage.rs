@@ -59,6 +59,16 @@ fn an_overrun_into_the_storages_last_bytes_is_damage() {
     assert_eq!(unsafe { tendon_reset(sim) }, TENDON_STORAGE_DAMAGED);
 }
 
+/// The largest built-in model the build holds: the human PDM, or in a small build (which
+/// holds no human model) the ECRL transfer.
+fn largest_model() -> tendon_model {
+    if cfg!(feature = "small") {
+        tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS
+    } else {
+        tendon_model::TENDON_MODEL_HUMAN_PDM
+    }
+}
+
 /// The calls a program goes on with on a storage a stray write reached: the counts (which
 /// must be possible when given), then, if they are given, a step, a force and (with
 /// `reset`) a reset, each to a status, never a crash. The counts' status.
@@ -87,10 +97,7 @@ fn calls_after_overwrite(buf: &mut Buffer, what: &str, reset: bool) -> tendon_st
 
 #[test]
 fn no_overwrite_of_a_count_or_index_gives_ok_with_impossible_counts() {
-    for model in [
-        tendon_model::TENDON_MODEL_THESIS_PDM,
-        tendon_model::TENDON_MODEL_HUMAN_PDM,
-    ] {
+    for model in [tendon_model::TENDON_MODEL_THESIS_PDM, largest_model()] {
         let pristine = live(model);
         let mut caught = 0;
         for at in (8..tendon_storage_size() - 8).step_by(8) {
@@ -216,11 +223,14 @@ fn restricted(buf: &Buffer) -> Vec<(usize, u8, &'static str, u8)> {
 /// motion (not isometric after a step with force–velocity), the simulator's flags.
 #[test]
 fn the_restricted_bytes_are_where_the_core_lists_them() {
-    for (model, with_tendon) in [
+    let models = [
         (tendon_model::TENDON_MODEL_THESIS_PDM, None),
         (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS, Some(0)),
         (tendon_model::TENDON_MODEL_HUMAN_PDM, Some(1)),
-    ] {
+    ];
+    // (A small build holds no human model: no muscle with its own tendon there.)
+    let fitting = if cfg!(feature = "small") { 2 } else { 3 };
+    for (model, with_tendon) in models.into_iter().take(fitting) {
         let muscles = with_tendon.is_some();
         let mut buf = live(model);
         let list = restricted(&buf);

@@ -146,6 +146,12 @@ fn every_item_of_every_model_is_found_by_its_id_and_named_by_its_index() {
                 &mut sim,
             )
         };
+        // A small build holds the thesis networks and the ECRL transfer, not the human
+        // four-finger models.
+        if cfg!(feature = "small") && file.starts_with("models/human/") {
+            assert_eq!(st, TENDON_CAPACITY, "{file}");
+            continue;
+        }
         assert_eq!(st, TENDON_OK);
         check(sim, &text, &format!("built-in {file}"));
         let path = CString::new(root.join(file).to_str().unwrap()).unwrap();

@@ -169,6 +169,12 @@ fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
         std::fs::write(&p, text).unwrap();
         p
     };
+    let (n, e, j) = (TENDON_MAX_NODES, TENDON_MAX_ELEMENTS, TENDON_MAX_JOINTS);
+    let too_many = |count: usize, what: &str, cap: usize| {
+        format!("{count} {what} exceed the compiled capacity of {cap}")
+    };
+    let (nodes, elements) = (too_many(n + 1, "nodes", n), too_many(e + 1, "elements", e));
+    let joints = format!("joints.toml: joint: {}", too_many(j + 1, "joints", j));
     let cases = [
         (
             file("empty.toml", ""),
@@ -186,19 +192,19 @@ fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
             "is not a model file",
         ),
         (
-            file("nodes.toml", &chain(17, 16)),
+            file("nodes.toml", &chain(n + 1, n)),
             TENDON_CAPACITY,
-            "17 nodes exceed the compiled capacity of 16",
+            nodes.as_str(),
         ),
         (
-            file("elements.toml", &chain(4, 25)),
+            file("elements.toml", &chain(4, e + 1)),
             TENDON_CAPACITY,
-            "25 elements exceed the compiled capacity of 24",
+            elements.as_str(),
         ),
         (
-            file("joints.toml", &seven_joints()),
+            file("joints.toml", &joints_beyond_capacity()),
             TENDON_CAPACITY,
-            "joints.toml: joint: 7 joints exceed the compiled capacity of 6",
+            joints.as_str(),
         ),
         (
             file(
@@ -239,12 +245,13 @@ fn a_refused_model_file_has_the_status_of_its_problem_and_says_where() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A muscle origin, a free junction and seven held tips, each tendon's tip on a joint.
-fn seven_joints() -> String {
+/// A muscle origin, a free junction and one held tip more than the build has joints for, each
+/// tendon's tip on a joint.
+fn joints_beyond_capacity() -> String {
     let mut t = String::from(
         "[[node]]\nid = \"o\"\nx = 0.0\ny = 0.0\nfixed = true\n[[node]]\nid = \"j\"\nx = 1.0\ny = 0.0\n[[element]]\nid = \"m\"\nfrom = \"o\"\nto = \"j\"\nkind = \"tendon\"\nstiffness = 100.0\n",
     );
-    for i in 0..7 {
+    for i in 0..TENDON_MAX_JOINTS + 1 {
         t += &format!(
             "[[node]]\nid = \"t{i}\"\nx = 2.0\ny = {}\nfixed = true\n[[element]]\nid = \"e{i}\"\nfrom = \"j\"\nto = \"t{i}\"\nkind = \"tendon\"\nstiffness = 100.0\n[[joint]]\nid = \"q{i}\"\nnode = \"t{i}\"\nmoment_arm = 0.01\naction = \"extensor\"\n",
             0.1 * i as f64 - 0.3
