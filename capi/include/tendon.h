@@ -351,14 +351,16 @@ enum tendon_status tendon_refresh(struct tendon_simulator *sim);
 // writable.
 enum tendon_status tendon_reset(struct tendon_simulator *sim);
 
-// Checks every constant of the model — node layout and loads, element ends, slack
-// lengths and law constants, joints, settings — against its checksum at init:
-// `TENDON_STORAGE_DAMAGED` if a stray write changed one. Every call already checks what
-// would make it crash (counts, indices, the magic); a changed number would instead give
-// wrong answers, which only this finds. A full pass over the model (about 6 100
-// Cortex-M4F instructions for the built-in ECRL model, `cargo xtask size-report --insns`),
-// so call it as often as the safety case asks (each control period, or in idle time),
-// not before every call.
+// The full check: every constant of the model — node layout and loads, element ends,
+// slack lengths and law constants, joints, settings, units and ids — against its checksum
+// at init, then every number of the state against its range (finite; activations within
+// 0…1, joint angles within ±π, time within 0…1e9 s, …): `TENDON_STORAGE_DAMAGED` if a
+// stray write changed one. Every call already checks what would make it crash (counts,
+// indices, the magic), and a refused or failed call runs this before it reports; a
+// changed constant or number would otherwise give wrong answers. A full pass over the
+// state (about 9 200 Cortex-M4F instructions for the built-in ECRL model, `cargo xtask
+// size-report --insns`), so call it as often as the safety case asks (each control
+// period, or in idle time), not before every call.
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

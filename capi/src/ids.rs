@@ -71,6 +71,29 @@ impl Ids {
         }
     }
 
+    /// FNV-1a (64-bit), continued from `h`, of the model number and, for a model file,
+    /// every byte, offset and count of its pool: a pass over about 800 bytes, taken only by
+    /// the calls that read ids and by the full check.
+    pub(crate) fn checksum(&self, mut h: u64) -> u64 {
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        eat(&self.builtin.to_le_bytes());
+        #[cfg(feature = "std")]
+        {
+            eat(&self.pool.bytes);
+            for a in self.pool.at {
+                eat(&a.to_le_bytes());
+            }
+            for c in self.pool.counts {
+                eat(&(c as u64).to_le_bytes());
+            }
+        }
+        h
+    }
+
     /// A model file's ids, or the bytes they need (each with its NUL) if that exceeds
     /// [`POOL`].
     #[cfg(feature = "std")]

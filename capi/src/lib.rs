@@ -235,9 +235,22 @@ struct Storage {
     sim: Sim,
     units: Units,
     ids: Ids,
+    /// [`shell_checksum`] of the units and ids at init: a stray write into them shows as a
+    /// mismatch, never as another model's ids or units.
+    shell: u64,
     /// [`MAGIC`] again: an overrun from the memory after the storage (or a storage given
     /// shorter than it was) shows here.
     tail: u32,
+}
+
+/// FNV-1a (64-bit) of the units and the model's ids (what the storage keeps beside the
+/// simulator, which checks its own).
+fn shell_checksum(units: &Units, ids: &Ids) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for b in units.length_m.to_bits().to_le_bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    ids.checksum(h)
 }
 
 // The storage size is the simulator's (on a 64-bit host; a 32-bit target's is a little
@@ -500,7 +513,7 @@ unsafe fn with(
             // stray write into a constant or a number (a NaN time refused as out of range, a
             // NaN position as no equilibrium) reports the damage, not the failure it led to.
             // A refused call changed nothing, so this checks the state the call found.
-            if let Err(e) = full_check(&s.sim) {
+            if let Err(e) = full_check(s) {
                 Refusal::Core(e).write(&mut s.message);
                 return TENDON_STORAGE_DAMAGED;
             }
@@ -513,8 +526,20 @@ unsafe fn with(
 /// The full check behind a refusal, out of line: one copy for every entry point, as
 /// [`restricted_bytes`].
 #[inline(never)]
-fn full_check(sim: &Sim) -> Result<(), Error> {
-    guard(|| sim.check_constants(), || Ok(()))
+fn full_check(s: &Storage) -> Result<(), Error> {
+    guard(|| s.sim.check_constants(), || Ok(()))?;
+    ids_sound(s)
+}
+
+/// `Err(Error::Damaged)` if the model's units or ids changed since init.
+fn ids_sound(s: &Storage) -> Result<(), Error> {
+    if shell_checksum(&s.units, &s.ids) == s.shell {
+        Ok(())
+    } else {
+        Err(Error::Damaged {
+            field: "the model's units or ids (their checksum differs from the one at init)",
+        })
+    }
 }
 
 /// The check of the simulator's restricted bytes in the storage at `p`, out of line: one
@@ -763,6 +788,7 @@ unsafe fn init(
                 magic: MAGIC,
                 message: Message::empty(),
                 sim,
+                shell: shell_checksum(&units, &ids),
                 units,
                 ids,
                 tail: MAGIC,
@@ -1174,14 +1200,16 @@ pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_stat
     unsafe { with(sim, |s| s.sim.reset().map_err(Refusal::from)) }
 }
 
-/// Checks every constant of the model — node layout and loads, element ends, slack
-/// lengths and law constants, joints, settings — against its checksum at init:
-/// `TENDON_STORAGE_DAMAGED` if a stray write changed one. Every call already checks what
-/// would make it crash (counts, indices, the magic); a changed number would instead give
-/// wrong answers, which only this finds. A full pass over the model (about 6 100
-/// Cortex-M4F instructions for the built-in ECRL model, `cargo xtask size-report --insns`),
-/// so call it as often as the safety case asks (each control period, or in idle time),
-/// not before every call.
+/// The full check: every constant of the model — node layout and loads, element ends,
+/// slack lengths and law constants, joints, settings, units and ids — against its checksum
+/// at init, then every number of the state against its range (finite; activations within
+/// 0…1, joint angles within ±π, time within 0…1e9 s, …): `TENDON_STORAGE_DAMAGED` if a
+/// stray write changed one. Every call already checks what would make it crash (counts,
+/// indices, the magic), and a refused or failed call runs this before it reports; a
+/// changed constant or number would otherwise give wrong answers. A full pass over the
+/// state (about 9 200 Cortex-M4F instructions for the built-in ECRL model, `cargo xtask
+/// size-report --insns`), so call it as often as the safety case asks (each control
+/// period, or in idle time), not before every call.
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -1190,7 +1218,7 @@ pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_stat
 pub unsafe extern "C" fn tendon_check_constants(sim: *mut tendon_simulator) -> tendon_status {
     // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
     // initialisation before it is dereferenced.
-    unsafe { with(sim, |s| s.sim.check_constants().map_err(Refusal::from)) }
+    unsafe { with(sim, |s| Ok(full_check(s)?)) }
 }
 
 /// Writes one output, computed by `f`, to `out`.
@@ -1444,6 +1472,7 @@ unsafe fn find(
         non_null(out, "out")?;
         // SAFETY: non-null (checked above) and NUL-terminated by the contract.
         let text = unsafe { core::ffi::CStr::from_ptr(id) }.to_bytes();
+        ids_sound(s)?;
         match s.ids.find(item, text) {
             Some(i) => {
                 // SAFETY: non-null (checked above) and writable by the contract.
@@ -1479,6 +1508,7 @@ unsafe fn id_of(
 ) -> tendon_status {
     let id = |s: &mut Storage| {
         non_null(out, "out")?;
+        ids_sound(s)?;
         let limit = match item {
             Item::Node => s.sim.network().nodes().len(),
             Item::Element => s.sim.network().elements().len(),

@@ -469,3 +469,66 @@ fn a_stray_nan_is_damage_never_another_failure() {
         assert!(found > 100, "{model:?}: {found}");
     }
 }
+
+/// A stray write into what the storage keeps beside the simulator (the units and the
+/// model's ids, of a built-in model and of a model file): an id call either answers as
+/// before or says `TENDON_STORAGE_DAMAGED`, never with another index or "unknown id", and
+/// the full check finds every byte but padding.
+#[test]
+fn a_stray_write_into_the_ids_or_units_is_damage() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let path = std::ffi::CString::new(
+        root.join("models/thesis/pdm_anatomical.toml")
+            .to_str()
+            .unwrap(),
+    )
+    .unwrap();
+    let from_file = || {
+        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+        let mut sim = std::ptr::null_mut();
+        let st = unsafe {
+            tendon_init_file(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                path.as_ptr(),
+                std::ptr::null(),
+                &mut sim,
+            )
+        };
+        assert_eq!(st, TENDON_OK);
+        buf
+    };
+    for (label, pristine) in [
+        ("built-in", live(tendon_model::TENDON_MODEL_THESIS_PDM)),
+        ("model file", from_file()),
+    ] {
+        let (start, end) = (
+            sim_at() + std::mem::size_of::<Sim>(),
+            tendon_storage_size() - 4,
+        );
+        let mut found = 0;
+        for at in start..end {
+            let mut buf = pristine.clone();
+            buf.0[at] ^= 0x5A;
+            let s: *mut tendon_simulator = buf.0.as_mut_ptr().cast();
+            let mut index = u32::MAX;
+            let status = unsafe { tendon_find_node(s, c"toe1".as_ptr(), &mut index) };
+            match status {
+                TENDON_OK => assert_eq!(index, 4, "{label}: byte {at}"),
+                TENDON_STORAGE_DAMAGED => {}
+                other => panic!("{label}: byte {at}: {other:?}"),
+            }
+            if unsafe { tendon_check_constants(s) } == TENDON_STORAGE_DAMAGED {
+                found += 1;
+            }
+        }
+        eprintln!("{label}: {found} of {} bytes found", end - start);
+        // Everything but padding (at most 16 bytes): the units, the model number, the
+        // checksum and (hosted builds) the pool's bytes, offsets and counts.
+        assert!(
+            found + 16 >= end - start,
+            "{label}: {found} of {}",
+            end - start
+        );
+    }
+}
