@@ -438,7 +438,8 @@ enum tendon_status tendon_get_endpoint_force(struct tendon_simulator *sim,
                                              double *fx,
                                              double *fy);
 
-// The last equilibrium's iterations, residual and convergence.
+// The last equilibrium's iterations, residual and convergence; `TENDON_STORAGE_DAMAGED`
+// if a stray write made any of the outputs impossible (the counts included).
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

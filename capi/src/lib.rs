@@ -1429,7 +1429,8 @@ pub unsafe extern "C" fn tendon_get_endpoint_force(
     }
 }
 
-/// The last equilibrium's iterations, residual and convergence.
+/// The last equilibrium's iterations, residual and convergence; `TENDON_STORAGE_DAMAGED`
+/// if a stray write made any of the outputs impossible (the counts included).
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
@@ -1445,6 +1446,8 @@ pub unsafe extern "C" fn tendon_get_solver_info(
     unsafe {
         with(sim, |s| {
             non_null(out, "out")?;
+            // Counts are handed out as read: an impossible one is refused as damage.
+            s.sim.check_output_numbers()?;
             let sol = &s.sim.outputs().solution;
             *out = tendon_solver_info {
                 converged: sol.converged,

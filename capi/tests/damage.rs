@@ -83,6 +83,14 @@ fn calls_after_overwrite(buf: &mut Buffer, what: &str, reset: bool) -> tendon_st
                 && counts.joints as usize <= TENDON_MAX_JOINTS,
             "{what}: OK with {counts:?}"
         );
+        // The solver's counts, when handed out, are possible ones.
+        let mut info = tendon_solver_info::default();
+        if unsafe { tendon_get_solver_info(sim, &mut info) } == TENDON_OK {
+            assert!(
+                info.iterations <= 10_000 && (1..=64).contains(&info.solves),
+                "{what}: OK with {info:?}"
+            );
+        }
         let mut f = 0.0;
         unsafe {
             let _ = tendon_step(sim, 1e-3);

@@ -313,3 +313,52 @@ fn a_nan_in_the_path_of_a_strut_network_fails_the_step_as_damage() {
         "{outcomes:?}"
     );
 }
+
+/// The solves behind the outputs (a `u32`), found by their count after a step of many
+/// sub-steps: none, or more than any step may take, is named.
+#[test]
+fn an_impossible_count_of_solves_is_named() {
+    let mut settings = SimulatorSettings {
+        fiber_dynamics: FiberDynamics::ForceVelocity,
+        ..SimulatorSettings::default()
+    };
+    settings.fiber_substeps.max_count = 64;
+    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let junction = net.add_node(0.081, 0.0, false).unwrap();
+    let toe = net.add_node(0.224 + 0.081 * 1.05, 0.0, true).unwrap();
+    net.add_muscle(origin, junction, m, 0.01, false).unwrap();
+    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
+    let mut sim = Sim::new(net, &[joint], settings).unwrap();
+    sim.set_excitation(0, 1.0).unwrap();
+    sim.set_joint_angle(0, 0.3).unwrap();
+    let solves = sim.step(0.05).unwrap().solves;
+    assert!(solves > 4, "{solves}");
+    let base = &sim as *const Sim as *const u8;
+    let at: Vec<usize> = (0..size_of::<Sim>() / 4)
+        .map(|k| 4 * k)
+        // SAFETY: an aligned read of four bytes inside the simulator.
+        .filter(|&i| unsafe { base.add(i).cast::<u32>().read() } == solves)
+        .collect();
+    for bad in [0u32, 65] {
+        let fields: Vec<_> = at
+            .iter()
+            .map(|&i| {
+                let mut copy = sim;
+                let p = &mut copy as *mut Sim as *mut u8;
+                // SAFETY: as above, a write of four bytes where a `u32` may lie.
+                unsafe { p.add(i).cast::<u32>().write(bad) };
+                copy.check_output_numbers().err()
+            })
+            .collect();
+        assert!(
+            fields.contains(&Some(Error::Damaged {
+                field: "output solves"
+            })),
+            "{bad}: {fields:?}"
+        );
+    }
+    assert_eq!(sim.check_output_numbers(), Ok(()));
+}

@@ -72,8 +72,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.check_output_numbers()
     }
 
-    /// The current outputs' part of [`Simulator::check_numbers`].
-    fn check_output_numbers(&self) -> Result<(), Error> {
+    /// The current outputs' part of [`Simulator::check_numbers`]: the time within
+    /// 0…[`MAX_TIME`], the iterations within the solver's limit and the solves within the
+    /// sub-steps' (at least 1), every number of the equilibrium and every joint torque
+    /// finite, activation and excitation within 0…1. A getter that hands out the solver's
+    /// counts runs it (one pass over the outputs).
+    pub fn check_output_numbers(&self) -> Result<(), Error> {
         let damaged = |field| Err(Error::Damaged { field });
         let out = self.out();
         let t = out.time;
@@ -85,6 +89,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let s = &out.solution;
         if s.iterations > Settings::<T>::MAX_ITERATIONS {
             return damaged("output solver iterations");
+        }
+        if !(1..=fiber_step::MAX_SUBSTEPS).contains(&out.solves) {
+            return damaged("output solves");
         }
         let per_element = [&s.force, &s.length, &s.fiber_length];
         if !(finite(&[s.residual, s.energy])
