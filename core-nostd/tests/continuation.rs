@@ -3,11 +3,12 @@
 //! equilibria with it against cold solves of the same postures (which start from the drawn
 //! configuration, so share no start with the predictor).
 
+mod common;
+use common::pdm;
 use tendon_core::continuation::Path;
 use tendon_core::dofs::DofVector;
 use tendon_core::equilibrium::{solve, Settings};
-use tendon_core::network::{ElementKind, Network};
-use tendon_core::posture::{Action, Joint};
+use tendon_core::network::Network;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
 
 /// A free node between two held ones (positions are all the predictor reads).
@@ -137,52 +138,6 @@ fn a_reversal_or_a_jump_of_the_held_nodes_falls_back_to_the_last_equilibrium() {
         Path::starting_at(0.0, &newest).predict_into(1.0, &net, &mut x),
         1
     );
-}
-
-/// The thesis PDM with anatomical slack lengths (`models/thesis/pdm_anatomical.toml`):
-/// Node0, Node1, NodeA, NodeB free, the toes held.
-fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
-    let mut net = Network::new();
-    for (x, y, held) in [
-        (0.0, -5.0, false),
-        (0.0, 0.0, false),
-        (-0.5, 0.5, false),
-        (0.5, 0.5, false),
-        (-0.5, 4.0, true),
-        (0.5, 4.0, true),
-    ] {
-        net.add_node(x, y, held).unwrap();
-    }
-    let diagonal = std::f64::consts::FRAC_1_SQRT_2;
-    for (a, b, k, kind, slack) in [
-        (0, 1, 300.0, ElementKind::Tendon, 5.0),
-        (1, 2, 900.0, ElementKind::Tendon, diagonal),
-        (1, 3, 900.0, ElementKind::Tendon, diagonal),
-        (2, 3, 5000.0, ElementKind::Strut, 1.0),
-        (2, 4, 300.0, ElementKind::Tendon, 3.5),
-        (3, 5, 300.0, ElementKind::Tendon, 3.5),
-    ] {
-        net.add_element_with_slack_length(a, b, k, kind, Some(slack))
-            .unwrap();
-    }
-    net.set_load(0, 0.0, -100.0).unwrap();
-    let toe1 = Joint::new(
-        &net,
-        4,
-        [0.0, 1.0],
-        2.546_479_089_470_325_4,
-        Action::Extensor,
-    )
-    .unwrap();
-    let toe2 = Joint::new(
-        &net,
-        5,
-        [0.0, 1.0],
-        2.359_705_766_652_152_4,
-        Action::Extensor,
-    )
-    .unwrap();
-    (net, [toe1, toe2])
 }
 
 #[test]

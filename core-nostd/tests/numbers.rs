@@ -5,10 +5,12 @@
 //! distinctive) and overwritten there, as a C program's stray write would: the only unsafe
 //! code here, reads and writes of `f64`s inside the simulator.
 
+mod common;
+
 use core::mem::size_of;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::muscle::thelen2003::Thelen2003;
-use tendon_core::network::{ElementKind, Network};
+use tendon_core::network::Network;
 use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::Error;
@@ -44,6 +46,16 @@ fn stepped() -> Sim {
     sim.set_joint_angle(0, 0.123456789).unwrap();
     sim.step(0.0123456789).unwrap();
     sim
+}
+
+/// Drives the muscle by FES at a distinctive amplitude, 7.654321 mA.
+fn stimulate(sim: &mut Sim) {
+    let s = Stimulation {
+        amplitude: 7.654321,
+        pulse_width: 300.0,
+        frequency: 40.0,
+    };
+    sim.set_stimulation(0, s).unwrap();
 }
 
 /// Byte offsets of every 8-aligned `f64` in `sim` equal to `v` bit for bit.
@@ -98,15 +110,7 @@ fn a_live_simulator_passes_the_full_check() {
     assert_eq!(chain().check_constants(), Ok(()));
     let mut sim = stepped();
     assert_eq!(sim.check_constants(), Ok(()));
-    sim.set_stimulation(
-        0,
-        Stimulation {
-            amplitude: 7.654321,
-            pulse_width: 300.0,
-            frequency: 40.0,
-        },
-    )
-    .unwrap();
+    stimulate(&mut sim);
     sim.step(0.02).unwrap();
     sim.set_activation(0, 0.8).unwrap();
     assert_eq!(sim.check_constants(), Ok(()));
@@ -167,15 +171,7 @@ fn each_number_out_of_its_range_is_named() {
 #[test]
 fn a_drive_out_of_range_is_named() {
     let mut sim = stepped();
-    sim.set_stimulation(
-        0,
-        Stimulation {
-            amplitude: 7.654321,
-            pulse_width: 300.0,
-            frequency: 40.0,
-        },
-    )
-    .unwrap();
+    stimulate(&mut sim);
     named(&sim, 7.654321, -1.0, "muscle drive");
     named(&sim, 7.654321, 1e9, "muscle drive");
 }
@@ -242,35 +238,10 @@ fn a_nan_in_the_path_fails_the_next_step_as_damage() {
     assert!(sim.step(0.01).is_ok());
 }
 
-/// The thesis PDM (its strut makes two triangles the solver keeps oriented), both toes on
-/// extensor joints.
+/// The thesis PDM (its strut makes two triangles the solver keeps oriented) in a
+/// simulator.
 fn pdm() -> Simulator<f64, 8, 8, 2> {
-    let mut net = Network::<f64, 8, 8>::new();
-    for (x, y, held) in [
-        (0.0, -5.0, false),
-        (0.0, 0.0, false),
-        (-0.5, 0.5, false),
-        (0.5, 0.5, false),
-        (-0.5, 4.0, true),
-        (0.5, 4.0, true),
-    ] {
-        net.add_node(x, y, held).unwrap();
-    }
-    let diagonal = std::f64::consts::FRAC_1_SQRT_2;
-    for (a, b, k, kind, slack) in [
-        (0, 1, 300.0, ElementKind::Tendon, 5.0),
-        (1, 2, 900.0, ElementKind::Tendon, diagonal),
-        (1, 3, 900.0, ElementKind::Tendon, diagonal),
-        (2, 3, 5000.0, ElementKind::Strut, 1.0),
-        (2, 4, 300.0, ElementKind::Tendon, 3.5),
-        (3, 5, 300.0, ElementKind::Tendon, 3.5),
-    ] {
-        net.add_element_with_slack_length(a, b, k, kind, Some(slack))
-            .unwrap();
-    }
-    net.set_load(0, 0.0, -100.0).unwrap();
-    let joint = |node| Joint::new(&net, node, [0.0, 1.0], 2.5, Action::Extensor).unwrap();
-    let joints = [joint(4), joint(5)];
+    let (net, joints) = common::pdm();
     Simulator::new(net, &joints, SimulatorSettings::default()).unwrap()
 }
 
