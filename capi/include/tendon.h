@@ -214,7 +214,8 @@ extern "C" {
 // enum outside its variants is undefined behaviour on the Rust side.
 const char *tendon_status_message(int status);
 
-// The message of the last refused call on `sim` (field, value and limit), or "" if none;
+// The message of the last refused call on `sim` (field, value and limit; it stays until
+// another call is refused), or "" if none;
 // after a failed init, why it failed. Valid until the next call on `sim`. NULL if `sim`
 // is NULL, misaligned or storage no init was called on. A message a stray write changed
 // since it was written (it is sealed with a checksum) reads "(the message was

@@ -423,7 +423,7 @@ fn calls_on(buf: &mut Buffer) -> ([(&'static str, tendon_status); 6], f64) {
     (statuses, f)
 }
 
-/// A NaN written over any number of a live simulator, one at a time: every call goes on to
+/// A NaN (and an infinity) written over any number of a live simulator, one at a time: every call goes on to
 /// `TENDON_OK` or `TENDON_STORAGE_DAMAGED`, never to the failure the NaN would lead to (no
 /// equilibrium, a time or an angle out of range, a saved state refused); where a call fails
 /// on it, or the full check runs, the damage is what is reported. Where neither a call nor
@@ -433,11 +433,13 @@ fn calls_on(buf: &mut Buffer) -> ([(&'static str, tendon_status); 6], f64) {
 #[test]
 fn a_stray_nan_is_damage_never_another_failure() {
     let width = std::mem::size_of::<R>();
-    let nan = R::NAN.to_le_bytes();
-    for model in [
-        tendon_model::TENDON_MODEL_THESIS_PDM,
-        tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS,
+    for (model, bad) in [
+        (tendon_model::TENDON_MODEL_THESIS_PDM, R::NAN),
+        (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS, R::NAN),
+        (tendon_model::TENDON_MODEL_THESIS_PDM, R::INFINITY),
+        (tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS, R::INFINITY),
     ] {
+        let nan = bad.to_le_bytes();
         let pristine = live(model);
         let (reference, force) = calls_on(&mut pristine.clone());
         assert!(reference.iter().all(|(_, st)| *st == TENDON_OK));
@@ -473,7 +475,7 @@ fn a_stray_nan_is_damage_never_another_failure() {
                 other => panic!("{model:?}: offset {at}: check gave {other:?}"),
             }
         }
-        eprintln!("{model:?}: a NaN found at {found} offsets, harmless at {harmless}");
+        eprintln!("{model:?}: {bad} found at {found} offsets, harmless at {harmless}");
         assert!(found > 100, "{model:?}: {found}");
     }
 }

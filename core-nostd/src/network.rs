@@ -188,6 +188,30 @@ impl Triangle {
     }
 }
 
+/// A fiber motion's step and anchor length are positive and finite.
+fn check_fiber_motion<T: Real>(m: &FiberMotion<T>) -> Result<(), Error> {
+    if let FiberMotion::Implicit {
+        anchor_length,
+        step: dt,
+    } = *m
+    {
+        for (field, v) in [
+            ("fiber step (s)", dt),
+            ("fiber anchor length", anchor_length),
+        ] {
+            if !v.is_finite() || !(v > T::ZERO) {
+                return Err(Error::OutOfRange {
+                    field,
+                    value: v.to_f64(),
+                    min: f64::MIN_POSITIVE,
+                    max: f64::MAX,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 fn check_activation<T: Real>(a: T) -> Result<(), Error> {
     if !a.is_finite() || a < T::ZERO || a > T::ONE {
         return Err(Error::OutOfRange {
@@ -529,6 +553,12 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         (&mut self.node_count, &mut self.element_count)
     }
 
+    /// The nodes and triangles, for tests that overwrite them as a stray write would.
+    #[cfg(test)]
+    pub(crate) fn nodes_and_triangles_mut(&mut self) -> (&mut [Node<T>], &mut [Triangle]) {
+        (&mut self.nodes[..], &mut self.triangles[..])
+    }
+
     /// The field of the first of the network's changing numbers (node positions, muscle
     /// activations and fiber motions) that no valid use leaves as it is — a position not
     /// finite, an activation outside 0…1 — or `None`. Its constants are `Simulator::check_constants`'
@@ -541,6 +571,13 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         {
             return Some("network node positions");
         }
+        self.muscle_number_damage()
+    }
+
+    /// The muscles' part of [`Network::number_damage`]: each activation within 0…1, each
+    /// fiber motion's step and anchor positive and finite. What a step reads first (the
+    /// sub-step count from the motion) and a simulator with muscles checks every call.
+    pub fn muscle_number_damage(&self) -> Option<&'static str> {
         for e in self.elements() {
             if let Law::Thelen2003Muscle {
                 activation, motion, ..
@@ -549,14 +586,8 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 if check_activation(activation).is_err() {
                     return Some("network muscle activation");
                 }
-                if let FiberMotion::Implicit {
-                    anchor_length,
-                    step,
-                } = motion
-                {
-                    if !anchor_length.is_finite() || !step.is_finite() {
-                        return Some("network muscle fiber motion");
-                    }
+                if check_fiber_motion(&motion).is_err() {
+                    return Some("network muscle fiber motion");
                 }
             }
         }
@@ -738,25 +769,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
                 limit: self.element_count,
             });
         }
-        if let FiberMotion::Implicit {
-            anchor_length,
-            step: dt,
-        } = m
-        {
-            for (field, v) in [
-                ("fiber step (s)", dt),
-                ("fiber anchor length", anchor_length),
-            ] {
-                if !v.is_finite() || !(v > T::ZERO) {
-                    return Err(Error::OutOfRange {
-                        field,
-                        value: v.to_f64(),
-                        min: f64::MIN_POSITIVE,
-                        max: f64::MAX,
-                    });
-                }
-            }
-        }
+        check_fiber_motion(&m)?;
         match &mut self.element_slot(element)?.law {
             Law::Thelen2003Muscle { motion, .. } => {
                 *motion = m;

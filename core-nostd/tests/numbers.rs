@@ -164,6 +164,13 @@ fn each_number_out_of_its_range_is_named() {
     );
     let toe = out.solution.positions.node(2)[0];
     named(&sim, toe, f64::NAN, "network node positions");
+    // Finite, but far beyond where a joint or an endpoint can move a held node.
+    named(
+        &sim,
+        toe,
+        1e6,
+        "network node positions (a held node beyond its reach)",
+    );
     let junction = out.solution.positions.node(1)[0];
     named(&sim, junction, f64::NAN, "predictor path");
 }
@@ -332,4 +339,32 @@ fn an_impossible_count_of_solves_is_named() {
         );
     }
     assert_eq!(sim.check_output_numbers(), Ok(()));
+}
+
+/// Every setting and a muscle's initial drive are constants of the model: a changed one
+/// (found by a distinctive value) is found by the full check.
+#[test]
+fn every_setting_and_the_initial_drive_are_constants() {
+    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    let origin = net.add_node(0.0, 0.0, true).unwrap();
+    let junction = net.add_node(0.081, 0.0, false).unwrap();
+    let toe = net.add_node(0.224 + 0.081 * 1.05, 0.0, true).unwrap();
+    net.add_muscle(origin, junction, m, 0.3217, false).unwrap();
+    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
+    let mut settings = SimulatorSettings {
+        fiber_dynamics: FiberDynamics::ForceVelocity,
+        ..SimulatorSettings::default()
+    };
+    settings.fiber_substeps.max_activation_change = 0.0314159;
+    settings.fiber_substeps.max_posture_change = 0.0271828;
+    settings.fiber_substeps.max_force_error = 0.00161803;
+    let mut sim = Sim::new(net, &[], settings).unwrap();
+    sim.set_excitation(0, 0.9).unwrap();
+    sim.step(0.01).unwrap();
+    for v in [0.0314159, 0.0271828, 0.00161803] {
+        named(&sim, v, v * 1.5, "a model constant");
+    }
+    // The activation the network was built with (the current one has moved on).
+    named(&sim, 0.3217, 0.5, "a model constant");
 }

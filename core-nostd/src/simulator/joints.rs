@@ -12,6 +12,9 @@ use crate::real::Real;
 pub(super) struct Joints<T, const J: usize> {
     pub(super) slots: [Joint<T>; J],
     pub(super) count: usize,
+    /// `!count`: a count overwritten with another one within the slots disagrees with it
+    /// (one compare per call, where the count alone would pass).
+    pub(super) count_check: usize,
 }
 
 impl<T: Real, const J: usize> Joints<T, J> {
@@ -27,6 +30,7 @@ impl<T: Real, const J: usize> Joints<T, J> {
         let mut joints = Joints {
             slots: [unused; J],
             count: 0,
+            count_check: !0,
         };
         for j in options.iter().flatten() {
             if let Some(slot) = joints.slots.get_mut(joints.count) {
@@ -34,6 +38,7 @@ impl<T: Real, const J: usize> Joints<T, J> {
                 joints.count += 1;
             }
         }
+        joints.count_check = !joints.count;
         joints
     }
 
@@ -47,9 +52,10 @@ impl<T: Real, const J: usize> Joints<T, J> {
         self.held().get(index)
     }
 
-    /// The count is possible (at most `J`): `false` means the memory was overwritten.
+    /// The count is possible (at most `J`) and agrees with its copy: `false` means the
+    /// memory was overwritten.
     pub(super) fn is_sound(&self) -> bool {
-        self.count <= J
+        self.count <= J && self.count_check == !self.count
     }
 }
 

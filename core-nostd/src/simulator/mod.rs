@@ -1205,6 +1205,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !self.path.is_sound() {
             return damaged("predictor path");
         }
+        if self.has_muscles {
+            if let Some(field) = self.network.muscle_number_damage() {
+                return damaged(field);
+            }
+            self.check_fiber_history(self.network.elements().len())?;
+        }
         Ok(())
     }
 
@@ -1468,6 +1474,50 @@ mod tests {
         Ok(())
     }
 
+    /// The constants the full check holds beside the elements' laws: a strut triangle's
+    /// corners and orientation (in either copy of the network), a free node's drawn
+    /// coordinates; a valid other value in any of them is found.
+    #[test]
+    fn a_changed_triangle_or_drawn_free_node_is_found_by_the_full_check() -> Result<(), Error> {
+        let mut net = Network::<f64, 4, 4>::new();
+        let a = net.add_node(0.0, 0.0, true)?;
+        let b = net.add_node(1.0, 0.0, true)?;
+        let c = net.add_node(0.5, 1.0, false)?;
+        net.add_element(a, c, 10.0, ElementKind::Tendon)?;
+        net.add_element(b, c, 10.0, ElementKind::Tendon)?;
+        net.add_element(a, b, 100.0, ElementKind::Strut)?;
+        let sim = Simulator::<f64, 4, 4, 2>::new(net, &[], SimulatorSettings::default())?;
+        assert_eq!(sim.check_constants(), Ok(()));
+        let found = |f: &dyn Fn(&mut Simulator<f64, 4, 4, 2>)| {
+            let mut s = sim;
+            f(&mut s);
+            matches!(s.check_constants(), Err(Error::Damaged { .. }))
+        };
+        for initial in [false, true] {
+            assert!(found(&|s| {
+                let n = if initial {
+                    &mut s.initial
+                } else {
+                    &mut s.network
+                };
+                let t = &mut n.nodes_and_triangles_mut().1[0];
+                (t.p, t.q) = (t.q, t.p);
+            }));
+            assert!(found(&|s| {
+                let n = if initial {
+                    &mut s.initial
+                } else {
+                    &mut s.network
+                };
+                let t = &mut n.nodes_and_triangles_mut().1[0];
+                t.counter_clockwise = !t.counter_clockwise;
+            }));
+        }
+        assert!(found(&|s| s.network.nodes_and_triangles_mut().0[2].x = 0.6));
+        assert!(found(&|s| s.network.nodes_and_triangles_mut().0[2].y = 1.1));
+        Ok(())
+    }
+
     #[test]
     fn a_built_simulator_is_sound_and_each_impossible_count_or_index_is_named() -> Result<(), Error>
     {
@@ -1519,6 +1569,7 @@ mod tests {
             damaged(&|s| {
                 s.joints.slots[1] = joint(3);
                 s.joints.count = 2;
+                s.joints.count_check = !2;
             }),
             Some("joint nodes")
         );
@@ -1526,10 +1577,16 @@ mod tests {
             damaged(&|s| {
                 s.joints.slots[1] = joint(2);
                 s.joints.count = 2;
+                s.joints.count_check = !2;
             }),
             None
         );
         assert_eq!(damaged(&|s| s.joints.count = 3), Some("joint count"));
+        // Within the slots too: the count disagrees with its copy.
+        assert_eq!(
+            damaged(&|s| s.joints.count = (s.joints.count + 1) % 2),
+            Some("joint count")
+        );
         for (n, field) in [
             (0, Some("solver iteration limit")),
             (10_000, None),

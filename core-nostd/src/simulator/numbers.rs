@@ -4,7 +4,7 @@
 //! as the failure it leads to — a NaN time as a step refused for time, a NaN position as no
 //! equilibrium — or as a wrong output.
 
-use super::{fiber_step, Drive, Simulator, MAX_JOINT_ANGLE, MAX_TIME};
+use super::{fiber_step, Drive, Simulator, MAX_DT, MAX_JOINT_ANGLE, MAX_TIME};
 use crate::equilibrium::Settings;
 use crate::error::Error;
 use crate::real::Real;
@@ -26,7 +26,8 @@ fn finite_nodes<T: Real>(nodes: &[[T; 2]]) -> bool {
 
 impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
     /// Every number of the state finite and within its range: the network's positions and
-    /// activations, the joint angles (at most [`MAX_JOINT_ANGLE`]), the muscles' drives
+    /// activations, the held nodes within their reach, the joint angles (at most
+    /// [`MAX_JOINT_ANGLE`]), the muscles' drives
     /// (as their setters accept them), the fibers' history, the predictor's equilibria, and
     /// the current outputs (time within 0…[`MAX_TIME`], iterations within the solver's
     /// limit, activation and excitation within 0…1). `Err(Error::Damaged)` names the first
@@ -50,17 +51,25 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !self.drive.iter().all(sound) {
             return damaged("muscle drive (excitation or stimulation)");
         }
-        if !finite(&self.fiber_state) || !finite(&self.fiber_before) {
-            return damaged("fiber length history");
-        }
-        // A step's length (positive), AT_REST (0) or NO_HISTORY.
-        let dt = self.fiber_dt;
-        let (at_rest, none) = (
-            T::from_f64(fiber_step::AT_REST),
-            T::from_f64(fiber_step::NO_HISTORY),
-        );
-        if !(dt.is_finite() && (dt >= at_rest || dt == none)) {
-            return damaged("fiber step history");
+        self.check_fiber_history(self.fiber_state.len())?;
+        let reach = super::reach(&self.initial);
+        for (i, (n, drawn)) in self
+            .network
+            .nodes()
+            .iter()
+            .zip(self.initial.nodes())
+            .enumerate()
+        {
+            // A held node moves at most the reach from where it is drawn, a joint's node its
+            // joint's travel more (half a turn along its moment arm).
+            let travel = self.joints.held().iter().filter(|j| j.node == i);
+            let travel = travel.fold(T::ZERO, |t, j| {
+                t + T::from_f64(MAX_JOINT_ANGLE) * j.moment_arm.abs()
+            });
+            let limit = reach + travel;
+            if n.fixed && !((n.x - drawn.x).abs() <= limit && (n.y - drawn.y).abs() <= limit) {
+                return damaged("network node positions (a held node beyond its reach)");
+            }
         }
         for k in 0..self.path.len() {
             if let Some((s, x)) = self.path.point(k) {
@@ -70,6 +79,28 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
         }
         self.check_output_numbers()
+    }
+
+    /// The fibers' history of the first `elements` elements: every length finite, the last
+    /// step a step's length within [`MAX_DT`], [`fiber_step::AT_REST`] (0) or
+    /// [`fiber_step::NO_HISTORY`] — what a load accepts. A step reads it and its fallbacks
+    /// would hide a NaN there (a backward-Euler step instead of BDF2, the answer changed
+    /// within the tolerance), so every call checks it in a model with muscles.
+    pub(super) fn check_fiber_history(&self, elements: usize) -> Result<(), Error> {
+        let damaged = |field| Err(Error::Damaged { field });
+        let lengths = |f: &[T; E]| finite(f.get(..elements).unwrap_or(f));
+        if !lengths(&self.fiber_state) || !lengths(&self.fiber_before) {
+            return damaged("fiber length history");
+        }
+        let dt = self.fiber_dt;
+        let (at_rest, none) = (
+            T::from_f64(fiber_step::AT_REST),
+            T::from_f64(fiber_step::NO_HISTORY),
+        );
+        if !(dt == none || (dt >= at_rest && dt <= T::from_f64(MAX_DT))) {
+            return damaged("fiber step history");
+        }
+        Ok(())
     }
 
     /// The current outputs' part of [`Simulator::check_numbers`]: the time within

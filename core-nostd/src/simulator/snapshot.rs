@@ -389,8 +389,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
 
     /// 64-bit FNV-1a of the model as built and simulated: every node's drawn position, load
     /// and whether it is held, every element's ends, slack length and law with its
-    /// constants, every joint, and the settings (not the activation or fiber state, which a
-    /// saved state carries): a state steps on bit for bit only where all of these are the
+    /// constants (and a muscle's initial drive), every joint, and every setting (not the
+    /// current activation or fiber state, which a saved state carries): a state steps on bit for bit only where all of these are the
     /// same.
     fn fingerprint(&self) -> u64 {
         let mut h = self.network_fingerprint();
@@ -423,6 +423,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             h.number(x);
         }
         h.byte(s.fiber_dynamics as u8);
+        let sub = &s.fiber_substeps;
+        h.word(u64::from(sub.max_count));
+        for x in [
+            sub.max_activation_change,
+            sub.max_posture_change,
+            sub.max_force_error,
+        ] {
+            h.number(x);
+        }
         h.0
     }
 
@@ -440,6 +449,22 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         for e in self.initial.elements() {
             element_constants(e, &mut h);
+            // The network as built keeps its muscles' initial drive: a constant there,
+            // which a reset starts from.
+            if let Law::Thelen2003Muscle {
+                activation, motion, ..
+            } = e.law
+            {
+                h.number(activation);
+                if let FiberMotion::Implicit {
+                    anchor_length,
+                    step,
+                } = motion
+                {
+                    h.number(anchor_length);
+                    h.number(step);
+                }
+            }
         }
         h
     }
@@ -452,6 +477,20 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut h = Fnv(self.fingerprint());
         for n in self.network.nodes() {
             h.byte(u8::from(n.fixed));
+            // A free node's coordinates are where it is drawn, what a solve may start from;
+            // a held node's move with the posture ([`Simulator::check_numbers`]).
+            if !n.fixed {
+                h.number(n.x);
+                h.number(n.y);
+            }
+        }
+        for net in [&self.initial, &self.network] {
+            for t in net.triangles() {
+                for corner in [t.p, t.q, t.r] {
+                    h.word(u64::from(corner));
+                }
+                h.byte(u8::from(t.counter_clockwise));
+            }
         }
         for l in self.network.loads() {
             h.number(l[0]);
