@@ -1036,6 +1036,9 @@ mod tests {
                 motion(0.08, f64::INFINITY),
                 Some("network muscle fiber motion"),
             ),
+            (0.5, motion(-1.0, 0.01), Some("network muscle fiber motion")),
+            (0.5, motion(0.08, 0.0), Some("network muscle fiber motion")),
+            (0.5, motion(0.0, 0.01), Some("network muscle fiber motion")),
         ] {
             let mut n = net;
             n.restore_muscle_drive(3, (activation, fiber));

@@ -368,3 +368,37 @@ fn every_setting_and_the_initial_drive_are_constants() {
     // The activation the network was built with (the current one has moved on).
     named(&sim, 0.3217, 0.5, "a model constant");
 }
+
+/// A held node may move as far as the reach (ten drawn extents) from where it is drawn, a
+/// joint's node its joint's half turn along the moment arm more; the full check names a
+/// held node beyond that, along either axis.
+#[test]
+fn a_held_node_beyond_its_reach_is_named() {
+    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
+    let mut net = Network::<f64, 4, 4>::new();
+    // Drawn off both axes, so that a sum for a difference would show.
+    let origin = net.add_node(0.1, 0.2, true).unwrap();
+    let junction = net.add_node(0.181, 0.2, false).unwrap();
+    let toe = net.add_node(0.41, 0.2, true).unwrap();
+    net.add_muscle(origin, junction, m, 0.3, false).unwrap();
+    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
+    // A moment arm of 1 m: half a turn moves the toe π m, beyond the reach of 3.1 m.
+    let joint = Joint::new(&net, toe, [1.0, 0.0], 1.0, Action::Extensor).unwrap();
+    let mut sim = Sim::new(net, &[joint], SimulatorSettings::default()).unwrap();
+    let reach = 10.0 * 0.31;
+    sim.set_joint_angle(0, std::f64::consts::PI).unwrap();
+    assert_eq!(sim.check_constants(), Ok(()));
+    let beyond = "network node positions (a held node beyond its reach)";
+    for (drawn, moved) in [(0.1, 0.95), (0.2, 0.95), (0.1, -0.95), (0.2, -0.95)] {
+        let fields = fields_found(&sim, drawn, drawn + moved * reach);
+        assert!(
+            !fields.contains(&Some(beyond)),
+            "{drawn} {moved}: {fields:?}"
+        );
+        let fields = fields_found(&sim, drawn, drawn + moved / 0.95 * 1.05 * reach);
+        assert!(
+            fields.contains(&Some(beyond)),
+            "{drawn} {moved}: {fields:?}"
+        );
+    }
+}

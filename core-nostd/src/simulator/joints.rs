@@ -30,7 +30,7 @@ impl<T: Real, const J: usize> Joints<T, J> {
         let mut joints = Joints {
             slots: [unused; J],
             count: 0,
-            count_check: !0,
+            count_check: 0, // (set below, once the count is known)
         };
         for j in options.iter().flatten() {
             if let Some(slot) = joints.slots.get_mut(joints.count) {
