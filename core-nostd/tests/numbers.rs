@@ -382,13 +382,26 @@ fn a_held_node_beyond_its_reach_is_named() {
     let toe = net.add_node(0.41, 0.2, true).unwrap();
     net.add_muscle(origin, junction, m, 0.3, false).unwrap();
     net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
-    // A moment arm of 1 m: half a turn moves the toe π m, beyond the reach of 3.1 m.
-    let joint = Joint::new(&net, toe, [1.0, 0.0], 1.0, Action::Extensor).unwrap();
+    // A moment arm of 1.2 m: half a turn moves the toe 1.2π m, beyond the reach of 3.1 m.
+    let arm = 1.2;
+    let joint = Joint::new(&net, toe, [1.0, 0.0], arm, Action::Extensor).unwrap();
     let mut sim = Sim::new(net, &[joint], SimulatorSettings::default()).unwrap();
     let reach = 10.0 * 0.31;
     sim.set_joint_angle(0, std::f64::consts::PI).unwrap();
     assert_eq!(sim.check_constants(), Ok(()));
     let beyond = "network node positions (a held node beyond its reach)";
+    // The toe itself, where its joint placed it, about its limit: the reach and its
+    // joint's travel.
+    let at = 0.41 + std::f64::consts::PI * arm;
+    let limit = reach + std::f64::consts::PI * arm;
+    for (factor, beyond_it) in [(0.95, false), (1.05, true)] {
+        let fields = fields_found(&sim, at, 0.41 + factor * limit);
+        assert_eq!(
+            fields.contains(&Some(beyond)),
+            beyond_it,
+            "{factor}: {fields:?}"
+        );
+    }
     for (drawn, moved) in [(0.1, 0.95), (0.2, 0.95), (0.1, -0.95), (0.2, -0.95)] {
         let fields = fields_found(&sim, drawn, drawn + moved * reach);
         assert!(
