@@ -192,22 +192,11 @@ impl Triangle {
 fn check_fiber_motion<T: Real>(m: &FiberMotion<T>) -> Result<(), Error> {
     if let FiberMotion::Implicit {
         anchor_length,
-        step: dt,
+        step,
     } = *m
     {
-        for (field, v) in [
-            ("fiber step (s)", dt),
-            ("fiber anchor length", anchor_length),
-        ] {
-            if !v.is_finite() || !(v > T::ZERO) {
-                return Err(Error::OutOfRange {
-                    field,
-                    value: v.to_f64(),
-                    min: f64::MIN_POSITIVE,
-                    max: f64::MAX,
-                });
-            }
-        }
+        crate::error::positive("fiber step (s)", step)?;
+        crate::error::positive("fiber anchor length", anchor_length)?;
     }
     Ok(())
 }

@@ -17,24 +17,36 @@ use tendon_core::Error;
 
 type Sim = Simulator<f64, 4, 4, 2>;
 
-/// ECRL-like fibers from a held origin to a free junction, a Thelen tendon from there to a
-/// toe a joint moves along +x; force–velocity fibers, one solve per step (so that a step's
-/// length is the fibers' last step and the path's spacing).
-fn chain() -> Sim {
+/// ECRL-like fibers from a held origin (drawn at `origin`) to a free junction, a Thelen
+/// tendon from there to a toe 0.31 m along x that a joint of moment arm `arm` moves along
+/// +x; the muscle built at activation `activation`.
+fn chain_at(origin: [f64; 2], arm: f64, activation: f64, settings: SimulatorSettings<f64>) -> Sim {
     let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
     let mut net = Network::<f64, 4, 4>::new();
-    let origin = net.add_node(0.0, 0.0, true).unwrap();
-    let junction = net.add_node(0.081, 0.0, false).unwrap();
-    let toe = net.add_node(0.224 + 0.081 * 1.05, 0.0, true).unwrap();
-    net.add_muscle(origin, junction, m, 0.3, false).unwrap();
+    let [x, y] = origin;
+    let o = net.add_node(x, y, true).unwrap();
+    let junction = net.add_node(x + 0.081, y, false).unwrap();
+    let toe = net.add_node(x + 0.224 + 0.081 * 1.05, y, true).unwrap();
+    net.add_muscle(o, junction, m, activation, false).unwrap();
     net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
-    let joint = Joint::new(&net, toe, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
+    let joint = Joint::new(&net, toe, [1.0, 0.0], arm, Action::Extensor).unwrap();
+    Sim::new(net, &[joint], settings).unwrap()
+}
+
+/// Force–velocity fibers with at most `substeps` solves per step.
+fn force_velocity(substeps: u32) -> SimulatorSettings<f64> {
     let mut settings = SimulatorSettings {
         fiber_dynamics: FiberDynamics::ForceVelocity,
         ..SimulatorSettings::default()
     };
-    settings.fiber_substeps.max_count = 1;
-    Sim::new(net, &[joint], settings).unwrap()
+    settings.fiber_substeps.max_count = substeps;
+    settings
+}
+
+/// [`chain_at`] from the origin, a 1 cm moment arm, one solve per step (so that a step's
+/// length is the fibers' last step and the path's spacing).
+fn chain() -> Sim {
+    chain_at([0.0, 0.0], 0.01, 0.3, force_velocity(1))
 }
 
 /// A simulator after two steps of different lengths, the joint moved before each.
@@ -296,20 +308,7 @@ fn a_nan_in_the_path_of_a_strut_network_fails_the_step_as_damage() {
 /// sub-steps: none, or more than any step may take, is named.
 #[test]
 fn an_impossible_count_of_solves_is_named() {
-    let mut settings = SimulatorSettings {
-        fiber_dynamics: FiberDynamics::ForceVelocity,
-        ..SimulatorSettings::default()
-    };
-    settings.fiber_substeps.max_count = 64;
-    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
-    let mut net = Network::<f64, 4, 4>::new();
-    let origin = net.add_node(0.0, 0.0, true).unwrap();
-    let junction = net.add_node(0.081, 0.0, false).unwrap();
-    let toe = net.add_node(0.224 + 0.081 * 1.05, 0.0, true).unwrap();
-    net.add_muscle(origin, junction, m, 0.01, false).unwrap();
-    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
-    let joint = Joint::new(&net, toe, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
-    let mut sim = Sim::new(net, &[joint], settings).unwrap();
+    let mut sim = chain_at([0.0, 0.0], 0.01, 0.01, force_velocity(64));
     sim.set_excitation(0, 1.0).unwrap();
     sim.set_joint_angle(0, 0.3).unwrap();
     let solves = sim.step(0.05).unwrap().solves;
@@ -345,21 +344,11 @@ fn an_impossible_count_of_solves_is_named() {
 /// (found by a distinctive value) is found by the full check.
 #[test]
 fn every_setting_and_the_initial_drive_are_constants() {
-    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
-    let mut net = Network::<f64, 4, 4>::new();
-    let origin = net.add_node(0.0, 0.0, true).unwrap();
-    let junction = net.add_node(0.081, 0.0, false).unwrap();
-    let toe = net.add_node(0.224 + 0.081 * 1.05, 0.0, true).unwrap();
-    net.add_muscle(origin, junction, m, 0.3217, false).unwrap();
-    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
-    let mut settings = SimulatorSettings {
-        fiber_dynamics: FiberDynamics::ForceVelocity,
-        ..SimulatorSettings::default()
-    };
+    let mut settings = force_velocity(16);
     settings.fiber_substeps.max_activation_change = 0.0314159;
     settings.fiber_substeps.max_posture_change = 0.0271828;
     settings.fiber_substeps.max_force_error = 0.00161803;
-    let mut sim = Sim::new(net, &[], settings).unwrap();
+    let mut sim = chain_at([0.0, 0.0], 0.01, 0.3217, settings);
     sim.set_excitation(0, 0.9).unwrap();
     sim.step(0.01).unwrap();
     for v in [0.0314159, 0.0271828, 0.00161803] {
@@ -374,28 +363,22 @@ fn every_setting_and_the_initial_drive_are_constants() {
 /// held node beyond that, along either axis.
 #[test]
 fn a_held_node_beyond_its_reach_is_named() {
-    let m = Thelen2003::new(304.9, 0.081, 0.224, 0.0).unwrap();
-    let mut net = Network::<f64, 4, 4>::new();
-    // Drawn off both axes, so that a sum for a difference would show.
-    let origin = net.add_node(0.1, 0.2, true).unwrap();
-    let junction = net.add_node(0.181, 0.2, false).unwrap();
-    let toe = net.add_node(0.41, 0.2, true).unwrap();
-    net.add_muscle(origin, junction, m, 0.3, false).unwrap();
-    net.add_thelen_tendon(junction, toe, 304.9, 0.224).unwrap();
-    // A moment arm of 1.2 m: half a turn moves the toe 1.2π m, beyond the reach of 3.1 m.
+    // Drawn off both axes, so that a sum for a difference would show; a moment arm of
+    // 1.2 m: half a turn moves the toe 1.2π m, beyond the reach of about 3.1 m.
     let arm = 1.2;
-    let joint = Joint::new(&net, toe, [1.0, 0.0], arm, Action::Extensor).unwrap();
-    let mut sim = Sim::new(net, &[joint], SimulatorSettings::default()).unwrap();
-    let reach = 10.0 * 0.31;
+    let mut sim = chain_at([0.1, 0.2], arm, 0.3, SimulatorSettings::default());
+    // As `chain_at` draws the toe; the drawn extent is its distance from the origin.
+    let toe = 0.1 + 0.224 + 0.081 * 1.05;
+    let reach = 10.0 * (toe - 0.1);
     sim.set_joint_angle(0, std::f64::consts::PI).unwrap();
     assert_eq!(sim.check_constants(), Ok(()));
     let beyond = "network node positions (a held node beyond its reach)";
     // The toe itself, where its joint placed it, about its limit: the reach and its
     // joint's travel.
-    let at = 0.41 + std::f64::consts::PI * arm;
+    let at = toe + std::f64::consts::PI * arm;
     let limit = reach + std::f64::consts::PI * arm;
     for (factor, beyond_it) in [(0.95, false), (1.05, true)] {
-        let fields = fields_found(&sim, at, 0.41 + factor * limit);
+        let fields = fields_found(&sim, at, toe + factor * limit);
         assert_eq!(
             fields.contains(&Some(beyond)),
             beyond_it,
