@@ -1491,6 +1491,12 @@ unsafe fn find(
                     len -= 1;
                 }
                 shown[..len].copy_from_slice(&text[..len]);
+                // An id whose first bytes are no UTF-8 at all is not quoted as "".
+                if len == 0 && !text.is_empty() {
+                    let placeholder = b"(not UTF-8)";
+                    shown[..placeholder.len()].copy_from_slice(placeholder);
+                    len = placeholder.len();
+                }
                 Err(Refusal::UnknownId(item, shown, len))
             }
         }

@@ -274,3 +274,32 @@ fn ids_beyond_the_storage_are_refused_at_init() {
     );
     let _ = std::fs::remove_file(&path);
 }
+
+/// An id that is not UTF-8 from its first byte is named as such in the message, not as "".
+#[test]
+fn an_id_that_is_not_utf8_is_named_as_such() {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let mut sim = std::ptr::null_mut();
+    let m = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let st = unsafe {
+        tendon_init_builtin(
+            buf.0.as_mut_ptr().cast(),
+            TENDON_STORAGE_SIZE,
+            m,
+            std::ptr::null(),
+            &mut sim,
+        )
+    };
+    assert_eq!(st, TENDON_OK);
+    let mut index = 0;
+    let id = c"\xff\xfe\x80";
+    assert_eq!(
+        unsafe { tendon_find_node(sim, id.as_ptr(), &mut index) },
+        TENDON_UNKNOWN_ID
+    );
+    let message = unsafe { CStr::from_ptr(tendon_last_message(sim)) };
+    assert_eq!(
+        message.to_str().unwrap(),
+        "node id \"(not UTF-8)\" names no node of the model"
+    );
+}
