@@ -315,6 +315,11 @@ fn muscle_without_equilibrium<T: Real, const N: usize, const E: usize>(
         })
 }
 
+/// Whether any of `net`'s elements is a muscle: what `Simulator::has_muscles` caches.
+fn has_muscle_elements<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>) -> bool {
+    net.elements().iter().any(|e| is_muscle(&e.law))
+}
+
 fn is_muscle<T>(law: &Law<T>) -> bool {
     matches!(law, Law::Thelen2003Muscle { .. })
 }
@@ -440,7 +445,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             fiber_dt: T::from_f64(fiber_step::AT_REST),
             path: Path::new(),
             stepped: false,
-            has_muscles: network.elements().iter().any(|e| is_muscle(&e.law)),
+            has_muscles: has_muscle_elements(&network),
             constants: 0,
         };
         sim.constants = sim.constants_checksum();
@@ -1229,7 +1234,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 field: "a model constant (the constants' checksum differs from the one at construction)",
             });
         }
-        if self.has_muscles != self.network.elements().iter().any(|e| is_muscle(&e.law)) {
+        if self.has_muscles != has_muscle_elements(&self.network) {
             return Err(Error::Damaged {
                 field: "muscle flag (differs from the network's elements)",
             });

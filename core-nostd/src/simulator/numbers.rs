@@ -71,12 +71,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 return damaged("network node positions (a held node beyond its reach)");
             }
         }
-        for k in 0..self.path.len() {
-            if let Some((s, x)) = self.path.point(k) {
-                if !s.is_finite() || !finite_nodes(x.nodes()) {
-                    return damaged("predictor path");
-                }
-            }
+        // (Its parameters are `check_integrity`'s, through `Path::is_sound`.)
+        if !self.path.is_finite() {
+            return damaged("predictor path");
         }
         self.check_output_numbers()
     }
