@@ -1374,6 +1374,20 @@ mod tests {
         Simulator::new(net, &[], SimulatorSettings::default())
     }
 
+    /// A network of tendons has no muscle (its steps skip the muscles' bookkeeping); one
+    /// muscle element makes one.
+    #[test]
+    fn the_muscle_flag_follows_the_elements() -> Result<(), Error> {
+        let sim = hanging()?;
+        assert!(!sim.has_muscles && !super::has_muscle_elements(&sim.network));
+        let mut net = sim.network;
+        let m = crate::muscle::thelen2003::Thelen2003::new(300.0, 0.08, 0.2, 0.0)?;
+        let d = net.add_node(1.0, -2.0, true)?;
+        net.add_muscle(2, d, m, 0.5, false)?;
+        assert!(super::has_muscle_elements(&net));
+        Ok(())
+    }
+
     /// A reset rebuilds from the model's constants and takes their checksum again: after a
     /// stray write into one (here a load of the initial network) it refuses, instead of
     /// making the change the model for good.
