@@ -236,6 +236,9 @@ enum tendon_status tendon_default_settings(struct tendon_settings *out);
 // the defaults. The initial state is the model's equilibrium with every joint at 0 and
 // every muscle at its model-file activation (`TENDON_NO_EQUILIBRIUM` if the solver finds
 // none within `max_iterations`, twice: from the drawn state, then by load increments).
+// A successful init writes every one of the storage's `TENDON_STORAGE_SIZE` bytes, its
+// padding as zeros: each byte is then defined and follows from the calls made (a CRC or
+// a `memcmp` of the storage is meaningful, and valgrind finds no byte uninitialised).
 //
 // `*out` is the handle (it points into `storage`) on success, and also on any failure
 // after the storage itself passed its checks (not NULL, large enough, aligned): then
@@ -513,8 +516,9 @@ size_t tendon_state_size(void);
 // simulator of the same model and build restores it, and stepping on from there gives
 // the same outputs, bit for bit, as stepping on from here. Every byte is written, and
 // the bytes are a function of the state alone: the same state (reached by the same calls,
-// or loaded) saves the same bytes, so a CRC of them checks a state. The storage itself
-// is no such image (its padding and spare buffers vary from call to call).
+// or loaded) saves the same bytes, so a CRC of them checks a state. The storage's bytes
+// are all defined too, but follow from the calls made, not from the state alone (its
+// spare output buffer holds the step before's).
 //
 // # Safety
 // `sim` as for every call on a handle; `out` is NULL or writable for `size` bytes;

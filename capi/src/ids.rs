@@ -4,6 +4,7 @@
 //! for C.
 
 use tendon_builtin as builtin;
+use tendon_core::layout::ValueVisitor;
 
 /// Which list of the model an id is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +59,40 @@ pub(crate) struct Pool {
 }
 
 impl Ids {
+    /// The byte ranges of the ids at `at` in the storage that hold their value, in order
+    /// ([`tendon_core::layout::ValueVisitor`]); the rest is padding.
+    pub(crate) fn visit_value_bytes(v: &mut dyn ValueVisitor, at: usize) {
+        use core::mem::{offset_of, size_of};
+        #[cfg(feature = "std")]
+        let pool = offset_of!(Ids, pool);
+        let mut ranges = [
+            (offset_of!(Ids, builtin), size_of::<u32>()),
+            #[cfg(feature = "std")]
+            (pool + offset_of!(Pool, bytes), POOL),
+            #[cfg(feature = "std")]
+            (pool + offset_of!(Pool, at), size_of::<[u16; MOST]>()),
+            #[cfg(feature = "std")]
+            (pool + offset_of!(Pool, counts), size_of::<[usize; 3]>()),
+        ];
+        tendon_core::layout::visit_ranges(v, at, &mut ranges);
+        // Every field is listed above.
+        let _complete = |ids: &Ids| {
+            #[cfg(feature = "std")]
+            let Ids {
+                builtin: _,
+                pool: _,
+            } = ids;
+            #[cfg(not(feature = "std"))]
+            let Ids { builtin: _ } = ids;
+            #[cfg(feature = "std")]
+            let Pool {
+                bytes: _,
+                at: _,
+                counts: _,
+            } = &ids.pool;
+        };
+    }
+
     /// Built-in model `model`'s ids.
     pub(crate) fn builtin(model: u32) -> Ids {
         Ids {

@@ -19,6 +19,7 @@ use core::ffi::c_char;
 use core::fmt::Write as _;
 
 use tendon_core::equilibrium::Settings;
+use tendon_core::layout::ValueVisitor;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::ElementKind;
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
@@ -241,6 +242,97 @@ struct Storage {
     /// [`MAGIC`] again: an overrun from the memory after the storage (or a storage given
     /// shorter than it was) shows here.
     tail: u32,
+}
+
+/// Zeroes the storage's padding: every byte from `p` up to `end` that holds no value —
+/// between the storage's fields, in the simulator ([`Simulator::visit_value_bytes`]) and
+/// the ids, and after the storage up to `end` — so that every byte a C program may read
+/// (a CRC or a `memcmp` of the storage, valgrind) is defined and follows from the calls
+/// made, not from what a copy left there.
+///
+/// # Safety
+/// `p` is aligned and writable for `end ≥ size_of::<Storage>()` bytes and holds a whole
+/// `Storage` whose restricted bytes are valid (just written, or checked by [`with`]); no
+/// reference into it is in use.
+unsafe fn zero_padding(p: *mut Storage, end: usize) {
+    use core::mem::{offset_of, size_of};
+    let mut zero = ZeroGaps {
+        base: p as *mut u8,
+        cursor: 0,
+    };
+    // `repr(C)`: the fields in declaration order.
+    zero.value(offset_of!(Storage, magic), size_of::<u32>());
+    zero.value(offset_of!(Storage, message), size_of::<Message>());
+    Sim::visit_value_bytes(&mut Within {
+        zero: &mut zero,
+        base: offset_of!(Storage, sim),
+    });
+    zero.value(offset_of!(Storage, units), size_of::<Units>());
+    Ids::visit_value_bytes(&mut zero, offset_of!(Storage, ids));
+    zero.value(offset_of!(Storage, shell), size_of::<u64>());
+    zero.value(offset_of!(Storage, tail), size_of::<u32>());
+    zero.value(end, 0);
+    // Every field is listed above.
+    let _complete = |s: &Storage| {
+        let Storage {
+            magic: _,
+            message: _,
+            sim: _,
+            units: _,
+            ids: _,
+            shell: _,
+            tail: _,
+        } = s;
+    };
+    const { assert!(size_of::<Message>() == MESSAGE + size_of::<u32>()) };
+    const { assert!(size_of::<Units>() == size_of::<f64>()) };
+}
+
+/// The visitor that zeroes the bytes between the values it is shown (in increasing order).
+struct ZeroGaps {
+    base: *mut u8,
+    /// The end of the last value.
+    cursor: usize,
+}
+
+impl ValueVisitor for ZeroGaps {
+    fn value(&mut self, offset: usize, len: usize) {
+        if offset > self.cursor {
+            // SAFETY: `[cursor, offset)` lies inside the storage ([`zero_padding`]'s
+            // contract: the walk's offsets are the storage's fields, and `end` is within
+            // the caller's bytes) and holds no value: padding, which any bytes may fill.
+            unsafe { core::ptr::write_bytes(self.base.add(self.cursor), 0, offset - self.cursor) };
+        }
+        self.cursor = self.cursor.max(offset + len);
+    }
+    fn tag(&mut self, offset: usize) -> u8 {
+        // SAFETY: an enum's tag inside the storage, initialised and valid
+        // ([`zero_padding`]'s contract).
+        unsafe { self.base.add(offset).read() }
+    }
+}
+
+/// [`ZeroGaps`] for a value at `base` in the storage.
+struct Within<'z> {
+    zero: &'z mut ZeroGaps,
+    base: usize,
+}
+
+impl ValueVisitor for Within<'_> {
+    fn value(&mut self, offset: usize, len: usize) {
+        self.zero.value(self.base + offset, len);
+    }
+    fn tag(&mut self, offset: usize) -> u8 {
+        self.zero.tag(self.base + offset)
+    }
+}
+
+/// [`zero_padding`] of a live storage after a call that wrote whole values into it.
+fn rezero(s: &mut Storage) {
+    let p: *mut Storage = s;
+    // SAFETY: `p` is the live storage `s` (whose restricted bytes `with` checked and the
+    // call kept valid), exclusively borrowed here and not used beside `p`; its own size.
+    unsafe { zero_padding(p, core::mem::size_of::<Storage>()) };
 }
 
 /// FNV-1a (64-bit) of the units and the model's ids (what the storage keeps beside the
@@ -801,6 +893,9 @@ unsafe fn init(
                 core::ptr::write(p, live);
                 *out = p as *mut tendon_simulator;
             }
+            // SAFETY: `p` holds the whole storage just written and is writable for
+            // `TENDON_STORAGE_SIZE` bytes (checked above); no reference into it exists.
+            unsafe { zero_padding(p, TENDON_STORAGE_SIZE) };
             TENDON_OK
         }
         Err(refusal) => {
@@ -891,6 +986,9 @@ fn built(e: Error) -> Refusal {
 /// the defaults. The initial state is the model's equilibrium with every joint at 0 and
 /// every muscle at its model-file activation (`TENDON_NO_EQUILIBRIUM` if the solver finds
 /// none within `max_iterations`, twice: from the drawn state, then by load increments).
+/// A successful init writes every one of the storage's `TENDON_STORAGE_SIZE` bytes, its
+/// padding as zeros: each byte is then defined and follows from the calls made (a CRC or
+/// a `memcmp` of the storage is meaningful, and valgrind finds no byte uninitialised).
 ///
 /// `*out` is the handle (it points into `storage`) on success, and also on any failure
 /// after the storage itself passed its checks (not NULL, large enough, aligned): then
@@ -1198,7 +1296,14 @@ pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_st
 pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_status {
     // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
     // initialisation before it is dereferenced.
-    unsafe { with(sim, |s| s.sim.reset().map_err(Refusal::from)) }
+    unsafe {
+        with(sim, |s| {
+            s.sim.reset().map_err(Refusal::from)?;
+            // A reset writes a whole new simulator, with whatever padding its copy left.
+            rezero(s);
+            Ok(())
+        })
+    }
 }
 
 /// The full check: every constant of the model — node layout and loads, element ends,
@@ -1680,8 +1785,9 @@ pub extern "C" fn tendon_state_size() -> usize {
 /// simulator of the same model and build restores it, and stepping on from there gives
 /// the same outputs, bit for bit, as stepping on from here. Every byte is written, and
 /// the bytes are a function of the state alone: the same state (reached by the same calls,
-/// or loaded) saves the same bytes, so a CRC of them checks a state. The storage itself
-/// is no such image (its padding and spare buffers vary from call to call).
+/// or loaded) saves the same bytes, so a CRC of them checks a state. The storage's bytes
+/// are all defined too, but follow from the calls made, not from the state alone (its
+/// spare output buffer holds the step before's).
 ///
 /// # Safety
 /// `sim` as for every call on a handle; `out` is NULL or writable for `size` bytes;

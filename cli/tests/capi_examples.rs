@@ -262,6 +262,7 @@ fn c_and_cpp_examples_build_run_clean_and_match_tendon_solve() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+    storage_bytes_are_all_defined(&prefix, &dir);
     versions_are_checked_by_find_package(&prefix, &dir);
     // The installation moved: the programs linked against it find the library by its
     // SONAME on the library path, and the moved pkg-config files name the new place.
@@ -335,4 +336,32 @@ fn versions_are_checked_by_find_package(prefix: &Path, dir: &Path) {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+/// `capi/tests/c/storage_bytes.c` built against the installed shared library and run
+/// under valgrind: every byte of a storage after init and after each call (steps, a
+/// refresh, refused calls, a load, a reset) is defined — memcmp and a CRC-32 over it raise
+/// no error — and two storages filled differently before init stay equal.
+fn storage_bytes_are_all_defined(prefix: &Path, dir: &Path) {
+    let bin = dir.join("storage_bytes");
+    run(Command::new("gcc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .args(pkg(prefix, &["--cflags"]))
+        .arg(root().join("capi/tests/c/storage_bytes.c"))
+        .args(pkg(prefix, &["--libs"]))
+        .arg("-o")
+        .arg(&bin));
+    let out = Command::new("valgrind")
+        .args(["--error-exitcode=97", "-q"])
+        .arg(&bin)
+        .arg(root().join("models/thesis/pdm_anatomical.toml"))
+        .env("LD_LIBRARY_PATH", prefix.join("lib"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "storage_bytes under valgrind: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -237,6 +237,12 @@ fn fill_predicting_held_nodes<T: Real, const N: usize, const E: usize>(
     true
 }
 
+crate::layout::layout!(impl[T: Real, const N: usize] Path<T, N> {
+    points: [(T, DofVector<T, N>); 3],
+    newest: usize,
+    len: usize,
+});
+
 #[cfg(test)]
 mod tests {
     use super::Path;

@@ -106,3 +106,5 @@ impl<T: Copy + Default, const N: usize> DofMatrix<T, N> {
         }
     }
 }
+
+crate::layout::layout!(impl[X: crate::layout::Layout, const N: usize] DofVector<X, N> { v: [[X; 2]; N] });

@@ -109,6 +109,7 @@ pub mod dofs;
 pub mod element;
 pub mod equilibrium;
 pub mod error;
+pub mod layout;
 pub mod linalg;
 pub mod muscle;
 pub mod network;

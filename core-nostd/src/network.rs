@@ -914,6 +914,67 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
     }
 }
 
+mod layout {
+    //! Where a network's fields lie in its memory ([`crate::layout`]).
+    use super::{Element, Law, MuscleLawLayout, Network, Node, Triangle, MUSCLE_LAW_TAG};
+    use crate::layout::{layout, walk_tag, Layout, OneField, ValueVisitor};
+    use crate::real::Real;
+    use core::mem::offset_of;
+
+    layout!(impl[T: Real] Node<T> { x: T, y: T, fixed: bool });
+    layout!(impl[T: Real] Element<T> { from: usize, to: usize, slack_length: T, law: Law<T> });
+    layout!(impl[] Triangle { p: u16, q: u16, r: u16, counter_clockwise: bool });
+    layout!(impl[T: Real, const N: usize, const E: usize] Network<T, N, E> {
+        nodes: [Node<T>; N],
+        node_count: usize,
+        elements: [Element<T>; E],
+        element_count: usize,
+        loads: [[T; 2]; N],
+        free_count: usize,
+        nonlinear_law: bool,
+        strut: bool,
+        triangles: [Triangle; E],
+        triangle_count: usize,
+    });
+
+    impl<T: Real> Layout for Law<T> {
+        fn walk(v: &mut dyn ValueVisitor, at: usize) {
+            // Every variant and field is walked below (tags 0 to 3 in declaration order).
+            let _complete = |law: &Self| match law {
+                Law::Tendon { stiffness: _ }
+                | Law::Strut { stiffness: _ }
+                | Law::Thelen2003Tendon {
+                    max_isometric_force: _,
+                } => {}
+                Law::Thelen2003Muscle {
+                    muscle: _,
+                    activation: _,
+                    with_tendon: _,
+                    motion: _,
+                } => {}
+            };
+            match walk_tag(v, at) {
+                0..=2 => OneField::<T>::walk_field(v, at),
+                MUSCLE_LAW_TAG => {
+                    type M<T> = MuscleLawLayout<T>;
+                    // `repr(C)`: declaration order is memory order.
+                    <crate::muscle::thelen2003::Thelen2003<T>>::walk(
+                        v,
+                        at + offset_of!(M<T>, muscle),
+                    );
+                    T::walk(v, at + offset_of!(M<T>, activation));
+                    bool::walk(v, at + offset_of!(M<T>, with_tendon));
+                    <crate::muscle::thelen2003::FiberMotion<T>>::walk(
+                        v,
+                        at + offset_of!(M<T>, motion),
+                    );
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::{ElementKind, Network, Triangle};

@@ -25,6 +25,7 @@ pub trait Real:
     + SubAssign
     + MulAssign
     + DivAssign
+    + crate::layout::Layout
 {
     /// 0.
     const ZERO: Self;

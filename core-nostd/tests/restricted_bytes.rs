@@ -10,62 +10,15 @@ use core::mem::{offset_of, size_of};
 use tendon_core::bytes::ByteVisitor;
 use tendon_core::equilibrium::Solution;
 use tendon_core::muscle::fes::Stimulation;
-use tendon_core::muscle::thelen2003::{FiberMotion, Thelen2003};
-use tendon_core::network::{Element, ElementKind, Law, Network, Node, Triangle};
+use tendon_core::muscle::thelen2003::FiberMotion;
+use tendon_core::network::{Element, Law, Network, Node, Triangle};
 use tendon_core::posture::{Action, Joint};
 use tendon_core::simulator::{Drive, Outputs};
 use tendon_core::{Error, Real, Simulator, SimulatorSettings};
 
-type Sim<T> = Simulator<T, 12, 12, 4>;
+mod common;
 
-/// The thesis PDM (a strut, its triangles; toes as an extensor and a flexor joint) beside a
-/// fibers-alone muscle pulling a Thelen tendon to a held toe, and a muscle with its own
-/// tendon between two held nodes.
-fn model<T: Real>() -> (Network<T, 12, 12>, [Joint<T>; 3]) {
-    let r = T::from_f64;
-    let mut net = Network::new();
-    for (x, y, held) in [
-        (0.0, -5.0, false),
-        (0.0, 0.0, false),
-        (-0.5, 0.5, false),
-        (0.5, 0.5, false),
-        (-0.5, 4.0, true),
-        (0.5, 4.0, true),
-        (1.0, 0.0, true),
-        (1.08, 0.0, false),
-        (1.29, 0.0, true),
-        (2.0, 0.0, true),
-        (2.29, 0.0, true),
-    ] {
-        net.add_node(r(x), r(y), held).unwrap();
-    }
-    let diagonal = std::f64::consts::FRAC_1_SQRT_2;
-    for (a, b, k, kind, slack) in [
-        (0, 1, 300.0, ElementKind::Tendon, 5.0),
-        (1, 2, 900.0, ElementKind::Tendon, diagonal),
-        (1, 3, 900.0, ElementKind::Tendon, diagonal),
-        (2, 3, 5000.0, ElementKind::Strut, 1.0),
-        (2, 4, 300.0, ElementKind::Tendon, 3.5),
-        (3, 5, 300.0, ElementKind::Tendon, 3.5),
-    ] {
-        net.add_element_with_slack_length(a, b, r(k), kind, Some(r(slack)))
-            .unwrap();
-    }
-    net.set_load(0, r(0.0), r(-100.0)).unwrap();
-    let m = Thelen2003::new(r(300.0), r(0.08), r(0.2), r(0.0)).unwrap();
-    net.add_muscle(6, 7, m, r(0.05), false).unwrap();
-    net.add_thelen_tendon(7, 8, r(300.0), r(0.2)).unwrap();
-    net.add_muscle(9, 10, m, r(0.3), true).unwrap();
-    let joint = |node, along: [f64; 2], arm, action| {
-        Joint::new(&net, node, [r(along[0]), r(along[1])], r(arm), action).unwrap()
-    };
-    let joints = [
-        joint(4, [0.0, 1.0], 2.546_479_089_470_325_4, Action::Extensor),
-        joint(5, [0.0, -1.0], 2.359_705_766_652_152_4, Action::Flexor),
-        joint(8, [1.0, 0.0], 0.01, Action::Extensor),
-    ];
-    (net, joints)
-}
+type Sim<T> = Simulator<T, 12, 12, 4>;
 
 /// Each visited byte: (offset, values, field, the byte in memory).
 struct Read<'a, T>(&'a Sim<T>, Vec<(usize, u8, &'static str, u8)>);
@@ -141,7 +94,7 @@ fn every_restricted_byte_holds_what_the_simulator_says() -> Result<(), Error> {
 
 fn check<T: Real>() -> Result<(), Error> {
     let r = T::from_f64;
-    let (net, joints) = model::<T>();
+    let (net, joints) = common::mixed::<T>();
     let mut sim = Sim::<T>::new(net, &joints, SimulatorSettings::default())?;
     assert_eq!(sim.joint_count(), 3);
     let pulses = Stimulation {

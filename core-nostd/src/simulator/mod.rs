@@ -21,6 +21,7 @@
 //! force from a non-equilibrium ever reaches an output.
 
 mod joints;
+mod layout;
 mod numbers;
 mod restricted;
 mod snapshot;
@@ -50,6 +51,31 @@ pub enum Drive<T> {
     Excitation(T),
     /// FES pulses, turned into an excitation by the simulator's [`FesModel`].
     Stimulation(Stimulation<T>),
+}
+
+impl<T: Real> Drive<T> {
+    /// Becomes `Excitation(u)`: in place when it is one already, so that the bytes its
+    /// variant leaves unused keep what they held (a whole new value would bring the bytes
+    /// of its copy there; `crate::layout`).
+    fn set_excitation(&mut self, u: T) {
+        match self {
+            Drive::Excitation(v) => *v = u,
+            other => *other = Drive::Excitation(u),
+        }
+    }
+
+    /// Becomes `Stimulation(s)`, in place when it is one already (as
+    /// [`Drive::set_excitation`]).
+    fn set_stimulation(&mut self, s: Stimulation<T>) {
+        match self {
+            Drive::Stimulation(v) => {
+                v.amplitude = s.amplitude;
+                v.pulse_width = s.pulse_width;
+                v.frequency = s.frequency;
+            }
+            other => *other = Drive::Stimulation(s),
+        }
+    }
 }
 
 /// How the fibers move between steps (`repr(u8)`, as [`crate::posture::Action`]).
@@ -577,7 +603,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 max: 1.0,
             });
         }
-        self.drive[element] = Drive::Excitation(u);
+        self.drive[element].set_excitation(u);
         Ok(())
     }
 
@@ -586,7 +612,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn set_stimulation(&mut self, element: usize, s: Stimulation<T>) -> Result<(), Error> {
         self.muscle_index(element)?;
         self.settings.fes.excitation(&s)?;
-        self.drive[element] = Drive::Stimulation(s);
+        self.drive[element].set_stimulation(s);
         Ok(())
     }
 

@@ -15,7 +15,6 @@
 
 use crate::continuation::Path;
 use crate::dofs::DofVector;
-use crate::equilibrium::Solution;
 use crate::error::Error;
 use crate::muscle::fes::Stimulation;
 use crate::muscle::fiber_step;
@@ -202,14 +201,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             next.fiber_state[i] = fiber;
             next.fiber_before[i] = before;
             if is_muscle(&next.network.elements()[i].law) {
-                next.drive[i] = if d[0] == T::ONE {
+                // Set in place, as the setters do (`Drive::set_excitation`).
+                if d[0] == T::ONE {
                     let s = Stimulation {
                         amplitude: d[1],
                         pulse_width: d[2],
                         frequency: d[3],
                     };
                     next.settings.fes.excitation(&s)?;
-                    Drive::Stimulation(s)
+                    next.drive[i].set_stimulation(s);
                 } else {
                     if d[1] < T::ZERO || d[1] > T::ONE {
                         return Err(Error::OutOfRange {
@@ -219,8 +219,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                             max: 1.0,
                         });
                     }
-                    Drive::Excitation(d[1])
-                };
+                    next.drive[i].set_excitation(d[1]);
+                }
                 let motion = if m[0] == T::ONE {
                     FiberMotion::Implicit {
                         anchor_length: m[1],
@@ -294,17 +294,19 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             });
         }
         next.fiber_dt = fiber_dt;
-        let mut solution = Solution::empty();
+        // Solved into the outputs in place: a whole new `Solution` written there would bring
+        // the padding bytes of its copy (`crate::layout`).
+        let current = next.current;
+        let solution = &mut next.outputs[current].solution;
         let torque = equilibrium(
             &next.settings,
             next.joints.held(),
             &next.network,
             Some(&positions),
-            &mut solution,
+            solution,
         )?;
         solution.iterations = iterations;
         solution.residual = residual;
-        next.out_mut().solution = solution;
         next.out_mut().joint_torque = torque;
         next.out_mut().solves = 1;
         // A number no valid history leaves (a joint angle beyond half a turn, an output

@@ -1,0 +1,185 @@
+//! Where a simulator's value lies in its memory: the byte ranges its fields hold, in
+//! increasing order. Every other byte is padding — between fields, at a struct's end, and
+//! the bytes an enum's variant does not use — which holds no part of the value and which
+//! the language leaves undefined (a copy may carry any bytes there).
+//!
+//! A shell that keeps the simulator in memory a C program reads (a CRC of the storage, a
+//! `memcmp` of two, valgrind) zeroes the padding with this walk, so that every byte of that
+//! memory is defined and follows from the calls made. The walk lists every field of every
+//! type: each struct's field list is checked complete by the compiler (a destructuring
+//! pattern without `..`), each enum's variants by a `match`, and each variant's field
+//! offsets follow from the `repr(u8)` layout (as in [`crate::bytes`]).
+
+use core::mem::size_of;
+
+/// What a walk over a value's memory does with each part of it that holds the value.
+pub trait ValueVisitor {
+    /// `len` bytes at `offset` from the start of the walked value hold part of it. Calls
+    /// come in increasing `offset` order and never overlap; the bytes between them, and
+    /// after the last, are padding.
+    fn value(&mut self, offset: usize, len: usize);
+    /// The byte at `offset`, an enum's tag, as the memory holds it: the walk goes on into
+    /// the variant it names (the tag is also visited as a value of one byte). A tag no
+    /// variant has (memory the caller did not check first) is walked as a variant without
+    /// fields.
+    fn tag(&mut self, offset: usize) -> u8;
+}
+
+/// A type whose memory the walk knows: every type a [`crate::Simulator`] holds (and the
+/// numbers [`crate::Real`] is, so that generic code walks them).
+pub trait Layout {
+    /// Whether every byte of the type holds its value (a number, an array of them, a
+    /// struct of numbers of one type): the walk then visits it as one range.
+    const DENSE: bool = false;
+    /// Visits the value at `at` (from the start of the walked value).
+    fn walk(v: &mut dyn ValueVisitor, at: usize);
+}
+
+/// A walk over one field: where it lies in its struct, and its type's walk.
+pub(crate) type FieldWalk = (usize, fn(&mut dyn ValueVisitor, usize));
+
+/// Walks `fields` of a struct at `at` in memory order (the compiler reorders a struct's
+/// fields, so declaration order is not memory order).
+pub(crate) fn walk_fields(v: &mut dyn ValueVisitor, at: usize, fields: &mut [FieldWalk]) {
+    sort_by_offset(fields);
+    for (offset, walk) in fields.iter() {
+        walk(v, at + offset);
+    }
+}
+
+/// Visits `ranges` (offset from `at`, length) of a value in memory order, whatever order
+/// they are listed in: for a shell's own structs beside the simulator.
+pub fn visit_ranges(v: &mut dyn ValueVisitor, at: usize, ranges: &mut [(usize, usize)]) {
+    sort_by_offset(ranges);
+    for &(offset, len) in ranges.iter() {
+        v.value(at + offset, len);
+    }
+}
+
+/// Sorts `items` by their offset: an insertion sort, for the handful of fields of a struct
+/// (the core's general sort would add 6 KB to a firmware's flash).
+fn sort_by_offset<X: Copy>(items: &mut [(usize, X)]) {
+    for i in 1..items.len() {
+        let mut j = i;
+        while j > 0 && items[j - 1].0 > items[j].0 {
+            items.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+/// `Layout` for a struct from its fields: `layout!(impl[generics] Type<..> { field: Ty, .. })`.
+/// The destructuring pattern in the never-called closure makes the compiler refuse a list
+/// that misses a field (a missed field's bytes would be taken for padding).
+macro_rules! layout {
+    (impl[$($g:tt)*] $ty:ty { $($field:ident: $fty:ty),* $(,)? }) => {
+        impl<$($g)*> $crate::layout::Layout for $ty {
+            fn walk(v: &mut dyn $crate::layout::ValueVisitor, at: usize) {
+                let _complete = |s: &Self| {
+                    let Self { $($field: _),* } = s;
+                };
+                let mut fields: [$crate::layout::FieldWalk; $crate::layout::layout!(@count $($field)*)] = [$(
+                    (
+                        core::mem::offset_of!(Self, $field),
+                        <$fty as $crate::layout::Layout>::walk,
+                    )
+                ),*];
+                $crate::layout::walk_fields(v, at, &mut fields);
+            }
+        }
+    };
+    (@count) => { 0 };
+    (@count $head:ident $($tail:ident)*) => { 1 + $crate::layout::layout!(@count $($tail)*) };
+}
+pub(crate) use layout;
+
+/// `Layout` for a struct whose fields are all `T`: one range, checked dense (its size is
+/// exactly its fields', so no byte of it is padding).
+macro_rules! dense_layout {
+    (impl[$($g:tt)*] $ty:ty, $t:ty, $count:expr) => {
+        impl<$($g)*> $crate::layout::Layout for $ty {
+            const DENSE: bool = true;
+            fn walk(v: &mut dyn $crate::layout::ValueVisitor, at: usize) {
+                const { assert!(core::mem::size_of::<Self>() == $count * core::mem::size_of::<$t>()) };
+                v.value(at, core::mem::size_of::<Self>());
+            }
+        }
+    };
+}
+pub(crate) use dense_layout;
+
+macro_rules! scalar_layout {
+    ($($t:ty),*) => {$(
+        impl Layout for $t {
+            const DENSE: bool = true;
+            fn walk(v: &mut dyn ValueVisitor, at: usize) {
+                v.value(at, size_of::<Self>());
+            }
+        }
+    )*};
+}
+scalar_layout!(f32, f64, usize, u64, u32, u16, u8, bool);
+
+impl<X: Layout, const K: usize> Layout for [X; K] {
+    const DENSE: bool = X::DENSE;
+    fn walk(v: &mut dyn ValueVisitor, at: usize) {
+        if X::DENSE {
+            if K > 0 {
+                v.value(at, size_of::<Self>());
+            }
+            return;
+        }
+        for i in 0..K {
+            X::walk(v, at + i * size_of::<X>());
+        }
+    }
+}
+
+impl<A: Layout, B: Layout> Layout for (A, B) {
+    fn walk(v: &mut dyn ValueVisitor, at: usize) {
+        let mut fields: [FieldWalk; 2] = [
+            (core::mem::offset_of!(Self, 0), A::walk),
+            (core::mem::offset_of!(Self, 1), B::walk),
+        ];
+        walk_fields(v, at, &mut fields);
+    }
+}
+
+/// A `repr(u8)` enum variant with one field (`repr(C)`: the tag, then the field).
+#[repr(C)]
+#[allow(dead_code)]
+pub(crate) struct OneField<F> {
+    tag: u8,
+    field: F,
+}
+
+/// A `repr(u8)` enum variant with two fields of one type.
+#[repr(C)]
+#[allow(dead_code)]
+pub(crate) struct TwoFields<F> {
+    tag: u8,
+    first: F,
+    second: F,
+}
+
+impl<F: Layout> OneField<F> {
+    /// Walks the variant at `at` (its tag visited already).
+    pub(crate) fn walk_field(v: &mut dyn ValueVisitor, at: usize) {
+        F::walk(v, at + core::mem::offset_of!(Self, field));
+    }
+}
+
+impl<F: Layout> TwoFields<F> {
+    /// Walks the variant at `at` (its tag visited already).
+    pub(crate) fn walk_fields(v: &mut dyn ValueVisitor, at: usize) {
+        F::walk(v, at + core::mem::offset_of!(Self, first));
+        F::walk(v, at + core::mem::offset_of!(Self, second));
+    }
+}
+
+/// Visits an enum's tag at `at` and returns it.
+pub(crate) fn walk_tag(v: &mut dyn ValueVisitor, at: usize) -> u8 {
+    let tag = v.tag(at);
+    v.value(at, 1);
+    tag
+}

@@ -1,0 +1,157 @@
+//! Where a simulator's fields lie in its memory ([`crate::layout`]): the simulator, its
+//! settings, outputs, joints and drives, and the muscle types inside a network's laws (the
+//! network's own, with private fields, are in `network.rs`, `dofs.rs` and
+//! `continuation.rs`).
+
+use super::joints::Joints;
+use super::{Drive, FiberDynamics, Outputs, Simulator, SimulatorSettings, Time};
+use crate::continuation::Path;
+use crate::equilibrium::{Settings, Solution};
+use crate::layout::{dense_layout, layout, walk_tag, Layout, OneField, TwoFields, ValueVisitor};
+use crate::muscle::activation::ActivationDynamics;
+use crate::muscle::fes::{FesModel, Stimulation};
+use crate::muscle::fiber_step::FiberSubsteps;
+use crate::muscle::force_velocity::ForceVelocity;
+use crate::muscle::thelen2003::{FiberMotion, Thelen2003};
+use crate::network::Network;
+use crate::posture::{Action, Joint};
+use crate::real::Real;
+
+impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
+    /// Visits the byte ranges of a simulator's memory that hold its value, in increasing
+    /// order from the simulator's start ([`ValueVisitor`]); every other byte is padding.
+    /// `v.tag` reads the enum tags (a muscle drive's, an element law's, a fiber motion's),
+    /// which decide where the variant's fields lie: memory whose tags
+    /// [`Simulator::check_bytes`] accepts. For a shell that keeps a simulator in memory a
+    /// C program reads, to zero the padding.
+    pub fn visit_value_bytes(v: &mut dyn ValueVisitor) {
+        <Self as Layout>::walk(v, 0);
+    }
+}
+
+layout!(impl[T: Real, const N: usize, const E: usize, const J: usize] Simulator<T, N, E, J> {
+    network: Network<T, N, E>,
+    joints: Joints<T, J>,
+    joint_angle: [T; J],
+    drive: [Drive<T>; E],
+    settings: SimulatorSettings<T>,
+    outputs: [Outputs<T, N, E, J>; 2],
+    current: usize,
+    initial: Network<T, N, E>,
+    fiber_state: [T; E],
+    fiber_before: [T; E],
+    fiber_dt: T,
+    path: Path<T, N>,
+    stepped: bool,
+    has_muscles: bool,
+    constants: u64,
+});
+
+layout!(impl[T: Real, const J: usize] Joints<T, J> {
+    slots: [Joint<T>; J],
+    count: usize,
+    count_check: usize,
+});
+
+layout!(impl[T: Real] Joint<T> {
+    node: usize,
+    neutral: [T; 2],
+    direction: [T; 2],
+    moment_arm: T,
+    action: Action,
+});
+
+layout!(impl[T: Real] SimulatorSettings<T> {
+    solver: Settings<T>,
+    activation: ActivationDynamics<T>,
+    fes: FesModel<T>,
+    fiber_dynamics: FiberDynamics,
+    fiber_substeps: FiberSubsteps<T>,
+});
+
+layout!(impl[T: Real] Settings<T> { max_iterations: usize, relative_tolerance: T });
+
+layout!(impl[T: Real] FiberSubsteps<T> {
+    max_activation_change: T,
+    max_posture_change: T,
+    max_count: u32,
+    max_force_error: T,
+});
+
+layout!(impl[T: Real, const N: usize, const E: usize, const J: usize] Outputs<T, N, E, J> {
+    time: Time<T>,
+    solution: Solution<T, N, E>,
+    joint_torque: [T; J],
+    activation: [T; E],
+    excitation: [T; E],
+    solves: u32,
+});
+
+layout!(impl[T: Real, const N: usize, const E: usize] Solution<T, N, E> {
+    converged: bool,
+    iterations: usize,
+    residual: T,
+    positions: crate::dofs::DofVector<T, N>,
+    force: [T; E],
+    length: [T; E],
+    slack: [bool; E],
+    fiber_length: [T; E],
+    reaction: crate::dofs::DofVector<T, N>,
+    energy: T,
+    inverted: bool,
+});
+
+dense_layout!(impl[T: Real] Time<T>, T, 2);
+dense_layout!(impl[T: Real] ActivationDynamics<T>, T, 3);
+dense_layout!(impl[T: Real] FesModel<T>, T, 3);
+dense_layout!(impl[T: Real] Stimulation<T>, T, 3);
+dense_layout!(impl[T: Real] ForceVelocity<T>, T, 3);
+// Ten numbers and the force–velocity curve's three.
+dense_layout!(impl[T: Real] Thelen2003<T>, T, 13);
+
+/// An enum without fields: its one byte is its tag.
+macro_rules! tag_only {
+    ($($t:ty),*) => {$(
+        impl Layout for $t {
+            const DENSE: bool = true;
+            fn walk(v: &mut dyn ValueVisitor, at: usize) {
+                const { assert!(core::mem::size_of::<$t>() == 1) };
+                v.value(at, 1);
+            }
+        }
+    )*};
+}
+tag_only!(Action, FiberDynamics);
+
+impl<T: Real> Layout for Drive<T> {
+    fn walk(v: &mut dyn ValueVisitor, at: usize) {
+        // Tags 0 and 1 in declaration order; every variant is walked below.
+        let _complete = |d: &Self| match d {
+            Drive::Excitation(_) | Drive::Stimulation(_) => {}
+        };
+        match walk_tag(v, at) {
+            0 => OneField::<T>::walk_field(v, at),
+            1 => OneField::<Stimulation<T>>::walk_field(v, at),
+            _ => {}
+        }
+    }
+}
+
+impl<T: Real> Layout for FiberMotion<T> {
+    fn walk(v: &mut dyn ValueVisitor, at: usize) {
+        // Tags 0 to 2 in declaration order; every variant and field is walked below.
+        let _complete = |m: &Self| match m {
+            FiberMotion::Isometric => {}
+            FiberMotion::Implicit {
+                anchor_length: _,
+                step: _,
+            } => {}
+            FiberMotion::Steady { velocity: _ } => {}
+        };
+        match walk_tag(v, at) {
+            1 => TwoFields::<T>::walk_fields(v, at),
+            2 => OneField::<T>::walk_field(v, at),
+            _ => {}
+        }
+    }
+}
