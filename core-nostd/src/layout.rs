@@ -14,9 +14,9 @@ use core::mem::size_of;
 
 /// What a walk over a value's memory does with each part of it that holds the value.
 pub trait ValueVisitor {
-    /// `len` bytes at `offset` from the start of the walked value hold part of it. Calls
-    /// come in increasing `offset` order and never overlap; the bytes between them, and
-    /// after the last, are padding.
+    /// `len` bytes at `offset` from the start of the walked value hold part of it (`len`
+    /// is 0 for an empty array). Calls come in increasing `offset` order and never
+    /// overlap; the bytes between them, and after the last, are padding.
     fn value(&mut self, offset: usize, len: usize);
     /// The byte at `offset`, an enum's tag, as the memory holds it: the walk goes on into
     /// the variant it names (the tag is also visited as a value of one byte). A tag no
@@ -56,8 +56,9 @@ pub fn visit_ranges(v: &mut dyn ValueVisitor, at: usize, ranges: &mut [(usize, u
     }
 }
 
-/// Sorts `items` by their offset: an insertion sort, for the handful of fields of a struct
-/// (the core's general sort would add 6 KB to a firmware's flash).
+/// Sorts `items` by their offset, stably (items at one offset, zero-sized fields, keep
+/// their order): an insertion sort, for the handful of fields of a struct (the core's
+/// general sort would add 6 KB to a firmware's flash).
 fn sort_by_offset<X: Copy>(items: &mut [(usize, X)]) {
     for i in 1..items.len() {
         let mut j = i;
@@ -124,9 +125,7 @@ impl<X: Layout, const K: usize> Layout for [X; K] {
     const DENSE: bool = X::DENSE;
     fn walk(v: &mut dyn ValueVisitor, at: usize) {
         if X::DENSE {
-            if K > 0 {
-                v.value(at, size_of::<Self>());
-            }
+            v.value(at, size_of::<Self>());
             return;
         }
         for i in 0..K {
@@ -182,4 +181,68 @@ pub(crate) fn walk_tag(v: &mut dyn ValueVisitor, at: usize) -> u8 {
     let tag = v.tag(at);
     v.value(at, 1);
     tag
+}
+
+/// A visitor for the core's unit tests: records the ranges visited, in order, and answers
+/// every tag with `tag` (the core has no `Vec`, and reads no memory).
+#[cfg(test)]
+#[derive(Default)]
+pub(crate) struct Record {
+    pub(crate) tag: u8,
+    got: [(usize, usize); 8],
+    count: usize,
+}
+
+#[cfg(test)]
+impl Record {
+    /// Walks a `X` at offset 0 whose tags read `tag`; returns the ranges visited.
+    pub(crate) fn walk<X: Layout>(tag: u8) -> ([(usize, usize); 8], usize) {
+        let mut r = Record {
+            tag,
+            ..Record::default()
+        };
+        X::walk(&mut r, 0);
+        (r.got, r.count)
+    }
+
+    pub(crate) fn visited(&self) -> &[(usize, usize)] {
+        &self.got[..self.count]
+    }
+}
+
+#[cfg(test)]
+impl ValueVisitor for Record {
+    fn value(&mut self, offset: usize, len: usize) {
+        self.got[self.count] = (offset, len);
+        self.count += 1;
+    }
+    fn tag(&mut self, _offset: usize) -> u8 {
+        self.tag
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_visited_in_memory_order_from_where_the_value_lies() {
+        let mut r = Record::default();
+        visit_ranges(&mut r, 100, &mut [(16, 8), (0, 4), (8, 2)]);
+        assert_eq!(r.visited(), [(100, 4), (108, 2), (116, 8)]);
+    }
+
+    #[test]
+    fn the_sort_keeps_the_order_of_items_at_one_offset() {
+        let mut items = [(8, 'a'), (0, 'b'), (8, 'c'), (0, 'd'), (4, 'e')];
+        sort_by_offset(&mut items);
+        assert_eq!(items, [(0, 'b'), (0, 'd'), (4, 'e'), (8, 'a'), (8, 'c')]);
+    }
+
+    #[test]
+    fn an_empty_array_is_an_empty_range() {
+        let mut r = Record::default();
+        <[f64; 0]>::walk(&mut r, 24);
+        assert_eq!(r.visited(), [(24, 0)]);
+    }
 }

@@ -2,8 +2,9 @@
 //! the memory itself (the only unsafe code here: byte reads of tags and byte writes into
 //! the bytes it calls padding): its ranges come in order without overlap inside the
 //! simulator; every byte `visit_restricted_bytes` names lies in one; and writing any bytes
-//! into all the rest changes nothing — the scribbled simulator passes `check_bytes`, saves
-//! the same state and steps on bit for bit as an untouched copy. A range it missed (a
+//! into all the rest changes nothing — the scribbled simulator prints every field as an
+//! untouched copy does, passes `check_bytes`, saves the same state and steps on bit for
+//! bit as the copy. A range it missed (a
 //! field taken for padding, a variant walked as another) would be scribbled over and show.
 //! In both precisions, with every element law, both muscle drives and every fiber motion.
 
@@ -114,7 +115,7 @@ fn check<T: Real>(dynamics: FiberDynamics, refresh: bool) -> Result<(), Error> {
     let value = ranges(&sim);
     let mut end = 0;
     for &(offset, len) in &value {
-        assert!(len > 0 && offset >= end, "range {offset}+{len} after {end}");
+        assert!(offset >= end, "range {offset}+{len} after {end}");
         end = offset + len;
     }
     assert!(end <= size_of::<Sim<T>>());
@@ -139,6 +140,12 @@ fn check<T: Real>(dynamics: FiberDynamics, refresh: bool) -> Result<(), Error> {
         // initialised (fields, or padding just written).
         Sim::<T>::check_bytes(|i| unsafe { base.add(i).read() })?;
         sim.check_constants()?;
+        // Every field as its type prints it (numbers exactly), reachable by a call or not.
+        assert_eq!(
+            format!("{sim:?}"),
+            format!("{untouched:?}"),
+            "a value changed"
+        );
         sim.snapshot(&mut scribbled_state)?;
         let changed = state.iter().zip(&scribbled_state).position(|(a, b)| a != b);
         assert_eq!(changed, None, "the saved state changed (at that byte)");

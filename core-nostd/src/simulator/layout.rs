@@ -155,3 +155,46 @@ impl<T: Real> Layout for FiberMotion<T> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Each enum's variants where the `repr(u8)` layout puts them: a `repr(C)` struct of the
+    //! tag and the variant's fields (the Rust Reference, "Primitive representation of
+    //! enums with fields"), so a field of `T` after the one-byte tag starts at `T`'s size;
+    //! a tag no variant has is the tag alone.
+    use super::*;
+    use crate::layout::Record;
+
+    fn ranges<X: Layout>(tag: u8) -> [(usize, usize); 8] {
+        let (got, count) = Record::walk::<X>(tag);
+        let mut padded = [(0, 0); 8];
+        padded[..count].copy_from_slice(&got[..count]);
+        padded
+    }
+
+    fn expect(list: &[(usize, usize)]) -> [(usize, usize); 8] {
+        let mut padded = [(0, 0); 8];
+        padded[..list.len()].copy_from_slice(list);
+        padded
+    }
+
+    #[test]
+    fn fiber_motions_are_laid_out_by_their_tag() {
+        assert_eq!(ranges::<FiberMotion<f64>>(0), expect(&[(0, 1)]));
+        assert_eq!(
+            ranges::<FiberMotion<f64>>(1),
+            expect(&[(0, 1), (8, 8), (16, 8)])
+        );
+        assert_eq!(ranges::<FiberMotion<f64>>(2), expect(&[(0, 1), (8, 8)]));
+        assert_eq!(ranges::<FiberMotion<f32>>(2), expect(&[(0, 1), (4, 4)]));
+        assert_eq!(ranges::<FiberMotion<f64>>(3), expect(&[(0, 1)]));
+    }
+
+    #[test]
+    fn drives_are_laid_out_by_their_tag() {
+        assert_eq!(ranges::<Drive<f64>>(0), expect(&[(0, 1), (8, 8)]));
+        assert_eq!(ranges::<Drive<f64>>(1), expect(&[(0, 1), (8, 24)]));
+        assert_eq!(ranges::<Drive<f32>>(1), expect(&[(0, 1), (4, 12)]));
+        assert_eq!(ranges::<Drive<f64>>(2), expect(&[(0, 1)]));
+    }
+}
