@@ -336,8 +336,9 @@ enum tendon_status tendon_step(struct tendon_simulator *sim, double dt);
 // Re-solves the outputs for inputs changed since the last step, without advancing time:
 // the instant response, each muscle keeping its activation and fiber velocity (its
 // force–velocity factor frozen) while its fiber length settles. It depends on the state
-// and the inputs only, not on the last step's size; with unchanged inputs it repeats the
-// last step's outputs. The next `tendon_step` starts from the state the last step left,
+// and the inputs only, not on the last step's size; with unchanged inputs it gives the
+// last step's outputs again, to the solver's tolerance (it solves again). The
+// next `tendon_step` starts from the state the last step left,
 // whether or not a refresh came between. Before the first step it sets the initial state.
 //
 // # Safety

@@ -221,8 +221,10 @@ pub struct tendon_solver_info {
 
 /// The storage holds a live simulator.
 const MAGIC: u32 = 0x7e6d_0a11;
-/// The storage holds only the message of an init that failed.
-const FAILED: u32 = 0x7e6d_fa11;
+/// The storage holds only the message of an init that failed: [`MAGIC`] with every bit
+/// flipped, so that no stray write of fewer than all four bytes turns one into the other
+/// (a live simulator read as a failed init, or a failed init's leftovers as alive).
+const FAILED: u32 = !MAGIC;
 /// Bytes of a message, its NUL included.
 const MESSAGE: usize = 256;
 
@@ -904,12 +906,18 @@ unsafe fn init(
             // reference to the rest (which may hold any bytes) is formed. A live
             // simulator there stays as it was (a refused call changes nothing): only its
             // message becomes the init's reason.
+            // Telling a live simulator from other bytes means reading the magic, which in
+            // memory never written is undefined (valgrind reports that one read; the docs
+            // say to zero such memory first). Elsewhere the message is written whole, so
+            // none of its bytes stays undefined.
             unsafe {
                 let magic = core::ptr::addr_of_mut!((*p).magic);
+                let message = core::ptr::addr_of_mut!((*p).message);
                 if magic.read() != MAGIC {
                     magic.write(FAILED);
+                    message.write(Message::empty());
                 }
-                refusal.write(&mut *core::ptr::addr_of_mut!((*p).message));
+                refusal.write(&mut *message);
                 if !out.is_null() {
                     *out = p as *mut tendon_simulator;
                 }
@@ -1270,8 +1278,9 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
 /// Re-solves the outputs for inputs changed since the last step, without advancing time:
 /// the instant response, each muscle keeping its activation and fiber velocity (its
 /// force–velocity factor frozen) while its fiber length settles. It depends on the state
-/// and the inputs only, not on the last step's size; with unchanged inputs it repeats the
-/// last step's outputs. The next `tendon_step` starts from the state the last step left,
+/// and the inputs only, not on the last step's size; with unchanged inputs it gives the
+/// last step's outputs again, to the solver's tolerance (it solves again). The
+/// next `tendon_step` starts from the state the last step left,
 /// whether or not a refresh came between. Before the first step it sets the initial state.
 ///
 /// # Safety
@@ -1840,7 +1849,11 @@ pub unsafe extern "C" fn tendon_load_state(
         non_null(bytes, "bytes")?;
         // SAFETY: non-null and readable for `size` bytes (the contract above).
         let data = unsafe { core::slice::from_raw_parts(bytes, size) };
-        s.sim.restore(data).map_err(Refusal::BadState)
+        s.sim.restore(data).map_err(Refusal::BadState)?;
+        // A load writes whole values (a fiber motion of another variant among them), with
+        // whatever padding their copies held.
+        rezero(s);
+        Ok(())
     };
     // SAFETY: the contract above; `with` checks `sim` before it is dereferenced.
     unsafe { with(sim, load) }

@@ -304,3 +304,56 @@ fn a_long_path_is_cut_at_its_start_and_a_null_out_is_named() {
     let fresh = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
     assert!(unsafe { tendon_last_message(fresh.0.as_ptr().cast()) }.is_null());
 }
+
+/// The first four bytes tell a live simulator from a failed init's message (and from any
+/// other bytes): the two marks differ in every byte, so no stray write into fewer than all
+/// four turns a live storage into one that reads as a failed init (with a message), or a
+/// failed init's leftovers — a simulator that lived there before — into a live one.
+#[test]
+fn no_stray_byte_turns_a_live_storage_into_a_failed_init_or_back() {
+    let pdm = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let storage: *mut core::ffi::c_void = buf.0.as_mut_ptr().cast();
+    let mut sim = std::ptr::null_mut();
+    let init = |model: u32, sim: &mut *mut tendon_simulator| unsafe {
+        tendon_init_builtin(storage, TENDON_STORAGE_SIZE, model, std::ptr::null(), sim)
+    };
+    assert_eq!(init(pdm, &mut sim), TENDON_OK);
+    let live: [u8; 4] = buf.0[..4].try_into().unwrap();
+    let mut counts = tendon_counts::default();
+    for (i, &was) in live.iter().enumerate() {
+        for v in 0..=255u8 {
+            if v == was {
+                continue;
+            }
+            buf.0[i] = v;
+            assert_eq!(
+                unsafe { tendon_get_counts(sim, &mut counts) },
+                TENDON_NOT_INITIALISED
+            );
+            assert!(
+                unsafe { tendon_last_message(sim) }.is_null(),
+                "byte {i} = {v}: reads as a failed init"
+            );
+        }
+        buf.0[i] = was;
+    }
+    assert_eq!(unsafe { tendon_get_counts(sim, &mut counts) }, TENDON_OK);
+    // The live simulator's first byte overwritten, then an init that fails there: the
+    // failed mark is written over what is no live simulator any more.
+    buf.0[0] ^= 0xff;
+    assert_eq!(init(99, &mut sim), TENDON_UNKNOWN_MODEL);
+    let failed: [u8; 4] = buf.0[..4].try_into().unwrap();
+    assert!((0..4).all(|i| failed[i] != live[i]), "{failed:?} {live:?}");
+    for (i, &was) in failed.iter().enumerate() {
+        for v in 0..=255u8 {
+            buf.0[i] = v;
+            assert_ne!(
+                unsafe { tendon_get_counts(sim, &mut counts) },
+                TENDON_OK,
+                "byte {i} = {v}: the simulator that lived there is back"
+            );
+        }
+        buf.0[i] = was;
+    }
+}

@@ -34,16 +34,37 @@ fn same(pair: &[(Box<Buffer>, *mut tendon_simulator); 2], what: &str) {
     );
 }
 
-/// The same calls on both storages, compared after each.
+/// Fills 64 KB of stack with `byte` (the stack a call's temporaries then start from): a
+/// call that copied stack bytes into the storage would copy different ones for each.
+#[inline(never)]
+fn dirty_stack(byte: u8) {
+    let buf = [byte; 1 << 16];
+    std::hint::black_box(&buf);
+}
+
+/// The same calls on both storages, each on a stack dirtied differently, compared after
+/// each.
 fn calls(pair: &[(Box<Buffer>, *mut tendon_simulator); 2], label: &str) {
     same(pair, &format!("{label}: init"));
     let state = vec![0u8; tendon_state_size()];
     let each = |what: &str, f: &dyn Fn(*mut tendon_simulator)| {
-        for (_, sim) in pair {
+        for (k, (_, sim)) in pair.iter().enumerate() {
+            dirty_stack([0x55, 0xaa][k]);
             f(*sim);
         }
         same(pair, &format!("{label}: {what}"));
     };
+    // A state saved before any step, loaded (its fibers at rest: isometric motions).
+    let initial = vec![0u8; tendon_state_size()];
+    each("a load of the initial state", &|sim| unsafe {
+        let mut written = 0;
+        let p = initial.as_ptr() as *mut u8;
+        assert_eq!(
+            tendon_save_state(sim, p, initial.len(), &mut written),
+            TENDON_OK
+        );
+        assert_eq!(tendon_load_state(sim, p, written), TENDON_OK);
+    });
     let mut counts = tendon_counts::default();
     unsafe { tendon_get_counts(pair[0].1, &mut counts) };
     for k in 0..4 {

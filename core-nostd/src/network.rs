@@ -761,7 +761,7 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         check_fiber_motion(&m)?;
         match &mut self.element_slot(element)?.law {
             Law::Thelen2003Muscle { motion, .. } => {
-                *motion = m;
+                motion.assign(m);
                 Ok(())
             }
             _ => Err(Error::NotAMuscle { element }),
@@ -792,7 +792,8 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
             .get_mut(..self.element_count)
             .and_then(|e| e.get_mut(element))
         {
-            (*activation, *motion) = drive;
+            *activation = drive.0;
+            motion.assign(drive.1);
         }
     }
 

@@ -10,7 +10,6 @@
 
 use core::mem::size_of;
 use tendon_core::bytes::ByteVisitor;
-use tendon_core::layout::ValueVisitor;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::simulator::FiberDynamics;
 use tendon_core::{Error, Real, Simulator, SimulatorSettings};
@@ -18,23 +17,6 @@ use tendon_core::{Error, Real, Simulator, SimulatorSettings};
 mod common;
 
 type Sim<T> = Simulator<T, 12, 12, 4>;
-
-/// The ranges visited, read from the simulator at `base`.
-struct Ranges {
-    base: *const u8,
-    ranges: Vec<(usize, usize)>,
-}
-
-impl ValueVisitor for Ranges {
-    fn value(&mut self, offset: usize, len: usize) {
-        self.ranges.push((offset, len));
-    }
-    fn tag(&mut self, offset: usize) -> u8 {
-        // SAFETY: the walk reads tags inside the simulator (its ranges are asserted inside
-        // it below), each the initialised first byte of an enum.
-        unsafe { self.base.add(offset).read() }
-    }
-}
 
 /// The offsets `visit_restricted_bytes` names.
 struct Restricted(Vec<usize>);
@@ -47,12 +29,7 @@ impl ByteVisitor for Restricted {
 }
 
 fn ranges<T: Real>(sim: &Sim<T>) -> Vec<(usize, usize)> {
-    let mut r = Ranges {
-        base: sim as *const Sim<T> as *const u8,
-        ranges: Vec::new(),
-    };
-    Sim::<T>::visit_value_bytes(&mut r);
-    r.ranges
+    common::value_ranges(sim)
 }
 
 /// Writes `byte` into every byte of `sim` outside its value ranges; returns how many.

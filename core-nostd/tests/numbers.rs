@@ -7,7 +7,6 @@
 
 mod common;
 
-use core::mem::size_of;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::Network;
@@ -70,13 +69,14 @@ fn stimulate(sim: &mut Sim) {
     sim.set_stimulation(0, s).unwrap();
 }
 
-/// Byte offsets of every 8-aligned `f64` in `sim` equal to `v` bit for bit.
+/// Byte offsets of every 8-aligned `f64` of `sim`'s value (not its padding, which may hold
+/// any bytes) equal to `v` bit for bit.
 fn occurrences(sim: &Sim, v: f64) -> Vec<usize> {
     let base = sim as *const Sim as *const u8;
-    (0..size_of::<Sim>() / 8)
-        .map(|k| 8 * k)
+    common::value_words(sim, 8)
+        .into_iter()
         .filter(|&at| {
-            // SAFETY: `at + 8 <= size_of::<Sim>()` and `Sim` is 8-aligned (it holds f64s):
+            // SAFETY: `at` starts an 8-aligned word of the value (`Sim` is 8-aligned):
             // an aligned read of eight bytes inside the value, compared as bits.
             let read = unsafe { base.add(at).cast::<u64>().read() };
             read == v.to_bits()
@@ -161,6 +161,23 @@ fn each_number_out_of_its_range_is_named() {
         named(&sim, v, f64::NAN, "output equilibrium");
     }
     named(&sim, out.joint_torque[0], f64::NAN, "output joint torque");
+    // Finite but impossible: a negative residual, a muscle's fibers without length (in the
+    // outputs, and in the history a step's anchor is made of).
+    named(&sim, out.solution.residual, -1.0, "output residual");
+    for bad in [0.0, -1.0] {
+        named(
+            &sim,
+            out.solution.fiber_length[0],
+            bad,
+            "output fiber length",
+        );
+        named(
+            &sim,
+            out.solution.fiber_length[0],
+            bad,
+            "fiber length history (a muscle's fibers without length)",
+        );
+    }
     named(&sim, out.activation[0], 1.5, "network muscle activation");
     named(
         &sim,
@@ -203,12 +220,14 @@ fn a_load_holds_every_number_to_its_range() {
     let mut saved = vec![0.0; Sim::SAVED_LEN];
     sim.save(&mut saved).unwrap();
     // The layout of `Simulator::save`: the iterations at 5, the joint angles from 9.
-    // The solver's own limit is a possible count.
+    // Twice the solver's own limit is a possible count (a cold solve by load increments
+    // after a direct one), one more is not.
+    let limit = 2 * sim.settings().solver.max_iterations;
     let mut data = saved.clone();
-    data[5] = 10_000.0;
+    data[5] = limit as f64;
     assert_eq!(chain().load(&data), Ok(()));
     for (at, bad, field) in [
-        (5, 10_001.0, "output solver iterations"),
+        (5, limit as f64 + 1.0, "output solver iterations"),
         (9, 4.0, "joint angle"),
     ] {
         let mut data = saved.clone();
@@ -279,8 +298,8 @@ fn a_nan_in_the_path_of_a_strut_network_fails_the_step_as_damage() {
     let y = sim.outputs().solution.positions.node(2)[1];
     let base = &sim as *const Pdm as *const u8;
     let mut outcomes = Vec::new();
-    for at in (0..size_of::<Pdm>() / 8).map(|k| 8 * k) {
-        // SAFETY: an aligned read of an `f64`'s bytes inside the simulator (8-aligned).
+    for at in common::value_words(&sim, 8) {
+        // SAFETY: an aligned read of an `f64`'s bytes inside the simulator's value.
         if unsafe { base.add(at).cast::<u64>().read() } != y.to_bits() {
             continue;
         }
@@ -314,9 +333,9 @@ fn an_impossible_count_of_solves_is_named() {
     let solves = sim.step(0.05).unwrap().solves;
     assert!(solves > 4, "{solves}");
     let base = &sim as *const Sim as *const u8;
-    let at: Vec<usize> = (0..size_of::<Sim>() / 4)
-        .map(|k| 4 * k)
-        // SAFETY: an aligned read of four bytes inside the simulator.
+    let at: Vec<usize> = common::value_words(&sim, 4)
+        .into_iter()
+        // SAFETY: an aligned read of four bytes inside the simulator's value.
         .filter(|&i| unsafe { base.add(i).cast::<u32>().read() } == solves)
         .collect();
     for bad in [0u32, 65] {
@@ -395,6 +414,28 @@ fn a_held_node_beyond_its_reach_is_named() {
         assert!(
             fields.contains(&Some(beyond)),
             "{drawn} {moved}: {fields:?}"
+        );
+    }
+}
+
+/// The output time is checked by every call (`check_integrity`), not only by the full
+/// check: a step advances it, and from a negative one would step on with `Ok`.
+#[test]
+fn every_call_checks_the_time() {
+    let sim = stepped();
+    let time = sim.outputs().time.high;
+    for bad in [-5.0, f64::NAN, 2e9] {
+        let at = occurrences(&sim, time);
+        assert!(!at.is_empty());
+        let found: Vec<_> = at
+            .iter()
+            .map(|&i| overwritten(&sim, i, bad).check_integrity())
+            .collect();
+        assert!(
+            found.contains(&Err(Error::Damaged {
+                field: "output time"
+            })),
+            "{bad}: {found:?}"
         );
     }
 }

@@ -1,6 +1,7 @@
 /* Every byte of a storage is defined and follows from the calls made: two storages filled
  * with different bytes (0x00, 0xff) before init are given the same calls, and after init and
- * after each call they compare equal with memcmp and have the same CRC-32. Run under
+ * after each call (a load of the state saved at init among them) they compare equal with
+ * memcmp and have the same CRC-32. Run under
  * valgrind (cli/tests/capi_examples.rs): a byte left undefined (padding a copy carried into
  * the storage) makes memcmp or the CRC's table lookup an error. Exits 0 when all hold. */
 #include <stdint.h>
@@ -44,6 +45,13 @@ static void run(const char *model) {
     tendon_counts c;
     tendon_get_counts(sim[0], &c);
     same(model, "init");
+    for (int s = 0; s < 2; s++) {
+        /* A state saved before any step (fibers at rest) loaded. */
+        size_t written = 0;
+        tendon_save_state(sim[s], state, sizeof state, &written);
+        tendon_load_state(sim[s], state, written);
+    }
+    same(model, "a load of the initial state");
     for (int k = 0; k < 4; k++) {
         for (int s = 0; s < 2; s++) {
             for (uint32_t j = 0; j < c.joints; j++) tendon_set_joint_angle(sim[s], j, 0.05 * k);

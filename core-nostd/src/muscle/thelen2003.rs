@@ -142,6 +142,47 @@ pub enum FiberMotion<T> {
     },
 }
 
+impl<T: Copy> FiberMotion<T> {
+    /// Becomes `new` writing only what `new` holds: the same variant's fields in place, or
+    /// another variant built where it lies, so that the bytes a smaller variant leaves
+    /// unused keep what they held (a whole value copied there would bring its copy's
+    /// padding: `crate::layout`).
+    pub(crate) fn assign(&mut self, new: Self) {
+        match (self, new) {
+            (
+                FiberMotion::Implicit {
+                    anchor_length,
+                    step,
+                },
+                FiberMotion::Implicit {
+                    anchor_length: a,
+                    step: s,
+                },
+            ) => {
+                *anchor_length = a;
+                *step = s;
+            }
+            (FiberMotion::Steady { velocity }, FiberMotion::Steady { velocity: v }) => {
+                *velocity = v;
+            }
+            (slot, FiberMotion::Isometric) => *slot = FiberMotion::Isometric,
+            (slot, FiberMotion::Steady { velocity }) => *slot = FiberMotion::Steady { velocity },
+            (
+                slot,
+                FiberMotion::Implicit {
+                    anchor_length,
+                    step,
+                },
+            ) => {
+                *slot = FiberMotion::Implicit {
+                    anchor_length,
+                    step,
+                }
+            }
+        }
+    }
+}
+
 /// Tendon curve of Thelen 2003 with its toe region, shared by muscle tendons and by
 /// network tendons with `curve = "thelen2003"`.
 #[derive(Clone, Copy, Debug, PartialEq)]

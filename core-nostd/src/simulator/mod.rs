@@ -1236,6 +1236,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !self.path.is_sound() {
             return damaged("predictor path");
         }
+        self.check_output_time()?;
         if self.has_muscles {
             if let Some(field) = self.network.muscle_number_damage() {
                 return damaged(field);

@@ -5,8 +5,8 @@
 //! equilibrium — or as a wrong output.
 
 use super::{fiber_step, Drive, Simulator, MAX_DT, MAX_JOINT_ANGLE, MAX_TIME};
-use crate::equilibrium::Settings;
 use crate::error::Error;
+use crate::network::Law;
 use crate::real::Real;
 
 /// Every value finite.
@@ -78,6 +78,21 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.check_output_numbers()
     }
 
+    /// The current outputs' time within 0…[`MAX_TIME`]: a step advances it, so every call
+    /// checks it (a negative time would otherwise step on from there with `TENDON_OK`).
+    pub(super) fn check_output_time(&self) -> Result<(), Error> {
+        let t = self.out().time;
+        // In `T`, not through the `f64` seconds (software on the Cortex-M4F); a part that
+        // is not finite makes the sum NaN or infinite.
+        if within(&[t.high + t.low], T::ZERO, T::from_f64(MAX_TIME)) {
+            Ok(())
+        } else {
+            Err(Error::Damaged {
+                field: "output time",
+            })
+        }
+    }
+
     /// The fibers' history of the first `elements` elements: every length finite, the last
     /// step a step's length within [`MAX_DT`], [`fiber_step::AT_REST`] (0) or
     /// [`fiber_step::NO_HISTORY`] — what a load accepts. A step reads it and its fallbacks
@@ -88,6 +103,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let lengths = |f: &[T; E]| finite(f.get(..elements).unwrap_or(f));
         if !lengths(&self.fiber_state) || !lengths(&self.fiber_before) {
             return damaged("fiber length history");
+        }
+        // A muscle's fibers have a length (the anchor of its next step is made of them).
+        let muscles = self.network.elements().iter().zip(&self.fiber_state);
+        if muscles
+            .zip(&self.fiber_before)
+            .filter(|((e, _), _)| matches!(e.law, Law::Thelen2003Muscle { .. }))
+            .any(|((_, &now), &before)| !(now > T::ZERO && before > T::ZERO))
+        {
+            return damaged("fiber length history (a muscle's fibers without length)");
         }
         let dt = self.fiber_dt;
         let (at_rest, none) = (
@@ -101,22 +125,26 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// The current outputs' part of [`Simulator::check_numbers`]: the time within
-    /// 0…[`MAX_TIME`], the iterations within the solver's limit and the solves within the
-    /// sub-steps' (at least 1), every number of the equilibrium and every joint torque
-    /// finite, activation and excitation within 0…1. A getter that hands out the solver's
-    /// counts runs it (one pass over the outputs).
+    /// 0…[`MAX_TIME`], the iterations within twice the simulator's own limit (a network
+    /// with struts solved without a start: directly, then by load increments) and the
+    /// solves within the sub-steps' (at least 1), the residual not negative, every number
+    /// of the equilibrium and every joint torque finite, each muscle's fiber length
+    /// positive, activation and excitation within 0…1. A getter that hands out the
+    /// solver's counts runs it (one pass over the outputs).
     pub fn check_output_numbers(&self) -> Result<(), Error> {
         let damaged = |field| Err(Error::Damaged { field });
         let out = self.out();
-        let t = out.time;
-        let seconds = T::from_f64(t.seconds());
-        // (A part that is not finite makes the sum NaN or infinite.)
-        if !within(&[seconds], T::ZERO, T::from_f64(MAX_TIME)) {
-            return damaged("output time");
-        }
+        self.check_output_time()?;
         let s = &out.solution;
-        if s.iterations > Settings::<T>::MAX_ITERATIONS {
+        if s.iterations > 2 * self.settings.solver.max_iterations {
             return damaged("output solver iterations");
+        }
+        let muscles = self.network.elements().iter().zip(&s.fiber_length);
+        if muscles
+            .filter(|(e, _)| matches!(e.law, Law::Thelen2003Muscle { .. }))
+            .any(|(_, &l)| !(l > T::ZERO))
+        {
+            return damaged("output fiber length");
         }
         if !(1..=fiber_step::MAX_SUBSTEPS).contains(&out.solves) {
             return damaged("output solves");
@@ -128,6 +156,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             && per_element.iter().all(|v| finite(&v[..])))
         {
             return damaged("output equilibrium (a position, force, length or reaction)");
+        }
+        if s.residual < T::ZERO {
+            return damaged("output residual");
         }
         if !finite(&out.joint_torque) {
             return damaged("output joint torque");

@@ -1,9 +1,10 @@
 //! Helpers shared by the integration tests.
 
+use tendon_core::layout::ValueVisitor;
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::{ElementKind, Network};
 use tendon_core::posture::{Action, Joint};
-use tendon_core::Real;
+use tendon_core::{Real, Simulator};
 
 /// Deterministic pseudo-random numbers in [-1, 1) (xorshift), so tests need no crate.
 pub struct Rng(pub u64);
@@ -118,4 +119,47 @@ pub fn mixed<T: Real>() -> (Network<T, 12, 12>, [Joint<T>; 3]) {
         joint(8, [1.0, 0.0], 0.01, Action::Extensor),
     ];
     (net, joints)
+}
+
+/// The byte ranges (offset, length) of `sim`'s memory that hold its value, in order
+/// (`Simulator::visit_value_bytes`, its tags read from `sim`): every other byte is padding,
+/// which holds no value and may hold any bytes.
+#[allow(dead_code)]
+pub fn value_ranges<T: Real, const N: usize, const E: usize, const J: usize>(
+    sim: &Simulator<T, N, E, J>,
+) -> Vec<(usize, usize)> {
+    struct Ranges {
+        base: *const u8,
+        ranges: Vec<(usize, usize)>,
+    }
+    impl ValueVisitor for Ranges {
+        fn value(&mut self, offset: usize, len: usize) {
+            self.ranges.push((offset, len));
+        }
+        fn tag(&mut self, offset: usize) -> u8 {
+            // SAFETY: the walk reads tags inside the simulator, each the initialised first
+            // byte of an enum.
+            unsafe { self.base.add(offset).read() }
+        }
+    }
+    let mut r = Ranges {
+        base: sim as *const Simulator<T, N, E, J> as *const u8,
+        ranges: Vec::new(),
+    };
+    Simulator::<T, N, E, J>::visit_value_bytes(&mut r);
+    r.ranges
+}
+
+/// The offsets of every `width`-aligned word of `sim`'s memory that lies wholly in its value
+/// ([`value_ranges`]): where a number of that width may lie, never in padding.
+#[allow(dead_code)]
+pub fn value_words<T: Real, const N: usize, const E: usize, const J: usize>(
+    sim: &Simulator<T, N, E, J>,
+    width: usize,
+) -> Vec<usize> {
+    let value = value_ranges(sim);
+    (0..core::mem::size_of::<Simulator<T, N, E, J>>() / width)
+        .map(|k| width * k)
+        .filter(|&at| value.iter().any(|&(o, l)| o <= at && at + width <= o + l))
+        .collect()
 }
