@@ -164,7 +164,18 @@ fn each_number_out_of_its_range_is_named() {
     // Finite but impossible: a negative residual, a muscle's fibers without length (in the
     // outputs, and in the history a step's anchor is made of).
     named(&sim, out.solution.residual, -1.0, "output residual");
+    // The fiber length one step back (the history's older length) is the first step's.
+    let mut first = chain();
+    first.set_excitation(0, 0.35).unwrap();
+    first.set_joint_angle(0, 0.05).unwrap();
+    let before = first.step(0.01).unwrap().solution.fiber_length[0];
     for bad in [0.0, -1.0] {
+        named(
+            &sim,
+            before,
+            bad,
+            "fiber length history (a muscle's fibers without length)",
+        );
         named(
             &sim,
             out.solution.fiber_length[0],
@@ -438,4 +449,21 @@ fn every_call_checks_the_time() {
             "{bad}: {found:?}"
         );
     }
+    // The time's low part (where `Time` puts it from its high part) far below zero: the
+    // sum is negative.
+    use tendon_core::simulator::Time;
+    let (high, low) = (
+        core::mem::offset_of!(Time<f64>, high),
+        core::mem::offset_of!(Time<f64>, low),
+    );
+    let found: Vec<_> = occurrences(&sim, time)
+        .iter()
+        .map(|&i| overwritten(&sim, i - high + low, -1.0).check_integrity())
+        .collect();
+    assert!(
+        found.contains(&Err(Error::Damaged {
+            field: "output time"
+        })),
+        "{found:?}"
+    );
 }
