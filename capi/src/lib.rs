@@ -247,8 +247,10 @@ struct Storage {
 }
 
 /// Zeroes the storage's padding: every byte from `p` up to `end` that holds no value —
-/// between the storage's fields, in the simulator ([`Simulator::visit_value_bytes`]) and
-/// the ids, and after the storage up to `end` — so that every byte a C program may read
+/// between the storage's fields, in the simulator (as `walk` lists its values:
+/// [`Simulator::visit_value_bytes`], or [`Simulator::visit_state_value_bytes`] where only
+/// the state was rewritten) and the ids, and after the storage up to `end` — so that
+/// every byte a C program may read
 /// (a CRC or a `memcmp` of the storage, valgrind) is defined and follows from the calls
 /// made, not from what a copy left there.
 ///
@@ -256,7 +258,7 @@ struct Storage {
 /// `p` is aligned and writable for `end ≥ size_of::<Storage>()` bytes and holds a whole
 /// `Storage` whose restricted bytes are valid (just written, or checked by [`with`]); no
 /// reference into it is in use.
-unsafe fn zero_padding(p: *mut Storage, end: usize) {
+unsafe fn zero_padding(p: *mut Storage, end: usize, walk: fn(&mut dyn ValueVisitor)) {
     use core::mem::{offset_of, size_of};
     let mut zero = ZeroGaps {
         base: p as *mut u8,
@@ -265,7 +267,7 @@ unsafe fn zero_padding(p: *mut Storage, end: usize) {
     // `repr(C)`: the fields in declaration order.
     zero.value(offset_of!(Storage, magic), size_of::<u32>());
     zero.value(offset_of!(Storage, message), size_of::<Message>());
-    Sim::visit_value_bytes(&mut Within {
+    walk(&mut Within {
         zero: &mut zero,
         base: offset_of!(Storage, sim),
     });
@@ -329,12 +331,13 @@ impl ValueVisitor for Within<'_> {
     }
 }
 
-/// [`zero_padding`] of a live storage after a call that wrote whole values into it.
-fn rezero(s: &mut Storage) {
+/// [`zero_padding`] of a live storage after a call that wrote whole values into it, over
+/// the values `walk` lists.
+fn rezero(s: &mut Storage, walk: fn(&mut dyn ValueVisitor)) {
     let p: *mut Storage = s;
     // SAFETY: `p` is the live storage `s` (whose restricted bytes `with` checked and the
     // call kept valid), exclusively borrowed here and not used beside `p`; its own size.
-    unsafe { zero_padding(p, core::mem::size_of::<Storage>()) };
+    unsafe { zero_padding(p, core::mem::size_of::<Storage>(), walk) };
 }
 
 /// FNV-1a (64-bit) of the units and the model's ids (what the storage keeps beside the
@@ -897,7 +900,7 @@ unsafe fn init(
             }
             // SAFETY: `p` holds the whole storage just written and is writable for
             // `TENDON_STORAGE_SIZE` bytes (checked above); no reference into it exists.
-            unsafe { zero_padding(p, TENDON_STORAGE_SIZE) };
+            unsafe { zero_padding(p, TENDON_STORAGE_SIZE, Sim::visit_value_bytes) };
             TENDON_OK
         }
         Err(refusal) => {
@@ -1309,7 +1312,7 @@ pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_stat
         with(sim, |s| {
             s.sim.reset().map_err(Refusal::from)?;
             // A reset writes a whole new simulator, with whatever padding its copy left.
-            rezero(s);
+            rezero(s, Sim::visit_value_bytes);
             Ok(())
         })
     }
@@ -1850,9 +1853,9 @@ pub unsafe extern "C" fn tendon_load_state(
         // SAFETY: non-null and readable for `size` bytes (the contract above).
         let data = unsafe { core::slice::from_raw_parts(bytes, size) };
         s.sim.restore(data).map_err(Refusal::BadState)?;
-        // A load writes whole values (a fiber motion of another variant among them), with
-        // whatever padding their copies held.
-        rezero(s);
+        // A load writes whole values into the state (a fiber motion of another variant
+        // among them), with whatever padding their copies held; it leaves the constants.
+        rezero(s, Sim::visit_state_value_bytes);
         Ok(())
     };
     // SAFETY: the contract above; `with` checks `sim` before it is dereferenced.

@@ -35,16 +35,35 @@ pub trait Layout {
     fn walk(v: &mut dyn ValueVisitor, at: usize);
 }
 
-/// A walk over one field: where it lies in its struct, and its type's walk.
-pub(crate) type FieldWalk = (usize, fn(&mut dyn ValueVisitor, usize));
+/// A type's walk ([`Layout::walk`]) as a function pointer.
+pub(crate) type Walk = fn(&mut dyn ValueVisitor, usize);
 
-/// Walks `fields` of a struct at `at` in memory order (the compiler reorders a struct's
-/// fields, so declaration order is not memory order).
-pub(crate) fn walk_fields(v: &mut dyn ValueVisitor, at: usize, fields: &mut [FieldWalk]) {
-    sort_by_offset(fields);
+/// A walk over one field: where it lies in its struct, and its type's walk.
+pub(crate) type FieldWalk = (usize, Walk);
+
+/// Walks `fields` of a struct at `at`, given in memory order ([`sorted`]).
+pub(crate) fn walk_fields(v: &mut dyn ValueVisitor, at: usize, fields: &[FieldWalk]) {
     for (offset, walk) in fields.iter() {
         walk(v, at + offset);
     }
+}
+
+/// `fields` in memory order (the compiler reorders a struct's fields, so declaration order
+/// is not memory order): sorted by offset at compile time (`const { sorted(..) }`), so a
+/// walk sorts nothing. An insertion sort, stable.
+pub(crate) const fn sorted<const K: usize>(mut fields: [FieldWalk; K]) -> [FieldWalk; K] {
+    let mut i = 1;
+    while i < K {
+        let mut j = i;
+        while j > 0 && fields[j - 1].0 > fields[j].0 {
+            let t = fields[j - 1];
+            fields[j - 1] = fields[j];
+            fields[j] = t;
+            j -= 1;
+        }
+        i += 1;
+    }
+    fields
 }
 
 /// Visits `ranges` (offset from `at`, length) of a value in memory order, whatever order
@@ -79,13 +98,16 @@ macro_rules! layout {
                 let _complete = |s: &Self| {
                     let Self { $($field: _),* } = s;
                 };
-                let mut fields: [$crate::layout::FieldWalk; $crate::layout::layout!(@count $($field)*)] = [$(
-                    (
-                        core::mem::offset_of!(Self, $field),
-                        <$fty as $crate::layout::Layout>::walk,
-                    )
-                ),*];
-                $crate::layout::walk_fields(v, at, &mut fields);
+                let fields: [$crate::layout::FieldWalk; $crate::layout::layout!(@count $($field)*)] =
+                    const {
+                        $crate::layout::sorted([$(
+                            (
+                                core::mem::offset_of!(Self, $field),
+                                <$fty as $crate::layout::Layout>::walk as $crate::layout::Walk,
+                            )
+                        ),*])
+                    };
+                $crate::layout::walk_fields(v, at, &fields);
             }
         }
     };
@@ -136,11 +158,13 @@ impl<X: Layout, const K: usize> Layout for [X; K] {
 
 impl<A: Layout, B: Layout> Layout for (A, B) {
     fn walk(v: &mut dyn ValueVisitor, at: usize) {
-        let mut fields: [FieldWalk; 2] = [
-            (core::mem::offset_of!(Self, 0), A::walk),
-            (core::mem::offset_of!(Self, 1), B::walk),
-        ];
-        walk_fields(v, at, &mut fields);
+        let fields: [FieldWalk; 2] = const {
+            sorted([
+                (core::mem::offset_of!(Self, 0), A::walk as Walk),
+                (core::mem::offset_of!(Self, 1), B::walk as Walk),
+            ])
+        };
+        walk_fields(v, at, &fields);
     }
 }
 
@@ -237,6 +261,30 @@ mod tests {
         let mut items = [(8, 'a'), (0, 'b'), (8, 'c'), (0, 'd'), (4, 'e')];
         sort_by_offset(&mut items);
         assert_eq!(items, [(0, 'b'), (0, 'd'), (4, 'e'), (8, 'a'), (8, 'c')]);
+    }
+
+    #[test]
+    fn fields_are_sorted_by_offset_at_compile_time_keeping_the_order_at_one_offset() {
+        fn one(v: &mut dyn ValueVisitor, at: usize) {
+            v.value(at, 1);
+        }
+        fn two(v: &mut dyn ValueVisitor, at: usize) {
+            v.value(at, 2);
+        }
+        fn three(v: &mut dyn ValueVisitor, at: usize) {
+            v.value(at, 3);
+        }
+        let fields: [FieldWalk; 4] = const {
+            sorted([
+                (8, one as Walk),
+                (0, two as Walk),
+                (8, three as Walk),
+                (4, one as Walk),
+            ])
+        };
+        let mut r = Record::default();
+        walk_fields(&mut r, 100, &fields);
+        assert_eq!(r.visited(), [(100, 2), (104, 1), (108, 1), (108, 3)]);
     }
 
     #[test]

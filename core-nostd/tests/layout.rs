@@ -10,6 +10,7 @@
 
 use core::mem::size_of;
 use tendon_core::bytes::ByteVisitor;
+use tendon_core::layout::ValueVisitor;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::simulator::FiberDynamics;
 use tendon_core::{Error, Real, Simulator, SimulatorSettings};
@@ -32,9 +33,29 @@ fn ranges<T: Real>(sim: &Sim<T>) -> Vec<(usize, usize)> {
     common::value_ranges(sim)
 }
 
-/// Writes `byte` into every byte of `sim` outside its value ranges; returns how many.
-fn scribble<T: Real>(sim: &mut Sim<T>, byte: u8) -> usize {
-    let value = ranges(sim);
+/// The ranges `visit_state_value_bytes` visits, read from `sim`.
+fn state_ranges<T: Real>(sim: &Sim<T>) -> Vec<(usize, usize)> {
+    struct Ranges(*const u8, Vec<(usize, usize)>);
+    impl ValueVisitor for Ranges {
+        fn value(&mut self, offset: usize, len: usize) {
+            self.1.push((offset, len));
+        }
+        fn tag(&mut self, offset: usize) -> u8 {
+            // SAFETY: as in `common::value_ranges`.
+            unsafe { self.0.add(offset).read() }
+        }
+    }
+    let mut r = Ranges(sim as *const Sim<T> as *const u8, Vec::new());
+    Sim::<T>::visit_state_value_bytes(&mut r);
+    r.1
+}
+
+/// A walk's ranges (offset, length) of a simulator's value.
+type Walk<T> = fn(&Sim<T>) -> Vec<(usize, usize)>;
+
+/// Writes `byte` into every byte of `sim` outside the ranges `walk` gives; returns how many.
+fn scribble<T: Real>(sim: &mut Sim<T>, byte: u8, walk: Walk<T>) -> usize {
+    let value = walk(sim);
     let base = sim as *mut Sim<T> as *mut u8;
     let mut cursor = 0;
     let mut written = 0;
@@ -109,8 +130,32 @@ fn check<T: Real>(dynamics: FiberDynamics, refresh: bool) -> Result<(), Error> {
     let mut state = vec![0u8; Sim::<T>::SNAPSHOT_LEN];
     let mut scribbled_state = state.clone();
     untouched.snapshot(&mut state)?;
-    for byte in [0x00, 0xff, 0xa5] {
-        let padding = scribble(&mut sim, byte);
+    // The state walk takes the constants whole: each of its ranges ordered, and every
+    // range of the whole walk inside one of them (so it never calls a value padding).
+    let coarse = state_ranges(&sim);
+    let mut end = 0;
+    for &(offset, len) in &coarse {
+        assert!(offset >= end, "state range {offset}+{len} after {end}");
+        end = offset + len;
+    }
+    for &(o, l) in &value {
+        assert!(
+            coarse.iter().any(|&(so, sl)| so <= o && o + l <= so + sl),
+            "range {o}+{l} in no state range"
+        );
+    }
+    assert!(
+        3 * coarse.len() < 2 * value.len(),
+        "{} of {}",
+        coarse.len(),
+        value.len()
+    );
+    let walks: [Walk<T>; 2] = [ranges, state_ranges];
+    for (byte, walk) in [0x00, 0xff, 0xa5]
+        .into_iter()
+        .zip(walks.into_iter().cycle())
+    {
+        let padding = scribble(&mut sim, byte, walk);
         assert!(padding > 0, "no padding found");
         let base = &sim as *const Sim<T> as *const u8;
         // SAFETY: every offset below the simulator's size is inside it; the bytes are

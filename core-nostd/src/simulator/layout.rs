@@ -7,7 +7,10 @@ use super::joints::Joints;
 use super::{Drive, FiberDynamics, Outputs, Simulator, SimulatorSettings, Time};
 use crate::continuation::Path;
 use crate::equilibrium::{Settings, Solution};
-use crate::layout::{dense_layout, layout, walk_tag, Layout, OneField, TwoFields, ValueVisitor};
+use crate::layout::{
+    dense_layout, layout, sorted, walk_fields, walk_tag, FieldWalk, Layout, OneField, TwoFields,
+    ValueVisitor, Walk,
+};
 use crate::muscle::activation::ActivationDynamics;
 use crate::muscle::fes::{FesModel, Stimulation};
 use crate::muscle::fiber_step::FiberSubsteps;
@@ -26,6 +29,67 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// C program reads, to zero the padding.
     pub fn visit_value_bytes(v: &mut dyn ValueVisitor) {
         <Self as Layout>::walk(v, 0);
+    }
+}
+
+impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
+    /// [`Simulator::visit_value_bytes`] with the parts only init and a reset write — the
+    /// network as built, the joints, the settings, the constants' checksum — visited as
+    /// whole ranges, not walked: for a shell that zeroes the padding again after a call
+    /// that writes whole values into the rest (a load), with little more than half the
+    /// ranges to visit.
+    pub fn visit_state_value_bytes(v: &mut dyn ValueVisitor) {
+        use core::mem::offset_of;
+        /// A field taken as one range: its padding is left as it is.
+        fn whole<F>(v: &mut dyn ValueVisitor, at: usize) {
+            v.value(at, core::mem::size_of::<F>());
+        }
+        let fields: [FieldWalk; 15] = const {
+            sorted([
+                (offset_of!(Self, network), <Network<T, N, E>>::walk as Walk),
+                (offset_of!(Self, joints), whole::<Joints<T, J>> as Walk),
+                (offset_of!(Self, joint_angle), <[T; J]>::walk as Walk),
+                (offset_of!(Self, drive), <[Drive<T>; E]>::walk as Walk),
+                (
+                    offset_of!(Self, settings),
+                    whole::<SimulatorSettings<T>> as Walk,
+                ),
+                (
+                    offset_of!(Self, outputs),
+                    <[Outputs<T, N, E, J>; 2]>::walk as Walk,
+                ),
+                (offset_of!(Self, current), usize::walk as Walk),
+                (offset_of!(Self, initial), whole::<Network<T, N, E>> as Walk),
+                (offset_of!(Self, fiber_state), <[T; E]>::walk as Walk),
+                (offset_of!(Self, fiber_before), <[T; E]>::walk as Walk),
+                (offset_of!(Self, fiber_dt), T::walk as Walk),
+                (offset_of!(Self, path), <Path<T, N>>::walk as Walk),
+                (offset_of!(Self, stepped), bool::walk as Walk),
+                (offset_of!(Self, has_muscles), bool::walk as Walk),
+                (offset_of!(Self, constants), u64::walk as Walk),
+            ])
+        };
+        walk_fields(v, 0, &fields);
+        // The same fields as the whole walk's.
+        let _complete = |s: &Self| {
+            let Self {
+                network: _,
+                joints: _,
+                joint_angle: _,
+                drive: _,
+                settings: _,
+                outputs: _,
+                current: _,
+                initial: _,
+                fiber_state: _,
+                fiber_before: _,
+                fiber_dt: _,
+                path: _,
+                stepped: _,
+                has_muscles: _,
+                constants: _,
+            } = s;
+        };
     }
 }
 
