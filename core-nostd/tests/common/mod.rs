@@ -24,11 +24,11 @@ impl Rng {
     }
 }
 
-/// The thesis PDM with anatomical slack lengths (`models/thesis/pdm_anatomical.toml`):
-/// Node0, Node1, NodeA, NodeB free, the toes held.
+/// Adds the thesis PDM with anatomical slack lengths to `net` (empty): nodes 0–5 (the toes,
+/// 4 and 5, held), elements 0–5 (element 3 the strut), 100 N down on node 0.
 #[allow(dead_code)]
-pub fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
-    let mut net = Network::new();
+pub fn add_pdm<T: Real, const N: usize, const E: usize>(net: &mut Network<T, N, E>) {
+    let r = T::from_f64;
     for (x, y, held) in [
         (0.0, -5.0, false),
         (0.0, 0.0, false),
@@ -37,7 +37,7 @@ pub fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
         (-0.5, 4.0, true),
         (0.5, 4.0, true),
     ] {
-        net.add_node(x, y, held).unwrap();
+        net.add_node(r(x), r(y), held).unwrap();
     }
     let diagonal = std::f64::consts::FRAC_1_SQRT_2;
     for (a, b, k, kind, slack) in [
@@ -48,10 +48,18 @@ pub fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
         (2, 4, 300.0, ElementKind::Tendon, 3.5),
         (3, 5, 300.0, ElementKind::Tendon, 3.5),
     ] {
-        net.add_element_with_slack_length(a, b, k, kind, Some(slack))
+        net.add_element_with_slack_length(a, b, r(k), kind, Some(r(slack)))
             .unwrap();
     }
-    net.set_load(0, 0.0, -100.0).unwrap();
+    net.set_load(0, r(0.0), r(-100.0)).unwrap();
+}
+
+/// The thesis PDM with anatomical slack lengths (`models/thesis/pdm_anatomical.toml`):
+/// Node0, Node1, NodeA, NodeB free, the toes held.
+#[allow(dead_code)]
+pub fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
+    let mut net = Network::new();
+    add_pdm(&mut net);
     let toe1 = Joint::new(
         &net,
         4,
@@ -78,13 +86,8 @@ pub fn pdm() -> (Network<f64, 8, 8>, [Joint<f64>; 2]) {
 pub fn mixed<T: Real>() -> (Network<T, 12, 12>, [Joint<T>; 3]) {
     let r = T::from_f64;
     let mut net = Network::new();
+    add_pdm(&mut net);
     for (x, y, held) in [
-        (0.0, -5.0, false),
-        (0.0, 0.0, false),
-        (-0.5, 0.5, false),
-        (0.5, 0.5, false),
-        (-0.5, 4.0, true),
-        (0.5, 4.0, true),
         (1.0, 0.0, true),
         (1.08, 0.0, false),
         (1.29, 0.0, true),
@@ -93,19 +96,6 @@ pub fn mixed<T: Real>() -> (Network<T, 12, 12>, [Joint<T>; 3]) {
     ] {
         net.add_node(r(x), r(y), held).unwrap();
     }
-    let diagonal = std::f64::consts::FRAC_1_SQRT_2;
-    for (a, b, k, kind, slack) in [
-        (0, 1, 300.0, ElementKind::Tendon, 5.0),
-        (1, 2, 900.0, ElementKind::Tendon, diagonal),
-        (1, 3, 900.0, ElementKind::Tendon, diagonal),
-        (2, 3, 5000.0, ElementKind::Strut, 1.0),
-        (2, 4, 300.0, ElementKind::Tendon, 3.5),
-        (3, 5, 300.0, ElementKind::Tendon, 3.5),
-    ] {
-        net.add_element_with_slack_length(a, b, r(k), kind, Some(r(slack)))
-            .unwrap();
-    }
-    net.set_load(0, r(0.0), r(-100.0)).unwrap();
     let m = Thelen2003::new(r(300.0), r(0.08), r(0.2), r(0.0)).unwrap();
     net.add_muscle(6, 7, m, r(0.05), false).unwrap();
     net.add_thelen_tendon(7, 8, r(300.0), r(0.2)).unwrap();
