@@ -65,7 +65,7 @@ impl Ids {
         use core::mem::{offset_of, size_of};
         #[cfg(feature = "std")]
         let pool = offset_of!(Ids, pool);
-        let mut ranges = [
+        let ranges = [
             (offset_of!(Ids, builtin), size_of::<u32>()),
             #[cfg(feature = "std")]
             (pool + offset_of!(Pool, bytes), POOL),
@@ -74,7 +74,7 @@ impl Ids {
             #[cfg(feature = "std")]
             (pool + offset_of!(Pool, counts), size_of::<[usize; 3]>()),
         ];
-        tendon_core::layout::visit_ranges(v, at, &mut ranges);
+        tendon_core::layout::visit_ranges(v, at, ranges);
         // Every field is listed above.
         let _complete = |ids: &Ids| {
             #[cfg(feature = "std")]

@@ -48,43 +48,35 @@ pub(crate) fn walk_fields(v: &mut dyn ValueVisitor, at: usize, fields: &[FieldWa
     }
 }
 
-/// `fields` in memory order (the compiler reorders a struct's fields, so declaration order
-/// is not memory order): sorted by offset at compile time (`const { sorted(..) }`), so a
-/// walk sorts nothing. An insertion sort, stable.
-pub(crate) const fn sorted<const K: usize>(mut fields: [FieldWalk; K]) -> [FieldWalk; K] {
+/// `items` (each at an offset) in memory order, stably (items at one offset, zero-sized
+/// fields, keep their order). The compiler reorders a struct's fields, so declaration
+/// order is not memory order; a struct's field list is sorted at compile time
+/// (`const { sorted(..) }`), so a walk sorts nothing. An insertion sort, for a handful of
+/// fields (the core's general sort would add 6 KB to a firmware's flash).
+pub const fn sorted<X: Copy, const K: usize>(mut items: [(usize, X); K]) -> [(usize, X); K] {
     let mut i = 1;
     while i < K {
         let mut j = i;
-        while j > 0 && fields[j - 1].0 > fields[j].0 {
-            let t = fields[j - 1];
-            fields[j - 1] = fields[j];
-            fields[j] = t;
+        while j > 0 && items[j - 1].0 > items[j].0 {
+            let t = items[j - 1];
+            items[j - 1] = items[j];
+            items[j] = t;
             j -= 1;
         }
         i += 1;
     }
-    fields
+    items
 }
 
 /// Visits `ranges` (offset from `at`, length) of a value in memory order, whatever order
 /// they are listed in: for a shell's own structs beside the simulator.
-pub fn visit_ranges(v: &mut dyn ValueVisitor, at: usize, ranges: &mut [(usize, usize)]) {
-    sort_by_offset(ranges);
-    for &(offset, len) in ranges.iter() {
+pub fn visit_ranges<const K: usize>(
+    v: &mut dyn ValueVisitor,
+    at: usize,
+    ranges: [(usize, usize); K],
+) {
+    for (offset, len) in sorted(ranges) {
         v.value(at + offset, len);
-    }
-}
-
-/// Sorts `items` by their offset, stably (items at one offset, zero-sized fields, keep
-/// their order): an insertion sort, for the handful of fields of a struct (the core's
-/// general sort would add 6 KB to a firmware's flash).
-fn sort_by_offset<X: Copy>(items: &mut [(usize, X)]) {
-    for i in 1..items.len() {
-        let mut j = i;
-        while j > 0 && items[j - 1].0 > items[j].0 {
-            items.swap(j - 1, j);
-            j -= 1;
-        }
     }
 }
 
@@ -252,15 +244,17 @@ mod tests {
     #[test]
     fn ranges_are_visited_in_memory_order_from_where_the_value_lies() {
         let mut r = Record::default();
-        visit_ranges(&mut r, 100, &mut [(16, 8), (0, 4), (8, 2)]);
+        visit_ranges(&mut r, 100, [(16, 8), (0, 4), (8, 2)]);
         assert_eq!(r.visited(), [(100, 4), (108, 2), (116, 8)]);
     }
 
     #[test]
     fn the_sort_keeps_the_order_of_items_at_one_offset() {
-        let mut items = [(8, 'a'), (0, 'b'), (8, 'c'), (0, 'd'), (4, 'e')];
-        sort_by_offset(&mut items);
-        assert_eq!(items, [(0, 'b'), (0, 'd'), (4, 'e'), (8, 'a'), (8, 'c')]);
+        let items = [(8, 'a'), (0, 'b'), (8, 'c'), (0, 'd'), (4, 'e')];
+        assert_eq!(
+            sorted(items),
+            [(0, 'b'), (0, 'd'), (4, 'e'), (8, 'a'), (8, 'c')]
+        );
     }
 
     #[test]

@@ -977,12 +977,12 @@ mod layout {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::{ElementKind, Network, Triangle};
     use crate::Error;
 
     /// Two held nodes and a free one joined by two tendons and a strut (one triangle).
-    fn triangle() -> Result<Network<f64, 4, 4>, Error> {
+    pub(crate) fn triangle() -> Result<Network<f64, 4, 4>, Error> {
         let mut net = Network::new();
         let a = net.add_node(0.0, 0.0, true)?;
         let b = net.add_node(1.0, 0.0, true)?;

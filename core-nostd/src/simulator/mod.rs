@@ -1525,13 +1525,7 @@ mod tests {
     /// coordinates; a valid other value in any of them is found.
     #[test]
     fn a_changed_triangle_or_drawn_free_node_is_found_by_the_full_check() -> Result<(), Error> {
-        let mut net = Network::<f64, 4, 4>::new();
-        let a = net.add_node(0.0, 0.0, true)?;
-        let b = net.add_node(1.0, 0.0, true)?;
-        let c = net.add_node(0.5, 1.0, false)?;
-        net.add_element(a, c, 10.0, ElementKind::Tendon)?;
-        net.add_element(b, c, 10.0, ElementKind::Tendon)?;
-        net.add_element(a, b, 100.0, ElementKind::Strut)?;
+        let net = crate::network::tests::triangle()?;
         let sim = Simulator::<f64, 4, 4, 2>::new(net, &[], SimulatorSettings::default())?;
         assert_eq!(sim.check_constants(), Ok(()));
         let found = |f: &dyn Fn(&mut Simulator<f64, 4, 4, 2>)| {
@@ -1539,23 +1533,25 @@ mod tests {
             f(&mut s);
             matches!(s.check_constants(), Err(Error::Damaged { .. }))
         };
+        /// The triangle in the network as built or in the one solved.
+        fn triangle(
+            s: &mut Simulator<f64, 4, 4, 2>,
+            initial: bool,
+        ) -> &mut crate::network::Triangle {
+            let n = if initial {
+                &mut s.initial
+            } else {
+                &mut s.network
+            };
+            &mut n.nodes_and_triangles_mut().1[0]
+        }
         for initial in [false, true] {
             assert!(found(&|s| {
-                let n = if initial {
-                    &mut s.initial
-                } else {
-                    &mut s.network
-                };
-                let t = &mut n.nodes_and_triangles_mut().1[0];
+                let t = triangle(s, initial);
                 (t.p, t.q) = (t.q, t.p);
             }));
             assert!(found(&|s| {
-                let n = if initial {
-                    &mut s.initial
-                } else {
-                    &mut s.network
-                };
-                let t = &mut n.nodes_and_triangles_mut().1[0];
+                let t = triangle(s, initial);
                 t.counter_clockwise = !t.counter_clockwise;
             }));
         }
