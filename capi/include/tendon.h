@@ -119,6 +119,10 @@ typedef enum tendon_status {
   // `tendon_check_constants` and `tendon_reset` — a model constant): initialise it
   // again. Nothing was changed.
   TENDON_STORAGE_DAMAGED = 17,
+  // The call spent its work budget (`tendon_settings.max_work`) before an equilibrium:
+  // nothing was changed. A larger budget, a shorter step or a smaller input change may
+  // find one.
+  TENDON_WORK_SPENT = 18,
 } tendon_status;
 
 // What an element is.
@@ -179,6 +183,14 @@ typedef struct tendon_settings {
   // this many solves. 1 is one solve per call: BDF2, or backward Euler where the fiber's
   // transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
   uint32_t max_fiber_substeps;
+  // Units of solver work at most in one call (init, step, refresh, load), all its
+  // solves together: one unit per network evaluation and per tangent factorisation.
+  // 1 to `UINT32_MAX` (the default: no limit but the solver's own loop bounds). A call
+  // costs at most a fixed part plus this many times the dearest unit, both stated per
+  // model in docs/c-abi-and-firmware.md; one that would spend more stops with
+  // `TENDON_WORK_SPENT` and changes nothing. A step spends the budget on accuracy
+  // first: it cuts no more fiber sub-steps than it pays for.
+  uint32_t max_work;
 } tendon_settings;
 
 // Sizes of the loaded network.
@@ -203,6 +215,9 @@ typedef struct tendon_solver_info {
   // most `tendon_settings.max_fiber_substeps`): the measure of its cost. 1 after init
   // or a refresh.
   uint32_t solves;
+  // Units of work the last call spent (at most `tendon_settings.max_work`): with the
+  // per-unit cost in docs/c-abi-and-firmware.md, a bound on its instructions.
+  uint32_t work;
 } tendon_solver_info;
 
 #ifdef __cplusplus

@@ -154,6 +154,10 @@ pub enum tendon_status {
     /// `tendon_check_constants` and `tendon_reset` — a model constant): initialise it
     /// again. Nothing was changed.
     TENDON_STORAGE_DAMAGED = 17,
+    /// The call spent its work budget (`tendon_settings.max_work`) before an equilibrium:
+    /// nothing was changed. A larger budget, a shorter step or a smaller input change may
+    /// find one.
+    TENDON_WORK_SPENT = 18,
 }
 use tendon_status::*;
 
@@ -189,6 +193,14 @@ pub struct tendon_settings {
     /// this many solves. 1 is one solve per call: BDF2, or backward Euler where the fiber's
     /// transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
     pub max_fiber_substeps: u32,
+    /// Units of solver work at most in one call (init, step, refresh, load), all its
+    /// solves together: one unit per network evaluation and per tangent factorisation.
+    /// 1 to `UINT32_MAX` (the default: no limit but the solver's own loop bounds). A call
+    /// costs at most a fixed part plus this many times the dearest unit, both stated per
+    /// model in docs/c-abi-and-firmware.md; one that would spend more stops with
+    /// `TENDON_WORK_SPENT` and changes nothing. A step spends the budget on accuracy
+    /// first: it cuts no more fiber sub-steps than it pays for.
+    pub max_work: u32,
 }
 
 /// Sizes of the loaded network.
@@ -217,6 +229,9 @@ pub struct tendon_solver_info {
     /// most `tendon_settings.max_fiber_substeps`): the measure of its cost. 1 after init
     /// or a refresh.
     pub solves: u32,
+    /// Units of work the last call spent (at most `tendon_settings.max_work`): with the
+    /// per-unit cost in docs/c-abi-and-firmware.md, a bound on its instructions.
+    pub work: u32,
 }
 
 /// The storage holds a live simulator.
@@ -541,6 +556,7 @@ fn status_of(e: &Error) -> tendon_status {
         Error::NotConverged { .. }
         | Error::StrutInverted { .. }
         | Error::MuscleWithoutEquilibrium { .. } => TENDON_NO_EQUILIBRIUM,
+        Error::WorkSpent { .. } => TENDON_WORK_SPENT,
         Error::CapacityExceeded { .. } => TENDON_CAPACITY,
         Error::BufferTooSmall { .. } => TENDON_BUFFER_TOO_SMALL,
         Error::StateMismatch { .. } => TENDON_BAD_STATE,
@@ -683,10 +699,10 @@ pub extern "C" fn tendon_status_message(status: core::ffi::c_int) -> *const c_ch
 }
 
 // Every status is in the list (they are numbered 0, 1, … in order).
-const _: () = assert!(STATUSES.len() == TENDON_STORAGE_DAMAGED as usize + 1);
+const _: () = assert!(STATUSES.len() == TENDON_WORK_SPENT as usize + 1);
 
 /// Every status, for `tendon_status_message`'s lookup.
-const STATUSES: [tendon_status; 18] = [
+const STATUSES: [tendon_status; 19] = [
     TENDON_OK,
     TENDON_NULL_POINTER,
     TENDON_STORAGE_TOO_SMALL,
@@ -705,6 +721,7 @@ const STATUSES: [tendon_status; 18] = [
     TENDON_BAD_STATE,
     TENDON_UNKNOWN_ID,
     TENDON_STORAGE_DAMAGED,
+    TENDON_WORK_SPENT,
 ];
 
 /// `status`'s description, without its NUL (the text before it is ASCII).
@@ -750,6 +767,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
         TENDON_UNKNOWN_ID => b"no node, element or joint of the model has that id\0",
         TENDON_STORAGE_DAMAGED => {
             b"the storage was overwritten since init: initialise the simulator again\0"
+        }
+        TENDON_WORK_SPENT => {
+            b"the call spent its work budget (settings.max_work) before an equilibrium: the state is unchanged\0"
         }
     }
 }
@@ -813,6 +833,7 @@ fn defaults() -> tendon_settings {
         fes_frequency_constant: d.fes.frequency_constant,
         max_iterations: d.solver.max_iterations as u32,
         max_fiber_substeps: d.fiber_substeps.max_count,
+        max_work: d.solver.max_work,
     }
 }
 
@@ -825,6 +846,7 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSett
     };
     out.solver.max_iterations = s.max_iterations as usize;
     out.fiber_substeps.max_count = s.max_fiber_substeps;
+    out.solver.max_work = s.max_work;
     out.activation.activation_time_constant = narrow(
         "settings.activation_time_constant",
         s.activation_time_constant,
@@ -962,10 +984,12 @@ fn built(e: Error) -> Refusal {
         "saturation_charge" => "settings.fes_saturation_charge",
         "frequency_constant" => "settings.fes_frequency_constant",
         "max_fiber_substeps" => "settings.max_fiber_substeps",
+        "solver.max_work" => "settings.max_work",
         other => other,
     };
     match e {
         Error::NotConverged { .. }
+        | Error::WorkSpent { .. }
         | Error::StrutInverted { .. }
         | Error::MuscleWithoutEquilibrium { .. } => Refusal::Initial(e),
         Error::NotFinite {
@@ -1572,6 +1596,7 @@ pub unsafe extern "C" fn tendon_get_solver_info(
                 iterations: sol.iterations as u32,
                 residual: sol.residual as f64,
                 solves: s.sim.outputs().solves,
+                work: s.sim.outputs().work,
             };
             Ok(())
         })

@@ -370,11 +370,11 @@ fn init_file_refuses_devices_directories_huge_and_non_model_files() {
 #[test]
 fn every_status_number_has_a_message_and_others_are_unknown() {
     use std::ffi::CStr;
-    for n in 0..=tendon_status::TENDON_STORAGE_DAMAGED as i32 {
+    for n in 0..=tendon_status::TENDON_WORK_SPENT as i32 {
         let m = unsafe { CStr::from_ptr(tendon_status_message(n)) }.to_string_lossy();
         assert!(!m.is_empty() && m != "unknown status", "{n}: {m}");
     }
-    for n in [-1, 18, 99, i32::MAX] {
+    for n in [-1, 19, 99, i32::MAX] {
         let m = unsafe { CStr::from_ptr(tendon_status_message(n)) }.to_string_lossy();
         assert_eq!(m, "unknown status", "{n}");
     }

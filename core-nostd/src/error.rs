@@ -80,6 +80,12 @@ pub enum Error {
         /// (a residual tiny in itself can be large against forces that are tinier).
         largest_force: f64,
     },
+    /// The call spent its work budget (`solver.max_work`, [`crate::equilibrium::Work`])
+    /// before an equilibrium was found; nothing was changed.
+    WorkSpent {
+        /// The budget, in units of work.
+        budget: u32,
+    },
     /// The forces balance, but a muscle element has no state of its own at its length:
     /// its muscle–tendon unit is shorter than its tendon slack length, its fibers would
     /// pass the pennation limit, or (fibers alone) their length would not be positive;
@@ -176,6 +182,7 @@ impl Error {
             | Error::OutOfRange { field, .. } => field,
             Error::ZeroLengthElement { .. } => "element (zero length)",
             Error::NotConverged { .. } => "equilibrium (not converged)",
+            Error::WorkSpent { .. } => "solver.max_work (spent)",
             Error::MuscleWithoutEquilibrium { .. } => {
                 "equilibrium (a muscle shorter than its tendon slack length)"
             }
@@ -353,6 +360,10 @@ impl fmt::Display for Error {
                 Shown(residual),
                 Shown(largest_force)
             ),
+            Error::WorkSpent { budget } => write!(
+                f,
+                "no equilibrium within the work budget: the call spent all solver.max_work = {budget} units (network evaluations and tangent factorisations); a larger budget, a shorter step or a smaller input change may find one"
+            ),
             Error::MuscleWithoutEquilibrium {
                 element,
                 why,
@@ -526,6 +537,7 @@ mod tests {
                 },
                 "equilibrium (not converged)",
             ),
+            (Error::WorkSpent { budget: 8 }, "solver.max_work (spent)"),
             (Error::NotAMuscle { element: 1 }, "element (not a muscle)"),
             (Error::StateMismatch { field: "model" }, "model"),
             (

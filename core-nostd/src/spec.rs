@@ -331,6 +331,7 @@ impl SolverSpec {
                 Some(t) => T::from_f64(t).max(floor),
                 None => default.relative_tolerance,
             },
+            max_work: default.max_work,
         }
     }
 }

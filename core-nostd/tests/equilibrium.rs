@@ -566,6 +566,7 @@ fn settings_outside_their_ranges_are_refused_and_their_limits_accepted() {
     let with = |max_iterations, relative_tolerance| Settings {
         max_iterations,
         relative_tolerance,
+        ..Settings::default()
     };
     for (settings, field) in [
         (with(0, 1e-11), "solver.max_iterations"),
@@ -575,6 +576,13 @@ fn settings_outside_their_ranges_are_refused_and_their_limits_accepted() {
         (with(100, 1.0), "solver.relative_tolerance"),
         (with(100, f64::NAN), "solver.relative_tolerance"),
         (with(100, f64::INFINITY), "solver.relative_tolerance"),
+        (
+            Settings {
+                max_work: 0,
+                ..Settings::default()
+            },
+            "solver.max_work",
+        ),
     ] {
         // NaN and ∞ are reported as not finite, the rest as out of range.
         match solve(&net, None, &settings) {
@@ -802,4 +810,41 @@ fn a_warm_start_that_is_not_finite_is_refused_naming_its_coordinate() {
             .unwrap()
             .converged
     );
+}
+
+/// The work budget (`Settings::max_work`) on the solve with the longest loop nest, the
+/// cold solve of the swinging struts (the direct attempt, then load increments, halved
+/// where one fails): a budget below what the unbounded solve spends stops it there,
+/// unconverged, having spent exactly the budget; one at least as large finds the unbounded
+/// solve's equilibrium bit for bit. The count is re-derived from the iterations: each
+/// costs at least a factorisation and a line-search trial, at most 13 factorisations (the
+/// consistent tangent and twelve shifts) and 40 trials, and each Newton run one start.
+#[test]
+fn a_solve_spends_at_most_its_work_budget() {
+    let (net, _) = swinging_struts();
+    let free = solve(&net, None, &Settings::default()).unwrap();
+    assert!(free.converged);
+    let (needed, iterations) = (free.work, free.iterations as u32);
+    assert!(
+        needed > 2 * iterations && needed <= 53 * iterations + 64,
+        "{needed} units for {iterations} iterations"
+    );
+    let budget = |max_work| Settings {
+        max_work,
+        ..Settings::default()
+    };
+    for b in [1, 2, 3, 10, needed / 2, needed - 1] {
+        let s = solve(&net, None, &budget(b)).unwrap();
+        assert!(!s.converged && s.work == b, "budget {b}: {} spent", s.work);
+    }
+    for b in [needed, needed + 1, u32::MAX] {
+        let s = solve(&net, None, &budget(b)).unwrap();
+        assert!(s.converged && s.work == needed && s.iterations == free.iterations);
+        assert_eq!(
+            s.positions.nodes(),
+            free.positions.nodes(),
+            "budget {b}: another equilibrium"
+        );
+    }
+    balance(&net, &free);
 }

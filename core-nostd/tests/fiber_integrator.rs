@@ -306,3 +306,91 @@ fn a_moving_posture_is_cut_by_the_distance_its_held_nodes_move() {
         assert_eq!(sim.step(0.02).unwrap().solves, solves, "0.5 mm, step {k}");
     }
 }
+
+/// A step spends at most its work budget (`solver.max_work`), all sub-steps and tries
+/// together, and cuts no more sub-steps than the budget pays for: through the transient
+/// of the 20 ms period, held and moving, every step's work is within the budget and its
+/// solves within its work; a step that finds the budget spent is refused with
+/// `WorkSpent`, the simulator unchanged (its snapshot and outputs as before). A budget
+/// that lets every step through buys accuracy with its work: the force is nearer the
+/// converged reference than one solve a step; one that never binds (four times the most a
+/// default step spent) leaves the trajectory the default's bit for bit.
+#[test]
+fn a_step_spends_at_most_its_work_budget() {
+    let with = |max_work| {
+        let mut sim = chain_in(FiberSubsteps::default());
+        let mut settings = *sim.settings();
+        settings.solver.max_work = max_work;
+        // The same network, rebuilt with the budget.
+        let net = *sim.network();
+        let joint = Joint::new(&net, 2, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
+        sim = Sim::new(net, &[joint], settings)?;
+        sim.set_excitation(0, 0.9).unwrap();
+        Ok::<_, Error>(sim)
+    };
+    for motion in [&held as &dyn Fn(f64) -> f64, &moving] {
+        let (mut free, mut most) = (with(u32::MAX).unwrap(), 0);
+        // The initial equilibrium spends from a budget of its own.
+        let start = free.outputs().work;
+        assert!(start > 1 && start <= free.outputs().solution.work);
+        assert_eq!(
+            with(start - 1).err(),
+            Some(Error::WorkSpent { budget: start - 1 })
+        );
+        let mut trajectory = Vec::new();
+        for k in 1..=10 {
+            free.set_joint_angle(0, motion(k as f64 * 0.02) / 0.01)
+                .unwrap();
+            let o = free.step(0.02).unwrap();
+            most = most.max(o.work);
+            trajectory.push(o.solution.force[0].to_bits());
+        }
+        assert!(most > 3 * 4, "the default's steps spent at most {most}");
+        eprintln!("initial equilibrium: {start} units; the default's steps at most {most}");
+        let reference = run(plain_bdf2(), 1e-3 / 64.0, motion).0;
+        let one_solve = worst(&run(budget(1), 0.02, motion).0, &reference);
+        for b in [start, 2 * start, 4 * start, most / 2, most, 4 * most] {
+            let (mut sim, mut refused, mut forces) = (with(b).unwrap(), 0, Vec::new());
+            for k in 1..=10 {
+                sim.set_joint_angle(0, motion(k as f64 * 0.02) / 0.01)
+                    .unwrap();
+                let mut before = vec![0u8; Sim::SNAPSHOT_LEN];
+                sim.snapshot(&mut before).unwrap();
+                let outputs = *sim.outputs();
+                match sim.step(0.02) {
+                    Ok(o) => {
+                        assert!(o.work <= b && o.solves <= o.work, "budget {b}: {o:?}");
+                        forces.push(o.solution.force[0].to_bits());
+                    }
+                    Err(e) => {
+                        assert_eq!(e, Error::WorkSpent { budget: b });
+                        let mut after = vec![0u8; Sim::SNAPSHOT_LEN];
+                        sim.snapshot(&mut after).unwrap();
+                        assert!(
+                            before == after,
+                            "budget {b}: a refused step changed the state"
+                        );
+                        assert_eq!(format!("{outputs:?}"), format!("{:?}", sim.outputs()));
+                        refused += 1;
+                    }
+                }
+            }
+            if b == 4 * most {
+                assert_eq!(forces, trajectory, "budget {b}");
+            }
+            if refused == 0 {
+                let f: Vec<f64> = forces.iter().map(|&b| f64::from_bits(b)).collect();
+                let e = worst(&f, &reference);
+                eprintln!(
+                    "budget {b}: force within {e:.2e} of F_max (one solve a step: {one_solve:.2e})"
+                );
+                assert!(e < one_solve, "budget {b}: {e:.2e} against {one_solve:.2e}");
+                // With what the default spends, its accuracy (the test above).
+                assert!(b < most || e < 5e-3, "budget {b}: {e:.2e}");
+            } else {
+                eprintln!("budget {b}: {refused} of 10 steps refused");
+            }
+            assert!(b > start || refused > 0, "budget {b}");
+        }
+    }
+}

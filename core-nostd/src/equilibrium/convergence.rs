@@ -181,6 +181,7 @@ mod tests {
         Settings {
             max_iterations: 100,
             relative_tolerance: TOL,
+            max_work: u32::MAX,
         }
     }
 

@@ -1,6 +1,7 @@
 //! The backtracking line search on the energy along a Newton step.
 
 use super::evaluate::{evaluate_into, Evaluation, Laws, Loads};
+use super::Work;
 use crate::dofs::DofVector;
 use crate::network::Network;
 use crate::real::Real;
@@ -24,7 +25,7 @@ impl<T: Real, const N: usize, const E: usize, const M: usize, const P: usize>
     /// Halves the step factor from 1 until the trial state decreases the energy enough
     /// (Armijo, `c = 1e-4`) or, where the energy is flat to its rounding, has a smaller
     /// residual; leaves that state in `trial` and `trial_ev` and returns its factor, or
-    /// `None` after 40 halvings.
+    /// `None` after 40 halvings or when `work` has no unit left for the next trial.
     #[inline]
     pub(super) fn run<const F: usize>(
         &self,
@@ -32,9 +33,13 @@ impl<T: Real, const N: usize, const E: usize, const M: usize, const P: usize>
         ev: &Evaluation<T, P, F>,
         trial: &mut DofVector<T, P>,
         trial_ev: &mut Evaluation<T, P, F>,
+        work: &mut Work,
     ) -> Option<T> {
         let mut alpha = T::ONE;
         for _ in 0..40 {
+            if !work.take() {
+                return None;
+            }
             for (s, &i) in self.step.nodes().iter().zip(self.free_nodes) {
                 let p = x.node(i);
                 trial.set_node(i, [p[0] + alpha * s[0], p[1] + alpha * s[1]]);
@@ -90,7 +95,7 @@ mod tests {
             slope: -10.0 * s,
         };
         let (mut trial, mut trial_ev) = (x, Evaluation::empty());
-        search.run(&x, &ev, &mut trial, &mut trial_ev)
+        search.run(&x, &ev, &mut trial, &mut trial_ev, &mut Work::new(u32::MAX))
     }
 
     #[test]

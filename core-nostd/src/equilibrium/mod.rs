@@ -44,6 +44,9 @@ mod evaluate;
 mod line_search;
 mod newton;
 mod tangent;
+mod work;
+
+pub use work::Work;
 
 use crate::dofs::DofVector;
 use crate::error::finite;
@@ -60,6 +63,10 @@ pub struct Settings<T> {
     /// Converged when the largest residual component is at most
     /// `relative_tolerance · F` (`F`: the largest load or element force).
     pub relative_tolerance: T,
+    /// Units of work at most in one call, all its solves together ([`Work`]: network
+    /// evaluations and tangent factorisations), 1 to `u32::MAX` (the default: no limit
+    /// beyond the loops' own). A call that spends it stops without an equilibrium.
+    pub max_work: u32,
 }
 
 impl<T: Real> Settings<T> {
@@ -75,6 +82,14 @@ impl<T: Real> Settings<T> {
                 value: self.max_iterations as f64,
                 min: 1.0,
                 max: Self::MAX_ITERATIONS as f64,
+            });
+        }
+        if self.max_work == 0 {
+            return Err(Error::OutOfRange {
+                field: "solver.max_work",
+                value: 0.0,
+                min: 1.0,
+                max: f64::from(u32::MAX),
             });
         }
         let t = finite("solver.relative_tolerance", self.relative_tolerance)?;
@@ -104,6 +119,7 @@ impl<T: Real> Default for Settings<T> {
         Settings {
             max_iterations: 100,
             relative_tolerance: T::from_f64(tol),
+            max_work: u32::MAX,
         }
     }
 }
@@ -115,6 +131,8 @@ pub struct Solution<T, const N: usize, const E: usize> {
     pub converged: bool,
     /// Newton iterations used.
     pub iterations: usize,
+    /// Units of work the solve spent ([`Work`]).
+    pub work: u32,
     /// Largest out-of-balance force component at the free nodes.
     pub residual: T,
     /// Node positions (held nodes where they are held).
@@ -144,6 +162,7 @@ impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
         Solution {
             converged: false,
             iterations: 0,
+            work: 0,
             residual: T::ZERO,
             positions: DofVector::filled(T::ZERO),
             force: [T::ZERO; E],
@@ -200,18 +219,35 @@ pub fn solve_into<T: Real, const N: usize, const E: usize>(
     settings: &Settings<T>,
     out: &mut Solution<T, N, E>,
 ) -> Result<(), Error> {
+    let mut work = Work::new(settings.max_work);
+    solve_within(net, warm_start, settings, &mut work, out)
+}
+
+/// [`solve_into`] spending from a caller's budget `work` (a simulator's step, all of whose
+/// solves share `settings.max_work`) instead of a budget of its own. A solve that finds
+/// the budget spent stops there, `converged` false; one spent before its start leaves
+/// `out` as it was but for `converged`, `iterations` and `work`.
+pub fn solve_within<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    warm_start: Option<&DofVector<T, N>>,
+    settings: &Settings<T>,
+    work: &mut Work,
+    out: &mut Solution<T, N, E>,
+) -> Result<(), Error> {
     settings.validate()?;
-    solve_unchecked(net, warm_start, settings, out)?;
+    let before = work.spent();
+    solve_unchecked(net, warm_start, settings, work, out)?;
     out.inverted = false;
     if out.converged && !orientation_kept(net, &out.positions) {
         if warm_start.is_some() {
-            solve_unchecked(net, None, settings, out)?;
+            solve_unchecked(net, None, settings, work, out)?;
         }
         if out.converged && !orientation_kept(net, &out.positions) {
             out.converged = false;
             out.inverted = true;
         }
     }
+    out.work = work.spent() - before;
     Ok(())
 }
 
@@ -222,6 +258,7 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
     net: &Network<T, N, E>,
     warm_start: Option<&DofVector<T, N>>,
     settings: &Settings<T>,
+    work: &mut Work,
     out: &mut Solution<T, N, E>,
 ) -> Result<(), Error> {
     // The start: the warm start's free nodes (checked), or the drawn configuration; the
@@ -252,8 +289,8 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
             &drawn
         }
     };
-    newton(net, x, T::ONE, settings.max_iterations, settings, out);
-    if out.converged || warm_start.is_some() || !net.has_strut() {
+    newton(net, x, T::ONE, settings.max_iterations, settings, work, out);
+    if out.converged || warm_start.is_some() || !net.has_strut() || work.is_spent() {
         return Ok(());
     }
     let direct_iterations = out.iterations;
@@ -262,10 +299,10 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
     let smallest = T::from_f64(1.0 / 1024.0);
     let mut used = 0;
     let mut s = Solution::empty();
-    newton(net, x, lambda, 0, settings, &mut s);
+    newton(net, x, lambda, 0, settings, work, &mut s);
     s.converged = true; // λ = 0: the drawn configuration is the start of the path.
     let mut trial = Solution::empty();
-    while s.converged && lambda < T::ONE {
+    while s.converged && lambda < T::ONE && !work.is_spent() {
         let target = (lambda + increment).min(T::ONE);
         newton(
             net,
@@ -273,6 +310,7 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
             target,
             settings.max_iterations - used.min(settings.max_iterations),
             settings,
+            work,
             &mut trial,
         );
         used += trial.iterations;
@@ -289,7 +327,7 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
     }
     if lambda < T::ONE {
         // Report the state reached, judged under the full load.
-        newton(net, &s.positions, T::ONE, 0, settings, out);
+        newton(net, &s.positions, T::ONE, 0, settings, work, out);
         out.converged = false;
         out.iterations = direct_iterations + used;
         return Ok(());
@@ -338,21 +376,22 @@ fn newton<T: Real, const N: usize, const E: usize>(
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
+    work: &mut Work,
     out: &mut Solution<T, N, E>,
 ) {
     let (nodes, elements) = (net.nodes().len(), net.elements().len());
     match tier(N, E, nodes, elements, net.free_node_count()) {
         Tier::Small => {
-            newton_sized::<T, N, E, 4, 8, 8>(net, x, lambda, max_iterations, settings, out)
+            newton_sized::<T, N, E, 4, 8, 8>(net, x, lambda, max_iterations, settings, work, out)
         }
         Tier::Blocks8 => {
-            newton_sized::<T, N, E, 8, N, E>(net, x, lambda, max_iterations, settings, out)
+            newton_sized::<T, N, E, 8, N, E>(net, x, lambda, max_iterations, settings, work, out)
         }
         Tier::Blocks4 => {
-            newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, out)
+            newton_sized::<T, N, E, 4, N, E>(net, x, lambda, max_iterations, settings, work, out)
         }
         Tier::Full => {
-            newton_sized::<T, N, E, N, N, E>(net, x, lambda, max_iterations, settings, out)
+            newton_sized::<T, N, E, N, N, E>(net, x, lambda, max_iterations, settings, work, out)
         }
     }
 }

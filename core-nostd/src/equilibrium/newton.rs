@@ -5,7 +5,7 @@ use super::convergence::{Progress, Verdict};
 use super::evaluate::{evaluate_into, Evaluation, Laws, Loads};
 use super::line_search::LineSearch;
 use super::tangent::newton_step;
-use super::{orientation_kept, Settings, Solution, STALL_LIMIT};
+use super::{orientation_kept, Settings, Solution, Work, STALL_LIMIT};
 use crate::dofs::{DofMatrix, DofVector};
 use crate::network::Network;
 use crate::real::Real;
@@ -15,7 +15,8 @@ use crate::real::Real;
 ///
 /// Each iteration: the convergence test ([`Progress::verdict`]), the Newton step
 /// ([`newton_step`]), bounded ([`bound_step`]), and a backtracking line search on the
-/// energy ([`LineSearch::run`]).
+/// energy ([`LineSearch::run`]). Each evaluation and each factorisation spends a unit of
+/// `work`; the solve stops, unconverged, when one is wanted and none is left.
 pub(super) fn newton_sized<
     T: Real,
     const N: usize,
@@ -29,8 +30,16 @@ pub(super) fn newton_sized<
     lambda: T,
     max_iterations: usize,
     settings: &Settings<T>,
+    work: &mut Work,
     out: &mut Solution<T, N, E>,
 ) {
+    // The start's evaluation is the solve's first unit of work: without it there is no
+    // state to report.
+    if !work.take() {
+        out.converged = false;
+        out.iterations = 0;
+        return;
+    }
     let (slot, free_nodes, free) = free_slots::<T, N, E, P>(net);
     let free_nodes = free_nodes.get(..free).unwrap_or(&[]);
     // Positions: the current ones and the line search's trial, exchanged by reference on
@@ -89,7 +98,7 @@ pub(super) fn newton_sized<
             break;
         }
         iterations += 1;
-        let Some((r, mut step)) = newton_step(net, ev, &slot, free_nodes, &mut k) else {
+        let Some((r, mut step)) = newton_step(net, ev, &slot, free_nodes, &mut k, work) else {
             break;
         };
         let Some(slope) = bound_step(&r, &mut step, free, max_step) else {
@@ -103,7 +112,7 @@ pub(super) fn newton_sized<
             step: &step,
             slope,
         };
-        let Some(alpha) = search.run(x, ev, trial, trial_ev) else {
+        let Some(alpha) = search.run(x, ev, trial, trial_ev, work) else {
             break;
         };
         progress.last_alpha = alpha;

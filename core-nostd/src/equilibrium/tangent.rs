@@ -2,6 +2,7 @@
 //! geometric), assembled over the free nodes, and the Newton step it gives.
 
 use super::evaluate::Evaluation;
+use super::Work;
 use crate::dofs::{DofMatrix, DofVector};
 use crate::linalg::{ldlt_blocks, ldlt_blocks_solve};
 use crate::network::Network;
@@ -86,7 +87,8 @@ pub(super) fn assemble_tangent<
 /// indefinite, drop the negative geometric part: the rest is positive semidefinite, so the
 /// step stays a descent direction at the price of a linear rate while struts are
 /// compressed; only then grow the shift (Levenberg–Marquardt). A failed factorisation
-/// overwrote `k`, so each retry reassembles it (only on these paths).
+/// overwrote `k`, so each retry reassembles it (only on these paths). Each assembly and
+/// factorisation spends a unit of `work`; `None` when one is wanted and none is left.
 #[inline]
 #[allow(clippy::type_complexity)]
 pub(super) fn newton_step<
@@ -102,6 +104,7 @@ pub(super) fn newton_step<
     slot: &[usize; P],
     free_nodes: &[usize],
     k: &mut DofMatrix<T, M>,
+    work: &mut Work,
 ) -> Option<(DofVector<T, M>, DofVector<T, M>)> {
     let free = free_nodes.len();
     let n = 2 * free;
@@ -114,6 +117,9 @@ pub(super) fn newton_step<
     } else {
         TangentPart::PositiveSemidefinite
     };
+    if !work.take() {
+        return None;
+    }
     assemble_tangent(net, ev, slot, free, first, k);
     // The shift and the pivot floor scale with the largest diagonal entry, read off the
     // assembled tangent.
@@ -140,7 +146,7 @@ pub(super) fn newton_step<
         (mu0 * T::from_f64(100.0), 11)
     };
     for _ in 0..retries {
-        if ok {
+        if ok || !work.take() {
             break;
         }
         assemble_tangent(net, ev, slot, free, TangentPart::PositiveSemidefinite, k);
@@ -300,8 +306,15 @@ mod tests {
             nodes[i - 1] = i;
         }
         let mut m: DofMatrix<T, N> = DofMatrix::filled(T::ZERO);
-        let (_, step) = newton_step(&net, &ev, &slot, &nodes[..free], &mut m)
-            .ok_or(crate::Error::Damaged { field: "no step" })?;
+        let (_, step) = newton_step(
+            &net,
+            &ev,
+            &slot,
+            &nodes[..free],
+            &mut m,
+            &mut Work::new(u32::MAX),
+        )
+        .ok_or(crate::Error::Damaged { field: "no step" })?;
         Ok(step.get(2 * (free - 1) + 1))
     }
 

@@ -133,7 +133,7 @@ layout!(impl[T: Real] SimulatorSettings<T> {
     fiber_substeps: FiberSubsteps<T>,
 });
 
-layout!(impl[T: Real] Settings<T> { max_iterations: usize, relative_tolerance: T });
+layout!(impl[T: Real] Settings<T> { max_iterations: usize, relative_tolerance: T, max_work: u32 });
 
 layout!(impl[T: Real] FiberSubsteps<T> {
     max_activation_change: T,
@@ -149,11 +149,13 @@ layout!(impl[T: Real, const N: usize, const E: usize, const J: usize] Outputs<T,
     activation: [T; E],
     excitation: [T; E],
     solves: u32,
+    work: u32,
 });
 
 layout!(impl[T: Real, const N: usize, const E: usize] Solution<T, N, E> {
     converged: bool,
     iterations: usize,
+    work: u32,
     residual: T,
     positions: crate::dofs::DofVector<T, N>,
     force: [T; E],

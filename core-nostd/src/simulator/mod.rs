@@ -28,7 +28,7 @@ mod snapshot;
 
 use crate::continuation::Path;
 use crate::dofs::DofVector;
-use crate::equilibrium::{solve_into, Settings, Solution};
+use crate::equilibrium::{solve_within, Settings, Solution, Work};
 use crate::error::finite;
 use crate::error::Error;
 use crate::muscle::activation::ActivationDynamics;
@@ -207,6 +207,8 @@ struct Substeps<'a, T, const N: usize, const E: usize> {
     target: &'a HeldPositions<T, N>,
     /// The sub-steps resolve the step (else they are backward Euler).
     resolved: bool,
+    /// The units of work a sub-step's solve is expected to spend before one is taken.
+    per_solve: u32,
 }
 
 /// What a step produced.
@@ -229,6 +231,9 @@ pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
     /// try cut finer before it ([`fiber_step::FiberSubsteps`]); 1 for the start, a
     /// refresh, and a step of a network without muscles.
     pub solves: u32,
+    /// Units of work behind these outputs, all their solves and tries together
+    /// ([`crate::equilibrium::Work`]; at most `settings.solver.max_work`).
+    pub work: u32,
 }
 
 /// A network with up to `N` nodes, `E` elements and `J` joints, stepped in time.
@@ -269,17 +274,28 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     constants: u64,
 }
 
-/// The equilibrium of `net` into `out`, and the joint torques; `Err` (and `out`
-/// unusable) when it does not converge. A function of the simulator's parts, not a method,
-/// so that `out` can be one of its own output buffers.
+/// The units of work a warm sub-step's solve usually spends: its start and one Newton
+/// iteration (a factorisation and an evaluation). A step cuts no more sub-steps than its
+/// budget pays for at this rate.
+const WORK_PER_SOLVE: u32 = 3;
+
+/// The equilibrium of `net` into `out`, and the joint torques, spending from the call's
+/// `work`; `Err` (and `out` unusable) when it does not converge. A function of the
+/// simulator's parts, not a method, so that `out` can be one of its own output buffers.
 fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
     settings: &SimulatorSettings<T>,
     joints: &[Joint<T>],
     net: &Network<T, N, E>,
     warm: Option<&DofVector<T, N>>,
+    work: &mut Work,
     out: &mut Solution<T, N, E>,
 ) -> Result<[T; J], Error> {
-    solve_into(net, warm, &settings.solver, out)?;
+    solve_within(net, warm, &settings.solver, work, out)?;
+    if !out.converged && work.is_spent() {
+        return Err(Error::WorkSpent {
+            budget: settings.solver.max_work,
+        });
+    }
     if out.inverted {
         return Err(Error::StrutInverted {
             iterations: out.iterations,
@@ -463,6 +479,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 activation,
                 excitation: [T::ZERO; E],
                 solves: 1,
+                work: 0,
             }; 2],
             current: 0,
             initial: network,
@@ -475,15 +492,18 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             constants: 0,
         };
         sim.constants = sim.constants_checksum();
+        let mut work = Work::new(sim.settings.solver.max_work);
         let torque = equilibrium(
             &sim.settings,
             sim.joints.held(),
             &sim.network,
             None,
+            &mut work,
             &mut sim.outputs[0].solution,
         )?;
         let excitation = sim.excitations()?;
         let first = &mut sim.outputs[0];
+        first.work = work.spent();
         first.joint_torque = torque;
         first.excitation = excitation;
         sim.fiber_state = first.solution.fiber_length;
@@ -515,6 +535,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         joint_torque: [T; J],
         muscles: Option<(&[T; E], &[T; E])>,
         solves: u32,
+        work: &Work,
     ) -> &Outputs<T, N, E, J> {
         let spare = self.spare();
         let elements = self.network.elements().len();
@@ -523,6 +544,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         next.time = time;
         next.joint_torque = joint_torque;
         next.solves = solves;
+        next.work = work.spent();
         // The network's elements only: the entries beyond stay zero in both buffers, and
         // copying all `E` of each array cost ~200 instructions per step on the Cortex-M4F.
         let pairs = next
@@ -716,15 +738,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// changes.
     pub fn step(&mut self, dt: T) -> Result<&Outputs<T, N, E, J>, Error> {
         let time = self.advanced_time(dt)?;
+        let mut work = Work::new(self.settings.solver.max_work);
         if !self.has_muscles {
             // Nothing but the equilibrium moves with time: no excitation, activation or
             // fiber state to advance, keep or restore.
             let spare = self.spare();
-            let torque = self.solve_along_path(dt, spare)?;
+            let torque = self.solve_along_path(dt, spare, &mut work)?;
             self.path
                 .advance(dt, &self.outputs[spare].solution.positions);
             self.stepped = true;
-            return Ok(self.publish(time, torque, None, 1));
+            return Ok(self.publish(time, torque, None, 1, &work));
         }
         let excitation = self.excitations()?;
         let from = self.out().activation;
@@ -734,6 +757,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let target = self.network.held_positions();
         let posture = self.posture_motion(&target, dt);
         let (count, resolved) = self.substep_count(&from, &activation, &posture, dt);
+        // As many sub-steps as the work budget allows at what the last call's solves cost
+        // (at least a warm solve's usual cost); fewer than the limits ask are backward
+        // Euler, as when `max_count` cuts them.
+        let per_solve = (self.out().work / self.out().solves.max(1)).max(WORK_PER_SOLVE);
+        let affordable = (work.left() / per_solve).max(1) as usize;
+        let (count, resolved) = if count > affordable {
+            (affordable, false)
+        } else {
+            (count, resolved)
+        };
         // The network is changed in place and put back if the step fails: what changes is
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
@@ -759,23 +792,36 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             posture: &posture,
             target: &target,
             resolved,
+            per_solve,
         };
         // Cut finer while a sub-step's estimated error is above the tolerance, each try
-        // twice as many sub-steps, while the tries' solves stay within `max_count` in all:
-        // a step costs at most `max_count` solves.
+        // twice as many sub-steps, while the tries' solves stay within `max_count` in all
+        // (a step costs at most `max_count` solves) and the work left would pay for the
+        // finer try at the cost of the last.
         let (limit, tolerance) = (
             self.settings.fiber_substeps.max_count as usize,
             self.settings.fiber_substeps.max_force_error,
         );
-        let (mut count, mut solves) = (count, 0);
+        // `planned`: the solves the tries may take, against `max_count`; `solves`: those
+        // taken (a try the budget runs short in takes its rest as one sub-step).
+        let (mut count, mut planned, mut solves) = (count, 0, 0);
         let done = loop {
-            solves += count;
+            planned += count;
             // An error estimate only where a finer try could follow; without one the step
             // stands, whatever the tolerance holds (one overwritten to a negative number
             // would otherwise retry for ever).
-            let estimate = solves + 2 * count <= limit;
-            match self.take_substeps(&steps, count, estimate) {
-                Ok((_, _, error)) if estimate && error > tolerance => {
+            let estimate = planned + 2 * count <= limit;
+            let before = work.spent();
+            let taken = self.take_substeps(&steps, count, estimate, &mut work);
+            if let Ok((_, _, _, n)) = taken {
+                solves += n;
+            }
+            match taken {
+                Ok((_, _, error, _))
+                    if estimate
+                        && error > tolerance
+                        && work.left() >= 2 * (work.spent() - before) =>
+                {
                     self.roll_back(&undo, &target, kept);
                     count *= 2;
                 }
@@ -783,10 +829,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
         };
         match done {
-            Ok((torque, activation, _)) => {
+            Ok((torque, activation, _, _)) => {
                 self.stepped = true;
                 let muscles = Some((&activation, &excitation));
-                Ok(self.publish(time, torque, muscles, solves as u32))
+                Ok(self.publish(time, torque, muscles, solves, &work))
             }
             Err(e) => {
                 self.roll_back(&undo, &target, kept);
@@ -795,22 +841,37 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
     }
 
-    /// Takes `count` equal sub-steps of the step `steps` describes; returns the joint
-    /// torques and activations at its end, and (with `estimate`, else 0) the largest
-    /// estimated error of a sub-step ([`Simulator::fiber_error`]). On `Err` the simulator
-    /// is part-way and must be rolled back ([`Simulator::roll_back`]).
+    /// Takes `count` equal sub-steps of the step `steps` describes, or, where the work
+    /// left would not pay for the rest at what those taken cost, as many as it would, the
+    /// first of them longer (backward Euler); returns the joint torques and activations at its end, (with `estimate`,
+    /// else 0) the largest estimated error of a sub-step ([`Simulator::fiber_error`]), and
+    /// the solves taken. On `Err` the simulator is part-way and must be rolled back
+    /// ([`Simulator::roll_back`]).
     fn take_substeps(
         &mut self,
         steps: &Substeps<'_, T, N, E>,
         count: usize,
         estimate: bool,
-    ) -> Result<([T; J], [T; E], T), Error> {
-        let h = steps.dt / T::from_usize(count);
+        work: &mut Work,
+    ) -> Result<([T; J], [T; E], T, u32), Error> {
         let spare = self.spare();
         let mut torque = [T::ZERO; J];
         let mut activation = *steps.from;
         let mut error = T::ZERO;
-        for j in 1..=count {
+        let (first, mut done, mut taken) = (work.spent(), 0, 0);
+        while done < count {
+            let rest = count - done;
+            let per_solve = match taken {
+                0 => steps.per_solve,
+                n => (work.spent() - first).div_ceil(n).max(1),
+            };
+            // Short of work for the rest: this sub-step takes what the work left cannot
+            // pay for, and the rest stay one each.
+            let affordable = (work.left() / per_solve).max(1) as usize;
+            let span = rest - affordable.min(rest) + 1;
+            let h = steps.dt * T::from_usize(span) / T::from_usize(count);
+            done += span;
+            taken += 1;
             let mut predicted = [None; E];
             if estimate {
                 for (i, p) in predicted
@@ -821,26 +882,26 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                     *p = self.fiber_prediction(i, h);
                 }
             }
-            if count == 1 {
+            if span == count {
                 activation = *steps.to;
             } else {
                 self.advance_activations(&mut activation, steps.excitation, h)?;
             }
-            if j < count {
-                let at = steps.posture.at(T::from_usize(j) / T::from_usize(count));
+            if done < count {
+                let at = steps.posture.at(T::from_usize(done) / T::from_usize(count));
                 self.network.set_held_positions(&at)?;
             } else {
                 // The last sub-step ends at the posture the inputs set, exactly.
                 self.network.set_held_positions(steps.target)?;
             }
-            self.drive_muscles(&activation, h, steps.resolved)?;
-            torque = self.solve_along_path(h, spare)?;
+            self.drive_muscles(&activation, h, steps.resolved && span == 1)?;
+            torque = self.solve_along_path(h, spare, work)?;
             error = error.max(self.fiber_error(&predicted, spare));
             self.keep_fiber_state(spare, Some(h));
             self.path
                 .advance(h, &self.outputs[spare].solution.positions);
         }
-        Ok((torque, activation, error))
+        Ok((torque, activation, error, taken))
     }
 
     /// Muscle `element`'s fiber length `h` after the last sub-step as its history predicts
@@ -1015,7 +1076,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// without a predictor), so the predictor never loses a step. The path's parameters
     /// are times relative to its newest point (0), so they stay exact in f32 however long
     /// the simulation runs.
-    fn solve_along_path(&mut self, dt: T, spare: usize) -> Result<[T; J], Error> {
+    fn solve_along_path(&mut self, dt: T, spare: usize, work: &mut Work) -> Result<[T; J], Error> {
         let mut predicted = DofVector::filled(T::ZERO);
         let through = self.path.predict_into(dt, &self.network, &mut predicted);
         let last = self.path.point(0).map(|p| &p.1);
@@ -1025,9 +1086,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.joints.held(),
             &self.network,
             start,
+            work,
             &mut self.outputs[spare].solution,
         );
-        if first.is_err() && through > 1 {
+        if first.is_err() && through > 1 && !work.is_spent() {
             // A failed extrapolated start is tried again from the newest equilibrium, unless
             // the path holds a NaN (only a stray write makes one, and the predictor then
             // starts at NaN): that failure is the damage, not a start to recover from.
@@ -1041,6 +1103,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 self.joints.held(),
                 &self.network,
                 last,
+                work,
                 &mut self.outputs[spare].solution,
             )
         } else {
@@ -1116,11 +1179,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 *k = Some(drive);
             }
         }
+        let mut work = Work::new(self.settings.solver.max_work);
         let solved = equilibrium(
             &self.settings,
             self.joints.held(),
             &self.network,
             Some(&warm),
+            &mut work,
             &mut self.outputs[spare].solution,
         );
         for (i, k) in kept.iter().enumerate() {
@@ -1138,7 +1203,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.out().activation,
             self.out().excitation,
         );
-        Ok(self.publish(time, torque, Some((&activation, &excitation)), 1))
+        Ok(self.publish(time, torque, Some((&activation, &excitation)), 1, &work))
     }
 
     /// Whether a step has been taken since the simulator was made, reset or loaded at
@@ -1200,8 +1265,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
     /// `Err(Error::Damaged)` naming the first impossible count or index in the simulator —
     /// in its network or initial network, their node and element counts differing, the
-    /// joint count, a joint's node beyond the nodes, the solver's iteration limit or the
-    /// fiber sub-step limit outside its range, the current output buffer other than 0 or 1,
+    /// joint count, a joint's node beyond the nodes, the solver's iteration or work limit or
+    /// the fiber sub-step limit outside its range, the current output buffer other than 0 or 1,
     /// the predictor's path — else `Ok`. No method produces one: it means the simulator's
     /// memory was overwritten (a stray write from elsewhere in a C program), and every
     /// other method may then give wrong answers. Cheap (a pass over the elements), so a
@@ -1226,6 +1291,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         if !(1..=fiber_step::MAX_SUBSTEPS).contains(&self.settings.fiber_substeps.max_count) {
             return damaged("fiber sub-step limit");
+        }
+        if self.settings.solver.max_work == 0 {
+            return damaged("solver work limit");
         }
         if self.joints.held().iter().any(|j| j.node >= nodes) {
             return damaged("joint nodes");
@@ -1487,7 +1555,7 @@ mod tests {
             Simulator::<f64, 4, 4, 2>::new(net, &[], SimulatorSettings::default())?
         };
         type Change<'a> = dyn Fn(&mut Simulator<f64, 4, 4, 2>) -> Result<(), Error> + 'a;
-        let changed: [&Change<'_>; 7] = [
+        let changed: [&Change<'_>; 8] = [
             &|s| {
                 s.network = stiffer.network;
                 Ok(())
@@ -1501,6 +1569,10 @@ mod tests {
             &|s| s.initial.set_load(2, 0.1, -1.0),
             &|s| {
                 s.settings.solver.relative_tolerance *= 2.0;
+                Ok(())
+            },
+            &|s| {
+                s.settings.solver.max_work -= 1;
                 Ok(())
             },
             &|s| {
@@ -1640,6 +1712,10 @@ mod tests {
                 "{n}"
             );
         }
+        assert_eq!(
+            damaged(&|s| s.settings.solver.max_work = 0),
+            Some("solver work limit")
+        );
         for (n, field) in [
             (0, Some("fiber sub-step limit")),
             (64, None),

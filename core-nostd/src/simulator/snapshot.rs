@@ -15,6 +15,7 @@
 
 use crate::continuation::Path;
 use crate::dofs::DofVector;
+use crate::equilibrium::Work;
 use crate::error::Error;
 use crate::muscle::fes::Stimulation;
 use crate::muscle::fiber_step;
@@ -298,17 +299,20 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // the padding bytes of its copy (`crate::layout`).
         let current = next.current;
         let solution = &mut next.outputs[current].solution;
+        let mut work = Work::new(next.settings.solver.max_work);
         let torque = equilibrium(
             &next.settings,
             next.joints.held(),
             &next.network,
             Some(&positions),
+            &mut work,
             solution,
         )?;
         solution.iterations = iterations;
         solution.residual = residual;
         next.out_mut().joint_torque = torque;
         next.out_mut().solves = 1;
+        next.out_mut().work = work.spent();
         // A number no valid history leaves (a joint angle beyond half a turn, an output
         // excitation above 1) is refused here, as the check of a live simulator would find
         // it damaged.
@@ -391,9 +395,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
 
     /// 64-bit FNV-1a of the model as built and simulated: every node's drawn position, load
     /// and whether it is held, every element's ends, slack length and law with its
-    /// constants (and a muscle's initial drive), every joint, and every setting (not the
-    /// current activation or fiber state, which a saved state carries): a state steps on bit for bit only where all of these are the
-    /// same.
+    /// constants (and a muscle's initial drive), every joint, and every setting but the work
+    /// budget (not the current activation or fiber state, which a saved state carries): a
+    /// state steps on bit for bit only where all of these are the same, and the budget
+    /// does not bind.
     fn fingerprint(&self) -> u64 {
         let mut h = self.network_fingerprint();
         for j in self.joints.held() {
@@ -477,6 +482,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// law), which no method changes once built — only a stray write does.
     pub(super) fn constants_checksum(&self) -> u64 {
         let mut h = Fnv(self.fingerprint());
+        // The work budget bounds a call's cost, not its result where it does not bind: a
+        // state saved by a simulator with one budget loads into one with another (a
+        // controller's trial steps), so it is a constant but not part of the fingerprint.
+        h.word(u64::from(self.settings.solver.max_work));
         for n in self.network.nodes() {
             h.byte(u8::from(n.fixed));
             // A free node's coordinates are where it is drawn, what a solve may start from;
