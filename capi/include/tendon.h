@@ -304,6 +304,18 @@ enum tendon_status tendon_set_joint_angle(struct tendon_simulator *sim,
                                           uint32_t joint,
                                           double angle);
 
+// Sets the work budget of every call from now on (`units` ≥ 1; init took
+// `tendon_settings.max_work`): a step, refresh or load that would spend more stops with
+// `TENDON_WORK_SPENT` and changes nothing. An input like a joint angle, not part of the
+// model: a state saved under one budget loads under another, and a result reached within
+// the budget is the same whatever the budget. A stimulator can give each period what its
+// schedule leaves (docs/c-abi-and-firmware.md: a call's instructions per unit).
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread.
+enum tendon_status tendon_set_max_work(struct tendon_simulator *sim, uint32_t units);
+
 // Moves a held node that no joint places to (`x`, `y`) m, at most ten times the network's
 // drawn extent (its bounding box's larger side) from where the model draws it along
 // either axis; the refusal's message gives the allowed interval in metres.

@@ -232,7 +232,7 @@ pub struct Outputs<T, const N: usize, const E: usize, const J: usize> {
     /// refresh, and a step of a network without muscles.
     pub solves: u32,
     /// Units of work behind these outputs, all their solves and tries together
-    /// ([`crate::equilibrium::Work`]; at most `settings.solver.max_work`).
+    /// ([`crate::equilibrium::Work`]; at most the budget of the call that made them).
     pub work: u32,
 }
 
@@ -730,6 +730,46 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             }
         }
         self.network.set_position(node, x, y)
+    }
+
+    /// Sets the work budget of each call from now on (`settings.solver.max_work`, at least
+    /// 1 unit, [`crate::equilibrium::Work`]): an input like the posture, so that a
+    /// stimulator can give each period what its schedule leaves. It changes no result a
+    /// call reaches within its budget, and a saved state loads whatever the budget.
+    ///
+    /// ```
+    /// # use tendon_core::network::{ElementKind, Network};
+    /// # use tendon_core::simulator::{Simulator, SimulatorSettings};
+    /// # use tendon_core::Error;
+    /// let mut net: Network<f64, 2, 1> = Network::new();
+    /// net.add_node(0.0, 0.0, true)?;
+    /// net.add_node(0.0, -1.0, false)?;
+    /// net.add_element_with_slack_length(0, 1, 100.0, ElementKind::Tendon, Some(0.9))?;
+    /// net.set_load(1, 0.0, -5.0)?;
+    /// let mut sim: Simulator<f64, 2, 1, 0> = Simulator::new(net, &[], SimulatorSettings::default())?;
+    /// // At rest a step is its start's evaluation: one unit.
+    /// sim.set_max_work(1)?;
+    /// assert_eq!(sim.step(0.01)?.work, 1);
+    /// // Moved, it needs Newton iterations: refused, and nothing changes.
+    /// sim.set_endpoint_position(0, 0.0, 0.1)?;
+    /// assert_eq!(sim.step(0.01).err(), Some(Error::WorkSpent { budget: 1 }));
+    /// assert_eq!(sim.outputs().time.seconds(), 0.01);
+    /// sim.set_max_work(20)?;
+    /// assert!(sim.step(0.01)?.work <= 20);
+    /// assert!(sim.set_max_work(0).is_err());
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn set_max_work(&mut self, units: u32) -> Result<(), Error> {
+        if units == 0 {
+            return Err(Error::OutOfRange {
+                field: "solver.max_work",
+                value: 0.0,
+                min: 1.0,
+                max: f64::from(u32::MAX),
+            });
+        }
+        self.settings.solver.max_work = units;
+        Ok(())
     }
 
     /// Advances time by `dt` seconds ([`MIN_DT`] to [`MAX_DT`], up to [`MAX_TIME`]):
@@ -1555,7 +1595,7 @@ mod tests {
             Simulator::<f64, 4, 4, 2>::new(net, &[], SimulatorSettings::default())?
         };
         type Change<'a> = dyn Fn(&mut Simulator<f64, 4, 4, 2>) -> Result<(), Error> + 'a;
-        let changed: [&Change<'_>; 8] = [
+        let changed: [&Change<'_>; 7] = [
             &|s| {
                 s.network = stiffer.network;
                 Ok(())
@@ -1569,10 +1609,6 @@ mod tests {
             &|s| s.initial.set_load(2, 0.1, -1.0),
             &|s| {
                 s.settings.solver.relative_tolerance *= 2.0;
-                Ok(())
-            },
-            &|s| {
-                s.settings.solver.max_work -= 1;
                 Ok(())
             },
             &|s| {

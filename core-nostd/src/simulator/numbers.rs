@@ -127,8 +127,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// The current outputs' part of [`Simulator::check_numbers`]: the time within
     /// 0…[`MAX_TIME`], the iterations within twice the simulator's own limit (a network
     /// with struts solved without a start: directly, then by load increments) and the
-    /// solves within the sub-steps' (at least 1), the work within the budget (the last
-    /// solve's within the call's), the residual not negative, every number
+    /// solves within the sub-steps' (at least 1), the last solve's work
+    /// within the call's, the residual not negative, every number
     /// of the equilibrium and every joint torque finite, each muscle's fiber length
     /// positive, activation and excitation within 0…1. A getter that hands out the
     /// solver's counts runs it (one pass over the outputs).
@@ -150,7 +150,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !(1..=fiber_step::MAX_SUBSTEPS).contains(&out.solves) {
             return damaged("output solves");
         }
-        if out.work > self.settings.solver.max_work || s.work > out.work {
+        if s.work > out.work {
             return damaged("output work");
         }
         let per_element = [&s.force, &s.length, &s.fiber_length];

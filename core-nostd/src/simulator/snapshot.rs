@@ -396,9 +396,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// 64-bit FNV-1a of the model as built and simulated: every node's drawn position, load
     /// and whether it is held, every element's ends, slack length and law with its
     /// constants (and a muscle's initial drive), every joint, and every setting but the work
-    /// budget (not the current activation or fiber state, which a saved state carries): a
-    /// state steps on bit for bit only where all of these are the same, and the budget
-    /// does not bind.
+    /// budget, an input like the posture ([`Simulator::set_max_work`]; not the current
+    /// activation or fiber state, which a saved state carries either): a state steps on bit
+    /// for bit only where all of these are the same, and the budget does not bind.
     fn fingerprint(&self) -> u64 {
         let mut h = self.network_fingerprint();
         for j in self.joints.held() {
@@ -482,10 +482,6 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// law), which no method changes once built — only a stray write does.
     pub(super) fn constants_checksum(&self) -> u64 {
         let mut h = Fnv(self.fingerprint());
-        // The work budget bounds a call's cost, not its result where it does not bind: a
-        // state saved by a simulator with one budget loads into one with another (a
-        // controller's trial steps), so it is a constant but not part of the fingerprint.
-        h.word(u64::from(self.settings.solver.max_work));
         for n in self.network.nodes() {
             h.byte(u8::from(n.fixed));
             // A free node's coordinates are where it is drawn, what a solve may start from;
