@@ -381,3 +381,144 @@ fn the_closed_loop_controller_tracks_a_force_profile_on_a_mismatched_plant() {
     eprintln!("closed-loop FES: RMS tracking error {rms_closed:.2} N closed loop, {rms_open:.2} N open loop");
     assert!(rms_closed < 0.2 * rms_open, "{rms_closed} vs {rms_open}");
 }
+
+/// Instructions per SysTick tick under `-icount shift=0`: one instruction per nanosecond of
+/// virtual time, SysTick at the mps2-an386's 25 MHz.
+const PER_TICK: i64 = 40;
+
+/// `TENDON_WORK_SPENT` (capi/include/tendon.h).
+const TENDON_WORK_SPENT: i64 = 18;
+
+/// One measured `tendon_step` of `work_bound.c`.
+#[derive(Clone, Copy, Debug)]
+struct Call {
+    model: i64,
+    calibration: bool,
+    budget: i64,
+    call: i64,
+    accepted: bool,
+    work: i64,
+    /// Instructions, to within a tick.
+    instructions: i64,
+}
+
+/// What a step of `model` costs, derived from its calibration: `unit`, the dearest unit of
+/// work (two consecutive refused tries of a call differ by one unit), and `fixed`, what a
+/// call costs beyond its units, both rounded up by the tick's quantisation.
+fn cost_model(calls: &[Call], model: i64) -> (i64, i64) {
+    let tries: Vec<&Call> = calls
+        .iter()
+        .filter(|c| c.model == model && c.calibration)
+        .collect();
+    let unit = tries
+        .windows(2)
+        .filter(|w| w[0].call == w[1].call && !w[0].accepted && !w[1].accepted)
+        .map(|w| w[1].instructions - w[0].instructions + 2 * PER_TICK)
+        .max()
+        .unwrap_or_else(|| panic!("model {model}: no two refused tries"));
+    let fixed = tries
+        .iter()
+        .map(|c| c.instructions + PER_TICK - c.work * unit)
+        .max()
+        .unwrap();
+    (unit, fixed)
+}
+
+/// The work budget makes a step's worst case a number (`examples/firmware-cortex-m/c/
+/// work_bound.c` under QEMU, `-icount shift=0`, each step timed by the firmware's own
+/// SysTick): for each model of the small build, the dearest unit and the fixed part a
+/// calibration measures bound every step of the runs with the default settings, at
+/// budgets from 4 units to none, accepted or refused — the ECRL transfer's sub-stepped
+/// FES periods (up to 16 solves, one more unit each), random stimulation and postures.
+/// Every refused call was refused by its budget, with the whole budget spent; a call
+/// accepted within it spent no more. The table is docs/c-abi-and-firmware.md's.
+#[test]
+fn a_step_costs_at_most_its_fixed_part_and_its_units_of_work() {
+    use tendon_crosscheck::{need, Tool};
+    if !need(
+        Tool::Qemu,
+        "a_step_costs_at_most_its_fixed_part_and_its_units_of_work",
+    ) {
+        return;
+    }
+    let lib = c_library("thumbv7em-none-eabihf");
+    let elf = root().join("target/tendon-work-bound.elf");
+    run(Command::new("make")
+        .arg("-C")
+        .arg(root().join("examples/firmware-cortex-m/c"))
+        .arg(format!("TENDON_LIB={}", lib.display()))
+        .arg(format!("WORK_BOUND={}", elf.display()))
+        .arg(elf.display().to_string())
+        .arg("-B"));
+    let out = qemu_on(
+        &elf,
+        &[
+            "-machine",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+            "-icount",
+            "shift=0",
+        ],
+    );
+    assert!(out.contains("work_bound_done"), "{out}");
+    let calls: Vec<Call> = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("work,"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let n = |i: usize| f[i].parse::<i64>().unwrap();
+            assert!(n(4) == 0 || n(4) == TENDON_WORK_SPENT, "{l}");
+            Call {
+                model: n(0),
+                calibration: f[1] == "cal",
+                budget: n(2),
+                call: n(3),
+                accepted: n(4) == 0,
+                work: n(5),
+                instructions: n(6) * PER_TICK,
+            }
+        })
+        .collect();
+    eprintln!("| model | dearest unit | fixed part | most units a default step spent | its worst step | worst step within 8 units | bound at 8 units |");
+    eprintln!("|---|---|---|---|---|---|---|");
+    for (model, name) in [
+        (0, "ECRL transfer"),
+        (1, "thesis single"),
+        (2, "thesis parallel"),
+        (3, "thesis PDM"),
+    ] {
+        let (unit, fixed) = cost_model(&calls, model);
+        let runs: Vec<&Call> = calls
+            .iter()
+            .filter(|c| c.model == model && !c.calibration)
+            .collect();
+        assert!(runs.len() >= 500, "model {model}: {} runs", runs.len());
+        for c in &runs {
+            assert!(c.work <= c.budget && c.work >= 1, "{c:?}");
+            let bound = fixed + c.work * unit;
+            assert!(
+                c.instructions <= bound,
+                "model {model}: {c:?} costs more than {fixed} + {} × {unit} = {bound}",
+                c.work
+            );
+        }
+        let free: Vec<&&Call> = runs
+            .iter()
+            .filter(|c| c.budget == u32::MAX as i64)
+            .collect();
+        assert!(free.iter().all(|c| c.accepted), "model {model}");
+        let most = free.iter().map(|c| c.work).max().unwrap();
+        let worst = free.iter().map(|c| c.instructions).max().unwrap();
+        let within = runs
+            .iter()
+            .filter(|c| c.budget == 8)
+            .map(|c| c.instructions)
+            .max()
+            .unwrap();
+        eprintln!(
+            "| {name} | {unit} | {fixed} | {most} | {worst} | {within} | {} |",
+            fixed + 8 * unit
+        );
+    }
+}

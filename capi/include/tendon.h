@@ -184,7 +184,8 @@ typedef struct tendon_settings {
   // transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
   uint32_t max_fiber_substeps;
   // Units of solver work at most in one call (init, step, refresh, load), all its
-  // solves together: one unit per network evaluation and per tangent factorisation.
+  // solves together: one unit per network evaluation, per tangent factorisation and per
+  // fiber sub-step.
   // 1 to `UINT32_MAX` (the default: no limit but the solver's own loop bounds). A call
   // costs at most a fixed part plus this many times the dearest unit, both stated per
   // model in docs/c-abi-and-firmware.md; one that would spend more stops with

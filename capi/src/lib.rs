@@ -194,7 +194,8 @@ pub struct tendon_settings {
     /// transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
     pub max_fiber_substeps: u32,
     /// Units of solver work at most in one call (init, step, refresh, load), all its
-    /// solves together: one unit per network evaluation and per tangent factorisation.
+    /// solves together: one unit per network evaluation, per tangent factorisation and per
+    /// fiber sub-step.
     /// 1 to `UINT32_MAX` (the default: no limit but the solver's own loop bounds). A call
     /// costs at most a fixed part plus this many times the dearest unit, both stated per
     /// model in docs/c-abi-and-firmware.md; one that would spend more stops with
@@ -425,16 +426,24 @@ struct MessageWriter<'a> {
 
 impl core::fmt::Write for MessageWriter<'_> {
     fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        for c in s.chars() {
-            let mut utf8 = [0u8; 4];
-            let bytes = c.encode_utf8(&mut utf8).as_bytes();
-            // Room for the character, "..." and the NUL.
-            if self.cut || self.len + bytes.len() + 4 > MESSAGE {
-                self.cut = true;
-                break;
-            }
-            self.buf[self.len..self.len + bytes.len()].copy_from_slice(bytes);
-            self.len += bytes.len();
+        if self.cut {
+            return Ok(());
+        }
+        // Room for the text, "..." and the NUL; a text too long is cut at the last
+        // character boundary that fits. One copy per piece: a refusal's message is part of
+        // what a call the work budget stopped costs.
+        let room = MESSAGE.saturating_sub(self.len + 4);
+        let mut take = s.len().min(room);
+        while !s.is_char_boundary(take) {
+            take -= 1;
+        }
+        self.cut = take < s.len();
+        if let (Some(to), Some(from)) = (
+            self.buf.get_mut(self.len..self.len + take),
+            s.as_bytes().get(..take),
+        ) {
+            to.copy_from_slice(from);
+            self.len += take;
         }
         Ok(())
     }
@@ -625,8 +634,11 @@ unsafe fn with(
             // A refusal is rare, so it can afford the full check: a call that fails on a
             // stray write into a constant or a number (a NaN time refused as out of range, a
             // NaN position as no equilibrium) reports the damage, not the failure it led to.
-            // A refused call changed nothing, so this checks the state the call found.
-            if let Err(e) = full_check(s) {
+            // A refused call changed nothing, so this checks the state the call found. Not
+            // a call its work budget stopped: that is a tight budget's expected answer, and
+            // its cost is what the budget bounds (`tendon_check_constants` checks on demand).
+            let spent = matches!(refusal, Refusal::Core(Error::WorkSpent { .. }));
+            if let Err(e) = if spent { Ok(()) } else { full_check(s) } {
                 Refusal::Core(e).write(&mut s.message);
                 return TENDON_STORAGE_DAMAGED;
             }

@@ -64,8 +64,8 @@ pub struct Settings<T> {
     /// `relative_tolerance · F` (`F`: the largest load or element force).
     pub relative_tolerance: T,
     /// Units of work at most in one call, all its solves together ([`Work`]: network
-    /// evaluations and tangent factorisations), 1 to `u32::MAX` (the default: no limit
-    /// beyond the loops' own). A call that spends it stops without an equilibrium.
+    /// evaluations, tangent factorisations and a simulator's fiber sub-steps), 1 to
+    /// `u32::MAX` (the default: no limit beyond the loops' own). A call that spends it stops without an equilibrium.
     pub max_work: u32,
 }
 

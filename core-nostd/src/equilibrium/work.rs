@@ -2,11 +2,13 @@
 //! solve, or a simulator's step, refresh or load with all its solves) may spend.
 //!
 //! A unit is one evaluation of the network (every element's force and energy at trial
-//! positions: a solve's start and each line-search trial) or one assembly and
-//! factorisation of the tangent (each Newton step and each shifted retry of it). Between
-//! two units the solver's work is loops over the network's nodes and elements only, so a
-//! call's instructions are at most a fixed part plus `max_work` times the dearest unit;
-//! docs/c-abi-and-firmware.md states both for each built-in model on the Cortex-M4F.
+//! positions: a solve's start and each line-search trial), one assembly and
+//! factorisation of the tangent (each Newton step and each shifted retry of it), or one
+//! fiber sub-step's own work in a simulator's step (activations, fiber motions, error
+//! estimate). Between two units the work is loops over the network's nodes and elements
+//! only, so a call's instructions are at most a fixed part plus `max_work` times the
+//! dearest unit; docs/c-abi-and-firmware.md states both for each built-in model on the
+//! Cortex-M4F, as measured.
 //! Every loop of the solver is bounded without a budget too (iterations, halvings, shifts,
 //! sub-steps), but their product is millions of units; the budget makes the worst case a
 //! number a stimulator's period can allow.

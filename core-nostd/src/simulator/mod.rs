@@ -274,10 +274,11 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     constants: u64,
 }
 
-/// The units of work a warm sub-step's solve usually spends: its start and one Newton
-/// iteration (a factorisation and an evaluation). A step cuts no more sub-steps than its
-/// budget pays for at this rate.
-const WORK_PER_SOLVE: u32 = 3;
+/// The units of work a warm sub-step usually spends: its own (the activations, the fiber
+/// motion, the error estimate), its solve's start and one Newton iteration (a
+/// factorisation and an evaluation). A step cuts no more sub-steps than its budget pays
+/// for at this rate.
+const WORK_PER_SOLVE: u32 = 4;
 
 /// The equilibrium of `net` into `out`, and the joint torques, spending from the call's
 /// `work`; `Err` (and `out` unusable) when it does not converge. A function of the
@@ -912,6 +913,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             let h = steps.dt * T::from_usize(span) / T::from_usize(count);
             done += span;
             taken += 1;
+            // The sub-step's own work (activations, fiber motion, error estimate, the
+            // predictor) is a unit, so that a call's cost is a fixed part and its units.
+            if !work.take() {
+                return Err(Error::WorkSpent {
+                    budget: self.settings.solver.max_work,
+                });
+            }
             let mut predicted = [None; E];
             if estimate {
                 for (i, p) in predicted
