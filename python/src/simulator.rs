@@ -22,6 +22,7 @@ type Core = tendon_core::Simulator<f64, MAX_NODES, MAX_ELEMENTS, MAX_JOINTS>;
 fn raised(e: Error) -> PyErr {
     match e {
         Error::NotConverged { .. }
+        | Error::WorkSpent { .. }
         | Error::StrutInverted { .. }
         | Error::MuscleWithoutEquilibrium { .. } => Python::attach(|py| {
             let err = NotConverged::new_err(e.to_string());
@@ -51,6 +52,7 @@ fn named(e: Error, call: &str, id: &tendon_model::Id) -> PyErr {
     let message = format!("{call}({:?}): {e}", id.text());
     match e {
         Error::NotConverged { .. }
+        | Error::WorkSpent { .. }
         | Error::StrutInverted { .. }
         | Error::MuscleWithoutEquilibrium { .. } => NotConverged::new_err(message),
         _ => value_error(message),
@@ -71,13 +73,14 @@ impl Simulator {
     /// `activation_time_constant`, `deactivation_time_constant` (s), and the FES model's
     /// `fes_threshold_charge`, `fes_saturation_charge` (nC) and `fes_frequency_constant`
     /// (s), and `max_fiber_substeps` (equilibrium solves at most per step, 1 to 64, default
-    /// 16: the fiber sub-steps that keep the force accurate at 20–50 ms steps); each
-    /// default is the C ABI's (`tendon_default_settings`).
+    /// 16: the fiber sub-steps that keep the force accurate at 20–50 ms steps), and
+    /// `max_work` (units of work at most per call, default no limit: the `max_work`
+    /// attribute); each default is the C ABI's (`tendon_default_settings`).
     #[new]
     #[pyo3(signature = (model, *, force_velocity = true, max_iterations = None, relative_tolerance = None,
         activation_time_constant = None, deactivation_time_constant = None,
         fes_threshold_charge = None, fes_saturation_charge = None, fes_frequency_constant = None,
-        max_fiber_substeps = None))]
+        max_fiber_substeps = None, max_work = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &Model,
@@ -90,6 +93,7 @@ impl Simulator {
         fes_saturation_charge: Option<f64>,
         fes_frequency_constant: Option<f64>,
         max_fiber_substeps: Option<u32>,
+        max_work: Option<u32>,
     ) -> PyResult<Self> {
         let model = model.model.clone();
         let mut settings = SimulatorSettings::<f64> {
@@ -106,6 +110,9 @@ impl Simulator {
         }
         if let Some(m) = max_fiber_substeps {
             settings.fiber_substeps.max_count = m;
+        }
+        if let Some(m) = max_work {
+            settings.solver.max_work = m;
         }
         let set = |slot: &mut f64, v: Option<f64>| {
             if let Some(v) = v {
@@ -286,6 +293,26 @@ impl Simulator {
     #[getter]
     fn iterations(&self) -> usize {
         self.sim.outputs().solution.iterations
+    }
+
+    /// The work budget of every call from now on, in units (a network evaluation, a
+    /// tangent factorisation or a fiber sub-step each; at least 1): a step, refresh or
+    /// state load that would spend more raises `NotConverged` and changes nothing. What a
+    /// stimulator's firmware bounds a period with (docs/firmware.md), to try here.
+    #[getter]
+    fn max_work(&self) -> u32 {
+        self.sim.settings().solver.max_work
+    }
+
+    #[setter]
+    fn set_max_work(&mut self, units: u32) -> PyResult<()> {
+        self.sim.set_max_work(units).map_err(raised)
+    }
+
+    /// Units of work the last call spent, all its solves together (at most `max_work`).
+    #[getter]
+    fn work(&self) -> u32 {
+        self.sim.outputs().work
     }
 
     /// Largest out-of-balance force of the last equilibrium, N.

@@ -338,6 +338,31 @@ class SimulatorSteps(unittest.TestCase):
                 tendon.Simulator(self.model, max_fiber_substeps=bad)
             self.assertIn(f"max_fiber_substeps = {bad} is outside [1, 64]", str(caught.exception))
 
+    def test_the_work_budget_refuses_a_step_it_cannot_pay_for_and_changes_nothing(self):
+        """`max_work` bounds what a call may spend (units: evaluations, factorisations,
+        sub-steps): after an excitation jump a 20 ms step needs more than one unit, so it
+        raises `NotConverged` naming the budget with the state unchanged; with the budget
+        raised it is taken, spending no more than it; 0 is refused by name."""
+        muscle = self.model.element_ids[0]
+        sim = tendon.Simulator(self.model, max_work=50)
+        self.assertEqual(sim.max_work, 50)
+        sim.max_work = 1
+        sim.set_excitation(muscle, 1.0)
+        before = sim.state()
+        with self.assertRaises(tendon.NotConverged) as caught:
+            sim.step(0.02)
+        self.assertIn("max_work = 1 units", str(caught.exception))
+        self.assertEqual(sim.state(), before)
+        sim.max_work = 40
+        sim.step(0.02)
+        self.assertTrue(1 < sim.work <= 40, sim.work)
+        self.assertEqual(sim.time, 0.02)
+        with self.assertRaises(ValueError) as caught:
+            sim.max_work = 0
+        self.assertIn("solver.max_work = 0", str(caught.exception))
+        with self.assertRaises(ValueError):
+            tendon.Simulator(self.model, max_work=0)
+
     def test_the_initial_equilibrium_is_the_solve_at_the_drawn_posture(self):
         """At time 0 the simulator holds the model's static equilibrium: its forces are
         `tendon solve`'s (the same model, its muscles at their file activation)."""
