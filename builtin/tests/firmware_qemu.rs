@@ -51,6 +51,21 @@ fn c_library(target: &str) -> std::path::PathBuf {
     root().join(format!("target/{target}/release/libtendon.a"))
 }
 
+/// One program of the C firmware examples, the Makefile's target `target` (its variable)
+/// built as `target/<name>` against the Cortex-M4F library; its path.
+fn c_example(target: &str, name: &str) -> std::path::PathBuf {
+    let lib = c_library("thumbv7em-none-eabihf");
+    let elf = root().join("target").join(name);
+    run(Command::new("make")
+        .arg("-C")
+        .arg(root().join("examples/firmware-cortex-m/c"))
+        .arg(format!("TENDON_LIB={}", lib.display()))
+        .arg(format!("{target}={}", elf.display()))
+        .arg(elf.display().to_string())
+        .arg("-B"));
+    elf
+}
+
 /// The C firmware built by CMake with the toolchain file for `cpu`, linking `lib`.
 fn cmake_firmware(cpu: &str, lib: &Path) -> std::path::PathBuf {
     let fw = root().join("examples/firmware-cortex-m/c");
@@ -325,15 +340,7 @@ fn the_closed_loop_controller_tracks_a_force_profile_on_a_mismatched_plant() {
     ) {
         return;
     }
-    let lib = c_library("thumbv7em-none-eabihf");
-    let elf = root().join("target/tendon-controller-test.elf");
-    run(Command::new("make")
-        .arg("-C")
-        .arg(root().join("examples/firmware-cortex-m/c"))
-        .arg(format!("TENDON_LIB={}", lib.display()))
-        .arg(format!("CONTROLLER={}", elf.display()))
-        .arg(elf.display().to_string())
-        .arg("-B"));
+    let elf = c_example("CONTROLLER", "tendon-controller-test.elf");
     let out = qemu(&elf);
     let rows: Vec<Vec<f64>> = out
         .lines()
@@ -441,15 +448,7 @@ fn a_step_costs_at_most_its_fixed_part_and_its_units_of_work() {
     ) {
         return;
     }
-    let lib = c_library("thumbv7em-none-eabihf");
-    let elf = root().join("target/tendon-work-bound.elf");
-    run(Command::new("make")
-        .arg("-C")
-        .arg(root().join("examples/firmware-cortex-m/c"))
-        .arg(format!("TENDON_LIB={}", lib.display()))
-        .arg(format!("WORK_BOUND={}", elf.display()))
-        .arg(elf.display().to_string())
-        .arg("-B"));
+    let elf = c_example("WORK_BOUND", "tendon-work-bound.elf");
     let out = qemu_on(
         &elf,
         &[
