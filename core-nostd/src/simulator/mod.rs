@@ -274,6 +274,15 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     constants: u64,
 }
 
+/// How many of the `rest` sub-steps of a step the next one spans, when `left` units of
+/// work are left and a sub-step costs about `per_solve`: one while the work pays for all
+/// the rest, else what it cannot pay for (the rest stay one each), so that a step short of
+/// work still ends at its time with as many sub-steps as it can afford.
+fn span(rest: usize, left: u32, per_solve: u32) -> usize {
+    let affordable = (left / per_solve.max(1)).max(1) as usize;
+    rest - affordable.min(rest) + 1
+}
+
 /// The units of work a warm sub-step usually spends: its own (the activations, the fiber
 /// motion, the error estimate), its solve's start and one Newton iteration (a
 /// factorisation and an evaluation). A step cuts no more sub-steps than its budget pays
@@ -797,17 +806,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.advance_activations(&mut activation, &excitation, dt)?;
         let target = self.network.held_positions();
         let posture = self.posture_motion(&target, dt);
-        let (count, resolved) = self.substep_count(&from, &activation, &posture, dt);
-        // As many sub-steps as the work budget allows at what the last call's solves cost
-        // (at least a warm solve's usual cost); fewer than the limits ask are backward
-        // Euler, as when `max_count` cuts them.
-        let per_solve = (self.out().work / self.out().solves.max(1)).max(WORK_PER_SOLVE);
-        let affordable = (work.left() / per_solve).max(1) as usize;
-        let (count, resolved) = if count > affordable {
-            (affordable, false)
-        } else {
-            (count, resolved)
-        };
+        let per_solve = self.work_per_solve();
+        let (count, resolved) =
+            self.substep_count(&from, &activation, &posture, dt, work.left() / per_solve);
         // The network is changed in place and put back if the step fails: what changes is
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
@@ -861,7 +862,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 Ok((_, _, error, _))
                     if estimate
                         && error > tolerance
-                        && work.left() >= 2 * (work.spent() - before) =>
+                        && work.left() >= (work.spent() - before).saturating_mul(2) =>
                 {
                     self.roll_back(&undo, &target, kept);
                     count *= 2;
@@ -884,10 +885,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
 
     /// Takes `count` equal sub-steps of the step `steps` describes, or, where the work
     /// left would not pay for the rest at what those taken cost, as many as it would, the
-    /// first of them longer (backward Euler); returns the joint torques and activations at its end, (with `estimate`,
-    /// else 0) the largest estimated error of a sub-step ([`Simulator::fiber_error`]), and
-    /// the solves taken. On `Err` the simulator is part-way and must be rolled back
-    /// ([`Simulator::roll_back`]).
+    /// first of them longer ([`span`], backward Euler); returns the joint torques and
+    /// activations at its end, (with `estimate`, else 0) the largest estimated error of a
+    /// sub-step ([`Simulator::fiber_error`]), and the solves taken. On `Err` the simulator
+    /// is part-way and must be rolled back ([`Simulator::roll_back`]).
     fn take_substeps(
         &mut self,
         steps: &Substeps<'_, T, N, E>,
@@ -901,15 +902,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut error = T::ZERO;
         let (first, mut done, mut taken) = (work.spent(), 0, 0);
         while done < count {
-            let rest = count - done;
             let per_solve = match taken {
                 0 => steps.per_solve,
-                n => (work.spent() - first).div_ceil(n).max(1),
+                n => (work.spent() - first).div_ceil(n),
             };
-            // Short of work for the rest: this sub-step takes what the work left cannot
-            // pay for, and the rest stay one each.
-            let affordable = (work.left() / per_solve).max(1) as usize;
-            let span = rest - affordable.min(rest) + 1;
+            let span = span(count - done, work.left(), per_solve);
             let h = steps.dt * T::from_usize(span) / T::from_usize(count);
             done += span;
             taken += 1;
@@ -1023,15 +1020,24 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
+    /// The units of work a sub-step is expected to spend: what the last call's solves cost,
+    /// at least [`WORK_PER_SOLVE`].
+    fn work_per_solve(&self) -> u32 {
+        (self.out().work / self.out().solves.max(1)).max(WORK_PER_SOLVE)
+    }
+
     /// How many sub-steps a step of `dt` takes, and whether they resolve it
     /// ([`FiberSubsteps::count`]; one without force–velocity), when the activations go
-    /// `from` → `to` and the held nodes move by `posture`.
+    /// `from` → `to` and the held nodes move by `posture`, and the work left pays for
+    /// `affordable` sub-steps: fewer than the limits ask are backward Euler, as when
+    /// `max_count` cuts them.
     fn substep_count(
         &self,
         from: &[T; E],
         to: &[T; E],
         posture: &PostureMotion<T, N>,
         dt: T,
+        affordable: u32,
     ) -> (usize, bool) {
         if self.settings.fiber_dynamics != FiberDynamics::ForceVelocity {
             return (1, true);
@@ -1053,7 +1059,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             dt,
             self.fiber_dt,
         );
-        (count as usize, resolved)
+        let affordable = affordable.max(1);
+        if count > affordable {
+            (affordable as usize, false)
+        } else {
+            (count as usize, resolved)
+        }
     }
 
     /// The held nodes' motion over a step of `dt` that ends at `target`: the inputs are
@@ -1445,10 +1456,23 @@ fn drawn_extent<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>)
 
 #[cfg(test)]
 mod tests {
-    use super::{Simulator, SimulatorSettings};
+    use super::{span, Simulator, SimulatorSettings};
     use crate::network::{ElementKind, Network};
     use crate::posture::{Action, Joint};
     use crate::Error;
+
+    #[test]
+    fn a_step_short_of_work_takes_what_it_cannot_pay_for_in_its_next_sub_step() {
+        // Work for all: one at a time.
+        assert_eq!(span(8, 80, 4), 1);
+        assert_eq!(span(8, 32, 4), 1);
+        // Work for 5 of 8: the next spans 4, the other 4 stay one each.
+        assert_eq!(span(8, 20, 4), 4);
+        // Work for none, or a cost of 0: the rest at once, never nothing.
+        assert_eq!(span(8, 3, 4), 8);
+        assert_eq!(span(8, 0, 0), 8);
+        assert_eq!(span(1, 0, 4), 1);
+    }
 
     /// A load hung from two held nodes by two tendons (a V), with no joint.
     /// The held nodes through a step move along the quadratic through the last two
