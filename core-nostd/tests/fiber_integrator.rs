@@ -394,3 +394,24 @@ fn a_step_spends_at_most_its_work_budget() {
         }
     }
 }
+
+/// The budget is an input: `set_max_work` takes effect from the next call and refuses 0 by
+/// name, the budget unchanged.
+#[test]
+fn the_work_budget_is_set_between_calls_and_zero_is_refused() {
+    let mut sim = chain_in(FiberSubsteps::default());
+    assert_eq!(sim.settings().solver.max_work, u32::MAX);
+    sim.set_max_work(1).unwrap();
+    assert_eq!(sim.settings().solver.max_work, 1);
+    assert_eq!(sim.step(0.02).err(), Some(Error::WorkSpent { budget: 1 }));
+    assert!(matches!(
+        sim.set_max_work(0),
+        Err(Error::OutOfRange {
+            field: "solver.max_work",
+            ..
+        })
+    ));
+    assert_eq!(sim.settings().solver.max_work, 1);
+    sim.set_max_work(500).unwrap();
+    assert!(sim.step(0.02).unwrap().work <= 500);
+}

@@ -51,6 +51,21 @@ impl Work {
         self.spent
     }
 
+    /// Units spent since the count was `before` (an earlier [`Work::spent`]).
+    ///
+    /// ```
+    /// # use tendon_core::equilibrium::Work;
+    /// let mut work = Work::new(10);
+    /// work.take();
+    /// let before = work.spent();
+    /// work.take();
+    /// work.take();
+    /// assert_eq!(work.since(before), 2);
+    /// ```
+    pub const fn since(&self, before: u32) -> u32 {
+        self.spent.saturating_sub(before)
+    }
+
     /// Units left.
     pub const fn left(&self) -> u32 {
         self.budget.saturating_sub(self.spent)
@@ -59,5 +74,25 @@ impl Work {
     /// No unit is left.
     pub const fn is_spent(&self) -> bool {
         self.spent >= self.budget
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Work;
+
+    #[test]
+    fn units_are_taken_until_the_budget_is_spent_and_counted_since_a_mark() {
+        let mut work = Work::new(3);
+        assert_eq!((work.spent(), work.left(), work.is_spent()), (0, 3, false));
+        assert!(work.take());
+        let mark = work.spent();
+        assert!(work.take() && work.take());
+        assert_eq!(
+            (work.since(mark), work.left(), work.is_spent()),
+            (2, 0, true)
+        );
+        assert!(!work.take());
+        assert_eq!((work.spent(), work.since(0), work.since(9)), (3, 3, 0));
     }
 }

@@ -283,6 +283,23 @@ fn span(rest: usize, left: u32, per_solve: u32) -> usize {
     rest - affordable.min(rest) + 1
 }
 
+/// The units of work a sub-step is expected to spend after a call that spent `work` in
+/// `solves` solves: their mean, at least [`WORK_PER_SOLVE`].
+fn per_solve(work: u32, solves: u32) -> u32 {
+    (work / solves.max(1)).max(WORK_PER_SOLVE)
+}
+
+/// The sub-step count `count` the limits ask (`resolved`: it meets them) cut to the
+/// `affordable` the work left pays for, at least 1: a count cut short is backward Euler.
+fn within_work(count: u32, resolved: bool, affordable: u32) -> (usize, bool) {
+    let affordable = affordable.max(1);
+    if count > affordable {
+        (affordable as usize, false)
+    } else {
+        (count as usize, resolved)
+    }
+}
+
 /// The units of work a warm sub-step usually spends: its own (the activations, the fiber
 /// motion, the error estimate), its solve's start and one Newton iteration (a
 /// factorisation and an evaluation). A step cuts no more sub-steps than its budget pays
@@ -862,7 +879,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 Ok((_, _, error, _))
                     if estimate
                         && error > tolerance
-                        && work.left() >= (work.spent() - before).saturating_mul(2) =>
+                        && work.left() >= work.since(before).saturating_mul(2) =>
                 {
                     self.roll_back(&undo, &target, kept);
                     count *= 2;
@@ -1023,7 +1040,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// The units of work a sub-step is expected to spend: what the last call's solves cost,
     /// at least [`WORK_PER_SOLVE`].
     fn work_per_solve(&self) -> u32 {
-        (self.out().work / self.out().solves.max(1)).max(WORK_PER_SOLVE)
+        per_solve(self.out().work, self.out().solves)
     }
 
     /// How many sub-steps a step of `dt` takes, and whether they resolve it
@@ -1059,12 +1076,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             dt,
             self.fiber_dt,
         );
-        let affordable = affordable.max(1);
-        if count > affordable {
-            (affordable as usize, false)
-        } else {
-            (count as usize, resolved)
-        }
+        within_work(count, resolved, affordable)
     }
 
     /// The held nodes' motion over a step of `dt` that ends at `target`: the inputs are
@@ -1456,7 +1468,7 @@ fn drawn_extent<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>)
 
 #[cfg(test)]
 mod tests {
-    use super::{span, Simulator, SimulatorSettings};
+    use super::{per_solve, span, within_work, Simulator, SimulatorSettings};
     use crate::network::{ElementKind, Network};
     use crate::posture::{Action, Joint};
     use crate::Error;
@@ -1472,6 +1484,21 @@ mod tests {
         assert_eq!(span(8, 3, 4), 8);
         assert_eq!(span(8, 0, 0), 8);
         assert_eq!(span(1, 0, 4), 1);
+    }
+
+    #[test]
+    fn a_step_plans_its_sub_steps_at_what_the_last_calls_solves_cost() {
+        assert_eq!(per_solve(40, 4), 10);
+        assert_eq!(per_solve(9, 1), 9);
+        assert_eq!(per_solve(41, 4), 10);
+        // Never below a warm solve's usual cost, nor divided by no solve.
+        assert_eq!(per_solve(3, 1), 4);
+        assert_eq!(per_solve(40, 0), 40);
+        // The count the limits ask, cut to what the work pays for: cut short, backward Euler.
+        assert_eq!(within_work(5, true, 3), (3, false));
+        assert_eq!(within_work(3, true, 3), (3, true));
+        assert_eq!(within_work(2, false, 3), (2, false));
+        assert_eq!(within_work(5, true, 0), (1, false));
     }
 
     /// A load hung from two held nodes by two tendons (a V), with no joint.
