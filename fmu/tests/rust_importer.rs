@@ -86,14 +86,23 @@ fn with_lowercase_base_units(fmu: &[u8]) -> Vec<u8> {
     out.finish().unwrap().into_inner()
 }
 
+/// `cargo xtask fmu`, once for all the tests of this file: two of them building at once
+/// rewrote the archive the other was reading.
+fn build_fmus() {
+    static BUILT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let built = BUILT.get_or_init(|| {
+        Command::new(env!("CARGO"))
+            .args(["xtask", "fmu"])
+            .current_dir(root())
+            .status()
+            .is_ok_and(|s| s.success())
+    });
+    assert!(*built, "cargo xtask fmu failed");
+}
+
 #[test]
 fn fmi_crate_runs_both_fmus_like_the_core() {
-    let s = Command::new(env!("CARGO"))
-        .args(["xtask", "fmu"])
-        .current_dir(root())
-        .status()
-        .unwrap();
-    assert!(s.success());
+    build_fmus();
     let expected = reference();
     let (exc, ang, force) = (
         vr("muscle.ecrl.excitation"),
@@ -186,12 +195,7 @@ fn fmi_crate_runs_both_fmus_like_the_core() {
 /// same new angle, read the same torque to within 1 %; the torque responds to the bend.
 #[test]
 fn outputs_after_an_input_change_do_not_depend_on_the_step_size() {
-    let s = Command::new(env!("CARGO"))
-        .args(["xtask", "fmu"])
-        .current_dir(root())
-        .status()
-        .unwrap();
-    assert!(s.success());
+    build_fmus();
     let (exc, ang, torque) = (
         vr("muscle.ecrl.excitation"),
         vr("joint.index_mcp.angle"),
