@@ -307,34 +307,35 @@ fn a_moving_posture_is_cut_by_the_distance_its_held_nodes_move() {
     }
 }
 
-/// A step spends at most its work budget (`solver.max_work`), all sub-steps and tries
-/// together, and cuts no more sub-steps than the budget pays for: through the transient
-/// of the 20 ms period, held and moving, every step's work is within the budget and its
-/// solves within its work; a step that finds the budget spent is refused with
-/// `WorkSpent`, the simulator unchanged (its snapshot and outputs as before). A budget
-/// that lets every step through buys accuracy with its work: the force is nearer the
-/// converged reference than one solve a step; one that never binds (four times the most a
-/// default step spent) leaves the trajectory the default's bit for bit.
+/// A simulator like [`chain_in`]'s with the default sub-steps and a work budget of
+/// `max_work` units; `Err` when its initial equilibrium needs more.
+fn budgeted(max_work: u32) -> Result<Sim, Error> {
+    let sim = chain_in(FiberSubsteps::default());
+    let mut settings = *sim.settings();
+    settings.solver.max_work = max_work;
+    let net = *sim.network();
+    let joint = Joint::new(&net, 2, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
+    let mut sim = Sim::new(net, &[joint], settings)?;
+    sim.set_excitation(0, 0.9).unwrap();
+    Ok(sim)
+}
+
+/// A step spends at most its work budget (`solver.max_work`), all its tries together:
+/// through the transient of the 20 ms period, held and moving, every step's work is within
+/// the budget; a step that finds the budget spent is refused with `WorkSpent`, the
+/// simulator unchanged (its snapshot and outputs as before). A budget that lets every step
+/// through buys accuracy with its work: the force is never further from the converged
+/// reference than one solve a step; one that pays for all the tries leaves the trajectory
+/// the unbudgeted one's bit for bit.
 #[test]
 fn a_step_spends_at_most_its_work_budget() {
-    let with = |max_work| {
-        let mut sim = chain_in(FiberSubsteps::default());
-        let mut settings = *sim.settings();
-        settings.solver.max_work = max_work;
-        // The same network, rebuilt with the budget.
-        let net = *sim.network();
-        let joint = Joint::new(&net, 2, [1.0, 0.0], 0.01, Action::Extensor).unwrap();
-        sim = Sim::new(net, &[joint], settings)?;
-        sim.set_excitation(0, 0.9).unwrap();
-        Ok::<_, Error>(sim)
-    };
     for motion in [&held as &dyn Fn(f64) -> f64, &moving] {
-        let (mut free, mut most) = (with(u32::MAX).unwrap(), 0);
+        let (mut free, mut most) = (budgeted(u32::MAX).unwrap(), 0);
         // The initial equilibrium spends from a budget of its own.
         let start = free.outputs().work;
         assert!(start > 1 && start <= free.outputs().solution.work);
         assert_eq!(
-            with(start - 1).err(),
+            budgeted(start - 1).err(),
             Some(Error::WorkSpent { budget: start - 1 })
         );
         let mut trajectory = Vec::new();
@@ -345,12 +346,12 @@ fn a_step_spends_at_most_its_work_budget() {
             most = most.max(o.work);
             trajectory.push(o.solution.force[0].to_bits());
         }
-        assert!(most > 3 * 4, "the default's steps spent at most {most}");
-        eprintln!("initial equilibrium: {start} units; the default's steps at most {most}");
+        assert!(most > 3 * 4, "the unbudgeted steps spent at most {most}");
+        eprintln!("initial equilibrium: {start} units; the unbudgeted steps at most {most}");
         let reference = run(plain_bdf2(), 1e-3 / 64.0, motion).0;
         let one_solve = worst(&run(budget(1), 0.02, motion).0, &reference);
         for b in [start, 2 * start, 4 * start, most / 2, most, 4 * most] {
-            let (mut sim, mut refused, mut forces) = (with(b).unwrap(), 0, Vec::new());
+            let (mut sim, mut refused, mut forces) = (budgeted(b).unwrap(), 0, Vec::new());
             for k in 1..=10 {
                 sim.set_joint_angle(0, motion(k as f64 * 0.02) / 0.01)
                     .unwrap();
@@ -359,7 +360,7 @@ fn a_step_spends_at_most_its_work_budget() {
                 let outputs = *sim.outputs();
                 match sim.step(0.02) {
                     Ok(o) => {
-                        assert!(o.work <= b && o.solves <= o.work, "budget {b}: {o:?}");
+                        assert!(o.work <= b, "budget {b}: {o:?}");
                         forces.push(o.solution.force[0].to_bits());
                     }
                     Err(e) => {
@@ -384,15 +385,71 @@ fn a_step_spends_at_most_its_work_budget() {
                 eprintln!(
                     "budget {b}: force within {e:.2e} of F_max (one solve a step: {one_solve:.2e})"
                 );
-                assert!(e < one_solve, "budget {b}: {e:.2e} against {one_solve:.2e}");
-                // With what the default spends, its accuracy (the test above).
-                assert!(b < most || e < 5e-3, "budget {b}: {e:.2e}");
+                assert!(
+                    e <= one_solve * (1.0 + 1e-9),
+                    "budget {b}: {e:.2e} against {one_solve:.2e}"
+                );
             } else {
                 eprintln!("budget {b}: {refused} of 10 steps refused");
             }
             assert!(b > start || refused > 0, "budget {b}");
         }
     }
+}
+
+/// From one state, a step is accepted at every budget from the least that accepts it on
+/// (a larger budget completes the same tries and perhaps more), and its result depends on
+/// the state alone: a simulator that loaded the state, or refreshed its outputs before,
+/// gives the same step bit for bit at every budget.
+#[test]
+fn a_larger_budget_never_refuses_what_a_smaller_one_accepts() {
+    let mut free = budgeted(u32::MAX).unwrap();
+    for k in 1..=3 {
+        free.set_joint_angle(0, moving(k as f64 * 0.02) / 0.01)
+            .unwrap();
+        free.step(0.02).unwrap();
+    }
+    let mut state = vec![0u8; Sim::SNAPSHOT_LEN];
+    free.snapshot(&mut state).unwrap();
+    free.set_joint_angle(0, moving(0.08) / 0.01).unwrap();
+    let unbudgeted = free.step(0.02).unwrap().solution.force[0];
+    let (mut accepted_from, mut last) = (None, None);
+    for b in 9..=400 {
+        let mut results = Vec::new();
+        for refresh in [false, true] {
+            let mut sim = budgeted(u32::MAX).unwrap();
+            sim.restore(&state).unwrap();
+            if refresh {
+                sim.refresh().unwrap();
+            }
+            sim.set_max_work(b).unwrap();
+            sim.set_joint_angle(0, moving(0.08) / 0.01).unwrap();
+            results.push(sim.step(0.02).map(|o| o.solution.force[0].to_bits()));
+        }
+        assert_eq!(
+            results[0], results[1],
+            "budget {b}: a refresh before changed the step"
+        );
+        match results[0] {
+            Ok(f) => {
+                accepted_from.get_or_insert(b);
+                last = Some(f);
+            }
+            Err(e) => {
+                assert_eq!(e, Error::WorkSpent { budget: b });
+                assert!(
+                    accepted_from.is_none(),
+                    "budget {b} refused, a smaller one accepted"
+                );
+            }
+        }
+    }
+    assert!(accepted_from.is_some());
+    assert_eq!(
+        last,
+        Some(unbudgeted.to_bits()),
+        "400 units: the unbudgeted step"
+    );
 }
 
 /// The budget is an input: `set_max_work` takes effect from the next call and refuses 0 by

@@ -349,7 +349,7 @@ fn an_impossible_count_of_solves_is_named() {
         // SAFETY: an aligned read of four bytes inside the simulator's value.
         .filter(|&i| unsafe { base.add(i).cast::<u32>().read() } == solves)
         .collect();
-    for bad in [0u32, 65] {
+    for bad in [0u32, 129] {
         let fields: Vec<_> = at
             .iter()
             .map(|&i| {

@@ -157,6 +157,38 @@ pub struct Solution<T, const N: usize, const E: usize> {
 }
 
 impl<T: Real, const N: usize, const E: usize> Solution<T, N, E> {
+    /// Writes `other`'s values into `self` field by field: in a C ABI storage, unlike an
+    /// assignment of the whole struct, this leaves the padding bytes as they are
+    /// (`crate::layout`).
+    pub fn assign(&mut self, other: &Self) {
+        let Solution {
+            converged,
+            iterations,
+            work,
+            residual,
+            positions,
+            force,
+            length,
+            slack,
+            fiber_length,
+            reaction,
+            energy,
+            inverted,
+        } = other;
+        self.converged = *converged;
+        self.iterations = *iterations;
+        self.work = *work;
+        self.residual = *residual;
+        self.positions = *positions;
+        self.force = *force;
+        self.length = *length;
+        self.slack = *slack;
+        self.fiber_length = *fiber_length;
+        self.reaction = *reaction;
+        self.energy = *energy;
+        self.inverted = *inverted;
+    }
+
     /// All zero, not converged: a buffer for [`solve_into`].
     pub fn empty() -> Self {
         Solution {

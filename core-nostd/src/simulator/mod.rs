@@ -205,10 +205,15 @@ struct Substeps<'a, T, const N: usize, const E: usize> {
     excitation: &'a [T; E],
     posture: &'a PostureMotion<T, N>,
     target: &'a HeldPositions<T, N>,
-    /// The sub-steps resolve the step (else they are backward Euler).
-    resolved: bool,
-    /// The units of work a sub-step's solve is expected to spend before one is taken.
-    per_solve: u32,
+}
+
+/// What a completed try of a step left, to fall back to ([`Simulator::completed`]).
+struct Completed<T, const N: usize, const E: usize, const J: usize> {
+    solution: Solution<T, N, E>,
+    torque: [T; J],
+    activation: [T; E],
+    drives: [Option<(T, FiberMotion<T>)>; E],
+    fibers: ([T; E], [T; E], T, Path<T, N>),
 }
 
 /// What a step produced.
@@ -273,38 +278,6 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// Checksum of every constant as built ([`Simulator::check_constants`]).
     constants: u64,
 }
-
-/// How many of the `rest` sub-steps of a step the next one spans, when `left` units of
-/// work are left and a sub-step costs about `per_solve`: one while the work pays for all
-/// the rest, else what it cannot pay for (the rest stay one each), so that a step short of
-/// work still ends at its time with as many sub-steps as it can afford.
-fn span(rest: usize, left: u32, per_solve: u32) -> usize {
-    let affordable = (left / per_solve.max(1)).max(1) as usize;
-    rest - affordable.min(rest) + 1
-}
-
-/// The units of work a sub-step is expected to spend after a call that spent `work` in
-/// `solves` solves: their mean, at least [`WORK_PER_SOLVE`].
-fn per_solve(work: u32, solves: u32) -> u32 {
-    (work / solves.max(1)).max(WORK_PER_SOLVE)
-}
-
-/// The sub-step count `count` the limits ask (`resolved`: it meets them) cut to the
-/// `affordable` the work left pays for, at least 1: a count cut short is backward Euler.
-fn within_work(count: u32, resolved: bool, affordable: u32) -> (usize, bool) {
-    let affordable = affordable.max(1);
-    if count > affordable {
-        (affordable as usize, false)
-    } else {
-        (count as usize, resolved)
-    }
-}
-
-/// The units of work a warm sub-step usually spends: its own (the activations, the fiber
-/// motion, the error estimate), its solve's start and one Newton iteration (a
-/// factorisation and an evaluation). A step cuts no more sub-steps than its budget pays
-/// for at this rate.
-const WORK_PER_SOLVE: u32 = 4;
 
 /// The equilibrium of `net` into `out`, and the joint torques, spending from the call's
 /// `work`; `Err` (and `out` unusable) when it does not converge. A function of the
@@ -823,9 +796,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.advance_activations(&mut activation, &excitation, dt)?;
         let target = self.network.held_positions();
         let posture = self.posture_motion(&target, dt);
-        let per_solve = self.work_per_solve();
-        let (count, resolved) =
-            self.substep_count(&from, &activation, &posture, dt, work.left() / per_solve);
+        let (count, resolved) = self.substep_count(&from, &activation, &posture, dt);
         // The network is changed in place and put back if the step fails: what changes is
         // each muscle's activation and fiber motion, and a copy of the whole network
         // (2.5 KB at the firmware's capacities, f32) would cost more than the solve.
@@ -850,48 +821,62 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             excitation: &excitation,
             posture: &posture,
             target: &target,
-            resolved,
-            per_solve,
         };
-        // Cut finer while a sub-step's estimated error is above the tolerance, each try
-        // twice as many sub-steps, while the tries' solves stay within `max_count` in all
-        // (a step costs at most `max_count` solves) and the work left would pay for the
-        // finer try at the cost of the last.
         let (limit, tolerance) = (
             self.settings.fiber_substeps.max_count as usize,
             self.settings.fiber_substeps.max_force_error,
         );
-        // `planned`: the solves the tries may take, against `max_count`; `solves`: those
-        // taken (a try the budget runs short in takes its rest as one sub-step).
-        let (mut count, mut planned, mut solves) = (count, 0, 0);
+        // The tries: `count` sub-steps (what the limits ask), then twice as many while a
+        // sub-step's estimated error is above the tolerance and the solves of the tries
+        // from `count` on stay within `max_count` (a step costs at most `max_count`
+        // solves). Under a work budget they are preceded by one solve over the whole step,
+        // then 2, 4, … sub-steps up to `count`: each try either completes or is stopped,
+        // and a stopped try falls back to the last completed one, so the sequence of tries
+        // does not depend on the budget — a larger budget completes the same tries and
+        // perhaps more, never refuses a step a smaller one accepts, and one that pays for
+        // them all gives the unbudgeted step's result.
+        let budgeted = self.settings.solver.max_work != u32::MAX;
+        let first = if budgeted { 1 } else { count };
+        let (mut tried, mut planned, mut solves) = (first, 0, 0);
+        let mut best: Option<Completed<T, N, E, J>> = None;
         let done = loop {
-            planned += count;
+            solves += tried;
+            if tried >= count {
+                planned += tried;
+            }
             // An error estimate only where a finer try could follow; without one the step
             // stands, whatever the tolerance holds (one overwritten to a negative number
             // would otherwise retry for ever).
-            let estimate = planned + 2 * count <= limit;
-            let before = work.spent();
-            let taken = self.take_substeps(&steps, count, estimate, &mut work);
-            if let Ok((_, _, _, n)) = taken {
-                solves += n;
-            }
-            match taken {
-                Ok((_, _, error, _))
-                    if estimate
-                        && error > tolerance
-                        && work.left() >= work.since(before).saturating_mul(2) =>
-                {
+            let estimate = tried >= count && planned + 2 * tried <= limit;
+            let resolved = resolved && tried >= count;
+            match self.take_substeps(&steps, tried, resolved, estimate, &mut work) {
+                Ok((torque, activation, error)) => {
+                    let finer = if tried < count {
+                        (2 * tried).min(count)
+                    } else if estimate && error > tolerance {
+                        2 * tried
+                    } else {
+                        break Ok((torque, activation));
+                    };
+                    best = Some(self.completed(torque, activation));
                     self.roll_back(&undo, &target, kept);
-                    count *= 2;
+                    tried = finer;
                 }
-                other => break other,
+                Err(e) => match best {
+                    Some(b) => {
+                        self.roll_back(&undo, &target, kept);
+                        self.restore_completed(&b);
+                        break Ok((b.torque, b.activation));
+                    }
+                    None => break Err(e),
+                },
             }
         };
         match done {
-            Ok((torque, activation, _, _)) => {
+            Ok((torque, activation)) => {
                 self.stepped = true;
                 let muscles = Some((&activation, &excitation));
-                Ok(self.publish(time, torque, muscles, solves, &work))
+                Ok(self.publish(time, torque, muscles, solves as u32, &work))
             }
             Err(e) => {
                 self.roll_back(&undo, &target, kept);
@@ -900,33 +885,71 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
     }
 
-    /// Takes `count` equal sub-steps of the step `steps` describes, or, where the work
-    /// left would not pay for the rest at what those taken cost, as many as it would, the
-    /// first of them longer ([`span`], backward Euler); returns the joint torques and
-    /// activations at its end, (with `estimate`, else 0) the largest estimated error of a
-    /// sub-step ([`Simulator::fiber_error`]), and the solves taken. On `Err` the simulator
-    /// is part-way and must be rolled back ([`Simulator::roll_back`]).
+    /// What a completed try of a step left (its result in the spare outputs, the fiber
+    /// state and history, the path, the muscles' drives), to fall back to when a finer try
+    /// fails.
+    fn completed(&self, torque: [T; J], activation: [T; E]) -> Completed<T, N, E, J> {
+        let mut drives: [Option<(T, FiberMotion<T>)>; E] = [None; E];
+        for (i, d) in drives
+            .iter_mut()
+            .enumerate()
+            .take(self.network.elements().len())
+        {
+            *d = self.network.muscle_drive(i);
+        }
+        Completed {
+            solution: self.outputs[self.spare()].solution,
+            torque,
+            activation,
+            drives,
+            fibers: (
+                self.fiber_state,
+                self.fiber_before,
+                self.fiber_dt,
+                self.path,
+            ),
+        }
+    }
+
+    /// Puts back the state a completed try left ([`Simulator::completed`]), after a roll
+    /// back: its drives, fibers and path, and its solution into the spare outputs, field by
+    /// field (a whole `Solution` written there would bring its copy's padding bytes,
+    /// `crate::layout`).
+    fn restore_completed(&mut self, b: &Completed<T, N, E, J>) {
+        for (i, d) in b.drives.iter().enumerate() {
+            if let Some(d) = d {
+                self.network.restore_muscle_drive(i, *d);
+            }
+        }
+        (
+            self.fiber_state,
+            self.fiber_before,
+            self.fiber_dt,
+            self.path,
+        ) = b.fibers;
+        let spare = self.spare();
+        self.outputs[spare].solution.assign(&b.solution);
+    }
+
+    /// Takes `count` equal sub-steps of the step `steps` describes (BDF2 where `resolved`,
+    /// else backward Euler); returns the joint torques and activations at its end, and
+    /// (with `estimate`, else 0) the largest estimated error of a sub-step
+    /// ([`Simulator::fiber_error`]). On `Err` the simulator is part-way and must be rolled
+    /// back ([`Simulator::roll_back`]).
     fn take_substeps(
         &mut self,
         steps: &Substeps<'_, T, N, E>,
         count: usize,
+        resolved: bool,
         estimate: bool,
         work: &mut Work,
-    ) -> Result<([T; J], [T; E], T, u32), Error> {
+    ) -> Result<([T; J], [T; E], T), Error> {
+        let h = steps.dt / T::from_usize(count);
         let spare = self.spare();
         let mut torque = [T::ZERO; J];
         let mut activation = *steps.from;
         let mut error = T::ZERO;
-        let (first, mut done, mut taken) = (work.spent(), 0, 0);
-        while done < count {
-            let per_solve = match taken {
-                0 => steps.per_solve,
-                n => (work.spent() - first).div_ceil(n),
-            };
-            let span = span(count - done, work.left(), per_solve);
-            let h = steps.dt * T::from_usize(span) / T::from_usize(count);
-            done += span;
-            taken += 1;
+        for j in 1..=count {
             // The sub-step's own work (activations, fiber motion, error estimate, the
             // predictor) is a unit, so that a call's cost is a fixed part and its units.
             if !work.take() {
@@ -944,26 +967,26 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                     *p = self.fiber_prediction(i, h);
                 }
             }
-            if span == count {
+            if count == 1 {
                 activation = *steps.to;
             } else {
                 self.advance_activations(&mut activation, steps.excitation, h)?;
             }
-            if done < count {
-                let at = steps.posture.at(T::from_usize(done) / T::from_usize(count));
+            if j < count {
+                let at = steps.posture.at(T::from_usize(j) / T::from_usize(count));
                 self.network.set_held_positions(&at)?;
             } else {
                 // The last sub-step ends at the posture the inputs set, exactly.
                 self.network.set_held_positions(steps.target)?;
             }
-            self.drive_muscles(&activation, h, steps.resolved && span == 1)?;
+            self.drive_muscles(&activation, h, resolved)?;
             torque = self.solve_along_path(h, spare, work)?;
             error = error.max(self.fiber_error(&predicted, spare));
             self.keep_fiber_state(spare, Some(h));
             self.path
                 .advance(h, &self.outputs[spare].solution.positions);
         }
-        Ok((torque, activation, error, taken))
+        Ok((torque, activation, error))
     }
 
     /// Muscle `element`'s fiber length `h` after the last sub-step as its history predicts
@@ -1037,24 +1060,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         Ok(())
     }
 
-    /// The units of work a sub-step is expected to spend: what the last call's solves cost,
-    /// at least [`WORK_PER_SOLVE`].
-    fn work_per_solve(&self) -> u32 {
-        per_solve(self.out().work, self.out().solves)
-    }
-
     /// How many sub-steps a step of `dt` takes, and whether they resolve it
     /// ([`FiberSubsteps::count`]; one without force–velocity), when the activations go
-    /// `from` → `to` and the held nodes move by `posture`, and the work left pays for
-    /// `affordable` sub-steps: fewer than the limits ask are backward Euler, as when
-    /// `max_count` cuts them.
+    /// `from` → `to` and the held nodes move by `posture`.
     fn substep_count(
         &self,
         from: &[T; E],
         to: &[T; E],
         posture: &PostureMotion<T, N>,
         dt: T,
-        affordable: u32,
     ) -> (usize, bool) {
         if self.settings.fiber_dynamics != FiberDynamics::ForceVelocity {
             return (1, true);
@@ -1076,7 +1090,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             dt,
             self.fiber_dt,
         );
-        within_work(count, resolved, affordable)
+        (count as usize, resolved)
     }
 
     /// The held nodes' motion over a step of `dt` that ends at `target`: the inputs are
@@ -1468,38 +1482,10 @@ fn drawn_extent<T: Real, const N: usize, const E: usize>(net: &Network<T, N, E>)
 
 #[cfg(test)]
 mod tests {
-    use super::{per_solve, span, within_work, Simulator, SimulatorSettings};
+    use super::{Simulator, SimulatorSettings};
     use crate::network::{ElementKind, Network};
     use crate::posture::{Action, Joint};
     use crate::Error;
-
-    #[test]
-    fn a_step_short_of_work_takes_what_it_cannot_pay_for_in_its_next_sub_step() {
-        // Work for all: one at a time.
-        assert_eq!(span(8, 80, 4), 1);
-        assert_eq!(span(8, 32, 4), 1);
-        // Work for 5 of 8: the next spans 4, the other 4 stay one each.
-        assert_eq!(span(8, 20, 4), 4);
-        // Work for none, or a cost of 0: the rest at once, never nothing.
-        assert_eq!(span(8, 3, 4), 8);
-        assert_eq!(span(8, 0, 0), 8);
-        assert_eq!(span(1, 0, 4), 1);
-    }
-
-    #[test]
-    fn a_step_plans_its_sub_steps_at_what_the_last_calls_solves_cost() {
-        assert_eq!(per_solve(40, 4), 10);
-        assert_eq!(per_solve(9, 1), 9);
-        assert_eq!(per_solve(41, 4), 10);
-        // Never below a warm solve's usual cost, nor divided by no solve.
-        assert_eq!(per_solve(3, 1), 4);
-        assert_eq!(per_solve(40, 0), 40);
-        // The count the limits ask, cut to what the work pays for: cut short, backward Euler.
-        assert_eq!(within_work(5, true, 3), (3, false));
-        assert_eq!(within_work(3, true, 3), (3, true));
-        assert_eq!(within_work(2, false, 3), (2, false));
-        assert_eq!(within_work(5, true, 0), (1, false));
-    }
 
     /// A load hung from two held nodes by two tendons (a V), with no joint.
     /// The held nodes through a step move along the quadratic through the last two

@@ -127,7 +127,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// The current outputs' part of [`Simulator::check_numbers`]: the time within
     /// 0…[`MAX_TIME`], the iterations within twice the simulator's own limit (a network
     /// with struts solved without a start: directly, then by load increments) and the
-    /// solves within the sub-steps' (at least 1), the last solve's work
+    /// solves within twice the sub-steps' limit (at least 1; a budgeted step's shorter tries), the last solve's work
     /// within the call's, the residual not negative, every number
     /// of the equilibrium and every joint torque finite, each muscle's fiber length
     /// positive, activation and excitation within 0…1. A getter that hands out the
@@ -147,7 +147,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         {
             return damaged("output fiber length");
         }
-        if !(1..=fiber_step::MAX_SUBSTEPS).contains(&out.solves) {
+        if !(1..=2 * fiber_step::MAX_SUBSTEPS).contains(&out.solves) {
             return damaged("output solves");
         }
         if s.work > out.work {
