@@ -479,8 +479,8 @@ fn a_step_costs_at_most_its_fixed_part_and_its_units_of_work() {
             }
         })
         .collect();
-    eprintln!("| model | dearest unit | fixed part | most units a default step spent | its worst step | worst step within 8 units | bound at 8 units |");
-    eprintln!("|---|---|---|---|---|---|---|");
+    eprintln!("| model | dearest unit | fixed part | most units an unbudgeted step spent | its worst step | least budget run that accepted every step | its worst step | the bound there |");
+    eprintln!("|---|---|---|---|---|---|---|---|");
     for (model, name) in [
         (0, "ECRL transfer"),
         (1, "thesis single"),
@@ -492,7 +492,7 @@ fn a_step_costs_at_most_its_fixed_part_and_its_units_of_work() {
             .iter()
             .filter(|c| c.model == model && !c.calibration)
             .collect();
-        assert!(runs.len() >= 500, "model {model}: {} runs", runs.len());
+        assert!(runs.len() >= 1000, "model {model}: {} runs", runs.len());
         for c in &runs {
             assert!(c.work <= c.budget && c.work >= 1, "{c:?}");
             let bound = fixed + c.work * unit;
@@ -509,15 +509,22 @@ fn a_step_costs_at_most_its_fixed_part_and_its_units_of_work() {
         assert!(free.iter().all(|c| c.accepted), "model {model}");
         let most = free.iter().map(|c| c.work).max().unwrap();
         let worst = free.iter().map(|c| c.instructions).max().unwrap();
+        // The least budget of the runs under which every step was accepted.
+        let least = runs
+            .iter()
+            .map(|c| c.budget)
+            .filter(|&b| runs.iter().all(|c| c.budget != b || c.accepted))
+            .min()
+            .unwrap();
         let within = runs
             .iter()
-            .filter(|c| c.budget == 8)
+            .filter(|c| c.budget == least)
             .map(|c| c.instructions)
             .max()
             .unwrap();
         eprintln!(
-            "| {name} | {unit} | {fixed} | {most} | {worst} | {within} | {} |",
-            fixed + 8 * unit
+            "| {name} | {unit} | {fixed} | {most} | {worst} | {least} | {within} | {} |",
+            fixed + least * unit
         );
     }
 }

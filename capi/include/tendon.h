@@ -183,12 +183,12 @@ typedef struct tendon_settings {
   // this many solves. 1 is one solve per call: BDF2, or backward Euler where the fiber's
   // transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
   uint32_t max_fiber_substeps;
-  // Units of solver work at most in one call (init, step, refresh, load), all its
+  // Units of solver work at most in one call (init, step, refresh, load, reset), all its
   // solves together: one unit per network evaluation, per tangent factorisation and per
   // fiber sub-step.
   // 1 to `UINT32_MAX` (the default: no limit but the solver's own loop bounds). A call
   // costs at most a fixed part plus this many times the dearest unit, both stated per
-  // model in docs/c-abi-and-firmware.md; one that would spend more stops with
+  // model in docs/firmware.md; one that would spend more stops with
   // `TENDON_WORK_SPENT` and changes nothing. A step spends the budget on accuracy
   // first: it cuts no more fiber sub-steps than it pays for.
   uint32_t max_work;
@@ -217,7 +217,7 @@ typedef struct tendon_solver_info {
   // or a refresh.
   uint32_t solves;
   // Units of work the last call spent (at most `tendon_settings.max_work`): with the
-  // per-unit cost in docs/c-abi-and-firmware.md, a bound on its instructions.
+  // per-unit cost in docs/firmware.md, a bound on its instructions.
   uint32_t work;
 } tendon_solver_info;
 
@@ -306,16 +306,25 @@ enum tendon_status tendon_set_joint_angle(struct tendon_simulator *sim,
                                           double angle);
 
 // Sets the work budget of every call from now on (`units` ≥ 1; init took
-// `tendon_settings.max_work`): a step, refresh or load that would spend more stops with
+// `tendon_settings.max_work`): a step, refresh, load or reset that would spend more stops with
 // `TENDON_WORK_SPENT` and changes nothing. An input like a joint angle, not part of the
 // model: a state saved under one budget loads under another, and a result reached within
 // the budget is the same whatever the budget. A stimulator can give each period what its
-// schedule leaves (docs/c-abi-and-firmware.md: a call's instructions per unit).
+// schedule leaves (docs/firmware.md: a call's instructions per unit).
 //
 // # Safety
 // `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
 // is still alive and not in use by another thread.
 enum tendon_status tendon_set_max_work(struct tendon_simulator *sim, uint32_t units);
+
+// The work budget of every call (`tendon_set_max_work`, or `tendon_settings.max_work`
+// from init) into `out`. A stray write can change it to any other valid budget
+// (0 is refused as damage): a firmware that cannot rule that out sets it each period.
+//
+// # Safety
+// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage
+// is still alive and not in use by another thread; `out` is NULL or writable.
+enum tendon_status tendon_get_max_work(struct tendon_simulator *sim, uint32_t *out);
 
 // Moves a held node that no joint places to (`x`, `y`) m, at most ten times the network's
 // drawn extent (its bounding box's larger side) from where the model draws it along

@@ -144,3 +144,22 @@ fn a_step_over_budget_is_refused_and_changes_nothing() {
     assert!(refusals > 31, "{refusals} refusals");
     assert_eq!(saved(tight), saved(free));
 }
+
+#[test]
+fn the_budget_is_read_back_as_set() {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let mut s = settings();
+    s.max_work = 1000;
+    let (status, sim) = pdm(&mut buf, &s);
+    assert_eq!(status, TENDON_OK);
+    let mut got = 0u32;
+    assert_eq!(unsafe { tendon_get_max_work(sim, &mut got) }, TENDON_OK);
+    assert_eq!(got, 1000);
+    assert_eq!(unsafe { tendon_set_max_work(sim, 7) }, TENDON_OK);
+    assert_eq!(unsafe { tendon_get_max_work(sim, &mut got) }, TENDON_OK);
+    assert_eq!(got, 7);
+    assert_eq!(
+        unsafe { tendon_get_max_work(sim, std::ptr::null_mut()) },
+        TENDON_NULL_POINTER
+    );
+}

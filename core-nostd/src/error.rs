@@ -362,7 +362,7 @@ impl fmt::Display for Error {
             ),
             Error::WorkSpent { budget } => write!(
                 f,
-                "no equilibrium within the work budget: the call spent its max_work = {budget} units; nothing changed (a larger budget, a shorter step or a smaller input change may find one)"
+                "no equilibrium within the work budget: the call spent its max_work = {budget} units; nothing changed (a larger budget may find one)"
             ),
             Error::MuscleWithoutEquilibrium {
                 element,

@@ -296,8 +296,8 @@ impl Simulator {
     }
 
     /// The work budget of every call from now on, in units (a network evaluation, a
-    /// tangent factorisation or a fiber sub-step each; at least 1): a step, refresh or
-    /// state load that would spend more raises `NotConverged` and changes nothing. What a
+    /// tangent factorisation or a fiber sub-step each; at least 1): a step, refresh, reset
+    /// or state load that would spend more raises `NotConverged` and changes nothing. What a
     /// stimulator's firmware bounds a period with (docs/firmware.md), to try here.
     #[getter]
     fn max_work(&self) -> u32 {

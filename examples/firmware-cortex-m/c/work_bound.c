@@ -13,9 +13,11 @@
  *    how a step is cut.
  *  - "run": the same inputs with the default settings under a fixed budget (several), each
  *    call measured whether accepted or refused.
- * The schedules: the ECRL transfer's FES schedule (../schedule.rs) then as many periods of
- * random stimulation and posture; the thesis models' Toe1 swept 0...30 degrees, then
- * random jumps of both toes.
+ * The schedules, 100 calls each: the ECRL transfer's FES schedule (../schedule.rs), then
+ * random stimulation and posture, square-wave stimulation with the index MCP jumping, and
+ * random excitations with both joints anywhere in +-0.6 rad; the thesis models' Toe1
+ * swept 0...30 degrees, then random jumps of both toes, both toes alternating between
+ * their extremes, and a slow motion of both.
  * Prints "work,<model>,<run>,<budget>,<call>,<status>,<work>,<ticks>" per call and exits
  * with 0 (builtin/tests/work_bound_qemu.rs reads it).
  */
@@ -33,7 +35,7 @@
 static _Alignas(TENDON_STORAGE_ALIGN) unsigned char storage[TENDON_STORAGE_SIZE];
 
 #define DT 0.02
-#define CALLS 50
+#define CALLS 100
 #define MOST_TRIES 1000u
 
 static uint32_t rng = 12345u;
@@ -44,25 +46,44 @@ static double uniform(double lo, double hi) {
     return lo + (hi - lo) * (double)(rng >> 8) / 16777216.0;
 }
 
-/* Sets call k's inputs: the FES schedule for the muscle model, Toe1 swept for the others;
-   from call 25 on, random ones (the generator is reseeded for each run). */
+/* Sets call k's inputs (the generator is reseeded for each run). */
 static tendon_status inputs(tendon_simulator *sim, int model, int k) {
     tendon_status s;
     if (model == TENDON_MODEL_ECRL_TO_TWO_TENDONS) {
-        double t = k * DT;
-        double amplitude = t < 0.3 ? 20.0 * t : 6.0, angle = 0.3 * sin(6.0 * t);
-        if (k >= 25) {
-            amplitude = uniform(0.0, 8.0);
-            angle = uniform(-0.4, 0.4);
+        double t = k * DT, index = 0.3 * sin(6.0 * t), middle = 0.0;
+        if (k < 25) {
+            s = tendon_set_stimulation(sim, 0, t < 0.3 ? 20.0 * t : 6.0, 300.0, 40.0);
+        } else if (k < 50) {
+            s = tendon_set_stimulation(sim, 0, uniform(0.0, 8.0), 300.0, 40.0);
+            index = uniform(-0.4, 0.4);
+        } else if (k < 75) {
+            s = tendon_set_stimulation(sim, 0, (k / 2) % 2 ? 18.0 : 0.0, 500.0, 25.0);
+            index = (k / 5) % 2 ? 0.5 : -0.5;
+            middle = 0.4 * sin(0.9 * k);
+        } else {
+            s = tendon_set_excitation(sim, 0, uniform(0.0, 1.0));
+            index = uniform(-0.6, 0.6);
+            middle = uniform(-0.6, 0.6);
         }
-        if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return s;
-        return tendon_set_joint_angle(sim, 0, angle);
+        if (s != TENDON_OK) return s;
+        if ((s = tendon_set_joint_angle(sim, 0, index)) != TENDON_OK) return s;
+        return tendon_set_joint_angle(sim, 1, middle);
     }
-    double toe1 = k <= 30 ? k * 0.017453292519943295 : uniform(-0.2, 0.7);
+    double toe1 = k * 0.017453292519943295, toe2 = 0.0;
+    if (k > 30 && k < 50) {
+        toe1 = uniform(-0.2, 0.7);
+        toe2 = uniform(-0.2, 0.7);
+    } else if (k >= 50 && k < 75) {
+        toe1 = k % 2 ? 0.9 : -0.3;
+        toe2 = k % 2 ? -0.3 : 0.9;
+    } else if (k >= 75) {
+        toe1 = 0.5 * sin(0.5 * k);
+        toe2 = 0.5 * cos(0.3 * k);
+    }
     if ((s = tendon_set_joint_angle(sim, 0, toe1)) != TENDON_OK) return s;
     tendon_counts counts;
     if ((s = tendon_get_counts(sim, &counts)) != TENDON_OK) return s;
-    return counts.joints > 1 && k > 30 ? tendon_set_joint_angle(sim, 1, uniform(-0.2, 0.7)) : TENDON_OK;
+    return counts.joints > 1 ? tendon_set_joint_angle(sim, 1, toe2) : TENDON_OK;
 }
 
 /* One step, timed: SysTick ticks (40 instructions each under -icount shift=0). */
