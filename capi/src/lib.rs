@@ -189,8 +189,9 @@ pub struct tendon_settings {
     pub max_iterations: u32,
     /// Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
     /// (default 16): the fiber sub-steps that keep the muscle force accurate at a
-    /// stimulator's 20–50 ms period (docs/muscle-and-simulator.md). A step's worst case is
-    /// this many solves. 1 is one solve per call: BDF2, or backward Euler where the fiber's
+    /// stimulator's 20–50 ms period (docs/muscle-and-simulator.md). Without a work budget
+    /// a step's worst case is this many solves (with one, `max_work` bounds it). 1 is one
+    /// solve per call: BDF2, or backward Euler where the fiber's
     /// transient would ask for more (within 6e-2 of F_max at 20 ms instead of 4e-3).
     pub max_fiber_substeps: u32,
     /// Units of solver work at most in one call (init, step, refresh, load, reset), all its
@@ -227,8 +228,8 @@ pub struct tendon_solver_info {
     /// Largest out-of-balance force (N).
     pub residual: f64,
     /// Equilibrium solves the last step took (its fiber sub-steps and any finer tries; at
-    /// most `tendon_settings.max_fiber_substeps`): the measure of its cost. 1 after init
-    /// or a refresh.
+    /// most `tendon_settings.max_fiber_substeps`, and under a work budget up to twice that
+    /// less one: the shorter tries before them). 1 after init or a refresh.
     pub solves: u32,
     /// Units of work the last call spent (at most `tendon_settings.max_work`): with the
     /// per-unit cost in docs/firmware.md, a bound on its instructions.
