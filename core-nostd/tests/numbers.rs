@@ -349,6 +349,22 @@ fn an_impossible_count_of_solves_is_named() {
         // SAFETY: an aligned read of four bytes inside the simulator's value.
         .filter(|&i| unsafe { base.add(i).cast::<u32>().read() } == solves)
         .collect();
+    // Up to twice the sub-step limit is a possible count (a budgeted step's shorter tries).
+    for good in [128u32] {
+        for &i in &at {
+            let mut copy = sim;
+            let p = &mut copy as *mut Sim as *mut u8;
+            // SAFETY: as below, a write of four bytes where a `u32` may lie.
+            unsafe { p.add(i).cast::<u32>().write(good) };
+            assert_ne!(
+                copy.check_output_numbers().err(),
+                Some(Error::Damaged {
+                    field: "output solves"
+                }),
+                "{good}"
+            );
+        }
+    }
     for bad in [0u32, 129] {
         let fields: Vec<_> = at
             .iter()
