@@ -30,7 +30,8 @@
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force (plus the
 //!   residual's rounding floor where stiff elements put it above that, but never more
 //!   than 1e-6·F in f64, 1e-3·F in f32: converged always means balanced relative to the
-//!   forces acting), or
+//!   forces acting; or, all forces at a muscle's rounding, within 16ε of the strongest
+//!   muscle's F_max), or
 //!   after `max_iterations`, or after ten iterations with neither a residual 2⁻¹⁰ smaller
 //!   nor a lower energy from a step cut less than 2¹⁰-fold (a creeping line search that
 //!   will not converge); the result says which, with the residual.

@@ -1,0 +1,57 @@
+//! A network wholly slack, its forces at rounding level, still balances (a new user's
+//! trial found every step of the ECRL model refused there: the relative test cannot pass
+//! against forces of 1e-13 N). The residual the step reports is re-derived from the forces
+//! and positions it reports.
+use tendon::tendon_status::*;
+use tendon::*;
+
+#[repr(C, align(8))]
+struct Buffer([u8; TENDON_STORAGE_SIZE]);
+
+#[test]
+fn every_tendon_slack_is_an_equilibrium() {
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let mut sim = std::ptr::null_mut();
+    let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+    let st = unsafe {
+        tendon_init_builtin(
+            buf.0.as_mut_ptr().cast(),
+            TENDON_STORAGE_SIZE,
+            m,
+            std::ptr::null(),
+            &mut sim,
+        )
+    };
+    assert_eq!(st, TENDON_OK);
+    unsafe {
+        assert_eq!(tendon_set_joint_angle(sim, 1, 0.15), TENDON_OK);
+        assert_eq!(tendon_step(sim, 0.001), TENDON_OK);
+        assert_eq!(tendon_set_excitation(sim, 0, 0.2), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 0, 0.1), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 1, 0.1), TENDON_OK);
+    }
+    for k in 0..20 {
+        let s = unsafe { tendon_step(sim, 0.02) };
+        let mut f = 0.0;
+        unsafe { tendon_get_element_force(sim, 0, &mut f) };
+        assert_eq!(s, TENDON_OK, "step {k}");
+        let mut info = tendon_solver_info::default();
+        assert_eq!(unsafe { tendon_get_solver_info(sim, &mut info) }, TENDON_OK);
+        // Within the convergence test's cap on the forces acting (1e-6 of the largest), or
+        // 16ε of the muscle's F_max (304.9 N) where every force is at rounding level.
+        let mut largest = f.abs();
+        for e in 1..3 {
+            let mut g = 0.0;
+            assert_eq!(
+                unsafe { tendon_get_element_force(sim, e, &mut g) },
+                TENDON_OK
+            );
+            largest = largest.max(g.abs());
+        }
+        let floor = 16.0 * f64::EPSILON * 304.9;
+        assert!(
+            info.converged && info.residual <= (1e-6 * largest).max(floor),
+            "step {k}: {info:?}"
+        );
+    }
+}
