@@ -1,7 +1,8 @@
 //! A network wholly slack, its forces at rounding level, still balances (a new user's
 //! trial found every step of the ECRL model refused there: the relative test cannot pass
-//! against forces of 1e-13 N). The residual the step reports is re-derived from the forces
-//! and positions it reports.
+//! against forces of 1e-13 N). Through the C ABI: every step is accepted and reports a
+//! residual within the contract; `builtin/tests/slack_network.rs` re-derives the balance
+//! from the positions and forces, which the C ABI does not give.
 use tendon::tendon_status::*;
 use tendon::*;
 

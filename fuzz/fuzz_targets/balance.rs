@@ -1,12 +1,13 @@
 //! Shared by the fuzz targets that solve: "converged" checked from outside the solver.
 
 use tendon_core::equilibrium::{Settings, Solution, FLOOR_CAP_F64};
-use tendon_core::network::Network;
+use tendon_core::network::{Law, Network};
 
 /// "Converged" re-derived from outside the solver: at every free node the loads and the
 /// reported element forces along the reported positions balance within the solver's
 /// promise (the tolerance, or at most `FLOOR_CAP_F64` of the largest force where rounding
-/// limits it), and every strut triangle keeps its drawn orientation.
+/// limits it, or, all forces at a muscle's rounding, 16ε of the strongest muscle's F_max),
+/// and every strut triangle keeps its drawn orientation.
 pub fn assert_balanced<const N: usize, const E: usize>(
     net: &Network<f64, N, E>,
     s: &Solution<f64, N, E>,
@@ -27,7 +28,12 @@ pub fn assert_balanced<const N: usize, const E: usize>(
             f[e.to] = [f[e.to][0] - t * dx / l, f[e.to][1] - t * dy / l];
         }
     }
-    let promise = FLOOR_CAP_F64.max(settings.relative_tolerance) * largest;
+    let strongest = net.elements().iter().fold(0.0f64, |m, e| match &e.law {
+        Law::Thelen2003Muscle { muscle, .. } => m.max(muscle.max_isometric_force),
+        _ => m,
+    });
+    let promise = (FLOOR_CAP_F64.max(settings.relative_tolerance) * largest)
+        .max(16.0 * f64::EPSILON * strongest);
     for (i, node) in net.nodes().iter().enumerate() {
         if !node.fixed {
             let r = f[i][0].abs().max(f[i][1].abs());

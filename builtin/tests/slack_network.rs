@@ -1,0 +1,90 @@
+//! The ECRL transfer wholly slack (the joints moved so that both distal tendons go slack
+//! while the muscle is barely excited): every force is at rounding level, and each step
+//! must still balance. "Balanced" is re-derived here from the reported positions and
+//! forces: each free node's out-of-balance force within 1e-6 of the largest force acting,
+//! or, where every force is at a muscle's rounding, within 16ε of the muscle's F_max (the
+//! contract of docs/nonlinear-mode.md).
+
+use tendon_core::network::{Law, Network};
+use tendon_core::simulator::{Outputs, Simulator, SimulatorSettings};
+
+const N: usize = 16;
+const E: usize = 24;
+const J: usize = 4;
+
+/// (the largest out-of-balance force at a free node, the largest force acting).
+fn imbalance(net: &Network<f64, N, E>, o: &Outputs<f64, N, E, J>) -> (f64, f64) {
+    let mut f: Vec<[f64; 2]> = net.loads().to_vec();
+    let mut largest = f
+        .iter()
+        .fold(0.0f64, |m, l| m.max(l[0].abs()).max(l[1].abs()));
+    for (k, e) in net.elements().iter().enumerate() {
+        let (a, b) = (
+            o.solution.positions.node(e.from),
+            o.solution.positions.node(e.to),
+        );
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let l = dx.hypot(dy);
+        let t = o.solution.force[k];
+        largest = largest.max(t.abs());
+        if l > 0.0 {
+            f[e.from] = [f[e.from][0] + t * dx / l, f[e.from][1] + t * dy / l];
+            f[e.to] = [f[e.to][0] - t * dx / l, f[e.to][1] - t * dy / l];
+        }
+    }
+    let worst = net
+        .nodes()
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| !n.fixed)
+        .fold(0.0f64, |m, (i, _)| m.max(f[i][0].abs()).max(f[i][1].abs()));
+    (worst, largest)
+}
+
+#[test]
+fn every_tendon_slack_is_an_equilibrium() {
+    let mut net = Network::<f64, N, E>::new();
+    let mut joints = [None; J];
+    let built =
+        tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
+    let joints: Vec<_> = joints.iter().flatten().copied().collect();
+    let settings = SimulatorSettings {
+        solver: built.solver,
+        ..SimulatorSettings::default()
+    };
+    let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, settings).unwrap();
+    let muscle = (0..sim.network().elements().len())
+        .find(|&e| sim.is_muscle(e))
+        .unwrap();
+    let f_max = match &sim.network().elements()[muscle].law {
+        Law::Thelen2003Muscle { muscle, .. } => muscle.max_isometric_force,
+        _ => unreachable!(),
+    };
+    sim.set_joint_angle(1, 0.15).unwrap();
+    sim.step(0.001).unwrap();
+    sim.set_excitation(muscle, 0.2).unwrap();
+    sim.set_joint_angle(0, 0.1).unwrap();
+    sim.set_joint_angle(1, 0.1).unwrap();
+    let mut slack_steps = 0;
+    for k in 0..40 {
+        let o = *sim
+            .step(0.02)
+            .unwrap_or_else(|e| panic!("step {k} refused: {e}"));
+        let (worst, largest) = imbalance(sim.network(), &o);
+        eprintln!(
+            "step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
+            o.solution.force[muscle]
+        );
+        let promise = (1e-6 * largest).max(16.0 * f64::EPSILON * f_max);
+        assert!(
+            o.solution.converged && worst <= 1.01 * promise,
+            "step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",
+            o.solution.converged
+        );
+        if largest < 1e-9 {
+            slack_steps += 1;
+        }
+    }
+    // The reproduction is the slack case: without it the test would not test the floor.
+    assert!(slack_steps >= 1, "no step was wholly slack");
+}
