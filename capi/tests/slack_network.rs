@@ -24,22 +24,24 @@ fn every_tendon_slack_is_an_equilibrium() {
         )
     };
     assert_eq!(st, TENDON_OK);
+    // Excited at 0.2 for 20 ms, then both joints 1 rad on: the muscle–tendon unit
+    // shortens faster than the fiber can follow, and every tendon goes slack.
     unsafe {
-        assert_eq!(tendon_set_joint_angle(sim, 1, 0.15), TENDON_OK);
-        assert_eq!(tendon_step(sim, 0.001), TENDON_OK);
         assert_eq!(tendon_set_excitation(sim, 0, 0.2), TENDON_OK);
-        assert_eq!(tendon_set_joint_angle(sim, 0, 0.1), TENDON_OK);
-        assert_eq!(tendon_set_joint_angle(sim, 1, 0.1), TENDON_OK);
+        assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 0, 1.0), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 1, 1.0), TENDON_OK);
     }
-    for k in 0..20 {
-        let s = unsafe { tendon_step(sim, 0.02) };
+    let mut slack_steps = 0;
+    for k in 0..30 {
+        let s = unsafe { tendon_step(sim, 0.001) };
         let mut f = 0.0;
         unsafe { tendon_get_element_force(sim, 0, &mut f) };
         assert_eq!(s, TENDON_OK, "step {k}");
         let mut info = tendon_solver_info::default();
         assert_eq!(unsafe { tendon_get_solver_info(sim, &mut info) }, TENDON_OK);
         // Within the convergence test's cap on the forces acting (1e-6 of the largest), or
-        // 16ε of the muscle's F_max (304.9 N) where every force is at rounding level.
+        // 256ε of the muscle's F_max (304.9 N) where every force is at rounding level.
         let mut largest = f.abs();
         for e in 1..3 {
             let mut g = 0.0;
@@ -49,10 +51,14 @@ fn every_tendon_slack_is_an_equilibrium() {
             );
             largest = largest.max(g.abs());
         }
-        let floor = 16.0 * f64::EPSILON * 304.9;
+        let floor = 256.0 * f64::EPSILON * 304.9;
         assert!(
             info.converged && info.residual <= (1e-6 * largest).max(floor),
             "step {k}: {info:?}"
         );
+        if largest < 1e-9 {
+            slack_steps += 1;
+        }
     }
+    assert!(slack_steps >= 1, "no step was wholly slack");
 }

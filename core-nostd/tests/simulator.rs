@@ -530,9 +530,11 @@ fn no_equilibrium_is_an_error_and_the_state_stays() {
             min,
             ..
         }) => {
-            // Fixed-width pennation (width l_opt sin 0.2) at Thelen's limit acos 0.1.
+            // Fixed-width pennation (width l_opt sin 0.2) at Thelen's limit acos 0.1: the
+            // shortest fiber, and 0.1 of it along the tendon, with the tendon just slack.
             let shortest_fiber = LOPT * 0.2f64.sin() / 0.1f64.acos().sin();
-            assert!((min - (LTS + shortest_fiber)).abs() <= 1e-12, "{min}");
+            let along = shortest_fiber * 0.1;
+            assert!((min - (LTS + along)).abs() <= 1e-12, "{min}");
             assert!(length < min, "{length} {min}");
         }
         other => panic!("{other:?}"),

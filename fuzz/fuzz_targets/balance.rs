@@ -1,12 +1,13 @@
 //! Shared by the fuzz targets that solve: "converged" checked from outside the solver.
 
-use tendon_core::equilibrium::{Settings, Solution, FLOOR_CAP_F64};
+use tendon_core::equilibrium::{Settings, Solution, FLOOR_CAP_F64, MUSCLE_FLOOR};
 use tendon_core::network::{Law, Network};
 
 /// "Converged" re-derived from outside the solver: at every free node the loads and the
 /// reported element forces along the reported positions balance within the solver's
 /// promise (the tolerance, or at most `FLOOR_CAP_F64` of the largest force where rounding
-/// limits it, or, all forces at a muscle's rounding, 16ε of the strongest muscle's F_max),
+/// limits it, or, all forces at a muscle's rounding, `MUSCLE_FLOOR`·ε of the strongest
+/// muscle's F_max),
 /// and every strut triangle keeps its drawn orientation.
 pub fn assert_balanced<const N: usize, const E: usize>(
     net: &Network<f64, N, E>,
@@ -33,7 +34,7 @@ pub fn assert_balanced<const N: usize, const E: usize>(
         _ => m,
     });
     let promise = (FLOOR_CAP_F64.max(settings.relative_tolerance) * largest)
-        .max(16.0 * f64::EPSILON * strongest);
+        .max(MUSCLE_FLOOR * f64::EPSILON * strongest);
     for (i, node) in net.nodes().iter().enumerate() {
         if !node.fixed {
             let r = f[i][0].abs().max(f[i][1].abs());

@@ -36,7 +36,8 @@ pub(super) struct Progress<T> {
     /// or element force: "converged" always means balanced to that, never to a quantity
     /// that grows with stiffness (a 1e308 N/m tendon would otherwise excuse any residual).
     pub(super) floor_cap: T,
-    /// 16ε times the strongest muscle's F_max, found at the first verdict that needs it
+    /// [`super::MUSCLE_FLOOR`]·ε times the strongest muscle's F_max, found at the first
+    /// verdict that needs it
     /// (once a solve, not once an iteration).
     pub(super) muscle_floor: Option<T>,
 }
@@ -130,13 +131,13 @@ impl<T: Real> Progress<T> {
         if res <= tolerance + rounding || scale == T::ZERO || kink_limited {
             return Verdict::Balanced;
         }
-        // A muscle's force is F_max times its curves, so it is computed no closer than
-        // about ε·F_max however small it is: a network whose forces are all at that level
-        // (every tendon slack, the fibers shortened to the tail of their force–length
-        // curve) is balanced to its rounding, which the relative test above cannot see.
-        let muscle_floor = *self
-            .muscle_floor
-            .get_or_insert_with(|| sixteen_eps * strongest_muscle(net));
+        // A muscle's force is F_max times its curves and its fiber balance is solved to
+        // 64ε·F_max, so it is known no closer however small it is: a network whose forces
+        // are all at that level (every tendon slack, the fiber shortening after it) is
+        // balanced to its rounding, which the relative test above cannot see.
+        let muscle_floor = *self.muscle_floor.get_or_insert_with(|| {
+            T::from_f64(super::MUSCLE_FLOOR) * T::EPSILON * strongest_muscle(net)
+        });
         if res <= muscle_floor {
             return Verdict::Balanced;
         }
@@ -227,8 +228,8 @@ mod tests {
     #[test]
     fn forces_at_a_muscles_rounding_are_balanced() {
         // The same tendon's node pulled by a muscle of F_max 300 N (fibers alone to a
-        // held origin): a residual of 1e-13 N against forces of 1e-13 N is its rounding
-        // (16ε·300 = 1.07e-12 N), not one without the muscle.
+        // held origin): a residual of 1.6e-11 N against forces of 1e-13 N is its rounding
+        // (256ε·300 = 1.705e-11 N), not one without the muscle.
         let mut net: Network<f64, 3, 2> = Network::new();
         net.add_node(0.0, 0.0, true).unwrap();
         net.add_node(1.0, 0.0, false).unwrap();
@@ -237,11 +238,11 @@ mod tests {
         let origin = net.add_node(2.0, 0.0, true).unwrap();
         let m = crate::muscle::thelen2003::Thelen2003::new(300.0, 0.1, 0.2, 0.0).unwrap();
         net.add_muscle(origin, 1, m, 0.2, true).unwrap();
-        let ev = state(1.0, 1e-13, 1e-13, 0.0);
+        let ev = state(1.0, 1.6e-11, 1e-13, 0.0);
         assert!(Progress::new().verdict(&net, &ev, &settings()) == Verdict::Balanced);
-        let above = state(1.0, 1.2e-12, 1e-13, 0.0);
+        let above = state(1.0, 1.8e-11, 1e-13, 0.0);
         assert!(Progress::new().verdict(&net, &above, &settings()) == Verdict::Unbalanced);
-        assert!(verdict(1.0, 1e-13, 1e-13) == Verdict::Unbalanced);
+        assert!(verdict(1.0, 1.6e-11, 1e-13) == Verdict::Unbalanced);
     }
 
     #[test]

@@ -612,11 +612,14 @@ impl<T: Real> Thelen2003<T> {
             lopt * T::from_f64(1e-3)
         };
         let along = l_mt - lts;
+        // The shortest unit with a fiber length at all: the tendon just slack and the fiber
+        // at the pennation limit, lm_min·cos φ_max = √(lm_min² − h²) along the tendon.
+        let shortest = lts + (lm_min * lm_min - h * h).max(T::ZERO).sqrt();
         if !(along > T::ZERO) {
             return Err(Error::OutOfRange {
                 field: "muscle-tendon length (tendon slack: no equilibrium)",
                 value: l_mt.to_f64(),
-                min: lts.to_f64(),
+                min: shortest.to_f64(),
                 max: f64::MAX,
             });
         }
@@ -640,7 +643,7 @@ impl<T: Real> Thelen2003<T> {
             return Err(Error::OutOfRange {
                 field: "muscle-tendon length (below the pennation limit)",
                 value: l_mt.to_f64(),
-                min: (lts + lm_min).to_f64(),
+                min: shortest.to_f64(),
                 max: f64::MAX,
             });
         }

@@ -1,10 +1,11 @@
-//! The ECRL transfer wholly slack (the joints moved so that both distal tendons go slack
-//! while the muscle is barely excited): every force is at rounding level, and each step
-//! must still balance. "Balanced" is re-derived here from the reported positions and
-//! forces: each free node's out-of-balance force within 1e-6 of the largest force acting,
-//! or, where every force is at a muscle's rounding, within 16ε of the muscle's F_max (the
-//! contract of docs/nonlinear-mode.md).
+//! The ECRL transfer after its joints jump, a posture held between the samples the inputs
+//! set. Wholly slack (a jump of 1 rad that shortens the muscle–tendon unit faster than the
+//! fiber can follow): every force is at rounding level, and each step must still balance,
+//! re-derived here from the reported positions and forces: each free node's out-of-balance
+//! force within 1e-6 of the largest force acting, or, where every force is at a muscle's
+//! rounding, within `MUSCLE_FLOOR`·ε of the muscle's F_max (docs/nonlinear-mode.md).
 
+use tendon_core::equilibrium::MUSCLE_FLOOR;
 use tendon_core::network::{Law, Network};
 use tendon_core::simulator::{Outputs, Simulator, SimulatorSettings};
 
@@ -41,8 +42,8 @@ fn imbalance(net: &Network<f64, N, E>, o: &Outputs<f64, N, E, J>) -> (f64, f64) 
     (worst, largest)
 }
 
-#[test]
-fn every_tendon_slack_is_an_equilibrium() {
+/// The ECRL model at rest, its muscle's index and F_max.
+fn ecrl() -> (Simulator<f64, N, E, J>, usize, f64) {
     let mut net = Network::<f64, N, E>::new();
     let mut joints = [None; J];
     let built =
@@ -52,7 +53,7 @@ fn every_tendon_slack_is_an_equilibrium() {
         solver: built.solver,
         ..SimulatorSettings::default()
     };
-    let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, settings).unwrap();
+    let sim = Simulator::<f64, N, E, J>::new(net, &joints, settings).unwrap();
     let muscle = (0..sim.network().elements().len())
         .find(|&e| sim.is_muscle(e))
         .unwrap();
@@ -60,22 +61,27 @@ fn every_tendon_slack_is_an_equilibrium() {
         Law::Thelen2003Muscle { muscle, .. } => muscle.max_isometric_force,
         _ => unreachable!(),
     };
-    sim.set_joint_angle(1, 0.15).unwrap();
-    sim.step(0.001).unwrap();
+    (sim, muscle, f_max)
+}
+
+#[test]
+fn every_tendon_slack_is_an_equilibrium() {
+    let (mut sim, muscle, f_max) = ecrl();
     sim.set_excitation(muscle, 0.2).unwrap();
-    sim.set_joint_angle(0, 0.1).unwrap();
-    sim.set_joint_angle(1, 0.1).unwrap();
+    sim.step(0.02).unwrap();
+    sim.set_joint_angle(0, 1.0).unwrap();
+    sim.set_joint_angle(1, 1.0).unwrap();
     let mut slack_steps = 0;
-    for k in 0..40 {
+    for k in 0..30 {
         let o = *sim
-            .step(0.02)
+            .step(0.001)
             .unwrap_or_else(|e| panic!("step {k} refused: {e}"));
         let (worst, largest) = imbalance(sim.network(), &o);
         eprintln!(
             "step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
             o.solution.force[muscle]
         );
-        let promise = (1e-6 * largest).max(16.0 * f64::EPSILON * f_max);
+        let promise = (1e-6 * largest).max(MUSCLE_FLOOR * f64::EPSILON * f_max);
         assert!(
             o.solution.converged && worst <= 1.01 * promise,
             "step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",
