@@ -81,7 +81,12 @@ fn every_tendon_slack_is_an_equilibrium() {
             "step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
             o.solution.force[muscle]
         );
-        let promise = (1e-6 * largest).max(MUSCLE_FLOOR * f64::EPSILON * f_max);
+        let floor = MUSCLE_FLOOR * f64::EPSILON * f_max;
+        let promise = if largest <= floor {
+            floor
+        } else {
+            1e-6 * largest
+        };
         assert!(
             o.solution.converged && worst <= 1.01 * promise,
             "step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",

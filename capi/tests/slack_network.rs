@@ -53,7 +53,13 @@ fn every_tendon_slack_is_an_equilibrium() {
         }
         let floor = 256.0 * f64::EPSILON * 304.9;
         assert!(
-            info.converged && info.residual <= (1e-6 * largest).max(floor),
+            info.converged
+                && info.residual
+                    <= if largest <= floor {
+                        floor
+                    } else {
+                        1e-6 * largest
+                    },
             "step {k}: {info:?}"
         );
         if largest < 1e-9 {

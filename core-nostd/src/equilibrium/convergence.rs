@@ -134,11 +134,12 @@ impl<T: Real> Progress<T> {
         // A muscle's force is F_max times its curves and its fiber balance is solved to
         // 64ε·F_max, so it is known no closer however small it is: a network whose forces
         // are all at that level (every tendon slack, the fiber shortening after it) is
-        // balanced to its rounding, which the relative test above cannot see.
+        // balanced to its rounding, which the relative test above cannot see. Only there:
+        // with any force above it, the relative test stands as it is.
         let muscle_floor = *self.muscle_floor.get_or_insert_with(|| {
             T::from_f64(super::MUSCLE_FLOOR) * T::EPSILON * strongest_muscle(net)
         });
-        if res <= muscle_floor {
+        if scale <= muscle_floor && res <= muscle_floor {
             return Verdict::Balanced;
         }
         Verdict::Unbalanced
@@ -243,6 +244,9 @@ mod tests {
         let above = state(1.0, 1.8e-11, 1e-13, 0.0);
         assert!(Progress::new().verdict(&net, &above, &settings()) == Verdict::Unbalanced);
         assert!(verdict(1.0, 1.6e-11, 1e-13) == Verdict::Unbalanced);
+        // A force above the floor: the relative test alone.
+        let acting = state(1.0, 1.6e-11, 1e-3, 0.0);
+        assert!(Progress::new().verdict(&net, &acting, &settings()) == Verdict::Unbalanced);
     }
 
     #[test]
