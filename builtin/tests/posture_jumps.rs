@@ -1,5 +1,5 @@
 //! The ECRL transfer after its joints jump, a posture held between the samples the inputs
-//! set. Wholly slack (a jump of 1 rad that shortens the muscle–tendon unit faster than the
+//! set. Wholly slack (a jump of 1.5 rad that shortens the muscle–tendon unit faster than the
 //! fiber can follow): every force is at rounding level, and each step must still balance,
 //! re-derived here from the reported positions and forces: each free node's out-of-balance
 //! force within 1e-6 of the largest force acting, or, where every force is at a muscle's
@@ -69,12 +69,12 @@ fn every_tendon_slack_is_an_equilibrium() {
     let (mut sim, muscle, f_max) = ecrl();
     sim.set_excitation(muscle, 0.2).unwrap();
     sim.step(0.02).unwrap();
-    sim.set_joint_angle(0, 1.0).unwrap();
-    sim.set_joint_angle(1, 1.0).unwrap();
+    sim.set_joint_angle(0, 1.5).unwrap();
+    sim.set_joint_angle(1, 1.5).unwrap();
     let mut slack_steps = 0;
     for k in 0..30 {
         let o = *sim
-            .step(0.001)
+            .step(0.002)
             .unwrap_or_else(|e| panic!("step {k} refused: {e}"));
         let (worst, largest) = imbalance(sim.network(), &o);
         eprintln!(

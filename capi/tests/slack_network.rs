@@ -24,24 +24,25 @@ fn every_tendon_slack_is_an_equilibrium() {
         )
     };
     assert_eq!(st, TENDON_OK);
-    // Excited at 0.2 for 20 ms, then both joints 1 rad on: the muscle–tendon unit
+    // Excited at 0.2 for 20 ms, then both joints 1.5 rad on: the muscle–tendon unit
     // shortens faster than the fiber can follow, and every tendon goes slack.
     unsafe {
         assert_eq!(tendon_set_excitation(sim, 0, 0.2), TENDON_OK);
         assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
-        assert_eq!(tendon_set_joint_angle(sim, 0, 1.0), TENDON_OK);
-        assert_eq!(tendon_set_joint_angle(sim, 1, 1.0), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 0, 1.5), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 1, 1.5), TENDON_OK);
     }
     let mut slack_steps = 0;
     for k in 0..30 {
-        let s = unsafe { tendon_step(sim, 0.001) };
+        let s = unsafe { tendon_step(sim, 0.002) };
         let mut f = 0.0;
         unsafe { tendon_get_element_force(sim, 0, &mut f) };
         assert_eq!(s, TENDON_OK, "step {k}");
         let mut info = tendon_solver_info::default();
         assert_eq!(unsafe { tendon_get_solver_info(sim, &mut info) }, TENDON_OK);
-        // Within the convergence test's cap on the forces acting (1e-6 of the largest), or
-        // 256ε of the muscle's F_max (304.9 N) where every force is at rounding level.
+        // Within the convergence test's cap on the forces acting (1e-6 of the largest, 1e-3
+        // in the `single` build), or 256ε of the muscle's F_max (304.9 N) where every force
+        // is at rounding level (ε of the build's precision).
         let mut largest = f.abs();
         for e in 1..3 {
             let mut g = 0.0;
@@ -51,18 +52,23 @@ fn every_tendon_slack_is_an_equilibrium() {
             );
             largest = largest.max(g.abs());
         }
-        let floor = 256.0 * f64::EPSILON * 304.9;
+        let (eps, cap) = if cfg!(feature = "single") {
+            (f32::EPSILON as f64, 1e-3)
+        } else {
+            (f64::EPSILON, 1e-6)
+        };
+        let floor = 256.0 * eps * 304.9;
         assert!(
             info.converged
                 && info.residual
                     <= if largest <= floor {
                         floor
                     } else {
-                        1e-6 * largest
+                        cap * largest
                     },
             "step {k}: {info:?}"
         );
-        if largest < 1e-9 {
+        if largest <= floor {
             slack_steps += 1;
         }
     }
