@@ -3,7 +3,8 @@
 //! fiber can follow): every force is at rounding level, and each step must still balance,
 //! re-derived here from the reported positions and forces: each free node's out-of-balance
 //! force within 1e-6 of the largest force acting, or, where every force is at a muscle's
-//! rounding, within `MUSCLE_FLOOR`·ε of the muscle's F_max (docs/nonlinear-mode.md).
+//! rounding, within `MUSCLE_FLOOR`·ε of the muscle's F_max (docs/nonlinear-mode.md). And a
+//! smaller jump followed at 20 ms steps settles as it does at 1 ms steps, without ringing.
 
 use tendon_core::equilibrium::MUSCLE_FLOOR;
 use tendon_core::network::{Law, Network};
@@ -74,7 +75,7 @@ fn every_tendon_slack_is_an_equilibrium() {
     let mut slack_steps = 0;
     for k in 0..30 {
         let o = *sim
-            .step(0.002)
+            .step(0.005)
             .unwrap_or_else(|e| panic!("step {k} refused: {e}"));
         let (worst, largest) = imbalance(sim.network(), &o);
         eprintln!(
@@ -98,4 +99,52 @@ fn every_tendon_slack_is_an_equilibrium() {
     }
     // The reproduction is the slack case: without it the test would not test the floor.
     assert!(slack_steps >= 1, "no step was wholly slack");
+}
+
+/// The muscle force after each of `n` steps of `dt` once both joints jump 0 → 0.3 rad,
+/// the muscle excited at 0.2 for 200 ms before.
+fn after_a_jump(dt: f64, n: usize) -> Vec<f64> {
+    let (mut sim, muscle, _) = ecrl();
+    sim.set_excitation(muscle, 0.2).unwrap();
+    for _ in 0..10 {
+        sim.step(0.02).unwrap();
+    }
+    sim.set_joint_angle(0, 0.3).unwrap();
+    sim.set_joint_angle(1, 0.3).unwrap();
+    (0..n)
+        .map(|_| sim.step(dt).unwrap().solution.force[muscle])
+        .collect()
+}
+
+#[test]
+fn a_posture_jump_settles_without_ringing() {
+    // Held after the jump, the posture is constant: a fiber length obeys a first-order
+    // equation and the activation settles monotonically, so the force rises and then at
+    // most drifts one way (one turn). Followed at 1 ms steps the jump is over after the
+    // first millisecond and the path between samples no longer matters: the reference.
+    // The held nodes' path through a 20 ms step once fed its own end slope back as the
+    // next step's start (a swing that alternated in sign, 2 % of F_max 60 ms on).
+    let (_, _, f_max) = ecrl();
+    let coarse = after_a_jump(0.02, 20);
+    let fine = after_a_jump(0.001, 400);
+    let turns = coarse
+        .windows(3)
+        .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0)
+        .count();
+    for (k, f) in coarse.iter().enumerate() {
+        eprintln!(
+            "t = {:3} ms: {f:.3} N at 20 ms steps, {:.3} N at 1 ms",
+            20 * (k + 1),
+            fine[20 * k + 19]
+        );
+    }
+    assert!(turns <= 1, "the force turned {turns} times: {coarse:?}");
+    let largest = (4..20)
+        .map(|k| (coarse[k] - fine[20 * k + 19]).abs() / f_max)
+        .fold(0.0f64, f64::max);
+    eprintln!("from 100 ms on, the 20 ms steps within {largest:.1e} of F_max of the 1 ms steps");
+    assert!(
+        largest <= 5e-3,
+        "{largest:.2e} of F_max from the 1 ms steps"
+    );
 }

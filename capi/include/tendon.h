@@ -53,23 +53,23 @@
 // checks for (the double-precision build of the full capacity; define `TENDON_SINGLE`
 // and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 // mismatch is refused at init, never overrun).
-#define TENDON_STORAGE_SIZE 16960
+#define TENDON_STORAGE_SIZE 17216
 #endif
 
 #if (defined(TENDON_SINGLE) && !defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the single-precision build of the full capacity).
-#define TENDON_STORAGE_SIZE 9728
+#define TENDON_STORAGE_SIZE 9920
 #endif
 
 #if (!defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the double-precision build of the small capacity).
-#define TENDON_STORAGE_SIZE 7104
+#define TENDON_STORAGE_SIZE 7232
 #endif
 
 #if (defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the single-precision build of the small capacity: a
 // small MCU's).
-#define TENDON_STORAGE_SIZE 4352
+#define TENDON_STORAGE_SIZE 4416
 #endif
 
 // Alignment the storage must have.

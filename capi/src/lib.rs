@@ -55,17 +55,17 @@ pub const TENDON_MAX_JOINTS: usize = 2;
 /// and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 /// mismatch is refused at init, never overrun).
 #[cfg(all(not(feature = "single"), not(feature = "small")))]
-pub const TENDON_STORAGE_SIZE: usize = 16960;
+pub const TENDON_STORAGE_SIZE: usize = 17216;
 /// Bytes of caller-provided storage (the single-precision build of the full capacity).
 #[cfg(all(feature = "single", not(feature = "small")))]
-pub const TENDON_STORAGE_SIZE: usize = 9728;
+pub const TENDON_STORAGE_SIZE: usize = 9920;
 /// Bytes of caller-provided storage (the double-precision build of the small capacity).
 #[cfg(all(not(feature = "single"), feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 7104;
+pub const TENDON_STORAGE_SIZE: usize = 7232;
 /// Bytes of caller-provided storage (the single-precision build of the small capacity: a
 /// small MCU's).
 #[cfg(all(feature = "single", feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 4352;
+pub const TENDON_STORAGE_SIZE: usize = 4416;
 /// Alignment the storage must have.
 pub const TENDON_STORAGE_ALIGN: usize = 8;
 

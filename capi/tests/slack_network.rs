@@ -34,7 +34,7 @@ fn every_tendon_slack_is_an_equilibrium() {
     }
     let mut slack_steps = 0;
     for k in 0..30 {
-        let s = unsafe { tendon_step(sim, 0.002) };
+        let s = unsafe { tendon_step(sim, 0.005) };
         let mut f = 0.0;
         unsafe { tendon_get_element_force(sim, 0, &mut f) };
         assert_eq!(s, TENDON_OK, "step {k}");

@@ -445,6 +445,31 @@ fn a_held_node_beyond_its_reach_is_named() {
     }
 }
 
+/// The posture's last sample (the held nodes at the last step's start) is held to the same
+/// reach as the held nodes themselves, along either axis, and is zero for a node not held.
+#[test]
+fn a_posture_sample_beyond_its_reach_is_named() {
+    // Drawn off both axes, so that a sum for a difference would show.
+    let mut sim = chain_at([0.1, 0.2], 0.01, 0.3, SimulatorSettings::default());
+    let reach = 10.0 * (0.224 + 0.081 * 1.05);
+    sim.set_joint_angle(0, 0.05).unwrap();
+    sim.step(0.01).unwrap();
+    assert_eq!(sim.check_constants(), Ok(()));
+    let beyond = "posture sample (a held node beyond its reach)";
+    for (drawn, moved) in [(0.1, 0.95), (0.2, 0.95), (0.1, -0.95), (0.2, -0.95)] {
+        let fields = fields_found(&sim, drawn, drawn + moved * reach);
+        assert!(
+            !fields.contains(&Some(beyond)),
+            "{drawn} {moved}: {fields:?}"
+        );
+        let fields = fields_found(&sim, drawn, drawn + moved / 0.95 * 1.05 * reach);
+        assert!(
+            fields.contains(&Some(beyond)),
+            "{drawn} {moved}: {fields:?}"
+        );
+    }
+}
+
 /// The output time is checked by every call (`check_integrity`), not only by the full
 /// check: a step advances it, and from a negative one would step on with `Ok`.
 #[test]

@@ -908,7 +908,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     }
     let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
     assert_eq!(a.snapshot(&mut bytes).unwrap(), Sim::SNAPSHOT_LEN);
-    assert_eq!(&bytes[..6], b"TNDN\x04\x08");
+    assert_eq!(&bytes[..6], b"TNDN\x05\x08");
     let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
     b.restore(&bytes).unwrap();
     for k in 5..15 {
@@ -1016,8 +1016,10 @@ fn an_activation_below_the_floor_starts_at_the_floor() {
     assert!((o.solution.force[1] - unit.force).abs() <= 1e-9 * FMAX);
 }
 
-/// A saved state's fiber history step (its last value) must be "none" (−1), "at rest" (0)
-/// or a step of at most 1000 s: anything else is refused by name and changes nothing.
+/// A saved state's fiber history step (the value before the posture sample's, its step and
+/// the 2 × 4 coordinates) must be "none" (−1), "at rest" (0) or a step of at most 1000 s,
+/// and the posture sample's step 0 (none) or a step of at most 1000 s: anything else is
+/// refused by name and changes nothing.
 #[test]
 fn a_saved_fiber_history_step_is_checked() {
     let l = LTS + LOPT;
@@ -1026,25 +1028,43 @@ fn a_saved_fiber_history_step_is_checked() {
     sim.step(0.002).unwrap();
     let mut saved = vec![0.0; Sim::SAVED_LEN];
     sim.save(&mut saved).unwrap();
-    // The last sub-step of the 2 ms step (cut, the activation rising fast).
-    let last = saved[Sim::SAVED_LEN - 1];
+    let (fiber_at, posture_at) = (Sim::SAVED_LEN - 10, Sim::SAVED_LEN - 9);
+    // The last sub-step of the 2 ms step (cut, the activation rising fast), and the step.
+    let last = saved[fiber_at];
     assert!(last > 0.0 && last <= 0.002, "{last}");
-    for ok in [-1.0, 0.0, 0.002, 1000.0] {
-        let mut s = saved.clone();
-        s[Sim::SAVED_LEN - 1] = ok;
-        let (mut fresh, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
-        assert_eq!(fresh.load(&s), Ok(()), "{ok}");
-    }
-    for bad in [-0.5, -1e-9, 1000.5, -2.0] {
-        let mut s = saved.clone();
-        s[Sim::SAVED_LEN - 1] = bad;
-        let (mut fresh, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
-        let before = *fresh.outputs();
-        match fresh.load(&s) {
-            Err(Error::OutOfRange { field, .. }) => assert_eq!(field, "saved fiber step (s)"),
-            other => panic!("{bad}: {other:?}"),
+    assert_eq!(saved[posture_at], 0.002);
+    let cases = [
+        (
+            fiber_at,
+            &[-1.0, 0.0, 0.002, 1000.0][..],
+            &[-0.5, -1e-9, 1000.5, -2.0][..],
+            "saved fiber step (s)",
+        ),
+        (
+            posture_at,
+            &[0.0, 0.002, 1000.0][..],
+            &[-1.0, -1e-9, 1000.5][..],
+            "saved posture step (s)",
+        ),
+    ];
+    for (at, good, bad, name) in cases {
+        for ok in good {
+            let mut s = saved.clone();
+            s[at] = *ok;
+            let (mut fresh, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+            assert_eq!(fresh.load(&s), Ok(()), "{ok}");
         }
-        assert_eq!(fresh.outputs().time, before.time);
+        for bad in bad {
+            let mut s = saved.clone();
+            s[at] = *bad;
+            let (mut fresh, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
+            let before = *fresh.outputs();
+            match fresh.load(&s) {
+                Err(Error::OutOfRange { field, .. }) => assert_eq!(field, name),
+                other => panic!("{bad}: {other:?}"),
+            }
+            assert_eq!(fresh.outputs().time, before.time);
+        }
     }
 }
 

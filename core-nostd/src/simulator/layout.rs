@@ -6,6 +6,7 @@
 use super::joints::Joints;
 use super::{Drive, FiberDynamics, Outputs, Simulator, SimulatorSettings, Time};
 use crate::continuation::Path;
+use crate::dofs::DofVector;
 use crate::equilibrium::{Settings, Solution};
 use crate::layout::{
     dense_layout, layout, sorted, walk_fields, walk_tag, FieldWalk, Layout, OneField, TwoFields,
@@ -44,7 +45,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         fn whole<F>(v: &mut dyn ValueVisitor, at: usize) {
             v.value(at, core::mem::size_of::<F>());
         }
-        let fields: [FieldWalk; 15] = const {
+        let fields: [FieldWalk; 17] = const {
             sorted([
                 (offset_of!(Self, network), <Network<T, N, E>>::walk as Walk),
                 (offset_of!(Self, joints), whole::<Joints<T, J>> as Walk),
@@ -64,6 +65,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 (offset_of!(Self, fiber_before), <[T; E]>::walk as Walk),
                 (offset_of!(Self, fiber_dt), T::walk as Walk),
                 (offset_of!(Self, path), <Path<T, N>>::walk as Walk),
+                (
+                    offset_of!(Self, posture_before),
+                    <DofVector<T, N>>::walk as Walk,
+                ),
+                (offset_of!(Self, posture_dt), T::walk as Walk),
                 (offset_of!(Self, stepped), bool::walk as Walk),
                 (offset_of!(Self, has_muscles), bool::walk as Walk),
                 (offset_of!(Self, constants), u64::walk as Walk),
@@ -85,6 +91,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 fiber_before: _,
                 fiber_dt: _,
                 path: _,
+                posture_before: _,
+                posture_dt: _,
                 stepped: _,
                 has_muscles: _,
                 constants: _,
@@ -106,6 +114,8 @@ layout!(impl[T: Real, const N: usize, const E: usize, const J: usize] Simulator<
     fiber_before: [T; E],
     fiber_dt: T,
     path: Path<T, N>,
+    posture_before: DofVector<T, N>,
+    posture_dt: T,
     stepped: bool,
     has_muscles: bool,
     constants: u64,

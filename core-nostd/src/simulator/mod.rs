@@ -271,6 +271,13 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     /// fewer on a smooth path. Never empty after [`Simulator::new`]; its newest point is
     /// the position state.
     path: Path<T, N>,
+    /// The held nodes' positions at the start of the last step with muscles, and that
+    /// step's length (s; 0: none on record, the next step moves from rest): the sample
+    /// before the last, through which the posture moves over the next step
+    /// ([`Simulator::posture_motion`]). A sample, not a point of the path: the path's
+    /// points are sub-steps, whose slope is the last step's own interpolation.
+    posture_before: DofVector<T, N>,
+    posture_dt: T,
     stepped: bool,
     /// The network has muscle elements (fixed at construction): without any, a step skips
     /// the excitation, activation and fiber bookkeeping.
@@ -487,6 +494,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             fiber_before: [T::ZERO; E],
             fiber_dt: T::from_f64(fiber_step::AT_REST),
             path: Path::new(),
+            posture_before: DofVector::filled(T::ZERO),
+            posture_dt: T::ZERO,
             stepped: false,
             has_muscles: has_muscle_elements(&network),
             constants: 0,
@@ -874,6 +883,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         };
         match done {
             Ok((torque, activation)) => {
+                for (i, p) in posture.start.iter().enumerate() {
+                    if let Some(p) = p {
+                        self.posture_before.set_node(i, *p);
+                    }
+                }
+                self.posture_dt = dt;
                 self.stepped = true;
                 let muscles = Some((&activation, &excitation));
                 Ok(self.publish(time, torque, muscles, solves as u32, &work))
@@ -1094,9 +1109,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     }
 
     /// The held nodes' motion over a step of `dt` that ends at `target`: the inputs are
-    /// taken as samples of a smooth motion, interpolated by the quadratic through the last
-    /// two equilibria's held positions and `target` (with one on record, from rest: the
-    /// last position and zero velocity there, the start of a motion from standstill).
+    /// taken as samples of a smooth motion, interpolated by the quadratic through the
+    /// samples at the last two steps' starts and `target` (with none before the last, from
+    /// rest: the last position and zero velocity there, the start of a motion from
+    /// standstill). Samples, not the last sub-steps: a quadratic through the last sub-step
+    /// would take the last step's end slope, its own interpolation's, as the next step's
+    /// start, and a jump would swing the held nodes mid-step in alternating directions,
+    /// decaying by (1 − r)/(1 + r) a step for sub-steps r of the step (7/9 for 8), a force
+    /// that rang for a dozen steps.
     fn posture_motion(&self, target: &HeldPositions<T, N>, dt: T) -> PostureMotion<T, N> {
         let mut m = PostureMotion {
             start: *target,
@@ -1106,7 +1126,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let Some((_, last)) = self.path.point(0) else {
             return m;
         };
-        let before = self.path.point(1).filter(|(t, _)| *t < T::ZERO);
+        // The sample before, r steps of `dt` earlier.
+        let before =
+            (self.posture_dt > T::ZERO).then_some((self.posture_dt / dt, &self.posture_before));
         for (i, p) in m.start.iter_mut().enumerate() {
             if let Some(p) = p {
                 let q = last.node(i);
@@ -1117,10 +1139,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                     // step: q + s·d + s(s − 1)·(d − (q − b)/r)/(1 + r); from rest the
                     // slope at 0 is zero: q + s²·d.
                     m.curvature[i][k] = match before {
-                        Some((t, b)) => {
-                            let r = -*t / dt;
-                            (d - (q[k] - b.node(i)[k]) / r) / (T::ONE + r)
-                        }
+                        Some((r, b)) => (d - (q[k] - b.node(i)[k]) / r) / (T::ONE + r),
                         None => d,
                     };
                     p[k] = q[k];
@@ -1488,11 +1507,11 @@ mod tests {
     use crate::Error;
 
     /// A load hung from two held nodes by two tendons (a V), with no joint.
-    /// The held nodes through a step move along the quadratic through the last two
-    /// equilibria's held positions and the target (Lagrange's form, written out here), and
-    /// from rest along `q + s²·d`; free nodes are not held.
+    /// The held nodes through a step move along the quadratic through the samples at the
+    /// last two steps' starts and the target (Lagrange's form, written out here), and from
+    /// rest along `q + s²·d`; free nodes are not held.
     #[test]
-    fn the_posture_moves_along_the_quadratic_through_the_last_equilibria() -> Result<(), Error> {
+    fn the_posture_moves_along_the_quadratic_through_the_last_samples() -> Result<(), Error> {
         let mut sim = hanging()?;
         let (dt0, dt1) = (0.01, 0.004);
         let xs = [2.0, 2.3, 2.45, 2.9];
@@ -1515,11 +1534,16 @@ mod tests {
         }
         assert!((m.largest_move() - (xs[1] - xs[0])).abs() < 1e-15);
         // Two steps on (a network without muscles: one solve each), then the quadratic
-        // through the last two equilibria (at −dt1 and 0) and the target.
+        // through the samples at the last two steps' starts (at −dt1 and 0) and the
+        // target. Without muscles a step keeps no sample (it takes no sub-steps for the
+        // posture to move through): set here as a step with muscles leaves it.
         sim.set_endpoint_position(1, xs[1], y(xs[1]))?;
         sim.step(dt0)?;
         sim.set_endpoint_position(1, xs[2], y(xs[2]))?;
         sim.step(dt1)?;
+        assert_eq!(sim.posture_dt, 0.0);
+        sim.posture_before.set_node(1, [xs[1], y(xs[1])]);
+        sim.posture_dt = dt1;
         let (t_prev, t_now, t_next) = (-dt1, 0.0, 0.007);
         let target = held(&sim, xs[3]);
         let m = sim.posture_motion(&target, t_next);

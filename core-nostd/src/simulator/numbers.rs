@@ -70,6 +70,23 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             if n.fixed && !((n.x - drawn.x).abs() <= limit && (n.y - drawn.y).abs() <= limit) {
                 return damaged("network node positions (a held node beyond its reach)");
             }
+            // The posture's last sample: where the held node was, within the same reach.
+            let p = self.posture_before.node(i);
+            if n.fixed && !((p[0] - drawn.x).abs() <= limit && (p[1] - drawn.y).abs() <= limit) {
+                return damaged("posture sample (a held node beyond its reach)");
+            }
+        }
+        // To the capacity: no step writes a sample of a node that is not held.
+        let nodes = self.network.nodes();
+        let unheld = (0..N).filter(|&i| nodes.get(i).is_none_or(|n| !n.fixed));
+        if unheld
+            .map(|i| self.posture_before.node(i))
+            .any(|p| p != [T::ZERO; 2])
+        {
+            return damaged("posture sample (of a node not held)");
+        }
+        if !within(&[self.posture_dt], T::ZERO, T::from_f64(MAX_DT)) {
+            return damaged("posture sample's step");
         }
         // (Its parameters are `check_integrity`'s, through `Path::is_sound`.)
         if !self.path.is_finite() {

@@ -4,7 +4,7 @@
 //! carry.
 //!
 //! The bytes: a 32-byte header, then the [`Simulator::SAVED_LEN`] numbers of
-//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (4),
+//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (5),
 //! the precision (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J`
 //! as little-endian `u16`, two zero bytes, the model's fingerprint (64-bit FNV-1a of the
 //! network as built: every node's drawn position, load and whether it is held, every
@@ -28,7 +28,7 @@ use super::{equilibrium, is_muscle, Drive, Simulator, Time};
 /// The first four bytes of a snapshot.
 const SNAPSHOT_MAGIC: [u8; 4] = *b"TNDN";
 /// The snapshot format's version.
-const SNAPSHOT_VERSION: u8 = 4;
+const SNAPSHOT_VERSION: u8 = 5;
 /// Bytes before the numbers.
 const SNAPSHOT_HEADER: usize = 32;
 /// Where the header holds the model's fingerprint and the checksum.
@@ -37,7 +37,7 @@ const CHECKSUM_AT: usize = 24;
 
 impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
     /// Length of the array [`Simulator::save`] fills.
-    pub const SAVED_LEN: usize = 15 + J + 11 * E + 12 * N;
+    pub const SAVED_LEN: usize = 16 + J + 11 * E + 14 * N;
 
     /// Writes the simulator's state (time, posture, drives, activations, fiber motion and history,
     /// equilibrium positions and solver status) into `out` as numbers, for an importer's
@@ -132,6 +132,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         w.put(self.out().time.low);
         w.put(self.fiber_dt);
+        // The posture's sample before the last (the held nodes at the last step's start).
+        w.put(self.posture_dt);
+        for i in 0..N {
+            let p = self.posture_before.node(i);
+            w.put(p[0]);
+            w.put(p[1]);
+        }
     }
 
     /// Restores a state [`Simulator::save`] wrote, then the outputs by re-solving from the
@@ -295,6 +302,19 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             });
         }
         next.fiber_dt = fiber_dt;
+        let posture_dt = take();
+        if !(posture_dt >= T::ZERO && posture_dt <= T::from_f64(super::MAX_DT)) {
+            return Err(Error::OutOfRange {
+                field: "saved posture step (s)",
+                value: posture_dt.to_f64(),
+                min: 0.0,
+                max: super::MAX_DT,
+            });
+        }
+        next.posture_dt = posture_dt;
+        for i in 0..N {
+            next.posture_before.set_node(i, [take(), take()]);
+        }
         // Solved into the outputs in place: a whole new `Solution` written there would bring
         // the padding bytes of its copy (`crate::layout`).
         let current = next.current;
