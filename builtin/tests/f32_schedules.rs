@@ -6,10 +6,13 @@
 //! reported positions and forces, within 1e-3 of the largest force, the f32 promise);
 //! joint torques and element forces agree with f64 within 1e-3 of the run's largest.
 
+mod common;
+
+use common::imbalance;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::Network;
 use tendon_core::posture::Joint;
-use tendon_core::simulator::{Outputs, Simulator, SimulatorSettings};
+use tendon_core::simulator::{Simulator, SimulatorSettings};
 use tendon_core::Real;
 
 const N: usize = 16;
@@ -19,38 +22,6 @@ const STEPS: usize = 100;
 
 /// (element forces, joint torques) per step.
 type Run = Vec<(Vec<f64>, Vec<f64>)>;
-
-fn imbalance<T: Real>(net: &Network<T, N, E>, o: &Outputs<T, N, E, J>) -> (f64, f64) {
-    let mut f: Vec<[f64; 2]> = net
-        .loads()
-        .iter()
-        .map(|l| [l[0].to_f64(), l[1].to_f64()])
-        .collect();
-    let mut largest = f
-        .iter()
-        .fold(0.0f64, |m, l| m.max(l[0].abs()).max(l[1].abs()));
-    for (k, e) in net.elements().iter().enumerate() {
-        let (a, b) = (
-            o.solution.positions.node(e.from),
-            o.solution.positions.node(e.to),
-        );
-        let (dx, dy) = ((b[0] - a[0]).to_f64(), (b[1] - a[1]).to_f64());
-        let l = dx.hypot(dy);
-        let t = o.solution.force[k].to_f64();
-        largest = largest.max(t.abs());
-        if l > 0.0 {
-            f[e.from] = [f[e.from][0] + t * dx / l, f[e.from][1] + t * dy / l];
-            f[e.to] = [f[e.to][0] - t * dx / l, f[e.to][1] - t * dy / l];
-        }
-    }
-    let worst = net
-        .nodes()
-        .iter()
-        .enumerate()
-        .filter(|(_, n)| !n.fixed)
-        .fold(0.0f64, |m, (i, _)| m.max(f[i][0].abs()).max(f[i][1].abs()));
-    (worst, largest)
-}
 
 fn run<T: Real>(id: u32) -> Option<Run> {
     let mut net = Network::<T, N, E>::new();

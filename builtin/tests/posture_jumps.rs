@@ -6,42 +6,16 @@
 //! rounding, within `MUSCLE_FLOOR`·ε of the muscle's F_max (docs/nonlinear-mode.md). And a
 //! smaller jump followed at 20 ms steps settles as it does at 1 ms steps, without ringing.
 
+mod common;
+
+use common::imbalance;
 use tendon_core::equilibrium::MUSCLE_FLOOR;
 use tendon_core::network::{Law, Network};
-use tendon_core::simulator::{Outputs, Simulator, SimulatorSettings};
+use tendon_core::simulator::{Simulator, SimulatorSettings};
 
 const N: usize = 16;
 const E: usize = 24;
 const J: usize = 4;
-
-/// (the largest out-of-balance force at a free node, the largest force acting).
-fn imbalance(net: &Network<f64, N, E>, o: &Outputs<f64, N, E, J>) -> (f64, f64) {
-    let mut f: Vec<[f64; 2]> = net.loads().to_vec();
-    let mut largest = f
-        .iter()
-        .fold(0.0f64, |m, l| m.max(l[0].abs()).max(l[1].abs()));
-    for (k, e) in net.elements().iter().enumerate() {
-        let (a, b) = (
-            o.solution.positions.node(e.from),
-            o.solution.positions.node(e.to),
-        );
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let l = dx.hypot(dy);
-        let t = o.solution.force[k];
-        largest = largest.max(t.abs());
-        if l > 0.0 {
-            f[e.from] = [f[e.from][0] + t * dx / l, f[e.from][1] + t * dy / l];
-            f[e.to] = [f[e.to][0] - t * dx / l, f[e.to][1] - t * dy / l];
-        }
-    }
-    let worst = net
-        .nodes()
-        .iter()
-        .enumerate()
-        .filter(|(_, n)| !n.fixed)
-        .fold(0.0f64, |m, (i, _)| m.max(f[i][0].abs()).max(f[i][1].abs()));
-    (worst, largest)
-}
 
 /// The ECRL model at rest, its muscle's index and F_max.
 fn ecrl() -> (Simulator<f64, N, E, J>, usize, f64) {

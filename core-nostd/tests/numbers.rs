@@ -431,13 +431,19 @@ fn a_held_node_beyond_its_reach_is_named() {
             "{factor}: {fields:?}"
         );
     }
+    held_to_reach(&sim, beyond, reach);
+}
+
+/// Asserts that the full check names `beyond` for the origin drawn at (0.1, 0.2) moved 5 %
+/// past `reach` along either axis, either way, and not for one moved 5 % short of it.
+fn held_to_reach(sim: &Sim, beyond: &str, reach: f64) {
     for (drawn, moved) in [(0.1, 0.95), (0.2, 0.95), (0.1, -0.95), (0.2, -0.95)] {
-        let fields = fields_found(&sim, drawn, drawn + moved * reach);
+        let fields = fields_found(sim, drawn, drawn + moved * reach);
         assert!(
             !fields.contains(&Some(beyond)),
             "{drawn} {moved}: {fields:?}"
         );
-        let fields = fields_found(&sim, drawn, drawn + moved / 0.95 * 1.05 * reach);
+        let fields = fields_found(sim, drawn, drawn + moved / 0.95 * 1.05 * reach);
         assert!(
             fields.contains(&Some(beyond)),
             "{drawn} {moved}: {fields:?}"
@@ -446,7 +452,7 @@ fn a_held_node_beyond_its_reach_is_named() {
 }
 
 /// The posture's last sample (the held nodes at the last step's start) is held to the same
-/// reach as the held nodes themselves, along either axis, and is zero for a node not held.
+/// reach as the held nodes themselves, along either axis.
 #[test]
 fn a_posture_sample_beyond_its_reach_is_named() {
     // Drawn off both axes, so that a sum for a difference would show.
@@ -456,18 +462,7 @@ fn a_posture_sample_beyond_its_reach_is_named() {
     sim.step(0.01).unwrap();
     assert_eq!(sim.check_constants(), Ok(()));
     let beyond = "posture sample (a held node beyond its reach)";
-    for (drawn, moved) in [(0.1, 0.95), (0.2, 0.95), (0.1, -0.95), (0.2, -0.95)] {
-        let fields = fields_found(&sim, drawn, drawn + moved * reach);
-        assert!(
-            !fields.contains(&Some(beyond)),
-            "{drawn} {moved}: {fields:?}"
-        );
-        let fields = fields_found(&sim, drawn, drawn + moved / 0.95 * 1.05 * reach);
-        assert!(
-            fields.contains(&Some(beyond)),
-            "{drawn} {moved}: {fields:?}"
-        );
-    }
+    held_to_reach(&sim, beyond, reach);
 }
 
 /// The output time is checked by every call (`check_integrity`), not only by the full

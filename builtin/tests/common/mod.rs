@@ -1,0 +1,42 @@
+//! What the built-in models' tests share: "balanced" re-derived from outside the solver.
+
+use tendon_core::network::Network;
+use tendon_core::simulator::Outputs;
+use tendon_core::Real;
+
+/// The largest out-of-balance force at a free node of `net` (loads and the reported element
+/// forces along the reported positions), and the largest force acting.
+pub fn imbalance<T: Real, const N: usize, const E: usize, const J: usize>(
+    net: &Network<T, N, E>,
+    o: &Outputs<T, N, E, J>,
+) -> (f64, f64) {
+    let mut f: Vec<[f64; 2]> = net
+        .loads()
+        .iter()
+        .map(|l| [l[0].to_f64(), l[1].to_f64()])
+        .collect();
+    let mut largest = f
+        .iter()
+        .fold(0.0f64, |m, l| m.max(l[0].abs()).max(l[1].abs()));
+    for (k, e) in net.elements().iter().enumerate() {
+        let (a, b) = (
+            o.solution.positions.node(e.from),
+            o.solution.positions.node(e.to),
+        );
+        let (dx, dy) = ((b[0] - a[0]).to_f64(), (b[1] - a[1]).to_f64());
+        let l = dx.hypot(dy);
+        let t = o.solution.force[k].to_f64();
+        largest = largest.max(t.abs());
+        if l > 0.0 {
+            f[e.from] = [f[e.from][0] + t * dx / l, f[e.from][1] + t * dy / l];
+            f[e.to] = [f[e.to][0] - t * dx / l, f[e.to][1] - t * dy / l];
+        }
+    }
+    let worst = net
+        .nodes()
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| !n.fixed)
+        .fold(0.0f64, |m, (i, _)| m.max(f[i][0].abs()).max(f[i][1].abs()));
+    (worst, largest)
+}
