@@ -2,8 +2,8 @@
 //! set. Wholly slack (a jump of 1.5 rad that shortens the muscle–tendon unit faster than the
 //! fiber can follow): every force is at rounding level, and each step must still balance,
 //! re-derived here from the reported positions and forces: each free node's out-of-balance
-//! force within 1e-6 of the largest force acting, or, where every force is at a muscle's
-//! rounding, within `MUSCLE_FLOOR`·ε of the muscle's F_max (docs/nonlinear-mode.md). And a
+//! force within 1e-6 of the largest force acting, or, where that is smaller, within the
+//! muscle's resolution, `MUSCLE_FLOOR`·ε of its F_max (docs/nonlinear-mode.md). And a
 //! smaller jump followed at 20 ms steps settles as it does at 1 ms steps, without ringing.
 
 mod common;
@@ -56,18 +56,13 @@ fn every_tendon_slack_is_an_equilibrium() {
             "step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
             o.solution.force[muscle]
         );
-        let floor = MUSCLE_FLOOR * f64::EPSILON * f_max;
-        let promise = if largest <= floor {
-            floor
-        } else {
-            1e-6 * largest
-        };
+        let promise = (1e-6 * largest).max(MUSCLE_FLOOR * f64::EPSILON * f_max);
         assert!(
             o.solution.converged && worst <= 1.01 * promise,
             "step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",
             o.solution.converged
         );
-        if largest < 1e-9 {
+        if largest <= MUSCLE_FLOOR * f64::EPSILON * f_max {
             slack_steps += 1;
         }
     }
@@ -75,16 +70,16 @@ fn every_tendon_slack_is_an_equilibrium() {
     assert!(slack_steps >= 1, "no step was wholly slack");
 }
 
-/// The muscle force after each of `n` steps of `dt` once both joints jump 0 → 0.3 rad,
+/// The muscle force after each of `n` steps of `dt` once both joints jump 0 → `to` rad,
 /// the muscle excited at 0.2 for 200 ms before.
-fn after_a_jump(dt: f64, n: usize) -> Vec<f64> {
+fn after_a_jump(to: f64, dt: f64, n: usize) -> Vec<f64> {
     let (mut sim, muscle, _) = ecrl();
     sim.set_excitation(muscle, 0.2).unwrap();
     for _ in 0..10 {
         sim.step(0.02).unwrap();
     }
-    sim.set_joint_angle(0, 0.3).unwrap();
-    sim.set_joint_angle(1, 0.3).unwrap();
+    sim.set_joint_angle(0, to).unwrap();
+    sim.set_joint_angle(1, to).unwrap();
     (0..n)
         .map(|_| sim.step(dt).unwrap().solution.force[muscle])
         .collect()
@@ -93,32 +88,38 @@ fn after_a_jump(dt: f64, n: usize) -> Vec<f64> {
 #[test]
 fn a_posture_jump_settles_without_ringing() {
     // Held after the jump, the posture is constant: a fiber length obeys a first-order
-    // equation and the activation settles monotonically, so the force rises and then at
-    // most drifts one way (one turn). Followed at 1 ms steps the jump is over after the
-    // first millisecond and the path between samples no longer matters: the reference.
-    // The held nodes' path through a 20 ms step once fed its own end slope back as the
-    // next step's start (a swing that alternated in sign, 2 % of F_max 60 ms on).
+    // equation and the activation settles monotonically, so the force settles with at
+    // most one turn. Followed at 20 ms steps the held nodes move along the quadratic
+    // through the samples, which overshoots the jump by an eighth of it mid-way through
+    // the next step: one more turn, a step's dip or peak. Followed at 1 ms steps the jump
+    // is over after the first millisecond and the path between samples no longer
+    // matters: the reference. The held nodes' path through a 20 ms step once fed its own
+    // end slope back as the next step's start (a swing that alternated in sign, 2 % of
+    // F_max 60 ms on, a dozen turns).
     let (_, _, f_max) = ecrl();
-    let coarse = after_a_jump(0.02, 20);
-    let fine = after_a_jump(0.001, 400);
-    let turns = coarse
-        .windows(3)
-        .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0)
-        .count();
-    for (k, f) in coarse.iter().enumerate() {
+    for to in [0.3, -0.3] {
+        let coarse = after_a_jump(to, 0.02, 20);
+        let fine = after_a_jump(to, 0.001, 400);
+        let turns = coarse
+            .windows(3)
+            .filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0)
+            .count();
+        let off = |from: usize| {
+            (from..20)
+                .map(|k| (coarse[k] - fine[20 * k + 19]).abs() / f_max)
+                .fold(0.0f64, f64::max)
+        };
+        let (first, settled) = (off(0), off(9));
         eprintln!(
-            "t = {:3} ms: {f:.3} N at 20 ms steps, {:.3} N at 1 ms",
-            20 * (k + 1),
-            fine[20 * k + 19]
+            "jump to {to} rad: the force turned {turns} times at 20 ms steps; off the 1 ms steps by at most {first:.1e} of F_max, {settled:.1e} from 200 ms on"
+        );
+        assert!(
+            turns <= 2,
+            "{to}: the force turned {turns} times: {coarse:?}"
+        );
+        assert!(
+            settled <= 2e-3,
+            "{to}: {settled:.2e} of F_max from 200 ms on"
         );
     }
-    assert!(turns <= 1, "the force turned {turns} times: {coarse:?}");
-    let largest = (4..20)
-        .map(|k| (coarse[k] - fine[20 * k + 19]).abs() / f_max)
-        .fold(0.0f64, f64::max);
-    eprintln!("from 100 ms on, the 20 ms steps within {largest:.1e} of F_max of the 1 ms steps");
-    assert!(
-        largest <= 5e-3,
-        "{largest:.2e} of F_max from the 1 ms steps"
-    );
 }

@@ -1420,7 +1420,7 @@ pub unsafe extern "C" fn tendon_reset(sim: *mut tendon_simulator) -> tendon_stat
 /// stray write changed one. Every call already checks what would make it crash (counts,
 /// indices, the magic), and a refused or failed call runs this before it reports; a
 /// changed constant or number would otherwise give wrong answers. A full pass over the
-/// state (about 10 500 Cortex-M4F instructions for the built-in ECRL model, `cargo xtask
+/// state (about 10 900 Cortex-M4F instructions for the built-in ECRL model, `cargo xtask
 /// size-report --insns`), so call it as often as the safety case asks (each control
 /// period, or in idle time), not before every call.
 ///

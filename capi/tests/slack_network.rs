@@ -1,8 +1,10 @@
 //! A network wholly slack, its forces at rounding level, still balances (a new user's
 //! trial found every step of the ECRL model refused there: the relative test cannot pass
 //! against forces of 1e-13 N). Through the C ABI: every step is accepted and reports a
-//! residual within the contract; `builtin/tests/slack_network.rs` re-derives the balance
-//! from the positions and forces, which the C ABI does not give.
+//! residual within the contract, at 5 ms steps and at 2 ms (where a trial of the `single`
+//! build found every step refused, the forces under 1 N and the residual under the muscle's
+//! resolution); `builtin/tests/posture_jumps.rs` re-derives the balance from the positions
+//! and forces, which the C ABI does not give.
 use tendon::tendon_status::*;
 use tendon::*;
 
@@ -11,6 +13,13 @@ struct Buffer([u8; TENDON_STORAGE_SIZE]);
 
 #[test]
 fn every_tendon_slack_is_an_equilibrium() {
+    for dt in [0.005, 0.002] {
+        after_a_jump(dt);
+    }
+}
+
+/// Both ECRL joints 1.5 rad on after 20 ms at excitation 0.2, then 30 steps of `dt`.
+fn after_a_jump(dt: f64) {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
     let mut sim = std::ptr::null_mut();
     let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
@@ -34,15 +43,15 @@ fn every_tendon_slack_is_an_equilibrium() {
     }
     let mut slack_steps = 0;
     for k in 0..30 {
-        let s = unsafe { tendon_step(sim, 0.005) };
+        let s = unsafe { tendon_step(sim, dt) };
         let mut f = 0.0;
         unsafe { tendon_get_element_force(sim, 0, &mut f) };
-        assert_eq!(s, TENDON_OK, "step {k}");
+        assert_eq!(s, TENDON_OK, "{dt} s, step {k}");
         let mut info = tendon_solver_info::default();
         assert_eq!(unsafe { tendon_get_solver_info(sim, &mut info) }, TENDON_OK);
         // Within the convergence test's cap on the forces acting (1e-6 of the largest, 1e-3
-        // in the `single` build), or 256ε of the muscle's F_max (304.9 N) where every force
-        // is at rounding level (ε of the build's precision).
+        // in the `single` build, plus the tolerance), or 256ε of the muscle's F_max
+        // (304.9 N; ε of the build's precision) where that is larger.
         let mut largest = f.abs();
         for e in 1..3 {
             let mut g = 0.0;
@@ -53,20 +62,14 @@ fn every_tendon_slack_is_an_equilibrium() {
             largest = largest.max(g.abs());
         }
         let (eps, cap) = if cfg!(feature = "single") {
-            (f32::EPSILON as f64, 1e-3)
+            (f32::EPSILON as f64, 1.01e-3)
         } else {
-            (f64::EPSILON, 1e-6)
+            (f64::EPSILON, 1.00001e-6)
         };
         let floor = 256.0 * eps * 304.9;
         assert!(
-            info.converged
-                && info.residual
-                    <= if largest <= floor {
-                        floor
-                    } else {
-                        cap * largest
-                    },
-            "step {k}: {info:?}"
+            info.converged && info.residual <= (cap * largest).max(floor),
+            "{dt} s, step {k}: {info:?}"
         );
         if largest <= floor {
             slack_steps += 1;

@@ -6,8 +6,8 @@ use tendon_core::network::{Law, Network};
 /// "Converged" re-derived from outside the solver: at every free node the loads and the
 /// reported element forces along the reported positions balance within the solver's
 /// promise (the tolerance, or at most `FLOOR_CAP_F64` of the largest force where rounding
-/// limits it, or, every force at a muscle's rounding, `MUSCLE_FLOOR`·ε of the strongest
-/// muscle's F_max),
+/// limits it, or the muscles' resolution, `MUSCLE_FLOOR`·ε of the strongest muscle's
+/// F_max, where that is larger),
 /// and every strut triangle keeps its drawn orientation.
 pub fn assert_balanced<const N: usize, const E: usize>(
     net: &Network<f64, N, E>,
@@ -33,15 +33,8 @@ pub fn assert_balanced<const N: usize, const E: usize>(
         Law::Thelen2003Muscle { muscle, .. } => m.max(muscle.max_isometric_force),
         _ => m,
     });
-    let muscle_floor = MUSCLE_FLOOR * f64::EPSILON * strongest;
-    let relative = FLOOR_CAP_F64.max(settings.relative_tolerance) * largest;
-    // The reported forces and these sum the same terms in another order: the floor's
-    // test of the largest force by 1 % either way.
-    let promise = if largest <= 1.01 * muscle_floor {
-        relative.max(muscle_floor)
-    } else {
-        relative
-    };
+    let promise = (FLOOR_CAP_F64.max(settings.relative_tolerance) * largest)
+        .max(MUSCLE_FLOOR * f64::EPSILON * strongest);
     for (i, node) in net.nodes().iter().enumerate() {
         if !node.fixed {
             let r = f[i][0].abs().max(f[i][1].abs());

@@ -134,12 +134,14 @@ impl<T: Real> Progress<T> {
         // A muscle's force is F_max times its curves and its fiber balance is solved to
         // 64ε·F_max, so it is known no closer however small it is: a network whose forces
         // are all at that level (every tendon slack, the fiber shortening after it) is
-        // balanced to its rounding, which the relative test above cannot see. Only there:
-        // with any force above it, the relative test stands as it is.
+        // balanced to its rounding, which the relative test above cannot see; and so is
+        // any network to within it (in f32, 256ε·F_max is 9 mN for a 300 N muscle, whose
+        // force near slack is known to no better: a step after a joint jump, every force
+        // under 1 N, was refused at every step length).
         let muscle_floor = *self.muscle_floor.get_or_insert_with(|| {
             T::from_f64(super::MUSCLE_FLOOR) * T::EPSILON * strongest_muscle(net)
         });
-        if scale <= muscle_floor && res <= muscle_floor {
+        if res <= muscle_floor {
             return Verdict::Balanced;
         }
         Verdict::Unbalanced
@@ -244,9 +246,12 @@ mod tests {
         let above = state(1.0, 1.8e-11, 1e-13, 0.0);
         assert!(Progress::new().verdict(&net, &above, &settings()) == Verdict::Unbalanced);
         assert!(verdict(1.0, 1.6e-11, 1e-13) == Verdict::Unbalanced);
-        // A force above the floor: the relative test alone.
+        // Forces above the floor: balanced to it all the same (the muscle's force is known
+        // no closer), and not beyond it.
         let acting = state(1.0, 1.6e-11, 1e-3, 0.0);
-        assert!(Progress::new().verdict(&net, &acting, &settings()) == Verdict::Unbalanced);
+        assert!(Progress::new().verdict(&net, &acting, &settings()) == Verdict::Balanced);
+        let beyond = state(1.0, 1.8e-11, 1e-3, 0.0);
+        assert!(Progress::new().verdict(&net, &beyond, &settings()) == Verdict::Unbalanced);
     }
 
     #[test]

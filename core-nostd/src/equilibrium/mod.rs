@@ -30,7 +30,7 @@
 //! - it stops when `max |rᵢ| ≤ tol·F`, `F` the largest load or element force (plus the
 //!   residual's rounding floor where stiff elements put it above that, but never more
 //!   than 1e-6·F in f64, 1e-3·F in f32: converged always means balanced relative to the
-//!   forces acting; or, every force and the residual within 256ε of the strongest
+//!   forces acting; or, the residual within 256ε of the strongest
 //!   muscle's F_max), or
 //!   after `max_iterations`, or after ten iterations with neither a residual 2⁻¹⁰ smaller
 //!   nor a lower energy from a step cut less than 2¹⁰-fold (a creeping line search that
@@ -376,10 +376,11 @@ fn solve_unchecked<T: Real, const N: usize, const E: usize>(
 pub const FLOOR_CAP_F64: f64 = 1e-6;
 /// The same for f32 (about 8 000 ε).
 pub const FLOOR_CAP_F32: f64 = 1e-3;
-/// A muscle's rounding, in units of ε times the strongest muscle's maximum isometric
-/// force: a network whose forces are all at most this (every tendon slack) is balanced
-/// when its residual is too. 4× the tolerance a fiber balance is solved to (64ε·F_max,
-/// `Thelen2003`), so about 1.7e-11 N for a 300 N muscle in f64.
+/// A muscle's resolution, in units of ε times the strongest muscle's maximum isometric
+/// force: a network with a residual within it is balanced, whatever its forces (every
+/// tendon slack: all of them at this level). 4× the tolerance a fiber balance is solved
+/// to (64ε·F_max, `Thelen2003`), so about 1.7e-11 N for a 300 N muscle in f64, 9.3e-3 N
+/// in f32.
 pub const MUSCLE_FLOOR: f64 = 256.0;
 
 /// Whether the positions `x` keep every strut triangle's drawn orientation.
