@@ -123,3 +123,48 @@ fn a_posture_jump_settles_without_ringing() {
         );
     }
 }
+
+/// Steps of `dt` refused out of 30 after both ECRL joints jump 0 → `to` rad, the muscle
+/// excited at `u` for 20 ms before, in precision `T`.
+fn refusals<T: tendon_core::Real>(u: f64, to: f64, dt: f64) -> usize {
+    let mut net = Network::<T, N, E>::new();
+    let mut joints = [None; J];
+    let built =
+        tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
+    let joints: Vec<_> = joints.iter().flatten().copied().collect();
+    let settings = SimulatorSettings {
+        solver: built.solver,
+        ..SimulatorSettings::default()
+    };
+    let mut sim = Simulator::<T, N, E, J>::new(net, &joints, settings).unwrap();
+    let muscle = (0..sim.network().elements().len())
+        .find(|&e| sim.is_muscle(e))
+        .unwrap();
+    sim.set_excitation(muscle, T::from_f64(u)).unwrap();
+    sim.step(T::from_f64(0.02)).unwrap();
+    sim.set_joint_angle(0, T::from_f64(to)).unwrap();
+    sim.set_joint_angle(1, T::from_f64(to)).unwrap();
+    (0..30)
+        .filter(|_| sim.step(T::from_f64(dt)).is_err())
+        .count()
+}
+
+#[test]
+fn joint_jumps_are_followed_in_both_precisions() {
+    // Jumps of both joints from −2 to 3 rad within 2 to 20 ms, weakly and fully excited:
+    // the tendons go slack and taut again, the forces near a muscle's resolution. A trial
+    // of the single build found every step refused at (0.2, 1.5 rad, 2 ms), (1, 1 rad,
+    // 2 ms), (0.6, 2 rad, 2 and 5 ms) and (0.01, 1.5 rad, 5 and 10 ms), every force under
+    // 1 N and the residual under what the muscle resolves.
+    for u in [0.01, 0.2, 0.6, 1.0] {
+        for to in [-2.0, -1.0, 1.0, 1.5, 2.0, 3.0] {
+            for dt in [0.002, 0.005, 0.01, 0.02] {
+                let (f64s, f32s) = (refusals::<f64>(u, to, dt), refusals::<f32>(u, to, dt));
+                assert!(
+                    f64s == 0 && f32s == 0,
+                    "excitation {u}, jump to {to} rad, {dt} s steps: {f64s} steps refused in f64, {f32s} in f32"
+                );
+            }
+        }
+    }
+}
