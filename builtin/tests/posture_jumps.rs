@@ -12,14 +12,15 @@ use common::imbalance;
 use tendon_core::equilibrium::MUSCLE_FLOOR;
 use tendon_core::network::{Law, Network};
 use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::Real;
 
 const N: usize = 16;
 const E: usize = 24;
 const J: usize = 4;
 
-/// The ECRL model at rest, its muscle's index and F_max.
-fn ecrl() -> (Simulator<f64, N, E, J>, usize, f64) {
-    let mut net = Network::<f64, N, E>::new();
+/// The ECRL model at rest in precision `T`, its muscle's index and F_max.
+fn ecrl<T: Real>() -> (Simulator<T, N, E, J>, usize, f64) {
+    let mut net = Network::<T, N, E>::new();
     let mut joints = [None; J];
     let built =
         tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
@@ -28,12 +29,12 @@ fn ecrl() -> (Simulator<f64, N, E, J>, usize, f64) {
         solver: built.solver,
         ..SimulatorSettings::default()
     };
-    let sim = Simulator::<f64, N, E, J>::new(net, &joints, settings).unwrap();
+    let sim = Simulator::<T, N, E, J>::new(net, &joints, settings).unwrap();
     let muscle = (0..sim.network().elements().len())
         .find(|&e| sim.is_muscle(e))
         .unwrap();
     let f_max = match &sim.network().elements()[muscle].law {
-        Law::Thelen2003Muscle { muscle, .. } => muscle.max_isometric_force,
+        Law::Thelen2003Muscle { muscle, .. } => muscle.max_isometric_force.to_f64(),
         _ => unreachable!(),
     };
     (sim, muscle, f_max)
@@ -41,7 +42,7 @@ fn ecrl() -> (Simulator<f64, N, E, J>, usize, f64) {
 
 #[test]
 fn every_tendon_slack_is_an_equilibrium() {
-    let (mut sim, muscle, f_max) = ecrl();
+    let (mut sim, muscle, f_max) = ecrl::<f64>();
     sim.set_excitation(muscle, 0.2).unwrap();
     sim.step(0.02).unwrap();
     sim.set_joint_angle(0, 1.5).unwrap();
@@ -73,7 +74,7 @@ fn every_tendon_slack_is_an_equilibrium() {
 /// The muscle force after each of `n` steps of `dt` once both joints jump 0 → `to` rad,
 /// the muscle excited at 0.2 for 200 ms before.
 fn after_a_jump(to: f64, dt: f64, n: usize) -> Vec<f64> {
-    let (mut sim, muscle, _) = ecrl();
+    let (mut sim, muscle, _) = ecrl::<f64>();
     sim.set_excitation(muscle, 0.2).unwrap();
     for _ in 0..10 {
         sim.step(0.02).unwrap();
@@ -96,7 +97,7 @@ fn a_posture_jump_settles_without_ringing() {
     // matters: the reference. The held nodes' path through a 20 ms step once fed its own
     // end slope back as the next step's start (a swing that alternated in sign, 2 % of
     // F_max 60 ms on, a dozen turns).
-    let (_, _, f_max) = ecrl();
+    let (_, _, f_max) = ecrl::<f64>();
     for to in [0.3, -0.3] {
         let coarse = after_a_jump(to, 0.02, 20);
         let fine = after_a_jump(to, 0.001, 400);
@@ -126,20 +127,8 @@ fn a_posture_jump_settles_without_ringing() {
 
 /// Steps of `dt` refused out of 30 after both ECRL joints jump 0 → `to` rad, the muscle
 /// excited at `u` for 20 ms before, in precision `T`.
-fn refusals<T: tendon_core::Real>(u: f64, to: f64, dt: f64) -> usize {
-    let mut net = Network::<T, N, E>::new();
-    let mut joints = [None; J];
-    let built =
-        tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
-    let joints: Vec<_> = joints.iter().flatten().copied().collect();
-    let settings = SimulatorSettings {
-        solver: built.solver,
-        ..SimulatorSettings::default()
-    };
-    let mut sim = Simulator::<T, N, E, J>::new(net, &joints, settings).unwrap();
-    let muscle = (0..sim.network().elements().len())
-        .find(|&e| sim.is_muscle(e))
-        .unwrap();
+fn refusals<T: Real>(u: f64, to: f64, dt: f64) -> usize {
+    let (mut sim, muscle, _) = ecrl::<T>();
     sim.set_excitation(muscle, T::from_f64(u)).unwrap();
     sim.step(T::from_f64(0.02)).unwrap();
     sim.set_joint_angle(0, T::from_f64(to)).unwrap();
