@@ -18,6 +18,10 @@
 //! is used only when it predicts them — each held node within half its actual move of where
 //! it is (plus rounding) — and the last equilibrium otherwise. The quadratic is tried
 //! first, then the secant through the last two.
+//!
+//! A tendon going slack or taut is a kink: the path's slope changes there, and a
+//! polynomial through points on both sides predicts with the old slope. The simulator
+//! starts its path afresh at the first equilibrium past a kink (`Simulator::step`).
 
 use crate::dofs::DofVector;
 use crate::network::Network;

@@ -579,6 +579,35 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         self.out()
     }
 
+    /// The equilibrium in the spare outputs, `h` after the path's newest point, onto the
+    /// path; or the path starts afresh at it where a linear tendon went slack or taut
+    /// since (`slack`: which elements were slack at the newest point, then at the new
+    /// one). A linear tendon's stiffness jumps from 0 to its own at its slack length: a
+    /// kink of the path, past which a polynomial through points on both sides predicts
+    /// with the old slope (`continuation`). On the thesis PDM swept 1° per step in f32, a
+    /// tendon going slack at 24° cost the next two postures two Newton iterations each;
+    /// now the first takes two, from the newest equilibrium alone, and the second one. A
+    /// Thelen tendon's toe region starts at a fraction of its stiffness, and restarting
+    /// there cost more than it saved: the closed-loop FES controller's worst control
+    /// period rose 4.5 % (`cargo xtask size-report --insns`).
+    fn extend_path(&mut self, h: T, spare: usize, slack: &mut [bool; E]) {
+        let solution = &self.outputs[spare].solution;
+        // (The flags compared whole first: they rarely change.)
+        let kinked = solution.slack != *slack
+            && self
+                .network
+                .elements()
+                .iter()
+                .zip(solution.slack.iter().zip(slack.iter()))
+                .any(|(e, (now, was))| now != was && matches!(e.law, Law::Tendon { .. }));
+        if kinked {
+            self.path = Path::starting_at(T::ZERO, &solution.positions);
+        } else {
+            self.path.advance(h, &solution.positions);
+        }
+        *slack = solution.slack;
+    }
+
     /// The fiber lengths the spare outputs' solution ended at become the fiber state, after
     /// a step of `dt` (the state before it becomes the history) or, `None`, at rest (an
     /// isometric equilibrium: no history but the lengths themselves).
@@ -792,9 +821,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             // Nothing but the equilibrium moves with time: no excitation, activation or
             // fiber state to advance, keep or restore.
             let spare = self.spare();
+            let mut slack = self.out().solution.slack;
             let torque = self.solve_along_path(dt, spare, &mut work)?;
-            self.path
-                .advance(dt, &self.outputs[spare].solution.positions);
+            self.extend_path(dt, spare, &mut slack);
             self.stepped = true;
             return Ok(self.publish(time, torque, None, 1, &work));
         }
@@ -964,6 +993,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut torque = [T::ZERO; J];
         let mut activation = *steps.from;
         let mut error = T::ZERO;
+        // Which elements are slack at the path's newest point: the last step's end.
+        let mut slack = self.out().solution.slack;
         for j in 1..=count {
             // The sub-step's own work (activations, fiber motion, error estimate, the
             // predictor) is a unit, so that a call's cost is a fixed part and its units.
@@ -998,8 +1029,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             torque = self.solve_along_path(h, spare, work)?;
             error = error.max(self.fiber_error(&predicted, spare));
             self.keep_fiber_state(spare, Some(h));
-            self.path
-                .advance(h, &self.outputs[spare].solution.positions);
+            self.extend_path(h, spare, &mut slack);
         }
         Ok((torque, activation, error))
     }
@@ -1576,6 +1606,47 @@ mod tests {
         net.add_element(b, c, 10.0, ElementKind::Tendon)?;
         net.set_load(c, 0.0, -1.0)?;
         Simulator::new(net, &[], SimulatorSettings::default())
+    }
+
+    /// The path starts afresh where a linear tendon goes slack or taut (a kink of the
+    /// path) and grows to its three points while none does: the V's held node `b` moved
+    /// in a line, then below the load (which then hangs from `a` alone, tendon b–c
+    /// slack), then back. A Thelen tendon, whose stiffness starts small, keeps the path.
+    #[test]
+    fn the_path_starts_afresh_where_a_linear_tendon_goes_slack_or_taut() -> Result<(), Error> {
+        // The same V with a Thelen tendon b–c (5 N at 4 % strain), a–c linear and taut.
+        let mut thelen = Network::new();
+        let (a, b) = (
+            thelen.add_node(0.0, 0.0, true)?,
+            thelen.add_node(2.0, 0.0, true)?,
+        );
+        let c = thelen.add_node(1.0, -1.0, false)?;
+        thelen.add_element(a, c, 10.0, ElementKind::Tendon)?;
+        thelen.add_thelen_tendon(b, c, 5.0, 2.0f64.sqrt())?;
+        thelen.set_load(c, 0.0, -1.0)?;
+        let moves = [
+            ([1.9, 0.0], false, [2, 2]),
+            ([1.8, 0.0], false, [3, 3]),
+            ([1.7, 0.0], false, [3, 3]),
+            ([0.0, -0.5], true, [1, 3]),
+            ([0.0, -0.45], true, [2, 3]),
+            ([0.0, -0.4], true, [3, 3]),
+            ([1.7, 0.0], false, [1, 3]),
+        ];
+        let mut sims = [
+            hanging()?,
+            Simulator::new(thelen, &[], SimulatorSettings::default())?,
+        ];
+        for (law, sim) in sims.iter_mut().enumerate() {
+            assert_eq!(sim.path.len(), 1);
+            for (b, slack, points) in moves {
+                sim.set_endpoint_position(1, b[0], b[1])?;
+                let out = sim.step(0.01)?;
+                assert_eq!(out.solution.slack[..2], [false, slack], "b at {b:?}");
+                assert_eq!(sim.path.len(), points[law], "b at {b:?}");
+            }
+        }
+        Ok(())
     }
 
     /// A network of tendons has no muscle (its steps skip the muscles' bookkeeping); one
