@@ -2,8 +2,9 @@
 //! under QEMU (`qemu-system-arm -machine mps2-an386 -cpu cortex-m4`, semihosting): they
 //! exit with status 0, report their stack high-water mark and state size, and print the
 //! schedule's outputs, which must equal the host f32 build of the same simulator — bit for
-//! bit for the Rust firmware (same code, IEEE single, software libm), to the C firmware's
-//! printed precision otherwise (its schedule uses newlib's sinf).
+//! bit for the Rust firmware (same code, IEEE single, libm's functions but the square root,
+//! the FPU's, which is correctly rounded as libm's is), to the C firmware's printed
+//! precision otherwise (its schedule uses newlib's sinf).
 
 use std::path::Path;
 use std::process::Command;
@@ -200,6 +201,14 @@ fn firmware_runs_under_qemu_and_matches_the_host_f32_build() {
         let got = [bits(1), bits(4), bits(5), bits(6), bits(7)];
         assert_eq!(got, *want, "Rust firmware step {k}");
     }
+
+    // Its square root, the FPU's `vsqrt.f32`, is libm's `sqrtf` bit for bit (both
+    // correctly rounded) on 2¹⁷ values across the whole range.
+    assert_eq!(
+        report(&rust_out, "sqrt_differ="),
+        0,
+        "vsqrt.f32 against libm"
+    );
 
     // Its PDM sweep in a simulator sized for the model: bit for bit the host's.
     let key = "pdm_fitted_torque_sum_bits=";

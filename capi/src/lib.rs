@@ -24,10 +24,14 @@ use tendon_core::muscle::fes::Stimulation;
 use tendon_core::network::ElementKind;
 use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
 use tendon_core::spec::{ModelSpec, Quantity, Units};
-use tendon_core::Error;
+use tendon_core::{Error, Real as _};
 
 #[cfg(feature = "single")]
-type R = f32;
+mod fpu;
+
+/// Single precision, its square root the FPU's instruction where there is one.
+#[cfg(feature = "single")]
+type R = tendon_core::single::Single<fpu::Fpu>;
 #[cfg(not(feature = "single"))]
 type R = f64;
 
@@ -1158,7 +1162,7 @@ pub unsafe extern "C" fn tendon_get_counts(
 /// the `single` build a finite value beyond f32's range is refused as out of range (not
 /// rounded to ∞); NaN and ∞ pass on to the core, which refuses them naming the field.
 fn narrow(field: &'static str, x: f64) -> Result<R, Refusal> {
-    let max = R::MAX as f64;
+    let max = R::MAX_FINITE.to_f64();
     if x.is_finite() && x.abs() > max {
         return Err(Refusal::Core(Error::OutOfRange {
             field,
@@ -1167,7 +1171,7 @@ fn narrow(field: &'static str, x: f64) -> Result<R, Refusal> {
             max,
         }));
     }
-    Ok(x as R)
+    Ok(R::from_f64(x))
 }
 
 /// Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
@@ -1276,7 +1280,7 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
             let length = |v: R| s.units.from_si(Quantity::Length, v);
             let (x, y) = (narrow("endpoint x", x)?, narrow("endpoint y", y)?);
             // The core states its limits in model units; the message gives them in metres.
-            let si = |v: f64| s.units.to_si(Quantity::Length, v as R) as f64;
+            let si = |v: f64| s.units.to_si(Quantity::Length, R::from_f64(v)).to_f64();
             s.sim
                 .set_endpoint_position(node as usize, length(x), length(y))
                 .map_err(|e| match e {
@@ -1519,7 +1523,7 @@ pub unsafe extern "C" fn tendon_get_joint_torque(
                 });
             }
             let torque = s.sim.outputs().joint_torque[joint as usize];
-            Ok(s.units.to_si(Quantity::Torque, torque) as f64)
+            Ok(s.units.to_si(Quantity::Torque, torque).to_f64())
         })
     }
 }
@@ -1540,7 +1544,7 @@ pub unsafe extern "C" fn tendon_get_element_force(
     // initialisation before it is dereferenced.
     unsafe {
         output(sim, out, |s| {
-            Ok(s.sim.outputs().solution.force[element_index(s, element)?] as f64)
+            Ok(s.sim.outputs().solution.force[element_index(s, element)?].to_f64())
         })
     }
 }
@@ -1588,7 +1592,7 @@ pub unsafe extern "C" fn tendon_get_fiber_length(
         output(sim, out, |s| {
             let e = muscle_index(s, element)?;
             let length = s.sim.outputs().solution.fiber_length[e];
-            Ok(s.units.to_si(Quantity::Length, length) as f64)
+            Ok(s.units.to_si(Quantity::Length, length).to_f64())
         })
     }
 }
@@ -1610,7 +1614,7 @@ pub unsafe extern "C" fn tendon_get_activation(
     unsafe {
         output(sim, out, |s| {
             let e = muscle_index(s, element)?;
-            Ok(s.sim.outputs().activation[e] as f64)
+            Ok(s.sim.outputs().activation[e].to_f64())
         })
     }
 }
@@ -1635,8 +1639,8 @@ pub unsafe extern "C" fn tendon_get_endpoint_force(
             non_null(fx, "fx")?;
             non_null(fy, "fy")?;
             let f = s.sim.endpoint_force(node as usize).map_err(Refusal::from)?;
-            *fx = f[0] as f64;
-            *fy = f[1] as f64;
+            *fx = f[0].to_f64();
+            *fy = f[1].to_f64();
             Ok(())
         })
     }
@@ -1665,7 +1669,7 @@ pub unsafe extern "C" fn tendon_get_solver_info(
             *out = tendon_solver_info {
                 converged: sol.converged,
                 iterations: sol.iterations as u32,
-                residual: sol.residual as f64,
+                residual: sol.residual.to_f64(),
                 solves: s.sim.outputs().solves,
                 work: s.sim.outputs().work,
             };

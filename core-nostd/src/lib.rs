@@ -118,6 +118,7 @@ pub mod pchip;
 pub mod posture;
 pub mod real;
 pub mod simulator;
+pub mod single;
 pub mod spec;
 pub mod thesis;
 

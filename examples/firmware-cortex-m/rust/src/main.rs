@@ -16,12 +16,45 @@ use cortex_m_semihosting::{debug, hprintln};
 use tendon_builtin as builtin;
 use tendon_core::muscle::fes::Stimulation;
 use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::single::{Single, SquareRoot};
 use tendon_core::spec::Quantity;
 
 const N: usize = 16;
 const E: usize = 24;
 const J: usize = 6;
-type Sim = Simulator<f32, N, E, J>;
+type Sim = Simulator<X, N, E, J>;
+
+/// Single precision with the FPU's square root: `f32` bit for bit (both roots are
+/// correctly rounded), at one instruction per root instead of `libm`'s ~50.
+type X = Single<Fpu>;
+
+/// `vsqrt.f32`.
+struct Fpu;
+
+impl SquareRoot for Fpu {
+    #[inline]
+    fn sqrt(x: f32) -> f32 {
+        let root: u32;
+        // SAFETY: `vsqrt.f32` works in `s0`, saved and restored around it (`asm!` offers
+        // no float register on this target, so one is borrowed: 4 bytes of stack); only
+        // the general registers named as operands are left changed. It reads no memory,
+        // sets no APSR flag and only FPSCR's cumulative exception flags, as every float
+        // operation does; cortex-m-rt enables the FPU before `main`.
+        unsafe {
+            core::arch::asm!(
+                "vpush {{s0}}",
+                "vmov s0, {x}",
+                "vsqrt.f32 s0, s0",
+                "vmov {root}, s0",
+                "vpop {{s0}}",
+                x = in(reg) x.to_bits(),
+                root = lateout(reg) root,
+                options(pure, nomem, preserves_flags),
+            )
+        };
+        f32::from_bits(root)
+    }
+}
 
 include!("../../schedule.rs");
 
@@ -57,12 +90,29 @@ fn stack_high_water() -> usize {
     top - p
 }
 
+/// `Fpu`'s root against `libm`'s (`Libm`, what `f32` takes) on 2¹⁶ bit patterns spread
+/// over every positive `f32` (subnormals, infinity and NaNs among them) and their
+/// negatives; prints how many differ (NaNs count as equal whatever their payload), which
+/// the host test requires to be 0.
+fn sqrt_check() {
+    use tendon_core::single::Libm;
+    let mut differ = 0u32;
+    for k in 0..=0xffffu32 {
+        let bits = (k << 15) | (k.wrapping_mul(0x9e37) & 0x7fff);
+        for x in [f32::from_bits(bits), -f32::from_bits(bits)] {
+            let (a, b) = (Fpu::sqrt(x), Libm::sqrt(x));
+            differ += u32::from(a.to_bits() != b.to_bits() && !(a.is_nan() && b.is_nan()));
+        }
+    }
+    hprintln!("sqrt_differ={}", differ);
+}
+
 /// A simulator for built-in model `index` with the model's own solver settings.
 fn simulator<const N: usize, const E: usize, const J: usize>(
     index: u32,
-) -> Result<Simulator<f32, N, E, J>, tendon_core::Error> {
+) -> Result<Simulator<X, N, E, J>, tendon_core::Error> {
     let spec = builtin::spec(index)?;
-    let settings = SimulatorSettings::<f32> {
+    let settings = SimulatorSettings::<X> {
         solver: spec.solver.settings(),
         ..SimulatorSettings::default()
     };
@@ -72,28 +122,28 @@ fn simulator<const N: usize, const E: usize, const J: usize>(
 fn run() -> Result<(), tendon_core::Error> {
     let mut sim: Sim = simulator(builtin::ECRL_TO_TWO_TENDONS)?;
     let units = builtin::spec(builtin::ECRL_TO_TWO_TENDONS)?.units;
-    let torque = |t: f32| units.to_si(Quantity::Torque, t);
+    let torque = |t: X| units.to_si(Quantity::Torque, t).get();
     hprintln!("step,time,amplitude_mA,index_angle_rad,activation,muscle_force_N,index_torque_Nm,middle_torque_Nm,iterations (f32 bits in hex)");
     for k in 0..STEPS {
         let (amplitude, pulse_width, frequency, angle) = schedule(k);
         let stim = Stimulation {
-            amplitude,
-            pulse_width,
-            frequency,
+            amplitude: X::new(amplitude),
+            pulse_width: X::new(pulse_width),
+            frequency: X::new(frequency),
         };
         sim.set_stimulation(0, stim)?;
-        sim.set_joint_angle(0, angle)?;
-        let o = sim.step(DT)?;
-        let first = |a: &[f32]| a.first().copied().unwrap_or(0.0);
-        let second = |a: &[f32]| a.get(1).copied().unwrap_or(0.0);
+        sim.set_joint_angle(0, X::new(angle))?;
+        let o = sim.step(X::new(DT))?;
+        let first = |a: &[X]| a.first().copied().unwrap_or_default();
+        let second = |a: &[X]| a.get(1).copied().unwrap_or_default();
         hprintln!(
             "{},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{:08x},{}",
             k,
             (o.time.seconds() as f32).to_bits(),
-            stim.amplitude.to_bits(),
+            amplitude.to_bits(),
             angle.to_bits(),
-            first(&o.activation).to_bits(),
-            first(&o.solution.force).to_bits(),
+            first(&o.activation).get().to_bits(),
+            first(&o.solution.force).get().to_bits(),
             torque(first(&o.joint_torque)).to_bits(),
             torque(second(&o.joint_torque)).to_bits(),
             o.solution.iterations
@@ -107,15 +157,15 @@ fn run() -> Result<(), tendon_core::Error> {
 /// the C ABI's fixed 16/24/6: what a firmware built for its model pays per posture
 /// (`cargo xtask size-report --insns` counts `pdm_step_fitted`; the C firmware's `pdm_step`
 /// is the same posture through the C ABI).
-type PdmSim = Simulator<f32, 8, 8, 2>;
+type PdmSim = Simulator<X, 8, 8, 2>;
 
 /// One nonlinear PDM posture: Toe1 moved to `toe1` (rad), the equilibrium re-solved warm from
 /// the previous posture. Not inlined, for `count-insns ... pdm_step_fitted`.
 #[inline(never)]
 #[no_mangle]
 fn pdm_step_fitted(sim: &mut PdmSim, toe1: f32) -> Result<f32, tendon_core::Error> {
-    sim.set_joint_angle(0, toe1)?;
-    Ok(sim.step(DT)?.joint_torque[0])
+    sim.set_joint_angle(0, X::new(toe1))?;
+    Ok(sim.step(X::new(DT))?.joint_torque[0].get())
 }
 
 /// Toe1 from 0° to 30° in 1° steps, as the C firmware's PDM sweep; prints the sum of the
@@ -159,6 +209,7 @@ fn thesis_sweep() {
 #[entry]
 fn main() -> ! {
     paint_stack();
+    sqrt_check();
     let status = run().and_then(|()| pdm_sweep_fitted());
     #[cfg(not(feature = "panic-never"))]
     thesis_sweep();
