@@ -154,8 +154,11 @@ fn host_pdm_fitted() -> (f32, f32) {
     )
     .unwrap();
     let mut sum = 0.0f32;
-    for k in 0..31u8 {
-        sim.set_joint_angle(0, f32::from(k).to_radians()).unwrap();
+    // Toe1 0° → 30° → 0° in 1° steps, as both firmware.
+    for k in 0..61u8 {
+        let degrees = if k <= 30 { k } else { 60 - k };
+        sim.set_joint_angle(0, f32::from(degrees).to_radians())
+            .unwrap();
         sum += sim.step(DT).unwrap().joint_torque[0];
     }
     let units = tendon_builtin::spec(tendon_builtin::THESIS_PDM)

@@ -4,7 +4,9 @@
  * Caller-owned memory: give tendon_init_builtin() (or, hosted, tendon_init_file()) a
  * buffer of TENDON_STORAGE_SIZE bytes aligned to TENDON_STORAGE_ALIGN; nothing allocates.
  * Define TENDON_SINGLE and TENDON_SMALL as the library was built (single precision, the
- * small capacity): they select the capacity and storage size below.
+ * small capacity): they select the capacity and storage size below. The single build for
+ * a hard-float Arm target (thumbv7em-none-eabihf) takes its square roots from the FPU's
+ * vsqrt.f32, the others from libm: the same bits (docs/firmware.md, section 7).
  * Every function returns a tendon_status; a refused call changes nothing, and
  * tendon_last_message() tells why. Units: m, rad, N, N*m, s; FES mA, us, Hz.
  */

@@ -19,9 +19,11 @@
 //! it is (plus rounding) — and the last equilibrium otherwise. The quadratic is tried
 //! first, then the secant through the last two.
 //!
-//! A tendon going slack or taut is a kink: the path's slope changes there, and a
-//! polynomial through points on both sides predicts with the old slope. The simulator
-//! starts its path afresh at the first equilibrium past a kink (`Simulator::step`).
+//! A linear tendon going slack or taut is a kink: its stiffness jumps between 0 and its
+//! own, the path's slope changes there, and a polynomial through points on both sides
+//! predicts with the old slope. The simulator starts its path afresh at the first
+//! equilibrium past such a kink (`Simulator::step`); a Thelen tendon's toe region starts
+//! at a fraction of its stiffness, and its path is kept.
 
 use crate::dofs::DofVector;
 use crate::network::Network;

@@ -6,7 +6,8 @@
 //! one (plus the moves into and out of its register). A nonlinear step takes a square root
 //! per element and evaluation: 18 on the thesis PDM's two-iteration postures. A shell that
 //! may hold `unsafe` (the C ABI, a firmware) gives the instruction as `S`; the core stays
-//! free of it. Both are correctly rounded (IEEE 754 §5.4.1), so `Single<S>` computes what
+//! free of it. (Rust's `asm!` has no float register class on the Cortex-M targets: the
+//! firmware template's `Fpu` borrows `s0`, docs/firmware.md section 7.) Both are correctly rounded (IEEE 754 §5.4.1), so `Single<S>` computes what
 //! `f32` does bit for bit, on every target: the firmware tests compare the Cortex-M4F's
 //! results with the host's `f32` ones and with the Cortex-M0's (software floats, `libm`).
 //!
@@ -359,7 +360,7 @@ mod tests {
         <f32 as Layout>::walk(&mut float, 8);
         assert_eq!(single.0, [(8, 4)]);
         assert_eq!(single.0, float.0);
-        assert!(X::DENSE);
+        const { assert!(X::DENSE) };
     }
 
     /// The square root is `S`'s, not `f32`'s: a root that answers 1 everywhere shows.

@@ -73,14 +73,24 @@ struct PerCall {
     calls: usize,
 }
 
-fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<PerCall, String> {
+/// QEMU's board and core for a Cortex-M4F image, and for a Cortex-M0 one (`mps2-an385`'s
+/// Cortex-M3 runs ARMv6-M code as it is: the instructions counted are the M0's).
+const M4F: [&str; 2] = ["mps2-an386", "cortex-m4"];
+const M0: [&str; 2] = ["mps2-an385", "cortex-m3"];
+
+fn instructions_per_call(
+    tool: &Path,
+    [machine, cpu]: [&str; 2],
+    elf: &Path,
+    function: &str,
+) -> Result<PerCall, String> {
     let out = output(Command::new(tool).arg(elf).arg(function).args([
         "--",
         "qemu-system-arm",
         "-M",
-        "mps2-an386",
+        machine,
         "-cpu",
-        "cortex-m4",
+        cpu,
         "-nographic",
         "-semihosting-config",
         "enable=on,target=native",
@@ -105,6 +115,40 @@ fn instructions_per_call(tool: &Path, elf: &Path, function: &str) -> Result<PerC
         max,
         calls: per.len(),
     })
+}
+
+/// The C firmware for the Cortex-M0 (built by CMake with the toolchain file, against the
+/// C ABI's `thumbv6m-none-eabi` library); its path.
+fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
+    let target = "thumbv6m-none-eabi";
+    output(
+        Command::new("cargo")
+            .args(["build", "--release", "--locked", "-p", "tendon-capi"])
+            .args(["--no-default-features", "--features", "single,small"])
+            .args(["--target", target])
+            .current_dir(r),
+    )?;
+    let c = r.join("examples/firmware-cortex-m/c");
+    let build = r.join("target/size-report-cortex-m0");
+    output(
+        Command::new("cmake")
+            .arg("-S")
+            .arg(&c)
+            .arg("-B")
+            .arg(&build)
+            .arg(format!(
+                "-DCMAKE_TOOLCHAIN_FILE={}",
+                c.join("arm-none-eabi.cmake").display()
+            ))
+            .arg("-DTENDON_CPU=cortex-m0")
+            .arg(format!(
+                "-DTENDON_LIB={}",
+                r.join(format!("target/{target}/release/libtendon.a"))
+                    .display()
+            )),
+    )?;
+    output(Command::new("cmake").arg("--build").arg(&build))?;
+    Ok(build.join("tendon-firmware-c.elf"))
 }
 
 pub fn run(args: &[String]) -> Result<(), String> {
@@ -173,17 +217,21 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .filter(|a| !a.starts_with("--"))
             .map(PathBuf::from)
             .unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
+        let m0_elf = cortex_m0_firmware(&r)?;
         md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions: least call | median | worst call | calls |\n|---|---|---|---|---|\n";
-        for (label, elf, function) in [
-            ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", &rust_elf, "thesis_pdm_posture"),
-            ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", &c_elf, "pdm_step"),
-            ("the same posture, Rust firmware, simulator sized for the model (8 nodes, 8 elements, 2 joints)", &rust_elf, "pdm_step_fitted"),
-            ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", &c_elf, "muscle_step"),
-            ("the same period allowed one equilibrium solve per step (`max_fiber_substeps = 1`)", &c_elf, "muscle_step_one_solve"),
-            ("full check of the model's constants (`tendon_check_constants`, C firmware, ECRL model)", &c_elf, "check_model_constants"),
-            ("closed-loop FES control period, 20 ms (C controller: model inverse, at most 4 trial steps and a re-step)", &controller_elf, "control_period"),
+        for (label, board, elf, function) in [
+            ("thesis PDM posture (F.2.2, two-pass linear solve), Rust firmware", M4F, &rust_elf, "thesis_pdm_posture"),
+            ("nonlinear PDM posture, warm-started (C firmware, `tendon_set_joint_angle` + `tendon_step`)", M4F, &c_elf, "pdm_step"),
+            ("the same posture, Rust firmware, simulator sized for the model (8 nodes, 8 elements, 2 joints)", M4F, &rust_elf, "pdm_step_fitted"),
+            ("muscle-driven FES period, 20 ms (C firmware, stimulation + angle + step)", M4F, &c_elf, "muscle_step"),
+            ("the same period allowed one equilibrium solve per step (`max_fiber_substeps = 1`)", M4F, &c_elf, "muscle_step_one_solve"),
+            ("full check of the model's constants (`tendon_check_constants`, C firmware, ECRL model)", M4F, &c_elf, "check_model_constants"),
+            ("closed-loop FES control period, 20 ms (C controller: model inverse, at most 4 trial steps and a re-step)", M4F, &controller_elf, "control_period"),
+            ("Cortex-M0 (thumbv6m-none-eabi, software floats, QEMU mps2-an385): the nonlinear PDM posture (C firmware)", M0, &m0_elf, "pdm_step"),
+            ("Cortex-M0: the FES period, 20 ms", M0, &m0_elf, "muscle_step"),
+            ("Cortex-M0: the FES period, one solve per step", M0, &m0_elf, "muscle_step_one_solve"),
         ] {
-            let c = instructions_per_call(&tool, elf, function)?;
+            let c = instructions_per_call(&tool, board, elf, function)?;
             md += &format!(
                 "| {label} | {} | {} | {} | {} |\n",
                 c.min, c.median, c.max, c.calls

@@ -77,16 +77,17 @@ __attribute__((noinline)) static tendon_status check_model_constants(tendon_simu
     return tendon_check_constants(sim);
 }
 
-#define PDM_POSTURES 31
+#define PDM_POSTURES 61
 
-/* Toe1 from 0 to 30 degrees in 1-degree steps; lines start with "pdm," (the schedule's
-   rows start with a digit). */
+/* Toe1 from 0 to 30 degrees and back in 1-degree steps (up past the tendons going slack at
+   24 degrees, the reversal, down past them going taut again); lines start with "pdm," (the
+   schedule's rows start with a digit). */
 static int pdm_sweep(void) {
     tendon_simulator *sim = NULL;
     tendon_status s = tendon_init_builtin(storage, sizeof storage, TENDON_MODEL_THESIS_PDM, NULL, &sim);
     if (s != TENDON_OK) return fail(s, sim, "init pdm");
     for (int k = 0; k < PDM_POSTURES; k++) {
-        float angle = (float)k * 0.017453292f;
+        float angle = (float)(k <= 30 ? k : 60 - k) * 0.017453292f;
         if ((s = pdm_step(sim, angle)) != TENDON_OK) return fail(s, sim, "pdm step");
         double f1, f2;
         tendon_solver_info info;

@@ -168,13 +168,14 @@ fn pdm_step_fitted(sim: &mut PdmSim, toe1: f32) -> Result<f32, tendon_core::Erro
     Ok(sim.step(X::new(DT))?.joint_torque[0].get())
 }
 
-/// Toe1 from 0° to 30° in 1° steps, as the C firmware's PDM sweep; prints the sum of the
-/// Toe1 torques (as bits), which the host test compares with the host f32 build.
+/// Toe1 from 0° to 30° and back in 1° steps, as the C firmware's PDM sweep; prints the sum
+/// of the Toe1 torques (as bits), which the host test compares with the host f32 build.
 fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
     let mut sim: PdmSim = simulator(builtin::THESIS_PDM)?;
     let mut sum = 0.0f32;
-    for k in 0..31u8 {
-        sum += pdm_step_fitted(&mut sim, f32::from(k).to_radians())?;
+    for k in 0..61u8 {
+        let degrees = if k <= 30 { k } else { 60 - k };
+        sum += pdm_step_fitted(&mut sim, f32::from(degrees).to_radians())?;
     }
     hprintln!("pdm_fitted_torque_sum_bits={:08x}", sum.to_bits());
     Ok(())
