@@ -19,6 +19,12 @@
 //! it is (plus rounding) — and the last equilibrium otherwise. The quadratic is tried
 //! first, then the secant through the last two.
 //!
+//! Without muscles an equilibrium depends on the held nodes alone, and the path can be
+//! parametrised by them instead of time ([`Path::predict_along_posture_into`]): a sweep
+//! that turns back then interpolates between equilibria on record instead of extrapolating
+//! past the turn (on the thesis PDM swept 0→30→0° in f32, the posture after the turn takes
+//! no Newton iteration instead of two).
+//!
 //! A linear tendon going slack or taut is a kink: its stiffness jumps between 0 and its
 //! own, the path's slope changes there, and a polynomial through points on both sides
 //! predicts with the old slope. The simulator starts its path afresh at the first
@@ -124,6 +130,52 @@ impl<T: Real, const N: usize> Path<T, N> {
         net: &Network<T, N, E>,
         x: &mut DofVector<T, N>,
     ) -> usize {
+        self.predict_at(net, x, |p| (s, [p[0].0, p[1].0, p[2].0]))
+    }
+
+    /// [`Path::predict_into`] with the path parametrised by the posture instead of its own
+    /// parameters: for a network whose equilibrium depends on its held nodes alone (no
+    /// muscle, so no time), each point's parameter is its held nodes' offset from the
+    /// newest one's along the new move, and the new posture's is that move's length. A
+    /// sweep that reverses then interpolates instead of extrapolating past the turn: back
+    /// at a posture on record, the prediction is that equilibrium.
+    pub fn predict_along_posture_into<const E: usize>(
+        &self,
+        net: &Network<T, N, E>,
+        x: &mut DofVector<T, N>,
+    ) -> usize {
+        self.predict_at(net, x, |p| {
+            // One pass over the held nodes: the move d from the newest point, |d|², and
+            // each older point's offset from the newest along d (times |d|).
+            let (mut squared, mut s1, mut s2) = (T::ZERO, T::ZERO, T::ZERO);
+            let points = p[0]
+                .1
+                .nodes()
+                .iter()
+                .zip(p[1].1.nodes())
+                .zip(p[2].1.nodes());
+            for (node, ((a, b), c)) in net.nodes().iter().zip(points) {
+                if node.fixed {
+                    let d = [node.x - a[0], node.y - a[1]];
+                    squared += d[0] * d[0] + d[1] * d[1];
+                    s1 += (b[0] - a[0]) * d[0] + (b[1] - a[1]) * d[1];
+                    s2 += (c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1];
+                }
+            }
+            // No move: the parameters are 0/0, NaN, which the weights refuse (the newest
+            // is taken).
+            let length = squared.sqrt();
+            (length, [T::ZERO, s1 / length, s2 / length])
+        })
+    }
+
+    /// The prediction into `x` with the new parameter and the points' from `parameters`.
+    fn predict_at<const E: usize>(
+        &self,
+        net: &Network<T, N, E>,
+        x: &mut DofVector<T, N>,
+        parameters: impl Fn([&(T, DofVector<T, N>); 3]) -> (T, [T; 3]),
+    ) -> usize {
         let (Some(p0), Some(p1)) = (self.point(0), self.point(1)) else {
             if let Some((_, newest)) = self.point(0) {
                 *x = *newest;
@@ -134,11 +186,12 @@ impl<T: Real, const N: usize> Path<T, N> {
         // With two points the third weight is zero (and the second point stands in for
         // the third).
         let p2 = self.point(2).unwrap_or(p1);
+        let (s, at_points) = parameters([p0, p1, p2]);
         for order in [3usize, 2] {
             if self.len < order {
                 continue;
             }
-            let Some(w) = lagrange_weights(s, [p0.0, p1.0, p2.0], order) else {
+            let Some(w) = lagrange_weights(s, at_points, order) else {
                 continue;
             };
             let at = |i: usize| {

@@ -212,3 +212,72 @@ fn on_a_smooth_sweep_the_simulator_takes_fewer_newton_iterations_than_the_last_e
         "{with_path} iterations with the path, {from_last} without"
     );
 }
+
+/// The held nodes of `three_nodes` at posture `q` on a line (node 0 at `(q, q/2)`, node 2 at
+/// `(2 − q/4, q)`, uniform in `q`), the free node on the quadratic `1 + q − 3q²`,
+/// `0.5q + q²` of it: an equilibrium that depends on the posture alone.
+fn at_posture(q: f64) -> DofVector<f64, 4> {
+    let mut x = DofVector::filled(0.0);
+    x.set_node(0, [q, 0.5 * q]);
+    x.set_node(1, [1.0 + q - 3.0 * q * q, 0.5 * q + q * q]);
+    x.set_node(2, [2.0 - 0.25 * q, q]);
+    x
+}
+
+/// Closed form: along the posture, the quadratic through three equilibria is the path
+/// itself, whatever the time between them; a sweep that turns back at an equilibrium on
+/// record is predicted as that one; no move predicts the newest.
+#[test]
+fn along_the_posture_the_path_is_interpolated_across_a_turn() {
+    let mut net = three_nodes();
+    let mut path = Path::new();
+    // Postures 0.1, 0.2, 0.35 at times unrelated to them.
+    for (t, q) in [(-7.0, 0.1), (-1.0, 0.2), (0.0, 0.35)] {
+        path.push(t, &at_posture(q));
+    }
+    let hold = |net: &mut Network<f64, 4, 4>, q: f64| {
+        for i in [0, 2] {
+            let p = at_posture(q).node(i);
+            net.set_position(i, p[0], p[1]).unwrap();
+        }
+    };
+    let close = |x: &DofVector<f64, 4>, q: f64, what: &str| {
+        let want = at_posture(q).node(1);
+        for (c, (got, want)) in x.node(1).iter().zip(want).enumerate() {
+            assert!((got - want).abs() <= 1e-13, "{what} {c}: {got} vs {want}");
+        }
+    };
+    let mut x = DofVector::filled(f64::NAN);
+    for (q, what) in [
+        (0.5, "on, extrapolated"),
+        (0.2, "turned back to the one before"),
+    ] {
+        hold(&mut net, q);
+        assert_eq!(path.predict_along_posture_into(&net, &mut x), 3, "{what}");
+        close(&x, q, what);
+    }
+    // Turned back between the last two: interpolated.
+    hold(&mut net, 0.3);
+    assert_eq!(path.predict_along_posture_into(&net, &mut x), 3);
+    close(&x, 0.3, "between the last two");
+    // No move: the newest itself.
+    hold(&mut net, 0.35);
+    assert_eq!(path.predict_along_posture_into(&net, &mut x), 1);
+    assert_eq!(x.node(1), at_posture(0.35).node(1));
+}
+
+/// A network without muscles is predicted along its posture: sweeping Toe1 up and turning
+/// back one degree, the turn's equilibrium is the one on record, balanced from the start
+/// (no Newton iteration), where the extrapolation in time falls back to the newest.
+#[test]
+fn a_sweep_of_the_pdm_that_turns_back_starts_at_the_equilibrium_on_record() {
+    let (net, joints) = pdm();
+    let mut sim =
+        Simulator::<f64, 8, 8, 2>::new(net, &joints, SimulatorSettings::default()).unwrap();
+    for toe1 in [1.0f64, 2.0, 3.0, 4.0] {
+        sim.set_joint_angle(0, toe1.to_radians()).unwrap();
+        sim.step(1e-3).unwrap();
+    }
+    sim.set_joint_angle(0, 3.0f64.to_radians()).unwrap();
+    assert_eq!(sim.step(1e-3).unwrap().solution.iterations, 0);
+}

@@ -1212,7 +1212,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// the simulation runs.
     fn solve_along_path(&mut self, dt: T, spare: usize, work: &mut Work) -> Result<[T; J], Error> {
         let mut predicted = DofVector::filled(T::ZERO);
-        let through = self.path.predict_into(dt, &self.network, &mut predicted);
+        let through = if self.has_muscles {
+            self.path.predict_into(dt, &self.network, &mut predicted)
+        } else {
+            self.path
+                .predict_along_posture_into(&self.network, &mut predicted)
+        };
         let last = self.path.point(0).map(|p| &p.1);
         let start = if through > 1 { Some(&predicted) } else { last };
         let first = equilibrium(
