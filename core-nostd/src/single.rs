@@ -334,32 +334,65 @@ mod tests {
         );
     }
 
+    /// Text written into a fixed buffer (the crate has no allocator, its tests too).
+    struct Text {
+        bytes: [u8; 64],
+        len: usize,
+    }
+
+    impl core::fmt::Write for Text {
+        fn write_str(&mut self, s: &str) -> core::fmt::Result {
+            let end = self.len + s.len();
+            self.bytes
+                .get_mut(self.len..end)
+                .ok_or(core::fmt::Error)?
+                .copy_from_slice(s.as_bytes());
+            self.len = end;
+            Ok(())
+        }
+    }
+
+    fn text(args: core::fmt::Arguments<'_>) -> Text {
+        let mut t = Text {
+            bytes: [0; 64],
+            len: 0,
+        };
+        core::fmt::write(&mut t, args).unwrap();
+        t
+    }
+
     /// Copies, text and memory are `f32`'s.
     #[test]
     fn it_copies_prints_and_lies_in_memory_as_f32() {
-        extern crate std;
         use crate::layout::{Layout, ValueVisitor};
-        use std::{format, vec::Vec};
         let x = X::new(-2.5e-3);
         #[allow(clippy::clone_on_copy)]
         let copy = x.clone();
         assert_eq!(copy.get().to_bits(), (-2.5e-3f32).to_bits());
-        assert_eq!(format!("{x:?} {x}"), format!("{0:?} {0}", -2.5e-3f32));
-        /// Records the walk's calls.
-        struct Record(Vec<(usize, usize)>);
+        let (single, float) = (
+            text(format_args!("{x:?} {x}")),
+            text(format_args!("{0:?} {0}", -2.5e-3f32)),
+        );
+        assert!(single.len > 0);
+        assert_eq!(single.bytes[..single.len], float.bytes[..float.len]);
+        /// Records the walk's calls (at most four).
+        struct Record([(usize, usize); 4], usize);
         impl ValueVisitor for Record {
             fn value(&mut self, offset: usize, len: usize) {
-                self.0.push((offset, len));
+                if let Some(slot) = self.0.get_mut(self.1) {
+                    *slot = (offset, len);
+                }
+                self.1 += 1;
             }
             fn tag(&mut self, _: usize) -> u8 {
                 0
             }
         }
-        let (mut single, mut float) = (Record(Vec::new()), Record(Vec::new()));
+        let (mut single, mut float) = (Record([(0, 0); 4], 0), Record([(0, 0); 4], 0));
         X::walk(&mut single, 8);
         <f32 as Layout>::walk(&mut float, 8);
-        assert_eq!(single.0, [(8, 4)]);
-        assert_eq!(single.0, float.0);
+        assert_eq!(single.0[..single.1], [(8, 4)]);
+        assert_eq!((single.0, single.1), (float.0, float.1));
         const { assert!(X::DENSE) };
     }
 

@@ -117,10 +117,9 @@ fn instructions_per_call(
     })
 }
 
-/// The C firmware for the Cortex-M0 (built by CMake with the toolchain file, against the
-/// C ABI's `thumbv6m-none-eabi` library); its path.
-fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
-    let target = "thumbv6m-none-eabi";
+/// The C ABI's static library for the firmware (`single,small`, no std) built for
+/// `target`; its path.
+fn c_library(r: &Path, target: &str) -> Result<PathBuf, String> {
     output(
         Command::new("cargo")
             .args(["build", "--release", "--locked", "-p", "tendon-capi"])
@@ -128,6 +127,13 @@ fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
             .args(["--target", target])
             .current_dir(r),
     )?;
+    Ok(r.join(format!("target/{target}/release/libtendon.a")))
+}
+
+/// The C firmware for the Cortex-M0 (built by CMake with the toolchain file, against the
+/// C ABI's `thumbv6m-none-eabi` library); its path.
+fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
+    let library = c_library(r, "thumbv6m-none-eabi")?;
     let c = r.join("examples/firmware-cortex-m/c");
     let build = r.join("target/size-report-cortex-m0");
     output(
@@ -141,11 +147,7 @@ fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
                 c.join("arm-none-eabi.cmake").display()
             ))
             .arg("-DTENDON_CPU=cortex-m0")
-            .arg(format!(
-                "-DTENDON_LIB={}",
-                r.join(format!("target/{target}/release/libtendon.a"))
-                    .display()
-            )),
+            .arg(format!("-DTENDON_LIB={}", library.display())),
     )?;
     output(Command::new("cmake").arg("--build").arg(&build))?;
     Ok(build.join("tendon-firmware-c.elf"))
@@ -159,33 +161,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .args(["build", "--release", "--locked"])
             .current_dir(fw.join("rust")),
     )?;
-    output(
-        Command::new("cargo")
-            .args([
-                "build",
-                "--release",
-                "--locked",
-                "-p",
-                "tendon-capi",
-                "--no-default-features",
-                "--features",
-                "single,small",
-                "--target",
-                "thumbv7em-none-eabihf",
-            ])
-            .current_dir(&r),
-    )?;
+    let m4_library = c_library(&r, "thumbv7em-none-eabihf")?;
     let c_elf = r.join("target/tendon-firmware-c.elf");
     let controller_elf = r.join("target/tendon-controller.elf");
     output(
         Command::new("make")
             .arg("-C")
             .arg(fw.join("c"))
-            .arg(format!(
-                "TENDON_LIB={}",
-                r.join("target/thumbv7em-none-eabihf/release/libtendon.a")
-                    .display()
-            ))
+            .arg(format!("TENDON_LIB={}", m4_library.display()))
             .arg(format!("OUT={}", c_elf.display()))
             .arg(format!("CONTROLLER={}", controller_elf.display()))
             .arg("-B"),
