@@ -40,35 +40,57 @@ fn ecrl<T: Real>() -> (Simulator<T, N, E, J>, usize, f64) {
     (sim, muscle, f_max)
 }
 
-#[test]
-fn every_tendon_slack_is_an_equilibrium() {
+/// Steps of `dt` after both ECRL joints jump 0 → `to` rad, the muscle excited at `u` for
+/// 20 ms before (f64): each must be accepted and balanced, re-derived from the reported
+/// positions and forces; returns how many were wholly slack (every force within the
+/// muscle's resolution).
+fn balanced_after_a_jump(u: f64, to: f64, dt: f64) -> usize {
     let (mut sim, muscle, f_max) = ecrl::<f64>();
-    sim.set_excitation(muscle, 0.2).unwrap();
+    sim.set_excitation(muscle, u).unwrap();
     sim.step(0.02).unwrap();
-    sim.set_joint_angle(0, 1.5).unwrap();
-    sim.set_joint_angle(1, 1.5).unwrap();
+    sim.set_joint_angle(0, to).unwrap();
+    sim.set_joint_angle(1, to).unwrap();
     let mut slack_steps = 0;
     for k in 0..30 {
         let o = *sim
-            .step(0.005)
-            .unwrap_or_else(|e| panic!("step {k} refused: {e}"));
+            .step(dt)
+            .unwrap_or_else(|e| panic!("({u}, {to} rad, {dt} s) step {k} refused: {e}"));
         let (worst, largest) = imbalance(sim.network(), &o);
         eprintln!(
-            "step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
+            "({u}, {to} rad, {dt} s) step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
             o.solution.force[muscle]
         );
         let promise = (1e-6 * largest).max(MUSCLE_FLOOR * f64::EPSILON * f_max);
         assert!(
             o.solution.converged && worst <= 1.01 * promise,
-            "step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",
+            "({u}, {to} rad, {dt} s) step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",
             o.solution.converged
         );
         if largest <= MUSCLE_FLOOR * f64::EPSILON * f_max {
             slack_steps += 1;
         }
     }
+    slack_steps
+}
+
+#[test]
+fn every_tendon_slack_is_an_equilibrium() {
     // The reproduction is the slack case: without it the test would not test the floor.
-    assert!(slack_steps >= 1, "no step was wholly slack");
+    assert!(
+        balanced_after_a_jump(0.2, 1.5, 0.005) >= 1,
+        "no step was wholly slack"
+    );
+}
+
+#[test]
+fn a_jump_followed_at_half_millisecond_steps_balances() {
+    // Each 0.5 ms step cut into 16 sub-steps of 31 µs had a force–velocity stiffness
+    // (growing as 1/h) whose rounding put every iterate above the convergence test: both
+    // were refused at every step in f64. Sub-steps are now no shorter than
+    // `MIN_SUBSTEP` (0.2 ms).
+    for (u, to) in [(1.0, 1.0), (0.2, 3.0)] {
+        balanced_after_a_jump(u, to, 0.0005);
+    }
 }
 
 /// The muscle force after each of `n` steps of `dt` once both joints jump 0 → `to` rad,
@@ -140,14 +162,15 @@ fn refusals<T: Real>(u: f64, to: f64, dt: f64) -> usize {
 
 #[test]
 fn joint_jumps_are_followed_in_both_precisions() {
-    // Jumps of both joints from −2 to 3 rad within 2 to 20 ms, weakly and fully excited:
+    // Jumps of both joints from −2 to 3 rad within 0.2 to 20 ms, weakly and fully excited:
     // the tendons go slack and taut again, the forces near a muscle's resolution. A trial
     // of the single build found every step refused at (0.2, 1.5 rad, 2 ms), (1, 1 rad,
     // 2 ms), (0.6, 2 rad, 2 and 5 ms) and (0.01, 1.5 rad, 5 and 10 ms), every force under
-    // 1 N and the residual under what the muscle resolves.
+    // 1 N and the residual under what the muscle resolves; at 0.2 to 1 ms steps, cut into
+    // sub-steps shorter than `MIN_SUBSTEP`, 37 of 225 jumps were refused at every step.
     for u in [0.01, 0.2, 0.6, 1.0] {
         for to in [-2.0, -1.0, 1.0, 1.5, 2.0, 3.0] {
-            for dt in [0.002, 0.005, 0.01, 0.02] {
+            for dt in [0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02] {
                 let (f64s, f32s) = (refusals::<f64>(u, to, dt), refusals::<f32>(u, to, dt));
                 assert!(
                     f64s == 0 && f32s == 0,

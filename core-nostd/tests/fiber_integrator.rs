@@ -6,7 +6,7 @@
 //! fiber that stays put when nothing moves. The comparison with OpenSim's forward
 //! dynamics is `tests/tests/thelen_opensim.rs`.
 
-use tendon_core::muscle::fiber_step::{FiberSubsteps, MAX_SUBSTEPS};
+use tendon_core::muscle::fiber_step::{FiberSubsteps, MAX_SUBSTEPS, MIN_SUBSTEP};
 use tendon_core::muscle::thelen2003::Thelen2003;
 use tendon_core::network::Network;
 use tendon_core::posture::{Action, Joint};
@@ -189,6 +189,19 @@ fn the_sub_step_count_follows_each_limit() {
     assert_eq!(capped.count(0.15, 0.0, 0.1, 0.02, rest), (3, true));
     assert_eq!(s.count(0.23, 0.0, 0.1, 0.02, rest), (5, true));
     assert_eq!(s.count(3.0, 0.0, 0.1, 0.02, rest), (16, false));
+    // No sub-step shorter than MIN_SUBSTEP (0.2 ms): a 1 ms step is cut into 5 at most,
+    // one of 0.4 ms into exactly 2 (a binary multiple), one of 0.2 ms or less not at all.
+    assert_eq!(MIN_SUBSTEP, 2e-4);
+    assert_eq!(s.most(0.02), 16);
+    assert_eq!(s.most(1e-3), 5);
+    assert_eq!(s.most(4e-4), 2);
+    assert_eq!(s.most(3.9e-4), 1);
+    assert_eq!(s.most(2e-4), 1);
+    assert_eq!(s.most(1e-5), 1);
+    assert_eq!(s.count(3.0, 0.0, 0.1, 1e-3, rest), (5, false));
+    assert_eq!(s.count(0.2, 0.0, 0.1, 1e-3, rest), (4, true));
+    assert_eq!(s.count(3.0, 0.0, 0.1, 1e-4, rest), (1, false));
+    assert_eq!(FiberSubsteps { max_count: 3, ..s }.most(1e-3), 3);
     let coarse = FiberSubsteps {
         max_activation_change: 0.1,
         max_posture_change: 0.05,

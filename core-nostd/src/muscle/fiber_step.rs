@@ -91,14 +91,27 @@ impl<T: Real> FiberSubsteps<T> {
         Ok(())
     }
 
+    /// The most sub-steps a step of `dt` may take: [`FiberSubsteps::max_count`], and none
+    /// shorter than [`MIN_SUBSTEP`] (at least one).
+    pub fn most(&self, dt: T) -> u32 {
+        let mut most = 1;
+        while most < self.max_count
+            && T::from_usize(most as usize + 1) * T::from_f64(MIN_SUBSTEP) <= dt
+        {
+            most += 1;
+        }
+        most
+    }
+
     /// The sub-steps of a step of `dt` in which activations change by up to
     /// `activation_change`, held nodes move by up to `posture_change` (m) and the shortest
     /// muscle's optimal fiber length is `shortest_fiber` (m), after a last sub-step of
     /// `dt_prev` (BDF2's history, or [`AT_REST`]/[`NO_HISTORY`]): the count the limits
     /// ask, raised so that the sub-step grows at most [`MAX_STEP_RATIO`]-fold over the last
     /// (BDF2 stays second order) while activations or the posture change, and capped at
-    /// `max_count`; and whether that count meets the limits (`false`: the cap cut it short,
-    /// and the sub-steps are backward Euler, which stays robust where BDF2 would not follow).
+    /// [`FiberSubsteps::most`]; and whether that count meets the limits (`false`: the cap
+    /// cut it short, and the sub-steps are backward Euler, which stays robust where BDF2
+    /// would not follow).
     pub fn count(
         &self,
         activation_change: T,
@@ -116,13 +129,22 @@ impl<T: Real> FiberSubsteps<T> {
                 || posture_change > self.max_posture_change * shortest_fiber * c
                 || driven && dt_prev > T::ZERO && dt > T::from_f64(MAX_STEP_RATIO) * dt_prev * c
         };
+        let most = self.most(dt);
         let mut count = 1;
-        while count < self.max_count && needs(count) {
+        while count < most && needs(count) {
             count += 1;
         }
         (count, !needs(count))
     }
 }
+
+/// The shortest fiber sub-step (s): 0.2 ms, a fiftieth of the fastest transient the
+/// sub-steps resolve (activation, 10 ms). A fiber stepped over `h` resists a change of
+/// length with a force–velocity stiffness that grows as `1/h`, and with it the rounding
+/// floor of the network's residual, until no iterate meets the convergence test: sub-steps
+/// of 31 µs (a 0.5 ms step cut in 16) after a joint jump of the ECRL transfer were refused
+/// at every step, in f64 and f32 alike, where 0.1 ms ones balance.
+pub const MIN_SUBSTEP: f64 = 2e-4;
 
 /// The largest step ratio `dt/dt_prev` BDF2 is taken at (zero-stability needs `< 1 + √2`);
 /// beyond it the step is backward Euler.

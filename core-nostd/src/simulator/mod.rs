@@ -861,14 +861,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             target: &target,
         };
         let (limit, tolerance) = (
-            self.settings.fiber_substeps.max_count as usize,
+            self.settings.fiber_substeps.most(dt) as usize,
             self.settings.fiber_substeps.max_force_error,
         );
         // The tries: `count` sub-steps (what the limits ask), then twice as many while a
         // sub-step's estimated error is above the tolerance and the solves of the tries
         // from `count` on stay within `max_count` (a step costs at most `max_count`
-        // solves). Under a work budget they are preceded by one solve over the whole step,
-        // then 2, 4, … sub-steps up to `count`: each try either completes or is stopped,
+        // solves) and within `dt / MIN_SUBSTEP` (no sub-step is shorter than
+        // `fiber_step::MIN_SUBSTEP`). Under a work budget they are preceded by one solve
+        // over the whole step, then 2, 4, … sub-steps up to `count`: each try either completes or is stopped,
         // and a stopped try falls back to the last completed one, so the sequence of tries
         // does not depend on the budget — a larger budget completes the same tries and
         // perhaps more, never refuses a step a smaller one accepts, and one that pays for
