@@ -180,3 +180,39 @@ fn joint_jumps_are_followed_in_both_precisions() {
         }
     }
 }
+
+#[test]
+fn a_jump_within_a_short_step_does_not_swing_the_next_long_one() {
+    // The held nodes follow the quadratic through the last samples, whose start slope is the
+    // last step's move over that step: a joint of the human PDM that jumped 0.4 rad within
+    // 0.2 ms swung 10 rad away mid-way through the 20 ms step after (a start slope 100 times
+    // the jump), the implant flipped, and that step was refused at every try. A step more
+    // than twice the last now starts from rest, as the fibers' BDF2 does.
+    let mut net = Network::<f64, N, E>::new();
+    let mut joints = [None; J];
+    let built = tendon_builtin::build(tendon_builtin::HUMAN_PDM, &mut net, &mut joints).unwrap();
+    let joints: Vec<_> = joints.iter().flatten().copied().collect();
+    let settings = SimulatorSettings {
+        solver: built.solver,
+        ..SimulatorSettings::default()
+    };
+    let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, settings).unwrap();
+    let muscle = (0..sim.network().elements().len())
+        .find(|&e| sim.is_muscle(e))
+        .unwrap();
+    sim.set_excitation(muscle, 0.5).unwrap();
+    sim.step(0.02).unwrap();
+    let little = sim.joint_count() - 1;
+    sim.set_joint_angle(little, -0.4).unwrap();
+    sim.step(0.0002).unwrap();
+    for k in 0..5 {
+        let o = *sim
+            .step(0.02)
+            .unwrap_or_else(|e| panic!("20 ms step {k} after the jump refused: {e}"));
+        let (worst, largest) = imbalance(sim.network(), &o);
+        assert!(
+            o.solution.converged && worst <= 1.01e-6 * largest,
+            "step {k}: a node out of balance by {worst:.3e} N of {largest:.3e} N"
+        );
+    }
+}

@@ -1143,7 +1143,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// taken as samples of a smooth motion, interpolated by the quadratic through the
     /// samples at the last two steps' starts and `target` (with none before the last, from
     /// rest: the last position and zero velocity there, the start of a motion from
-    /// standstill). Samples, not the last sub-steps: a quadratic through the last sub-step
+    /// standstill; the same where this step is more than [`fiber_step::MAX_STEP_RATIO`]
+    /// times the last, as for the fibers' BDF2). Samples, not the last sub-steps: a quadratic through the last sub-step
     /// would take the last step's end slope, its own interpolation's, as the next step's
     /// start, and a jump would swing the held nodes mid-step in alternating directions,
     /// decaying by (1 − r)/(1 + r) a step for sub-steps r of the step (7/9 for 8), a force
@@ -1157,9 +1158,14 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let Some((_, last)) = self.path.point(0) else {
             return m;
         };
-        // The sample before, r steps of `dt` earlier.
-        let before =
-            (self.posture_dt > T::ZERO).then_some((self.posture_dt / dt, &self.posture_before));
+        // The sample before, r steps of `dt` earlier: none at rest (`posture_dt` 0, which
+        // no `dt` is within twice of), and none after a step less than half this one. The
+        // quadratic's start slope is the last step's move over r, so a jump within 0.2 ms
+        // before a 20 ms step swung the joint 10 rad away mid-step, through postures where
+        // the human PDM's implant flips (1.2 % of the steps of random walks with step
+        // lengths from 0.2 to 50 ms refused in f64, none at any fixed length).
+        let before = (dt <= T::from_f64(fiber_step::MAX_STEP_RATIO) * self.posture_dt)
+            .then_some((self.posture_dt / dt, &self.posture_before));
         for (i, p) in m.start.iter_mut().enumerate() {
             if let Some(p) = p {
                 let q = last.node(i);
@@ -1545,7 +1551,8 @@ mod tests {
     /// A load hung from two held nodes by two tendons (a V), with no joint.
     /// The held nodes through a step move along the quadratic through the samples at the
     /// last two steps' starts and the target (Lagrange's form, written out here), and from
-    /// rest along `q + s²·d`; free nodes are not held.
+    /// rest (or after a step less than half this one) along `q + s²·d`; free nodes are not
+    /// held.
     #[test]
     fn the_posture_moves_along_the_quadratic_through_the_last_samples() -> Result<(), Error> {
         let mut sim = hanging()?;
@@ -1580,25 +1587,38 @@ mod tests {
         assert_eq!(sim.posture_dt, 0.0);
         sim.posture_before.set_node(1, [xs[1], y(xs[1])]);
         sim.posture_dt = dt1;
-        let (t_prev, t_now, t_next) = (-dt1, 0.0, 0.007);
+        let (t_prev, t_now) = (-dt1, 0.0);
         let target = held(&sim, xs[3]);
-        let m = sim.posture_motion(&target, t_next);
-        let lagrange = |t: f64| {
+        let lagrange = |t: f64, t_next: f64| {
             let (a, b, c) = (t_prev, t_now, t_next);
             xs[1] * (t - b) * (t - c) / ((a - b) * (a - c))
                 + xs[2] * (t - a) * (t - c) / ((b - a) * (b - c))
                 + xs[3] * (t - a) * (t - b) / ((c - a) * (c - b))
         };
-        for s in [0.0, 0.3, 0.5, 0.9, 1.0] {
-            let p = m.at(s)[1].ok_or(Error::NotAMuscle { element: 1 })?;
-            let want = lagrange(s * t_next);
-            assert!((p[0] - want).abs() < 1e-13, "{s}: {} vs {want}", p[0]);
-            assert!(
-                (p[1] - y(want)).abs() < 1e-13,
-                "{s}: {} vs {}",
-                p[1],
-                y(want)
-            );
+        // Up to twice the last step (0.008 exactly) the quadratic; beyond it from rest
+        // again, `q + s²·d` (the last step's move over a step so much shorter would be a
+        // start slope that swings the node far past the samples).
+        for (t_next, quadratic) in [(0.007, true), (0.008, true), (0.0081, false)] {
+            let m = sim.posture_motion(&target, t_next);
+            for s in [0.0, 0.3, 0.5, 0.9, 1.0] {
+                let p = m.at(s)[1].ok_or(Error::NotAMuscle { element: 1 })?;
+                let want = if quadratic {
+                    lagrange(s * t_next, t_next)
+                } else {
+                    xs[2] + s * s * (xs[3] - xs[2])
+                };
+                assert!(
+                    (p[0] - want).abs() < 1e-13,
+                    "{t_next} {s}: {} vs {want}",
+                    p[0]
+                );
+                assert!(
+                    (p[1] - y(want)).abs() < 1e-13,
+                    "{t_next} {s}: {} vs {}",
+                    p[1],
+                    y(want)
+                );
+            }
         }
         Ok(())
     }
