@@ -28,7 +28,7 @@ def sweep(fmu, middle_deg):
     return simulate_fmu(
         fmu,
         stop_time=1.0,
-        step_size=1e-3,
+        # The communication step: fmpy steps a co-simulation FMU at output_interval.
         output_interval=1e-2,
         input=signals,
         # Held at its initial, steady activation with isometric fibers: each posture's

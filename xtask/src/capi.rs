@@ -10,9 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use crate::root;
 
 fn generate(out: &Path) -> Result<(), String> {
     let r = root();
@@ -90,11 +88,14 @@ pub fn install(args: &[String]) -> Result<(), String> {
             .map_err(|e| format!("{} → {}: {e}", from.display(), to.display()))
     };
     copy(
-        r.join("target/release/libtendon.a"),
+        crate::cargo_target(&r).join("release/libtendon.a"),
         lib.join("libtendon.a"),
     )?;
     strip_archive(&lib.join("libtendon.a"))?;
-    copy(r.join("target/release/libtendon.so"), lib.join(&so))?;
+    copy(
+        crate::cargo_target(&r).join("release/libtendon.so"),
+        lib.join(&so),
+    )?;
     for link in [
         format!("libtendon.so.{}", abi(version)),
         "libtendon.so".into(),

@@ -6,12 +6,10 @@
 //!   allocates; and with `panic-never` (release), which links only if no panic path remains;
 //! - the core's dependency tree for the embedded target holds only allowed crates.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use crate::root;
 
 fn cargo(args: &[&str], dir: &Path) -> Result<String, String> {
     eprintln!("xtask: cargo {}", args.join(" "));

@@ -169,7 +169,7 @@ fn build(root: &Path, all: Option<bool>) -> Result<Vec<(&'static Platform, Vec<u
         run(Command::new("cargo")
             .args(["build", "--release", "--locked", "-p", "tendon-fmu"])
             .current_dir(root))?;
-        let so = root.join("target/release/libtendon_fmu.so");
+        let so = crate::cargo_target(root).join("release/libtendon_fmu.so");
         let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
         return Ok(vec![(&PLATFORMS[0], binary)]);
     };
@@ -188,8 +188,7 @@ fn build(root: &Path, all: Option<bool>) -> Result<Vec<(&'static Platform, Vec<u
             .env("PATH", &path)
             .current_dir(root))?;
         let triple = p.target.split(".2.").next().unwrap_or(p.target);
-        let file = root
-            .join("target")
+        let file = crate::cargo_target(root)
             .join(triple)
             .join("release")
             .join(p.built);
@@ -209,10 +208,10 @@ fn run(cmd: &mut Command) -> Result<(), String> {
 }
 
 pub fn run_task(args: &[String]) -> Result<(), String> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let root = crate::root();
     let default_model = root.join("models/muscle/ecrl_to_two_tendons.toml");
     let mut model_path = default_model.clone();
-    let mut out_dir = root.join("target/fmu");
+    let mut out_dir = crate::cargo_target(&root).join("fmu");
     let mut identifier = None;
     let mut all = None;
     let usage = "usage: cargo xtask fmu [--model FILE.toml] [--out DIR] [--identifier ID] [--platforms host|all]";

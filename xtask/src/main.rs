@@ -14,7 +14,24 @@ mod embedded;
 mod fmu;
 mod size;
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The repository's root (the workspace this task belongs to).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Where cargo, run from the workspace at `workspace`, puts its builds: `CARGO_TARGET_DIR`
+/// when set (a relative one from `workspace`, where the tasks run cargo), else
+/// `workspace/target`. Every built file a task reads is found here, so that it never
+/// packages an older build left in `target/` by another setting.
+fn cargo_target(workspace: &Path) -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) if !dir.is_empty() => workspace.join(dir),
+        _ => workspace.join("target"),
+    }
+}
 
 fn main() -> ExitCode {
     let task = std::env::args().nth(1).unwrap_or_default();

@@ -13,9 +13,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use crate::root;
 
 fn output(cmd: &mut Command) -> Result<String, String> {
     let o = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
@@ -127,7 +125,7 @@ fn c_library(r: &Path, target: &str) -> Result<PathBuf, String> {
             .args(["--target", target])
             .current_dir(r),
     )?;
-    Ok(r.join(format!("target/{target}/release/libtendon.a")))
+    Ok(crate::cargo_target(r).join(format!("{target}/release/libtendon.a")))
 }
 
 /// The C firmware for the Cortex-M0 (built by CMake with the toolchain file, against the
@@ -173,7 +171,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .arg(format!("CONTROLLER={}", controller_elf.display()))
             .arg("-B"),
     )?;
-    let rust_elf = fw.join("rust/target/thumbv7em-none-eabihf/release/tendon-firmware");
+    let rust_elf =
+        crate::cargo_target(&fw.join("rust")).join("thumbv7em-none-eabihf/release/tendon-firmware");
     let mut md = String::from("| firmware (Cortex-M4F, release) | flash (text + data) | static RAM (data + bss) | stack high-water | simulator state |\n|---|---|---|---|---|\n");
     for (label, elf) in [
         ("Rust (cortex-m-rt, core direct)", &rust_elf),
