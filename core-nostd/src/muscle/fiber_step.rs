@@ -94,10 +94,15 @@ impl<T: Real> FiberSubsteps<T> {
     /// The most sub-steps a step of `dt` may take: [`FiberSubsteps::max_count`], and none
     /// shorter than [`MIN_SUBSTEP`] (at least one).
     pub fn most(&self, dt: T) -> u32 {
+        let shortest = T::from_f64(MIN_SUBSTEP);
+        // A step long enough for every sub-step at once (3.2 ms for 16, the firmware's
+        // periods): one multiply and compare rather than a loop of 16.
+        if T::from_usize(self.max_count as usize) * shortest <= dt {
+            return self.max_count;
+        }
+        // Below `max_count` then: the loop ends before it.
         let mut most = 1;
-        while most < self.max_count
-            && T::from_usize(most as usize + 1) * T::from_f64(MIN_SUBSTEP) <= dt
-        {
+        while T::from_usize(most as usize + 1) * shortest <= dt {
             most += 1;
         }
         most
