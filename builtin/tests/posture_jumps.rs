@@ -8,10 +8,10 @@
 
 mod common;
 
-use common::imbalance;
+use common::{built, imbalance};
 use tendon_core::equilibrium::MUSCLE_FLOOR;
-use tendon_core::network::{Law, Network};
-use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::network::Law;
+use tendon_core::simulator::Simulator;
 use tendon_core::Real;
 
 const N: usize = 16;
@@ -20,16 +20,7 @@ const J: usize = 4;
 
 /// The ECRL model at rest in precision `T`, its muscle's index and F_max.
 fn ecrl<T: Real>() -> (Simulator<T, N, E, J>, usize, f64) {
-    let mut net = Network::<T, N, E>::new();
-    let mut joints = [None; J];
-    let built =
-        tendon_builtin::build(tendon_builtin::ECRL_TO_TWO_TENDONS, &mut net, &mut joints).unwrap();
-    let joints: Vec<_> = joints.iter().flatten().copied().collect();
-    let settings = SimulatorSettings {
-        solver: built.solver,
-        ..SimulatorSettings::default()
-    };
-    let sim = Simulator::<T, N, E, J>::new(net, &joints, settings).unwrap();
+    let sim = built::<T, N, E, J>(tendon_builtin::ECRL_TO_TWO_TENDONS);
     let muscle = (0..sim.network().elements().len())
         .find(|&e| sim.is_muscle(e))
         .unwrap();
@@ -188,15 +179,7 @@ fn a_jump_within_a_short_step_does_not_swing_the_next_long_one() {
     // 0.2 ms swung 10 rad away mid-way through the 20 ms step after (a start slope 100 times
     // the jump), the implant flipped, and that step was refused at every try. A step more
     // than twice the last now starts from rest, as the fibers' BDF2 does.
-    let mut net = Network::<f64, N, E>::new();
-    let mut joints = [None; J];
-    let built = tendon_builtin::build(tendon_builtin::HUMAN_PDM, &mut net, &mut joints).unwrap();
-    let joints: Vec<_> = joints.iter().flatten().copied().collect();
-    let settings = SimulatorSettings {
-        solver: built.solver,
-        ..SimulatorSettings::default()
-    };
-    let mut sim = Simulator::<f64, N, E, J>::new(net, &joints, settings).unwrap();
+    let mut sim = built::<f64, N, E, J>(tendon_builtin::HUMAN_PDM);
     let muscle = (0..sim.network().elements().len())
         .find(|&e| sim.is_muscle(e))
         .unwrap();
@@ -214,5 +197,49 @@ fn a_jump_within_a_short_step_does_not_swing_the_next_long_one() {
             o.solution.converged && worst <= 1.01e-6 * largest,
             "step {k}: a node out of balance by {worst:.3e} N of {largest:.3e} N"
         );
+    }
+}
+
+#[test]
+fn reading_the_outputs_between_steps_changes_nothing() {
+    // A refresh (what an FMU does when its outputs are read after an input change) solves
+    // the equilibrium at the new inputs and publishes it. The next step used to take the
+    // slack flags it compares with to decide whether to restart its path from those
+    // outputs, the refresh's: across the thesis PDM's slack tendons and the human PDM's
+    // jumps the two runs then differed in the last bits, and a step at the edge of refusal
+    // could go either way. Two runs, one reading after every input change: the same bits.
+    for model in [tendon_builtin::THESIS_PDM, tendon_builtin::HUMAN_PDM] {
+        let (mut plain, mut read) = (built::<f64, N, E, J>(model), built::<f64, N, E, J>(model));
+        let muscle = (0..plain.network().elements().len()).find(|&e| plain.is_muscle(e));
+        for sim in [&mut plain, &mut read] {
+            if let Some(m) = muscle {
+                sim.set_excitation(m, 0.5).unwrap();
+            }
+        }
+        let last = plain.joint_count() - 1;
+        for k in 0..61 {
+            // 0 → 30° and back in 1° steps, with a 0.4 rad jump up and back on the way.
+            let degrees = if k <= 30 { k } else { 60 - k } as f64;
+            let jump = if (20..25).contains(&k) { 0.4 } else { 0.0 };
+            for (i, sim) in [&mut plain, &mut read].into_iter().enumerate() {
+                sim.set_joint_angle(0, degrees.to_radians()).unwrap();
+                sim.set_joint_angle(last, jump).unwrap();
+                if i == 1 {
+                    sim.refresh().unwrap();
+                }
+                sim.step(0.02).unwrap();
+            }
+            let (a, b) = (plain.outputs().solution, read.outputs().solution);
+            let elements = plain.network().elements().len();
+            for e in 0..elements {
+                assert_eq!(
+                    a.force[e].to_bits(),
+                    b.force[e].to_bits(),
+                    "model {model}, posture {k}, element {e}: {} N against {} N read between",
+                    a.force[e],
+                    b.force[e]
+                );
+            }
+        }
     }
 }

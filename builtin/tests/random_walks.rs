@@ -12,10 +12,10 @@
 
 mod common;
 
-use common::imbalance;
+use common::{built, imbalance};
 use tendon_core::equilibrium::MUSCLE_FLOOR;
-use tendon_core::network::{Law, Network};
-use tendon_core::simulator::{Simulator, SimulatorSettings};
+use tendon_core::network::Law;
+use tendon_core::simulator::Simulator;
 use tendon_core::Real;
 
 const N: usize = 16;
@@ -36,16 +36,8 @@ impl Walk {
 }
 
 /// Built-in model `model` at rest in precision `T`, its muscles and the strongest F_max.
-fn model<T: Real>(model: u32) -> (Simulator<T, N, E, J>, Vec<usize>, f64) {
-    let mut net = Network::<T, N, E>::new();
-    let mut joints = [None; J];
-    let built = tendon_builtin::build(model, &mut net, &mut joints).unwrap();
-    let joints: Vec<_> = joints.iter().flatten().copied().collect();
-    let settings = SimulatorSettings {
-        solver: built.solver,
-        ..SimulatorSettings::default()
-    };
-    let sim = Simulator::<T, N, E, J>::new(net, &joints, settings).unwrap();
+fn model<T: Real>(index: u32) -> (Simulator<T, N, E, J>, Vec<usize>, f64) {
+    let sim = built::<T, N, E, J>(index);
     let muscles: Vec<usize> = (0..sim.network().elements().len())
         .filter(|&e| sim.is_muscle(e))
         .collect();

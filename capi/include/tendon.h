@@ -55,7 +55,7 @@
 // checks for (the double-precision build of the full capacity; define `TENDON_SINGLE`
 // and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 // mismatch is refused at init, never overrun).
-#define TENDON_STORAGE_SIZE 17216
+#define TENDON_STORAGE_SIZE 17280
 #endif
 
 #if (defined(TENDON_SINGLE) && !defined(TENDON_SMALL))
@@ -71,7 +71,7 @@
 #if (defined(TENDON_SINGLE) && defined(TENDON_SMALL))
 // Bytes of caller-provided storage (the single-precision build of the small capacity: a
 // small MCU's).
-#define TENDON_STORAGE_SIZE 4416
+#define TENDON_STORAGE_SIZE 4480
 #endif
 
 // Alignment the storage must have.

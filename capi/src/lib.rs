@@ -59,7 +59,7 @@ pub const TENDON_MAX_JOINTS: usize = 2;
 /// and `TENDON_SMALL` as the library was built, `--features single` and `small`: a
 /// mismatch is refused at init, never overrun).
 #[cfg(all(not(feature = "single"), not(feature = "small")))]
-pub const TENDON_STORAGE_SIZE: usize = 17216;
+pub const TENDON_STORAGE_SIZE: usize = 17280;
 /// Bytes of caller-provided storage (the single-precision build of the full capacity).
 #[cfg(all(feature = "single", not(feature = "small")))]
 pub const TENDON_STORAGE_SIZE: usize = 9920;
@@ -69,7 +69,7 @@ pub const TENDON_STORAGE_SIZE: usize = 7232;
 /// Bytes of caller-provided storage (the single-precision build of the small capacity: a
 /// small MCU's).
 #[cfg(all(feature = "single", feature = "small"))]
-pub const TENDON_STORAGE_SIZE: usize = 4416;
+pub const TENDON_STORAGE_SIZE: usize = 4480;
 /// Alignment the storage must have.
 pub const TENDON_STORAGE_ALIGN: usize = 8;
 

@@ -1,8 +1,25 @@
 //! What the built-in models' tests share: "balanced" re-derived from outside the solver.
 
 use tendon_core::network::Network;
-use tendon_core::simulator::Outputs;
+use tendon_core::simulator::{Outputs, Simulator, SimulatorSettings};
 use tendon_core::Real;
+
+/// Built-in model `model` as a simulator in precision `T` at rest: its model file's solver
+/// settings, the rest default.
+#[allow(dead_code)] // (each test file includes this module; not every one steps a model)
+pub fn built<T: Real, const N: usize, const E: usize, const J: usize>(
+    model: u32,
+) -> Simulator<T, N, E, J> {
+    let mut net = Network::<T, N, E>::new();
+    let mut joints = [None; J];
+    let built = tendon_builtin::build(model, &mut net, &mut joints).unwrap();
+    let joints: Vec<_> = joints.iter().flatten().copied().collect();
+    let settings = SimulatorSettings {
+        solver: built.solver,
+        ..SimulatorSettings::default()
+    };
+    Simulator::new(net, &joints, settings).unwrap()
+}
 
 /// The largest out-of-balance force at a free node of `net` (loads and the reported element
 /// forces along the reported positions), and the largest force acting.

@@ -45,7 +45,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         fn whole<F>(v: &mut dyn ValueVisitor, at: usize) {
             v.value(at, core::mem::size_of::<F>());
         }
-        let fields: [FieldWalk; 17] = const {
+        let fields: [FieldWalk; 18] = const {
             sorted([
                 (offset_of!(Self, network), <Network<T, N, E>>::walk as Walk),
                 (offset_of!(Self, joints), whole::<Joints<T, J>> as Walk),
@@ -60,6 +60,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                     <[Outputs<T, N, E, J>; 2]>::walk as Walk,
                 ),
                 (offset_of!(Self, current), usize::walk as Walk),
+                (offset_of!(Self, path_outputs), usize::walk as Walk),
                 (offset_of!(Self, initial), whole::<Network<T, N, E>> as Walk),
                 (offset_of!(Self, fiber_state), <[T; E]>::walk as Walk),
                 (offset_of!(Self, fiber_before), <[T; E]>::walk as Walk),
@@ -86,6 +87,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 settings: _,
                 outputs: _,
                 current: _,
+                path_outputs: _,
                 initial: _,
                 fiber_state: _,
                 fiber_before: _,
@@ -109,6 +111,7 @@ layout!(impl[T: Real, const N: usize, const E: usize, const J: usize] Simulator<
     settings: SimulatorSettings<T>,
     outputs: [Outputs<T, N, E, J>; 2],
     current: usize,
+    path_outputs: usize,
     initial: Network<T, N, E>,
     fiber_state: [T; E],
     fiber_before: [T; E],

@@ -205,6 +205,9 @@ struct Substeps<'a, T, const N: usize, const E: usize> {
     excitation: &'a [T; E],
     posture: &'a PostureMotion<T, N>,
     target: &'a HeldPositions<T, N>,
+    /// Which elements were slack at the path's newest point (copied before the first try
+    /// solves into the outputs that may hold them).
+    slack: &'a [bool; E],
 }
 
 /// What a completed try of a step left, to fall back to ([`Simulator::completed`]).
@@ -256,6 +259,11 @@ pub struct Simulator<T, const N: usize, const E: usize, const J: usize> {
     outputs: [Outputs<T, N, E, J>; 2],
     /// Index (0 or 1) of the current outputs.
     current: usize,
+    /// Index (0 or 1) of the outputs that hold the equilibrium at the path's newest point:
+    /// the last step's, which a refresh after it does not replace, so that its slack
+    /// flags, not the refresh's, decide whether the next step restarts the path (reading
+    /// outputs then leaves the trajectory bit for bit as it was).
+    path_outputs: usize,
     /// The network as given to [`Simulator::new`], for [`Simulator::reset`].
     initial: Network<T, N, E>,
     /// The dynamic state at the end of the last step (or of the initial equilibrium):
@@ -489,6 +497,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 work: 0,
             }; 2],
             current: 0,
+            path_outputs: 0,
             initial: network,
             fiber_state: [T::ZERO; E],
             fiber_before: [T::ZERO; E],
@@ -577,6 +586,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         self.current = spare;
         self.out()
+    }
+
+    /// Which elements were slack at the path's newest point: in the outputs of the step
+    /// that made it, whatever a refresh published since.
+    fn path_slack(&self) -> [bool; E] {
+        self.outputs[self.path_outputs & 1].solution.slack
     }
 
     /// The equilibrium in the spare outputs, `h` after the path's newest point, onto the
@@ -821,10 +836,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             // Nothing but the equilibrium moves with time: no excitation, activation or
             // fiber state to advance, keep or restore.
             let spare = self.spare();
-            let mut slack = self.out().solution.slack;
+            let mut slack = self.path_slack();
             let torque = self.solve_along_path(dt, spare, &mut work)?;
             self.extend_path(dt, spare, &mut slack);
             self.stepped = true;
+            self.path_outputs = spare;
             return Ok(self.publish(time, torque, None, 1, &work));
         }
         let excitation = self.excitations()?;
@@ -852,6 +868,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.fiber_dt,
             self.path,
         );
+        let slack = self.path_slack();
         let steps = Substeps {
             dt,
             from: &from,
@@ -859,6 +876,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             excitation: &excitation,
             posture: &posture,
             target: &target,
+            slack: &slack,
         };
         let (limit, tolerance) = (
             self.settings.fiber_substeps.most(dt) as usize,
@@ -921,6 +939,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 self.posture_dt = dt;
                 self.stepped = true;
                 let muscles = Some((&activation, &excitation));
+                self.path_outputs = self.spare();
                 Ok(self.publish(time, torque, muscles, solves as u32, &work))
             }
             Err(e) => {
@@ -995,7 +1014,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         let mut activation = *steps.from;
         let mut error = T::ZERO;
         // Which elements are slack at the path's newest point: the last step's end.
-        let mut slack = self.out().solution.slack;
+        let mut slack = *steps.slack;
         for j in 1..=count {
             // The sub-step's own work (activations, fiber motion, error estimate, the
             // predictor) is a unit, so that a call's cost is a fixed part and its units.
@@ -1343,6 +1362,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         if !self.stepped {
             self.keep_fiber_state(spare, None);
             self.path = Path::starting_at(T::ZERO, &self.outputs[spare].solution.positions);
+            self.path_outputs = spare;
         }
         let (time, activation, excitation) = (
             self.out().time,
@@ -1446,6 +1466,9 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         if self.current > 1 {
             return damaged("current output buffer");
+        }
+        if self.path_outputs > 1 {
+            return damaged("path's output buffer");
         }
         if !self.path.is_sound() {
             return damaged("predictor path");
@@ -1931,6 +1954,11 @@ mod tests {
         }
         assert_eq!(damaged(&|s| s.current = 2), Some("current output buffer"));
         assert_eq!(damaged(&|s| s.current = 1), None);
+        assert_eq!(
+            damaged(&|s| s.path_outputs = 2),
+            Some("path's output buffer")
+        );
+        assert_eq!(damaged(&|s| s.path_outputs = 1), None);
         Ok(())
     }
 }

@@ -318,6 +318,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // Solved into the outputs in place: a whole new `Solution` written there would bring
         // the padding bytes of its copy (`crate::layout`).
         let current = next.current;
+        // The loaded equilibrium is the path's newest point (the path is loaded below).
+        next.path_outputs = current;
         let solution = &mut next.outputs[current].solution;
         let mut work = Work::new(next.settings.solver.max_work);
         let torque = equilibrium(
