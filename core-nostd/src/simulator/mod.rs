@@ -887,11 +887,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // from `count` on stay within `max_count` (a step costs at most `max_count`
         // solves) and within `dt / MIN_SUBSTEP` (no sub-step is shorter than
         // `fiber_step::MIN_SUBSTEP`). Under a work budget they are preceded by one solve
-        // over the whole step, then 2, 4, … sub-steps up to `count`: each try either completes or is stopped,
-        // and a stopped try falls back to the last completed one, so the sequence of tries
-        // does not depend on the budget — a larger budget completes the same tries and
-        // perhaps more, never refuses a step a smaller one accepts, and one that pays for
-        // them all gives the unbudgeted step's result.
+        // over the whole step, then 2, 4, … sub-steps up to `count`: each try either
+        // completes or is stopped, and a stopped try falls back to the last completed
+        // one, so the sequence of tries does not depend on the budget — a larger budget
+        // completes the same tries and perhaps more, never refuses a step a smaller one
+        // accepts, and one that pays for them all gives the unbudgeted step's result.
         let budgeted = self.settings.solver.max_work != u32::MAX;
         let first = if budgeted { 1 } else { count };
         let (mut tried, mut planned, mut solves) = (first, 0, 0);
@@ -1163,11 +1163,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// samples at the last two steps' starts and `target` (with none before the last, from
     /// rest: the last position and zero velocity there, the start of a motion from
     /// standstill; the same where this step is more than [`fiber_step::MAX_STEP_RATIO`]
-    /// times the last, as for the fibers' BDF2). Samples, not the last sub-steps: a quadratic through the last sub-step
-    /// would take the last step's end slope, its own interpolation's, as the next step's
-    /// start, and a jump would swing the held nodes mid-step in alternating directions,
-    /// decaying by (1 − r)/(1 + r) a step for sub-steps r of the step (7/9 for 8), a force
-    /// that rang for a dozen steps.
+    /// times the last, as for the fibers' BDF2). Samples, not the last sub-steps: a
+    /// quadratic through the last sub-step would take the last step's end slope, its own
+    /// interpolation's, as the next step's start, and a jump would swing the held nodes
+    /// mid-step in alternating directions, decaying by (1 − r)/(1 + r) a step for
+    /// sub-steps r of the step (7/9 for 8), a force that rang for a dozen steps.
     fn posture_motion(&self, target: &HeldPositions<T, N>, dt: T) -> PostureMotion<T, N> {
         let mut m = PostureMotion {
             start: *target,
