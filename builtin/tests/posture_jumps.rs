@@ -2,13 +2,14 @@
 //! set. Wholly slack (a jump of 1.5 rad that shortens the muscle–tendon unit faster than the
 //! fiber can follow): every force is at rounding level, and each step must still balance,
 //! re-derived here from the reported positions and forces: each free node's out-of-balance
-//! force within 1e-6 of the largest force acting, or, where that is smaller, within the
-//! muscle's resolution, `MUSCLE_FLOOR`·ε of its F_max (docs/nonlinear-mode.md). And a
+//! force within 1e-6 of the largest force acting or, where that is smaller, of the muscle's
+//! F_max (docs/nonlinear-mode.md); a step wholly slack has every force within the muscle's
+//! resolution, `MUSCLE_FLOOR`·ε of its F_max. And a
 //! smaller jump followed at 20 ms steps settles as it does at 1 ms steps, without ringing.
 
 mod common;
 
-use common::{built, imbalance};
+use common::{built, imbalance, promise};
 use tendon_core::equilibrium::MUSCLE_FLOOR;
 use tendon_core::network::Law;
 use tendon_core::simulator::Simulator;
@@ -51,7 +52,7 @@ fn balanced_after_a_jump(u: f64, to: f64, dt: f64) -> usize {
             "({u}, {to} rad, {dt} s) step {k}: muscle force {:.3e} N, largest force {largest:.3e} N, out of balance {worst:.3e} N",
             o.solution.force[muscle]
         );
-        let promise = (1e-6 * largest).max(MUSCLE_FLOOR * f64::EPSILON * f_max);
+        let promise = promise(largest, f_max);
         assert!(
             o.solution.converged && worst <= 1.01 * promise,
             "({u}, {to} rad, {dt} s) step {k}: reported converged {}, a node out of balance by {worst:.3e} N of {largest:.3e} N",

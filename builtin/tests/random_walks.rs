@@ -2,8 +2,8 @@
 //! each joint drifting and now and then jumping anywhere in −1 to 1.5 rad, and each step's
 //! length drawn from 0.2 to 50 ms. A posture a slow approach reaches must be reached: every
 //! step is accepted, in f64 and f32, and in f64 balanced, re-derived from the reported
-//! positions and forces (each free node within 1e-6 of the largest force acting, or the
-//! muscles' resolution where that is larger). Before the held nodes' path through a step
+//! positions and forces (each free node within 1e-6 of the largest force acting, or of the
+//! strongest muscle's F_max where that is larger). Before the held nodes' path through a step
 //! started from rest after a much shorter step, 20 such walks of 200 steps had 48 of the
 //! human PDM's 4 000 steps refused in f64 and 70 in f32 (its implant flipped), and 3 of the
 //! human coupled model's (a muscle shorter than its tendon's slack length): 8 of the 9
@@ -12,8 +12,7 @@
 
 mod common;
 
-use common::{built, imbalance};
-use tendon_core::equilibrium::MUSCLE_FLOOR;
+use common::{built, imbalance, promise};
 use tendon_core::network::Law;
 use tendon_core::simulator::Simulator;
 use tendon_core::Real;
@@ -21,6 +20,9 @@ use tendon_core::Real;
 const N: usize = 16;
 const E: usize = 24;
 const J: usize = 4;
+
+/// The joints' jumps of the walks in both precisions, rad.
+const PHYSIOLOGICAL: [f64; 2] = [-1.0, 1.5];
 
 /// xorshift64: the walks' own generator, so they are the same on every machine.
 struct Walk(u64);
@@ -53,9 +55,9 @@ fn model<T: Real>(index: u32) -> (Simulator<T, N, E, J>, Vec<usize>, f64) {
     (sim, muscles, f_max)
 }
 
-/// `steps` steps of walk `seed` on built-in `index` in precision `T`: panics at a refused
-/// step, or (f64) at one out of balance.
-fn walk<T: Real>(index: u32, seed: u64, steps: usize) {
+/// `steps` steps of walk `seed` on built-in `index` in precision `T`, the joints jumping
+/// anywhere in `reach` (rad): panics at a refused step, or (f64) at one out of balance.
+fn walk<T: Real>(index: u32, seed: u64, steps: usize, reach: [f64; 2]) {
     let (mut sim, muscles, f_max) = model::<T>(index);
     let mut w = Walk(seed);
     let mut angles = vec![0.0; sim.joint_count()];
@@ -68,7 +70,7 @@ fn walk<T: Real>(index: u32, seed: u64, steps: usize) {
         }
         for (j, a) in angles.iter_mut().enumerate() {
             *a = if w.next() < 0.1 {
-                -1.0 + 2.5 * w.next()
+                reach[0] + (reach[1] - reach[0]) * w.next()
             } else {
                 *a + 0.02 * (w.next() - 0.5)
             };
@@ -80,7 +82,7 @@ fn walk<T: Real>(index: u32, seed: u64, steps: usize) {
         });
         if T::EPSILON.to_f64() < 1e-10 {
             let (worst, largest) = imbalance(sim.network(), &o);
-            let promise = (1e-6 * largest).max(MUSCLE_FLOOR * f64::EPSILON * f_max);
+            let promise = promise(largest, f_max);
             assert!(
                 o.solution.converged && worst <= 1.01 * promise,
                 "model {index}, walk {seed}, step {k}: a node out of balance by {worst:.3e} N of {largest:.3e} N"
@@ -97,8 +99,20 @@ fn random_walks_are_followed_in_both_precisions() {
         tendon_builtin::HUMAN_PDM,
     ] {
         for seed in 1..=8u64 {
-            walk::<f64>(index, seed * 7919, 200);
-            walk::<f32>(index, seed * 7919, 200);
+            walk::<f64>(index, seed * 7919, 200, PHYSIOLOGICAL);
+            walk::<f32>(index, seed * 7919, 200, PHYSIOLOGICAL);
         }
+    }
+}
+
+#[test]
+fn the_human_pdm_follows_jumps_towards_half_a_turn() {
+    // Joints jumping anywhere in ±3.1 rad leave every element of the implant slack or at
+    // its slack length at times, its forces 1e-11 to 1e-4 N and Newton stalled with a
+    // residual as large: an unloaded network, balanced within 1e-6 of the muscle's F_max.
+    // Before that test 2 of these 4 000 steps were refused (in f64; in f32 the struts'
+    // rounding still refuses some: docs/muscle-and-simulator.md).
+    for seed in 1..=20u64 {
+        walk::<f64>(tendon_builtin::HUMAN_PDM, seed * 7919, 200, [-3.1, 3.1]);
     }
 }

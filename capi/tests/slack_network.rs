@@ -49,9 +49,10 @@ fn after_a_jump(dt: f64) {
         assert_eq!(s, TENDON_OK, "{dt} s, step {k}");
         let mut info = tendon_solver_info::default();
         assert_eq!(unsafe { tendon_get_solver_info(sim, &mut info) }, TENDON_OK);
-        // Within the convergence test's cap on the forces acting (1e-6 of the largest, 1e-3
-        // in the `single` build, plus the tolerance), or 256ε of the muscle's F_max
-        // (304.9 N; ε of the build's precision) where that is larger.
+        // Within the convergence test's cap (1e-6 in f64, 1e-3 in the `single` build, plus
+        // the tolerance) of the largest force acting or, where that is larger, of the
+        // muscle's F_max (304.9 N: an unloaded network); and 256ε of that F_max (ε of the
+        // build's precision) is the muscle's resolution, within which a step is wholly slack.
         let mut largest = f.abs();
         for e in 1..3 {
             let mut g = 0.0;
@@ -68,7 +69,7 @@ fn after_a_jump(dt: f64) {
         };
         let floor = 256.0 * eps * 304.9;
         assert!(
-            info.converged && info.residual <= (cap * largest).max(floor),
+            info.converged && info.residual <= (cap * largest.max(304.9)).max(floor),
             "{dt} s, step {k}: {info:?}"
         );
         if largest <= floor {

@@ -6,8 +6,8 @@ use tendon_core::network::{Law, Network};
 /// "Converged" re-derived from outside the solver: at every free node the loads and the
 /// reported element forces along the reported positions balance within the solver's
 /// promise (the tolerance, or at most `FLOOR_CAP_F64` of the largest force where rounding
-/// limits it, or the muscles' resolution, `MUSCLE_FLOOR`·ε of the strongest muscle's
-/// F_max, where that is larger),
+/// limits it or of the strongest muscle's F_max where the network is unloaded, or the
+/// muscles' resolution, `MUSCLE_FLOOR`·ε of that F_max, where that is larger),
 /// and every strut triangle keeps its drawn orientation.
 pub fn assert_balanced<const N: usize, const E: usize>(
     net: &Network<f64, N, E>,
@@ -34,6 +34,7 @@ pub fn assert_balanced<const N: usize, const E: usize>(
         _ => m,
     });
     let promise = (FLOOR_CAP_F64.max(settings.relative_tolerance) * largest)
+        .max(FLOOR_CAP_F64 * strongest)
         .max(MUSCLE_FLOOR * f64::EPSILON * strongest);
     for (i, node) in net.nodes().iter().enumerate() {
         if !node.fixed {

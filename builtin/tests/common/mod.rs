@@ -1,5 +1,6 @@
 //! What the built-in models' tests share: "balanced" re-derived from outside the solver.
 
+use tendon_core::equilibrium::FLOOR_CAP_F64;
 use tendon_core::network::Network;
 use tendon_core::simulator::{Outputs, Simulator, SimulatorSettings};
 use tendon_core::Real;
@@ -56,4 +57,14 @@ pub fn imbalance<T: Real, const N: usize, const E: usize, const J: usize>(
         .filter(|(_, n)| !n.fixed)
         .fold(0.0f64, |m, (i, _)| m.max(f[i][0].abs()).max(f[i][1].abs()));
     (worst, largest)
+}
+
+/// The convergence test's promise in f64, restated from docs/nonlinear-mode.md: each free
+/// node balanced within `FLOOR_CAP_F64` (1e-6) of the largest force acting or, where that is
+/// larger, of the strongest muscle's F_max (a network whose forces fell to the rounding of
+/// its stiff elements); the tolerance, 1e-11 of the forces, lies within the 1 % the callers
+/// allow on top.
+#[allow(dead_code)]
+pub fn promise(largest: f64, f_max: f64) -> f64 {
+    FLOOR_CAP_F64 * largest.max(f_max)
 }

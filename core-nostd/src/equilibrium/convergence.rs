@@ -36,10 +36,10 @@ pub(super) struct Progress<T> {
     /// or element force: "converged" always means balanced to that, never to a quantity
     /// that grows with stiffness (a 1e308 N/m tendon would otherwise excuse any residual).
     pub(super) floor_cap: T,
-    /// [`super::MUSCLE_FLOOR`]·ε times the strongest muscle's F_max, found at the first
-    /// verdict that needs it
-    /// (once a solve, not once an iteration).
-    pub(super) muscle_floor: Option<T>,
+    /// The strongest muscle's F_max (0 without muscles), found at the first verdict that
+    /// needs it (once a solve, not once an iteration): the muscles' resolution and the
+    /// balance of a network whose forces all fell far below it scale with it.
+    pub(super) strongest_muscle: Option<T>,
 }
 
 impl<T: Real> Progress<T> {
@@ -56,7 +56,7 @@ impl<T: Real> Progress<T> {
             } else {
                 FLOOR_CAP_F32
             }),
-            muscle_floor: None,
+            strongest_muscle: None,
         }
     }
 
@@ -121,15 +121,22 @@ impl<T: Real> Progress<T> {
         let cap = self.floor_cap * scale;
         let kink_limited = self.stalled >= 3
             && res <= T::from_f64(10.0) * tolerance + (T::from_f64(64.0) * rounding).min(cap);
-        let rounding = rounding.min(cap);
         // A force or residual that overflowed (coordinates near the float range) is never an
         // equilibrium, however the comparison below would read. (The floor is finite here:
         // capped by a finite multiple of the forces.)
         if !res.is_finite() || !scale.is_finite() {
             return Verdict::Overflowed;
         }
-        if res <= tolerance + rounding || scale == T::ZERO || kink_limited {
+        if res <= tolerance + rounding.min(cap) || scale == T::ZERO || kink_limited {
             return Verdict::Balanced;
+        }
+        let strongest = *self
+            .strongest_muscle
+            .get_or_insert_with(|| strongest_muscle(net));
+        // Without muscles nothing else excuses a residual (one compare for the thesis
+        // networks, not the two tests below).
+        if !(strongest > T::ZERO) {
+            return Verdict::Unbalanced;
         }
         // A muscle's force is F_max times its curves and its fiber balance is solved to
         // 64ε·F_max, so it is known no closer however small it is: a network whose forces
@@ -138,10 +145,18 @@ impl<T: Real> Progress<T> {
         // any network to within it (in f32, 256ε·F_max is 9 mN for a 300 N muscle, whose
         // force near slack is known to no better: a step after a joint jump, every force
         // under 1 N, was refused at every step length).
-        let muscle_floor = *self.muscle_floor.get_or_insert_with(|| {
-            T::from_f64(super::MUSCLE_FLOOR) * T::EPSILON * strongest_muscle(net)
-        });
-        if res <= muscle_floor {
+        if res <= T::from_f64(super::MUSCLE_FLOOR) * T::EPSILON * strongest {
+            return Verdict::Balanced;
+        }
+        // A network whose forces all fell far below what its muscles can pull (every
+        // tendon slack or at its slack length, a floating implant's struts at theirs) has
+        // no force acting to be balanced against, and its kinks are everywhere: Newton
+        // stalls with residuals as large as the forces, from 1e-11 to 2e-8 N on the human
+        // PDM after its joints jumped towards ±π, where a step was refused. Stalled, it is
+        // unloaded: balanced to the same fraction of the strongest muscle's F_max as the
+        // rounding floor may be excused of the forces acting.
+        let unloaded = self.floor_cap * strongest;
+        if (self.stalled >= 3 || self.idle >= 3) && scale <= unloaded && res <= unloaded {
             return Verdict::Balanced;
         }
         Verdict::Unbalanced
@@ -233,14 +248,7 @@ mod tests {
         // The same tendon's node pulled by a muscle of F_max 300 N (fibers alone to a
         // held origin): a residual of 1.6e-11 N against forces of 1e-13 N is its rounding
         // (256ε·300 = 1.705e-11 N), not one without the muscle.
-        let mut net: Network<f64, 3, 2> = Network::new();
-        net.add_node(0.0, 0.0, true).unwrap();
-        net.add_node(1.0, 0.0, false).unwrap();
-        net.add_element(0, 1, 1.0, crate::network::ElementKind::Tendon)
-            .unwrap();
-        let origin = net.add_node(2.0, 0.0, true).unwrap();
-        let m = crate::muscle::thelen2003::Thelen2003::new(300.0, 0.1, 0.2, 0.0).unwrap();
-        net.add_muscle(origin, 1, m, 0.2, true).unwrap();
+        let net = pulled();
         let ev = state(1.0, 1.6e-11, 1e-13, 0.0);
         assert!(Progress::new().verdict(&net, &ev, &settings()) == Verdict::Balanced);
         let above = state(1.0, 1.8e-11, 1e-13, 0.0);
@@ -252,6 +260,49 @@ mod tests {
         assert!(Progress::new().verdict(&net, &acting, &settings()) == Verdict::Balanced);
         let beyond = state(1.0, 1.8e-11, 1e-3, 0.0);
         assert!(Progress::new().verdict(&net, &beyond, &settings()) == Verdict::Unbalanced);
+    }
+
+    /// The tendon of [`tendon`] pulled by a muscle of F_max 300 N (fibers alone to a held
+    /// origin): a network with muscles.
+    fn pulled() -> Network<f64, 3, 2> {
+        let mut net: Network<f64, 3, 2> = Network::new();
+        net.add_node(0.0, 0.0, true).unwrap();
+        net.add_node(1.0, 0.0, false).unwrap();
+        net.add_element(0, 1, 1.0, crate::network::ElementKind::Tendon)
+            .unwrap();
+        let origin = net.add_node(2.0, 0.0, true).unwrap();
+        let m = crate::muscle::thelen2003::Thelen2003::new(300.0, 0.1, 0.2, 0.0).unwrap();
+        net.add_muscle(origin, 1, m, 0.2, true).unwrap();
+        net
+    }
+
+    #[test]
+    fn a_stalled_network_whose_forces_fell_far_below_its_muscles_is_unloaded() {
+        // The cap relative to F_max: 1e-6·300 = 3e-4 N. A look after `stalls` stalls (the
+        // residual no smaller than the best) or `idle` idle iterations (no progress).
+        fn look<const N: usize, const E: usize>(
+            net: &Network<f64, N, E>,
+            stalls: usize,
+            idle: usize,
+            res: f64,
+            force: f64,
+        ) -> Verdict {
+            let mut p = Progress::new();
+            (p.best_residual, p.stalled) = (0.0, stalls);
+            (p.progress_residual, p.best_energy, p.idle) = (0.0, -1.0, idle);
+            p.verdict(net, &state(1.0, res, force, 0.0), &settings())
+        }
+        let net = pulled();
+        // The third stall or idle iteration decides; the second does not.
+        assert!(look(&net, 2, 0, 1e-4, 1.5e-4) == Verdict::Balanced);
+        assert!(look(&net, 0, 2, 1e-4, 1.5e-4) == Verdict::Balanced);
+        assert!(look(&net, 1, 1, 1e-4, 1.5e-4) == Verdict::Unbalanced);
+        // Every force and the residual within the cap, not beyond either.
+        assert!(look(&net, 2, 2, 2.9e-4, 2.9e-4) == Verdict::Balanced);
+        assert!(look(&net, 2, 2, 1e-4, 3.1e-4) == Verdict::Unbalanced);
+        assert!(look(&net, 2, 2, 3.1e-4, 2.9e-4) == Verdict::Unbalanced);
+        // Without a muscle there is nothing to be unloaded relative to.
+        assert!(look(&tendon(1.0), 2, 2, 1e-4, 1.5e-4) == Verdict::Unbalanced);
     }
 
     #[test]
