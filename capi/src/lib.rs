@@ -1498,7 +1498,9 @@ pub unsafe extern "C" fn tendon_get_time(
 
 /// Torque of joint `joint` (N·m), positive in the joint's own action: an extension torque
 /// for an extensor joint (the thesis' chicken toes), a flexion torque for a flexor (the
-/// human FDP models); a taut tendon gives a positive torque either way.
+/// human FDP models); a taut tendon gives a positive torque either way while it pulls its
+/// node back against the joint's line of motion, as at the drawn posture (the thesis PDM's
+/// toes within 100° of it; the ECRL and human models at every angle: models/README.md).
 ///
 /// # Safety
 /// `sim` is NULL or a handle from `tendon_init_builtin` or `tendon_init_file` whose storage

@@ -16,7 +16,12 @@
 //! The joint torque is the torque the network's pull on the node produces about the
 //! joint, positive in the joint's own action: an extension torque for an extensor (what
 //! the thesis measures), a flexion torque for a flexor. A tension-only tendon therefore
-//! gives a torque ≥ 0 either way.
+//! gives a torque ≥ 0 either way while it pulls its node back against the joint's line of
+//! motion, as at the drawn posture. The node moves along a fixed line (the excursion
+//! model linearises the joint), so a joint turned far enough takes its node past where its
+//! tendon pulls along that line, and the torque turns negative: on a 5° grid of both toes
+//! over ±π, the thesis PDM first at 100° (1 194 of the 5 329 postures beyond), the ECRL
+//! transfer and the human PDM nowhere.
 
 use crate::dofs::DofVector;
 use crate::error::Error;

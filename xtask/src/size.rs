@@ -1,7 +1,8 @@
 //! `cargo xtask size-report`: flash, RAM, stack and state of both firmware examples,
 //! measured: `arm-none-eabi-size` of the release images (flash = text + data, static
 //! RAM = data + bss) and the firmware's own report under QEMU (painted-stack high-water
-//! mark, simulator object size). Written to `target/size-report.md` and printed.
+//! mark, simulator object size). Written to `size-report.md` in the cargo target directory
+//! (`target/`, or `CARGO_TARGET_DIR`) and printed.
 //!
 //! With `--insns [COUNT_INSNS]` it also counts the instructions per call of the firmware's
 //! measured entry points under QEMU with `qemu-insn-count`'s `count-insns` (default
@@ -133,7 +134,7 @@ fn c_library(r: &Path, target: &str) -> Result<PathBuf, String> {
 fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
     let library = c_library(r, "thumbv6m-none-eabi")?;
     let c = r.join("examples/firmware-cortex-m/c");
-    let build = r.join("target/size-report-cortex-m0");
+    let build = out_dir(r)?.join("size-report-cortex-m0");
     output(
         Command::new("cmake")
             .arg("-S")
@@ -151,6 +152,14 @@ fn cortex_m0_firmware(r: &Path) -> Result<PathBuf, String> {
     Ok(build.join("tendon-firmware-c.elf"))
 }
 
+/// Where the report and its firmware images go: the workspace's cargo target directory
+/// (`CARGO_TARGET_DIR` when set), made if it is not there yet.
+fn out_dir(r: &Path) -> Result<PathBuf, String> {
+    let out = crate::cargo_target(r);
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(out)
+}
+
 pub fn run(args: &[String]) -> Result<(), String> {
     let r = root();
     let fw = r.join("examples/firmware-cortex-m");
@@ -160,8 +169,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .current_dir(fw.join("rust")),
     )?;
     let m4_library = c_library(&r, "thumbv7em-none-eabihf")?;
-    let c_elf = r.join("target/tendon-firmware-c.elf");
-    let controller_elf = r.join("target/tendon-controller.elf");
+    let out = out_dir(&r)?;
+    let c_elf = out.join("tendon-firmware-c.elf");
+    let controller_elf = out.join("tendon-controller.elf");
     output(
         Command::new("make")
             .arg("-C")
@@ -224,7 +234,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             tool.display()
         );
     }
-    std::fs::write(r.join("target/size-report.md"), &md).map_err(|e| e.to_string())?;
+    std::fs::write(out.join("size-report.md"), &md).map_err(|e| e.to_string())?;
     print!("{md}");
     Ok(())
 }

@@ -24,6 +24,7 @@ pub fn built<T: Real, const N: usize, const E: usize, const J: usize>(
 
 /// The largest out-of-balance force at a free node of `net` (loads and the reported element
 /// forces along the reported positions), and the largest force acting.
+#[allow(dead_code)]
 pub fn imbalance<T: Real, const N: usize, const E: usize, const J: usize>(
     net: &Network<T, N, E>,
     o: &Outputs<T, N, E, J>,

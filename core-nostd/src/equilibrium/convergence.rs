@@ -135,7 +135,7 @@ impl<T: Real> Progress<T> {
             .get_or_insert_with(|| strongest_muscle(net));
         // Without muscles nothing else excuses a residual (one compare for the thesis
         // networks, not the two tests below).
-        if !(strongest > T::ZERO) {
+        if strongest == T::ZERO {
             return Verdict::Unbalanced;
         }
         // A muscle's force is F_max times its curves and its fiber balance is solved to
@@ -345,6 +345,15 @@ mod tests {
             let first = (0..6).position(|_| p.verdict(&net, &ev, &s) == Verdict::Balanced);
             assert_eq!(first, balanced_at, "{times}× the tolerance");
             assert_eq!(p.stalled, first.unwrap_or(5));
+        }
+        // A stiff tendon (k = 1e3) widens it by 64× its rounding floor, 16ε·k·size:
+        // 2e-10 (20× the tolerance) is then a kink, 3.5e-10 still not (10·1e-11 + 64·3.55e-12).
+        for (residual, balanced_at) in [(2e-10, Some(3)), (3.5e-10, None)] {
+            let (net, s) = (tendon(1e3), settings());
+            let mut p = Progress::new();
+            let ev = state(1e3, residual, 1.0, 0.0);
+            let first = (0..6).position(|_| p.verdict(&net, &ev, &s) == Verdict::Balanced);
+            assert_eq!(first, balanced_at, "{residual} at k = 1e3");
         }
     }
 
