@@ -125,6 +125,10 @@ typedef enum tendon_status {
   // nothing was changed. A larger budget, a shorter step or a smaller input change may
   // find one.
   TENDON_WORK_SPENT = 18,
+  // A pointer argument's memory lies in the simulator's own storage (an output that
+  // would overwrite it, an input the call would read while writing it): nothing was
+  // changed.
+  TENDON_ARGUMENT_IN_STORAGE = 19,
 } tendon_status;
 
 // What an element is.

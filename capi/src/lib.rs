@@ -162,6 +162,10 @@ pub enum tendon_status {
     /// nothing was changed. A larger budget, a shorter step or a smaller input change may
     /// find one.
     TENDON_WORK_SPENT = 18,
+    /// A pointer argument's memory lies in the simulator's own storage (an output that
+    /// would overwrite it, an input the call would read while writing it): nothing was
+    /// changed.
+    TENDON_ARGUMENT_IN_STORAGE = 19,
 }
 use tendon_status::*;
 
@@ -486,6 +490,8 @@ enum Refusal {
     Internal,
     /// The named `bool` argument holds a byte other than 0 or 1.
     NotABool(&'static str, u8),
+    /// The named pointer argument's memory overlaps the simulator's storage.
+    InStorage(&'static str),
     /// A model file was refused (hosted builds): the status and the model's message.
     #[cfg(feature = "std")]
     Model(tendon_status, ::tendon_model::ModelError),
@@ -501,6 +507,7 @@ impl Refusal {
             Refusal::UnknownId(..) => TENDON_UNKNOWN_ID,
             Refusal::Internal => TENDON_INTERNAL,
             Refusal::NotABool(..) => TENDON_OUT_OF_RANGE,
+            Refusal::InStorage(_) => TENDON_ARGUMENT_IN_STORAGE,
             #[cfg(feature = "std")]
             Refusal::Model(status, _) => *status,
         }
@@ -523,6 +530,9 @@ impl Refusal {
                 ))
             }
             Refusal::Null(field) => buf.set(format_args!("{field} is NULL")),
+            Refusal::InStorage(field) => buf.set(format_args!(
+                "{field} points into the simulator's own storage (an output there would overwrite it)"
+            )),
             Refusal::NotABool(field, v) => {
                 buf.set(format_args!("{field} = {v} is not a bool (0 or 1)"))
             }
@@ -549,6 +559,37 @@ impl From<Error> for Refusal {
     fn from(e: Error) -> Self {
         Refusal::Core(e)
     }
+}
+
+/// `Ok` if `p` is not NULL and its `len` bytes lie outside the storage `[start, start +
+/// size)`, else the refusal naming `field`. A call writing an output into its own storage
+/// would change the simulator it is working on (and a reference to it would alias the
+/// output: undefined behaviour in Rust), and one reading an input from there would read
+/// what it writes; a C program that passes such a pointer has its buffers mixed up.
+fn outside<P>(
+    p: *const P,
+    len: usize,
+    (start, size): (usize, usize),
+    field: &'static str,
+) -> Result<(), Refusal> {
+    non_null(p, field)?;
+    let (from, to) = (p as usize, (p as usize).saturating_add(len.max(1)));
+    if from < start.saturating_add(size) && start < to {
+        Err(Refusal::InStorage(field))
+    } else {
+        Ok(())
+    }
+}
+
+/// [`outside`] for one value of `P` beside the storage `s` (every call's outputs).
+fn beside<P>(s: &Storage, p: *const P, field: &'static str) -> Result<(), Refusal> {
+    outside(p, core::mem::size_of::<P>(), span(s), field)
+}
+
+/// The storage's address and size (the `TENDON_STORAGE_SIZE` bytes an init was given at
+/// least: the simulator and the bytes after it up to that size).
+fn span(s: &Storage) -> (usize, usize) {
+    (s as *const Storage as usize, TENDON_STORAGE_SIZE)
 }
 
 /// `Ok` if `p` is not NULL, else the refusal naming `field`.
@@ -716,10 +757,10 @@ pub extern "C" fn tendon_status_message(status: core::ffi::c_int) -> *const c_ch
 }
 
 // Every status is in the list (they are numbered 0, 1, … in order).
-const _: () = assert!(STATUSES.len() == TENDON_WORK_SPENT as usize + 1);
+const _: () = assert!(STATUSES.len() == TENDON_ARGUMENT_IN_STORAGE as usize + 1);
 
 /// Every status, for `tendon_status_message`'s lookup.
-const STATUSES: [tendon_status; 19] = [
+const STATUSES: [tendon_status; 20] = [
     TENDON_OK,
     TENDON_NULL_POINTER,
     TENDON_STORAGE_TOO_SMALL,
@@ -739,6 +780,7 @@ const STATUSES: [tendon_status; 19] = [
     TENDON_UNKNOWN_ID,
     TENDON_STORAGE_DAMAGED,
     TENDON_WORK_SPENT,
+    TENDON_ARGUMENT_IN_STORAGE,
 ];
 
 /// `status`'s description, without its NUL (the text before it is ASCII).
@@ -787,6 +829,9 @@ fn status_text(status: tendon_status) -> &'static [u8] {
         }
         TENDON_WORK_SPENT => {
             b"the call spent its work budget (settings.max_work) before an equilibrium: the state is unchanged\0"
+        }
+        TENDON_ARGUMENT_IN_STORAGE => {
+            b"a pointer argument points into the simulator's own storage: nothing was changed\0"
         }
     }
 }
@@ -916,7 +961,11 @@ unsafe fn init(
     }
     let p = storage as *mut Storage;
     let made = guard(
-        || non_null(out, "out (the handle's address)").and_then(|()| make()),
+        || {
+            let handle = core::mem::size_of::<*mut tendon_simulator>();
+            let storage = (storage as usize, size);
+            outside(out, handle, storage, "out (the handle's address)").and_then(|()| make())
+        },
         || Err(Refusal::Internal),
     );
     match made {
@@ -960,7 +1009,8 @@ unsafe fn init(
                     message.write(Message::empty());
                 }
                 refusal.write(&mut *message);
-                if !out.is_null() {
+                // (Not where the handle would land in the storage itself.)
+                if !matches!(refusal, Refusal::InStorage(_)) && !out.is_null() {
                     *out = p as *mut tendon_simulator;
                 }
             }
@@ -1147,7 +1197,7 @@ pub unsafe extern "C" fn tendon_get_counts(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            non_null(out, "out")?;
+            beside(s, out, "out")?;
             *out = tendon_counts {
                 nodes: s.sim.network().nodes().len() as u32,
                 elements: s.sim.network().elements().len() as u32,
@@ -1250,7 +1300,7 @@ pub unsafe extern "C" fn tendon_get_max_work(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            non_null(out, "out")?;
+            beside(s, out, "out")?;
             // SAFETY: `out` is not NULL (checked above) and by the contract writable.
             *out = s.sim.settings().solver.max_work;
             Ok(())
@@ -1448,7 +1498,7 @@ unsafe fn output(
     f: impl FnOnce(&Storage) -> Result<f64, Error>,
 ) -> tendon_status {
     let write = |s: &mut Storage| {
-        non_null(out, "out")?;
+        beside(s, out, "out")?;
         // SAFETY: non-null (checked above) and writable by the contract.
         unsafe { *out = f(s)? };
         Ok(())
@@ -1567,7 +1617,7 @@ pub unsafe extern "C" fn tendon_get_element_slack(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            non_null(out, "out")?;
+            beside(s, out, "out")?;
             let e = element_index(s, element).map_err(Refusal::from)?;
             *out = s.sim.outputs().solution.slack[e]
                 && s.sim.network().elements()[e].kind() == ElementKind::Tendon;
@@ -1638,8 +1688,8 @@ pub unsafe extern "C" fn tendon_get_endpoint_force(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            non_null(fx, "fx")?;
-            non_null(fy, "fy")?;
+            beside(s, fx, "fx")?;
+            beside(s, fy, "fy")?;
             let f = s.sim.endpoint_force(node as usize).map_err(Refusal::from)?;
             *fx = f[0].to_f64();
             *fy = f[1].to_f64();
@@ -1664,7 +1714,7 @@ pub unsafe extern "C" fn tendon_get_solver_info(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            non_null(out, "out")?;
+            beside(s, out, "out")?;
             // Counts are handed out as read: an impossible one is refused as damage.
             s.sim.check_output_numbers()?;
             let sol = &s.sim.outputs().solution;
@@ -1691,8 +1741,8 @@ unsafe fn find(
     out: *mut u32,
 ) -> tendon_status {
     let find = |s: &mut Storage| {
-        non_null(id, "id")?;
-        non_null(out, "out")?;
+        beside(s, id, "id")?;
+        beside(s, out, "out")?;
         // SAFETY: non-null (checked above) and NUL-terminated by the contract.
         let text = unsafe { core::ffi::CStr::from_ptr(id) }.to_bytes();
         ids_sound(s)?;
@@ -1736,7 +1786,7 @@ unsafe fn id_of(
     out: *mut *const c_char,
 ) -> tendon_status {
     let id = |s: &mut Storage| {
-        non_null(out, "out")?;
+        beside(s, out, "out")?;
         ids_sound(s)?;
         let limit = match item {
             Item::Node => s.sim.network().nodes().len(),
@@ -1870,7 +1920,7 @@ pub unsafe extern "C" fn tendon_get_element_kind(
     kind: *mut tendon_element_kind,
 ) -> tendon_status {
     let get = |s: &mut Storage| {
-        non_null(kind, "kind")?;
+        beside(s, kind, "kind")?;
         let e = element_index(s, element)?;
         let k = match s.sim.network().elements().get(e).map(|e| e.kind()) {
             Some(ElementKind::Strut) => tendon_element_kind::TENDON_ELEMENT_STRUT,
@@ -1914,8 +1964,8 @@ pub unsafe extern "C" fn tendon_save_state(
     written: *mut usize,
 ) -> tendon_status {
     let save = |s: &mut Storage| {
-        non_null(out, "out")?;
-        non_null(written, "written")?;
+        outside(out, size, span(s), "out")?;
+        beside(s, written, "written")?;
         if size < Sim::SNAPSHOT_LEN {
             // SAFETY: non-null (checked above) and writable by the contract.
             unsafe { *written = Sim::SNAPSHOT_LEN };
@@ -1951,7 +2001,7 @@ pub unsafe extern "C" fn tendon_load_state(
     size: usize,
 ) -> tendon_status {
     let load = |s: &mut Storage| {
-        non_null(bytes, "bytes")?;
+        outside(bytes, size, span(s), "bytes")?;
         // SAFETY: non-null and readable for `size` bytes (the contract above).
         let data = unsafe { core::slice::from_raw_parts(bytes, size) };
         s.sim.restore(data).map_err(Refusal::BadState)?;

@@ -370,12 +370,141 @@ fn init_file_refuses_devices_directories_huge_and_non_model_files() {
 #[test]
 fn every_status_number_has_a_message_and_others_are_unknown() {
     use std::ffi::CStr;
-    for n in 0..=tendon_status::TENDON_WORK_SPENT as i32 {
+    for n in 0..=tendon_status::TENDON_ARGUMENT_IN_STORAGE as i32 {
         let m = unsafe { CStr::from_ptr(tendon_status_message(n)) }.to_string_lossy();
         assert!(!m.is_empty() && m != "unknown status", "{n}: {m}");
     }
-    for n in [-1, 19, 99, i32::MAX] {
+    for n in [-1, 20, 99, i32::MAX] {
         let m = unsafe { CStr::from_ptr(tendon_status_message(n)) }.to_string_lossy();
         assert_eq!(m, "unknown status", "{n}");
+    }
+}
+
+/// Storage with room on both sides: 64 bytes before it, 64 after.
+#[repr(C, align(8))]
+struct Wide([u8; 64 + TENDON_STORAGE_SIZE + 64]);
+
+#[test]
+fn a_pointer_into_the_simulator_s_own_storage_is_refused_and_changes_nothing() {
+    // A C program that mixes up its buffers: each output (and the state a load reads) at
+    // a place inside the storage the call works on, from its first bytes to its last, and
+    // state buffers that run into it from before and from after. Each call is refused
+    // with its status and a message naming the argument, and the state does not change;
+    // outputs just beside it are written.
+    let mut wide = Box::new(Wide([0; 64 + TENDON_STORAGE_SIZE + 64]));
+    let end = TENDON_STORAGE_SIZE;
+    let (before, base) = unsafe { (wide.0.as_mut_ptr(), wide.0.as_mut_ptr().add(64)) };
+    let after = unsafe { base.add(end) };
+    let mut sim = std::ptr::null_mut();
+    unsafe {
+        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+        let handle_inside = base.add(64).cast::<*mut tendon_simulator>();
+        let null = std::ptr::null();
+        assert_eq!(
+            tendon_init_builtin(base.cast(), end, m, null, handle_inside),
+            TENDON_ARGUMENT_IN_STORAGE
+        );
+        let why = message(base.cast());
+        assert!(
+            why.contains("out (the handle's address) points into"),
+            "{why}"
+        );
+        assert_eq!(
+            tendon_init_builtin(base.cast(), end, m, null, &mut sim),
+            TENDON_OK
+        );
+        assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
+        // The simulator's state (the storage but for the message a refusal writes).
+        let state = |sim: *mut tendon_simulator| {
+            let mut bytes = vec![0u8; tendon_state_size()];
+            let mut written = 0;
+            let s = tendon_save_state(sim, bytes.as_mut_ptr(), bytes.len(), &mut written);
+            assert_eq!(s, TENDON_OK);
+            bytes
+        };
+        let pristine = state(sim);
+        for at in [0, 8, end / 2, end - 8] {
+            let p = base.add(at);
+            let refused = |status: tendon_status, call: &str| {
+                assert_eq!(status, TENDON_ARGUMENT_IN_STORAGE, "{call} at byte {at}");
+                let text = message(sim);
+                assert!(
+                    text.contains("points into the simulator's own storage"),
+                    "{call}: {text}"
+                );
+            };
+            refused(tendon_get_time(sim, p.cast()), "tendon_get_time");
+            refused(
+                tendon_get_joint_torque(sim, 0, p.cast()),
+                "tendon_get_joint_torque",
+            );
+            refused(
+                tendon_get_element_force(sim, 0, p.cast()),
+                "tendon_get_element_force",
+            );
+            refused(
+                tendon_get_element_slack(sim, 1, p.cast()),
+                "tendon_get_element_slack",
+            );
+            refused(
+                tendon_get_fiber_length(sim, 0, p.cast()),
+                "tendon_get_fiber_length",
+            );
+            refused(
+                tendon_get_activation(sim, 0, p.cast()),
+                "tendon_get_activation",
+            );
+            refused(tendon_get_counts(sim, p.cast()), "tendon_get_counts");
+            refused(tendon_get_max_work(sim, p.cast()), "tendon_get_max_work");
+            refused(
+                tendon_get_solver_info(sim, p.cast()),
+                "tendon_get_solver_info",
+            );
+            refused(
+                tendon_get_element_kind(sim, 0, p.cast()),
+                "tendon_get_element_kind",
+            );
+            refused(
+                tendon_get_element_id(sim, 0, p.cast()),
+                "tendon_get_element_id",
+            );
+            let mut index = 0;
+            refused(
+                tendon_find_element(sim, c"ecrl".as_ptr(), p.cast()),
+                "tendon_find_element",
+            );
+            refused(
+                tendon_find_element(sim, p.cast(), &mut index),
+                "tendon_find_element (id)",
+            );
+            let mut x = 0.0;
+            refused(tendon_get_endpoint_force(sim, 2, p.cast(), &mut x), "fx");
+            refused(tendon_get_endpoint_force(sim, 2, &mut x, p.cast()), "fy");
+            let mut written = 0;
+            refused(
+                tendon_save_state(sim, p, 8, &mut written),
+                "tendon_save_state",
+            );
+            refused(
+                tendon_save_state(sim, before, 8, p.cast()),
+                "tendon_save_state (written)",
+            );
+            refused(tendon_load_state(sim, p, 8), "tendon_load_state");
+            assert!(state(sim) == pristine, "the state changed at {at}");
+        }
+        // State buffers that run into the storage from before it and from after it.
+        let mut written = 0;
+        let mut into = |at: *mut u8, size| tendon_save_state(sim, at, size, &mut written);
+        assert_eq!(into(before, 65), TENDON_ARGUMENT_IN_STORAGE);
+        assert_eq!(into(after.sub(1), 65), TENDON_ARGUMENT_IN_STORAGE);
+        assert_eq!(
+            tendon_load_state(sim, before, 65),
+            TENDON_ARGUMENT_IN_STORAGE
+        );
+        assert!(state(sim) == pristine);
+        // Just beside it, on either side: written.
+        assert_eq!(tendon_get_time(sim, before.cast()), TENDON_OK);
+        assert_eq!(tendon_get_time(sim, after.cast()), TENDON_OK);
+        assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
     }
 }

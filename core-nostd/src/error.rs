@@ -233,7 +233,8 @@ pub(crate) fn positive<T: crate::Real>(field: &'static str, value: T) -> Result<
 }
 
 /// A number as a message shows it: plainly when that is short or a whole number below 10¹⁰
-/// (a count), in exponent form when it is otherwise very large or small (never the 309 digits of `f64::MAX`), `∞` for the unbounded limits.
+/// (a count), in exponent form when it is otherwise very large or small (never the 309 digits
+/// of `f64::MAX`), `∞` for an infinity.
 /// Other numbers are shown to 12 significant digits, so a limit computed in floating point
 /// reads as the decimal it stands for, without its rounding noise.
 /// Every message of the product shows its numbers this way.
@@ -243,7 +244,7 @@ pub(crate) fn positive<T: crate::Real>(field: &'static str, value: T) -> Result<
 /// assert_eq!(Shown(2.5).to_string(), "2.5");
 /// assert_eq!(Shown(1e308).to_string(), "1e308");
 /// assert_eq!(Shown(4294967295.0).to_string(), "4294967295");
-/// assert_eq!(Shown(f64::MAX).to_string(), "∞");
+/// assert_eq!(Shown(f64::MAX).to_string(), "1.79769313486e308");
 /// assert_eq!(Shown(-2.4480000000000004).to_string(), "-2.448");
 /// assert_eq!(Shown(2.5000000000000004e-7).to_string(), "2.5e-7");
 /// assert_eq!(Shown(0.123456789012345).to_string(), "0.123456789012");
@@ -255,41 +256,84 @@ fn counts(x: f64) -> bool {
     x.abs() < 1e10 && x == (x as i64) as f64
 }
 
-/// `x` rounded to 12 significant digits (through its decimal form, in a fixed buffer: the
-/// core does not allocate).
-fn significant(x: f64) -> f64 {
-    struct Digits {
-        buf: [u8; 40],
-        len: usize,
+/// A number's text in a fixed buffer (the core does not allocate).
+struct Digits {
+    buf: [u8; 40],
+    len: usize,
+}
+
+impl Digits {
+    /// `value` as `{value}` writes it, or `None` where it does not fit.
+    fn of(value: impl fmt::Display) -> Option<Self> {
+        let mut d = Digits {
+            buf: [0; 40],
+            len: 0,
+        };
+        fmt::write(&mut d, format_args!("{value}")).ok()?;
+        Some(d)
     }
-    impl fmt::Write for Digits {
-        fn write_str(&mut self, s: &str) -> fmt::Result {
-            let end = self.len + s.len();
-            self.buf
-                .get_mut(self.len..end)
-                .ok_or(fmt::Error)?
-                .copy_from_slice(s.as_bytes());
-            self.len = end;
-            Ok(())
+
+    fn text(&self) -> &[u8] {
+        self.buf.get(..self.len).unwrap_or(&[])
+    }
+}
+
+impl fmt::Write for Digits {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let end = self.len + s.len();
+        self.buf
+            .get_mut(self.len..end)
+            .ok_or(fmt::Error)?
+            .copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// `x` rounded to 12 significant digits (through its decimal form).
+fn significant(x: f64) -> f64 {
+    struct Exponent(f64);
+    impl fmt::Display for Exponent {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "{:.11e}", self.0)
         }
     }
-    let mut d = Digits {
-        buf: [0; 40],
-        len: 0,
-    };
-    if fmt::write(&mut d, format_args!("{x:.11e}")).is_err() {
-        return x;
-    }
-    core::str::from_utf8(&d.buf[..d.len])
-        .ok()
-        .and_then(|t| t.parse().ok())
+    Digits::of(Exponent(x))
+        .and_then(|d| core::str::from_utf8(d.text()).ok()?.parse().ok())
         .unwrap_or(x)
+}
+
+/// Whether `a` and `b` differ but [`Shown`] shows them alike (π and π + 1e-12 at 12
+/// digits): a message then shows both in full.
+fn shown_alike(a: f64, b: f64) -> bool {
+    a != b
+        && match (Digits::of(Shown(a)), Digits::of(Shown(b))) {
+            (Some(x), Some(y)) => x.text() == y.text(),
+            _ => false,
+        }
+}
+
+/// A limit as a message shows it: `∞` for an unbounded one (infinite or `f64::MAX`), else
+/// as [`Shown`], or in full (`full`: the shortest form that reads back as the same `f64`).
+struct Bound(f64, bool);
+
+impl fmt::Display for Bound {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Bound(x, full) = *self;
+        if x.is_infinite() || x.abs() == f64::MAX {
+            write!(f, "{}∞", if x < 0.0 { "−" } else { "" })
+        } else if full {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{}", Shown(x))
+        }
+    }
 }
 
 impl fmt::Display for Shown {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let x = self.0;
-        if x.is_infinite() || x.abs() == f64::MAX {
+        if x.is_infinite() {
             return write!(f, "{}∞", if x < 0.0 { "−" } else { "" });
         }
         let exponent = |x: f64| x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x);
@@ -339,14 +383,25 @@ impl fmt::Display for Error {
                 write!(f, "element {element} has zero length (its two nodes coincide)")
             }
             Error::OutOfRange { field, value, min, max } => {
-                let (v, lo, hi) = (Shown(value), Shown(min), Shown(max));
+                // In full where 12 digits would show the value as its limit.
+                let full = shown_alike(value, min) || shown_alike(value, max);
+                let (lo, hi) = (Bound(min, full), Bound(max, full));
                 let unbounded = max.is_infinite() || max == f64::MAX;
-                if min == f64::MIN_POSITIVE && unbounded {
-                    write!(f, "{field} = {v} must be positive")
-                } else if min == f64::MIN_POSITIVE {
-                    write!(f, "{field} = {v} must be positive and at most {hi}")
+                if full {
+                    write!(f, "{field} = {value}")?;
                 } else {
-                    write!(f, "{field} = {v} is outside [{lo}, {hi}]")
+                    write!(f, "{field} = {}", Shown(value))?;
+                }
+                if min == f64::MIN_POSITIVE && unbounded {
+                    write!(f, " must be positive")
+                } else if min == f64::MIN_POSITIVE {
+                    write!(f, " must be positive and at most {hi}")
+                } else {
+                    // A value outside its range that equals a limit shows that the limit
+                    // is not allowed: an open end, `(` or `)`; so is an unbounded one.
+                    let open_low = if value == min { "(" } else { "[" };
+                    let open_high = if unbounded || value == max { ")" } else { "]" };
+                    write!(f, " is outside {open_low}{lo}, {hi}{open_high}")
                 }
             }
             Error::NotConverged {
@@ -469,8 +524,8 @@ mod tests {
             (9_999_999_999.0, "9999999999"),
             (1e10, "1e10"),
             (1e300, "1e300"),
-            (f64::MAX, "∞"),
-            (-f64::MAX, "−∞"),
+            (f64::MAX, "1.79769313486e308"),
+            (-f64::MAX, "-1.79769313486e308"),
             (f64::INFINITY, "∞"),
             (f64::NEG_INFINITY, "−∞"),
             (f64::NAN, "NaN"),
@@ -511,6 +566,27 @@ mod tests {
         assert_eq!(
             e(-1.0, f64::MIN_POSITIVE, 2.0),
             "dt (s) = -1 must be positive and at most 2"
+        );
+        // The largest finite value is a value, not an unbounded limit.
+        assert_eq!(
+            e(f64::MAX, 1e-9, 1e3),
+            "dt (s) = 1.79769313486e308 is outside [1e-9, 1000]"
+        );
+        // A value equal to a limit yet outside: that end is open; so is an unbounded one.
+        assert_eq!(
+            e(3000.0, 3000.0, f64::MAX),
+            "dt (s) = 3000 is outside (3000, ∞)"
+        );
+        assert_eq!(
+            e(0.0, 250.0, f64::INFINITY),
+            "dt (s) = 0 is outside [250, ∞)"
+        );
+        assert_eq!(e(2.0, -1.0, 2.0), "dt (s) = 2 is outside [-1, 2)");
+        // Where 12 digits show the value as its limit, both in full.
+        let pi = core::f64::consts::PI;
+        assert_eq!(
+            e(pi + 1e-12, -pi, pi),
+            "dt (s) = 3.141592653590793 is outside [-3.141592653589793, 3.141592653589793]"
         );
     }
 
