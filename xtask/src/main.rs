@@ -5,13 +5,14 @@
 //!   co-simulation FMUs under `target/fmu/`, with a binary for each platform it can build;
 //! - `header [--check]`: the C header from cbindgen (or check the committed one);
 //! - `capi-install --prefix DIR`: the C library, header, pkg-config and CMake files;
-//! - `size-report [--insns [COUNT_INSNS]]`: flash, RAM, stack and state of the firmware, and
+//! - `size-report [--insns]`: flash, RAM, stack and state of the firmware, and
 //!   with `--insns` Cortex-M4F instructions per call of its measured entry points
 //!   (target/size-report.md).
 
 mod capi;
 mod embedded;
 mod fmu;
+mod insns;
 mod size;
 
 use std::path::{Path, PathBuf};

@@ -4,9 +4,8 @@
 //! mark, simulator object size). Written to `size-report.md` in the cargo target directory
 //! (`target/`, or `CARGO_TARGET_DIR`) and printed.
 //!
-//! With `--insns [COUNT_INSNS]` it also counts the instructions per call of the firmware's
-//! measured entry points under QEMU with `qemu-insn-count`'s `count-insns` (default
-//! `../shared/tools/qemu-insn-count/count-insns` beside the repository): the Rust
+//! With `--insns` it also counts the instructions per call of the firmware's measured entry
+//! points under QEMU (`crate::insns`, its plugin built with the host's C compiler): the Rust
 //! firmware's `thesis_pdm_posture` (one F.2.2 posture, f32) and `pdm_step_fitted` (one
 //! nonlinear PDM posture, warm, in a simulator sized for the model), and the C firmware's
 //! `pdm_step` (the same posture through the C ABI) and `muscle_step` (one 20 ms FES period).
@@ -16,7 +15,7 @@ use std::process::Command;
 
 use crate::root;
 
-fn output(cmd: &mut Command) -> Result<String, String> {
+pub(crate) fn output(cmd: &mut Command) -> Result<String, String> {
     let o = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
     if !o.status.success() {
         return Err(format!(
@@ -78,32 +77,12 @@ const M4F: [&str; 2] = ["mps2-an386", "cortex-m4"];
 const M0: [&str; 2] = ["mps2-an385", "cortex-m3"];
 
 fn instructions_per_call(
-    tool: &Path,
-    [machine, cpu]: [&str; 2],
+    so: &Path,
+    board: [&str; 2],
     elf: &Path,
     function: &str,
 ) -> Result<PerCall, String> {
-    let out = output(Command::new(tool).arg(elf).arg(function).args([
-        "--",
-        "qemu-system-arm",
-        "-M",
-        machine,
-        "-cpu",
-        cpu,
-        "-nographic",
-        "-semihosting-config",
-        "enable=on,target=native",
-    ]))?;
-    let mut per: Vec<u64> = out
-        .lines()
-        .find_map(|l| l.split("per-window").nth(1))
-        .ok_or(format!("{function}: no per-window counts in {out}"))?
-        .split_whitespace()
-        .map(|w| {
-            w.parse::<u64>()
-                .map_err(|e| format!("{function}: {w}: {e}"))
-        })
-        .collect::<Result<_, _>>()?;
+    let mut per = crate::insns::per_call(so, board, elf, function)?;
     per.sort_unstable();
     let (Some(&min), Some(&max)) = (per.first(), per.last()) else {
         return Err(format!("{function}: never called"));
@@ -203,12 +182,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         qemu_report(&c_elf, "stack_step_bytes=")?
     );
     md += "\nf32; model: ECRL to two tendons (a Thelen muscle, two Thelen tendons, two joints). Capacities: the Rust firmware's FES simulator 16 nodes, 24 elements, 6 joints; the C ABI's small build (`--features single,small`) 8 nodes, 8 elements, 2 joints; `cargo xtask size-report`.\n";
-    if let Some(i) = args.iter().position(|a| a == "--insns") {
-        let tool = args
-            .get(i + 1)
-            .filter(|a| !a.starts_with("--"))
-            .map(PathBuf::from)
-            .unwrap_or_else(|| r.join("../shared/tools/qemu-insn-count/count-insns"));
+    if args.iter().any(|a| a == "--insns") {
+        let so = crate::insns::plugin(&r, &out)?;
         let m0_elf = cortex_m0_firmware(&r)?;
         md += "\n| entry point (Cortex-M4F, f32, QEMU mps2-an386) | instructions: least call | median | worst call | calls |\n|---|---|---|---|---|\n";
         for (label, board, elf, function) in [
@@ -223,16 +198,13 @@ pub fn run(args: &[String]) -> Result<(), String> {
             ("Cortex-M0: the FES period, 20 ms", M0, &m0_elf, "muscle_step"),
             ("Cortex-M0: the FES period, one solve per step", M0, &m0_elf, "muscle_step_one_solve"),
         ] {
-            let c = instructions_per_call(&tool, board, elf, function)?;
+            let c = instructions_per_call(&so, board, elf, function)?;
             md += &format!(
                 "| {label} | {} | {} | {} | {} |\n",
                 c.min, c.median, c.max, c.calls
             );
         }
-        md += &format!(
-            "\n`cargo xtask size-report --insns` ({}).\n",
-            tool.display()
-        );
+        md += "\n`cargo xtask size-report --insns` (QEMU's TCG plugin `xtask/plugin/insn_window.c`: each call from the function's entry to its return site).\n";
     }
     std::fs::write(out.join("size-report.md"), &md).map_err(|e| e.to_string())?;
     print!("{md}");

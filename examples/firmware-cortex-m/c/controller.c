@@ -62,7 +62,7 @@ static tendon_status step_at(tendon_simulator *sim, double amplitude, double ang
    period: secant steps from the last amplitude, each a trial step of the model from its
    saved state, kept inside [0, MAX_AMPLITUDE_MA] and inside the bracket the trials have
    found (bisection when a secant step would leave it). The model ends stepped at the
-   amplitude chosen. Not inlined, for `count-insns ... control_period`. */
+   amplitude chosen. Not inlined, for `cargo xtask size-report --insns` (control_period). */
 __attribute__((noinline)) static tendon_status control_period(tendon_simulator *model, double aim, double angle,
                                                               double *amplitude, int *trials) {
     size_t written;

@@ -44,7 +44,7 @@ static int fail(tendon_status s, const tendon_simulator *sim, const char *what) 
 }
 
 /* One control period of the FES schedule: inputs in, one step. Not inlined, so that
-   `count-insns ... muscle_step` counts exactly one period (BENCHMARKS.md). */
+   `cargo xtask size-report --insns` (muscle_step) counts exactly one period (BENCHMARKS.md). */
 __attribute__((noinline)) static tendon_status muscle_step(tendon_simulator *sim, float amplitude, float angle) {
     tendon_status s;
     if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return s;
@@ -54,7 +54,7 @@ __attribute__((noinline)) static tendon_status muscle_step(tendon_simulator *sim
 
 /* The same period on a simulator allowed one equilibrium solve per step
    (`max_fiber_substeps = 1`): the worst case of a tight budget, for
-   `count-insns ... muscle_step_one_solve` (`noipa`: never folded into its twin). */
+   `cargo xtask size-report --insns` (muscle_step_one_solve) (`noipa`: never folded into its twin). */
 __attribute__((noinline, noipa)) static tendon_status muscle_step_one_solve(tendon_simulator *sim, float amplitude, float angle) {
     tendon_status s;
     if ((s = tendon_set_stimulation(sim, 0, amplitude, 300.0, 40.0)) != TENDON_OK) return s;
@@ -64,7 +64,7 @@ __attribute__((noinline, noipa)) static tendon_status muscle_step_one_solve(tend
 
 /* One posture of the nonlinear PDM (the thesis network with anatomical slack lengths):
    Toe1 moved, the equilibrium re-solved warm from the previous posture. Not inlined, for
-   `count-insns ... pdm_step`. */
+   `cargo xtask size-report --insns` (pdm_step). */
 __attribute__((noinline)) static tendon_status pdm_step(tendon_simulator *sim, float toe1_angle) {
     tendon_status s;
     if ((s = tendon_set_joint_angle(sim, 0, toe1_angle)) != TENDON_OK) return s;
@@ -72,7 +72,7 @@ __attribute__((noinline)) static tendon_status pdm_step(tendon_simulator *sim, f
 }
 
 /* The full check of the model's constants (a stray write into a number), once per period
-   here. Not inlined, for `count-insns ... check_model_constants`. */
+   here. Not inlined, for `cargo xtask size-report --insns` (check_model_constants). */
 __attribute__((noinline)) static tendon_status check_model_constants(tendon_simulator *sim) {
     return tendon_check_constants(sim);
 }

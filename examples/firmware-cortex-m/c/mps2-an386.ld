@@ -7,10 +7,10 @@ MEMORY
 }
 ENTRY(reset_handler)
 __stack_top = ORIGIN(RAM) + LENGTH(RAM);
-/* The stack tendon needs (docs/firmware.md: init is the deepest call, 14.7 KB measured),
-   reserved: the link fails if .data and .bss leave less. At run time nothing stops an
+/* The stack tendon needs (docs/firmware.md: init is the deepest call, 15 880 B measured),
+   and a quarter more, reserved: the link fails if .data and .bss leave less. At run time nothing stops an
    overflow from writing into .bss (the simulator's storage); see docs/firmware.md. */
-__stack_size = 16K;
+__stack_size = 20K;
 SECTIONS
 {
   .vectors : { KEEP(*(.vectors)) } > FLASH
@@ -22,4 +22,4 @@ SECTIONS
   end = .;
   __end__ = .;
 }
-ASSERT(__bss_end__ + __stack_size <= __stack_top, "RAM: less than __stack_size (16 KB) left for the stack")
+ASSERT(__bss_end__ + __stack_size <= __stack_top, "RAM: less than __stack_size (20 KB) left for the stack")

@@ -160,7 +160,7 @@ fn run() -> Result<(), tendon_core::Error> {
 type PdmSim = Simulator<X, 8, 8, 2>;
 
 /// One nonlinear PDM posture: Toe1 moved to `toe1` (rad), the equilibrium re-solved warm from
-/// the previous posture. Not inlined, for `count-insns ... pdm_step_fitted`.
+/// the previous posture. Not inlined, for `cargo xtask size-report --insns` (pdm_step_fitted).
 #[inline(never)]
 #[no_mangle]
 fn pdm_step_fitted(sim: &mut PdmSim, toe1: f32) -> Result<f32, tendon_core::Error> {
@@ -182,7 +182,7 @@ fn pdm_sweep_fitted() -> Result<(), tendon_core::Error> {
 }
 
 /// One posture of the seed's PDM network in thesis mode (F.2.2's two-pass linear solve),
-/// not inlined, so that `count-insns ... thesis_pdm_posture` counts exactly one posture.
+/// not inlined, so that `cargo xtask size-report --insns` (thesis_pdm_posture) counts exactly one posture.
 /// Thesis mode is the desktop replica of the appendix code, not part of a control loop: its
 /// array indexing keeps Rust's bounds checks, so it is left out of the `panic-never` build,
 /// whose proof covers the simulator, solver and muscle.
@@ -199,7 +199,7 @@ fn thesis_pdm_posture(index: usize, pose: usize, force: f32) -> f32 {
 #[cfg(not(feature = "panic-never"))]
 fn thesis_sweep() {
     let mut sum = 0.0f32;
-    // One loop, so one call site: `count-insns` times from the first `bl` to its return,
+    // One loop, so one call site: `cargo xtask size-report --insns` times from the `bl` to its return,
     // and an unrolled pose loop would have made three.
     for k in 0..300 {
         sum += thesis_pdm_posture(k % 100, k / 100, 100.0);
