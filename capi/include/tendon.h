@@ -170,18 +170,21 @@ typedef struct tendon_settings {
   // isometric fibers at every step. A byte (not a C `bool`, which may not hold other
   // values): any other value is refused with `TENDON_OUT_OF_RANGE`.
   uint8_t force_velocity;
-  // Thelen 2003 activation time constant (s).
+  // Thelen 2003 activation time constant (s), 1e-4 to 10.
   double activation_time_constant;
-  // Thelen 2003 deactivation time constant (s).
+  // Thelen 2003 deactivation time constant (s), 1e-4 to 10.
   double deactivation_time_constant;
-  // FES recruitment threshold pulse charge (nC). The FES defaults are illustrative
-  // (Riener 1996 shapes).
+  // FES recruitment threshold pulse charge (nC), 0 to 2e6 (the charge of the largest
+  // pulse accepted, 200 mA for 10 000 µs). The FES defaults are illustrative (Riener
+  // 1996 shapes).
   double fes_threshold_charge;
-  // FES pulse charge of full recruitment (nC).
+  // FES pulse charge of full recruitment (nC), above the threshold and at most 2e6.
   double fes_saturation_charge;
-  // FES force–frequency constant (s).
+  // FES force–frequency constant (s), 1e-5 to 100.
   double fes_frequency_constant;
-  // Newton iterations at most per equilibrium.
+  // Newton iterations at most per equilibrium, 1 to 10 000. Init solves the model's
+  // initial posture with it: too few (1 for the ECRL model) fail init with
+  // `TENDON_NO_EQUILIBRIUM`.
   uint32_t max_iterations;
   // Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
   // (default 16): the fiber sub-steps that keep the muscle force accurate at a

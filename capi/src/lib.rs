@@ -182,18 +182,21 @@ pub struct tendon_settings {
     /// isometric fibers at every step. A byte (not a C `bool`, which may not hold other
     /// values): any other value is refused with `TENDON_OUT_OF_RANGE`.
     pub force_velocity: u8,
-    /// Thelen 2003 activation time constant (s).
+    /// Thelen 2003 activation time constant (s), 1e-4 to 10.
     pub activation_time_constant: f64,
-    /// Thelen 2003 deactivation time constant (s).
+    /// Thelen 2003 deactivation time constant (s), 1e-4 to 10.
     pub deactivation_time_constant: f64,
-    /// FES recruitment threshold pulse charge (nC). The FES defaults are illustrative
-    /// (Riener 1996 shapes).
+    /// FES recruitment threshold pulse charge (nC), 0 to 2e6 (the charge of the largest
+    /// pulse accepted, 200 mA for 10 000 µs). The FES defaults are illustrative (Riener
+    /// 1996 shapes).
     pub fes_threshold_charge: f64,
-    /// FES pulse charge of full recruitment (nC).
+    /// FES pulse charge of full recruitment (nC), above the threshold and at most 2e6.
     pub fes_saturation_charge: f64,
-    /// FES force–frequency constant (s).
+    /// FES force–frequency constant (s), 1e-5 to 100.
     pub fes_frequency_constant: f64,
-    /// Newton iterations at most per equilibrium.
+    /// Newton iterations at most per equilibrium, 1 to 10 000. Init solves the model's
+    /// initial posture with it: too few (1 for the ECRL model) fail init with
+    /// `TENDON_NO_EQUILIBRIUM`.
     pub max_iterations: u32,
     /// Equilibrium solves at most in one `tendon_step` with force–velocity, 1 to 64
     /// (default 16): the fiber sub-steps that keep the muscle force accurate at a

@@ -92,7 +92,35 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             builtin(pdm, with(&|s| s.deactivation_time_constant = -1.0)),
             (
                 TENDON_OUT_OF_RANGE,
-                "settings.deactivation_time_constant = -1 must be positive",
+                "settings.deactivation_time_constant = -1 is outside [0.0001, 10]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.activation_time_constant = 1e30)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.activation_time_constant = 1e30 is outside [0.0001, 10]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.fes_saturation_charge = 3e6)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.fes_saturation_charge = 3000000 is outside [250, 2000000]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.fes_saturation_charge = 250.0)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.fes_saturation_charge = 250 is outside (250, 2000000]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.fes_frequency_constant = 1e-30)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.fes_frequency_constant = 1e-30 is outside [1e-5, 100]",
             ),
         ),
         (

@@ -232,6 +232,26 @@ pub(crate) fn positive<T: crate::Real>(field: &'static str, value: T) -> Result<
     }
 }
 
+/// `value` when it is finite and within `[min, max]`: else [`Error::NotFinite`] or
+/// [`Error::OutOfRange`] naming `field` and the range.
+pub(crate) fn in_range<T: crate::Real>(
+    field: &'static str,
+    value: T,
+    [min, max]: [f64; 2],
+) -> Result<T, Error> {
+    let v = finite(field, value)?;
+    if v >= T::from_f64(min) && v <= T::from_f64(max) {
+        Ok(v)
+    } else {
+        Err(Error::OutOfRange {
+            field,
+            value: v.to_f64(),
+            min,
+            max,
+        })
+    }
+}
+
 /// A number as a message shows it: plainly when that is short or a whole number below 10¹⁰
 /// (a count), in exponent form when it is otherwise very large or small (never the 309 digits
 /// of `f64::MAX`), `∞` for an infinity.

@@ -6,6 +6,8 @@
 //! mA and pulse width in µs. A model without `[units] length` is taken to be in metres.
 
 use crate::instance::{MAX_ELEMENTS, MAX_NODES};
+use tendon_core::muscle::activation::TIME_CONSTANT_RANGE;
+use tendon_core::muscle::fes::{FesModel, FREQUENCY_CONSTANT_RANGE};
 use tendon_core::spec::{Law, Parameter, Quantity, Units};
 use tendon_model::{Id, Model};
 
@@ -134,6 +136,13 @@ pub struct Variable {
     pub min: Option<f64>,
     /// Largest allowed value (declared and enforced).
     pub max: Option<f64>,
+}
+
+impl Variable {
+    /// Declares (and enforces) `[min, max]`: the core's physical limits of the value.
+    fn within(&mut self, [min, max]: [f64; 2]) {
+        (self.min, self.max) = (Some(min), Some(max));
+    }
 }
 
 /// A name part: the id itself if it is an identifier, else quoted (FMI structured names).
@@ -478,7 +487,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     )
-    .min = Some(POSITIVE);
+    .within(TIME_CONSTANT_RANGE);
     t.add(
         "activation.deactivation_time_constant".into(),
         "Deactivation time constant",
@@ -489,7 +498,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     )
-    .min = Some(POSITIVE);
+    .within(TIME_CONSTANT_RANGE);
     let f = settings.fes;
     let (threshold_c, saturation_c) = f.charges_si();
     t.add(
@@ -502,7 +511,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("C"),
         Some("nC"),
     )
-    .min = Some(0.0);
+    .within([0.0, FesModel::<f64>::max_charge_si()]);
     t.add(
         "fes.saturation_charge".into(),
         "Pulse charge of full recruitment (ILLUSTRATIVE default)",
@@ -513,7 +522,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("C"),
         Some("nC"),
     )
-    .min = Some(0.0);
+    .within([0.0, FesModel::<f64>::max_charge_si()]);
     t.add(
         "fes.frequency_constant".into(),
         "Force-frequency shape constant (Riener 1996)",
@@ -524,7 +533,7 @@ pub fn variables(model: &Model) -> Vec<Variable> {
         Some("s"),
         None,
     )
-    .min = Some(POSITIVE);
+    .within(FREQUENCY_CONSTANT_RANGE);
     t.add("fibers.force_velocity".into(), "Fiber length as a state with the force-velocity curve (BDF2 with sub-steps); false: isometric at every step", Boolean, Parameter, Source::Param(Param::ForceVelocity), 1.0, None, None);
     let v = t.add(
         "fibers.max_substeps".into(),

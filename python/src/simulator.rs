@@ -70,9 +70,9 @@ impl Simulator {
     /// A simulator of `model`, at its initial equilibrium. Keywords: `force_velocity`
     /// (fibers with the force–velocity curve, default true; false: quasistatic),
     /// `max_iterations` and `relative_tolerance` (default: the model file's `[solver]`),
-    /// `activation_time_constant`, `deactivation_time_constant` (s), and the FES model's
-    /// `fes_threshold_charge`, `fes_saturation_charge` (nC) and `fes_frequency_constant`
-    /// (s), and `max_fiber_substeps` (equilibrium solves at most per step, 1 to 64, default
+    /// `activation_time_constant`, `deactivation_time_constant` (s, 1e-4 to 10), and the
+    /// FES model's `fes_threshold_charge`, `fes_saturation_charge` (nC, at most 2e6, the
+    /// saturation above the threshold) and `fes_frequency_constant` (s, 1e-5 to 100), and `max_fiber_substeps` (equilibrium solves at most per step, 1 to 64, default
     /// 16: the fiber sub-steps that keep the force accurate at 20–50 ms steps), and
     /// `max_work` (units of work at most per call, default no limit: the `max_work`
     /// attribute); each default is the C ABI's (`tendon_default_settings`).

@@ -16,7 +16,7 @@
 //! So the result does not depend on how a stimulation schedule is cut into steps.
 
 use crate::error::Error;
-use crate::error::{finite, positive};
+use crate::error::{finite, in_range};
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,8 +40,14 @@ impl<T: Real> Default for ActivationDynamics<T> {
     }
 }
 
+/// The time constants accepted (s): a tenth of a millisecond to ten seconds, around the
+/// physiological 5–200 ms (Thelen 2003: 15 ms and 50 ms) by orders of magnitude either way;
+/// beyond them a constant is a unit mistake (1e300 froze the activation where it was).
+pub const TIME_CONSTANT_RANGE: [f64; 2] = [1e-4, 10.0];
+
 impl<T: Real> ActivationDynamics<T> {
-    /// Refuses non-positive or non-finite time constants and a floor outside (0, 1).
+    /// Refuses time constants outside [`TIME_CONSTANT_RANGE`] or not finite and a floor
+    /// outside (0, 1).
     pub fn validate(&self) -> Result<(), Error> {
         for (field, v) in [
             ("activation_time_constant", self.activation_time_constant),
@@ -50,7 +56,7 @@ impl<T: Real> ActivationDynamics<T> {
                 self.deactivation_time_constant,
             ),
         ] {
-            positive(field, v)?;
+            in_range(field, v, TIME_CONSTANT_RANGE)?;
         }
         let m = finite("minimum_activation", self.minimum_activation)?;
         if !(m > T::ZERO) || !(m < T::ONE) {
@@ -153,6 +159,16 @@ mod tests {
     fn the_defaults_are_opensims() {
         assert_eq!(ActivationDynamics::<f64>::default(), D);
         assert_eq!(D.validate(), Ok(()));
+        // The limits themselves are accepted.
+        let [lo, hi] = TIME_CONSTANT_RANGE;
+        for (a, d) in [(lo, hi), (hi, lo)] {
+            let at = ActivationDynamics {
+                activation_time_constant: a,
+                deactivation_time_constant: d,
+                minimum_activation: 0.01,
+            };
+            assert_eq!(at.validate(), Ok(()), "{a}, {d}");
+        }
     }
 
     #[test]
@@ -170,6 +186,11 @@ mod tests {
             (t(f64::INFINITY, 0.05, 0.01), "activation_time_constant"),
             (t(0.015, 0.0, 0.01), "deactivation_time_constant"),
             (t(0.015, f64::NAN, 0.01), "deactivation_time_constant"),
+            // Beyond the physical limits (a tenth of a millisecond, ten seconds).
+            (t(0.99e-4, 0.05, 0.01), "activation_time_constant"),
+            (t(1e300, 0.05, 0.01), "activation_time_constant"),
+            (t(0.015, 10.5, 0.01), "deactivation_time_constant"),
+            (t(0.015, 5e-324, 0.01), "deactivation_time_constant"),
             (t(0.015, 0.05, 0.0), "minimum_activation"),
             (t(0.015, 0.05, 1.0), "minimum_activation"),
             (t(0.015, 0.05, f64::NAN), "minimum_activation"),

@@ -14,8 +14,8 @@
 //! 5 mA, 500 µs, 50 Hz, "near-submaximal") gives an excitation of about 0.88; fit them
 //! to the muscle and electrode at hand.
 
-use crate::error::finite;
 use crate::error::Error;
+use crate::error::{finite, in_range};
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +51,16 @@ pub const MAX_PULSE_WIDTH: f64 = 10_000.0;
 /// block a nerve instead of recruiting it, which the force–frequency relation does not
 /// describe.
 pub const MAX_FREQUENCY: f64 = 1_000.0;
+
+/// Largest recruitment charge accepted (nC): the charge of the largest pulse accepted,
+/// [`MAX_AMPLITUDE`] × [`MAX_PULSE_WIDTH`]; a threshold or saturation beyond it is no
+/// pulse's.
+pub const MAX_CHARGE: f64 = MAX_AMPLITUDE * MAX_PULSE_WIDTH;
+
+/// The force–frequency constants accepted (s): `λν` from 0.01 at 1 kHz at the smallest (an
+/// excitation of 1e-4 at most) to 100 at 1 Hz at the largest (1 − 1e-4 at least), beyond
+/// which the relation is a constant over every frequency accepted.
+pub const FREQUENCY_CONSTANT_RANGE: [f64; 2] = [1e-5, 100.0];
 
 /// Microseconds per second (a pulse of `w` µs at `ν` Hz fits its period when `w·ν ≤ 10⁶`).
 const US_PER_S: f64 = 1e6;
@@ -91,6 +101,11 @@ impl<T: Real> FesModel<T> {
         (self.threshold_charge * c, self.saturation_charge * c)
     }
 
+    /// [`MAX_CHARGE`] in coulombs (SI), as an FMI importer's bound.
+    pub fn max_charge_si() -> f64 {
+        MAX_CHARGE / NC_PER_C
+    }
+
     /// Sets the recruitment threshold and saturation charges from coulombs (SI).
     pub fn set_charges_si(&mut self, threshold_c: T, saturation_c: T) {
         let nc = T::from_f64(NC_PER_C);
@@ -110,36 +125,25 @@ impl<T: Real> Default for FesModel<T> {
 }
 
 impl<T: Real> FesModel<T> {
-    /// Refuses a negative threshold, a saturation not above it, a non-positive frequency
-    /// constant, and any non-finite value.
+    /// Refuses a threshold outside `[0, MAX_CHARGE]`, a saturation not above it or above
+    /// [`MAX_CHARGE`], a frequency constant outside [`FREQUENCY_CONSTANT_RANGE`], and any
+    /// non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
-        let th = finite("threshold_charge", self.threshold_charge)?;
+        let th = in_range("threshold_charge", self.threshold_charge, [0.0, MAX_CHARGE])?;
         let sat = finite("saturation_charge", self.saturation_charge)?;
-        if th < T::ZERO {
-            return Err(Error::OutOfRange {
-                field: "threshold_charge",
-                value: th.to_f64(),
-                min: 0.0,
-                max: f64::MAX,
-            });
-        }
-        if !(sat > th) {
+        if !(sat > th) || sat > T::from_f64(MAX_CHARGE) {
             return Err(Error::OutOfRange {
                 field: "saturation_charge",
                 value: sat.to_f64(),
                 min: th.to_f64(),
-                max: f64::MAX,
+                max: MAX_CHARGE,
             });
         }
-        let l = finite("frequency_constant", self.frequency_constant)?;
-        if !(l > T::ZERO) {
-            return Err(Error::OutOfRange {
-                field: "frequency_constant",
-                value: l.to_f64(),
-                min: f64::MIN_POSITIVE,
-                max: f64::MAX,
-            });
-        }
+        in_range(
+            "frequency_constant",
+            self.frequency_constant,
+            FREQUENCY_CONSTANT_RANGE,
+        )?;
         Ok(())
     }
 
@@ -231,8 +235,10 @@ mod tests {
     fn the_defaults_are_the_documented_ones_and_valid() {
         assert_eq!(FesModel::<f64>::default(), DEFAULT);
         assert_eq!(DEFAULT.validate(), Ok(()));
-        // A zero threshold is a muscle that answers any charge.
-        assert_eq!(with(0.0, 1.0, 1e-300).validate(), Ok(()));
+        // A zero threshold is a muscle that answers any charge; the limits are accepted.
+        assert_eq!(with(0.0, 1.0, 1e-5).validate(), Ok(()));
+        assert_eq!(with(0.0, MAX_CHARGE, 100.0).validate(), Ok(()));
+        assert_eq!(MAX_CHARGE, 2e6, "200 mA for 10 ms");
     }
 
     #[test]
@@ -249,6 +255,14 @@ mod tests {
             (with(250.0, 3000.0, -0.1), "frequency_constant"),
             (with(250.0, 3000.0, f64::INFINITY), "frequency_constant"),
             (with(250.0, 3000.0, f64::NAN), "frequency_constant"),
+            // Beyond the physical limits: no pulse carries the charge, or the relation is
+            // flat over every frequency accepted.
+            (with(2.1e6, 3e6, 0.1), "threshold_charge"),
+            (with(250.0, 2.1e6, 0.1), "saturation_charge"),
+            (with(250.0, f64::MAX, 0.1), "saturation_charge"),
+            (with(250.0, 3000.0, 0.99e-5), "frequency_constant"),
+            (with(250.0, 3000.0, 5e-324), "frequency_constant"),
+            (with(250.0, 3000.0, 101.0), "frequency_constant"),
         ] {
             // NaN and ∞ are reported as not finite, the rest as out of range.
             match m.validate() {
