@@ -239,6 +239,8 @@ mod tests {
         assert_eq!(with(0.0, 1.0, 1e-5).validate(), Ok(()));
         assert_eq!(with(0.0, MAX_CHARGE, 100.0).validate(), Ok(()));
         assert_eq!(MAX_CHARGE, 2e6, "200 mA for 10 ms");
+        // In SI: 2 mC.
+        assert_eq!(FesModel::<f64>::max_charge_si(), 2e-3);
     }
 
     #[test]
