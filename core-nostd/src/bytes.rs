@@ -22,16 +22,29 @@ pub trait ByteVisitor {
 /// The visitor that checks: reads each byte with `read` and notes whether any is out of
 /// range, without a branch or a compare per byte (the fast path of a check that passes on
 /// every call): `b + 256 − values` has bit 8 set exactly when `b ≥ values` (it is below
-/// 512), so the OR of these sums has it set when any byte is out of range.
+/// 512), so the OR of these sums has it set when any byte is out of range; a `bool` (2
+/// values, most of the bytes) is ORed in as it is, out of range exactly when a bit above
+/// the lowest is set (one instruction a byte fewer: `values` is a constant where the visit
+/// is inlined, so the choice costs nothing).
 pub(crate) struct Check<R> {
     pub(crate) read: R,
     pub(crate) sums: u16,
+    pub(crate) bools: u8,
 }
 
 impl<R: Fn(usize) -> u8> Check<R> {
+    /// A check of the bytes `read` gives, none visited yet.
+    pub(crate) fn new(read: R) -> Self {
+        Check {
+            read,
+            sums: 0,
+            bools: 0,
+        }
+    }
+
     /// Some byte visited was out of range.
     pub(crate) fn out_of_range(&self) -> bool {
-        self.sums & 0x100 != 0
+        self.sums & 0x100 != 0 || self.bools & !1 != 0
     }
 }
 
@@ -39,7 +52,11 @@ impl<R: Fn(usize) -> u8> ByteVisitor for Check<R> {
     #[inline(always)]
     fn restricted(&mut self, offset: usize, values: u8, _field: &'static str) -> u8 {
         let b = (self.read)(offset);
-        self.sums |= u16::from(b) + (256 - u16::from(values));
+        if values == 2 {
+            self.bools |= b;
+        } else {
+            self.sums |= u16::from(b) + (256 - u16::from(values));
+        }
         b
     }
 }
@@ -81,10 +98,7 @@ mod tests {
     #[test]
     fn the_check_finds_a_byte_out_of_range_and_the_slow_walk_names_the_first() {
         let memory = [1u8, 0, 2, 7];
-        let mut check = Check {
-            read: |i: usize| memory[i],
-            sums: 0,
-        };
+        let mut check = Check::new(|i: usize| memory[i]);
         assert_eq!(check.restricted(0, 2, "a bool"), 1);
         assert_eq!(check.restricted(2, 3, "a tag of three"), 2);
         assert_eq!(check.restricted(3, 8, "a tag of eight"), 7);
@@ -96,10 +110,7 @@ mod tests {
         // Every byte against every count of values: out of range exactly when b ≥ values.
         for values in 1..=255u8 {
             for b in 0..=255u8 {
-                let mut one = Check {
-                    read: |_| b,
-                    sums: 0,
-                };
+                let mut one = Check::new(|_| b);
                 one.restricted(0, values, "b");
                 assert_eq!(one.out_of_range(), b >= values, "{b} of {values}");
             }

@@ -71,7 +71,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// stray write can reach it: it checks the memory with this before reading it as a
     /// simulator, then [`Simulator::check_integrity`] on the simulator.
     pub fn check_bytes(read: impl Fn(usize) -> u8) -> Result<(), Error> {
-        let mut check = Check { read, sums: 0 };
+        let mut check = Check::new(read);
         Self::visit_restricted_bytes(&mut check);
         if !check.out_of_range() {
             return Ok(());
