@@ -116,3 +116,39 @@ fn the_human_pdm_follows_jumps_towards_half_a_turn() {
         walk::<f64>(tendon_builtin::HUMAN_PDM, seed * 7919, 200, [-3.1, 3.1]);
     }
 }
+
+#[test]
+fn the_human_pdm_follows_its_joints_jumping_between_extremes_at_every_step() {
+    // Every 20 ms each joint jumps to −3 or +3 rad and the excitation is drawn afresh (an
+    // LCG, as a new user's trial drew them): the implant floats unloaded at times, its
+    // Newton still creeping among kinks when the 100 iterations are spent; 3 of these 300
+    // steps were refused so. Each must be accepted and balanced (f64).
+    let (mut sim, muscles, f_max) = model::<f64>(tendon_builtin::HUMAN_PDM);
+    assert_eq!(sim.settings().solver.max_iterations, 100);
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for k in 0..300 {
+        for j in 0..sim.joint_count() {
+            let angle = if next() < 0.5 { -3.0 } else { 3.0 };
+            sim.set_joint_angle(j, angle).unwrap();
+        }
+        let u = next();
+        for &m in &muscles {
+            sim.set_excitation(m, u).unwrap();
+        }
+        let o = *sim
+            .step(0.02)
+            .unwrap_or_else(|e| panic!("step {k} refused: {e}"));
+        let (worst, largest) = imbalance(sim.network(), &o);
+        let promise = promise(largest, f_max);
+        assert!(
+            o.solution.converged && worst <= 1.01 * promise,
+            "step {k}: a node out of balance by {worst:.3e} N of {largest:.3e} N"
+        );
+    }
+}

@@ -534,7 +534,7 @@ impl Refusal {
             }
             Refusal::Null(field) => buf.set(format_args!("{field} is NULL")),
             Refusal::InStorage(field) => buf.set(format_args!(
-                "{field} points into the simulator's own storage (an output there would overwrite it)"
+                "{field} points into the simulator's own storage (the call would write or read the simulator through it)"
             )),
             Refusal::NotABool(field, v) => {
                 buf.set(format_args!("{field} = {v} is not a bool (0 or 1)"))
@@ -1744,9 +1744,20 @@ unsafe fn find(
     out: *mut u32,
 ) -> tendon_status {
     let find = |s: &mut Storage| {
-        beside(s, id, "id")?;
-        beside(s, out, "out")?;
-        // SAFETY: non-null (checked above) and NUL-terminated by the contract.
+        non_null(id, "id")?;
+        beside(s, out, "index")?;
+        // An id the library handed out lies in the storage (a model file's ids are kept
+        // there): it is read through the storage's own reference, as the rest of the call
+        // reads the storage; any other id through its own pointer.
+        let (start, size) = span(s);
+        let at = id as usize;
+        let id = if (start..start.saturating_add(size)).contains(&at) {
+            (s as *const Storage as *const u8).wrapping_add(at - start) as *const c_char
+        } else {
+            id
+        };
+        // SAFETY: non-null (checked above) and NUL-terminated by the contract; inside the
+        // storage, a pointer derived from it to bytes of it.
         let text = unsafe { core::ffi::CStr::from_ptr(id) }.to_bytes();
         ids_sound(s)?;
         match s.ids.find(item, text) {
@@ -1789,7 +1800,7 @@ unsafe fn id_of(
     out: *mut *const c_char,
 ) -> tendon_status {
     let id = |s: &mut Storage| {
-        beside(s, out, "out")?;
+        beside(s, out, "id")?;
         ids_sound(s)?;
         let limit = match item {
             Item::Node => s.sim.network().nodes().len(),

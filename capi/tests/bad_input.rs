@@ -468,14 +468,9 @@ fn a_pointer_into_the_simulator_s_own_storage_is_refused_and_changes_nothing() {
                 tendon_get_element_id(sim, 0, p.cast()),
                 "tendon_get_element_id",
             );
-            let mut index = 0;
             refused(
                 tendon_find_element(sim, c"ecrl".as_ptr(), p.cast()),
                 "tendon_find_element",
-            );
-            refused(
-                tendon_find_element(sim, p.cast(), &mut index),
-                "tendon_find_element (id)",
             );
             let mut x = 0.0;
             refused(tendon_get_endpoint_force(sim, 2, p.cast(), &mut x), "fx");
@@ -506,5 +501,60 @@ fn a_pointer_into_the_simulator_s_own_storage_is_refused_and_changes_nothing() {
         assert_eq!(tendon_get_time(sim, before.cast()), TENDON_OK);
         assert_eq!(tendon_get_time(sim, after.cast()), TENDON_OK);
         assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
+    }
+}
+
+#[cfg(feature = "std")]
+#[test]
+fn the_ids_a_model_file_s_simulator_hands_out_are_found_again() {
+    // A model file's ids are kept in the storage: the id `tendon_get_*_id` gives points
+    // into it, and passed back to `tendon_find_*` it names the same item (a find only
+    // reads it), for every node, element and joint.
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
+    let mut sim = std::ptr::null_mut();
+    let path = std::ffi::CString::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/muscle/ecrl_to_two_tendons.toml"
+    ))
+    .unwrap();
+    unsafe {
+        let base = buf.0.as_mut_ptr().cast();
+        let s = tendon_init_file(
+            base,
+            TENDON_STORAGE_SIZE,
+            path.as_ptr(),
+            std::ptr::null(),
+            &mut sim,
+        );
+        assert_eq!(s, TENDON_OK, "{}", message(sim));
+        let mut counts = tendon_counts::default();
+        assert_eq!(tendon_get_counts(sim, &mut counts), TENDON_OK);
+        type Get = unsafe extern "C" fn(
+            *mut tendon_simulator,
+            u32,
+            *mut *const std::ffi::c_char,
+        ) -> tendon_status;
+        type Find = unsafe extern "C" fn(
+            *mut tendon_simulator,
+            *const std::ffi::c_char,
+            *mut u32,
+        ) -> tendon_status;
+        let lists: [(Get, Find, u32); 3] = [
+            (tendon_get_node_id, tendon_find_node, counts.nodes),
+            (tendon_get_element_id, tendon_find_element, counts.elements),
+            (tendon_get_joint_id, tendon_find_joint, counts.joints),
+        ];
+        for (get, find, count) in lists {
+            for i in 0..count {
+                let mut id = std::ptr::null();
+                assert_eq!(get(sim, i, &mut id), TENDON_OK);
+                let inside =
+                    (id as usize).wrapping_sub(buf.0.as_ptr() as usize) < TENDON_STORAGE_SIZE;
+                assert!(inside, "item {i}: the id is kept in the storage");
+                let mut found = u32::MAX;
+                assert_eq!(find(sim, id, &mut found), TENDON_OK, "{}", message(sim));
+                assert_eq!(found, i);
+            }
+        }
     }
 }

@@ -91,11 +91,12 @@ __attribute__((visibility("default"))) int qemu_plugin_install(qemu_plugin_id_t 
                                                                char **argv) {
     (void)info;
     for (int i = 0; i < argc; i++) {
-        /* Thumb addresses: the low bit of a function's symbol is not part of its address. */
+        /* Addresses in hex, with or without 0x (as nm prints them); the low bit of a Thumb
+           function's symbol is not part of its address. */
         if (!strncmp(argv[i], "start=", 6)) {
-            start = strtoull(argv[i] + 6, NULL, 0) & ~1ull;
+            start = strtoull(argv[i] + 6, NULL, 16) & ~1ull;
         } else if (!strncmp(argv[i], "end=", 4) && n_ends < MOST_ENDS) {
-            ends[n_ends++] = strtoull(argv[i] + 4, NULL, 0) & ~1ull;
+            ends[n_ends++] = strtoull(argv[i] + 4, NULL, 16) & ~1ull;
         } else {
             fprintf(stderr, "insn_window: unknown argument %s (start=ADDR, end=ADDR ...)\n", argv[i]);
             return 1;

@@ -152,14 +152,27 @@ impl<T: Real> Progress<T> {
         // tendon slack or at its slack length, a floating implant's struts at theirs) has
         // no force acting to be balanced against, and its kinks are everywhere: Newton
         // stalls with residuals as large as the forces, from 1e-11 to 2e-8 N on the human
-        // PDM after its joints jumped towards ±π, where a step was refused. Stalled, it is
+        // PDM after its joints jumped towards ±π, where a step was refused. Stalled (or,
+        // the solve's caller asks, still creeping when its iterations are spent), it is
         // unloaded: balanced to the same fraction of the strongest muscle's F_max as the
         // rounding floor may be excused of the forces acting.
-        let unloaded = self.floor_cap * strongest;
-        if (self.stalled >= 3 || self.idle >= 3) && scale <= unloaded && res <= unloaded {
+        if (self.stalled >= 3 || self.idle >= 3) && self.unloaded(ev) {
             return Verdict::Balanced;
         }
         Verdict::Unbalanced
+    }
+
+    /// Whether every force of `ev` and its residual lie within the cap of the strongest
+    /// muscle's F_max, as the last verdict found it (none before one, or without muscles):
+    /// an unloaded network. The human PDM with its joints jumping between ±3 rad at every
+    /// 20 ms step had Newton still creeping there when its 100 iterations were spent (1 %
+    /// of the steps refused).
+    pub(super) fn unloaded<const P: usize, const F: usize>(
+        &self,
+        ev: &Evaluation<T, P, F>,
+    ) -> bool {
+        let unloaded = self.floor_cap * self.strongest_muscle.unwrap_or(T::ZERO);
+        ev.largest_force <= unloaded && ev.residual <= unloaded && unloaded > T::ZERO
     }
 }
 
@@ -297,6 +310,19 @@ mod tests {
         assert!(look(&net, 2, 0, 1e-4, 1.5e-4) == Verdict::Balanced);
         assert!(look(&net, 0, 2, 1e-4, 1.5e-4) == Verdict::Balanced);
         assert!(look(&net, 1, 1, 1e-4, 1.5e-4) == Verdict::Unbalanced);
+        // Neither: unloaded all the same, which the solve takes when its iterations are
+        // spent; not before a verdict, nor without a muscle, nor above the cap.
+        let ev = |res, force| state(1.0, res, force, 0.0);
+        let mut p = Progress::new();
+        assert!(!p.unloaded(&ev(1e-4, 1.5e-4)));
+        assert!(p.verdict(&net, &ev(1e-4, 1.5e-4), &settings()) == Verdict::Unbalanced);
+        assert!(p.unloaded(&ev(1e-4, 1.5e-4)));
+        assert!(p.unloaded(&ev(3e-4, 3e-4)));
+        assert!(!p.unloaded(&ev(3.1e-4, 1.5e-4)));
+        assert!(!p.unloaded(&ev(1e-4, 3.1e-4)));
+        let mut bare = Progress::new();
+        assert!(bare.verdict(&tendon(1.0), &ev(1e-4, 1.5e-4), &settings()) == Verdict::Unbalanced);
+        assert!(!bare.unloaded(&ev(1e-4, 1.5e-4)));
         // Every force and the residual within the cap, not beyond either.
         assert!(look(&net, 2, 2, 2.9e-4, 2.9e-4) == Verdict::Balanced);
         assert!(look(&net, 2, 2, 1e-4, 3.1e-4) == Verdict::Unbalanced);

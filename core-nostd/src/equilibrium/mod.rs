@@ -31,8 +31,8 @@
 //!   residual's rounding floor where stiff elements put it above that, but never more
 //!   than 1e-6·F in f64, 1e-3·F in f32: converged always means balanced relative to the
 //!   forces acting; or, the residual within 256ε of the strongest muscle's F_max; or,
-//!   Newton stalled where every force and the residual lie within 1e-6 (f64), 1e-3 (f32)
-//!   of that F_max: an unloaded network), or
+//!   Newton stalled or spent its iterations where every force and the residual lie within
+//!   1e-6 (f64), 1e-3 (f32) of that F_max: an unloaded network), or
 //!   after `max_iterations`, or after ten iterations with neither a residual 2⁻¹⁰ smaller
 //!   nor a lower energy from a step cut less than 2¹⁰-fold (a creeping line search that
 //!   will not converge); the result says which, with the residual.

@@ -95,6 +95,9 @@ pub(super) fn newton_sized<
         // solve (each iteration may cost a full line search, and a muscle element an inner
         // fiber solve per evaluation) instead of spending all of `max_iterations` on it.
         if iterations >= max_iterations || progress.idle >= STALL_LIMIT {
+            // Still creeping among its kinks when the iterations are spent: an unloaded
+            // network is balanced all the same (checked once, when the solve gives up).
+            converged = ev.valid && progress.unloaded(ev);
             break;
         }
         iterations += 1;
