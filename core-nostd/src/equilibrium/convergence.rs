@@ -163,8 +163,8 @@ impl<T: Real> Progress<T> {
     }
 
     /// Whether every force of `ev` and its residual lie within the cap of the strongest
-    /// muscle's F_max, as the last verdict found it (none before one, or without muscles):
-    /// an unloaded network. The human PDM with its joints jumping between ±3 rad at every
+    /// muscle's F_max, as the last verdict found it (a cap of 0 before one or without
+    /// muscles, which only a network with no force at all is within): an unloaded network. The human PDM with its joints jumping between ±3 rad at every
     /// 20 ms step had Newton still creeping there when its 100 iterations were spent (1 %
     /// of the steps refused).
     pub(super) fn unloaded<const P: usize, const F: usize>(
@@ -172,7 +172,7 @@ impl<T: Real> Progress<T> {
         ev: &Evaluation<T, P, F>,
     ) -> bool {
         let unloaded = self.floor_cap * self.strongest_muscle.unwrap_or(T::ZERO);
-        ev.largest_force <= unloaded && ev.residual <= unloaded && unloaded > T::ZERO
+        ev.largest_force <= unloaded && ev.residual <= unloaded
     }
 }
 
