@@ -219,7 +219,7 @@ fn an_unknown_id_or_index_is_refused_by_name() {
             tendon_find_joint(sim, id.as_ptr(), std::ptr::null_mut()),
             TENDON_NULL_POINTER
         );
-        assert_eq!(message(), "out is NULL");
+        assert_eq!(message(), "index is NULL");
         let mut p = std::ptr::null();
         assert_eq!(
             tendon_get_joint_id(sim, 9, &mut p),
