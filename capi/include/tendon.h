@@ -174,9 +174,11 @@ typedef struct tendon_settings {
   double activation_time_constant;
   // Thelen 2003 deactivation time constant (s), 1e-4 to 10.
   double deactivation_time_constant;
-  // FES recruitment threshold pulse charge (nC), 0 to 2e6 (the charge of the largest
-  // pulse accepted, 200 mA for 10 000 µs). The FES defaults are illustrative (Riener
-  // 1996 shapes).
+  // FES recruitment threshold pulse charge (nC), from 0 up to (not at) 2e6, the charge
+  // of the largest pulse accepted (200 mA for 10 000 µs), which leaves room for the
+  // saturation above it. The FES defaults are illustrative (Riener 1996 shapes). The
+  // charges, time constants and frequency constant are checked as given, in `double`,
+  // in both builds.
   double fes_threshold_charge;
   // FES pulse charge of full recruitment (nC), above the threshold and at most 2e6.
   double fes_saturation_charge;

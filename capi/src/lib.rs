@@ -20,9 +20,10 @@ use core::fmt::Write as _;
 
 use tendon_core::equilibrium::Settings;
 use tendon_core::layout::ValueVisitor;
-use tendon_core::muscle::fes::Stimulation;
+use tendon_core::muscle::activation::ActivationDynamics;
+use tendon_core::muscle::fes::{FesModel, Stimulation};
 use tendon_core::network::ElementKind;
-use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings};
+use tendon_core::simulator::{FiberDynamics, Simulator, SimulatorSettings, Slot};
 use tendon_core::spec::{ModelSpec, Quantity, Units};
 use tendon_core::{Error, Real as _};
 
@@ -186,9 +187,11 @@ pub struct tendon_settings {
     pub activation_time_constant: f64,
     /// Thelen 2003 deactivation time constant (s), 1e-4 to 10.
     pub deactivation_time_constant: f64,
-    /// FES recruitment threshold pulse charge (nC), 0 to 2e6 (the charge of the largest
-    /// pulse accepted, 200 mA for 10 000 µs). The FES defaults are illustrative (Riener
-    /// 1996 shapes).
+    /// FES recruitment threshold pulse charge (nC), from 0 up to (not at) 2e6, the charge
+    /// of the largest pulse accepted (200 mA for 10 000 µs), which leaves room for the
+    /// saturation above it. The FES defaults are illustrative (Riener 1996 shapes). The
+    /// charges, time constants and frequency constant are checked as given, in `double`,
+    /// in both builds.
     pub fes_threshold_charge: f64,
     /// FES pulse charge of full recruitment (nC), above the threshold and at most 2e6.
     pub fes_saturation_charge: f64,
@@ -332,7 +335,8 @@ impl ValueVisitor for ZeroGaps {
         if offset > self.cursor {
             // SAFETY: `[cursor, offset)` lies inside the storage ([`zero_padding`]'s
             // contract: the walk's offsets are the storage's fields, and `end` is within
-            // the caller's bytes) and holds no value: padding, which any bytes may fill.
+            // the caller's bytes; [`rezero_slot`]'s: the core's slot inside the
+            // simulator) and holds no value: padding, which any bytes may fill.
             unsafe { core::ptr::write_bytes(self.base.add(self.cursor), 0, offset - self.cursor) };
         }
         self.cursor = self.cursor.max(offset + len);
@@ -366,6 +370,37 @@ fn rezero(s: &mut Storage, walk: fn(&mut dyn ValueVisitor)) {
     // SAFETY: `p` is the live storage `s` (whose restricted bytes `with` checked and the
     // call kept valid), exclusively borrowed here and not used beside `p`; its own size.
     unsafe { zero_padding(p, core::mem::size_of::<Storage>(), walk) };
+}
+
+/// Zeroes the padding of the enum in `slot` of the simulator in `s` ([`Slot`]) after a
+/// call that may have switched its variant (a write of a variant may fill the bytes it
+/// does not hold with any), so that the storage's bytes keep following from the calls.
+fn rezero_slot(s: &mut Storage, slot: Slot) {
+    let p: *mut Storage = s;
+    let mut zero = ZeroGaps {
+        base: p
+            .cast::<u8>()
+            .wrapping_add(core::mem::offset_of!(Storage, sim)),
+        cursor: slot.offset,
+    };
+    // The walk's offsets lie inside the slot and the slot inside the simulator (the
+    // core's contract, `Slot`), so `ZeroGaps` writes only padding of the live storage
+    // `s`, exclusively borrowed here and not used beside `p`.
+    (slot.walk)(&mut zero, slot.offset);
+    zero.value(slot.offset + slot.size, 0);
+}
+
+/// [`rezero_slot`] of each muscle's fiber motion, which every step and refresh set (and a
+/// refused one puts back).
+fn rezero_fiber_motions(s: &mut Storage) {
+    if !s.sim.has_muscles() {
+        return;
+    }
+    for e in 0..s.sim.network().elements().len() {
+        if s.sim.network().elements()[e].kind() == ElementKind::Muscle {
+            rezero_slot(s, Sim::fiber_motion_slot(e));
+        }
+    }
 }
 
 /// FNV-1a (64-bit) of the units and the model's ids (what the storage keeps beside the
@@ -607,7 +642,7 @@ fn non_null<P>(p: *const P, field: &'static str) -> Result<(), Refusal> {
 fn status_of(e: &Error) -> tendon_status {
     match e {
         Error::NotFinite { .. } => TENDON_NOT_FINITE,
-        Error::OutOfRange { .. } => TENDON_OUT_OF_RANGE,
+        Error::OutOfRange { .. } | Error::NotAbove { .. } => TENDON_OUT_OF_RANGE,
         Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } | Error::WrongNode { .. } => {
             TENDON_INDEX_OUT_OF_RANGE
         }
@@ -902,33 +937,41 @@ fn defaults() -> tendon_settings {
     }
 }
 
-/// The C settings in the core's terms, each value narrowed by [`narrow`]; the core
-/// validates their ranges when the simulator is built.
+/// The C settings in the core's terms. The activation and FES values are checked by the
+/// core as the caller gave them, in f64, before they are rounded to the build's precision:
+/// both builds refuse the same values with the same message (a value beyond f32's range is
+/// refused by its field's limits, and one an ulp outside a limit is not rounded onto it).
+/// The core checks the rest when the simulator is built.
 fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSettings<R>, Refusal> {
+    let activation = ActivationDynamics::<f64> {
+        activation_time_constant: s.activation_time_constant,
+        deactivation_time_constant: s.deactivation_time_constant,
+        ..ActivationDynamics::default()
+    };
+    let fes = FesModel::<f64> {
+        threshold_charge: s.fes_threshold_charge,
+        saturation_charge: s.fes_saturation_charge,
+        frequency_constant: s.fes_frequency_constant,
+    };
+    activation
+        .validate()
+        .and_then(|()| fes.validate())
+        .map_err(built)?;
+    let fiber_dynamics = match s.force_velocity {
+        1 => FiberDynamics::ForceVelocity,
+        0 => FiberDynamics::Quasistatic,
+        v => return Err(Refusal::NotABool("settings.force_velocity", v)),
+    };
     let mut out = SimulatorSettings::<R> {
         solver,
+        activation: activation.in_precision(),
+        fes: fes.in_precision(),
+        fiber_dynamics,
         ..SimulatorSettings::default()
     };
     out.solver.max_iterations = s.max_iterations as usize;
     out.fiber_substeps.max_count = s.max_fiber_substeps;
     out.solver.max_work = s.max_work;
-    out.activation.activation_time_constant = narrow(
-        "settings.activation_time_constant",
-        s.activation_time_constant,
-    )?;
-    out.activation.deactivation_time_constant = narrow(
-        "settings.deactivation_time_constant",
-        s.deactivation_time_constant,
-    )?;
-    out.fes.threshold_charge = narrow("settings.fes_threshold_charge", s.fes_threshold_charge)?;
-    out.fes.saturation_charge = narrow("settings.fes_saturation_charge", s.fes_saturation_charge)?;
-    out.fes.frequency_constant =
-        narrow("settings.fes_frequency_constant", s.fes_frequency_constant)?;
-    out.fiber_dynamics = match s.force_velocity {
-        1 => FiberDynamics::ForceVelocity,
-        0 => FiberDynamics::Quasistatic,
-        v => return Err(Refusal::NotABool("settings.force_velocity", v)),
-    };
     Ok(out)
 }
 
@@ -950,7 +993,7 @@ unsafe fn init(
     storage: *mut core::ffi::c_void,
     size: usize,
     out: *mut *mut tendon_simulator,
-    make: impl FnOnce() -> Result<(Sim, Units, Ids), Refusal>,
+    make: impl FnOnce((usize, usize)) -> Result<(Sim, Units, Ids), Refusal>,
 ) -> tendon_status {
     // Before these hold there is nowhere to write a message: the status says it all.
     if storage.is_null() {
@@ -967,7 +1010,7 @@ unsafe fn init(
         || {
             let handle = core::mem::size_of::<*mut tendon_simulator>();
             let storage = (storage as usize, size);
-            outside(out, handle, storage, "out (the handle's address)").and_then(|()| make())
+            outside(out, handle, storage, "out (the handle's address)").and_then(|()| make(storage))
         },
         || Err(Refusal::Internal),
     );
@@ -1023,7 +1066,8 @@ unsafe fn init(
 }
 
 /// Builds `spec` ([`ModelSpec::build`]: the one path from a model to a network) into a
-/// simulator with `settings` (NULL: the defaults), kept with the model's `ids`.
+/// simulator with `settings` (NULL: the defaults; refused in the init's `storage`, which
+/// the init overwrites), kept with the model's `ids`.
 ///
 /// # Safety
 /// `settings` is NULL or readable.
@@ -1031,10 +1075,17 @@ unsafe fn from_spec(
     spec: &ModelSpec<'_>,
     ids: Ids,
     settings: *const tendon_settings,
+    storage: (usize, usize),
 ) -> Result<(Sim, Units, Ids), Refusal> {
     let s = if settings.is_null() {
         defaults()
     } else {
+        outside(
+            settings,
+            core::mem::size_of::<tendon_settings>(),
+            storage,
+            "settings",
+        )?;
         // SAFETY: non-null, and readable by the contract; every field's type takes any
         // bytes (`force_velocity` is a byte, checked by `to_settings`).
         unsafe { *settings }
@@ -1082,6 +1133,19 @@ fn built(e: Error) -> Refusal {
             min,
             max,
         }),
+        Error::NotAbove {
+            field,
+            value,
+            floor_field,
+            floor,
+            max,
+        } => Refusal::Core(Error::NotAbove {
+            field: c_name(field),
+            value,
+            floor_field: c_name(floor_field),
+            floor,
+            max,
+        }),
         other => Refusal::Core(other),
     }
 }
@@ -1112,11 +1176,11 @@ pub unsafe extern "C" fn tendon_init_builtin(
     settings: *const tendon_settings,
     out: *mut *mut tendon_simulator,
 ) -> tendon_status {
-    let make = || {
+    let make = |storage| {
         let spec = builtin::spec(model).map_err(Refusal::UnknownModel)?;
         let ids = Ids::builtin(model);
         // SAFETY: `settings` by the contract.
-        unsafe { from_spec(spec, ids, settings) }
+        unsafe { from_spec(spec, ids, settings, storage) }
     };
     // SAFETY: the contract above, passed on.
     unsafe { init(storage, size, out, make) }
@@ -1138,10 +1202,18 @@ pub unsafe extern "C" fn tendon_init_file(
     settings: *const tendon_settings,
     out: *mut *mut tendon_simulator,
 ) -> tendon_status {
-    let make = || {
+    let make = |storage| {
         non_null(path, "path")?;
         // SAFETY: non-null (checked above) and NUL-terminated by the contract.
-        let path = unsafe { std::ffi::CStr::from_ptr(path) }.to_string_lossy();
+        let path = unsafe { std::ffi::CStr::from_ptr(path) };
+        // A path in the storage would be overwritten by the message that names it.
+        outside(
+            path.as_ptr(),
+            path.to_bytes_with_nul().len(),
+            storage,
+            "path",
+        )?;
+        let path = path.to_string_lossy();
         let model = ::tendon_model::Model::from_file(
             std::path::Path::new(path.as_ref()),
             TENDON_MAX_NODES,
@@ -1179,7 +1251,7 @@ pub unsafe extern "C" fn tendon_init_file(
             ))
         })?;
         // SAFETY: `settings` by the contract.
-        unsafe { from_spec(&model.spec(), ids, settings) }
+        unsafe { from_spec(&model.spec(), ids, settings, storage) }
     };
     // SAFETY: the contract above, passed on.
     unsafe { init(storage, size, out, make) }
@@ -1211,20 +1283,37 @@ pub unsafe extern "C" fn tendon_get_counts(
     }
 }
 
-/// `x` in the build's precision: the one place a C `double` becomes the core's number. In
-/// the `single` build a finite value beyond f32's range is refused as out of range (not
-/// rounded to ∞); NaN and ∞ pass on to the core, which refuses them naming the field.
-fn narrow(field: &'static str, x: f64) -> Result<R, Refusal> {
+/// `x` in the build's precision: the one place a C `double` becomes the core's number, for
+/// the core to check. In the `single` build a finite value beyond f32's range becomes the
+/// largest f32 of its sign (not ∞, which the core would call not finite): every input's
+/// range refuses it, and [`as_given`] shows the caller's value in that refusal. NaN and ∞
+/// pass on to the core, which refuses them naming the field.
+fn narrow(x: f64) -> R {
     let max = R::MAX_FINITE.to_f64();
-    if x.is_finite() && x.abs() > max {
-        return Err(Refusal::Core(Error::OutOfRange {
+    R::from_f64(if x.is_finite() { x.clamp(-max, max) } else { x })
+}
+
+/// The core's refusal of inputs narrowed from the C values `given` ([`narrow`]), each field
+/// by the start of its name, with the value the caller passed: the `single` build's core
+/// saw it rounded to f32, or clamped to f32's range.
+fn as_given<const K: usize>(given: [(&'static str, f64); K]) -> impl Fn(Error) -> Refusal {
+    move |e| match e {
+        Error::OutOfRange {
             field,
-            value: x,
-            min: -max,
+            value,
+            min,
             max,
-        }));
+        } => {
+            let caller = given.iter().find(|(f, _)| field.starts_with(f));
+            Refusal::Core(Error::OutOfRange {
+                field,
+                value: caller.map_or(value, |&(_, x)| x),
+                min,
+                max,
+            })
+        }
+        other => Refusal::Core(other),
     }
-    Ok(R::from_f64(x))
 }
 
 /// Sets joint `joint` to `angle` rad (flexion positive), −π…π. Applies from the next step
@@ -1245,10 +1334,9 @@ pub unsafe extern "C" fn tendon_set_joint_angle(
     unsafe {
         with(sim, |s| {
             // The range is the core's (`simulator::MAX_JOINT_ANGLE`).
-            let angle = narrow("joint angle (rad)", angle)?;
             s.sim
-                .set_joint_angle(joint as usize, angle)
-                .map_err(Refusal::from)
+                .set_joint_angle(joint as usize, narrow(angle))
+                .map_err(as_given([("joint angle (rad)", angle)]))
         })
     }
 }
@@ -1331,11 +1419,10 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
     unsafe {
         with(sim, |s| {
             let length = |v: R| s.units.from_si(Quantity::Length, v);
-            let (x, y) = (narrow("endpoint x", x)?, narrow("endpoint y", y)?);
             // The core states its limits in model units; the message gives them in metres.
             let si = |v: f64| s.units.to_si(Quantity::Length, R::from_f64(v)).to_f64();
             s.sim
-                .set_endpoint_position(node as usize, length(x), length(y))
+                .set_endpoint_position(node as usize, length(narrow(x)), length(narrow(y)))
                 .map_err(|e| match e {
                     Error::OutOfRange {
                         field,
@@ -1350,7 +1437,7 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
                     },
                     other => other,
                 })
-                .map_err(Refusal::from)
+                .map_err(as_given([("endpoint x", x), ("endpoint y", y)]))
         })
     }
 }
@@ -1371,10 +1458,11 @@ pub unsafe extern "C" fn tendon_set_excitation(
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            let u = narrow("excitation", u)?;
             s.sim
-                .set_excitation(element as usize, u)
-                .map_err(Refusal::from)
+                .set_excitation(element as usize, narrow(u))
+                .map_err(as_given([("excitation", u)]))?;
+            rezero_slot(s, Sim::drive_slot(element as usize));
+            Ok(())
         })
     }
 }
@@ -1400,13 +1488,19 @@ pub unsafe extern "C" fn tendon_set_stimulation(
     unsafe {
         with(sim, |s| {
             let stimulation = Stimulation {
-                amplitude: narrow("stimulation.amplitude (mA)", amplitude_ma)?,
-                pulse_width: narrow("stimulation.pulse_width (us)", pulse_width_us)?,
-                frequency: narrow("stimulation.frequency (Hz)", frequency_hz)?,
+                amplitude: narrow(amplitude_ma),
+                pulse_width: narrow(pulse_width_us),
+                frequency: narrow(frequency_hz),
             };
             s.sim
                 .set_stimulation(element as usize, stimulation)
-                .map_err(Refusal::from)
+                .map_err(as_given([
+                    ("stimulation.amplitude", amplitude_ma),
+                    ("stimulation.pulse_width", pulse_width_us),
+                    ("stimulation.frequency", frequency_hz),
+                ]))?;
+            rezero_slot(s, Sim::drive_slot(element as usize));
+            Ok(())
         })
     }
 }
@@ -1424,8 +1518,9 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
     // initialisation before it is dereferenced.
     unsafe {
         with(sim, |s| {
-            let dt = narrow("dt (s)", dt)?;
-            s.sim.step(dt).map(|_| ()).map_err(Refusal::from)
+            let stepped = s.sim.step(narrow(dt)).map(|_| ());
+            rezero_fiber_motions(s);
+            stepped.map_err(as_given([("dt (s)", dt)]))
         })
     }
 }
@@ -1446,7 +1541,13 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
 pub unsafe extern "C" fn tendon_refresh(sim: *mut tendon_simulator) -> tendon_status {
     // SAFETY: the contract above; `with` checks `sim` for NULL, alignment and
     // initialisation before it is dereferenced.
-    unsafe { with(sim, |s| s.sim.refresh().map(|_| ()).map_err(Refusal::from)) }
+    unsafe {
+        with(sim, |s| {
+            let refreshed = s.sim.refresh().map(|_| ());
+            rezero_fiber_motions(s);
+            refreshed.map_err(Refusal::from)
+        })
+    }
 }
 
 /// Back to the initial state: time 0, joints at 0 and held nodes where the model draws

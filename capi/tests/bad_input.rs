@@ -16,16 +16,6 @@ fn message(sim: *const tendon_simulator) -> String {
     }
 }
 
-/// The message for a value beyond f32's range: the field's own limit, except in the
-/// `single` build, which refuses it by f32's range first (it is not rounded to ∞).
-fn beyond_single(message: &'static str) -> &'static str {
-    if !cfg!(feature = "single") {
-        return message;
-    }
-    let head = message.split(" [").next().unwrap_or(message);
-    Box::leak(format!("{head} [-3.4028235e38, 3.4028235e38]").into_boxed_str())
-}
-
 #[test]
 fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
     let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE + 8]));
@@ -141,7 +131,7 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
                 "dt 1e300",
                 Box::new(|| tendon_step(sim, 1e300)),
                 TENDON_OUT_OF_RANGE,
-                beyond_single("dt (s) = 1e300 is outside [1e-9, 1000]"),
+                "dt (s) = 1e300 is outside [1e-9, 1000]",
             ),
             (
                 "dt NaN",
@@ -178,6 +168,26 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
                 Box::new(|| tendon_set_excitation(sim, 0, f64::INFINITY)),
                 TENDON_NOT_FINITE,
                 "excitation = inf",
+            ),
+            // Beyond f32's range, refused by each field's own limits in both builds (the
+            // single build's core sees the largest f32; the message, the caller's value).
+            (
+                "excitation 1e39",
+                Box::new(|| tendon_set_excitation(sim, 0, 1e39)),
+                TENDON_OUT_OF_RANGE,
+                "excitation = 1e39 is outside [0, 1]",
+            ),
+            (
+                "angle -1e39",
+                Box::new(|| tendon_set_joint_angle(sim, 0, -1e39)),
+                TENDON_OUT_OF_RANGE,
+                "joint angle (rad) = -1e39 is outside [-3.14159265359, 3.14159265359]",
+            ),
+            (
+                "pulse width 1e39",
+                Box::new(|| tendon_set_stimulation(sim, 0, 5.0, 1e39, 40.0)),
+                TENDON_OUT_OF_RANGE,
+                "stimulation.pulse_width (us) = 1e39 is outside [0, 10000]",
             ),
             (
                 "excitation on a tendon",
@@ -231,7 +241,13 @@ fn each_bad_input_has_its_status_and_message_and_changes_nothing() {
                 "endpoint 1e300 m away",
                 Box::new(|| tendon_set_endpoint_position(sim, 0, 0.0, 1e300)),
                 TENDON_OUT_OF_RANGE,
-                beyond_single("endpoint y = 1e300 is outside [-3.18, 3.18]"),
+                // The reach computed in the build's precision: 10 × 0.318 in f32 is
+                // 3.1799998 (its shortest form).
+                if cfg!(feature = "single") {
+                    "endpoint y = 1e300 is outside [-3.1799998, 3.1799998]"
+                } else {
+                    "endpoint y = 1e300 is outside [-3.18, 3.18]"
+                },
             ),
             (
                 "endpoint NaN",
@@ -423,6 +439,24 @@ fn a_pointer_into_the_simulator_s_own_storage_is_refused_and_changes_nothing() {
             bytes
         };
         let pristine = state(sim);
+        // An init's inputs read from the storage it would overwrite: settings there, and
+        // a path that is the storage's own message (`tendon_last_message`'s text). The
+        // live simulator stays as it was.
+        let (mut again, settings_inside) = (std::ptr::null_mut(), base.add(end / 2).cast());
+        assert_eq!(
+            tendon_init_builtin(base.cast(), end, m, settings_inside, &mut again),
+            TENDON_ARGUMENT_IN_STORAGE
+        );
+        let why = message(sim);
+        assert!(why.starts_with("settings points into"), "{why}");
+        let path_inside = tendon_last_message(sim);
+        assert_eq!(
+            tendon_init_file(base.cast(), end, path_inside, null, &mut again),
+            TENDON_ARGUMENT_IN_STORAGE
+        );
+        let why = message(sim);
+        assert!(why.starts_with("path points into"), "{why}");
+        assert_eq!(state(sim), pristine);
         for at in [0, 8, end / 2, end - 8] {
             let p = base.add(at);
             let refused = |status: tendon_status, call: &str| {

@@ -106,14 +106,60 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             builtin(pdm, with(&|s| s.fes_saturation_charge = 3e6)),
             (
                 TENDON_OUT_OF_RANGE,
-                "settings.fes_saturation_charge = 3000000 is outside [250, 2000000]",
+                "settings.fes_saturation_charge = 3000000 must be above settings.fes_threshold_charge = 250 and at most 2000000",
             ),
         ),
         (
             builtin(pdm, with(&|s| s.fes_saturation_charge = 250.0)),
             (
                 TENDON_OUT_OF_RANGE,
-                "settings.fes_saturation_charge = 250 is outside (250, 2000000]",
+                "settings.fes_saturation_charge = 250 must be above settings.fes_threshold_charge = 250 and at most 2000000",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.fes_saturation_charge = 100.0)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.fes_saturation_charge = 100 must be above settings.fes_threshold_charge = 250 and at most 2000000",
+            ),
+        ),
+        // At the most charge no saturation fits above the threshold: the threshold is
+        // refused, that end open.
+        (
+            builtin(
+                pdm,
+                with(&|s| {
+                    s.fes_threshold_charge = 2e6;
+                    s.fes_saturation_charge = 2e6;
+                }),
+            ),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.fes_threshold_charge = 2000000 is outside [0, 2000000)",
+            ),
+        ),
+        // Checked as given, before the single build rounds to f32: a value beyond f32's
+        // range is refused by the field's own limits, and one an ulp below a limit is
+        // refused (f32 would round it onto the limit), with the same text in both builds.
+        (
+            builtin(pdm, with(&|s| s.activation_time_constant = 1e39)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.activation_time_constant = 1e39 is outside [0.0001, 10]",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.fes_saturation_charge = -1e300)),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.fes_saturation_charge = -1e300 must be above settings.fes_threshold_charge = 250",
+            ),
+        ),
+        (
+            builtin(pdm, with(&|s| s.deactivation_time_constant = 1e-4f64.next_down())),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.deactivation_time_constant = 0.00009999999999999999 is outside [0.0001, 10]",
             ),
         ),
         (

@@ -69,6 +69,20 @@ pub enum Error {
         /// Largest allowed.
         max: f64,
     },
+    /// A value that must lie above another setting's (that end open) and at most a limit:
+    /// an FES saturation charge above its threshold.
+    NotAbove {
+        /// What the value is.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The setting it must exceed.
+        floor_field: &'static str,
+        /// That setting's value.
+        floor: f64,
+        /// Largest allowed.
+        max: f64,
+    },
     /// The equilibrium solver stopped without an equilibrium (a muscle stretched or
     /// shortened beyond any balance, a snap-through); nothing was changed.
     NotConverged {
@@ -179,7 +193,8 @@ impl Error {
             | Error::CapacityExceeded { field, .. }
             | Error::NotIncreasing { field, .. }
             | Error::IndexOutOfRange { field, .. }
-            | Error::OutOfRange { field, .. } => field,
+            | Error::OutOfRange { field, .. }
+            | Error::NotAbove { field, .. } => field,
             Error::ZeroLengthElement { .. } => "element (zero length)",
             Error::NotConverged { .. } => "equilibrium (not converged)",
             Error::WorkSpent { .. } => "solver.max_work (spent)",
@@ -424,6 +439,19 @@ impl fmt::Display for Error {
                     write!(f, " is outside {open_low}{lo}, {hi}{open_high}")
                 }
             }
+            Error::NotAbove {
+                field,
+                value,
+                floor_field,
+                floor,
+                max,
+            } => write!(
+                f,
+                "{field} = {} must be above {floor_field} = {} and at most {}",
+                Shown(value),
+                Shown(floor),
+                Shown(max)
+            ),
             Error::NotConverged {
                 iterations,
                 residual,

@@ -296,6 +296,18 @@ struct MuscleLawLayout<T> {
     motion: FiberMotion<T>,
 }
 
+impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
+    /// Where element `e`'s fiber motion lies from the network's start, when its law is
+    /// `Thelen2003Muscle` (elsewhere the bytes there are another law's).
+    pub(crate) fn fiber_motion_offset(e: usize) -> usize {
+        use core::mem::{offset_of, size_of};
+        offset_of!(Self, elements)
+            + e * size_of::<Element<T>>()
+            + offset_of!(Element<T>, law)
+            + offset_of!(MuscleLawLayout<T>, motion)
+    }
+}
+
 /// `Law`'s variants (its tag values are 0 to 3 in this order) and `Thelen2003Muscle`'s tag.
 const LAW_VARIANTS: u8 = 4;
 const MUSCLE_LAW_TAG: u8 = 3;

@@ -109,3 +109,41 @@ fn an_enormous_frequency_saturates_instead_of_nan() {
         "{refused:?}"
     );
 }
+
+/// A saturation charge's interval is (threshold, most charge]: open below, whichever side a
+/// value misses, so the message names the threshold it must exceed; at the most charge no
+/// saturation fits above the threshold, which is refused with that end open.
+#[test]
+fn a_saturation_not_above_its_threshold_names_the_threshold() {
+    let with = |threshold_charge, saturation_charge| FesModel::<f64> {
+        threshold_charge,
+        saturation_charge,
+        ..FesModel::default()
+    };
+    for (m, says) in [
+        (
+            with(250.0, 100.0),
+            "saturation_charge = 100 must be above threshold_charge = 250 and at most 2000000",
+        ),
+        (
+            with(250.0, 250.0),
+            "saturation_charge = 250 must be above threshold_charge = 250 and at most 2000000",
+        ),
+        (
+            with(250.0, 3e6),
+            "saturation_charge = 3000000 must be above threshold_charge = 250 and at most 2000000",
+        ),
+        (
+            with(2e6, 2e6),
+            "threshold_charge = 2000000 is outside [0, 2000000)",
+        ),
+        (with(2e6 - 1.0, 2e6), ""),
+    ] {
+        let said = m
+            .validate()
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert_eq!(said, says, "{m:?}");
+    }
+}

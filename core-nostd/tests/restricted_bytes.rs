@@ -240,3 +240,70 @@ fn check<T: Real>() -> Result<(), Error> {
     }
     Ok(())
 }
+
+/// The slots a shell re-zeroes after a call that switches an enum between variants
+/// (`Simulator::drive_slot`, `Simulator::fiber_motion_slot`) are those enums: each starts
+/// at the tag byte the restricted-byte walk finds for it in a live simulator (element e's
+/// drive; muscle e's fiber motion in the current network, not the initial one), and its
+/// walk, through every variant, stays inside it.
+#[test]
+fn the_switched_slots_are_each_drive_and_each_muscle_s_fiber_motion() -> Result<(), Error> {
+    slots::<f64>()?;
+    slots::<f32>()
+}
+
+fn slots<T: Real>() -> Result<(), Error> {
+    use tendon_core::layout::ValueVisitor;
+    use tendon_core::network::ElementKind;
+    let (net, joints) = common::mixed::<T>();
+    let sim = Sim::<T>::new(net, &joints, SimulatorSettings::default())?;
+    let mut read = Read(&sim, Vec::new());
+    Sim::<T>::visit_restricted_bytes(&mut read);
+    let at = |field: &str| -> Vec<usize> {
+        read.1
+            .iter()
+            .filter(|g| g.2 == field)
+            .map(|g| g.0)
+            .collect()
+    };
+    let drives = at("muscle drive");
+    assert_eq!(drives.len(), 12);
+    for (e, d) in drives.iter().enumerate() {
+        assert_eq!(Sim::<T>::drive_slot(e).offset, *d, "drive {e}");
+    }
+    let elements = sim.network().elements();
+    let muscles: Vec<usize> = (0..elements.len())
+        .filter(|&e| elements[e].kind() == ElementKind::Muscle)
+        .collect();
+    assert!(muscles.len() >= 2, "{muscles:?}");
+    let motions = at("muscle fiber motion");
+    assert_eq!(motions.len(), 2 * muscles.len(), "both networks' motions");
+    for (k, e) in muscles.iter().enumerate() {
+        assert_eq!(
+            Sim::<T>::fiber_motion_slot(*e).offset,
+            motions[k],
+            "muscle {e}"
+        );
+    }
+    /// Asserts every visited byte lies in `start..end`, reading each tag as `tag`.
+    struct Inside(usize, usize, u8);
+    impl ValueVisitor for Inside {
+        fn value(&mut self, offset: usize, len: usize) {
+            assert!(offset >= self.0 && offset + len <= self.1, "{offset}+{len}");
+        }
+        fn tag(&mut self, offset: usize) -> u8 {
+            assert_eq!(offset, self.0, "the tag is the slot's first byte");
+            self.2
+        }
+    }
+    for slot in [
+        Sim::<T>::drive_slot(11),
+        Sim::<T>::fiber_motion_slot(muscles[1]),
+    ] {
+        for tag in 0..4 {
+            let end = slot.offset + slot.size;
+            (slot.walk)(&mut Inside(slot.offset, end, tag), slot.offset);
+        }
+    }
+    Ok(())
+}

@@ -40,6 +40,18 @@ impl<T: Real> Default for ActivationDynamics<T> {
     }
 }
 
+impl ActivationDynamics<f64> {
+    /// These dynamics in precision `T`, each constant rounded to it: for a shell that
+    /// checks the values as its caller gave them, in f64, before they are rounded.
+    pub fn in_precision<T: Real>(&self) -> ActivationDynamics<T> {
+        ActivationDynamics {
+            activation_time_constant: T::from_f64(self.activation_time_constant),
+            deactivation_time_constant: T::from_f64(self.deactivation_time_constant),
+            minimum_activation: T::from_f64(self.minimum_activation),
+        }
+    }
+}
+
 /// The time constants accepted (s): a tenth of a millisecond to ten seconds, around the
 /// physiological 5–200 ms (Thelen 2003: 15 ms and 50 ms) by orders of magnitude either way;
 /// beyond them a constant is a unit mistake (1e300 froze the activation where it was).

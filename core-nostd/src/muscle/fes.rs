@@ -114,6 +114,18 @@ impl<T: Real> FesModel<T> {
     }
 }
 
+impl FesModel<f64> {
+    /// This model in precision `T`, each constant rounded to it: for a shell that checks
+    /// the values as its caller gave them, in f64, before they are rounded.
+    pub fn in_precision<T: Real>(&self) -> FesModel<T> {
+        FesModel {
+            threshold_charge: T::from_f64(self.threshold_charge),
+            saturation_charge: T::from_f64(self.saturation_charge),
+            frequency_constant: T::from_f64(self.frequency_constant),
+        }
+    }
+}
+
 impl<T: Real> Default for FesModel<T> {
     fn default() -> Self {
         FesModel {
@@ -125,17 +137,27 @@ impl<T: Real> Default for FesModel<T> {
 }
 
 impl<T: Real> FesModel<T> {
-    /// Refuses a threshold outside `[0, MAX_CHARGE]`, a saturation not above it or above
-    /// [`MAX_CHARGE`], a frequency constant outside [`FREQUENCY_CONSTANT_RANGE`], and any
-    /// non-finite value.
+    /// Refuses a threshold outside `[0, MAX_CHARGE)` (at [`MAX_CHARGE`] no saturation
+    /// could lie above it), a saturation not above the threshold or above [`MAX_CHARGE`], a
+    /// frequency constant outside [`FREQUENCY_CONSTANT_RANGE`], and any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
         let th = in_range("threshold_charge", self.threshold_charge, [0.0, MAX_CHARGE])?;
+        if th == T::from_f64(MAX_CHARGE) {
+            // Shown as the open end it is: `[0, 2000000)`.
+            return Err(Error::OutOfRange {
+                field: "threshold_charge",
+                value: th.to_f64(),
+                min: 0.0,
+                max: MAX_CHARGE,
+            });
+        }
         let sat = finite("saturation_charge", self.saturation_charge)?;
         if !(sat > th) || sat > T::from_f64(MAX_CHARGE) {
-            return Err(Error::OutOfRange {
+            return Err(Error::NotAbove {
                 field: "saturation_charge",
                 value: sat.to_f64(),
-                min: th.to_f64(),
+                floor_field: "threshold_charge",
+                floor: th.to_f64(),
                 max: MAX_CHARGE,
             });
         }
@@ -260,6 +282,7 @@ mod tests {
             // Beyond the physical limits: no pulse carries the charge, or the relation is
             // flat over every frequency accepted.
             (with(2.1e6, 3e6, 0.1), "threshold_charge"),
+            (with(MAX_CHARGE, MAX_CHARGE, 0.1), "threshold_charge"),
             (with(250.0, 2.1e6, 0.1), "saturation_charge"),
             (with(250.0, f64::MAX, 0.1), "saturation_charge"),
             (with(250.0, 3000.0, 0.99e-5), "frequency_constant"),
@@ -269,6 +292,9 @@ mod tests {
             // NaN and ∞ are reported as not finite, the rest as out of range.
             match m.validate() {
                 Err(Error::OutOfRange {
+                    field: f, value, ..
+                })
+                | Err(Error::NotAbove {
                     field: f, value, ..
                 }) if value.is_finite() => {
                     assert_eq!(f, field, "{m:?}")

@@ -31,6 +31,45 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn visit_value_bytes(v: &mut dyn ValueVisitor) {
         <Self as Layout>::walk(v, 0);
     }
+
+    /// The slot of element `e`'s drive (excitation or stimulation), an enum that
+    /// `set_excitation` and `set_stimulation` switch between variants: see [`Slot`].
+    pub fn drive_slot(e: usize) -> Slot {
+        use core::mem::{offset_of, size_of};
+        Slot {
+            offset: offset_of!(Self, drive) + e * size_of::<Drive<T>>(),
+            size: size_of::<Drive<T>>(),
+            walk: <Drive<T>>::walk,
+        }
+    }
+
+    /// The slot of muscle element `e`'s fiber motion, an enum that each step and refresh
+    /// switch between variants (isometric, implicit, steady): see [`Slot`]. Only for an
+    /// element whose law is a muscle's; elsewhere the bytes there are another law's.
+    pub fn fiber_motion_slot(e: usize) -> Slot {
+        use core::mem::{offset_of, size_of};
+        Slot {
+            offset: offset_of!(Self, network) + Network::<T, N, E>::fiber_motion_offset(e),
+            size: size_of::<FiberMotion<T>>(),
+            walk: <FiberMotion<T>>::walk,
+        }
+    }
+}
+
+/// An enum in a simulator's memory that calls switch between variants after init. Its
+/// write may fill the bytes its new variant does not hold (the padding after the tag, the
+/// room a smaller variant leaves) with any bytes, as a copy of a whole value may: a shell
+/// that keeps every byte of its memory following from the calls made zeroes them after
+/// such a call, walking the slot ([`ValueVisitor`] from `offset`; every byte of
+/// `offset..offset + size` it does not visit is padding).
+#[derive(Clone, Copy)]
+pub struct Slot {
+    /// Where the enum lies from the simulator's start.
+    pub offset: usize,
+    /// Its size.
+    pub size: usize,
+    /// Its walk: `walk(v, offset)` visits its value bytes.
+    pub walk: fn(&mut dyn ValueVisitor, usize),
 }
 
 impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {

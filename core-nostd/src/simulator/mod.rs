@@ -22,6 +22,7 @@
 
 mod joints;
 mod layout;
+pub use layout::Slot;
 mod numbers;
 mod restricted;
 mod snapshot;
@@ -1396,6 +1397,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// The network in its current posture.
     pub fn network(&self) -> &Network<T, N, E> {
         &self.network
+    }
+    /// Whether the network has a muscle (then a step advances activations and fibers).
+    pub fn has_muscles(&self) -> bool {
+        self.has_muscles
     }
     /// The settings it was built with.
     pub fn settings(&self) -> &SimulatorSettings<T> {
