@@ -147,3 +147,38 @@ fn a_saturation_not_above_its_threshold_names_the_threshold() {
         assert_eq!(said, says, "{m:?}");
     }
 }
+
+/// Settings checked in f64 by a shell, then taken in the build's precision: each constant
+/// rounded to it, none left at its default.
+#[test]
+fn settings_in_another_precision_keep_each_constant_rounded() {
+    let d = ActivationDynamics {
+        activation_time_constant: 0.011,
+        deactivation_time_constant: 0.047,
+        minimum_activation: 0.02,
+    };
+    let s: ActivationDynamics<f32> = d.in_precision();
+    assert_eq!(
+        [
+            s.activation_time_constant,
+            s.deactivation_time_constant,
+            s.minimum_activation
+        ],
+        [0.011f32, 0.047, 0.02]
+    );
+    let f = FesModel {
+        threshold_charge: 120.5,
+        saturation_charge: 2600.25,
+        frequency_constant: 0.07,
+    };
+    let g: FesModel<f32> = f.in_precision();
+    assert_eq!(
+        [
+            g.threshold_charge,
+            g.saturation_charge,
+            g.frequency_constant
+        ],
+        [120.5f32, 2600.25, 0.07]
+    );
+    assert_eq!(f.in_precision::<f64>(), f);
+}

@@ -257,6 +257,12 @@ fn slots<T: Real>() -> Result<(), Error> {
     use tendon_core::network::ElementKind;
     let (net, joints) = common::mixed::<T>();
     let sim = Sim::<T>::new(net, &joints, SimulatorSettings::default())?;
+    // A shell re-zeroes the fiber motions only where there are muscles.
+    assert!(sim.has_muscles());
+    let (pdm, pdm_joints) = common::pdm();
+    let tendons_only =
+        Simulator::<f64, 8, 8, 2>::new(pdm, &pdm_joints, SimulatorSettings::default())?;
+    assert!(!tendons_only.has_muscles());
     let mut read = Read(&sim, Vec::new());
     Sim::<T>::visit_restricted_bytes(&mut read);
     let at = |field: &str| -> Vec<usize> {
