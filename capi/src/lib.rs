@@ -1290,14 +1290,19 @@ pub unsafe extern "C" fn tendon_get_counts(
 /// pass on to the core, which refuses them naming the field.
 fn narrow(x: f64) -> R {
     let max = R::MAX_FINITE.to_f64();
-    R::from_f64(if x.is_finite() { x.clamp(-max, max) } else { x })
+    // One compare (in software where the FPU has floats only), after the bit test.
+    if x.is_finite() && x.abs() > max {
+        R::from_f64(max.copysign(x))
+    } else {
+        R::from_f64(x)
+    }
 }
 
 /// The core's refusal of inputs narrowed from the C values `given` ([`narrow`]), each field
 /// by the start of its name, with the value the caller passed: the `single` build's core
 /// saw it rounded to f32, or clamped to f32's range.
-fn as_given<const K: usize>(given: [(&'static str, f64); K]) -> impl Fn(Error) -> Refusal {
-    move |e| match e {
+fn as_given<const K: usize>(e: Error, given: [(&'static str, f64); K]) -> Refusal {
+    match e {
         Error::OutOfRange {
             field,
             value,
@@ -1336,7 +1341,7 @@ pub unsafe extern "C" fn tendon_set_joint_angle(
             // The range is the core's (`simulator::MAX_JOINT_ANGLE`).
             s.sim
                 .set_joint_angle(joint as usize, narrow(angle))
-                .map_err(as_given([("joint angle (rad)", angle)]))
+                .map_err(|e| as_given(e, [("joint angle (rad)", angle)]))
         })
     }
 }
@@ -1437,7 +1442,7 @@ pub unsafe extern "C" fn tendon_set_endpoint_position(
                     },
                     other => other,
                 })
-                .map_err(as_given([("endpoint x", x), ("endpoint y", y)]))
+                .map_err(|e| as_given(e, [("endpoint x", x), ("endpoint y", y)]))
         })
     }
 }
@@ -1460,7 +1465,7 @@ pub unsafe extern "C" fn tendon_set_excitation(
         with(sim, |s| {
             s.sim
                 .set_excitation(element as usize, narrow(u))
-                .map_err(as_given([("excitation", u)]))?;
+                .map_err(|e| as_given(e, [("excitation", u)]))?;
             rezero_slot(s, Sim::drive_slot(element as usize));
             Ok(())
         })
@@ -1494,11 +1499,16 @@ pub unsafe extern "C" fn tendon_set_stimulation(
             };
             s.sim
                 .set_stimulation(element as usize, stimulation)
-                .map_err(as_given([
-                    ("stimulation.amplitude", amplitude_ma),
-                    ("stimulation.pulse_width", pulse_width_us),
-                    ("stimulation.frequency", frequency_hz),
-                ]))?;
+                .map_err(|e| {
+                    as_given(
+                        e,
+                        [
+                            ("stimulation.amplitude", amplitude_ma),
+                            ("stimulation.pulse_width", pulse_width_us),
+                            ("stimulation.frequency", frequency_hz),
+                        ],
+                    )
+                })?;
             rezero_slot(s, Sim::drive_slot(element as usize));
             Ok(())
         })
@@ -1520,7 +1530,7 @@ pub unsafe extern "C" fn tendon_step(sim: *mut tendon_simulator, dt: f64) -> ten
         with(sim, |s| {
             let stepped = s.sim.step(narrow(dt)).map(|_| ());
             rezero_fiber_motions(s);
-            stepped.map_err(as_given([("dt (s)", dt)]))
+            stepped.map_err(|e| as_given(e, [("dt (s)", dt)]))
         })
     }
 }
