@@ -178,7 +178,8 @@ typedef struct tendon_settings {
   // of the largest pulse accepted (200 mA for 10 000 µs), which leaves room for the
   // saturation above it. The FES defaults are illustrative (Riener 1996 shapes). The
   // charges, time constants and frequency constant are checked as given, in `double`,
-  // in both builds.
+  // in both builds; the single build also refuses charges its `float` cannot keep in
+  // order (a saturation within rounding of the threshold).
   double fes_threshold_charge;
   // FES pulse charge of full recruitment (nC), above the threshold and at most 2e6.
   double fes_saturation_charge;

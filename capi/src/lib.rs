@@ -19,6 +19,7 @@ use core::ffi::c_char;
 use core::fmt::Write as _;
 
 use tendon_core::equilibrium::Settings;
+use tendon_core::error::{End, Full};
 use tendon_core::layout::ValueVisitor;
 use tendon_core::muscle::activation::ActivationDynamics;
 use tendon_core::muscle::fes::{FesModel, Stimulation};
@@ -191,7 +192,8 @@ pub struct tendon_settings {
     /// of the largest pulse accepted (200 mA for 10 000 µs), which leaves room for the
     /// saturation above it. The FES defaults are illustrative (Riener 1996 shapes). The
     /// charges, time constants and frequency constant are checked as given, in `double`,
-    /// in both builds.
+    /// in both builds; the single build also refuses charges its `float` cannot keep in
+    /// order (a saturation within rounding of the threshold).
     pub fes_threshold_charge: f64,
     /// FES pulse charge of full recruitment (nC), above the threshold and at most 2e6.
     pub fes_saturation_charge: f64,
@@ -530,6 +532,9 @@ enum Refusal {
     NotABool(&'static str, u8),
     /// The named pointer argument's memory overlaps the simulator's storage.
     InStorage(&'static str),
+    /// The named setting, accepted as given, is refused once rounded to the single
+    /// build's precision (the core's error on the rounded values).
+    Rounded(&'static str, f64, Error),
     /// A model file was refused (hosted builds): the status and the model's message.
     #[cfg(feature = "std")]
     Model(tendon_status, ::tendon_model::ModelError),
@@ -544,7 +549,7 @@ impl Refusal {
             Refusal::UnknownModel(_) => TENDON_UNKNOWN_MODEL,
             Refusal::UnknownId(..) => TENDON_UNKNOWN_ID,
             Refusal::Internal => TENDON_INTERNAL,
-            Refusal::NotABool(..) => TENDON_OUT_OF_RANGE,
+            Refusal::NotABool(..) | Refusal::Rounded(..) => TENDON_OUT_OF_RANGE,
             Refusal::InStorage(_) => TENDON_ARGUMENT_IN_STORAGE,
             #[cfg(feature = "std")]
             Refusal::Model(status, _) => *status,
@@ -557,6 +562,10 @@ impl Refusal {
                 buf.set(format_args!("{e}"))
             }
             Refusal::Internal => buf.set(format_args!("{}", text(TENDON_INTERNAL))),
+            Refusal::Rounded(field, given, e) => buf.set(format_args!(
+                "{field} = {} in single precision: {e}",
+                Full(*given)
+            )),
             Refusal::Initial(e) => buf.set(format_args!(
                 "at the model's initial posture (every joint at 0): {e}"
             )),
@@ -642,7 +651,7 @@ fn non_null<P>(p: *const P, field: &'static str) -> Result<(), Refusal> {
 fn status_of(e: &Error) -> tendon_status {
     match e {
         Error::NotFinite { .. } => TENDON_NOT_FINITE,
-        Error::OutOfRange { .. } | Error::NotAbove { .. } => TENDON_OUT_OF_RANGE,
+        Error::OutOfRange { .. } | Error::OutOfInterval { .. } => TENDON_OUT_OF_RANGE,
         Error::IndexOutOfRange { .. } | Error::NotAMuscle { .. } | Error::WrongNode { .. } => {
             TENDON_INDEX_OUT_OF_RANGE
         }
@@ -957,6 +966,19 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSett
         .validate()
         .and_then(|()| fes.validate())
         .map_err(built)?;
+    // The charges must stay apart in the build's precision too: a saturation within f32's
+    // rounding of its threshold, or a threshold that rounds onto the most charge, is
+    // refused saying so (in the double build nothing changes here).
+    let narrowed = fes.in_precision::<R>();
+    if let Err(e) = narrowed.validate() {
+        let given = match e.field() {
+            "threshold_charge" => s.fes_threshold_charge,
+            "saturation_charge" => s.fes_saturation_charge,
+            _ => s.fes_frequency_constant,
+        };
+        let e = c_named(e);
+        return Err(Refusal::Rounded(e.field(), given, e));
+    }
     let fiber_dynamics = match s.force_velocity {
         1 => FiberDynamics::ForceVelocity,
         0 => FiberDynamics::Quasistatic,
@@ -965,7 +987,7 @@ fn to_settings(s: &tendon_settings, solver: Settings<R>) -> Result<SimulatorSett
     let mut out = SimulatorSettings::<R> {
         solver,
         activation: activation.in_precision(),
-        fes: fes.in_precision(),
+        fes: narrowed,
         fiber_dynamics,
         ..SimulatorSettings::default()
     };
@@ -1006,12 +1028,17 @@ unsafe fn init(
         return TENDON_STORAGE_MISALIGNED;
     }
     let p = storage as *mut Storage;
+    let span = (storage as usize, size);
+    // Where the handle goes: not NULL, and not in the storage it would point to.
+    let handle = outside(
+        out,
+        core::mem::size_of::<*mut tendon_simulator>(),
+        span,
+        "out (the handle's address)",
+    );
+    let handle_ok = handle.is_ok();
     let made = guard(
-        || {
-            let handle = core::mem::size_of::<*mut tendon_simulator>();
-            let storage = (storage as usize, size);
-            outside(out, handle, storage, "out (the handle's address)").and_then(|()| make(storage))
-        },
+        || handle.and_then(|()| make(span)),
         || Err(Refusal::Internal),
     );
     match made {
@@ -1055,8 +1082,7 @@ unsafe fn init(
                     message.write(Message::empty());
                 }
                 refusal.write(&mut *message);
-                // (Not where the handle would land in the storage itself.)
-                if !matches!(refusal, Refusal::InStorage(_)) && !out.is_null() {
+                if handle_ok {
                     *out = p as *mut tendon_simulator;
                 }
             }
@@ -1094,10 +1120,9 @@ unsafe fn from_spec(
     Ok((sim, spec.units, ids))
 }
 
-/// Why the simulator was not built, for C: no equilibrium at the initial posture says so,
-/// and a setting is named as the C caller set it (`tendon_settings`' field).
-fn built(e: Error) -> Refusal {
-    let c_name = |field| match field {
+/// A setting's name as the C caller set it (`tendon_settings`' field), from the core's.
+fn c_name(field: &'static str) -> &'static str {
+    match field {
         "solver.max_iterations" => "settings.max_iterations",
         "activation_time_constant" => "settings.activation_time_constant",
         "deactivation_time_constant" => "settings.deactivation_time_constant",
@@ -1107,46 +1132,60 @@ fn built(e: Error) -> Refusal {
         "max_fiber_substeps" => "settings.max_fiber_substeps",
         "solver.max_work" => "settings.max_work",
         other => other,
-    };
+    }
+}
+
+/// Why the simulator was not built, for C: no equilibrium at the initial posture says so,
+/// and a setting is named as the C caller set it (`tendon_settings`' field).
+fn built(e: Error) -> Refusal {
     match e {
         Error::NotConverged { .. }
         | Error::WorkSpent { .. }
         | Error::StrutInverted { .. }
         | Error::MuscleWithoutEquilibrium { .. } => Refusal::Initial(e),
+        other => Refusal::Core(c_named(other)),
+    }
+}
+
+/// A settings error with its fields named as the C caller set them ([`c_name`]).
+fn c_named(e: Error) -> Error {
+    let named = |e: End| End {
+        of: e.of.map(c_name),
+        ..e
+    };
+    match e {
         Error::NotFinite {
             field,
             index,
             value,
-        } => Refusal::Core(Error::NotFinite {
+        } => Error::NotFinite {
             field: c_name(field),
             index,
             value,
-        }),
+        },
         Error::OutOfRange {
             field,
             value,
             min,
             max,
-        } => Refusal::Core(Error::OutOfRange {
+        } => Error::OutOfRange {
             field: c_name(field),
             value,
             min,
             max,
-        }),
-        Error::NotAbove {
+        },
+        Error::OutOfInterval {
             field,
             value,
-            floor_field,
-            floor,
-            max,
-        } => Refusal::Core(Error::NotAbove {
+            low,
+            high,
+        } => Error::OutOfInterval {
             field: c_name(field),
             value,
-            floor_field: c_name(floor_field),
-            floor,
-            max,
-        }),
-        other => Refusal::Core(other),
+            low: named(low),
+            high: named(high),
+        },
+        other => other,
     }
 }
 
@@ -2126,9 +2165,12 @@ pub unsafe extern "C" fn tendon_load_state(
     size: usize,
 ) -> tendon_status {
     let load = |s: &mut Storage| {
-        outside(bytes, size, span(s), "bytes")?;
-        // SAFETY: non-null and readable for `size` bytes (the contract above).
-        let data = unsafe { core::slice::from_raw_parts(bytes, size) };
+        // Only the state's bytes are read (and checked against the storage).
+        let read = size.min(Sim::SNAPSHOT_LEN);
+        outside(bytes, read, span(s), "bytes")?;
+        // SAFETY: non-null and readable for `size` ≥ `read` bytes (the contract above),
+        // none of them in the storage (checked above).
+        let data = unsafe { core::slice::from_raw_parts(bytes, read) };
         s.sim.restore(data).map_err(Refusal::BadState)?;
         // A load writes whole values into the state (a fiber motion of another variant
         // among them), with whatever padding their copies held; it leaves the constants.

@@ -592,3 +592,65 @@ fn the_ids_a_model_file_s_simulator_hands_out_are_found_again() {
         }
     }
 }
+
+/// The edges of "in the storage" a new user found: an init refused for settings in a
+/// fresh storage still hands out the handle (`*out` is written on any failure after the
+/// storage checks), and a load reads, and checks, only the state's bytes of its buffer
+/// (those after it may lie in the storage).
+#[test]
+fn only_what_a_call_reads_or_writes_is_checked_against_the_storage() {
+    let n = tendon_state_size();
+    let offset = n.next_multiple_of(8);
+    let mut words = vec![0u64; (offset + TENDON_STORAGE_SIZE) / 8 + 1];
+    let base = words.as_mut_ptr().cast::<u8>();
+    let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+    unsafe {
+        let storage = base.add(offset);
+        let mut sim = std::ptr::null_mut();
+        let settings_inside = storage.add(512).cast::<tendon_settings>();
+        assert_eq!(
+            tendon_init_builtin(
+                storage.cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                settings_inside,
+                &mut sim
+            ),
+            TENDON_ARGUMENT_IN_STORAGE
+        );
+        assert_eq!(
+            sim,
+            storage.cast(),
+            "the handle is written on this failure too"
+        );
+        assert!(
+            message(sim).starts_with("settings points into"),
+            "{}",
+            message(sim)
+        );
+        assert_eq!(
+            tendon_init_builtin(
+                storage.cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                std::ptr::null(),
+                &mut sim
+            ),
+            TENDON_OK
+        );
+        assert_eq!(tendon_set_excitation(sim, 0, 0.7), TENDON_OK);
+        assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
+        // The state saved just before the storage; a load given 16 bytes more, which lie in
+        // the storage and are not read.
+        let state = storage.sub(n);
+        let mut written = 0;
+        assert_eq!(tendon_save_state(sim, state, n, &mut written), TENDON_OK);
+        assert_eq!(written, n);
+        assert_eq!(tendon_load_state(sim, state, n + 16), TENDON_OK);
+        // One byte of the state itself in the storage is refused.
+        assert_eq!(
+            tendon_load_state(sim, state.add(1), n + 16),
+            TENDON_ARGUMENT_IN_STORAGE
+        );
+    }
+}

@@ -135,7 +135,7 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             ),
             (
                 TENDON_OUT_OF_RANGE,
-                "settings.fes_threshold_charge = 2000000 is outside [0, 2000000)",
+                "settings.fes_threshold_charge = 2000000 must be at least 0 and below 2000000",
             ),
         ),
         // Checked as given, before the single build rounds to f32: a value beyond f32's
@@ -159,7 +159,7 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
             builtin(pdm, with(&|s| s.deactivation_time_constant = 1e-4f64.next_down())),
             (
                 TENDON_OUT_OF_RANGE,
-                "settings.deactivation_time_constant = 0.00009999999999999999 is outside [0.0001, 10]",
+                "settings.deactivation_time_constant = 9.999999999999999e-5 is outside [0.0001, 10]",
             ),
         ),
         (
@@ -429,5 +429,43 @@ fn no_stray_byte_turns_a_live_storage_into_a_failed_init_or_back() {
             );
         }
         buf.0[i] = was;
+    }
+}
+
+/// Charges accepted as given, whose order the single build's f32 cannot keep: a saturation
+/// an f64 ulp above its threshold, a threshold an f64 ulp below the most charge. The
+/// double build initialises with them; the single build refuses them saying so, with the
+/// value given and the check on the rounded values.
+#[test]
+fn charges_f32_cannot_keep_apart_are_refused_by_the_single_build_saying_so() {
+    let cases = [
+        (
+            250.0,
+            250f64.next_up(),
+            "settings.fes_saturation_charge = 250.00000000000003 in single precision: settings.fes_saturation_charge = 250 must be above settings.fes_threshold_charge = 250 and at most 2000000",
+        ),
+        (
+            2e6f64.next_down(),
+            2e6,
+            "settings.fes_threshold_charge = 1.9999999999999998e6 in single precision: settings.fes_threshold_charge = 2000000 must be at least 0 and below 2000000",
+        ),
+    ];
+    let pdm = tendon_model::TENDON_MODEL_THESIS_PDM as u32;
+    for (threshold, saturation, says) in cases {
+        let mut s = settings();
+        s.fes_threshold_charge = threshold;
+        s.fes_saturation_charge = saturation;
+        let init = move |storage: *mut core::ffi::c_void, out: *mut *mut tendon_simulator| unsafe {
+            tendon_init_builtin(storage, TENDON_STORAGE_SIZE, pdm, &s, out)
+        };
+        if cfg!(feature = "single") {
+            let (status, msg) = failed_init(init);
+            assert_eq!(status, TENDON_OUT_OF_RANGE, "{msg}");
+            assert_eq!(msg, says);
+        } else {
+            let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+            let mut sim = std::ptr::null_mut();
+            assert_eq!(init(buf.0.as_mut_ptr().cast(), &mut sim), TENDON_OK);
+        }
     }
 }

@@ -157,3 +157,90 @@ fn a_saved_state_is_the_same_bytes_for_the_same_state() {
         "a loaded state saves other bytes"
     );
 }
+
+/// A new user's case: the ECRL model with `max_iterations = 4`, one step, then inputs the
+/// solver cannot reach in 4 iterations (three steps refused, the inputs left pending).
+/// The state saved there loads back, into the same simulator and a fresh one, with the
+/// outputs it had: the load solves again where the outputs were solved, not at the pending
+/// inputs (which it had refused with `TENDON_BAD_STATE`).
+#[test]
+fn a_state_with_unreachable_inputs_pending_loads_with_its_outputs() {
+    use tendon::tendon_status::*;
+    let mut settings = unsafe { std::mem::zeroed::<tendon_settings>() };
+    assert_eq!(unsafe { tendon_default_settings(&mut settings) }, TENDON_OK);
+    settings.max_iterations = 4;
+    let make = || {
+        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+        let mut sim = std::ptr::null_mut();
+        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+        let status = unsafe {
+            tendon_init_builtin(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                &settings,
+                &mut sim,
+            )
+        };
+        assert_eq!(status, TENDON_OK);
+        (buf, sim)
+    };
+    let (_a, sim) = make();
+    let angles = |a: f64, b: f64| unsafe {
+        assert_eq!(tendon_set_joint_angle(sim, 0, a), TENDON_OK);
+        assert_eq!(tendon_set_joint_angle(sim, 1, b), TENDON_OK);
+    };
+    let mut refused = 0;
+    unsafe {
+        assert_eq!(tendon_set_stimulation(sim, 0, 75.0, 200.0, 30.0), TENDON_OK);
+        angles(0.75, -0.45);
+        assert_eq!(tendon_step(sim, 0.02), TENDON_OK);
+        for (k, (a, b)) in [(0.80, -0.48), (0.85, -0.51), (0.90, -0.54)]
+            .into_iter()
+            .enumerate()
+        {
+            let drive = if k % 2 == 0 {
+                tendon_set_excitation(sim, 0, 0.58 + 0.03 * k as f64)
+            } else {
+                tendon_set_stimulation(sim, 0, 85.0, 200.0, 30.0)
+            };
+            assert_eq!(drive, TENDON_OK);
+            angles(a, b);
+            let status = tendon_step(sim, 0.02);
+            assert!(
+                matches!(status, TENDON_OK | TENDON_NO_EQUILIBRIUM),
+                "{status:?}"
+            );
+            refused += usize::from(status == TENDON_NO_EQUILIBRIUM);
+        }
+    }
+    // (The single build's rounding reaches some of them: the case is the double build's.)
+    if !cfg!(feature = "single") {
+        assert_eq!(
+            refused, 3,
+            "the steps the solver cannot reach in 4 iterations"
+        );
+    }
+    let force = |sim| {
+        let mut f = 0.0;
+        unsafe { tendon_get_element_force(sim, 0, &mut f) };
+        f.to_bits()
+    };
+    let before = force(sim);
+    let mut state = vec![0u8; tendon_state_size()];
+    let mut written = 0;
+    unsafe {
+        assert_eq!(
+            tendon_save_state(sim, state.as_mut_ptr(), state.len(), &mut written),
+            TENDON_OK
+        );
+        assert_eq!(tendon_load_state(sim, state.as_ptr(), written), TENDON_OK);
+    }
+    assert_eq!(force(sim), before);
+    let (_b, fresh) = make();
+    assert_eq!(
+        unsafe { tendon_load_state(fresh, state.as_ptr(), written) },
+        TENDON_OK
+    );
+    assert_eq!(force(fresh), before);
+}

@@ -69,19 +69,18 @@ pub enum Error {
         /// Largest allowed.
         max: f64,
     },
-    /// A value that must lie above another setting's (that end open) and at most a limit:
-    /// an FES saturation charge above its threshold.
-    NotAbove {
+    /// A value outside an interval that [`Error::OutOfRange`]'s closed one does not state:
+    /// an end that is open (the limit itself refused) or another setting's value — an FES
+    /// threshold below the most charge, a saturation above its threshold.
+    OutOfInterval {
         /// What the value is.
         field: &'static str,
         /// The value given.
         value: f64,
-        /// The setting it must exceed.
-        floor_field: &'static str,
-        /// That setting's value.
-        floor: f64,
-        /// Largest allowed.
-        max: f64,
+        /// The lower end.
+        low: End,
+        /// The upper end.
+        high: End,
     },
     /// The equilibrium solver stopped without an equilibrium (a muscle stretched or
     /// shortened beyond any balance, a snap-through); nothing was changed.
@@ -183,6 +182,24 @@ pub enum Error {
     },
 }
 
+/// An end of [`Error::OutOfInterval`]'s interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct End {
+    /// Where it lies.
+    pub at: f64,
+    /// Whether `at` itself is refused.
+    pub open: bool,
+    /// The setting whose value `at` is, if it is one.
+    pub of: Option<&'static str>,
+}
+
+impl End {
+    /// A fixed limit, `open` or not.
+    pub const fn limit(at: f64, open: bool) -> Self {
+        End { at, open, of: None }
+    }
+}
+
 impl Error {
     /// What the error is about, as static text (no number formatting): for firmware that
     /// reports errors without pulling in float formatting.
@@ -194,7 +211,7 @@ impl Error {
             | Error::NotIncreasing { field, .. }
             | Error::IndexOutOfRange { field, .. }
             | Error::OutOfRange { field, .. }
-            | Error::NotAbove { field, .. } => field,
+            | Error::OutOfInterval { field, .. } => field,
             Error::ZeroLengthElement { .. } => "element (zero length)",
             Error::NotConverged { .. } => "equilibrium (not converged)",
             Error::WorkSpent { .. } => "solver.max_work (spent)",
@@ -287,6 +304,11 @@ pub(crate) fn in_range<T: crate::Real>(
 pub struct Shown(pub f64);
 
 /// Whether `x` is a whole number a count or a 32-bit integer can hold (shown in full).
+/// Whether a message shows `x` in exponent form: very large or small, and not a count.
+fn in_exponent_form(x: f64) -> bool {
+    x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x)
+}
+
 fn counts(x: f64) -> bool {
     x.abs() < 1e10 && x == (x as i64) as f64
 }
@@ -358,9 +380,30 @@ impl fmt::Display for Bound {
         if x.is_infinite() || x.abs() == f64::MAX {
             write!(f, "{}∞", if x < 0.0 { "−" } else { "" })
         } else if full {
-            write!(f, "{x}")
+            write!(f, "{}", Full(x))
         } else {
             write!(f, "{}", Shown(x))
+        }
+    }
+}
+
+/// A number in full: the shortest form that reads back as the same `f64`, in exponent
+/// form where [`Shown`] would use it (`1e-9`, not `0.000000001`).
+///
+/// ```
+/// use tendon_core::error::Full;
+/// assert_eq!(Full(1e-9).to_string(), "1e-9");
+/// assert_eq!(Full(250.00000000000003).to_string(), "250.00000000000003");
+/// ```
+pub struct Full(pub f64);
+
+impl fmt::Display for Full {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if in_exponent_form(x) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
         }
     }
 }
@@ -371,7 +414,7 @@ impl fmt::Display for Shown {
         if x.is_infinite() {
             return write!(f, "{}∞", if x < 0.0 { "−" } else { "" });
         }
-        let exponent = |x: f64| x != 0.0 && !(1e-4..1e6).contains(&x.abs()) && !counts(x);
+        let exponent = in_exponent_form;
         // A value an f32 holds exactly (every value of an f32 build) in its shortest f32
         // form: -0.001 as it was written, not -0.0010000000475 (its 12 digits in f64).
         let single = x as f32;
@@ -423,7 +466,7 @@ impl fmt::Display for Error {
                 let (lo, hi) = (Bound(min, full), Bound(max, full));
                 let unbounded = max.is_infinite() || max == f64::MAX;
                 if full {
-                    write!(f, "{field} = {value}")?;
+                    write!(f, "{field} = {}", Full(value))?;
                 } else {
                     write!(f, "{field} = {}", Shown(value))?;
                 }
@@ -439,19 +482,26 @@ impl fmt::Display for Error {
                     write!(f, " is outside {open_low}{lo}, {hi}{open_high}")
                 }
             }
-            Error::NotAbove {
+            Error::OutOfInterval {
                 field,
                 value,
-                floor_field,
-                floor,
-                max,
-            } => write!(
-                f,
-                "{field} = {} must be above {floor_field} = {} and at most {}",
-                Shown(value),
-                Shown(floor),
-                Shown(max)
-            ),
+                low,
+                high,
+            } => {
+                // In full where 12 digits would show the value as an end.
+                let full = shown_alike(value, low.at) || shown_alike(value, high.at);
+                let end = |f: &mut fmt::Formatter<'_>, e: End, words: [&str; 2]| {
+                    write!(f, "{} ", words[usize::from(e.open)])?;
+                    if let Some(of) = e.of {
+                        write!(f, "{of} = ")?;
+                    }
+                    write!(f, "{}", Bound(e.at, full))
+                };
+                write!(f, "{field} = {} must be ", Bound(value, full))?;
+                end(f, low, ["at least", "above"])?;
+                write!(f, " and ")?;
+                end(f, high, ["at most", "below"])
+            }
             Error::NotConverged {
                 iterations,
                 residual,

@@ -809,6 +809,15 @@ impl<T: Real, const N: usize, const E: usize> Network<T, N, E> {
         }
     }
 
+    /// [`Network::restore_muscle_drive`] of each drive kept (`None`: left alone).
+    pub(crate) fn restore_muscle_drives(&mut self, drives: &[Option<(T, FiberMotion<T>)>; E]) {
+        for (i, d) in drives.iter().enumerate() {
+            if let Some(d) = d {
+                self.restore_muscle_drive(i, *d);
+            }
+        }
+    }
+
     /// The position of every held node (`None` for free nodes and beyond the network):
     /// the posture, as [`Network::set_held_positions`] puts it back.
     pub(crate) fn held_positions(&self) -> HeldPositions<T, N> {

@@ -111,8 +111,8 @@ fn an_enormous_frequency_saturates_instead_of_nan() {
 }
 
 /// A saturation charge's interval is (threshold, most charge]: open below, whichever side a
-/// value misses, so the message names the threshold it must exceed; at the most charge no
-/// saturation fits above the threshold, which is refused with that end open.
+/// value misses, so the message names the threshold it must exceed; the threshold's is
+/// [0, most charge), since at the most charge no saturation fits above it.
 #[test]
 fn a_saturation_not_above_its_threshold_names_the_threshold() {
     let with = |threshold_charge, saturation_charge| FesModel::<f64> {
@@ -135,7 +135,28 @@ fn a_saturation_not_above_its_threshold_names_the_threshold() {
         ),
         (
             with(2e6, 2e6),
-            "threshold_charge = 2000000 is outside [0, 2000000)",
+            "threshold_charge = 2000000 must be at least 0 and below 2000000",
+        ),
+        (
+            with(3e6, 4e6),
+            "threshold_charge = 3000000 must be at least 0 and below 2000000",
+        ),
+        (
+            with(-1.0, 4e6),
+            "threshold_charge = -1 must be at least 0 and below 2000000",
+        ),
+        // Where 12 digits would show the value as an end, both in full.
+        (
+            with(250.0, 249.99999999999),
+            "saturation_charge = 249.99999999999 must be above threshold_charge = 250 and at most 2000000",
+        ),
+        (
+            with(250.0, 2e6f64.next_up()),
+            "saturation_charge = 2.0000000000000002e6 must be above threshold_charge = 250 and at most 2000000",
+        ),
+        (
+            with(2e6f64.next_down(), 2e6),
+            "",
         ),
         (with(2e6 - 1.0, 2e6), ""),
     ] {

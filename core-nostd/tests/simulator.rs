@@ -813,6 +813,56 @@ fn saved_state_restores_exactly_into_another_simulator() {
     }
 }
 
+/// A state saved with inputs set since the last step (a new joint angle and excitation,
+/// pending), and one saved after a refresh, restores the outputs the simulator had, bit for
+/// bit, and the pending inputs with them: the load re-solves at the posture its outputs
+/// were solved at (balanced from the start), not at the pending one, and the next steps
+/// are the same.
+#[test]
+fn a_state_saved_with_inputs_pending_restores_its_outputs_and_its_inputs() {
+    let l = LTS + LOPT * 1.1;
+    for refreshed in [false, true] {
+        let (mut a, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
+        a.set_excitation(0, 0.8).unwrap();
+        for k in 0..10 {
+            a.set_joint_angle(0, (2.0 * k as f64).to_radians()).unwrap();
+            a.step(0.005).unwrap();
+        }
+        // Inputs the next step will take: far from the last step's.
+        a.set_joint_angle(0, 40f64.to_radians()).unwrap();
+        a.set_excitation(0, 0.1).unwrap();
+        if refreshed {
+            a.refresh().unwrap();
+        }
+        let before = *a.outputs();
+        let mut saved = [0.0; Sim::SAVED_LEN];
+        a.save(&mut saved).unwrap();
+        let mut untouched = a;
+        let (mut b, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
+        b.load(&saved).unwrap();
+        let after = *b.outputs();
+        assert_eq!(
+            after.solution.force, before.solution.force,
+            "refreshed {refreshed}"
+        );
+        assert_eq!(after.solution.positions, before.solution.positions);
+        assert_eq!(after.joint_torque, before.joint_torque);
+        // The same simulator loads its own state back, and both go on alike.
+        a.load(&saved).unwrap();
+        assert_eq!(a.outputs().solution.force, before.solution.force);
+        let (mut c, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
+        c.load(&saved).unwrap();
+        for k in 0..5 {
+            let ou = *untouched.step(0.005).unwrap();
+            for s in [&mut a, &mut c] {
+                let o = *s.step(0.005).unwrap();
+                assert_eq!(o.solution.force, ou.solution.force, "step {k}");
+                assert_eq!(o.solution.iterations, ou.solution.iterations, "step {k}");
+            }
+        }
+    }
+}
+
 #[test]
 fn refreshing_outputs_never_changes_the_trajectory() {
     let l = LTS + LOPT;
@@ -908,7 +958,7 @@ fn snapshots_continue_bit_for_bit_and_refuse_other_precisions() {
     }
     let mut bytes = vec![0u8; Sim::SNAPSHOT_LEN];
     assert_eq!(a.snapshot(&mut bytes).unwrap(), Sim::SNAPSHOT_LEN);
-    assert_eq!(&bytes[..6], b"TNDN\x05\x08");
+    assert_eq!(&bytes[..6], b"TNDN\x06\x08");
     let (mut b, _) = chain_with(0.1, l, FiberDynamics::ForceVelocity);
     b.restore(&bytes).unwrap();
     for k in 5..15 {
@@ -1028,7 +1078,8 @@ fn a_saved_fiber_history_step_is_checked() {
     sim.step(0.002).unwrap();
     let mut saved = vec![0.0; Sim::SAVED_LEN];
     sim.save(&mut saved).unwrap();
-    let (fiber_at, posture_at) = (Sim::SAVED_LEN - 10, Sim::SAVED_LEN - 9);
+    // Before the posture sample's 2 × 4 coordinates, the refresh flag and the 4 slack flags.
+    let (fiber_at, posture_at) = (Sim::SAVED_LEN - 15, Sim::SAVED_LEN - 14);
     // The last sub-step of the 2 ms step (cut, the activation rising fast), and the step.
     let last = saved[fiber_at];
     assert!(last > 0.0 && last <= 0.002, "{last}");

@@ -14,8 +14,8 @@
 //! 5 mA, 500 µs, 50 Hz, "near-submaximal") gives an excitation of about 0.88; fit them
 //! to the muscle and electrode at hand.
 
-use crate::error::Error;
 use crate::error::{finite, in_range};
+use crate::error::{End, Error};
 use crate::real::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,24 +141,26 @@ impl<T: Real> FesModel<T> {
     /// could lie above it), a saturation not above the threshold or above [`MAX_CHARGE`], a
     /// frequency constant outside [`FREQUENCY_CONSTANT_RANGE`], and any non-finite value.
     pub fn validate(&self) -> Result<(), Error> {
-        let th = in_range("threshold_charge", self.threshold_charge, [0.0, MAX_CHARGE])?;
-        if th == T::from_f64(MAX_CHARGE) {
-            // Shown as the open end it is: `[0, 2000000)`.
-            return Err(Error::OutOfRange {
+        let th = finite("threshold_charge", self.threshold_charge)?;
+        if !(th >= T::ZERO && th < T::from_f64(MAX_CHARGE)) {
+            return Err(Error::OutOfInterval {
                 field: "threshold_charge",
                 value: th.to_f64(),
-                min: 0.0,
-                max: MAX_CHARGE,
+                low: End::limit(0.0, false),
+                high: End::limit(MAX_CHARGE, true),
             });
         }
         let sat = finite("saturation_charge", self.saturation_charge)?;
         if !(sat > th) || sat > T::from_f64(MAX_CHARGE) {
-            return Err(Error::NotAbove {
+            return Err(Error::OutOfInterval {
                 field: "saturation_charge",
                 value: sat.to_f64(),
-                floor_field: "threshold_charge",
-                floor: th.to_f64(),
-                max: MAX_CHARGE,
+                low: End {
+                    at: th.to_f64(),
+                    open: true,
+                    of: Some("threshold_charge"),
+                },
+                high: End::limit(MAX_CHARGE, false),
             });
         }
         in_range(
@@ -294,7 +296,7 @@ mod tests {
                 Err(Error::OutOfRange {
                     field: f, value, ..
                 })
-                | Err(Error::NotAbove {
+                | Err(Error::OutOfInterval {
                     field: f, value, ..
                 }) if value.is_finite() => {
                     assert_eq!(f, field, "{m:?}")

@@ -981,11 +981,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// field (a whole `Solution` written there would bring its copy's padding bytes,
     /// `crate::layout`).
     fn restore_completed(&mut self, b: &Completed<T, N, E, J>) {
-        for (i, d) in b.drives.iter().enumerate() {
-            if let Some(d) = d {
-                self.network.restore_muscle_drive(i, *d);
-            }
-        }
+        self.network.restore_muscle_drives(&b.drives);
         (
             self.fiber_state,
             self.fiber_before,
@@ -1092,11 +1088,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         target: &HeldPositions<T, N>,
         kept: ([T; E], [T; E], T, Path<T, N>),
     ) {
-        for (i, u) in drives.iter().enumerate() {
-            if let Some(d) = u {
-                self.network.restore_muscle_drive(i, *d);
-            }
-        }
+        self.network.restore_muscle_drives(drives);
         // Positions the inputs set, valid when they were set: this cannot fail.
         let _ = self.network.set_held_positions(target);
         (
@@ -1322,6 +1314,35 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.out().solution.positions;
         let spare = self.spare();
+        let kept = self.steady_fibers();
+        let mut work = Work::new(self.settings.solver.max_work);
+        let solved = equilibrium(
+            &self.settings,
+            self.joints.held(),
+            &self.network,
+            Some(&warm),
+            &mut work,
+            &mut self.outputs[spare].solution,
+        );
+        self.network.restore_muscle_drives(&kept);
+        let torque = solved?;
+        if !self.stepped {
+            self.keep_fiber_state(spare, None);
+            self.path = Path::starting_at(T::ZERO, &self.outputs[spare].solution.positions);
+            self.path_outputs = spare;
+        }
+        let (time, activation, excitation) = (
+            self.out().time,
+            self.out().activation,
+            self.out().excitation,
+        );
+        Ok(self.publish(time, torque, Some((&activation, &excitation)), 1, &work))
+    }
+
+    /// Sets each muscle's fiber moving steadily at the velocity its last sub-step ended
+    /// with (its f_v's argument), as a refresh solves; returns the drives it replaced, for
+    /// [`Network::restore_muscle_drives`] after the solve.
+    pub(super) fn steady_fibers(&mut self) -> [Option<(T, FiberMotion<T>)>; E] {
         let mut kept: [Option<(T, FiberMotion<T>)>; E] = [None; E];
         for (i, k) in kept
             .iter_mut()
@@ -1338,39 +1359,13 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 ),
             ) = self.network.muscle_drive(i)
             {
-                // The velocity the last sub-step ended with: its f_v's argument.
                 let velocity = (self.fiber_state[i] - anchor_length) / step;
                 self.network
                     .restore_muscle_drive(i, (a, FiberMotion::Steady { velocity }));
                 *k = Some(drive);
             }
         }
-        let mut work = Work::new(self.settings.solver.max_work);
-        let solved = equilibrium(
-            &self.settings,
-            self.joints.held(),
-            &self.network,
-            Some(&warm),
-            &mut work,
-            &mut self.outputs[spare].solution,
-        );
-        for (i, k) in kept.iter().enumerate() {
-            if let Some(drive) = k {
-                self.network.restore_muscle_drive(i, *drive);
-            }
-        }
-        let torque = solved?;
-        if !self.stepped {
-            self.keep_fiber_state(spare, None);
-            self.path = Path::starting_at(T::ZERO, &self.outputs[spare].solution.positions);
-            self.path_outputs = spare;
-        }
-        let (time, activation, excitation) = (
-            self.out().time,
-            self.out().activation,
-            self.out().excitation,
-        );
-        Ok(self.publish(time, torque, Some((&activation, &excitation)), 1, &work))
+        kept
     }
 
     /// Whether a step has been taken since the simulator was made, reset or loaded at

@@ -4,7 +4,7 @@
 //! carry.
 //!
 //! The bytes: a 32-byte header, then the [`Simulator::SAVED_LEN`] numbers of
-//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (5),
+//! [`Simulator::save`], each little-endian. The header: `b"TNDN"`, the format version (6),
 //! the precision (`size_of::<T>()`: 4 or 8), two zero bytes, the capacities `N`, `E`, `J`
 //! as little-endian `u16`, two zero bytes, the model's fingerprint (64-bit FNV-1a of the
 //! network as built: every node's drawn position, load and whether it is held, every
@@ -28,7 +28,7 @@ use super::{equilibrium, is_muscle, Drive, Simulator, Time};
 /// The first four bytes of a snapshot.
 const SNAPSHOT_MAGIC: [u8; 4] = *b"TNDN";
 /// The snapshot format's version.
-const SNAPSHOT_VERSION: u8 = 5;
+const SNAPSHOT_VERSION: u8 = 6;
 /// Bytes before the numbers.
 const SNAPSHOT_HEADER: usize = 32;
 /// Where the header holds the model's fingerprint and the checksum.
@@ -37,7 +37,7 @@ const CHECKSUM_AT: usize = 24;
 
 impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E, J> {
     /// Length of the array [`Simulator::save`] fills.
-    pub const SAVED_LEN: usize = 16 + J + 11 * E + 14 * N;
+    pub const SAVED_LEN: usize = 17 + J + 12 * E + 14 * N;
 
     /// Writes the simulator's state (time, posture, drives, activations, fiber motion and history,
     /// equilibrium positions and solver status) into `out` as numbers, for an importer's
@@ -75,6 +75,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
         for i in 0..E {
             let (drive, motion) = if i < elements {
+                // Between calls a fiber is isometric or in an implicit step (a refresh's
+                // steady motion lasts only for its solve).
                 let motion = match self.network.elements()[i].law {
                     Law::Thelen2003Muscle {
                         motion:
@@ -138,6 +140,17 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             let p = self.posture_before.node(i);
             w.put(p[0]);
             w.put(p[1]);
+        }
+        // Whether the outputs are a refresh's (solved with each fiber moving steadily, at
+        // inputs set since the last step), and which elements were slack at the path's
+        // newest point (the last step's outputs, which a refresh does not replace there).
+        w.put(if self.current != self.path_outputs {
+            T::ONE
+        } else {
+            T::ZERO
+        });
+        for slack in self.path_slack() {
+            w.put(if slack { T::ONE } else { T::ZERO });
         }
     }
 
@@ -257,6 +270,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                 positions.set_node(i, solved);
             }
         }
+        // The held nodes where the inputs set them: an input set since the last solve is
+        // pending (the next step takes it). The outputs are solved again where they were
+        // solved, the held nodes at their solved positions, and the pending ones set back.
+        let pending = next.network.held_positions();
+        for i in 0..nodes {
+            if self.network.nodes()[i].fixed {
+                let [x, y] = positions.node(i);
+                next.network.set_position(i, x, y)?;
+            }
+        }
         let count = take();
         if !(count >= T::ZERO && count <= T::from_f64(3.0)) {
             return Err(Error::OutOfRange {
@@ -315,21 +338,42 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         for i in 0..N {
             next.posture_before.set_node(i, [take(), take()]);
         }
+        let refreshed = take() == T::ONE;
+        let mut path_slack = [false; E];
+        for slack in path_slack.iter_mut() {
+            *slack = take() == T::ONE;
+        }
         // Solved into the outputs in place: a whole new `Solution` written there would bring
-        // the padding bytes of its copy (`crate::layout`).
+        // the padding bytes of its copy (`crate::layout`). The path's newest point is the
+        // loaded equilibrium, or after a refresh the last step's, whose slack flags the
+        // spare outputs then keep (`Simulator::path_slack`).
         let current = next.current;
-        // The loaded equilibrium is the path's newest point (the path is loaded below).
-        next.path_outputs = current;
+        next.path_outputs = if refreshed {
+            let spare = next.spare();
+            next.outputs[spare].solution.slack = path_slack;
+            spare
+        } else {
+            current
+        };
+        // A refresh's outputs are solved again as it solved them.
+        let kept = if refreshed {
+            next.steady_fibers()
+        } else {
+            [None; E]
+        };
         let solution = &mut next.outputs[current].solution;
         let mut work = Work::new(next.settings.solver.max_work);
-        let torque = equilibrium(
+        let solved = equilibrium(
             &next.settings,
             next.joints.held(),
             &next.network,
             Some(&positions),
             &mut work,
             solution,
-        )?;
+        );
+        next.network.restore_muscle_drives(&kept);
+        let torque = solved?;
+        next.network.set_held_positions(&pending)?;
         solution.iterations = iterations;
         solution.residual = residual;
         next.out_mut().joint_torque = torque;
