@@ -281,3 +281,45 @@ fn a_sweep_of_the_pdm_that_turns_back_starts_at_the_equilibrium_on_record() {
     sim.set_joint_angle(0, 3.0f64.to_radians()).unwrap();
     assert_eq!(sim.step(1e-3).unwrap().solution.iterations, 0);
 }
+
+/// The path's record of which tendons were slack survives a save and load after a refresh:
+/// swept to 23° (tendons 2a and 2b taut), then set to 26° and refreshed (the refresh's
+/// outputs have them slack), saved and loaded into a fresh simulator, then stepped back
+/// below 24° alike: the loaded one follows the path as the original does (no tendon
+/// changed since the path's newest point, the last step's, not the refresh's), so the
+/// steps are the same bit for bit, iterations too.
+#[test]
+fn a_refreshed_state_keeps_the_last_step_s_slack_tendons_for_the_path() {
+    type Sim = Simulator<f64, 8, 8, 2>;
+    let (net, joints) = pdm();
+    let mut original = Sim::new(net, &joints, SimulatorSettings::default()).unwrap();
+    for degrees in 0..=23 {
+        original
+            .set_joint_angle(0, f64::from(degrees).to_radians())
+            .unwrap();
+        original.step(0.01).unwrap();
+    }
+    let taut = original.outputs().solution.slack;
+    original.set_joint_angle(0, 26f64.to_radians()).unwrap();
+    original.refresh().unwrap();
+    assert_ne!(
+        original.outputs().solution.slack,
+        taut,
+        "the refresh saw them go slack"
+    );
+    let mut saved = vec![0.0; Sim::SAVED_LEN];
+    original.save(&mut saved).unwrap();
+    let (net, joints) = pdm();
+    let mut loaded = Sim::new(net, &joints, SimulatorSettings::default()).unwrap();
+    loaded.load(&saved).unwrap();
+    // Back below 24°: no tendon changed since the path's newest point, so both go on
+    // along the path (had the load taken the refresh's flags, it would start afresh).
+    for degrees in [23.5, 23.0, 22.5] {
+        for s in [&mut original, &mut loaded] {
+            s.set_joint_angle(0, f64::to_radians(degrees)).unwrap();
+        }
+        let (a, b) = (*original.step(0.01).unwrap(), *loaded.step(0.01).unwrap());
+        assert_eq!(a.solution.force, b.solution.force, "{degrees}°");
+        assert_eq!(a.solution.iterations, b.solution.iterations, "{degrees}°");
+    }
+}
