@@ -566,8 +566,10 @@ size_t tendon_state_size(void);
 // equilibrium, the predictor's path) into `out` (`size` bytes, at least
 // `tendon_state_size()`); `*written` is the number of bytes (with
 // `TENDON_BUFFER_TOO_SMALL`: the number needed). `tendon_load_state` on a
-// simulator of the same model and build restores it, and stepping on from there gives
-// the same outputs, bit for bit, as stepping on from here. Every byte is written, and
+// simulator of the same model and build restores it — the outputs as they are now (a
+// refresh's, if one came after the last step) and any inputs set since the last step,
+// pending — and stepping on from there gives the same outputs, bit for bit, as stepping
+// on from here. Every byte is written, and
 // the bytes are a function of the state alone: the same state (reached by the same calls,
 // or loaded) saves the same bytes, so a CRC of them checks a state. The storage's bytes
 // are all defined too, but follow from the calls made, not from the state alone (its
