@@ -1314,17 +1314,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.out().solution.positions;
         let spare = self.spare();
-        let kept = self.steady_fibers();
-        let mut work = Work::new(self.settings.solver.max_work);
-        let solved = equilibrium(
-            &self.settings,
-            self.joints.held(),
-            &self.network,
-            Some(&warm),
-            &mut work,
-            &mut self.outputs[spare].solution,
-        );
-        self.network.restore_muscle_drives(&kept);
+        let (solved, work) = self.solve_into(&warm, spare, true);
         let torque = solved?;
         if !self.stepped {
             self.keep_fiber_state(spare, None);
@@ -1337,6 +1327,35 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             self.out().excitation,
         );
         Ok(self.publish(time, torque, Some((&activation, &excitation)), 1, &work))
+    }
+
+    /// The equilibrium at the inputs as they are into the outputs `into` (in place: a whole
+    /// new `Solution` written there would bring its copy's padding, `crate::layout`), from
+    /// `warm`, each muscle's fiber moving as it is set or, with `steady`, steadily as a
+    /// refresh solves ([`Simulator::steady_fibers`], the drives put back after); the torques
+    /// and the work spent.
+    pub(super) fn solve_into(
+        &mut self,
+        warm: &DofVector<T, N>,
+        into: usize,
+        steady: bool,
+    ) -> (Result<[T; J], Error>, Work) {
+        let kept = if steady {
+            self.steady_fibers()
+        } else {
+            [None; E]
+        };
+        let mut work = Work::new(self.settings.solver.max_work);
+        let solved = equilibrium(
+            &self.settings,
+            self.joints.held(),
+            &self.network,
+            Some(warm),
+            &mut work,
+            &mut self.outputs[into].solution,
+        );
+        self.network.restore_muscle_drives(&kept);
+        (solved, work)
     }
 
     /// Sets each muscle's fiber moving steadily at the velocity its last sub-step ended

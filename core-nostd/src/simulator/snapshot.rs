@@ -15,7 +15,6 @@
 
 use crate::continuation::Path;
 use crate::dofs::DofVector;
-use crate::equilibrium::Work;
 use crate::error::Error;
 use crate::muscle::fes::Stimulation;
 use crate::muscle::fiber_step;
@@ -23,7 +22,7 @@ use crate::muscle::thelen2003::FiberMotion;
 use crate::network::{Element, Law};
 use crate::real::Real;
 
-use super::{equilibrium, is_muscle, Drive, Simulator, Time};
+use super::{is_muscle, Drive, Simulator, Time};
 
 /// The first four bytes of a snapshot.
 const SNAPSHOT_MAGIC: [u8; 4] = *b"TNDN";
@@ -343,10 +342,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         for slack in path_slack.iter_mut() {
             *slack = take() == T::ONE;
         }
-        // Solved into the outputs in place: a whole new `Solution` written there would bring
-        // the padding bytes of its copy (`crate::layout`). The path's newest point is the
-        // loaded equilibrium, or after a refresh the last step's, whose slack flags the
-        // spare outputs then keep (`Simulator::path_slack`).
+        // The path's newest point is the loaded equilibrium, or after a refresh the last
+        // step's, whose slack flags the spare outputs then keep (`Simulator::path_slack`).
         let current = next.current;
         next.path_outputs = if refreshed {
             let spare = next.spare();
@@ -356,24 +353,10 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
             current
         };
         // A refresh's outputs are solved again as it solved them.
-        let kept = if refreshed {
-            next.steady_fibers()
-        } else {
-            [None; E]
-        };
-        let solution = &mut next.outputs[current].solution;
-        let mut work = Work::new(next.settings.solver.max_work);
-        let solved = equilibrium(
-            &next.settings,
-            next.joints.held(),
-            &next.network,
-            Some(&positions),
-            &mut work,
-            solution,
-        );
-        next.network.restore_muscle_drives(&kept);
+        let (solved, work) = next.solve_into(&positions, current, refreshed);
         let torque = solved?;
         next.network.set_held_positions(&pending)?;
+        let solution = &mut next.outputs[current].solution;
         solution.iterations = iterations;
         solution.residual = residual;
         next.out_mut().joint_torque = torque;
