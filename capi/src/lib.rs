@@ -558,9 +558,8 @@ impl Refusal {
 
     fn write(&self, buf: &mut Message) {
         match self {
-            Refusal::Core(e) | Refusal::BadState(e) | Refusal::UnknownModel(e) => {
-                buf.set(format_args!("{e}"))
-            }
+            Refusal::Core(e) | Refusal::UnknownModel(e) => buf.set(format_args!("{e}")),
+            Refusal::BadState(e) => buf.set(format_args!("the state is refused: {e}")),
             Refusal::Internal => buf.set(format_args!("{}", text(TENDON_INTERNAL))),
             Refusal::Rounded(field, given, e) => buf.set(format_args!(
                 "{field} = {} in single precision: {e}",

@@ -244,3 +244,89 @@ fn a_state_with_unreachable_inputs_pending_loads_with_its_outputs() {
     );
     assert_eq!(force(fresh), before);
 }
+
+/// A new user's cases of a state saved right after a successful step, the ECRL muscle
+/// nearly slack (`max_iterations = 6`, `max_fiber_substeps = 2`): the steps ended where the
+/// solver stalled with forces near zero, balanced as an unloaded network. A load finds the
+/// outputs there again by one evaluation (it solved again from there and went on to other
+/// forces: 3e-14 N for 1.4e-4 N); the next steps are the original's too.
+#[test]
+fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
+    use tendon::tendon_status::*;
+    let mut settings = unsafe { std::mem::zeroed::<tendon_settings>() };
+    assert_eq!(unsafe { tendon_default_settings(&mut settings) }, TENDON_OK);
+    settings.max_iterations = 6;
+    settings.max_fiber_substeps = 2;
+    let make = || {
+        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+        let mut sim = std::ptr::null_mut();
+        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+        let status = unsafe {
+            tendon_init_builtin(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                &settings,
+                &mut sim,
+            )
+        };
+        assert_eq!(status, TENDON_OK);
+        (buf, sim)
+    };
+    let outputs = |sim| {
+        let mut f = [0.0; 3];
+        for (e, f) in f.iter_mut().enumerate() {
+            unsafe { tendon_get_element_force(sim, e as u32, f) };
+        }
+        f.map(f64::to_bits)
+    };
+    type Calls = fn(*mut tendon_simulator) -> Vec<tendon_status>;
+    let sequences: [Calls; 2] = [
+        |s| unsafe {
+            vec![
+                tendon_set_excitation(s, 0, 0.21353114140219986),
+                tendon_step(s, 0.02),
+                tendon_set_joint_angle(s, 1, -1.5314542122185231),
+                tendon_step(s, 0.02),
+                tendon_set_joint_angle(s, 1, 1.5498335301876067),
+                tendon_set_excitation(s, 0, 0.14429405611008406),
+                tendon_step(s, 0.02),
+            ]
+        },
+        |s| unsafe {
+            vec![
+                tendon_set_endpoint_position(s, 0, -0.04116204848978669, 0.030819885968230668),
+                tendon_step(s, 0.02),
+                tendon_set_endpoint_position(s, 0, 0.039843545644544065, -0.0075339220231398912),
+                tendon_step(s, 0.001),
+            ]
+        },
+    ];
+    for (k, calls) in sequences.iter().enumerate() {
+        let (_a, original) = make();
+        // (Sequence 0 is the double build's case, 1 the single build's; a step the other
+        // build refuses leaves its state as it was, which must load as well.)
+        let statuses = calls(original);
+        assert!(statuses.iter().any(|s| *s == TENDON_OK), "sequence {k}");
+        let before = outputs(original);
+        let mut state = vec![0u8; tendon_state_size()];
+        let mut written = 0;
+        let (_b, loaded) = make();
+        unsafe {
+            assert_eq!(
+                tendon_save_state(original, state.as_mut_ptr(), state.len(), &mut written),
+                TENDON_OK
+            );
+            assert_eq!(
+                tendon_load_state(loaded, state.as_ptr(), written),
+                TENDON_OK
+            );
+        }
+        assert_eq!(outputs(loaded), before, "sequence {k}");
+        for _ in 0..3 {
+            let statuses = [original, loaded].map(|s| unsafe { tendon_step(s, 0.02) });
+            assert_eq!(statuses[0], statuses[1], "sequence {k}");
+            assert_eq!(outputs(loaded), outputs(original), "sequence {k}");
+        }
+    }
+}

@@ -163,3 +163,46 @@ fn the_budget_is_read_back_as_set() {
         TENDON_NULL_POINTER
     );
 }
+
+/// A new user's case: the ECRL model with `max_iterations = 5` and `max_fiber_substeps =
+/// 15`, one step from a new posture and excitation. Unbudgeted the step takes the
+/// sub-steps the limits ask and succeeds; under a budget it never comes near (1000 units,
+/// `UINT32_MAX - 1`) it starts from one solve over the whole step, which finds no
+/// equilibrium in 5 iterations, and it was refused there. The coarse try now gives way to
+/// the finer ones, and every budget that pays for them gives the unbudgeted step.
+#[test]
+fn a_coarse_try_without_equilibrium_gives_way_to_the_finer_ones() {
+    let mut s = settings();
+    s.max_iterations = 5;
+    s.max_fiber_substeps = 15;
+    let run = |budget: u32| {
+        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+        let mut sim = std::ptr::null_mut();
+        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+        unsafe {
+            let init = tendon_init_builtin(
+                buf.0.as_mut_ptr().cast(),
+                TENDON_STORAGE_SIZE,
+                m,
+                &s,
+                &mut sim,
+            );
+            assert_eq!(init, TENDON_OK);
+            assert_eq!(tendon_set_max_work(sim, budget), TENDON_OK);
+            tendon_set_joint_angle(sim, 0, 0.23473757819027519);
+            tendon_set_joint_angle(sim, 1, 0.41181301926812752);
+            tendon_set_excitation(sim, 0, 0.087336133274871913);
+            tendon_set_endpoint_position(sim, 0, -0.0013197966624609175, -0.024581385252336687);
+            let status = tendon_step(sim, 0.02);
+            let mut f = 0.0;
+            tendon_get_element_force(sim, 0, &mut f);
+            (status, f.to_bits(), buf)
+        }
+    };
+    let (status, force, _keep) = run(u32::MAX);
+    assert_eq!(status, TENDON_OK);
+    for budget in [u32::MAX - 1, 1000] {
+        let (s, f, _keep) = run(budget);
+        assert_eq!((s, f), (status, force), "budget {budget}");
+    }
+}

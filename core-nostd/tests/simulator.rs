@@ -814,14 +814,14 @@ fn saved_state_restores_exactly_into_another_simulator() {
 }
 
 /// A state saved with inputs set since the last step (a new joint angle and excitation,
-/// pending), and one saved after a refresh, restores the outputs the simulator had, bit for
-/// bit, and the pending inputs with them: the load re-solves at the posture its outputs
+/// pending), and one saved after one to three refreshes, restores the outputs the simulator
+/// had, bit for bit, and the pending inputs with them: the load re-solves at the posture its outputs
 /// were solved at (balanced from the start), not at the pending one, and the next steps
 /// are the same.
 #[test]
 fn a_state_saved_with_inputs_pending_restores_its_outputs_and_its_inputs() {
     let l = LTS + LOPT * 1.1;
-    for refreshed in [false, true] {
+    for refreshes in 0..4 {
         let (mut a, _) = chain_with(0.05, l, FiberDynamics::ForceVelocity);
         a.set_excitation(0, 0.8).unwrap();
         for k in 0..10 {
@@ -831,8 +831,12 @@ fn a_state_saved_with_inputs_pending_restores_its_outputs_and_its_inputs() {
         // Inputs the next step will take: far from the last step's.
         a.set_joint_angle(0, 40f64.to_radians()).unwrap();
         a.set_excitation(0, 0.1).unwrap();
-        if refreshed {
+        // Refreshed up to three times, the inputs moved between (a refresh after a refresh
+        // solves into the buffer that held the last step's outputs).
+        for k in 0..refreshes {
             a.refresh().unwrap();
+            a.set_joint_angle(0, (40.0 - 3.0 * k as f64).to_radians())
+                .unwrap();
         }
         let before = *a.outputs();
         let mut saved = [0.0; Sim::SAVED_LEN];
@@ -843,7 +847,7 @@ fn a_state_saved_with_inputs_pending_restores_its_outputs_and_its_inputs() {
         let after = *b.outputs();
         assert_eq!(
             after.solution.force, before.solution.force,
-            "refreshed {refreshed}"
+            "{refreshes} refreshes"
         );
         assert_eq!(after.solution.positions, before.solution.positions);
         assert_eq!(after.joint_torque, before.joint_torque);

@@ -285,6 +285,24 @@ pub fn solve_within<T: Real, const N: usize, const E: usize>(
     Ok(())
 }
 
+/// The solution at `positions` (their free nodes; the held ones are `net`'s) as one
+/// evaluation finds it, with no Newton step: what a solve that ended there wrote, its
+/// `converged` the verdict of this one look. For a restored state, whose positions a solve
+/// reached: solving from them again could step on from a point that solve accepted only
+/// once stalled there (an unloaded network), and give other outputs.
+pub fn evaluate_at<T: Real, const N: usize, const E: usize>(
+    net: &Network<T, N, E>,
+    positions: &DofVector<T, N>,
+    settings: &Settings<T>,
+    work: &mut Work,
+    out: &mut Solution<T, N, E>,
+) {
+    let before = work.spent();
+    newton(net, positions, T::ONE, 0, settings, work, out);
+    out.inverted = false;
+    out.work = work.spent() - before;
+}
+
 /// [`solve_into`] without the orientation guarantee. Out of line, so that its second call
 /// (the re-solve from the drawn configuration) does not inline a second copy of the solver.
 #[inline(never)]

@@ -29,7 +29,7 @@ mod snapshot;
 
 use crate::continuation::Path;
 use crate::dofs::DofVector;
-use crate::equilibrium::{solve_within, Settings, Solution, Work};
+use crate::equilibrium::{evaluate_at, solve_within, Settings, Solution, Work};
 use crate::error::finite;
 use crate::error::Error;
 use crate::muscle::activation::ActivationDynamics;
@@ -330,11 +330,19 @@ fn equilibrium<T: Real, const N: usize, const E: usize, const J: usize>(
             }),
         );
     }
+    Ok(joint_torques(joints, &out.reaction))
+}
+
+/// Each joint's torque from the reactions at the held nodes.
+fn joint_torques<T: Real, const N: usize, const J: usize>(
+    joints: &[Joint<T>],
+    reaction: &DofVector<T, N>,
+) -> [T; J] {
     let mut torque = [T::ZERO; J];
     for (t, j) in torque.iter_mut().zip(joints) {
-        *t = j.torque(&out.reaction);
+        *t = j.torque(reaction);
     }
-    Ok(torque)
+    torque
 }
 
 /// The first muscle element with no internal equilibrium at the length `out` left it at
@@ -890,7 +898,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // `fiber_step::MIN_SUBSTEP`). Under a work budget they are preceded by one solve
         // over the whole step, then 2, 4, … sub-steps up to `count`: each try either
         // completes or is stopped, and a stopped try falls back to the last completed
-        // one, so the sequence of tries does not depend on the budget — a larger budget
+        // one (a coarse try that finds no equilibrium gives way to the next, finer one),
+        // so the sequence of tries does not depend on the budget — a larger budget
         // completes the same tries and perhaps more, never refuses a step a smaller one
         // accepts, and one that pays for them all gives the unbudgeted step's result.
         let budgeted = self.settings.solver.max_work != u32::MAX;
@@ -919,6 +928,12 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
                     best = Some(self.completed(torque, activation));
                     self.roll_back(&undo, &target, kept);
                     tried = finer;
+                }
+                // A try short of the count the limits ask (a budget's coarse start) that
+                // found no equilibrium: the finer ones may, as the unbudgeted step's do.
+                Err(e) if tried < count && !matches!(e, Error::WorkSpent { .. }) => {
+                    self.roll_back(&undo, &target, kept);
+                    tried = (2 * tried).min(count);
                 }
                 Err(e) => match best {
                     Some(b) => {
@@ -1314,7 +1329,16 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     pub fn refresh(&mut self) -> Result<&Outputs<T, N, E, J>, Error> {
         let warm = self.out().solution.positions;
         let spare = self.spare();
+        // Refreshed again since the last step: the spare outputs are the path's (the last
+        // step's), whose slack flags this solve overwrites; they move to the outputs it
+        // leaves (the last refresh's), or back if it fails.
+        let path_flags = (self.stepped && spare == self.path_outputs).then(|| self.path_slack());
         let (solved, work) = self.solve_into(&warm, spare, true);
+        if let Some(flags) = path_flags {
+            let keeper = if solved.is_ok() { self.current } else { spare };
+            self.outputs[keeper].solution.slack = flags;
+            self.path_outputs = keeper;
+        }
         let torque = solved?;
         if !self.stepped {
             self.keep_fiber_state(spare, None);
@@ -1356,6 +1380,34 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         );
         self.network.restore_muscle_drives(&kept);
         (solved, work)
+    }
+
+    /// The outputs `into` as one evaluation at `positions` gives them ([`evaluate_at`]: a
+    /// restored state's, whose positions a solve reached), each muscle's fiber as set or,
+    /// with `steady`, as a refresh solved it; the torques and the work spent (one unit).
+    pub(super) fn evaluate_into(
+        &mut self,
+        positions: &DofVector<T, N>,
+        into: usize,
+        steady: bool,
+    ) -> ([T; J], Work) {
+        let kept = if steady {
+            self.steady_fibers()
+        } else {
+            [None; E]
+        };
+        let mut work = Work::new(self.settings.solver.max_work);
+        let out = &mut self.outputs[into].solution;
+        evaluate_at(
+            &self.network,
+            positions,
+            &self.settings.solver,
+            &mut work,
+            out,
+        );
+        self.network.restore_muscle_drives(&kept);
+        let torque = joint_torques(self.joints.held(), &self.outputs[into].solution.reaction);
+        (torque, work)
     }
 
     /// Sets each muscle's fiber moving steadily at the velocity its last sub-step ended

@@ -153,9 +153,11 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         }
     }
 
-    /// Restores a state [`Simulator::save`] wrote, then the outputs by re-solving from the
-    /// saved equilibrium (already balanced, so bit-identical). `Err` — a buffer from a
-    /// different network, or values out of range — leaves the simulator unchanged.
+    /// Restores a state [`Simulator::save`] wrote — any inputs set since its last step
+    /// pending, as they were — then its outputs by one evaluation at the saved equilibrium
+    /// (a refresh's as the refresh solved it), so bit-identical. `Err` — a buffer from a
+    /// different network, values out of range, positions that are no equilibrium — leaves
+    /// the simulator unchanged.
     pub fn load(&mut self, data: &[T]) -> Result<(), Error> {
         if data.len() < Self::SAVED_LEN {
             return Err(Error::BufferTooSmall {
@@ -352,9 +354,15 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         } else {
             current
         };
-        // A refresh's outputs are solved again as it solved them.
-        let (solved, work) = next.solve_into(&positions, current, refreshed);
-        let torque = solved?;
+        // The outputs again as the solve (or the refresh) that reached them wrote them: one
+        // evaluation where it ended, whose verdict is that solve's. Only where that look
+        // finds no balance (a state not reached so, or a verdict that took the solve's
+        // history) is the equilibrium solved from there, as a refused state is.
+        let (mut torque, mut work) = next.evaluate_into(&positions, current, refreshed);
+        if !next.outputs[current].solution.converged {
+            let (solved, spent) = next.solve_into(&positions, current, refreshed);
+            (torque, work) = (solved?, spent);
+        }
         next.network.set_held_positions(&pending)?;
         let solution = &mut next.outputs[current].solution;
         solution.iterations = iterations;
