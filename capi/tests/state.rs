@@ -286,7 +286,7 @@ fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
             vec![
                 tendon_set_excitation(s, 0, 0.21353114140219986),
                 tendon_step(s, 0.02),
-                tendon_set_joint_angle(s, 1, -1.5314542122185231),
+                tendon_set_joint_angle(s, 1, -1.531454212218523),
                 tendon_step(s, 0.02),
                 tendon_set_joint_angle(s, 1, 1.5498335301876067),
                 tendon_set_excitation(s, 0, 0.14429405611008406),
@@ -297,7 +297,7 @@ fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
             vec![
                 tendon_set_endpoint_position(s, 0, -0.04116204848978669, 0.030819885968230668),
                 tendon_step(s, 0.02),
-                tendon_set_endpoint_position(s, 0, 0.039843545644544065, -0.0075339220231398912),
+                tendon_set_endpoint_position(s, 0, 0.039843545644544065, -0.007533922023139891),
                 tendon_step(s, 0.001),
             ]
         },
@@ -307,7 +307,7 @@ fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
         // (Sequence 0 is the double build's case, 1 the single build's; a step the other
         // build refuses leaves its state as it was, which must load as well.)
         let statuses = calls(original);
-        assert!(statuses.iter().any(|s| *s == TENDON_OK), "sequence {k}");
+        assert!(statuses.contains(&TENDON_OK), "sequence {k}");
         let before = outputs(original);
         let mut state = vec![0u8; tendon_state_size()];
         let mut written = 0;

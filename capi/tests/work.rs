@@ -189,9 +189,9 @@ fn a_coarse_try_without_equilibrium_gives_way_to_the_finer_ones() {
             );
             assert_eq!(init, TENDON_OK);
             assert_eq!(tendon_set_max_work(sim, budget), TENDON_OK);
-            tendon_set_joint_angle(sim, 0, 0.23473757819027519);
-            tendon_set_joint_angle(sim, 1, 0.41181301926812752);
-            tendon_set_excitation(sim, 0, 0.087336133274871913);
+            tendon_set_joint_angle(sim, 0, 0.2347375781902752);
+            tendon_set_joint_angle(sim, 1, 0.4118130192681275);
+            tendon_set_excitation(sim, 0, 0.08733613327487191);
             tendon_set_endpoint_position(sim, 0, -0.0013197966624609175, -0.024581385252336687);
             let status = tendon_step(sim, 0.02);
             let mut f = 0.0;
