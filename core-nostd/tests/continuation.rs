@@ -323,3 +323,28 @@ fn a_refreshed_state_keeps_the_last_step_s_slack_tendons_for_the_path() {
         assert_eq!(a.solution.iterations, b.solution.iterations, "{degrees}°");
     }
 }
+
+/// `equilibrium::evaluate_at` at a solved equilibrium writes that solve's outputs, bit for
+/// bit (forces, lengths, reactions), with its verdict (balanced), no iteration, and one
+/// unit of work as its own, whatever the budget had spent before.
+#[test]
+fn one_evaluation_at_a_solved_equilibrium_gives_its_outputs() {
+    use tendon_core::equilibrium::{evaluate_at, Solution, Work};
+    let (net, _) = pdm();
+    let settings = Settings::default();
+    let solved = solve(&net, None, &settings).unwrap();
+    let mut work = Work::new(100);
+    for _ in 0..3 {
+        assert!(work.take());
+    }
+    let mut out = Solution::empty();
+    evaluate_at(&net, &solved.positions, &settings, &mut work, &mut out);
+    assert!(out.converged);
+    assert_eq!(out.iterations, 0);
+    assert_eq!(out.work, 1);
+    assert_eq!(work.spent(), 4);
+    assert_eq!(out.force, solved.force);
+    assert_eq!(out.length, solved.length);
+    assert_eq!(out.reaction, solved.reaction);
+    assert_eq!(out.slack, solved.slack);
+}

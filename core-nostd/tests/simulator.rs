@@ -38,6 +38,15 @@ fn chain_in(
     length: f64,
     settings: SimulatorSettings<f64>,
 ) -> (Sim, Thelen2003<f64>) {
+    try_chain_in(activation, length, settings).unwrap()
+}
+
+/// [`chain_in`], or why its initial equilibrium was not found.
+fn try_chain_in(
+    activation: f64,
+    length: f64,
+    settings: SimulatorSettings<f64>,
+) -> Result<(Sim, Thelen2003<f64>), Error> {
     let m = Thelen2003::new(FMAX, LOPT, LTS, 0.0).unwrap();
     let mut net = Network::<f64, 4, 4>::new();
     let origin = net.add_node(0.0, 0.0, true).unwrap();
@@ -47,7 +56,7 @@ fn chain_in(
         .unwrap();
     net.add_thelen_tendon(junction, toe, FMAX, LTS).unwrap();
     let joint = Joint::new(&net, toe, [1.0, 0.0], MOMENT_ARM, Action::Extensor).unwrap();
-    (Sim::new(net, &[joint], settings).unwrap(), m)
+    Ok((Sim::new(net, &[joint], settings)?, m))
 }
 
 /// [`chain`] in f32, its tendon's toe 5 % beyond the unit's rest length: the network and
@@ -1160,4 +1169,111 @@ fn a_solve_stopped_short_names_the_forces_it_balances() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+/// A budget that pays for every try gives the unbudgeted step, also where the budget's
+/// coarse first tries (one solve over the whole step, then 2, 4, … sub-steps) find no
+/// equilibrium in few iterations: they give way to the finer ones. Over a grid of tight
+/// iteration limits and jumps of the excitation and the posture, every step under a
+/// budget of `u32::MAX − 1` units has the unbudgeted step's status and forces, bit for bit.
+#[test]
+fn a_budget_that_pays_for_every_try_gives_the_unbudgeted_step() {
+    let l = LTS + LOPT;
+    let mut coarse_failures = 0;
+    for max_iterations in [6, 7, 8] {
+        for excitation in [0.5, 1.0] {
+            for degrees in [-170.0, -90.0, 90.0, 170.0] {
+                let settings = SimulatorSettings {
+                    solver: tendon_core::equilibrium::Settings {
+                        max_iterations,
+                        ..Default::default()
+                    },
+                    fiber_substeps: tendon_core::muscle::fiber_step::FiberSubsteps {
+                        max_count: 15,
+                        ..Default::default()
+                    },
+                    ..SimulatorSettings::default()
+                };
+                let run = |budget: u32| {
+                    let (mut s, _) = chain_in(0.05, l, settings);
+                    s.set_max_work(budget).unwrap();
+                    s.set_excitation(0, excitation).unwrap();
+                    s.set_joint_angle(0, f64::to_radians(degrees)).unwrap();
+                    s.step(0.05).map(|o| (o.solution.force, o.solves))
+                };
+                let (free, budgeted) = (run(u32::MAX), run(u32::MAX - 1));
+                let case = format!("{max_iterations} iterations, u = {excitation}, {degrees}°");
+                assert_eq!(free.map(|f| f.0), budgeted.map(|b| b.0), "{case}");
+                // The budget's extra solves are its coarse tries, 1, 2, 4, …: 2^k − 1.
+                if let (Ok((_, a)), Ok((_, b))) = (free, budgeted) {
+                    let extra = b - a;
+                    assert!(
+                        extra > 0 && (extra + 1).is_power_of_two(),
+                        "{case}: {a}, {b} solves"
+                    );
+                }
+                // How often the whole-step try alone finds nothing where the step succeeds.
+                let whole = {
+                    let mut one = settings;
+                    one.fiber_substeps.max_count = 1;
+                    let (mut s, _) = chain_in(0.05, l, one);
+                    s.set_excitation(0, excitation).unwrap();
+                    s.set_joint_angle(0, f64::to_radians(degrees)).unwrap();
+                    s.step(0.05).is_err()
+                };
+                coarse_failures += usize::from(whole && free.is_ok());
+            }
+        }
+    }
+    assert!(
+        coarse_failures > 0,
+        "no case where the coarse try alone fails"
+    );
+}
+
+/// A state a step left balanced as an unloaded network (the muscle slack, the solver
+/// stalled at forces near zero: its last evaluation accepted only once the stall showed)
+/// loads with those outputs, bit for bit: the load evaluates where the step ended, it does
+/// not solve on from there. Over a grid of slack postures with few iterations.
+#[test]
+fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
+    let mut unloaded = 0;
+    for max_iterations in [6, 8] {
+        for length in [0.6, 0.8, 1.0] {
+            for degrees in [-90.0, -60.0, -30.0] {
+                let settings = SimulatorSettings {
+                    solver: tendon_core::equilibrium::Settings {
+                        max_iterations,
+                        ..Default::default()
+                    },
+                    fiber_substeps: tendon_core::muscle::fiber_step::FiberSubsteps {
+                        max_count: 2,
+                        ..Default::default()
+                    },
+                    ..SimulatorSettings::default()
+                };
+                // (Some postures have no initial equilibrium in so few iterations.)
+                let Ok((mut a, _)) = try_chain_in(0.05, LTS + LOPT * length, settings) else {
+                    continue;
+                };
+                a.set_excitation(0, 0.14).unwrap();
+                a.set_joint_angle(0, f64::to_radians(degrees)).unwrap();
+                if a.step(0.02).is_err() {
+                    continue;
+                }
+                let before = *a.outputs();
+                unloaded += usize::from(before.solution.force[0].abs() < 1e-3);
+                let mut saved = [0.0; Sim::SAVED_LEN];
+                a.save(&mut saved).unwrap();
+                let (mut b, _) = chain_in(0.05, LTS + LOPT * length, settings);
+                b.load(&saved).unwrap();
+                assert_eq!(
+                    b.outputs().solution.force,
+                    before.solution.force,
+                    "{max_iterations} iterations, length {length}, {degrees}°"
+                );
+            }
+        }
+    }
+    assert!(unloaded > 0, "no step ended unloaded");
 }

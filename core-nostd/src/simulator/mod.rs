@@ -1332,7 +1332,7 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
         // Refreshed again since the last step: the spare outputs are the path's (the last
         // step's), whose slack flags this solve overwrites; they move to the outputs it
         // leaves (the last refresh's), or back if it fails.
-        let path_flags = (self.stepped && spare == self.path_outputs).then(|| self.path_slack());
+        let path_flags = (spare == self.path_outputs).then(|| self.path_slack());
         let (solved, work) = self.solve_into(&warm, spare, true);
         if let Some(flags) = path_flags {
             let keeper = if solved.is_ok() { self.current } else { spare };
