@@ -226,8 +226,9 @@ typedef struct tendon_solver_info {
   // Largest out-of-balance force (N).
   double residual;
   // Equilibrium solves the last step took (its fiber sub-steps and any finer tries; at
-  // most `tendon_settings.max_fiber_substeps`, and under a work budget up to twice that
-  // less one: the shorter tries before them). 1 after init or a refresh.
+  // most `tendon_settings.max_fiber_substeps`, and under a work budget also the shorter
+  // tries before them, 1, 2, 4, … sub-steps below the count the step asked: fewer than
+  // three times the setting in all). 1 after init or a refresh.
   uint32_t solves;
   // Units of work the last call spent (at most `tendon_settings.max_work`): with the
   // per-unit cost in docs/firmware.md, a bound on its instructions.

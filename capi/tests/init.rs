@@ -162,6 +162,17 @@ fn a_refused_builtin_init_names_the_setting_or_model() {
                 "settings.deactivation_time_constant = 9.999999999999999e-5 is outside [0.0001, 10]",
             ),
         ),
+        // f32's 1e-4 (a C `1e-4f`) is below the limit, and shown in full beside it.
+        (
+            builtin(
+                pdm,
+                with(&|s| s.activation_time_constant = f64::from(1e-4f32)),
+            ),
+            (
+                TENDON_OUT_OF_RANGE,
+                "settings.activation_time_constant = 9.999999747378752e-5 is outside [0.0001, 10]",
+            ),
+        ),
         (
             builtin(pdm, with(&|s| s.fes_frequency_constant = 1e-30)),
             (

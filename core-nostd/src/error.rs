@@ -360,12 +360,17 @@ fn significant(x: f64) -> f64 {
         .unwrap_or(x)
 }
 
-/// Whether `a` and `b` differ but [`Shown`] shows them alike (π and π + 1e-12 at 12
-/// digits): a message then shows both in full.
+/// Whether `a` and `b` differ but [`Shown`] shows them as the same number (π and
+/// π + 1e-12 at 12 digits; f32's 1e-4, shown in its shortest f32 form "1e-4", and the
+/// limit 1e-4, "0.0001"): a message then shows both in full.
 fn shown_alike(a: f64, b: f64) -> bool {
+    let read = |x: f64| {
+        let d = Digits::of(Shown(x))?;
+        core::str::from_utf8(d.text()).ok()?.parse::<f64>().ok()
+    };
     a != b
-        && match (Digits::of(Shown(a)), Digits::of(Shown(b))) {
-            (Some(x), Some(y)) => x.text() == y.text(),
+        && match (read(a), read(b)) {
+            (Some(x), Some(y)) => x == y,
             _ => false,
         }
 }
@@ -656,6 +661,12 @@ mod tests {
         assert_eq!(
             e(1e300, 1e-9, 1e3),
             "dt (s) = 1e300 is outside [1e-9, 1000]"
+        );
+        // f32's 1e-4 reads "1e-4" in its shortest f32 form, the limit "0.0001": the same
+        // number to the reader, so both are shown in full.
+        assert_eq!(
+            e(f64::from(1e-4f32), 1e-4, 10.0),
+            "dt (s) = 9.999999747378752e-5 is outside [0.0001, 10]"
         );
         assert_eq!(
             e(-1.0, f64::MIN_POSITIVE, f64::MAX),

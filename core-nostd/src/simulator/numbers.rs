@@ -144,7 +144,8 @@ impl<T: Real, const N: usize, const E: usize, const J: usize> Simulator<T, N, E,
     /// The current outputs' part of [`Simulator::check_numbers`]: the time within
     /// 0…[`MAX_TIME`], the iterations within twice the simulator's own limit (a network
     /// with struts solved without a start: directly, then by load increments) and the
-    /// solves within twice the sub-steps' limit (at least 1; a budgeted step's shorter tries), the last solve's work
+    /// solves within twice the most sub-steps a setting allows (at least 1; a budgeted
+    /// step's shorter tries, 1, 2, 4, … below its count, add fewer than that most), the last solve's work
     /// within the call's, the residual not negative, every number
     /// of the equilibrium and every joint torque finite, each muscle's fiber length
     /// positive, activation and excitation within 0…1. A getter that hands out the
