@@ -25,6 +25,30 @@ fn init(model: u32) -> (Box<Buffer>, *mut tendon_simulator) {
     (buf, sim)
 }
 
+/// The ECRL model with `max_iterations` and `max_fiber_substeps` (the other settings the
+/// defaults), in its own storage.
+fn ecrl(max_iterations: u32, max_fiber_substeps: u32) -> (Box<Buffer>, *mut tendon_simulator) {
+    let mut settings = unsafe { std::mem::zeroed::<tendon_settings>() };
+    let status = unsafe { tendon_default_settings(&mut settings) };
+    assert_eq!(status, tendon_status::TENDON_OK);
+    settings.max_iterations = max_iterations;
+    settings.max_fiber_substeps = max_fiber_substeps;
+    let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
+    let mut sim = std::ptr::null_mut();
+    let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
+    let status = unsafe {
+        tendon_init_builtin(
+            buf.0.as_mut_ptr().cast(),
+            TENDON_STORAGE_SIZE,
+            m,
+            &settings,
+            &mut sim,
+        )
+    };
+    assert_eq!(status, tendon_status::TENDON_OK);
+    (buf, sim)
+}
+
 /// One step at posture `k` (Toe1 swept, the muscle's load fixed), returning every
 /// element force's and the first joint torque's bits.
 fn step(sim: *mut tendon_simulator, k: usize) -> Vec<u64> {
@@ -166,25 +190,7 @@ fn a_saved_state_is_the_same_bytes_for_the_same_state() {
 #[test]
 fn a_state_with_unreachable_inputs_pending_loads_with_its_outputs() {
     use tendon::tendon_status::*;
-    let mut settings = unsafe { std::mem::zeroed::<tendon_settings>() };
-    assert_eq!(unsafe { tendon_default_settings(&mut settings) }, TENDON_OK);
-    settings.max_iterations = 4;
-    let make = || {
-        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
-        let mut sim = std::ptr::null_mut();
-        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
-        let status = unsafe {
-            tendon_init_builtin(
-                buf.0.as_mut_ptr().cast(),
-                TENDON_STORAGE_SIZE,
-                m,
-                &settings,
-                &mut sim,
-            )
-        };
-        assert_eq!(status, TENDON_OK);
-        (buf, sim)
-    };
+    let make = || ecrl(4, 16);
     let (_a, sim) = make();
     let angles = |a: f64, b: f64| unsafe {
         assert_eq!(tendon_set_joint_angle(sim, 0, a), TENDON_OK);
@@ -253,26 +259,7 @@ fn a_state_with_unreachable_inputs_pending_loads_with_its_outputs() {
 #[test]
 fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
     use tendon::tendon_status::*;
-    let mut settings = unsafe { std::mem::zeroed::<tendon_settings>() };
-    assert_eq!(unsafe { tendon_default_settings(&mut settings) }, TENDON_OK);
-    settings.max_iterations = 6;
-    settings.max_fiber_substeps = 2;
-    let make = || {
-        let mut buf = Box::new(Buffer([0; TENDON_STORAGE_SIZE]));
-        let mut sim = std::ptr::null_mut();
-        let m = tendon_model::TENDON_MODEL_ECRL_TO_TWO_TENDONS as u32;
-        let status = unsafe {
-            tendon_init_builtin(
-                buf.0.as_mut_ptr().cast(),
-                TENDON_STORAGE_SIZE,
-                m,
-                &settings,
-                &mut sim,
-            )
-        };
-        assert_eq!(status, TENDON_OK);
-        (buf, sim)
-    };
+    let make = || ecrl(6, 2);
     let outputs = |sim| {
         let mut f = [0.0; 3];
         for (e, f) in f.iter_mut().enumerate() {

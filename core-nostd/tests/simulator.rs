@@ -59,6 +59,15 @@ fn try_chain_in(
     Ok((Sim::new(net, &[joint], settings)?, m))
 }
 
+/// The default settings with at most `max_iterations` per solve and `max_count` solves a
+/// step.
+fn limited(max_iterations: usize, max_count: u32) -> SimulatorSettings<f64> {
+    let mut s = SimulatorSettings::default();
+    s.solver.max_iterations = max_iterations;
+    s.fiber_substeps.max_count = max_count;
+    s
+}
+
 /// [`chain`] in f32, its tendon's toe 5 % beyond the unit's rest length: the network and
 /// the toe node.
 fn chain_f32(activation: f32) -> (Network<f32, 4, 4>, usize) {
@@ -1183,17 +1192,7 @@ fn a_budget_that_pays_for_every_try_gives_the_unbudgeted_step() {
     for max_iterations in [6, 7, 8] {
         for excitation in [0.5, 1.0] {
             for degrees in [-170.0, -90.0, 90.0, 170.0] {
-                let settings = SimulatorSettings {
-                    solver: tendon_core::equilibrium::Settings {
-                        max_iterations,
-                        ..Default::default()
-                    },
-                    fiber_substeps: tendon_core::muscle::fiber_step::FiberSubsteps {
-                        max_count: 15,
-                        ..Default::default()
-                    },
-                    ..SimulatorSettings::default()
-                };
+                let settings = limited(max_iterations, 15);
                 let run = |budget: u32| {
                     let (mut s, _) = chain_in(0.05, l, settings);
                     s.set_max_work(budget).unwrap();
@@ -1241,17 +1240,7 @@ fn a_state_balanced_as_unloaded_loads_with_its_outputs() {
     for max_iterations in [6, 8] {
         for length in [0.6, 0.8, 1.0] {
             for degrees in [-90.0, -60.0, -30.0] {
-                let settings = SimulatorSettings {
-                    solver: tendon_core::equilibrium::Settings {
-                        max_iterations,
-                        ..Default::default()
-                    },
-                    fiber_substeps: tendon_core::muscle::fiber_step::FiberSubsteps {
-                        max_count: 2,
-                        ..Default::default()
-                    },
-                    ..SimulatorSettings::default()
-                };
+                let settings = limited(max_iterations, 2);
                 // (Some postures have no initial equilibrium in so few iterations.)
                 let Ok((mut a, _)) = try_chain_in(0.05, LTS + LOPT * length, settings) else {
                     continue;
